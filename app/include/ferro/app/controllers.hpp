@@ -1,0 +1,26 @@
+#pragma once
+// Builds the controller a run asks for, with the field map it plans on (the rig's nominal map;
+// the plant keeps its own truth).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ferro/app/scenario.hpp"
+#include "ferro/model/field_map.hpp"
+#include "ferro/mpc/controller.hpp"
+
+namespace ferro::app {
+
+/// Names accepted by --controller.
+const std::vector<std::string>& controllerNames();
+
+struct ControllerBundle {
+  std::unique_ptr<FieldMap> map;
+  std::unique_ptr<mpc::Controller> controller;
+};
+
+/// Throws std::invalid_argument for an unknown name or a task the controller cannot do.
+ControllerBundle makeController(const std::string& name, const Scenario& scenario);
+
+}  // namespace ferro::app

@@ -1,0 +1,46 @@
+#pragma once
+// log.csv (design §8): one row per cycle, written and flushed as soon as the cycle ends so that
+// a crash or a kill loses nothing already recorded.
+
+#include <cstdio>
+#include <string>
+
+#include "ferro/model/types.hpp"
+
+namespace ferro::app {
+
+struct CycleRecord {
+  double t_s = 0.0;
+  // The plant's true state.
+  Vec2 droplet = Vec2::Zero();
+  double droplet_angle_rad = 0.0;
+  double droplet_sigma = 1.0;
+  Vec2 estimate = Vec2::Zero();
+  bool has_ball = false;
+  Vec2 ball = Vec2::Zero();
+  Vec2 reference = Vec2::Zero();
+  Currents currents = Currents::Zero();
+  double power_w = 0.0;
+  double solve_ms = 0.0;
+  const char* status = "";
+  int iterations = 0;
+  double ref_angle_deg = 0.0;
+  bool has_ref_angle = false;
+};
+
+class RunLog {
+ public:
+  /// Opens (truncates) the file and writes the header; throws std::runtime_error on failure.
+  explicit RunLog(const std::string& path);
+  ~RunLog();
+  RunLog(const RunLog&) = delete;
+  RunLog& operator=(const RunLog&) = delete;
+
+  void write(const CycleRecord& record);
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace ferro::app

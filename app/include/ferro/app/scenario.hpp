@@ -1,0 +1,42 @@
+#pragma once
+// A scenario file (design §8): which rig, which task and reference, where things start, and
+// how the simulated plant and camera behave. Parsed strictly: unknown keys are errors.
+
+#include <memory>
+#include <string>
+
+#include "ferro/model/plant.hpp"
+#include "ferro/model/rig.hpp"
+#include "ferro/mpc/reference.hpp"
+
+namespace ferro::app {
+
+enum class TaskKind { kTrack, kTransport };
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  Rig rig;
+  double duration_s = 0.0;
+  /// Metrics ignore the first settle_s seconds of track tasks.
+  double settle_s = 0.0;
+  TaskKind task = TaskKind::kTrack;
+  std::shared_ptr<const mpc::Path> path;
+  mpc::DeformationSpec deformation;
+  Vec2 initial_droplet = Vec2::Zero();
+  bool has_ball = false;
+  Vec2 initial_ball = Vec2::Zero();
+  PlantSettings plant;
+  /// Standard deviation of the measured droplet and ball positions [m].
+  double camera_noise_m = 0.0;
+  /// Cycles between the frame being taken and its currents taking effect.
+  int latency_cycles = 1;
+
+  mpc::Reference reference() const { return mpc::Reference(path, deformation); }
+};
+
+/// Throws ConfigError naming the file and key on any problem.
+Scenario loadScenario(const std::string& file);
+Scenario parseScenario(const std::string& yaml_text, const std::string& label);
+
+}  // namespace ferro::app

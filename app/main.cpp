@@ -1,0 +1,80 @@
+// ferro: the command-line program (design §8). Bad files and arguments exit 2 with one message
+// naming the file, key and what was expected; runtime faults exit 1.
+
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+
+#include "ferro/app/controllers.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/app/simulation.hpp"
+#include "ferro/model/config_error.hpp"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitRuntimeFault = 1;
+
+struct SimArgs {
+  std::string scenario;
+  std::string controller = "pid";
+  std::optional<std::uint64_t> seed;
+  std::string out;
+};
+
+int runSim(const SimArgs& args) {
+  ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario);
+  if (args.seed) scenario.plant.seed = *args.seed;
+  ferro::app::SimulationOptions options;
+  options.controller = args.controller;
+  options.out_dir = args.out.empty() ? "runs/" + scenario.name + "-" + args.controller : args.out;
+  const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
+  std::printf("%s with %s: droplet error rms %.3f mm, max %.3f mm; max |I| %.2f A; mean power %.1f W\n",
+              scenario.name.c_str(), args.controller.c_str(), summary["droplet_error_mm"]["rms"].get<double>(),
+              summary["droplet_error_mm"]["max"].get<double>(), summary["max_abs_current_a"].get<double>(),
+              summary["mean_power_w"].get<double>());
+  std::printf("wrote %s/log.csv and %s/summary.json\n", options.out_dir.c_str(), options.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ferro: control of a ferrofluid droplet robot with five planar electromagnets"};
+  app.require_subcommand(1);
+
+  SimArgs sim_args;
+  CLI::App* sim = app.add_subcommand("sim", "Closed loop on the simulated rig; writes DIR/log.csv and DIR/summary.json");
+  sim->add_option("scenario", sim_args.scenario, "Scenario file (YAML)")->required();
+  sim->add_option("--controller", sim_args.controller, "Controller")
+      ->check(CLI::IsMember(ferro::app::controllerNames()));
+  sim->add_option("--seed", sim_args.seed, "Seed of the plant and camera noise (overrides plant.seed)");
+  sim->add_option("--out", sim_args.out, "Output directory (default runs/<scenario>-<controller>)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (sim->parsed()) return runSim(sim_args);
+  } catch (const ferro::ConfigError& e) {
+    std::cerr << "ferro: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "ferro: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "ferro: " << e.what() << "\n";
+    return kExitRuntimeFault;
+  }
+  return kExitBadInput;
+}

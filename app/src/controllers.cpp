@@ -1,0 +1,32 @@
+#include "ferro/app/controllers.hpp"
+
+#include <stdexcept>
+
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/mpc/pid_baseline.hpp"
+
+namespace ferro::app {
+
+const std::vector<std::string>& controllerNames() {
+  static const std::vector<std::string> names{"pid"};
+  return names;
+}
+
+ControllerBundle makeController(const std::string& name, const Scenario& scenario) {
+  ControllerBundle bundle;
+  bundle.map = std::make_unique<MonopoleFieldMap>(MonopoleFieldMap::fromRig(scenario.rig));
+  if (name == "pid") {
+    if (scenario.task == TaskKind::kTransport) {
+      throw std::invalid_argument("controller 'pid' has no ball-transport mode yet; scenario '" + scenario.name +
+                                  "' is a transport task");
+    }
+    bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
+                                                           mpc::paperPidSettings(scenario.rig));
+    return bundle;
+  }
+  std::string known;
+  for (const auto& n : controllerNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,47 @@
+#include "ferro/app/run_log.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace ferro::app {
+
+namespace {
+constexpr double kToMm = 1e3;
+constexpr double kToDeg = 180.0 / M_PI;
+}  // namespace
+
+RunLog::RunLog(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) {
+    throw std::runtime_error(path + ": cannot create the log: " + std::strerror(errno));
+  }
+  std::fputs(
+      "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
+      "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg\n",
+      file_);
+  std::fflush(file_);
+}
+
+RunLog::~RunLog() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void RunLog::write(const CycleRecord& r) {
+  std::fprintf(file_, "%.4f,%.5f,%.5f,%.3f,%.4f,%.5f,%.5f,", r.t_s, r.droplet.x() * kToMm, r.droplet.y() * kToMm,
+               r.droplet_angle_rad * kToDeg, r.droplet_sigma, r.estimate.x() * kToMm, r.estimate.y() * kToMm);
+  if (r.has_ball) {
+    std::fprintf(file_, "%.5f,%.5f,", r.ball.x() * kToMm, r.ball.y() * kToMm);
+  } else {
+    std::fputs(",,", file_);
+  }
+  std::fprintf(file_, "%.5f,%.5f,", r.reference.x() * kToMm, r.reference.y() * kToMm);
+  for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, "%.5f,", r.currents(i));
+  std::fprintf(file_, "%.4f,%.4f,%s,%d,", r.power_w, r.solve_ms, r.status, r.iterations);
+  if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
+  std::fputc('\n', file_);
+  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed");
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,170 @@
+#include "ferro/app/scenario.hpp"
+
+#include <cmath>
+
+#include "ferro/model/config_error.hpp"
+#include "ferro/model/yaml_section.hpp"
+
+namespace ferro::app {
+namespace {
+
+constexpr double kMm = 1e-3;
+constexpr double kDeg = M_PI / 180.0;
+/// Generous bounds on coordinates in files [mm]; the dish check is separate.
+constexpr double kCoordMm = 1000.0;
+/// Half a pixel of the paper camera, the blob tracker's typical centre noise.
+constexpr double kDefaultCameraNoiseMm = 0.05;
+
+struct ParsedPath {
+  std::shared_ptr<const mpc::Path> path;
+  bool is_circle = false;
+  Vec2 circle_center = Vec2::Zero();
+};
+
+ParsedPath parsePath(YamlSection s) {
+  const std::string kind = s.choice("kind", {"circle", "line", "polyline"});
+  ParsedPath parsed;
+  std::shared_ptr<const mpc::Path>& path = parsed.path;
+  if (kind == "circle") {
+    const Vec2 center = s.vec2("center_mm", -kCoordMm, kCoordMm) * kMm;
+    parsed.is_circle = true;
+    parsed.circle_center = center;
+    const double radius = s.number("diameter_mm", 1e-3, kCoordMm) * kMm / 2.0;
+    const bool has_omega = s.has("omega_rad_s");
+    const bool has_speed = s.has("speed_mm_s");
+    if (has_omega == has_speed) s.fail("omega_rad_s", "give exactly one of omega_rad_s and speed_mm_s");
+    double omega = 0.0;
+    if (has_omega) {
+      omega = s.number("omega_rad_s", -100.0, 100.0);
+      if (omega == 0.0) s.fail("omega_rad_s", "expected a non-zero rate (its sign is the direction)");
+    } else {
+      const double speed = s.number("speed_mm_s", -1000.0, 1000.0) * kMm;
+      if (speed == 0.0) s.fail("speed_mm_s", "expected a non-zero speed (its sign is the direction)");
+      omega = speed / radius;
+    }
+    const double phase = s.number("phase_deg", -360.0, 360.0, 0.0) * kDeg;
+    const double laps = s.number("laps", 0.0, 1e4, 0.0);
+    path = mpc::makeCircle(center, radius, omega, phase, laps);
+  } else if (kind == "line") {
+    const Vec2 from = s.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
+    const Vec2 to = s.vec2("to_mm", -kCoordMm, kCoordMm) * kMm;
+    if ((to - from).norm() <= 0.0) s.fail("to_mm", "expected a point different from from_mm");
+    path = mpc::makeLine(from, to, s.number("speed_mm_s", 1e-3, 1000.0) * kMm);
+  } else {
+    std::vector<Vec2> points = s.points("points_mm", -kCoordMm, kCoordMm);
+    if (points.size() < 2) s.fail("points_mm", "expected at least two points");
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      if (points[i] == points[i - 1]) s.fail("points_mm", "consecutive points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+    }
+    for (Vec2& p : points) p *= kMm;
+    const double speed = s.number("speed_mm_s", 1e-3, 1000.0) * kMm;
+    path = mpc::makePolyline(points, speed, s.boolean("closed", false));
+  }
+  s.finish();
+  return parsed;
+}
+
+mpc::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path, const Rig& rig) {
+  mpc::DeformationSpec spec;
+  const std::string mode = s.choice("mode", {"none", "radial", "tangential", "fixed"});
+  if (mode == "none") {
+    spec.mode = mpc::DeformationMode::kNone;
+  } else {
+    spec.mode = mode == "radial" ? mpc::DeformationMode::kRadial
+                : mode == "tangential" ? mpc::DeformationMode::kTangential
+                                       : mpc::DeformationMode::kFixed;
+    spec.sigma = s.number("sigma", 1.0, rig.deformation.sigma_max - 1e-6);
+    if (spec.mode == mpc::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
+    if (spec.mode == mpc::DeformationMode::kRadial) {
+      if (!path.is_circle) s.fail("mode", "radial deformation needs a circle path (it points at the centre)");
+      spec.center = path.circle_center;
+    }
+  }
+  s.finish();
+  return spec;
+}
+
+void parsePlant(YamlSection s, Scenario& sc) {
+  PlantSettings& p = sc.plant;
+  p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, 1));
+  sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, kDefaultCameraNoiseMm) * kMm;
+  sc.latency_cycles = s.integer("latency_cycles", 0, 50, 1);
+  const std::vector<int> disabled = s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
+  p.disabled_coils.clear();
+  for (int coil : disabled) p.disabled_coils.push_back(coil - 1);
+  p.saturating_magnetisation = s.boolean("saturating_magnetisation", p.saturating_magnetisation);
+  p.finite_size_force = s.boolean("finite_size_force", p.finite_size_force);
+  p.shape_time_constant_s = s.number("shape_time_constant_ms", 0.0, 1e4, p.shape_time_constant_s * 1e3) * 1e-3;
+  p.axis_time_constant_s = s.number("axis_time_constant_ms", 0.0, 1e4, p.axis_time_constant_s * 1e3) * 1e-3;
+  p.drag_anisotropy_exponent = s.number("drag_anisotropy_exponent", 0.0, 3.0, p.drag_anisotropy_exponent);
+  p.coil_time_constant_s = s.number("coil_time_constant_ms", 0.0, 1e3, p.coil_time_constant_s * 1e3) * 1e-3;
+  p.current_quantum_a = s.number("current_quantum_ma", 0.0, 1e3, p.current_quantum_a * 1e3) * 1e-3;
+  p.calibration_error = s.number("calibration_error", 0.0, 0.5, p.calibration_error);
+  p.ball_friction = s.boolean("ball_friction", p.ball_friction);
+  p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  s.finish();
+}
+
+void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig) {
+  if (p.norm() >= rig.dish_diameter_m / 2.0) {
+    s.fail(key, "expected a point inside the dish (radius " + std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+  }
+}
+
+Scenario parse(YamlSection root, const std::string& label) {
+  Scenario sc;
+  sc.file = label;
+  sc.name = root.text("name");
+  const std::string rig_name = root.text("rig", "paper");
+  try {
+    sc.rig = loadRig(rig_name);
+  } catch (const ConfigError& e) {
+    root.fail("rig", std::string("cannot load the rig: ") + e.what());
+  }
+  sc.duration_s = root.number("duration_s", 1e-3, 1e5);
+  sc.settle_s = root.number("settle_s", 0.0, 1e5, 0.0);
+  if (sc.settle_s >= sc.duration_s) root.fail("settle_s", "expected less than duration_s");
+
+  YamlSection task = root.section("task");
+  const std::string kind = task.choice("kind", {"track", "transport"});
+  sc.task = kind == "track" ? TaskKind::kTrack : TaskKind::kTransport;
+  const ParsedPath path = parsePath(task.section("path"));
+  sc.path = path.path;
+  if (task.has("deformation")) {
+    if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
+    sc.deformation = parseDeformation(task.section("deformation"), path, sc.rig);
+  }
+  task.finish();
+
+  YamlSection initial = root.section("initial");
+  sc.initial_droplet = initial.vec2("droplet_mm", -kCoordMm, kCoordMm) * kMm;
+  requireInDish(initial, "droplet_mm", sc.initial_droplet, sc.rig);
+  if (sc.task == TaskKind::kTransport) {
+    sc.has_ball = true;
+    sc.initial_ball = initial.vec2("ball_mm", -kCoordMm, kCoordMm) * kMm;
+    requireInDish(initial, "ball_mm", sc.initial_ball, sc.rig);
+  } else if (initial.has("ball_mm")) {
+    initial.fail("ball_mm", "only transport tasks have a ball");
+  }
+  initial.finish();
+
+  if (root.has("ball")) {
+    YamlSection ball = root.section("ball");
+    sc.rig.ball.diameter_m = ball.number("diameter_mm", 0.1, 20.0, sc.rig.ball.diameter_m / kMm) * kMm;
+    ball.finish();
+  }
+  // An absent plant section means every knob at its default.
+  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);
+  root.finish();
+  return sc;
+}
+
+}  // namespace
+
+Scenario loadScenario(const std::string& file) { return parse(YamlSection::fromFile(file), file); }
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
+  return parse(YamlSection::fromText(yaml_text, label), label);
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,25 @@
+#pragma once
+// The one error type for bad input files: it names the file, the key and what was expected.
+
+#include <stdexcept>
+#include <string>
+
+namespace ferro {
+
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string file, std::string key, std::string problem)
+      : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key '" + key + "': ") +
+                           problem),
+        file_(std::move(file)),
+        key_(std::move(key)) {}
+
+  const std::string& file() const { return file_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string file_;
+  std::string key_;
+};
+
+}  // namespace ferro

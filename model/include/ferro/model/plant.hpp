@@ -1,0 +1,107 @@
+#pragma once
+// The high-fidelity simulator that stands in for the rig (design §4). It is deliberately richer
+// than the controllers' model; every effect has a knob, documented in docs/plant.md, whose
+// default is what we believe the paper's rig does. A seed makes a run repeatable.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/contact.hpp"
+#include "ferro/model/deformation.hpp"
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro {
+
+struct PlantSettings {
+  std::uint64_t seed = 1;
+  /// Langevin magnetisation M = Ms L(3|B|/B_sat) instead of the linear chi of eq. (1).
+  bool saturating_magnetisation = true;
+  /// Force averaged over the deformed footprint (quadrature points) instead of the centre.
+  bool finite_size_force = true;
+  /// Time constants with which sigma and the long axis follow the field [s]; 0 = instant.
+  double shape_time_constant_s = 0.06;
+  double axis_time_constant_s = 0.04;
+  /// Below this field magnitude the long axis is held where it is [T]: the shape it would align
+  /// is too round for its axis to be seen or torqued.
+  double axis_hold_field_t = 1e-4;
+  /// Drag along the long axis k_d sigma^-e, across it k_d sigma^+e; 0 = isotropic.
+  double drag_anisotropy_exponent = 0.3;
+  /// First-order lag of each coil's current, L/R [s]; 0 = instant.
+  double coil_time_constant_s = 0.005;
+  /// Current resolution of the driver [A]; 0 = continuous.
+  double current_quantum_a = 0.001;
+  /// Standard deviation of each coil's true-vs-nominal strength ratio.
+  double calibration_error = 0.03;
+  /// Rolling friction of the ball (the rig's ball friction_n) on or off.
+  bool ball_friction = true;
+  /// The dish rim (the rig's dish_diameter_m) as a soft wall holding droplet and ball inside.
+  bool dish_wall = true;
+  /// Stiffness of the rim [N/m]; the smoothing length is the ball contact's.
+  double dish_wall_stiffness_n_per_m = 0.2;
+  /// Integration sub-step [s].
+  double substep_s = 5e-4;
+  /// Coils (0-based) that deliver no current whatever they are commanded.
+  std::vector<int> disabled_coils;
+};
+
+struct PlantState {
+  double t_s = 0.0;
+  Vec2 droplet_position = Vec2::Zero();
+  Vec2 droplet_velocity = Vec2::Zero();
+  double droplet_sigma = 1.0;
+  Vec2 droplet_axis = Vec2::UnitX();
+  /// Currents actually flowing in the coils.
+  Currents coil_currents = Currents::Zero();
+  bool has_ball = false;
+  Vec2 ball_position = Vec2::Zero();
+  Vec2 ball_velocity = Vec2::Zero();
+  /// Contact force on the ball at the end of the last step.
+  Vec2 contact_force = Vec2::Zero();
+};
+
+class Plant {
+ public:
+  Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial);
+
+  /// Advances by dt with `command` held at the driver input (clamped to the rig limit).
+  void step(const Currents& command, double dt_s);
+
+  const PlantState& state() const { return state_; }
+  const Rig& rig() const { return rig_; }
+  const PlantSettings& settings() const { return settings_; }
+  /// The true field map (nominal map with this plant's calibration error).
+  const MonopoleFieldMap& trueFieldMap() const { return true_map_; }
+  /// The net magnetic force on the droplet at the current state and coil currents.
+  Vec2 magneticForce() const;
+
+ private:
+  /// `target` is what the driver outputs (clamped, masked, quantised); the coils lag behind it.
+  void substep(const Currents& target, double h);
+  /// The command as the driver delivers it: clamped, zero on disabled coils, quantised.
+  Currents driverOutput(const Currents& command) const;
+  /// Sigma and the long axis relax towards what the field at the centre asks for.
+  void relaxShape(const Vec2& field, double h);
+  Footprint footprint() const;
+  Vec2 magneticForceAt(const Footprint& footprint, const Currents& currents) const;
+  /// Force on a volume fraction at one point: V (M·∇)B with the chosen magnetisation law.
+  Vec2 pointForce(const Vec2& p, const Currents& currents, double volume_fraction) const;
+  /// Rim force on a body at `center` that reaches `extent_m` from it towards the rim.
+  Vec2 wallForce(const Vec2& center, double extent_m) const;
+  /// The ball's over-damped velocity under `force`, less rolling friction.
+  Vec2 ballVelocity(const Vec2& force) const;
+
+  Rig rig_;
+  PlantSettings settings_;
+  MonopoleFieldMap true_map_;
+  DeformationLaw deformation_;
+  ContactSettings contact_;
+  ContactSettings wall_;
+  Currents enabled_ = Currents::Ones();
+  PlantState state_;
+  mutable FieldJet jet_;
+};
+
+}  // namespace ferro

@@ -1,0 +1,63 @@
+#pragma once
+// Strict reading of one YAML mapping: every key read is checked for type and range, and
+// finish() rejects keys nobody asked for, so a misspelt key is an error and never a silent default.
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "ferro/model/types.hpp"
+
+namespace ferro {
+
+class YamlSection {
+ public:
+  /// `file` names the source in messages; `path` is the dotted key of this mapping ("" = root).
+  YamlSection(YAML::Node node, std::string file, std::string path);
+
+  /// Parses a whole file (or, when `text_label` is set, YAML text) into its root section.
+  static YamlSection fromFile(const std::string& file);
+  static YamlSection fromText(const std::string& text, const std::string& label);
+
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key, double min, double max);
+  double number(const std::string& key, double min, double max, double fallback);
+  int integer(const std::string& key, int min, int max);
+  int integer(const std::string& key, int min, int max, int fallback);
+  bool boolean(const std::string& key, bool fallback);
+  std::string text(const std::string& key);
+  std::string text(const std::string& key, const std::string& fallback);
+  /// A string that must be one of `choices`.
+  std::string choice(const std::string& key, const std::vector<std::string>& choices);
+  std::string choice(const std::string& key, const std::vector<std::string>& choices,
+                     const std::string& fallback);
+  Vec2 vec2(const std::string& key, double min, double max);
+  std::vector<double> numbers(const std::string& key, double min, double max);
+  std::vector<int> integers(const std::string& key, int min, int max);
+  std::vector<Vec2> points(const std::string& key, double min, double max);
+
+  /// A nested mapping; `section(key)` requires it, check has() for optional ones.
+  YamlSection section(const std::string& key);
+
+  /// Throws ConfigError naming the first key that was never read.
+  void finish() const;
+
+  const std::string& file() const { return file_; }
+  std::string keyPath(const std::string& key) const;
+  /// Throws a ConfigError for `key` with the given problem.
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+
+ private:
+  YAML::Node require(const std::string& key);
+  double scalarNumber(const YAML::Node& node, const std::string& key, double min, double max) const;
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> read_;
+};
+
+}  // namespace ferro

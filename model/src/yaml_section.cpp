@@ -1,0 +1,198 @@
+#include "ferro/model/yaml_section.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "ferro/model/config_error.hpp"
+
+namespace ferro {
+namespace {
+
+std::string rangeText(double min, double max) {
+  std::ostringstream s;
+  s << "a number in [" << min << ", " << max << "]";
+  return s.str();
+}
+
+std::string describe(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+}  // namespace
+
+YamlSection::YamlSection(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  if (!node_.IsMap()) {
+    throw ConfigError(file_, path_, "expected a mapping of keys, got " + describe(node_));
+  }
+}
+
+YamlSection YamlSection::fromFile(const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(file, "", "cannot open the file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
+  }
+  return YamlSection(root, file, "");
+}
+
+YamlSection YamlSection::fromText(const std::string& text, const std::string& label) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(label, "", std::string("not valid YAML: ") + e.what());
+  }
+  return YamlSection(root, label, "");
+}
+
+std::string YamlSection::keyPath(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void YamlSection::fail(const std::string& key, const std::string& problem) const {
+  throw ConfigError(file_, keyPath(key), problem);
+}
+
+bool YamlSection::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+YAML::Node YamlSection::require(const std::string& key) {
+  read_.insert(key);
+  YAML::Node child = node_[key];
+  if (!child || child.IsNull()) fail(key, "missing; it is required");
+  return child;
+}
+
+double YamlSection::scalarNumber(const YAML::Node& node, const std::string& key, double min,
+                                 double max) const {
+  double value = 0.0;
+  bool ok = node.IsScalar();
+  if (ok) {
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok || !std::isfinite(value)) fail(key, "expected " + rangeText(min, max) + ", got " + describe(node));
+  if (value < min || value > max) {
+    std::ostringstream s;
+    s << "expected " << rangeText(min, max) << ", got " << value;
+    fail(key, s.str());
+  }
+  return value;
+}
+
+double YamlSection::number(const std::string& key, double min, double max) {
+  return scalarNumber(require(key), key, min, max);
+}
+
+double YamlSection::number(const std::string& key, double min, double max, double fallback) {
+  return has(key) ? number(key, min, max) : (read_.insert(key), fallback);
+}
+
+int YamlSection::integer(const std::string& key, int min, int max) {
+  const double value = number(key, min, max);
+  if (value != std::floor(value)) fail(key, "expected a whole number, got " + std::to_string(value));
+  return static_cast<int>(value);
+}
+
+int YamlSection::integer(const std::string& key, int min, int max, int fallback) {
+  return has(key) ? integer(key, min, max) : (read_.insert(key), fallback);
+}
+
+bool YamlSection::boolean(const std::string& key, bool fallback) {
+  if (!has(key)) {
+    read_.insert(key);
+    return fallback;
+  }
+  const YAML::Node node = require(key);
+  try {
+    if (node.IsScalar()) return node.as<bool>();
+  } catch (const YAML::Exception&) {
+  }
+  fail(key, "expected true or false, got " + describe(node));
+}
+
+std::string YamlSection::text(const std::string& key) {
+  const YAML::Node node = require(key);
+  if (!node.IsScalar()) fail(key, "expected a string, got " + describe(node));
+  return node.Scalar();
+}
+
+std::string YamlSection::text(const std::string& key, const std::string& fallback) {
+  return has(key) ? text(key) : (read_.insert(key), fallback);
+}
+
+std::string YamlSection::choice(const std::string& key, const std::vector<std::string>& choices) {
+  const std::string value = text(key);
+  for (const auto& c : choices) {
+    if (c == value) return value;
+  }
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : " | ") + c;
+  fail(key, "expected one of " + list + ", got '" + value + "'");
+}
+
+std::string YamlSection::choice(const std::string& key, const std::vector<std::string>& choices,
+                                const std::string& fallback) {
+  return has(key) ? choice(key, choices) : (read_.insert(key), fallback);
+}
+
+std::vector<double> YamlSection::numbers(const std::string& key, double min, double max) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list of numbers, got " + describe(node));
+  std::vector<double> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    values.push_back(scalarNumber(node[i], key + "[" + std::to_string(i) + "]", min, max));
+  }
+  return values;
+}
+
+std::vector<int> YamlSection::integers(const std::string& key, int min, int max) {
+  std::vector<int> values;
+  const std::vector<double> raw = numbers(key, min, max);
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (raw[i] != std::floor(raw[i])) fail(key + "[" + std::to_string(i) + "]", "expected a whole number");
+    values.push_back(static_cast<int>(raw[i]));
+  }
+  return values;
+}
+
+Vec2 YamlSection::vec2(const std::string& key, double min, double max) {
+  const std::vector<double> v = numbers(key, min, max);
+  if (v.size() != 2) fail(key, "expected a pair [x, y], got " + std::to_string(v.size()) + " numbers");
+  return Vec2(v[0], v[1]);
+}
+
+std::vector<Vec2> YamlSection::points(const std::string& key, double min, double max) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list of [x, y] pairs, got " + describe(node));
+  std::vector<Vec2> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string item = key + "[" + std::to_string(i) + "]";
+    const YAML::Node pair = node[i];
+    if (!pair.IsSequence() || pair.size() != 2) fail(item, "expected a pair [x, y], got " + describe(pair));
+    values.emplace_back(scalarNumber(pair[0], item, min, max), scalarNumber(pair[1], item, min, max));
+  }
+  return values;
+}
+
+YamlSection YamlSection::section(const std::string& key) {
+  return YamlSection(require(key), file_, keyPath(key));
+}
+
+void YamlSection::finish() const {
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    if (read_.count(key) == 0) fail(key, "unknown key");
+  }
+}
+
+}  // namespace ferro

@@ -1,0 +1,35 @@
+#pragma once
+// The interface every controller implements: from the current estimate to coil currents.
+
+#include <string>
+#include <vector>
+
+#include "ferro/model/estimate.hpp"
+#include "ferro/model/types.hpp"
+
+namespace ferro::mpc {
+
+enum class SolveStatus { kOk, kSaturated, kFallback, kTimeout, kFailed, kSafeStop };
+const char* toString(SolveStatus status);
+
+struct Command {
+  /// Currents to apply, always within the rig limit.
+  Currents currents = Currents::Zero();
+  SolveStatus status = SolveStatus::kOk;
+  double solve_ms = 0.0;
+  int iterations = 0;
+  /// Predicted droplet positions over the horizon (empty for controllers that do not predict).
+  std::vector<Vec2> predicted;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// Computes the currents that will take effect at `t_s` from the estimate.
+  virtual const Command& step(const Estimate& estimate, double t_s) = 0;
+  /// Forgets all internal state (integrators, warm starts).
+  virtual void reset() = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace ferro::mpc

@@ -1,0 +1,117 @@
+#pragma once
+// The paper's controller (III.A), faithfully: a PID with integral wind-up limit on the position
+// error gives the desired force; the desired field follows from (sigma, theta); the currents are
+// I = G^+ [F; B] (11); then the 2.5 A limit. With F quadratic in I, scaling all currents by s
+// scales F by s² and B by s, so uniform scaling keeps both directions (default), while
+// per-coil clipping distorts them (kept as an option for comparison).
+
+#include <memory>
+
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/deformation.hpp"
+#include "ferro/model/rig.hpp"
+#include "ferro/mpc/controller.hpp"
+#include "ferro/mpc/reference.hpp"
+
+namespace ferro::mpc {
+
+enum class SaturationPolicy { kScale, kClip };
+
+/// The zero defaults make a controller that does nothing; take the gains from paperPidSettings().
+struct PidSettings {
+  double kp_n_per_m = 0.0;
+  double ki_n_per_m_s = 0.0;
+  double kd_n_s_per_m = 0.0;
+  /// Wind-up limit: |Ki ∫e| never exceeds this force [N]; the accumulated integral is clamped.
+  double integral_limit_n = 0.0;
+  /// Field magnitude used in mode `none`, along the desired force [T]: the force (5) needs a
+  /// field, and G's force rows vanish without one.
+  double free_field_t = 0.0;
+  SaturationPolicy saturation = SaturationPolicy::kScale;
+};
+
+/// How paperPidSettings() derives the gains from the rig physics: the one place the PID is tuned.
+/// With F = Kp e + Ki ∫e + Kd de/dt on (8), the error obeys
+///   e / p_ref = (m s³ + k_d s²) / (m s³ + (k_d + Kd) s² + Kp s + Ki).
+/// Because m / k_d (≈ 12 ms) is far below the loop's time scales, the loop is over-damped and its
+/// dominant pole sits at Kp / (k_d + Kd): that ratio is the bandwidth set here.
+struct PidTuning {
+  /// Kd / k_d: the derivative term doubles the droplet's own damping at the default, which keeps
+  /// the loop over-damped without amplifying camera noise (differenced every cycle) much.
+  double derivative_drag_ratio = 1.0;
+  /// Kp / (k_d + Kd) [rad/s]: well above the paper's 0.2-0.4 rad/s circles, well below the
+  /// 50 Hz cycle, so one or two cycles of latency cost little phase.
+  double bandwidth_rad_s = 4.0;
+  /// Ki / Kp [rad/s]: the integral's corner, a factor four under the bandwidth. On a circle at
+  /// omega it supplies most of the drag force k_d r omega that a P-D loop would leave as lag,
+  /// which at the defaults gives ≈ 0.07 mm (0.2 rad/s) and ≈ 0.25 mm (0.4 rad/s) on the paper's
+  /// 26.4 mm circle in the controller's own model.
+  double integral_corner_rad_s = 1.0;
+  /// Half the ≈ 2e-5 N the rig delivers near the centre at full current, and about the drag force
+  /// of the 0.4 rad/s circle (k_d · 5.3 mm/s) [N].
+  double integral_limit_n = 1e-5;
+  /// σ ≈ 1.6 in mode `none`: enough field for the force rows of G, a mild deformation [T].
+  double free_field_t = 2e-3;
+  SaturationPolicy saturation = SaturationPolicy::kScale;
+};
+
+/// The PID gains for `rig`: Kd = ratio · k_d, Kp = bandwidth · (k_d + Kd), Ki = corner · Kp.
+PidSettings paperPidSettings(const Rig& rig, const PidTuning& tuning = PidTuning{});
+
+/// Enforces |I_i| <= limit by the policy; returns true when the currents had to be limited.
+/// kScale multiplies all currents by limit / max|I_i| (the peak coil lands exactly on the limit);
+/// kClip clips each coil on its own. The currents must be finite.
+bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy policy);
+
+/// One step: e = p_ref(t) - p_est; ∫e by the rectangle rule over the measured step, clamped so
+/// that |Ki ∫e| <= integral_limit_n; de/dt by backward difference (0 on the first step and
+/// whenever t does not advance); F_d = Kp e + Ki ∫e + Kd de/dt. Desired field: with a
+/// deformation reference |B_d| = fieldForSigma(sigma) along the reference axis, in mode `none`
+/// |B_d| = free_field_t along F_d (along the previous field's axis, then the droplet's measured
+/// axis, when F_d is zero). As F is quadratic in I, (B_d, I) and (-B_d, -I) give the same force,
+/// so the sign of B_d is the one nearer the previous desired field (nearer F_d on the first step
+/// or after a safe stop): the currents do not flip from cycle to cycle. The field map's jet at the
+/// estimate gives G (10) and I = G^+ [F_d; B_d] (11) by SVD (the minimum-norm solution), then
+/// the rig's current limit. A lost estimate, a position outside the field map, or anything
+/// non-finite gives zero currents and kSafeStop, and leaves the integrator and derivative
+/// memory as they were. No heap allocation after construction.
+class PidBaseline final : public Controller {
+ public:
+  /// Throws std::invalid_argument for negative or non-finite settings, a deformation sigma the
+  /// rig cannot produce or that needs no field (sigma must lie in (1, sigma_max)), or mode `none`
+  /// with free_field_t <= 0. `controller_map` must outlive the controller.
+  PidBaseline(const Rig& rig, const FieldMap& controller_map, Reference reference,
+              const PidSettings& settings);
+
+  const Command& step(const Estimate& estimate, double t_s) override;
+  void reset() override;
+  std::string name() const override { return "pid"; }
+
+  /// The desired force and field of the last step [N], [T] (before the current limit); zero
+  /// after a safe stop or reset.
+  const Vec2& desiredForce() const { return desired_force_; }
+  const Vec2& desiredField() const { return desired_field_; }
+
+ private:
+  /// Computes the command; false when the controller must stop safely instead.
+  bool control(const Estimate& estimate, double t_s);
+  Vec2 desiredFieldFor(const ReferenceSample& reference, const Vec2& force,
+                       const Estimate& estimate) const;
+  void safeStop();
+
+  Rig rig_;
+  Actuation actuation_;
+  DeformationLaw deformation_;
+  Reference reference_;
+  PidSettings settings_;
+  Vec2 integral_ = Vec2::Zero();
+  Vec2 previous_error_ = Vec2::Zero();
+  double previous_t_ = 0.0;
+  bool first_ = true;
+  Vec2 desired_force_ = Vec2::Zero();
+  Vec2 desired_field_ = Vec2::Zero();
+  FieldJet jet_;
+  Command command_;
+};
+
+}  // namespace ferro::mpc

@@ -1,0 +1,25 @@
+#include "ferro/mpc/controller.hpp"
+
+namespace ferro::mpc {
+
+// These strings are the `status` column of log.csv; keep them stable.
+const char* toString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kOk:
+      return "ok";
+    case SolveStatus::kSaturated:
+      return "saturated";
+    case SolveStatus::kFallback:
+      return "fallback";
+    case SolveStatus::kTimeout:
+      return "timeout";
+    case SolveStatus::kFailed:
+      return "failed";
+    case SolveStatus::kSafeStop:
+      return "safe_stop";
+  }
+  // Only reachable through a value cast from outside the enumeration.
+  return "unknown";
+}
+
+}  // namespace ferro::mpc

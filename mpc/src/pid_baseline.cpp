@@ -1,0 +1,187 @@
+#include "ferro/mpc/pid_baseline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include <Eigen/SVD>
+
+namespace ferro::mpc {
+
+namespace {
+
+using Demand = Eigen::Matrix<double, 4, 1>;
+
+void requireNonNegative(const char* name, double value) {
+  if (!(value >= 0.0) || !std::isfinite(value)) {
+    std::ostringstream message;
+    message << "PidBaseline: " << name << " must be finite and >= 0 (got " << value << ")";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+}  // namespace
+
+PidSettings paperPidSettings(const Rig& rig, const PidTuning& tuning) {
+  const double drag = rig.droplet.drag_n_s_per_m;
+  PidSettings s;
+  s.kd_n_s_per_m = tuning.derivative_drag_ratio * drag;
+  s.kp_n_per_m = tuning.bandwidth_rad_s * (drag + s.kd_n_s_per_m);
+  s.ki_n_per_m_s = tuning.integral_corner_rad_s * s.kp_n_per_m;
+  s.integral_limit_n = tuning.integral_limit_n;
+  s.free_field_t = tuning.free_field_t;
+  s.saturation = tuning.saturation;
+  return s;
+}
+
+bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy policy) {
+  Eigen::Index peak_coil = 0;
+  const double peak = currents.cwiseAbs().maxCoeff(&peak_coil);
+  if (!(peak > limit_a)) return false;
+  if (policy == SaturationPolicy::kScale) {
+    currents *= limit_a / peak;
+    // The product can land an ulp above the limit; the peak coil belongs exactly on it.
+    currents(peak_coil) = std::copysign(limit_a, currents(peak_coil));
+  }
+  // For kScale this only removes rounding excess from coils that tied with the peak.
+  currents = currents.cwiseMax(-limit_a).cwiseMin(limit_a);
+  return true;
+}
+
+PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, Reference reference,
+                         const PidSettings& settings)
+    : rig_(rig),
+      actuation_(controller_map, rig.droplet.forceCoefficient()),
+      deformation_(rig.deformation),
+      reference_(std::move(reference)),
+      settings_(settings) {
+  requireNonNegative("kp_n_per_m", settings_.kp_n_per_m);
+  requireNonNegative("ki_n_per_m_s", settings_.ki_n_per_m_s);
+  requireNonNegative("kd_n_s_per_m", settings_.kd_n_s_per_m);
+  requireNonNegative("integral_limit_n", settings_.integral_limit_n);
+  requireNonNegative("free_field_t", settings_.free_field_t);
+  if (!(rig_.coils.max_current_a > 0.0)) {
+    throw std::invalid_argument("PidBaseline: the rig's max_current_a must be > 0");
+  }
+  const DeformationSpec& spec = reference_.deformation();
+  if (spec.mode == DeformationMode::kNone) {
+    if (!(settings_.free_field_t > 0.0)) {
+      throw std::invalid_argument(
+          "PidBaseline: free_field_t must be > 0 in deformation mode none: without a field the "
+          "droplet feels no force");
+    }
+  } else if (!(spec.sigma > 1.0 && spec.sigma < deformation_.sigmaMax())) {
+    std::ostringstream message;
+    message << "PidBaseline: deformation sigma must lie in (1, " << deformation_.sigmaMax()
+            << ") for this rig (got " << spec.sigma
+            << "); sigma = 1 needs zero field, which leaves no force";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+const Command& PidBaseline::step(const Estimate& estimate, double t_s) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!control(estimate, t_s)) safeStop();
+  command_.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return command_;
+}
+
+bool PidBaseline::control(const Estimate& estimate, double t_s) {
+  const Vec2& position = estimate.droplet_position;
+  if (estimate.lost || !std::isfinite(t_s) || !position.allFinite()) return false;
+  // A calibrated map extrapolates badly: acting on a G we know to be wrong is worse than stopping.
+  if (!actuation_.map().contains(position)) return false;
+
+  const ReferenceSample reference = reference_.sample(t_s);
+  const Vec2 error = reference.path.position - position;
+
+  // State is computed in locals and committed only once the whole step is known to be sound.
+  const double dt = first_ ? 0.0 : t_s - previous_t_;
+  Vec2 integral = integral_;
+  Vec2 derivative = Vec2::Zero();
+  if (dt > 0.0) {
+    integral += error * dt;
+    derivative = (error - previous_error_) / dt;
+  }
+  Vec2 integral_force = settings_.ki_n_per_m_s * integral;
+  const double integral_norm = integral_force.norm();
+  if (integral_norm > settings_.integral_limit_n) {
+    // Clamping the accumulator, not just the term, is what stops the wind-up.
+    integral *= settings_.integral_limit_n / integral_norm;
+    integral_force = settings_.ki_n_per_m_s * integral;
+  }
+  const Vec2 force =
+      settings_.kp_n_per_m * error + integral_force + settings_.kd_n_s_per_m * derivative;
+  const Vec2 field = desiredFieldFor(reference, force, estimate);
+
+  actuation_.map().evaluate(position, 1, jet_);
+  const GMatrix g = actuation_.gMatrix(jet_, field);
+  Demand demand;
+  demand << force, field;
+  // A non-finite reference or jet (e.g. at a coil's source) must not reach the SVD.
+  if (!g.allFinite() || !demand.allFinite()) return false;
+  // Fixed-size JacobiSVD works on the stack; its solve() is the minimum-norm least-squares
+  // solution, i.e. the pseudo-inverse of (11) also when G loses rank.
+  const Eigen::JacobiSVD<GMatrix> svd(g, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Currents currents = svd.solve(demand);
+  if (!currents.allFinite()) return false;
+
+  const bool limited = applyCurrentLimit(currents, rig_.coils.max_current_a, settings_.saturation);
+  command_.currents = currents;
+  command_.status = limited ? SolveStatus::kSaturated : SolveStatus::kOk;
+  integral_ = integral;
+  previous_error_ = error;
+  previous_t_ = t_s;
+  first_ = false;
+  desired_force_ = force;
+  desired_field_ = field;
+  return true;
+}
+
+Vec2 PidBaseline::desiredFieldFor(const ReferenceSample& reference, const Vec2& force,
+                                  const Estimate& estimate) const {
+  const bool have_previous = desired_field_.squaredNorm() > 0.0;
+  Vec2 axis;
+  double magnitude = 0.0;
+  if (reference.has_deformation) {
+    axis = reference.axis;
+    magnitude = deformation_.fieldForSigma(reference.sigma);
+  } else {
+    magnitude = settings_.free_field_t;
+    if (force.squaredNorm() > 0.0) {
+      axis = force.normalized();
+    } else if (have_previous) {
+      axis = desired_field_.normalized();
+    } else {
+      axis = estimate.droplet_axis.normalized();
+    }
+  }
+  const Vec2& sign_hint = have_previous ? desired_field_ : force;
+  if (axis.dot(sign_hint) < 0.0) axis = -axis;
+  return magnitude * axis;
+}
+
+void PidBaseline::safeStop() {
+  command_.currents.setZero();
+  command_.status = SolveStatus::kSafeStop;
+  // With the coils off there is no field whose sign must be kept.
+  desired_force_.setZero();
+  desired_field_.setZero();
+}
+
+void PidBaseline::reset() {
+  integral_.setZero();
+  previous_error_.setZero();
+  previous_t_ = 0.0;
+  first_ = true;
+  desired_force_.setZero();
+  desired_field_.setZero();
+  command_.currents.setZero();
+  command_.status = SolveStatus::kOk;
+  command_.solve_ms = 0.0;
+}
+
+}  // namespace ferro::mpc

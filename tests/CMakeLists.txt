@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per module: tests/<module>/*_test.cpp -> ferro_<module>_tests.
+function(ferro_test_suite module)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(ferro_${module}_tests ${sources})
+  target_link_libraries(ferro_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(ferro_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(ferro_${module}_tests PRIVATE
+    FERRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FERRO_BINARY="$<TARGET_FILE:ferro>")
+  gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+ferro_test_suite(model ferro_model)
+ferro_test_suite(mpc ferro_mpc)
+ferro_test_suite(app ferro_app)
+# The command-line tests run the real program.
+add_dependencies(ferro_app_tests ferro)

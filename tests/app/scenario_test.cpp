@@ -1,0 +1,119 @@
+// Scenario files: the shipped paper scenarios load, and bad ones are rejected naming file and key.
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "ferro/app/scenario.hpp"
+#include "ferro/model/config_error.hpp"
+
+namespace ferro::app {
+namespace {
+
+const char* const kGood = R"(name: t
+rig: paper
+duration_s: 4
+settle_s: 1
+task:
+  kind: track
+  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}
+  deformation: {mode: tangential, sigma: 1.8}
+initial: {droplet_mm: [13.2, 0]}
+plant: {seed: 7, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: [2]}
+)";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
+TEST(ScenarioTest, ParsesEveryField) {
+  const Scenario s = parseScenario(kGood, "good.yaml");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_DOUBLE_EQ(s.duration_s, 4.0);
+  EXPECT_DOUBLE_EQ(s.settle_s, 1.0);
+  EXPECT_EQ(s.task, TaskKind::kTrack);
+  EXPECT_EQ(s.deformation.mode, mpc::DeformationMode::kTangential);
+  EXPECT_DOUBLE_EQ(s.deformation.sigma, 1.8);
+  EXPECT_NEAR(s.path->sample(0.0).position.x(), 0.0132, 1e-12);
+  EXPECT_NEAR(s.initial_droplet.x(), 0.0132, 1e-12);
+  EXPECT_EQ(s.plant.seed, 7u);
+  EXPECT_NEAR(s.camera_noise_m, 5e-5, 1e-15);
+  ASSERT_EQ(s.plant.disabled_coils.size(), 1u);
+  EXPECT_EQ(s.plant.disabled_coils[0], 1);  // coil 2 in the file is index 1
+}
+
+TEST(ScenarioTest, AllShippedScenariosLoad) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(FERRO_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(loadScenario(entry.path().string())) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 6);
+}
+
+struct BadScenario {
+  std::string from, to, key, expected;
+};
+
+class BadScenarioTest : public ::testing::TestWithParam<BadScenario> {};
+
+TEST_P(BadScenarioTest, IsRejectedNamingFileAndKey) {
+  const BadScenario& bad = GetParam();
+  try {
+    parseScenario(replace(kGood, bad.from, bad.to), "bad.yaml");
+    FAIL() << "accepted " << bad.to;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "bad.yaml");
+    EXPECT_EQ(e.key(), bad.key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(bad.expected), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, BadScenarioTest,
+    ::testing::Values(
+        BadScenario{"duration_s: 4", "duration_s: 4\ncolour: red", "colour", "unknown key"},
+        BadScenario{"duration_s: 4", "duration_s: four", "duration_s", "expected a number"},
+        BadScenario{"duration_s: 4", "duration_s: -1", "duration_s", "expected a number in"},
+        BadScenario{"settle_s: 1", "settle_s: 5", "settle_s", "less than duration_s"},
+        BadScenario{"rig: paper", "rig: nosuchrig", "rig", "cannot load the rig"},
+        BadScenario{"kind: track", "kind: dance", "task.kind", "track | transport"},
+        BadScenario{"kind: circle", "kind: spiral", "task.path.kind", "circle | line | polyline"},
+        BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0.2, speed_mm_s: 2}", "task.path.omega_rad_s", "exactly one"},
+        BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0}", "task.path.omega_rad_s", "non-zero"},
+        BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diameter_mm", "missing"},
+        BadScenario{"mode: tangential", "mode: sideways", "task.deformation.mode", "none | radial"},
+        BadScenario{"sigma: 1.8", "sigma: 9", "task.deformation.sigma", "expected a number in"},
+        BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [50, 0]", "initial.droplet_mm", "inside the dish"},
+        BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
+        BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]", "expected a number in [1, 5]"},
+        BadScenario{"latency_cycles: 1", "latency_cycles: 1.5", "plant.latency_cycles", "whole number"},
+        BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key"}));
+
+TEST(ScenarioTest, RadialDeformationNeedsACircle) {
+  const std::string text = replace(replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                                           "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 2}"),
+                                   "mode: tangential", "mode: radial");
+  try {
+    parseScenario(text, "radial.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "task.deformation.mode");
+  }
+}
+
+TEST(ScenarioTest, MissingFileIsAClearError) {
+  try {
+    loadScenario("/nonexistent/scenario.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ferro::app

@@ -1,0 +1,122 @@
+// End to end: a short paper scenario with the PID baseline on the simulated rig.
+
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "app/test_support.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/app/simulation.hpp"
+
+namespace ferro::app {
+namespace {
+
+const char* const kShortCircle = R"(name: short-circle
+rig: paper
+duration_s: 8
+settle_s: 2
+task:
+  kind: track
+  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}
+  deformation: {mode: %MODE%}
+initial: {droplet_mm: [13.2, 0]}
+plant: {seed: 3, camera_noise_mm: 0.05, latency_cycles: 1}
+)";
+
+Scenario shortCircle(const std::string& mode) {
+  std::string text = kShortCircle;
+  text.replace(text.find("%MODE%"), 6, mode);
+  return parseScenario(text, "short-circle.yaml");
+}
+
+nlohmann::json run(const Scenario& scenario, const std::string& dir) {
+  SimulationOptions options;
+  options.controller = "pid";
+  options.out_dir = testing::freshDir(dir).string();
+  return runSimulation(scenario, options);
+}
+
+TEST(SimulationTest, PidFollowsTheShortPaperCircleWithBoundedError) {
+  const nlohmann::json s = run(shortCircle("none"), "sim_none");
+  EXPECT_EQ(s["cycles"], 400);
+  EXPECT_LT(s["droplet_error_mm"]["rms"].get<double>(), 1.0);
+  EXPECT_LT(s["droplet_error_mm"]["max"].get<double>(), 2.0);
+  EXPECT_LE(s["max_abs_current_a"].get<double>(), 2.5 + 1e-12);
+  EXPECT_GT(s["mean_power_w"].get<double>(), 0.0);
+  EXPECT_TRUE(s["angle_error_deg"]["rms"].is_null());
+}
+
+TEST(SimulationTest, WithDeformationTheAngleIsTrackedToo) {
+  const nlohmann::json s = run(shortCircle("tangential, sigma: 1.8"), "sim_tangential");
+  EXPECT_LT(s["droplet_error_mm"]["rms"].get<double>(), 1.5);
+  ASSERT_FALSE(s["angle_error_deg"]["rms"].is_null());
+  EXPECT_LT(s["angle_error_deg"]["rms"].get<double>(), 15.0);
+}
+
+TEST(SimulationTest, SummaryHasEveryKeyOfTheContract) {
+  const nlohmann::json s = run(shortCircle("none"), "sim_keys");
+  for (const char* key : {"scenario", "controller", "seed", "duration_s", "cycles", "droplet_error_mm", "angle_error_deg",
+                          "ball_error_mm", "ball_progress", "completed", "time_to_complete_s", "ball_speed_mm_s",
+                          "max_abs_current_a", "mean_power_w", "max_power_w", "solve_ms", "cycle_ms",
+                          "deadline_misses", "fallbacks", "tracker_lost_cycles"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  for (const char* key : {"rms", "p95", "max"}) {
+    EXPECT_TRUE(s["droplet_error_mm"].contains(key));
+    EXPECT_TRUE(s["ball_error_mm"][key].is_null());  // no ball in a track task
+  }
+  for (const char* key : {"p50", "p99", "max"}) {
+    EXPECT_TRUE(s["solve_ms"][key].is_number());
+    EXPECT_TRUE(s["cycle_ms"][key].is_number());
+  }
+  EXPECT_TRUE(s["completed"].is_null());
+  EXPECT_EQ(s["controller"], "pid");
+  EXPECT_EQ(s["scenario"], "short-circle");
+  EXPECT_EQ(s["seed"], 3);
+  // The file on disk is the same summary.
+  std::ifstream file(std::filesystem::temp_directory_path() / "ferro_test_sim_keys" / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(file), s);
+}
+
+TEST(SimulationTest, LogHasTheContractColumnsAndOneRowPerCycle) {
+  run(shortCircle("none"), "sim_log");
+  std::ifstream log(std::filesystem::temp_directory_path() / "ferro_test_sim_log" / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header.rfind("t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,"
+                         "ball_y_mm,ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status",
+                         0),
+            0u)
+      << header;
+  int rows = 0;
+  std::string line, last;
+  while (std::getline(log, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, 400);
+  EXPECT_EQ(last.rfind("7.98", 0), 0u) << last;
+}
+
+TEST(SimulationTest, SameSeedSameRunDifferentSeedDifferentRun) {
+  Scenario a = shortCircle("none");
+  const double e1 = run(a, "sim_seed_a")["droplet_error_mm"]["rms"];
+  const double e2 = run(a, "sim_seed_b")["droplet_error_mm"]["rms"];
+  a.plant.seed = 99;
+  const double e3 = run(a, "sim_seed_c")["droplet_error_mm"]["rms"];
+  EXPECT_EQ(e1, e2);
+  EXPECT_NE(e1, e3);
+}
+
+TEST(SimulationTest, ADisabledCoilDeliversNothingAndTheLoopStillRuns) {
+  Scenario s = shortCircle("none");
+  s.plant.disabled_coils = {0};
+  const nlohmann::json summary = run(s, "sim_disabled");
+  EXPECT_EQ(summary["cycles"], 400);
+  EXPECT_TRUE(summary["droplet_error_mm"]["rms"].is_number());
+}
+
+}  // namespace
+}  // namespace ferro::app

@@ -1,0 +1,43 @@
+#pragma once
+// Helpers shared by the app tests: temporary directories and running the real `ferro` program.
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace ferro::app::testing {
+
+inline std::filesystem::path freshDir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("ferro_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string writeFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+/// Runs `ferro ARGS` and collects its exit code and output.
+inline ProcessResult runFerro(const std::string& args) {
+  ProcessResult result;
+  const std::string command = std::string(FERRO_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) result.output += buffer.data();
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+}  // namespace ferro::app::testing
