@@ -100,7 +100,11 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.coil_time_constant_s = s.number("coil_time_constant_ms", 0.0, 1e3, p.coil_time_constant_s * 1e3) * 1e-3;
   p.current_quantum_a = s.number("current_quantum_ma", 0.0, 1e3, p.current_quantum_a * 1e3) * 1e-3;
   p.calibration_error = s.number("calibration_error", 0.0, 0.5, p.calibration_error);
+  p.axis_hold_field_t = s.number("axis_hold_field_mt", 0.0, 10.0, p.axis_hold_field_t * 1e3) * 1e-3;
   p.ball_friction = s.boolean("ball_friction", p.ball_friction);
+  p.ball_friction_width = s.number("ball_friction_width", 1e-3, 10.0, p.ball_friction_width);
+  p.dish_wall = s.boolean("dish_wall", p.dish_wall);
+  p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
   s.finish();
 }

@@ -6,12 +6,7 @@
 
 namespace ferro {
 
-namespace {
-
-/// log(1 + e^z) without overflow for large z or loss of the tail for very negative z.
 double softplus(double z) { return std::max(z, 0.0) + std::log1p(std::exp(-std::abs(z))); }
-
-}  // namespace
 
 double contactNormalForce(double gap_m, const ContactSettings& settings) {
   const double s = settings.smoothing_m;

@@ -95,6 +95,7 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requireNonNegative(s.current_quantum_a, "settings.current_quantum_a");
   requireNonNegative(s.calibration_error, "settings.calibration_error");
   requireNonNegative(s.dish_wall_stiffness_n_per_m, "settings.dish_wall_stiffness_n_per_m");
+  requirePositive(s.ball_friction_width, "settings.ball_friction_width");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject("settings.disabled_coils: coil index " + std::to_string(coil) +
@@ -318,9 +319,12 @@ Vec2 Plant::ballVelocity(const Vec2& force) const {
   const double magnitude = force.norm();
   if (friction <= 0.0) return force / drag;
   if (magnitude <= 0.0) return Vec2::Zero();
-  // |f| - F tanh(|f|/F) is a smooth max(0, |f| - F) with no width of its own: it is |f| - F
-  // well above the friction and only |f|³/(3F²) below it, so an untouched ball stays put.
-  const double driving = std::max(0.0, magnitude - friction * std::tanh(magnitude / friction));
+  // A softplus of width w shifted to vanish at |f| = 0: a smooth max(0, |f| - F) that is
+  // |f| - F above the friction, creeps only ~ w e^(-F/w) below it and leaves an untouched ball
+  // exactly where it is.
+  const double w = settings_.ball_friction_width * friction;
+  const double driving =
+      std::max(0.0, w * (softplus((magnitude - friction) / w) - softplus(-friction / w)));
   return (driving / (magnitude * drag)) * force;
 }
 

@@ -1,6 +1,7 @@
 #include "ferro/mpc/pid_baseline.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -36,11 +37,24 @@ PidSettings paperPidSettings(const Rig& rig, const PidTuning& tuning) {
   return s;
 }
 
+double feasibleForceFraction(const Currents& force_part, const Currents& field_part, double limit_a) {
+  double fraction = 1.0;
+  for (int i = 0; i < kNumCoils; ++i) {
+    const double a = force_part(i);
+    const double c = field_part(i);
+    if (std::abs(c) > limit_a) return 0.0;
+    // The coil reaches the limit on the side its force part pushes towards.
+    if (a > 0.0) fraction = std::min(fraction, (limit_a - c) / a);
+    if (a < 0.0) fraction = std::min(fraction, (-limit_a - c) / a);
+  }
+  return std::max(fraction, 0.0);
+}
+
 bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy policy) {
   Eigen::Index peak_coil = 0;
   const double peak = currents.cwiseAbs().maxCoeff(&peak_coil);
   if (!(peak > limit_a)) return false;
-  if (policy == SaturationPolicy::kScale) {
+  if (policy != SaturationPolicy::kClip) {
     currents *= limit_a / peak;
     // The product can land an ulp above the limit; the peak coil belongs exactly on it.
     currents(peak_coil) = std::copysign(limit_a, currents(peak_coil));
@@ -119,17 +133,32 @@ bool PidBaseline::control(const Estimate& estimate, double t_s) {
 
   actuation_.map().evaluate(position, 1, jet_);
   const GMatrix g = actuation_.gMatrix(jet_, field);
-  Demand demand;
-  demand << force, field;
   // A non-finite reference or jet (e.g. at a coil's source) must not reach the SVD.
-  if (!g.allFinite() || !demand.allFinite()) return false;
+  if (!g.allFinite() || !force.allFinite() || !field.allFinite()) return false;
   // Fixed-size JacobiSVD works on the stack; its solve() is the minimum-norm least-squares
-  // solution, i.e. the pseudo-inverse of (11) also when G loses rank.
+  // solution, i.e. the pseudo-inverse of (11) also when G loses rank. (11) is linear in the
+  // demand, so the currents split into a force part and a field part.
   const Eigen::JacobiSVD<GMatrix> svd(g, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Currents currents = svd.solve(demand);
-  if (!currents.allFinite()) return false;
+  Demand force_demand = Demand::Zero();
+  force_demand.head<2>() = force;
+  Demand field_demand = Demand::Zero();
+  field_demand.tail<2>() = field;
+  const Currents force_part = svd.solve(force_demand);
+  const Currents field_part = svd.solve(field_demand);
+  if (!force_part.allFinite() || !field_part.allFinite()) return false;
 
-  const bool limited = applyCurrentLimit(currents, rig_.coils.max_current_a, settings_.saturation);
+  const double limit = rig_.coils.max_current_a;
+  Currents currents = force_part + field_part;
+  bool limited = false;
+  if (settings_.saturation == SaturationPolicy::kReduceForce) {
+    const double fraction = feasibleForceFraction(force_part, field_part, limit);
+    currents = fraction * force_part + field_part;
+    // Only a field the coils cannot make alone, or rounding, is left for the limit here.
+    const bool field_limited = applyCurrentLimit(currents, limit, SaturationPolicy::kScale);
+    limited = fraction < 1.0 || field_limited;
+  } else {
+    limited = applyCurrentLimit(currents, limit, settings_.saturation);
+  }
   command_.currents = currents;
   command_.status = limited ? SolveStatus::kSaturated : SolveStatus::kOk;
   integral_ = integral;

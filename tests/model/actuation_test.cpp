@@ -156,3 +156,27 @@ TEST_F(ActuationTest, RotatingTheRigBy72DegreesPermutesTheCoilsInTheForce) {
 
 }  // namespace
 }  // namespace ferro
+
+namespace ferro {
+namespace {
+
+// docs/rig.md chooses k_d from this number: the best ±2.5 A pattern at the centre.
+TEST(ActuationPhysicsTest, BestFullCurrentPatternAtCentreGivesAbout28MicroNewton) {
+  const Rig rig = loadRig("paper");
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  const Actuation actuation(map, rig.droplet.forceCoefficient());
+  ActuationData data;
+  double best = 0.0;
+  // Search the 3^5 patterns of {-2.5, 0, 2.5} A.
+  for (int m = 0; m < 243; ++m) {
+    Currents c;
+    for (int i = 0, x = m; i < kNumCoils; ++i, x /= 3) c(i) = 2.5 * ((x % 3) - 1);
+    actuation.evaluate(Vec2::Zero(), c, 0, data);
+    best = std::max(best, data.force.x());
+  }
+  EXPECT_NEAR(best, 2.8e-5, 0.1e-5);
+  EXPECT_NEAR(best / rig.droplet.drag_n_s_per_m, 0.0186, 0.001);  // ≈ 19 mm/s terminal speed
+}
+
+}  // namespace
+}  // namespace ferro

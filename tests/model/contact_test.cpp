@@ -63,10 +63,13 @@ TEST(Contact, ForceGrowsWithPenetration) {
     EXPECT_GT(r.force_on_ball.norm(), previous) << depth;
     previous = r.force_on_ball.norm();
   }
-  // Deep in, the force is the stiffness times the penetration (the softplus's offset is gone).
+  // Deep in, the force is the stiffness times the penetration; the softplus adds only
+  // stiffness s e^(-penetration/s).
   const Vec2 deep = point + (kBallRadius - 0.5e-3) * normal;
   const ContactResult r = contactForce(f, deep, kBallRadius, settings());
-  EXPECT_NEAR(r.force_on_ball.norm(), settings().stiffness_n_per_m * -r.gap_m, 1e-12);
+  const ContactSettings c = settings();
+  EXPECT_NEAR(r.force_on_ball.norm(), c.stiffness_n_per_m * -r.gap_m,
+              1.01 * c.stiffness_n_per_m * c.smoothing_m * std::exp(r.gap_m / c.smoothing_m));
   EXPECT_NEAR(r.gap_m, -0.5e-3, 0.05e-3);
 }
 

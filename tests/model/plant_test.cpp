@@ -87,22 +87,24 @@ TEST(Plant, IdealTrajectoryMatchesDropletDynamics) {
   command << 0.4, -1.5, 2.2, 0.0, 1.1;
   ActuationData data;
   const int substeps = static_cast<int>(std::lround(rig.cycle_s / settings.substep_s));
-  for (int cycle = 0; cycle < 100; ++cycle) {
+  const int cycles = 50;  // ≈ 1 s: well inside the dish, before the pull towards coil 3 runs away
+  for (int cycle = 0; cycle < cycles; ++cycle) {
     plant.step(command, rig.cycle_s);
     for (int k = 0; k < substeps; ++k) {
       actuation.evaluate(reference.position, command, 0, data);
       reference = dynamics.step(reference, data.force, settings.substep_s);
     }
-    ASSERT_NEAR((plant.state().droplet_position - reference.position).norm(), 0.0, 1e-12) << cycle;
-    ASSERT_NEAR((plant.state().droplet_velocity - reference.velocity).norm(), 0.0, 1e-12) << cycle;
+    ASSERT_NEAR((plant.state().droplet_position - reference.position).norm(), 0.0, 1e-15) << cycle;
+    ASSERT_NEAR((plant.state().droplet_velocity - reference.velocity).norm(), 0.0, 1e-13) << cycle;
   }
-  EXPECT_GT((reference.position - initial.droplet_position).norm(), 2e-3);
+  EXPECT_GT((reference.position - initial.droplet_position).norm(), 1e-2);
+  EXPECT_LT(reference.position.norm(), 0.03);
   EXPECT_EQ(plant.state().coil_currents, command);
   // Instant shape: the law at the field the droplet sat in at the start of the last sub-step.
   actuation.evaluate(plant.state().droplet_position, command, 0, data);
   EXPECT_NEAR(plant.state().droplet_sigma, law.sigma(data.b.norm()), 1e-3);
   EXPECT_NEAR(std::abs(plant.state().droplet_axis.dot(data.b.normalized())), 1.0, 1e-6);
-  EXPECT_NEAR(plant.state().t_s, 100 * rig.cycle_s, 1e-12);
+  EXPECT_NEAR(plant.state().t_s, cycles * rig.cycle_s, 1e-12);
 }
 
 TEST(Plant, SingleCoilPullsTheDropletTowardsIt) {
@@ -164,7 +166,8 @@ TEST(Plant, FiniteSizeForceIsTheFootprintAverage) {
   const Vec2 point = Plant(rig, idealSettings(), initial).magneticForce();
 
   // Midpoint rule in polar coordinates over the ellipse, fine enough to be the reference.
-  const Actuation actuation(MonopoleFieldMap::fromRig(rig), rig.droplet.forceCoefficient());
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  const Actuation actuation(map, rig.droplet.forceCoefficient());
   const Footprint f = Footprint::fromSigma(initial.droplet_position, initial.droplet_axis,
                                            initial.droplet_sigma, rig.droplet.footprint_radius_m);
   const Vec2 across(-f.axis.y(), f.axis.x());
@@ -252,7 +255,7 @@ TEST(Plant, CommandIsClampedAndQuantised) {
   // A quantum that does not divide the limit: the output stays on a level inside the limit.
   settings.current_quantum_a = 0.7;
   Plant coarse(rig, settings, at(Vec2::Zero()));
-  command << 2.5, -2.5, 1.0, 0.36, -0.34;
+  command << 2.5, -2.5, 1.1, 0.36, -0.34;
   coarse.step(command, 1e-4);
   expected << 2.1, -2.1, 1.4, 0.7, 0.0;
   for (int i = 0; i < kNumCoils; ++i) {
@@ -324,7 +327,7 @@ TEST(Plant, SeedDrawsTheCalibrationGains) {
 
 TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
   Rig rig = paperRig();
-  rig.droplet.drag_n_s_per_m = 1e3;  // hold the droplet in place: only the shape moves
+  rig.droplet.drag_n_s_per_m = 1e6;  // hold the droplet in place: only the shape moves
   PlantSettings settings = idealSettings();
   settings.shape_time_constant_s = 0.06;
   Plant plant(rig, settings, at(Vec2::Zero()));
@@ -337,7 +340,7 @@ TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
 
 TEST(Plant, AxisTurnsTheShortWayAndNeverFlips) {
   Rig rig = paperRig();
-  rig.droplet.drag_n_s_per_m = 1e3;
+  rig.droplet.drag_n_s_per_m = 1e6;
   PlantSettings settings = idealSettings();
   settings.axis_time_constant_s = 0.04;
   const double deg = M_PI / 180.0;
@@ -432,21 +435,38 @@ TEST(Plant, BallStaysWhenNotTouched) {
 
 TEST(Plant, FrictionHoldsABallUnderASmallForce) {
   Rig rig = paperRig();
-  rig.ball.friction_n = 1e-6;
+  rig.ball.friction_n = 2e-6;
   PlantState initial = at(Vec2::Zero());
   initial.has_ball = true;
-  // Just touching a round droplet: the contact force is ≈ 0.7 nN, far below the friction.
+  // Just touching a round droplet: the contact force is k s ln 2 ≈ 0.7 µN, a third of friction.
   initial.ball_position = Vec2(rig.droplet.footprint_radius_m + 0.5 * rig.ball.diameter_m, 0.0);
   PlantSettings settings;
   Plant held(rig, settings, initial);
   settings.ball_friction = false;
-  Plant free(rig, settings, initial);
+  Plant loose(rig, settings, initial);
   held.step(Currents::Zero(), rig.cycle_s);
-  free.step(Currents::Zero(), rig.cycle_s);
-  const double free_moved = (free.state().ball_position - initial.ball_position).norm();
+  loose.step(Currents::Zero(), rig.cycle_s);
+  const double loose_moved = (loose.state().ball_position - initial.ball_position).norm();
   const double held_moved = (held.state().ball_position - initial.ball_position).norm();
-  EXPECT_GT(free_moved, 1e-7);
-  EXPECT_LT(held_moved, 1e-6 * free_moved);
+  EXPECT_GT(loose_moved, 1e-5);
+  EXPECT_LT(held_moved, 1e-3 * loose_moved);
+}
+
+TEST(Plant, FrictionIsSubtractedFromALargeForce) {
+  Rig rig = paperRig();
+  rig.ball.friction_n = 1e-7;
+  PlantState initial = at(Vec2::Zero());
+  initial.has_ball = true;
+  initial.ball_position = Vec2(rig.droplet.footprint_radius_m + 0.5 * rig.ball.diameter_m, 0.0);
+  Plant plant(rig, PlantSettings{}, initial);
+  plant.step(Currents::Zero(), 1e-5);  // one sub-step: velocity and force belong together
+  const PlantState& s = plant.state();
+  ASSERT_GT(s.contact_force.norm(), 5.0 * rig.ball.friction_n);
+  EXPECT_NEAR(s.ball_velocity.norm(),
+              (s.contact_force.norm() - rig.ball.friction_n) / rig.ball.drag_n_s_per_m,
+              // the smooth onset's offset, w softplus(-F/w) = 0.1 F e^-10
+              1e-5 * rig.ball.friction_n / rig.ball.drag_n_s_per_m);
+  EXPECT_GT(s.ball_velocity.normalized().dot(s.contact_force.normalized()), 1.0 - 1e-12);
 }
 
 TEST(Plant, DishRimHoldsADropletPulledTowardsACoil) {

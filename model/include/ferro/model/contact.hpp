@@ -23,6 +23,9 @@ struct ContactResult {
   double gap_m = 0.0;
 };
 
+/// log(1 + e^z), evaluated without overflow for large z or loss of the tail for very negative z.
+double softplus(double z);
+
 /// The smooth normal force for a surface gap, stiffness s softplus(-gap / s): ≈ stiffness times
 /// the penetration when they overlap by much more than s, decaying like e^(-gap/s) when apart.
 double contactNormalForce(double gap_m, const ContactSettings& settings);

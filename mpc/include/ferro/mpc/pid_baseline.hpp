@@ -1,11 +1,8 @@
 #pragma once
 // The paper's controller (III.A), faithfully: a PID with integral wind-up limit on the position
 // error gives the desired force; the desired field follows from (sigma, theta); the currents are
-// I = G^+ [F; B] (11); then the 2.5 A limit. With F quadratic in I, scaling all currents by s
-// scales F by s² and B by s, so uniform scaling keeps both directions (default), while
-// per-coil clipping distorts them (kept as an option for comparison).
-
-#include <memory>
+// I = G^+ [F; B] (11); then the 2.5 A limit. The paper does not say how it meets the limit;
+// SaturationPolicy lists the choices (default: shorten the force demand, keep the field).
 
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/deformation.hpp"
@@ -15,7 +12,15 @@
 
 namespace ferro::mpc {
 
-enum class SaturationPolicy { kScale, kClip };
+/// How a demand beyond the current limit is met.
+/// kScale: all currents times limit / max|I_i|: F and B keep their directions, but F shrinks by
+///   s² and B by s (s < 1). A demand far beyond the limit therefore delivers *less* force the
+///   more it asks (s ∝ 1/|F_d|, F ∝ 1/|F_d|), so a growing error can make the loop collapse.
+/// kClip: each coil clipped on its own: F and B change direction.
+/// kReduceForce: F_d is shortened along its direction to the largest force the coils deliver
+///   with the field kept at B_d exactly ((11) is linear in [F; B]); only when B_d alone exceeds
+///   the limit are the field currents scaled as in kScale.
+enum class SaturationPolicy { kScale, kClip, kReduceForce };
 
 /// The zero defaults make a controller that does nothing; take the gains from paperPidSettings().
 struct PidSettings {
@@ -27,40 +32,55 @@ struct PidSettings {
   /// Field magnitude used in mode `none`, along the desired force [T]: the force (5) needs a
   /// field, and G's force rows vanish without one.
   double free_field_t = 0.0;
-  SaturationPolicy saturation = SaturationPolicy::kScale;
+  SaturationPolicy saturation = SaturationPolicy::kReduceForce;
 };
 
 /// How paperPidSettings() derives the gains from the rig physics: the one place the PID is tuned.
 /// With F = Kp e + Ki ∫e + Kd de/dt on (8), the error obeys
 ///   e / p_ref = (m s³ + k_d s²) / (m s³ + (k_d + Kd) s² + Kp s + Ki).
-/// Because m / k_d (≈ 12 ms) is far below the loop's time scales, the loop is over-damped and its
-/// dominant pole sits at Kp / (k_d + Kd): that ratio is the bandwidth set here.
+/// Because m / k_d (≈ 16 ms) is far below the loop's time scales, the loop is over-damped and its
+/// dominant pole sits at Kp / (k_d + Kd): that ratio is the bandwidth set here. Numbers below are
+/// for the paper rig in the controller's own model (point force (5), eq. (8), one cycle of
+/// latency), on the paper's 26.4 mm circle at 0.2 rad/s.
 struct PidTuning {
-  /// Kd / k_d: the derivative term doubles the droplet's own damping at the default, which keeps
-  /// the loop over-damped without amplifying camera noise (differenced every cycle) much.
-  double derivative_drag_ratio = 1.0;
+  /// Kd / k_d. The droplet's own drag already makes the loop over-damped, so the derivative
+  /// term is not needed for stability, and a backward difference of camera positions is noisy:
+  /// 0.05 mm noise differenced at 20 ms is ≈ 3.5 mm/s, comparable to the 2.6 mm/s being
+  /// tracked. At Kd = k_d the demand then saturates the coils on most cycles; at 0.25 it adds a
+  /// little damping (0.107 mm instead of 0.131 mm without noise) at a modest noise cost.
+  double derivative_drag_ratio = 0.25;
   /// Kp / (k_d + Kd) [rad/s]: well above the paper's 0.2-0.4 rad/s circles, well below the
-  /// 50 Hz cycle, so one or two cycles of latency cost little phase.
+  /// 50 Hz cycle, so one or two cycles of latency cost little phase. Higher values buy little
+  /// (the residual error is then mostly the cycle of latency) and saturate more often.
   double bandwidth_rad_s = 4.0;
   /// Ki / Kp [rad/s]: the integral's corner, a factor four under the bandwidth. On a circle at
-  /// omega it supplies most of the drag force k_d r omega that a P-D loop would leave as lag,
-  /// which at the defaults gives ≈ 0.07 mm (0.2 rad/s) and ≈ 0.25 mm (0.4 rad/s) on the paper's
-  /// 26.4 mm circle in the controller's own model.
+  /// omega it supplies the drag force k_d r omega that a P-D loop would leave as lag.
   double integral_corner_rad_s = 1.0;
-  /// Half the ≈ 2e-5 N the rig delivers near the centre at full current, and about the drag force
-  /// of the 0.4 rad/s circle (k_d · 5.3 mm/s) [N].
+  /// About twice the drag force of the 0.2 rad/s circle (k_d · 2.6 mm/s ≈ 4e-6 N), half of
+  /// what the coils deliver near the centre at full current [N].
   double integral_limit_n = 1e-5;
-  /// σ ≈ 1.6 in mode `none`: enough field for the force rows of G, a mild deformation [T].
-  double free_field_t = 2e-3;
-  SaturationPolicy saturation = SaturationPolicy::kScale;
+  /// Field magnitude in mode `none` [T]. The pseudo-inverse currents for a given force fall as
+  /// the field grows (the force is B times a gradient), so the field cannot be small: at 2 mT
+  /// the 0.2 rad/s circle saturates the coils on most cycles, from 2.7 mT it needs < 2.4 A
+  /// everywhere. The price is σ ≈ 1.86 (the paper's "non-deformation" mode also holds |B|
+  /// fixed; its long axis here follows the force).
+  double free_field_t = 3e-3;
+  /// kScale loses the radial 0.2 rad/s circle (part of it needs > 2.5 A at σ = 1.8, and the
+  /// scaled demand collapses); kReduceForce follows it within ≈ 1.2 mm.
+  SaturationPolicy saturation = SaturationPolicy::kReduceForce;
 };
 
 /// The PID gains for `rig`: Kd = ratio · k_d, Kp = bandwidth · (k_d + Kd), Ki = corner · Kp.
 PidSettings paperPidSettings(const Rig& rig, const PidTuning& tuning = PidTuning{});
 
+/// Largest lambda in [0, 1] with |lambda a_i + c_i| <= limit for every coil, where a = G^+ [F; 0]
+/// and c = G^+ [0; B]; 0 when the field part alone exceeds the limit.
+double feasibleForceFraction(const Currents& force_part, const Currents& field_part, double limit_a);
+
 /// Enforces |I_i| <= limit by the policy; returns true when the currents had to be limited.
 /// kScale multiplies all currents by limit / max|I_i| (the peak coil lands exactly on the limit);
-/// kClip clips each coil on its own. The currents must be finite.
+/// kClip clips each coil on its own. kReduceForce needs the force/field split the controller
+/// has, not just the currents: here it scales like kScale. The currents must be finite.
 bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy policy);
 
 /// One step: e = p_ref(t) - p_est; ∫e by the rectangle rule over the measured step, clamped so
@@ -72,7 +92,7 @@ bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy poli
 /// so the sign of B_d is the one nearer the previous desired field (nearer F_d on the first step
 /// or after a safe stop): the currents do not flip from cycle to cycle. The field map's jet at the
 /// estimate gives G (10) and I = G^+ [F_d; B_d] (11) by SVD (the minimum-norm solution), then
-/// the rig's current limit. A lost estimate, a position outside the field map, or anything
+/// the rig's current limit by `settings.saturation`. A lost estimate, a position outside the field map, or anything
 /// non-finite gives zero currents and kSafeStop, and leaves the integrator and derivative
 /// memory as they were. No heap allocation after construction.
 class PidBaseline final : public Controller {
