@@ -1,7 +1,7 @@
 #include "ferro/mpc/pid_baseline.hpp"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -59,7 +59,7 @@ bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy poli
     // The product can land an ulp above the limit; the peak coil belongs exactly on it.
     currents(peak_coil) = std::copysign(limit_a, currents(peak_coil));
   }
-  // For kScale this only removes rounding excess from coils that tied with the peak.
+  // After scaling this only removes rounding excess from coils that tied with the peak.
   currents = currents.cwiseMax(-limit_a).cwiseMin(limit_a);
   return true;
 }
