@@ -22,6 +22,7 @@ struct SimArgs {
   std::string controller = "pid";
   std::optional<std::uint64_t> seed;
   std::string out;
+  std::string settings;
 };
 
 int runSim(const SimArgs& args) {
@@ -29,12 +30,16 @@ int runSim(const SimArgs& args) {
   if (args.seed) scenario.plant.seed = *args.seed;
   ferro::app::SimulationOptions options;
   options.controller = args.controller;
+  if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
   options.out_dir = args.out.empty() ? "runs/" + scenario.name + "-" + args.controller : args.out;
   const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
-  std::printf("%s with %s: droplet error rms %.3f mm, max %.3f mm; max |I| %.2f A; mean power %.1f W\n",
+  const nlohmann::json& angle = summary["angle_error_deg"]["rms"];
+  std::printf("%s with %s: droplet error rms %.3f mm, max %.3f mm; angle error rms %s; max |I| %.2f A; "
+              "mean power %.1f W\n",
               scenario.name.c_str(), args.controller.c_str(), summary["droplet_error_mm"]["rms"].get<double>(),
-              summary["droplet_error_mm"]["max"].get<double>(), summary["max_abs_current_a"].get<double>(),
-              summary["mean_power_w"].get<double>());
+              summary["droplet_error_mm"]["max"].get<double>(),
+              angle.is_null() ? "n/a" : (std::to_string(angle.get<double>()).substr(0, 5) + " deg").c_str(),
+              summary["max_abs_current_a"].get<double>(), summary["mean_power_w"].get<double>());
   std::printf("wrote %s/log.csv and %s/summary.json\n", options.out_dir.c_str(), options.out_dir.c_str());
   return 0;
 }
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(ferro::app::controllerNames()));
   sim->add_option("--seed", sim_args.seed, "Seed of the plant and camera noise (overrides plant.seed)");
   sim->add_option("--out", sim_args.out, "Output directory (default runs/<scenario>-<controller>)");
+  sim->add_option("--settings", sim_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
 
   try {
     app.parse(argc, argv);

@@ -12,7 +12,7 @@ droplet:
   density_kg_m3: 1200                  # typical water-based ferrofluid
   susceptibility: 0.8                  # initial χ₀
   saturation_field_mt: 45              # saturates at 0.045 T applied
-  drag_n_s_per_m: 1.5e-3               # effective drag k_d of eq. (7); see docs/rig.md
+  drag_n_s_per_m: 1.0e-3               # effective drag k_d of eq. (7); see docs/rig.md
   footprint_radius_mm: 2.5             # flattened 0.02 ml drop on the dish floor
 deformation:
   sigma_per_mt: 0.3                    # σ ≈ 2 near 3.3 mT (Fig. 2, Fig. 4)

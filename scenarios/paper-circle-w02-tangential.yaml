@@ -11,6 +11,6 @@ task:
     center_mm: [0, 0]
     diameter_mm: 26.4
     omega_rad_s: 0.2
-  deformation: {mode: tangential, sigma: 1.8}
+  deformation: {mode: tangential, sigma: 2.0}
 initial: {droplet_mm: [13.2, 0]}
 plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}

@@ -12,7 +12,8 @@ const std::vector<std::string>& controllerNames() {
   return names;
 }
 
-ControllerBundle makeController(const std::string& name, const Scenario& scenario) {
+ControllerBundle makeController(const std::string& name, const Scenario& scenario,
+                                const ControllerSettings& settings) {
   ControllerBundle bundle;
   bundle.map = std::make_unique<MonopoleFieldMap>(MonopoleFieldMap::fromRig(scenario.rig));
   if (name == "pid") {
@@ -21,7 +22,7 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
                                   "' is a transport task");
     }
     bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
-                                                           mpc::paperPidSettings(scenario.rig));
+                                                           mpc::paperPidSettings(scenario.rig, settings.pid));
     return bundle;
   }
   std::string known;

@@ -105,6 +105,8 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.ball_friction_width = s.number("ball_friction_width", 1e-3, 10.0, p.ball_friction_width);
   p.dish_wall = s.boolean("dish_wall", p.dish_wall);
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
+  p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
+  p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
   s.finish();
 }

@@ -66,7 +66,7 @@ double axisAngle(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 }  // namespace
 
 nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options) {
-  ControllerBundle bundle = makeController(options.controller, scenario);
+  ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   mpc::Controller& controller = *bundle.controller;
   const mpc::Reference reference = scenario.reference();
   const Rig& rig = scenario.rig;

@@ -96,6 +96,8 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requireNonNegative(s.calibration_error, "settings.calibration_error");
   requireNonNegative(s.dish_wall_stiffness_n_per_m, "settings.dish_wall_stiffness_n_per_m");
   requirePositive(s.ball_friction_width, "settings.ball_friction_width");
+  requireNonNegative(s.disturbance_force_n, "settings.disturbance_force_n");
+  requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject("settings.disabled_coils: coil index " + std::to_string(coil) +
@@ -147,6 +149,9 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   return s;
 }
 
+/// Keeps the disturbance's random stream apart from the calibration draws of the same seed.
+constexpr std::uint64_t kDisturbanceStreamSalt = 0xD1B54A32D192ED03ULL;
+
 /// g_i = 1 + calibration_error * N(0, 1), the same for the same seed.
 Currents calibrationGains(const PlantSettings& s) {
   std::mt19937_64 generator(s.seed);
@@ -171,7 +176,8 @@ Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& in
       deformation_(rig.deformation),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},
-      state_(initial) {
+      state_(initial),
+      disturbance_rng_(settings.seed ^ kDisturbanceStreamSalt) {
   for (int coil : settings_.disabled_coils) enabled_[coil] = 0.0;
   state_.droplet_axis.normalize();
   state_.coil_currents = state_.coil_currents.cwiseProduct(enabled_);
@@ -218,8 +224,9 @@ void Plant::substep(const Currents& target, double h) {
   relaxShape(jet_.b * state_.coil_currents, h);
   const Footprint shape = footprint();
 
-  // (c), (d) Magnetic pull, the ball's reaction and the rim.
-  Vec2 force = magneticForceAt(shape, state_.coil_currents);
+  // (c), (d) Magnetic pull, the wandering disturbance, the ball's reaction and the rim.
+  wanderDisturbance(h);
+  Vec2 force = magneticForceAt(shape, state_.coil_currents) + state_.disturbance_force;
   Vec2 ball_force = Vec2::Zero();
   if (state_.has_ball) {
     const ContactResult touch =
@@ -254,6 +261,15 @@ void Plant::substep(const Currents& target, double h) {
   if (state_.has_ball) {
     state_.ball_velocity = ballVelocity(ball_force);
     state_.ball_position += h * state_.ball_velocity;
+  }
+}
+
+void Plant::wanderDisturbance(double h) {
+  if (settings_.disturbance_force_n == 0.0) return;
+  const double decay = std::exp(-h / settings_.disturbance_time_constant_s);
+  const double spread = settings_.disturbance_force_n * std::sqrt(1.0 - decay * decay);
+  for (int a = 0; a < 2; ++a) {
+    state_.disturbance_force(a) = decay * state_.disturbance_force(a) + spread * unit_normal_(disturbance_rng_);
   }
 }
 

@@ -175,7 +175,7 @@ TEST(ActuationPhysicsTest, BestFullCurrentPatternAtCentreGivesAbout28MicroNewton
     best = std::max(best, data.force.x());
   }
   EXPECT_NEAR(best, 2.8e-5, 0.1e-5);
-  EXPECT_NEAR(best / rig.droplet.drag_n_s_per_m, 0.0186, 0.001);  // ≈ 19 mm/s terminal speed
+  EXPECT_NEAR(best / rig.droplet.drag_n_s_per_m, 0.028, 0.001);  // ≈ 28 mm/s terminal speed
 }
 
 }  // namespace

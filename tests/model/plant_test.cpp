@@ -29,6 +29,14 @@ PlantSettings idealSettings() {
   s.calibration_error = 0.0;
   s.ball_friction = false;
   s.dish_wall = false;
+  s.disturbance_force_n = 0.0;
+  return s;
+}
+
+/// The defaults without the random disturbance, for tests that look at one effect exactly.
+PlantSettings quietSettings() {
+  PlantSettings s;
+  s.disturbance_force_n = 0.0;
   return s;
 }
 
@@ -87,7 +95,7 @@ TEST(Plant, IdealTrajectoryMatchesDropletDynamics) {
   command << 0.4, -1.5, 2.2, 0.0, 1.1;
   ActuationData data;
   const int substeps = static_cast<int>(std::lround(rig.cycle_s / settings.substep_s));
-  const int cycles = 50;  // ≈ 1 s: well inside the dish, before the pull towards coil 3 runs away
+  const int cycles = 30;  // 0.6 s: well inside the dish, before the pull towards coil 3 runs away
   for (int cycle = 0; cycle < cycles; ++cycle) {
     plant.step(command, rig.cycle_s);
     for (int k = 0; k < substeps; ++k) {
@@ -110,7 +118,7 @@ TEST(Plant, IdealTrajectoryMatchesDropletDynamics) {
 TEST(Plant, SingleCoilPullsTheDropletTowardsIt) {
   const Rig rig = paperRig();
   for (int coil = 0; coil < kNumCoils; ++coil) {
-    Plant plant(rig, PlantSettings{}, at(Vec2::Zero()));
+    Plant plant(rig, quietSettings(), at(Vec2::Zero()));
     for (int cycle = 0; cycle < 50; ++cycle) plant.step(single(coil, 2.5), rig.cycle_s);
     const Vec2 moved = plant.state().droplet_position;
     EXPECT_GT(moved.norm(), 3e-3) << coil;
@@ -190,7 +198,7 @@ TEST(Plant, FiniteSizeForceIsTheFootprintAverage) {
 
 TEST(Plant, DisabledCoilsDeliverNoCurrent) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.disabled_coils = {1, 3};
   PlantState initial = at(Vec2::Zero());
   initial.coil_currents = Currents::Constant(1.0);
@@ -213,7 +221,7 @@ TEST(Plant, DisabledCoilsDeliverNoCurrent) {
 
 TEST(Plant, CoilCurrentReaches63PercentAfterOneTimeConstant) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.current_quantum_a = 0.0;
   Plant plant(rig, settings, at(Vec2::Zero()));
   const double tau = settings.coil_time_constant_s;
@@ -225,7 +233,7 @@ TEST(Plant, CoilCurrentReaches63PercentAfterOneTimeConstant) {
 
 TEST(Plant, StepCoversExactlyDtWhenItIsNotAMultipleOfTheSubstep) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.current_quantum_a = 0.0;
   Plant plant(rig, settings, at(Vec2::Zero()));
   const double dt = 0.0123;
@@ -239,7 +247,7 @@ TEST(Plant, StepCoversExactlyDtWhenItIsNotAMultipleOfTheSubstep) {
 
 TEST(Plant, CommandIsClampedAndQuantised) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.coil_time_constant_s = 0.0;
   settings.current_quantum_a = 0.01;
   Plant plant(rig, settings, at(Vec2::Zero()));
@@ -265,7 +273,7 @@ TEST(Plant, CommandIsClampedAndQuantised) {
 
 TEST(Plant, SameSeedRepeatsTheRunExactly) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.seed = 7;
   PlantState initial = at(Vec2(2e-3, -3e-3));
   initial.has_ball = true;
@@ -298,7 +306,7 @@ Currents gainsOf(const Plant& plant) {
 
 TEST(Plant, SeedDrawsTheCalibrationGains) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.seed = 1;
   const Currents g1 = gainsOf(Plant(rig, settings, at(Vec2::Zero())));
   settings.seed = 2;
@@ -368,7 +376,7 @@ TEST(Plant, AxisIsHeldAndSigmaRelaxesInZeroField) {
   PlantState initial = at(Vec2(1e-3, 2e-3));
   initial.droplet_sigma = 2.0;
   initial.droplet_axis = Vec2(std::cos(0.5), std::sin(0.5));
-  Plant plant(rig, PlantSettings{}, initial);
+  Plant plant(rig, quietSettings(), initial);
   for (int cycle = 0; cycle < 50; ++cycle) plant.step(Currents::Zero(), rig.cycle_s);
   EXPECT_NEAR(angleOf(plant.state().droplet_axis), 0.5, 1e-15);
   EXPECT_NEAR(plant.state().droplet_sigma, 1.0, 1e-6);
@@ -377,7 +385,7 @@ TEST(Plant, AxisIsHeldAndSigmaRelaxesInZeroField) {
 
 TEST(Plant, DragIsSmallerAlongTheLongAxis) {
   const Rig rig = paperRig();
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   settings.shape_time_constant_s = 1e9;  // keep sigma = 2 in zero field
   PlantState initial = at(Vec2::Zero());
   initial.droplet_sigma = 2.0;
@@ -397,10 +405,10 @@ TEST(Plant, BallIsPushedAlongByTheDroplet) {
   PlantState initial = at(Vec2(-10e-3, 0.0));
   initial.has_ball = true;
   initial.ball_position = Vec2(-3e-3, 0.0);
-  Plant with_ball(rig, PlantSettings{}, initial);
+  Plant with_ball(rig, quietSettings(), initial);
   PlantState alone = initial;
   alone.has_ball = false;
-  Plant without_ball(rig, PlantSettings{}, alone);
+  Plant without_ball(rig, quietSettings(), alone);
   bool touched = false;
   for (int cycle = 0; cycle < 75; ++cycle) {
     with_ball.step(single(0, 2.5), rig.cycle_s);
@@ -426,7 +434,7 @@ TEST(Plant, BallStaysWhenNotTouched) {
   PlantState initial = at(Vec2::Zero());
   initial.has_ball = true;
   initial.ball_position = Vec2(-20e-3, 3e-3);
-  Plant plant(rig, PlantSettings{}, initial);
+  Plant plant(rig, quietSettings(), initial);
   for (int cycle = 0; cycle < 50; ++cycle) plant.step(single(0, 2.5), rig.cycle_s);
   EXPECT_GT(plant.state().droplet_position.x(), 3e-3);
   EXPECT_EQ(plant.state().ball_position, initial.ball_position);
@@ -440,7 +448,7 @@ TEST(Plant, FrictionHoldsABallUnderASmallForce) {
   initial.has_ball = true;
   // Just touching a round droplet: the contact force is k s ln 2 ≈ 0.7 µN, a third of friction.
   initial.ball_position = Vec2(rig.droplet.footprint_radius_m + 0.5 * rig.ball.diameter_m, 0.0);
-  PlantSettings settings;
+  PlantSettings settings = quietSettings();
   Plant held(rig, settings, initial);
   settings.ball_friction = false;
   Plant loose(rig, settings, initial);
@@ -458,7 +466,7 @@ TEST(Plant, FrictionIsSubtractedFromALargeForce) {
   PlantState initial = at(Vec2::Zero());
   initial.has_ball = true;
   initial.ball_position = Vec2(rig.droplet.footprint_radius_m + 0.5 * rig.ball.diameter_m, 0.0);
-  Plant plant(rig, PlantSettings{}, initial);
+  Plant plant(rig, quietSettings(), initial);
   plant.step(Currents::Zero(), 1e-5);  // one sub-step: velocity and force belong together
   const PlantState& s = plant.state();
   ASSERT_GT(s.contact_force.norm(), 5.0 * rig.ball.friction_n);
@@ -471,7 +479,7 @@ TEST(Plant, FrictionIsSubtractedFromALargeForce) {
 
 TEST(Plant, DishRimHoldsADropletPulledTowardsACoil) {
   const Rig rig = paperRig();
-  Plant plant(rig, PlantSettings{}, at(Vec2::Zero()));
+  Plant plant(rig, quietSettings(), at(Vec2::Zero()));
   for (int cycle = 0; cycle < 500; ++cycle) plant.step(single(0, 2.5), rig.cycle_s);
   const PlantState& s = plant.state();
   const double rim = 0.5 * rig.dish_diameter_m;
@@ -485,7 +493,7 @@ TEST(Plant, LongRandomRunStaysFiniteAndInsideTheDish) {
   PlantState initial = at(Vec2(-2e-3, 1e-3));
   initial.has_ball = true;
   initial.ball_position = Vec2(3e-3, 1e-3);
-  Plant plant(rig, PlantSettings{}, initial);
+  Plant plant(rig, quietSettings(), initial);
   std::mt19937_64 random(42);
   std::uniform_real_distribution<double> current(-3.0, 3.0);  // beyond the limit on purpose
   const double rim = 0.5 * rig.dish_diameter_m;
@@ -519,28 +527,28 @@ TEST(Plant, RejectsBadSettings) {
   PlantSettings s;
   s.substep_s = 0.0;
   expectRejected(s, "substep_s");
-  s = PlantSettings{};
+  s = quietSettings();
   s.substep_s = -1e-4;
   expectRejected(s, "substep_s");
-  s = PlantSettings{};
+  s = quietSettings();
   s.shape_time_constant_s = -0.01;
   expectRejected(s, "shape_time_constant_s");
-  s = PlantSettings{};
+  s = quietSettings();
   s.axis_time_constant_s = -0.01;
   expectRejected(s, "axis_time_constant_s");
-  s = PlantSettings{};
+  s = quietSettings();
   s.coil_time_constant_s = -0.01;
   expectRejected(s, "coil_time_constant_s");
-  s = PlantSettings{};
+  s = quietSettings();
   s.current_quantum_a = -0.001;
   expectRejected(s, "current_quantum_a");
-  s = PlantSettings{};
+  s = quietSettings();
   s.calibration_error = -0.1;
   expectRejected(s, "calibration_error");
-  s = PlantSettings{};
+  s = quietSettings();
   s.drag_anisotropy_exponent = std::nan("");
   expectRejected(s, "drag_anisotropy_exponent");
-  s = PlantSettings{};
+  s = quietSettings();
   s.disabled_coils = {5};
   expectRejected(s, "disabled_coils");
   s.disabled_coils = {-1};
@@ -548,26 +556,61 @@ TEST(Plant, RejectsBadSettings) {
 
   PlantState bad;
   bad.droplet_sigma = 0.5;
-  expectRejected(PlantSettings{}, "droplet_sigma", bad);
+  expectRejected(quietSettings(), "droplet_sigma", bad);
   bad = PlantState{};
   bad.droplet_axis = Vec2::Zero();
-  expectRejected(PlantSettings{}, "droplet_axis", bad);
+  expectRejected(quietSettings(), "droplet_axis", bad);
   bad = PlantState{};
   bad.has_ball = true;
   bad.ball_position = Vec2(5e-3, 0.0);
-  s = PlantSettings{};
+  s = quietSettings();
   s.substep_s = 0.01;  // far too long for the over-damped ball against the rim
   expectRejected(s, "substep_s", bad);
 }
 
 TEST(Plant, RejectsNonFiniteCommandsAndNegativeSteps) {
   const Rig rig = paperRig();
-  Plant plant(rig, PlantSettings{}, at(Vec2::Zero()));
+  Plant plant(rig, quietSettings(), at(Vec2::Zero()));
   Currents command = Currents::Zero();
   command[2] = std::nan("");
   EXPECT_THROW(plant.step(command, rig.cycle_s), std::invalid_argument);
   EXPECT_THROW(plant.step(Currents::Zero(), -rig.cycle_s), std::invalid_argument);
   EXPECT_TRUE(plant.state().droplet_position.allFinite());
+}
+
+}  // namespace
+}  // namespace ferro
+
+namespace ferro {
+namespace {
+
+// The wandering disturbance has the documented spread and correlation time, and is seeded.
+TEST(PlantDisturbance, HasTheSpreadAndCorrelationTimeItIsGiven) {
+  const Rig rig = loadRig("paper");
+  PlantSettings s;
+  s.disturbance_force_n = 1e-6;
+  s.disturbance_time_constant_s = 0.5;
+  PlantState initial;
+  Plant plant(rig, s, initial);
+  // Sample once per 0.1 s for 2000 s: many correlation times.
+  std::vector<double> fx;
+  const int samples = 20000;
+  for (int i = 0; i < samples; ++i) {
+    plant.step(Currents::Zero(), 0.1);
+    fx.push_back(plant.state().disturbance_force.x());
+  }
+  double mean = 0.0, var = 0.0, lag = 0.0;
+  for (double f : fx) mean += f / samples;
+  for (int i = 0; i < samples; ++i) var += (fx[i] - mean) * (fx[i] - mean) / samples;
+  for (int i = 0; i + 5 < samples; ++i) lag += (fx[i] - mean) * (fx[i + 5] - mean) / (samples - 5);
+  EXPECT_NEAR(std::sqrt(var), 1e-6, 0.1e-6);
+  EXPECT_NEAR(lag / var, std::exp(-0.5 / 0.5), 0.08);  // correlation after 0.5 s
+
+  Plant again(rig, s, initial);
+  again.step(Currents::Zero(), 0.1);
+  Plant same(rig, s, initial);
+  same.step(Currents::Zero(), 0.1);
+  EXPECT_EQ(again.state().disturbance_force, same.state().disturbance_force);
 }
 
 }  // namespace

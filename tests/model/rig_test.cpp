@@ -43,8 +43,11 @@ TEST(RigTest, BuiltInPaperRigHasThePaperNumbers) {
   EXPECT_NEAR(rig.cycle_s, 0.02, 1e-12);
   EXPECT_EQ(rig.camera.width_px, 512);
   EXPECT_EQ(rig.camera.height_px, 384);
-  // m / k_d is shorter than the cycle: the reason the dynamics integrate the drag exactly.
-  EXPECT_LT(rig.droplet.massKg() / rig.droplet.drag_n_s_per_m, rig.cycle_s);
+  // m / k_d is of the order of the cycle (10-25 ms): the reason the dynamics integrate the drag
+  // exactly instead of by explicit Euler at the cycle.
+  const double tau = rig.droplet.massKg() / rig.droplet.drag_n_s_per_m;
+  EXPECT_GT(tau, 0.010);
+  EXPECT_LT(tau, 0.025);
 }
 
 TEST(RigTest, TheFileInConfigIsTheBuiltInRig) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/field_map.hpp"
 #include "ferro/mpc/controller.hpp"
@@ -21,6 +22,7 @@ struct ControllerBundle {
 };
 
 /// Throws std::invalid_argument for an unknown name or a task the controller cannot do.
-ControllerBundle makeController(const std::string& name, const Scenario& scenario);
+ControllerBundle makeController(const std::string& name, const Scenario& scenario,
+                                const ControllerSettings& settings);
 
 }  // namespace ferro::app

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/mpc/controller.hpp"
 
@@ -13,6 +14,7 @@ namespace ferro::app {
 
 struct SimulationOptions {
   std::string controller = "pid";
+  ControllerSettings settings;
   /// Output directory; created when missing.
   std::string out_dir;
 };

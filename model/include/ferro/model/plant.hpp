@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "ferro/model/actuation.hpp"
@@ -43,6 +44,11 @@ struct PlantSettings {
   bool dish_wall = true;
   /// Stiffness of the rim [N/m]; the smoothing length is the ball contact's.
   double dish_wall_stiffness_n_per_m = 0.2;
+  /// A slowly wandering force on the droplet: contact-line pinning on the floor, convection in
+  /// the water, a slight tilt. Ornstein-Uhlenbeck per axis with this standard deviation [N]
+  /// (≈ 20 % of the drag force of the paper's 2.6 mm/s circle) and correlation time [s].
+  double disturbance_force_n = 5e-7;
+  double disturbance_time_constant_s = 1.0;
   /// Integration sub-step [s].
   double substep_s = 5e-4;
   /// Coils (0-based) that deliver no current whatever they are commanded.
@@ -62,6 +68,8 @@ struct PlantState {
   Vec2 ball_velocity = Vec2::Zero();
   /// Contact force on the ball at the end of the last step.
   Vec2 contact_force = Vec2::Zero();
+  /// The wandering disturbance force on the droplet now.
+  Vec2 disturbance_force = Vec2::Zero();
 };
 
 class Plant {
@@ -94,6 +102,8 @@ class Plant {
   Vec2 wallForce(const Vec2& center, double extent_m) const;
   /// The ball's over-damped velocity under `force`, less rolling friction.
   Vec2 ballVelocity(const Vec2& force) const;
+  /// Advances the Ornstein-Uhlenbeck disturbance exactly over h.
+  void wanderDisturbance(double h);
 
   Rig rig_;
   PlantSettings settings_;
@@ -104,6 +114,8 @@ class Plant {
   Currents enabled_ = Currents::Ones();
   PlantState state_;
   mutable FieldJet jet_;
+  std::mt19937_64 disturbance_rng_;
+  std::normal_distribution<double> unit_normal_{0.0, 1.0};
 };
 
 }  // namespace ferro

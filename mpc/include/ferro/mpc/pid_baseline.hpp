@@ -35,38 +35,31 @@ struct PidSettings {
   SaturationPolicy saturation = SaturationPolicy::kReduceForce;
 };
 
-/// How paperPidSettings() derives the gains from the rig physics: the one place the PID is tuned.
-/// With F = Kp e + Ki ∫e + Kd de/dt on (8), the error obeys
+/// How paperPidSettings() derives the gains from the rig physics: the one place the PID is tuned
+/// (config/controllers.yaml, section `pid`, overrides it). With F = Kp e + Ki ∫e + Kd de/dt on
+/// (8), the error obeys
 ///   e / p_ref = (m s³ + k_d s²) / (m s³ + (k_d + Kd) s² + Kp s + Ki).
-/// Because m / k_d (≈ 16 ms) is far below the loop's time scales, the loop is over-damped and its
-/// dominant pole sits at Kp / (k_d + Kd): that ratio is the bandwidth set here. Numbers below are
-/// for the paper rig in the controller's own model (point force (5), eq. (8), one cycle of
-/// latency), on the paper's 26.4 mm circle at 0.2 rad/s.
+/// Because m / k_d (≈ 24 ms) is far below the loop's time scales, the loop is over-damped and its
+/// dominant pole sits at Kp / (k_d + Kd): that ratio is the bandwidth set here. docs/pid.md has
+/// the measurements behind each default.
 struct PidTuning {
   /// Kd / k_d. The droplet's own drag already makes the loop over-damped, so the derivative
-  /// term is not needed for stability, and a backward difference of camera positions is noisy:
-  /// 0.05 mm noise differenced at 20 ms is ≈ 3.5 mm/s, comparable to the 2.6 mm/s being
-  /// tracked. At Kd = k_d the demand then saturates the coils on most cycles; at 0.25 it adds a
-  /// little damping (0.107 mm instead of 0.131 mm without noise) at a modest noise cost.
+  /// term is not needed for stability, and a backward difference of camera positions is noisy
+  /// (0.05 mm differenced at 20 ms is ≈ 3.5 mm/s, comparable to the speeds being tracked).
   double derivative_drag_ratio = 0.25;
   /// Kp / (k_d + Kd) [rad/s]: well above the paper's 0.2-0.4 rad/s circles, well below the
-  /// 50 Hz cycle, so one or two cycles of latency cost little phase. Higher values buy little
-  /// (the residual error is then mostly the cycle of latency) and saturate more often.
+  /// 50 Hz cycle, so one or two cycles of latency cost little phase.
   double bandwidth_rad_s = 4.0;
-  /// Ki / Kp [rad/s]: the integral's corner, a factor four under the bandwidth. On a circle at
-  /// omega it supplies the drag force k_d r omega that a P-D loop would leave as lag.
+  /// Ki / Kp [rad/s]: the integral's corner, a factor four under the bandwidth. On a circle it
+  /// supplies the drag force k_d r omega that a P-D loop would leave as lag.
   double integral_corner_rad_s = 1.0;
-  /// About twice the drag force of the 0.2 rad/s circle (k_d · 2.6 mm/s ≈ 4e-6 N), half of
-  /// what the coils deliver near the centre at full current [N].
+  /// Wind-up limit [N]: a few times the drag force of the paper's circles (k_d · 2.6 mm/s).
   double integral_limit_n = 1e-5;
   /// Field magnitude in mode `none` [T]. The pseudo-inverse currents for a given force fall as
-  /// the field grows (the force is B times a gradient), so the field cannot be small: at 2 mT
-  /// the 0.2 rad/s circle saturates the coils on most cycles, from 2.7 mT it needs < 2.4 A
-  /// everywhere. The price is σ ≈ 1.86 (the paper's "non-deformation" mode also holds |B|
-  /// fixed; its long axis here follows the force).
+  /// the field grows (the force is B times a gradient), so the field cannot be small; the price
+  /// is a mild deformation whose long axis follows the force.
   double free_field_t = 3e-3;
-  /// kScale loses the radial 0.2 rad/s circle (part of it needs > 2.5 A at σ = 1.8, and the
-  /// scaled demand collapses); kReduceForce follows it within ≈ 1.2 mm.
+  /// See SaturationPolicy and docs/pid.md: scaling and clipping lose the demanding circles.
   SaturationPolicy saturation = SaturationPolicy::kReduceForce;
 };
 

@@ -1,0 +1,20 @@
+#pragma once
+// Controller settings, loaded from YAML in one place (ferro sim --settings FILE). Every key is
+// optional: an absent key keeps the documented default of its struct; unknown keys are errors.
+// config/controllers.yaml states every default.
+
+#include <string>
+
+#include "ferro/mpc/pid_baseline.hpp"
+
+namespace ferro::app {
+
+struct ControllerSettings {
+  mpc::PidTuning pid;
+};
+
+/// Throws ConfigError naming the file and key.
+ControllerSettings loadControllerSettings(const std::string& file);
+ControllerSettings parseControllerSettings(const std::string& yaml_text, const std::string& label);
+
+}  // namespace ferro::app
