@@ -23,9 +23,43 @@ void parsePid(YamlSection s, mpc::PidTuning& t) {
   s.finish();
 }
 
+void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
+  if (s.has("steps_ms")) {
+    const std::vector<double> steps = s.numbers("steps_ms", 1.0, 1000.0);
+    if (steps.empty()) s.fail("steps_ms", "expected at least one interval");
+    n.steps_s.clear();
+    for (double h : steps) n.steps_s.push_back(h * 1e-3);
+  }
+  if (s.has("weights")) {
+    YamlSection w = s.section("weights");
+    mpc::NmpcWeights& q = n.weights;
+    q.position_per_mm2 = w.number("position_per_mm2", 0.0, 1e9, q.position_per_mm2);
+    q.velocity_per_mm2_s2 = w.number("velocity_per_mm2_s2", 0.0, 1e9, q.velocity_per_mm2_s2);
+    q.terminal_position_per_mm2 = w.number("terminal_position_per_mm2", 0.0, 1e9, q.terminal_position_per_mm2);
+    q.axis = w.number("axis", 0.0, 1e9, q.axis);
+    q.field_magnitude_per_mt2 = w.number("field_magnitude_per_mt2", 0.0, 1e9, q.field_magnitude_per_mt2);
+    q.power_per_w = w.number("power_per_w", 0.0, 1e9, q.power_per_w);
+    q.current_rate_per_a2 = w.number("current_rate_per_a2", 0.0, 1e9, q.current_rate_per_a2);
+    w.finish();
+  }
+  n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
+  n.cold_time_budget_s = s.number("cold_time_budget_ms", 0.1, 1e5, n.cold_time_budget_s * 1e3) * 1e-3;
+  n.max_iterations = s.integer("max_iterations", 1, 10000, n.max_iterations);
+  n.max_iterations_cold = s.integer("max_iterations_cold", 1, 10000, n.max_iterations_cold);
+  n.tolerance = s.number("tolerance", 1e-12, 1.0, n.tolerance);
+  n.acceptable_tolerance = s.number("acceptable_tolerance", 1e-12, 1.0, n.acceptable_tolerance);
+  n.max_violation_to_accept = s.number("max_violation_to_accept", 0.0, 1e3, n.max_violation_to_accept);
+  n.warm_mu_init = s.number("warm_mu_init", 1e-12, 1.0, n.warm_mu_init);
+  n.cold_guess_current_fraction = s.number("cold_guess_current_fraction", 0.01, 0.999, n.cold_guess_current_fraction);
+  n.cold_guess_field_t = s.number("cold_guess_field_mt", 0.01, 100.0, n.cold_guess_field_t * 1e3) * 1e-3;
+  n.mumps_mem_percent = s.integer("mumps_mem_percent", 1, 10000, n.mumps_mem_percent);
+  s.finish();
+}
+
 ControllerSettings parse(YamlSection root) {
   ControllerSettings settings;
   if (root.has("pid")) parsePid(root.section("pid"), settings.pid);
+  if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
   root.finish();
   return settings;
 }

@@ -3,12 +3,13 @@
 #include <stdexcept>
 
 #include "ferro/model/monopole_field_map.hpp"
+#include "ferro/mpc/nmpc.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 
 namespace ferro::app {
 
 const std::vector<std::string>& controllerNames() {
-  static const std::vector<std::string> names{"pid"};
+  static const std::vector<std::string> names{"nmpc", "pid"};
   return names;
 }
 
@@ -16,6 +17,14 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
                                 const ControllerSettings& settings) {
   ControllerBundle bundle;
   bundle.map = std::make_unique<MonopoleFieldMap>(MonopoleFieldMap::fromRig(scenario.rig));
+  if (name == "nmpc") {
+    if (scenario.task == TaskKind::kTransport) {
+      throw std::invalid_argument("controller 'nmpc' has no ball-transport mode yet; scenario '" + scenario.name +
+                                  "' is a transport task");
+    }
+    bundle.controller = std::make_unique<mpc::Nmpc>(scenario.rig, *bundle.map, scenario.reference(), settings.nmpc);
+    return bundle;
+  }
   if (name == "pid") {
     if (scenario.task == TaskKind::kTransport) {
       throw std::invalid_argument("controller 'pid' has no ball-transport mode yet; scenario '" + scenario.name +

@@ -121,7 +121,7 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
     log.write(record);
 
     metrics.addCycle(command.currents, record.power_w, command.solve_ms, cycle_ms,
-                     command.status == mpc::SolveStatus::kFallback, cycle_ms > dt * 1e3, estimate.lost);
+                     command.fallback, cycle_ms > dt * 1e3, estimate.lost);
     if (t >= scenario.settle_s) {
       metrics.addDropletError((state.droplet_position - ref.path.position).norm());
       if (ref.has_deformation) {

@@ -9,8 +9,6 @@ const char* toString(SolveStatus status) {
       return "ok";
     case SolveStatus::kSaturated:
       return "saturated";
-    case SolveStatus::kFallback:
-      return "fallback";
     case SolveStatus::kTimeout:
       return "timeout";
     case SolveStatus::kFailed:

@@ -450,7 +450,6 @@ TEST_F(PidTest, StepDoesNotAllocate) {
 TEST(SolveStatusText, NamesEveryStatus) {
   EXPECT_STREQ(toString(SolveStatus::kOk), "ok");
   EXPECT_STREQ(toString(SolveStatus::kSaturated), "saturated");
-  EXPECT_STREQ(toString(SolveStatus::kFallback), "fallback");
   EXPECT_STREQ(toString(SolveStatus::kTimeout), "timeout");
   EXPECT_STREQ(toString(SolveStatus::kFailed), "failed");
   EXPECT_STREQ(toString(SolveStatus::kSafeStop), "safe_stop");

@@ -5,12 +5,14 @@
 
 #include <string>
 
+#include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 
 namespace ferro::app {
 
 struct ControllerSettings {
   mpc::PidTuning pid;
+  mpc::NmpcSettings nmpc;
 };
 
 /// Throws ConfigError naming the file and key.

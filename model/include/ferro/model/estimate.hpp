@@ -1,22 +1,29 @@
 #pragma once
-// What the controllers know about the world at one cycle: the output of estimation (or, on the
-// simulated rig without a camera, of the noisy delayed measurement).
+// What the controllers know about the world at one cycle: the output of estimation::Estimator,
+// predicted to the time the next currents take effect.
 
 #include "ferro/model/types.hpp"
 
 namespace ferro {
 
 struct Estimate {
+  /// The time the state describes [s].
   double t_s = 0.0;
   Vec2 droplet_position = Vec2::Zero();
+  /// Covariance of droplet_position [m²] (zero when unknown).
+  Mat2 droplet_position_covariance = Mat2::Zero();
   Vec2 droplet_velocity = Vec2::Zero();
+  /// Estimated force on the droplet that the actuation model does not explain [N] (zero when
+  /// the estimator does not estimate it); model-based controllers add it to their prediction.
+  Vec2 disturbance_force = Vec2::Zero();
   double droplet_sigma = 1.0;
   /// Unit long axis (axial).
   Vec2 droplet_axis = Vec2::UnitX();
   bool has_ball = false;
   Vec2 ball_position = Vec2::Zero();
   Vec2 ball_velocity = Vec2::Zero();
-  /// The droplet could not be seen this cycle; the values are the last known ones.
+  /// The droplet has not been seen for too long (or not yet); the values are predictions from
+  /// the last sighting.
   bool lost = false;
 };
 

@@ -9,13 +9,17 @@
 
 namespace ferro::mpc {
 
-enum class SolveStatus { kOk, kSaturated, kFallback, kTimeout, kFailed, kSafeStop };
+/// kTimeout and kFailed: this cycle's solve ran out of time or failed (see Command::fallback for
+/// what was sent instead); kSafeStop: zero currents, nothing better was known.
+enum class SolveStatus { kOk, kSaturated, kTimeout, kFailed, kSafeStop };
 const char* toString(SolveStatus status);
 
 struct Command {
   /// Currents to apply, always within the rig limit.
   Currents currents = Currents::Zero();
   SolveStatus status = SolveStatus::kOk;
+  /// The currents come from an earlier plan because this cycle's solve failed or timed out.
+  bool fallback = false;
   double solve_ms = 0.0;
   int iterations = 0;
   /// Predicted droplet positions over the horizon (empty for controllers that do not predict).

@@ -1,0 +1,73 @@
+#pragma once
+// The nonlinear MPC on the coil currents (design §5), solved by Ipopt 3.11 (MUMPS) with exact
+// derivatives. Each cycle: predict the state at the time the currents take effect, preview the
+// reference over the horizon, warm-start from the shifted previous solution, solve within a
+// wall-clock budget, and fall back to the previous plan (then to zero currents) when a solve
+// fails or runs out of time, so that the loop never misses a cycle.
+
+#include <memory>
+#include <string>
+
+#include "ferro/model/deformation.hpp"
+#include "ferro/model/rig.hpp"
+#include "ferro/mpc/controller.hpp"
+#include "ferro/mpc/latency_predictor.hpp"
+#include "ferro/mpc/nmpc_problem.hpp"
+#include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/reference.hpp"
+
+namespace ferro::mpc {
+
+class NmpcSolver;
+
+class Nmpc final : public Controller {
+ public:
+  /// The map must outlive the controller.
+  Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, const NmpcSettings& settings);
+  ~Nmpc() override;
+
+  const Command& step(const Estimate& estimate, double t_s) override;
+  void reset() override;
+  std::string name() const override { return "nmpc"; }
+
+  /// Testing hooks: make the next solve fail in its evaluations, or give it no time at all.
+  void failNextSolve();
+  void timeOutNextSolve() { zero_budget_next_ = true; }
+
+  const NmpcProblem& problem() const { return problem_; }
+  /// Fallbacks so far (failed or timed-out solves whose previous plan was used).
+  int fallbacks() const { return fallbacks_; }
+
+ private:
+  void fillReferences(double t_s);
+  void coldGuess(const DropletState& x0);
+  void shiftedGuess(double t_s);
+  /// The control of the last accepted plan in force at time t, if the plan reaches that far.
+  bool planControlAt(double t_s, Currents& currents) const;
+  void acceptPlan(double t_s);
+  void safeStop();
+
+  Rig rig_;
+  NmpcSettings settings_;
+  Reference reference_;
+  DeformationLaw deformation_;
+  Actuation actuation_;
+  NmpcProblem problem_;
+  LatencyPredictor predictor_;
+  std::unique_ptr<NmpcSolver> solver_;
+  Command command_;
+
+  /// The last accepted plan: its start time and decision vector.
+  bool have_plan_ = false;
+  double plan_t_s_ = 0.0;
+  std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;
+  /// x_0 of the last solve [mm, mm/s], for interpolating the plan's first interval.
+  Eigen::Vector4d plan_x0_ = Eigen::Vector4d::Zero();
+  std::vector<double> node_offsets_s_;
+  Currents last_sent_ = Currents::Zero();
+  bool zero_budget_next_ = false;
+  int fallbacks_ = 0;
+  FieldJet jet_;
+};
+
+}  // namespace ferro::mpc

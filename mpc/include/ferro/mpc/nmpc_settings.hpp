@@ -1,0 +1,59 @@
+#pragma once
+// Settings of the nonlinear MPC: the time grid, the cost weights and the solver's real-time
+// limits. Loaded from the `nmpc` section of the controller settings file
+// (config/controllers.yaml states every default); docs/nmpc.md explains each choice.
+
+#include <vector>
+
+namespace ferro::mpc {
+
+struct NmpcWeights {
+  /// Position tracking [1/mm²], per 20 ms of horizon.
+  double position_per_mm2 = 100.0;
+  /// Velocity tracking [1/(mm/s)²], per 20 ms of horizon.
+  double velocity_per_mm2_s2 = 0.5;
+  /// Extra weight on the last predicted position [1/mm²].
+  double terminal_position_per_mm2 = 200.0;
+  /// Long-axis angle: q (B × n)² / |B_ref|² ≈ q sin²(angle error), per 20 ms.
+  double axis = 50.0;
+  /// Field magnitude (hence σ): q (|B|² − |B_ref|²)² / (4 |B_ref|²) ≈ q (|B| − |B_ref|)² [1/mT²].
+  double field_magnitude_per_mt2 = 5.0;
+  /// Electrical power Σ R I² [1/W], per 20 ms.
+  double power_per_w = 2e-3;
+  /// Current rate between consecutive controls [1/A²].
+  double current_rate_per_a2 = 0.5;
+};
+
+struct NmpcSettings {
+  /// Length of each control interval [s]; the first is the control cycle (the command that is
+  /// applied), later ones are longer (move blocking), so the horizon is long at little cost.
+  std::vector<double> steps_s{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
+  NmpcWeights weights;
+  /// Wall-clock budget per solve from the start of step() [s]; past it the solve stops.
+  double time_budget_s = 0.008;
+  /// Budget of a cold solve (no plan to warm-start from: the first cycle, or after a safe stop).
+  /// The first solve happens before the droplet has moved, so it may take longer than a cycle.
+  double cold_time_budget_s = 0.5;
+  /// Iteration cap of every solve after the first.
+  int max_iterations = 15;
+  /// Iteration cap of the first (cold) solve.
+  int max_iterations_cold = 60;
+  double tolerance = 1e-6;
+  double acceptable_tolerance = 1e-4;
+  /// A solve stopped by the iteration cap is used when its dynamics residual is below this
+  /// [mm, mm/s]: its currents are within bounds and its plan is nearly consistent.
+  double max_violation_to_accept = 1e-3;
+  /// Barrier parameter to restart from in a warm start.
+  double warm_mu_init = 1e-4;
+  /// Cold guess: currents are scaled to this fraction of the limit, strictly inside the bounds.
+  double cold_guess_current_fraction = 0.9;
+  /// Field magnitude of the cold guess when the reference has no deformation [T].
+  double cold_guess_field_t = 3e-3;
+  /// Ipopt's MUMPS workspace growth; 1000 (the default) is 15-30 % slower on these problems.
+  int mumps_mem_percent = 5;
+  /// Runs Ipopt's own second-order derivative checker before every solve and prints its report
+  /// (slow: for tests and debugging only).
+  bool derivative_check = false;
+};
+
+}  // namespace ferro::mpc

@@ -1,0 +1,310 @@
+#include "ferro/mpc/nmpc.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/SVD>
+#include <IpIpoptApplication.hpp>
+
+#include "nmpc_tnlp.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+constexpr double kMmPerM = 1e3;
+constexpr double kMtPerT = 1e3;
+/// Time comparisons on the cycle grid allow for rounding of sums of steps.
+constexpr double kTimeEpsilon = 1e-9;
+
+double elapsedMs(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+/// Owns the Ipopt application and the TNLP; one solve at a time (MUMPS is not thread-safe).
+class NmpcSolver {
+ public:
+  NmpcSolver(NmpcProblem& problem, const NmpcSettings& settings)
+      : settings_(settings), tnlp_(new NmpcTnlp(problem)), app_(IpoptApplicationFactory()) {
+    Ipopt::OptionsList& o = *app_->Options();
+    o.SetStringValue("sb", "yes");
+    o.SetIntegerValue("print_level", 0);
+    o.SetStringValue("hessian_approximation", "exact");
+    o.SetNumericValue("tol", settings.tolerance);
+    o.SetNumericValue("acceptable_tol", settings.acceptable_tolerance);
+    o.SetIntegerValue("acceptable_iter", 1);
+    // Hard current bounds: iterates stay strictly inside, and nothing is clipped afterwards.
+    o.SetNumericValue("bound_relax_factor", 0.0);
+    o.SetStringValue("honor_original_bounds", "yes");
+    o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+    o.SetStringValue("mu_strategy", "monotone");
+    if (settings.derivative_check) {
+      o.SetStringValue("derivative_test", "second-order");
+      // Relative; the checker's forward differences themselves err by ≈ 1e-5 on this problem.
+      o.SetNumericValue("derivative_test_tol", 1e-3);
+      o.SetIntegerValue("print_level", 4);
+    }
+    // "" skips reading an ipopt.opt that happens to lie in the working directory.
+    if (app_->Initialize("") != Ipopt::Solve_Succeeded) {
+      throw std::runtime_error("Nmpc: Ipopt failed to initialise");
+    }
+  }
+
+  NmpcTnlp& tnlp() { return *tnlp_; }
+
+  /// Solves from tnlp().start(); warm uses its multipliers and the warm-start options.
+  Ipopt::ApplicationReturnStatus solve(bool warm) {
+    tnlp_->beginSolve();
+    Ipopt::OptionsList& o = *app_->Options();
+    o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+    o.SetIntegerValue("max_iter", warm ? settings_.max_iterations : settings_.max_iterations_cold);
+    if (warm) {
+      o.SetNumericValue("mu_init", settings_.warm_mu_init);
+      o.SetNumericValue("warm_start_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_bound_frac", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    } else {
+      o.SetNumericValue("mu_init", 0.1);
+    }
+    if (!solved_once_) {
+      solved_once_ = true;
+      return app_->OptimizeTNLP(tnlp_);
+    }
+    // The structure never changes, but 3.11 only accepts this option after a first solve.
+    o.SetStringValue("warm_start_same_structure", "yes");
+    return app_->ReOptimizeTNLP(tnlp_);
+  }
+
+ private:
+  NmpcSettings settings_;
+  Ipopt::SmartPtr<NmpcTnlp> tnlp_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+  bool solved_once_ = false;
+};
+
+Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, const NmpcSettings& settings)
+    : rig_(rig),
+      settings_(settings),
+      reference_(std::move(reference)),
+      deformation_(rig.deformation),
+      actuation_(controller_map, rig.droplet.forceCoefficient()),
+      problem_(rig, controller_map, settings),
+      predictor_(rig, controller_map),
+      solver_(std::make_unique<NmpcSolver>(problem_, settings)) {
+  if (std::abs(settings.steps_s.front() - rig.cycle_s) > kTimeEpsilon) {
+    throw std::invalid_argument("Nmpc: the first interval must be the control cycle (" + std::to_string(rig.cycle_s) +
+                                " s); it is the command that gets applied");
+  }
+  if (!(settings.time_budget_s > 0.0)) throw std::invalid_argument("Nmpc: time_budget_s must be > 0");
+  const int n = problem_.intervals();
+  node_offsets_s_.assign(static_cast<size_t>(n + 1), 0.0);
+  for (int k = 0; k < n; ++k) node_offsets_s_[static_cast<size_t>(k + 1)] = node_offsets_s_[static_cast<size_t>(k)] + problem_.stepLength(k);
+  const auto nz = static_cast<size_t>(problem_.numVariables());
+  plan_z_.assign(nz, 0.0);
+  plan_z_lower_.assign(nz, 0.0);
+  plan_z_upper_.assign(nz, 0.0);
+  plan_lambda_.assign(static_cast<size_t>(problem_.numConstraints()), 0.0);
+  command_.predicted.assign(static_cast<size_t>(n + 1), Vec2::Zero());
+}
+
+Nmpc::~Nmpc() = default;
+
+void Nmpc::failNextSolve() { solver_->tnlp().failNextSolve(); }
+
+void Nmpc::reset() {
+  have_plan_ = false;
+  predictor_.reset();
+  last_sent_.setZero();
+  command_.currents.setZero();
+  command_.status = SolveStatus::kOk;
+  command_.fallback = false;
+}
+
+void Nmpc::fillReferences(double t_s) {
+  for (int k = 0; k <= problem_.intervals(); ++k) {
+    const ReferenceSample r = reference_.sample(t_s + node_offsets_s_[static_cast<size_t>(k)]);
+    NodeReference& node = problem_.reference(k);
+    node.position_mm = r.path.position * kMmPerM;
+    node.velocity_mm_s = r.path.velocity * kMmPerM;
+    node.has_deformation = r.has_deformation;
+    node.axis = r.axis;
+    node.field_mt = r.has_deformation ? deformation_.fieldForSigma(r.sigma) * kMtPerT : 0.0;
+  }
+}
+
+void Nmpc::coldGuess(const DropletState& x0) {
+  // Never start from I = 0: the force is quadratic in I, so zero currents are a stationary
+  // point. The paper's pseudo-inverse (11) for the reference's feed-forward force gives a start
+  // with the right field and force directions.
+  double* z = solver_->tnlp().start().z.data();
+  const double limit = settings_.cold_guess_current_fraction * rig_.coils.max_current_a;
+  Vec2 previous_field = Vec2::UnitX();
+  for (int k = 0; k < problem_.intervals(); ++k) {
+    const NodeReference& node = problem_.reference(k);
+    const Vec2 position = k == 0 ? x0.position : Vec2(node.position_mm / kMmPerM);
+    const Vec2 feedforward = rig_.droplet.drag_n_s_per_m * node.velocity_mm_s / kMmPerM;
+    Vec2 field;
+    if (node.has_deformation) {
+      field = node.field_mt / kMtPerT * node.axis;
+    } else {
+      const Vec2 along = feedforward.squaredNorm() > 0.0 ? Vec2(feedforward.normalized()) : previous_field.normalized();
+      field = settings_.cold_guess_field_t * along;
+    }
+    if (field.dot(previous_field) < 0.0) field = -field;
+    previous_field = field;
+    actuation_.map().evaluate(position, 1, jet_);
+    const GMatrix g = actuation_.gMatrix(jet_, field);
+    Eigen::Matrix<double, 4, 1> demand;
+    demand << feedforward, field;
+    Currents u = Eigen::JacobiSVD<GMatrix>(g, Eigen::ComputeFullU | Eigen::ComputeFullV).solve(demand);
+    const double peak = u.cwiseAbs().maxCoeff();
+    if (!(peak > 0.0) || !u.allFinite()) u = Currents::Constant(0.5 * limit);
+    if (peak > limit) u *= limit / peak;
+    Eigen::Map<Currents>(z + NmpcProblem::controlIndex(k)) = u;
+    const int s = NmpcProblem::stateIndex(k + 1);
+    const NodeReference& next = problem_.reference(k + 1);
+    z[s] = next.position_mm.x();
+    z[s + 1] = next.position_mm.y();
+    z[s + 2] = next.velocity_mm_s.x();
+    z[s + 3] = next.velocity_mm_s.y();
+  }
+}
+
+void Nmpc::shiftedGuess(double t_s) {
+  NlpPoint& start = solver_->tnlp().start();
+  const int n = problem_.intervals();
+  const double horizon = node_offsets_s_.back();
+  for (int k = 0; k < n; ++k) {
+    // Interval j of the old plan in force at the start of new interval k.
+    const double s = t_s + node_offsets_s_[static_cast<size_t>(k)] - plan_t_s_;
+    int j = n - 1;
+    for (int i = 0; i < n; ++i) {
+      if (s < node_offsets_s_[static_cast<size_t>(i + 1)] - kTimeEpsilon) {
+        j = i;
+        break;
+      }
+    }
+    for (int i = 0; i < NmpcProblem::kNu; ++i) {
+      const auto from = static_cast<size_t>(NmpcProblem::controlIndex(j) + i);
+      const auto to = static_cast<size_t>(NmpcProblem::controlIndex(k) + i);
+      start.z[to] = plan_z_[from];
+      start.z_lower[to] = plan_z_lower_[from];
+      start.z_upper[to] = plan_z_upper_[from];
+    }
+    for (int r = 0; r < NmpcProblem::kNx; ++r) {
+      start.lambda[static_cast<size_t>(NmpcProblem::kNx * k + r)] = plan_lambda_[static_cast<size_t>(NmpcProblem::kNx * j + r)];
+    }
+    // The state at the end of new interval k, interpolated along the old plan's nodes.
+    const double s_end = std::min(t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - plan_t_s_, horizon);
+    int a = 0;
+    while (a + 1 < n && node_offsets_s_[static_cast<size_t>(a + 1)] <= s_end) ++a;
+    const double t0 = node_offsets_s_[static_cast<size_t>(a)], t1 = node_offsets_s_[static_cast<size_t>(a + 1)];
+    const double w = std::clamp((s_end - t0) / (t1 - t0), 0.0, 1.0);
+    const int dst = NmpcProblem::stateIndex(k + 1);
+    const int src1 = NmpcProblem::stateIndex(a + 1);
+    for (int r = 0; r < NmpcProblem::kNx; ++r) {
+      const double x1 = plan_z_[static_cast<size_t>(src1 + r)];
+      const double x0 = a == 0 ? plan_x0_[static_cast<size_t>(r)] : plan_z_[static_cast<size_t>(NmpcProblem::stateIndex(a) + r)];
+      start.z[static_cast<size_t>(dst + r)] = (1.0 - w) * x0 + w * x1;
+      start.z_lower[static_cast<size_t>(dst + r)] = 0.0;
+      start.z_upper[static_cast<size_t>(dst + r)] = 0.0;
+    }
+  }
+}
+
+bool Nmpc::planControlAt(double t_s, Currents& currents) const {
+  if (!have_plan_) return false;
+  const double s = t_s - plan_t_s_;
+  for (int k = 0; k < problem_.intervals(); ++k) {
+    if (s >= node_offsets_s_[static_cast<size_t>(k)] - kTimeEpsilon && s < node_offsets_s_[static_cast<size_t>(k + 1)] - kTimeEpsilon) {
+      currents = Eigen::Map<const Currents>(plan_z_.data() + NmpcProblem::controlIndex(k));
+      return true;
+    }
+  }
+  return false;
+}
+
+void Nmpc::acceptPlan(double t_s) {
+  const NlpPoint& solution = solver_->tnlp().solution();
+  std::copy(solution.z.begin(), solution.z.end(), plan_z_.begin());
+  std::copy(solution.z_lower.begin(), solution.z_lower.end(), plan_z_lower_.begin());
+  std::copy(solution.z_upper.begin(), solution.z_upper.end(), plan_z_upper_.begin());
+  std::copy(solution.lambda.begin(), solution.lambda.end(), plan_lambda_.begin());
+  plan_t_s_ = t_s;
+  have_plan_ = true;
+}
+
+void Nmpc::safeStop() {
+  command_.currents.setZero();
+  command_.status = SolveStatus::kSafeStop;
+}
+
+const Command& Nmpc::step(const Estimate& estimate, double t_s) {
+  const auto start = std::chrono::steady_clock::now();
+  const double budget_s =
+      zero_budget_next_ ? 0.0 : (have_plan_ ? settings_.time_budget_s : settings_.cold_time_budget_s);
+  zero_budget_next_ = false;
+  command_.fallback = false;
+  command_.iterations = 0;
+
+  const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
+                    estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&
+                    actuation_.map().contains(estimate.droplet_position);
+  if (!sane) {
+    safeStop();
+  } else {
+    const DropletState x0 = predictor_.predict(estimate, t_s);
+    problem_.setInitialState(x0.position, x0.velocity);
+    problem_.setDisturbance(estimate.disturbance_force);
+    problem_.setPreviousCurrents(last_sent_);
+    plan_x0_ << x0.position * kMmPerM, x0.velocity * kMmPerM;
+    fillReferences(t_s);
+    const bool warm = have_plan_;
+    if (warm) {
+      shiftedGuess(t_s);
+    } else {
+      coldGuess(x0);
+    }
+    NmpcTnlp& tnlp = solver_->tnlp();
+    tnlp.setDeadline(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(budget_s)));
+    const Ipopt::ApplicationReturnStatus status = solver_->solve(warm);
+    command_.iterations = tnlp.iterations();
+    const bool converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
+                           (status == Ipopt::Maximum_Iterations_Exceeded &&
+                            tnlp.constraintViolation() <= settings_.max_violation_to_accept);
+    if (converged && !tnlp.timedOut()) {
+      acceptPlan(t_s);
+      command_.currents = Eigen::Map<const Currents>(plan_z_.data());
+      const bool at_limit = command_.currents.cwiseAbs().maxCoeff() >= rig_.coils.max_current_a * (1.0 - 1e-3);
+      command_.status = at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+    } else {
+      command_.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
+      Currents previous;
+      if (planControlAt(t_s, previous)) {
+        command_.currents = previous;
+        command_.fallback = true;
+        ++fallbacks_;
+      } else {
+        command_.currents.setZero();
+      }
+    }
+    // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
+    command_.predicted[0] = x0.position;
+    for (int k = 1; k <= problem_.intervals(); ++k) {
+      const int i = NmpcProblem::stateIndex(k);
+      command_.predicted[static_cast<size_t>(k)] = Vec2(plan_z_[static_cast<size_t>(i)], plan_z_[static_cast<size_t>(i + 1)]) / kMmPerM;
+    }
+  }
+  last_sent_ = command_.currents;
+  predictor_.recordCommand(t_s, command_.currents);
+  command_.solve_ms = elapsedMs(start);
+  return command_;
+}
+
+}  // namespace ferro::mpc

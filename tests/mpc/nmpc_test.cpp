@@ -1,0 +1,251 @@
+// The NMPC controller: hard bounds, graceful saturation, closed-loop accuracy on the nominal
+// model, the fallback path, delay compensation, and Ipopt's own derivative checker.
+
+#include <algorithm>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/droplet_dynamics.hpp"
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/mpc/latency_predictor.hpp"
+#include "ferro/mpc/nmpc.hpp"
+#include "ferro/mpc/pid_baseline.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+/// The controllers' own model as a plant: exact drag step, point force, no noise.
+class NominalPlant {
+ public:
+  NominalPlant(const Rig& rig, const FieldMap& map, const Vec2& start)
+      : actuation_(map, rig.droplet.forceCoefficient()),
+        dynamics_(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m),
+        state_{start, Vec2::Zero()} {}
+  void step(const Currents& currents, double dt) {
+    actuation_.evaluate(state_.position, currents, 0, data_);
+    state_ = dynamics_.step(state_, data_.force, dt);
+  }
+  Estimate estimate(double t) const {
+    Estimate e;
+    e.t_s = t;
+    e.droplet_position = state_.position;
+    e.droplet_velocity = state_.velocity;
+    return e;
+  }
+  const DropletState& state() const { return state_; }
+
+ private:
+  Actuation actuation_;
+  DropletDynamics dynamics_;
+  DropletState state_;
+  ActuationData data_;
+};
+
+struct LoopResult {
+  double max_error_m = 0.0;
+  double rms_error_m = 0.0;
+  double max_current_a = 0.0;
+  int fallbacks = 0;
+};
+
+/// Closes the loop on the nominal plant for `cycles`, errors counted after `settle` cycles.
+LoopResult runLoop(Controller& controller, const Rig& rig, const FieldMap& map, const Path& path, int cycles,
+                   int settle) {
+  NominalPlant plant(rig, map, path.sample(0.0).position);
+  LoopResult r;
+  double sum = 0.0;
+  for (int k = 0; k < cycles; ++k) {
+    const double t = k * rig.cycle_s;
+    const Command& c = controller.step(plant.estimate(t), t);
+    r.max_current_a = std::max(r.max_current_a, c.currents.cwiseAbs().maxCoeff());
+    r.fallbacks += c.fallback ? 1 : 0;
+    plant.step(c.currents, rig.cycle_s);
+    if (k >= settle) {
+      const double e = (plant.state().position - path.sample(t + rig.cycle_s).position).norm();
+      r.max_error_m = std::max(r.max_error_m, e);
+      sum += e * e;
+    }
+  }
+  r.rms_error_m = std::sqrt(sum / std::max(1, cycles - settle));
+  return r;
+}
+
+class NmpcTest : public ::testing::Test {
+ protected:
+  std::shared_ptr<const Path> circle(double omega) {
+    return std::shared_ptr<const Path>(makeCircle(Vec2::Zero(), 0.0132, omega, 0.0, 0.0));
+  }
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+};
+
+TEST_F(NmpcTest, TracksThePaperCircleOnItsOwnModelAlmostExactly) {
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  const LoopResult r = runLoop(nmpc, rig, map, *path, 150, 25);
+  EXPECT_LT(r.rms_error_m, 5e-6);
+  EXPECT_EQ(r.fallbacks, 0);
+}
+
+TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
+  const auto path = circle(0.2);
+  DeformationSpec spec;
+  spec.mode = DeformationMode::kTangential;
+  spec.sigma = 2.0;
+  const Reference reference(path, spec);
+  Nmpc nmpc(rig, map, reference, NmpcSettings{});
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  double worst_angle = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * rig.cycle_s;
+    const Command& c = nmpc.step(plant.estimate(t), t);
+    FieldJet jet;
+    map.evaluate(plant.state().position, 0, jet);
+    const Vec2 b = jet.b * c.currents;
+    const Vec2 axis = reference.sample(t).axis;
+    if (k > 10) {
+      worst_angle = std::max(worst_angle, std::abs(axialAngleDifference(std::atan2(b.y(), b.x()), std::atan2(axis.y(), axis.x()))));
+      EXPECT_NEAR(b.norm(), DeformationLaw(rig.deformation).fieldForSigma(2.0), 0.3e-3);
+    }
+    plant.step(c.currents, rig.cycle_s);
+  }
+  EXPECT_LT(worst_angle, 3.0 * M_PI / 180.0);
+}
+
+TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanClippedPid) {
+  // 2 rad/s on the 26.4 mm circle is 26 mm/s: more than the coils can drive.
+  const auto path = circle(2.0);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  const LoopResult n = runLoop(nmpc, rig, map, *path, 200, 50);
+  EXPECT_LE(n.max_current_a, rig.coils.max_current_a);  // hard bounds, never clipped afterwards
+  EXPECT_GT(n.max_current_a, 0.99 * rig.coils.max_current_a);  // it does use the full range
+
+  PidTuning clip;
+  clip.saturation = SaturationPolicy::kClip;
+  PidBaseline pid(rig, map, Reference(path, DeformationSpec{}), paperPidSettings(rig, clip));
+  const LoopResult p = runLoop(pid, rig, map, *path, 200, 50);
+  EXPECT_LE(p.max_current_a, rig.coils.max_current_a);
+  EXPECT_LT(n.rms_error_m, 0.5 * p.rms_error_m);
+}
+
+TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  for (int k = 0; k < 10; ++k) {
+    const Command& c = nmpc.step(plant.estimate(k * rig.cycle_s), k * rig.cycle_s);
+    plant.step(c.currents, rig.cycle_s);
+  }
+  // The plan made at cycle 9 holds its second interval's control for cycle 10.
+  const std::vector<Vec2> predicted_before = nmpc.step(plant.estimate(0.18), 0.18).predicted;
+  (void)predicted_before;
+  nmpc.failNextSolve();
+  const Command& failed = nmpc.step(plant.estimate(0.2), 0.2);
+  EXPECT_EQ(failed.status, SolveStatus::kFailed);
+  EXPECT_TRUE(failed.fallback);
+  EXPECT_GT(failed.currents.norm(), 0.0);
+  EXPECT_LE(failed.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
+  EXPECT_EQ(nmpc.fallbacks(), 1);
+
+  nmpc.timeOutNextSolve();
+  const Command& late = nmpc.step(plant.estimate(0.22), 0.22);
+  EXPECT_EQ(late.status, SolveStatus::kTimeout);
+  EXPECT_TRUE(late.fallback);
+  EXPECT_EQ(nmpc.fallbacks(), 2);
+
+  // And it recovers on the next cycle.
+  const Command& next = nmpc.step(plant.estimate(0.24), 0.24);
+  EXPECT_FALSE(next.fallback);
+  EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
+}
+
+TEST_F(NmpcTest, WithoutAnyPlanAFailedSolveCommandsZeroCurrents) {
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  nmpc.failNextSolve();
+  Estimate e;
+  e.droplet_position = path->sample(0.0).position;
+  const Command& c = nmpc.step(e, 0.0);
+  EXPECT_EQ(c.status, SolveStatus::kFailed);
+  EXPECT_FALSE(c.fallback);
+  EXPECT_EQ(c.currents, Currents::Zero());
+}
+
+TEST_F(NmpcTest, ALostOrNonFiniteEstimateGivesASafeStop) {
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Estimate e;
+  e.droplet_position = path->sample(0.0).position;
+  nmpc.step(e, 0.0);
+  e.lost = true;
+  EXPECT_EQ(nmpc.step(e, 0.02).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(nmpc.step(e, 0.02).currents, Currents::Zero());
+  e.lost = false;
+  e.droplet_velocity = Vec2(std::nan(""), 0.0);
+  EXPECT_EQ(nmpc.step(e, 0.04).status, SolveStatus::kSafeStop);
+}
+
+TEST_F(NmpcTest, LatencyPredictorReplaysTheCommandsSent) {
+  LatencyPredictor predictor(rig, map);
+  const Actuation actuation(map, rig.droplet.forceCoefficient());
+  const DropletDynamics dynamics(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m);
+  Currents a, b;
+  a << 1.0, -0.5, 0.2, 0.0, 0.3;
+  b << -0.2, 1.5, 0.0, -1.0, 0.4;
+  predictor.recordCommand(0.00, a);
+  predictor.recordCommand(0.02, b);
+  Estimate e;
+  e.t_s = 0.0;
+  e.droplet_position = Vec2(0.004, -0.003);
+  e.droplet_velocity = Vec2(0.001, 0.0);
+  DropletState x{e.droplet_position, e.droplet_velocity};
+  ActuationData d;
+  actuation.evaluate(x.position, a, 0, d);
+  x = dynamics.step(x, d.force, 0.02);
+  actuation.evaluate(x.position, b, 0, d);
+  x = dynamics.step(x, d.force, 0.02);
+  const DropletState predicted = predictor.predict(e, 0.04);
+  EXPECT_LT((predicted.position - x.position).norm(), 1e-15);
+  EXPECT_LT((predicted.velocity - x.velocity).norm(), 1e-13);
+}
+
+TEST_F(NmpcTest, OneCycleOfLatencyIsCompensated) {
+  const auto path = circle(0.4);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  Estimate delayed = plant.estimate(0.0);
+  double worst = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    const double t = k * rig.cycle_s;
+    const Command& c = nmpc.step(delayed, t);  // the frame is one cycle old
+    delayed = plant.estimate(t);
+    plant.step(c.currents, rig.cycle_s);
+    if (k > 25) worst = std::max(worst, (plant.state().position - path->sample(t + rig.cycle_s).position).norm());
+  }
+  EXPECT_LT(worst, 2e-5);
+}
+
+TEST_F(NmpcTest, IpoptsDerivativeCheckerFindsNoErrors) {
+  const auto path = circle(0.2);
+  DeformationSpec spec;
+  spec.mode = DeformationMode::kRadial;
+  spec.sigma = 2.0;
+  NmpcSettings settings;
+  settings.steps_s = {0.02, 0.04, 0.06};
+  settings.derivative_check = true;
+  settings.cold_time_budget_s = 10.0;
+  Nmpc nmpc(rig, map, Reference(path, spec), settings);
+  Estimate e;
+  e.droplet_position = path->sample(0.0).position + Vec2(2e-4, -1e-4);
+  e.droplet_velocity = Vec2(1e-3, 2e-3);
+  ::testing::internal::CaptureStdout();
+  nmpc.step(e, 0.0);
+  const std::string report = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(report.find("No errors detected by derivative checker"), std::string::npos) << report.substr(0, 4000);
+}
+
+}  // namespace
+}  // namespace ferro::mpc
