@@ -41,6 +41,9 @@ class NmpcSolver {
     o.SetStringValue("honor_original_bounds", "yes");
     o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
     o.SetStringValue("mu_strategy", "monotone");
+    // Every MUMPS call costs a fixed ≈ 30 µs in this build; a refinement step that is not
+    // needed is a call saved (measured: -15 % per solve).
+    o.SetIntegerValue("min_refinement_steps", 0);
     if (settings.derivative_check) {
       o.SetStringValue("derivative_test", "second-order");
       // Relative; the checker's forward differences themselves err by ≈ 1e-5 on this problem.
@@ -166,67 +169,54 @@ void Nmpc::coldGuess(const DropletState& x0) {
     if (!(peak > 0.0) || !u.allFinite()) u = Currents::Constant(0.5 * limit);
     if (peak > limit) u *= limit / peak;
     Eigen::Map<Currents>(z + NmpcProblem::controlIndex(k)) = u;
-    const int s = NmpcProblem::stateIndex(k + 1);
-    const NodeReference& next = problem_.reference(k + 1);
-    z[s] = next.position_mm.x();
-    z[s + 1] = next.position_mm.y();
-    z[s + 2] = next.velocity_mm_s.x();
-    z[s + 3] = next.velocity_mm_s.y();
   }
+  problem_.rolloutStates(z);
+}
+
+int Nmpc::planIntervalAt(double s) const {
+  const int n = problem_.intervals();
+  for (int i = 0; i < n; ++i) {
+    if (s < node_offsets_s_[static_cast<size_t>(i + 1)] - kTimeEpsilon) return i;
+  }
+  return n - 1;
 }
 
 void Nmpc::shiftedGuess(double t_s) {
   NlpPoint& start = solver_->tnlp().start();
   const int n = problem_.intervals();
-  const double horizon = node_offsets_s_.back();
   for (int k = 0; k < n; ++k) {
-    // Interval j of the old plan in force at the start of new interval k.
-    const double s = t_s + node_offsets_s_[static_cast<size_t>(k)] - plan_t_s_;
-    int j = n - 1;
-    for (int i = 0; i < n; ++i) {
-      if (s < node_offsets_s_[static_cast<size_t>(i + 1)] - kTimeEpsilon) {
-        j = i;
-        break;
-      }
-    }
+    const double begin = t_s + node_offsets_s_[static_cast<size_t>(k)] - plan_t_s_;
+    const double end = t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - plan_t_s_;
+    // Controls and their bound multipliers from the old interval in force at the new one's
+    // start; a bound multiplier scales with its interval's length, like the stage cost.
+    const int j = planIntervalAt(begin);
+    const double length_ratio = problem_.stepLength(k) / problem_.stepLength(j);
     for (int i = 0; i < NmpcProblem::kNu; ++i) {
       const auto from = static_cast<size_t>(NmpcProblem::controlIndex(j) + i);
       const auto to = static_cast<size_t>(NmpcProblem::controlIndex(k) + i);
       start.z[to] = plan_z_[from];
-      start.z_lower[to] = plan_z_lower_[from];
-      start.z_upper[to] = plan_z_upper_[from];
+      start.z_lower[to] = length_ratio * plan_z_lower_[from];
+      start.z_upper[to] = length_ratio * plan_z_upper_[from];
     }
+    // A dynamics multiplier is the costate at its interval's end node.
+    const int e = planIntervalAt(end - kTimeEpsilon);
     for (int r = 0; r < NmpcProblem::kNx; ++r) {
-      start.lambda[static_cast<size_t>(NmpcProblem::kNx * k + r)] = plan_lambda_[static_cast<size_t>(NmpcProblem::kNx * j + r)];
-    }
-    // The state at the end of new interval k, interpolated along the old plan's nodes.
-    const double s_end = std::min(t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - plan_t_s_, horizon);
-    int a = 0;
-    while (a + 1 < n && node_offsets_s_[static_cast<size_t>(a + 1)] <= s_end) ++a;
-    const double t0 = node_offsets_s_[static_cast<size_t>(a)], t1 = node_offsets_s_[static_cast<size_t>(a + 1)];
-    const double w = std::clamp((s_end - t0) / (t1 - t0), 0.0, 1.0);
-    const int dst = NmpcProblem::stateIndex(k + 1);
-    const int src1 = NmpcProblem::stateIndex(a + 1);
-    for (int r = 0; r < NmpcProblem::kNx; ++r) {
-      const double x1 = plan_z_[static_cast<size_t>(src1 + r)];
-      const double x0 = a == 0 ? plan_x0_[static_cast<size_t>(r)] : plan_z_[static_cast<size_t>(NmpcProblem::stateIndex(a) + r)];
-      start.z[static_cast<size_t>(dst + r)] = (1.0 - w) * x0 + w * x1;
-      start.z_lower[static_cast<size_t>(dst + r)] = 0.0;
-      start.z_upper[static_cast<size_t>(dst + r)] = 0.0;
+      start.lambda[static_cast<size_t>(NmpcProblem::kNx * k + r)] = plan_lambda_[static_cast<size_t>(NmpcProblem::kNx * e + r)];
+      const auto state = static_cast<size_t>(NmpcProblem::stateIndex(k + 1) + r);
+      start.z_lower[state] = 0.0;
+      start.z_upper[state] = 0.0;
     }
   }
+  // States from the new initial state under the shifted controls: the start is feasible.
+  problem_.rolloutStates(start.z.data());
 }
 
 bool Nmpc::planControlAt(double t_s, Currents& currents) const {
   if (!have_plan_) return false;
   const double s = t_s - plan_t_s_;
-  for (int k = 0; k < problem_.intervals(); ++k) {
-    if (s >= node_offsets_s_[static_cast<size_t>(k)] - kTimeEpsilon && s < node_offsets_s_[static_cast<size_t>(k + 1)] - kTimeEpsilon) {
-      currents = Eigen::Map<const Currents>(plan_z_.data() + NmpcProblem::controlIndex(k));
-      return true;
-    }
-  }
-  return false;
+  if (s < -kTimeEpsilon || s >= node_offsets_s_.back() - kTimeEpsilon) return false;
+  currents = Eigen::Map<const Currents>(plan_z_.data() + NmpcProblem::controlIndex(planIntervalAt(s)));
+  return true;
 }
 
 void Nmpc::acceptPlan(double t_s) {
@@ -262,7 +252,6 @@ const Command& Nmpc::step(const Estimate& estimate, double t_s) {
     problem_.setInitialState(x0.position, x0.velocity);
     problem_.setDisturbance(estimate.disturbance_force);
     problem_.setPreviousCurrents(last_sent_);
-    plan_x0_ << x0.position * kMmPerM, x0.velocity * kMmPerM;
     fillReferences(t_s);
     const bool warm = have_plan_;
     if (warm) {

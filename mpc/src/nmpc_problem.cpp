@@ -104,6 +104,20 @@ double NmpcProblem::deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const {
   return qa * sine * sine + qm * excess * excess;
 }
 
+void NmpcProblem::rolloutStates(double* z) {
+  ActuationData& d = stage_[0];
+  for (int k = 0; k < n_; ++k) {
+    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
+    actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, d);
+    const Vec2 force = d.force + disturbance_n_;
+    const int s = stateIndex(k + 1);
+    Eigen::Map<Vec2>(z + s) = p + cf.pv * v + cf.pf * kMmPerM * force;
+    Eigen::Map<Vec2>(z + s + 2) = cf.vv * v + cf.vf * kMmPerM * force;
+  }
+  cached_order_ = -1;  // the stage cache now holds other points
+}
+
 double NmpcProblem::objective(const double* z) {
   evaluate(z, 0);
   const NmpcWeights& w = weights_;

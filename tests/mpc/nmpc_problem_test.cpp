@@ -195,6 +195,14 @@ TEST(NmpcProblemDynamicsTest, ConstraintsVanishOnTheModelsOwnTrajectory) {
   std::vector<double> c(static_cast<size_t>(problem.numConstraints()));
   problem.constraints(z.data(), c.data());
   for (double value : c) EXPECT_NEAR(value, 0.0, 1e-9);
+
+  // The problem's own rollout lands on the same states.
+  std::vector<double> rolled = z;
+  for (int k = 1; k <= problem.intervals(); ++k) {
+    for (int r = 0; r < NmpcProblem::kNx; ++r) rolled[static_cast<size_t>(NmpcProblem::stateIndex(k) + r)] = 0.0;
+  }
+  problem.rolloutStates(rolled.data());
+  for (std::size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(rolled[i], z[i], 1e-9) << i;
 }
 
 }  // namespace

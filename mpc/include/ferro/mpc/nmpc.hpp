@@ -42,6 +42,8 @@ class Nmpc final : public Controller {
   void fillReferences(double t_s);
   void coldGuess(const DropletState& x0);
   void shiftedGuess(double t_s);
+  /// The old plan's interval at time s after its start (the last one beyond its end).
+  int planIntervalAt(double s) const;
   /// The control of the last accepted plan in force at time t, if the plan reaches that far.
   bool planControlAt(double t_s, Currents& currents) const;
   void acceptPlan(double t_s);
@@ -61,8 +63,6 @@ class Nmpc final : public Controller {
   bool have_plan_ = false;
   double plan_t_s_ = 0.0;
   std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;
-  /// x_0 of the last solve [mm, mm/s], for interpolating the plan's first interval.
-  Eigen::Vector4d plan_x0_ = Eigen::Vector4d::Zero();
   std::vector<double> node_offsets_s_;
   Currents last_sent_ = Currents::Zero();
   bool zero_budget_next_ = false;

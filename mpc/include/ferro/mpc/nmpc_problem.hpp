@@ -63,6 +63,9 @@ class NmpcProblem {
   NodeReference& reference(int node) { return references_[static_cast<size_t>(node)]; }
   const NodeReference& reference(int node) const { return references_[static_cast<size_t>(node)]; }
 
+  /// Overwrites the states in z with the model's rollout of its controls from x_0.
+  void rolloutStates(double* z);
+
   double objective(const double* z);
   void objectiveGradient(const double* z, double* gradient);
   void constraints(const double* z, double* c);
