@@ -20,6 +20,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 
 # Every library keeps its sources in src/ and its public headers in include/ferro/<lib>/.
 function(ferro_library name)
@@ -30,7 +31,14 @@ endfunction()
 
 add_subdirectory(model)
 add_subdirectory(mpc)
+add_subdirectory(estimation)
+add_subdirectory(hardware)
 add_subdirectory(app)
+
+if(FERRO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
 
 if(FERRO_BUILD_TESTS)
   enable_testing()

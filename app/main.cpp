@@ -10,6 +10,7 @@
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
+#include "ferro/app/track_video.hpp"
 #include "ferro/model/config_error.hpp"
 
 namespace {
@@ -23,6 +24,9 @@ struct SimArgs {
   std::optional<std::uint64_t> seed;
   std::string out;
   std::string settings;
+  bool no_camera = false;
+  std::string video;
+  std::string overlay;
 };
 
 int runSim(const SimArgs& args) {
@@ -32,6 +36,9 @@ int runSim(const SimArgs& args) {
   options.controller = args.controller;
   if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
   options.out_dir = args.out.empty() ? "runs/" + scenario.name + "-" + args.controller : args.out;
+  options.camera = !args.no_camera;
+  options.video_path = args.video;
+  options.overlay_path = args.overlay;
   const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
   const nlohmann::json& angle = summary["angle_error_deg"]["rms"];
   std::printf("%s with %s: droplet error rms %.3f mm, max %.3f mm; angle error rms %s; max |I| %.2f A; "
@@ -41,6 +48,13 @@ int runSim(const SimArgs& args) {
               angle.is_null() ? "n/a" : (std::to_string(angle.get<double>()).substr(0, 5) + " deg").c_str(),
               summary["max_abs_current_a"].get<double>(), summary["mean_power_w"].get<double>());
   std::printf("wrote %s/log.csv and %s/summary.json\n", options.out_dir.c_str(), options.out_dir.c_str());
+  return 0;
+}
+
+int runTrack(const ferro::app::TrackOptions& options) {
+  const std::int64_t frames = ferro::app::trackVideo(options);
+  std::printf("tracked %lld frames of %s; wrote %s\n", static_cast<long long>(frames), options.video.c_str(),
+              options.out.c_str());
   return 0;
 }
 
@@ -58,6 +72,17 @@ int main(int argc, char** argv) {
   sim->add_option("--seed", sim_args.seed, "Seed of the plant and camera noise (overrides plant.seed)");
   sim->add_option("--out", sim_args.out, "Output directory (default runs/<scenario>-<controller>)");
   sim->add_option("--settings", sim_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
+  sim->add_flag("--no-camera", sim_args.no_camera,
+                "Skip the images: observe the plant's state plus the scenario's camera noise (still through the estimator)");
+  sim->add_option("--video", sim_args.video, "Write the raw camera frames losslessly (FFV1, .avi or .mkv)");
+  sim->add_option("--overlay", sim_args.overlay,
+                  "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
+
+  ferro::app::TrackOptions track_options;
+  CLI::App* track = app.add_subcommand("track", "Run the tracker over a recorded video; writes TRACKS.csv");
+  track->add_option("video", track_options.video, "Video file, device number or capture pipeline")->required();
+  track->add_option("--out", track_options.out, "Output CSV (frame, t_s, droplet_x_mm, ..., lost)")->required();
+  track->add_option("--rig", track_options.rig, "Rig file or built-in rig name (camera model, blob sizes)");
 
   try {
     app.parse(argc, argv);
@@ -72,6 +97,7 @@ int main(int argc, char** argv) {
 
   try {
     if (sim->parsed()) return runSim(sim_args);
+    if (track->parsed()) return runTrack(track_options);
   } catch (const ferro::ConfigError& e) {
     std::cerr << "ferro: " << e.what() << "\n";
     return kExitBadInput;

@@ -1,6 +1,9 @@
 #pragma once
-// The closed loop on the simulated rig at the rig's cycle: plant -> measurement (camera noise
-// and latency) -> controller -> currents. Writes DIR/log.csv every cycle and DIR/summary.json.
+// The closed loop on the simulated rig at the rig's cycle: plant -> SimCamera frame -> Tracker
+// -> Estimator -> controller -> currents, the frame reaching the estimator latency_cycles late.
+// Without the camera the observation is the plant's state plus the scenario's camera noise,
+// still through the Estimator. Writes DIR/log.csv every cycle and DIR/summary.json; with the
+// camera also DIR/tracks.csv (what the tracker saw in each frame) and, if asked, the videos.
 
 #include <string>
 
@@ -17,9 +20,16 @@ struct SimulationOptions {
   ControllerSettings settings;
   /// Output directory; created when missing.
   std::string out_dir;
+  /// Close the loop through rendered frames and the tracker.
+  bool camera = true;
+  /// The raw camera frames, losslessly (.avi or .mkv); empty for none. Needs the camera.
+  std::string video_path;
+  /// The annotated frames (see Overlay); empty for none. Needs the camera.
+  std::string overlay_path;
 };
 
 /// Runs the scenario to its end; returns the summary (also written to out_dir/summary.json).
+/// Throws std::invalid_argument, before writing anything, for video options that cannot work.
 nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options);
 
 }  // namespace ferro::app

@@ -1,0 +1,88 @@
+// Per-frame cost of the tracker and of the simulated camera on the paper rig (design §9;
+// target: tracker <= 1 ms per frame on one core). Run from a Release build:
+//   build/bench/ferro_bench_micro --benchmark_filter='Tracker|SimCamera'
+
+#include <cmath>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "ferro/estimation/tracker.hpp"
+#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace {
+
+using ferro::PlantState;
+using ferro::Vec2;
+
+constexpr int kFrames = 50;
+
+/// The paper's 26.4 mm circle in tangential mode at sigma 2, one frame per cycle; with a ball
+/// touching the droplet's front when `ball` is set.
+PlantState scene(int frame, bool ball) {
+  const double t = 0.02 * frame;
+  const double phase = 0.4 * t;
+  PlantState s;
+  s.t_s = t;
+  s.droplet_position = 0.0132 * Vec2(std::cos(phase), std::sin(phase));
+  s.droplet_axis = Vec2(-std::sin(phase), std::cos(phase));
+  s.droplet_sigma = 2.0;
+  s.has_ball = ball;
+  s.ball_position = s.droplet_position + (2.5e-3 * std::sqrt(2.0) + 1e-3) * s.droplet_axis;
+  return s;
+}
+
+std::vector<cv::Mat> renderFrames(const ferro::Rig& rig, bool ball) {
+  ferro::hardware::SimCamera camera(rig);
+  std::vector<cv::Mat> frames(kFrames);
+  for (int i = 0; i < kFrames; ++i) camera.render(scene(i, ball), frames[static_cast<std::size_t>(i)]);
+  return frames;
+}
+
+/// The tracker following the droplet (and the ball, argument 1) frame to frame.
+void BM_TrackerPerFrame(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ferro::Rig rig = ferro::loadRig("paper");
+  const std::vector<cv::Mat> frames = renderFrames(rig, state.range(0) != 0);
+  ferro::estimation::Tracker tracker(rig);
+  int i = 0;
+  for (auto _ : state) {
+    const auto& observation = tracker.track(frames[static_cast<std::size_t>(i % kFrames)], 0.02 * i);
+    benchmark::DoNotOptimize(observation.droplet_position.data());
+    ++i;
+  }
+}
+BENCHMARK(BM_TrackerPerFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+/// The worst case: every frame searched in full, as after the droplet was lost.
+void BM_TrackerFullFrameSearch(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ferro::Rig rig = ferro::loadRig("paper");
+  const std::vector<cv::Mat> frames = renderFrames(rig, true);
+  ferro::estimation::Tracker tracker(rig);
+  int i = 0;
+  for (auto _ : state) {
+    tracker.reset();
+    const auto& observation = tracker.track(frames[static_cast<std::size_t>(i % kFrames)], 0.02 * i);
+    benchmark::DoNotOptimize(observation.droplet_position.data());
+    ++i;
+  }
+}
+BENCHMARK(BM_TrackerFullFrameSearch)->Unit(benchmark::kMicrosecond);
+
+void BM_SimCameraRender(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ferro::Rig rig = ferro::loadRig("paper");
+  ferro::hardware::SimCamera camera(rig);
+  cv::Mat frame;
+  int i = 0;
+  for (auto _ : state) {
+    camera.render(scene(i++, state.range(0) != 0), frame);
+    benchmark::DoNotOptimize(frame.data);
+  }
+}
+BENCHMARK(BM_SimCameraRender)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

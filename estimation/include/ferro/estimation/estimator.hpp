@@ -1,0 +1,150 @@
+#pragma once
+// The state estimator (design §6): an extended Kalman filter for the droplet, using the
+// commanded currents through the controllers' own model as its input, plus filters for its
+// shape and for the ball; and the forward prediction over the camera latency.
+//
+// Droplet state: position p, velocity v and a slowly wandering force d the model does not
+// explain (contact-line pinning, convection, tilt, the model's own errors). Over a step of h
+// with currents I held, the exact drag step of eq. (8) with F = F_model(p, I) + d:
+//   p+ = p + pv v + pf F,  v+ = vv v + vf F,  d+ = e^(-h/tau) d   (an Ornstein-Uhlenbeck d).
+// Estimating d makes the model-based controllers offset-free.
+// Shape: sigma relaxes towards the deformation law at the modelled |B|, the long axis towards
+// the field's axis (axial, so its angle is filtered modulo pi); both are corrected by the
+// tracker's measurements. Ball: constant velocity with white acceleration.
+//
+// Timing: correct() folds in a frame at the time it was taken; estimate(t) replays the
+// commands sent since then to predict the state at t, when the next currents take effect.
+
+#include <array>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "ferro/estimation/observation.hpp"
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/deformation.hpp"
+#include "ferro/model/droplet_dynamics.hpp"
+#include "ferro/model/estimate.hpp"
+#include "ferro/model/field_map.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro::estimation {
+
+struct EstimatorSettings {
+  /// Standard deviation of a measured droplet or ball position [m]. The tracker's on SimCamera
+  /// frames (docs/estimation.md); the loop without a camera sets the scenario's camera noise.
+  double position_noise_m = 1e-5;
+  /// Standard deviation of a measured aspect ratio.
+  double sigma_noise = 0.02;
+  /// Standard deviation of a measured long-axis angle at sigma = 2 [rad]; it grows as
+  /// 1 / (sigma - 1) towards a round droplet, whose axis cannot be seen.
+  double angle_noise_rad = 0.01;
+  /// White error of the modelled force, as a fraction of it, per cycle: calibration (≈ 3 %),
+  /// saturation and the finite footprint change the force from cycle to cycle as the droplet
+  /// moves; what persists is the disturbance's.
+  double force_error_fraction = 0.05;
+  /// The disturbance force's standard deviation [N] and correlation time [s]: the plant's
+  /// defaults (PlantSettings), which are our guess at the paper's rig.
+  double disturbance_force_n = 5e-7;
+  double disturbance_time_constant_s = 1.0;
+  /// Prior spread of a droplet's or ball's speed when its track starts [m/s]: it starts at rest
+  /// or moves at a few mm/s.
+  double initial_speed_std_m_s = 3e-3;
+  /// Time constants with which sigma and the long axis follow the field (the plant's defaults).
+  double shape_time_constant_s = 0.06;
+  double axis_time_constant_s = 0.04;
+  /// Below this field magnitude the model holds the axis still [T] (the plant's default).
+  double axis_hold_field_t = 1e-4;
+  /// Random walks for what the deformation law misses [1/sqrt(s)] and [rad/sqrt(s)].
+  double sigma_random_walk = 0.3;
+  double angle_random_walk_rad = 0.3;
+  /// White acceleration of the ball [m/s^1.5]: pushes change its speed by mm/s within 0.1 s.
+  double ball_acceleration_noise = 0.05;
+  /// Positions of blobs seen with less confidence are trusted correspondingly less (the
+  /// measurement variance grows as 1 / confidence²), down to this floor.
+  double min_confidence = 0.1;
+  /// Frames in a row without the droplet after which the estimate is flagged lost; the next
+  /// sighting then restarts the track.
+  int lost_after_frames = 5;
+};
+
+class Estimator {
+ public:
+  /// `map` is the controllers' field map and must outlive the estimator. Throws
+  /// std::invalid_argument for settings that cannot work.
+  Estimator(const Rig& rig, const FieldMap& map, const EstimatorSettings& settings = EstimatorSettings{});
+
+  /// Folds in the frame taken at observation.t_s. Observations must come in time order;
+  /// throws std::invalid_argument for one older than the last.
+  void correct(const Observation& observation);
+  /// Records that `currents` take effect at t_s and are held until the next command.
+  /// Commands must come in time order (std::invalid_argument otherwise).
+  void command(const Currents& currents, double t_s);
+  /// The state at t_s (not before the last observation), predicted through the commands sent
+  /// since the last observation. Does not change the filter and does not allocate.
+  const Estimate& estimate(double t_s);
+  /// Forgets everything: tracks, commands, the disturbance.
+  void reset();
+
+  /// Normalised innovation squared of the last droplet position correction (chi-square with
+  /// two degrees of freedom when the filter is consistent); NaN before the first.
+  double lastNis() const { return nis_; }
+  const EstimatorSettings& settings() const { return settings_; }
+
+ private:
+  using Vec4 = Eigen::Matrix<double, 4, 1>;
+  using Mat4 = Eigen::Matrix<double, 4, 4>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  struct State {
+    double t_s = 0.0;
+    /// p, v, d.
+    Vec6 droplet = Vec6::Zero();
+    Mat6 droplet_covariance = Mat6::Zero();
+    double sigma = 1.0;
+    double sigma_variance = 0.0;
+    double angle_rad = 0.0;
+    double angle_variance = 0.0;
+    /// Ball position, velocity.
+    Vec4 ball = Vec4::Zero();
+    Mat4 ball_covariance = Mat4::Zero();
+  };
+  struct Sent {
+    double t_s = 0.0;
+    Currents currents = Currents::Zero();
+  };
+  /// Latency up to this many cycles; older commands are forgotten.
+  static constexpr std::size_t kHistory = 64;
+
+  /// Advances `state` to t_s with each command held over its part of the way.
+  void propagate(State& state, double t_s);
+  void step(State& state, const Currents& currents, double h);
+  /// The command in force at t_s, and when the next one starts (+infinity if none).
+  const Currents& commandAt(double t_s, double& next_t_s) const;
+  void startDroplet(const Observation& observation);
+  void correctDroplet(const Observation& observation);
+  void correctBall(const Observation& observation);
+  double positionVariance(const Observation& observation) const;
+  double angleVariance(double measured_sigma) const;
+
+  EstimatorSettings settings_;
+  Actuation actuation_;
+  DropletDynamics dynamics_;
+  DeformationLaw deformation_;
+  double cycle_s_;
+  ActuationData data_;
+
+  State state_;
+  State predicted_;
+  bool droplet_started_ = false;
+  bool ball_started_ = false;
+  int misses_ = 0;
+  std::array<Sent, kHistory> sent_{};
+  std::size_t sent_count_ = 0;
+  Currents zero_ = Currents::Zero();
+  double nis_ = std::numeric_limits<double>::quiet_NaN();
+  Estimate estimate_;
+};
+
+}  // namespace ferro::estimation

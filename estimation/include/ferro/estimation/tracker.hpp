@@ -1,0 +1,147 @@
+#pragma once
+// The droplet and ball tracker (design §6) on 8-bit BGR frames of the rig camera.
+//
+// Droplet: the red channel, in which the dark ferrofluid stands out and a red ball looks like
+// the floor, so a touching ball is neither merged into the droplet nor biases it. Around the
+// last position, a quadratic background is fitted to the border of a region of interest; each
+// pixel's contrast 1 - R / background is, up to noise, the fraction of it the droplet covers
+// (the camera's anti-aliasing and blur mix linearly). The blob above a threshold, grown by a
+// margin that takes in the partly covered edge, gives the droplet's moments: the centre is the
+// contrast-weighted mean, the long axis and the aspect ratio come from the second moments.
+// A droplet cut off by the image border is fitted instead by an ellipse through its sub-pixel
+// edge points in view.
+//
+// Ball: the redness R - G, zero on the grey floor and the black droplet, weighted the same way.
+//
+// When a region holds no acceptable blob, the whole frame is searched on block means and the
+// region re-centred on what is found. Every buffer is sized in the constructor: track() does
+// not allocate.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ferro/estimation/background_fit.hpp"
+#include "ferro/estimation/blob_finder.hpp"
+#include "ferro/estimation/camera_model.hpp"
+#include "ferro/estimation/observation.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro::estimation {
+
+struct TrackerSettings {
+  /// Half the side of the square searched around the droplet's last position [px]. The
+  /// longest droplet the deformation law allows (sigma_max 4: a = 2 R0 = 45 px on the paper
+  /// rig) fits with room for a few frames of motion at the droplet's top speed (≈ 2 px/frame).
+  int droplet_roi_half_px = 64;
+  /// The same for the ball (radius 9 px on the paper rig).
+  int ball_roi_half_px = 24;
+  /// A pixel is the droplet's when its red channel is darker than the background by more than
+  /// this fraction. Ferrofluid on the lit floor has a contrast of ≈ 0.9; half of that splits
+  /// the anti-aliased edge in the middle.
+  double droplet_contrast_threshold = 0.45;
+  /// A pixel is the ball's when R - G exceeds this fraction of full scale (255). A red ball
+  /// under the rig's light reaches ≈ 0.5, the grey floor and the black droplet ≈ 0.
+  double ball_redness_threshold = 0.2;
+  /// Pixels this far around the thresholded blob are weighted too [px]: anti-aliasing and the
+  /// camera blur spread the edge over ≈ 2 px on each side of the threshold.
+  int mask_margin_px = 3;
+  /// Width of the region's border band to which the background is fitted [px].
+  int background_band_px = 3;
+  /// Refits of the background without the samples further than background_outlier_fraction
+  /// from the previous fit (the droplet, the ball or the dish rim reaching into the band).
+  int background_refits = 2;
+  double background_outlier_fraction = 0.08;
+  /// Blobs with this fraction of the expected area (the rig's footprint disc, the ball's disc)
+  /// are accepted; the lower bound admits a droplet mostly cut off by the image border.
+  double min_area_fraction = 0.3;
+  double max_area_fraction = 2.5;
+  /// Standard deviation of the camera's blur [px]: a Gaussian blur adds its variance to the
+  /// second moments, so it is taken off again. 0.6 px is SimCamera's default.
+  double psf_sigma_px = 0.6;
+  /// The droplet's contrast is measured on blob pixels at least this deep inside it [px].
+  int core_depth_px = 2;
+  /// A blob within this distance of the image border is cut off by it [px]; edge points this
+  /// close to the border are not used for the ellipse fit either.
+  int border_margin_px = 2;
+  /// The full-frame search runs on means over blocks of this many pixels square, ...
+  int acquisition_block_px = 4;
+  /// ... and fits the frame's lighting to every this-many-th block in each direction: 1.4k
+  /// samples of a smooth surface are plenty for its six coefficients.
+  int acquisition_fit_step = 3;
+};
+
+class Tracker {
+ public:
+  /// The camera model and the expected blob sizes come from the rig. Throws
+  /// std::invalid_argument for settings that cannot work.
+  explicit Tracker(const Rig& rig, const TrackerSettings& settings = TrackerSettings{});
+
+  /// Tracks one CV_8UC3 BGR frame of the rig camera's size, taken at t_s. Throws
+  /// std::invalid_argument for another size or type.
+  const Observation& track(const cv::Mat& frame, double t_s);
+  /// Forgets where things were: the next frame is searched in full.
+  void reset();
+
+  const CameraModel& camera() const { return camera_; }
+  const TrackerSettings& settings() const { return settings_; }
+
+ private:
+  /// Moments and shape of the blob measured in one region, in full-image pixels.
+  struct BlobMeasurement {
+    Vec2 centre_px = Vec2::Zero();
+    double sigma = 1.0;
+    /// Unit long axis in the image.
+    Vec2 axis_px = Vec2::UnitX();
+    /// Area seen, in expected areas.
+    double area_ratio = 0.0;
+    /// The region cut the blob: measure again around centre_px.
+    bool cut_by_region = false;
+  };
+
+  bool findDroplet(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out);
+  bool findBall(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out);
+  bool measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out);
+  bool measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out);
+  /// The frame's block means for the full-frame search, once per frame.
+  void prepareCoarse(const cv::Mat& frame);
+  bool acquireDroplet(Vec2& guess_px);
+  bool acquireBall(Vec2& guess_px);
+
+  /// The square of half-side `half` around p, clipped to the image.
+  cv::Rect regionAround(const Vec2& p, int half) const;
+  /// The largest blob of binary_ whose area lies within the accepted fractions of `expected`;
+  /// -1 when there is none.
+  int pickBlob(double expected_area) const;
+  /// Sets grown_ over the blob's box widened by the mask margin (clipped to `size`), returns it.
+  cv::Rect growBlob(const Blob& blob, cv::Size size);
+  /// Sub-pixel points where contrast / core_contrast crosses 1/2 inside `box` of the region
+  /// `roi`, away from the image border; fills edge_points_, returns how many.
+  std::size_t edgePoints(const cv::Rect& roi, const cv::Rect& box, double core_contrast);
+  bool cutByRegion(const Blob& blob, const cv::Rect& roi) const;
+  bool nearImageBorder(const Blob& blob, const cv::Rect& roi) const;
+
+  TrackerSettings settings_;
+  CameraModel camera_;
+  double droplet_area_px_;
+  double ball_area_px_;
+  double coarse_droplet_area_;
+  double coarse_ball_area_;
+
+  // Views of these are sized per region; the buffers are sized for the largest.
+  cv::Mat channel_buffer_, contrast_buffer_, binary_buffer_, grown_buffer_, spread_buffer_;
+  cv::Mat channel_, contrast_, binary_, grown_, spread_;
+  cv::Mat coarse_red_, coarse_redness_;
+  BlobFinder blobs_;
+  BackgroundSurface background_;
+  std::vector<Vec2> edge_points_;
+  bool coarse_ready_ = false;
+
+  bool has_droplet_ = false;
+  Vec2 droplet_px_ = Vec2::Zero();
+  bool has_ball_ = false;
+  Vec2 ball_px_ = Vec2::Zero();
+  Observation observation_;
+};
+
+}  // namespace ferro::estimation

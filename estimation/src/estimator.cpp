@@ -1,0 +1,251 @@
+#include "ferro/estimation/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/LU>
+
+namespace ferro::estimation {
+namespace {
+
+/// Times closer than this are the same instant (they come from sums of cycle lengths).
+constexpr double kTimeEpsilon = 1e-9;
+/// A measured sigma this close to 1 has an axis too faint to be worth a correction.
+constexpr double kMinAxisElongation = 1e-2;
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("EstimatorSettings: " + what);
+}
+
+const EstimatorSettings& validated(const EstimatorSettings& s) {
+  require(s.position_noise_m > 0.0 && s.sigma_noise > 0.0 && s.angle_noise_rad > 0.0,
+          "measurement noises must be > 0");
+  require(s.force_error_fraction >= 0.0 && s.disturbance_force_n >= 0.0, "force noises must be >= 0");
+  require(s.disturbance_time_constant_s > 0.0 && s.shape_time_constant_s > 0.0 && s.axis_time_constant_s > 0.0,
+          "time constants must be > 0");
+  require(s.initial_speed_std_m_s > 0.0, "initial_speed_std_m_s must be > 0");
+  require(s.axis_hold_field_t >= 0.0 && s.sigma_random_walk >= 0.0 && s.angle_random_walk_rad >= 0.0 &&
+              s.ball_acceleration_noise >= 0.0,
+          "hold field and random walks must be >= 0");
+  require(s.min_confidence > 0.0 && s.min_confidence <= 1.0, "min_confidence must lie in (0, 1]");
+  require(s.lost_after_frames >= 1, "lost_after_frames must be >= 1");
+  return s;
+}
+
+double angleOf(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
+
+}  // namespace
+
+Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSettings& settings)
+    : settings_(validated(settings)),
+      actuation_(map, rig.droplet.forceCoefficient()),
+      dynamics_(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m),
+      deformation_(rig.deformation),
+      cycle_s_(rig.cycle_s) {}
+
+void Estimator::reset() {
+  state_ = State{};
+  droplet_started_ = false;
+  ball_started_ = false;
+  misses_ = 0;
+  sent_count_ = 0;
+  nis_ = std::numeric_limits<double>::quiet_NaN();
+}
+
+void Estimator::command(const Currents& currents, double t_s) {
+  if (sent_count_ > 0 && t_s < sent_[(sent_count_ - 1) % kHistory].t_s - kTimeEpsilon) {
+    throw std::invalid_argument("Estimator::command: commands must come in time order");
+  }
+  sent_[sent_count_ % kHistory] = Sent{t_s, currents};
+  ++sent_count_;
+}
+
+const Currents& Estimator::commandAt(double t_s, double& next_t_s) const {
+  next_t_s = std::numeric_limits<double>::infinity();
+  const std::size_t available = std::min(sent_count_, kHistory);
+  for (std::size_t back = 1; back <= available; ++back) {
+    const Sent& sent = sent_[(sent_count_ - back) % kHistory];
+    if (sent.t_s <= t_s + kTimeEpsilon) return sent.currents;
+    next_t_s = sent.t_s;
+  }
+  return zero_;
+}
+
+void Estimator::propagate(State& state, double t_s) {
+  while (state.t_s < t_s - kTimeEpsilon) {
+    double next_t_s = 0.0;
+    const Currents& currents = commandAt(state.t_s, next_t_s);
+    const double until = std::min(next_t_s, t_s);
+    step(state, currents, until - state.t_s);
+    state.t_s = until;
+  }
+}
+
+void Estimator::step(State& state, const Currents& currents, double h) {
+  if (droplet_started_) {
+    const Vec2 p = state.droplet.segment<2>(0);
+    const Vec2 v = state.droplet.segment<2>(2);
+    const Vec2 d = state.droplet.segment<2>(4);
+    actuation_.evaluate(p, currents, 1, data_);
+    const DragStepCoefficients c = dynamics_.coefficients(h);
+    const double decay = std::exp(-h / settings_.disturbance_time_constant_s);
+    const Vec2 force = data_.force + d;
+    state.droplet << p + c.pv * v + c.pf * force, c.vv * v + c.vf * force, decay * d;
+
+    const Mat2 identity = Mat2::Identity();
+    Mat6 a = Mat6::Zero();
+    a.block<2, 2>(0, 0) = identity + c.pf * data_.df_dp;
+    a.block<2, 2>(0, 2) = c.pv * identity;
+    a.block<2, 2>(0, 4) = c.pf * identity;
+    a.block<2, 2>(2, 0) = c.vf * data_.df_dp;
+    a.block<2, 2>(2, 2) = c.vv * identity;
+    a.block<2, 2>(2, 4) = c.vf * identity;
+    a.block<2, 2>(4, 4) = decay * identity;
+    // The force error enters like the force; its variance is per cycle, so scaled by h.
+    Eigen::Matrix<double, 6, 2> input = Eigen::Matrix<double, 6, 2>::Zero();
+    input.block<2, 2>(0, 0) = c.pf * identity;
+    input.block<2, 2>(2, 0) = c.vf * identity;
+    const double force_error = settings_.force_error_fraction * data_.force.norm();
+    Mat6 noise = (force_error * force_error * h / cycle_s_) * input * input.transpose();
+    const double wander = settings_.disturbance_force_n;
+    noise.block<2, 2>(4, 4) += wander * wander * (1.0 - decay * decay) * identity;
+    state.droplet_covariance = a * state.droplet_covariance * a.transpose() + noise;
+
+    const Vec2& field = data_.b;
+    const double shape_pull = -std::expm1(-h / settings_.shape_time_constant_s);
+    state.sigma += shape_pull * (deformation_.sigma(field.norm()) - state.sigma);
+    state.sigma_variance = (1.0 - shape_pull) * (1.0 - shape_pull) * state.sigma_variance +
+                           settings_.sigma_random_walk * settings_.sigma_random_walk * h;
+    double axis_pull = 0.0;
+    if (field.norm() > settings_.axis_hold_field_t) {
+      axis_pull = -std::expm1(-h / settings_.axis_time_constant_s);
+      state.angle_rad += axis_pull * axialAngleDifference(angleOf(field), state.angle_rad);
+    }
+    state.angle_variance = (1.0 - axis_pull) * (1.0 - axis_pull) * state.angle_variance +
+                           settings_.angle_random_walk_rad * settings_.angle_random_walk_rad * h;
+  }
+  if (ball_started_) {
+    Mat4 a = Mat4::Identity();
+    a.block<2, 2>(0, 2) = h * Mat2::Identity();
+    state.ball = a * state.ball;
+    const double q = settings_.ball_acceleration_noise * settings_.ball_acceleration_noise;
+    Mat4 noise = Mat4::Zero();
+    noise.block<2, 2>(0, 0) = (q * h * h * h / 3.0) * Mat2::Identity();
+    noise.block<2, 2>(0, 2) = noise.block<2, 2>(2, 0) = (q * h * h / 2.0) * Mat2::Identity();
+    noise.block<2, 2>(2, 2) = (q * h) * Mat2::Identity();
+    state.ball_covariance = a * state.ball_covariance * a.transpose() + noise;
+  }
+}
+
+double Estimator::positionVariance(const Observation& observation) const {
+  const double scale = settings_.position_noise_m / std::max(observation.confidence, settings_.min_confidence);
+  return scale * scale;
+}
+
+double Estimator::angleVariance(double measured_sigma) const {
+  const double spread = settings_.angle_noise_rad / std::max(measured_sigma - 1.0, kMinAxisElongation);
+  return spread * spread;
+}
+
+void Estimator::correct(const Observation& observation) {
+  if (observation.t_s < state_.t_s - kTimeEpsilon) {
+    throw std::invalid_argument("Estimator::correct: observations must come in time order");
+  }
+  propagate(state_, observation.t_s);
+  if (observation.lost) {
+    ++misses_;
+  } else {
+    if (!droplet_started_ || misses_ >= settings_.lost_after_frames) {
+      startDroplet(observation);
+    } else {
+      correctDroplet(observation);
+    }
+    misses_ = 0;
+  }
+  if (observation.ball_found) correctBall(observation);
+}
+
+void Estimator::startDroplet(const Observation& observation) {
+  // A restarted track keeps the disturbance it had learnt: it belongs to the place and the rig.
+  const Vec2 disturbance = droplet_started_ ? Vec2(state_.droplet.segment<2>(4)) : Vec2::Zero();
+  state_.droplet << observation.droplet_position, Vec2::Zero(), disturbance;
+  Vec6 variance;
+  const double speed = settings_.initial_speed_std_m_s;
+  const double wander = settings_.disturbance_force_n;
+  const double position = positionVariance(observation);
+  variance << position, position, speed * speed, speed * speed, wander * wander, wander * wander;
+  state_.droplet_covariance = variance.asDiagonal();
+  state_.sigma = observation.droplet_sigma;
+  state_.sigma_variance = settings_.sigma_noise * settings_.sigma_noise;
+  state_.angle_rad = angleOf(observation.droplet_axis);
+  state_.angle_variance = std::min(angleVariance(observation.droplet_sigma), M_PI * M_PI / 4.0);
+  droplet_started_ = true;
+}
+
+void Estimator::correctDroplet(const Observation& observation) {
+  const Mat2 r = positionVariance(observation) * Mat2::Identity();
+  const Mat6& p = state_.droplet_covariance;
+  const Mat2 s = p.block<2, 2>(0, 0) + r;
+  const Mat2 s_inverse = s.inverse();
+  const Eigen::Matrix<double, 6, 2> gain = p.block<6, 2>(0, 0) * s_inverse;
+  const Vec2 innovation = observation.droplet_position - state_.droplet.segment<2>(0);
+  nis_ = innovation.dot(s_inverse * innovation);
+  state_.droplet += gain * innovation;
+  // Joseph form: stays symmetric and positive definite whatever the rounding.
+  Eigen::Matrix<double, 6, 6> keep = Mat6::Identity();
+  keep.block<6, 2>(0, 0) -= gain;
+  state_.droplet_covariance = keep * p * keep.transpose() + gain * r * gain.transpose();
+
+  const double sigma_gain =
+      state_.sigma_variance / (state_.sigma_variance + settings_.sigma_noise * settings_.sigma_noise);
+  state_.sigma += sigma_gain * (observation.droplet_sigma - state_.sigma);
+  state_.sigma_variance *= 1.0 - sigma_gain;
+  const double angle_gain = state_.angle_variance / (state_.angle_variance + angleVariance(observation.droplet_sigma));
+  state_.angle_rad += angle_gain * axialAngleDifference(angleOf(observation.droplet_axis), state_.angle_rad);
+  state_.angle_variance *= 1.0 - angle_gain;
+}
+
+void Estimator::correctBall(const Observation& observation) {
+  const double variance = settings_.position_noise_m * settings_.position_noise_m;
+  if (!ball_started_) {
+    const double speed = settings_.initial_speed_std_m_s;
+    state_.ball << observation.ball_position, Vec2::Zero();
+    Vec4 spread;
+    spread << variance, variance, speed * speed, speed * speed;
+    state_.ball_covariance = spread.asDiagonal();
+    ball_started_ = true;
+    return;
+  }
+  const Mat4& p = state_.ball_covariance;
+  const Mat2 s = p.block<2, 2>(0, 0) + variance * Mat2::Identity();
+  const Eigen::Matrix<double, 4, 2> gain = p.block<4, 2>(0, 0) * s.inverse();
+  state_.ball += gain * (observation.ball_position - state_.ball.segment<2>(0));
+  Mat4 keep = Mat4::Identity();
+  keep.block<4, 2>(0, 0) -= gain;
+  state_.ball_covariance = keep * p * keep.transpose() + variance * gain * gain.transpose();
+}
+
+const Estimate& Estimator::estimate(double t_s) {
+  if (t_s < state_.t_s - kTimeEpsilon) {
+    throw std::invalid_argument("Estimator::estimate: t_s lies before the last observation");
+  }
+  predicted_ = state_;
+  propagate(predicted_, t_s);
+  Estimate& e = estimate_;
+  e.t_s = t_s;
+  e.lost = !droplet_started_ || misses_ >= settings_.lost_after_frames;
+  e.droplet_position = predicted_.droplet.segment<2>(0);
+  e.droplet_velocity = predicted_.droplet.segment<2>(2);
+  e.disturbance_force = predicted_.droplet.segment<2>(4);
+  e.droplet_position_covariance = predicted_.droplet_covariance.block<2, 2>(0, 0);
+  e.droplet_sigma = std::max(predicted_.sigma, 1.0);
+  e.droplet_axis = Vec2(std::cos(predicted_.angle_rad), std::sin(predicted_.angle_rad));
+  e.has_ball = ball_started_;
+  e.ball_position = predicted_.ball.segment<2>(0);
+  e.ball_velocity = predicted_.ball.segment<2>(2);
+  return e;
+}
+
+}  // namespace ferro::estimation

@@ -1,0 +1,473 @@
+#include "ferro/estimation/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "ferro/estimation/ellipse_fit.hpp"
+
+namespace ferro::estimation {
+namespace {
+
+/// More blobs than this in one region are noise or clutter; the tracker wants the largest.
+constexpr int kMaxBlobs = 64;
+constexpr double kFullScale = 255.0;
+/// Smallest region worth measuring, in background bands: the band must leave an inside.
+constexpr int kMinRegionBands = 4;
+
+struct Moments {
+  double mass = 0.0;
+  /// Weighted mean, relative to the blob's centroid, in region pixels.
+  Vec2 offset = Vec2::Zero();
+  Mat2 covariance = Mat2::Zero();
+};
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("TrackerSettings: " + what);
+}
+
+const TrackerSettings& validated(const TrackerSettings& s) {
+  require(s.droplet_roi_half_px >= 8 && s.ball_roi_half_px >= 8, "the region half-sizes must be >= 8 px");
+  require(s.droplet_contrast_threshold > 0.0 && s.droplet_contrast_threshold < 1.0,
+          "droplet_contrast_threshold must lie in (0, 1)");
+  require(s.ball_redness_threshold > 0.0 && s.ball_redness_threshold < 1.0, "ball_redness_threshold must lie in (0, 1)");
+  require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
+  require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
+  require(s.background_outlier_fraction > 0.0, "background_outlier_fraction must be > 0");
+  require(s.min_area_fraction > 0.0 && s.min_area_fraction < 1.0 && s.max_area_fraction > 1.0,
+          "expected 0 < min_area_fraction < 1 < max_area_fraction");
+  require(s.psf_sigma_px >= 0.0, "psf_sigma_px must be >= 0");
+  require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
+  require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1, "acquisition_block_px and _fit_step must be >= 1");
+  return s;
+}
+
+/// Aspect ratio and long axis of a blob from its second moments: an ellipse with semi-axes
+/// a, b has eigenvalues a²/4 and b²/4.
+void shapeFromCovariance(const Mat2& covariance, double& sigma, Vec2& axis) {
+  const Eigen::SelfAdjointEigenSolver<Mat2> eigen(covariance);
+  const double small = std::max(eigen.eigenvalues()(0), 1e-12);
+  sigma = std::sqrt(std::max(eigen.eigenvalues()(1), small) / small);
+  axis = eigen.eigenvectors().col(1);
+}
+
+/// Moments of `weights` over the non-zero pixels of `mask` within `box`, about the blob's centroid.
+Moments weightedMoments(const cv::Mat& weights, const cv::Mat& mask, const cv::Rect& box, const Blob& blob) {
+  double m0 = 0.0, mx = 0.0, my = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const float* w = weights.ptr<float>(y);
+    const unsigned char* in = mask.ptr<unsigned char>(y);
+    const double dy = y - blob.cy;
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!in[x]) continue;
+      const double dx = x - blob.cx;
+      const double v = w[x];
+      m0 += v;
+      mx += v * dx;
+      my += v * dy;
+      mxx += v * dx * dx;
+      mxy += v * dx * dy;
+      myy += v * dy * dy;
+    }
+  }
+  Moments m;
+  m.mass = m0;
+  if (!(m0 > 0.0)) return m;
+  m.offset = Vec2(mx / m0, my / m0);
+  m.covariance << mxx / m0 - m.offset.x() * m.offset.x(), mxy / m0 - m.offset.x() * m.offset.y(),
+      mxy / m0 - m.offset.x() * m.offset.y(), myy / m0 - m.offset.y() * m.offset.y();
+  return m;
+}
+
+/// Mean weight over the blob's pixels that have blob pixels `depth` away in all four directions:
+/// the fully covered inside, untouched by the anti-aliased edge. 0 when there are none.
+double coreMean(const cv::Mat& weights, const cv::Mat& labels, const Blob& blob, int depth) {
+  double sum = 0.0;
+  int count = 0;
+  for (int y = blob.y0 + depth; y <= blob.y1 - depth; ++y) {
+    const int* up = labels.ptr<int>(y - depth);
+    const int* here = labels.ptr<int>(y);
+    const int* down = labels.ptr<int>(y + depth);
+    const float* w = weights.ptr<float>(y);
+    for (int x = blob.x0 + depth; x <= blob.x1 - depth; ++x) {
+      const int l = blob.label;
+      if (here[x] == l && here[x - depth] == l && here[x + depth] == l && up[x] == l && down[x] == l) {
+        sum += w[x];
+        ++count;
+      }
+    }
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+/// Buffers for the largest region or the full-frame search's block image, whichever is larger.
+cv::Size bufferSize(const Rig& rig, const TrackerSettings& s) {
+  const int side = 2 * std::max(s.droplet_roi_half_px, s.ball_roi_half_px) + 1;
+  return cv::Size(std::max(side, rig.camera.width_px / s.acquisition_block_px),
+                  std::max(side, rig.camera.height_px / s.acquisition_block_px));
+}
+
+}  // namespace
+
+Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
+    : settings_(validated(settings)),
+      camera_(rig.camera),
+      droplet_area_px_(M_PI * std::pow(rig.droplet.footprint_radius_m / camera_.metresPerPixel(), 2)),
+      ball_area_px_(M_PI * std::pow(0.5 * rig.ball.diameter_m / camera_.metresPerPixel(), 2)),
+      coarse_droplet_area_(droplet_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
+      coarse_ball_area_(ball_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
+      blobs_(bufferSize(rig, settings).height, bufferSize(rig, settings).width, kMaxBlobs) {
+  const int rows = bufferSize(rig, settings_).height;
+  const int cols = bufferSize(rig, settings_).width;
+  const int coarse_rows = camera_.height() / settings_.acquisition_block_px;
+  const int coarse_cols = camera_.width() / settings_.acquisition_block_px;
+  channel_buffer_.create(rows, cols, CV_32F);
+  contrast_buffer_.create(rows, cols, CV_32F);
+  binary_buffer_.create(rows, cols, CV_8U);
+  grown_buffer_.create(rows, cols, CV_8U);
+  spread_buffer_.create(rows, cols, CV_8U);
+  coarse_red_.create(coarse_rows, coarse_cols, CV_32F);
+  coarse_redness_.create(coarse_rows, coarse_cols, CV_32F);
+  // Each row and each column of a region crosses a convex blob's edge twice; a few more
+  // crossings where noise wobbles about the half level.
+  edge_points_.resize(static_cast<std::size_t>(4 * (rows + cols)));
+}
+
+void Tracker::reset() {
+  has_droplet_ = false;
+  has_ball_ = false;
+}
+
+const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
+  if (frame.type() != CV_8UC3 || frame.cols != camera_.width() || frame.rows != camera_.height()) {
+    throw std::invalid_argument("Tracker::track: expected a " + std::to_string(camera_.width()) + "x" +
+                                std::to_string(camera_.height()) + " 8-bit BGR frame, got " +
+                                std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " of type " +
+                                std::to_string(frame.type()));
+  }
+  coarse_ready_ = false;
+  observation_ = Observation{};
+  observation_.t_s = t_s;
+
+  BlobMeasurement droplet;
+  has_droplet_ = findDroplet(frame, droplet_px_, droplet);
+  if (has_droplet_) {
+    droplet_px_ = droplet.centre_px;
+    observation_.lost = false;
+    observation_.confidence = std::min(droplet.area_ratio, 1.0 / droplet.area_ratio);
+    observation_.droplet_position = camera_.toWorld(droplet.centre_px);
+    observation_.droplet_sigma = droplet.sigma;
+    observation_.droplet_axis = CameraModel::flipDirection(droplet.axis_px).normalized();
+  }
+
+  BlobMeasurement ball;
+  has_ball_ = findBall(frame, ball_px_, ball);
+  if (has_ball_) {
+    ball_px_ = ball.centre_px;
+    observation_.ball_found = true;
+    observation_.ball_position = camera_.toWorld(ball.centre_px);
+  }
+  return observation_;
+}
+
+bool Tracker::findDroplet(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out) {
+  for (int pass = has_droplet_ ? 0 : 1; pass < 2; ++pass) {
+    if (pass == 1) {
+      prepareCoarse(frame);
+      if (!acquireDroplet(guess_px)) return false;
+    }
+    // A blob the region cut is measured once more in a region centred on it.
+    if (measureDroplet(frame, guess_px, out) && (!out.cut_by_region || measureDroplet(frame, out.centre_px, out))) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Tracker::findBall(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out) {
+  for (int pass = has_ball_ ? 0 : 1; pass < 2; ++pass) {
+    if (pass == 1) {
+      prepareCoarse(frame);
+      if (!acquireBall(guess_px)) return false;
+    }
+    if (measureBall(frame, guess_px, out) && (!out.cut_by_region || measureBall(frame, out.centre_px, out))) {
+      return true;
+    }
+  }
+  return false;
+}
+
+cv::Rect Tracker::regionAround(const Vec2& p, int half) const {
+  const int cx = static_cast<int>(std::lround(p.x()));
+  const int cy = static_cast<int>(std::lround(p.y()));
+  const cv::Rect square(cx - half, cy - half, 2 * half + 1, 2 * half + 1);
+  return square & cv::Rect(0, 0, camera_.width(), camera_.height());
+}
+
+int Tracker::pickBlob(double expected_area) const {
+  int best = -1;
+  for (int i = 0; i < blobs_.count(); ++i) {
+    const double area = blobs_.blob(i).area;
+    if (area < settings_.min_area_fraction * expected_area || area > settings_.max_area_fraction * expected_area) continue;
+    if (best < 0 || blobs_.blob(i).area > blobs_.blob(best).area) best = i;
+  }
+  return best;
+}
+
+cv::Rect Tracker::growBlob(const Blob& blob, cv::Size size) {
+  const int m = settings_.mask_margin_px;
+  const int x0 = std::max(blob.x0 - m, 0);
+  const int x1 = std::min(blob.x1 + m, size.width - 1);
+  const int y0 = std::max(blob.y0 - m, 0);
+  const int y1 = std::min(blob.y1 + m, size.height - 1);
+  const cv::Mat& labels = blobs_.labels();
+  // Separable square dilation, each pass a forward and a backward sweep that carries how many
+  // more pixels the last blob pixel reaches.
+  for (int y = blob.y0; y <= blob.y1; ++y) {
+    const int* label = labels.ptr<int>(y);
+    unsigned char* spread = spread_.ptr<unsigned char>(y);
+    for (int x = x0, reach = 0; x <= x1; ++x, --reach) {
+      if (label[x] == blob.label) reach = m + 1;
+      spread[x] = reach > 0;
+    }
+    for (int x = x1, reach = 0; x >= x0; --x, --reach) {
+      if (label[x] == blob.label) reach = m + 1;
+      spread[x] |= reach > 0;
+    }
+  }
+  for (int x = x0; x <= x1; ++x) {
+    for (int y = y0, reach = 0; y <= y1; ++y, --reach) {
+      if (y >= blob.y0 && y <= blob.y1 && spread_.at<unsigned char>(y, x)) reach = m + 1;
+      grown_.at<unsigned char>(y, x) = reach > 0;
+    }
+    for (int y = y1, reach = 0; y >= y0; --y, --reach) {
+      if (y >= blob.y0 && y <= blob.y1 && spread_.at<unsigned char>(y, x)) reach = m + 1;
+      grown_.at<unsigned char>(y, x) |= reach > 0;
+    }
+  }
+  return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+}
+
+bool Tracker::cutByRegion(const Blob& blob, const cv::Rect& roi) const {
+  const int m = settings_.mask_margin_px;
+  return (blob.x0 < m && roi.x > 0) || (blob.y0 < m && roi.y > 0) ||
+         (blob.x1 >= roi.width - m && roi.x + roi.width < camera_.width()) ||
+         (blob.y1 >= roi.height - m && roi.y + roi.height < camera_.height());
+}
+
+bool Tracker::nearImageBorder(const Blob& blob, const cv::Rect& roi) const {
+  const int m = settings_.border_margin_px;
+  return roi.x + blob.x0 < m || roi.y + blob.y0 < m || roi.x + blob.x1 >= camera_.width() - m ||
+         roi.y + blob.y1 >= camera_.height() - m;
+}
+
+bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
+  const cv::Rect roi = regionAround(guess_px, settings_.droplet_roi_half_px);
+  if (std::min(roi.width, roi.height) < kMinRegionBands * settings_.background_band_px) return false;
+  const cv::Rect view(0, 0, roi.width, roi.height);
+  channel_ = channel_buffer_(view);
+  contrast_ = contrast_buffer_(view);
+  binary_ = binary_buffer_(view);
+  grown_ = grown_buffer_(view);
+  spread_ = spread_buffer_(view);
+  for (int y = 0; y < roi.height; ++y) {
+    const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
+    float* red = channel_.ptr<float>(y);
+    for (int x = 0; x < roi.width; ++x) red[x] = bgr[3 * x + 2];
+  }
+  if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
+                       settings_.background_outlier_fraction)) {
+    return false;
+  }
+  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  for (int y = 0; y < roi.height; ++y) {
+    const float* red = channel_.ptr<float>(y);
+    float* contrast = contrast_.ptr<float>(y);
+    unsigned char* dark = binary_.ptr<unsigned char>(y);
+    background_.row(y, roi.width, contrast);
+    for (int x = 0; x < roi.width; ++x) {
+      contrast[x] = contrast[x] > 0.0f ? 1.0f - red[x] / contrast[x] : 0.0f;
+      dark[x] = contrast[x] > threshold;
+    }
+  }
+  blobs_.find(binary_);
+  const int index = pickBlob(droplet_area_px_);
+  if (index < 0) return false;
+  const Blob& blob = blobs_.blob(index);
+  const cv::Rect box = growBlob(blob, roi.size());
+  const Moments moments = weightedMoments(contrast_, grown_, box, blob);
+  if (!(moments.mass > 0.0)) return false;
+  const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
+  // A blob too thin to have an inside is weighed against the threshold contrast instead.
+  const double full_contrast = core > 0.0 ? core : settings_.droplet_contrast_threshold;
+
+  // The sum over pixel centres misses each pixel's own second moment (1/12 px²); the blur
+  // adds its variance.
+  const double psf = settings_.psf_sigma_px;
+  const Mat2 covariance = moments.covariance + (1.0 / 12.0 - psf * psf) * Mat2::Identity();
+  out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
+  shapeFromCovariance(covariance, out.sigma, out.axis_px);
+  out.area_ratio = moments.mass / full_contrast / droplet_area_px_;
+  out.cut_by_region = cutByRegion(blob, roi);
+  if (nearImageBorder(blob, roi)) {
+    Ellipse ellipse;
+    if (fitEllipse(edge_points_.data(), edgePoints(roi, box, full_contrast), ellipse)) {
+      out.centre_px = ellipse.centre;
+      out.sigma = ellipse.semi_major / ellipse.semi_minor;
+      out.axis_px = ellipse.axis;
+    }
+  }
+  return true;
+}
+
+std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double core_contrast) {
+  const double m = settings_.border_margin_px;
+  const double max_x = camera_.width() - 1 - m;
+  const double max_y = camera_.height() - 1 - m;
+  std::size_t count = 0;
+  const auto add = [&](double x, double y) {
+    const Vec2 p(roi.x + x, roi.y + y);
+    if (count < edge_points_.size() && p.x() >= m && p.y() >= m && p.x() <= max_x && p.y() <= max_y) {
+      edge_points_[count++] = p;
+    }
+  };
+  // Where the covered fraction, contrast / core contrast, passes one half between neighbours.
+  const auto crossing = [&](double c0, double c1, double& t) {
+    const double w0 = c0 / core_contrast - 0.5;
+    const double w1 = c1 / core_contrast - 0.5;
+    if (w0 * w1 >= 0.0) return false;
+    t = w0 / (w0 - w1);
+    return true;
+  };
+  double t = 0.0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const float* c = contrast_.ptr<float>(y);
+    const unsigned char* in = grown_.ptr<unsigned char>(y);
+    for (int x = box.x; x + 1 < box.x + box.width; ++x) {
+      if ((in[x] || in[x + 1]) && crossing(c[x], c[x + 1], t)) add(x + t, y);
+    }
+  }
+  for (int y = box.y; y + 1 < box.y + box.height; ++y) {
+    const float* c = contrast_.ptr<float>(y);
+    const float* c_next = contrast_.ptr<float>(y + 1);
+    const unsigned char* in = grown_.ptr<unsigned char>(y);
+    const unsigned char* in_next = grown_.ptr<unsigned char>(y + 1);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if ((in[x] || in_next[x]) && crossing(c[x], c_next[x], t)) add(x, y + t);
+    }
+  }
+  return count;
+}
+
+bool Tracker::measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
+  const cv::Rect roi = regionAround(guess_px, settings_.ball_roi_half_px);
+  if (roi.width < 1 || roi.height < 1) return false;
+  const cv::Rect view(0, 0, roi.width, roi.height);
+  contrast_ = contrast_buffer_(view);
+  binary_ = binary_buffer_(view);
+  grown_ = grown_buffer_(view);
+  spread_ = spread_buffer_(view);
+  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  for (int y = 0; y < roi.height; ++y) {
+    const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
+    float* redness = contrast_.ptr<float>(y);
+    unsigned char* red = binary_.ptr<unsigned char>(y);
+    for (int x = 0; x < roi.width; ++x) {
+      redness[x] = static_cast<float>((bgr[3 * x + 2] - bgr[3 * x + 1]) / kFullScale);
+      red[x] = redness[x] > threshold;
+    }
+  }
+  blobs_.find(binary_);
+  const int index = pickBlob(ball_area_px_);
+  if (index < 0) return false;
+  const Blob& blob = blobs_.blob(index);
+  const cv::Rect box = growBlob(blob, roi.size());
+  const Moments moments = weightedMoments(contrast_, grown_, box, blob);
+  if (!(moments.mass > 0.0)) return false;
+  const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
+  out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
+  out.area_ratio = moments.mass / (core > 0.0 ? core : settings_.ball_redness_threshold) / ball_area_px_;
+  out.cut_by_region = cutByRegion(blob, roi);
+  return true;
+}
+
+void Tracker::prepareCoarse(const cv::Mat& frame) {
+  if (coarse_ready_) return;
+  const int b = settings_.acquisition_block_px;
+  const float scale = 1.0f / static_cast<float>(b * b);
+  for (int by = 0; by < coarse_red_.rows; ++by) {
+    float* red = coarse_red_.ptr<float>(by);
+    float* redness = coarse_redness_.ptr<float>(by);
+    std::fill(red, red + coarse_red_.cols, 0.0f);
+    std::fill(redness, redness + coarse_redness_.cols, 0.0f);
+    for (int k = 0; k < b; ++k) {
+      const unsigned char* bgr = frame.ptr<unsigned char>(by * b + k);
+      for (int bx = 0; bx < coarse_red_.cols; ++bx) {
+        int r_sum = 0;
+        int rg_sum = 0;
+        for (int j = 0; j < b; ++j) {
+          const unsigned char* px = bgr + 3 * (bx * b + j);
+          r_sum += px[2];
+          rg_sum += px[2] - px[1];
+        }
+        red[bx] += static_cast<float>(r_sum);
+        redness[bx] += static_cast<float>(rg_sum);
+      }
+    }
+    for (int bx = 0; bx < coarse_red_.cols; ++bx) {
+      red[bx] *= scale;
+      redness[bx] *= scale / static_cast<float>(kFullScale);
+    }
+  }
+  coarse_ready_ = true;
+}
+
+bool Tracker::acquireDroplet(Vec2& guess_px) {
+  const int rows = coarse_red_.rows;
+  const int cols = coarse_red_.cols;
+  // A band as wide as the image samples all of it: the lighting over the whole frame.
+  if (!background_.fit(coarse_red_, std::max(rows, cols), settings_.background_refits,
+                       settings_.background_outlier_fraction, settings_.acquisition_fit_step)) {
+    return false;
+  }
+  binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
+  // The contrast buffer serves as the row of background values.
+  float* background = contrast_buffer_.ptr<float>(0);
+  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  for (int y = 0; y < rows; ++y) {
+    const float* red = coarse_red_.ptr<float>(y);
+    unsigned char* dark = binary_.ptr<unsigned char>(y);
+    background_.row(y, cols, background);
+    for (int x = 0; x < cols; ++x) dark[x] = background[x] > 0.0f && 1.0f - red[x] / background[x] > threshold;
+  }
+  blobs_.find(binary_);
+  const int index = pickBlob(coarse_droplet_area_);
+  if (index < 0) return false;
+  const int b = settings_.acquisition_block_px;
+  // Block (i, j) averages pixels i b .. i b + b - 1: its centre is at i b + (b - 1) / 2.
+  guess_px = Vec2(blobs_.blob(index).cx * b + 0.5 * (b - 1), blobs_.blob(index).cy * b + 0.5 * (b - 1));
+  return true;
+}
+
+bool Tracker::acquireBall(Vec2& guess_px) {
+  const int rows = coarse_redness_.rows;
+  const int cols = coarse_redness_.cols;
+  binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
+  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  for (int y = 0; y < rows; ++y) {
+    const float* redness = coarse_redness_.ptr<float>(y);
+    unsigned char* red = binary_.ptr<unsigned char>(y);
+    for (int x = 0; x < cols; ++x) red[x] = redness[x] > threshold;
+  }
+  blobs_.find(binary_);
+  const int index = pickBlob(coarse_ball_area_);
+  if (index < 0) return false;
+  const int b = settings_.acquisition_block_px;
+  guess_px = Vec2(blobs_.blob(index).cx * b + 0.5 * (b - 1), blobs_.blob(index).cy * b + 0.5 * (b - 1));
+  return true;
+}
+
+}  // namespace ferro::estimation

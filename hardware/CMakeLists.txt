@@ -1,0 +1,2 @@
+ferro_library(ferro_hardware)
+target_link_libraries(ferro_hardware PUBLIC ferro_model ferro_estimation opencv_core opencv_videoio)

@@ -1,0 +1,114 @@
+#pragma once
+// The simulated rig camera (design §7): renders a plant state into 512 x 384 BGR frames like
+// the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
+// the dish wall in the corners, the black droplet with its true deformed footprint, the red
+// ball, a little blur and sensor noise — so that the real tracker runs on a real image.
+//
+// Edges are drawn by their exact coverage of each pixel (supersampled where an edge crosses a
+// pixel), so sub-pixel motion moves the image. The static scene is lit and blurred once; each
+// frame composites the objects over it in a patch around them and blurs only that patch. The
+// noise comes from a seeded pool of several frames' worth of Gaussian samples, read at a random
+// offset per frame: drawing half a million fresh samples would cost more than the tracker.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "ferro/estimation/camera_model.hpp"
+#include "ferro/hardware/camera.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro::hardware {
+
+/// Reflectances of a surface in the blue, green and red channels, 0..1.
+using Reflectance = Eigen::Vector3d;
+
+struct SimCameraSettings {
+  /// Seed of the sensor noise.
+  std::uint64_t seed = 1;
+  /// Grey level of a white surface at the optical centre (the rig's centre_px).
+  double illumination = 250.0;
+  /// Fraction by which the light falls off towards the image corners, as (r / r_corner)².
+  double vignetting = 0.25;
+  /// Fractional change of the light from the optical centre to the image edge along
+  /// lighting_gradient_angle_rad (image axes): the lamp is off to one side.
+  double lighting_gradient = 0.08;
+  double lighting_gradient_angle_rad = 0.6;
+  /// The dish floor on its white diffuser.
+  Reflectance floor{0.82, 0.82, 0.82};
+  /// The ferrofluid: black.
+  Reflectance droplet{0.07, 0.07, 0.07};
+  /// A red ball. Its red reflectance equals the floor's: the tracker finds the droplet in the
+  /// red channel, where a ball touching it then does not show.
+  Reflectance ball{0.12, 0.14, 0.82};
+  /// The dish wall (a ring of this thickness outside the rig's dish diameter) and what lies
+  /// beyond it; on the paper rig the 70 mm dish reaches just into the image corners.
+  Reflectance wall{0.45, 0.47, 0.48};
+  Reflectance outside{0.25, 0.25, 0.27};
+  double wall_thickness_m = 1.5e-3;
+  /// Standard deviation of the sensor noise [grey levels].
+  double noise_grey = 2.0;
+  /// Standard deviation of the optics' Gaussian blur [px]; 0 = sharp.
+  double blur_sigma_px = 0.6;
+  /// Samples per pixel side in pixels that an edge crosses.
+  int supersampling = 8;
+  /// Frames' worth of noise samples in the pool.
+  int noise_pool_frames = 4;
+};
+
+class SimCamera final : public Camera {
+ public:
+  /// Throws std::invalid_argument for settings that cannot be rendered.
+  SimCamera(const Rig& rig, const SimCameraSettings& settings = SimCameraSettings{});
+
+  /// The state the next grab() shows.
+  void setScene(const PlantState& state) { scene_ = state; }
+  /// Renders the scene set last, stamped with its time.
+  bool grab(Frame& frame) override;
+  /// Renders `state` into `image` (CV_8UC3, the rig camera's size; reallocated only when it is
+  /// not). Does not allocate otherwise.
+  void render(const PlantState& state, cv::Mat& image);
+
+ private:
+  /// Composites the objects over the sharp scene in `inner` widened by the blur radius, blurs
+  /// that, and writes `inner` back: there it equals the blur of the whole composited image.
+  void renderPatch(const cv::Rect& inner);
+  int blurRadius() const { return static_cast<int>(kernel_.size()) - 1; }
+  /// Fraction of pixel (x, y) that the droplet's footprint covers.
+  double dropletCoverage(int x, int y) const;
+  double ballCoverage(int x, int y) const;
+  /// The pixels an object's coverage reaches, widened by `margin`, clipped to the image.
+  cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
+
+  Rig rig_;
+  SimCameraSettings settings_;
+  estimation::CameraModel camera_;
+  /// Gaussian weights from the centre outwards.
+  std::vector<float> kernel_;
+  cv::Mat illumination_;
+  /// The lit floor and dish wall, without objects, unblurred (CV_32FC3) and blurred (fixed point).
+  cv::Mat scene_sharp_;
+  cv::Mat background_;
+  /// The frame being composed, fixed point.
+  cv::Mat work_;
+  cv::Mat patch_buffer_;
+  cv::Mat blur_tmp_buffer_;
+  cv::Mat blurred_buffer_;
+  cv::Mat noise_pool_;
+  cv::RNG rng_;
+  PlantState scene_;
+  std::int64_t frames_ = 0;
+  // The objects of the frame being rendered, in pixels.
+  Vec2 droplet_px_ = Vec2::Zero();
+  Vec2 droplet_axis_px_ = Vec2::UnitX();
+  double droplet_a_px_ = 0.0;
+  double droplet_b_px_ = 0.0;
+  bool has_ball_ = false;
+  Vec2 ball_px_ = Vec2::Zero();
+  double ball_radius_px_ = 0.0;
+};
+
+}  // namespace ferro::hardware
