@@ -50,8 +50,13 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.acceptable_tolerance = s.number("acceptable_tolerance", 1e-12, 1.0, n.acceptable_tolerance);
   n.max_violation_to_accept = s.number("max_violation_to_accept", 0.0, 1e3, n.max_violation_to_accept);
   n.warm_mu_init = s.number("warm_mu_init", 1e-12, 1.0, n.warm_mu_init);
+  n.warm_bound_push = s.number("warm_bound_push", 1e-12, 0.5, n.warm_bound_push);
+  n.warm_bound_frac = s.number("warm_bound_frac", 1e-12, 0.5, n.warm_bound_frac);
+  n.warm_mult_bound_push = s.number("warm_mult_bound_push", 1e-12, 1.0, n.warm_mult_bound_push);
   n.cold_guess_current_fraction = s.number("cold_guess_current_fraction", 0.01, 0.999, n.cold_guess_current_fraction);
   n.cold_guess_field_t = s.number("cold_guess_field_mt", 0.01, 100.0, n.cold_guess_field_t * 1e3) * 1e-3;
+  n.ipopt_print_level = s.integer("ipopt_print_level", 0, 12, n.ipopt_print_level);
+  n.linear_solver = s.choice("linear_solver", {"ldl", "mumps"}, n.linear_solver);
   n.mumps_mem_percent = s.integer("mumps_mem_percent", 1, 10000, n.mumps_mem_percent);
   s.finish();
 }

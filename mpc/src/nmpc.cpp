@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 #include <IpIpoptApplication.hpp>
 
+#include "ldl_ma27.hpp"
 #include "nmpc_tnlp.hpp"
 
 namespace ferro::mpc {
@@ -28,10 +29,13 @@ double elapsedMs(std::chrono::steady_clock::time_point since) {
 class NmpcSolver {
  public:
   NmpcSolver(NmpcProblem& problem, const NmpcSettings& settings)
-      : settings_(settings), tnlp_(new NmpcTnlp(problem)), app_(IpoptApplicationFactory()) {
+      : settings_(settings),
+        primal_count_(problem.numVariables()),
+        tnlp_(new NmpcTnlp(problem)),
+        app_(IpoptApplicationFactory()) {
     Ipopt::OptionsList& o = *app_->Options();
     o.SetStringValue("sb", "yes");
-    o.SetIntegerValue("print_level", 0);
+    o.SetIntegerValue("print_level", settings.ipopt_print_level);
     o.SetStringValue("hessian_approximation", "exact");
     o.SetNumericValue("tol", settings.tolerance);
     o.SetNumericValue("acceptable_tol", settings.acceptable_tolerance);
@@ -39,7 +43,15 @@ class NmpcSolver {
     // Hard current bounds: iterates stay strictly inside, and nothing is clipped afterwards.
     o.SetNumericValue("bound_relax_factor", 0.0);
     o.SetStringValue("honor_original_bounds", "yes");
-    o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+    if (settings.linear_solver == "ldl") {
+      registerLdlAsMa27();
+      o.SetStringValue("linear_solver", "ma27");
+    } else if (settings.linear_solver == "mumps") {
+      o.SetStringValue("linear_solver", "mumps");
+      o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+    } else {
+      throw std::invalid_argument("Nmpc: linear_solver must be ldl or mumps, not '" + settings.linear_solver + "'");
+    }
     o.SetStringValue("mu_strategy", "monotone");
     // Every MUMPS call costs a fixed ≈ 30 µs in this build; a refinement step that is not
     // needed is a call saved (measured: -15 % per solve).
@@ -61,16 +73,15 @@ class NmpcSolver {
   /// Solves from tnlp().start(); warm uses its multipliers and the warm-start options.
   Ipopt::ApplicationReturnStatus solve(bool warm) {
     tnlp_->beginSolve();
+    setLdlPrimalCount(primal_count_);
     Ipopt::OptionsList& o = *app_->Options();
     o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
     o.SetIntegerValue("max_iter", warm ? settings_.max_iterations : settings_.max_iterations_cold);
     if (warm) {
       o.SetNumericValue("mu_init", settings_.warm_mu_init);
-      o.SetNumericValue("warm_start_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_bound_push", settings_.warm_bound_push);
+      o.SetNumericValue("warm_start_bound_frac", settings_.warm_bound_frac);
+      o.SetNumericValue("warm_start_mult_bound_push", settings_.warm_mult_bound_push);
     } else {
       o.SetNumericValue("mu_init", 0.1);
     }
@@ -85,6 +96,7 @@ class NmpcSolver {
 
  private:
   NmpcSettings settings_;
+  int primal_count_;
   Ipopt::SmartPtr<NmpcTnlp> tnlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
@@ -253,7 +265,8 @@ const Command& Nmpc::step(const Estimate& estimate, double t_s) {
     problem_.setDisturbance(estimate.disturbance_force);
     problem_.setPreviousCurrents(last_sent_);
     fillReferences(t_s);
-    const bool warm = have_plan_;
+    // A plan that no longer reaches t (after many failed cycles) is no start: begin cold.
+    const bool warm = have_plan_ && t_s - plan_t_s_ < node_offsets_s_.back() - kTimeEpsilon;
     if (warm) {
       shiftedGuess(t_s);
     } else {

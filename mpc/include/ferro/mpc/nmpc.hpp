@@ -59,7 +59,8 @@ class Nmpc final : public Controller {
   std::unique_ptr<NmpcSolver> solver_;
   Command command_;
 
-  /// The last accepted plan: its start time and decision vector.
+  /// The last accepted plan: its start time and decision vector. Once there has been one, every
+  /// solve gets the cycle's budget, also a cold one after the plan has run out.
   bool have_plan_ = false;
   double plan_t_s_ = 0.0;
   std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;

@@ -3,6 +3,7 @@
 // limits. Loaded from the `nmpc` section of the controller settings file
 // (config/controllers.yaml states every default); docs/nmpc.md explains each choice.
 
+#include <string>
 #include <vector>
 
 namespace ferro::mpc {
@@ -45,15 +46,26 @@ struct NmpcSettings {
   double max_violation_to_accept = 1e-3;
   /// Barrier parameter to restart from in a warm start.
   double warm_mu_init = 1e-4;
+  /// How far a warm start is pushed from the current bounds (absolute [A] and relative), and its
+  /// bound multipliers from zero: room to slide along a saturated bound.
+  double warm_bound_push = 1e-6;
+  double warm_bound_frac = 1e-6;
+  double warm_mult_bound_push = 1e-6;
   /// Cold guess: currents are scaled to this fraction of the limit, strictly inside the bounds.
   double cold_guess_current_fraction = 0.9;
   /// Field magnitude of the cold guess when the reference has no deformation [T].
   double cold_guess_field_t = 3e-3;
+  /// KKT solver: "ldl" (SuiteSparse LDL behind Ipopt's MA27 interface, see ldl_ma27.hpp) or
+  /// "mumps" (Debian's Ipopt default; every call pays a fixed cost that dominates these small
+  /// systems).
+  std::string linear_solver = "ldl";
   /// Ipopt's MUMPS workspace growth; 1000 (the default) is 15-30 % slower on these problems.
   int mumps_mem_percent = 5;
   /// Runs Ipopt's own second-order derivative checker before every solve and prints its report
   /// (slow: for tests and debugging only).
   bool derivative_check = false;
+  /// Ipopt's print level (0 silent, 5 an iteration log per solve): for debugging.
+  int ipopt_print_level = 0;
 };
 
 }  // namespace ferro::mpc

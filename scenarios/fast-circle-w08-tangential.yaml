@@ -1,0 +1,15 @@
+# Four times the paper's slower circle: 26.4 mm at 0.8 rad/s (10.6 mm/s), mode tangential.
+name: fast-circle-w08-tangential
+rig: paper
+duration_s: 12
+settle_s: 3
+task:
+  kind: track
+  path:
+    kind: circle
+    center_mm: [0, 0]
+    diameter_mm: 26.4
+    omega_rad_s: 0.8
+  deformation: {mode: tangential, sigma: 2.0}
+initial: {droplet_mm: [13.2, 0]}
+plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
