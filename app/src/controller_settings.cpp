@@ -49,6 +49,8 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.tolerance = s.number("tolerance", 1e-12, 1.0, n.tolerance);
   n.acceptable_tolerance = s.number("acceptable_tolerance", 1e-12, 1.0, n.acceptable_tolerance);
   n.max_violation_to_accept = s.number("max_violation_to_accept", 0.0, 1e3, n.max_violation_to_accept);
+  n.cold_mu_init = s.number("cold_mu_init", 1e-12, 1e3, n.cold_mu_init);
+  n.resume_mu_init = s.number("resume_mu_init", 1e-12, 1e3, n.resume_mu_init);
   n.warm_mu_init = s.number("warm_mu_init", 1e-12, 1.0, n.warm_mu_init);
   n.warm_bound_push = s.number("warm_bound_push", 1e-12, 0.5, n.warm_bound_push);
   n.warm_bound_frac = s.number("warm_bound_frac", 1e-12, 0.5, n.warm_bound_frac);
@@ -57,6 +59,12 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.cold_guess_field_t = s.number("cold_guess_field_mt", 0.01, 100.0, n.cold_guess_field_t * 1e3) * 1e-3;
   n.ipopt_print_level = s.integer("ipopt_print_level", 0, 12, n.ipopt_print_level);
   n.linear_solver = s.choice("linear_solver", {"ldl", "mumps"}, n.linear_solver);
+  if (s.has("ipopt")) {
+    YamlSection ipopt = s.section("ipopt");
+    n.ipopt_options.clear();
+    for (const std::string& name : ipopt.keys()) n.ipopt_options.emplace_back(name, ipopt.text(name));
+    ipopt.finish();
+  }
   n.mumps_mem_percent = s.integer("mumps_mem_percent", 1, 10000, n.mumps_mem_percent);
   s.finish();
 }

@@ -62,6 +62,12 @@ void YamlSection::fail(const std::string& key, const std::string& problem) const
 
 bool YamlSection::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
 
+std::vector<std::string> YamlSection::keys() const {
+  std::vector<std::string> names;
+  for (const auto& entry : node_) names.push_back(entry.first.as<std::string>());
+  return names;
+}
+
 YAML::Node YamlSection::require(const std::string& key) {
   read_.insert(key);
   YAML::Node child = node_[key];

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/SVD>
 #include <IpIpoptApplication.hpp>
@@ -24,6 +26,22 @@ double elapsedMs(std::chrono::steady_clock::time_point since) {
 }
 
 }  // namespace
+
+/// Sets an Ipopt option from text: integer if it reads as one, else numeric, else string.
+void setPassThroughOption(Ipopt::OptionsList& o, const std::string& name, const std::string& value) {
+  char* end = nullptr;
+  const long integer = std::strtol(value.c_str(), &end, 10);
+  if (!value.empty() && *end == '\0') {
+    o.SetIntegerValue(name, static_cast<Ipopt::Index>(integer));
+    return;
+  }
+  const double number = std::strtod(value.c_str(), &end);
+  if (!value.empty() && *end == '\0') {
+    o.SetNumericValue(name, number);
+    return;
+  }
+  o.SetStringValue(name, value);
+}
 
 /// Owns the Ipopt application and the TNLP; one solve at a time (MUMPS is not thread-safe).
 class NmpcSolver {
@@ -62,6 +80,7 @@ class NmpcSolver {
       o.SetNumericValue("derivative_test_tol", 1e-3);
       o.SetIntegerValue("print_level", 4);
     }
+    for (const auto& [name, value] : settings.ipopt_options) setPassThroughOption(o, name, value);
     // "" skips reading an ipopt.opt that happens to lie in the working directory.
     if (app_->Initialize("") != Ipopt::Solve_Succeeded) {
       throw std::runtime_error("Nmpc: Ipopt failed to initialise");
@@ -70,8 +89,13 @@ class NmpcSolver {
 
   NmpcTnlp& tnlp() { return *tnlp_; }
 
-  /// Solves from tnlp().start(); warm uses its multipliers and the warm-start options.
-  Ipopt::ApplicationReturnStatus solve(bool warm) {
+  /// kWarm: primal and multipliers of a converged plan; kResume: the primal point of a solve
+  /// that was cut short (its multipliers are not trusted); kCold: a fresh guess.
+  enum class Start { kCold, kResume, kWarm };
+
+  /// Solves from tnlp().start().
+  Ipopt::ApplicationReturnStatus solve(Start from) {
+    const bool warm = from == Start::kWarm;
     tnlp_->beginSolve();
     setLdlPrimalCount(primal_count_);
     Ipopt::OptionsList& o = *app_->Options();
@@ -83,7 +107,7 @@ class NmpcSolver {
       o.SetNumericValue("warm_start_bound_frac", settings_.warm_bound_frac);
       o.SetNumericValue("warm_start_mult_bound_push", settings_.warm_mult_bound_push);
     } else {
-      o.SetNumericValue("mu_init", 0.1);
+      o.SetNumericValue("mu_init", from == Start::kResume ? settings_.resume_mu_init : settings_.cold_mu_init);
     }
     if (!solved_once_) {
       solved_once_ = true;
@@ -124,6 +148,7 @@ Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, 
   plan_z_lower_.assign(nz, 0.0);
   plan_z_upper_.assign(nz, 0.0);
   plan_lambda_.assign(static_cast<size_t>(problem_.numConstraints()), 0.0);
+  unfinished_z_.assign(nz, 0.0);
   command_.predicted.assign(static_cast<size_t>(n + 1), Vec2::Zero());
 }
 
@@ -133,6 +158,7 @@ void Nmpc::failNextSolve() { solver_->tnlp().failNextSolve(); }
 
 void Nmpc::reset() {
   have_plan_ = false;
+  have_unfinished_ = false;
   predictor_.reset();
   last_sent_.setZero();
   command_.currents.setZero();
@@ -193,12 +219,12 @@ int Nmpc::planIntervalAt(double s) const {
   return n - 1;
 }
 
-void Nmpc::shiftedGuess(double t_s) {
+void Nmpc::shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s) {
   NlpPoint& start = solver_->tnlp().start();
   const int n = problem_.intervals();
   for (int k = 0; k < n; ++k) {
-    const double begin = t_s + node_offsets_s_[static_cast<size_t>(k)] - plan_t_s_;
-    const double end = t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - plan_t_s_;
+    const double begin = t_s + node_offsets_s_[static_cast<size_t>(k)] - from_t_s;
+    const double end = t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - from_t_s;
     // Controls and their bound multipliers from the old interval in force at the new one's
     // start; a bound multiplier scales with its interval's length, like the stage cost.
     const int j = planIntervalAt(begin);
@@ -206,7 +232,7 @@ void Nmpc::shiftedGuess(double t_s) {
     for (int i = 0; i < NmpcProblem::kNu; ++i) {
       const auto from = static_cast<size_t>(NmpcProblem::controlIndex(j) + i);
       const auto to = static_cast<size_t>(NmpcProblem::controlIndex(k) + i);
-      start.z[to] = plan_z_[from];
+      start.z[to] = from_z[from];
       start.z_lower[to] = length_ratio * plan_z_lower_[from];
       start.z_upper[to] = length_ratio * plan_z_upper_[from];
     }
@@ -267,26 +293,39 @@ const Command& Nmpc::step(const Estimate& estimate, double t_s) {
     fillReferences(t_s);
     // A plan that no longer reaches t (after many failed cycles) is no start: begin cold.
     const bool warm = have_plan_ && t_s - plan_t_s_ < node_offsets_s_.back() - kTimeEpsilon;
+    // Without a plan, a solve cut short last cycle is continued from where it stopped: a cold
+    // start may need more than one cycle's budget, and restarting it every cycle never ends.
+    const bool resume = !warm && have_unfinished_ && t_s - unfinished_t_s_ < node_offsets_s_.back() - kTimeEpsilon;
     if (warm) {
-      shiftedGuess(t_s);
+      shiftedGuess(t_s, plan_z_, plan_t_s_);
+    } else if (resume) {
+      shiftedGuess(t_s, unfinished_z_, unfinished_t_s_);
     } else {
       coldGuess(x0);
     }
     NmpcTnlp& tnlp = solver_->tnlp();
     tnlp.setDeadline(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                  std::chrono::duration<double>(budget_s)));
-    const Ipopt::ApplicationReturnStatus status = solver_->solve(warm);
+    const Ipopt::ApplicationReturnStatus status =
+        solver_->solve(warm ? NmpcSolver::Start::kWarm : resume ? NmpcSolver::Start::kResume : NmpcSolver::Start::kCold);
     command_.iterations = tnlp.iterations();
     const bool converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
                            (status == Ipopt::Maximum_Iterations_Exceeded &&
                             tnlp.constraintViolation() <= settings_.max_violation_to_accept);
     if (converged && !tnlp.timedOut()) {
       acceptPlan(t_s);
+      have_unfinished_ = false;
       command_.currents = Eigen::Map<const Currents>(plan_z_.data());
       const bool at_limit = command_.currents.cwiseAbs().maxCoeff() >= rig_.coils.max_current_a * (1.0 - 1e-3);
       command_.status = at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
     } else {
       command_.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
+      const std::vector<double>& reached = tnlp.solution().z;
+      if (std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) {
+        std::copy(reached.begin(), reached.end(), unfinished_z_.begin());
+        unfinished_t_s_ = t_s;
+        have_unfinished_ = true;
+      }
       Currents previous;
       if (planControlAt(t_s, previous)) {
         command_.currents = previous;

@@ -161,9 +161,12 @@ TEST(LdlMa27Test, AnIndexOutOfRangeIsAnError) {
 TEST(LdlMa27Test, TheNmpcSolvesAlikeWithLdlAndWithMumps) {
   const Rig rig = loadRig("paper");
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  const std::shared_ptr<const Path> path(makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
+  // A well-posed case (the paper's circle, tangential axis): the problem has one local
+  // optimum per field sign near the start, so both solvers must find it. (Near saturation,
+  // different iteration paths may end in different local optima.)
+  const std::shared_ptr<const Path> path(makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0));
   DeformationSpec spec;
-  spec.mode = DeformationMode::kRadial;
+  spec.mode = DeformationMode::kTangential;
   spec.sigma = 2.0;
   NmpcSettings with_ldl, with_mumps;
   with_mumps.linear_solver = "mumps";

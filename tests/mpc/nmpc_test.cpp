@@ -162,6 +162,25 @@ TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
   EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
 }
 
+TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
+  const auto path = circle(0.4);
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  int zero_commands = 0;
+  double final_error = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    const double t = k * rig.cycle_s;
+    // 40 failed cycles (0.8 s) outlast the 0.54 s plan: zero currents, the droplet drifts off.
+    if (k >= 10 && k < 50) nmpc.failNextSolve();
+    const Command& c = nmpc.step(plant.estimate(t), t);
+    zero_commands += c.currents == Currents::Zero() ? 1 : 0;
+    plant.step(c.currents, rig.cycle_s);
+    final_error = (plant.state().position - path->sample(t + rig.cycle_s).position).norm();
+  }
+  EXPECT_GT(zero_commands, 5);
+  EXPECT_LT(final_error, 2e-5);
+}
+
 TEST_F(NmpcTest, WithoutAnyPlanAFailedSolveCommandsZeroCurrents) {
   const auto path = circle(0.2);
   Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});

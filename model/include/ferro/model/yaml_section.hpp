@@ -22,6 +22,8 @@ class YamlSection {
   static YamlSection fromText(const std::string& text, const std::string& label);
 
   bool has(const std::string& key) const;
+  /// Every key of this mapping, in file order (for open-ended sections).
+  std::vector<std::string> keys() const;
 
   double number(const std::string& key, double min, double max);
   double number(const std::string& key, double min, double max, double fallback);

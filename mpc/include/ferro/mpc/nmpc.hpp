@@ -41,7 +41,9 @@ class Nmpc final : public Controller {
  private:
   void fillReferences(double t_s);
   void coldGuess(const DropletState& x0);
-  void shiftedGuess(double t_s);
+  /// The solution `from_z` found at `from_t_s`, shifted in time to start at t_s (with its
+  /// multipliers when it is the plan), its states rolled out from the new x_0.
+  void shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s);
   /// The old plan's interval at time s after its start (the last one beyond its end).
   int planIntervalAt(double s) const;
   /// The control of the last accepted plan in force at time t, if the plan reaches that far.
@@ -65,6 +67,10 @@ class Nmpc final : public Controller {
   double plan_t_s_ = 0.0;
   std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;
   std::vector<double> node_offsets_s_;
+  /// The point a solve without a plan reached before it stopped, to continue from.
+  bool have_unfinished_ = false;
+  double unfinished_t_s_ = 0.0;
+  std::vector<double> unfinished_z_;
   Currents last_sent_ = Currents::Zero();
   bool zero_budget_next_ = false;
   int fallbacks_ = 0;

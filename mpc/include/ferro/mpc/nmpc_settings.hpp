@@ -4,6 +4,7 @@
 // (config/controllers.yaml states every default); docs/nmpc.md explains each choice.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ferro::mpc {
@@ -31,20 +32,23 @@ struct NmpcSettings {
   std::vector<double> steps_s{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
   NmpcWeights weights;
   /// Wall-clock budget per solve from the start of step() [s]; past it the solve stops.
-  double time_budget_s = 0.008;
+  double time_budget_s = 0.007;
   /// Budget of a cold solve (no plan to warm-start from: the first cycle, or after a safe stop).
   /// The first solve happens before the droplet has moved, so it may take longer than a cycle.
   double cold_time_budget_s = 0.5;
   /// Iteration cap of every solve after the first.
-  int max_iterations = 15;
+  int max_iterations = 25;
   /// Iteration cap of the first (cold) solve.
   int max_iterations_cold = 60;
   double tolerance = 1e-6;
   double acceptable_tolerance = 1e-4;
   /// A solve stopped by the iteration cap is used when its dynamics residual is below this
   /// [mm, mm/s]: its currents are within bounds and its plan is nearly consistent.
-  double max_violation_to_accept = 1e-3;
-  /// Barrier parameter to restart from in a warm start.
+  double max_violation_to_accept = 0.05;
+  /// Barrier parameter to start from: cold (Ipopt's default), continuing an unfinished solve,
+  /// and warm from a converged plan.
+  double cold_mu_init = 0.1;
+  double resume_mu_init = 1e-2;
   double warm_mu_init = 1e-4;
   /// How far a warm start is pushed from the current bounds (absolute [A] and relative), and its
   /// bound multipliers from zero: room to slide along a saturated bound.
@@ -66,6 +70,10 @@ struct NmpcSettings {
   bool derivative_check = false;
   /// Ipopt's print level (0 silent, 5 an iteration log per solve): for debugging.
   int ipopt_print_level = 0;
+  /// Further Ipopt options passed through as they are (name, value), set after Ferro's own
+  /// and so overriding them: for experiments. A value that parses as a whole number is an
+  /// integer option, as a number a numeric one, else a string one.
+  std::vector<std::pair<std::string, std::string>> ipopt_options;
 };
 
 }  // namespace ferro::mpc
