@@ -4,13 +4,20 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
+#include "ferro/app/calibrate.hpp"
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/dsp_emulator_command.hpp"
+#include "ferro/app/measure_field.hpp"
+#include "ferro/app/rig_run.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
+#include "ferro/app/summary_text.hpp"
 #include "ferro/app/track_video.hpp"
+#include "ferro/hardware/stop_signal.hpp"
 #include "ferro/model/config_error.hpp"
 
 namespace {
@@ -20,7 +27,7 @@ constexpr int kExitRuntimeFault = 1;
 
 struct SimArgs {
   std::string scenario;
-  std::string controller = "pid";
+  std::string controller = "nmpc";
   std::optional<std::uint64_t> seed;
   std::string out;
   std::string settings;
@@ -39,16 +46,24 @@ int runSim(const SimArgs& args) {
   options.camera = !args.no_camera;
   options.video_path = args.video;
   options.overlay_path = args.overlay;
+  const ferro::hardware::StopSignal stop;
+  options.stop = &stop;
   const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
-  const nlohmann::json& angle = summary["angle_error_deg"]["rms"];
-  std::printf("%s with %s: droplet error rms %.3f mm, max %.3f mm; angle error rms %s; max |I| %.2f A; "
-              "mean power %.1f W\n",
-              scenario.name.c_str(), args.controller.c_str(), summary["droplet_error_mm"]["rms"].get<double>(),
-              summary["droplet_error_mm"]["max"].get<double>(),
-              angle.is_null() ? "n/a" : (std::to_string(angle.get<double>()).substr(0, 5) + " deg").c_str(),
-              summary["max_abs_current_a"].get<double>(), summary["mean_power_w"].get<double>());
+  std::printf("%s\n", ferro::app::describeSummary(summary).c_str());
   std::printf("wrote %s/log.csv and %s/summary.json\n", options.out_dir.c_str(), options.out_dir.c_str());
-  return 0;
+  if (summary["stop"] == "completed") return 0;
+  std::cerr << "ferro sim: stopped early (" << summary["stop"].get<std::string>()
+            << "): " << summary["stop_message"].get<std::string>() << "; coils commanded to zero\n";
+  return kExitRuntimeFault;
+}
+
+/// An option given in edge units (mm, mT) and stored in SI: value * to_si. Help shows the default.
+CLI::Option* addScaledOption(CLI::App* command, const std::string& name, double& si, double to_si,
+                             const std::string& help) {
+  std::ostringstream shown;
+  shown << si / to_si;
+  return command->add_option_function<double>(name, [&si, to_si](double v) { si = v * to_si; }, help)
+      ->default_str(shown.str());
 }
 
 int runTrack(const ferro::app::TrackOptions& options) {
@@ -56,6 +71,33 @@ int runTrack(const ferro::app::TrackOptions& options) {
   std::printf("tracked %lld frames of %s; wrote %s\n", static_cast<long long>(frames), options.video.c_str(),
               options.out.c_str());
   return 0;
+}
+
+struct RigArgs {
+  std::string scenario;
+  std::string settings;
+  double reply_timeout_ms = 0.0;
+  double watchdog_ms = 0.0;
+  ferro::app::RigOptions options;
+};
+
+int runRig(RigArgs& args) {
+  const ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario);
+  ferro::app::RigOptions& options = args.options;
+  if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
+  if (options.out_dir.empty()) options.out_dir = "runs/" + scenario.name + "-rig-" + options.controller;
+  options.driver.reply_timeout_s = args.reply_timeout_ms * 1e-3;
+  options.loop.watchdog_s = args.watchdog_ms * 1e-3;
+  const ferro::hardware::StopSignal stop;
+  options.stop = &stop;
+  const ferro::app::RigOutcome outcome = ferro::app::runRig(scenario, options);
+  std::printf("%s\n", ferro::app::describeSummary(outcome.summary).c_str());
+  std::printf("%s; wrote %s/log.csv and %s/summary.json\n", outcome.result.message.c_str(), options.out_dir.c_str(),
+              options.out_dir.c_str());
+  if (outcome.exitCode() == 0) return 0;
+  std::cerr << "ferro rig: stopped (" << ferro::hardware::toString(outcome.result.reason)
+            << "): " << outcome.result.message << "; coils commanded to zero\n";
+  return outcome.exitCode();
 }
 
 }  // namespace
@@ -84,6 +126,89 @@ int main(int argc, char** argv) {
   track->add_option("--out", track_options.out, "Output CSV (frame, t_s, droplet_x_mm, ..., lost)")->required();
   track->add_option("--rig", track_options.rig, "Rig file or built-in rig name (camera model, blob sizes)");
 
+  ferro::app::CalibrateOptions cal;
+  CLI::App* calibrate = app.add_subcommand("calibrate", "Fit a calibrated field map to field measurements; writes FIELD.yaml");
+  calibrate->add_option("measurements", cal.measurements, "Measurement CSV: x_mm,y_mm,coil,current_a,bx_mt,by_mt")->required();
+  calibrate->add_option("--out", cal.out, "Output field map (FIELD.yaml)")->required();
+  calibrate->add_option("--validate", cal.validate, "Held-out measurements (may add the four gradient columns)");
+  calibrate->add_option("--report", cal.report, "Write the residuals as JSON (REPORT.json)");
+  addScaledOption(calibrate, "--knot-spacing-mm", cal.fit.knot_spacing_m, 1e-3, "Distance between spline knots")
+      ->check(CLI::PositiveNumber);
+  calibrate->add_option("--smoothness", cal.fit.smoothness, "Weight of the third-derivative penalty")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  calibrate->add_option("--curl-weight", cal.fit.curl_weight, "Weight of the curl-free penalty")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  addScaledOption(calibrate, "--repeat-tolerance-mt", cal.csv.repeat_tolerance_t, 1e-3,
+                  "How far repeated readings of one point may differ")->check(CLI::NonNegativeNumber);
+
+  ferro::app::MeasureFieldOptions mf;
+  CLI::App* measure = app.add_subcommand("measure-field", "Simulated probe measurements of the plant's true field; writes a measurement CSV");
+  measure->add_option("--out", mf.out, "Output measurement CSV")->required();
+  CLI::Option* from_scenario = measure->add_option("--scenario", mf.scenario, "Measure this scenario's plant (rig, plant seed)");
+  measure->add_option("--rig", mf.rig, "Rig file or built-in rig name (default plant)")->excludes(from_scenario)->capture_default_str();
+  addScaledOption(measure, "--grid-mm", mf.grid_m, 1e-3, "Side of the square grid, centred")->check(CLI::PositiveNumber);
+  addScaledOption(measure, "--step-mm", mf.step_m, 1e-3, "Grid step")->check(CLI::PositiveNumber);
+  addScaledOption(measure, "--reach-mm", mf.reach_m, 1e-3, "Only points this close to the centre")->check(CLI::PositiveNumber);
+  measure->add_option("--random-points", mf.random_points, "This many random points within reach instead of the grid")
+      ->check(CLI::PositiveNumber);
+  measure->add_option("--current-a", mf.current_a, "Current of every reading (default: the rig's limit)");
+  addScaledOption(measure, "--noise-mt", mf.noise_t, 1e-3, "Probe noise per component (standard deviation)")
+      ->check(CLI::NonNegativeNumber);
+  addScaledOption(measure, "--position-error-mm", mf.position_error_m, 1e-3, "Probe position error per axis (standard deviation)")
+      ->check(CLI::NonNegativeNumber);
+  measure->add_option("--seed", mf.seed, "Seed of the probe's noise, position error and random points")->capture_default_str();
+  measure->add_flag("--with-gradients", mf.with_gradients, "Add the true gradient columns (for validation files)");
+
+  RigArgs rig_args;
+  rig_args.reply_timeout_ms = rig_args.options.driver.reply_timeout_s * 1e3;
+  rig_args.watchdog_ms = rig_args.options.loop.watchdog_s * 1e3;
+  CLI::App* rig = app.add_subcommand(
+      "rig", "Closed loop on the real rig (camera + serial DSP); writes DIR/log.csv and DIR/summary.json");
+  rig->add_option("scenario", rig_args.scenario, "Scenario file (YAML): the reference, the rig, the duration")->required();
+  rig->add_option("--camera", rig_args.options.camera, "Camera: device number, video file or capture pipeline")
+      ->required();
+  rig->add_option("--port", rig_args.options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")
+      ->required();
+  rig->add_option("--controller", rig_args.options.controller, "Controller")
+      ->check(CLI::IsMember(ferro::app::controllerNames()))->capture_default_str();
+  rig->add_option("--out", rig_args.options.out_dir, "Output directory (default runs/<scenario>-rig-<controller>)");
+  rig->add_option("--settings", rig_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
+  rig->add_option("--baud", rig_args.options.driver.baud, "Serial baud rate")->capture_default_str();
+  rig->add_option("--reply-timeout-ms", rig_args.reply_timeout_ms, "Longest wait for the DSP's reply to a command")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  rig->add_option("--watchdog-ms", rig_args.watchdog_ms,
+                  "Stop when this long passes between two commands (the DSP's watchdog)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+
+  ferro::app::DspEmulatorOptions dsp;
+  double dsp_watchdog_ms = dsp.settings.watchdog_s * 1e3;
+  double dsp_delay_ms = 0.0;
+  double dsp_delay_fraction = 1.0;
+  std::string dsp_rig = "paper";
+  CLI::App* emulator = app.add_subcommand(
+      "dsp-emulator", "Coil-driver DSP emulator on a pseudo-terminal; prints its path first, serves until stopped");
+  emulator->add_option("--rig", dsp_rig, "Rig file or built-in rig name (the current limit)")->capture_default_str();
+  emulator->add_option("--watchdog-ms", dsp_watchdog_ms, "Zero the coils when no valid command comes for this long")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  emulator->add_option("--faults-after", dsp.settings.faults.after_commands,
+                       "Answer this many commands faithfully before injecting drops, corruption and delays")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  emulator->add_option("--drop", dsp.settings.faults.drop_probability, "Probability of not sending a reply")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  emulator->add_option("--corrupt", dsp.settings.faults.corrupt_probability,
+                       "Probability of changing one byte of a reply")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  emulator->add_option("--delay-ms", dsp_delay_ms, "Hold replies back by this long")
+      ->check(CLI::Range(0.0, 10000.0))->capture_default_str();
+  emulator->add_option("--delay-fraction", dsp_delay_fraction, "Fraction of the replies held back by --delay-ms")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  emulator->add_option("--stop-after", dsp.settings.faults.stop_after_commands,
+                       "Hang after answering this many commands: no more answers, the watchdog zeroes the coils")
+      ->check(CLI::NonNegativeNumber);
+  emulator->add_option("--overcurrent-after", dsp.settings.faults.overcurrent_after_commands,
+                       "Trip an over-current after this many commands")->check(CLI::NonNegativeNumber);
+  emulator->add_option("--seed", dsp.settings.faults.seed, "Seed of the injected faults")->capture_default_str();
+  emulator->add_option("--log", dsp.command_log, "Write every command applied to this CSV file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -98,6 +223,16 @@ int main(int argc, char** argv) {
   try {
     if (sim->parsed()) return runSim(sim_args);
     if (track->parsed()) return runTrack(track_options);
+    if (calibrate->parsed()) return (ferro::app::calibrate(cal, std::cout), 0);
+    if (measure->parsed()) return (ferro::app::measureField(mf, std::cout), 0);
+    if (rig->parsed()) return runRig(rig_args);
+    if (emulator->parsed()) {
+      dsp.settings.max_current_a = ferro::loadRig(dsp_rig).coils.max_current_a;
+      dsp.settings.watchdog_s = dsp_watchdog_ms * 1e-3;
+      dsp.settings.faults.delay_s = dsp_delay_ms * 1e-3;
+      dsp.settings.faults.delay_probability = dsp_delay_fraction;
+      return ferro::app::serveDspEmulator(dsp, stdout);
+    }
   } catch (const ferro::ConfigError& e) {
     std::cerr << "ferro: " << e.what() << "\n";
     return kExitBadInput;

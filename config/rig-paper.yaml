@@ -33,3 +33,4 @@ control:
   cycle_ms: 20
 workspace:
   dish_diameter_mm: 70
+field_map: {kind: analytic}            # what the controllers plan on: analytic | calibrated (+ file: FIELD.yaml)

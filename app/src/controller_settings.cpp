@@ -57,6 +57,7 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.warm_mult_bound_push = s.number("warm_mult_bound_push", 1e-12, 1.0, n.warm_mult_bound_push);
   n.cold_guess_current_fraction = s.number("cold_guess_current_fraction", 0.01, 0.999, n.cold_guess_current_fraction);
   n.cold_guess_field_t = s.number("cold_guess_field_mt", 0.01, 100.0, n.cold_guess_field_t * 1e3) * 1e-3;
+  n.derivative_check = s.boolean("derivative_check", n.derivative_check);
   n.ipopt_print_level = s.integer("ipopt_print_level", 0, 12, n.ipopt_print_level);
   n.linear_solver = s.choice("linear_solver", {"ldl", "mumps"}, n.linear_solver);
   if (s.has("ipopt")) {

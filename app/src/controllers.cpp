@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/controller_field_map.hpp"
 #include "ferro/mpc/nmpc.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 
@@ -16,7 +16,7 @@ const std::vector<std::string>& controllerNames() {
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,
                                 const ControllerSettings& settings) {
   ControllerBundle bundle;
-  bundle.map = std::make_unique<MonopoleFieldMap>(MonopoleFieldMap::fromRig(scenario.rig));
+  bundle.map = makeControllerFieldMap(scenario.rig);
   if (name == "nmpc") {
     if (scenario.task == TaskKind::kTransport) {
       throw std::invalid_argument("controller 'nmpc' has no ball-transport mode yet; scenario '" + scenario.name +

@@ -19,7 +19,8 @@ RunLog::RunLog(const std::string& path) : path_(path) {
   }
   std::fputs(
       "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
-      "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg\n",
+      "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
+      "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop\n",
       file_);
   std::fflush(file_);
 }
@@ -29,8 +30,14 @@ RunLog::~RunLog() {
 }
 
 void RunLog::write(const CycleRecord& r) {
-  std::fprintf(file_, "%.4f,%.5f,%.5f,%.3f,%.4f,%.5f,%.5f,", r.t_s, r.droplet.x() * kToMm, r.droplet.y() * kToMm,
-               r.droplet_angle_rad * kToDeg, r.droplet_sigma, r.estimate.x() * kToMm, r.estimate.y() * kToMm);
+  std::fprintf(file_, "%.4f,", r.t_s);
+  if (r.has_droplet) {
+    std::fprintf(file_, "%.5f,%.5f,%.3f,%.4f,", r.droplet.x() * kToMm, r.droplet.y() * kToMm,
+                 r.droplet_angle_rad * kToDeg, r.droplet_sigma);
+  } else {
+    std::fputs(",,,,", file_);
+  }
+  std::fprintf(file_, "%.5f,%.5f,", r.estimate.x() * kToMm, r.estimate.y() * kToMm);
   if (r.has_ball) {
     std::fprintf(file_, "%.5f,%.5f,", r.ball.x() * kToMm, r.ball.y() * kToMm);
   } else {
@@ -40,7 +47,8 @@ void RunLog::write(const CycleRecord& r) {
   for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, "%.5f,", r.currents(i));
   std::fprintf(file_, "%.4f,%.4f,%s,%d,", r.power_w, r.solve_ms, r.status, r.iterations);
   if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
-  std::fputc('\n', file_);
+  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s\n", r.grab_ms, r.track_ms, r.estimate_ms, r.send_ms,
+               r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop);
   if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed");
 }
 

@@ -44,7 +44,10 @@ double percentile(std::vector<double> values, double q) {
 
 RunMetrics::RunMetrics(const RunInfo& info, int expected_cycles) : info_(info) {
   const auto n = static_cast<std::size_t>(std::max(expected_cycles, 0));
-  for (auto* v : {&droplet_error_mm_, &angle_error_deg_, &ball_error_mm_, &solve_ms_, &cycle_ms_}) v->reserve(n);
+  for (auto* v : {&droplet_error_mm_, &angle_error_deg_, &ball_error_mm_, &solve_ms_, &cycle_ms_, &grab_ms_, &track_ms_,
+                  &estimate_ms_, &step_ms_, &send_ms_}) {
+    v->reserve(n);
+  }
 }
 
 void RunMetrics::addCycle(const Currents& currents, double power_w, double solve_ms, double cycle_ms, bool fallback,
@@ -58,6 +61,14 @@ void RunMetrics::addCycle(const Currents& currents, double power_w, double solve
   fallbacks_ += fallback ? 1 : 0;
   deadline_misses_ += deadline_miss ? 1 : 0;
   tracker_lost_cycles_ += tracker_lost ? 1 : 0;
+}
+
+void RunMetrics::addStages(const hardware::StageTimes& stages) {
+  grab_ms_.push_back(stages.grab_ms);
+  track_ms_.push_back(stages.track_ms);
+  estimate_ms_.push_back(stages.estimate_ms);
+  step_ms_.push_back(stages.solve_ms);
+  send_ms_.push_back(stages.send_ms);
 }
 
 void RunMetrics::addDropletError(double error_m) { droplet_error_mm_.push_back(error_m * 1e3); }
@@ -97,6 +108,11 @@ json RunMetrics::summary() const {
   s["deadline_misses"] = deadline_misses_;
   s["fallbacks"] = fallbacks_;
   s["tracker_lost_cycles"] = tracker_lost_cycles_;
+  s["stage_ms"] = json{{"grab", timingStats(grab_ms_)},
+                       {"track", timingStats(track_ms_)},
+                       {"estimate", timingStats(estimate_ms_)},
+                       {"solve", timingStats(step_ms_)},
+                       {"send", timingStats(send_ms_)}};
   return s;
 }
 

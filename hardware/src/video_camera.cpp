@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace ferro::hardware {
 
-VideoCamera::VideoCamera(const std::string& source, double fps) : fps_(fps) {
+VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings)
+    : settings_(settings), fps_(fps), drops_(fps, settings.drops) {
+  if (!(settings.frame_timeout_s > 0.0) || !(settings.live_buffer_frames >= 1)) {
+    throw std::invalid_argument("VideoCameraSettings: frame_timeout_s must be positive, live_buffer_frames >= 1");
+  }
   const bool device = !source.empty() && std::all_of(source.begin(), source.end(), [](unsigned char c) {
     return std::isdigit(c) != 0;
   });
@@ -15,15 +20,87 @@ VideoCamera::VideoCamera(const std::string& source, double fps) : fps_(fps) {
   if (!opened || !capture_.isOpened()) {
     throw std::invalid_argument(source + ": cannot open this video source");
   }
+  // Asked here, once: the reader thread owns the capture from now on.
+  live_ = !(capture_.get(cv::CAP_PROP_FRAME_COUNT) > 0.0);
+  if (live_) capture_.set(cv::CAP_PROP_BUFFERSIZE, settings.live_buffer_frames);
+  const double width = capture_.get(cv::CAP_PROP_FRAME_WIDTH);
+  const double height = capture_.get(cv::CAP_PROP_FRAME_HEIGHT);
+  if (width > 0.0 && height > 0.0) announced_size_ = cv::Size(static_cast<int>(width), static_cast<int>(height));
+  reader_ = std::thread([this] { readFrames(); });
+}
+
+VideoCamera::~VideoCamera() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  reader_.join();
+}
+
+double VideoCamera::stamp(std::int64_t index) {
+  // Sources without timestamps report 0 or less for every frame after the first; a recording
+  // starts at 0, a live source's clock never does.
+  const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
+  if (std::isfinite(ms) && (ms > 0.0 || (index == 0 && !live_))) return ms * 1e-3;
+  if (live_) return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return static_cast<double>(index) / fps_;
+}
+
+void VideoCamera::readFrames() {
+  for (std::int64_t index = 0;; ++index) {
+    {
+      // A recording waits for its frame to be taken: every frame in turn, none lost.
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return stopping_ || live_ || !has_ready_; });
+      if (stopping_) return;
+    }
+    bool read = false;
+    try {
+      read = capture_.read(reading_) && !reading_.empty();
+    } catch (const cv::Exception&) {
+      // A backend that throws has stopped delivering, like one that returns nothing.
+    }
+    const double t_s = read ? stamp(index) : 0.0;
+    const std::int64_t gap = read ? drops_.observe(t_s) : 0;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!read) {
+        ended_ = true;
+      } else {
+        const std::int64_t replaced = has_ready_ ? 1 : 0;
+        cv::swap(reading_, ready_);
+        has_ready_ = true;
+        ready_t_s_ = t_s;
+        ready_index_ = index;
+        lost_since_taken_ += gap + replaced;
+        lost_ += gap + replaced;
+      }
+    }
+    changed_.notify_all();
+    if (!read) return;
+  }
 }
 
 bool VideoCamera::grab(Frame& frame) {
-  if (!capture_.read(frame.image) || frame.image.empty()) return false;
-  frame.index = frames_++;
-  // Sources without timestamps report 0 or less for every frame after the first.
-  const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
-  frame.t_s = std::isfinite(ms) && (ms > 0.0 || frame.index == 0) ? ms * 1e-3 : static_cast<double>(frame.index) / fps_;
+  std::unique_lock<std::mutex> lock(mutex_);
+  const auto timeout = std::chrono::duration<double>(settings_.frame_timeout_s);
+  changed_.wait_for(lock, timeout, [this] { return has_ready_ || ended_; });
+  if (!has_ready_) return false;
+  cv::swap(frame.image, ready_);
+  frame.t_s = ready_t_s_;
+  frame.index = ready_index_;
+  frame.dropped_before = lost_since_taken_;
+  lost_since_taken_ = 0;
+  has_ready_ = false;
+  lock.unlock();
+  changed_.notify_all();
   return true;
+}
+
+std::int64_t VideoCamera::droppedFrames() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return lost_;
 }
 
 }  // namespace ferro::hardware

@@ -1,6 +1,7 @@
 #include "ferro/model/rig.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "ferro/model/config_error.hpp"
@@ -16,7 +17,23 @@ const char* const kPaperRigText =
 #include "ferro/model/builtin_rigs.inc"
     ;
 
-Rig parseRig(YamlSection root) {
+/// `field_map: {kind: analytic}` or `{kind: calibrated, file: FIELD.yaml}`, the file relative to
+/// `base_dir` (the rig file's folder).
+FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_dir) {
+  FieldMapSettings settings;
+  if (s.choice("kind", {"analytic", "calibrated"}) == "calibrated") {
+    settings.kind = FieldMapSettings::Kind::kCalibrated;
+    const std::filesystem::path file = s.text("file");
+    settings.file = (file.is_absolute() ? file : base_dir / file).string();
+    if (!std::ifstream(settings.file).good()) s.fail("file", "cannot open the field map file " + settings.file);
+  } else if (s.has("file")) {
+    s.fail("file", "only a calibrated field map takes a file");
+  }
+  s.finish();
+  return settings;
+}
+
+Rig parseRig(YamlSection root, const std::filesystem::path& base_dir) {
   Rig rig;
   rig.name = root.text("name");
 
@@ -68,6 +85,8 @@ Rig parseRig(YamlSection root) {
   rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
   camera.finish();
 
+  if (root.has("field_map")) rig.field_map = parseFieldMap(root.section("field_map"), base_dir);
+
   YamlSection control = root.section("control");
   rig.cycle_s = control.number("cycle_ms", 0.1, 10000.0) * 1e-3;
   control.finish();
@@ -96,11 +115,11 @@ std::string builtinRigText(const std::string& name) {
 
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
-  if (!builtin.empty()) return parseRig(YamlSection::fromText(builtin, "built-in rig '" + file_or_builtin + "'"));
+  if (!builtin.empty()) return parseRig(YamlSection::fromText(builtin, "built-in rig '" + file_or_builtin + "'"), {});
   if (!std::ifstream(file_or_builtin).good()) {
     throw ConfigError(file_or_builtin, "", "no such rig file and no built-in rig of that name (built in: paper)");
   }
-  return parseRig(YamlSection::fromFile(file_or_builtin));
+  return parseRig(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());
 }
 
 }  // namespace ferro

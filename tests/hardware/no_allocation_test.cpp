@@ -1,15 +1,22 @@
-// The tracker and the simulated camera allocate nothing per frame after the first. OpenCV
-// allocates through malloc and posix_memalign, not operator new, so this test binary
-// interposes the C allocator itself and counts calls while armed.
+// The tracker and the simulated camera allocate nothing per frame after the first, nor does a
+// whole cycle of the rig loop on the simulated rig. OpenCV allocates through malloc and
+// posix_memalign, not operator new, so this test binary interposes the C allocator itself and
+// counts calls while armed.
 
 #include <atomic>
 #include <cstddef>
 
 #include <gtest/gtest.h>
 
+#include "ferro/estimation/estimator.hpp"
 #include "ferro/estimation/tracker.hpp"
+#include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/sim_camera.hpp"
+#include "ferro/hardware/sim_rig.hpp"
+#include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/reference.hpp"
 
 extern "C" {
 void* __libc_malloc(std::size_t size);
@@ -85,6 +92,46 @@ TEST(NoAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
   g_count_allocations = false;
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_FALSE(tracker.track(frame, s.t_s).lost);
+}
+
+/// Counts allocations from the end of cycle `from` to the end of cycle `to`.
+class ArmingObserver final : public CycleObserver {
+ public:
+  ArmingObserver(long from, long to) : from_(from), to_(to) {}
+  void onCycle(const CycleReport& report) override {
+    if (report.cycle == from_) {
+      g_allocations = 0;
+      g_count_allocations = true;
+    }
+    if (report.cycle == to_) g_count_allocations = false;
+    stopped_ = report.stop != StopReason::kNone;
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  long from_;
+  long to_;
+  bool stopped_ = false;
+};
+
+TEST(NoAllocationTest, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
+  const Rig rig = loadRig("paper");
+  PlantState initial;
+  initial.droplet_position = Vec2(0.0132, 0.0);
+  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{});
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  estimation::Estimator estimator(rig, map);
+  const mpc::Reference reference(mpc::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), mpc::DeformationSpec{});
+  mpc::PidBaseline pid(rig, map, reference, mpc::paperPidSettings(rig));
+  RigLoopSettings settings;
+  settings.observation_delay_cycles = 1;
+  RigLoop loop(rig, RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
+  ArmingObserver observer(3, 40);
+  const RigLoopResult result = loop.run(41, observer, nullptr);
+  g_count_allocations = false;
+  EXPECT_EQ(result.reason, StopReason::kCompleted) << result.message;
+  EXPECT_FALSE(observer.stopped());
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #pragma once
 // log.csv (design §8): one row per cycle, written and flushed as soon as the cycle ends so that
-// a crash or a kill loses nothing already recorded.
+// a crash or a kill loses nothing already recorded. After the columns of the design come the
+// rig loop's: the stage timings, overruns, lost frames and, in the last row of a run stopped
+// early, why (docs/rig-loop.md).
 
 #include <cstdio>
 #include <string>
@@ -11,7 +13,8 @@ namespace ferro::app {
 
 struct CycleRecord {
   double t_s = 0.0;
-  // The plant's true state.
+  // The plant's true state (on the real rig what the camera saw; empty when it saw nothing).
+  bool has_droplet = true;
   Vec2 droplet = Vec2::Zero();
   double droplet_angle_rad = 0.0;
   double droplet_sigma = 1.0;
@@ -26,6 +29,16 @@ struct CycleRecord {
   int iterations = 0;
   double ref_angle_deg = 0.0;
   bool has_ref_angle = false;
+  double grab_ms = 0.0;
+  double track_ms = 0.0;
+  double estimate_ms = 0.0;
+  double send_ms = 0.0;
+  double cycle_ms = 0.0;
+  bool overrun = false;
+  /// The tracker did not find the droplet in this cycle's frame.
+  bool lost = false;
+  /// Empty, or why the run stopped (the last row).
+  const char* stop = "";
 };
 
 class RunLog {

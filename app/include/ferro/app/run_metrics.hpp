@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/hardware/rig_loop.hpp"
 #include "ferro/model/types.hpp"
 
 namespace ferro::app {
@@ -30,6 +31,8 @@ class RunMetrics {
 
   void addCycle(const Currents& currents, double power_w, double solve_ms, double cycle_ms, bool fallback,
                 bool deadline_miss, bool tracker_lost);
+  /// The rig loop's per-stage wall times of one cycle.
+  void addStages(const hardware::StageTimes& stages);
   /// Tracking errors are only counted after the settle time.
   void addDropletError(double error_m);
   void addAngleError(double error_rad);
@@ -43,6 +46,7 @@ class RunMetrics {
   RunInfo info_;
   int cycles_ = 0;
   std::vector<double> droplet_error_mm_, angle_error_deg_, ball_error_mm_, solve_ms_, cycle_ms_;
+  std::vector<double> grab_ms_, track_ms_, estimate_ms_, step_ms_, send_ms_;
   double max_abs_current_a_ = 0.0;
   double power_sum_w_ = 0.0;
   double max_power_w_ = 0.0;

@@ -1,9 +1,11 @@
 #pragma once
-// The closed loop on the simulated rig at the rig's cycle: plant -> SimCamera frame -> Tracker
-// -> Estimator -> controller -> currents, the frame reaching the estimator latency_cycles late.
-// Without the camera the observation is the plant's state plus the scenario's camera noise,
-// still through the Estimator. Writes DIR/log.csv every cycle and DIR/summary.json; with the
-// camera also DIR/tracks.csv (what the tracker saw in each frame) and, if asked, the videos.
+// The closed loop on the simulated rig: hardware::RigLoop over hardware::SimRig at the rig's
+// cycle, plant -> SimCamera frame -> Tracker -> Estimator -> controller -> SimCoilDriver, the
+// frame reaching the estimator latency_cycles late. Without the camera the observation is the
+// plant's state plus the scenario's camera noise, still through the Estimator. Writes
+// DIR/log.csv every cycle and DIR/summary.json (RunRecorder); with the camera also
+// DIR/tracks.csv (what the tracker saw in each frame) and, if asked, the videos. The loop's
+// interlocks apply as on the real rig: a run may stop early (summary.json `stop`).
 
 #include <string>
 
@@ -11,12 +13,12 @@
 
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
-#include "ferro/mpc/controller.hpp"
+#include "ferro/hardware/stop_signal.hpp"
 
 namespace ferro::app {
 
 struct SimulationOptions {
-  std::string controller = "pid";
+  std::string controller = "nmpc";
   ControllerSettings settings;
   /// Output directory; created when missing.
   std::string out_dir;
@@ -26,9 +28,12 @@ struct SimulationOptions {
   std::string video_path;
   /// The annotated frames (see Overlay); empty for none. Needs the camera.
   std::string overlay_path;
+  /// Ends the run early, coils zeroed, when it fires; null for none.
+  const hardware::StopSignal* stop = nullptr;
 };
 
-/// Runs the scenario to its end; returns the summary (also written to out_dir/summary.json).
+/// Runs the scenario to its end or a stop; returns the summary (also written to
+/// out_dir/summary.json; `stop` says how it ended).
 /// Throws std::invalid_argument, before writing anything, for video options that cannot work.
 nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options);
 

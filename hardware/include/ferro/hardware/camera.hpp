@@ -1,6 +1,7 @@
 #pragma once
 // A source of camera frames (design §7): the simulated camera or a real one behind
-// cv::VideoCapture. Each frame carries the time it was taken.
+// cv::VideoCapture. Each frame carries the time it was taken and how many frames were lost
+// before it.
 
 #include <cstdint>
 
@@ -15,6 +16,8 @@ struct Frame {
   double t_s = 0.0;
   /// 0 for the first frame of the source.
   std::int64_t index = -1;
+  /// Frames the source lost just before this one (a gap in its timestamps).
+  std::int64_t dropped_before = 0;
 };
 
 class Camera {

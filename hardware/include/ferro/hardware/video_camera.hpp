@@ -1,29 +1,85 @@
 #pragma once
 // A camera behind cv::VideoCapture (design §7): a recorded video, a device number or a
-// capture pipeline. Frames are stamped with the source's own timestamps when it has them and
-// with index / fps when it does not.
+// capture pipeline. Frames are stamped with the source's own timestamps when it has them;
+// otherwise with the host's clock on arrival for a live source and with index / fps for a
+// recorded one. Gaps in the timestamps count as dropped frames.
+//
+// A thread of its own reads (and decodes) the source, so that grab() only waits for a frame
+// that has not been taken yet: a live source is read continuously and grab() gets the newest
+// frame, the ones it replaced counting as dropped; a recording is read one frame ahead, every
+// frame in turn. Three image buffers rotate between the thread and the caller: no allocation
+// once they have the source's size.
 
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include <opencv2/videoio.hpp>
 
 #include "ferro/hardware/camera.hpp"
+#include "ferro/hardware/frame_drops.hpp"
 
 namespace ferro::hardware {
+
+struct VideoCameraSettings {
+  FrameDropSettings drops;
+  /// Frames a live source may queue in its driver. One: the loop wants the newest frame, not
+  /// a backlog (a hint; not every backend honours it).
+  int live_buffer_frames = 1;
+  /// A source that delivers no frame for this long has stopped [s]: over ten periods of the
+  /// paper's 50 fps camera, longer than any decode.
+  double frame_timeout_s = 0.25;
+};
 
 class VideoCamera final : public Camera {
  public:
   /// `source` all digits opens that device; anything else is passed to cv::VideoCapture as it
-  /// is. `fps` stamps frames of sources without timestamps. Throws std::invalid_argument when
-  /// the source cannot be opened.
-  VideoCamera(const std::string& source, double fps);
+  /// is. `fps` is the rate the source runs at. Throws std::invalid_argument when the source
+  /// cannot be opened or the settings cannot work.
+  VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings = VideoCameraSettings{});
+  ~VideoCamera() override;
+  VideoCamera(const VideoCamera&) = delete;
+  VideoCamera& operator=(const VideoCamera&) = delete;
 
+  /// The next frame not taken yet; false at the end of a recording, or when the source has
+  /// delivered nothing for frame_timeout_s.
   bool grab(Frame& frame) override;
 
+  /// A device or pipeline rather than a recording: it has no frame count.
+  bool live() const { return live_; }
+  /// The frame size the source announces; empty when it does not say.
+  cv::Size announcedSize() const { return announced_size_; }
+  /// Frames lost so far, by the source or replaced before they were taken.
+  std::int64_t droppedFrames() const;
+
  private:
+  void readFrames();
+  /// The frame's time from the source, the host clock or its index.
+  double stamp(std::int64_t index);
+
+  VideoCameraSettings settings_;
   cv::VideoCapture capture_;
   double fps_;
-  std::int64_t frames_ = 0;
+  bool live_ = false;
+  cv::Size announced_size_;
+  FrameDropDetector drops_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  /// The frame being read, the frame ready to be taken, and its details.
+  cv::Mat reading_;
+  cv::Mat ready_;
+  bool has_ready_ = false;
+  double ready_t_s_ = 0.0;
+  std::int64_t ready_index_ = -1;
+  /// Frames lost since the last one taken, and in all.
+  std::int64_t lost_since_taken_ = 0;
+  std::int64_t lost_ = 0;
+  bool ended_ = false;
+  bool stopping_ = false;
+  std::thread reader_;
 };
 
 }  // namespace ferro::hardware

@@ -67,6 +67,15 @@ struct CameraSettings {
   Vec2 centre_px{256.0, 192.0};
 };
 
+/// The field map the controllers plan on (rig key `field_map`, optional); the plant always keeps
+/// its own analytic truth. See makeControllerFieldMap.
+struct FieldMapSettings {
+  enum class Kind { kAnalytic, kCalibrated };
+  Kind kind = Kind::kAnalytic;
+  /// FIELD.yaml of a calibrated map, resolved against the rig file's folder.
+  std::string file;
+};
+
 struct Rig {
   std::string name = "paper";
   CoilSettings coils;
@@ -74,6 +83,7 @@ struct Rig {
   DeformationSettings deformation;
   BallSettings ball;
   CameraSettings camera;
+  FieldMapSettings field_map;
   double cycle_s = 0.02;
   double dish_diameter_m = 0.07;
 

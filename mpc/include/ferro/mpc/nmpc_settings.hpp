@@ -17,7 +17,7 @@ struct NmpcWeights {
   /// Extra weight on the last predicted position [1/mm²].
   double terminal_position_per_mm2 = 200.0;
   /// Long-axis angle: q (B × n)² / |B_ref|² ≈ q sin²(angle error), per 20 ms.
-  double axis = 50.0;
+  double axis = 200.0;
   /// Field magnitude (hence σ): q (|B|² − |B_ref|²)² / (4 |B_ref|²) ≈ q (|B| − |B_ref|)² [1/mT²].
   double field_magnitude_per_mt2 = 5.0;
   /// Electrical power Σ R I² [1/W], per 20 ms.

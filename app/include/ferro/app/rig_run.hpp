@@ -1,0 +1,50 @@
+#pragma once
+// `ferro rig`: the closed loop on the real rig, hardware::RigLoop over a VideoCamera (device,
+// recording or pipeline), the Tracker, the Estimator, the controller and the serial DSP
+// (SerialCoilDriver), on the monotonic clock. Writes the same DIR/log.csv, DIR/tracks.csv and
+// DIR/summary.json as `ferro sim`; with no plant to look at, the camera's view stands in for
+// the true state.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ferro/app/controller_settings.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/hardware/rig_loop.hpp"
+#include "ferro/hardware/serial_coil_driver.hpp"
+#include "ferro/hardware/stop_signal.hpp"
+
+namespace ferro::app {
+
+struct RigOptions {
+  std::string controller = "nmpc";
+  ControllerSettings settings;
+  /// Anything cv::VideoCapture opens: a device number, a file, a pipeline.
+  std::string camera;
+  /// The DSP's serial port, e.g. /dev/ttyUSB0 or the path `ferro dsp-emulator` prints.
+  std::string port;
+  hardware::SerialCoilDriverSettings driver;
+  /// The interlocks; watchdog_s should be the DSP's watchdog.
+  hardware::RigLoopSettings loop;
+  /// Output directory; created when missing.
+  std::string out_dir;
+  /// Ends the run early, coils zeroed, when it fires; null for none.
+  const hardware::StopSignal* stop = nullptr;
+};
+
+struct RigOutcome {
+  nlohmann::json summary;
+  hardware::RigLoopResult result;
+  bool live_camera = false;
+  /// 0 when the run reached its end (or its recording's); 1 for a fault, a signal, or a live
+  /// camera that stopped.
+  int exitCode() const;
+};
+
+/// Runs the scenario's reference on the rig until its duration, the end of a recording or a
+/// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
+/// std::runtime_error (a DSP that does not answer) before writing anything.
+RigOutcome runRig(const Scenario& scenario, const RigOptions& options);
+
+}  // namespace ferro::app

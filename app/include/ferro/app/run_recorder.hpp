@@ -1,0 +1,62 @@
+#pragma once
+// What a run leaves behind (design §8), for `ferro sim` and `ferro rig` alike: the rig loop's
+// observer that writes DIR/log.csv every cycle, DIR/tracks.csv and the videos when frames
+// come, and collects the metrics for DIR/summary.json, written when the loop has ended.
+//
+// Errors are measured on the plant's true state on the simulated rig; on the real rig there is
+// none, and the camera's view stands in for it (compared with the reference at the frame's
+// time).
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "ferro/app/overlay.hpp"
+#include "ferro/app/run_log.hpp"
+#include "ferro/app/run_metrics.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/app/tracks_csv.hpp"
+#include "ferro/hardware/rig_loop.hpp"
+#include "ferro/hardware/video_recorder.hpp"
+#include "ferro/mpc/reference.hpp"
+
+namespace ferro::app {
+
+struct RecorderOptions {
+  /// Created when missing.
+  std::string out_dir;
+  /// Frames come: write tracks.csv.
+  bool camera = true;
+  /// Raw frames and the annotated overlay (.avi or .mkv); empty for none.
+  std::string video_path;
+  std::string overlay_path;
+};
+
+class RunRecorder final : public hardware::CycleObserver {
+ public:
+  /// Creates the directory and the files; `scenario` must outlive the recorder. Throws std::runtime_error or std::invalid_argument
+  /// when they cannot be written.
+  RunRecorder(const Scenario& scenario, const std::string& controller, long cycles, const RecorderOptions& options);
+
+  void onCycle(const hardware::CycleReport& report) override;
+  /// Writes summary.json: the metrics, and how the loop ended (`stop`, `stop_message`,
+  /// `skipped_cycles`, `dropped_frames`, `link`). Returns it.
+  nlohmann::json finish(const hardware::RigLoopResult& result);
+
+ private:
+  const Scenario& scenario_;
+  mpc::Reference reference_;
+  std::string out_dir_;
+  RunLog log_;
+  RunMetrics metrics_;
+  std::optional<TracksCsv> tracks_;
+  std::optional<hardware::VideoRecorder> video_;
+  std::optional<hardware::VideoRecorder> overlay_video_;
+  std::optional<Overlay> overlay_;
+  cv::Mat annotated_;
+  CycleRecord record_;
+};
+
+}  // namespace ferro::app

@@ -1,0 +1,111 @@
+#include "ferro/app/measure_field.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "ferro/app/measurement_csv.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/model/plant.hpp"
+
+namespace ferro::app {
+namespace {
+
+/// Relative slack for grid arithmetic, so that points exactly at the reach or a grid that is
+/// exactly a whole number of steps are not lost to rounding.
+constexpr double kRoundingSlack = 1e-9;
+
+std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
+  const double steps = o.grid_m / o.step_m;
+  const long n = std::lround(steps);
+  if (n < 1 || std::abs(steps - static_cast<double>(n)) > kRoundingSlack * steps) {
+    throw std::invalid_argument("the grid side (--grid-mm) must be a whole number of steps (--step-mm)");
+  }
+  std::vector<Vec2> positions;
+  // In half steps from the centre, so that the centre line is exactly zero.
+  auto coordinate = [&](long i) { return 0.5 * static_cast<double>(2 * i - n) * o.step_m; };
+  for (long i = 0; i <= n; ++i) {
+    for (long j = 0; j <= n; ++j) {
+      const Vec2 p(coordinate(i), coordinate(j));
+      if (p.norm() <= o.reach_m * (1.0 + kRoundingSlack)) positions.push_back(p);
+    }
+  }
+  return positions;
+}
+
+std::vector<Vec2> randomPositions(const MeasureFieldOptions& o, std::mt19937_64& rng) {
+  if (*o.random_points < 1) throw std::invalid_argument("the number of random points (--random-points) must be at least 1");
+  std::uniform_real_distribution<double> coordinate(-o.grid_m / 2.0, o.grid_m / 2.0);
+  std::vector<Vec2> positions;
+  while (positions.size() < static_cast<size_t>(*o.random_points)) {
+    const Vec2 p(coordinate(rng), coordinate(rng));
+    if (p.norm() <= o.reach_m) positions.push_back(p);
+  }
+  return positions;
+}
+
+}  // namespace
+
+std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double current_a, const MeasureFieldOptions& o) {
+  if (!(o.grid_m > 0.0) || !(o.step_m > 0.0) || !(o.reach_m > 0.0)) {
+    throw std::invalid_argument("grid, step and reach (--grid-mm, --step-mm, --reach-mm) must be positive");
+  }
+  if (!(o.noise_t >= 0.0) || !(o.position_error_m >= 0.0)) {
+    throw std::invalid_argument("noise and position error (--noise-mt, --position-error-mm) must be non-negative");
+  }
+  if (!std::isfinite(current_a) || current_a == 0.0) {
+    throw std::invalid_argument("the current (--current-a) must be finite and non-zero");
+  }
+  std::mt19937_64 rng(o.seed);
+  const std::vector<Vec2> positions = o.random_points ? randomPositions(o, rng) : gridPositions(o);
+  if (positions.empty()) throw std::invalid_argument("no grid point lies within the reach (--reach-mm)");
+
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<FieldSample> samples;
+  FieldJet jet;
+  for (const Vec2& p : positions) {
+    // The probe is placed once per position and reads every coil there.
+    const Vec2 actual = p + o.position_error_m * Vec2(unit(rng), unit(rng));
+    truth.evaluate(actual, 1, jet);
+    for (int c = 0; c < kNumCoils; ++c) {
+      FieldSample s;
+      s.position = p;
+      s.coil = c;
+      s.current_a = current_a;
+      s.field_t = jet.b.col(c) * current_a + o.noise_t * Vec2(unit(rng), unit(rng));
+      if (o.with_gradients) {
+        Mat2 g;
+        g << jet.d1[0].col(c), jet.d1[1].col(c);
+        s.gradient_t_per_m = g * current_a;
+      }
+      samples.push_back(s);
+    }
+  }
+  return samples;
+}
+
+std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) {
+  Rig rig;
+  PlantSettings plant;
+  if (options.scenario.empty()) {
+    rig = loadRig(options.rig);
+  } else {
+    const Scenario scenario = loadScenario(options.scenario);
+    rig = scenario.rig;
+    plant = scenario.plant;
+  }
+  const double current = options.current_a.value_or(rig.coils.max_current_a);
+  if (std::abs(current) > rig.coils.max_current_a) {
+    throw std::invalid_argument("the measuring current (--current-a) exceeds the rig's limit of " +
+                                std::to_string(rig.coils.max_current_a) + " A");
+  }
+  const Plant truth(rig, plant, PlantState{});
+  const std::vector<FieldSample> samples = simulateMeasurements(truth.trueFieldMap(), current, options);
+  writeMeasurements(options.out, samples, options.with_gradients);
+  log << "wrote " << samples.size() << " readings (" << samples.size() / kNumCoils << " positions x " << kNumCoils
+      << " coils at " << current << " A) of rig '" << rig.name << "' (plant seed " << plant.seed << ") to "
+      << options.out << "\n";
+  return samples.size();
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,199 @@
+#include "ferro/app/measurement_csv.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "ferro/model/config_error.hpp"
+
+namespace ferro::app {
+namespace {
+
+constexpr double kMm = 1e-3;
+constexpr double kMt = 1e-3;
+
+enum Column { kX, kY, kCoil, kCurrent, kBx, kBy, kDbxDx, kDbxDy, kDbyDx, kDbyDy, kColumnCount };
+const std::array<const char*, kColumnCount> kNames{"x_mm",           "y_mm",           "coil",
+                                                   "current_a",      "bx_mt",          "by_mt",
+                                                   "dbx_dx_t_per_m", "dbx_dy_t_per_m", "dby_dx_t_per_m",
+                                                   "dby_dy_t_per_m"};
+constexpr int kRequiredColumns = kDbxDx;
+
+std::string trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r");
+  if (begin == std::string::npos) return {};
+  return s.substr(begin, s.find_last_not_of(" \t\r") - begin + 1);
+}
+
+std::vector<std::string> splitFields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream stream(line);
+  std::string field;
+  while (std::getline(stream, field, ',')) fields.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+/// The shortest text that reads back as the same double.
+std::string number(double v) {
+  char buffer[32];
+  return std::string(buffer, std::to_chars(buffer, buffer + sizeof(buffer), v).ptr);
+}
+
+/// Positions to the nanometre, far below any probe's placement, so that grid coordinates read
+/// as the round numbers they are.
+std::string position(double v_m) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.6f", v_m / kMm + 0.0);
+  return buffer;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(int line, const std::string& problem) const {
+    throw ConfigError(file_, "", "line " + std::to_string(line) + ": " + problem);
+  }
+
+  /// Column positions from the header; -1 for an absent optional column.
+  std::array<int, kColumnCount> header(const std::string& text) const {
+    std::array<int, kColumnCount> where;
+    where.fill(-1);
+    const std::vector<std::string> fields = splitFields(text);
+    for (size_t i = 0; i < fields.size(); ++i) {
+      int known = -1;
+      for (int c = 0; c < kColumnCount; ++c) {
+        if (fields[i] == kNames[static_cast<size_t>(c)]) known = c;
+      }
+      if (known < 0) fail(1, "unknown column '" + fields[i] + "' (expected " + expectedColumns() + ")");
+      if (where[static_cast<size_t>(known)] >= 0) fail(1, "column '" + fields[i] + "' appears twice");
+      where[static_cast<size_t>(known)] = static_cast<int>(i);
+    }
+    for (int c = 0; c < kRequiredColumns; ++c) {
+      if (where[static_cast<size_t>(c)] < 0) {
+        fail(1, std::string("missing column '") + kNames[static_cast<size_t>(c)] + "' (expected " + expectedColumns() + ")");
+      }
+    }
+    int gradients = 0;
+    for (int c = kRequiredColumns; c < kColumnCount; ++c) gradients += where[static_cast<size_t>(c)] >= 0 ? 1 : 0;
+    if (gradients != 0 && gradients != kColumnCount - kRequiredColumns) {
+      fail(1, "expected all four gradient columns (dbx_dx_t_per_m, dbx_dy_t_per_m, dby_dx_t_per_m, dby_dy_t_per_m) or none");
+    }
+    return where;
+  }
+
+  double finite(const std::string& text, int line, int column) const {
+    const char* begin = text.c_str();
+    char* end = nullptr;
+    const double value = std::strtod(begin, &end);
+    if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
+      fail(line, std::string("column '") + kNames[static_cast<size_t>(column)] + "': expected a finite number, got '" +
+                     text + "'");
+    }
+    return value;
+  }
+
+  int coil(const std::string& text, int line) const {
+    const double value = finite(text, line, kCoil);
+    if (value != std::floor(value) || value < 1 || value > kNumCoils) {
+      fail(line, "column 'coil': expected a coil number 1.." + std::to_string(kNumCoils) + ", got '" + text + "'");
+    }
+    return static_cast<int>(value) - 1;
+  }
+
+ private:
+  static std::string expectedColumns() {
+    std::string list;
+    for (int c = 0; c < kRequiredColumns; ++c) list += (c ? "," : "") + std::string(kNames[static_cast<size_t>(c)]);
+    return list + " and optionally the four gradient columns";
+  }
+
+  std::string file_;
+};
+
+}  // namespace
+
+std::vector<FieldSample> readMeasurements(const std::string& file, const MeasurementCsvSettings& settings) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file, "", "cannot open the measurement file");
+  const Reader reader(file);
+  std::string text;
+  if (!std::getline(in, text) || trim(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
+  const std::array<int, kColumnCount> where = reader.header(text);
+  const bool gradients = where[kDbxDx] >= 0;
+  size_t columns = 0;
+  for (int w : where) columns += w >= 0 ? 1 : 0;
+
+  struct Seen {
+    int line;
+    double current_a;
+    Vec2 field_t;
+  };
+  std::map<std::tuple<double, double, int>, Seen> seen;
+  std::vector<FieldSample> samples;
+  for (int line = 2; std::getline(in, text); ++line) {
+    if (trim(text).empty()) continue;
+    const std::vector<std::string> f = splitFields(text);
+    if (f.size() != columns) {
+      reader.fail(line, "expected " + std::to_string(columns) + " fields, got " + std::to_string(f.size()));
+    }
+    auto value = [&](int c) { return reader.finite(f[static_cast<size_t>(where[static_cast<size_t>(c)])], line, c); };
+    FieldSample s;
+    s.position = Vec2(value(kX), value(kY)) * kMm;
+    s.coil = reader.coil(f[static_cast<size_t>(where[kCoil])], line);
+    s.current_a = value(kCurrent);
+    if (s.current_a == 0.0) reader.fail(line, "column 'current_a': expected a non-zero current (the fit is per ampere)");
+    s.field_t = Vec2(value(kBx), value(kBy)) * kMt;
+    if (gradients) {
+      Mat2 g;
+      g << value(kDbxDx), value(kDbxDy), value(kDbyDx), value(kDbyDy);
+      s.gradient_t_per_m = g;
+    }
+    const auto key = std::make_tuple(s.position.x(), s.position.y(), s.coil);
+    const auto [it, fresh] = seen.emplace(key, Seen{line, s.current_a, s.field_t});
+    if (!fresh) {
+      const Seen& first = it->second;
+      const double scale = std::max(std::abs(first.current_a), std::abs(s.current_a));
+      const double spread = (first.field_t / first.current_a - s.field_t / s.current_a).norm() * scale;
+      if (spread > settings.repeat_tolerance_t) {
+        reader.fail(line, "repeats the point (" + f[static_cast<size_t>(where[kX])] + ", " +
+                              f[static_cast<size_t>(where[kY])] + ") mm of coil " + std::to_string(s.coil + 1) +
+                              " from line " + std::to_string(first.line) + " with a field " + number(spread / kMt) +
+                              " mT apart (repeats may differ by at most " + number(settings.repeat_tolerance_t / kMt) +
+                              " mT)");
+      }
+    }
+    samples.push_back(s);
+  }
+  if (samples.empty()) reader.fail(2, "expected at least one measurement row after the header");
+  return samples;
+}
+
+void writeMeasurements(const std::string& file, const std::vector<FieldSample>& samples, bool with_gradients) {
+  std::ofstream out(file);
+  if (!out) throw ConfigError(file, "", "cannot write the measurement file");
+  const int columns = with_gradients ? kColumnCount : kRequiredColumns;
+  for (int c = 0; c < columns; ++c) out << (c ? "," : "") << kNames[static_cast<size_t>(c)];
+  out << "\n";
+  for (const FieldSample& s : samples) {
+    out << position(s.position.x()) << "," << position(s.position.y()) << "," << s.coil + 1 << ","
+        << number(s.current_a) << "," << number(s.field_t.x() / kMt) << "," << number(s.field_t.y() / kMt);
+    if (with_gradients) {
+      if (!s.gradient_t_per_m) throw std::invalid_argument("writeMeasurements: a sample has no gradient");
+      const Mat2& g = *s.gradient_t_per_m;
+      out << "," << number(g(0, 0)) << "," << number(g(0, 1)) << "," << number(g(1, 0)) << "," << number(g(1, 1));
+    }
+    out << "\n";
+  }
+  out.flush();
+  if (!out) throw ConfigError(file, "", "cannot write the measurement file");
+}
+
+}  // namespace ferro::app

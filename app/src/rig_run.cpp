@@ -1,0 +1,52 @@
+#include "ferro/app/rig_run.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "ferro/app/controllers.hpp"
+#include "ferro/app/run_recorder.hpp"
+#include "ferro/estimation/estimator.hpp"
+#include "ferro/hardware/camera_tracker.hpp"
+#include "ferro/hardware/loop_clock.hpp"
+#include "ferro/hardware/video_camera.hpp"
+
+namespace ferro::app {
+
+int RigOutcome::exitCode() const {
+  const bool camera_failed = result.reason == hardware::StopReason::kCameraEnded && live_camera;
+  return result.faulted() || camera_failed ? 1 : 0;
+}
+
+RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
+  const Rig& rig = scenario.rig;
+  ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
+
+  hardware::VideoCamera camera(options.camera, rig.camera.fps);
+  const cv::Size announced = camera.announcedSize();
+  const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
+  if (!announced.empty() && announced != expected) {
+    throw std::invalid_argument(options.camera + ": the camera delivers " + std::to_string(announced.width) + "x" +
+                                std::to_string(announced.height) + " frames, the rig's camera is " +
+                                std::to_string(expected.width) + "x" + std::to_string(expected.height));
+  }
+  hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
+
+  const long cycles = std::llround(scenario.duration_s / rig.cycle_s);
+  RecorderOptions recorder_options;
+  recorder_options.out_dir = options.out_dir;
+  RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
+
+  hardware::CameraTracker source(camera, rig);
+  estimation::Estimator estimator(rig, *bundle.map);
+  hardware::RealTimeClock clock(rig.cycle_s);
+  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr}, estimator, *bundle.controller,
+                         options.loop);
+
+  RigOutcome outcome;
+  outcome.live_camera = camera.live();
+  outcome.result = loop.run(cycles, recorder, options.stop);
+  outcome.summary = recorder.finish(outcome.result);
+  return outcome;
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,140 @@
+#include "ferro/app/run_recorder.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "ferro/model/deformation.hpp"
+
+namespace ferro::app {
+namespace {
+
+double axisAngle(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
+
+/// The log's path, once its directory exists.
+std::string logPath(const std::string& out_dir) {
+  std::filesystem::create_directories(out_dir);
+  return (std::filesystem::path(out_dir) / "log.csv").string();
+}
+
+RunInfo runInfo(const Scenario& scenario, const std::string& controller, long cycles) {
+  RunInfo info;
+  info.scenario = scenario.name;
+  info.controller = controller;
+  info.seed = scenario.plant.seed;
+  info.duration_s = static_cast<double>(cycles) * scenario.rig.cycle_s;
+  info.cycle_s = scenario.rig.cycle_s;
+  info.has_angle_reference = scenario.deformation.mode != mpc::DeformationMode::kNone;
+  info.transport = scenario.task == TaskKind::kTransport;
+  return info;
+}
+
+}  // namespace
+
+RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller, long cycles,
+                         const RecorderOptions& options)
+    : scenario_(scenario),
+      reference_(scenario.reference()),
+      out_dir_(options.out_dir),
+      log_(logPath(options.out_dir)),
+      // One more than planned: a run stopped early reports its stop as a last cycle.
+      metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+  if (!options.camera) return;
+  const Rig& rig = scenario.rig;
+  tracks_.emplace((std::filesystem::path(out_dir_) / "tracks.csv").string());
+  const cv::Size size(rig.camera.width_px, rig.camera.height_px);
+  if (!options.video_path.empty()) video_.emplace(options.video_path, rig.camera.fps, size);
+  if (!options.overlay_path.empty()) {
+    overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
+    overlay_.emplace(rig, reference_, scenario.duration_s, static_cast<int>(cycles));
+  }
+}
+
+void RunRecorder::onCycle(const hardware::CycleReport& report) {
+  const double t = report.t_s;
+  const mpc::ReferenceSample ref = reference_.sample(t);
+  const estimation::Observation& seen = report.seen;
+  if (report.frame != nullptr) {
+    if (tracks_) tracks_->write(report.frame->index, seen);
+    if (video_) video_->write(report.frame->image);
+    if (overlay_) {
+      overlay_->draw(report.frame->image, seen, ref, report.command.predicted, t, annotated_);
+      overlay_video_->write(annotated_);
+    }
+  }
+
+  CycleRecord& r = record_;
+  // When the droplet was where it was: now on the simulated rig, when the frame was taken on
+  // the real one.
+  double truth_t = t;
+  if (report.truth != nullptr) {
+    const PlantState& s = *report.truth;
+    r.has_droplet = true;
+    r.droplet = s.droplet_position;
+    r.droplet_angle_rad = axisAngle(s.droplet_axis);
+    r.droplet_sigma = s.droplet_sigma;
+    r.has_ball = s.has_ball;
+    r.ball = s.ball_position;
+  } else {
+    truth_t = seen.t_s;
+    r.has_droplet = !seen.lost;
+    r.droplet = seen.droplet_position;
+    r.droplet_angle_rad = axisAngle(seen.droplet_axis);
+    r.droplet_sigma = seen.droplet_sigma;
+    r.has_ball = seen.ball_found;
+    r.ball = seen.ball_position;
+  }
+  r.t_s = t;
+  r.estimate = report.estimate.droplet_position;
+  r.reference = ref.path.position;
+  r.currents = report.sent;
+  r.power_w = scenario_.rig.coils.resistance_ohm * report.sent.squaredNorm();
+  r.solve_ms = report.command.solve_ms;
+  r.status = mpc::toString(report.command.status);
+  r.iterations = report.command.iterations;
+  r.has_ref_angle = ref.has_deformation;
+  r.ref_angle_deg = axisAngle(ref.axis) * 180.0 / M_PI;
+  r.grab_ms = report.stages.grab_ms;
+  r.track_ms = report.stages.track_ms;
+  r.estimate_ms = report.stages.estimate_ms;
+  r.send_ms = report.stages.send_ms;
+  r.cycle_ms = report.stages.cycle_ms;
+  r.overrun = report.overrun;
+  r.lost = seen.lost;
+  r.stop = hardware::toString(report.stop);
+  log_.write(r);
+
+  metrics_.addCycle(report.sent, r.power_w, report.command.solve_ms, report.stages.cycle_ms, report.command.fallback,
+                    report.overrun, report.used.lost);
+  metrics_.addStages(report.stages);
+  if (r.has_droplet && truth_t >= scenario_.settle_s) {
+    const mpc::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
+    metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
+    if (at_truth.has_deformation) {
+      metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
+    }
+  }
+}
+
+nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
+  nlohmann::json summary = metrics_.summary();
+  summary["stop"] = hardware::toString(result.reason);
+  summary["stop_message"] = result.message;
+  summary["skipped_cycles"] = result.skipped_cycles;
+  summary["dropped_frames"] = result.dropped_frames;
+  const hardware::DriverStatus& link = result.driver;
+  summary["link"] = {{"commands", link.commands},
+                     {"replies", link.replies},
+                     {"missing_replies", link.missing_replies},
+                     {"late_replies", link.late_replies},
+                     {"corrupt_replies", link.corrupt_replies},
+                     {"fault", hardware::toString(link.fault)}};
+  const std::filesystem::path path = std::filesystem::path(out_dir_) / "summary.json";
+  std::ofstream out(path);
+  out << summary.dump(2) << "\n";
+  if (!out) throw std::runtime_error(path.string() + ": cannot write the summary");
+  return summary;
+}
+
+}  // namespace ferro::app

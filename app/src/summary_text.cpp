@@ -1,0 +1,29 @@
+#include "ferro/app/summary_text.hpp"
+
+#include <cstdio>
+
+namespace ferro::app {
+namespace {
+
+std::string number(const nlohmann::json& value, const char* pattern) {
+  if (!value.is_number()) return "n/a";
+  char text[64];
+  std::snprintf(text, sizeof text, pattern, value.get<double>());
+  return text;
+}
+
+/// Five characters of the angle, as `ferro sim` has always printed it.
+std::string angle(const nlohmann::json& value) {
+  return value.is_number() ? std::to_string(value.get<double>()).substr(0, 5) + " deg" : "n/a";
+}
+
+}  // namespace
+
+std::string describeSummary(const nlohmann::json& s) {
+  return s["scenario"].get<std::string>() + " with " + s["controller"].get<std::string>() + ": droplet error rms " +
+         number(s["droplet_error_mm"]["rms"], "%.3f mm") + ", max " + number(s["droplet_error_mm"]["max"], "%.3f mm") +
+         "; angle error rms " + angle(s["angle_error_deg"]["rms"]) + "; max |I| " +
+         number(s["max_abs_current_a"], "%.2f A") + "; mean power " + number(s["mean_power_w"], "%.1f W");
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,115 @@
+#pragma once
+// An emulator of the coil driver's DSP on a pseudo-terminal (`ferro dsp-emulator`), so that
+// the serial path can be run and tested without hardware. It speaks docs/protocol.md: applies
+// each valid command to its (ideal) coils, answers with what they carry and its fault bits,
+// and runs the watchdog. Faults can be injected: replies dropped, corrupted or delayed, the
+// DSP hanging (no more answers), an over-current.
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+
+#include "ferro/hardware/coil_protocol.hpp"
+
+namespace ferro::hardware {
+
+struct FaultInjection {
+  /// Commands answered faithfully before drops, corruption and delays begin.
+  std::int64_t after_commands = 0;
+  /// Probabilities, per reply, that it is not sent, that one of its bytes is changed, that it
+  /// is held back by delay_s.
+  double drop_probability = 0.0;
+  double corrupt_probability = 0.0;
+  double delay_probability = 0.0;
+  double delay_s = 0.0;
+  /// After answering this many commands the DSP hangs: it neither applies nor answers any
+  /// more, and its watchdog zeroes the coils. -1: never.
+  std::int64_t stop_after_commands = -1;
+  /// After this many commands an over-current trips: coils zeroed, fault reported. -1: never.
+  std::int64_t overcurrent_after_commands = -1;
+  std::uint64_t seed = 1;
+};
+
+struct DspEmulatorSettings {
+  /// The DSP's own current limit [A], normally the rig's: a command beyond it is a PC fault.
+  double max_current_a = 2.5;
+  /// Without a valid command for this long the coils are zeroed [s] (docs/protocol.md).
+  double watchdog_s = 0.1;
+  FaultInjection faults;
+};
+
+struct DspState {
+  /// What the coils carry now [mA].
+  protocol::CoilMilliamps coils{};
+  bool enabled = false;
+  /// Latched fault bits.
+  std::uint16_t faults = 0;
+  /// Valid commands received (including those ignored while hung).
+  std::int64_t commands = 0;
+  bool has_command = false;
+  protocol::Command last_command;
+  std::int64_t rejected_frames = 0;
+  std::int64_t replies = 0;
+  std::int64_t dropped = 0;
+  std::int64_t corrupted = 0;
+  std::int64_t delayed = 0;
+  std::int64_t watchdog_trips = 0;
+};
+
+class DspEmulator {
+ public:
+  /// Opens a pseudo-terminal in raw mode. Throws std::invalid_argument for settings that
+  /// cannot work and std::runtime_error when no pseudo-terminal can be had.
+  explicit DspEmulator(const DspEmulatorSettings& settings = DspEmulatorSettings{});
+  ~DspEmulator();
+  DspEmulator(const DspEmulator&) = delete;
+  DspEmulator& operator=(const DspEmulator&) = delete;
+
+  /// The terminal a driver opens, e.g. /dev/pts/3.
+  const std::string& path() const { return path_; }
+  /// Serves for up to timeout_s (less when a signal arrives): answers commands, sends delayed
+  /// replies when due, runs the watchdog.
+  void serve(double timeout_s);
+  const DspState& state() const { return state_; }
+  /// Called with each command applied and the seconds since the emulator started.
+  void onCommand(std::function<void(const protocol::Command&, double)> callback) { on_command_ = std::move(callback); }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Pending {
+    Clock::time_point due;
+    std::array<std::uint8_t, protocol::kReplyFrameSize> bytes{};
+  };
+  static constexpr std::size_t kMaxPending = 32;
+
+  void apply(const protocol::Command& command, Clock::time_point now);
+  void reply(std::uint16_t ack_seq, Clock::time_point now);
+  void writeReply(const std::uint8_t* bytes, std::size_t size);
+  void sendDue(Clock::time_point now);
+  void runWatchdog(Clock::time_point now);
+  bool chance(double probability);
+
+  DspEmulatorSettings settings_;
+  std::int16_t limit_ma_;
+  Clock::duration watchdog_;
+  int master_ = -1;
+  /// Held open so that the terminal survives a driver closing it and opening it again.
+  int slave_ = -1;
+  std::string path_;
+  protocol::Parser parser_;
+  DspState state_;
+  std::uint16_t reply_seq_ = 0;
+  bool overcurrent_tripped_ = false;
+  Clock::time_point started_;
+  Clock::time_point last_command_;
+  std::array<Pending, kMaxPending> pending_{};
+  std::size_t pending_count_ = 0;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  std::function<void(const protocol::Command&, double)> on_command_;
+};
+
+}  // namespace ferro::hardware

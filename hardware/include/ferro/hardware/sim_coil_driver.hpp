@@ -1,0 +1,27 @@
+#pragma once
+// The simulated rig's coil driver (design §7): holds the currents the plant is driven with
+// until the next command. Its only faults are the caller's: currents that are not finite.
+
+#include "ferro/hardware/coil_driver.hpp"
+
+namespace ferro::hardware {
+
+class SimCoilDriver final : public CoilDriver {
+ public:
+  explicit SimCoilDriver(double max_current_a);
+
+  bool send(const Currents& currents) override;
+  void safeStop() noexcept override;
+  bool safe() const override { return safe_; }
+  const DriverStatus& status() const override { return status_; }
+
+  /// What the coils are driven with now.
+  const Currents& held() const { return status_.sent; }
+
+ private:
+  double max_current_a_;
+  bool safe_ = false;
+  DriverStatus status_;
+};
+
+}  // namespace ferro::hardware

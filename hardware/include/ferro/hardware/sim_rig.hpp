@@ -1,0 +1,57 @@
+#pragma once
+// The simulated rig (design §2): the Plant, seen by SimCamera and the Tracker (or, without
+// images, through NoisyStateSource), driven through SimCoilDriver, on a virtual clock. The
+// plant moves while the loop waits for its next cycle, with the currents the driver holds; the
+// camera then shows the state at the cycle's exact time.
+
+#include <cstdint>
+#include <optional>
+
+#include "ferro/hardware/camera_tracker.hpp"
+#include "ferro/hardware/loop_clock.hpp"
+#include "ferro/hardware/noisy_state_source.hpp"
+#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/hardware/sim_coil_driver.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro::hardware {
+
+struct SimRigSettings {
+  /// Close the loop through rendered frames and the tracker; otherwise the noisy state.
+  bool camera = true;
+  /// Standard deviation of the noise on observed positions without the camera [m].
+  double camera_noise_m = 0.0;
+};
+
+class SimRig final : public LoopClock {
+ public:
+  /// The camera's noise and the noisy observations draw from streams seeded by the plant's
+  /// seed, apart from the plant's own.
+  SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings);
+
+  double period() const override { return period_s_; }
+  /// The time of the cycle last waited for: virtual time stands still while the loop works.
+  double now() override { return static_cast<double>(cycle_) * period_s_; }
+  /// Steps the plant cycle by cycle up to cycle k.
+  bool waitForCycle(long k) override;
+
+  ObservationSource& source() { return camera_ ? static_cast<ObservationSource&>(*camera_tracker_) : *noisy_; }
+  CoilDriver& driver() { return driver_; }
+  /// The plant's true state now.
+  const PlantState& state() const { return plant_.state(); }
+
+ private:
+  void showScene();
+
+  double period_s_;
+  Plant plant_;
+  SimCoilDriver driver_;
+  long cycle_ = 0;
+  PlantState scene_;
+  std::optional<SimCamera> camera_;
+  std::optional<CameraTracker> camera_tracker_;
+  std::optional<NoisyStateSource> noisy_;
+};
+
+}  // namespace ferro::hardware

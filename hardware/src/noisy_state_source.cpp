@@ -1,0 +1,22 @@
+#include "ferro/hardware/noisy_state_source.hpp"
+
+namespace ferro::hardware {
+
+NoisyStateSource::NoisyStateSource(const PlantState& state, double noise_m, std::uint64_t seed)
+    : state_(state), noise_(0.0, noise_m), rng_(seed) {}
+
+const estimation::Observation& NoisyStateSource::track() {
+  estimation::Observation& o = observation_;
+  const PlantState& s = state_;
+  o.t_s = s.t_s;
+  o.lost = false;
+  o.confidence = 1.0;
+  o.droplet_position = s.droplet_position + Vec2(noise_(rng_), noise_(rng_));
+  o.droplet_sigma = s.droplet_sigma;
+  o.droplet_axis = s.droplet_axis;
+  o.ball_found = s.has_ball;
+  o.ball_position = s.ball_position + Vec2(noise_(rng_), noise_(rng_));
+  return o;
+}
+
+}  // namespace ferro::hardware

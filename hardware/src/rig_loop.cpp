@@ -1,0 +1,287 @@
+#include "ferro/hardware/rig_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <stdexcept>
+
+namespace ferro::hardware {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Lets a limit that is a whole number of cycles trip at that cycle despite rounding [s].
+constexpr double kTimeSlackS = 1e-9;
+/// Currents this far beyond the limit are rounding, not a controller fault [A].
+constexpr double kCurrentSlackA = 1e-9;
+/// Observation delays beyond this are a mistake, not a camera [cycles].
+constexpr int kMaxObservationDelayCycles = 1000;
+
+/// Milliseconds since `lap`, which moves on to now.
+double lapMs(Clock::time_point& lap) {
+  const Clock::time_point now = Clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - lap).count();
+  lap = now;
+  return ms;
+}
+
+std::string format(const char* pattern, ...) {
+  char text[256];
+  va_list args;
+  va_start(args, pattern);
+  std::vsnprintf(text, sizeof text, pattern, args);
+  va_end(args);
+  return text;
+}
+
+/// A command the controller stands behind: not a safe stop, and not a failed solve that fell
+/// back to nothing.
+bool usable(const mpc::Command& command) {
+  switch (command.status) {
+    case mpc::SolveStatus::kOk:
+    case mpc::SolveStatus::kSaturated:
+      return true;
+    case mpc::SolveStatus::kTimeout:
+    case mpc::SolveStatus::kFailed:
+      return command.fallback;
+    case mpc::SolveStatus::kSafeStop:
+      return false;
+  }
+  return false;
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("RigLoopSettings: " + what);
+}
+
+const RigLoopSettings& validated(const RigLoopSettings& s) {
+  require(s.lost_droplet_limit_s > 0.0, "lost_droplet_limit_s must be positive");
+  require(s.controller_fault_limit_s > 0.0, "controller_fault_limit_s must be positive");
+  require(s.watchdog_s > 0.0, "watchdog_s must be positive");
+  require(s.observation_delay_cycles >= 0 && s.observation_delay_cycles <= kMaxObservationDelayCycles,
+          "observation_delay_cycles must lie in 0..1000");
+  return s;
+}
+
+}  // namespace
+
+const char* toString(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone:
+      return "";
+    case StopReason::kCompleted:
+      return "completed";
+    case StopReason::kSignal:
+      return "signal";
+    case StopReason::kCameraEnded:
+      return "camera_ended";
+    case StopReason::kDropletLost:
+      return "droplet_lost";
+    case StopReason::kControllerFault:
+      return "controller_fault";
+    case StopReason::kWatchdog:
+      return "watchdog";
+    case StopReason::kLinkDead:
+      return "link_dead";
+    case StopReason::kDriverFault:
+      return "driver_fault";
+    case StopReason::kError:
+      return "error";
+  }
+  // Only reachable through a value cast from outside the enumeration.
+  return "unknown";
+}
+
+RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, mpc::Controller& controller,
+                 const RigLoopSettings& settings)
+    : max_current_a_(rig.coils.max_current_a),
+      parts_(parts),
+      estimator_(estimator),
+      controller_(controller),
+      settings_(validated(settings)),
+      in_flight_(static_cast<std::size_t>(settings.observation_delay_cycles) + 1) {
+  stop_command_.status = mpc::SolveStatus::kSafeStop;
+}
+
+StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, const mpc::Command& command, double t_s,
+                                    const StopSignal* stop) {
+  if (stop != nullptr && stop->requested()) {
+    message_ = format("stopped by %s", stop->signalName());
+    return StopReason::kSignal;
+  }
+  if (!command.currents.allFinite()) {
+    message_ = "the controller commanded currents that are not finite";
+    return StopReason::kControllerFault;
+  }
+  const double peak = command.currents.cwiseAbs().maxCoeff();
+  if (peak > max_current_a_ + kCurrentSlackA) {
+    message_ = format("the controller commanded %.4f A, beyond the rig's %.3f A limit", peak, max_current_a_);
+    return StopReason::kControllerFault;
+  }
+  if (!seen.lost) {
+    lost_since_s_ = -1.0;
+  } else {
+    if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
+    if (t_s - lost_since_s_ >= settings_.lost_droplet_limit_s - kTimeSlackS) {
+      message_ = format("the droplet has not been seen for %.3f s (limit %.3f s)", t_s - lost_since_s_,
+                        settings_.lost_droplet_limit_s);
+      return StopReason::kDropletLost;
+    }
+  }
+  if (usable(command)) {
+    no_command_since_s_ = -1.0;
+  } else {
+    if (no_command_since_s_ < 0.0) no_command_since_s_ = t_s;
+    if (t_s - no_command_since_s_ >= settings_.controller_fault_limit_s - kTimeSlackS) {
+      message_ = format("the controller has given no usable command for %.3f s (status %s; limit %.3f s)",
+                        t_s - no_command_since_s_, mpc::toString(command.status), settings_.controller_fault_limit_s);
+      return StopReason::kControllerFault;
+    }
+  }
+  const double since_send_s = parts_.clock.now() - last_send_s_;
+  if (have_sent_ && since_send_s > settings_.watchdog_s) {
+    message_ = format("%.1f ms since the last command, beyond the %.1f ms watchdog: the coils are no longer driven",
+                      since_send_s * 1e3, settings_.watchdog_s * 1e3);
+    return StopReason::kWatchdog;
+  }
+  return StopReason::kNone;
+}
+
+StopReason RigLoop::driverStop() {
+  const DriverStatus& status = parts_.driver.status();
+  message_ = format("coil driver: %s: %s", hardware::toString(status.fault), status.detail);
+  switch (status.fault) {
+    case DriverFault::kLinkDead:
+      return StopReason::kLinkDead;
+    case DriverFault::kWatchdog:
+      return StopReason::kWatchdog;
+    case DriverFault::kNone:
+    case DriverFault::kDspFault:
+    case DriverFault::kBadCommand:
+      return StopReason::kDriverFault;
+  }
+  return StopReason::kDriverFault;
+}
+
+void RigLoop::reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result) {
+  parts_.driver.safeStop();
+  const CycleReport report{cycle, parts_.clock.now(), parts_.truth, nullptr, last_seen_, last_used_, last_estimate_,
+                           stop_command_, Currents::Zero(), StageTimes{}, false, reason};
+  ++result.cycles;
+  observer.onCycle(report);
+}
+
+RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSignal* stop) {
+  RigLoopResult result;
+  LoopClock& clock = parts_.clock;
+  const double period_s = clock.period();
+  const double period_ms = period_s * 1e3;
+  const long delay = settings_.observation_delay_cycles;
+  const auto slot = [this](long index) { return static_cast<std::size_t>(index) % in_flight_.size(); };
+  const auto stopping = [stop] { return stop != nullptr && stop->requested(); };
+  have_sent_ = false;
+  lost_since_s_ = -1.0;
+  no_command_since_s_ = -1.0;
+  message_.clear();
+
+  StopReason reason = StopReason::kNone;
+  long k = 0;
+  long done = 0;
+  try {
+    while (k < cycles) {
+      bool due = clock.waitForCycle(k);
+      while (!due && !stopping()) due = clock.waitForCycle(k);
+      if (stopping()) {
+        reason = StopReason::kSignal;
+        message_ = format("stopped by %s", stop->signalName());
+        reportStop(k, reason, observer, result);
+        break;
+      }
+
+      Clock::time_point lap = Clock::now();
+      StageTimes stages;
+      if (!parts_.source.grab(clock.now())) {
+        reason = StopReason::kCameraEnded;
+        message_ = format("the camera delivered no more frames after %ld cycles", done);
+        reportStop(k, reason, observer, result);
+        break;
+      }
+      stages.grab_ms = lapMs(lap);
+      const double t = clock.now();
+      estimation::Observation& seen = in_flight_[slot(done)];
+      seen = parts_.source.track();
+      stages.track_ms = lapMs(lap);
+
+      const long used_index = done - delay;
+      const estimation::Observation& used = in_flight_[slot(std::max(used_index, 0L))];
+      // The first frame also stands in for the cycles before it arrives; it is folded in once.
+      if (used_index > 0 || done == 0) estimator_.correct(used);
+      const Estimate& estimate = estimator_.estimate(t);
+      stages.estimate_ms = lapMs(lap);
+
+      const mpc::Command& command = controller_.step(estimate, t);
+      stages.solve_ms = lapMs(lap);
+
+      reason = checkInterlocks(seen, command, t, stop);
+      Currents sent = Currents::Zero();
+      if (reason == StopReason::kNone) {
+        if (parts_.driver.send(command.currents)) {
+          sent = parts_.driver.status().sent;
+          estimator_.command(sent, t);
+          have_sent_ = true;
+          last_send_s_ = clock.now();
+        } else {
+          reason = driverStop();
+        }
+      }
+      if (reason != StopReason::kNone) parts_.driver.safeStop();
+      stages.send_ms = lapMs(lap);
+      stages.cycle_ms = stages.track_ms + stages.estimate_ms + stages.solve_ms + stages.send_ms;
+
+      const bool overrun = stages.cycle_ms > period_ms || clock.now() > static_cast<double>(k + 1) * period_s;
+      last_seen_ = seen;
+      last_used_ = used;
+      last_estimate_ = estimate;
+      const CycleReport report{k, t, parts_.truth, parts_.source.frame(), seen, used, estimate, command, sent, stages,
+                               overrun, reason};
+      ++result.cycles;
+      result.overruns += overrun ? 1 : 0;
+      observer.onCycle(report);
+      ++done;
+      if (reason != StopReason::kNone) break;
+      // Run the latest deadline already passed at once; the ones before it are lost.
+      const long next = std::max(k + 1, static_cast<long>(std::floor(clock.now() / period_s)));
+      result.skipped_cycles += static_cast<int>(next - (k + 1));
+      k = next;
+    }
+    if (reason == StopReason::kNone) {
+      reason = StopReason::kCompleted;
+      message_ = format("ran all %ld cycles", cycles);
+    }
+  } catch (const std::exception& e) {
+    reason = StopReason::kError;
+    message_ = e.what();
+  } catch (...) {
+    reason = StopReason::kError;
+    message_ = "an unknown exception";
+  }
+  if (reason == StopReason::kError) {
+    // The coils first; then the record, which may be what failed.
+    parts_.driver.safeStop();
+    try {
+      reportStop(k, reason, observer, result);
+    } catch (...) {
+      // The first error is the one reported; this one follows from it.
+    }
+  }
+  parts_.driver.safeStop();
+  result.reason = reason;
+  result.message = message_;
+  result.dropped_frames = parts_.source.droppedFrames();
+  result.driver = parts_.driver.status();
+  return result;
+}
+
+}  // namespace ferro::hardware

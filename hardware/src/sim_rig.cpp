@@ -1,0 +1,37 @@
+#include "ferro/hardware/sim_rig.hpp"
+
+namespace ferro::hardware {
+namespace {
+
+/// Separates the camera's random streams from the plant's own draws of the same seed.
+constexpr std::uint64_t kCameraStreamSalt = 0x9E3779B97F4A7C15ULL;
+
+}  // namespace
+
+SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings)
+    : period_s_(rig.cycle_s), plant_(rig, plant, initial), driver_(rig.coils.max_current_a) {
+  if (settings.camera) {
+    SimCameraSettings camera_settings;
+    camera_settings.seed = plant.seed ^ kCameraStreamSalt;
+    camera_.emplace(rig, camera_settings);
+    camera_tracker_.emplace(*camera_, rig);
+    showScene();
+  } else {
+    noisy_.emplace(plant_.state(), settings.camera_noise_m, plant.seed ^ kCameraStreamSalt);
+  }
+}
+
+bool SimRig::waitForCycle(long k) {
+  for (; cycle_ < k; ++cycle_) plant_.step(driver_.held(), period_s_);
+  if (camera_) showScene();
+  return true;
+}
+
+void SimRig::showScene() {
+  scene_ = plant_.state();
+  // Frames are taken exactly at the cycle's start, on the loop's clock.
+  scene_.t_s = now();
+  camera_->setScene(scene_);
+}
+
+}  // namespace ferro::hardware

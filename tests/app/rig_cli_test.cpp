@@ -1,0 +1,310 @@
+// `ferro rig` end to end against `ferro dsp-emulator` on a pseudo-terminal and a video that
+// `ferro sim --video` recorded: the same log.csv and summary.json as the simulation; a dead
+// link, injected faults and SIGINT each end the run with the coils commanded to zero, and the
+// record complete up to that last command.
+
+#include <algorithm>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "app/child_process.hpp"
+#include "app/test_support.hpp"
+#include "ferro/hardware/video_recorder.hpp"
+
+namespace ferro::app {
+namespace {
+
+using testing::ChildProcess;
+using testing::runFerro;
+
+/// Generous link timing: a test machine busy with other tests must not look like a dead link.
+const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50", "--watchdog-ms", "1000"};
+constexpr double kProcessTimeoutS = 20.0;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::vector<std::string> split(const std::string& line, char separator = ',') {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(cell);
+  if (!line.empty() && line.back() == separator) cells.emplace_back();
+  return cells;
+}
+
+std::vector<std::string> lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  for (std::string line; std::getline(in, line);) all.push_back(line);
+  return all;
+}
+
+nlohmann::json readJson(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+/// The columns of a log row by header name.
+struct LogRow {
+  std::vector<std::string> header, cells;
+  const std::string& operator[](const std::string& name) const {
+    return cells.at(static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin()));
+  }
+  bool currentsAreZero() const {
+    for (const char* i : {"i1_a", "i2_a", "i3_a", "i4_a", "i5_a"}) {
+      if (std::stod((*this)[i]) != 0.0) return false;
+    }
+    return true;
+  }
+};
+
+LogRow lastRow(const std::vector<std::string>& log) {
+  return LogRow{split(log.front()), split(log.back())};
+}
+
+/// A running `ferro dsp-emulator` and the terminal it serves.
+class Emulator {
+ public:
+  explicit Emulator(std::vector<std::string> args) : process_([&] {
+    args.insert(args.begin(), "dsp-emulator");
+    args.insert(args.end(), {"--watchdog-ms", "1000"});
+    return args;
+  }()) {
+    process_.readLine(path_, kProcessTimeoutS);
+  }
+  const std::string& path() const { return path_; }
+  /// Stops it with SIGINT; returns what it printed after the path.
+  std::string stop() {
+    process_.signal(SIGINT);
+    std::string out = process_.readAll(kProcessTimeoutS);
+    exit_code_ = process_.wait(kProcessTimeoutS);
+    return out;
+  }
+  int exitCode() const { return exit_code_; }
+
+ private:
+  ChildProcess process_;
+  std::string path_;
+  int exit_code_ = -1;
+};
+
+class RigCliTest : public ::testing::Test {
+ protected:
+  void prepare(const std::string& name, double duration_s) {
+    dir_ = testing::freshDir("rig_cli_" + name);
+    scenario_ = testing::writeFile(dir_ / "s.yaml", "name: rig-cli\nduration_s: " + std::to_string(duration_s) + R"(
+task:
+  kind: track
+  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.4}
+  deformation: {mode: tangential, sigma: 2.0}
+initial: {droplet_mm: [13.2, 0]}
+)");
+    video_ = (dir_ / "frames.avi").string();
+    const auto sim =
+        runFerro("sim " + scenario_ + " --controller pid --out " + (dir_ / "sim").string() + " --video " + video_);
+    ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  }
+  std::vector<std::string> rigArgs(const std::string& port, const std::string& out) const {
+    std::vector<std::string> args = {"rig",  scenario_, "--controller", "pid", "--camera", video_,
+                                     "--port", port,     "--out",        (dir_ / out).string()};
+    args.insert(args.end(), kPatientRig.begin(), kPatientRig.end());
+    return args;
+  }
+  testing::ProcessResult rig(const std::string& port, const std::string& out) const {
+    ChildProcess process(rigArgs(port, out));
+    testing::ProcessResult r;
+    r.output = process.readAll(kProcessTimeoutS);
+    r.exit_code = process.wait(kProcessTimeoutS);
+    return r;
+  }
+
+  std::filesystem::path dir_;
+  std::string scenario_;
+  std::string video_;
+};
+
+TEST_F(RigCliTest, RunsEndToEndAndWritesTheSameFilesAsTheSimulation) {
+  prepare("end_to_end", 1.0);
+  Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+  ASSERT_FALSE(emulator.path().empty());
+  const auto r = rig(emulator.path(), "rig");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "ran all 50 cycles")) << r.output;
+
+  const auto sim_log = lines(dir_ / "sim" / "log.csv");
+  const auto rig_log = lines(dir_ / "rig" / "log.csv");
+  EXPECT_EQ(rig_log.front(), sim_log.front());
+  EXPECT_EQ(rig_log.size(), sim_log.size());
+  EXPECT_EQ(lines(dir_ / "rig" / "tracks.csv").size(), rig_log.size());
+  const nlohmann::json sim = readJson(dir_ / "sim" / "summary.json");
+  const nlohmann::json rig = readJson(dir_ / "rig" / "summary.json");
+  for (const auto& item : sim.items()) EXPECT_TRUE(rig.contains(item.key())) << item.key();
+  EXPECT_EQ(rig.size(), sim.size());
+  EXPECT_EQ(rig["stop"], "completed");
+  EXPECT_EQ(rig["cycles"], 50);
+  EXPECT_EQ(rig["link"]["missing_replies"], 0);
+  EXPECT_EQ(rig["tracker_lost_cycles"], 0);
+  // The video shows the simulated run; tracked, it has the simulation's errors.
+  EXPECT_NEAR(rig["droplet_error_mm"]["rms"].get<double>(), sim["droplet_error_mm"]["rms"].get<double>(), 0.05);
+
+  const std::string stopped = emulator.stop();
+  EXPECT_EQ(emulator.exitCode(), 0) << stopped;
+  EXPECT_TRUE(contains(stopped, "coils at zero")) << stopped;
+  const auto commands = lines(dir_ / "commands.csv");
+  ASSERT_GE(commands.size(), 53u);  // header, greeting, 50 cycles, the closing zero
+  EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
+}
+
+TEST_F(RigCliTest, ADeadLinkExitsOneWithZeroCurrentsLoggedLast) {
+  prepare("dead_link", 1.0);
+  Emulator emulator({"--stop-after", "20"});  // the greeting and 19 cycles, then silence
+  const auto r = rig(emulator.path(), "rig");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "link_dead")) << r.output;
+  EXPECT_TRUE(contains(r.output, "coils commanded to zero")) << r.output;
+
+  const auto log = lines(dir_ / "rig" / "log.csv");
+  ASSERT_GE(log.size(), 2u);
+  const LogRow last = lastRow(log);
+  EXPECT_EQ(last["stop"], "link_dead");
+  EXPECT_TRUE(last.currentsAreZero()) << log.back();
+  EXPECT_LE(log.size(), 1u + 19u + 2u) << "safe within two cycles of the first missing reply";
+  const nlohmann::json summary = readJson(dir_ / "rig" / "summary.json");
+  EXPECT_EQ(summary["stop"], "link_dead");
+  EXPECT_EQ(summary["cycles"], static_cast<int>(log.size()) - 1);
+  emulator.stop();
+}
+
+TEST_F(RigCliTest, InjectedFaultsStopTheRigWithinTwoCycles) {
+  prepare("faults", 1.0);
+  struct Case {
+    std::vector<std::string> emulator;
+    const char* stop;
+  };
+  // Commands 1..11 (the greeting and cycles 0..9) are answered faithfully.
+  for (const Case& c : {Case{{"--faults-after", "11", "--corrupt", "1"}, "link_dead"},
+                        Case{{"--faults-after", "11", "--delay-ms", "120"}, "link_dead"},
+                        Case{{"--overcurrent-after", "11"}, "driver_fault"}}) {
+    Emulator emulator(c.emulator);
+    const auto r = rig(emulator.path(), c.stop);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    const auto log = lines(dir_ / c.stop / "log.csv");
+    ASSERT_GE(log.size(), 2u);
+    const LogRow last = lastRow(log);
+    EXPECT_EQ(last["stop"], c.stop) << c.emulator[0];
+    EXPECT_TRUE(last.currentsAreZero()) << log.back();
+    const int stop_cycle = static_cast<int>(log.size()) - 2;
+    EXPECT_GE(stop_cycle, 10) << r.output;
+    EXPECT_LE(stop_cycle, 11) << r.output;
+    emulator.stop();
+  }
+}
+
+TEST_F(RigCliTest, SigintLeavesTheCoilsCommandedToZeroAndTheLogComplete) {
+  prepare("sigint", 4.0);
+  Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+  ChildProcess rig(rigArgs(emulator.path(), "rig"));
+  const std::filesystem::path log_path = dir_ / "rig" / "log.csv";
+  for (int i = 0; i < 1000 && (!std::filesystem::exists(log_path) || lines(log_path).size() < 30); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  rig.signal(SIGINT);
+  const std::string output = rig.readAll(kProcessTimeoutS);
+  EXPECT_EQ(rig.wait(kProcessTimeoutS), 1) << output;
+  EXPECT_TRUE(contains(output, "stopped by SIGINT")) << output;
+
+  const auto log = lines(log_path);
+  ASSERT_GE(log.size(), 31u);
+  const std::size_t columns = split(log.front()).size();
+  double previous_t = -1.0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    ASSERT_EQ(split(log[i]).size(), columns) << "row " << i << ": " << log[i];
+    const double t = std::stod(split(log[i])[0]);
+    EXPECT_GT(t, previous_t) << "row " << i;
+    previous_t = t;
+  }
+  const LogRow last = lastRow(log);
+  EXPECT_EQ(last["stop"], "signal");
+  EXPECT_TRUE(last.currentsAreZero()) << log.back();
+  const nlohmann::json summary = readJson(dir_ / "rig" / "summary.json");
+  EXPECT_EQ(summary["stop"], "signal");
+  EXPECT_EQ(summary["cycles"], static_cast<int>(log.size()) - 1);
+
+  const std::string stopped = emulator.stop();
+  EXPECT_TRUE(contains(stopped, "coils at zero")) << stopped;
+  const auto commands = lines(dir_ / "commands.csv");
+  EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
+}
+
+TEST(RigCliBadInputTest, BadCamerasAndOptionsExitTwoBeforeWritingAnything) {
+  const auto dir = testing::freshDir("rig_cli_bad");
+  const std::string scenario = std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml";
+  {
+    hardware::VideoRecorder small((dir / "small.avi").string(), 50.0, cv::Size(64, 48));
+    small.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(128)));
+  }
+  const std::string out = " --out " + (dir / "out").string();
+  const auto wrong_size = runFerro("rig " + scenario + " --camera " + (dir / "small.avi").string() + " --port /dev/null" + out);
+  EXPECT_EQ(wrong_size.exit_code, 2);
+  EXPECT_TRUE(contains(wrong_size.output, "64x48")) << wrong_size.output;
+  const auto no_camera = runFerro("rig " + scenario + " --camera /nonexistent/cam.avi --port /dev/null" + out);
+  EXPECT_EQ(no_camera.exit_code, 2);
+  EXPECT_TRUE(contains(no_camera.output, "/nonexistent/cam.avi")) << no_camera.output;
+  EXPECT_EQ(runFerro("rig " + scenario + " --camera 0" + out).exit_code, 2);  // no --port
+  EXPECT_EQ(runFerro("rig " + scenario + " --camera 0 --port /dev/null --controller magic" + out).exit_code, 2);
+  EXPECT_EQ(runFerro("dsp-emulator --drop 2").exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "log.csv"));
+}
+
+TEST(RigCliBadInputTest, BadPortsAreBadInputAndASilentDspIsARuntimeFault) {
+  const auto dir = testing::freshDir("rig_cli_ports");
+  const std::string scenario = testing::writeFile(dir / "s.yaml", R"(name: rig-ports
+duration_s: 0.2
+task: {kind: track, path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}}
+initial: {droplet_mm: [13.2, 0]}
+)");
+  const std::string video = (dir / "frames.avi").string();
+  ASSERT_EQ(runFerro("sim " + scenario + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code,
+            0);
+  const std::string rig =
+      "rig " + scenario + " --controller pid --camera " + video + " --out " + (dir / "out").string() + " --port ";
+  const auto missing = runFerro(rig + "/nonexistent/ttyS9");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(contains(missing.output, "/nonexistent/ttyS9")) << missing.output;
+  const auto not_tty = runFerro(rig + "/dev/null");
+  EXPECT_EQ(not_tty.exit_code, 2);
+  EXPECT_TRUE(contains(not_tty.output, "not a serial port")) << not_tty.output;
+  EXPECT_EQ(runFerro(rig + "/dev/null --baud 1234").exit_code, 2);
+  Emulator hung({"--stop-after", "0"});
+  const auto silent = runFerro(rig + hung.path());
+  EXPECT_EQ(silent.exit_code, 1);
+  EXPECT_TRUE(contains(silent.output, "does not answer")) << silent.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "log.csv"));
+  hung.stop();
+}
+
+TEST(RigCliBadInputTest, HelpNamesTheRigCommandsAndTheirOptions) {
+  const auto all = runFerro("--help");
+  EXPECT_TRUE(contains(all.output, "rig")) << all.output;
+  EXPECT_TRUE(contains(all.output, "dsp-emulator")) << all.output;
+  const auto rig = runFerro("rig --help");
+  EXPECT_EQ(rig.exit_code, 0);
+  for (const char* option : {"--camera", "--port", "--controller", "--out", "--baud"}) {
+    EXPECT_TRUE(contains(rig.output, option)) << option;
+  }
+  const auto emulator = runFerro("dsp-emulator --help");
+  EXPECT_EQ(emulator.exit_code, 0);
+  for (const char* option : {"--drop", "--corrupt", "--delay-ms", "--stop-after", "--overcurrent-after"}) {
+    EXPECT_TRUE(contains(emulator.output, option)) << option;
+  }
+}
+
+}  // namespace
+}  // namespace ferro::app

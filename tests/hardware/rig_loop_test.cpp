@@ -1,0 +1,351 @@
+// RigLoop's schedule and interlocks on fakes (a virtual clock, a scripted camera, controller
+// and driver), and once on the simulated rig: every stop commands zero, and every stop but the
+// planned end is reported as a last cycle whose currents are those zeros.
+
+#include <csignal>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ferro/estimation/estimator.hpp"
+#include "ferro/hardware/rig_loop.hpp"
+#include "ferro/hardware/sim_rig.hpp"
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/rig.hpp"
+
+namespace ferro::hardware {
+namespace {
+
+constexpr double kPeriod = 0.02;
+
+class FakeClock final : public LoopClock {
+ public:
+  double period() const override { return kPeriod; }
+  double now() override { return t_; }
+  bool waitForCycle(long k) override {
+    if (on_wait && !on_wait(k)) return false;
+    t_ = std::max(t_, static_cast<double>(k) * kPeriod);
+    return true;
+  }
+  /// A slow stage: time passes inside the cycle.
+  void advance(double s) { t_ += s; }
+  /// Returning false makes the wait look cut short by a signal.
+  std::function<bool(long)> on_wait;
+
+ private:
+  double t_ = 0.0;
+};
+
+class FakeSource final : public ObservationSource {
+ public:
+  bool grab(double now_s) override {
+    if (grabs_ == end_at) return false;
+    if (grabs_ == throw_at) throw std::runtime_error("the camera caught fire");
+    t_ = now_s;
+    ++grabs_;
+    return true;
+  }
+  const estimation::Observation& track() override {
+    observation_.t_s = t_;
+    observation_.lost = grabs_ > lose_after;
+    observation_.confidence = 1.0;
+    observation_.droplet_position = Vec2(1e-3, 0.0);
+    return observation_;
+  }
+  const Frame* frame() const override { return nullptr; }
+  std::int64_t droppedFrames() const override { return 3; }
+
+  /// Frames from this one on (1-based) show no droplet.
+  long lose_after = std::numeric_limits<long>::max();
+  long end_at = -1;
+  long throw_at = -1;
+
+ private:
+  long grabs_ = 0;
+  double t_ = 0.0;
+  estimation::Observation observation_;
+};
+
+class FakeDriver final : public CoilDriver {
+ public:
+  bool send(const Currents& currents) override {
+    if (safe_) return false;
+    ++sends;
+    if (sends == fail_at) {
+      status_.fault = DriverFault::kLinkDead;
+      status_.detail = "no reply to consecutive commands";
+      safeStop();
+      return false;
+    }
+    status_.sent = currents;
+    return true;
+  }
+  void safeStop() noexcept override {
+    safe_ = true;
+    status_.sent.setZero();
+    ++safe_stops;
+  }
+  bool safe() const override { return safe_; }
+  const DriverStatus& status() const override { return status_; }
+
+  int sends = 0;
+  int safe_stops = 0;
+  int fail_at = -1;
+
+ private:
+  bool safe_ = false;
+  DriverStatus status_;
+};
+
+class FakeController final : public mpc::Controller {
+ public:
+  const mpc::Command& step(const Estimate&, double) override {
+    command_ = mpc::Command{};
+    command_.currents = Currents::Constant(0.5);
+    if (script) script(steps_, command_);
+    ++steps_;
+    return command_;
+  }
+  void reset() override {}
+  std::string name() const override { return "fake"; }
+  std::function<void(int, mpc::Command&)> script;
+
+ private:
+  int steps_ = 0;
+  mpc::Command command_;
+};
+
+struct Row {
+  long cycle;
+  double t_s;
+  double seen_t_s;
+  double used_t_s;
+  Currents sent;
+  StopReason stop;
+  bool overrun;
+};
+
+class Rows final : public CycleObserver {
+ public:
+  void onCycle(const CycleReport& r) override {
+    rows.push_back(Row{r.cycle, r.t_s, r.seen.t_s, r.used.t_s, r.sent, r.stop, r.overrun});
+  }
+  std::vector<Row> rows;
+};
+
+class RigLoopTest : public ::testing::Test {
+ protected:
+  RigLoopTest() : rig_(loadRig("paper")), map_(MonopoleFieldMap::fromRig(rig_)), estimator_(rig_, map_) {}
+
+  RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr) {
+    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr}, estimator_, controller_, settings);
+    return loop.run(cycles, rows_, stop);
+  }
+  /// The run ended with a stop row at `cycle` carrying zero currents, and the driver is safe.
+  void expectStoppedAt(long cycle, StopReason reason) {
+    ASSERT_FALSE(rows_.rows.empty());
+    const Row& last = rows_.rows.back();
+    EXPECT_EQ(last.cycle, cycle);
+    EXPECT_EQ(last.stop, reason);
+    EXPECT_EQ(last.sent, Currents::Zero());
+    EXPECT_TRUE(driver_.safe());
+    for (std::size_t i = 0; i + 1 < rows_.rows.size(); ++i) EXPECT_EQ(rows_.rows[i].stop, StopReason::kNone);
+  }
+
+  Rig rig_;
+  MonopoleFieldMap map_;
+  estimation::Estimator estimator_;
+  FakeClock clock_;
+  FakeSource source_;
+  FakeDriver driver_;
+  FakeController controller_;
+  Rows rows_;
+};
+
+TEST_F(RigLoopTest, RunsEveryCycleOnScheduleAndZeroesTheCoilsAtTheEnd) {
+  const RigLoopResult r = run(10);
+  EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_FALSE(r.faulted());
+  ASSERT_EQ(rows_.rows.size(), 10u);
+  for (long k = 0; k < 10; ++k) {
+    EXPECT_EQ(rows_.rows[static_cast<std::size_t>(k)].cycle, k);
+    EXPECT_DOUBLE_EQ(rows_.rows[static_cast<std::size_t>(k)].t_s, k * kPeriod);
+    EXPECT_EQ(rows_.rows[static_cast<std::size_t>(k)].sent, Currents::Constant(0.5));
+  }
+  EXPECT_EQ(driver_.sends, 10);
+  EXPECT_TRUE(driver_.safe());
+  EXPECT_EQ(r.overruns, 0);
+  EXPECT_EQ(r.dropped_frames, 3);
+}
+
+TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
+  source_.lose_after = 5;  // frames 6.. (cycle 5 on) are empty
+  RigLoopSettings s;
+  s.lost_droplet_limit_s = 0.1;
+  const RigLoopResult r = run(50, s);
+  EXPECT_EQ(r.reason, StopReason::kDropletLost);
+  EXPECT_TRUE(r.faulted());
+  expectStoppedAt(10, StopReason::kDropletLost);
+  EXPECT_NE(r.message.find("not been seen"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, NonFiniteOrExcessiveCurrentsStopTheLoopAtOnce) {
+  controller_.script = [](int k, mpc::Command& c) {
+    if (k == 3) c.currents(2) = std::numeric_limits<double>::quiet_NaN();
+  };
+  EXPECT_EQ(run(20).reason, StopReason::kControllerFault);
+  expectStoppedAt(3, StopReason::kControllerFault);
+  EXPECT_EQ(driver_.sends, 3);
+
+  rows_.rows.clear();
+  FakeClock clock;
+  FakeDriver fresh;
+  FakeController over;
+  over.script = [](int k, mpc::Command& c) {
+    if (k == 2) c.currents(0) = 2.6;
+  };
+  estimation::Estimator estimator(rig_, map_);
+  RigLoop loop(rig_, RigParts{clock, source_, fresh, nullptr}, estimator, over);
+  const RigLoopResult r = loop.run(20, rows_, nullptr);
+  EXPECT_EQ(r.reason, StopReason::kControllerFault);
+  EXPECT_NE(r.message.find("beyond the rig's"), std::string::npos) << r.message;
+  EXPECT_EQ(fresh.sends, 2);
+}
+
+TEST_F(RigLoopTest, AControllerWithoutAUsableCommandForTheLimitStopsTheLoop) {
+  controller_.script = [](int k, mpc::Command& c) {
+    if (k >= 4) {
+      c.currents.setZero();
+      c.status = k % 2 == 0 ? mpc::SolveStatus::kSafeStop : mpc::SolveStatus::kFailed;
+    }
+  };
+  RigLoopSettings s;
+  s.controller_fault_limit_s = 0.06;
+  EXPECT_EQ(run(30, s).reason, StopReason::kControllerFault);
+  expectStoppedAt(7, StopReason::kControllerFault);
+}
+
+TEST_F(RigLoopTest, ADeadLinkStopsTheLoopWithZeroCurrentsLast) {
+  driver_.fail_at = 3;
+  const RigLoopResult r = run(20);
+  EXPECT_EQ(r.reason, StopReason::kLinkDead);
+  expectStoppedAt(2, StopReason::kLinkDead);
+  EXPECT_NE(r.message.find("link_dead"), std::string::npos) << r.message;
+  EXPECT_EQ(r.driver.fault, DriverFault::kLinkDead);
+}
+
+TEST_F(RigLoopTest, TooLongSinceTheLastCommandTripsTheWatchdog) {
+  controller_.script = [this](int k, mpc::Command&) {
+    if (k == 3) clock_.advance(0.15);
+  };
+  EXPECT_EQ(run(20).reason, StopReason::kWatchdog);
+  expectStoppedAt(3, StopReason::kWatchdog);
+  EXPECT_EQ(driver_.sends, 3);
+}
+
+TEST_F(RigLoopTest, AnOverrunIsCountedAndPassedDeadlinesAreSkippedNotCaughtUp) {
+  controller_.script = [this](int k, mpc::Command&) {
+    if (k == 2) clock_.advance(0.05);  // cycle 2 ends at 0.09 s, past cycle 3 and 4's deadlines
+  };
+  const RigLoopResult r = run(10);
+  EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_EQ(r.overruns, 1);
+  EXPECT_EQ(r.skipped_cycles, 1);
+  std::vector<long> cycles;
+  for (const Row& row : rows_.rows) cycles.push_back(row.cycle);
+  EXPECT_EQ(cycles, (std::vector<long>{0, 1, 2, 4, 5, 6, 7, 8, 9}));
+  EXPECT_TRUE(rows_.rows[2].overrun);
+}
+
+TEST_F(RigLoopTest, ASignalStopsTheLoopBeforeTheNextSendAndWhileWaiting) {
+  {
+    const StopSignal stop;
+    controller_.script = [](int k, mpc::Command&) {
+      if (k == 3) std::raise(SIGINT);
+    };
+    const RigLoopResult r = run(20, RigLoopSettings{}, &stop);
+    EXPECT_EQ(r.reason, StopReason::kSignal);
+    EXPECT_NE(r.message.find("SIGINT"), std::string::npos) << r.message;
+    expectStoppedAt(3, StopReason::kSignal);
+    EXPECT_EQ(driver_.sends, 3);
+  }
+  rows_.rows.clear();
+  FakeClock clock;
+  FakeDriver fresh;
+  FakeController calm;
+  const StopSignal stop;
+  clock.on_wait = [](long k) {
+    if (k != 5) return true;
+    std::raise(SIGTERM);
+    return false;
+  };
+  estimation::Estimator estimator(rig_, map_);
+  RigLoop loop(rig_, RigParts{clock, source_, fresh, nullptr}, estimator, calm);
+  EXPECT_EQ(loop.run(20, rows_, &stop).reason, StopReason::kSignal);
+  ASSERT_EQ(rows_.rows.size(), 6u);
+  EXPECT_EQ(rows_.rows.back().stop, StopReason::kSignal);
+  EXPECT_EQ(rows_.rows.back().sent, Currents::Zero());
+  EXPECT_EQ(fresh.sends, 5);
+  EXPECT_TRUE(fresh.safe());
+}
+
+TEST_F(RigLoopTest, AnExceptionIsAStopWithTheCoilsZeroed) {
+  source_.throw_at = 4;
+  const RigLoopResult r = run(20);
+  EXPECT_EQ(r.reason, StopReason::kError);
+  EXPECT_EQ(r.message, "the camera caught fire");
+  expectStoppedAt(4, StopReason::kError);
+}
+
+TEST_F(RigLoopTest, TheEndOfTheCameraIsAStopButNotAFault) {
+  source_.end_at = 6;
+  const RigLoopResult r = run(20);
+  EXPECT_EQ(r.reason, StopReason::kCameraEnded);
+  EXPECT_FALSE(r.faulted());
+  expectStoppedAt(6, StopReason::kCameraEnded);
+}
+
+TEST_F(RigLoopTest, ObservationsReachTheEstimatorTheConfiguredCyclesLate) {
+  RigLoopSettings s;
+  s.observation_delay_cycles = 2;
+  run(8, s);
+  ASSERT_EQ(rows_.rows.size(), 8u);
+  for (const Row& row : rows_.rows) {
+    EXPECT_DOUBLE_EQ(row.seen_t_s, row.t_s);
+    EXPECT_DOUBLE_EQ(row.used_t_s, std::max(0.0, row.t_s - 2 * kPeriod)) << row.cycle;
+  }
+}
+
+class NudgeController final : public mpc::Controller {
+ public:
+  const mpc::Command& step(const Estimate&, double) override { return command_; }
+  void reset() override {}
+  std::string name() const override { return "nudge"; }
+
+ private:
+  mpc::Command command_;
+};
+
+TEST(SimRigLoopTest, ADropletOutOfTheCamerasViewStopsTheSimulatedRig) {
+  const Rig rig = loadRig("paper");
+  PlantState initial;
+  initial.droplet_position = Vec2(0.031, 0.0);  // inside the dish, outside the 56 mm wide view
+  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{});
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  estimation::Estimator estimator(rig, map);
+  NudgeController controller;
+  RigLoop loop(rig, RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, controller);
+  Rows rows;
+  const RigLoopResult r = loop.run(200, rows, nullptr);
+  EXPECT_EQ(r.reason, StopReason::kDropletLost);
+  // Lost from the first frame; 0.5 s later the loop stops.
+  EXPECT_EQ(rows.rows.back().cycle, 25);
+  EXPECT_TRUE(sim.driver().safe());
+  EXPECT_EQ(static_cast<SimCoilDriver&>(sim.driver()).held(), Currents::Zero());
+}
+
+}  // namespace
+}  // namespace ferro::hardware

@@ -1,0 +1,264 @@
+// SerialCoilDriver against DspEmulator over a real pseudo-terminal: commands arrive clamped,
+// and every injected fault (replies dropped, corrupted, late; a hung DSP; an over-current; the
+// watchdog; the device vanishing) puts the driver into its safe state within two cycles,
+// with the emulator's coils at zero.
+
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "ferro/hardware/dsp_emulator.hpp"
+#include "ferro/hardware/serial_coil_driver.hpp"
+
+namespace ferro::hardware {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr double kLimitA = 2.5;
+
+/// The emulator served on its own thread; state() only once stopped.
+class EmulatorThread {
+ public:
+  explicit EmulatorThread(const DspEmulatorSettings& settings) : emulator_(settings) {
+    thread_ = std::thread([this] {
+      while (!stop_) {
+        idle_ = paused_.load();
+        if (idle_) {
+          std::this_thread::sleep_for(1ms);
+        } else {
+          emulator_.serve(0.002);
+        }
+      }
+    });
+  }
+  ~EmulatorThread() { stop(); }
+
+  const std::string& path() const { return emulator_.path(); }
+  /// Returns once the emulator is (or is no longer) idle.
+  void pause(bool paused) {
+    paused_ = paused;
+    while (idle_ != paused) std::this_thread::sleep_for(1ms);
+  }
+  const DspState& stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    return emulator_.state();
+  }
+
+ private:
+  DspEmulator emulator_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> paused_{false};
+  std::atomic<bool> idle_{false};
+  std::thread thread_;
+};
+
+/// Generous timeouts: a test machine busy with other tests must not look like a dead link.
+SerialCoilDriverSettings patientDriver() {
+  SerialCoilDriverSettings s;
+  s.reply_timeout_s = 0.03;
+  return s;
+}
+
+DspEmulatorSettings emulatorWith(const FaultInjection& faults, double watchdog_s = 1.0) {
+  DspEmulatorSettings s;
+  s.max_current_a = kLimitA;
+  s.watchdog_s = watchdog_s;
+  s.faults = faults;
+  return s;
+}
+
+/// Sends a command per cycle until the driver refuses; returns the cycle (0-based) that it did
+/// at, or -1 when it never did within `cycles`.
+int cyclesUntilSafe(SerialCoilDriver& driver, int cycles) {
+  for (int k = 0; k < cycles; ++k) {
+    if (!driver.send(Currents::Constant(0.5 + 0.01 * k))) return k;
+  }
+  return -1;
+}
+
+TEST(SerialLinkTest, CommandsArriveClampedAndAreAcknowledged) {
+  EmulatorThread emulator(emulatorWith(FaultInjection{}));
+  {
+    SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+    Currents currents;
+    currents << 3.0, -7.0, 1.2346, -0.5, 0.0;
+    ASSERT_TRUE(driver.send(currents));
+    EXPECT_DOUBLE_EQ(driver.status().sent(0), 2.5);
+    EXPECT_DOUBLE_EQ(driver.status().sent(1), -2.5);
+    EXPECT_DOUBLE_EQ(driver.status().measured(2), 1.235);
+    EXPECT_EQ(driver.status().missing_replies, 0);
+    EXPECT_FALSE(driver.safe());
+  }
+  // Closing the driver disabled the coils.
+  const DspState& s = emulator.stop();
+  EXPECT_EQ(s.commands, 3);  // greeting, command, closing
+  EXPECT_FALSE(s.last_command.enable);
+  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{}));
+  EXPECT_EQ(s.rejected_frames, 0);
+}
+
+struct FaultCase {
+  const char* name;
+  FaultInjection faults;
+  DriverFault expected;
+  /// The hung DSP does not take the last command; its watchdog zeroes the coils.
+  bool dsp_hangs = false;
+};
+
+class InjectedFaultTest : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(InjectedFaultTest, PutsTheDriverInItsSafeStateWithinTwoCycles) {
+  const FaultCase& c = GetParam();
+  constexpr int kGoodCycles = 4;
+  FaultInjection faults = c.faults;
+  // The greeting is the first command.
+  faults.after_commands = kGoodCycles + 1;
+  if (faults.stop_after_commands == 0) faults.stop_after_commands = kGoodCycles + 1;
+  if (faults.overcurrent_after_commands == 0) faults.overcurrent_after_commands = kGoodCycles + 1;
+  const double watchdog_s = 0.05;
+  EmulatorThread emulator(emulatorWith(faults, c.dsp_hangs ? watchdog_s : 1.0));
+  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  const int safe_at = cyclesUntilSafe(driver, kGoodCycles + 10);
+  ASSERT_GE(safe_at, kGoodCycles) << c.name;
+  EXPECT_LT(safe_at, kGoodCycles + 2) << c.name;
+  EXPECT_TRUE(driver.safe());
+  EXPECT_EQ(driver.status().fault, c.expected) << driver.status().detail;
+  EXPECT_EQ(driver.status().sent, Currents::Zero());
+  EXPECT_FALSE(driver.send(Currents::Constant(1.0)));  // and stays safe
+
+  if (c.dsp_hangs) std::this_thread::sleep_for(std::chrono::duration<double>(2 * watchdog_s));
+  const DspState& s = emulator.stop();
+  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{})) << c.name;
+  EXPECT_FALSE(s.enabled);
+  if (!c.dsp_hangs) {
+    EXPECT_FALSE(s.last_command.enable) << "the driver's last word is: coils off";
+  }
+}
+
+FaultInjection drop() {
+  FaultInjection f;
+  f.drop_probability = 1.0;
+  return f;
+}
+FaultInjection corrupt() {
+  FaultInjection f;
+  f.corrupt_probability = 1.0;
+  return f;
+}
+FaultInjection late() {
+  FaultInjection f;
+  f.delay_probability = 1.0;
+  f.delay_s = 0.05;  // beyond the 30 ms reply timeout
+  return f;
+}
+FaultInjection hang() {
+  FaultInjection f;
+  f.stop_after_commands = 0;  // set relative to the good cycles in the test
+  return f;
+}
+FaultInjection overCurrent() {
+  FaultInjection f;
+  f.overcurrent_after_commands = 0;
+  return f;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, InjectedFaultTest,
+    ::testing::Values(FaultCase{"dropped replies", drop(), DriverFault::kLinkDead},
+                      FaultCase{"corrupt replies", corrupt(), DriverFault::kLinkDead},
+                      FaultCase{"late replies", late(), DriverFault::kLinkDead},
+                      FaultCase{"hung DSP", hang(), DriverFault::kLinkDead, true},
+                      FaultCase{"over-current", overCurrent(), DriverFault::kDspFault}),
+    [](const ::testing::TestParamInfo<FaultCase>& info) {
+      std::string name = info.param.name;
+      for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+      return name;
+    });
+
+TEST(SerialLinkTest, TheDspWatchdogFiresWhenCommandsComeTooSlowly) {
+  EmulatorThread emulator(emulatorWith(FaultInjection{}, 0.04));
+  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_FALSE(driver.send(Currents::Constant(1.0)));
+  EXPECT_EQ(driver.status().fault, DriverFault::kWatchdog);
+  EXPECT_NE(driver.status().dsp_faults & protocol::kFaultWatchdog, 0);
+  EXPECT_EQ(emulator.stop().watchdog_trips, 1);
+}
+
+TEST(SerialLinkTest, OneLateReplyIsToleratedAndCounted) {
+  EmulatorThread emulator(emulatorWith(FaultInjection{}));
+  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(0.1)));
+  emulator.pause(true);
+  EXPECT_TRUE(driver.send(Currents::Constant(0.2)));  // no reply in time: tolerated once
+  emulator.pause(false);
+  EXPECT_TRUE(driver.send(Currents::Constant(0.3)));  // the late reply comes first, then this one's
+  EXPECT_TRUE(driver.send(Currents::Constant(0.4)));
+  EXPECT_FALSE(driver.safe());
+  EXPECT_EQ(driver.status().missing_replies, 1);
+  EXPECT_EQ(driver.status().late_replies, 1);
+  EXPECT_DOUBLE_EQ(driver.status().measured(0), 0.4);
+}
+
+TEST(SerialLinkTest, CurrentsThatAreNotFiniteAreNeverSent) {
+  EmulatorThread emulator(emulatorWith(FaultInjection{}));
+  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
+  Currents bad = Currents::Constant(1.0);
+  bad(3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(driver.send(bad));
+  EXPECT_EQ(driver.status().fault, DriverFault::kBadCommand);
+  const DspState& s = emulator.stop();
+  EXPECT_FALSE(s.last_command.enable);
+  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{}));
+}
+
+TEST(SerialLinkTest, ADeviceThatGoesAwayIsADeadLink) {
+  auto emulator = std::make_unique<EmulatorThread>(emulatorWith(FaultInjection{}));
+  SerialCoilDriver driver(emulator->path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
+  emulator.reset();
+  EXPECT_FALSE(driver.send(Currents::Constant(1.0)));
+  EXPECT_EQ(driver.status().fault, DriverFault::kLinkDead);
+}
+
+TEST(SerialLinkTest, BadPortsAreRejectedWithTheirName) {
+  try {
+    SerialCoilDriver driver("/nonexistent/ttyUSB9", kLimitA);
+    FAIL() << "opened a port that does not exist";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/ttyUSB9"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA), std::invalid_argument);
+  SerialCoilDriverSettings odd;
+  odd.baud = 12345;
+  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);
+}
+
+TEST(SerialLinkTest, ASilentPortAndABusyPortAreRuntimeFaults) {
+  DspEmulator silent(emulatorWith(FaultInjection{}));  // never served
+  SerialCoilDriverSettings quick;
+  quick.reply_timeout_s = 0.005;
+  try {
+    SerialCoilDriver driver(silent.path(), kLimitA, quick);
+    FAIL() << "a port nobody answers on was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not answer"), std::string::npos) << e.what();
+  }
+  EmulatorThread emulator(emulatorWith(FaultInjection{}));
+  SerialCoilDriver first(emulator.path(), kLimitA, patientDriver());
+  EXPECT_THROW(SerialCoilDriver(emulator.path(), kLimitA, patientDriver()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ferro::hardware
