@@ -14,11 +14,11 @@ nmpc:
     position_per_mm2: 100.0         # tracking, per 20 ms of horizon
     velocity_per_mm2_s2: 0.5
     terminal_position_per_mm2: 200.0
-    axis: 200.0                     # q · sin²(axis error) per 20 ms, deformation modes only
+    axis: 500.0                     # q · sin²(axis error) per 20 ms, deformation modes only
     field_magnitude_per_mt2: 5.0    # q · (|B| − |B_ref|)², deformation modes only
     power_per_w: 2.0e-3             # Σ R I², per 20 ms
     current_rate_per_a2: 0.5        # |I_k − I_{k−1}|²
-  time_budget_ms: 7                 # wall clock per solve; then the previous plan is used
+  time_budget_ms: 4.5               # wall clock per solve; then the previous plan is used
   cold_time_budget_ms: 500          # the very first solve, before the droplet moves
   max_iterations: 25
   max_iterations_cold: 60

@@ -17,7 +17,7 @@ struct NmpcWeights {
   /// Extra weight on the last predicted position [1/mm²].
   double terminal_position_per_mm2 = 200.0;
   /// Long-axis angle: q (B × n)² / |B_ref|² ≈ q sin²(angle error), per 20 ms.
-  double axis = 200.0;
+  double axis = 500.0;
   /// Field magnitude (hence σ): q (|B|² − |B_ref|²)² / (4 |B_ref|²) ≈ q (|B| − |B_ref|)² [1/mT²].
   double field_magnitude_per_mt2 = 5.0;
   /// Electrical power Σ R I² [1/W], per 20 ms.
@@ -32,7 +32,7 @@ struct NmpcSettings {
   std::vector<double> steps_s{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
   NmpcWeights weights;
   /// Wall-clock budget per solve from the start of step() [s]; past it the solve stops.
-  double time_budget_s = 0.007;
+  double time_budget_s = 0.0045;
   /// Budget of a cold solve (no plan to warm-start from: the first cycle, or after a safe stop).
   /// The first solve happens before the droplet has moved, so it may take longer than a cycle.
   double cold_time_budget_s = 0.5;
