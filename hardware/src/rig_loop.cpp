@@ -42,6 +42,7 @@ bool usable(const mpc::Command& command) {
   switch (command.status) {
     case mpc::SolveStatus::kOk:
     case mpc::SolveStatus::kSaturated:
+    case mpc::SolveStatus::kPartial:
       return true;
     case mpc::SolveStatus::kTimeout:
     case mpc::SolveStatus::kFailed:
@@ -258,7 +259,10 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
     }
     if (reason == StopReason::kNone) {
       reason = StopReason::kCompleted;
-      message_ = format("ran all %ld cycles", cycles);
+      message_ = result.skipped_cycles == 0
+                     ? format("ran all %ld cycles", cycles)
+                     : format("ran %d of %ld cycles; %d deadline%s passed during overruns", result.cycles, cycles,
+                              result.skipped_cycles, result.skipped_cycles == 1 ? "" : "s");
     }
   } catch (const std::exception& e) {
     reason = StopReason::kError;

@@ -9,6 +9,8 @@ const char* toString(SolveStatus status) {
       return "ok";
     case SolveStatus::kSaturated:
       return "saturated";
+    case SolveStatus::kPartial:
+      return "partial";
     case SolveStatus::kTimeout:
       return "timeout";
     case SolveStatus::kFailed:

@@ -259,10 +259,15 @@ bool Nmpc::planControlAt(double t_s, Currents& currents) const {
 
 void Nmpc::acceptPlan(double t_s) {
   const NlpPoint& solution = solver_->tnlp().solution();
+  // 3.11 hands back zeroed multipliers after a stop from intermediate_callback; then the ones
+  // the solve started from are the better warm start for the next cycle.
+  const bool has_multipliers = std::any_of(solution.lambda.begin(), solution.lambda.end(),
+                                           [](double v) { return v != 0.0; });
+  const NlpPoint& multipliers = has_multipliers ? solution : solver_->tnlp().start();
   std::copy(solution.z.begin(), solution.z.end(), plan_z_.begin());
-  std::copy(solution.z_lower.begin(), solution.z_lower.end(), plan_z_lower_.begin());
-  std::copy(solution.z_upper.begin(), solution.z_upper.end(), plan_z_upper_.begin());
-  std::copy(solution.lambda.begin(), solution.lambda.end(), plan_lambda_.begin());
+  std::copy(multipliers.z_lower.begin(), multipliers.z_lower.end(), plan_z_lower_.begin());
+  std::copy(multipliers.z_upper.begin(), multipliers.z_upper.end(), plan_z_upper_.begin());
+  std::copy(multipliers.lambda.begin(), multipliers.lambda.end(), plan_lambda_.begin());
   plan_t_s_ = t_s;
   have_plan_ = true;
 }
@@ -304,20 +309,25 @@ const Command& Nmpc::step(const Estimate& estimate, double t_s) {
       coldGuess(x0);
     }
     NmpcTnlp& tnlp = solver_->tnlp();
+    tnlp.setTimeoutIteration(timeout_iteration_next_);
+    timeout_iteration_next_ = std::numeric_limits<int>::max();
     tnlp.setDeadline(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                  std::chrono::duration<double>(budget_s)));
     const Ipopt::ApplicationReturnStatus status =
         solver_->solve(warm ? NmpcSolver::Start::kWarm : resume ? NmpcSolver::Start::kResume : NmpcSolver::Start::kCold);
     command_.iterations = tnlp.iterations();
-    const bool converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
-                           (status == Ipopt::Maximum_Iterations_Exceeded &&
-                            tnlp.constraintViolation() <= settings_.max_violation_to_accept);
-    if (converged && !tnlp.timedOut()) {
+    const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;
+    const bool converged = !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded ||
+                                                status == Ipopt::Solved_To_Acceptable_Level ||
+                                                (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
+    // Iteration 0 is the start itself: only an iterate that moved on from it is news.
+    const bool partial = tnlp.timedOut() && tnlp.iterations() >= 1 && consistent;
+    if (converged || partial) {
       acceptPlan(t_s);
       have_unfinished_ = false;
       command_.currents = Eigen::Map<const Currents>(plan_z_.data());
       const bool at_limit = command_.currents.cwiseAbs().maxCoeff() >= rig_.coils.max_current_a * (1.0 - 1e-3);
-      command_.status = at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+      command_.status = partial ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
     } else {
       command_.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
       const std::vector<double>& reached = tnlp.solution().z;

@@ -111,7 +111,7 @@ bool NmpcTnlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, N
                                      Number, Number, Index, const Ipopt::IpoptData*,
                                      Ipopt::IpoptCalculatedQuantities*) {
   iterations_ = iter;
-  if (std::chrono::steady_clock::now() >= deadline_) {
+  if (iter >= timeout_iteration_ || std::chrono::steady_clock::now() >= deadline_) {
     timed_out_ = true;
     return false;
   }

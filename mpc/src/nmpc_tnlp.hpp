@@ -4,6 +4,7 @@
 // process's CPU time) and the hand-back of the solution.
 
 #include <chrono>
+#include <limits>
 #include <vector>
 
 #include <IpTNLP.hpp>
@@ -30,6 +31,8 @@ class NmpcTnlp final : public Ipopt::TNLP {
   /// Starting point of the next solve (its multipliers are read when Ipopt warm-starts).
   NlpPoint& start() { return start_; }
   void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
+  /// Treats reaching this iteration as running out of time (testing: a deterministic time-out).
+  void setTimeoutIteration(int iteration) { timeout_iteration_ = iteration; }
   /// Forces the next solve to fail in the evaluations, for testing the fallback.
   void failNextSolve() { fail_next_ = true; }
   /// Resets the per-solve state; call before every solve (ReOptimizeTNLP skips get_nlp_info).
@@ -74,6 +77,7 @@ class NmpcTnlp final : public Ipopt::TNLP {
   bool fail_next_ = false;
   bool failing_ = false;
   int iterations_ = 0;
+  int timeout_iteration_ = std::numeric_limits<int>::max();
   double violation_ = 0.0;
 };
 

@@ -78,13 +78,21 @@ class NmpcTest : public ::testing::Test {
   std::shared_ptr<const Path> circle(double omega) {
     return std::shared_ptr<const Path>(makeCircle(Vec2::Zero(), 0.0132, omega, 0.0, 0.0));
   }
+  /// These tests check what the controller does, not how fast: with the cycle's budget they
+  /// would depend on the machine's load. Time-outs are forced through the testing hooks.
+  static NmpcSettings untimedSettings() {
+    NmpcSettings s;
+    s.time_budget_s = 10.0;
+    return s;
+  }
   Rig rig = loadRig("paper");
   MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  const NmpcSettings untimed = untimedSettings();
 };
 
 TEST_F(NmpcTest, TracksThePaperCircleOnItsOwnModelAlmostExactly) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   const LoopResult r = runLoop(nmpc, rig, map, *path, 150, 25);
   EXPECT_LT(r.rms_error_m, 5e-6);
   EXPECT_EQ(r.fallbacks, 0);
@@ -96,7 +104,7 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
   spec.mode = DeformationMode::kTangential;
   spec.sigma = 2.0;
   const Reference reference(path, spec);
-  Nmpc nmpc(rig, map, reference, NmpcSettings{});
+  Nmpc nmpc(rig, map, reference, untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   double worst_angle = 0.0;
   for (int k = 0; k < 100; ++k) {
@@ -118,7 +126,7 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
 TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanClippedPid) {
   // 2 rad/s on the 26.4 mm circle is 26 mm/s: more than the coils can drive.
   const auto path = circle(2.0);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   const LoopResult n = runLoop(nmpc, rig, map, *path, 200, 50);
   EXPECT_LE(n.max_current_a, rig.coils.max_current_a);  // hard bounds, never clipped afterwards
   EXPECT_GT(n.max_current_a, 0.99 * rig.coils.max_current_a);  // it does use the full range
@@ -133,7 +141,7 @@ TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanCli
 
 TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   for (int k = 0; k < 10; ++k) {
     const Command& c = nmpc.step(plant.estimate(k * rig.cycle_s), k * rig.cycle_s);
@@ -162,9 +170,46 @@ TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
   EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
 }
 
+TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
+  const auto path = circle(0.2);
+  // Three identical controllers see the same past; the next cycle differs only in how the
+  // solve ends: converged (9 iterations), stopped after 7 (its iterate is consistent by then),
+  // stopped at its start.
+  std::vector<std::unique_ptr<Nmpc>> runs;
+  for (int r = 0; r < 3; ++r) runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  for (int k = 0; k < 10; ++k) {
+    const double t = k * rig.cycle_s;
+    const Estimate e = plant.estimate(t);
+    Currents applied = Currents::Zero();
+    for (auto& run : runs) applied = run->step(e, t).currents;
+    plant.step(applied, rig.cycle_s);
+  }
+  // A knock the old plan did not foresee, so that the solve has to move away from its start.
+  Estimate knocked = plant.estimate(0.2);
+  knocked.droplet_position += Vec2(0.3e-3, -0.2e-3);
+
+  const Currents converged = runs[0]->step(knocked, 0.2).currents;
+  runs[1]->timeOutNextSolveAtIteration(7);
+  const Command partial = runs[1]->step(knocked, 0.2);
+  runs[2]->timeOutNextSolveAtIteration(0);
+  const Command stale = runs[2]->step(knocked, 0.2);
+
+  EXPECT_EQ(partial.status, SolveStatus::kPartial);
+  EXPECT_FALSE(partial.fallback);
+  EXPECT_EQ(partial.iterations, 7);
+  EXPECT_EQ(runs[1]->fallbacks(), 0);
+  EXPECT_LE(partial.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
+  // Stopped at the start itself there is nothing new: the previous plan is used.
+  EXPECT_EQ(stale.status, SolveStatus::kTimeout);
+  EXPECT_TRUE(stale.fallback);
+  // Most of a solve from this cycle's state beats the plan made for the old state.
+  EXPECT_LT((partial.currents - converged).norm(), 0.5 * (stale.currents - converged).norm());
+}
+
 TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
   const auto path = circle(0.4);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   int zero_commands = 0;
   double final_error = 0.0;
@@ -183,7 +228,7 @@ TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
 
 TEST_F(NmpcTest, WithoutAnyPlanAFailedSolveCommandsZeroCurrents) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   nmpc.failNextSolve();
   Estimate e;
   e.droplet_position = path->sample(0.0).position;
@@ -195,7 +240,7 @@ TEST_F(NmpcTest, WithoutAnyPlanAFailedSolveCommandsZeroCurrents) {
 
 TEST_F(NmpcTest, ALostOrNonFiniteEstimateGivesASafeStop) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   Estimate e;
   e.droplet_position = path->sample(0.0).position;
   nmpc.step(e, 0.0);
@@ -233,7 +278,7 @@ TEST_F(NmpcTest, LatencyPredictorReplaysTheCommandsSent) {
 
 TEST_F(NmpcTest, OneCycleOfLatencyIsCompensated) {
   const auto path = circle(0.4);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), NmpcSettings{});
+  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   Estimate delayed = plant.estimate(0.0);
   double worst = 0.0;

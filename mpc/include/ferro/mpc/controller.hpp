@@ -9,9 +9,11 @@
 
 namespace ferro::mpc {
 
-/// kTimeout and kFailed: this cycle's solve ran out of time or failed (see Command::fallback for
-/// what was sent instead); kSafeStop: zero currents, nothing better was known.
-enum class SolveStatus { kOk, kSaturated, kTimeout, kFailed, kSafeStop };
+/// kPartial: the solve ran out of time after improving on its start, and the iterate it reached
+/// (within bounds, consistent with the model) is used as the plan; kTimeout and kFailed: this
+/// cycle's solve ran out of time or failed (see Command::fallback for what was sent instead);
+/// kSafeStop: zero currents, nothing better was known.
+enum class SolveStatus { kOk, kSaturated, kPartial, kTimeout, kFailed, kSafeStop };
 const char* toString(SolveStatus status);
 
 struct Command {

@@ -5,6 +5,7 @@
 // wall-clock budget, and fall back to the previous plan (then to zero currents) when a solve
 // fails or runs out of time, so that the loop never misses a cycle.
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -30,9 +31,11 @@ class Nmpc final : public Controller {
   void reset() override;
   std::string name() const override { return "nmpc"; }
 
-  /// Testing hooks: make the next solve fail in its evaluations, or give it no time at all.
+  /// Testing hooks: make the next solve fail in its evaluations, give it no time at all, or let
+  /// it run out of time when it reaches the given iteration.
   void failNextSolve();
   void timeOutNextSolve() { zero_budget_next_ = true; }
+  void timeOutNextSolveAtIteration(int iteration) { timeout_iteration_next_ = iteration; }
 
   const NmpcProblem& problem() const { return problem_; }
   /// Fallbacks so far (failed or timed-out solves whose previous plan was used).
@@ -72,6 +75,7 @@ class Nmpc final : public Controller {
   double unfinished_t_s_ = 0.0;
   std::vector<double> unfinished_z_;
   Currents last_sent_ = Currents::Zero();
+  int timeout_iteration_next_ = std::numeric_limits<int>::max();
   bool zero_budget_next_ = false;
   int fallbacks_ = 0;
   FieldJet jet_;

@@ -42,8 +42,10 @@ struct NmpcSettings {
   int max_iterations_cold = 60;
   double tolerance = 1e-6;
   double acceptable_tolerance = 1e-4;
-  /// A solve stopped by the iteration cap is used when its dynamics residual is below this
-  /// [mm, mm/s]: its currents are within bounds and its plan is nearly consistent.
+  /// A solve stopped by the iteration cap or by the time budget (after at least one iteration)
+  /// is used when its dynamics residual is below this [mm, mm/s]: its currents are within bounds
+  /// and its plan is nearly consistent, and it starts from this cycle's state, which the shifted
+  /// previous plan does not.
   double max_violation_to_accept = 0.05;
   /// Barrier parameter to start from: cold (Ipopt's default), continuing an unfinished solve,
   /// and warm from a converged plan.
