@@ -7,7 +7,8 @@
 namespace ferro {
 namespace {
 
-/// Knot interval and local coordinate of x along one axis, clamped to the rectangle.
+/// Knot interval and local coordinate of x along one axis, clamped to the rectangle (which the
+/// region lies in up to its boundary tolerance).
 void locate(double x, double origin, double spacing, int intervals, int& k, double& t) {
   const double u = std::clamp((x - origin) / spacing, 0.0, static_cast<double>(intervals));
   k = std::min(static_cast<int>(u), intervals - 1);
@@ -46,10 +47,11 @@ bool CalibratedFieldMap::contains(const Vec2& p) const { return region_.contains
 
 void CalibratedFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {
   order = std::clamp(order, 0, kMaxFieldOrder);
+  const Vec2 q = region_.nearestPoint(p);
   int kx = 0, ky = 0;
   double tx = 0.0, ty = 0.0;
-  locate(p.x(), grid_.origin.x(), grid_.spacing_m, grid_.intervals_x, kx, tx);
-  locate(p.y(), grid_.origin.y(), grid_.spacing_m, grid_.intervals_y, ky, ty);
+  locate(q.x(), grid_.origin.x(), grid_.spacing_m, grid_.intervals_x, kx, tx);
+  locate(q.y(), grid_.origin.y(), grid_.spacing_m, grid_.intervals_y, ky, ty);
   SplineBasisValues bx, by;
   splineBasis(tx, order, bx);
   splineBasis(ty, order, by);

@@ -27,6 +27,9 @@ ConvexPolygon::ConvexPolygon(std::vector<Vec2> vertices) : vertices_(std::move(v
     if (leftDistance(a, b, c) <= kBoundaryToleranceM) {
       throw std::invalid_argument("polygon is not convex and counter-clockwise at vertex " + std::to_string((i + 1) % n));
     }
+    const Vec2 edge = (b - a).normalized();
+    normals_.emplace_back(-edge.y(), edge.x());
+    offsets_.push_back(normals_.back().dot(a));
   }
 }
 
@@ -76,11 +79,31 @@ ConvexPolygon ConvexPolygon::intersection(const ConvexPolygon& other) const {
 }
 
 bool ConvexPolygon::contains(const Vec2& p) const {
-  const size_t n = vertices_.size();
-  for (size_t i = 0; i < n; ++i) {
-    if (leftDistance(vertices_[i], vertices_[(i + 1) % n], p) < -kBoundaryToleranceM) return false;
+  for (size_t i = 0; i < normals_.size(); ++i) {
+    if (normals_[i].dot(p) - offsets_[i] < -kBoundaryToleranceM) return false;
   }
   return true;
+}
+
+Vec2 ConvexPolygon::nearestPoint(const Vec2& p) const {
+  if (contains(p)) return p;
+  // Outside a convex polygon the nearest point lies on the boundary: the closest of the
+  // points nearest to p on each edge.
+  const size_t n = vertices_.size();
+  Vec2 best = vertices_.front();
+  double best_sq = (p - best).squaredNorm();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& a = vertices_[i];
+    const Vec2 edge = vertices_[(i + 1) % n] - a;
+    const double t = std::clamp((p - a).dot(edge) / edge.squaredNorm(), 0.0, 1.0);
+    const Vec2 q = a + t * edge;
+    const double d_sq = (p - q).squaredNorm();
+    if (d_sq < best_sq) {
+      best_sq = d_sq;
+      best = q;
+    }
+  }
+  return best;
 }
 
 double ConvexPolygon::area() const {

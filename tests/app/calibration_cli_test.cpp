@@ -151,13 +151,41 @@ TEST_P(CalibrationBadCsvTest, IsRejectedNamingFileAndProblemAndWritesNothing) {
     EXPECT_TRUE(contains(message, bad.expected)) << message;
   }
   EXPECT_FALSE(fs::exists(options.out));
+  // The program says the same and exits 2.
+  const auto r = runFerro("calibrate " + options.measurements + " --out " + options.out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "ferro: " + options.measurements + ": ")) << r.output;
+  EXPECT_TRUE(contains(r.output, bad.expected)) << r.output;
+  EXPECT_FALSE(fs::exists(options.out));
 }
 
-TEST_F(CalibrationCliTest, ABadMeasurementFileExitsTwo) {
-  const std::string file = testing::writeFile(*dir_ / "bad-cli.csv", editedTrain(train(), 3, "-45.000000,0.000000,2,2.5,nan,1.0"));
-  const auto r = runFerro("calibrate " + file + " --out " + (*dir_ / "bad-cli.yaml").string());
+TEST_F(CalibrationCliTest, ABadValidationFileExitsTwoNamingIt) {
+  std::ifstream in(validation());
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  row.replace(row.rfind(',') + 1, std::string::npos, "nan");
+  const std::string file = testing::writeFile(*dir_ / "bad-validation.csv", header + "\n" + row + "\n");
+  const fs::path out = *dir_ / "bad-validation.yaml";
+  const auto r = runFerro("calibrate " + train().string() + " --out " + out.string() + " --validate " + file);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, file + ": line 3: column 'bx_mt': expected a finite number, got 'nan'")) << r.output;
+  EXPECT_TRUE(contains(r.output, file + ": line 2: column 'dby_dy_t_per_m': expected a finite number, got 'nan'")) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(CalibrationCliTest, AValidationFileWithoutGradientsScoresTheFieldOnly) {
+  CalibrateOptions options;
+  options.measurements = train().string();
+  options.validate = train().string();
+  options.out = (*dir_ / "F1.yaml").string();
+  options.report = (*dir_ / "R1.json").string();
+  std::ostringstream table;
+  calibrate(options, table);
+  const nlohmann::json j = nlohmann::json::parse(readText(options.report));
+  EXPECT_TRUE(j["validate_b_rms_mt"].is_number());
+  EXPECT_DOUBLE_EQ(j["validate_b_rms_mt"].get<double>(), j["train_b_rms_mt"].get<double>());
+  EXPECT_TRUE(j["validate_grad_rms_t_per_m"].is_null());
+  EXPECT_TRUE(j["validate_grad_max_t_per_m"].is_null());
 }
 
 INSTANTIATE_TEST_SUITE_P(

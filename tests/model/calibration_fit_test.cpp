@@ -86,6 +86,9 @@ TEST(CalibrationRegionTest, HullIntersectionAndContainment) {
   EXPECT_THROW(ConvexPolygon::hull({Vec2(0, 0), Vec2(1, 1), Vec2(2, 2)}), std::invalid_argument);
   EXPECT_THROW(ConvexPolygon({Vec2(0, 0), Vec2(0, 1), Vec2(1, 0)}), std::invalid_argument);  // clockwise
   EXPECT_THROW(square.intersection(ConvexPolygon::hull({Vec2(9, 9), Vec2(10, 9), Vec2(9, 10)})), std::invalid_argument);
+  EXPECT_EQ(square.nearestPoint(Vec2(1.5, 2.5)), Vec2(1.5, 2.5));  // inside: itself
+  EXPECT_LT((square.nearestPoint(Vec2(6.0, 2.5)) - Vec2(4.0, 2.5)).norm(), 1e-15);  // onto an edge
+  EXPECT_LT((square.nearestPoint(Vec2(5.0, -3.0)) - Vec2(4.0, 0.0)).norm(), 1e-15);  // onto a corner
 }
 
 /// Readings of the analytic paper map on the paper's 5 mm grid within 45 mm of the centre.
@@ -205,20 +208,31 @@ TEST_F(CalibrationFitTest, TheFittedFieldIsNearlyCurlFree) {
   }
 }
 
-TEST_F(CalibrationFitTest, ValidOnTheMeasuredDiscOnlyAndBoundedBeyond) {
+TEST_F(CalibrationFitTest, ValidOnTheMeasuredDiscOnlyAndTheNearestValidJetBeyond) {
   EXPECT_TRUE(fitted_->contains(Vec2(0.0, 0.0)));
   EXPECT_TRUE(fitted_->contains(Vec2(0.035, 0.0)));  // the dish rim
   EXPECT_TRUE(fitted_->contains(Vec2(0.045, 0.0)));  // a measured point on the hull
   EXPECT_FALSE(fitted_->contains(Vec2(0.046, 0.0)));
   EXPECT_FALSE(fitted_->contains(Vec2(0.040, 0.040)));  // a corner of the spline rectangle
-  // Far outside: the jet of the nearest point of the spline rectangle, finite.
+  // Beyond the region evaluate() gives the jet of the region's nearest point — also in the
+  // rectangle's corners, 64 mm out next to the cores, where no sample constrains the spline.
   const Vec2 corner = fitted_->grid().upperCorner();
-  FieldJet far, at_corner;
-  fitted_->evaluate(Vec2(1.0, 2.0), 3, far);
+  const Vec2 edge = fitted_->region().nearestPoint(corner);
+  ASSERT_TRUE(fitted_->contains(edge));
+  FieldJet at_corner, at_edge, far, tru;
   fitted_->evaluate(corner, 3, at_corner);
+  fitted_->evaluate(edge, 3, at_edge);
+  EXPECT_EQ(at_corner.b, at_edge.b);
+  EXPECT_EQ(at_corner.d1[1], at_edge.d1[1]);
+  EXPECT_EQ(at_corner.d3[2], at_edge.d3[2]);
+  truth_->evaluate(edge, 0, tru);
+  EXPECT_LT((at_corner.b - tru.b).norm(), 0.1 * tru.b.norm());
+  const Vec2 away(1.0, 2.0);
+  fitted_->evaluate(away, 3, far);
+  fitted_->evaluate(fitted_->region().nearestPoint(away), 3, at_edge);
   EXPECT_TRUE(far.b.allFinite() && far.d3[2].allFinite());
-  EXPECT_EQ(far.b, at_corner.b);
-  EXPECT_EQ(far.d3[1], at_corner.d3[1]);
+  EXPECT_EQ(far.b, at_edge.b);
+  EXPECT_EQ(far.d2[1], at_edge.d2[1]);
 }
 
 TEST_F(CalibrationFitTest, EvaluationDoesNotAllocate) {

@@ -4,9 +4,9 @@
 // convex region (the measured points' hull).
 //
 // Outside the region contains() is false and the controllers stop (design §5). evaluate() still
-// answers there, boundedly: inside the spline rectangle with the spline itself (which the fit's
-// smoothness penalty continues smoothly past the data), beyond the rectangle with the jet at the
-// nearest point of the rectangle — the polynomial pieces are never extended, so nothing blows up.
+// answers there, boundedly, with the jet at the nearest point of the region: the spline is never
+// used where no sample pins it down — in the rectangle's corners beyond the measured disc it
+// is the smoothness penalty's guess, several times the true field next to the cores.
 
 #include <vector>
 

@@ -21,6 +21,8 @@ class ConvexPolygon {
 
   /// Inside or on the boundary (up to kBoundaryToleranceM). Does not allocate.
   bool contains(const Vec2& p) const;
+  /// p itself when contains(p), else the nearest point of the boundary. Does not allocate.
+  Vec2 nearestPoint(const Vec2& p) const;
   double area() const;
   const std::vector<Vec2>& vertices() const { return vertices_; }
 
@@ -30,6 +32,10 @@ class ConvexPolygon {
 
  private:
   std::vector<Vec2> vertices_;
+  /// Per edge i (vertex i to i + 1): the inward unit normal and its offset, so that the signed
+  /// distance of p inside the edge is normals_[i]·p − offsets_[i] without a square root.
+  std::vector<Vec2> normals_;
+  std::vector<double> offsets_;
 };
 
 }  // namespace ferro
