@@ -6,6 +6,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <pthread.h>
+#include <signal.h>
+
 namespace ferro::hardware {
 
 VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings)
@@ -48,6 +51,12 @@ double VideoCamera::stamp(std::int64_t index) {
 }
 
 void VideoCamera::readFrames() {
+  // Stop signals are for the loop's thread: one delivered here could cut a capture read short
+  // (EINTR), which would end the camera instead of stopping the loop.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&stop_signals, signal);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   for (std::int64_t index = 0;; ++index) {
     {
       // A recording waits for its frame to be taken: every frame in turn, none lost.

@@ -136,19 +136,30 @@ TEST_F(RigCliTest, RunsEndToEndAndWritesTheSameFilesAsTheSimulation) {
   ASSERT_FALSE(emulator.path().empty());
   const auto r = rig(emulator.path(), "rig");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "ran all 50 cycles")) << r.output;
 
   const auto sim_log = lines(dir_ / "sim" / "log.csv");
   const auto rig_log = lines(dir_ / "rig" / "log.csv");
   EXPECT_EQ(rig_log.front(), sim_log.front());
-  EXPECT_EQ(rig_log.size(), sim_log.size());
   EXPECT_EQ(lines(dir_ / "rig" / "tracks.csv").size(), rig_log.size());
   const nlohmann::json sim = readJson(dir_ / "sim" / "summary.json");
   const nlohmann::json rig = readJson(dir_ / "rig" / "summary.json");
   for (const auto& item : sim.items()) EXPECT_TRUE(rig.contains(item.key())) << item.key();
   EXPECT_EQ(rig.size(), sim.size());
   EXPECT_EQ(rig["stop"], "completed");
-  EXPECT_EQ(rig["cycles"], 50);
+  // On a machine too busy to decode the video at 50 fps the loop overruns, and the deadlines
+  // that passed meanwhile are skipped, not run back to back: every cycle run is logged, and
+  // the run and skipped cycles make up the schedule.
+  const int ran = rig["cycles"].get<int>();
+  const int skipped = rig["skipped_cycles"].get<int>();
+  EXPECT_EQ(ran + skipped, 50);
+  EXPECT_EQ(rig_log.size(), static_cast<std::size_t>(ran) + 1);
+  if (skipped == 0) {
+    EXPECT_EQ(rig_log.size(), sim_log.size());
+    EXPECT_TRUE(contains(r.output, "ran all 50 cycles")) << r.output;
+  } else {
+    EXPECT_TRUE(contains(r.output, "deadline")) << r.output;
+  }
+  EXPECT_EQ(rig["link"]["commands"], ran + 2);  // the greeting and the closing zero
   EXPECT_EQ(rig["link"]["missing_replies"], 0);
   EXPECT_EQ(rig["tracker_lost_cycles"], 0);
   // The video shows the simulated run; tracked, it has the simulation's errors.
@@ -158,7 +169,7 @@ TEST_F(RigCliTest, RunsEndToEndAndWritesTheSameFilesAsTheSimulation) {
   EXPECT_EQ(emulator.exitCode(), 0) << stopped;
   EXPECT_TRUE(contains(stopped, "coils at zero")) << stopped;
   const auto commands = lines(dir_ / "commands.csv");
-  ASSERT_GE(commands.size(), 53u);  // header, greeting, 50 cycles, the closing zero
+  ASSERT_EQ(commands.size(), static_cast<std::size_t>(ran) + 3);  // header, greeting, cycles, the closing zero
   EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
 }
 
@@ -185,24 +196,28 @@ TEST_F(RigCliTest, ADeadLinkExitsOneWithZeroCurrentsLoggedLast) {
 TEST_F(RigCliTest, InjectedFaultsStopTheRigWithinTwoCycles) {
   prepare("faults", 1.0);
   struct Case {
+    const char* name;
     std::vector<std::string> emulator;
     const char* stop;
   };
   // Commands 1..11 (the greeting and cycles 0..9) are answered faithfully.
-  for (const Case& c : {Case{{"--faults-after", "11", "--corrupt", "1"}, "link_dead"},
-                        Case{{"--faults-after", "11", "--delay-ms", "120"}, "link_dead"},
-                        Case{{"--overcurrent-after", "11"}, "driver_fault"}}) {
+  for (const Case& c : {Case{"drop", {"--faults-after", "11", "--drop", "1"}, "link_dead"},
+                        Case{"corrupt", {"--faults-after", "11", "--corrupt", "1"}, "link_dead"},
+                        Case{"delay", {"--faults-after", "11", "--delay-ms", "120"}, "link_dead"},
+                        Case{"overcurrent", {"--overcurrent-after", "11"}, "driver_fault"}}) {
     Emulator emulator(c.emulator);
-    const auto r = rig(emulator.path(), c.stop);
-    EXPECT_EQ(r.exit_code, 1) << r.output;
-    const auto log = lines(dir_ / c.stop / "log.csv");
-    ASSERT_GE(log.size(), 2u);
+    const auto r = rig(emulator.path(), c.name);
+    EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "coils commanded to zero")) << c.name << ": " << r.output;
+    const auto log = lines(dir_ / c.name / "log.csv");
+    ASSERT_GE(log.size(), 2u) << c.name;
     const LogRow last = lastRow(log);
-    EXPECT_EQ(last["stop"], c.stop) << c.emulator[0];
-    EXPECT_TRUE(last.currentsAreZero()) << log.back();
-    const int stop_cycle = static_cast<int>(log.size()) - 2;
-    EXPECT_GE(stop_cycle, 10) << r.output;
-    EXPECT_LE(stop_cycle, 11) << r.output;
+    EXPECT_EQ(last["stop"], c.stop) << c.name;
+    EXPECT_TRUE(last.currentsAreZero()) << c.name << ": " << log.back();
+    // Rows 0..9 had their replies; the fault shows at row 10 and stops the loop by row 11.
+    const int stop_row = static_cast<int>(log.size()) - 2;
+    EXPECT_GE(stop_row, 10) << c.name << ": " << r.output;
+    EXPECT_LE(stop_row, 11) << c.name << ": " << r.output;
     emulator.stop();
   }
 }

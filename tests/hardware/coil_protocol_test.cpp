@@ -62,6 +62,24 @@ TEST(CoilProtocolTest, CrcHasTheStandardCheckValue) {
   EXPECT_EQ(crc16(reinterpret_cast<const std::uint8_t*>(text), std::strlen(text)), 0x29B1);
 }
 
+// The example frames of docs/protocol.md, byte for byte.
+TEST(CoilProtocolTest, FramesHaveTheDocumentedBytes) {
+  Command command;
+  command.seq = 1;
+  command.current_ma = {1000, -500, 0, 2500, -2500};
+  command.enable = true;
+  EXPECT_EQ(bytesOf(command), (std::vector<std::uint8_t>{0xA5, 0x5A, 0x01, 0x00, 0x43, 0x0B, 0xE8, 0x03, 0x0C, 0xFE,
+                                                         0x00, 0x00, 0xC4, 0x09, 0x3C, 0xF6, 0x01, 0xFE, 0x29}));
+  Reply reply;
+  reply.seq = 1;
+  reply.ack_seq = 1;
+  reply.measured_ma = {998, -501, 0, 2497, -2503};
+  EXPECT_EQ(bytesOf(reply), (std::vector<std::uint8_t>{0xA5, 0x5A, 0x01, 0x00, 0x52, 0x0E, 0x01, 0x00, 0xE6, 0x03, 0x0B,
+                                                       0xFE, 0x00, 0x00, 0xC1, 0x09, 0x39, 0xF6, 0x00, 0x00, 0x01, 0xFB}));
+  EXPECT_EQ(kCommandFrameSize, 19u);
+  EXPECT_EQ(kReplyFrameSize, 22u);
+}
+
 TEST(CoilProtocolTest, CommandAndReplySurviveARoundTrip) {
   Parser parser;
   Command command;

@@ -168,6 +168,7 @@ class RigLoopTest : public ::testing::Test {
 TEST_F(RigLoopTest, RunsEveryCycleOnScheduleAndZeroesTheCoilsAtTheEnd) {
   const RigLoopResult r = run(10);
   EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_EQ(r.message, "ran all 10 cycles");
   EXPECT_FALSE(r.faulted());
   ASSERT_EQ(rows_.rows.size(), 10u);
   for (long k = 0; k < 10; ++k) {
@@ -252,6 +253,7 @@ TEST_F(RigLoopTest, AnOverrunIsCountedAndPassedDeadlinesAreSkippedNotCaughtUp) {
   };
   const RigLoopResult r = run(10);
   EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_EQ(r.message, "ran 9 of 10 cycles; 1 deadline passed during overruns");
   EXPECT_EQ(r.overruns, 1);
   EXPECT_EQ(r.skipped_cycles, 1);
   std::vector<long> cycles;
