@@ -1,6 +1,8 @@
 // Scenario files: the shipped paper scenarios load, and bad ones are rejected naming file and key.
 
+#include <cctype>
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -59,6 +61,8 @@ struct BadScenario {
   std::string from, to, key, expected;
 };
 
+void PrintTo(const BadScenario& bad, std::ostream* os) { *os << bad.key << ": " << bad.expected; }
+
 class BadScenarioTest : public ::testing::TestWithParam<BadScenario> {};
 
 TEST_P(BadScenarioTest, IsRejectedNamingFileAndKey) {
@@ -92,7 +96,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
         BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]", "expected a number in [1, 5]"},
         BadScenario{"latency_cycles: 1", "latency_cycles: 1.5", "plant.latency_cycles", "whole number"},
-        BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key"}));
+        BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key"}),
+    // Names from the key and the index: gtest would otherwise print the struct's bytes.
+    [](const ::testing::TestParamInfo<BadScenario>& info) {
+      std::string name = info.param.key + "_" + std::to_string(info.index);
+      for (char& c : name) {
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      }
+      return name;
+    });
 
 TEST(ScenarioTest, RadialDeformationNeedsACircle) {
   const std::string text = replace(replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
