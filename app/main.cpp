@@ -92,6 +92,7 @@ int runRig(RigArgs& args) {
   options.stop = &stop;
   const ferro::app::RigOutcome outcome = ferro::app::runRig(scenario, options);
   std::printf("%s\n", ferro::app::describeSummary(outcome.summary).c_str());
+  std::printf("%s\n", ferro::app::describeRigLoop(outcome.summary).c_str());
   std::printf("%s; wrote %s/log.csv and %s/summary.json\n", outcome.result.message.c_str(), options.out_dir.c_str(),
               options.out_dir.c_str());
   if (outcome.exitCode() == 0) return 0;

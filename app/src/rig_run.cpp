@@ -1,6 +1,7 @@
 #include "ferro/app/rig_run.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "ferro/app/controllers.hpp"
@@ -11,6 +12,36 @@
 #include "ferro/hardware/video_camera.hpp"
 
 namespace ferro::app {
+
+namespace {
+
+std::string milliseconds(const nlohmann::json& value) {
+  if (!value.is_number()) return "n/a";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f", value.get<double>());
+  return text;
+}
+
+}  // namespace
+
+std::string describeRigLoop(const nlohmann::json& s) {
+  const nlohmann::json& stages = s["stage_ms"];
+  const nlohmann::json& link = s["link"];
+  std::string text = "loop: " + std::to_string(s["cycles"].get<int>()) + " cycles, " +
+                     std::to_string(s["skipped_cycles"].get<int>()) + " deadlines skipped, " +
+                     std::to_string(s["deadline_misses"].get<int>()) + " overruns; cycle p50 " +
+                     milliseconds(s["cycle_ms"]["p50"]) + " / p99 " + milliseconds(s["cycle_ms"]["p99"]) + " ms; p99";
+  for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
+    text += std::string(" ") + stage + " " + milliseconds(stages[stage]["p99"]);
+  }
+  text += " ms; " + std::to_string(s["dropped_frames"].get<std::int64_t>()) + " frames dropped; link " +
+          std::to_string(link["commands"].get<std::int64_t>()) + " commands, " +
+          std::to_string(link["replies"].get<std::int64_t>()) + " replies, " +
+          std::to_string(link["missing_replies"].get<std::int64_t>()) + " missing, " +
+          std::to_string(link["late_replies"].get<std::int64_t>()) + " late, " +
+          std::to_string(link["corrupt_replies"].get<std::int64_t>()) + " corrupt";
+  return text;
+}
 
 int RigOutcome::exitCode() const {
   const bool camera_failed = result.reason == hardware::StopReason::kCameraEnded && live_camera;

@@ -252,8 +252,9 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       observer.onCycle(report);
       ++done;
       if (reason != StopReason::kNone) break;
-      // Run the latest deadline already passed at once; the ones before it are lost.
-      const long next = std::max(k + 1, static_cast<long>(std::floor(clock.now() / period_s)));
+      // Run the latest deadline already passed at once; the ones before it are lost. Deadlines
+      // beyond the schedule's end are not the run's to lose.
+      const long next = std::min(cycles, std::max(k + 1, static_cast<long>(std::floor(clock.now() / period_s))));
       result.skipped_cycles += static_cast<int>(next - (k + 1));
       k = next;
     }

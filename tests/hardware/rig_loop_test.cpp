@@ -262,6 +262,17 @@ TEST_F(RigLoopTest, AnOverrunIsCountedAndPassedDeadlinesAreSkippedNotCaughtUp) {
   EXPECT_TRUE(rows_.rows[2].overrun);
 }
 
+TEST_F(RigLoopTest, AnOverrunInTheLastCyclesSkipsOnlyDeadlinesOfTheSchedule) {
+  controller_.script = [this](int k, mpc::Command&) {
+    if (k == 8) clock_.advance(0.07);  // cycle 8 ends at 0.23 s, past the end of the schedule
+  };
+  const RigLoopResult r = run(10);
+  EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_EQ(r.cycles, 9);
+  EXPECT_EQ(r.skipped_cycles, 1);
+  EXPECT_EQ(r.cycles + r.skipped_cycles, 10);
+}
+
 TEST_F(RigLoopTest, ASignalStopsTheLoopBeforeTheNextSendAndWhileWaiting) {
   {
     const StopSignal stop;

@@ -42,6 +42,10 @@ struct RigOutcome {
   int exitCode() const;
 };
 
+/// The loop's account of a run, from its summary.json: cycles run and skipped, overruns,
+/// the cycle time and each stage's p99, dropped frames, and the link's counts.
+std::string describeRigLoop(const nlohmann::json& summary);
+
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a
 /// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
 /// std::runtime_error (a DSP that does not answer) before writing anything.
