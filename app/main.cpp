@@ -1,13 +1,18 @@
 // ferro: the command-line program (design §8). Bad files and arguments exit 2 with one message
 // naming the file, key and what was expected; runtime faults exit 1.
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "ferro/app/bench_run.hpp"
 #include "ferro/app/calibrate.hpp"
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/dsp_emulator_command.hpp"
@@ -15,6 +20,7 @@
 #include "ferro/app/rig_run.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
+#include "ferro/app/study.hpp"
 #include "ferro/app/summary_text.hpp"
 #include "ferro/app/track_video.hpp"
 #include "ferro/hardware/stop_signal.hpp"
@@ -99,6 +105,67 @@ int runRig(RigArgs& args) {
   std::cerr << "ferro rig: stopped (" << ferro::hardware::toString(outcome.result.reason)
             << "): " << outcome.result.message << "; coils commanded to zero\n";
   return outcome.exitCode();
+}
+
+struct BenchArgs {
+  std::vector<std::string> scenarios;
+  std::string json;
+  std::string settings;
+  bool check = false;
+  bool no_camera = false;
+  ferro::app::BenchOptions options;
+};
+
+int runBenchCommand(BenchArgs& args) {
+  ferro::app::BenchOptions& options = args.options;
+  options.scenario_files = args.scenarios.empty() ? ferro::app::paperScenarioFiles("scenarios") : args.scenarios;
+  if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
+  options.camera = !args.no_camera;
+  options.progress = &std::cerr;
+  const ferro::hardware::StopSignal stop;
+  options.stop = &stop;
+  const nlohmann::json bench = ferro::app::runBench(options);
+  std::printf("%s", ferro::app::benchTable(bench).c_str());
+  if (!args.json.empty()) {
+    std::ofstream out(args.json);
+    out << bench.dump(2) << "\n";
+    if (!out) throw std::runtime_error(args.json + ": cannot write the bench's JSON");
+    std::printf("wrote %s\n", args.json.c_str());
+  }
+  if (stop.requested()) return kExitRuntimeFault;
+  return args.check && !bench["check"]["passed"].get<bool>() ? kExitRuntimeFault : 0;
+}
+
+struct StudyArgs {
+  std::vector<std::string> scenarios;
+  std::string controllers = "nmpc,pid";
+  bool no_camera = false;
+  bool no_plots = false;
+  ferro::app::StudyOptions options;
+};
+
+int runStudyCommand(StudyArgs& args, int argc, char** argv) {
+  ferro::app::StudyOptions& options = args.options;
+  options.scenario_files = args.scenarios.empty() ? ferro::app::studyScenarioFiles("scenarios") : args.scenarios;
+  options.controllers.clear();
+  std::stringstream names(args.controllers);
+  for (std::string name; std::getline(names, name, ',');) options.controllers.push_back(name);
+  options.camera = !args.no_camera;
+  if (args.no_plots) options.plot_script.clear();
+  options.ferro_binary = std::filesystem::read_symlink("/proc/self/exe").string();
+  for (int i = 0; i < argc; ++i) options.command_line += (i == 0 ? "ferro" : std::string(" ") + argv[i]);
+  options.progress = &std::cout;
+  const ferro::hardware::StopSignal stop;
+  options.stop = &stop;
+  const ferro::app::StudyResult result = ferro::app::runStudy(options);
+  std::printf("wrote %s/report.md, %s/results.csv and %s/plots/\n", options.out_dir.c_str(), options.out_dir.c_str(),
+              options.out_dir.c_str());
+  if (!result.plot_problem.empty()) std::cerr << "ferro study: " << result.plot_problem << "\n";
+  if (result.failed() > 0) {
+    std::cerr << "ferro study: " << result.failed() << " of " << result.runs.size()
+              << " runs failed or did not run (see report.md)\n";
+  }
+  return stop.requested() || result.failed() > 0 || !result.plot_problem.empty() ? kExitRuntimeFault : 0;
 }
 
 }  // namespace
@@ -210,6 +277,44 @@ int main(int argc, char** argv) {
   emulator->add_option("--seed", dsp.settings.faults.seed, "Seed of the injected faults")->capture_default_str();
   emulator->add_option("--log", dsp.command_log, "Write every command applied to this CSV file");
 
+  BenchArgs bench_args;
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Closed-loop timing over the paper scenarios (both controllers, camera in the loop): solve and cycle "
+               "percentiles, iterations, deadline misses, fallbacks");
+  bench->add_flag("--check", bench_args.check,
+                  "Exit 1 when a cycle missed its deadline, a run stopped early or the NMPC's p99 solve exceeds half the cycle");
+  bench->add_option("--json", bench_args.json, "Write the results as JSON");
+  bench->add_option("--scenarios", bench_args.scenarios, "Scenario files (default scenarios/paper-*.yaml)");
+  bench->add_option("--controllers", bench_args.options.controllers, "Controllers")
+      ->check(CLI::IsMember(ferro::app::controllerNames()))->delimiter(',')->capture_default_str();
+  bench->add_option("--max-duration-s", bench_args.options.max_duration_s,
+                    "Cut every run to at most this long (0: the scenarios' durations); the JSON records it")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  bench->add_option("--out", bench_args.options.out_dir, "Directory of the runs' logs")->capture_default_str();
+  bench->add_option("--settings", bench_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
+  bench->add_flag("--no-camera", bench_args.no_camera, "Skip the images (time the controllers without the tracker)");
+
+  StudyArgs study_args;
+  study_args.options.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  study_args.options.plot_script = FERRO_PLOT_SCRIPT;
+  CLI::App* study = app.add_subcommand(
+      "study", "NMPC vs PID over scenarios and seeds, in parallel: DIR/report.md, DIR/results.csv, DIR/plots/*.png");
+  study->add_option("scenarios", study_args.scenarios,
+                    "Scenario files (default scenarios/{paper,fast,hard,transport}-*.yaml)");
+  study->add_option("--controllers", study_args.controllers, "Comma-separated controllers")->capture_default_str();
+  study->add_option("--seeds", study_args.options.seeds, "Seeds per scenario and controller (plant.seed and the next ones)")
+      ->capture_default_str();
+  study->add_option("--out", study_args.options.out_dir, "Output directory")->capture_default_str();
+  study->add_option("--jobs", study_args.options.jobs, "Runs at a time (default: the number of cores)")
+      ->capture_default_str();
+  study->add_option("--settings", study_args.options.settings_file, "Controller settings file passed to every run");
+  study->add_flag("--no-camera", study_args.no_camera, "Every run without the images (ferro sim --no-camera)");
+  study->add_option("--plot-script", study_args.options.plot_script, "The matplotlib script that draws DIR/plots")
+      ->capture_default_str();
+  study->add_option("--python", study_args.options.python, "The Python (with matplotlib) that runs the plot script")
+      ->capture_default_str();
+  study->add_flag("--no-plots", study_args.no_plots, "Skip the plots");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -223,6 +328,8 @@ int main(int argc, char** argv) {
 
   try {
     if (sim->parsed()) return runSim(sim_args);
+    if (bench->parsed()) return runBenchCommand(bench_args);
+    if (study->parsed()) return runStudyCommand(study_args, argc, argv);
     if (track->parsed()) return runTrack(track_options);
     if (calibrate->parsed()) return (ferro::app::calibrate(cal, std::cout), 0);
     if (measure->parsed()) return (ferro::app::measureField(mf, std::cout), 0);

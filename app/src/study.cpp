@@ -1,0 +1,361 @@
+#include "ferro/app/study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <unistd.h>
+
+#include "ferro/app/controllers.hpp"
+#include "ferro/app/study_jobs.hpp"
+#include "ferro/app/study_report.hpp"
+
+namespace ferro::app {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// The default scenario groups of a study, in the order they are run and reported.
+const char* const kStudyGroups[] = {"paper-", "fast-", "hard-", "transport-"};
+
+double loadAverage1m() {
+  std::ifstream in("/proc/loadavg");
+  double load = std::numeric_limits<double>::quiet_NaN();
+  in >> load;
+  return load;
+}
+
+std::string utcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+/// The last non-empty line of a run's output: its error message when it failed.
+std::string lastLine(const std::string& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  }
+  return last;
+}
+
+void checkOptions(const StudyOptions& options) {
+  if (options.scenario_files.empty()) throw std::invalid_argument("ferro study: no scenarios to run");
+  if (options.controllers.empty()) throw std::invalid_argument("ferro study: --controllers names none");
+  const std::vector<std::string>& known = controllerNames();
+  for (const std::string& c : options.controllers) {
+    if (std::find(known.begin(), known.end(), c) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("ferro study: --controllers: unknown controller '" + c + "' (expected " + list + ")");
+    }
+    if (std::count(options.controllers.begin(), options.controllers.end(), c) > 1) {
+      throw std::invalid_argument("ferro study: --controllers names '" + c + "' twice");
+    }
+  }
+  if (options.seeds < 1) throw std::invalid_argument("ferro study: --seeds must be at least 1");
+  if (options.jobs < 1) throw std::invalid_argument("ferro study: --jobs must be at least 1");
+  if (options.ferro_binary.empty()) throw std::invalid_argument("ferro study: no ferro program to run");
+  if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
+    throw std::invalid_argument(options.settings_file + ": no such settings file");
+  }
+  if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script)) {
+    throw std::invalid_argument(options.plot_script + ": no such plot script");
+  }
+}
+
+Job simJob(const StudyOptions& options, const std::string& scenario_file, const StudyRun& run) {
+  const fs::path dir = fs::path(options.out_dir) / run.dir;
+  Job job;
+  job.argv = {options.ferro_binary, "sim", scenario_file, "--controller", run.controller, "--seed",
+              std::to_string(run.seed), "--out", dir.string()};
+  if (!options.settings_file.empty()) {
+    job.argv.push_back("--settings");
+    job.argv.push_back(options.settings_file);
+  }
+  if (!options.camera) job.argv.push_back("--no-camera");
+  job.output_file = (dir / "output.txt").string();
+  return job;
+}
+
+/// What a finished `ferro sim` left: exit 0 and a summary (completed); exit 1 and a summary
+/// (stopped by an interlock); anything else failed.
+void collect(const StudyOptions& options, const JobOutcome& outcome, const std::string& output_file, StudyRun& run) {
+  run.wall_s = outcome.wall_s;
+  const fs::path summary_file = fs::path(options.out_dir) / run.dir / "summary.json";
+  if ((outcome.exit_code == 0 || outcome.exit_code == 1) && fs::is_regular_file(summary_file)) {
+    std::ifstream in(summary_file);
+    run.summary = json::parse(in, nullptr, false);
+    if (!run.summary.is_discarded() && run.summary.is_object()) {
+      const bool completed = outcome.exit_code == 0 && run.summary.value("stop", "") == "completed";
+      run.outcome = completed ? RunOutcome::kCompleted : RunOutcome::kStopped;
+      if (!completed) run.message = run.summary.value("stop", "") + ": " + run.summary.value("stop_message", "");
+      return;
+    }
+  }
+  run.summary = nullptr;
+  run.outcome = RunOutcome::kFailed;
+  const std::string said = lastLine(output_file);
+  run.message = (said.empty() ? "no output" : said) + " (exit code " + std::to_string(outcome.exit_code) + ")";
+}
+
+std::string describeProgress(const StudyResult& result, const StudyRun& run, std::size_t finished, std::size_t total,
+                             int failed) {
+  std::ostringstream line;
+  line << "study [" << finished << "/" << total << "] " << result.scenarios[run.scenario].name << " " << run.controller
+       << " seed " << run.seed << ": " << toString(run.outcome);
+  if (run.outcome == RunOutcome::kFailed || run.outcome == RunOutcome::kStopped) {
+    line << " (" << run.message << ")";
+  } else {
+    const bool transport = result.scenarios[run.scenario].task == TaskKind::kTransport;
+    const json& error = run.summary[transport ? "ball_error_mm" : "droplet_error_mm"]["rms"];
+    line << ", " << (transport ? "ball" : "droplet") << " error rms ";
+    if (error.is_number()) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.3f mm", error.get<double>());
+      line << text;
+    } else {
+      line << "n/a";
+    }
+  }
+  char wall[32];
+  std::snprintf(wall, sizeof wall, "%.1f s", run.wall_s);
+  line << " in " << wall;
+  if (failed > 0) line << "; " << failed << " failed so far";
+  return line.str();
+}
+
+/// Runs the plot script: DIR/plots/*.png. Returns why it did not work, empty when it did.
+std::string plot(const StudyOptions& options) {
+  if (options.plot_script.empty()) return "";
+  Job job;
+  job.argv = {options.python, options.plot_script, options.out_dir};
+  job.output_file = (fs::path(options.out_dir) / "plots.log").string();
+  // execv needs a path: find the interpreter on PATH as a shell would.
+  if (job.argv[0].find('/') == std::string::npos) {
+    std::stringstream path(std::getenv("PATH") != nullptr ? std::getenv("PATH") : "/usr/bin:/bin");
+    std::string entry;
+    while (std::getline(path, entry, ':')) {
+      const fs::path candidate = fs::path(entry) / job.argv[0];
+      if (::access(candidate.c_str(), X_OK) == 0) {
+        job.argv[0] = candidate.string();
+        break;
+      }
+    }
+  }
+  const JobOutcome outcome = runJobs({job}, 1, nullptr).front();
+  if (outcome.exit_code == 0) return "";
+  const std::string said = lastLine(job.output_file);
+  return options.python + " " + options.plot_script + " failed (exit code " + std::to_string(outcome.exit_code) +
+         "): " + (said.empty() ? "no output" : said) + "; see " + job.output_file;
+}
+
+std::vector<std::string> plotFiles(const std::string& out_dir) {
+  std::vector<std::string> files;
+  const fs::path dir = fs::path(out_dir) / "plots";
+  if (!fs::is_directory(dir)) return files;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() == ".png") files.push_back((fs::path("plots") / e.path().filename()).string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string csvField(const json& value) {
+  if (value.is_null()) return "";
+  if (value.is_boolean()) return value.get<bool>() ? "1" : "0";
+  if (value.is_number_integer()) return std::to_string(value.get<long long>());
+  if (value.is_number()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", value.get<double>());
+    return text;
+  }
+  const std::string text = value.is_string() ? value.get<std::string>() : value.dump();
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c == '\n' ? ' ' : c;
+  }
+  return quoted + "\"";
+}
+
+/// A summary value by JSON pointer, null when the run has none.
+json at(const json& summary, const char* pointer) {
+  if (!summary.is_object()) return nullptr;
+  const json::json_pointer p(pointer);
+  return summary.contains(p) ? summary[p] : json(nullptr);
+}
+
+}  // namespace
+
+const char* toString(RunOutcome outcome) {
+  switch (outcome) {
+    case RunOutcome::kCompleted:
+      return "completed";
+    case RunOutcome::kStopped:
+      return "stopped";
+    case RunOutcome::kFailed:
+      return "failed";
+    case RunOutcome::kNotRun:
+      return "not_run";
+  }
+  return "unknown";
+}
+
+int StudyResult::failed() const {
+  return static_cast<int>(std::count_if(runs.begin(), runs.end(), [](const StudyRun& r) {
+    return r.outcome == RunOutcome::kFailed || r.outcome == RunOutcome::kNotRun;
+  }));
+}
+
+std::vector<std::string> studyScenarioFiles(const std::string& dir) {
+  if (!fs::is_directory(dir)) {
+    throw std::invalid_argument(dir + ": no scenario directory (run from the repository root or name scenario files)");
+  }
+  std::vector<std::string> files;
+  for (const char* group : kStudyGroups) {
+    std::vector<std::string> members;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && name.rfind(group, 0) == 0 && entry.path().extension() == ".yaml") {
+        members.push_back(entry.path().string());
+      }
+    }
+    std::sort(members.begin(), members.end());
+    files.insert(files.end(), members.begin(), members.end());
+  }
+  if (files.empty()) throw std::invalid_argument(dir + ": holds no paper-, fast-, hard- or transport-*.yaml scenario");
+  return files;
+}
+
+StudyResult runStudy(const StudyOptions& options) {
+  checkOptions(options);
+  StudyResult result;
+  // Every file is read before anything runs: a typo fails at once, not after minutes.
+  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file));
+  for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (result.scenarios[i].name == result.scenarios[j].name) {
+        throw std::invalid_argument(options.scenario_files[i] + ": scenario name '" + result.scenarios[i].name +
+                                    "' is also the name of " + options.scenario_files[j]);
+      }
+    }
+  }
+
+  const auto started = std::chrono::steady_clock::now();
+  StudyEnvironment environment;
+  environment.cores = std::thread::hardware_concurrency();
+  environment.load_start = loadAverage1m();
+  environment.date = utcNow();
+
+  fs::create_directories(options.out_dir);
+  std::vector<Job> jobs;
+  for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
+    for (const std::string& controller : options.controllers) {
+      for (int k = 0; k < options.seeds; ++k) {
+        StudyRun run;
+        run.scenario = s;
+        run.controller = controller;
+        run.seed = result.scenarios[s].plant.seed + static_cast<std::uint64_t>(k);
+        run.dir = (fs::path("runs") / result.scenarios[s].name / (controller + "-seed" + std::to_string(run.seed))).string();
+        const fs::path dir = fs::path(options.out_dir) / run.dir;
+        // A run's directory holds only this run: an old summary must not pass for a new one.
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+        jobs.push_back(simJob(options, options.scenario_files[s], run));
+        result.runs.push_back(run);
+      }
+    }
+  }
+
+  std::size_t finished = 0;
+  int failed = 0;
+  runJobs(
+      jobs, options.jobs,
+      [&](std::size_t index, const JobOutcome& outcome) {
+        StudyRun& run = result.runs[index];
+        collect(options, outcome, jobs[index].output_file, run);
+        ++finished;
+        failed += run.outcome == RunOutcome::kFailed ? 1 : 0;
+        if (options.progress != nullptr) {
+          *options.progress << describeProgress(result, run, finished, jobs.size(), failed) << std::endl;
+        }
+      },
+      options.stop);
+
+  writeResultsCsv((fs::path(options.out_dir) / "results.csv").string(), result, options);
+  result.plot_problem = plot(options);
+  environment.plots = plotFiles(options.out_dir);
+  environment.load_end = loadAverage1m();
+  environment.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  const fs::path report = fs::path(options.out_dir) / "report.md";
+  std::ofstream out(report);
+  out << studyReport(result, options, environment);
+  if (!out) throw std::runtime_error(report.string() + ": cannot write the report");
+  return result;
+}
+
+void writeResultsCsv(const std::string& path, const StudyResult& result, const StudyOptions& options) {
+  // Columns: what identifies the run, how it ended, then summary.json's metrics (flattened,
+  // units in the names), then what the plots need.
+  static const std::pair<const char*, const char*> kMetrics[] = {
+      {"duration_s", "/duration_s"},
+      {"cycles", "/cycles"},
+      {"droplet_rms_mm", "/droplet_error_mm/rms"},
+      {"droplet_p95_mm", "/droplet_error_mm/p95"},
+      {"droplet_max_mm", "/droplet_error_mm/max"},
+      {"angle_rms_deg", "/angle_error_deg/rms"},
+      {"angle_max_deg", "/angle_error_deg/max"},
+      {"ball_rms_mm", "/ball_error_mm/rms"},
+      {"ball_p95_mm", "/ball_error_mm/p95"},
+      {"ball_max_mm", "/ball_error_mm/max"},
+      {"ball_progress", "/ball_progress"},
+      {"completed", "/completed"},
+      {"time_to_complete_s", "/time_to_complete_s"},
+      {"ball_speed_mm_s", "/ball_speed_mm_s"},
+      {"max_abs_current_a", "/max_abs_current_a"},
+      {"mean_power_w", "/mean_power_w"},
+      {"max_power_w", "/max_power_w"},
+      {"solve_p50_ms", "/solve_ms/p50"},
+      {"solve_p99_ms", "/solve_ms/p99"},
+      {"solve_max_ms", "/solve_ms/max"},
+      {"cycle_p99_ms", "/cycle_ms/p99"},
+      {"deadline_misses", "/deadline_misses"},
+      {"fallbacks", "/fallbacks"},
+      {"tracker_lost_cycles", "/tracker_lost_cycles"},
+  };
+  std::ofstream out(path);
+  out << "scenario,controller,seed,outcome,message";
+  for (const auto& [name, pointer] : kMetrics) out << "," << name;
+  out << ",task,current_limit_a,camera,wall_s,run_dir\n";
+  for (const StudyRun& run : result.runs) {
+    const Scenario& scenario = result.scenarios[run.scenario];
+    out << csvField(scenario.name) << "," << run.controller << "," << run.seed << "," << toString(run.outcome) << ","
+        << csvField(run.message);
+    for (const auto& [name, pointer] : kMetrics) out << "," << csvField(at(run.summary, pointer));
+    out << "," << (scenario.task == TaskKind::kTransport ? "transport" : "track") << ","
+        << csvField(scenario.rig.coils.max_current_a) << "," << (options.camera ? 1 : 0) << ","
+        << csvField(run.wall_s) << "," << csvField(run.dir) << "\n";
+  }
+  if (!out) throw std::runtime_error(path + ": cannot write the results");
+}
+
+}  // namespace ferro::app

@@ -1,0 +1,302 @@
+#include "ferro/app/study_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace ferro::app {
+namespace {
+
+using nlohmann::json;
+
+/// The paper's figures (section IV). Fig. 6 and Fig. 8 plot the error per axis; the text
+/// gives the bound those errors generally stayed within.
+constexpr double kPaperCircleNoDeformationMm = 0.6;
+constexpr double kPaperCircleDeformedMm = 0.9;
+constexpr double kPaperBallLineMm = 0.6;
+constexpr double kPaperBallCircleMm = 1.0;
+
+std::string fixed(double value, int digits) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+/// "mean ± sd", the mean alone for one value, "n/a" for none.
+std::string show(const Spread& s, int digits) {
+  if (s.count == 0) return "n/a";
+  if (s.count == 1) return fixed(s.mean, digits);
+  return fixed(s.mean, digits) + " ± " + fixed(s.stddev, digits);
+}
+
+bool isTransport(const Scenario& s) { return s.task == TaskKind::kTransport; }
+
+/// The runs of one scenario and controller that left a summary.
+struct Group {
+  std::size_t scenario = 0;
+  std::string controller;
+  int total = 0;
+  int stopped = 0;
+  int failed = 0;
+  std::vector<const json*> summaries;
+
+  Spread metric(const char* pointer) const {
+    std::vector<double> values;
+    const json::json_pointer p(pointer);
+    for (const json* s : summaries) {
+      if (s->contains(p) && (*s)[p].is_number()) values.push_back((*s)[p].get<double>());
+    }
+    return spreadOf(values);
+  }
+  int sum(const char* key) const {
+    int total_count = 0;
+    for (const json* s : summaries) total_count += s->value(key, 0);
+    return total_count;
+  }
+  int completedCount() const {
+    int n = 0;
+    for (const json* s : summaries) n += (*s)["completed"].is_boolean() && (*s)["completed"].get<bool>() ? 1 : 0;
+    return n;
+  }
+  std::string runs() const {
+    std::string text = std::to_string(summaries.size()) + "/" + std::to_string(total);
+    if (stopped > 0) text += " (" + std::to_string(stopped) + " stopped)";
+    return text;
+  }
+};
+
+std::vector<Group> groups(const StudyResult& result, const StudyOptions& options) {
+  std::vector<Group> out;
+  for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
+    for (const std::string& controller : options.controllers) {
+      Group g;
+      g.scenario = s;
+      g.controller = controller;
+      for (const StudyRun& run : result.runs) {
+        if (run.scenario != s || run.controller != controller) continue;
+        ++g.total;
+        if (run.summary.is_object()) g.summaries.push_back(&run.summary);
+        g.stopped += run.outcome == RunOutcome::kStopped ? 1 : 0;
+        g.failed += run.outcome == RunOutcome::kFailed || run.outcome == RunOutcome::kNotRun ? 1 : 0;
+      }
+      out.push_back(std::move(g));
+    }
+  }
+  return out;
+}
+
+std::string paperCell(const Scenario& scenario) {
+  const std::optional<PaperFigure> figure = paperFigure(scenario);
+  return figure ? "≤ " + fixed(figure->error_mm, 1) : "—";
+}
+
+void trackTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
+  md << "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | paper [mm] | angle error rms "
+        "[deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Group& g : all) {
+    const Scenario& s = result.scenarios[g.scenario];
+    if (isTransport(s)) continue;
+    md << "| " << s.name << " | " << g.controller << " | " << g.runs() << " | " << show(g.metric("/droplet_error_mm/rms"), 3)
+       << " | " << show(g.metric("/droplet_error_mm/p95"), 3) << " | " << show(g.metric("/droplet_error_mm/max"), 3)
+       << " | " << paperCell(s) << " | " << show(g.metric("/angle_error_deg/rms"), 1) << " | "
+       << show(g.metric("/max_abs_current_a"), 2) << " | " << show(g.metric("/mean_power_w"), 1) << " | "
+       << show(g.metric("/solve_ms/p99"), 2) << " | " << g.sum("fallbacks") << " | " << g.sum("deadline_misses")
+       << " |\n";
+  }
+}
+
+void transportTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
+  md << "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
+        "completed | time to complete [s] | droplet error rms [mm] | max abs I [A] | mean power [W] | solve p99 [ms] | "
+        "fallbacks |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Group& g : all) {
+    const Scenario& s = result.scenarios[g.scenario];
+    if (!isTransport(s)) continue;
+    md << "| " << s.name << " | " << g.controller << " | " << g.runs() << " | " << show(g.metric("/ball_error_mm/rms"), 3)
+       << " | " << show(g.metric("/ball_error_mm/p95"), 3) << " | " << show(g.metric("/ball_error_mm/max"), 3) << " | "
+       << paperCell(s) << " | " << show(g.metric("/ball_progress"), 2) << " | " << g.completedCount() << "/"
+       << g.summaries.size() << " | " << show(g.metric("/time_to_complete_s"), 1) << " | "
+       << show(g.metric("/droplet_error_mm/rms"), 3) << " | " << show(g.metric("/max_abs_current_a"), 2) << " | "
+       << show(g.metric("/mean_power_w"), 1) << " | " << show(g.metric("/solve_ms/p99"), 2) << " | "
+       << g.sum("fallbacks") << " |\n";
+  }
+}
+
+const Group* find(const std::vector<Group>& all, std::size_t scenario, const char* controller) {
+  for (const Group& g : all) {
+    if (g.scenario == scenario && g.controller == controller) return &g;
+  }
+  return nullptr;
+}
+
+/// Per scenario: the task's error (rms and max) and the mean power of both controllers, and
+/// which one did better.
+void comparison(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
+  md << "| scenario | error | NMPC rms [mm] | PID rms [mm] | NMPC / PID | NMPC max [mm] | PID max [mm] | NMPC / PID "
+        "power [W] | better (rms) |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  int nmpc_wins = 0, pid_wins = 0;
+  for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
+    const Group* nmpc = find(all, s, "nmpc");
+    const Group* pid = find(all, s, "pid");
+    if (nmpc == nullptr || pid == nullptr) continue;
+    const bool transport = isTransport(result.scenarios[s]);
+    const std::string base = transport ? "/ball_error_mm" : "/droplet_error_mm";
+    const Spread n_rms = nmpc->metric((base + "/rms").c_str()), p_rms = pid->metric((base + "/rms").c_str());
+    const Spread n_max = nmpc->metric((base + "/max").c_str()), p_max = pid->metric((base + "/max").c_str());
+    std::string ratio = "n/a", verdict = "no comparison (a controller has no result)";
+    if (n_rms.count > 0 && p_rms.count > 0 && p_rms.mean > 0.0) {
+      const double r = n_rms.mean / p_rms.mean;
+      ratio = fixed(r, 2);
+      if (r < 1.0) {
+        verdict = "NMPC, " + fixed(100.0 * (1.0 - r), 0) + " % lower";
+        ++nmpc_wins;
+      } else {
+        verdict = "PID, " + fixed(100.0 * (1.0 - 1.0 / r), 0) + " % lower";
+        ++pid_wins;
+      }
+    }
+    md << "| " << result.scenarios[s].name << " | " << (transport ? "ball" : "droplet") << " | " << show(n_rms, 3)
+       << " | " << show(p_rms, 3) << " | " << ratio << " | " << show(n_max, 3) << " | " << show(p_max, 3) << " | "
+       << show(nmpc->metric("/mean_power_w"), 1) << " / " << show(pid->metric("/mean_power_w"), 1) << " | " << verdict
+       << " |\n";
+  }
+  md << "\nThe NMPC has the lower rms error in " << nmpc_wins << " scenarios, the PID baseline in " << pid_wins << ".\n";
+}
+
+void problems(std::ostringstream& md, const StudyResult& result) {
+  bool any = false;
+  for (const StudyRun& run : result.runs) {
+    if (run.outcome == RunOutcome::kCompleted) continue;
+    if (!any) md << "\n## Runs that failed or stopped early\n\n";
+    any = true;
+    md << "- " << result.scenarios[run.scenario].name << ", " << run.controller << ", seed " << run.seed << ": "
+       << toString(run.outcome) << (run.message.empty() ? "" : " — " + run.message) << " (`" << run.dir << "`)\n";
+  }
+}
+
+void plotsSection(std::ostringstream& md, const StudyResult& result, const StudyEnvironment& environment) {
+  md << "\n## Plots\n\n";
+  if (!result.plot_problem.empty()) md << "No plots: " << result.plot_problem << "\n\n";
+  if (environment.plots.empty()) {
+    if (result.plot_problem.empty()) md << "None were asked for.\n";
+    return;
+  }
+  md << "Per scenario (first seed of each controller; the solve-time histograms cover every seed): "
+        "path against the reference, error over time, currents with the limits, solve times.\n\n";
+  for (const Scenario& s : result.scenarios) {
+    std::string links;
+    for (const std::string& file : environment.plots) {
+      const std::string stem = std::filesystem::path(file).stem().string();
+      if (stem.rfind(s.name + "-", 0) != 0) continue;
+      const std::string kind = stem.substr(s.name.size() + 1);
+      if (kind.find('-') != std::string::npos) continue;  // another scenario whose name extends this one
+      links += (links.empty() ? "" : " · ") + std::string("[") + kind + "](" + file + ")";
+    }
+    if (!links.empty()) md << "- " << s.name << ": " << links << "\n";
+  }
+  for (const std::string& file : environment.plots) {
+    if (std::filesystem::path(file).stem().string().rfind("study-", 0) == 0) md << "\n![" << file << "](" << file << ")\n";
+  }
+}
+
+}  // namespace
+
+std::optional<PaperFigure> paperFigure(const Scenario& scenario) {
+  if (scenario.name.rfind("paper-", 0) != 0) return std::nullopt;
+  if (scenario.task == TaskKind::kTrack) {
+    if (scenario.deformation.mode == mpc::DeformationMode::kNone) {
+      return PaperFigure{"droplet_error_mm", kPaperCircleNoDeformationMm,
+                         "IV.B, Fig. 6: without deformation the position errors were generally within 0.6 mm"};
+    }
+    return PaperFigure{"droplet_error_mm", kPaperCircleDeformedMm,
+                       "IV.B, Fig. 6: in the radial or tangential mode errors were typically in the range of 0.9 mm"};
+  }
+  if (scenario.name.find("line") != std::string::npos) {
+    return PaperFigure{"ball_error_mm", kPaperBallLineMm,
+                       "IV.D, Fig. 8(c): the ball along a 20 mm line, error typically within 0.6 mm"};
+  }
+  if (scenario.name.find("circle") != std::string::npos) {
+    return PaperFigure{"ball_error_mm", kPaperBallCircleMm,
+                       "IV.D, Fig. 8(f): the ball two laps of a 25 mm circle in 75 s, error typically within 1 mm"};
+  }
+  return std::nullopt;
+}
+
+Spread spreadOf(const std::vector<double>& values) {
+  Spread s;
+  double sum = 0.0;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    ++s.count;
+    sum += v;
+  }
+  if (s.count == 0) return s;
+  s.mean = sum / s.count;
+  if (s.count > 1) {
+    double squares = 0.0;
+    for (double v : values) {
+      if (std::isfinite(v)) squares += (v - s.mean) * (v - s.mean);
+    }
+    s.stddev = std::sqrt(squares / (s.count - 1));
+  }
+  return s;
+}
+
+std::string studyReport(const StudyResult& result, const StudyOptions& options, const StudyEnvironment& environment) {
+  const std::vector<Group> all = groups(result, options);
+  std::ostringstream md;
+  md << "# NMPC vs PID study\n\n";
+  md << "`" << (options.command_line.empty() ? "ferro study" : options.command_line) << "`\n\n";
+  int completed = 0, stopped = 0;
+  for (const StudyRun& run : result.runs) {
+    completed += run.outcome == RunOutcome::kCompleted ? 1 : 0;
+    stopped += run.outcome == RunOutcome::kStopped ? 1 : 0;
+  }
+  md << result.runs.size() << " runs (" << result.scenarios.size() << " scenarios × " << options.controllers.size()
+     << " controllers × " << options.seeds << " seeds): " << completed << " completed, " << stopped
+     << " stopped early, " << result.failed() << " failed or not run. Camera "
+     << (options.camera ? "in the loop" : "off (--no-camera)") << "; " << options.jobs << " runs at a time on "
+     << environment.cores << " cores; load average " << fixed(environment.load_start, 2) << " at the start, "
+     << fixed(environment.load_end, 2) << " at the end; " << fixed(environment.wall_s, 0) << " s; " << environment.date
+     << ".\n\n";
+  md << "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
+        "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
+        "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
+        "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
+        "Fig. 6 and Fig. 8); compare it with the p95 and max columns. Timing is inflated by the parallel runs and the "
+        "load: `ferro bench` measures it alone.\n";
+
+  bool any_track = false, any_transport = false;
+  for (const Scenario& s : result.scenarios) (isTransport(s) ? any_transport : any_track) = true;
+  if (any_track) {
+    md << "\n## Droplet tracking\n\n";
+    trackTable(md, result, all);
+  }
+  if (any_transport) {
+    md << "\n## Ball transport\n\n";
+    transportTable(md, result, all);
+  }
+  if (find(all, 0, "nmpc") != nullptr && find(all, 0, "pid") != nullptr) {
+    md << "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";
+    comparison(md, result, all);
+  }
+  problems(md, result);
+
+  md << "\n## The paper's figures\n\n";
+  bool any_figure = false;
+  for (const Scenario& s : result.scenarios) {
+    const std::optional<PaperFigure> figure = paperFigure(s);
+    if (!figure) continue;
+    any_figure = true;
+    md << "- " << s.name << ": " << figure->source << ".\n";
+  }
+  if (!any_figure) md << "None of these scenarios is one of the paper's experiments.\n";
+  plotsSection(md, result, environment);
+  return md.str();
+}
+
+}  // namespace ferro::app
