@@ -170,6 +170,8 @@ TEST(LdlMa27Test, TheNmpcSolvesAlikeWithLdlAndWithMumps) {
   spec.sigma = 2.0;
   NmpcSettings with_ldl, with_mumps;
   with_mumps.linear_solver = "mumps";
+  // Both solve to convergence: with the cycle's budget the outcome would depend on the load.
+  with_ldl.time_budget_s = with_mumps.time_budget_s = 10.0;
   Nmpc a(rig, map, Reference(path, spec), with_ldl);
   Nmpc b(rig, map, Reference(path, spec), with_mumps);
   Estimate e;
