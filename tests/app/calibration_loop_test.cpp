@@ -1,8 +1,11 @@
-// Calibrate → control end to end: the NMPC on a map fitted from simulated probe readings
-// follows the paper circle about as well as on the true map.
+// Calibrate → control end to end: the map fitted from simulated probe readings of the plant
+// holds the plant's coil gains, and the NMPC on it follows the paper circle about as well as on
+// the true map.
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -14,6 +17,7 @@
 #include "ferro/app/simulation.hpp"
 #include "ferro/model/field_file.hpp"
 #include "ferro/model/field_fit.hpp"
+#include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
 
 namespace ferro::app {
@@ -48,6 +52,33 @@ nlohmann::json runNmpc(const Scenario& scenario, const fs::path& out) {
   options.camera = false;
   options.out_dir = out.string();
   return runSimulation(scenario, options);
+}
+
+TEST(CalibrationPlantTest, TheFittedMapHoldsThePlantsCoilGainsTheNominalMapLacks) {
+  // The paper scenarios' plant: each coil 3 % (one standard deviation) off its nominal strength.
+  const Rig rig = loadRig("paper");
+  PlantSettings settings;
+  settings.seed = 1;
+  const Plant plant(rig, settings, PlantState{});
+  const MeasureFieldOptions probe;
+  const CalibratedFieldMap fitted = fitFieldMap(simulateMeasurements(plant.trueFieldMap(), rig.coils.max_current_a, probe));
+  const MonopoleFieldMap nominal = MonopoleFieldMap::fromRig(rig);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.035, 0.035);
+  double fitted_sq = 0.0, nominal_sq = 0.0;
+  FieldJet f, n, t;
+  for (int k = 0; k < 500;) {
+    const Vec2 p(u(rng), u(rng));
+    if (p.norm() > 0.035) continue;  // the dish
+    ++k;
+    fitted.evaluate(p, 0, f);
+    nominal.evaluate(p, 0, n);
+    plant.trueFieldMap().evaluate(p, 0, t);
+    fitted_sq += (f.b - t.b).squaredNorm();
+    nominal_sq += (n.b - t.b).squaredNorm();
+  }
+  // Measured: ≈ 0.04 mT against ≈ 0.14 mT per coil at 2.5 A (docs/calibration.md).
+  EXPECT_LT(std::sqrt(fitted_sq), 0.4 * std::sqrt(nominal_sq));
 }
 
 TEST(CalibrationClosedLoopTest, NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap) {
