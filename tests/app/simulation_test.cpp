@@ -1,4 +1,5 @@
-// End to end: a short paper scenario with the PID baseline on the simulated rig.
+// End to end: short paper scenarios with the PID baseline and the NMPC on the simulated rig,
+// camera in the loop.
 
 #include <fstream>
 #include <string>
@@ -53,6 +54,34 @@ TEST(SimulationTest, WithDeformationTheAngleIsTrackedToo) {
   EXPECT_LT(s["droplet_error_mm"]["rms"].get<double>(), 1.5);
   ASSERT_FALSE(s["angle_error_deg"]["rms"].is_null());
   EXPECT_LT(s["angle_error_deg"]["rms"].get<double>(), 15.0);
+}
+
+/// The NMPC on the full plant, camera in the loop. Untimed, so that the bounds hold on a loaded
+/// machine too (the timing is measured by `ferro bench`, not here).
+nlohmann::json runNmpc(const Scenario& scenario, const std::string& dir) {
+  SimulationOptions options;
+  options.controller = "nmpc";
+  options.settings.nmpc.time_budget_s = 10.0;
+  options.out_dir = testing::freshDir(dir).string();
+  return runSimulation(scenario, options);
+}
+
+TEST(SimulationTest, NmpcFollowsTheShortPaperCircleFarCloserThanPid) {
+  const nlohmann::json n = runNmpc(shortCircle("none"), "sim_nmpc_none");
+  const nlohmann::json p = run(shortCircle("none"), "sim_pid_none");
+  EXPECT_EQ(n["stop"], "completed");
+  EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.08);
+  EXPECT_LT(n["droplet_error_mm"]["max"].get<double>(), 0.25);
+  EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.5 * p["droplet_error_mm"]["rms"].get<double>());
+  EXPECT_LE(n["max_abs_current_a"].get<double>(), 2.5);
+  EXPECT_EQ(n["fallbacks"], 0);
+}
+
+TEST(SimulationTest, NmpcKeepsTheLongAxisTangentialWhileTracking) {
+  const nlohmann::json n = runNmpc(shortCircle("tangential, sigma: 2.0"), "sim_nmpc_tangential");
+  EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.08);
+  ASSERT_FALSE(n["angle_error_deg"]["rms"].is_null());
+  EXPECT_LT(n["angle_error_deg"]["rms"].get<double>(), 3.0);
 }
 
 TEST(SimulationTest, SummaryHasEveryKeyOfTheContract) {
