@@ -33,8 +33,8 @@ struct FieldFitSettings {
   /// do change by their own size over a few knot intervals: it fills the corners without data
   /// and damps noise between samples without biasing the fit; 1e-4 and up smooths the field.
   double smoothness = 1e-6;
-  /// Weight of the curl penalty (>= 0; see above); 1 roughly halves the field and gradient error
-  /// in the dish against 0, and 100 starts to bias near the coils.
+  /// Weight of the curl penalty (>= 0; see above); 1 cuts the field and gradient error in the
+  /// dish by ≈ 40 % against 0, and 100 starts to bias near the coils.
   double curl_weight = 1.0;
   /// Fewest samples per coil: below a 4 × 4 grid a "calibration" is mostly the penalty's guess.
   int min_samples_per_coil = 16;
