@@ -84,6 +84,7 @@ struct RigArgs {
   std::string settings;
   double reply_timeout_ms = 0.0;
   double watchdog_ms = 0.0;
+  double max_frame_age_ms = 0.0;
   ferro::app::RigOptions options;
 };
 
@@ -94,6 +95,7 @@ int runRig(RigArgs& args) {
   if (options.out_dir.empty()) options.out_dir = "runs/" + scenario.name + "-rig-" + options.controller;
   options.driver.reply_timeout_s = args.reply_timeout_ms * 1e-3;
   options.loop.watchdog_s = args.watchdog_ms * 1e-3;
+  options.loop.max_frame_age_s = args.max_frame_age_ms * 1e-3;
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const ferro::app::RigOutcome outcome = ferro::app::runRig(scenario, options);
@@ -230,6 +232,7 @@ int main(int argc, char** argv) {
   RigArgs rig_args;
   rig_args.reply_timeout_ms = rig_args.options.driver.reply_timeout_s * 1e3;
   rig_args.watchdog_ms = rig_args.options.loop.watchdog_s * 1e3;
+  rig_args.max_frame_age_ms = rig_args.options.loop.max_frame_age_s * 1e3;
   CLI::App* rig = app.add_subcommand(
       "rig", "Closed loop on the real rig (camera + serial DSP); writes DIR/log.csv and DIR/summary.json");
   rig->add_option("scenario", rig_args.scenario, "Scenario file (YAML): the reference, the rig, the duration")->required();
@@ -246,6 +249,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   rig->add_option("--watchdog-ms", rig_args.watchdog_ms,
                   "Stop when this long passes between two commands (the DSP's watchdog)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  rig->add_option("--max-frame-age-ms", rig_args.max_frame_age_ms,
+                  "A frame older than this when tracked counts as one without the droplet")
       ->check(CLI::PositiveNumber)->capture_default_str();
 
   ferro::app::DspEmulatorOptions dsp;

@@ -34,7 +34,8 @@ std::string describeRigLoop(const nlohmann::json& s) {
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
     text += std::string(" ") + stage + " " + milliseconds(stages[stage]["p99"]);
   }
-  text += " ms; " + std::to_string(s["dropped_frames"].get<std::int64_t>()) + " frames dropped; link " +
+  text += " ms; " + std::to_string(s["dropped_frames"].get<std::int64_t>()) + " frames dropped, " +
+          std::to_string(s["late_frames"].get<int>()) + " too old; link " +
           std::to_string(link["commands"].get<std::int64_t>()) + " commands, " +
           std::to_string(link["replies"].get<std::int64_t>()) + " replies, " +
           std::to_string(link["missing_replies"].get<std::int64_t>()) + " missing, " +

@@ -122,6 +122,7 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
   summary["stop"] = hardware::toString(result.reason);
   summary["stop_message"] = result.message;
   summary["skipped_cycles"] = result.skipped_cycles;
+  summary["late_frames"] = result.late_frames;
   summary["dropped_frames"] = result.dropped_frames;
   const hardware::DriverStatus& link = result.driver;
   summary["link"] = {{"commands", link.commands},

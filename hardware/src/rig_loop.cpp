@@ -59,6 +59,7 @@ void require(bool ok, const std::string& what) {
 
 const RigLoopSettings& validated(const RigLoopSettings& s) {
   require(s.lost_droplet_limit_s > 0.0, "lost_droplet_limit_s must be positive");
+  require(s.max_frame_age_s > 0.0, "max_frame_age_s must be positive");
   require(s.controller_fault_limit_s > 0.0, "controller_fault_limit_s must be positive");
   require(s.watchdog_s > 0.0, "watchdog_s must be positive");
   require(s.observation_delay_cycles >= 0 && s.observation_delay_cycles <= kMaxObservationDelayCycles,
@@ -106,8 +107,8 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
   stop_command_.status = mpc::SolveStatus::kSafeStop;
 }
 
-StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, const mpc::Command& command, double t_s,
-                                    const StopSignal* stop) {
+StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
+                                    const mpc::Command& command, double t_s, const StopSignal* stop) {
   if (stop != nullptr && stop->requested()) {
     message_ = format("stopped by %s", stop->signalName());
     return StopReason::kSignal;
@@ -121,13 +122,19 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, const m
     message_ = format("the controller commanded %.4f A, beyond the rig's %.3f A limit", peak, max_current_a_);
     return StopReason::kControllerFault;
   }
-  if (!seen.lost) {
+  const bool too_old = frame_age_s > settings_.max_frame_age_s;
+  if (!seen.lost && !too_old) {
     lost_since_s_ = -1.0;
   } else {
     if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
     if (t_s - lost_since_s_ >= settings_.lost_droplet_limit_s - kTimeSlackS) {
-      message_ = format("the droplet has not been seen for %.3f s (limit %.3f s)", t_s - lost_since_s_,
-                        settings_.lost_droplet_limit_s);
+      message_ = too_old && !seen.lost
+                     ? format("the droplet has not been seen in time for %.3f s (limit %.3f s): the camera's "
+                              "frames are %.0f ms old when they arrive (limit %.0f ms)",
+                              t_s - lost_since_s_, settings_.lost_droplet_limit_s, frame_age_s * 1e3,
+                              settings_.max_frame_age_s * 1e3)
+                     : format("the droplet has not been seen for %.3f s (limit %.3f s)", t_s - lost_since_s_,
+                              settings_.lost_droplet_limit_s);
       return StopReason::kDropletLost;
     }
   }
@@ -214,18 +221,29 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       estimation::Observation& seen = in_flight_[slot(done)];
       seen = parts_.source.track();
       stages.track_ms = lapMs(lap);
+      const double frame_age_s = t - seen.t_s;
+      const bool too_old = frame_age_s > settings_.max_frame_age_s;
+      result.late_frames += too_old ? 1 : 0;
 
       const long used_index = done - delay;
       const estimation::Observation& used = in_flight_[slot(std::max(used_index, 0L))];
       // The first frame also stands in for the cycles before it arrives; it is folded in once.
-      if (used_index > 0 || done == 0) estimator_.correct(used);
+      if (used_index > 0 || done == 0) {
+        if (too_old) {
+          too_old_ = used;
+          too_old_.lost = true;
+          estimator_.correct(too_old_);
+        } else {
+          estimator_.correct(used);
+        }
+      }
       const Estimate& estimate = estimator_.estimate(t);
       stages.estimate_ms = lapMs(lap);
 
       const mpc::Command& command = controller_.step(estimate, t);
       stages.solve_ms = lapMs(lap);
 
-      reason = checkInterlocks(seen, command, t, stop);
+      reason = checkInterlocks(seen, frame_age_s, command, t, stop);
       Currents sent = Currents::Zero();
       if (reason == StopReason::kNone) {
         if (parts_.driver.send(command.currents)) {

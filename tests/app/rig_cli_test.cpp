@@ -25,8 +25,10 @@ namespace {
 using testing::ChildProcess;
 using testing::runFerro;
 
-/// Generous link timing: a test machine busy with other tests must not look like a dead link.
-const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50", "--watchdog-ms", "1000"};
+/// Generous link and camera timing: a test machine busy with other tests must not look like a
+/// dead link, nor like a camera whose frames come too late (it decodes the video slowly).
+const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50", "--watchdog-ms", "1000",
+                                              "--max-frame-age-ms", "5000"};
 constexpr double kProcessTimeoutS = 20.0;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

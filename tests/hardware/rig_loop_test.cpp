@@ -49,7 +49,7 @@ class FakeSource final : public ObservationSource {
     return true;
   }
   const estimation::Observation& track() override {
-    observation_.t_s = t_;
+    observation_.t_s = grabs_ > old_after ? t_ - lag_per_frame_s * static_cast<double>(grabs_ - old_after) : t_;
     observation_.lost = grabs_ > lose_after;
     observation_.confidence = 1.0;
     observation_.droplet_position = Vec2(1e-3, 0.0);
@@ -60,6 +60,10 @@ class FakeSource final : public ObservationSource {
 
   /// Frames from this one on (1-based) show no droplet.
   long lose_after = std::numeric_limits<long>::max();
+  /// After this frame (1-based) each frame is lag_per_frame_s older than the one before when
+  /// grabbed: a camera falling behind.
+  long old_after = std::numeric_limits<long>::max();
+  double lag_per_frame_s = 0.0;
   long end_at = -1;
   long throw_at = -1;
 
@@ -191,6 +195,28 @@ TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
   EXPECT_TRUE(r.faulted());
   expectStoppedAt(10, StopReason::kDropletLost);
   EXPECT_NE(r.message.find("not been seen"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, FramesTooOldToShowTheDropletNowCountAsLost) {
+  // Frame 6 on lag 12 ms more each: cycle 13's frame is the first over 100 ms old.
+  source_.old_after = 5;
+  source_.lag_per_frame_s = 0.012;
+  RigLoopSettings s;
+  s.lost_droplet_limit_s = 0.1;
+  s.max_frame_age_s = 0.1;
+  const RigLoopResult r = run(50, s);
+  EXPECT_EQ(r.reason, StopReason::kDropletLost);
+  expectStoppedAt(18, StopReason::kDropletLost);
+  EXPECT_EQ(r.late_frames, 6);
+  EXPECT_NE(r.message.find("168 ms old"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, FramesALittleLateAreUsed) {
+  source_.old_after = 1;
+  source_.lag_per_frame_s = 0.002;  // 98 ms late by the last of 50 cycles
+  const RigLoopResult r = run(50);
+  EXPECT_EQ(r.reason, StopReason::kCompleted);
+  EXPECT_EQ(r.late_frames, 0);
 }
 
 TEST_F(RigLoopTest, NonFiniteOrExcessiveCurrentsStopTheLoopAtOnce) {

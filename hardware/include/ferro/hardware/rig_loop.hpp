@@ -8,8 +8,8 @@
 // timed. After each cycle the loop hands a CycleReport to a CycleObserver, which records it
 // (log.csv, summary.json: the app) before the next cycle begins.
 //
-// Safety interlocks, checked every cycle before anything is sent: the droplet lost for too
-// long; the controller giving non-finite or out-of-limit currents, or no usable command for
+// Safety interlocks, checked every cycle before anything is sent: the droplet lost (or seen
+// only in frames too old to tell where it is now) for too long; the controller giving non-finite or out-of-limit currents, or no usable command for
 // too long; too long since the last command (the DSP's watchdog has then zeroed the coils);
 // a stop signal. The driver's own faults (dead link, DSP fault, the DSP's watchdog) end the
 // loop too. Any stop commands zero currents, and every stop but the planned end is reported
@@ -39,6 +39,13 @@ struct RigLoopSettings {
   /// hidden a little longer (a glare, the ball passing over it) is found again, one that has
   /// left the view or the dish is not searched for with the coils on.
   double lost_droplet_limit_s = 0.5;
+  /// A frame older than this when it is tracked shows where the droplet was, not where it is
+  /// [s]: it counts as a frame without the droplet (the estimator predicts instead of being
+  /// corrected, and lost_droplet_limit_s applies). The estimator's own horizon: it predicts
+  /// through 5 lost frames (0.1 s). A live camera's frames are a period or two old; a
+  /// recording played on a machine that decodes it slower than its frame rate falls further
+  /// behind with every frame.
+  double max_frame_age_s = 0.1;
   /// The controller may give no usable command (a safe stop, or a failed solve without a
   /// fallback) for this long before the loop stops [s].
   double controller_fault_limit_s = 0.5;
@@ -120,6 +127,8 @@ struct RigLoopResult {
   /// Reports made (cycles run, and the stop report if any).
   int cycles = 0;
   int overruns = 0;
+  /// Frames older than max_frame_age_s when they were tracked.
+  int late_frames = 0;
   /// Deadlines that passed without a cycle because earlier ones overran.
   int skipped_cycles = 0;
   std::int64_t dropped_frames = 0;
@@ -154,8 +163,8 @@ class RigLoop {
  private:
   /// The interlock that trips on this cycle's observation and command, or kNone; fills
   /// message_ when one does.
-  StopReason checkInterlocks(const estimation::Observation& seen, const mpc::Command& command, double t_s,
-                             const StopSignal* stop);
+  StopReason checkInterlocks(const estimation::Observation& seen, double frame_age_s, const mpc::Command& command,
+                             double t_s, const StopSignal* stop);
   /// The stop for the driver's fault; fills message_.
   StopReason driverStop();
   /// Commands zero and reports a stop outside a cycle (a signal while waiting, the camera
@@ -175,6 +184,8 @@ class RigLoop {
   mpc::Command stop_command_;
   bool have_sent_ = false;
   double last_send_s_ = 0.0;
+  /// A frame taken too long ago, passed to the estimator as one without the droplet.
+  estimation::Observation too_old_;
   /// When the current streaks of lost frames and unusable commands began; negative: none.
   double lost_since_s_ = -1.0;
   double no_command_since_s_ = -1.0;
