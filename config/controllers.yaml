@@ -37,3 +37,43 @@ nmpc:
   mumps_mem_percent: 5
   derivative_check: false
   ipopt_print_level: 0
+transport:                          # automatic ball transport (task kind transport); see docs/transport.md
+  approach:                         # both controllers: getting behind the ball, losing it
+    push_sigma: 2.0                 # aspect ratio to push with
+    approach_speed_mm_s: 4.0        # speed of the reference that leads the droplet round the ball
+    staging_gap_mm: 1.0             # surface gap at the staging point behind the ball
+    side_gap_mm: 1.0                # surface gap when passing beside the ball
+    arrive_tolerance_mm: 0.3        # the approach ends this close to the staging point
+    detach_gap_mm: 1.5              # the ball is lost beyond this gap (or when not ahead) ...
+    detach_time_s: 0.2              # ... for this long: approach again
+    done_tolerance_mm: 0.2          # done this close to the path's end
+  pid:                              # the paper's state machine A/B/C
+    step_mm: 1.0                    # one push of state C
+    push_speed_factor: 1.5          # C moves at this multiple of the path speed
+    hold_gap_mm: 0.3                # B waits this far from the ball (no push)
+    position_tolerance_mm: 0.15     # B -> C once this close to the hold point ...
+    align_tolerance_deg: 10.0       # ... and the long axis this close to theta
+    adjust_timeout_s: 1.0           # ... or after this long
+    dead_band_mm: 0.05              # |d| below this: push straight
+    offset_gain: 2.0                # theta = theta_c1(offset_gain |d|) ...
+    convergence_fraction: 0.8       # ... while offset_gain |d| <= this fraction of a - b
+    shift_margin_mm: 0.5            # beyond: lateral shift D = d + margin, theta of the largest a - b
+  nmpc:                             # contact-aware NMPC (grid and real-time limits: section nmpc)
+    weights:
+      ball_cross_track_per_mm2: 400.0
+      ball_along_track_per_mm2: 40.0
+      terminal_ball_per_mm2: 400.0
+      contact_gap_per_mm2: 100.0    # keep in touch: q w² softplus((gap - contact_gap) / w)² per interval
+      push_guide_per_mm2: 0.0       # droplet towards the point behind the ball's reference
+      approach_per_mm2: 100.0       # droplet towards the approach carrot
+      ball_hold_per_mm2: 400.0      # ball held still while approaching
+      droplet_velocity_per_mm2_s2: 0.5
+      field_magnitude_per_mt2: 5.0  # |B| towards the field of push_sigma
+      axis_across_path: 20.0        # q sin²(long axis from the path normal): a soft preference
+      power_per_w: 2.0e-3
+      current_rate_per_a2: 0.5
+    reference_window_mm: 0.5        # the ball's reference runs at the path speed within this of the ball
+    time_budget_ms: 7.0             # wall clock per transport solve
+    contact_gap_mm: 0.1             # the keep-in-touch cost starts beyond this surface gap ...
+    contact_gap_width_mm: 0.05      # ... smoothed over this width
+    contact_smoothing_mm: 0.0       # prediction model's contact smoothing; 0 = the rig's

@@ -1,5 +1,7 @@
 #include "ferro/app/controller_settings.hpp"
 
+#include <cmath>
+
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro::app {
@@ -70,10 +72,75 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   s.finish();
 }
 
+/// Lengths are read in mm, speeds in mm/s, angles in degrees.
+double millimetres(YamlSection& s, const std::string& key, double min_mm, double max_mm, double fallback_m) {
+  return s.number(key, min_mm, max_mm, fallback_m * 1e3) * 1e-3;
+}
+
+void parseTransportApproach(YamlSection s, mpc::TransportApproachSettings& a) {
+  a.push_sigma = s.number("push_sigma", 1.0 + 1e-6, 100.0, a.push_sigma);
+  a.approach_speed_m_s = millimetres(s, "approach_speed_mm_s", 1e-3, 100.0, a.approach_speed_m_s);
+  a.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, a.staging_gap_m);
+  a.side_gap_m = millimetres(s, "side_gap_mm", 1e-3, 50.0, a.side_gap_m);
+  a.arrive_tolerance_m = millimetres(s, "arrive_tolerance_mm", 1e-3, 50.0, a.arrive_tolerance_m);
+  a.detach_gap_m = millimetres(s, "detach_gap_mm", 1e-3, 50.0, a.detach_gap_m);
+  a.detach_time_s = s.number("detach_time_s", 0.0, 100.0, a.detach_time_s);
+  a.done_tolerance_m = millimetres(s, "done_tolerance_mm", 1e-3, 50.0, a.done_tolerance_m);
+  s.finish();
+}
+
+void parseTransportPid(YamlSection s, mpc::PidTransportSettings& p) {
+  p.step_m = millimetres(s, "step_mm", 1e-3, 50.0, p.step_m);
+  p.push_speed_factor = s.number("push_speed_factor", 1.0, 100.0, p.push_speed_factor);
+  p.hold_gap_m = millimetres(s, "hold_gap_mm", 1e-3, 50.0, p.hold_gap_m);
+  p.position_tolerance_m = millimetres(s, "position_tolerance_mm", 1e-3, 50.0, p.position_tolerance_m);
+  p.align_tolerance_rad = s.number("align_tolerance_deg", 1e-3, 90.0, p.align_tolerance_rad * 180.0 / M_PI) * M_PI / 180.0;
+  p.adjust_timeout_s = s.number("adjust_timeout_s", 1e-3, 100.0, p.adjust_timeout_s);
+  p.dead_band_m = millimetres(s, "dead_band_mm", 0.0, 50.0, p.dead_band_m);
+  p.offset_gain = s.number("offset_gain", 1.0, 100.0, p.offset_gain);
+  p.convergence_fraction = s.number("convergence_fraction", 1e-3, 0.999, p.convergence_fraction);
+  p.shift_margin_m = millimetres(s, "shift_margin_mm", 1e-3, 50.0, p.shift_margin_m);
+  s.finish();
+}
+
+void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
+  if (s.has("weights")) {
+    YamlSection w = s.section("weights");
+    mpc::TransportNmpcWeights& q = n.weights;
+    q.ball_cross_track_per_mm2 = w.number("ball_cross_track_per_mm2", 0.0, 1e9, q.ball_cross_track_per_mm2);
+    q.ball_along_track_per_mm2 = w.number("ball_along_track_per_mm2", 0.0, 1e9, q.ball_along_track_per_mm2);
+    q.terminal_ball_per_mm2 = w.number("terminal_ball_per_mm2", 0.0, 1e9, q.terminal_ball_per_mm2);
+    q.contact_gap_per_mm2 = w.number("contact_gap_per_mm2", 0.0, 1e9, q.contact_gap_per_mm2);
+    q.push_guide_per_mm2 = w.number("push_guide_per_mm2", 0.0, 1e9, q.push_guide_per_mm2);
+    q.approach_per_mm2 = w.number("approach_per_mm2", 0.0, 1e9, q.approach_per_mm2);
+    q.ball_hold_per_mm2 = w.number("ball_hold_per_mm2", 0.0, 1e9, q.ball_hold_per_mm2);
+    q.droplet_velocity_per_mm2_s2 = w.number("droplet_velocity_per_mm2_s2", 0.0, 1e9, q.droplet_velocity_per_mm2_s2);
+    q.field_magnitude_per_mt2 = w.number("field_magnitude_per_mt2", 0.0, 1e9, q.field_magnitude_per_mt2);
+    q.axis_across_path = w.number("axis_across_path", 0.0, 1e9, q.axis_across_path);
+    q.power_per_w = w.number("power_per_w", 0.0, 1e9, q.power_per_w);
+    q.current_rate_per_a2 = w.number("current_rate_per_a2", 0.0, 1e9, q.current_rate_per_a2);
+    w.finish();
+  }
+  n.reference_window_m = millimetres(s, "reference_window_mm", 0.0, 100.0, n.reference_window_m);
+  n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
+  n.contact_gap_m = millimetres(s, "contact_gap_mm", 0.0, 10.0, n.contact_gap_m);
+  n.contact_gap_width_m = millimetres(s, "contact_gap_width_mm", 1e-3, 10.0, n.contact_gap_width_m);
+  n.contact_smoothing_m = millimetres(s, "contact_smoothing_mm", 0.0, 10.0, n.contact_smoothing_m);
+  s.finish();
+}
+
+void parseTransport(YamlSection s, mpc::TransportSettings& t) {
+  if (s.has("approach")) parseTransportApproach(s.section("approach"), t.approach);
+  if (s.has("pid")) parseTransportPid(s.section("pid"), t.pid);
+  if (s.has("nmpc")) parseTransportNmpc(s.section("nmpc"), t.nmpc);
+  s.finish();
+}
+
 ControllerSettings parse(YamlSection root) {
   ControllerSettings settings;
   if (root.has("pid")) parsePid(root.section("pid"), settings.pid);
   if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
+  if (root.has("transport")) parseTransport(root.section("transport"), settings.transport);
   root.finish();
   return settings;
 }

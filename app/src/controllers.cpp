@@ -5,6 +5,8 @@
 #include "ferro/model/controller_field_map.hpp"
 #include "ferro/mpc/nmpc.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/pid_transport.hpp"
+#include "ferro/mpc/transport_nmpc.hpp"
 
 namespace ferro::app {
 
@@ -19,16 +21,19 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
   bundle.map = makeControllerFieldMap(scenario.rig);
   if (name == "nmpc") {
     if (scenario.task == TaskKind::kTransport) {
-      throw std::invalid_argument("controller 'nmpc' has no ball-transport mode yet; scenario '" + scenario.name +
-                                  "' is a transport task");
+      bundle.controller = std::make_unique<mpc::TransportNmpc>(scenario.rig, *bundle.map, scenario.path, settings.nmpc,
+                                                               settings.transport);
+      return bundle;
     }
     bundle.controller = std::make_unique<mpc::Nmpc>(scenario.rig, *bundle.map, scenario.reference(), settings.nmpc);
     return bundle;
   }
   if (name == "pid") {
     if (scenario.task == TaskKind::kTransport) {
-      throw std::invalid_argument("controller 'pid' has no ball-transport mode yet; scenario '" + scenario.name +
-                                  "' is a transport task");
+      bundle.controller = std::make_unique<mpc::PidTransport>(scenario.rig, *bundle.map, scenario.path,
+                                                              mpc::paperPidSettings(scenario.rig, settings.pid),
+                                                              settings.transport);
+      return bundle;
     }
     bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
                                                            mpc::paperPidSettings(scenario.rig, settings.pid));

@@ -40,6 +40,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
       log_(logPath(options.out_dir)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
       metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+  if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
   tracks_.emplace((std::filesystem::path(out_dir_) / "tracks.csv").string());
@@ -108,17 +109,22 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   metrics_.addCycle(report.sent, r.power_w, report.command.solve_ms, report.stages.cycle_ms, report.command.fallback,
                     report.overrun, report.used.lost);
   metrics_.addStages(report.stages);
-  if (r.has_droplet && truth_t >= scenario_.settle_s) {
+  // A transport task has no reference for the droplet: the ball's error is what counts.
+  if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
     const mpc::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
     metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
     }
   }
+  if (ball_ && r.has_ball && ball_->observe(truth_t, r.ball)) metrics_.addBallError(ball_->crossTrack());
 }
 
 nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
+  if (ball_) metrics_.setBallOutcome(ball_->progress(), ball_->completed(), ball_->timeToComplete(), ball_->speed());
   nlohmann::json summary = metrics_.summary();
+  const double first_push = ball_ ? ball_->firstPushTime() : std::nan("");
+  summary["ball_first_push_s"] = std::isfinite(first_push) ? nlohmann::json(first_push) : nlohmann::json(nullptr);
   summary["stop"] = hardware::toString(result.reason);
   summary["stop_message"] = result.message;
   summary["skipped_cycles"] = result.skipped_cycles;

@@ -20,10 +20,19 @@ std::string angle(const nlohmann::json& value) {
 }  // namespace
 
 std::string describeSummary(const nlohmann::json& s) {
-  return s["scenario"].get<std::string>() + " with " + s["controller"].get<std::string>() + ": droplet error rms " +
-         number(s["droplet_error_mm"]["rms"], "%.3f mm") + ", max " + number(s["droplet_error_mm"]["max"], "%.3f mm") +
-         "; angle error rms " + angle(s["angle_error_deg"]["rms"]) + "; max |I| " +
-         number(s["max_abs_current_a"], "%.2f A") + "; mean power " + number(s["mean_power_w"], "%.1f W");
+  const std::string head = s["scenario"].get<std::string>() + " with " + s["controller"].get<std::string>() + ": ";
+  const std::string tail =
+      "; max |I| " + number(s["max_abs_current_a"], "%.2f A") + "; mean power " + number(s["mean_power_w"], "%.1f W");
+  if (s["completed"].is_boolean()) {
+    const std::string outcome = s["completed"].get<bool>()
+                                    ? "completed in " + number(s["time_to_complete_s"], "%.1f s")
+                                    : "not completed (progress " + number(s["ball_progress"], "%.3f") + ")";
+    return head + "ball error rms " + number(s["ball_error_mm"]["rms"], "%.3f mm") + ", max " +
+           number(s["ball_error_mm"]["max"], "%.3f mm") + "; " + outcome + tail;
+  }
+  return head + "droplet error rms " + number(s["droplet_error_mm"]["rms"], "%.3f mm") + ", max " +
+         number(s["droplet_error_mm"]["max"], "%.3f mm") + "; angle error rms " + angle(s["angle_error_deg"]["rms"]) +
+         tail;
 }
 
 }  // namespace ferro::app

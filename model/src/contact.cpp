@@ -4,9 +4,62 @@
 #include <cmath>
 #include <limits>
 
+#include "ferro/model/second_order_dual.hpp"
+
 namespace ferro {
+namespace {
+
+using Dual = SecondOrderDual<kFieldContactInputs>;
+
+using std::sqrt;
+
+double reciprocal(double x) { return 1.0 / x; }
+
+double softplusOf(double z) { return softplus(z); }
+
+Dual softplusOf(const Dual& z) {
+  const double p = softplusSlope(z.value);
+  return z.chain(softplus(z.value), p, p * (1.0 - p));
+}
+
+double sigmaOf(const DeformationLaw& law, double field) { return law.sigma(field); }
+
+Dual sigmaOf(const DeformationLaw& law, const Dual& field) {
+  return field.chain(law.sigma(field.value), law.sigmaDerivative(field.value), law.sigmaSecondDerivative(field.value));
+}
+
+/// contactForce() for the footprint of sigma(|B|) with its long axis n along B, written in
+/// world coordinates: rho² = qᵀ A q and g = A q with A = (sigma I + (1/sigma - sigma) n nᵀ) / R0²
+/// (1/a² along n, 1/b² across it), n nᵀ = B Bᵀ / |B|².
+template <class S>
+void fieldContactForce(const DeformationLaw& law, double radius_m, double ball_radius_m, const ContactSettings& c,
+                       const S& qx, const S& qy, const S& bx, const S& by, S& fx, S& fy, S& gap) {
+  const S field2 = bx * bx + by * by;
+  const S sigma = sigmaOf(law, sqrt(field2));
+  const S stretch = (reciprocal(sigma) - sigma) / field2;
+  const double scale = 1.0 / (radius_m * radius_m);
+  const S along = stretch * (bx * qx + by * qy);
+  const S gx = scale * (sigma * qx + along * bx);
+  const S gy = scale * (sigma * qy + along * by);
+  const S rho = sqrt(qx * gx + qy * gy);
+  const S g_norm = sqrt(gx * gx + gy * gy);
+  gap = (rho - 1.0) * rho / g_norm - ball_radius_m;
+  const double s = c.smoothing_m;
+  const S normal_force = (c.stiffness_n_per_m * s) * softplusOf(-gap / s);
+  const S per_g = normal_force / g_norm;
+  fx = per_g * gx;
+  fy = per_g * gy;
+}
+
+}  // namespace
 
 double softplus(double z) { return std::max(z, 0.0) + std::log1p(std::exp(-std::abs(z))); }
+
+double softplusSlope(double z) {
+  if (z >= 0.0) return 1.0 / (1.0 + std::exp(-z));
+  const double e = std::exp(z);
+  return e / (1.0 + e);
+}
 
 double contactNormalForce(double gap_m, const ContactSettings& settings) {
   const double s = settings.smoothing_m;
@@ -46,6 +99,34 @@ ContactResult contactForce(const Footprint& droplet, const Vec2& ball_center, do
   result.gap_m = distance - ball_radius_m;
   result.force_on_ball = contactNormalForce(result.gap_m, settings) * result.normal;
   return result;
+}
+
+FieldContact::FieldContact(const DeformationSettings& deformation, double footprint_radius_m, double ball_radius_m,
+                           const ContactSettings& settings)
+    : law_(deformation), radius_m_(footprint_radius_m), ball_radius_m_(ball_radius_m), settings_(settings) {}
+
+void FieldContact::evaluate(const Vec2& offset_m, const Vec2& field_t, int order, FieldContactJet& jet) const {
+  if (order <= 0) {
+    double fx = 0.0, fy = 0.0;
+    fieldContactForce(law_, radius_m_, ball_radius_m_, settings_, offset_m.x(), offset_m.y(), field_t.x(), field_t.y(),
+                      fx, fy, jet.gap_m);
+    jet.force = Vec2(fx, fy);
+    return;
+  }
+  Dual fx, fy, gap;
+  fieldContactForce(law_, radius_m_, ball_radius_m_, settings_, Dual::input(0, offset_m.x()),
+                    Dual::input(1, offset_m.y()), Dual::input(2, field_t.x()), Dual::input(3, field_t.y()), fx, fy,
+                    gap);
+  jet.force = Vec2(fx.value, fy.value);
+  jet.gap_m = gap.value;
+  jet.jacobian.row(0) = fx.gradient.transpose();
+  jet.jacobian.row(1) = fy.gradient.transpose();
+  jet.gap_gradient = gap.gradient.transpose();
+  if (order >= 2) {
+    jet.hessian[0] = fx.hessian;
+    jet.hessian[1] = fy.hessian;
+    jet.gap_hessian = gap.hessian;
+  }
 }
 
 }  // namespace ferro

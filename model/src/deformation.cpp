@@ -18,6 +18,12 @@ double DeformationLaw::sigmaDerivative(double field_t) const {
   return settings_.sigma_per_t * (1.0 - th * th);
 }
 
+double DeformationLaw::sigmaSecondDerivative(double field_t) const {
+  const double span = settings_.sigma_max - 1.0;
+  const double th = std::tanh(settings_.sigma_per_t * field_t / span);
+  return -2.0 * settings_.sigma_per_t * settings_.sigma_per_t / span * th * (1.0 - th * th);
+}
+
 double DeformationLaw::fieldForSigma(double sigma) const {
   const double span = settings_.sigma_max - 1.0;
   if (sigma < 1.0 || sigma >= settings_.sigma_max) {

@@ -96,20 +96,24 @@ PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, Referen
 }
 
 const Command& PidBaseline::step(const Estimate& estimate, double t_s) {
+  return step(estimate, t_s, reference_.sample(t_s));
+}
+
+const Command& PidBaseline::step(const Estimate& estimate, double t_s, const ReferenceSample& reference) {
   const auto start = std::chrono::steady_clock::now();
-  if (!control(estimate, t_s)) safeStop();
+  if (!control(estimate, t_s, reference)) safeStop();
   command_.solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return command_;
 }
 
-bool PidBaseline::control(const Estimate& estimate, double t_s) {
+bool PidBaseline::control(const Estimate& estimate, double t_s, const ReferenceSample& reference) {
   const Vec2& position = estimate.droplet_position;
   if (estimate.lost || !std::isfinite(t_s) || !position.allFinite()) return false;
   // A calibrated map extrapolates badly: acting on a G we know to be wrong is worse than stopping.
   if (!actuation_.map().contains(position)) return false;
+  if (reference.has_deformation && !(reference.sigma > 1.0 && reference.sigma < deformation_.sigmaMax())) return false;
 
-  const ReferenceSample reference = reference_.sample(t_s);
   const Vec2 error = reference.path.position - position;
 
   // State is computed in locals and committed only once the whole step is known to be sound.

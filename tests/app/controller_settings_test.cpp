@@ -52,6 +52,48 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheDefaults) {
   EXPECT_EQ(file.nmpc.ipopt_print_level, n.ipopt_print_level);
 }
 
+TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
+  const mpc::TransportSettings file =
+      loadControllerSettings(std::string(FERRO_SOURCE_DIR) + "/config/controllers.yaml").transport;
+  const mpc::TransportSettings d;
+  EXPECT_DOUBLE_EQ(file.approach.push_sigma, d.approach.push_sigma);
+  EXPECT_DOUBLE_EQ(file.approach.approach_speed_m_s, d.approach.approach_speed_m_s);
+  EXPECT_DOUBLE_EQ(file.approach.staging_gap_m, d.approach.staging_gap_m);
+  EXPECT_DOUBLE_EQ(file.approach.side_gap_m, d.approach.side_gap_m);
+  EXPECT_DOUBLE_EQ(file.approach.arrive_tolerance_m, d.approach.arrive_tolerance_m);
+  EXPECT_DOUBLE_EQ(file.approach.detach_gap_m, d.approach.detach_gap_m);
+  EXPECT_DOUBLE_EQ(file.approach.detach_time_s, d.approach.detach_time_s);
+  EXPECT_DOUBLE_EQ(file.approach.done_tolerance_m, d.approach.done_tolerance_m);
+  EXPECT_DOUBLE_EQ(file.pid.step_m, d.pid.step_m);
+  EXPECT_DOUBLE_EQ(file.pid.push_speed_factor, d.pid.push_speed_factor);
+  EXPECT_DOUBLE_EQ(file.pid.hold_gap_m, d.pid.hold_gap_m);
+  EXPECT_DOUBLE_EQ(file.pid.position_tolerance_m, d.pid.position_tolerance_m);
+  EXPECT_DOUBLE_EQ(file.pid.align_tolerance_rad, d.pid.align_tolerance_rad);
+  EXPECT_DOUBLE_EQ(file.pid.adjust_timeout_s, d.pid.adjust_timeout_s);
+  EXPECT_DOUBLE_EQ(file.pid.dead_band_m, d.pid.dead_band_m);
+  EXPECT_DOUBLE_EQ(file.pid.offset_gain, d.pid.offset_gain);
+  EXPECT_DOUBLE_EQ(file.pid.convergence_fraction, d.pid.convergence_fraction);
+  EXPECT_DOUBLE_EQ(file.pid.shift_margin_m, d.pid.shift_margin_m);
+  const mpc::TransportNmpcWeights& w = file.nmpc.weights;
+  EXPECT_DOUBLE_EQ(w.ball_cross_track_per_mm2, d.nmpc.weights.ball_cross_track_per_mm2);
+  EXPECT_DOUBLE_EQ(w.ball_along_track_per_mm2, d.nmpc.weights.ball_along_track_per_mm2);
+  EXPECT_DOUBLE_EQ(w.terminal_ball_per_mm2, d.nmpc.weights.terminal_ball_per_mm2);
+  EXPECT_DOUBLE_EQ(w.contact_gap_per_mm2, d.nmpc.weights.contact_gap_per_mm2);
+  EXPECT_DOUBLE_EQ(w.push_guide_per_mm2, d.nmpc.weights.push_guide_per_mm2);
+  EXPECT_DOUBLE_EQ(w.approach_per_mm2, d.nmpc.weights.approach_per_mm2);
+  EXPECT_DOUBLE_EQ(w.ball_hold_per_mm2, d.nmpc.weights.ball_hold_per_mm2);
+  EXPECT_DOUBLE_EQ(w.droplet_velocity_per_mm2_s2, d.nmpc.weights.droplet_velocity_per_mm2_s2);
+  EXPECT_DOUBLE_EQ(w.field_magnitude_per_mt2, d.nmpc.weights.field_magnitude_per_mt2);
+  EXPECT_DOUBLE_EQ(w.axis_across_path, d.nmpc.weights.axis_across_path);
+  EXPECT_DOUBLE_EQ(w.power_per_w, d.nmpc.weights.power_per_w);
+  EXPECT_DOUBLE_EQ(w.current_rate_per_a2, d.nmpc.weights.current_rate_per_a2);
+  EXPECT_DOUBLE_EQ(file.nmpc.reference_window_m, d.nmpc.reference_window_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, d.nmpc.time_budget_s);
+  EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_m, d.nmpc.contact_gap_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_width_m, d.nmpc.contact_gap_width_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.contact_smoothing_m, d.nmpc.contact_smoothing_m);
+}
+
 TEST(ControllerSettingsTest, NmpcSectionParsesAndPassesIpoptOptionsThrough) {
   const ControllerSettings s = parseControllerSettings(
       "nmpc: {steps_ms: [20, 50], weights: {axis: 7}, linear_solver: mumps, ipopt: {max_soc: 0, mu_strategy: adaptive}}",
@@ -81,6 +123,8 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"nmpc: {weights: {axes: 1}}", "nmpc.weights.axes"},
       {"nmpc: {linear_solver: ma57}", "nmpc.linear_solver"},
       {"nmpc: {steps_ms: []}", "nmpc.steps_ms"},
+      {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
+      {"transport: {approach: {push_sigma: 1}}", "transport.approach.push_sigma"},
   };
   for (const auto& [text, key] : cases) {
     try {

@@ -7,12 +7,14 @@
 
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/transport_settings.hpp"
 
 namespace ferro::app {
 
 struct ControllerSettings {
   mpc::PidTuning pid;
   mpc::NmpcSettings nmpc;
+  mpc::TransportSettings transport;
 };
 
 /// Throws ConfigError naming the file and key.

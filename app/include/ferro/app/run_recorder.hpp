@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "ferro/app/ball_outcome.hpp"
 #include "ferro/app/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
@@ -55,6 +56,8 @@ class RunRecorder final : public hardware::CycleObserver {
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;
   std::optional<Overlay> overlay_;
+  /// Transport tasks only.
+  std::optional<BallOutcome> ball_;
   cv::Mat annotated_;
   CycleRecord record_;
 };

@@ -16,6 +16,8 @@ class DeformationLaw {
   double sigma(double field_t) const;
   /// d sigma / d|B|.
   double sigmaDerivative(double field_t) const;
+  /// d² sigma / d|B|².
+  double sigmaSecondDerivative(double field_t) const;
   /// Field magnitude that gives `sigma`; sigma must be in [1, sigma_max).
   double fieldForSigma(double sigma) const;
   double sigmaMax() const { return settings_.sigma_max; }

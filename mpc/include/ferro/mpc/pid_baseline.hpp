@@ -97,6 +97,10 @@ class PidBaseline final : public Controller {
               const PidSettings& settings);
 
   const Command& step(const Estimate& estimate, double t_s) override;
+  /// The same step towards a reference sample given by the caller instead of the stored
+  /// reference's at t_s (a supervisor such as the transport state machine moves the reference).
+  /// A deformation it asks for must have a sigma in (1, sigma_max).
+  const Command& step(const Estimate& estimate, double t_s, const ReferenceSample& reference);
   void reset() override;
   std::string name() const override { return "pid"; }
 
@@ -107,7 +111,7 @@ class PidBaseline final : public Controller {
 
  private:
   /// Computes the command; false when the controller must stop safely instead.
-  bool control(const Estimate& estimate, double t_s);
+  bool control(const Estimate& estimate, double t_s, const ReferenceSample& reference);
   Vec2 desiredFieldFor(const ReferenceSample& reference, const Vec2& force,
                        const Estimate& estimate) const;
   void safeStop();

@@ -1,0 +1,114 @@
+#pragma once
+// Settings of automatic ball transport (paper III.B), loaded from the `transport` section of the
+// controller settings file (config/controllers.yaml states every default; docs/transport.md
+// explains them). `approach` is shared by both controllers: how the droplet gets behind the
+// ball and when the ball counts as lost from it; `pid` is the paper's state machine; `nmpc` the
+// contact-aware NMPC's cost (its grid and real-time limits are the `nmpc` section's).
+
+#include <cmath>
+
+namespace ferro::mpc {
+
+struct TransportApproachSettings {
+  /// Aspect ratio the droplet is given to push with (and to approach with, for the PID).
+  double push_sigma = 2.0;
+  /// Speed of the droplet's reference while it goes behind the ball [m/s].
+  double approach_speed_m_s = 4e-3;
+  /// Gap between the droplet's and the ball's surfaces at the staging point behind the ball,
+  /// where the approach ends [m].
+  double staging_gap_m = 1e-3;
+  /// Gap between the surfaces when the droplet passes beside the ball [m].
+  double side_gap_m = 1e-3;
+  /// The approach ends within this distance of the staging point [m].
+  double arrive_tolerance_m = 0.3e-3;
+  /// The ball has left the droplet when their surfaces are further apart than this, or the
+  /// droplet is no longer behind it, for detach_time_s [m], [s]. More than the staging gap and
+  /// the arrive tolerance together, so that a droplet that has just arrived is not detached.
+  double detach_gap_m = 1.5e-3;
+  double detach_time_s = 0.2;
+  /// The task is done when the ball is this close to the end of the path (arc length) [m].
+  double done_tolerance_m = 0.2e-3;
+};
+
+/// The paper's state machine: A approach, B adjust theta and D, C push one step.
+struct PidTransportSettings {
+  /// Length of one push of state C [m].
+  double step_m = 1e-3;
+  /// The push moves at this multiple of the path's speed, so that the stop-and-go of B and C
+  /// keeps about the path's pace on average.
+  double push_speed_factor = 1.5;
+  /// Gap at which the droplet waits behind the ball in state B, short of pushing it [m]: the
+  /// soft contact's force there (≈ 2.5e-9 N at 0.3 mm) is below the ball's friction.
+  double hold_gap_m = 0.3e-3;
+  /// B ends, and C begins, once the droplet is this close to its hold point and its long axis
+  /// this close to the angle chosen, or after adjust_timeout_s [m], [rad], [s].
+  double position_tolerance_m = 0.15e-3;
+  double align_tolerance_rad = 10.0 * M_PI / 180.0;
+  double adjust_timeout_s = 1.0;
+  /// The rule [theta, D] = f(d): |d| below dead_band_m pushes straight (theta = 0, D = 0); while
+  /// offset_gain |d| stays within convergence_fraction of the largest correctable offset a - b,
+  /// theta is the critical angle theta_c1 of offset_gain |d| (inside the convergent range
+  /// (theta_c1(|d|), theta_c2(|d|)), turned towards the path); beyond, the droplet shifts
+  /// sideways to D = d + shift_margin_m (beyond the ball, Fig. 4(d)) and turns to the angle of
+  /// the largest correctable offset, tan theta = sqrt(b / a) (Fig. 4(e)).
+  double dead_band_m = 0.05e-3;
+  double offset_gain = 2.0;
+  double convergence_fraction = 0.8;
+  double shift_margin_m = 0.5e-3;
+};
+
+/// Cost of the NMPC's transport problem (design §5), per 20 ms of horizon like NmpcWeights.
+struct TransportNmpcWeights {
+  /// Ball across and along the path from its reference [1/mm²]. The reference starts at the
+  /// ball's own progress and runs ahead at the path's speed.
+  double ball_cross_track_per_mm2 = 400.0;
+  double ball_along_track_per_mm2 = 40.0;
+  /// Extra weight on the last predicted ball position [1/mm²] (both directions).
+  double terminal_ball_per_mm2 = 400.0;
+  /// While pushing, the droplet keeps in touch with the ball: a droplet out of contact feels no
+  /// gradient of the ball's cost at all. Cost per interval q w² softplus((gap - gap_ref) / w)²
+  /// on the surface gap [mm] with the contact model: ≈ q (gap - gap_ref)² beyond gap_ref, and
+  /// fading within the contact. Where round the ball the droplet touches is left free.
+  double contact_gap_per_mm2 = 100.0;
+  /// A light pull to the point behind the ball's reference while pushing, and the droplet
+  /// towards the approach's carrot while approaching [1/mm²].
+  double push_guide_per_mm2 = 0.0;
+  double approach_per_mm2 = 100.0;
+  /// While approaching, the ball is held where it is [1/mm²]: the droplet goes round it.
+  double ball_hold_per_mm2 = 400.0;
+  double droplet_velocity_per_mm2_s2 = 0.5;
+  /// Field magnitude towards the one of push_sigma: q (|B|² − |B_σ|²)² / (4 |B_σ|²) [1/mT²].
+  double field_magnitude_per_mt2 = 5.0;
+  /// A soft preference for the paper's pushing orientation, the long axis across the path:
+  /// q (B · t)² / |B_σ|² ≈ q sin²(axis from the path normal), per 20 ms. Without it the
+  /// optimiser, left to the power cost, pushes with the droplet's tip, from which the ball
+  /// slides off; the tilts that steer the ball (tens of degrees) stay cheap.
+  double axis_across_path = 20.0;
+  double power_per_w = 2e-3;
+  double current_rate_per_a2 = 0.5;
+};
+
+struct TransportNmpcSettings {
+  TransportNmpcWeights weights;
+  /// The ball's reference moves along the path at the path's speed while pushing, but stays
+  /// within this arc length of the ball's own progress: it neither runs away from a ball that
+  /// was held up (an approach) nor falls behind one that went ahead [m].
+  double reference_window_m = 0.5e-3;
+  /// Wall-clock budget per solve [s]; the contact makes an iteration ≈ 1.5 times the tracking
+  /// NMPC's, and the target is a p99 solve within 8 ms.
+  double time_budget_s = 0.007;
+  /// gap_ref and w of the contact-gap cost [m].
+  double contact_gap_m = 0.1e-3;
+  double contact_gap_width_m = 0.05e-3;
+  /// Smoothing length of the contact in the prediction model [m]; 0 = the rig's. A longer one
+  /// lets the optimiser feel the ball from further away, at the price of a softer model.
+  double contact_smoothing_m = 0.0;
+};
+
+struct TransportSettings {
+  TransportApproachSettings approach;
+  PidTransportSettings pid;
+  TransportNmpcSettings nmpc;
+};
+
+}  // namespace ferro::mpc

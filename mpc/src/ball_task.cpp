@@ -1,0 +1,106 @@
+#include "ferro/mpc/ball_task.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "ferro/model/deformation.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+void requirePositive(const char* name, double value) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    std::ostringstream message;
+    message << "transport settings: " << name << " must be finite and > 0 (got " << value << ")";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+}  // namespace
+
+BallTask::BallTask(const Rig& rig, std::shared_ptr<const Path> path, const TransportApproachSettings& settings,
+                   double staging_reach_m)
+    : path_(std::move(path)),
+      settings_(settings),
+      footprint_radius_m_(rig.droplet.footprint_radius_m),
+      ball_radius_m_(0.5 * rig.ball.diameter_m),
+      contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
+      progress_(*path_) {
+  if (!path_) throw std::invalid_argument("BallTask: path must not be null");
+  if (!std::isfinite(path_->length()) || !std::isfinite(path_->duration())) {
+    throw std::invalid_argument("BallTask: a transport path must have an end (a circle needs laps > 0)");
+  }
+  speed_ = path_->length() / path_->duration();
+  if (!(settings.push_sigma > 1.0 && settings.push_sigma < rig.deformation.sigma_max)) {
+    std::ostringstream message;
+    message << "transport settings: push_sigma must lie in (1, " << rig.deformation.sigma_max << ") (got "
+            << settings.push_sigma << ")";
+    throw std::invalid_argument(message.str());
+  }
+  requirePositive("approach_speed", settings.approach_speed_m_s);
+  requirePositive("staging_gap", settings.staging_gap_m);
+  requirePositive("side_gap", settings.side_gap_m);
+  requirePositive("arrive_tolerance", settings.arrive_tolerance_m);
+  requirePositive("detach_gap", settings.detach_gap_m);
+  requirePositive("done_tolerance", settings.done_tolerance_m);
+  if (!(settings.detach_time_s >= 0.0)) throw std::invalid_argument("transport settings: detach_time must be >= 0");
+  if (!(settings.detach_gap_m > settings.staging_gap_m + settings.arrive_tolerance_m)) {
+    throw std::invalid_argument(
+        "transport settings: detach_gap must exceed staging_gap + arrive_tolerance (a droplet that has just arrived "
+        "behind the ball would count as detached)");
+  }
+  const Footprint push = Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings.push_sigma, footprint_radius_m_);
+  push_a_m_ = push.a;
+  push_b_m_ = push.b;
+  approach_.standoff_m = staging_reach_m + ball_radius_m_ + settings.staging_gap_m;
+  approach_.side_clearance_m = push_a_m_ + ball_radius_m_ + settings.side_gap_m;
+  approach_.behind_width_m = ball_radius_m_;
+  approach_.tolerance_m = settings.arrive_tolerance_m;
+}
+
+void BallTask::reset() {
+  progress_.forget();
+  away_since_s_ = -1.0;
+}
+
+bool BallTask::observe(const Estimate& estimate, double t_s) {
+  if (!estimate.has_ball || !estimate.ball_position.allFinite() || !estimate.droplet_position.allFinite()) {
+    return false;
+  }
+  t_s_ = t_s;
+  droplet_ = estimate.droplet_position;
+  ball_ = estimate.ball_position;
+  frame_ = pathFrameAt(*path_, progress_.update(ball_));
+  const Footprint seen = Footprint::fromSigma(droplet_, estimate.droplet_axis, std::max(estimate.droplet_sigma, 1.0),
+                                              footprint_radius_m_);
+  gap_ = contactForce(seen, ball_, ball_radius_m_, contact_).gap_m;
+  const bool away = gap_ > settings_.detach_gap_m || !behind();
+  if (!away) {
+    away_since_s_ = -1.0;
+  } else if (away_since_s_ < 0.0) {
+    away_since_s_ = t_s;
+  }
+  return true;
+}
+
+bool BallTask::done() const { return progress() >= path_->length() - settings_.done_tolerance_m; }
+
+bool BallTask::behind() const { return (droplet_ - ball_).dot(frame_.tangent) < 0.0; }
+
+bool BallTask::detached() const { return away_since_s_ >= 0.0 && t_s_ - away_since_s_ >= settings_.detach_time_s; }
+
+void BallTask::startApproach() { carrot_ = droplet_; }
+
+const Vec2& BallTask::approachCarrot(double dt_s) {
+  const Vec2 waypoint = approachWaypoint(droplet_, ball_, frame_.tangent, approach_);
+  carrot_ = stepTowards(carrot_, waypoint, settings_.approach_speed_m_s * dt_s);
+  return carrot_;
+}
+
+Vec2 BallTask::stagingPoint() const { return ball_ - approach_.standoff_m * frame_.tangent; }
+
+bool BallTask::arrived() const { return (droplet_ - stagingPoint()).norm() <= settings_.arrive_tolerance_m; }
+
+}  // namespace ferro::mpc

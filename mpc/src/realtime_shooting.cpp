@@ -1,0 +1,249 @@
+#include "realtime_shooting.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <IpIpoptApplication.hpp>
+
+#include "ldl_ma27.hpp"
+#include "shooting_tnlp.hpp"
+
+namespace ferro::mpc {
+
+/// Sets an Ipopt option from text (nmpc.cpp): integer if it reads as one, else numeric, else string.
+void setPassThroughOption(Ipopt::OptionsList& o, const std::string& name, const std::string& value);
+
+namespace {
+
+/// Time comparisons on the cycle grid allow for rounding of sums of steps.
+constexpr double kTimeEpsilon = 1e-9;
+/// Currents this close to the limit count as saturated.
+constexpr double kSaturatedFraction = 1e-3;
+
+}  // namespace
+
+/// Owns the Ipopt application and the TNLP; one solve at a time (MUMPS is not thread-safe).
+class ShootingSolver {
+ public:
+  ShootingSolver(ShootingProblem& problem, const NmpcSettings& settings)
+      : settings_(settings),
+        primal_count_(problem.variableCount()),
+        tnlp_(new ShootingTnlp(problem)),
+        app_(IpoptApplicationFactory()) {
+    Ipopt::OptionsList& o = *app_->Options();
+    o.SetStringValue("sb", "yes");
+    o.SetIntegerValue("print_level", settings.ipopt_print_level);
+    o.SetStringValue("hessian_approximation", "exact");
+    o.SetNumericValue("tol", settings.tolerance);
+    o.SetNumericValue("acceptable_tol", settings.acceptable_tolerance);
+    o.SetIntegerValue("acceptable_iter", 1);
+    // Hard current bounds: iterates stay strictly inside, and nothing is clipped afterwards.
+    o.SetNumericValue("bound_relax_factor", 0.0);
+    o.SetStringValue("honor_original_bounds", "yes");
+    if (settings.linear_solver == "ldl") {
+      registerLdlAsMa27();
+      o.SetStringValue("linear_solver", "ma27");
+    } else if (settings.linear_solver == "mumps") {
+      o.SetStringValue("linear_solver", "mumps");
+      o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+    } else {
+      throw std::invalid_argument("Nmpc: linear_solver must be ldl or mumps, not '" + settings.linear_solver + "'");
+    }
+    o.SetStringValue("mu_strategy", "monotone");
+    // A refinement step that is not needed is a linear-solver call saved.
+    o.SetIntegerValue("min_refinement_steps", 0);
+    if (settings.derivative_check) {
+      o.SetStringValue("derivative_test", "second-order");
+      o.SetNumericValue("derivative_test_tol", 1e-3);
+      o.SetIntegerValue("print_level", 4);
+    }
+    for (const auto& [name, value] : settings.ipopt_options) setPassThroughOption(o, name, value);
+    // "" skips reading an ipopt.opt that happens to lie in the working directory.
+    if (app_->Initialize("") != Ipopt::Solve_Succeeded) {
+      throw std::runtime_error("Nmpc: Ipopt failed to initialise");
+    }
+  }
+
+  ShootingTnlp& tnlp() { return *tnlp_; }
+
+  Ipopt::ApplicationReturnStatus solve(RealTimeShooting::Start from) {
+    const bool warm = from == RealTimeShooting::Start::kWarm;
+    tnlp_->beginSolve();
+    setLdlPrimalCount(primal_count_);
+    Ipopt::OptionsList& o = *app_->Options();
+    o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+    o.SetIntegerValue("max_iter", warm ? settings_.max_iterations : settings_.max_iterations_cold);
+    if (warm) {
+      o.SetNumericValue("mu_init", settings_.warm_mu_init);
+      o.SetNumericValue("warm_start_bound_push", settings_.warm_bound_push);
+      o.SetNumericValue("warm_start_bound_frac", settings_.warm_bound_frac);
+      o.SetNumericValue("warm_start_mult_bound_push", settings_.warm_mult_bound_push);
+    } else {
+      o.SetNumericValue("mu_init", from == RealTimeShooting::Start::kResume ? settings_.resume_mu_init
+                                                                             : settings_.cold_mu_init);
+    }
+    if (!solved_once_) {
+      solved_once_ = true;
+      return app_->OptimizeTNLP(tnlp_);
+    }
+    // The structure never changes, but 3.11 only accepts this option after a first solve.
+    o.SetStringValue("warm_start_same_structure", "yes");
+    return app_->ReOptimizeTNLP(tnlp_);
+  }
+
+ private:
+  NmpcSettings settings_;
+  int primal_count_;
+  Ipopt::SmartPtr<ShootingTnlp> tnlp_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+  bool solved_once_ = false;
+};
+
+RealTimeShooting::RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings)
+    : problem_(problem), settings_(settings), solver_(std::make_unique<ShootingSolver>(problem, settings)) {
+  const int n = problem_.intervals();
+  node_offsets_s_.assign(static_cast<size_t>(n + 1), 0.0);
+  for (int k = 0; k < n; ++k) {
+    node_offsets_s_[static_cast<size_t>(k + 1)] = node_offsets_s_[static_cast<size_t>(k)] + problem_.stepLength(k);
+  }
+  const auto nz = static_cast<size_t>(problem_.variableCount());
+  plan_z_.assign(nz, 0.0);
+  plan_z_lower_.assign(nz, 0.0);
+  plan_z_upper_.assign(nz, 0.0);
+  plan_lambda_.assign(static_cast<size_t>(problem_.constraintCount()), 0.0);
+  unfinished_z_.assign(nz, 0.0);
+}
+
+RealTimeShooting::~RealTimeShooting() = default;
+
+void RealTimeShooting::failNextSolve() { solver_->tnlp().failNextSolve(); }
+
+void RealTimeShooting::reset() {
+  have_plan_ = false;
+  have_unfinished_ = false;
+}
+
+double* RealTimeShooting::startPoint() { return solver_->tnlp().start().z.data(); }
+
+void RealTimeShooting::rolloutStart() { problem_.rolloutStates(startPoint()); }
+
+int RealTimeShooting::planIntervalAt(double s) const {
+  const int n = problem_.intervals();
+  for (int i = 0; i < n; ++i) {
+    if (s < node_offsets_s_[static_cast<size_t>(i + 1)] - kTimeEpsilon) return i;
+  }
+  return n - 1;
+}
+
+RealTimeShooting::Start RealTimeShooting::prepare(double t_s) {
+  const double horizon = node_offsets_s_.back();
+  // A plan that no longer reaches t (after many failed cycles) is no start: begin cold.
+  if (have_plan_ && t_s - plan_t_s_ < horizon - kTimeEpsilon) {
+    shiftedGuess(t_s, plan_z_, plan_t_s_);
+    return Start::kWarm;
+  }
+  // Without a plan, a solve cut short last cycle is continued from where it stopped: a cold
+  // start may need more than one cycle's budget, and restarting it every cycle never ends.
+  if (have_unfinished_ && t_s - unfinished_t_s_ < horizon - kTimeEpsilon) {
+    shiftedGuess(t_s, unfinished_z_, unfinished_t_s_);
+    return Start::kResume;
+  }
+  return Start::kCold;
+}
+
+void RealTimeShooting::shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s) {
+  ShootingPoint& start = solver_->tnlp().start();
+  const int n = problem_.intervals();
+  const int nx = problem_.stateSize();
+  for (int k = 0; k < n; ++k) {
+    const double begin = t_s + node_offsets_s_[static_cast<size_t>(k)] - from_t_s;
+    const double end = t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - from_t_s;
+    // Controls and their bound multipliers from the old interval in force at the new one's
+    // start; a bound multiplier scales with its interval's length, like the stage cost.
+    const int j = planIntervalAt(begin);
+    const double length_ratio = problem_.stepLength(k) / problem_.stepLength(j);
+    for (int i = 0; i < kNumCoils; ++i) {
+      const auto from = static_cast<size_t>(problem_.controlOffset(j) + i);
+      const auto to = static_cast<size_t>(problem_.controlOffset(k) + i);
+      start.z[to] = from_z[from];
+      start.z_lower[to] = length_ratio * plan_z_lower_[from];
+      start.z_upper[to] = length_ratio * plan_z_upper_[from];
+    }
+    // A dynamics multiplier is the costate at its interval's end node.
+    const int e = planIntervalAt(end - kTimeEpsilon);
+    for (int r = 0; r < nx; ++r) {
+      start.lambda[static_cast<size_t>(nx * k + r)] = plan_lambda_[static_cast<size_t>(nx * e + r)];
+      const auto state = static_cast<size_t>(problem_.stateOffset(k + 1) + r);
+      start.z_lower[state] = 0.0;
+      start.z_upper[state] = 0.0;
+    }
+  }
+  // States from the new initial state under the shifted controls: the start is feasible.
+  problem_.rolloutStates(start.z.data());
+}
+
+bool RealTimeShooting::planControlAt(double t_s, Currents& currents) const {
+  if (!have_plan_) return false;
+  const double s = t_s - plan_t_s_;
+  if (s < -kTimeEpsilon || s >= node_offsets_s_.back() - kTimeEpsilon) return false;
+  currents = Eigen::Map<const Currents>(plan_z_.data() + problem_.controlOffset(planIntervalAt(s)));
+  return true;
+}
+
+void RealTimeShooting::acceptPlan(double t_s) {
+  ShootingTnlp& tnlp = solver_->tnlp();
+  const ShootingPoint& solution = tnlp.solution();
+  // 3.11 hands back zeroed multipliers after a stop from intermediate_callback; then the ones
+  // the solve started from are the better warm start for the next cycle.
+  const bool has_multipliers =
+      std::any_of(solution.lambda.begin(), solution.lambda.end(), [](double v) { return v != 0.0; });
+  const ShootingPoint& multipliers = has_multipliers ? solution : tnlp.start();
+  std::copy(solution.z.begin(), solution.z.end(), plan_z_.begin());
+  std::copy(multipliers.z_lower.begin(), multipliers.z_lower.end(), plan_z_lower_.begin());
+  std::copy(multipliers.z_upper.begin(), multipliers.z_upper.end(), plan_z_upper_.begin());
+  std::copy(multipliers.lambda.begin(), multipliers.lambda.end(), plan_lambda_.begin());
+  plan_t_s_ = t_s;
+  have_plan_ = true;
+}
+
+const RealTimeShooting::Outcome& RealTimeShooting::solve(double t_s, Start from,
+                                                         std::chrono::steady_clock::time_point deadline) {
+  ShootingTnlp& tnlp = solver_->tnlp();
+  tnlp.setTimeoutIteration(timeout_iteration_next_);
+  timeout_iteration_next_ = std::numeric_limits<int>::max();
+  tnlp.setDeadline(deadline);
+  const Ipopt::ApplicationReturnStatus status = solver_->solve(from);
+  outcome_ = Outcome{};
+  outcome_.iterations = tnlp.iterations();
+  const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;
+  const bool converged = !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded ||
+                                              status == Ipopt::Solved_To_Acceptable_Level ||
+                                              (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
+  // Iteration 0 is the start itself: only an iterate that moved on from it is news.
+  const bool partial = tnlp.timedOut() && tnlp.iterations() >= 1 && consistent;
+  if (converged || partial) {
+    acceptPlan(t_s);
+    have_unfinished_ = false;
+    outcome_.currents = Eigen::Map<const Currents>(plan_z_.data());
+    const bool at_limit =
+        outcome_.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
+    outcome_.status = partial ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+    return outcome_;
+  }
+  outcome_.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
+  const std::vector<double>& reached = tnlp.solution().z;
+  if (std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) {
+    std::copy(reached.begin(), reached.end(), unfinished_z_.begin());
+    unfinished_t_s_ = t_s;
+    have_unfinished_ = true;
+  }
+  if (planControlAt(t_s, outcome_.currents)) {
+    outcome_.fallback = true;
+    ++fallbacks_;
+  }
+  return outcome_;
+}
+
+}  // namespace ferro::mpc

@@ -1,0 +1,85 @@
+#pragma once
+// The real-time solve of a ShootingProblem, one per control cycle (design §5): start from the
+// previous plan shifted in time (warm: its controls, multipliers and a rollout of its states),
+// or continue a solve that was cut short when there is no plan, or from the caller's cold
+// guess; solve with Ipopt within a wall-clock deadline; use the result when it converged, or
+// stopped at the iteration cap or the deadline with a consistent iterate; else fall back to the
+// previous plan's control for this time (then to zero currents).
+
+#include <chrono>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "ferro/mpc/controller.hpp"
+#include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/shooting_problem.hpp"
+
+namespace ferro::mpc {
+
+class ShootingSolver;
+
+class RealTimeShooting {
+ public:
+  enum class Start { kCold, kResume, kWarm };
+
+  struct Outcome {
+    SolveStatus status = SolveStatus::kOk;
+    /// The currents are the previous plan's (the solve failed or ran out of time).
+    bool fallback = false;
+    Currents currents = Currents::Zero();
+    int iterations = 0;
+  };
+
+  /// The problem must outlive this object. Throws std::invalid_argument for a linear solver
+  /// that is not ldl or mumps, std::runtime_error when Ipopt does not initialise.
+  RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings);
+  ~RealTimeShooting();
+
+  /// Prepares this cycle's starting point with the problem's parameters already set. With
+  /// kCold, the caller writes the controls into startPoint() and calls rolloutStart().
+  Start prepare(double t_s);
+  double* startPoint();
+  void rolloutStart();
+  /// Solves from the prepared start until `deadline` and says what to apply from t_s.
+  const Outcome& solve(double t_s, Start from, std::chrono::steady_clock::time_point deadline);
+
+  /// The last accepted plan and when it started.
+  bool hasPlan() const { return have_plan_; }
+  const std::vector<double>& plan() const { return plan_z_; }
+  double planTime() const { return plan_t_s_; }
+  /// The control of the last accepted plan in force at t, if the plan reaches that far.
+  bool planControlAt(double t_s, Currents& currents) const;
+  int fallbacks() const { return fallbacks_; }
+  /// Forgets the plan and any unfinished solve.
+  void reset();
+
+  /// Testing hooks: make the next solve fail in its evaluations, or run out of time when it
+  /// reaches the given iteration.
+  void failNextSolve();
+  void timeOutNextSolveAtIteration(int iteration) { timeout_iteration_next_ = iteration; }
+
+ private:
+  /// The solution `from_z` found at `from_t_s`, shifted to start at t_s (with the plan's
+  /// multipliers), its states rolled out from the new x_0.
+  void shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s);
+  /// The old plan's interval at time s after its start (the last one beyond its end).
+  int planIntervalAt(double s) const;
+  void acceptPlan(double t_s);
+
+  ShootingProblem& problem_;
+  NmpcSettings settings_;
+  std::unique_ptr<ShootingSolver> solver_;
+  std::vector<double> node_offsets_s_;
+  bool have_plan_ = false;
+  double plan_t_s_ = 0.0;
+  std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;
+  bool have_unfinished_ = false;
+  double unfinished_t_s_ = 0.0;
+  std::vector<double> unfinished_z_;
+  int timeout_iteration_next_ = std::numeric_limits<int>::max();
+  int fallbacks_ = 0;
+  Outcome outcome_;
+};
+
+}  // namespace ferro::mpc

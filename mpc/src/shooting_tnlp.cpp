@@ -1,0 +1,120 @@
+#include "shooting_tnlp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ferro::mpc {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+ShootingTnlp::ShootingTnlp(ShootingProblem& problem) : problem_(problem) {
+  start_.resize(problem.variableCount(), problem.constraintCount());
+  solution_.resize(problem.variableCount(), problem.constraintCount());
+}
+
+bool ShootingTnlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) {
+  n = problem_.variableCount();
+  m = problem_.constraintCount();
+  nnz_jac_g = problem_.jacobianNonZeros();
+  nnz_h_lag = problem_.hessianNonZeros();
+  index_style = C_STYLE;
+  return true;
+}
+
+void ShootingTnlp::beginSolve() {
+  timed_out_ = false;
+  failing_ = fail_next_;
+  fail_next_ = false;
+  iterations_ = 0;
+  violation_ = std::numeric_limits<double>::infinity();
+}
+
+bool ShootingTnlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) {
+  const double limit = problem_.currentLimit();
+  // A bound beyond Ipopt's nlp_upper_bound_inf (1e19) means "no bound".
+  constexpr double kFree = 2e19;
+  for (Index i = 0; i < n; ++i) {
+    const bool is_current = problem_.isCurrent(i);
+    x_l[i] = is_current ? -limit : -kFree;
+    x_u[i] = is_current ? limit : kFree;
+  }
+  std::fill(g_l, g_l + m, 0.0);
+  std::fill(g_u, g_u + m, 0.0);
+  return true;
+}
+
+bool ShootingTnlp::get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U, Index m,
+                                      bool init_lambda, Number* lambda) {
+  if (init_x) std::copy(start_.z.begin(), start_.z.begin() + n, x);
+  if (init_z) {
+    std::copy(start_.z_lower.begin(), start_.z_lower.begin() + n, z_L);
+    std::copy(start_.z_upper.begin(), start_.z_upper.begin() + n, z_U);
+  }
+  if (init_lambda) {
+    std::copy(start_.lambda.begin(), start_.lambda.begin() + m, lambda);
+  }
+  return true;
+}
+
+bool ShootingTnlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
+  if (failing_) return false;
+  obj_value = problem_.objective(x);
+  return std::isfinite(obj_value);
+}
+
+bool ShootingTnlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
+  problem_.objectiveGradient(x, grad_f);
+  return true;
+}
+
+bool ShootingTnlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
+  if (failing_) return false;
+  problem_.constraints(x, g);
+  return true;
+}
+
+bool ShootingTnlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow, Index* jCol, Number* values) {
+  if (values == nullptr) {
+    problem_.jacobianStructure(iRow, jCol);
+  } else {
+    problem_.jacobianValues(x, values);
+  }
+  return true;
+}
+
+bool ShootingTnlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
+                          Index* iRow, Index* jCol, Number* values) {
+  if (values == nullptr) {
+    problem_.hessianStructure(iRow, jCol);
+  } else {
+    problem_.hessianValues(x, obj_factor, lambda, values);
+  }
+  return true;
+}
+
+void ShootingTnlp::finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L, const Number* z_U,
+                                     Index m, const Number* g, const Number* lambda, Number, const Ipopt::IpoptData*,
+                                     Ipopt::IpoptCalculatedQuantities*) {
+  std::copy(x, x + n, solution_.z.begin());
+  std::copy(z_L, z_L + n, solution_.z_lower.begin());
+  std::copy(z_U, z_U + n, solution_.z_upper.begin());
+  std::copy(lambda, lambda + m, solution_.lambda.begin());
+  double worst = 0.0;
+  for (Index j = 0; j < m; ++j) worst = std::max(worst, std::abs(g[j]));
+  violation_ = std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
+}
+
+bool ShootingTnlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
+                                         Number, Number, Index, const Ipopt::IpoptData*,
+                                         Ipopt::IpoptCalculatedQuantities*) {
+  iterations_ = iter;
+  if (iter >= timeout_iteration_ || std::chrono::steady_clock::now() >= deadline_) {
+    timed_out_ = true;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace ferro::mpc

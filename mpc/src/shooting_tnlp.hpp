@@ -1,0 +1,83 @@
+#pragma once
+// Ipopt's view of a ShootingProblem: bounds (on the currents only), starting point, forwarding
+// of the evaluations, the wall-clock deadline (checked in intermediate_callback, because 3.11's
+// max_cpu_time counts the process's CPU time) and the hand-back of the solution.
+
+#include <chrono>
+#include <limits>
+#include <vector>
+
+#include <IpTNLP.hpp>
+
+#include "ferro/mpc/shooting_problem.hpp"
+
+namespace ferro::mpc {
+
+/// Primal-dual point of the NLP, sized once.
+struct ShootingPoint {
+  std::vector<double> z, z_lower, z_upper, lambda;
+  void resize(int n, int m) {
+    z.assign(static_cast<size_t>(n), 0.0);
+    z_lower.assign(static_cast<size_t>(n), 0.0);
+    z_upper.assign(static_cast<size_t>(n), 0.0);
+    lambda.assign(static_cast<size_t>(m), 0.0);
+  }
+};
+
+class ShootingTnlp final : public Ipopt::TNLP {
+ public:
+  explicit ShootingTnlp(ShootingProblem& problem);
+
+  /// Starting point of the next solve (its multipliers are read when Ipopt warm-starts).
+  ShootingPoint& start() { return start_; }
+  void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
+  /// Treats reaching this iteration as running out of time (testing: a deterministic time-out).
+  void setTimeoutIteration(int iteration) { timeout_iteration_ = iteration; }
+  /// Forces the next solve to fail in the evaluations, for testing the fallback.
+  void failNextSolve() { fail_next_ = true; }
+  /// Resets the per-solve state; call before every solve (ReOptimizeTNLP skips get_nlp_info).
+  void beginSolve();
+
+  const ShootingPoint& solution() const { return solution_; }
+  bool timedOut() const { return timed_out_; }
+  int iterations() const { return iterations_; }
+  double constraintViolation() const { return violation_; }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override;
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override;
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
+                          Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda, Ipopt::Number* lambda) override;
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
+                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
+              const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
+              Ipopt::Index* jCol, Ipopt::Number* values) override;
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g,
+                         const Ipopt::Number* lambda, Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
+                         Ipopt::IpoptCalculatedQuantities* ip_cq) override;
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,
+                             Ipopt::Number regularization_size, Ipopt::Number alpha_du, Ipopt::Number alpha_pr,
+                             Ipopt::Index ls_trials, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override;
+
+ private:
+  ShootingProblem& problem_;
+  ShootingPoint start_;
+  ShootingPoint solution_;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  bool timed_out_ = false;
+  bool fail_next_ = false;
+  bool failing_ = false;
+  int iterations_ = 0;
+  int timeout_iteration_ = std::numeric_limits<int>::max();
+  double violation_ = 0.0;
+};
+
+}  // namespace ferro::mpc

@@ -1,0 +1,109 @@
+// The paper's transport state machine on the PID baseline, in closed loop with the plant: the
+// push does what the critical angle predicts, a short line completes, a ball that is knocked
+// away is approached again and still brought to the end.
+
+#include <cmath>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/mpc/pid_transport.hpp"
+#include "mpc/transport_loop.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+using testing::runTransport;
+
+struct TransportRig {
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  PlantSettings plant;
+
+  Plant makePlant(const Vec2& droplet, const Vec2& ball) const {
+    PlantState initial;
+    initial.droplet_position = droplet;
+    initial.has_ball = true;
+    initial.ball_position = ball;
+    return Plant(rig, plant, initial);
+  }
+};
+
+/// Pushes along +x for `push_s` with the long axis held at theta from +y; returns the ball's
+/// change of offset from the droplet's line (y = 0), starting `d` off it.
+double lateralDrift(double theta, double d, double push_s) {
+  TransportRig s;
+  const double speed = 1e-3;
+  // The droplet starts on its line, far enough behind the ball to be clear of it at any angle.
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, d));
+  DeformationSpec deformation;
+  deformation.mode = DeformationMode::kFixed;
+  deformation.sigma = 2.0;
+  deformation.angle_rad = std::atan2(pushAxis(theta, Vec2::UnitX()).y(), pushAxis(theta, Vec2::UnitX()).x());
+  std::shared_ptr<const Path> line(makeLine(Vec2(-5e-3, 0.0), Vec2(20e-3, 0.0), speed));
+  PidBaseline pid(s.rig, s.map, Reference(line, deformation), paperPidSettings(s.rig));
+  while (plant.state().t_s < push_s) {
+    const Command& c = pid.step(testing::truthEstimate(plant.state()), plant.state().t_s);
+    plant.step(c.currents, s.rig.cycle_s);
+  }
+  EXPECT_GT(plant.state().ball_position.x(), 0.5e-3) << "the ball was not pushed";
+  return plant.state().ball_position.y() - d;
+}
+
+TEST(PidTransportPush, TheBallMovesTheWayTheCriticalAngleSays) {
+  // d = 0.6 mm, sigma = 2: the convergent angles are ≈ 7°..83° (eq. (12)).
+  const Footprint f = Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), 2.0, 2.5e-3);
+  const double d = 0.6e-3;
+  double t1 = 0.0, t2 = 0.0;
+  ASSERT_TRUE(criticalAngles(d, f.a, f.b, t1, t2));
+  EXPECT_LT(lateralDrift(0.5 * (t1 + t2), d, 8.0), -0.2e-3);
+  EXPECT_GT(lateralDrift(-0.5 * (t1 + t2), -d, 8.0), 0.2e-3);
+  EXPECT_GT(lateralDrift(0.0, d, 8.0), 0.2e-3);
+}
+
+PidTransport makeController(const TransportRig& s, std::shared_ptr<const Path> path) {
+  return PidTransport(s.rig, s.map, std::move(path), paperPidSettings(s.rig), TransportSettings{});
+}
+
+TEST(PidTransport, ShortLineCompletes) {
+  TransportRig s;
+  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
+  PidTransport controller = makeController(s, line);
+  const auto result = runTransport(plant, controller, *line, 20.0,
+                                   [&] { return controller.state() == PidTransport::State::kDone; });
+  ASSERT_TRUE(result.done);
+  EXPECT_EQ(controller.approaches(), 1);
+  EXPECT_LT(result.max_cross_track_m, 0.5e-3);
+  EXPECT_NEAR(result.ball.x(), 6e-3, 0.3e-3);
+  EXPECT_LE(result.max_current_a, s.rig.coils.max_current_a);
+}
+
+TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
+  TransportRig s;
+  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(8e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
+  PidTransport controller = makeController(s, line);
+  bool knocked = false;
+  const auto knock = [&](Plant& p) {
+    // Once the ball has been pushed 2 mm, it is knocked 3 mm on and 0.5 mm aside, out of the
+    // droplet's reach.
+    if (knocked || p.state().ball_position.x() < 2e-3) return;
+    PlantState moved = p.state();
+    moved.ball_position += Vec2(3e-3, 0.5e-3);
+    p = Plant(s.rig, s.plant, moved);
+    knocked = true;
+  };
+  const auto result = runTransport(plant, controller, *line, 40.0,
+                                   [&] { return controller.state() == PidTransport::State::kDone; }, knock);
+  ASSERT_TRUE(knocked);
+  ASSERT_TRUE(result.done);
+  EXPECT_EQ(controller.approaches(), 2);
+  EXPECT_NEAR(result.ball.x(), 8e-3, 0.3e-3);
+  EXPECT_NEAR(result.ball.y(), 0.0, 0.5e-3);
+}
+
+}  // namespace
+}  // namespace ferro::mpc

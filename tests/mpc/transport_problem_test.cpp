@@ -1,0 +1,254 @@
+// The transport NMPC's optimal-control problem: every derivative against finite differences
+// with the droplet pressing on the ball, the rollout solving the implicit contact step, and the
+// model's prediction of the pushed ball against the plant's.
+
+#include <random>
+#include <set>
+#include <vector>
+
+#include <Eigen/SVD>
+#include <gtest/gtest.h>
+
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/deformation.hpp"
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/mpc/transport_problem.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+/// Currents that make the field `field` and the force `force` at p (the paper's (11)).
+Currents pseudoInverse(const Actuation& actuation, const Vec2& p, const Vec2& force, const Vec2& field) {
+  FieldJet jet;
+  actuation.map().evaluate(p, 1, jet);
+  Eigen::Matrix<double, 4, 1> demand;
+  demand << force, field;
+  return Eigen::JacobiSVD<GMatrix>(actuation.gMatrix(jet, field), Eigen::ComputeFullU | Eigen::ComputeFullV)
+      .solve(demand);
+}
+
+/// The push of the tests: the droplet behind a ball 0.3 mm left of its line, long axis across
+/// the line, pushing along +x at about 1 mm/s.
+struct Push {
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  Actuation actuation{map, rig.droplet.forceCoefficient()};
+  double field_t = DeformationLaw(rig.deformation).fieldForSigma(2.0);
+  Vec2 droplet = Vec2(-2.8e-3, 0.0);
+  Vec2 ball = Vec2(0.0, 0.3e-3);
+  Currents currents = pseudoInverse(actuation, droplet, Vec2(1.5e-6, 0.0), Vec2(0.3e-3, field_t));
+};
+
+class TransportProblemTest : public ::testing::Test {
+ protected:
+  TransportProblemTest() : problem(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0) {
+    problem.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
+    problem.setDisturbance(Vec2(3e-8, -2e-8));
+    problem.setPreviousCurrents(push.currents * 0.9);
+    for (int k = 1; k <= problem.intervals(); ++k) {
+      TransportNodeReference& r = problem.reference(k);
+      r.ball_mm = Vec2(0.2 * k, 0.05);
+      r.ball_weight << 40.0, 3.0, 3.0, 400.0;
+      r.droplet_mm = Vec2(-2.6 + 0.2 * k, 0.1);
+      r.droplet_weight = 2.0;
+      r.droplet_velocity_mm_s = Vec2(1.0, 0.0);
+      r.velocity_weight = 0.5;
+      r.path_tangent = Vec2(std::cos(0.1 * k), std::sin(0.1 * k));
+    }
+    problem.setTerminalBallWeight(400.0 * Mat2::Identity());
+    problem.setGapWeight(100.0);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    z.assign(static_cast<size_t>(problem.variableCount()), 0.0);
+    for (int k = 0; k < problem.intervals(); ++k) {
+      for (int i = 0; i < kNumCoils; ++i) {
+        z[static_cast<size_t>(TransportProblem::controlIndex(k) + i)] = push.currents(i) + 0.05 * u(rng);
+      }
+    }
+    problem.rolloutStates(z.data());
+    // Off the model's trajectory a little, so that the multipliers' terms all count.
+    for (int k = 1; k <= problem.intervals(); ++k) {
+      for (int i = 0; i < TransportProblem::kNx; ++i) z[static_cast<size_t>(TransportProblem::stateIndex(k) + i)] += 0.01 * u(rng);
+    }
+    lambda.resize(static_cast<size_t>(problem.constraintCount()));
+    for (double& l : lambda) l = 5.0 * u(rng);
+  }
+
+  static std::vector<double> steps() { return {0.02, 0.02, 0.04, 0.06}; }
+
+  Eigen::MatrixXd denseJacobian(const std::vector<double>& at) {
+    const int nnz = problem.jacobianNonZeros();
+    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
+    std::vector<double> values(static_cast<size_t>(nnz));
+    problem.jacobianStructure(rows.data(), cols.data());
+    problem.jacobianValues(at.data(), values.data());
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(problem.constraintCount(), problem.variableCount());
+    for (int e = 0; e < nnz; ++e) j(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
+    return j;
+  }
+
+  Eigen::VectorXd lagrangianGradient(const std::vector<double>& at, double sigma) {
+    const int n = problem.variableCount();
+    std::vector<double> g(static_cast<size_t>(n));
+    problem.objectiveGradient(at.data(), g.data());
+    Eigen::VectorXd grad = sigma * Eigen::Map<Eigen::VectorXd>(g.data(), n);
+    grad += denseJacobian(at).transpose() * Eigen::Map<const Eigen::VectorXd>(lambda.data(), problem.constraintCount());
+    return grad;
+  }
+
+  Eigen::MatrixXd denseHessian(double sigma) {
+    const int nnz = problem.hessianNonZeros();
+    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
+    std::vector<double> values(static_cast<size_t>(nnz));
+    problem.hessianStructure(rows.data(), cols.data());
+    problem.hessianValues(z.data(), sigma, lambda.data(), values.data());
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(problem.variableCount(), problem.variableCount());
+    for (int e = 0; e < nnz; ++e) {
+      const auto r = rows[static_cast<size_t>(e)], c = cols[static_cast<size_t>(e)];
+      h(r, c) += values[static_cast<size_t>(e)];
+      if (r != c) h(c, r) += values[static_cast<size_t>(e)];
+    }
+    return h;
+  }
+
+  Push push;
+  TransportProblem problem;
+  std::vector<double> z;
+  std::vector<double> lambda;
+};
+
+TEST_F(TransportProblemTest, TheDropletPressesOnTheBall) {
+  // The derivative tests below mean something only in contact.
+  std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
+  FieldContactJet jet;
+  problem.contact().evaluate(push.ball - push.droplet, Vec2(0.3e-3, push.field_t), 0, jet);
+  EXPECT_LT(jet.gap_m, 0.1e-3);
+  EXPECT_GT(jet.force.x(), 1e-7);
+}
+
+TEST_F(TransportProblemTest, ObjectiveGradientMatchesFiniteDifferences) {
+  const int n = problem.variableCount();
+  std::vector<double> g(static_cast<size_t>(n));
+  problem.objectiveGradient(z.data(), g.data());
+  for (int i = 0; i < n; ++i) {
+    const double h = 1e-6;
+    std::vector<double> plus = z, minus = z;
+    plus[static_cast<size_t>(i)] += h;
+    minus[static_cast<size_t>(i)] -= h;
+    const double fd = (problem.objective(plus.data()) - problem.objective(minus.data())) / (2 * h);
+    EXPECT_NEAR(g[static_cast<size_t>(i)], fd, 1e-5 * (1.0 + std::abs(fd))) << "variable " << i;
+  }
+}
+
+TEST_F(TransportProblemTest, ConstraintJacobianMatchesFiniteDifferences) {
+  const Eigen::MatrixXd jac = denseJacobian(z);
+  const int m = problem.constraintCount();
+  std::vector<double> cp(static_cast<size_t>(m)), cm(static_cast<size_t>(m));
+  for (int i = 0; i < problem.variableCount(); ++i) {
+    const double h = 1e-7;
+    std::vector<double> plus = z, minus = z;
+    plus[static_cast<size_t>(i)] += h;
+    minus[static_cast<size_t>(i)] -= h;
+    problem.constraints(plus.data(), cp.data());
+    problem.constraints(minus.data(), cm.data());
+    for (int j = 0; j < m; ++j) {
+      const double fd = (cp[static_cast<size_t>(j)] - cm[static_cast<size_t>(j)]) / (2 * h);
+      EXPECT_NEAR(jac(j, i), fd, 1e-6 * (1.0 + std::abs(fd))) << "constraint " << j << " variable " << i;
+    }
+  }
+}
+
+TEST_F(TransportProblemTest, LagrangianHessianMatchesFiniteDifferencesOfItsGradient) {
+  const double sigma = 0.7;
+  const Eigen::MatrixXd hess = denseHessian(sigma);
+  for (int i = 0; i < problem.variableCount(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> plus = z, minus = z;
+    plus[static_cast<size_t>(i)] += h;
+    minus[static_cast<size_t>(i)] -= h;
+    const Eigen::VectorXd fd = (lagrangianGradient(plus, sigma) - lagrangianGradient(minus, sigma)) / (2 * h);
+    for (int j = 0; j < problem.variableCount(); ++j) {
+      EXPECT_NEAR(hess(j, i), fd(j), 1e-4 * (1.0 + std::abs(fd(j)))) << "entry " << j << ", " << i;
+    }
+  }
+}
+
+TEST_F(TransportProblemTest, StructuresHaveNoDuplicatesAndOnlyTheLowerTriangle) {
+  const int nnz = problem.hessianNonZeros();
+  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
+  problem.hessianStructure(rows.data(), cols.data());
+  std::set<std::pair<int, int>> seen;
+  for (int e = 0; e < nnz; ++e) {
+    EXPECT_GE(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]);
+    EXPECT_LT(rows[static_cast<size_t>(e)], problem.variableCount());
+    EXPECT_TRUE(seen.insert({rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]}).second);
+  }
+  const int jnz = problem.jacobianNonZeros();
+  std::vector<int> jr(static_cast<size_t>(jnz)), jc(static_cast<size_t>(jnz));
+  problem.jacobianStructure(jr.data(), jc.data());
+  std::set<std::pair<int, int>> jseen;
+  for (int e = 0; e < jnz; ++e) {
+    EXPECT_LT(jr[static_cast<size_t>(e)], problem.constraintCount());
+    EXPECT_GE(jc[static_cast<size_t>(e)], 0);
+    EXPECT_LT(jc[static_cast<size_t>(e)], problem.variableCount());
+    EXPECT_TRUE(jseen.insert({jr[static_cast<size_t>(e)], jc[static_cast<size_t>(e)]}).second);
+  }
+}
+
+TEST_F(TransportProblemTest, RolloutSolvesTheImplicitStep) {
+  problem.rolloutStates(z.data());
+  std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
+  problem.constraints(z.data(), c.data());
+  for (double value : c) EXPECT_NEAR(value, 0.0, 1e-9);
+  // And the ball was pushed: it moved along +x.
+  const int last = TransportProblem::stateIndex(problem.intervals()) + 4;
+  EXPECT_GT(z[static_cast<size_t>(last)], 0.05);
+}
+
+TEST(TransportProblemPlantTest, TheBallMovesTheWayTheModelPredicts) {
+  // The plant with every effect the model leaves out switched off; what remains is the time
+  // step: the plant's explicit 0.5 ms sub-steps against the model's implicit 20-60 ms intervals.
+  Push push;
+  PlantSettings ideal;
+  ideal.saturating_magnetisation = false;
+  ideal.finite_size_force = false;
+  ideal.shape_time_constant_s = 0.0;
+  ideal.axis_time_constant_s = 0.0;
+  ideal.drag_anisotropy_exponent = 0.0;
+  ideal.coil_time_constant_s = 0.0;
+  ideal.current_quantum_a = 0.0;
+  ideal.calibration_error = 0.0;
+  ideal.ball_friction = false;
+  ideal.dish_wall = false;
+  ideal.disturbance_force_n = 0.0;
+  PlantState initial;
+  initial.droplet_position = push.droplet;
+  initial.has_ball = true;
+  initial.ball_position = push.ball;
+  initial.droplet_sigma = DeformationLaw(push.rig.deformation).sigma(push.field_t);
+  initial.droplet_axis = Vec2::UnitY();
+  Plant plant(push.rig, ideal, initial);
+
+  const std::vector<double> steps{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
+  TransportProblem problem(push.rig, push.map, steps, TransportNmpcSettings{}, 2.0);
+  problem.setInitialState(push.droplet, Vec2::Zero(), push.ball);
+  std::vector<double> z(static_cast<size_t>(problem.variableCount()), 0.0);
+  for (int k = 0; k < problem.intervals(); ++k) {
+    Eigen::Map<Currents>(z.data() + TransportProblem::controlIndex(k)) = push.currents;
+  }
+  problem.rolloutStates(z.data());
+  for (int k = 0; k < problem.intervals(); ++k) {
+    plant.step(push.currents, steps[static_cast<size_t>(k)]);
+    const int i = TransportProblem::stateIndex(k + 1);
+    const Vec2 predicted_ball = Vec2(z[static_cast<size_t>(i + 4)], z[static_cast<size_t>(i + 5)]) * 1e-3;
+    const Vec2 predicted_droplet = Vec2(z[static_cast<size_t>(i)], z[static_cast<size_t>(i + 1)]) * 1e-3;
+    EXPECT_NEAR((predicted_ball - plant.state().ball_position).norm(), 0.0, 20e-6) << "interval " << k;
+    EXPECT_NEAR((predicted_droplet - plant.state().droplet_position).norm(), 0.0, 20e-6) << "interval " << k;
+  }
+  // Over the horizon the ball went forward, and towards its side of the droplet's line.
+  EXPECT_GT(plant.state().ball_position.x(), 0.2e-3);
+}
+
+}  // namespace
+}  // namespace ferro::mpc
