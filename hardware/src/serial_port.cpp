@@ -6,8 +6,10 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <linux/serial.h>
 #include <poll.h>
 #include <sys/file.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -101,6 +103,15 @@ SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
     const int error = errno;
     ::close(fd_);
     throw std::invalid_argument(path + ": cannot configure the serial port: " + std::strerror(error));
+  }
+  // USB-serial adapters (FTDI and others) hold received bytes back for up to their latency
+  // timer (16 ms by default) before passing them on: a 22-byte reply would miss every reply
+  // timeout. Low-latency mode sets that timer to 1 ms. Best effort: terminals that are not
+  // such adapters (a pseudo-terminal) do not have it.
+  serial_struct serial{};
+  if (::ioctl(fd_, TIOCGSERIAL, &serial) == 0 && (serial.flags & ASYNC_LOW_LATENCY) == 0) {
+    serial.flags |= ASYNC_LOW_LATENCY;
+    ::ioctl(fd_, TIOCSSERIAL, &serial);
   }
   discardInput();
 }
