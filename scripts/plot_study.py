@@ -194,6 +194,8 @@ def plot_summary(results, scenarios, controllers, out_path):
         ax.bar(x, means, width, yerr=spreads, capsize=2, color=colour(controller), label=label(controller))
     ax.set_xticks(np.arange(len(scenarios)))
     ax.set_xticklabels(scenarios, rotation=40, ha="right", fontsize=8)
+    # Errors span 0.01 mm to centimetres: only a log scale shows both.
+    ax.set_yscale("log")
     ax.set_ylabel("rms error [mm] (ball for transport)")
     ax.set_title("NMPC vs PID: rms error, mean and spread over seeds")
     ax.grid(True, axis="y", alpha=0.3)

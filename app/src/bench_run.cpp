@@ -275,6 +275,15 @@ std::string benchTable(const json& bench) {
         << ": " << s.at("reason").get<std::string>() << "\n";
   }
   const json& check = bench.at("check");
+  // The check pools every NMPC cycle; a scenario over the limit on its own is worth a look.
+  for (const json& run : bench.at("runs")) {
+    if (run.at("controller") != "nmpc" || !run.contains("solve_ms")) continue;
+    const json& p99 = run.at("solve_ms").at("p99");
+    if (p99.is_number() && p99.get<double>() > check["solve_p99_limit_ms"].get<double>()) {
+      out << "note: " << run.at("scenario").get<std::string>() << " alone has an NMPC p99 solve of "
+          << format(p99, "%.2f ms") << "\n";
+    }
+  }
   if (check.at("passed").get<bool>()) {
     out << "check: passed (no missed cycle; NMPC p99 solve within " << format(check["solve_p99_limit_ms"], "%.1f ms")
         << ")\n";

@@ -109,9 +109,8 @@ void trackTable(std::ostringstream& md, const StudyResult& result, const std::ve
 
 void transportTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
   md << "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
-        "completed | time to complete [s] | droplet error rms [mm] | max abs I [A] | mean power [W] | solve p99 [ms] | "
-        "fallbacks |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "completed | time to complete [s] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (!isTransport(s)) continue;
@@ -119,7 +118,7 @@ void transportTable(std::ostringstream& md, const StudyResult& result, const std
        << " | " << show(g.metric("/ball_error_mm/p95"), 3) << " | " << show(g.metric("/ball_error_mm/max"), 3) << " | "
        << paperCell(s) << " | " << show(g.metric("/ball_progress"), 2) << " | " << g.completedCount() << "/"
        << g.summaries.size() << " | " << show(g.metric("/time_to_complete_s"), 1) << " | "
-       << show(g.metric("/droplet_error_mm/rms"), 3) << " | " << show(g.metric("/max_abs_current_a"), 2) << " | "
+       << show(g.metric("/max_abs_current_a"), 2) << " | "
        << show(g.metric("/mean_power_w"), 1) << " | " << show(g.metric("/solve_ms/p99"), 2) << " | "
        << g.sum("fallbacks") << " |\n";
   }

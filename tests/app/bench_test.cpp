@@ -93,6 +93,20 @@ TEST(BenchCheckTest, TheLimitsAreParameters) {
   EXPECT_TRUE(checkBench(syntheticBench(4.0, 3, 3), lenient).empty());
 }
 
+TEST(BenchCheckTest, TheTableNamesARunOverTheLimitThatThePooledP99Hides) {
+  json bench = syntheticBench(4.0, 0, 0);
+  bench["scenarios"] = {"s"};
+  bench["camera"] = true;
+  bench["max_duration_s"] = nullptr;
+  bench["cores"] = 2;
+  bench["load_avg_1m"] = {{"start", 0.5}, {"end", 0.6}};
+  bench["runs"][0]["solve_ms"] = {{"p50", 2.0}, {"p99", 12.5}, {"max", 14.0}};
+  bench["check"] = {{"passed", true}, {"failures", json::array()}, {"solve_p99_limit_ms", 10.0}};
+  const std::string table = benchTable(bench);
+  EXPECT_TRUE(contains(table, "note: s alone has an NMPC p99 solve of 12.50 ms")) << table;
+  EXPECT_TRUE(contains(table, "check: passed")) << table;
+}
+
 TEST(BenchTimingTest, PercentilesOverEveryLogAndSolvesWithoutSafeStops) {
   const std::filesystem::path dir = testing::freshDir("bench_timing");
   const std::string header = "t_s,solve_ms,status,iterations,cycle_ms,stop\n";

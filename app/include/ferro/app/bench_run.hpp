@@ -66,8 +66,9 @@ nlohmann::json controllerTiming(const std::vector<std::string>& log_files, const
 /// for but never solving, a run stopped before its end.
 std::vector<std::string> checkBench(const nlohmann::json& bench, const BenchLimits& limits = BenchLimits{});
 
-/// The short table `ferro bench` prints: one row per controller, then the skipped runs and the
-/// check's verdict.
+/// The short table `ferro bench` prints: one row per controller, then the skipped runs, the
+/// NMPC runs whose own p99 solve is over the limit (the check pools all runs), and the check's
+/// verdict.
 std::string benchTable(const nlohmann::json& bench);
 
 }  // namespace ferro::app
