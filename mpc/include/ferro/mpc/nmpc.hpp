@@ -5,7 +5,6 @@
 // wall-clock budget, and fall back to the previous plan (then to zero currents) when a solve
 // fails or runs out of time, so that the loop never misses a cycle.
 
-#include <limits>
 #include <memory>
 #include <string>
 
@@ -19,7 +18,7 @@
 
 namespace ferro::mpc {
 
-class NmpcSolver;
+class RealTimeShooting;
 
 class Nmpc final : public Controller {
  public:
@@ -35,23 +34,15 @@ class Nmpc final : public Controller {
   /// it run out of time when it reaches the given iteration.
   void failNextSolve();
   void timeOutNextSolve() { zero_budget_next_ = true; }
-  void timeOutNextSolveAtIteration(int iteration) { timeout_iteration_next_ = iteration; }
+  void timeOutNextSolveAtIteration(int iteration);
 
   const NmpcProblem& problem() const { return problem_; }
   /// Fallbacks so far (failed or timed-out solves whose previous plan was used).
-  int fallbacks() const { return fallbacks_; }
+  int fallbacks() const;
 
  private:
   void fillReferences(double t_s);
   void coldGuess(const DropletState& x0);
-  /// The solution `from_z` found at `from_t_s`, shifted in time to start at t_s (with its
-  /// multipliers when it is the plan), its states rolled out from the new x_0.
-  void shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s);
-  /// The old plan's interval at time s after its start (the last one beyond its end).
-  int planIntervalAt(double s) const;
-  /// The control of the last accepted plan in force at time t, if the plan reaches that far.
-  bool planControlAt(double t_s, Currents& currents) const;
-  void acceptPlan(double t_s);
   void safeStop();
 
   Rig rig_;
@@ -61,23 +52,12 @@ class Nmpc final : public Controller {
   Actuation actuation_;
   NmpcProblem problem_;
   LatencyPredictor predictor_;
-  std::unique_ptr<NmpcSolver> solver_;
+  /// Warm start, deadline, acceptance and fallback (shared with the transport NMPC).
+  std::unique_ptr<RealTimeShooting> solver_;
   Command command_;
-
-  /// The last accepted plan: its start time and decision vector. Once there has been one, every
-  /// solve gets the cycle's budget, also a cold one after the plan has run out.
-  bool have_plan_ = false;
-  double plan_t_s_ = 0.0;
-  std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;
   std::vector<double> node_offsets_s_;
-  /// The point a solve without a plan reached before it stopped, to continue from.
-  bool have_unfinished_ = false;
-  double unfinished_t_s_ = 0.0;
-  std::vector<double> unfinished_z_;
   Currents last_sent_ = Currents::Zero();
-  int timeout_iteration_next_ = std::numeric_limits<int>::max();
   bool zero_budget_next_ = false;
-  int fallbacks_ = 0;
   FieldJet jet_;
 };
 

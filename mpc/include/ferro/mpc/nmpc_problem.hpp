@@ -1,7 +1,7 @@
 #pragma once
 // The optimal-control problem the NMPC solves each cycle, as plain functions of the decision
 // vector: objective, constraints and their exact first and second derivatives. No solver here;
-// the Ipopt adapter (nmpc_tnlp) only forwards to it, so every derivative is testable alone.
+// the Ipopt adapter (shooting_tnlp) only forwards to it, so every derivative is testable alone.
 //
 // Multiple shooting over N control intervals of lengths h_k. Decision vector z, per interval k:
 //   u_k (5 coil currents [A]) at 9k, then x_{k+1} = (p [mm], v [mm/s]) at 9k + 5.
@@ -18,6 +18,7 @@
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/shooting_problem.hpp"
 
 namespace ferro::mpc {
 
@@ -32,7 +33,7 @@ struct NodeReference {
   double field_mt = 0.0;
 };
 
-class NmpcProblem {
+class NmpcProblem final : public ShootingProblem {
  public:
   static constexpr int kNu = kNumCoils;
   static constexpr int kNx = 4;
@@ -41,13 +42,14 @@ class NmpcProblem {
   /// The map must outlive the problem.
   NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings& settings);
 
-  int intervals() const { return n_; }
+  int intervals() const override { return n_; }
+  int stateSize() const override { return kNx; }
   int numVariables() const { return kStage * n_; }
   int numConstraints() const { return kNx * n_; }
-  int jacobianNonZeros() const;
-  int hessianNonZeros() const;
-  double stepLength(int k) const { return steps_[static_cast<size_t>(k)]; }
-  double currentLimit() const { return limit_; }
+  int jacobianNonZeros() const override;
+  int hessianNonZeros() const override;
+  double stepLength(int k) const override { return steps_[static_cast<size_t>(k)]; }
+  double currentLimit() const override { return limit_; }
 
   static int controlIndex(int k) { return kStage * k; }
   /// Index of x_k, k >= 1 (x_0 is a parameter).
@@ -64,16 +66,16 @@ class NmpcProblem {
   const NodeReference& reference(int node) const { return references_[static_cast<size_t>(node)]; }
 
   /// Overwrites the states in z with the model's rollout of its controls from x_0.
-  void rolloutStates(double* z);
+  void rolloutStates(double* z) override;
 
-  double objective(const double* z);
-  void objectiveGradient(const double* z, double* gradient);
-  void constraints(const double* z, double* c);
-  void jacobianStructure(int* rows, int* cols) const;
-  void jacobianValues(const double* z, double* values);
+  double objective(const double* z) override;
+  void objectiveGradient(const double* z, double* gradient) override;
+  void constraints(const double* z, double* c) override;
+  void jacobianStructure(int* rows, int* cols) const override;
+  void jacobianValues(const double* z, double* values) override;
   /// Lower triangle of the Lagrangian Hessian σ ∇²J + Σ λ ∇²c.
-  void hessianStructure(int* rows, int* cols) const;
-  void hessianValues(const double* z, double objective_factor, const double* lambda, double* values);
+  void hessianStructure(int* rows, int* cols) const override;
+  void hessianValues(const double* z, double objective_factor, const double* lambda, double* values) override;
 
  private:
   /// Evaluates the actuation at every interval's (p_k, u_k) to `order`, once per z.
