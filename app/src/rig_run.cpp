@@ -53,7 +53,10 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   const Rig& rig = scenario.rig;
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
 
-  hardware::VideoCamera camera(options.camera, rig.camera.fps);
+  // A recording stands in for the camera: it is played as the camera would deliver it.
+  hardware::VideoCameraSettings camera_settings;
+  camera_settings.recording_in_real_time = true;
+  hardware::VideoCamera camera(options.camera, rig.camera.fps, camera_settings);
   const cv::Size announced = camera.announcedSize();
   const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
   if (!announced.empty() && announced != expected) {

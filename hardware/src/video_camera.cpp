@@ -10,6 +10,11 @@
 #include <signal.h>
 
 namespace ferro::hardware {
+namespace {
+
+double steadyNowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+}  // namespace
 
 VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings)
     : settings_(settings), fps_(fps), drops_(fps, settings.drops) {
@@ -46,7 +51,7 @@ double VideoCamera::stamp(std::int64_t index) {
   // starts at 0, a live source's clock never does.
   const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
   if (std::isfinite(ms) && (ms > 0.0 || (index == 0 && !live_))) return ms * 1e-3;
-  if (live_) return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (live_) return steadyNowS();
   return static_cast<double>(index) / fps_;
 }
 
@@ -59,18 +64,33 @@ void VideoCamera::readFrames() {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   for (std::int64_t index = 0;; ++index) {
     {
-      // A recording waits for its frame to be taken: every frame in turn, none lost.
+      // A recording waits for its frame to be taken: every frame in turn, none lost (played in
+      // real time, none but those overdue).
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [this] { return stopping_ || live_ || !has_ready_; });
       if (stopping_) return;
     }
     bool read = false;
+    double t_s = 0.0;
     try {
-      read = capture_.read(reading_) && !reading_.empty();
+      read = capture_.grab();
+      if (read) t_s = stamp(index);
+      if (read) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (overdueLocked(t_s)) {
+          lock.unlock();
+          const std::int64_t lost = drops_.observe(t_s) + 1;
+          lock.lock();
+          lost_since_taken_ += lost;
+          lost_ += lost;
+          continue;
+        }
+      }
+      read = read && capture_.retrieve(reading_) && !reading_.empty();
     } catch (const cv::Exception&) {
       // A backend that throws has stopped delivering, like one that returns nothing.
+      read = false;
     }
-    const double t_s = read ? stamp(index) : 0.0;
     const std::int64_t gap = read ? drops_.observe(t_s) : 0;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -91,11 +111,28 @@ void VideoCamera::readFrames() {
   }
 }
 
+bool VideoCamera::overdueLocked(double t_s) const {
+  if (live_ || !settings_.recording_in_real_time) return false;
+  return playing_ && t_s + 1.0 / fps_ < steadyNowS() - play_offset_s_;
+}
+
 bool VideoCamera::grab(Frame& frame) {
   std::unique_lock<std::mutex> lock(mutex_);
   const auto timeout = std::chrono::duration<double>(settings_.frame_timeout_s);
-  changed_.wait_for(lock, timeout, [this] { return has_ready_ || ended_; });
-  if (!has_ready_) return false;
+  for (;;) {
+    changed_.wait_for(lock, timeout, [this] { return has_ready_ || ended_; });
+    if (!has_ready_) return false;
+    // The frame read ahead may have waited past its time for a consumer that was late.
+    if (!overdueLocked(ready_t_s_)) break;
+    has_ready_ = false;
+    ++lost_since_taken_;
+    ++lost_;
+    changed_.notify_all();
+  }
+  if (!playing_) {
+    playing_ = true;
+    play_offset_s_ = steadyNowS() - ready_t_s_;
+  }
   cv::swap(frame.image, ready_);
   frame.t_s = ready_t_s_;
   frame.index = ready_index_;

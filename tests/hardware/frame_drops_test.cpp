@@ -1,7 +1,9 @@
 // Dropped frames are found from gaps in the frame timestamps: by FrameDropDetector on its own,
 // and by VideoCamera on a recording whose frames are further apart than the rate it is told.
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -58,6 +60,34 @@ TEST(FrameDropTest, AVideoCameraCountsTheFramesMissingFromItsTimestamps) {
   }
   EXPECT_FALSE(camera.grab(frame));
   EXPECT_EQ(camera.droppedFrames(), 2 * (kFrames - 1));
+}
+
+TEST(FrameDropTest, ARecordingPlayedInRealTimeSkipsTheFramesALateConsumerMissed) {
+  const std::string path = (std::filesystem::temp_directory_path() / "ferro_test_real_time.mkv").string();
+  const cv::Size size(64, 48);
+  constexpr int kFrames = 40;
+  {
+    VideoRecorder recorder(path, kFps, size);
+    for (int i = 0; i < kFrames; ++i) recorder.write(cv::Mat(size, CV_8UC3, cv::Scalar::all(5 * i)));
+  }
+  VideoCameraSettings settings;
+  settings.recording_in_real_time = true;
+  VideoCamera camera(path, kFps, settings);
+  Frame frame;
+  ASSERT_TRUE(camera.grab(frame));
+  const auto start = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 15 periods
+  ASSERT_TRUE(camera.grab(frame));
+  const double late_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The frame handed out is at most a period overdue, and the ones before it count as dropped.
+  EXPECT_GE(frame.t_s + kPeriodS, late_s - 5e-3) << frame.index;
+  EXPECT_GE(frame.index, 14);
+  EXPECT_EQ(frame.dropped_before, frame.index - 1);
+  EXPECT_EQ(camera.droppedFrames(), frame.index - 1);
+  // Taken in time, the next frame follows without a gap.
+  const std::int64_t index = frame.index;
+  ASSERT_TRUE(camera.grab(frame));
+  EXPECT_LE(frame.index, index + 2);
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 // A thread of its own reads (and decodes) the source, so that grab() only waits for a frame
 // that has not been taken yet: a live source is read continuously and grab() gets the newest
 // frame, the ones it replaced counting as dropped; a recording is read one frame ahead, every
-// frame in turn. Three image buffers rotate between the thread and the caller: no allocation
+// frame in turn (or, with recording_in_real_time, every frame not yet overdue). Three image buffers rotate between the thread and the caller: no allocation
 // once they have the source's size.
 
 #include <condition_variable>
@@ -31,6 +31,12 @@ struct VideoCameraSettings {
   /// A source that delivers no frame for this long has stopped [s]: over ten periods of the
   /// paper's 50 fps camera, longer than any decode.
   double frame_timeout_s = 0.25;
+  /// Play a recording the way a camera delivers frames: from the first grab on, each frame is
+  /// due at its timestamp, and one already a period overdue when it is read is skipped (and
+  /// counted as dropped). A consumer that falls behind a recording then loses frames, as with
+  /// a live camera, instead of lagging further behind with every deadline it misses. Off:
+  /// every frame in turn, as fast as they are taken (`ferro track`).
+  bool recording_in_real_time = false;
 };
 
 class VideoCamera final : public Camera {
@@ -58,6 +64,9 @@ class VideoCamera final : public Camera {
   void readFrames();
   /// The frame's time from the source, the host clock or its index.
   double stamp(std::int64_t index);
+  /// A frame of a recording played in real time whose time has passed by more than a period.
+  /// With mutex_ held.
+  bool overdueLocked(double t_s) const;
 
   VideoCameraSettings settings_;
   cv::VideoCapture capture_;
@@ -79,6 +88,10 @@ class VideoCamera final : public Camera {
   std::int64_t lost_ = 0;
   bool ended_ = false;
   bool stopping_ = false;
+  /// Playing a recording in real time: the steady clock minus the recording's clock, from
+  /// the first frame taken.
+  bool playing_ = false;
+  double play_offset_s_ = 0.0;
   std::thread reader_;
 };
 
