@@ -63,34 +63,14 @@ void VideoCamera::readFrames() {
   for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&stop_signals, signal);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   for (std::int64_t index = 0;; ++index) {
-    {
-      // A recording waits for its frame to be taken: every frame in turn, none lost (played in
-      // real time, none but those overdue).
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [this] { return stopping_ || live_ || !has_ready_; });
-      if (stopping_) return;
-    }
+    if (!waitToRead()) return;
     bool read = false;
-    double t_s = 0.0;
     try {
-      read = capture_.grab();
-      if (read) t_s = stamp(index);
-      if (read) {
-        std::unique_lock<std::mutex> lock(mutex_);
-        if (overdueLocked(t_s)) {
-          lock.unlock();
-          const std::int64_t lost = drops_.observe(t_s) + 1;
-          lock.lock();
-          lost_since_taken_ += lost;
-          lost_ += lost;
-          continue;
-        }
-      }
-      read = read && capture_.retrieve(reading_) && !reading_.empty();
+      read = capture_.read(reading_) && !reading_.empty();
     } catch (const cv::Exception&) {
       // A backend that throws has stopped delivering, like one that returns nothing.
-      read = false;
     }
+    const double t_s = read ? stamp(index) : 0.0;
     const std::int64_t gap = read ? drops_.observe(t_s) : 0;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -111,24 +91,30 @@ void VideoCamera::readFrames() {
   }
 }
 
-bool VideoCamera::overdueLocked(double t_s) const {
-  if (live_ || !settings_.recording_in_real_time) return false;
-  return playing_ && t_s + 1.0 / fps_ < steadyNowS() - play_offset_s_;
+bool VideoCamera::waitToRead() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    if (stopping_) return false;
+    // A live source is read continuously; a recording when its frame has been taken, or,
+    // played in real time, also when the frame after the one waiting is due: the one waiting
+    // is then replaced, as a live camera's would be.
+    if (live_ || !has_ready_) return true;
+    if (!settings_.recording_in_real_time || !playing_) {
+      changed_.wait(lock);
+      continue;
+    }
+    const double next_due_s = play_offset_s_ + ready_t_s_ + 1.0 / fps_;
+    const double wait_s = next_due_s - steadyNowS();
+    if (wait_s <= 0.0) return true;
+    changed_.wait_for(lock, std::chrono::duration<double>(wait_s));
+  }
 }
 
 bool VideoCamera::grab(Frame& frame) {
   std::unique_lock<std::mutex> lock(mutex_);
   const auto timeout = std::chrono::duration<double>(settings_.frame_timeout_s);
-  for (;;) {
-    changed_.wait_for(lock, timeout, [this] { return has_ready_ || ended_; });
-    if (!has_ready_) return false;
-    // The frame read ahead may have waited past its time for a consumer that was late.
-    if (!overdueLocked(ready_t_s_)) break;
-    has_ready_ = false;
-    ++lost_since_taken_;
-    ++lost_;
-    changed_.notify_all();
-  }
+  changed_.wait_for(lock, timeout, [this] { return has_ready_ || ended_; });
+  if (!has_ready_) return false;
   if (!playing_) {
     playing_ = true;
     play_offset_s_ = steadyNowS() - ready_t_s_;

@@ -7,7 +7,7 @@
 // A thread of its own reads (and decodes) the source, so that grab() only waits for a frame
 // that has not been taken yet: a live source is read continuously and grab() gets the newest
 // frame, the ones it replaced counting as dropped; a recording is read one frame ahead, every
-// frame in turn (or, with recording_in_real_time, every frame not yet overdue). Three image buffers rotate between the thread and the caller: no allocation
+// frame in turn (or, with recording_in_real_time, like a live source at its timestamps). Three image buffers rotate between the thread and the caller: no allocation
 // once they have the source's size.
 
 #include <condition_variable>
@@ -32,10 +32,10 @@ struct VideoCameraSettings {
   /// paper's 50 fps camera, longer than any decode.
   double frame_timeout_s = 0.25;
   /// Play a recording the way a camera delivers frames: from the first grab on, each frame is
-  /// due at its timestamp, and one already a period overdue when it is read is skipped (and
-  /// counted as dropped). A consumer that falls behind a recording then loses frames, as with
-  /// a live camera, instead of lagging further behind with every deadline it misses. Off:
-  /// every frame in turn, as fast as they are taken (`ferro track`).
+  /// due at its timestamp, and a frame not taken by the time the next one is due is replaced
+  /// by it (and counted as dropped). A consumer that falls behind a recording then loses
+  /// frames, as with a live camera, instead of lagging further behind with every deadline it
+  /// misses. Off: every frame in turn, as fast as they are taken (`ferro track`).
   bool recording_in_real_time = false;
 };
 
@@ -64,9 +64,8 @@ class VideoCamera final : public Camera {
   void readFrames();
   /// The frame's time from the source, the host clock or its index.
   double stamp(std::int64_t index);
-  /// A frame of a recording played in real time whose time has passed by more than a period.
-  /// With mutex_ held.
-  bool overdueLocked(double t_s) const;
+  /// Waits until the reader should read the next frame; false when stopping.
+  bool waitToRead();
 
   VideoCameraSettings settings_;
   cv::VideoCapture capture_;
