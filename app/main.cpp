@@ -160,8 +160,9 @@ int runStudyCommand(StudyArgs& args, int argc, char** argv) {
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const ferro::app::StudyResult result = ferro::app::runStudy(options);
-  std::printf("wrote %s/report.md, %s/results.csv and %s/plots/\n", options.out_dir.c_str(), options.out_dir.c_str(),
-              options.out_dir.c_str());
+  const std::string plots = options.plot_script.empty() ? "" : ", plots in " + options.out_dir + "/plots/";
+  std::printf("wrote %s/report.md and %s/results.csv%s\n", options.out_dir.c_str(), options.out_dir.c_str(),
+              plots.c_str());
   if (!result.plot_problem.empty()) std::cerr << "ferro study: " << result.plot_problem << "\n";
   if (result.failed() > 0) {
     std::cerr << "ferro study: " << result.failed() << " of " << result.runs.size()

@@ -139,9 +139,9 @@ json controllerTiming(const std::vector<std::string>& log_files, const std::vect
 }
 
 json runBench(const BenchOptions& options, const BenchLimits& limits) {
-  if (options.scenario_files.empty()) throw std::invalid_argument("ferro bench: no scenarios to run");
-  if (options.controllers.empty()) throw std::invalid_argument("ferro bench: no controllers to run");
-  if (!(options.max_duration_s >= 0.0)) throw std::invalid_argument("ferro bench: the duration cap must be >= 0");
+  if (options.scenario_files.empty()) throw std::invalid_argument("bench: no scenarios to run");
+  if (options.controllers.empty()) throw std::invalid_argument("bench: no controllers to run");
+  if (!(options.max_duration_s >= 0.0)) throw std::invalid_argument("bench: the duration cap must be >= 0");
   // Every file is read before anything runs: a typo fails at once, not after minutes.
   std::vector<Scenario> scenarios;
   for (const std::string& file : options.scenario_files) scenarios.push_back(loadScenario(file));

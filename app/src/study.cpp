@@ -56,22 +56,22 @@ std::string lastLine(const std::string& file) {
 }
 
 void checkOptions(const StudyOptions& options) {
-  if (options.scenario_files.empty()) throw std::invalid_argument("ferro study: no scenarios to run");
-  if (options.controllers.empty()) throw std::invalid_argument("ferro study: --controllers names none");
+  if (options.scenario_files.empty()) throw std::invalid_argument("study: no scenarios to run");
+  if (options.controllers.empty()) throw std::invalid_argument("study: --controllers names none");
   const std::vector<std::string>& known = controllerNames();
   for (const std::string& c : options.controllers) {
     if (std::find(known.begin(), known.end(), c) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("ferro study: --controllers: unknown controller '" + c + "' (expected " + list + ")");
+      throw std::invalid_argument("study: --controllers: unknown controller '" + c + "' (expected " + list + ")");
     }
     if (std::count(options.controllers.begin(), options.controllers.end(), c) > 1) {
-      throw std::invalid_argument("ferro study: --controllers names '" + c + "' twice");
+      throw std::invalid_argument("study: --controllers names '" + c + "' twice");
     }
   }
-  if (options.seeds < 1) throw std::invalid_argument("ferro study: --seeds must be at least 1");
-  if (options.jobs < 1) throw std::invalid_argument("ferro study: --jobs must be at least 1");
-  if (options.ferro_binary.empty()) throw std::invalid_argument("ferro study: no ferro program to run");
+  if (options.seeds < 1) throw std::invalid_argument("study: --seeds must be at least 1");
+  if (options.jobs < 1) throw std::invalid_argument("study: --jobs must be at least 1");
+  if (options.ferro_binary.empty()) throw std::invalid_argument("study: no ferro program to run");
   if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
     throw std::invalid_argument(options.settings_file + ": no such settings file");
   }
