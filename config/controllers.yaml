@@ -69,11 +69,12 @@ transport:                          # automatic ball transport (task kind transp
       ball_hold_per_mm2: 400.0      # ball held still while approaching
       droplet_velocity_per_mm2_s2: 0.5
       field_magnitude_per_mt2: 5.0  # |B| towards the field of push_sigma
-      axis_across_path: 20.0        # q sin²(long axis from the path normal): a soft preference
+      axis_across_path: 100.0       # q sin²(long axis from the path normal): a soft preference
       power_per_w: 2.0e-3
       current_rate_per_a2: 0.5
+    staging_gap_mm: 0.3             # the NMPC's approach ends this close to the ball
     reference_window_mm: 0.5        # the ball's reference runs at the path speed within this of the ball
     time_budget_ms: 7.0             # wall clock per transport solve
-    contact_gap_mm: 0.1             # the keep-in-touch cost starts beyond this surface gap ...
+    contact_gap_mm: 0.15            # the keep-in-touch cost starts beyond this surface gap ...
     contact_gap_width_mm: 0.05      # ... smoothed over this width
     contact_smoothing_mm: 0.0       # prediction model's contact smoothing; 0 = the rig's

@@ -121,6 +121,7 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
     q.current_rate_per_a2 = w.number("current_rate_per_a2", 0.0, 1e9, q.current_rate_per_a2);
     w.finish();
   }
+  n.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, n.staging_gap_m);
   n.reference_window_m = millimetres(s, "reference_window_mm", 0.0, 100.0, n.reference_window_m);
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
   n.contact_gap_m = millimetres(s, "contact_gap_mm", 0.0, 10.0, n.contact_gap_m);

@@ -40,8 +40,9 @@ Estimate truth(const PlantState& s) {
 
 PlantState behindTheBall() {
   PlantState initial;
-  // At the staging point of the NMPC's approach, so that it pushes from the first cycles.
-  initial.droplet_position = Vec2(-15.5e-3, 0.0);
+  // Straight behind the ball, a little short of the NMPC's staging point, so that it pushes
+  // within the warm-up.
+  initial.droplet_position = Vec2(-14e-3, 0.0);
   initial.has_ball = true;
   initial.ball_position = Vec2(-10e-3, 0.0);
   return initial;

@@ -87,13 +87,13 @@ class ShootingSolver {
   /// Solves from tnlp().start(). kWarm: primal and multipliers of a converged plan; kResume: the
   /// primal point of a solve that was cut short (its multipliers are not trusted); kCold: a fresh
   /// guess.
-  Ipopt::ApplicationReturnStatus solve(RealTimeShooting::Start from) {
+  Ipopt::ApplicationReturnStatus solve(RealTimeShooting::Start from, bool cold_iteration_cap) {
     const bool warm = from == RealTimeShooting::Start::kWarm;
     tnlp_->beginSolve();
     setLdlPrimalCount(primal_count_);
     Ipopt::OptionsList& o = *app_->Options();
     o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-    o.SetIntegerValue("max_iter", warm ? settings_.max_iterations : settings_.max_iterations_cold);
+    o.SetIntegerValue("max_iter", warm && !cold_iteration_cap ? settings_.max_iterations : settings_.max_iterations_cold);
     if (warm) {
       o.SetNumericValue("mu_init", settings_.warm_mu_init);
       o.SetNumericValue("warm_start_bound_push", settings_.warm_bound_push);
@@ -142,6 +142,7 @@ void RealTimeShooting::failNextSolve() { solver_->tnlp().failNextSolve(); }
 void RealTimeShooting::reset() {
   have_plan_ = false;
   have_unfinished_ = false;
+  cost_changed_ = false;
 }
 
 double* RealTimeShooting::startPoint() { return solver_->tnlp().start().z.data(); }
@@ -233,7 +234,8 @@ const RealTimeShooting::Outcome& RealTimeShooting::solve(double t_s, Start from,
   tnlp.setTimeoutIteration(timeout_iteration_next_);
   timeout_iteration_next_ = std::numeric_limits<int>::max();
   tnlp.setDeadline(deadline);
-  const Ipopt::ApplicationReturnStatus status = solver_->solve(from);
+  const Ipopt::ApplicationReturnStatus status = solver_->solve(from, cost_changed_);
+  cost_changed_ = false;
   outcome_ = Outcome{};
   outcome_.iterations = tnlp.iterations();
   const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;

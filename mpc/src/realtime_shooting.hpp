@@ -54,6 +54,10 @@ class RealTimeShooting {
   /// Forgets the plan and any unfinished solve.
   void reset();
 
+  /// The caller changed the cost (not just its references' progress): the next solve starts
+  /// warm but may take the cold iteration cap, since the plan is no longer near an optimum.
+  void costChanged() { cost_changed_ = true; }
+
   /// Testing hooks: make the next solve fail in its evaluations, or run out of time when it
   /// reaches the given iteration.
   void failNextSolve();
@@ -78,6 +82,7 @@ class RealTimeShooting {
   double unfinished_t_s_ = 0.0;
   std::vector<double> unfinished_z_;
   int timeout_iteration_next_ = std::numeric_limits<int>::max();
+  bool cost_changed_ = false;
   int fallbacks_ = 0;
   Outcome outcome_;
 };

@@ -59,7 +59,14 @@ PathFrame pathFrameAt(const Path& path, double arc_length_m) {
 PathProgress::PathProgress(const Path& path) : path_(path) {}
 
 void PathProgress::reset(const Vec2& p) {
-  s_ = path_.arcLengthAt(p);
+  const double global = path_.arcLengthAt(p);
+  const double global_distance = (p - path_.atArcLength(global).position).norm();
+  // A point by the path's start is at its start, also where the path comes back there (a
+  // closed path, a circle of several laps), which Path::arcLengthAt, folding onto the first
+  // lap, may place at the end of the lap when the point lies a hair behind the start.
+  double start_distance = 0.0;
+  const double start = nearestIn(p, 0.0, std::min(path_.length(), kSearchAheadM), 0.0, start_distance);
+  s_ = start_distance <= global_distance + kSearchBackM ? start : global;
   cross_track_ = (p - path_.atArcLength(s_).position).norm();
   started_ = true;
 }
@@ -69,10 +76,13 @@ double PathProgress::update(const Vec2& p) {
     reset(p);
     return s_;
   }
+  s_ = nearestIn(p, std::max(0.0, s_ - kSearchBackM), std::min(path_.length(), s_ + kSearchAheadM), s_, cross_track_);
+  return s_;
+}
+
+double PathProgress::nearestIn(const Vec2& p, double lo, double hi, double guess, double& distance_m) const {
   const auto distance = [&](double s) { return (p - path_.atArcLength(s).position).norm(); };
-  const double lo = std::max(0.0, s_ - kSearchBackM);
-  const double hi = std::min(path_.length(), s_ + kSearchAheadM);
-  double best_s = std::clamp(s_, lo, hi);
+  double best_s = std::clamp(guess, lo, hi);
   double best = distance(best_s);
   for (double s = lo; s <= hi; s += kSearchSpacingM) {
     const double d = distance(s);
@@ -104,9 +114,8 @@ double PathProgress::update(const Vec2& p) {
   }
   const double refined = 0.5 * (left + right);
   if (distance(refined) < best) best_s = refined;
-  s_ = best_s;
-  cross_track_ = distance(s_);
-  return s_;
+  distance_m = distance(best_s);
+  return best_s;
 }
 
 Vec2 approachWaypoint(const Vec2& droplet, const Vec2& ball, const Vec2& tangent, const ApproachGeometry& g) {

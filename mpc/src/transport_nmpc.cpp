@@ -14,13 +14,17 @@
 namespace ferro::mpc {
 namespace {
 
+/// The shared approach settings with the NMPC's own staging gap.
+TransportApproachSettings nmpcApproach(const TransportSettings& transport) {
+  TransportApproachSettings approach = transport.approach;
+  approach.staging_gap_m = transport.nmpc.staging_gap_m;
+  return approach;
+}
+
 constexpr double kMmPerM = 1e3;
 constexpr double kTimeEpsilon = 1e-9;
 /// A cycle longer than this (a stall) moves the references as if it were this long [s].
 constexpr double kMaxStepS = 0.1;
-/// Below this field the footprint has no long axis to speak of (the plant holds its axis below
-/// 0.1 mT), and the contact model's axis is undefined [T].
-constexpr double kMinShapeFieldT = 1e-5;
 
 double elapsedMs(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
@@ -45,11 +49,12 @@ TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std
     : rig_(rig),
       nmpc_(nmpc),
       settings_(transport),
-      // Its orientation on arrival is the optimiser's: allow for its full length.
-      task_(rig, std::move(path), transport.approach,
+      // It arrives turned across the path (the cost's axis preference holds while approaching
+      // too), so it reaches towards the ball by its half-width.
+      task_(rig, std::move(path), nmpcApproach(transport),
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), transport.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
-                .a),
+                .b),
       actuation_(controller_map, rig.droplet.forceCoefficient()),
       problem_(rig, controller_map, nmpc.steps_s, transport.nmpc, transport.approach.push_sigma),
       predictor_(rig, controller_map),
@@ -101,6 +106,16 @@ void TransportNmpc::enter(Mode mode) {
 }
 
 void TransportNmpc::supervise(double dt_s) {
+  const Mode before = mode_;
+  switchMode(dt_s);
+  if (mode_ != before) solver_->costChanged();
+  // The ball's reference: the path's pace while pushing, held near the ball.
+  if (mode_ == Mode::kPush) reference_s_m_ += task_.speed() * dt_s;
+  const double window = settings_.nmpc.reference_window_m;
+  reference_s_m_ = std::clamp(reference_s_m_, task_.progress() - window, task_.progress() + window);
+}
+
+void TransportNmpc::switchMode(double dt_s) {
   if (mode_ != Mode::kDone && task_.done()) {
     mode_ = Mode::kDone;
     carrot_ = task_.droplet();
@@ -123,10 +138,6 @@ void TransportNmpc::supervise(double dt_s) {
       carrot_ = stepTowards(carrot_, task_.stagingPoint(), settings_.approach.approach_speed_m_s * dt_s);
       break;
   }
-  // The ball's reference: the path's pace while pushing, held near the ball.
-  if (mode_ == Mode::kPush) reference_s_m_ += task_.speed() * dt_s;
-  const double window = settings_.nmpc.reference_window_m;
-  reference_s_m_ = std::clamp(reference_s_m_, task_.progress() - window, task_.progress() + window);
 }
 
 void TransportNmpc::fillCost() {
@@ -164,16 +175,6 @@ void TransportNmpc::fillCost() {
   problem_.setTerminalBallWeight(mode_ == Mode::kPush ? Mat2(w.terminal_ball_per_mm2 * Mat2::Identity())
                                                       : Mat2(Mat2::Zero()));
   problem_.setGapWeight(mode_ == Mode::kPush ? w.contact_gap_per_mm2 : 0.0);
-}
-
-Vec2 TransportNmpc::disturbance(const Estimate& estimate, const Vec2& droplet, const Vec2& ball) {
-  // The estimator's model has no ball: the reaction the droplet feels appears in its
-  // disturbance estimate, and the prediction model has it already.
-  actuation_.map().evaluate(droplet, 0, jet_);
-  const Vec2 field = jet_.b * last_sent_;
-  if (field.norm() <= kMinShapeFieldT) return estimate.disturbance_force;
-  problem_.contact().evaluate(ball - droplet, field, 0, contact_jet_);
-  return estimate.disturbance_force + contact_jet_.force;
 }
 
 void TransportNmpc::coldGuess(const Vec2& droplet) {
@@ -228,7 +229,12 @@ const Command& TransportNmpc::step(const Estimate& estimate, double t_s) {
     const DropletState x0 = predictor_.predict(estimate, t_s);
     const Vec2 ball0 = estimate.ball_position + (t_s - estimate.t_s) * estimate.ball_velocity;
     problem_.setInitialState(x0.position, x0.velocity, ball0);
-    problem_.setDisturbance(disturbance(estimate, x0.position, ball0));
+    // The estimator's model has no ball, so its disturbance also holds the ball's reaction on
+    // average, which the prediction model has as well. Taking the disturbance as it is counts
+    // that mean twice (a bias the feedback removes); adding the modelled reaction back instead,
+    // a function of the noisy droplet-ball offset, brought the contact's noise into the model:
+    // docs/transport.md.
+    problem_.setDisturbance(estimate.disturbance_force);
     problem_.setPreviousCurrents(last_sent_);
     fillCost();
     const RealTimeShooting::Start from = solver_->prepare(t_s);

@@ -87,6 +87,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
   EXPECT_DOUBLE_EQ(w.axis_across_path, d.nmpc.weights.axis_across_path);
   EXPECT_DOUBLE_EQ(w.power_per_w, d.nmpc.weights.power_per_w);
   EXPECT_DOUBLE_EQ(w.current_rate_per_a2, d.nmpc.weights.current_rate_per_a2);
+  EXPECT_DOUBLE_EQ(file.nmpc.staging_gap_m, d.nmpc.staging_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.reference_window_m, d.nmpc.reference_window_m);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, d.nmpc.time_budget_s);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_m, d.nmpc.contact_gap_m);

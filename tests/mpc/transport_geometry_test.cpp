@@ -166,6 +166,19 @@ TEST(PathProgress, CountsEveryLapOfACircle) {
   EXPECT_NEAR(previous, circle->length(), 1e-4);
 }
 
+TEST(PathProgress, APointAHairBehindTheStartOfACircleIsAtTheStart) {
+  // Camera noise puts the ball a little behind the start of a two-lap circle; arcLengthAt
+  // would put it at the end of the first lap, a lap ahead of the task.
+  const auto circle = makeCircle(Vec2::Zero(), 12.5e-3, 0.17, 0.0, 2.0);
+  PathProgress progress(*circle);
+  progress.reset(Vec2(12.55e-3, -0.05e-3));
+  EXPECT_NEAR(progress.arcLength(), 0.0, 1e-9);
+  EXPECT_GT(circle->arcLengthAt(Vec2(12.55e-3, -0.05e-3)), 0.07);
+  // Half a lap round, it is half a lap round.
+  progress.reset(Vec2(-12.5e-3, 0.1e-3));
+  EXPECT_NEAR(progress.arcLength(), 12.5e-3 * std::atan2(0.1e-3, -12.5e-3), 1e-8);
+}
+
 TEST(PathProgress, PassesPolylineCorners) {
   const auto path = makePolyline({Vec2(0, 0), Vec2(5e-3, 0), Vec2(5e-3, 5e-3), Vec2(0, 5e-3)}, 1e-3, false);
   PathProgress progress(*path);

@@ -48,7 +48,8 @@ class PathProgress {
   /// The path must outlive this object.
   explicit PathProgress(const Path& path);
 
-  /// Starts at the globally nearest point (the first lap's).
+  /// Starts at the globally nearest point (the first lap's), or at the path's start when p is
+  /// about as near to it.
   void reset(const Vec2& p);
   /// Forgets the point: the next update starts afresh, as reset() does.
   void forget() { started_ = false; }
@@ -61,6 +62,9 @@ class PathProgress {
   const Path& path() const { return path_; }
 
  private:
+  /// The nearest point of the path to p with arc length in [lo, hi], and its distance.
+  double nearestIn(const Vec2& p, double lo, double hi, double guess, double& distance_m) const;
+
   const Path& path_;
   bool started_ = false;
   double s_ = 0.0;

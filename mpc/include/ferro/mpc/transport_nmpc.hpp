@@ -60,10 +60,11 @@ class TransportNmpc final : public Controller {
 
  private:
   void enter(Mode mode);
+  /// The mode and the references' progress for this cycle.
   void supervise(double dt_s);
+  /// The mode's transitions, and the approach's carrot.
+  void switchMode(double dt_s);
   void fillCost();
-  /// The force the estimator put down to a disturbance, less the ball's reaction it contains.
-  Vec2 disturbance(const Estimate& estimate, const Vec2& droplet, const Vec2& ball);
   void coldGuess(const Vec2& droplet);
   void safeStop();
 
@@ -89,7 +90,6 @@ class TransportNmpc final : public Controller {
   Command command_;
   std::vector<Vec2> predicted_ball_;
   FieldJet jet_;
-  FieldContactJet contact_jet_;
 };
 
 const char* toString(TransportNmpc::Mode mode);

@@ -82,14 +82,19 @@ struct TransportNmpcWeights {
   /// A soft preference for the paper's pushing orientation, the long axis across the path:
   /// q (B · t)² / |B_σ|² ≈ q sin²(axis from the path normal), per 20 ms. Without it the
   /// optimiser, left to the power cost, pushes with the droplet's tip, from which the ball
-  /// slides off; the tilts that steer the ball (tens of degrees) stay cheap.
-  double axis_across_path = 20.0;
+  /// slides off; at 20 it still did so at twice the paper's speed (docs/transport.md).
+  double axis_across_path = 100.0;
   double power_per_w = 2e-3;
   double current_rate_per_a2 = 0.5;
 };
 
 struct TransportNmpcSettings {
   TransportNmpcWeights weights;
+  /// The NMPC's approach ends this close to the ball (instead of approach.staging_gap_m), about
+  /// where the PID waits in its state B: a push that begins a millimetre short of the ball is a
+  /// problem far from the approach's plan (the contact's force is exponential in the gap), and
+  /// Ipopt needed more than its cold iteration cap for it [m].
+  double staging_gap_m = 0.3e-3;
   /// The ball's reference moves along the path at the path's speed while pushing, but stays
   /// within this arc length of the ball's own progress: it neither runs away from a ball that
   /// was held up (an approach) nor falls behind one that went ahead [m].
@@ -98,7 +103,7 @@ struct TransportNmpcSettings {
   /// NMPC's, and the target is a p99 solve within 8 ms.
   double time_budget_s = 0.007;
   /// gap_ref and w of the contact-gap cost [m].
-  double contact_gap_m = 0.1e-3;
+  double contact_gap_m = 0.15e-3;
   double contact_gap_width_m = 0.05e-3;
   /// Smoothing length of the contact in the prediction model [m]; 0 = the rig's. A longer one
   /// lets the optimiser feel the ball from further away, at the price of a softer model.

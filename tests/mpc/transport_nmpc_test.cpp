@@ -1,0 +1,127 @@
+// The contact-aware transport NMPC in closed loop with the plant: a short line completes with
+// the ball near its path, a ball knocked away is approached again, and a solve that fails or runs
+// out of time falls back to the previous plan. The solves get all the time they need here (the
+// wall-clock budget is for the rig, and would make the tests depend on the machine's load).
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/mpc/transport_nmpc.hpp"
+#include "mpc/transport_loop.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+using testing::runTransport;
+using testing::truthEstimate;
+
+struct TransportRig {
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  PlantSettings plant;
+  std::shared_ptr<const Path> line{makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3)};
+
+  Plant makePlant(const Vec2& droplet, const Vec2& ball) const {
+    PlantState initial;
+    initial.droplet_position = droplet;
+    initial.has_ball = true;
+    initial.ball_position = ball;
+    return Plant(rig, plant, initial);
+  }
+
+  std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const Path> path) const {
+    NmpcSettings nmpc;
+    nmpc.cold_time_budget_s = 10.0;
+    TransportSettings transport;
+    transport.nmpc.time_budget_s = 10.0;
+    return std::make_unique<TransportNmpc>(rig, map, std::move(path), nmpc, transport);
+  }
+};
+
+TEST(TransportNmpc, ShortLineCompletesWithTheBallOnItsPath) {
+  TransportRig s;
+  Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
+  const auto controller = s.makeController(s.line);
+  const auto result = runTransport(plant, *controller, *s.line, 12.0,
+                                   [&] { return controller->mode() == TransportNmpc::Mode::kDone; });
+  ASSERT_TRUE(result.done);
+  EXPECT_EQ(controller->approaches(), 1);
+  EXPECT_LT(result.max_cross_track_m, 0.2e-3);
+  EXPECT_NEAR(result.ball.x(), 6e-3, 0.3e-3);
+  EXPECT_LE(result.max_current_a, s.rig.coils.max_current_a);
+  // At the path's pace: 6 mm at 1.1 mm/s after an approach of a couple of seconds.
+  EXPECT_GT(result.done_s, 5.0);
+  EXPECT_LT(result.done_s, 10.0);
+  EXPECT_EQ(controller->fallbacks(), 0);
+}
+
+TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
+  TransportRig s;
+  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(8e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
+  const auto controller = s.makeController(line);
+  bool knocked = false;
+  const auto knock = [&](Plant& p) {
+    // Once the ball has been pushed 2 mm, it is knocked 3 mm on and 0.5 mm aside, out of the
+    // droplet's reach.
+    if (knocked || p.state().ball_position.x() < 2e-3) return;
+    PlantState moved = p.state();
+    moved.ball_position += Vec2(3e-3, 0.5e-3);
+    p = Plant(s.rig, s.plant, moved);
+    knocked = true;
+  };
+  const auto result = runTransport(plant, *controller, *line, 20.0,
+                                   [&] { return controller->mode() == TransportNmpc::Mode::kDone; }, knock);
+  ASSERT_TRUE(knocked);
+  ASSERT_TRUE(result.done);
+  EXPECT_EQ(controller->approaches(), 2);
+  EXPECT_NEAR(result.ball.x(), 8e-3, 0.3e-3);
+  EXPECT_NEAR(result.ball.y(), 0.0, 0.3e-3);
+}
+
+TEST(TransportNmpc, FailedOrLateSolvesFallBackToThePreviousPlan) {
+  TransportRig s;
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
+  const auto controller = s.makeController(s.line);
+  for (int k = 0; k < 150; ++k) {
+    const Command& c = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+    ASSERT_FALSE(c.fallback);
+    plant.step(c.currents, s.rig.cycle_s);
+  }
+  ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kPush);
+  controller->timeOutNextSolve();
+  const Command& late = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  EXPECT_EQ(late.status, SolveStatus::kTimeout);
+  EXPECT_TRUE(late.fallback);
+  EXPECT_GT(late.currents.cwiseAbs().maxCoeff(), 0.0);
+  plant.step(late.currents, s.rig.cycle_s);
+  controller->failNextSolve();
+  const Command& failed = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  EXPECT_EQ(failed.status, SolveStatus::kFailed);
+  EXPECT_TRUE(failed.fallback);
+  EXPECT_EQ(controller->fallbacks(), 2);
+  plant.step(failed.currents, s.rig.cycle_s);
+  // And the next solve is back to normal, warm from the plan.
+  const Command& next = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  EXPECT_FALSE(next.fallback);
+  EXPECT_GT(next.iterations, 0);
+}
+
+TEST(TransportNmpc, NoBallOrALostDropletIsASafeStop) {
+  TransportRig s;
+  const auto controller = s.makeController(s.line);
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
+  Estimate e = truthEstimate(plant.state());
+  e.has_ball = false;
+  EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(controller->step(e, 0.0).currents, Currents::Zero());
+  e = truthEstimate(plant.state());
+  e.lost = true;
+  EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
+}
+
+}  // namespace
+}  // namespace ferro::mpc
