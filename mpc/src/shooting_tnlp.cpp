@@ -29,6 +29,8 @@ void ShootingTnlp::beginSolve() {
   fail_next_ = false;
   iterations_ = 0;
   violation_ = std::numeric_limits<double>::infinity();
+  last_callback_ = std::chrono::steady_clock::now();
+  longest_iteration_ = std::chrono::steady_clock::duration::zero();
 }
 
 bool ShootingTnlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) {
@@ -110,7 +112,13 @@ bool ShootingTnlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Numbe
                                          Number, Number, Index, const Ipopt::IpoptData*,
                                          Ipopt::IpoptCalculatedQuantities*) {
   iterations_ = iter;
-  if (iter >= timeout_iteration_ || std::chrono::steady_clock::now() >= deadline_) {
+  // Checked between iterations only: stopping when the next one would overrun keeps the solve
+  // within its budget instead of one iteration past it. (The first interval, from beginSolve,
+  // includes Ipopt's initialisation: a pessimistic first estimate.)
+  const auto now = std::chrono::steady_clock::now();
+  longest_iteration_ = std::max(longest_iteration_, now - last_callback_);
+  last_callback_ = now;
+  if (iter >= timeout_iteration_ || now + longest_iteration_ >= deadline_) {
     timed_out_ = true;
     return false;
   }

@@ -30,6 +30,7 @@ class ShootingTnlp final : public Ipopt::TNLP {
 
   /// Starting point of the next solve (its multipliers are read when Ipopt warm-starts).
   ShootingPoint& start() { return start_; }
+  /// The solve stops before an iteration that would likely end after this time.
   void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
   /// Treats reaching this iteration as running out of time (testing: a deterministic time-out).
   void setTimeoutIteration(int iteration) { timeout_iteration_ = iteration; }
@@ -72,6 +73,10 @@ class ShootingTnlp final : public Ipopt::TNLP {
   ShootingPoint start_;
   ShootingPoint solution_;
   std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  /// The previous callback of this solve, and the longest iteration so far: the next iteration
+  /// is started only if one as long as that still ends before the deadline.
+  std::chrono::steady_clock::time_point last_callback_{};
+  std::chrono::steady_clock::duration longest_iteration_{};
   bool timed_out_ = false;
   bool fail_next_ = false;
   bool failing_ = false;
