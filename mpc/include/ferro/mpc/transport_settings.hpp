@@ -42,7 +42,7 @@ struct PidTransportSettings {
   double hold_gap_m = 0.3e-3;
   /// B ends, and C begins, once the droplet is this close to its hold point and its long axis
   /// this close to the angle chosen, or after adjust_timeout_s [m], [rad], [s].
-  double position_tolerance_m = 0.15e-3;
+  double position_tolerance_m = 0.25e-3;
   double align_tolerance_rad = 10.0 * M_PI / 180.0;
   double adjust_timeout_s = 1.0;
   /// The rule [theta, D] = f(d): |d| below dead_band_m pushes straight (theta = 0, D = 0); while
