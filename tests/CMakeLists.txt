@@ -7,7 +7,8 @@ function(ferro_test_suite module)
   if(NOT sources)
     return()
   endif()
-  add_executable(ferro_${module}_tests ${sources})
+  # Every suite gets the counting operator new (support/allocation_counter.hpp).
+  add_executable(ferro_${module}_tests ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
   target_link_libraries(ferro_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_include_directories(ferro_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(ferro_${module}_tests PRIVATE

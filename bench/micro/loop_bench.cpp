@@ -37,20 +37,6 @@ PlantState initialState(const app::Scenario& s) {
   return initial;
 }
 
-/// What a perfect estimator would give: the plant's true state.
-Estimate truth(const PlantState& s, double t_s) {
-  Estimate e;
-  e.t_s = t_s;
-  e.droplet_position = s.droplet_position;
-  e.droplet_velocity = s.droplet_velocity;
-  e.droplet_sigma = s.droplet_sigma;
-  e.droplet_axis = s.droplet_axis;
-  e.has_ball = s.has_ball;
-  e.ball_position = s.ball_position;
-  e.ball_velocity = s.ball_velocity;
-  return e;
-}
-
 /// One controller step in the closed loop on the plant (true state as the estimate, no
 /// camera); only the step is timed. At the scenario's end the plant and controller start over.
 void controllerStep(benchmark::State& state, const std::string& file, const std::string& controller) {
@@ -62,7 +48,7 @@ void controllerStep(benchmark::State& state, const std::string& file, const std:
   long iterations = 0;
   auto cycle = [&]() {
     const auto start = std::chrono::steady_clock::now();
-    const mpc::Command& command = bundle.controller->step(truth(plant->state(), t), t);
+    const mpc::Command& command = bundle.controller->step(exactEstimate(plant->state()), t);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     iterations += command.iterations;
     plant->step(command.currents, cycle_s);

@@ -26,18 +26,6 @@ struct TransportSetup {
   }();
 };
 
-Estimate truth(const PlantState& s) {
-  Estimate e;
-  e.t_s = s.t_s;
-  e.droplet_position = s.droplet_position;
-  e.droplet_velocity = s.droplet_velocity;
-  e.droplet_sigma = s.droplet_sigma;
-  e.droplet_axis = s.droplet_axis;
-  e.has_ball = true;
-  e.ball_position = s.ball_position;
-  return e;
-}
-
 PlantState behindTheBall() {
   PlantState initial;
   // Straight behind the ball, a little short of the NMPC's staging point, so that it pushes
@@ -55,7 +43,7 @@ void BM_TransportWarmSolve(benchmark::State& state) {
   long iterations = 0;
   long pushing = 0;
   auto advance = [&]() {
-    const mpc::Command& c = nmpc.step(truth(plant.state()), plant.state().t_s);
+    const mpc::Command& c = nmpc.step(exactEstimate(plant.state()), plant.state().t_s);
     plant.step(c.currents, s.rig.cycle_s);
     return c.iterations;
   };
@@ -71,7 +59,7 @@ void BM_TransportWarmSolve(benchmark::State& state) {
 
 void BM_TransportColdSolve(benchmark::State& state) {
   TransportSetup s;
-  const Estimate e = truth(behindTheBall());
+  const Estimate e = exactEstimate(behindTheBall());
   for (auto _ : state) {
     state.PauseTiming();
     auto nmpc = std::make_unique<mpc::TransportNmpc>(s.rig, s.map, s.line, s.settings, mpc::TransportSettings{});

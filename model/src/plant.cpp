@@ -344,4 +344,17 @@ Vec2 Plant::ballVelocity(const Vec2& force) const {
   return (driving / (magnitude * drag)) * force;
 }
 
+Estimate exactEstimate(const PlantState& state) {
+  Estimate e;
+  e.t_s = state.t_s;
+  e.droplet_position = state.droplet_position;
+  e.droplet_velocity = state.droplet_velocity;
+  e.droplet_sigma = state.droplet_sigma;
+  e.droplet_axis = state.droplet_axis;
+  e.has_ball = state.has_ball;
+  e.ball_position = state.ball_position;
+  e.ball_velocity = state.ball_velocity;
+  return e;
+}
+
 }  // namespace ferro

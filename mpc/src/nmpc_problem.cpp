@@ -48,7 +48,7 @@ NmpcProblem::NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings
   }
   references_.resize(static_cast<size_t>(n_ + 1));
   stage_.resize(static_cast<size_t>(n_));
-  cached_z_.assign(static_cast<size_t>(numVariables()), 0.0);
+  cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
 }
 
 int NmpcProblem::jacobianNonZeros() const { return (kNx + kNx * kNu) * n_ + kNx * kNx * (n_ - 1); }
@@ -77,7 +77,7 @@ Vec2 NmpcProblem::velocityMmS(const double* z, int k) const {
 }
 
 void NmpcProblem::evaluate(const double* z, int order) {
-  const size_t bytes = sizeof(double) * static_cast<size_t>(numVariables());
+  const size_t bytes = sizeof(double) * static_cast<size_t>(variableCount());
   if (cached_order_ >= order && std::memcmp(z, cached_z_.data(), bytes) == 0) return;
   for (int k = 0; k < n_; ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
@@ -142,7 +142,7 @@ double NmpcProblem::objective(const double* z) {
 void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
   evaluate(z, 1);
   const NmpcWeights& w = weights_;
-  std::fill(gradient, gradient + numVariables(), 0.0);
+  std::fill(gradient, gradient + variableCount(), 0.0);
   for (int k = 1; k <= n_; ++k) {
     const NodeReference& ref = reference(k);
     Eigen::Map<Vec2> gp(gradient + stateIndex(k));

@@ -3,10 +3,7 @@
 
 #include "ferro/estimation/estimator.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <stdexcept>
 #include <random>
 #include <vector>
@@ -18,20 +15,7 @@
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
-
-// Counts heap allocations while armed (the estimator works on fixed-size Eigen types only).
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  if (g_count_allocations) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace ferro::estimation {
 namespace {
@@ -240,15 +224,13 @@ TEST_F(EstimatorTest, TheCycleDoesNotAllocate) {
     frames.push_back(seen(plant.state(), 1e-5));
     plant.step(wander(k, plant.state().droplet_position), rig_.cycle_s);
   }
-  g_allocations = 0;
-  g_count_allocations = true;
+  test_support::startCountingAllocations();
   for (int k = 2; k < 60; ++k) {
     estimator.correct(frames[static_cast<std::size_t>(k - 2)]);
     const Estimate& e = estimator.estimate(k * rig_.cycle_s);
     estimator.command(0.1 * e.droplet_position.norm() * Currents::Ones(), k * rig_.cycle_s);
   }
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test_support::stopCountingAllocations(), 0);
 }
 
 }  // namespace

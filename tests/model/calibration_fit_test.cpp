@@ -1,10 +1,7 @@
 // The calibration fit: the spline basis, the valid region, and fitting the analytic paper map
 // from noisy samples — values, gradients and the derivatives the NMPC uses.
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <stdexcept>
 
@@ -17,21 +14,7 @@
 #include "ferro/model/field_residuals.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
-
-// Counts heap allocations while armed, to check that evaluate() allocates nothing.
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// None of these is inlined, so that the compiler sees new paired with delete, not with malloc/free.
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  if (g_count_allocations) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace ferro {
 namespace {
@@ -238,14 +221,12 @@ TEST_F(CalibrationFitTest, ValidOnTheMeasuredDiscOnlyAndTheNearestValidJetBeyond
 TEST_F(CalibrationFitTest, EvaluationDoesNotAllocate) {
   FieldJet jet;
   fitted_->evaluate(Vec2(0.001, 0.002), 3, jet);
-  g_allocations = 0;
-  g_count_allocations = true;
+  test_support::startCountingAllocations();
   for (int i = 0; i < 100; ++i) {
     fitted_->evaluate(Vec2(0.0001 * i, -0.0002 * i), i % 4, jet);
     static_cast<void>(fitted_->contains(Vec2(0.0001 * i, 0.0)));
   }
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations, 0);
+  EXPECT_EQ(test_support::stopCountingAllocations(), 0);
 }
 
 TEST(CalibrationFitInputTest, BadSamplesAreRejectedWithAReason) {

@@ -2,7 +2,6 @@
 // dynamics against DropletDynamics + Actuation, and the sparsity structure's consistency.
 
 #include <random>
-#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -11,6 +10,7 @@
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/mpc/nmpc_problem.hpp"
+#include "mpc/shooting_problem_checks.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -33,7 +33,7 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
     }
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    z.resize(static_cast<size_t>(problem.numVariables()));
+    z.resize(static_cast<size_t>(problem.variableCount()));
     for (int k = 0; k < problem.intervals(); ++k) {
       for (int i = 0; i < kNumCoils; ++i) z[static_cast<size_t>(NmpcProblem::controlIndex(k) + i)] = 2.0 * u(rng);
       const int s = NmpcProblem::stateIndex(k + 1);
@@ -42,7 +42,7 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
       z[static_cast<size_t>(s + 2)] = 2.0 + u(rng);
       z[static_cast<size_t>(s + 3)] = 1.0 + u(rng);
     }
-    lambda.resize(static_cast<size_t>(problem.numConstraints()));
+    lambda.resize(static_cast<size_t>(problem.constraintCount()));
     for (double& l : lambda) l = 5.0 * u(rng);
   }
 
@@ -50,44 +50,6 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
     NmpcSettings s;
     s.steps_s = {0.02, 0.02, 0.04, 0.06};
     return s;
-  }
-
-  /// Dense Lagrangian Hessian from the sparse lower triangle.
-  Eigen::MatrixXd denseHessian(double sigma) {
-    const int nnz = problem.hessianNonZeros();
-    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-    std::vector<double> values(static_cast<size_t>(nnz));
-    problem.hessianStructure(rows.data(), cols.data());
-    problem.hessianValues(z.data(), sigma, lambda.data(), values.data());
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(problem.numVariables(), problem.numVariables());
-    for (int e = 0; e < nnz; ++e) {
-      h(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
-      if (rows[static_cast<size_t>(e)] != cols[static_cast<size_t>(e)]) {
-        h(cols[static_cast<size_t>(e)], rows[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
-      }
-    }
-    return h;
-  }
-
-  Eigen::VectorXd lagrangianGradient(std::vector<double> at, double sigma) {
-    const int n = problem.numVariables();
-    std::vector<double> g(static_cast<size_t>(n));
-    problem.objectiveGradient(at.data(), g.data());
-    Eigen::VectorXd grad = sigma * Eigen::Map<Eigen::VectorXd>(g.data(), n);
-    const Eigen::MatrixXd jac = denseJacobian(at);
-    grad += jac.transpose() * Eigen::Map<const Eigen::VectorXd>(lambda.data(), problem.numConstraints());
-    return grad;
-  }
-
-  Eigen::MatrixXd denseJacobian(std::vector<double> at) {
-    const int nnz = problem.jacobianNonZeros();
-    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-    std::vector<double> values(static_cast<size_t>(nnz));
-    problem.jacobianStructure(rows.data(), cols.data());
-    problem.jacobianValues(at.data(), values.data());
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(problem.numConstraints(), problem.numVariables());
-    for (int e = 0; e < nnz; ++e) j(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
-    return j;
   }
 
   Rig rig = loadRig("paper");
@@ -98,70 +60,19 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
 };
 
 TEST_P(NmpcProblemTest, ObjectiveGradientMatchesFiniteDifferences) {
-  const int n = problem.numVariables();
-  std::vector<double> g(static_cast<size_t>(n));
-  problem.objectiveGradient(z.data(), g.data());
-  for (int i = 0; i < n; ++i) {
-    const double h = 1e-6;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    const double fd = (problem.objective(plus.data()) - problem.objective(minus.data())) / (2 * h);
-    EXPECT_NEAR(g[static_cast<size_t>(i)], fd, 1e-5 * (1.0 + std::abs(fd))) << "variable " << i;
-  }
+  shooting_checks::expectGradientMatchesFiniteDifferences(problem, z, 1e-6, 1e-5);
 }
 
 TEST_P(NmpcProblemTest, ConstraintJacobianMatchesFiniteDifferences) {
-  const Eigen::MatrixXd jac = denseJacobian(z);
-  const int m = problem.numConstraints();
-  std::vector<double> cp(static_cast<size_t>(m)), cm(static_cast<size_t>(m));
-  for (int i = 0; i < problem.numVariables(); ++i) {
-    const double h = 1e-6;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    problem.constraints(plus.data(), cp.data());
-    problem.constraints(minus.data(), cm.data());
-    for (int j = 0; j < m; ++j) {
-      const double fd = (cp[static_cast<size_t>(j)] - cm[static_cast<size_t>(j)]) / (2 * h);
-      EXPECT_NEAR(jac(j, i), fd, 1e-6 * (1.0 + std::abs(fd))) << "constraint " << j << " variable " << i;
-    }
-  }
+  shooting_checks::expectJacobianMatchesFiniteDifferences(problem, z, 1e-6, 1e-6);
 }
 
 TEST_P(NmpcProblemTest, LagrangianHessianMatchesFiniteDifferencesOfItsGradient) {
-  const double sigma = 0.7;
-  const Eigen::MatrixXd hess = denseHessian(sigma);
-  for (int i = 0; i < problem.numVariables(); ++i) {
-    const double h = 1e-5;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    const Eigen::VectorXd fd = (lagrangianGradient(plus, sigma) - lagrangianGradient(minus, sigma)) / (2 * h);
-    for (int j = 0; j < problem.numVariables(); ++j) {
-      EXPECT_NEAR(hess(j, i), fd(j), 1e-5 * (1.0 + std::abs(fd(j)))) << "entry " << j << ", " << i;
-    }
-  }
+  shooting_checks::expectHessianMatchesFiniteDifferences(problem, z, lambda, 0.7, 1e-5, 1e-5);
 }
 
 TEST_P(NmpcProblemTest, StructuresHaveNoDuplicatesAndOnlyTheLowerTriangle) {
-  const int nnz = problem.hessianNonZeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  problem.hessianStructure(rows.data(), cols.data());
-  std::set<std::pair<int, int>> seen;
-  for (int e = 0; e < nnz; ++e) {
-    EXPECT_GE(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]);
-    EXPECT_TRUE(seen.insert({rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]}).second);
-  }
-  const int jnz = problem.jacobianNonZeros();
-  std::vector<int> jr(static_cast<size_t>(jnz)), jc(static_cast<size_t>(jnz));
-  problem.jacobianStructure(jr.data(), jc.data());
-  std::set<std::pair<int, int>> jseen;
-  for (int e = 0; e < jnz; ++e) {
-    EXPECT_LT(jr[static_cast<size_t>(e)], problem.numConstraints());
-    EXPECT_LT(jc[static_cast<size_t>(e)], problem.numVariables());
-    EXPECT_TRUE(jseen.insert({jr[static_cast<size_t>(e)], jc[static_cast<size_t>(e)]}).second);
-  }
+  shooting_checks::expectConsistentStructures(problem);
 }
 
 INSTANTIATE_TEST_SUITE_P(WithAndWithoutDeformation, NmpcProblemTest, ::testing::Bool());
@@ -178,7 +89,7 @@ TEST(NmpcProblemDynamicsTest, ConstraintsVanishOnTheModelsOwnTrajectory) {
   DropletState x{Vec2(0.005, 0.002), Vec2(0.001, -0.002)};
   problem.setInitialState(x.position, x.velocity);
   problem.setDisturbance(disturbance);
-  std::vector<double> z(static_cast<size_t>(problem.numVariables()));
+  std::vector<double> z(static_cast<size_t>(problem.variableCount()));
   ActuationData data;
   for (int k = 0; k < problem.intervals(); ++k) {
     Currents u;
@@ -192,7 +103,7 @@ TEST(NmpcProblemDynamicsTest, ConstraintsVanishOnTheModelsOwnTrajectory) {
     z[static_cast<size_t>(s + 2)] = x.velocity.x() * 1e3;
     z[static_cast<size_t>(s + 3)] = x.velocity.y() * 1e3;
   }
-  std::vector<double> c(static_cast<size_t>(problem.numConstraints()));
+  std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
   problem.constraints(z.data(), c.data());
   for (double value : c) EXPECT_NEAR(value, 0.0, 1e-9);
 

@@ -1,11 +1,9 @@
 #include "ferro/mpc/pid_baseline.hpp"
 
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <stdexcept>
 
 #include <Eigen/SVD>
@@ -16,22 +14,7 @@
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
-
-// Counts heap allocations while armed, to check that step() allocates nothing (Eigen's
-// dynamic-size types would go through malloc instead, but step() uses fixed-size ones only).
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// None of these is inlined, so that the compiler sees new paired with delete, not with malloc/free.
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  if (g_count_allocations) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -440,11 +423,9 @@ TEST_F(PidTest, StepDoesNotAllocate) {
   spec.sigma = 1.8;
   PidBaseline pid(rig_, map_, Reference(circle, spec), paperPidSettings(rig_));
   pid.step(at(Vec2(0.0132, 0.0)), 0.0);
-  g_allocations = 0;
-  g_count_allocations = true;
+  test_support::startCountingAllocations();
   for (int k = 1; k < 20; ++k) pid.step(at(Vec2(0.013, 0.0005 * k)), 0.02 * k);
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test_support::stopCountingAllocations(), 0);
 }
 
 TEST(SolveStatusText, NamesEveryStatus) {

@@ -45,7 +45,7 @@ double lateralDrift(double theta, double d, double push_s) {
   std::shared_ptr<const Path> line(makeLine(Vec2(-5e-3, 0.0), Vec2(20e-3, 0.0), speed));
   PidBaseline pid(s.rig, s.map, Reference(line, deformation), paperPidSettings(s.rig));
   while (plant.state().t_s < push_s) {
-    const Command& c = pid.step(testing::truthEstimate(plant.state()), plant.state().t_s);
+    const Command& c = pid.step(exactEstimate(plant.state()), plant.state().t_s);
     plant.step(c.currents, s.rig.cycle_s);
   }
   EXPECT_GT(plant.state().ball_position.x(), 0.5e-3) << "the ball was not pushed";

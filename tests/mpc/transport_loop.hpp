@@ -5,25 +5,11 @@
 #include <functional>
 #include <memory>
 
-#include "ferro/model/estimate.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/mpc/controller.hpp"
 #include "ferro/mpc/transport_geometry.hpp"
 
 namespace ferro::mpc::testing {
-
-inline Estimate truthEstimate(const PlantState& s) {
-  Estimate e;
-  e.t_s = s.t_s;
-  e.droplet_position = s.droplet_position;
-  e.droplet_velocity = s.droplet_velocity;
-  e.droplet_sigma = s.droplet_sigma;
-  e.droplet_axis = s.droplet_axis;
-  e.has_ball = s.has_ball;
-  e.ball_position = s.ball_position;
-  e.ball_velocity = s.ball_velocity;
-  return e;
-}
 
 struct LoopResult {
   /// The controller said it was done, at this time.
@@ -48,7 +34,7 @@ inline LoopResult runTransport(Plant& plant, Controller& controller, const Path&
   while (plant.state().t_s < duration_s) {
     if (hook) hook(plant);
     const PlantState& s = plant.state();
-    const Command& c = controller.step(truthEstimate(s), s.t_s);
+    const Command& c = controller.step(exactEstimate(s), s.t_s);
     result.max_current_a = std::max(result.max_current_a, c.currents.cwiseAbs().maxCoeff());
     plant.step(c.currents, cycle);
     const Vec2& ball = plant.state().ball_position;

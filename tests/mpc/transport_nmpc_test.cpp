@@ -16,7 +16,6 @@ namespace ferro::mpc {
 namespace {
 
 using testing::runTransport;
-using testing::truthEstimate;
 
 struct TransportRig {
   Rig rig = loadRig("paper");
@@ -87,25 +86,25 @@ TEST(TransportNmpc, FailedOrLateSolvesFallBackToThePreviousPlan) {
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   const auto controller = s.makeController(s.line);
   for (int k = 0; k < 150; ++k) {
-    const Command& c = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+    const Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
     ASSERT_FALSE(c.fallback);
     plant.step(c.currents, s.rig.cycle_s);
   }
   ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kPush);
   controller->timeOutNextSolve();
-  const Command& late = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  const Command& late = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_EQ(late.status, SolveStatus::kTimeout);
   EXPECT_TRUE(late.fallback);
   EXPECT_GT(late.currents.cwiseAbs().maxCoeff(), 0.0);
   plant.step(late.currents, s.rig.cycle_s);
   controller->failNextSolve();
-  const Command& failed = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  const Command& failed = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_EQ(failed.status, SolveStatus::kFailed);
   EXPECT_TRUE(failed.fallback);
   EXPECT_EQ(controller->fallbacks(), 2);
   plant.step(failed.currents, s.rig.cycle_s);
   // And the next solve is back to normal, warm from the plan.
-  const Command& next = controller->step(truthEstimate(plant.state()), plant.state().t_s);
+  const Command& next = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_FALSE(next.fallback);
   EXPECT_GT(next.iterations, 0);
 }
@@ -114,11 +113,11 @@ TEST(TransportNmpc, NoBallOrALostDropletIsASafeStop) {
   TransportRig s;
   const auto controller = s.makeController(s.line);
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
-  Estimate e = truthEstimate(plant.state());
+  Estimate e = exactEstimate(plant.state());
   e.has_ball = false;
   EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
   EXPECT_EQ(controller->step(e, 0.0).currents, Currents::Zero());
-  e = truthEstimate(plant.state());
+  e = exactEstimate(plant.state());
   e.lost = true;
   EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
 }

@@ -3,7 +3,6 @@
 // model's prediction of the pushed ball against the plant's.
 
 #include <random>
-#include <set>
 #include <vector>
 
 #include <Eigen/SVD>
@@ -14,6 +13,7 @@
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/mpc/transport_problem.hpp"
+#include "mpc/shooting_problem_checks.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -77,41 +77,6 @@ class TransportProblemTest : public ::testing::Test {
 
   static std::vector<double> steps() { return {0.02, 0.02, 0.04, 0.06}; }
 
-  Eigen::MatrixXd denseJacobian(const std::vector<double>& at) {
-    const int nnz = problem.jacobianNonZeros();
-    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-    std::vector<double> values(static_cast<size_t>(nnz));
-    problem.jacobianStructure(rows.data(), cols.data());
-    problem.jacobianValues(at.data(), values.data());
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(problem.constraintCount(), problem.variableCount());
-    for (int e = 0; e < nnz; ++e) j(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
-    return j;
-  }
-
-  Eigen::VectorXd lagrangianGradient(const std::vector<double>& at, double sigma) {
-    const int n = problem.variableCount();
-    std::vector<double> g(static_cast<size_t>(n));
-    problem.objectiveGradient(at.data(), g.data());
-    Eigen::VectorXd grad = sigma * Eigen::Map<Eigen::VectorXd>(g.data(), n);
-    grad += denseJacobian(at).transpose() * Eigen::Map<const Eigen::VectorXd>(lambda.data(), problem.constraintCount());
-    return grad;
-  }
-
-  Eigen::MatrixXd denseHessian(double sigma) {
-    const int nnz = problem.hessianNonZeros();
-    std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-    std::vector<double> values(static_cast<size_t>(nnz));
-    problem.hessianStructure(rows.data(), cols.data());
-    problem.hessianValues(z.data(), sigma, lambda.data(), values.data());
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(problem.variableCount(), problem.variableCount());
-    for (int e = 0; e < nnz; ++e) {
-      const auto r = rows[static_cast<size_t>(e)], c = cols[static_cast<size_t>(e)];
-      h(r, c) += values[static_cast<size_t>(e)];
-      if (r != c) h(c, r) += values[static_cast<size_t>(e)];
-    }
-    return h;
-  }
-
   Push push;
   TransportProblem problem;
   std::vector<double> z;
@@ -128,72 +93,19 @@ TEST_F(TransportProblemTest, TheDropletPressesOnTheBall) {
 }
 
 TEST_F(TransportProblemTest, ObjectiveGradientMatchesFiniteDifferences) {
-  const int n = problem.variableCount();
-  std::vector<double> g(static_cast<size_t>(n));
-  problem.objectiveGradient(z.data(), g.data());
-  for (int i = 0; i < n; ++i) {
-    const double h = 1e-6;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    const double fd = (problem.objective(plus.data()) - problem.objective(minus.data())) / (2 * h);
-    EXPECT_NEAR(g[static_cast<size_t>(i)], fd, 1e-5 * (1.0 + std::abs(fd))) << "variable " << i;
-  }
+  shooting_checks::expectGradientMatchesFiniteDifferences(problem, z, 1e-6, 1e-5);
 }
 
 TEST_F(TransportProblemTest, ConstraintJacobianMatchesFiniteDifferences) {
-  const Eigen::MatrixXd jac = denseJacobian(z);
-  const int m = problem.constraintCount();
-  std::vector<double> cp(static_cast<size_t>(m)), cm(static_cast<size_t>(m));
-  for (int i = 0; i < problem.variableCount(); ++i) {
-    const double h = 1e-7;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    problem.constraints(plus.data(), cp.data());
-    problem.constraints(minus.data(), cm.data());
-    for (int j = 0; j < m; ++j) {
-      const double fd = (cp[static_cast<size_t>(j)] - cm[static_cast<size_t>(j)]) / (2 * h);
-      EXPECT_NEAR(jac(j, i), fd, 1e-6 * (1.0 + std::abs(fd))) << "constraint " << j << " variable " << i;
-    }
-  }
+  shooting_checks::expectJacobianMatchesFiniteDifferences(problem, z, 1e-7, 1e-6);
 }
 
 TEST_F(TransportProblemTest, LagrangianHessianMatchesFiniteDifferencesOfItsGradient) {
-  const double sigma = 0.7;
-  const Eigen::MatrixXd hess = denseHessian(sigma);
-  for (int i = 0; i < problem.variableCount(); ++i) {
-    const double h = 1e-6;
-    std::vector<double> plus = z, minus = z;
-    plus[static_cast<size_t>(i)] += h;
-    minus[static_cast<size_t>(i)] -= h;
-    const Eigen::VectorXd fd = (lagrangianGradient(plus, sigma) - lagrangianGradient(minus, sigma)) / (2 * h);
-    for (int j = 0; j < problem.variableCount(); ++j) {
-      EXPECT_NEAR(hess(j, i), fd(j), 1e-4 * (1.0 + std::abs(fd(j)))) << "entry " << j << ", " << i;
-    }
-  }
+  shooting_checks::expectHessianMatchesFiniteDifferences(problem, z, lambda, 0.7, 1e-6, 1e-4);
 }
 
 TEST_F(TransportProblemTest, StructuresHaveNoDuplicatesAndOnlyTheLowerTriangle) {
-  const int nnz = problem.hessianNonZeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  problem.hessianStructure(rows.data(), cols.data());
-  std::set<std::pair<int, int>> seen;
-  for (int e = 0; e < nnz; ++e) {
-    EXPECT_GE(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]);
-    EXPECT_LT(rows[static_cast<size_t>(e)], problem.variableCount());
-    EXPECT_TRUE(seen.insert({rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]}).second);
-  }
-  const int jnz = problem.jacobianNonZeros();
-  std::vector<int> jr(static_cast<size_t>(jnz)), jc(static_cast<size_t>(jnz));
-  problem.jacobianStructure(jr.data(), jc.data());
-  std::set<std::pair<int, int>> jseen;
-  for (int e = 0; e < jnz; ++e) {
-    EXPECT_LT(jr[static_cast<size_t>(e)], problem.constraintCount());
-    EXPECT_GE(jc[static_cast<size_t>(e)], 0);
-    EXPECT_LT(jc[static_cast<size_t>(e)], problem.variableCount());
-    EXPECT_TRUE(jseen.insert({jr[static_cast<size_t>(e)], jc[static_cast<size_t>(e)]}).second);
-  }
+  shooting_checks::expectConsistentStructures(problem);
 }
 
 TEST_F(TransportProblemTest, RolloutSolvesTheImplicitStep) {

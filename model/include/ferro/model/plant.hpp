@@ -11,6 +11,7 @@
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/contact.hpp"
 #include "ferro/model/deformation.hpp"
+#include "ferro/model/estimate.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 
@@ -71,6 +72,10 @@ struct PlantState {
   /// The wandering disturbance force on the droplet now.
   Vec2 disturbance_force = Vec2::Zero();
 };
+
+/// What a perfect estimator would report: the true state itself. For tests and benchmarks of a
+/// controller alone, without the camera and the estimator.
+Estimate exactEstimate(const PlantState& state);
 
 class Plant {
  public:

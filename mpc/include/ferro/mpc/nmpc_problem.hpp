@@ -44,8 +44,6 @@ class NmpcProblem final : public ShootingProblem {
 
   int intervals() const override { return n_; }
   int stateSize() const override { return kNx; }
-  int numVariables() const { return kStage * n_; }
-  int numConstraints() const { return kNx * n_; }
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
   double stepLength(int k) const override { return steps_[static_cast<size_t>(k)]; }
