@@ -228,16 +228,17 @@ void RealTimeShooting::acceptPlan(double t_s) {
   have_plan_ = true;
 }
 
-const RealTimeShooting::Outcome& RealTimeShooting::solve(double t_s, Start from,
-                                                         std::chrono::steady_clock::time_point deadline) {
+void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
+                             Command& command) {
   ShootingTnlp& tnlp = solver_->tnlp();
   tnlp.setTimeoutIteration(timeout_iteration_next_);
   timeout_iteration_next_ = std::numeric_limits<int>::max();
-  tnlp.setDeadline(deadline);
+  tnlp.setDeadline(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(budget_s)));
   const Ipopt::ApplicationReturnStatus status = solver_->solve(from, cost_changed_);
   cost_changed_ = false;
-  outcome_ = Outcome{};
-  outcome_.iterations = tnlp.iterations();
+  command.iterations = tnlp.iterations();
+  command.fallback = false;
   const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;
   const bool converged = !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded ||
                                               status == Ipopt::Solved_To_Acceptable_Level ||
@@ -247,24 +248,25 @@ const RealTimeShooting::Outcome& RealTimeShooting::solve(double t_s, Start from,
   if (converged || partial) {
     acceptPlan(t_s);
     have_unfinished_ = false;
-    outcome_.currents = Eigen::Map<const Currents>(plan_z_.data());
+    command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =
-        outcome_.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
-    outcome_.status = partial ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
-    return outcome_;
+        command.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
+    command.status = partial ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+    return;
   }
-  outcome_.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
+  command.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
   const std::vector<double>& reached = tnlp.solution().z;
   if (std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) {
     std::copy(reached.begin(), reached.end(), unfinished_z_.begin());
     unfinished_t_s_ = t_s;
     have_unfinished_ = true;
   }
-  if (planControlAt(t_s, outcome_.currents)) {
-    outcome_.fallback = true;
+  if (planControlAt(t_s, command.currents)) {
+    command.fallback = true;
     ++fallbacks_;
+  } else {
+    command.currents.setZero();
   }
-  return outcome_;
 }
 
 }  // namespace ferro::mpc

@@ -23,14 +23,6 @@ class RealTimeShooting {
  public:
   enum class Start { kCold, kResume, kWarm };
 
-  struct Outcome {
-    SolveStatus status = SolveStatus::kOk;
-    /// The currents are the previous plan's (the solve failed or ran out of time).
-    bool fallback = false;
-    Currents currents = Currents::Zero();
-    int iterations = 0;
-  };
-
   /// The problem must outlive this object. Throws std::invalid_argument for a linear solver
   /// that is not ldl or mumps, std::runtime_error when Ipopt does not initialise.
   RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings);
@@ -41,8 +33,11 @@ class RealTimeShooting {
   Start prepare(double t_s);
   double* startPoint();
   void rolloutStart();
-  /// Solves from the prepared start until `deadline` and says what to apply from t_s.
-  const Outcome& solve(double t_s, Start from, std::chrono::steady_clock::time_point deadline);
+  /// Solves from the prepared start within `budget_s` of `started` and writes what to apply
+  /// from t_s into the command: currents, status, fallback (the previous plan's control; zero
+  /// currents when no plan reaches t_s) and iterations.
+  void solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
+             Command& command);
 
   /// The last accepted plan and when it started.
   bool hasPlan() const { return have_plan_; }
@@ -84,7 +79,6 @@ class RealTimeShooting {
   int timeout_iteration_next_ = std::numeric_limits<int>::max();
   bool cost_changed_ = false;
   int fallbacks_ = 0;
-  Outcome outcome_;
 };
 
 }  // namespace ferro::mpc

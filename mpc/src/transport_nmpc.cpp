@@ -239,13 +239,7 @@ const Command& TransportNmpc::step(const Estimate& estimate, double t_s) {
     fillCost();
     const RealTimeShooting::Start from = solver_->prepare(t_s);
     if (from == RealTimeShooting::Start::kCold) coldGuess(x0.position);
-    const auto deadline =
-        start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(budget_s));
-    const RealTimeShooting::Outcome& outcome = solver_->solve(t_s, from, deadline);
-    command_.currents = outcome.currents;
-    command_.status = outcome.status;
-    command_.fallback = outcome.fallback;
-    command_.iterations = outcome.iterations;
+    solver_->solve(t_s, from, start, budget_s, command_);
     // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
     const std::vector<double>& plan = solver_->plan();
     command_.predicted[0] = x0.position;
