@@ -17,19 +17,7 @@ namespace {
 
 using testing::runTransport;
 
-struct TransportRig {
-  Rig rig = loadRig("paper");
-  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  PlantSettings plant;
-
-  Plant makePlant(const Vec2& droplet, const Vec2& ball) const {
-    PlantState initial;
-    initial.droplet_position = droplet;
-    initial.has_ball = true;
-    initial.ball_position = ball;
-    return Plant(rig, plant, initial);
-  }
-};
+using TransportRig = testing::TransportSetup;
 
 /// Pushes along +x for `push_s` with the long axis held at theta from +y; returns the ball's
 /// change of offset from the droplet's line (y = 0), starting `d` off it.
@@ -87,15 +75,7 @@ TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   PidTransport controller = makeController(s, line);
   bool knocked = false;
-  const auto knock = [&](Plant& p) {
-    // Once the ball has been pushed 2 mm, it is knocked 3 mm on and 0.5 mm aside, out of the
-    // droplet's reach.
-    if (knocked || p.state().ball_position.x() < 2e-3) return;
-    PlantState moved = p.state();
-    moved.ball_position += Vec2(3e-3, 0.5e-3);
-    p = Plant(s.rig, s.plant, moved);
-    knocked = true;
-  };
+  const auto knock = s.knockBallOnce(knocked);
   const auto result = runTransport(plant, controller, *line, 40.0,
                                    [&] { return controller.state() == PidTransport::State::kDone; }, knock);
   ASSERT_TRUE(knocked);

@@ -1,15 +1,45 @@
 #pragma once
 // A closed loop for the transport tests: the plant, and a controller that sees the plant's
-// true state as its estimate (the estimator and camera have their own tests).
+// true state as its estimate (the estimator and camera have their own tests); the rig and
+// plant they share, and the knock that detaches the ball.
 
 #include <functional>
 #include <memory>
 
+#include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
+#include "ferro/model/rig.hpp"
 #include "ferro/mpc/controller.hpp"
 #include "ferro/mpc/transport_geometry.hpp"
 
 namespace ferro::mpc::testing {
+
+/// The paper rig, its field map and the default plant.
+struct TransportSetup {
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  PlantSettings plant;
+
+  Plant makePlant(const Vec2& droplet, const Vec2& ball) const {
+    PlantState initial;
+    initial.droplet_position = droplet;
+    initial.has_ball = true;
+    initial.ball_position = ball;
+    return Plant(rig, plant, initial);
+  }
+
+  /// A hook for runTransport: once the ball has been pushed 2 mm along +x, it is knocked 3 mm
+  /// on and 0.5 mm aside, out of the droplet's reach; `knocked` says that it happened.
+  std::function<void(Plant&)> knockBallOnce(bool& knocked) const {
+    return [this, &knocked](Plant& p) {
+      if (knocked || p.state().ball_position.x() < 2e-3) return;
+      PlantState moved = p.state();
+      moved.ball_position += Vec2(3e-3, 0.5e-3);
+      p = Plant(rig, plant, moved);
+      knocked = true;
+    };
+  }
+};
 
 struct LoopResult {
   /// The controller said it was done, at this time.

@@ -17,19 +17,8 @@ namespace {
 
 using testing::runTransport;
 
-struct TransportRig {
-  Rig rig = loadRig("paper");
-  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  PlantSettings plant;
+struct TransportRig : testing::TransportSetup {
   std::shared_ptr<const Path> line{makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3)};
-
-  Plant makePlant(const Vec2& droplet, const Vec2& ball) const {
-    PlantState initial;
-    initial.droplet_position = droplet;
-    initial.has_ball = true;
-    initial.ball_position = ball;
-    return Plant(rig, plant, initial);
-  }
 
   std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const Path> path) const {
     NmpcSettings nmpc;
@@ -63,15 +52,7 @@ TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   const auto controller = s.makeController(line);
   bool knocked = false;
-  const auto knock = [&](Plant& p) {
-    // Once the ball has been pushed 2 mm, it is knocked 3 mm on and 0.5 mm aside, out of the
-    // droplet's reach.
-    if (knocked || p.state().ball_position.x() < 2e-3) return;
-    PlantState moved = p.state();
-    moved.ball_position += Vec2(3e-3, 0.5e-3);
-    p = Plant(s.rig, s.plant, moved);
-    knocked = true;
-  };
+  const auto knock = s.knockBallOnce(knocked);
   const auto result = runTransport(plant, *controller, *line, 20.0,
                                    [&] { return controller->mode() == TransportNmpc::Mode::kDone; }, knock);
   ASSERT_TRUE(knocked);
