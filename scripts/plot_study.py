@@ -96,6 +96,17 @@ def error_series(log, transport):
     return np.hypot(log["droplet_x_mm"] - log["ref_x_mm"], log["droplet_y_mm"] - log["ref_y_mm"])
 
 
+def finish_axes(ax):
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def save(fig, out_path):
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=110)
+    plt.close(fig)
+
+
 def plot_path(scenario, first, out_path, transport):
     fig, ax = plt.subplots(figsize=(5.5, 5))
     reference_drawn = False
@@ -115,11 +126,8 @@ def plot_path(scenario, first, out_path, transport):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_title(f"{scenario}: path")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
+    finish_axes(ax)
+    save(fig, out_path)
 
 
 def plot_error(scenario, first, out_path, transport):
@@ -130,11 +138,8 @@ def plot_error(scenario, first, out_path, transport):
     ax.set_ylabel(("ball to path" if transport else "droplet to reference") + " [mm]")
     ax.set_title(f"{scenario}: error")
     ax.set_ylim(bottom=0)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
+    finish_axes(ax)
+    save(fig, out_path)
 
 
 def plot_currents(scenario, first, limits, out_path):
@@ -152,9 +157,7 @@ def plot_currents(scenario, first, limits, out_path):
     axes[0, 0].set_title(f"{scenario}: coil currents (dashed: the limit)")
     axes[0, 0].legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1, 0].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
+    save(fig, out_path)
 
 
 def plot_solve(scenario, solve_ms, out_path):
@@ -171,11 +174,8 @@ def plot_solve(scenario, solve_ms, out_path):
     ax.set_xlabel("solve time [ms]")
     ax.set_ylabel("cycles")
     ax.set_title(f"{scenario}: controller step time, all seeds")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
+    finish_axes(ax)
+    save(fig, out_path)
 
 
 def plot_summary(results, scenarios, controllers, out_path):
@@ -200,9 +200,7 @@ def plot_summary(results, scenarios, controllers, out_path):
     ax.set_title("NMPC vs PID: rms error, mean and spread over seeds")
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
+    save(fig, out_path)
 
 
 def main(argv):

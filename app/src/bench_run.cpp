@@ -102,20 +102,7 @@ std::string quad(const json& stats, const std::vector<const char*>& keys, const 
 }  // namespace
 
 std::vector<std::string> paperScenarioFiles(const std::string& dir) {
-  namespace fs = std::filesystem;
-  if (!fs::is_directory(dir)) {
-    throw std::invalid_argument(dir + ": no scenario directory (run from the repository root or pass --scenarios)");
-  }
-  std::vector<std::string> files;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && name.rfind("paper-", 0) == 0 && entry.path().extension() == ".yaml") {
-      files.push_back(entry.path().string());
-    }
-  }
-  if (files.empty()) throw std::invalid_argument(dir + ": holds no paper-*.yaml scenario");
-  std::sort(files.begin(), files.end());
-  return files;
+  return scenarioFiles(dir, {"paper-"}, "run from the repository root or pass --scenarios");
 }
 
 json controllerTiming(const std::vector<std::string>& log_files, const std::vector<json>& summaries) {

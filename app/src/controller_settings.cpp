@@ -15,6 +15,12 @@ mpc::SaturationPolicy parsePolicy(YamlSection& s, const std::string& key, mpc::S
   return mpc::SaturationPolicy::kReduceForce;
 }
 
+/// A cost weight: any non-negative value up to a bound that only catches typing errors.
+double weight(YamlSection& w, const std::string& key, double fallback) {
+  constexpr double kLargestWeight = 1e9;
+  return w.number(key, 0.0, kLargestWeight, fallback);
+}
+
 void parsePid(YamlSection s, mpc::PidTuning& t) {
   t.derivative_drag_ratio = s.number("derivative_drag_ratio", 0.0, 100.0, t.derivative_drag_ratio);
   t.bandwidth_rad_s = s.number("bandwidth_rad_s", 0.0, 1000.0, t.bandwidth_rad_s);
@@ -35,13 +41,13 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   if (s.has("weights")) {
     YamlSection w = s.section("weights");
     mpc::NmpcWeights& q = n.weights;
-    q.position_per_mm2 = w.number("position_per_mm2", 0.0, 1e9, q.position_per_mm2);
-    q.velocity_per_mm2_s2 = w.number("velocity_per_mm2_s2", 0.0, 1e9, q.velocity_per_mm2_s2);
-    q.terminal_position_per_mm2 = w.number("terminal_position_per_mm2", 0.0, 1e9, q.terminal_position_per_mm2);
-    q.axis = w.number("axis", 0.0, 1e9, q.axis);
-    q.field_magnitude_per_mt2 = w.number("field_magnitude_per_mt2", 0.0, 1e9, q.field_magnitude_per_mt2);
-    q.power_per_w = w.number("power_per_w", 0.0, 1e9, q.power_per_w);
-    q.current_rate_per_a2 = w.number("current_rate_per_a2", 0.0, 1e9, q.current_rate_per_a2);
+    q.position_per_mm2 = weight(w, "position_per_mm2", q.position_per_mm2);
+    q.velocity_per_mm2_s2 = weight(w, "velocity_per_mm2_s2", q.velocity_per_mm2_s2);
+    q.terminal_position_per_mm2 = weight(w, "terminal_position_per_mm2", q.terminal_position_per_mm2);
+    q.axis = weight(w, "axis", q.axis);
+    q.field_magnitude_per_mt2 = weight(w, "field_magnitude_per_mt2", q.field_magnitude_per_mt2);
+    q.power_per_w = weight(w, "power_per_w", q.power_per_w);
+    q.current_rate_per_a2 = weight(w, "current_rate_per_a2", q.current_rate_per_a2);
     w.finish();
   }
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
@@ -107,18 +113,18 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
   if (s.has("weights")) {
     YamlSection w = s.section("weights");
     mpc::TransportNmpcWeights& q = n.weights;
-    q.ball_cross_track_per_mm2 = w.number("ball_cross_track_per_mm2", 0.0, 1e9, q.ball_cross_track_per_mm2);
-    q.ball_along_track_per_mm2 = w.number("ball_along_track_per_mm2", 0.0, 1e9, q.ball_along_track_per_mm2);
-    q.terminal_ball_per_mm2 = w.number("terminal_ball_per_mm2", 0.0, 1e9, q.terminal_ball_per_mm2);
-    q.contact_gap_per_mm2 = w.number("contact_gap_per_mm2", 0.0, 1e9, q.contact_gap_per_mm2);
-    q.push_guide_per_mm2 = w.number("push_guide_per_mm2", 0.0, 1e9, q.push_guide_per_mm2);
-    q.approach_per_mm2 = w.number("approach_per_mm2", 0.0, 1e9, q.approach_per_mm2);
-    q.ball_hold_per_mm2 = w.number("ball_hold_per_mm2", 0.0, 1e9, q.ball_hold_per_mm2);
-    q.droplet_velocity_per_mm2_s2 = w.number("droplet_velocity_per_mm2_s2", 0.0, 1e9, q.droplet_velocity_per_mm2_s2);
-    q.field_magnitude_per_mt2 = w.number("field_magnitude_per_mt2", 0.0, 1e9, q.field_magnitude_per_mt2);
-    q.axis_across_path = w.number("axis_across_path", 0.0, 1e9, q.axis_across_path);
-    q.power_per_w = w.number("power_per_w", 0.0, 1e9, q.power_per_w);
-    q.current_rate_per_a2 = w.number("current_rate_per_a2", 0.0, 1e9, q.current_rate_per_a2);
+    q.ball_cross_track_per_mm2 = weight(w, "ball_cross_track_per_mm2", q.ball_cross_track_per_mm2);
+    q.ball_along_track_per_mm2 = weight(w, "ball_along_track_per_mm2", q.ball_along_track_per_mm2);
+    q.terminal_ball_per_mm2 = weight(w, "terminal_ball_per_mm2", q.terminal_ball_per_mm2);
+    q.contact_gap_per_mm2 = weight(w, "contact_gap_per_mm2", q.contact_gap_per_mm2);
+    q.push_guide_per_mm2 = weight(w, "push_guide_per_mm2", q.push_guide_per_mm2);
+    q.approach_per_mm2 = weight(w, "approach_per_mm2", q.approach_per_mm2);
+    q.ball_hold_per_mm2 = weight(w, "ball_hold_per_mm2", q.ball_hold_per_mm2);
+    q.droplet_velocity_per_mm2_s2 = weight(w, "droplet_velocity_per_mm2_s2", q.droplet_velocity_per_mm2_s2);
+    q.field_magnitude_per_mt2 = weight(w, "field_magnitude_per_mt2", q.field_magnitude_per_mt2);
+    q.axis_across_path = weight(w, "axis_across_path", q.axis_across_path);
+    q.power_per_w = weight(w, "power_per_w", q.power_per_w);
+    q.current_rate_per_a2 = weight(w, "current_rate_per_a2", q.current_rate_per_a2);
     w.finish();
   }
   n.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, n.staging_gap_m);

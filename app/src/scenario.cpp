@@ -1,6 +1,9 @@
 #include "ferro/app/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <stdexcept>
 
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/yaml_section.hpp"
@@ -171,6 +174,32 @@ Scenario loadScenario(const std::string& file) { return parse(YamlSection::fromF
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
   return parse(YamlSection::fromText(yaml_text, label), label);
+}
+
+std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,
+                                       const std::string& hint) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw std::invalid_argument(dir + ": no scenario directory (" + hint + ")");
+  std::vector<std::string> files;
+  for (const std::string& prefix : prefixes) {
+    std::vector<std::string> group;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && name.rfind(prefix, 0) == 0 && entry.path().extension() == ".yaml") {
+        group.push_back(entry.path().string());
+      }
+    }
+    std::sort(group.begin(), group.end());
+    files.insert(files.end(), group.begin(), group.end());
+  }
+  if (files.empty()) {
+    std::string named;
+    for (size_t i = 0; i < prefixes.size(); ++i) {
+      named += (i == 0 ? "" : i + 1 == prefixes.size() ? " or " : ", ") + prefixes[i];
+    }
+    throw std::invalid_argument(dir + ": holds no " + named + "*.yaml scenario");
+  }
+  return files;
 }
 
 }  // namespace ferro::app

@@ -226,23 +226,8 @@ int StudyResult::failed() const {
 }
 
 std::vector<std::string> studyScenarioFiles(const std::string& dir) {
-  if (!fs::is_directory(dir)) {
-    throw std::invalid_argument(dir + ": no scenario directory (run from the repository root or name scenario files)");
-  }
-  std::vector<std::string> files;
-  for (const char* group : kStudyGroups) {
-    std::vector<std::string> members;
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && name.rfind(group, 0) == 0 && entry.path().extension() == ".yaml") {
-        members.push_back(entry.path().string());
-      }
-    }
-    std::sort(members.begin(), members.end());
-    files.insert(files.end(), members.begin(), members.end());
-  }
-  if (files.empty()) throw std::invalid_argument(dir + ": holds no paper-, fast-, hard- or transport-*.yaml scenario");
-  return files;
+  return scenarioFiles(dir, {std::begin(kStudyGroups), std::end(kStudyGroups)},
+                       "run from the repository root or name scenario files");
 }
 
 StudyResult runStudy(const StudyOptions& options) {

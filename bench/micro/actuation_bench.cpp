@@ -4,6 +4,7 @@
 
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/monopole_field_map.hpp"
+#include "field_jet_loop.hpp"
 
 namespace {
 
@@ -11,15 +12,7 @@ using namespace ferro;
 
 void BM_MonopoleFieldJet(benchmark::State& state) {
   const Rig rig = loadRig("paper");
-  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  FieldJet jet;
-  Vec2 p(0.01, -0.004);
-  const int order = static_cast<int>(state.range(0));
-  for (auto _ : state) {
-    map.evaluate(p, order, jet);
-    benchmark::DoNotOptimize(jet.b.data());
-    p.x() += 1e-9;
-  }
+  bench::evaluateFieldJets(state, MonopoleFieldMap::fromRig(rig));
 }
 BENCHMARK(BM_MonopoleFieldJet)->DenseRange(0, 3);
 

@@ -6,6 +6,7 @@
 #include "ferro/model/field_fit.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
+#include "field_jet_loop.hpp"
 
 namespace {
 
@@ -43,15 +44,7 @@ void BM_CalibrationFit(benchmark::State& state) {
 BENCHMARK(BM_CalibrationFit)->Args({10, 100})->Args({10, 45})->Args({5, 100})->Unit(benchmark::kMillisecond);
 
 void BM_CalibratedFieldJet(benchmark::State& state) {
-  const CalibratedFieldMap map = fitFieldMap(paperGrid(0.045));
-  FieldJet jet;
-  Vec2 p(0.01, -0.004);
-  const int order = static_cast<int>(state.range(0));
-  for (auto _ : state) {
-    map.evaluate(p, order, jet);
-    benchmark::DoNotOptimize(jet.b.data());
-    p.x() += 1e-9;
-  }
+  bench::evaluateFieldJets(state, fitFieldMap(paperGrid(0.045)));
 }
 BENCHMARK(BM_CalibratedFieldJet)->DenseRange(0, 3);
 

@@ -71,14 +71,14 @@ bool registerControllerSteps() {
   namespace fs = std::filesystem;
   const fs::path dir = FERRO_SCENARIO_DIR;
   if (!fs::is_directory(dir)) return false;
-  std::vector<fs::path> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("paper-", 0) == 0 && e.path().extension() == ".yaml") files.push_back(e.path());
+  std::vector<std::string> files;
+  try {
+    files = app::scenarioFiles(dir.string(), {"paper-"}, "");
+  } catch (const std::invalid_argument&) {
+    return false;  // no paper scenarios: nothing to register
   }
-  std::sort(files.begin(), files.end());
-  for (const fs::path& file : files) {
-    const app::Scenario scenario = app::loadScenario(file.string());
+  for (const std::string& file : files) {
+    const app::Scenario scenario = app::loadScenario(file);
     for (const std::string& controller : app::controllerNames()) {
       try {
         app::makeController(controller, scenario, app::ControllerSettings{});
@@ -86,7 +86,7 @@ bool registerControllerSteps() {
         continue;  // this controller cannot do the scenario's task
       }
       benchmark::RegisterBenchmark(("BM_ControllerStep/" + scenario.name + "/" + controller).c_str(), controllerStep,
-                                   file.string(), controller)
+                                   file, controller)
           ->UseManualTime()
           ->Unit(benchmark::kMicrosecond);
     }

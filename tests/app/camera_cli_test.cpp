@@ -29,19 +29,9 @@ std::string readAll(const std::filesystem::path& path) {
 
 int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
-std::string shortScenario(const std::filesystem::path& dir, double duration_s) {
-  return testing::writeFile(dir / "s.yaml", "name: camera-cli\nduration_s: " + std::to_string(duration_s) + R"(
-task:
-  kind: track
-  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.4}
-  deformation: {mode: tangential, sigma: 2.0}
-initial: {droplet_mm: [13.2, 0]}
-)");
-}
-
 TEST(CameraCliTest, SimRunsWithTheCameraByDefaultAndWithoutIt) {
   const auto dir = testing::freshDir("camera_cli_modes");
-  const std::string scenario = shortScenario(dir, 2.0);
+  const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 2.0);
   const auto with = runFerro("sim " + scenario + " --out " + (dir / "with").string());
   ASSERT_EQ(with.exit_code, 0) << with.output;
   const std::string tracks = readAll(dir / "with" / "tracks.csv");
@@ -59,7 +49,7 @@ TEST(CameraCliTest, SimRunsWithTheCameraByDefaultAndWithoutIt) {
 
 TEST(CameraCliTest, ARecordedRunIsTrackedAgainToTheSameTracks) {
   const auto dir = testing::freshDir("camera_cli_video");
-  const std::string scenario = shortScenario(dir, 0.5);
+  const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.5);
   const std::string video = (dir / "frames.avi").string();
   const std::string overlay = (dir / "overlay.mkv").string();
   const auto sim = runFerro("sim " + scenario + " --out " + (dir / "run").string() + " --video " + video +
@@ -75,7 +65,7 @@ TEST(CameraCliTest, ARecordedRunIsTrackedAgainToTheSameTracks) {
 
 TEST(CameraCliTest, BadVideoOptionsExitTwoBeforeWritingAnything) {
   const auto dir = testing::freshDir("camera_cli_bad");
-  const std::string scenario = shortScenario(dir, 0.2);
+  const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.2);
   const auto mp4 = runFerro("sim " + scenario + " --out " + (dir / "a").string() + " --video " + (dir / "x.mp4").string());
   EXPECT_EQ(mp4.exit_code, 2);
   EXPECT_TRUE(contains(mp4.output, "x.mp4")) << mp4.output;

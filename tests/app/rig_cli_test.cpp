@@ -101,13 +101,7 @@ class RigCliTest : public ::testing::Test {
  protected:
   void prepare(const std::string& name, double duration_s) {
     dir_ = testing::freshDir("rig_cli_" + name);
-    scenario_ = testing::writeFile(dir_ / "s.yaml", "name: rig-cli\nduration_s: " + std::to_string(duration_s) + R"(
-task:
-  kind: track
-  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.4}
-  deformation: {mode: tangential, sigma: 2.0}
-initial: {droplet_mm: [13.2, 0]}
-)");
+    scenario_ = testing::writeShortCircle(dir_, "rig-cli", duration_s);
     video_ = (dir_ / "frames.avi").string();
     const auto sim =
         runFerro("sim " + scenario_ + " --controller pid --out " + (dir_ / "sim").string() + " --video " + video_);

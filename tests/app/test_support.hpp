@@ -1,5 +1,6 @@
 #pragma once
-// Helpers shared by the app tests: temporary directories and running the real `ferro` program.
+// Helpers shared by the app tests: temporary directories, a short scenario file, and running
+// the real `ferro` program.
 
 #include <array>
 #include <cstdio>
@@ -20,6 +21,17 @@ inline std::filesystem::path freshDir(const std::string& name) {
 inline std::string writeFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;
   return path.string();
+}
+
+/// Writes dir/s.yaml: `duration_s` of the paper circle at 0.4 rad/s in tangential mode.
+inline std::string writeShortCircle(const std::filesystem::path& dir, const std::string& name, double duration_s) {
+  return writeFile(dir / "s.yaml", "name: " + name + "\nduration_s: " + std::to_string(duration_s) + R"(
+task:
+  kind: track
+  path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.4}
+  deformation: {mode: tangential, sigma: 2.0}
+initial: {droplet_mm: [13.2, 0]}
+)");
 }
 
 struct ProcessResult {

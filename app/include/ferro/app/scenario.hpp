@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
@@ -38,5 +39,11 @@ struct Scenario {
 /// Throws ConfigError naming the file and key on any problem.
 Scenario loadScenario(const std::string& file);
 Scenario parseScenario(const std::string& yaml_text, const std::string& label);
+
+/// The scenario files DIR/<prefix>*.yaml, grouped in the order of `prefixes`, sorted by name
+/// within a group. Throws std::invalid_argument when DIR is no directory (the message ends
+/// with `hint`) or holds none.
+std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,
+                                       const std::string& hint);
 
 }  // namespace ferro::app
