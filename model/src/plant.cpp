@@ -344,6 +344,22 @@ Vec2 Plant::ballVelocity(const Vec2& force) const {
   return (driving / (magnitude * drag)) * force;
 }
 
+PlantSettings idealPlantSettings() {
+  PlantSettings s;
+  s.saturating_magnetisation = false;
+  s.finite_size_force = false;
+  s.shape_time_constant_s = 0.0;
+  s.axis_time_constant_s = 0.0;
+  s.drag_anisotropy_exponent = 0.0;
+  s.coil_time_constant_s = 0.0;
+  s.current_quantum_a = 0.0;
+  s.calibration_error = 0.0;
+  s.ball_friction = false;
+  s.dish_wall = false;
+  s.disturbance_force_n = 0.0;
+  return s;
+}
+
 Estimate exactEstimate(const PlantState& state) {
   Estimate e;
   e.t_s = state.t_s;

@@ -16,23 +16,6 @@ namespace {
 
 Rig paperRig() { return loadRig("paper"); }
 
-/// Every knob off: the plant reduces to the controllers' model.
-PlantSettings idealSettings() {
-  PlantSettings s;
-  s.saturating_magnetisation = false;
-  s.finite_size_force = false;
-  s.shape_time_constant_s = 0.0;
-  s.axis_time_constant_s = 0.0;
-  s.drag_anisotropy_exponent = 0.0;
-  s.coil_time_constant_s = 0.0;
-  s.current_quantum_a = 0.0;
-  s.calibration_error = 0.0;
-  s.ball_friction = false;
-  s.dish_wall = false;
-  s.disturbance_force_n = 0.0;
-  return s;
-}
-
 /// The defaults without the random disturbance, for tests that look at one effect exactly.
 PlantSettings quietSettings() {
   PlantSettings s;
@@ -71,7 +54,7 @@ TEST(Plant, IdealForceEqualsActuation) {
   const Actuation actuation(map, rig.droplet.forceCoefficient());
   PlantState initial = at(Vec2(3e-3, -2e-3));
   initial.coil_currents << 1.0, -0.5, 2.0, 0.3, -1.2;
-  const Plant plant(rig, idealSettings(), initial);
+  const Plant plant(rig, idealPlantSettings(), initial);
   ActuationData data;
   actuation.evaluate(initial.droplet_position, initial.coil_currents, 0, data);
   const Vec2 force = plant.magneticForce();
@@ -85,7 +68,7 @@ TEST(Plant, IdealTrajectoryMatchesDropletDynamics) {
   const Actuation actuation(map, rig.droplet.forceCoefficient());
   const DropletDynamics dynamics(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m);
   const DeformationLaw law(rig.deformation);
-  const PlantSettings settings = idealSettings();
+  const PlantSettings settings = idealPlantSettings();
 
   PlantState initial = at(Vec2(-4e-3, 6e-3));
   initial.droplet_velocity = Vec2(1e-3, 0.0);
@@ -131,7 +114,7 @@ TEST(Plant, SingleCoilPullsTheDropletTowardsIt) {
 
 TEST(Plant, SaturationFollowsTheLangevinLaw) {
   const Rig rig = paperRig();
-  PlantSettings linear = idealSettings();
+  PlantSettings linear = idealPlantSettings();
   PlantSettings saturating = linear;
   saturating.saturating_magnetisation = true;
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
@@ -164,14 +147,14 @@ TEST(Plant, SaturationFollowsTheLangevinLaw) {
 
 TEST(Plant, FiniteSizeForceIsTheFootprintAverage) {
   const Rig rig = paperRig();
-  PlantSettings settings = idealSettings();
+  PlantSettings settings = idealPlantSettings();
   settings.finite_size_force = true;
   PlantState initial = at(Vec2(18e-3, 6e-3));
   initial.droplet_sigma = 3.0;
   initial.droplet_axis = Vec2(std::cos(0.5), std::sin(0.5));
   initial.coil_currents << 2.5, -1.0, 0.0, 0.5, 2.0;
   const Vec2 finite = Plant(rig, settings, initial).magneticForce();
-  const Vec2 point = Plant(rig, idealSettings(), initial).magneticForce();
+  const Vec2 point = Plant(rig, idealPlantSettings(), initial).magneticForce();
 
   // Midpoint rule in polar coordinates over the ellipse, fine enough to be the reference.
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
@@ -336,7 +319,7 @@ TEST(Plant, SeedDrawsTheCalibrationGains) {
 TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
   Rig rig = paperRig();
   rig.droplet.drag_n_s_per_m = 1e6;  // hold the droplet in place: only the shape moves
-  PlantSettings settings = idealSettings();
+  PlantSettings settings = idealPlantSettings();
   settings.shape_time_constant_s = 0.06;
   Plant plant(rig, settings, at(Vec2::Zero()));
   plant.step(single(0, 2.0), settings.shape_time_constant_s);
@@ -349,7 +332,7 @@ TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
 TEST(Plant, AxisTurnsTheShortWayAndNeverFlips) {
   Rig rig = paperRig();
   rig.droplet.drag_n_s_per_m = 1e6;
-  PlantSettings settings = idealSettings();
+  PlantSettings settings = idealPlantSettings();
   settings.axis_time_constant_s = 0.04;
   const double deg = M_PI / 180.0;
   // Coil 1 alone makes the field at the centre point along -x: the axis 0° ≡ 180°.

@@ -122,18 +122,7 @@ TEST(TransportProblemPlantTest, TheBallMovesTheWayTheModelPredicts) {
   // The plant with every effect the model leaves out switched off; what remains is the time
   // step: the plant's explicit 0.5 ms sub-steps against the model's implicit 20-60 ms intervals.
   Push push;
-  PlantSettings ideal;
-  ideal.saturating_magnetisation = false;
-  ideal.finite_size_force = false;
-  ideal.shape_time_constant_s = 0.0;
-  ideal.axis_time_constant_s = 0.0;
-  ideal.drag_anisotropy_exponent = 0.0;
-  ideal.coil_time_constant_s = 0.0;
-  ideal.current_quantum_a = 0.0;
-  ideal.calibration_error = 0.0;
-  ideal.ball_friction = false;
-  ideal.dish_wall = false;
-  ideal.disturbance_force_n = 0.0;
+  const PlantSettings ideal = idealPlantSettings();
   PlantState initial;
   initial.droplet_position = push.droplet;
   initial.has_ball = true;

@@ -56,6 +56,10 @@ struct PlantSettings {
   std::vector<int> disabled_coils;
 };
 
+/// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
+/// the two).
+PlantSettings idealPlantSettings();
+
 struct PlantState {
   double t_s = 0.0;
   Vec2 droplet_position = Vec2::Zero();
