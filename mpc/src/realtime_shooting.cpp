@@ -133,6 +133,7 @@ RealTimeShooting::RealTimeShooting(ShootingProblem& problem, const NmpcSettings&
   plan_z_upper_.assign(nz, 0.0);
   plan_lambda_.assign(static_cast<size_t>(problem_.constraintCount()), 0.0);
   unfinished_z_.assign(nz, 0.0);
+  rollout_z_.assign(nz, 0.0);
 }
 
 RealTimeShooting::~RealTimeShooting() = default;
@@ -212,7 +213,7 @@ bool RealTimeShooting::planControlAt(double t_s, Currents& currents) const {
   return true;
 }
 
-void RealTimeShooting::acceptPlan(double t_s) {
+void RealTimeShooting::acceptPlan(double t_s, const std::vector<double>& z) {
   ShootingTnlp& tnlp = solver_->tnlp();
   const ShootingPoint& solution = tnlp.solution();
   // 3.11 hands back zeroed multipliers after a stop from intermediate_callback; then the ones
@@ -220,12 +221,21 @@ void RealTimeShooting::acceptPlan(double t_s) {
   const bool has_multipliers =
       std::any_of(solution.lambda.begin(), solution.lambda.end(), [](double v) { return v != 0.0; });
   const ShootingPoint& multipliers = has_multipliers ? solution : tnlp.start();
-  std::copy(solution.z.begin(), solution.z.end(), plan_z_.begin());
+  std::copy(z.begin(), z.end(), plan_z_.begin());
   std::copy(multipliers.z_lower.begin(), multipliers.z_lower.end(), plan_z_lower_.begin());
   std::copy(multipliers.z_upper.begin(), multipliers.z_upper.end(), plan_z_upper_.begin());
   std::copy(multipliers.lambda.begin(), multipliers.lambda.end(), plan_lambda_.begin());
   plan_t_s_ = t_s;
   have_plan_ = true;
+}
+
+bool RealTimeShooting::rolloutImproves() {
+  const std::vector<double>& reached = solver_->tnlp().solution().z;
+  if (!std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) return false;
+  std::copy(reached.begin(), reached.end(), rollout_z_.begin());
+  problem_.rolloutStates(rollout_z_.data());
+  const double cost = problem_.objective(rollout_z_.data());
+  return std::isfinite(cost) && cost < problem_.objective(startPoint());
 }
 
 void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
@@ -244,14 +254,20 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
                                               status == Ipopt::Solved_To_Acceptable_Level ||
                                               (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
   // Iteration 0 is the start itself: only an iterate that moved on from it is news.
-  const bool partial = tnlp.timedOut() && tnlp.iterations() >= 1 && consistent;
-  if (converged || partial) {
-    acceptPlan(t_s);
+  const bool moved = tnlp.iterations() >= 1;
+  const bool partial = tnlp.timedOut() && moved && consistent;
+  // An iterate that is not consistent yet (or a failed solve's last one) still has its controls
+  // within the bounds. Rolled out through the model they are a plan, and a better one than the
+  // fallback when they cost less than this solve's start (the old plan, shifted): else the old
+  // plan is followed open-loop, cycle after cycle, while the solves keep running out of time.
+  const bool rolled_out = !converged && !partial && moved && rolloutImproves();
+  if (converged || partial || rolled_out) {
+    acceptPlan(t_s, rolled_out ? rollout_z_ : tnlp.solution().z);
     have_unfinished_ = false;
     command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =
         command.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
-    command.status = partial ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+    command.status = !converged ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
     return;
   }
   command.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;

@@ -3,8 +3,9 @@
 // previous plan shifted in time (warm: its controls, multipliers and a rollout of its states),
 // or continue a solve that was cut short when there is no plan, or from the caller's cold
 // guess; solve with Ipopt within a wall-clock deadline; use the result when it converged, or
-// stopped at the iteration cap or the deadline with a consistent iterate; else fall back to the
-// previous plan's control for this time (then to zero currents).
+// stopped at the iteration cap or the deadline with a consistent iterate, or when the reached
+// iterate's controls, rolled out through the model, cost less than the start; else fall back to
+// the previous plan's control for this time (then to zero currents).
 
 #include <chrono>
 #include <limits>
@@ -64,7 +65,10 @@ class RealTimeShooting {
   void shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s);
   /// The old plan's interval at time s after its start (the last one beyond its end).
   int planIntervalAt(double s) const;
-  void acceptPlan(double t_s);
+  /// Rolls the controls of the iterate the solve reached out through the model into
+  /// rollout_z_; true when that plan costs less than the solve's start.
+  bool rolloutImproves();
+  void acceptPlan(double t_s, const std::vector<double>& z);
 
   ShootingProblem& problem_;
   NmpcSettings settings_;
@@ -76,6 +80,7 @@ class RealTimeShooting {
   bool have_unfinished_ = false;
   double unfinished_t_s_ = 0.0;
   std::vector<double> unfinished_z_;
+  std::vector<double> rollout_z_;
   int timeout_iteration_next_ = std::numeric_limits<int>::max();
   bool cost_changed_ = false;
   int fallbacks_ = 0;

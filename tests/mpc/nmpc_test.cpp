@@ -207,6 +207,39 @@ TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
   EXPECT_LT((partial.currents - converged).norm(), 0.5 * (stale.currents - converged).norm());
 }
 
+TEST_F(NmpcTest, AnInconsistentIterateIsRolledOutAndUsedWhenItBeatsTheOldPlan) {
+  const auto path = circle(0.2);
+  // As above, but a larger knock and a stop after the first iteration: that iterate's states do
+  // not yet match its controls, and its controls, rolled out, are still a better plan than the
+  // old one shifted.
+  std::vector<std::unique_ptr<Nmpc>> runs;
+  for (int r = 0; r < 2; ++r) runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  for (int k = 0; k < 10; ++k) {
+    const double t = k * rig.cycle_s;
+    const Estimate e = plant.estimate(t);
+    Currents applied = Currents::Zero();
+    for (auto& run : runs) applied = run->step(e, t).currents;
+    plant.step(applied, rig.cycle_s);
+  }
+  Estimate knocked = plant.estimate(0.2);
+  knocked.droplet_position += Vec2(1.5e-3, -1.0e-3);
+  knocked.droplet_velocity += Vec2(-5e-3, 5e-3);
+
+  const Currents converged = runs[0]->step(knocked, 0.2).currents;
+  runs[1]->timeOutNextSolveAtIteration(1);
+  const Command rolled_out = runs[1]->step(knocked, 0.2);
+  EXPECT_EQ(rolled_out.status, SolveStatus::kPartial);
+  EXPECT_FALSE(rolled_out.fallback);
+  EXPECT_EQ(rolled_out.iterations, 1);
+  EXPECT_EQ(runs[1]->fallbacks(), 0);
+  EXPECT_LE(rolled_out.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
+  EXPECT_FALSE(rolled_out.currents.isApprox(converged, 1e-3));
+  // The next cycle starts from the rolled-out plan and converges again.
+  const Command next = runs[1]->step(knocked, 0.22);
+  EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
+}
+
 TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
   const auto path = circle(0.4);
   Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);

@@ -71,7 +71,7 @@ TEST(PidTransport, ShortLineCompletes) {
 
 TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   TransportRig s;
-  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(8e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   PidTransport controller = makeController(s, line);
   bool knocked = false;
@@ -81,7 +81,7 @@ TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   ASSERT_TRUE(knocked);
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller.approaches(), 2);
-  EXPECT_NEAR(result.ball.x(), 8e-3, 0.3e-3);
+  EXPECT_NEAR(result.ball.x(), 14e-3, 0.3e-3);
   EXPECT_NEAR(result.ball.y(), 0.0, 0.5e-3);
 }
 

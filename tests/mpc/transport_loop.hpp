@@ -28,13 +28,15 @@ struct TransportSetup {
     return Plant(rig, plant, initial);
   }
 
-  /// A hook for runTransport: once the ball has been pushed 2 mm along +x, it is knocked 3 mm
-  /// on and 0.5 mm aside, out of the droplet's reach; `knocked` says that it happened.
+  /// A hook for runTransport: once the ball has been pushed 1 mm along +x, it is knocked 8 mm
+  /// on and 0.5 mm aside, out of the droplet's reach: closing the gap to the detach gap within
+  /// the detach time would take ≈ 30 mm/s, and the rig gives ≈ 13 (a 3 mm knock the NMPC
+  /// catches up with, stretching towards the ball). `knocked` says that it happened.
   std::function<void(Plant&)> knockBallOnce(bool& knocked) const {
     return [this, &knocked](Plant& p) {
-      if (knocked || p.state().ball_position.x() < 2e-3) return;
+      if (knocked || p.state().ball_position.x() < 1e-3) return;
       PlantState moved = p.state();
-      moved.ball_position += Vec2(3e-3, 0.5e-3);
+      moved.ball_position += Vec2(8e-3, 0.5e-3);
       p = Plant(rig, plant, moved);
       knocked = true;
     };

@@ -48,7 +48,7 @@ TEST(TransportNmpc, ShortLineCompletesWithTheBallOnItsPath) {
 
 TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   TransportRig s;
-  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(8e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   const auto controller = s.makeController(line);
   bool knocked = false;
@@ -58,7 +58,7 @@ TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   ASSERT_TRUE(knocked);
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller->approaches(), 2);
-  EXPECT_NEAR(result.ball.x(), 8e-3, 0.3e-3);
+  EXPECT_NEAR(result.ball.x(), 14e-3, 0.3e-3);
   EXPECT_NEAR(result.ball.y(), 0.0, 0.3e-3);
 }
 

@@ -9,10 +9,11 @@
 
 namespace ferro::mpc {
 
-/// kPartial: the solve ran out of time after improving on its start, and the iterate it reached
-/// (within bounds, consistent with the model) is used as the plan; kTimeout and kFailed: this
-/// cycle's solve ran out of time or failed (see Command::fallback for what was sent instead);
-/// kSafeStop: zero currents, nothing better was known.
+/// kPartial: the solve stopped early (out of time, or failed) after moving on from its start, and
+/// the iterate it reached is used as the plan: as it is when it is consistent with the model, else
+/// its controls rolled out through the model when that plan costs less than the start; kTimeout
+/// and kFailed: this cycle's solve ran out of time or failed (see Command::fallback for what was
+/// sent instead); kSafeStop: zero currents, nothing better was known.
 enum class SolveStatus { kOk, kSaturated, kPartial, kTimeout, kFailed, kSafeStop };
 const char* toString(SolveStatus status);
 
