@@ -163,7 +163,8 @@ void comparison(std::ostringstream& md, const StudyResult& result, const std::ve
        << show(nmpc->metric("/mean_power_w"), 1) << " / " << show(pid->metric("/mean_power_w"), 1) << " | " << verdict
        << " |\n";
   }
-  md << "\nThe NMPC has the lower rms error in " << nmpc_wins << " scenarios, the PID baseline in " << pid_wins << ".\n";
+  md << "\nThe NMPC has the lower rms error in " << nmpc_wins << (nmpc_wins == 1 ? " scenario" : " scenarios")
+     << ", the PID baseline in " << pid_wins << ".\n";
 }
 
 void problems(std::ostringstream& md, const StudyResult& result) {

@@ -94,6 +94,8 @@ TEST(StudyTest, TinyScenarioTwoSeedsBothControllersWritesTheResultsReportAndPlot
   EXPECT_TRUE(contains(report, "| tiny-circle | pid | 2/2 | ")) << report;
   EXPECT_TRUE(contains(report, " ± ")) << report;  // the spread over two seeds
   EXPECT_TRUE(contains(report, "Where the NMPC beats the PID baseline")) << report;
+  // One scenario, which the NMPC wins (a tiny circle is within both controllers' reach).
+  EXPECT_TRUE(contains(report, "lower rms error in 1 scenario, the PID baseline in 0.")) << report;
   EXPECT_FALSE(contains(report, "Ball transport")) << report;
 
   EXPECT_TRUE(result.plot_problem.empty()) << result.plot_problem;
