@@ -85,6 +85,23 @@ class NmpcTest : public ::testing::Test {
     s.time_budget_s = 10.0;
     return s;
   }
+  /// `count` identical controllers on the 0.2 rad/s circle, after the same ten cycles on the
+  /// same plant (the last one's currents applied); the estimate at 0.2 s, after them.
+  Estimate identicalPasts(std::vector<std::unique_ptr<Nmpc>>& runs, int count) {
+    const auto path = circle(0.2);
+    for (int r = 0; r < count; ++r) {
+      runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
+    }
+    NominalPlant plant(rig, map, path->sample(0.0).position);
+    for (int k = 0; k < 10; ++k) {
+      const double t = k * rig.cycle_s;
+      const Estimate e = plant.estimate(t);
+      Currents applied = Currents::Zero();
+      for (auto& run : runs) applied = run->step(e, t).currents;
+      plant.step(applied, rig.cycle_s);
+    }
+    return plant.estimate(0.2);
+  }
   Rig rig = loadRig("paper");
   MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   const NmpcSettings untimed = untimedSettings();
@@ -171,22 +188,12 @@ TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
 }
 
 TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
-  const auto path = circle(0.2);
   // Three identical controllers see the same past; the next cycle differs only in how the
   // solve ends: converged (9 iterations), stopped after 7 (its iterate is consistent by then),
   // stopped at its start.
   std::vector<std::unique_ptr<Nmpc>> runs;
-  for (int r = 0; r < 3; ++r) runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
-  NominalPlant plant(rig, map, path->sample(0.0).position);
-  for (int k = 0; k < 10; ++k) {
-    const double t = k * rig.cycle_s;
-    const Estimate e = plant.estimate(t);
-    Currents applied = Currents::Zero();
-    for (auto& run : runs) applied = run->step(e, t).currents;
-    plant.step(applied, rig.cycle_s);
-  }
   // A knock the old plan did not foresee, so that the solve has to move away from its start.
-  Estimate knocked = plant.estimate(0.2);
+  Estimate knocked = identicalPasts(runs, 3);
   knocked.droplet_position += Vec2(0.3e-3, -0.2e-3);
 
   const Currents converged = runs[0]->step(knocked, 0.2).currents;
@@ -208,21 +215,11 @@ TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
 }
 
 TEST_F(NmpcTest, AnInconsistentIterateIsRolledOutAndUsedWhenItBeatsTheOldPlan) {
-  const auto path = circle(0.2);
   // As above, but a larger knock and a stop after the first iteration: that iterate's states do
   // not yet match its controls, and its controls, rolled out, are still a better plan than the
   // old one shifted.
   std::vector<std::unique_ptr<Nmpc>> runs;
-  for (int r = 0; r < 2; ++r) runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
-  NominalPlant plant(rig, map, path->sample(0.0).position);
-  for (int k = 0; k < 10; ++k) {
-    const double t = k * rig.cycle_s;
-    const Estimate e = plant.estimate(t);
-    Currents applied = Currents::Zero();
-    for (auto& run : runs) applied = run->step(e, t).currents;
-    plant.step(applied, rig.cycle_s);
-  }
-  Estimate knocked = plant.estimate(0.2);
+  Estimate knocked = identicalPasts(runs, 2);
   knocked.droplet_position += Vec2(1.5e-3, -1.0e-3);
   knocked.droplet_velocity += Vec2(-5e-3, 5e-3);
 
