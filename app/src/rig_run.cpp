@@ -74,7 +74,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::CameraTracker source(camera, rig);
   estimation::Estimator estimator(rig, *bundle.map);
   hardware::RealTimeClock clock(rig.cycle_s);
-  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr}, estimator, *bundle.controller,
+  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr, bundle.map.get()}, estimator, *bundle.controller,
                          options.loop);
 
   RigOutcome outcome;

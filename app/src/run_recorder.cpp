@@ -130,6 +130,13 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
   summary["skipped_cycles"] = result.skipped_cycles;
   summary["late_frames"] = result.late_frames;
   summary["dropped_frames"] = result.dropped_frames;
+  // Coils numbered from 1, as in the scenario files and the paper.
+  nlohmann::json dead = nlohmann::json::array();
+  for (int c = 0; c < kNumCoils; ++c) {
+    const double at = result.coil_dead_at_s[static_cast<size_t>(c)];
+    if (at >= 0.0) dead.push_back({{"coil", c + 1}, {"found_at_s", at}});
+  }
+  summary["dead_coils"] = dead;
   const hardware::DriverStatus& link = result.driver;
   summary["link"] = {{"commands", link.commands},
                      {"replies", link.replies},

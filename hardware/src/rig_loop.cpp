@@ -103,8 +103,18 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
       estimator_(estimator),
       controller_(controller),
       settings_(validated(settings)),
+      health_(settings.coil_health),
       in_flight_(static_cast<std::size_t>(settings.observation_delay_cycles) + 1) {
   stop_command_.status = mpc::SolveStatus::kSafeStop;
+}
+
+void RigLoop::checkCoils(double t_s) {
+  if (!have_sent_) return;
+  const DriverStatus& status = parts_.driver.status();
+  const std::array<bool, kNumCoils>& found = health_.update(status.sent, status.measured, t_s);
+  for (int c = 0; c < kNumCoils; ++c) {
+    if (found[static_cast<size_t>(c)] && parts_.controller_map != nullptr) parts_.controller_map->disableCoil(c);
+  }
 }
 
 StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
@@ -190,6 +200,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
   const auto slot = [this](long index) { return static_cast<std::size_t>(index) % in_flight_.size(); };
   const auto stopping = [stop] { return stop != nullptr && stop->requested(); };
   have_sent_ = false;
+  health_ = CoilHealth(settings_.coil_health);
   lost_since_s_ = -1.0;
   no_command_since_s_ = -1.0;
   message_.clear();
@@ -218,6 +229,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       }
       stages.grab_ms = lapMs(lap);
       const double t = clock.now();
+      checkCoils(t);
       estimation::Observation& seen = in_flight_[slot(done)];
       seen = parts_.source.track();
       stages.track_ms = lapMs(lap);
@@ -304,6 +316,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
   result.message = message_;
   result.dropped_frames = parts_.source.droppedFrames();
   result.driver = parts_.driver.status();
+  for (int c = 0; c < kNumCoils; ++c) result.coil_dead_at_s[static_cast<size_t>(c)] = health_.deadSince(c);
   return result;
 }
 

@@ -20,11 +20,15 @@ bool SimCoilDriver::send(const Currents& currents) {
     return false;
   }
   status_.sent = clampCurrents(currents, max_current_a_);
-  // The simulated link never fails: every command is acknowledged with what was asked.
-  status_.measured = status_.sent;
+  // The simulated link never fails: every command is acknowledged; what it measured comes from
+  // the plant (measure()).
   ++status_.commands;
   ++status_.replies;
   return true;
+}
+
+void SimCoilDriver::measure(const Currents& coil_currents) {
+  if (!safe_) status_.measured = coil_currents;
 }
 
 void SimCoilDriver::safeStop() noexcept {

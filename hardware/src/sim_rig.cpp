@@ -23,6 +23,7 @@ SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& ini
 
 bool SimRig::waitForCycle(long k) {
   for (; cycle_ < k; ++cycle_) plant_.step(driver_.held(), period_s_);
+  driver_.measure(plant_.state().coil_currents);
   if (camera_) showScene();
   return true;
 }

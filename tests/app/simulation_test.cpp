@@ -1,8 +1,13 @@
 // End to end: short paper scenarios with the PID baseline and the NMPC on the simulated rig,
 // camera in the loop.
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -26,10 +31,38 @@ initial: {droplet_mm: [13.2, 0]}
 plant: {seed: 3, camera_noise_mm: 0.05, latency_cycles: 1}
 )";
 
-Scenario shortCircle(const std::string& mode) {
+Scenario shortCircle(const std::string& mode, const std::string& disabled_coils = "[]") {
   std::string text = kShortCircle;
   text.replace(text.find("%MODE%"), 6, mode);
+  text.replace(text.find("latency_cycles: 1}"), 18, "latency_cycles: 1, disabled_coils: " + disabled_coils + "}");
   return parseScenario(text, "short-circle.yaml");
+}
+
+/// The largest |value| in column `column` of a log.csv over the rows from time `from_s` on.
+double largestAbsAfter(const std::string& log_path, const std::string& column, double from_s) {
+  std::ifstream in(log_path);
+  std::string line;
+  std::getline(in, line);
+  const auto split = [](const std::string& row) {
+    std::vector<std::string> cells;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  const auto at = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const size_t t = at("t_s"), c = at(column);
+  double largest = 0.0;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    if (std::stod(cells.at(t)) < from_s) continue;
+    largest = std::max(largest, std::abs(std::stod(cells.at(c))));
+    ++rows;
+  }
+  return rows > 0 ? largest : std::nan("");
 }
 
 nlohmann::json run(const Scenario& scenario, const std::string& dir) {
@@ -75,6 +108,25 @@ TEST(SimulationTest, NmpcFollowsTheShortPaperCircleFarCloserThanPid) {
   EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.5 * p["droplet_error_mm"]["rms"].get<double>());
   EXPECT_LE(n["max_abs_current_a"].get<double>(), 2.5);
   EXPECT_EQ(n["fallbacks"], 0);
+  EXPECT_TRUE(n["dead_coils"].empty()) << n["dead_coils"];
+}
+
+TEST(SimulationTest, ADeadCoilIsFoundAndTheNmpcPlansWithoutIt) {
+  // Coil 2 has no current whatever it is commanded; the loop finds it from the driver's
+  // measurements and takes it out of the NMPC's and the estimator's model.
+  const nlohmann::json n = runNmpc(shortCircle("none", "[2]"), "sim_nmpc_dead_coil");
+  EXPECT_EQ(n["stop"], "completed");
+  ASSERT_EQ(n["dead_coils"].size(), 1u) << n["dead_coils"];
+  EXPECT_EQ(n["dead_coils"][0]["coil"], 2);
+  const double found_at = n["dead_coils"][0]["found_at_s"].get<double>();
+  EXPECT_GE(found_at, 0.2);  // the time a coil must measure nothing
+  EXPECT_LT(found_at, 1.0);
+  // Within a second it stops commanding current to that coil (the cost on current rates, not
+  // the small one on power, sets how fast), and it tracks as well as with all five.
+  const std::string log = (std::filesystem::temp_directory_path() / "ferro_test_sim_nmpc_dead_coil" / "log.csv").string();
+  EXPECT_LT(largestAbsAfter(log, "i2_a", found_at + 1.0), 0.01);
+  EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.08);
+  EXPECT_LT(n["droplet_error_mm"]["max"].get<double>(), 0.25);
 }
 
 TEST(SimulationTest, NmpcKeepsTheLongAxisTangentialWhileTracking) {

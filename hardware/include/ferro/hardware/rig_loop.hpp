@@ -11,11 +11,14 @@
 // Safety interlocks, checked every cycle before anything is sent: the droplet lost (or seen
 // only in frames too old to tell where it is now) for too long; the controller giving non-finite or out-of-limit currents, or no usable command for
 // too long; too long since the last command (the DSP's watchdog has then zeroed the coils);
-// a stop signal. The driver's own faults (dead link, DSP fault, the DSP's watchdog) end the
+// a stop signal. Every cycle, too, the driver's measured currents are compared with the
+// command before: a coil found dead is taken out of the controllers' field map and the run goes
+// on without it (CoilHealth). The driver's own faults (dead link, DSP fault, the DSP's watchdog) end the
 // loop too. Any stop commands zero currents, and every stop but the planned end is reported
 // as one last cycle whose currents are those zeros. An exception anywhere in a cycle is a stop
 // as well: the loop never leaves the coils driven.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,10 +26,12 @@
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/hardware/coil_driver.hpp"
+#include "ferro/hardware/coil_health.hpp"
 #include "ferro/hardware/loop_clock.hpp"
 #include "ferro/hardware/observation_source.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/model/estimate.hpp"
+#include "ferro/model/masked_field_map.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/controller.hpp"
@@ -56,6 +61,8 @@ struct RigLoopSettings {
   /// pipeline latency (a scenario's latency_cycles). 0 on the real rig, whose frames carry
   /// the time they were taken and arrive as they arrive.
   int observation_delay_cycles = 0;
+  /// When a coil counts as dead from the driver's measurements.
+  CoilHealthSettings coil_health;
 };
 
 /// Why the loop stopped. The strings of toString() are the `stop` column of log.csv and the
@@ -132,6 +139,8 @@ struct RigLoopResult {
   /// Deadlines that passed without a cycle because earlier ones overran.
   int skipped_cycles = 0;
   std::int64_t dropped_frames = 0;
+  /// When each coil was found dead [s]; negative for the coils that were not.
+  std::array<double, kNumCoils> coil_dead_at_s{};
   DriverStatus driver;
   /// The run stopped for a fault or a signal rather than reaching its end (or its video's).
   bool faulted() const {
@@ -146,6 +155,10 @@ struct RigParts {
   CoilDriver& driver;
   /// The plant's true state (the simulated rig) or null.
   const PlantState* truth = nullptr;
+  /// The field map the controller and the estimator plan on: the loop takes the coils it finds
+  /// dead out of it, before the cycle's estimate and solve. Null: dead coils are still found
+  /// and reported, but the models keep them.
+  MaskedFieldMap* controller_map = nullptr;
 };
 
 class RigLoop {
@@ -171,11 +184,15 @@ class RigLoop {
   /// ending, an error) with the last cycle's values.
   void reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result);
 
+  /// Finds the coils dead in the driver's last reply and takes them out of the controller map.
+  void checkCoils(double t_s);
+
   double max_current_a_;
   RigParts parts_;
   estimation::Estimator& estimator_;
   mpc::Controller& controller_;
   RigLoopSettings settings_;
+  CoilHealth health_;
   /// Observations on their way to the estimator (observation_delay_cycles + 1).
   std::vector<estimation::Observation> in_flight_;
   estimation::Observation last_seen_;

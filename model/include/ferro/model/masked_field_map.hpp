@@ -1,0 +1,31 @@
+#pragma once
+// A field map with coils taken out: what the controllers and the estimator plan on once the rig
+// loop has found a coil dead (the driver measures no current where one was commanded). A dead
+// coil's columns of the field matrix and of all its derivatives are zero, so the models know
+// that its current moves nothing, and the controllers stop spending power on it.
+
+#include "ferro/model/field_map.hpp"
+
+namespace ferro {
+
+class MaskedFieldMap final : public FieldMap {
+ public:
+  /// All coils in use. The base map must outlive this one.
+  explicit MaskedFieldMap(const FieldMap& base) : base_(base) {}
+
+  /// Takes coil `coil` (0-based) out of the model. Throws std::out_of_range for an index that is
+  /// not a coil's.
+  void disableCoil(int coil);
+  /// 1 for a coil in use, 0 for one taken out.
+  const Currents& inUse() const { return in_use_; }
+
+  void evaluate(const Vec2& p, int order, FieldJet& jet) const override;
+  bool contains(const Vec2& p) const override { return base_.contains(p); }
+
+ private:
+  const FieldMap& base_;
+  Currents in_use_ = Currents::Ones();
+  bool all_in_use_ = true;
+};
+
+}  // namespace ferro

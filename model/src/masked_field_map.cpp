@@ -1,0 +1,33 @@
+#include "ferro/model/masked_field_map.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace ferro {
+
+void MaskedFieldMap::disableCoil(int coil) {
+  if (coil < 0 || coil >= kNumCoils) {
+    throw std::out_of_range("MaskedFieldMap: no coil " + std::to_string(coil) + " (0-based, " +
+                            std::to_string(kNumCoils) + " coils)");
+  }
+  in_use_[coil] = 0.0;
+  all_in_use_ = false;
+}
+
+void MaskedFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {
+  base_.evaluate(p, order, jet);
+  if (all_in_use_) return;
+  const auto mask = in_use_.transpose().replicate<2, 1>().array();
+  jet.b.array() *= mask;
+  if (order >= 1) {
+    for (FieldMatrix& d : jet.d1) d.array() *= mask;
+  }
+  if (order >= 2) {
+    for (FieldMatrix& d : jet.d2) d.array() *= mask;
+  }
+  if (order >= 3) {
+    for (FieldMatrix& d : jet.d3) d.array() *= mask;
+  }
+}
+
+}  // namespace ferro
