@@ -258,6 +258,7 @@ int main(int argc, char** argv) {
   ferro::app::DspEmulatorOptions dsp;
   double dsp_watchdog_ms = dsp.settings.watchdog_s * 1e3;
   double dsp_delay_ms = 0.0;
+  int dsp_dead_coil = 0;
   double dsp_delay_fraction = 1.0;
   std::string dsp_rig = "paper";
   CLI::App* emulator = app.add_subcommand(
@@ -281,6 +282,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   emulator->add_option("--overcurrent-after", dsp.settings.faults.overcurrent_after_commands,
                        "Trip an over-current after this many commands")->check(CLI::NonNegativeNumber);
+  emulator->add_option("--dead-coil", dsp_dead_coil,
+                       "This coil (1-5) has an open winding: it carries and measures no current, with no fault bit")
+      ->check(CLI::Range(1, ferro::kNumCoils));
   emulator->add_option("--seed", dsp.settings.faults.seed, "Seed of the injected faults")->capture_default_str();
   emulator->add_option("--log", dsp.command_log, "Write every command applied to this CSV file");
 
@@ -345,6 +349,7 @@ int main(int argc, char** argv) {
       dsp.settings.max_current_a = ferro::loadRig(dsp_rig).coils.max_current_a;
       dsp.settings.watchdog_s = dsp_watchdog_ms * 1e-3;
       dsp.settings.faults.delay_s = dsp_delay_ms * 1e-3;
+      dsp.settings.faults.dead_coil = dsp_dead_coil - 1;
       dsp.settings.faults.delay_probability = dsp_delay_fraction;
       return ferro::app::serveDspEmulator(dsp, stdout);
     }

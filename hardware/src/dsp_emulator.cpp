@@ -127,6 +127,7 @@ void DspEmulator::apply(const protocol::Command& command, Clock::time_point now)
       state_.faults |= protocol::kFaultCommandLimit;
     } else {
       state_.coils = command.current_ma;
+      if (f.dead_coil >= 0 && f.dead_coil < kNumCoils) state_.coils[static_cast<size_t>(f.dead_coil)] = 0;
       state_.enabled = true;
     }
   }

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ferro/hardware/coil_health.hpp"
 #include "ferro/hardware/dsp_emulator.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
 
@@ -104,6 +105,26 @@ TEST(SerialLinkTest, CommandsArriveClampedAndAreAcknowledged) {
   EXPECT_FALSE(s.last_command.enable);
   EXPECT_EQ(s.coils, (protocol::CoilMilliamps{}));
   EXPECT_EQ(s.rejected_frames, 0);
+}
+
+TEST(SerialLinkTest, ACoilWithAnOpenWindingMeasuresNothingAndIsFoundDead) {
+  FaultInjection faults;
+  faults.dead_coil = 3;
+  EmulatorThread emulator(emulatorWith(faults));
+  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  CoilHealth health(CoilHealthSettings{});
+  const Currents command = Currents::Constant(1.0);
+  double found_at = -1.0;
+  for (int k = 0; k < 20 && found_at < 0.0; ++k) {
+    ASSERT_TRUE(driver.send(command));
+    EXPECT_EQ(driver.status().measured(3), 0.0);
+    EXPECT_DOUBLE_EQ(driver.status().measured(0), 1.0);
+    // The loop's cycle time, not the wall clock: this checks the driver's numbers only.
+    if (health.update(driver.status().sent, driver.status().measured, k * 0.02)[3]) found_at = k * 0.02;
+  }
+  EXPECT_NEAR(found_at, CoilHealthSettings{}.dead_after_s, 1e-9);
+  EXPECT_FALSE(driver.safe());  // a dead coil is no driver fault: the run goes on without it
+  for (int c : {0, 1, 2, 4}) EXPECT_FALSE(health.dead(c));
 }
 
 struct FaultCase {

@@ -30,6 +30,9 @@ struct FaultInjection {
   std::int64_t stop_after_commands = -1;
   /// After this many commands an over-current trips: coils zeroed, fault reported. -1: never.
   std::int64_t overcurrent_after_commands = -1;
+  /// This coil (0-based) has an open winding: it carries, and so measures, no current whatever
+  /// it is commanded; no fault bit tells. -1: none.
+  int dead_coil = -1;
   std::uint64_t seed = 1;
 };
 
