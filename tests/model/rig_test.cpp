@@ -5,6 +5,8 @@
 #include <regex>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "ferro/model/config_error.hpp"
@@ -15,9 +17,10 @@ namespace {
 
 std::string paperText() { return builtinRigText("paper"); }
 
-/// Writes `text` to a temporary rig file and returns its path.
+/// Writes `text` to a temporary rig file and returns its path. CTest runs each case in its own
+/// process, in parallel: the process id keeps their files apart.
 std::string writeRig(const std::string& text, const std::string& stem) {
-  const std::string path = ::testing::TempDir() + stem + ".yaml";
+  const std::string path = ::testing::TempDir() + stem + "_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
