@@ -15,6 +15,7 @@
 #include "app/test_support.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
+#include "ferro/app/summary_text.hpp"
 
 namespace ferro::app {
 namespace {
@@ -121,6 +122,7 @@ TEST(SimulationTest, ADeadCoilIsFoundAndTheNmpcPlansWithoutIt) {
   const double found_at = n["dead_coils"][0]["found_at_s"].get<double>();
   EXPECT_GE(found_at, 0.2);  // the time a coil must measure nothing
   EXPECT_LT(found_at, 1.0);
+  EXPECT_NE(describeSummary(n).find("; coil 2 found dead at "), std::string::npos) << describeSummary(n);
   // Within a second it stops commanding current to that coil (the cost on current rates, not
   // the small one on power, sets how fast), and it tracks as well as with all five.
   const std::string log = (std::filesystem::temp_directory_path() / "ferro_test_sim_nmpc_dead_coil" / "log.csv").string();

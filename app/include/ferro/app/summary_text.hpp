@@ -8,7 +8,7 @@
 namespace ferro::app {
 
 /// "NAME with CONTROLLER: droplet error rms ..., max ...; angle error rms ...; max |I| ...;
-/// mean power ...", with n/a for metrics a run has none of.
+/// mean power ...[; coil N found dead at T s]", with n/a for metrics a run has none of.
 std::string describeSummary(const nlohmann::json& summary);
 
 }  // namespace ferro::app
