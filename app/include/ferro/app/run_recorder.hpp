@@ -43,7 +43,7 @@ class RunRecorder final : public hardware::CycleObserver {
 
   void onCycle(const hardware::CycleReport& report) override;
   /// Writes summary.json: the metrics, and how the loop ended (`stop`, `stop_message`,
-  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `link`). Returns it.
+  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`). Returns it.
   nlohmann::json finish(const hardware::RigLoopResult& result);
 
  private:
