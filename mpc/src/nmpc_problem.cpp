@@ -37,15 +37,10 @@ void lowerTriangleStructure(int offset, int size, int*& rows, int*& cols) {
 NmpcProblem::NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings& settings)
     : actuation_(map, rig.droplet.forceCoefficient()),
       weights_(settings.weights),
-      steps_(settings.steps_s),
-      n_(static_cast<int>(settings.steps_s.size())),
+      grid_(rig, settings.steps_s, "NmpcProblem"),
+      n_(grid_.intervals()),
       limit_(rig.coils.max_current_a),
       resistance_ohm_(rig.coils.resistance_ohm) {
-  if (n_ < 1) throw std::invalid_argument("NmpcProblem: the horizon needs at least one interval");
-  for (double h : steps_) {
-    if (!(h > 0.0)) throw std::invalid_argument("NmpcProblem: every interval length must be > 0");
-    coefficients_.push_back(dragStepCoefficients(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m, h));
-  }
   references_.resize(static_cast<size_t>(n_ + 1));
   stage_.resize(static_cast<size_t>(n_));
   cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
@@ -107,7 +102,7 @@ double NmpcProblem::deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const {
 void NmpcProblem::rolloutStates(double* z) {
   ActuationData& d = stage_[0];
   for (int k = 0; k < n_; ++k) {
-    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid_.drag(k);
     const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
     actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, d);
     const Vec2 force = d.force + disturbance_n_;
@@ -172,7 +167,7 @@ void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
 void NmpcProblem::constraints(const double* z, double* c) {
   evaluate(z, 0);
   for (int k = 0; k < n_; ++k) {
-    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid_.drag(k);
     const Vec2 force = stage_[static_cast<size_t>(k)].force + disturbance_n_;
     const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
     const Vec2 p_next = p + cf.pv * v + cf.pf * kMmPerM * force;
@@ -208,7 +203,7 @@ void NmpcProblem::jacobianStructure(int* rows, int* cols) const {
 void NmpcProblem::jacobianValues(const double* z, double* values) {
   evaluate(z, 1);
   for (int k = 0; k < n_; ++k) {
-    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid_.drag(k);
     const ActuationData& d = stage_[static_cast<size_t>(k)];
     for (int j = 0; j < kNx; ++j) *values++ = 1.0;
     // Rows p_r then v_r; F in N, states in mm.
@@ -256,7 +251,7 @@ void NmpcProblem::hessianValues(const double* z, double objective_factor, const 
   const double sigma = objective_factor;
   for (int k = 0; k < n_; ++k) {
     const ActuationData& d = stage_[static_cast<size_t>(k)];
-    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid_.drag(k);
     // Local block over (p [mm], v [mm/s], u [A]); for k = 0 only the u part is a variable.
     StageMatrix h = StageMatrix::Zero();
     auto pp = h.block<2, 2>(0, 0);

@@ -40,17 +40,12 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
                                                                        ? settings.contact_smoothing_m
                                                                        : rig.ball.contact_smoothing_m}),
       weights_(settings.weights),
-      steps_(steps_s),
-      n_(static_cast<int>(steps_s.size())),
+      grid_(rig, steps_s, "TransportProblem"),
+      n_(grid_.intervals()),
       limit_(rig.coils.max_current_a),
       resistance_ohm_(rig.coils.resistance_ohm) {
-  if (n_ < 1) throw std::invalid_argument("TransportProblem: the horizon needs at least one interval");
   if (!(rig.ball.drag_n_s_per_m > 0.0)) throw std::invalid_argument("TransportProblem: the ball's drag must be > 0");
-  for (double h : steps_) {
-    if (!(h > 0.0)) throw std::invalid_argument("TransportProblem: every interval length must be > 0");
-    coefficients_.push_back(dragStepCoefficients(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m, h));
-    ball_mobility_.push_back(h / rig.ball.drag_n_s_per_m);
-  }
+  for (int k = 0; k < n_; ++k) ball_mobility_.push_back(grid_.step(k) / rig.ball.drag_n_s_per_m);
   if (!(settings.contact_gap_width_m > 0.0)) throw std::invalid_argument("TransportProblem: contact_gap_width must be > 0");
   gap_target_mm_ = settings.contact_gap_m * kMmPerM;
   gap_width_mm_ = settings.contact_gap_width_m * kMmPerM;
@@ -102,7 +97,7 @@ void TransportProblem::evaluate(const double* z, int order) {
 
 Eigen::Matrix<double, TransportProblem::kNx, 1> TransportProblem::residual(const double* z, int k) const {
   const Stage& s = stage_[static_cast<size_t>(k)];
-  const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+  const DragStepCoefficients& cf = grid_.drag(k);
   const Vec2 contact = s.contact.force;
   const Vec2 force = s.actuation.force + disturbance_n_ - contact;
   const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
@@ -116,7 +111,7 @@ Eigen::Matrix<double, TransportProblem::kNx, 1> TransportProblem::residual(const
 TransportProblem::LocalJacobian TransportProblem::localJacobian(int k) const {
   const Stage& s = stage_[static_cast<size_t>(k)];
   const ActuationData& a = s.actuation;
-  const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+  const DragStepCoefficients& cf = grid_.drag(k);
   const Mat2 jq = s.contact.jacobian.leftCols<2>();
   const Mat2 jb = s.contact.jacobian.rightCols<2>();
   // Contact force [N] per local variable: through B = B(p_k, u_k) and q = (b_{k+1} - p_{k+1}) / 1000.
@@ -196,7 +191,7 @@ Mat2 TransportProblem::ballWeight(int k) const {
 
 void TransportProblem::stepInterval(double* z, int k) {
   Stage& s = stage_[0];
-  const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+  const DragStepCoefficients& cf = grid_.drag(k);
   const Vec2 p = positionMm(z, k), v = velocityMmS(z, k), b = ballMm(z, k);
   actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, s.actuation);
   const Vec2 field = s.actuation.b;
@@ -376,7 +371,7 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
     const Stage& s = stage_[static_cast<size_t>(k)];
     const ActuationData& a = s.actuation;
     const FieldContactJet& c = s.contact;
-    const DragStepCoefficients& cf = coefficients_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid_.drag(k);
     LocalMatrix h = LocalMatrix::Zero();
 
     // Node k's cost (k >= 1) and the carry from interval k - 1.

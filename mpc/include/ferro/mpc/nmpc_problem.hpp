@@ -18,6 +18,7 @@
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/shooting_grid.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 
 namespace ferro::mpc {
@@ -46,7 +47,7 @@ class NmpcProblem final : public ShootingProblem {
   int stateSize() const override { return kNx; }
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
-  double stepLength(int k) const override { return steps_[static_cast<size_t>(k)]; }
+  double stepLength(int k) const override { return grid_.step(k); }
   double currentLimit() const override { return limit_; }
 
   static int controlIndex(int k) { return kStage * k; }
@@ -80,19 +81,17 @@ class NmpcProblem final : public ShootingProblem {
   void evaluate(const double* z, int order);
   Vec2 positionMm(const double* z, int k) const;
   Vec2 velocityMmS(const double* z, int k) const;
-  /// Time weight of node k (k >= 1) and of interval k: its length over the first interval's.
-  double nodeWeight(int k) const { return steps_[static_cast<size_t>(k - 1)] / steps_[0]; }
-  double intervalWeight(int k) const { return steps_[static_cast<size_t>(k)] / steps_[0]; }
+  double nodeWeight(int k) const { return grid_.nodeWeight(k); }
+  double intervalWeight(int k) const { return grid_.intervalWeight(k); }
   /// Deformation cost of interval k and its derivatives in b = B [mT].
   double deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const;
 
   Actuation actuation_;
   NmpcWeights weights_;
-  std::vector<double> steps_;
+  ShootingGrid grid_;
   int n_;
   double limit_;
   double resistance_ohm_;
-  std::vector<DragStepCoefficients> coefficients_;
   std::vector<NodeReference> references_;
   Vec2 initial_position_mm_ = Vec2::Zero();
   Vec2 initial_velocity_mm_s_ = Vec2::Zero();

@@ -26,6 +26,7 @@
 #include "ferro/model/contact.hpp"
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/mpc/shooting_grid.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
@@ -60,7 +61,7 @@ class TransportProblem final : public ShootingProblem {
 
   int intervals() const override { return n_; }
   int stateSize() const override { return kNx; }
-  double stepLength(int k) const override { return steps_[static_cast<size_t>(k)]; }
+  double stepLength(int k) const override { return grid_.step(k); }
   double currentLimit() const override { return limit_; }
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
@@ -107,8 +108,8 @@ class TransportProblem final : public ShootingProblem {
   Vec2 positionMm(const double* z, int k) const;
   Vec2 velocityMmS(const double* z, int k) const;
   Vec2 ballMm(const double* z, int k) const;
-  double nodeWeight(int k) const { return steps_[static_cast<size_t>(k - 1)] / steps_[0]; }
-  double intervalWeight(int k) const { return steps_[static_cast<size_t>(k)] / steps_[0]; }
+  double nodeWeight(int k) const { return grid_.nodeWeight(k); }
+  double intervalWeight(int k) const { return grid_.intervalWeight(k); }
   /// First local index that is a variable: x_0 is a parameter.
   static int firstLocal(int k) { return k == 0 ? kNx : 0; }
   /// Residual of interval k's dynamics.
@@ -129,13 +130,12 @@ class TransportProblem final : public ShootingProblem {
   Actuation actuation_;
   FieldContact contact_;
   TransportNmpcWeights weights_;
-  std::vector<double> steps_;
+  ShootingGrid grid_;
   int n_;
   double limit_;
   double resistance_ohm_;
   /// |B| of push_sigma [mT].
   double push_field_mt_;
-  std::vector<DragStepCoefficients> coefficients_;
   /// h_k / c_ball [m/N].
   std::vector<double> ball_mobility_;
   std::vector<TransportNodeReference> references_;
