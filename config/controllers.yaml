@@ -77,4 +77,4 @@ transport:                          # automatic ball transport (task kind transp
     time_budget_ms: 7.0             # wall clock per transport solve
     contact_gap_mm: 0.15            # the keep-in-touch cost starts beyond this surface gap ...
     contact_gap_width_mm: 0.05      # ... smoothed over this width
-    contact_smoothing_mm: 0.0       # prediction model's contact smoothing; 0 = the rig's
+    contact_smoothing_mm: 0.1       # prediction model's contact smoothing (twice the rig's); 0 = the rig's

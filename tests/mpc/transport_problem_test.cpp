@@ -132,7 +132,10 @@ TEST(TransportProblemPlantTest, TheBallMovesTheWayTheModelPredicts) {
   Plant plant(push.rig, ideal, initial);
 
   const std::vector<double> steps{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
-  TransportProblem problem(push.rig, push.map, steps, TransportNmpcSettings{}, 2.0);
+  // The plant's own contact (the controller's default is softer, on purpose).
+  TransportNmpcSettings rig_contact;
+  rig_contact.contact_smoothing_m = 0.0;
+  TransportProblem problem(push.rig, push.map, steps, rig_contact, 2.0);
   problem.setInitialState(push.droplet, Vec2::Zero(), push.ball);
   std::vector<double> z(static_cast<size_t>(problem.variableCount()), 0.0);
   for (int k = 0; k < problem.intervals(); ++k) {

@@ -105,9 +105,14 @@ struct TransportNmpcSettings {
   /// gap_ref and w of the contact-gap cost [m].
   double contact_gap_m = 0.15e-3;
   double contact_gap_width_m = 0.05e-3;
-  /// Smoothing length of the contact in the prediction model [m]; 0 = the rig's. A longer one
-  /// lets the optimiser feel the ball from further away, at the price of a softer model.
-  double contact_smoothing_m = 0.0;
+  /// Smoothing length of the contact in the prediction model [m]; 0 = the rig's (0.05 mm). A
+  /// longer one lets the optimiser feel the ball from further away, at the price of a softer
+  /// model. Twice the rig's: with the rig's, the push's first solves at the staging gap hit
+  /// their iteration cap with the dynamics far from consistent and knocked the ball aside in 5
+  /// of 20 offset starts; at 0.1 mm 2 of 20, and the ball rms halved on the paper's line and
+  /// circle, the polyline and the fast circle; at 0.2 mm the model feels the ball so early that
+  /// the droplet never touches it (docs/transport.md).
+  double contact_smoothing_m = 0.1e-3;
 };
 
 struct TransportSettings {
