@@ -74,8 +74,8 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::CameraTracker source(camera, rig);
   estimation::Estimator estimator(rig, *bundle.map);
   hardware::RealTimeClock clock(rig.cycle_s);
-  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr, bundle.map.get()}, estimator, *bundle.controller,
-                         options.loop);
+  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr, bundle.map.get()}, estimator,
+                         *bundle.controller, options.loop);
 
   RigOutcome outcome;
   outcome.live_camera = camera.live();

@@ -55,8 +55,8 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
 
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = scenario.latency_cycles;
-  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state(), bundle.map.get()}, estimator,
-                         *bundle.controller, loop_settings);
+  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(), bundle.map.get()};
+  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
   return recorder.finish(loop.run(cycles, recorder, options.stop));
 }
 

@@ -24,7 +24,7 @@ const std::array<bool, kNumCoils>& CoilHealth::update(const Currents& commanded,
   for (int c = 0; c < kNumCoils; ++c) {
     const auto i = static_cast<size_t>(c);
     found_now_[i] = false;
-    if (dead_[i]) continue;
+    if (dead(c)) continue;
     const double command = std::abs(commanded[c]);
     if (command < settings_.min_command_a) continue;  // tells nothing; a streak goes on
     if (!(std::abs(measured[c]) < settings_.max_measured_fraction * command)) {
@@ -33,7 +33,6 @@ const std::array<bool, kNumCoils>& CoilHealth::update(const Currents& commanded,
     }
     if (suspect_since_s_[i] < 0.0) suspect_since_s_[i] = t_s;
     if (t_s - suspect_since_s_[i] >= settings_.dead_after_s) {
-      dead_[i] = true;
       dead_at_s_[i] = t_s;
       found_now_[i] = true;
     }

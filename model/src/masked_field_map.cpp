@@ -11,12 +11,11 @@ void MaskedFieldMap::disableCoil(int coil) {
                             std::to_string(kNumCoils) + " coils)");
   }
   in_use_[coil] = 0.0;
-  all_in_use_ = false;
 }
 
 void MaskedFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {
   base_.evaluate(p, order, jet);
-  if (all_in_use_) return;
+  if ((in_use_.array() == 1.0).all()) return;
   const auto mask = in_use_.transpose().replicate<2, 1>().array();
   jet.b.array() *= mask;
   if (order >= 1) {

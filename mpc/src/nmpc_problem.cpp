@@ -38,20 +38,19 @@ NmpcProblem::NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings
     : actuation_(map, rig.droplet.forceCoefficient()),
       weights_(settings.weights),
       grid_(rig, settings.steps_s, "NmpcProblem"),
-      n_(grid_.intervals()),
       limit_(rig.coils.max_current_a),
       resistance_ohm_(rig.coils.resistance_ohm) {
-  references_.resize(static_cast<size_t>(n_ + 1));
-  stage_.resize(static_cast<size_t>(n_));
+  references_.resize(static_cast<size_t>(intervals() + 1));
+  stage_.resize(static_cast<size_t>(intervals()));
   cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
 }
 
-int NmpcProblem::jacobianNonZeros() const { return (kNx + kNx * kNu) * n_ + kNx * kNx * (n_ - 1); }
+int NmpcProblem::jacobianNonZeros() const { return (kNx + kNx * kNu) * intervals() + kNx * kNx * (intervals() - 1); }
 
 int NmpcProblem::hessianNonZeros() const {
   const int u_block = kNu * (kNu + 1) / 2;
   const int stage_block = kStage * (kStage + 1) / 2;
-  return u_block + (stage_block + kNu) * (n_ - 1) + kNx;
+  return u_block + (stage_block + kNu) * (intervals() - 1) + kNx;
 }
 
 void NmpcProblem::setInitialState(const Vec2& position_m, const Vec2& velocity_m_s) {
@@ -74,7 +73,7 @@ Vec2 NmpcProblem::velocityMmS(const double* z, int k) const {
 void NmpcProblem::evaluate(const double* z, int order) {
   const size_t bytes = sizeof(double) * static_cast<size_t>(variableCount());
   if (cached_order_ >= order && std::memcmp(z, cached_z_.data(), bytes) == 0) return;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     actuation_.evaluate(positionMm(z, k) * kMPerMm, u, order, stage_[static_cast<size_t>(k)]);
   }
@@ -101,7 +100,7 @@ double NmpcProblem::deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const {
 
 void NmpcProblem::rolloutStates(double* z) {
   ActuationData& d = stage_[0];
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const DragStepCoefficients& cf = grid_.drag(k);
     const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
     actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, d);
@@ -117,14 +116,14 @@ double NmpcProblem::objective(const double* z) {
   evaluate(z, 0);
   const NmpcWeights& w = weights_;
   double cost = 0.0;
-  for (int k = 1; k <= n_; ++k) {
+  for (int k = 1; k <= intervals(); ++k) {
     const NodeReference& ref = reference(k);
     cost += nodeWeight(k) * (w.position_per_mm2 * (positionMm(z, k) - ref.position_mm).squaredNorm() +
                              w.velocity_per_mm2_s2 * (velocityMmS(z, k) - ref.velocity_mm_s).squaredNorm());
   }
-  cost += w.terminal_position_per_mm2 * (positionMm(z, n_) - reference(n_).position_mm).squaredNorm();
+  cost += w.terminal_position_per_mm2 * (positionMm(z, intervals()) - reference(intervals()).position_mm).squaredNorm();
   Currents previous = previous_currents_;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     double stage = w.power_per_w * resistance_ohm_ * u.squaredNorm();
     if (reference(k).has_deformation) stage += deformationCost(k, nullptr, nullptr);
@@ -138,16 +137,16 @@ void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
   evaluate(z, 1);
   const NmpcWeights& w = weights_;
   std::fill(gradient, gradient + variableCount(), 0.0);
-  for (int k = 1; k <= n_; ++k) {
+  for (int k = 1; k <= intervals(); ++k) {
     const NodeReference& ref = reference(k);
     Eigen::Map<Vec2> gp(gradient + stateIndex(k));
     Eigen::Map<Vec2> gv(gradient + stateIndex(k) + 2);
     gp += 2.0 * nodeWeight(k) * w.position_per_mm2 * (positionMm(z, k) - ref.position_mm);
     gv += 2.0 * nodeWeight(k) * w.velocity_per_mm2_s2 * (velocityMmS(z, k) - ref.velocity_mm_s);
   }
-  Eigen::Map<Vec2>(gradient + stateIndex(n_)) +=
-      2.0 * w.terminal_position_per_mm2 * (positionMm(z, n_) - reference(n_).position_mm);
-  for (int k = 0; k < n_; ++k) {
+  Eigen::Map<Vec2>(gradient + stateIndex(intervals())) +=
+      2.0 * w.terminal_position_per_mm2 * (positionMm(z, intervals()) - reference(intervals()).position_mm);
+  for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     const Currents previous = k == 0 ? previous_currents_ : Currents(Eigen::Map<const Currents>(z + controlIndex(k - 1)));
     Eigen::Map<Currents> gu(gradient + controlIndex(k));
@@ -166,7 +165,7 @@ void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
 
 void NmpcProblem::constraints(const double* z, double* c) {
   evaluate(z, 0);
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const DragStepCoefficients& cf = grid_.drag(k);
     const Vec2 force = stage_[static_cast<size_t>(k)].force + disturbance_n_;
     const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
@@ -178,7 +177,7 @@ void NmpcProblem::constraints(const double* z, double* c) {
 }
 
 void NmpcProblem::jacobianStructure(int* rows, int* cols) const {
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const int row0 = kNx * k;
     for (int j = 0; j < kNx; ++j) {
       *rows++ = row0 + j;
@@ -202,7 +201,7 @@ void NmpcProblem::jacobianStructure(int* rows, int* cols) const {
 
 void NmpcProblem::jacobianValues(const double* z, double* values) {
   evaluate(z, 1);
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const DragStepCoefficients& cf = grid_.drag(k);
     const ActuationData& d = stage_[static_cast<size_t>(k)];
     for (int j = 0; j < kNx; ++j) *values++ = 1.0;
@@ -232,7 +231,7 @@ void NmpcProblem::jacobianValues(const double* z, double* values) {
 
 void NmpcProblem::hessianStructure(int* rows, int* cols) const {
   lowerTriangleStructure(controlIndex(0), kNu, rows, cols);
-  for (int k = 1; k < n_; ++k) {
+  for (int k = 1; k < intervals(); ++k) {
     lowerTriangleStructure(stateIndex(k), kStage, rows, cols);
     for (int i = 0; i < kNu; ++i) {
       *rows++ = controlIndex(k) + i;
@@ -240,8 +239,8 @@ void NmpcProblem::hessianStructure(int* rows, int* cols) const {
     }
   }
   for (int j = 0; j < kNx; ++j) {
-    *rows++ = stateIndex(n_) + j;
-    *cols++ = stateIndex(n_) + j;
+    *rows++ = stateIndex(intervals()) + j;
+    *cols++ = stateIndex(intervals()) + j;
   }
 }
 
@@ -249,7 +248,7 @@ void NmpcProblem::hessianValues(const double* z, double objective_factor, const 
   evaluate(z, 2);
   const NmpcWeights& w = weights_;
   const double sigma = objective_factor;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const ActuationData& d = stage_[static_cast<size_t>(k)];
     const DragStepCoefficients& cf = grid_.drag(k);
     // Local block over (p [mm], v [mm/s], u [A]); for k = 0 only the u part is a variable.
@@ -262,7 +261,7 @@ void NmpcProblem::hessianValues(const double* z, double objective_factor, const 
       pp.diagonal().array() += sigma * 2.0 * nodeWeight(k) * w.position_per_mm2;
       vv.diagonal().array() += sigma * 2.0 * nodeWeight(k) * w.velocity_per_mm2_s2;
     }
-    const double rate_terms = k + 1 < n_ ? 2.0 : 1.0;
+    const double rate_terms = k + 1 < intervals() ? 2.0 : 1.0;
     uu.diagonal().array() +=
         sigma * (intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ + rate_terms * 2.0 * w.current_rate_per_a2);
     if (reference(k).has_deformation) {
@@ -297,8 +296,8 @@ void NmpcProblem::hessianValues(const double* z, double objective_factor, const 
     for (int i = 0; i < kNu; ++i) *values++ = -sigma * 2.0 * w.current_rate_per_a2;
   }
   for (int j = 0; j < kNx; ++j) {
-    const double q = j < 2 ? nodeWeight(n_) * w.position_per_mm2 + w.terminal_position_per_mm2
-                           : nodeWeight(n_) * w.velocity_per_mm2_s2;
+    const double q = j < 2 ? nodeWeight(intervals()) * w.position_per_mm2 + w.terminal_position_per_mm2
+                           : nodeWeight(intervals()) * w.velocity_per_mm2_s2;
     *values++ = sigma * 2.0 * q;
   }
 }

@@ -231,7 +231,6 @@ void RealTimeShooting::acceptPlan(double t_s, const std::vector<double>& z) {
 
 bool RealTimeShooting::rolloutImproves() {
   const std::vector<double>& reached = solver_->tnlp().solution().z;
-  if (!std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) return false;
   std::copy(reached.begin(), reached.end(), rollout_z_.begin());
   problem_.rolloutStates(rollout_z_.data());
   const double cost = problem_.objective(rollout_z_.data());
@@ -256,13 +255,15 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
   // Iteration 0 is the start itself: only an iterate that moved on from it is news.
   const bool moved = tnlp.iterations() >= 1;
   const bool partial = tnlp.timedOut() && moved && consistent;
+  const std::vector<double>& reached = tnlp.solution().z;
+  const bool reached_finite = std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); });
   // An iterate that is not consistent yet (or a failed solve's last one) still has its controls
   // within the bounds. Rolled out through the model they are a plan, and a better one than the
   // fallback when they cost less than this solve's start (the old plan, shifted): else the old
   // plan is followed open-loop, cycle after cycle, while the solves keep running out of time.
-  const bool rolled_out = !converged && !partial && moved && rolloutImproves();
+  const bool rolled_out = !converged && !partial && moved && reached_finite && rolloutImproves();
   if (converged || partial || rolled_out) {
-    acceptPlan(t_s, rolled_out ? rollout_z_ : tnlp.solution().z);
+    acceptPlan(t_s, rolled_out ? rollout_z_ : reached);
     have_unfinished_ = false;
     command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =
@@ -271,8 +272,7 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
     return;
   }
   command.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
-  const std::vector<double>& reached = tnlp.solution().z;
-  if (std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); })) {
+  if (reached_finite) {
     std::copy(reached.begin(), reached.end(), unfinished_z_.begin());
     unfinished_t_s_ = t_s;
     have_unfinished_ = true;

@@ -65,7 +65,7 @@ class RealTimeShooting {
   void shiftedGuess(double t_s, const std::vector<double>& from_z, double from_t_s);
   /// The old plan's interval at time s after its start (the last one beyond its end).
   int planIntervalAt(double s) const;
-  /// Rolls the controls of the iterate the solve reached out through the model into
+  /// Rolls the controls of the (finite) iterate the solve reached out through the model into
   /// rollout_z_; true when that plan costs less than the solve's start.
   bool rolloutImproves();
   void acceptPlan(double t_s, const std::vector<double>& z);

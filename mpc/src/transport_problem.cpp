@@ -41,27 +41,26 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
                                                                        : rig.ball.contact_smoothing_m}),
       weights_(settings.weights),
       grid_(rig, steps_s, "TransportProblem"),
-      n_(grid_.intervals()),
       limit_(rig.coils.max_current_a),
       resistance_ohm_(rig.coils.resistance_ohm) {
   if (!(rig.ball.drag_n_s_per_m > 0.0)) throw std::invalid_argument("TransportProblem: the ball's drag must be > 0");
-  for (int k = 0; k < n_; ++k) ball_mobility_.push_back(grid_.step(k) / rig.ball.drag_n_s_per_m);
+  for (int k = 0; k < intervals(); ++k) ball_mobility_.push_back(grid_.step(k) / rig.ball.drag_n_s_per_m);
   if (!(settings.contact_gap_width_m > 0.0)) throw std::invalid_argument("TransportProblem: contact_gap_width must be > 0");
   gap_target_mm_ = settings.contact_gap_m * kMmPerM;
   gap_width_mm_ = settings.contact_gap_width_m * kMmPerM;
   push_field_mt_ = DeformationLaw(rig.deformation).fieldForSigma(push_sigma) * kMtPerT;
-  references_.resize(static_cast<size_t>(n_ + 1));
-  stage_.resize(static_cast<size_t>(n_));
+  references_.resize(static_cast<size_t>(intervals() + 1));
+  stage_.resize(static_cast<size_t>(intervals()));
   cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
 }
 
-int TransportProblem::jacobianNonZeros() const { return kNx * (kLocal - kNx) + kNx * kLocal * (n_ - 1); }
+int TransportProblem::jacobianNonZeros() const { return kNx * (kLocal - kNx) + kNx * kLocal * (intervals() - 1); }
 
 int TransportProblem::hessianNonZeros() const {
   const int u_block = kNu * (kNu + 1) / 2;
   const int own_block = (kNx + kNu) * (kNx + kNu + 1) / 2;
   const int terminal = kNx * (kNx + 1) / 2;
-  return u_block + kNx * kNu + (own_block + kNx * (kNx + kNu) + kNu) * (n_ - 1) + terminal;
+  return u_block + kNx * kNu + (own_block + kNx * (kNx + kNu) + kNu) * (intervals() - 1) + terminal;
 }
 
 void TransportProblem::setInitialState(const Vec2& droplet_m, const Vec2& velocity_m_s, const Vec2& ball_m) {
@@ -85,7 +84,7 @@ Vec2 TransportProblem::ballMm(const double* z, int k) const {
 void TransportProblem::evaluate(const double* z, int order) {
   const size_t bytes = sizeof(double) * static_cast<size_t>(variableCount());
   if (cached_order_ >= order && std::memcmp(z, cached_z_.data(), bytes) == 0) return;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     Stage& s = stage_[static_cast<size_t>(k)];
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     actuation_.evaluate(positionMm(z, k) * kMPerMm, u, order, s.actuation);
@@ -185,7 +184,7 @@ Eigen::Matrix<double, kFieldContactInputs, TransportProblem::kLocal> TransportPr
 
 Mat2 TransportProblem::ballWeight(int k) const {
   Mat2 w = nodeWeight(k) * reference(k).ball_weight;
-  if (k == n_) w += terminal_ball_weight_;
+  if (k == intervals()) w += terminal_ball_weight_;
   return w;
 }
 
@@ -240,7 +239,7 @@ void TransportProblem::stepInterval(double* z, int k) {
 }
 
 void TransportProblem::rolloutStates(double* z) {
-  for (int k = 0; k < n_; ++k) stepInterval(z, k);
+  for (int k = 0; k < intervals(); ++k) stepInterval(z, k);
   cached_order_ = -1;  // the stage cache now holds other points
 }
 
@@ -248,7 +247,7 @@ double TransportProblem::objective(const double* z) {
   evaluate(z, 0);
   const TransportNmpcWeights& w = weights_;
   double cost = 0.0;
-  for (int k = 1; k <= n_; ++k) {
+  for (int k = 1; k <= intervals(); ++k) {
     const TransportNodeReference& ref = reference(k);
     const Vec2 ball_error = ballMm(z, k) - ref.ball_mm;
     cost += ball_error.dot(ballWeight(k) * ball_error);
@@ -256,7 +255,7 @@ double TransportProblem::objective(const double* z) {
                              ref.velocity_weight * (velocityMmS(z, k) - ref.droplet_velocity_mm_s).squaredNorm());
   }
   Currents previous = previous_currents_;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     double stage = w.power_per_w * resistance_ohm_ * u.squaredNorm() + fieldCost(k, nullptr, nullptr);
     if (gap_weight_ > 0.0) stage += gapCost(k, nullptr, nullptr);
@@ -270,7 +269,7 @@ void TransportProblem::objectiveGradient(const double* z, double* gradient) {
   evaluate(z, 1);
   const TransportNmpcWeights& w = weights_;
   std::fill(gradient, gradient + variableCount(), 0.0);
-  for (int k = 1; k <= n_; ++k) {
+  for (int k = 1; k <= intervals(); ++k) {
     const TransportNodeReference& ref = reference(k);
     const int i = stateIndex(k);
     Eigen::Map<Vec2>(gradient + i) += 2.0 * nodeWeight(k) * ref.droplet_weight * (positionMm(z, k) - ref.droplet_mm);
@@ -278,7 +277,7 @@ void TransportProblem::objectiveGradient(const double* z, double* gradient) {
         2.0 * nodeWeight(k) * ref.velocity_weight * (velocityMmS(z, k) - ref.droplet_velocity_mm_s);
     Eigen::Map<Vec2>(gradient + i + 4) += 2.0 * ballWeight(k) * (ballMm(z, k) - ref.ball_mm);
   }
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
     const Currents previous =
         k == 0 ? previous_currents_ : Currents(Eigen::Map<const Currents>(z + controlIndex(k - 1)));
@@ -303,11 +302,11 @@ void TransportProblem::objectiveGradient(const double* z, double* gradient) {
 
 void TransportProblem::constraints(const double* z, double* c) {
   evaluate(z, 0);
-  for (int k = 0; k < n_; ++k) Eigen::Map<Eigen::Matrix<double, kNx, 1>>(c + kNx * k) = residual(z, k);
+  for (int k = 0; k < intervals(); ++k) Eigen::Map<Eigen::Matrix<double, kNx, 1>>(c + kNx * k) = residual(z, k);
 }
 
 void TransportProblem::jacobianStructure(int* rows, int* cols) const {
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     for (int j = 0; j < kNx; ++j) {
       for (int i = firstLocal(k); i < kLocal; ++i) {
         *rows++ = kNx * k + j;
@@ -319,7 +318,7 @@ void TransportProblem::jacobianStructure(int* rows, int* cols) const {
 
 void TransportProblem::jacobianValues(const double* z, double* values) {
   evaluate(z, 1);
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const LocalJacobian j = localJacobian(k);
     for (int r = 0; r < kNx; ++r) {
       for (int i = firstLocal(k); i < kLocal; ++i) *values++ = j(r, i);
@@ -328,7 +327,7 @@ void TransportProblem::jacobianValues(const double* z, double* values) {
 }
 
 void TransportProblem::hessianStructure(int* rows, int* cols) const {
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     // Own block over (x_k, u_k) (only u_0 for k = 0), lower triangle.
     const int first = firstLocal(k);
     for (int i = first; i < kP1; ++i) {
@@ -354,8 +353,8 @@ void TransportProblem::hessianStructure(int* rows, int* cols) const {
   }
   for (int i = 0; i < kNx; ++i) {
     for (int j = 0; j <= i; ++j) {
-      *rows++ = stateIndex(n_) + i;
-      *cols++ = stateIndex(n_) + j;
+      *rows++ = stateIndex(intervals()) + i;
+      *cols++ = stateIndex(intervals()) + j;
     }
   }
 }
@@ -367,7 +366,7 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
   const double sigma = objective_factor;
   // The (x_{k+1}, x_{k+1}) part of interval k belongs to the next own block (or the terminal one).
   Eigen::Matrix<double, kNx, kNx> carry = Eigen::Matrix<double, kNx, kNx>::Zero();
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < intervals(); ++k) {
     const Stage& s = stage_[static_cast<size_t>(k)];
     const ActuationData& a = s.actuation;
     const FieldContactJet& c = s.contact;
@@ -384,7 +383,7 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
     }
 
     // Stage costs: power, rate, field magnitude.
-    const double rate_terms = k + 1 < n_ ? 2.0 : 1.0;
+    const double rate_terms = k + 1 < intervals() ? 2.0 : 1.0;
     h.block<kNu, kNu>(kU, kU).diagonal().array() +=
         sigma * (intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ + rate_terms * 2.0 * w.current_rate_per_a2);
     {
@@ -456,10 +455,10 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
     carry = h.block<kNx, kNx>(kP1, kP1);
   }
   // Node N and the terminal cost.
-  const TransportNodeReference& ref = reference(n_);
-  carry.block<2, 2>(0, 0).diagonal().array() += sigma * 2.0 * nodeWeight(n_) * ref.droplet_weight;
-  carry.block<2, 2>(2, 2).diagonal().array() += sigma * 2.0 * nodeWeight(n_) * ref.velocity_weight;
-  carry.block<2, 2>(4, 4) += sigma * 2.0 * ballWeight(n_);
+  const TransportNodeReference& ref = reference(intervals());
+  carry.block<2, 2>(0, 0).diagonal().array() += sigma * 2.0 * nodeWeight(intervals()) * ref.droplet_weight;
+  carry.block<2, 2>(2, 2).diagonal().array() += sigma * 2.0 * nodeWeight(intervals()) * ref.velocity_weight;
+  carry.block<2, 2>(4, 4) += sigma * 2.0 * ballWeight(intervals());
   for (int i = 0; i < kNx; ++i) {
     for (int j = 0; j <= i; ++j) *values++ = carry(i, j);
   }

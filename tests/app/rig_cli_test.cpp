@@ -7,7 +7,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,7 +22,10 @@ namespace ferro::app {
 namespace {
 
 using testing::ChildProcess;
+using testing::lines;
+using testing::LogRow;
 using testing::runFerro;
+using testing::split;
 
 /// Generous link and camera timing: a test machine busy with other tests must not look like a
 /// dead link, nor like a camera whose frames come too late (it decodes the video slowly).
@@ -33,39 +35,10 @@ constexpr double kProcessTimeoutS = 20.0;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-std::vector<std::string> split(const std::string& line, char separator = ',') {
-  std::vector<std::string> cells;
-  std::stringstream in(line);
-  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(cell);
-  if (!line.empty() && line.back() == separator) cells.emplace_back();
-  return cells;
-}
-
-std::vector<std::string> lines(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::vector<std::string> all;
-  for (std::string line; std::getline(in, line);) all.push_back(line);
-  return all;
-}
-
 nlohmann::json readJson(const std::filesystem::path& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);
 }
-
-/// The columns of a log row by header name.
-struct LogRow {
-  std::vector<std::string> header, cells;
-  const std::string& operator[](const std::string& name) const {
-    return cells.at(static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin()));
-  }
-  bool currentsAreZero() const {
-    for (const char* i : {"i1_a", "i2_a", "i3_a", "i4_a", "i5_a"}) {
-      if (std::stod((*this)[i]) != 0.0) return false;
-    }
-    return true;
-  }
-};
 
 LogRow lastRow(const std::vector<std::string>& log) {
   return LogRow{split(log.front()), split(log.back())};

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,27 +39,15 @@ Scenario shortCircle(const std::string& mode, const std::string& disabled_coils 
 }
 
 /// The largest |value| in column `column` of a log.csv over the rows from time `from_s` on.
-double largestAbsAfter(const std::string& log_path, const std::string& column, double from_s) {
-  std::ifstream in(log_path);
-  std::string line;
-  std::getline(in, line);
-  const auto split = [](const std::string& row) {
-    std::vector<std::string> cells;
-    std::stringstream ss(row);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    return cells;
-  };
-  const std::vector<std::string> header = split(line);
-  const auto at = [&](const std::string& name) {
-    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const size_t t = at("t_s"), c = at(column);
+double largestAbsAfter(const std::filesystem::path& log_path, const std::string& column, double from_s) {
+  const std::vector<std::string> log = testing::lines(log_path);
+  const std::vector<std::string> header = testing::split(log.at(0));
   double largest = 0.0;
   int rows = 0;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = split(line);
-    if (std::stod(cells.at(t)) < from_s) continue;
-    largest = std::max(largest, std::abs(std::stod(cells.at(c))));
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const testing::LogRow row{header, testing::split(log[i])};
+    if (std::stod(row["t_s"]) < from_s) continue;
+    largest = std::max(largest, std::abs(std::stod(row[column])));
     ++rows;
   }
   return rows > 0 ? largest : std::nan("");
@@ -125,7 +112,8 @@ TEST(SimulationTest, ADeadCoilIsFoundAndTheNmpcPlansWithoutIt) {
   EXPECT_NE(describeSummary(n).find("; coil 2 found dead at "), std::string::npos) << describeSummary(n);
   // Within a second it stops commanding current to that coil (the cost on current rates, not
   // the small one on power, sets how fast), and it tracks as well as with all five.
-  const std::string log = (std::filesystem::temp_directory_path() / "ferro_test_sim_nmpc_dead_coil" / "log.csv").string();
+  const std::filesystem::path log =
+      std::filesystem::temp_directory_path() / "ferro_test_sim_nmpc_dead_coil" / "log.csv";
   EXPECT_LT(largestAbsAfter(log, "i2_a", found_at + 1.0), 0.01);
   EXPECT_LT(n["droplet_error_mm"]["rms"].get<double>(), 0.08);
   EXPECT_LT(n["droplet_error_mm"]["max"].get<double>(), 0.25);

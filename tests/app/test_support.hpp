@@ -1,12 +1,15 @@
 #pragma once
-// Helpers shared by the app tests: temporary directories, a short scenario file, and running
-// the real `ferro` program.
+// Helpers shared by the app tests: temporary directories, a short scenario file, reading the
+// files a run writes, and running the real `ferro` program.
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace ferro::app::testing {
@@ -33,6 +36,35 @@ task:
 initial: {droplet_mm: [13.2, 0]}
 )");
 }
+
+inline std::vector<std::string> split(const std::string& line, char separator = ',') {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(cell);
+  if (!line.empty() && line.back() == separator) cells.emplace_back();
+  return cells;
+}
+
+inline std::vector<std::string> lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  for (std::string line; std::getline(in, line);) all.push_back(line);
+  return all;
+}
+
+/// The columns of a log row by header name.
+struct LogRow {
+  std::vector<std::string> header, cells;
+  const std::string& operator[](const std::string& name) const {
+    return cells.at(static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin()));
+  }
+  bool currentsAreZero() const {
+    for (const char* i : {"i1_a", "i2_a", "i3_a", "i4_a", "i5_a"}) {
+      if (std::stod((*this)[i]) != 0.0) return false;
+    }
+    return true;
+  }
+};
 
 struct ProcessResult {
   int exit_code = -1;

@@ -30,7 +30,7 @@ class CoilHealth {
   /// found dead by this call (1) or not (0). A coil found dead stays dead.
   const std::array<bool, kNumCoils>& update(const Currents& commanded, const Currents& measured, double t_s);
 
-  bool dead(int coil) const { return dead_[static_cast<size_t>(coil)]; }
+  bool dead(int coil) const { return deadSince(coil) >= 0.0; }
   /// When it was found dead [s]; negative for a coil that is not.
   double deadSince(int coil) const { return dead_at_s_[static_cast<size_t>(coil)]; }
 
@@ -38,7 +38,6 @@ class CoilHealth {
   CoilHealthSettings settings_;
   std::array<double, kNumCoils> suspect_since_s_;
   std::array<double, kNumCoils> dead_at_s_;
-  std::array<bool, kNumCoils> dead_{};
   std::array<bool, kNumCoils> found_now_{};
 };
 

@@ -25,7 +25,6 @@ class MaskedFieldMap final : public FieldMap {
  private:
   const FieldMap& base_;
   Currents in_use_ = Currents::Ones();
-  bool all_in_use_ = true;
 };
 
 }  // namespace ferro

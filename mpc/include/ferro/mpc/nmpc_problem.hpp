@@ -43,7 +43,7 @@ class NmpcProblem final : public ShootingProblem {
   /// The map must outlive the problem.
   NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings& settings);
 
-  int intervals() const override { return n_; }
+  int intervals() const override { return grid_.intervals(); }
   int stateSize() const override { return kNx; }
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
@@ -89,7 +89,6 @@ class NmpcProblem final : public ShootingProblem {
   Actuation actuation_;
   NmpcWeights weights_;
   ShootingGrid grid_;
-  int n_;
   double limit_;
   double resistance_ohm_;
   std::vector<NodeReference> references_;

@@ -59,7 +59,7 @@ class TransportProblem final : public ShootingProblem {
   TransportProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
                    const TransportNmpcSettings& settings, double push_sigma);
 
-  int intervals() const override { return n_; }
+  int intervals() const override { return grid_.intervals(); }
   int stateSize() const override { return kNx; }
   double stepLength(int k) const override { return grid_.step(k); }
   double currentLimit() const override { return limit_; }
@@ -131,7 +131,6 @@ class TransportProblem final : public ShootingProblem {
   FieldContact contact_;
   TransportNmpcWeights weights_;
   ShootingGrid grid_;
-  int n_;
   double limit_;
   double resistance_ohm_;
   /// |B| of push_sigma [mT].
