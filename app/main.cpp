@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -17,6 +18,7 @@
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/dsp_emulator_command.hpp"
 #include "ferro/app/measure_field.hpp"
+#include "ferro/app/provenance.hpp"
 #include "ferro/app/rig_run.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
@@ -40,14 +42,37 @@ struct SimArgs {
   bool no_camera = false;
   std::string video;
   std::string overlay;
+  ferro::mpc::BudgetMode budget = ferro::mpc::BudgetMode::kVirtual;
 };
 
-int runSim(const SimArgs& args) {
+/// The command line as typed, for summary.json's provenance.
+std::string commandLine(int argc, char** argv) {
+  std::string line = "ferro";
+  for (int i = 1; i < argc; ++i) line += std::string(" ") + argv[i];
+  return line;
+}
+
+/// --budget virtual|wall (ferro sim, ferro study).
+void addBudgetOption(CLI::App* command, ferro::mpc::BudgetMode& mode) {
+  const std::map<std::string, ferro::mpc::BudgetMode> modes{{"virtual", ferro::mpc::BudgetMode::kVirtual},
+                                                             {"wall", ferro::mpc::BudgetMode::kWall}};
+  command
+      ->add_option("--budget", mode,
+                   "How the NMPC's solve budget is counted: virtual (the modelled cost of the solver's work: the "
+                   "same run on a quiet or a busy machine) or wall (the wall clock, as on the rig: results depend "
+                   "on the machine's load)")
+      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case))
+      ->default_str("virtual");
+}
+
+int runSim(const SimArgs& args, const std::string& command_line) {
   ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario);
   if (args.seed) scenario.plant.seed = *args.seed;
   ferro::app::SimulationOptions options;
   options.controller = args.controller;
   if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
+  options.settings.nmpc.budget_mode = args.budget;
+  options.provenance = {command_line, args.settings};
   options.out_dir = args.out.empty() ? "runs/" + scenario.name + "-" + args.controller : args.out;
   options.camera = !args.no_camera;
   options.video_path = args.video;
@@ -88,10 +113,13 @@ struct RigArgs {
   ferro::app::RigOptions options;
 };
 
-int runRig(RigArgs& args) {
+int runRig(RigArgs& args, const std::string& command_line) {
   const ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario);
   ferro::app::RigOptions& options = args.options;
   if (!args.settings.empty()) options.settings = ferro::app::loadControllerSettings(args.settings);
+  // On the rig the wall clock is the constraint the budget stands for.
+  options.settings.nmpc.budget_mode = ferro::mpc::BudgetMode::kWall;
+  options.provenance = {command_line, args.settings};
   if (options.out_dir.empty()) options.out_dir = "runs/" + scenario.name + "-rig-" + options.controller;
   options.driver.reply_timeout_s = args.reply_timeout_ms * 1e-3;
   options.loop.watchdog_s = args.watchdog_ms * 1e-3;
@@ -176,6 +204,7 @@ int runStudyCommand(StudyArgs& args, int argc, char** argv) {
 int main(int argc, char** argv) {
   CLI::App app{"ferro: control of a ferrofluid droplet robot with five planar electromagnets"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", ferro::app::ferroVersion(), "Print the version (git describe at build time)");
 
   SimArgs sim_args;
   CLI::App* sim = app.add_subcommand("sim", "Closed loop on the simulated rig; writes DIR/log.csv and DIR/summary.json");
@@ -190,6 +219,7 @@ int main(int argc, char** argv) {
   sim->add_option("--video", sim_args.video, "Write the raw camera frames losslessly (FFV1, .avi or .mkv)");
   sim->add_option("--overlay", sim_args.overlay,
                   "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
+  addBudgetOption(sim, sim_args.budget);
 
   ferro::app::TrackOptions track_options;
   CLI::App* track = app.add_subcommand("track", "Run the tracker over a recorded video; writes TRACKS.csv");
@@ -325,6 +355,7 @@ int main(int argc, char** argv) {
   study->add_option("--python", study_args.options.python, "The Python (with matplotlib) that runs the plot script")
       ->capture_default_str();
   study->add_flag("--no-plots", study_args.no_plots, "Skip the plots");
+  addBudgetOption(study, study_args.options.budget);
 
   try {
     app.parse(argc, argv);
@@ -338,13 +369,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (sim->parsed()) return runSim(sim_args);
+    if (sim->parsed()) return runSim(sim_args, commandLine(argc, argv));
     if (bench->parsed()) return runBenchCommand(bench_args);
     if (study->parsed()) return runStudyCommand(study_args, argc, argv);
     if (track->parsed()) return runTrack(track_options);
     if (calibrate->parsed()) return (ferro::app::calibrate(cal, std::cout), 0);
     if (measure->parsed()) return (ferro::app::measureField(mf, std::cout), 0);
-    if (rig->parsed()) return runRig(rig_args);
+    if (rig->parsed()) return runRig(rig_args, commandLine(argc, argv));
     if (emulator->parsed()) {
       dsp.settings.max_current_a = ferro::loadRig(dsp_rig).coils.max_current_a;
       dsp.settings.watchdog_s = dsp_watchdog_ms * 1e-3;

@@ -18,8 +18,13 @@ nmpc:
     field_magnitude_per_mt2: 5.0    # q · (|B| − |B_ref|)², deformation modes only
     power_per_w: 2.0e-3             # Σ R I², per 20 ms
     current_rate_per_a2: 0.5        # |I_k − I_{k−1}|²
-  time_budget_ms: 4.5               # wall clock per solve; then the previous plan is used
+  time_budget_ms: 4.5               # per solve (clock: --budget virtual|wall); then the previous plan is used
   cold_time_budget_ms: 500          # the very first solve, before the droplet moves
+  work_cost:                        # the virtual budget's clock: a solve's work on the reference machine
+    setup_us: 200                   # the step and Ipopt's start
+    iteration_us: 240               # per iteration
+    extra_trial_us: 50              # per line-search trial point beyond the first of an iteration
+    regularization_us: 75           # per iteration whose KKT matrix needed an inertia correction
   max_iterations: 25
   max_iterations_cold: 60
   tolerance: 1.0e-6
@@ -74,7 +79,8 @@ transport:                          # automatic ball transport (task kind transp
       current_rate_per_a2: 0.5
     staging_gap_mm: 0.3             # the NMPC's approach ends this close to the ball
     reference_window_mm: 0.5        # the ball's reference runs at the path speed within this of the ball
-    time_budget_ms: 7.0             # wall clock per transport solve
+    time_budget_ms: 7.0             # per transport solve (clock: --budget)
+    work_cost: {setup_us: 285, iteration_us: 330, extra_trial_us: 45, regularization_us: 160}
     contact_gap_mm: 0.15            # the keep-in-touch cost starts beyond this surface gap ...
     contact_gap_width_mm: 0.05      # ... smoothed over this width
     contact_smoothing_mm: 0.1       # prediction model's contact smoothing (twice the rig's); 0 = the rig's

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   coinor-libipopt-dev libeigen3-dev libopencv-dev libsuitesparse-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-  python3 python3-matplotlib
+  libssl-dev python3 python3-matplotlib
 )
 
 missing=()

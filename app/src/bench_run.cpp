@@ -1,3 +1,4 @@
+#include "ferro/app/provenance.hpp"
 #include "ferro/app/bench_run.hpp"
 
 #include <algorithm>
@@ -73,13 +74,6 @@ void readLog(const std::string& path, LogSamples& samples) {
     samples.solve_ms.push_back(std::stod(f[solve]));
     samples.iterations.push_back(std::stod(f[iterations]));
   }
-}
-
-double loadAverage1m() {
-  std::ifstream in("/proc/loadavg");
-  double load = std::numeric_limits<double>::quiet_NaN();
-  in >> load;
-  return load;
 }
 
 std::string runDirName(const std::string& scenario, const std::string& controller) {

@@ -31,6 +31,18 @@ void parsePid(YamlSection s, mpc::PidTuning& t) {
   s.finish();
 }
 
+/// The reference machine's cost of a solve's work, in microseconds.
+void parseWorkCost(YamlSection s, mpc::WorkCost& c) {
+  // Beyond a second per unit of work a cost is a typing error, not a slow machine.
+  constexpr double kLargestUs = 1e6;
+  c.setup_s = s.number("setup_us", 0.0, kLargestUs, c.setup_s * 1e6) * 1e-6;
+  c.iteration_s = s.number("iteration_us", 0.0, kLargestUs, c.iteration_s * 1e6) * 1e-6;
+  c.extra_trial_s = s.number("extra_trial_us", 0.0, kLargestUs, c.extra_trial_s * 1e6) * 1e-6;
+  c.regularization_s = s.number("regularization_us", 0.0, kLargestUs, c.regularization_s * 1e6) * 1e-6;
+  if (!(c.iteration_s > 0.0)) s.fail("iteration_us", "expected a positive cost: else a virtual budget never ends");
+  s.finish();
+}
+
 void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   if (s.has("steps_ms")) {
     const std::vector<double> steps = s.numbers("steps_ms", 1.0, 1000.0);
@@ -52,6 +64,7 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   }
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
   n.cold_time_budget_s = s.number("cold_time_budget_ms", 0.1, 1e5, n.cold_time_budget_s * 1e3) * 1e-3;
+  if (s.has("work_cost")) parseWorkCost(s.section("work_cost"), n.work_cost);
   n.max_iterations = s.integer("max_iterations", 1, 10000, n.max_iterations);
   n.max_iterations_cold = s.integer("max_iterations_cold", 1, 10000, n.max_iterations_cold);
   n.tolerance = s.number("tolerance", 1e-12, 1.0, n.tolerance);
@@ -130,6 +143,7 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
   n.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, n.staging_gap_m);
   n.reference_window_m = millimetres(s, "reference_window_mm", 0.0, 100.0, n.reference_window_m);
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
+  if (s.has("work_cost")) parseWorkCost(s.section("work_cost"), n.work_cost);
   n.contact_gap_m = millimetres(s, "contact_gap_mm", 0.0, 10.0, n.contact_gap_m);
   n.contact_gap_width_m = millimetres(s, "contact_gap_width_mm", 1e-3, 10.0, n.contact_gap_width_m);
   n.contact_smoothing_m = millimetres(s, "contact_smoothing_mm", 0.0, 10.0, n.contact_smoothing_m);

@@ -6,6 +6,7 @@
 
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/run_recorder.hpp"
+#include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
@@ -46,7 +47,8 @@ std::string describeRigLoop(const nlohmann::json& s) {
 
 int RigOutcome::exitCode() const {
   const bool camera_failed = result.reason == hardware::StopReason::kCameraEnded && live_camera;
-  return result.faulted() || camera_failed ? 1 : 0;
+  const bool incomplete = summary.value("stop", "") == "incomplete";
+  return result.faulted() || camera_failed || incomplete ? 1 : 0;
 }
 
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
@@ -74,13 +76,19 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::CameraTracker source(camera, rig);
   estimation::Estimator estimator(rig, *bundle.map);
   hardware::RealTimeClock clock(rig.cycle_s);
-  hardware::RigLoop loop(rig, hardware::RigParts{clock, source, driver, nullptr, bundle.map.get()}, estimator,
-                         *bundle.controller, options.loop);
+  hardware::RigLoopSettings loop_settings = options.loop;
+  applyScenarioInterlocks(scenario, loop_settings);
+  const mpc::Reference reference = scenario.reference();
+  const hardware::RigParts parts{clock,          source, driver, nullptr, bundle.map.get(),
+                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
+  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
 
   RigOutcome outcome;
   outcome.live_camera = camera.live();
+  nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
   outcome.result = loop.run(cycles, recorder, options.stop);
-  outcome.summary = recorder.finish(outcome.result);
+  finishProvenance(provenance);
+  outcome.summary = recorder.finish(outcome.result, budgetJson(options.settings), provenance);
   return outcome;
 }
 

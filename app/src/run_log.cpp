@@ -20,7 +20,8 @@ RunLog::RunLog(const std::string& path) : path_(path) {
   std::fputs(
       "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
       "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
-      "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop\n",
+      "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop,"
+      "trial_points,regularized,virtual_ms\n",
       file_);
   std::fflush(file_);
 }
@@ -47,8 +48,9 @@ void RunLog::write(const CycleRecord& r) {
   for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, "%.5f,", r.currents(i));
   std::fprintf(file_, "%.4f,%.4f,%s,%d,", r.power_w, r.solve_ms, r.status, r.iterations);
   if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
-  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s\n", r.grab_ms, r.track_ms, r.estimate_ms, r.send_ms,
-               r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop);
+  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%d,%d,%.4f\n", r.grab_ms, r.track_ms, r.estimate_ms,
+               r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points, r.regularized,
+               r.virtual_ms);
   if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed");
 }
 

@@ -1,6 +1,7 @@
 #include "ferro/app/run_recorder.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -9,6 +10,9 @@
 
 namespace ferro::app {
 namespace {
+
+/// summary.json's stop of a task that ran its whole time without being done.
+constexpr const char* kIncompleteStop = "incomplete";
 
 double axisAngle(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 
@@ -94,6 +98,9 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   r.solve_ms = report.command.solve_ms;
   r.status = mpc::toString(report.command.status);
   r.iterations = report.command.iterations;
+  r.trial_points = report.command.trial_points;
+  r.regularized = report.command.regularized;
+  r.virtual_ms = report.command.virtual_ms;
   r.has_ref_angle = ref.has_deformation;
   r.ref_angle_deg = axisAngle(ref.axis) * 180.0 / M_PI;
   r.grab_ms = report.stages.grab_ms;
@@ -120,13 +127,21 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   if (ball_ && r.has_ball && ball_->observe(truth_t, r.ball)) metrics_.addBallError(ball_->crossTrack());
 }
 
-nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
+nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
+                                   const nlohmann::json& provenance) {
   if (ball_) metrics_.setBallOutcome(ball_->progress(), ball_->completed(), ball_->timeToComplete(), ball_->speed());
   nlohmann::json summary = metrics_.summary();
   const double first_push = ball_ ? ball_->firstPushTime() : std::nan("");
   summary["ball_first_push_s"] = std::isfinite(first_push) ? nlohmann::json(first_push) : nlohmann::json(nullptr);
   summary["stop"] = hardware::toString(result.reason);
   summary["stop_message"] = result.message;
+  if (ball_ && result.reason == hardware::StopReason::kCompleted && !ball_->completed()) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%s; the ball reached %.0f %% of its path and was not delivered",
+                  result.message.c_str(), 100.0 * ball_->progress());
+    summary["stop"] = kIncompleteStop;
+    summary["stop_message"] = text;
+  }
   summary["skipped_cycles"] = result.skipped_cycles;
   summary["late_frames"] = result.late_frames;
   summary["dropped_frames"] = result.dropped_frames;
@@ -144,6 +159,8 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
                      {"late_replies", link.late_replies},
                      {"corrupt_replies", link.corrupt_replies},
                      {"fault", hardware::toString(link.fault)}};
+  summary["budget"] = budget;
+  summary["provenance"] = provenance;
   const std::filesystem::path path = std::filesystem::path(out_dir_) / "summary.json";
   std::ofstream out(path);
   out << summary.dump(2) << "\n";

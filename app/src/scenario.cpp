@@ -125,6 +125,7 @@ Scenario parse(YamlSection root, const std::string& label) {
   sc.file = label;
   sc.name = root.text("name");
   const std::string rig_name = root.text("rig", "paper");
+  sc.rig_source = rig_name;
   try {
     sc.rig = loadRig(rig_name);
   } catch (const ConfigError& e) {
@@ -133,6 +134,8 @@ Scenario parse(YamlSection root, const std::string& label) {
   sc.duration_s = root.number("duration_s", 1e-3, 1e5);
   sc.settle_s = root.number("settle_s", 0.0, 1e5, 0.0);
   if (sc.settle_s >= sc.duration_s) root.fail("settle_s", "expected less than duration_s");
+  sc.max_tracking_error_m = root.number("max_tracking_error_mm", 0.01, 1e3, sc.max_tracking_error_m / kMm) * kMm;
+  sc.max_tracking_error_s = root.number("max_tracking_error_s", 0.02, 1e5, sc.max_tracking_error_s);
 
   YamlSection task = root.section("task");
   const std::string kind = task.choice("kind", {"track", "transport"});

@@ -6,6 +6,7 @@
 
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/run_recorder.hpp"
+#include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/sim_rig.hpp"
@@ -55,9 +56,15 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
 
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = scenario.latency_cycles;
-  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(), bundle.map.get()};
+  applyScenarioInterlocks(scenario, loop_settings);
+  const mpc::Reference reference = scenario.reference();
+  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(), bundle.map.get(),
+                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
   hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
-  return recorder.finish(loop.run(cycles, recorder, options.stop));
+  nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
+  const hardware::RigLoopResult result = loop.run(cycles, recorder, options.stop);
+  finishProvenance(provenance);
+  return recorder.finish(result, budgetJson(options.settings), provenance);
 }
 
 }  // namespace ferro::app

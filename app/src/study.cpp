@@ -1,3 +1,4 @@
+#include "ferro/app/provenance.hpp"
 #include "ferro/app/study.hpp"
 
 #include <algorithm>
@@ -28,13 +29,6 @@ using nlohmann::json;
 
 /// The default scenario groups of a study, in the order they are run and reported.
 const char* const kStudyGroups[] = {"paper-", "fast-", "hard-", "transport-"};
-
-double loadAverage1m() {
-  std::ifstream in("/proc/loadavg");
-  double load = std::numeric_limits<double>::quiet_NaN();
-  in >> load;
-  return load;
-}
 
 std::string utcNow() {
   const std::time_t now = std::time(nullptr);
@@ -90,6 +84,8 @@ Job simJob(const StudyOptions& options, const std::string& scenario_file, const 
     job.argv.push_back(options.settings_file);
   }
   if (!options.camera) job.argv.push_back("--no-camera");
+  job.argv.push_back("--budget");
+  job.argv.push_back(mpc::toString(options.budget));
   job.output_file = (dir / "output.txt").string();
   return job;
 }

@@ -62,6 +62,9 @@ const RigLoopSettings& validated(const RigLoopSettings& s) {
   require(s.max_frame_age_s > 0.0, "max_frame_age_s must be positive");
   require(s.controller_fault_limit_s > 0.0, "controller_fault_limit_s must be positive");
   require(s.watchdog_s > 0.0, "watchdog_s must be positive");
+  require(s.max_tracking_error_m > 0.0, "max_tracking_error_m must be positive");
+  require(s.tracking_error_limit_s > 0.0, "tracking_error_limit_s must be positive");
+  require(s.workspace_radius_m > 0.0, "workspace_radius_m must be positive");
   require(s.observation_delay_cycles >= 0 && s.observation_delay_cycles <= kMaxObservationDelayCycles,
           "observation_delay_cycles must lie in 0..1000");
   return s;
@@ -81,6 +84,10 @@ const char* toString(StopReason reason) {
       return "camera_ended";
     case StopReason::kDropletLost:
       return "droplet_lost";
+    case StopReason::kTrackingLost:
+      return "tracking_lost";
+    case StopReason::kWorkspace:
+      return "workspace";
     case StopReason::kControllerFault:
       return "controller_fault";
     case StopReason::kWatchdog:
@@ -117,8 +124,31 @@ void RigLoop::checkCoils(double t_s) {
   }
 }
 
+StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
+  const Vec2& p = estimate.droplet_position;
+  if (!p.allFinite()) return StopReason::kNone;  // the lost-droplet interlock's case
+  if (p.norm() > settings_.workspace_radius_m) {
+    message_ = format("the droplet is %.2f mm from the dish centre, beyond the usable %.2f mm", p.norm() * 1e3,
+                      settings_.workspace_radius_m * 1e3);
+    return StopReason::kWorkspace;
+  }
+  if (parts_.reference == nullptr) return StopReason::kNone;
+  const double error_m = (p - parts_.reference->sample(t_s).path.position).norm();
+  if (error_m <= settings_.max_tracking_error_m) {
+    off_reference_since_s_ = -1.0;
+    return StopReason::kNone;
+  }
+  if (off_reference_since_s_ < 0.0) off_reference_since_s_ = t_s;
+  if (t_s - off_reference_since_s_ < settings_.tracking_error_limit_s - kTimeSlackS) return StopReason::kNone;
+  message_ = format("the droplet has been more than %.2f mm from its reference for %.3f s (limit %.3f s; now %.2f mm)",
+                    settings_.max_tracking_error_m * 1e3, t_s - off_reference_since_s_,
+                    settings_.tracking_error_limit_s, error_m * 1e3);
+  return StopReason::kTrackingLost;
+}
+
 StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
-                                    const mpc::Command& command, double t_s, const StopSignal* stop) {
+                                    const Estimate& estimate, const mpc::Command& command, double t_s,
+                                    const StopSignal* stop) {
   if (stop != nullptr && stop->requested()) {
     message_ = format("stopped by %s", stop->signalName());
     return StopReason::kSignal;
@@ -157,6 +187,10 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
                         t_s - no_command_since_s_, mpc::toString(command.status), settings_.controller_fault_limit_s);
       return StopReason::kControllerFault;
     }
+  }
+  if (!seen.lost) {
+    const StopReason tracking = checkTracking(estimate, t_s);
+    if (tracking != StopReason::kNone) return tracking;
   }
   const double since_send_s = parts_.clock.now() - last_send_s_;
   if (have_sent_ && since_send_s > settings_.watchdog_s) {
@@ -203,6 +237,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
   health_ = CoilHealth(settings_.coil_health);
   lost_since_s_ = -1.0;
   no_command_since_s_ = -1.0;
+  off_reference_since_s_ = -1.0;
   message_.clear();
 
   StopReason reason = StopReason::kNone;
@@ -255,7 +290,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       const mpc::Command& command = controller_.step(estimate, t);
       stages.solve_ms = lapMs(lap);
 
-      reason = checkInterlocks(seen, frame_age_s, command, t, stop);
+      reason = checkInterlocks(seen, frame_age_s, estimate, command, t, stop);
       Currents sent = Currents::Zero();
       if (reason == StopReason::kNone) {
         if (parts_.driver.send(command.currents)) {

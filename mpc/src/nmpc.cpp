@@ -32,7 +32,7 @@ Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, 
       actuation_(controller_map, rig.droplet.forceCoefficient()),
       problem_(rig, controller_map, settings),
       predictor_(rig, controller_map),
-      solver_(std::make_unique<RealTimeShooting>(problem_, settings)) {
+      solver_(std::make_unique<RealTimeShooting>(problem_, settings, settings.work_cost)) {
   if (std::abs(settings.steps_s.front() - rig.cycle_s) > kTimeEpsilon) {
     throw std::invalid_argument("Nmpc: the first interval must be the control cycle (" + std::to_string(rig.cycle_s) +
                                 " s); it is the command that gets applied");
@@ -120,6 +120,9 @@ const Command& Nmpc::step(const Estimate& estimate, double t_s) {
   zero_budget_next_ = false;
   command_.fallback = false;
   command_.iterations = 0;
+  command_.trial_points = 0;
+  command_.regularized = 0;
+  command_.virtual_ms = 0.0;
 
   const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
                     estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&

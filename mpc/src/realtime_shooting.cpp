@@ -120,8 +120,8 @@ class ShootingSolver {
   bool solved_once_ = false;
 };
 
-RealTimeShooting::RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings)
-    : problem_(problem), settings_(settings), solver_(std::make_unique<ShootingSolver>(problem, settings)) {
+RealTimeShooting::RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost)
+    : problem_(problem), settings_(settings), cost_(cost), solver_(std::make_unique<ShootingSolver>(problem, settings)) {
   const int n = problem_.intervals();
   node_offsets_s_.assign(static_cast<size_t>(n + 1), 0.0);
   for (int k = 0; k < n; ++k) {
@@ -242,11 +242,13 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
   ShootingTnlp& tnlp = solver_->tnlp();
   tnlp.setTimeoutIteration(timeout_iteration_next_);
   timeout_iteration_next_ = std::numeric_limits<int>::max();
-  tnlp.setDeadline(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(budget_s)));
+  tnlp.setBudget(settings_.budget_mode, started, budget_s, cost_);
   const Ipopt::ApplicationReturnStatus status = solver_->solve(from, cost_changed_);
   cost_changed_ = false;
   command.iterations = tnlp.iterations();
+  command.trial_points = tnlp.trialPoints();
+  command.regularized = tnlp.regularized();
+  command.virtual_ms = tnlp.virtualSeconds() * 1e3;
   command.fallback = false;
   const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;
   const bool converged = !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded ||

@@ -2,7 +2,7 @@
 // The real-time solve of a ShootingProblem, one per control cycle (design §5): start from the
 // previous plan shifted in time (warm: its controls, multipliers and a rollout of its states),
 // or continue a solve that was cut short when there is no plan, or from the caller's cold
-// guess; solve with Ipopt within a wall-clock deadline; use the result when it converged, or
+// guess; solve with Ipopt within a budget (wall clock or virtual, NmpcSettings::budget_mode); use the result when it converged, or
 // stopped at the iteration cap or the deadline with a consistent iterate, or when the reached
 // iterate's controls, rolled out through the model, cost less than the start; else fall back to
 // the previous plan's control for this time (then to zero currents).
@@ -24,9 +24,10 @@ class RealTimeShooting {
  public:
   enum class Start { kCold, kResume, kWarm };
 
-  /// The problem must outlive this object. Throws std::invalid_argument for a linear solver
+  /// The problem must outlive this object; `cost` is what its work costs on the reference
+  /// machine (the virtual budget's clock). Throws std::invalid_argument for a linear solver
   /// that is not ldl or mumps, std::runtime_error when Ipopt does not initialise.
-  RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings);
+  RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost);
   ~RealTimeShooting();
 
   /// Prepares this cycle's starting point with the problem's parameters already set. With
@@ -34,9 +35,10 @@ class RealTimeShooting {
   Start prepare(double t_s);
   double* startPoint();
   void rolloutStart();
-  /// Solves from the prepared start within `budget_s` of `started` and writes what to apply
-  /// from t_s into the command: currents, status, fallback (the previous plan's control; zero
-  /// currents when no plan reaches t_s) and iterations.
+  /// Solves from the prepared start within `budget_s` of `started` (on the settings' budget
+  /// clock) and writes what to apply from t_s into the command: currents, status, fallback (the
+  /// previous plan's control; zero currents when no plan reaches t_s), iterations and the work
+  /// done (trial points, regularisations, its modelled time).
   void solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
              Command& command);
 
@@ -72,6 +74,7 @@ class RealTimeShooting {
 
   ShootingProblem& problem_;
   NmpcSettings settings_;
+  WorkCost cost_;
   std::unique_ptr<ShootingSolver> solver_;
   std::vector<double> node_offsets_s_;
   bool have_plan_ = false;

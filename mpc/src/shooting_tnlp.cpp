@@ -28,9 +28,24 @@ void ShootingTnlp::beginSolve() {
   failing_ = fail_next_;
   fail_next_ = false;
   iterations_ = 0;
+  trial_points_ = 0;
+  regularized_ = 0;
   violation_ = std::numeric_limits<double>::infinity();
-  last_callback_ = std::chrono::steady_clock::now();
-  longest_iteration_ = std::chrono::steady_clock::duration::zero();
+  last_callback_s_ = elapsedSeconds();
+  longest_iteration_s_ = 0.0;
+}
+
+void ShootingTnlp::setBudget(BudgetMode mode, std::chrono::steady_clock::time_point started, double budget_s,
+                             const WorkCost& cost) {
+  mode_ = mode;
+  started_ = started;
+  budget_s_ = budget_s;
+  cost_ = cost;
+}
+
+double ShootingTnlp::elapsedSeconds() const {
+  if (mode_ == BudgetMode::kVirtual) return virtualSeconds();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
 }
 
 bool ShootingTnlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) {
@@ -108,17 +123,22 @@ void ShootingTnlp::finalize_solution(Ipopt::SolverReturn, Index n, const Number*
   violation_ = std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
 }
 
-bool ShootingTnlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
-                                         Number, Number, Index, const Ipopt::IpoptData*,
-                                         Ipopt::IpoptCalculatedQuantities*) {
+bool ShootingTnlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number,
+                                         Number regularization_size, Number, Number, Index ls_trials,
+                                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
   iterations_ = iter;
+  // Iteration 0 is the start: its trial count and regularisation are not an iteration's work.
+  if (iter > 0) {
+    trial_points_ += std::max<Index>(ls_trials, 1);
+    regularized_ += regularization_size > 0.0 ? 1 : 0;
+  }
   // Checked between iterations only: stopping when the next one would overrun keeps the solve
   // within its budget instead of one iteration past it. (The first interval, from beginSolve,
   // includes Ipopt's initialisation: a pessimistic first estimate.)
-  const auto now = std::chrono::steady_clock::now();
-  longest_iteration_ = std::max(longest_iteration_, now - last_callback_);
-  last_callback_ = now;
-  if (iter >= timeout_iteration_ || now + longest_iteration_ >= deadline_) {
+  const double now_s = elapsedSeconds();
+  longest_iteration_s_ = std::max(longest_iteration_s_, now_s - last_callback_s_);
+  last_callback_s_ = now_s;
+  if (iter >= timeout_iteration_ || now_s + longest_iteration_s_ >= budget_s_) {
     timed_out_ = true;
     return false;
   }

@@ -1,7 +1,8 @@
 #pragma once
 // Ipopt's view of a ShootingProblem: bounds (on the currents only), starting point, forwarding
-// of the evaluations, the wall-clock deadline (checked in intermediate_callback, because 3.11's
-// max_cpu_time counts the process's CPU time) and the hand-back of the solution.
+// of the evaluations, the budget (checked in intermediate_callback, because 3.11's
+// max_cpu_time counts the process's CPU time; on the wall clock or on the modelled cost of the
+// work done, see BudgetMode), the count of that work, and the hand-back of the solution.
 
 #include <chrono>
 #include <limits>
@@ -9,6 +10,7 @@
 
 #include <IpTNLP.hpp>
 
+#include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 
 namespace ferro::mpc {
@@ -30,8 +32,10 @@ class ShootingTnlp final : public Ipopt::TNLP {
 
   /// Starting point of the next solve (its multipliers are read when Ipopt warm-starts).
   ShootingPoint& start() { return start_; }
-  /// The solve stops before an iteration that would likely end after this time.
-  void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
+  /// The next solve stops before an iteration that would likely end more than budget_s after
+  /// `started`, counted on the clock of `mode` (virtual: `cost` of the work done).
+  void setBudget(BudgetMode mode, std::chrono::steady_clock::time_point started, double budget_s,
+                 const WorkCost& cost);
   /// Treats reaching this iteration as running out of time (testing: a deterministic time-out).
   void setTimeoutIteration(int iteration) { timeout_iteration_ = iteration; }
   /// Forces the next solve to fail in the evaluations, for testing the fallback.
@@ -42,6 +46,11 @@ class ShootingTnlp final : public Ipopt::TNLP {
   const ShootingPoint& solution() const { return solution_; }
   bool timedOut() const { return timed_out_; }
   int iterations() const { return iterations_; }
+  /// Line-search trial points and regularised iterations of the last solve.
+  int trialPoints() const { return trial_points_; }
+  int regularized() const { return regularized_; }
+  /// The modelled time of the last solve's work [s] (WorkCost), whichever clock it ran on.
+  double virtualSeconds() const { return cost_.seconds(iterations_, trial_points_, regularized_); }
   double constraintViolation() const { return violation_; }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
@@ -72,11 +81,19 @@ class ShootingTnlp final : public Ipopt::TNLP {
   ShootingProblem& problem_;
   ShootingPoint start_;
   ShootingPoint solution_;
-  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  /// Seconds since the budget's start on its clock.
+  double elapsedSeconds() const;
+
+  BudgetMode mode_ = BudgetMode::kWall;
+  std::chrono::steady_clock::time_point started_{};
+  double budget_s_ = std::numeric_limits<double>::infinity();
+  WorkCost cost_;
   /// The previous callback of this solve, and the longest iteration so far: the next iteration
-  /// is started only if one as long as that still ends before the deadline.
-  std::chrono::steady_clock::time_point last_callback_{};
-  std::chrono::steady_clock::duration longest_iteration_{};
+  /// is started only if one as long as that still ends within the budget [s].
+  double last_callback_s_ = 0.0;
+  double longest_iteration_s_ = 0.0;
+  int trial_points_ = 0;
+  int regularized_ = 0;
   bool timed_out_ = false;
   bool fail_next_ = false;
   bool failing_ = false;

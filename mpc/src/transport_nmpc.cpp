@@ -58,7 +58,7 @@ TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std
       actuation_(controller_map, rig.droplet.forceCoefficient()),
       problem_(rig, controller_map, nmpc.steps_s, transport.nmpc, transport.approach.push_sigma),
       predictor_(rig, controller_map),
-      solver_(std::make_unique<RealTimeShooting>(problem_, nmpc)) {
+      solver_(std::make_unique<RealTimeShooting>(problem_, nmpc, transport.nmpc.work_cost)) {
   if (std::abs(nmpc.steps_s.front() - rig.cycle_s) > kTimeEpsilon) {
     throw std::invalid_argument("Nmpc: the first interval must be the control cycle (" + std::to_string(rig.cycle_s) +
                                 " s); it is the command that gets applied");
@@ -210,6 +210,9 @@ const Command& TransportNmpc::step(const Estimate& estimate, double t_s) {
   zero_budget_next_ = false;
   command_.fallback = false;
   command_.iterations = 0;
+  command_.trial_points = 0;
+  command_.regularized = 0;
+  command_.virtual_ms = 0.0;
   const double dt = started_ ? std::clamp(t_s - last_t_s_, 0.0, kMaxStepS) : rig_.cycle_s;
   last_t_s_ = t_s;
 

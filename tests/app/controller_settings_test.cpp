@@ -10,6 +10,13 @@
 namespace ferro::app {
 namespace {
 
+void expectSameWorkCost(const mpc::WorkCost& a, const mpc::WorkCost& b) {
+  EXPECT_DOUBLE_EQ(a.setup_s, b.setup_s);
+  EXPECT_DOUBLE_EQ(a.iteration_s, b.iteration_s);
+  EXPECT_DOUBLE_EQ(a.extra_trial_s, b.extra_trial_s);
+  EXPECT_DOUBLE_EQ(a.regularization_s, b.regularization_s);
+}
+
 TEST(ControllerSettingsTest, ShippedFileStatesTheDefaults) {
   const ControllerSettings file = loadControllerSettings(std::string(FERRO_SOURCE_DIR) + "/config/controllers.yaml");
   const mpc::PidTuning defaults;
@@ -33,6 +40,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheDefaults) {
   EXPECT_DOUBLE_EQ(w.current_rate_per_a2, n.weights.current_rate_per_a2);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, n.time_budget_s);
   EXPECT_DOUBLE_EQ(file.nmpc.cold_time_budget_s, n.cold_time_budget_s);
+  expectSameWorkCost(file.nmpc.work_cost, n.work_cost);
   EXPECT_EQ(file.nmpc.max_iterations, n.max_iterations);
   EXPECT_EQ(file.nmpc.max_iterations_cold, n.max_iterations_cold);
   EXPECT_DOUBLE_EQ(file.nmpc.tolerance, n.tolerance);
@@ -90,6 +98,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
   EXPECT_DOUBLE_EQ(file.nmpc.staging_gap_m, d.nmpc.staging_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.reference_window_m, d.nmpc.reference_window_m);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, d.nmpc.time_budget_s);
+  expectSameWorkCost(file.nmpc.work_cost, d.nmpc.work_cost);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_m, d.nmpc.contact_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_width_m, d.nmpc.contact_gap_width_m);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_smoothing_m, d.nmpc.contact_smoothing_m);
@@ -135,6 +144,15 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       EXPECT_EQ(e.key(), key) << e.what();
     }
   }
+}
+
+TEST(ControllerSettingsTest, WorkCostIsReadInMicrosecondsAndMustAdvance) {
+  const ControllerSettings s = parseControllerSettings(
+      "nmpc: {work_cost: {setup_us: 100, iteration_us: 300, extra_trial_us: 10, regularization_us: 20}}", "t.yaml");
+  EXPECT_DOUBLE_EQ(s.nmpc.work_cost.iteration_s, 300e-6);
+  EXPECT_DOUBLE_EQ(s.nmpc.work_cost.seconds(2, 3, 1), 100e-6 + 2 * 300e-6 + 10e-6 + 20e-6);
+  EXPECT_THROW(parseControllerSettings("nmpc: {work_cost: {iteration_us: 0}}", "t.yaml"), ConfigError);
+  EXPECT_THROW(parseControllerSettings("transport: {nmpc: {work_cost: {setup: 1}}}", "t.yaml"), ConfigError);
 }
 
 }  // namespace

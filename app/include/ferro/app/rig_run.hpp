@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ferro/app/controller_settings.hpp"
+#include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
@@ -29,6 +30,8 @@ struct RigOptions {
   hardware::RigLoopSettings loop;
   /// Output directory; created when missing.
   std::string out_dir;
+  /// How the run was asked for, for summary.json's provenance.
+  ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
   const hardware::StopSignal* stop = nullptr;
 };

@@ -27,6 +27,9 @@ struct CycleRecord {
   double solve_ms = 0.0;
   const char* status = "";
   int iterations = 0;
+  int trial_points = 0;
+  int regularized = 0;
+  double virtual_ms = 0.0;
   double ref_angle_deg = 0.0;
   bool has_ref_angle = false;
   double grab_ms = 0.0;

@@ -42,9 +42,12 @@ class RunRecorder final : public hardware::CycleObserver {
   RunRecorder(const Scenario& scenario, const std::string& controller, long cycles, const RecorderOptions& options);
 
   void onCycle(const hardware::CycleReport& report) override;
-  /// Writes summary.json: the metrics, and how the loop ended (`stop`, `stop_message`,
-  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`). Returns it.
-  nlohmann::json finish(const hardware::RigLoopResult& result);
+  /// Writes summary.json: the metrics, how the loop ended (`stop`, `stop_message`,
+  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`), and the `budget`
+  /// and `provenance` given. A transport whose ball did not reach the end of its path by the
+  /// run's end has not completed: its stop is `incomplete`. Returns the summary.
+  nlohmann::json finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
+                        const nlohmann::json& provenance);
 
  private:
   const Scenario& scenario_;

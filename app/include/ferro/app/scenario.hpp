@@ -17,6 +17,8 @@ enum class TaskKind { kTrack, kTransport };
 struct Scenario {
   std::string file;
   std::string name;
+  /// The scenario's `rig` value: a built-in rig's name or a rig file's path.
+  std::string rig_source = "paper";
   Rig rig;
   double duration_s = 0.0;
   /// Metrics ignore the first settle_s seconds of track tasks.
@@ -32,6 +34,10 @@ struct Scenario {
   double camera_noise_m = 0.0;
   /// Cycles between the frame being taken and its currents taking effect.
   int latency_cycles = 1;
+  /// The tracking-error interlock (track tasks): the droplet may stay further than this from
+  /// its reference for max_tracking_error_s before the run stops [m], [s].
+  double max_tracking_error_m = 5e-3;
+  double max_tracking_error_s = 1.0;
 
   mpc::Reference reference() const { return mpc::Reference(path, deformation); }
 };

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ferro/app/controller_settings.hpp"
+#include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 
@@ -28,6 +29,8 @@ struct SimulationOptions {
   std::string video_path;
   /// The annotated frames (see Overlay); empty for none. Needs the camera.
   std::string overlay_path;
+  /// How the run was asked for, for summary.json's provenance.
+  ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
   const hardware::StopSignal* stop = nullptr;
 };

@@ -17,6 +17,7 @@
 
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
+#include "ferro/mpc/nmpc_settings.hpp"
 
 namespace ferro::app {
 
@@ -36,6 +37,8 @@ struct StudyOptions {
   std::string settings_file;
   /// Close the loop through the camera (without: --no-camera).
   bool camera = true;
+  /// Passed to every run as --budget.
+  mpc::BudgetMode budget = mpc::BudgetMode::kVirtual;
   /// The plot script and the Python that runs it (a path, or a name looked up on PATH); an
   /// empty script: no plots. The default is the interpreter of Debian's python3-matplotlib
   /// (scripts/setup.sh), which a python3 earlier on PATH (pyenv, a venv) may lack.

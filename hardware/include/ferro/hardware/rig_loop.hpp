@@ -9,7 +9,9 @@
 // (log.csv, summary.json: the app) before the next cycle begins.
 //
 // Safety interlocks, checked every cycle before anything is sent: the droplet lost (or seen
-// only in frames too old to tell where it is now) for too long; the controller giving non-finite or out-of-limit currents, or no usable command for
+// only in frames too old to tell where it is now) for too long; the estimated droplet further
+// than max_tracking_error_m from its reference for too long (track tasks), or outside the
+// dish's usable radius; the controller giving non-finite or out-of-limit currents, or no usable command for
 // too long; too long since the last command (the DSP's watchdog has then zeroed the coils);
 // a stop signal. Every cycle, too, the driver's measured currents are compared with the
 // command before: a coil found dead is taken out of the controllers' field map and the run goes
@@ -20,6 +22,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +38,7 @@
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/controller.hpp"
+#include "ferro/mpc/reference.hpp"
 
 namespace ferro::hardware {
 
@@ -61,6 +65,15 @@ struct RigLoopSettings {
   /// pipeline latency (a scenario's latency_cycles). 0 on the real rig, whose frames carry
   /// the time they were taken and arrive as they arrive.
   int observation_delay_cycles = 0;
+  /// The estimated droplet may stay further than this from its reference (RigParts::reference)
+  /// for tracking_error_limit_s before the run stops with tracking_lost [m], [s]: a run that
+  /// has lost its reference is not one that completed.
+  double max_tracking_error_m = 5e-3;
+  double tracking_error_limit_s = 1.0;
+  /// The estimated droplet centre must stay within this distance of the dish centre [m]
+  /// (stop: workspace); infinite for no check. The app sets the dish's radius less the
+  /// droplet's footprint radius: beyond it the droplet touches the dish wall.
+  double workspace_radius_m = std::numeric_limits<double>::infinity();
   /// When a coil counts as dead from the driver's measurements.
   CoilHealthSettings coil_health;
 };
@@ -76,6 +89,10 @@ enum class StopReason {
   /// The camera delivered no more frames (the end of a recording, or a device that stopped).
   kCameraEnded,
   kDropletLost,
+  /// The droplet stayed too far from its reference for too long.
+  kTrackingLost,
+  /// The droplet left the dish's usable radius.
+  kWorkspace,
   kControllerFault,
   kWatchdog,
   kLinkDead,
@@ -159,6 +176,9 @@ struct RigParts {
   /// dead out of it, before the cycle's estimate and solve. Null: dead coils are still found
   /// and reported, but the models keep them.
   MaskedFieldMap* controller_map = nullptr;
+  /// The droplet's reference, for the tracking-error interlock; null for none (a transport,
+  /// whose droplet has no time-parameterised reference).
+  const mpc::Reference* reference = nullptr;
 };
 
 class RigLoop {
@@ -176,8 +196,10 @@ class RigLoop {
  private:
   /// The interlock that trips on this cycle's observation and command, or kNone; fills
   /// message_ when one does.
-  StopReason checkInterlocks(const estimation::Observation& seen, double frame_age_s, const mpc::Command& command,
-                             double t_s, const StopSignal* stop);
+  StopReason checkInterlocks(const estimation::Observation& seen, double frame_age_s, const Estimate& estimate,
+                             const mpc::Command& command, double t_s, const StopSignal* stop);
+  /// The tracking-error and workspace interlocks on the estimate; fills message_ when one trips.
+  StopReason checkTracking(const Estimate& estimate, double t_s);
   /// The stop for the driver's fault; fills message_.
   StopReason driverStop();
   /// Commands zero and reports a stop outside a cycle (a signal while waiting, the camera
@@ -206,6 +228,7 @@ class RigLoop {
   /// When the current streaks of lost frames and unusable commands began; negative: none.
   double lost_since_s_ = -1.0;
   double no_command_since_s_ = -1.0;
+  double off_reference_since_s_ = -1.0;
   std::string message_;
 };
 

@@ -23,8 +23,15 @@ struct Command {
   SolveStatus status = SolveStatus::kOk;
   /// The currents come from an earlier plan because this cycle's solve failed or timed out.
   bool fallback = false;
+  /// Wall-clock time of the step [ms].
   double solve_ms = 0.0;
   int iterations = 0;
+  /// The solve's work: line-search trial points, regularised iterations, and its modelled time
+  /// on the reference machine (WorkCost; the virtual budget's clock) [ms]. Zero for controllers
+  /// that do not solve.
+  int trial_points = 0;
+  int regularized = 0;
+  double virtual_ms = 0.0;
   /// Predicted droplet positions over the horizon (empty for controllers that do not predict).
   std::vector<Vec2> predicted;
 };

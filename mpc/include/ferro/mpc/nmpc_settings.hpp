@@ -26,13 +26,48 @@ struct NmpcWeights {
   double current_rate_per_a2 = 0.5;
 };
 
+/// How a solve's time is counted against its budget (docs/nmpc.md, "The budget"). kWall: the
+/// monotonic clock, the real constraint on the rig, so a solve gets as far as the machine lets
+/// it. kVirtual: the modelled time of the work the solve has done (WorkCost), a function of
+/// the solve alone, so a simulated run is the same on a quiet and on a busy machine.
+enum class BudgetMode { kVirtual, kWall };
+const char* toString(BudgetMode mode);
+
+/// What a solve's work costs on the reference machine [s], the virtual budget's clock: a solve
+/// that has done `iterations` iterations, evaluated `trial_points` line-search trial points and
+/// regularised `regularized` KKT matrices (inertia corrections) has taken
+///   setup + iterations · iteration + (trial_points − iterations) · extra_trial
+///   + regularized · regularization.
+/// `setup` holds the step's own work and Ipopt's start (iteration 0). Fitted to solve times
+/// measured on the reference machine (docs/nmpc.md); `ferro bench` fits them again on the
+/// machine it runs on and checks that the budget in these units fits the wall clock there.
+struct WorkCost {
+  double setup_s = 0.0;
+  double iteration_s = 0.0;
+  double extra_trial_s = 0.0;
+  double regularization_s = 0.0;
+  /// The modelled time of that much work [s].
+  double seconds(int iterations, int trial_points, int regularized) const {
+    return setup_s + iterations * iteration_s + (trial_points - iterations) * extra_trial_s +
+           regularized * regularization_s;
+  }
+};
+
 struct NmpcSettings {
   /// Length of each control interval [s]; the first is the control cycle (the command that is
   /// applied), later ones are longer (move blocking), so the horizon is long at little cost.
   std::vector<double> steps_s{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
   NmpcWeights weights;
-  /// Wall-clock budget per solve from the start of step() [s]; past it the solve stops.
+  /// Budget per solve from the start of step() [s], on the clock of budget_mode; the solve
+  /// stops before an iteration that would end past it.
   double time_budget_s = 0.0045;
+  /// Which clock the budgets are counted on; `ferro rig` always uses kWall.
+  BudgetMode budget_mode = BudgetMode::kVirtual;
+  /// The tracking problem's work on the reference machine (the virtual budget's clock): the
+  /// least-squares fit of the step's wall time over 5 150 solves on the 2-core reference VM,
+  /// alone, scaled by 1.2 (the p99 of measured / fitted) so that 99 % of the solves take no
+  /// longer there than modelled (docs/nmpc.md, "The budget").
+  WorkCost work_cost{200e-6, 240e-6, 50e-6, 75e-6};
   /// Budget of a cold solve (no plan to warm-start from: the first cycle, or after a safe stop).
   /// The first solve happens before the droplet has moved, so it may take longer than a cycle.
   double cold_time_budget_s = 0.5;

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "ferro/mpc/nmpc_settings.hpp"
+
 namespace ferro::mpc {
 
 struct TransportApproachSettings {
@@ -102,6 +104,10 @@ struct TransportNmpcSettings {
   /// Wall-clock budget per solve [s]; the contact makes an iteration ≈ 1.5 times the tracking
   /// NMPC's, and the target is a p99 solve within 8 ms.
   double time_budget_s = 0.007;
+  /// The transport problem's work on the reference machine (the virtual budget's clock; the
+  /// budget's mode is NmpcSettings::budget_mode).
+  /// Fitted as NmpcSettings::work_cost's, over 15 000 transport solves.
+  WorkCost work_cost{285e-6, 330e-6, 45e-6, 160e-6};
   /// gap_ref and w of the contact-gap cost [m].
   double contact_gap_m = 0.15e-3;
   double contact_gap_width_m = 0.05e-3;
