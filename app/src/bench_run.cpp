@@ -1,4 +1,3 @@
-#include "ferro/app/provenance.hpp"
 #include "ferro/app/bench_run.hpp"
 
 #include <algorithm>
@@ -6,13 +5,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
+#include "ferro/app/budget_fit.hpp"
 #include "ferro/app/run_metrics.hpp"
+#include "ferro/app/provenance.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
 
@@ -37,6 +40,10 @@ json percentiles(const std::vector<double>& v, const std::vector<std::pair<const
 /// The per-cycle columns the bench needs from a log.csv.
 struct LogSamples {
   std::vector<double> solve_ms, cycle_ms, iterations;
+  /// The cycle's time outside the solve (track, estimate, send) [ms].
+  std::vector<double> rest_ms;
+  /// Every solve's wall time and work, per log.
+  std::vector<std::vector<SolveSample>> solves;
   long cycles = 0;
 };
 
@@ -63,16 +70,22 @@ void readLog(const std::string& path, LogSamples& samples) {
     return static_cast<std::size_t>(it - header.begin());
   };
   const std::size_t solve = column("solve_ms"), cycle = column("cycle_ms"), status = column("status"),
-                    iterations = column("iterations");
-  const std::size_t needed = std::max({solve, cycle, status, iterations}) + 1;
+                    iterations = column("iterations"), trials = column("trial_points"),
+                    regularized = column("regularized"), virtual_ms = column("virtual_ms");
+  const std::size_t needed = std::max({solve, cycle, status, iterations, trials, regularized, virtual_ms}) + 1;
+  std::vector<SolveSample>& solves = samples.solves.emplace_back();
   while (std::getline(in, line)) {
     const std::vector<std::string> f = splitCsvLine(line);
     if (f.size() < needed) throw std::runtime_error(path + ": a row of the run's log has too few columns");
     ++samples.cycles;
     samples.cycle_ms.push_back(std::stod(f[cycle]));
     if (f[status] == "safe_stop") continue;
-    samples.solve_ms.push_back(std::stod(f[solve]));
-    samples.iterations.push_back(std::stod(f[iterations]));
+    const SolveSample sample{std::stod(f[solve]), std::stoi(f[iterations]), std::stoi(f[trials]),
+                             std::stoi(f[regularized]), std::stod(f[virtual_ms])};
+    samples.solve_ms.push_back(sample.wall_ms);
+    samples.iterations.push_back(sample.iterations);
+    samples.rest_ms.push_back(samples.cycle_ms.back() - sample.wall_ms);
+    solves.push_back(sample);
   }
 }
 
@@ -90,6 +103,59 @@ std::string format(const json& value, const char* pattern) {
 std::string quad(const json& stats, const std::vector<const char*>& keys, const char* pattern) {
   std::string out;
   for (const char* key : keys) out += (out.empty() ? "" : " / ") + format(stats[key], pattern);
+  return out;
+}
+
+/// The virtual budget against this machine's wall clock, per problem (tracking, transport: a
+/// run with a ball outcome is a transport), over the runs whose summary says they ran on the
+/// virtual budget; null when none did. `margin_ms`: the cycle less the longest solve the virtual
+/// budget permits here (p99) and the rest of the cycle (p99).
+json budgetComparison(const LogSamples& samples, const std::vector<json>& summaries) {
+  std::vector<SolveSample> tracking, transport;
+  double tracking_ms = 0.0, transport_ms = 0.0;
+  for (std::size_t i = 0; i < summaries.size() && i < samples.solves.size(); ++i) {
+    const json& s = summaries[i];
+    if (!s.contains("budget") || s["budget"].value("mode", "") != mpc::toString(mpc::BudgetMode::kVirtual)) continue;
+    const bool is_transport = s.value("completed", json(nullptr)).is_boolean();
+    std::vector<SolveSample>& into = is_transport ? transport : tracking;
+    // A controller that does not solve (the PID) has no work to compare.
+    std::copy_if(samples.solves[i].begin(), samples.solves[i].end(), std::back_inserter(into),
+                 [](const SolveSample& solve) { return solve.virtual_ms > 0.0; });
+    (is_transport ? transport_ms : tracking_ms) =
+        s["budget"].at(is_transport ? "transport_time_budget_ms" : "time_budget_ms").get<double>();
+  }
+  if (tracking.empty() && transport.empty()) return nullptr;
+  json out = {{"mode", mpc::toString(mpc::BudgetMode::kVirtual)}};
+  double longest_ms = 0.0;
+  for (const auto& [name, solves, budget_ms] :
+       {std::tuple{"tracking", &tracking, tracking_ms}, std::tuple{"transport", &transport, transport_ms}}) {
+    if (solves->empty()) continue;
+    out[name] = compareBudget(*solves, budget_ms);
+    const json& longest = out[name]["longest_permitted_solve_ms"];
+    if (longest.is_object() && longest["p99"].is_number()) longest_ms = std::max(longest_ms, longest["p99"].get<double>());
+  }
+  const double rest_p99 = percentile(samples.rest_ms, 0.99);
+  out["longest_permitted_solve_ms"] = longest_ms;
+  out["rest_of_cycle_ms_p99"] = orNull(rest_p99);
+  return out;
+}
+
+/// The table's account of the virtual budget against this machine.
+std::string virtualBudgetLines(const json& budget) {
+  std::string out;
+  for (const char* name : {"tracking", "transport"}) {
+    if (!budget.contains(name) || !budget[name]["slowdown"].is_object()) continue;
+    const json& b = budget[name];
+    out += std::string("virtual budget, ") + name + ": " + format(b["budget_ms"], "%.1f") + " ms permits " +
+           format(b["longest_permitted_solve_ms"]["p99"], "%.2f") + " ms here (p99; max " +
+           format(b["longest_permitted_solve_ms"]["max"], "%.2f") + "); wall / virtual p50/p99/max " +
+           quad(b["slowdown"], {"p50", "p99", "max"}, "%.2f") + "; per iteration " +
+           quad(b["iteration_ms"], {"p50", "p99", "max"}, "%.3f") + " ms over " + std::to_string(b["solves"].get<int>()) +
+           " solves\n";
+  }
+  out += "virtual budget: margin to the cycle " + format(budget["margin_ms"], "%.2f") +
+         " ms (cycle less the longest permitted solve and the rest of the cycle, p99 " +
+         format(budget["rest_of_cycle_ms_p99"], "%.2f") + " ms)\n";
   return out;
 }
 
@@ -116,6 +182,8 @@ json controllerTiming(const std::vector<std::string>& log_files, const std::vect
   out["iterations"] = percentiles(samples.iterations, {{"p50", 0.5}, {"p99", 0.99}});
   out["deadline_misses"] = deadline_misses;
   out["fallbacks"] = fallbacks;
+  const json budget = budgetComparison(samples, summaries);
+  if (!budget.is_null()) out["budget"] = budget;
   return out;
 }
 
@@ -150,7 +218,8 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
     std::vector<json> summaries;
     for (Scenario scenario : scenarios) {
       if (options.stop != nullptr && options.stop->requested()) break;
-      if (options.max_duration_s > 0.0) scenario.duration_s = std::min(scenario.duration_s, options.max_duration_s);
+      const bool cut = options.max_duration_s > 0.0 && options.max_duration_s < scenario.duration_s;
+      if (cut) scenario.duration_s = options.max_duration_s;
       ++done;
       SimulationOptions sim;
       sim.controller = controller;
@@ -178,6 +247,7 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
                                {"duration_s", summary["duration_s"]},
                                {"cycles", summary["cycles"]},
                                {"stop", summary["stop"]},
+                               {"cut", cut},
                                {"solve_ms", summary["solve_ms"]},
                                {"cycle_ms", summary["cycle_ms"]},
                                {"deadline_misses", summary["deadline_misses"]},
@@ -187,6 +257,11 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
     bench[controller] = controllerTiming(logs, summaries);
   }
   bench["load_avg_1m"]["end"] = orNull(loadAverage1m());
+  if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) {
+    json& budget = bench["nmpc"]["budget"];
+    budget["margin_ms"] = orNull(period_s * 1e3 - budget["longest_permitted_solve_ms"].get<double>() -
+                                 budget.value("rest_of_cycle_ms_p99", std::nan("")));
+  }
 
   const std::vector<std::string> failures = checkBench(bench, limits);
   bench["check"] = {{"passed", failures.empty()},
@@ -211,6 +286,13 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
                          std::to_string(limits.max_deadline_misses) + ")");
     }
     if (controller != "nmpc") continue;
+    if (c.contains("budget")) {
+      const double longest = c["budget"]["longest_permitted_solve_ms"].get<double>();
+      if (longest > limit_ms) {
+        failures.push_back("nmpc: the virtual budget permits solves of " + format(json(longest), "%.2f ms") +
+                           " here (at this machine's p99 slowdown), beyond " + format(json(limit_ms), "%.2f ms"));
+      }
+    }
     const json& p99 = c.at("solve_ms").at("p99");
     if (!p99.is_number()) {
       failures.push_back("nmpc: no solves were measured");
@@ -221,7 +303,9 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
     }
   }
   for (const json& run : bench.at("runs")) {
-    if (run.at("stop") != "completed") {
+    // A task cut short by --max-duration-s is not expected to be done by its end.
+    const bool cut_short = run.value("cut", false) && run.at("stop") == "incomplete";
+    if (run.at("stop") != "completed" && !cut_short) {
       failures.push_back(run.at("scenario").get<std::string>() + " with " + run.at("controller").get<std::string>() +
                          " stopped before its end (" + run.at("stop").get<std::string>() + ")");
     }
@@ -255,6 +339,7 @@ std::string benchTable(const json& bench) {
     out << "skipped " << s.at("scenario").get<std::string>() << " with " << s.at("controller").get<std::string>()
         << ": " << s.at("reason").get<std::string>() << "\n";
   }
+  if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) out << virtualBudgetLines(bench["nmpc"]["budget"]);
   const json& check = bench.at("check");
   // The check pools every NMPC cycle; a scenario over the limit on its own is worth a look.
   for (const json& run : bench.at("runs")) {

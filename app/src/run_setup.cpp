@@ -29,7 +29,11 @@ nlohmann::json orNull(double value) { return std::isfinite(value) ? nlohmann::js
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop) {
   loop.max_tracking_error_m = scenario.max_tracking_error_m;
   loop.tracking_error_limit_s = scenario.max_tracking_error_s;
-  loop.workspace_radius_m = scenario.rig.dish_diameter_m / 2.0 - scenario.rig.droplet.footprint_radius_m;
+  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
+  // touches the rim, which then holds it: no reference there can be followed.
+  const Rig& rig = scenario.rig;
+  loop.workspace_radius_m =
+      rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
 }
 
 nlohmann::json budgetJson(const ControllerSettings& settings) {
@@ -53,7 +57,7 @@ nlohmann::json startProvenance(const Scenario& scenario, const ControllerSetting
   return {{"ferro_version", ferroVersion()},
           {"command", inputs.command},
           {"scenario_file", scenario.file},
-          {"scenario_sha256", fileSha256(scenario.file)},
+          {"scenario_sha256", scenario.sha256},
           {"rig", scenario.rig_source},
           {"rig_sha256", builtin_rig.empty() ? fileSha256(scenario.rig_source) : sha256Hex(builtin_rig)},
           {"settings_file", inputs.settings_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(inputs.settings_file)},

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "ferro/app/provenance.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/yaml_section.hpp"
 
@@ -173,10 +174,16 @@ Scenario parse(YamlSection root, const std::string& label) {
 
 }  // namespace
 
-Scenario loadScenario(const std::string& file) { return parse(YamlSection::fromFile(file), file); }
+Scenario loadScenario(const std::string& file) {
+  Scenario scenario = parse(YamlSection::fromFile(file), file);
+  scenario.sha256 = fileSha256(file);
+  return scenario;
+}
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
-  return parse(YamlSection::fromText(yaml_text, label), label);
+  Scenario scenario = parse(YamlSection::fromText(yaml_text, label), label);
+  scenario.sha256 = sha256Hex(yaml_text);
+  return scenario;
 }
 
 std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,

@@ -9,6 +9,7 @@
 
 #include "app/test_support.hpp"
 #include "ferro/app/bench_run.hpp"
+#include "ferro/app/budget_fit.hpp"
 
 namespace ferro::app {
 namespace {
@@ -109,12 +110,16 @@ TEST(BenchCheckTest, TheTableNamesARunOverTheLimitThatThePooledP99Hides) {
 
 TEST(BenchTimingTest, PercentilesOverEveryLogAndSolvesWithoutSafeStops) {
   const std::filesystem::path dir = testing::freshDir("bench_timing");
-  const std::string header = "t_s,solve_ms,status,iterations,cycle_ms,stop\n";
+  const std::string header = "t_s,solve_ms,status,iterations,cycle_ms,stop,trial_points,regularized,virtual_ms\n";
   std::string a = header, b = header;
   // 100 cycles in all: solve 1..99 ms with 1..99 iterations, one safe stop (not a solve).
-  for (int i = 1; i <= 50; ++i) a += "0," + std::to_string(i) + ",ok," + std::to_string(i) + "," + std::to_string(i) + ",\n";
-  for (int i = 51; i <= 99; ++i) b += "0," + std::to_string(i) + ",ok," + std::to_string(i) + "," + std::to_string(i) + ",\n";
-  b += "0,0.01,safe_stop,0,100,droplet_lost\n";
+  const auto row = [](int i) {
+    const std::string n = std::to_string(i);
+    return "0," + n + ",ok," + n + "," + n + ",," + n + ",0," + n + "\n";
+  };
+  for (int i = 1; i <= 50; ++i) a += row(i);
+  for (int i = 51; i <= 99; ++i) b += row(i);
+  b += "0,0.01,safe_stop,0,100,droplet_lost,0,0,0\n";
   const json summary_a = {{"deadline_misses", 1}, {"fallbacks", 2}};
   const json summary_b = {{"deadline_misses", 0}, {"fallbacks", 3}};
   const json t = controllerTiming({testing::writeFile(dir / "a.csv", a), testing::writeFile(dir / "b.csv", b)},
@@ -134,6 +139,42 @@ TEST(BenchTimingTest, PercentilesOverEveryLogAndSolvesWithoutSafeStops) {
     EXPECT_TRUE(t["cycle_ms"].contains(key)) << key;
   }
   EXPECT_FALSE(t["iterations"].contains("p90"));
+}
+
+TEST(BenchBudgetTest, TheFitRecoversTheWorkCostsAndTheSlowdownScalesTheBudget) {
+  // Solves that take exactly 1.5 times a known cost model: the fit finds those costs, and the
+  // longest solve the virtual budget permits takes 1.5 times the budget.
+  const mpc::WorkCost reference{200e-6, 240e-6, 50e-6, 75e-6};
+  const mpc::WorkCost here{300e-6, 360e-6, 75e-6, 112.5e-6};
+  std::vector<SolveSample> solves;
+  for (int it = 1; it <= 12; ++it) {
+    for (int extra = 0; extra <= 3; ++extra) {
+      for (int reg = 0; reg <= std::min(it, 2); ++reg) {
+        solves.push_back({here.seconds(it, it + extra, reg) * 1e3, it, it + extra, reg,
+                          reference.seconds(it, it + extra, reg) * 1e3});
+      }
+    }
+  }
+  const json b = compareBudget(solves, 4.5);
+  EXPECT_NEAR(b["fit_us"]["setup_us"].get<double>(), 300.0, 1e-6);
+  EXPECT_NEAR(b["fit_us"]["iteration_us"].get<double>(), 360.0, 1e-6);
+  EXPECT_NEAR(b["fit_us"]["extra_trial_us"].get<double>(), 75.0, 1e-6);
+  EXPECT_NEAR(b["fit_us"]["regularization_us"].get<double>(), 112.5, 1e-6);
+  EXPECT_NEAR(b["slowdown"]["p99"].get<double>(), 1.5, 1e-9);
+  EXPECT_NEAR(b["longest_permitted_solve_ms"]["p99"].get<double>(), 6.75, 1e-9);
+  EXPECT_EQ(b["solves"], solves.size());
+  // Too few solves to fit: nulls, not numbers.
+  EXPECT_TRUE(compareBudget({solves.begin(), solves.begin() + 2}, 4.5)["slowdown"].is_null());
+}
+
+TEST(BenchCheckTest, FailsWhenTheVirtualBudgetPermitsSolvesBeyondHalfTheCycleHere) {
+  json bench = syntheticBench(4.0, 0, 0);
+  bench["nmpc"]["budget"] = {{"longest_permitted_solve_ms", 9.0}};
+  EXPECT_TRUE(checkBench(bench).empty());
+  bench["nmpc"]["budget"]["longest_permitted_solve_ms"] = 10.5;
+  const std::vector<std::string> failures = checkBench(bench);
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_TRUE(contains(failures[0], "virtual budget permits solves of 10.50 ms")) << failures[0];
 }
 
 TEST(BenchTimingTest, AnUnreadableLogIsAnErrorNamingIt) {
@@ -180,8 +221,20 @@ TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
   EXPECT_TRUE(contains(benchTable(bench), "check: FAILED: nmpc: p99 solve")) << benchTable(bench);
   // Under the real limits only the measured times decide.
   const json nmpc = bench["nmpc"];
+  // The NMPC ran on the virtual budget; the bench relates it to this machine's wall clock.
+  const json& budget = nmpc["budget"];
+  EXPECT_EQ(budget["mode"], "virtual");
+  EXPECT_EQ(budget["tracking"]["solves"], 50);
+  EXPECT_GT(budget["tracking"]["slowdown"]["p50"].get<double>(), 0.0);
+  EXPECT_GT(budget["tracking"]["iteration_ms"]["p50"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(budget["tracking"]["budget_ms"].get<double>(), 4.5);
+  EXPECT_FALSE(budget.contains("transport"));
+  EXPECT_TRUE(budget["margin_ms"].is_number());
+  EXPECT_FALSE(bench["pid"].contains("budget"));
+  EXPECT_TRUE(contains(benchTable(bench), "virtual budget, tracking: 4.5 ms permits")) << benchTable(bench);
   const bool within = nmpc["solve_ms"]["p99"].get<double>() <= 10.0 && nmpc["deadline_misses"] == 0 &&
-                      bench["pid"]["deadline_misses"] == 0;
+                      bench["pid"]["deadline_misses"] == 0 &&
+                      budget["longest_permitted_solve_ms"].get<double>() <= 10.0;
   EXPECT_EQ(checkBench(bench).empty(), within);
 }
 

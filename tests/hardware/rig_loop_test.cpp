@@ -144,8 +144,10 @@ class RigLoopTest : public ::testing::Test {
  protected:
   RigLoopTest() : rig_(loadRig("paper")), map_(MonopoleFieldMap::fromRig(rig_)), estimator_(rig_, map_) {}
 
-  RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr) {
-    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr}, estimator_, controller_, settings);
+  RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr,
+                    const mpc::Reference* reference = nullptr) {
+    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr, nullptr, reference}, estimator_, controller_,
+                 settings);
     return loop.run(cycles, rows_, stop);
   }
   /// The run ended with a stop row at `cycle` carrying zero currents, and the driver is safe.
@@ -195,6 +197,43 @@ TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
   EXPECT_TRUE(r.faulted());
   expectStoppedAt(10, StopReason::kDropletLost);
   EXPECT_NE(r.message.find("not been seen"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, ADropletLeftBehindByItsReferenceStopsAsTrackingLost) {
+  // The droplet stays at (1, 0) mm (a controller that goes nowhere); its reference leaves at
+  // 5 mm/s, so it is 5 mm away at t = 1 s and the 0.5 s limit runs out by t = 1.5 s.
+  const mpc::Reference reference(mpc::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), mpc::DeformationSpec{});
+  RigLoopSettings s;
+  s.max_tracking_error_m = 5e-3;
+  s.tracking_error_limit_s = 0.5;
+  const RigLoopResult r = run(200, s, nullptr, &reference);
+  EXPECT_EQ(r.reason, StopReason::kTrackingLost);
+  EXPECT_TRUE(r.faulted());
+  EXPECT_STREQ(toString(r.reason), "tracking_lost");
+  ASSERT_FALSE(rows_.rows.empty());
+  const double stopped_at = rows_.rows.back().t_s;
+  EXPECT_GE(stopped_at, 1.5 - 1e-9);
+  EXPECT_LE(stopped_at, 1.5 + 2 * kPeriod);
+  expectStoppedAt(rows_.rows.back().cycle, StopReason::kTrackingLost);
+  EXPECT_NE(r.message.find("from its reference"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, ADropletWithinTheTrackingErrorRunsOn) {
+  // The reference stops 4.5 mm from the droplet: within the 5 mm, the run goes on.
+  const mpc::Reference reference(mpc::makeLine(Vec2(1e-3, 0.0), Vec2(5.5e-3, 0.0), 5e-3), mpc::DeformationSpec{});
+  RigLoopSettings s;
+  s.tracking_error_limit_s = 0.5;
+  EXPECT_EQ(run(200, s, nullptr, &reference).reason, StopReason::kCompleted);
+}
+
+TEST_F(RigLoopTest, ADropletOutsideTheDishsUsableRadiusStopsAsWorkspace) {
+  RigLoopSettings s;
+  s.workspace_radius_m = 0.8e-3;  // the fake droplet sits 1 mm from the centre
+  const RigLoopResult r = run(50, s);
+  EXPECT_EQ(r.reason, StopReason::kWorkspace);
+  EXPECT_STREQ(toString(r.reason), "workspace");
+  expectStoppedAt(0, StopReason::kWorkspace);
+  EXPECT_NE(r.message.find("usable 0.80 mm"), std::string::npos) << r.message;
 }
 
 TEST_F(RigLoopTest, FramesTooOldToShowTheDropletNowCountAsLost) {

@@ -14,7 +14,8 @@
 namespace ferro::app {
 
 /// The scenario's tracking-error limits and the dish's usable radius (its radius less the
-/// droplet's footprint radius) written into `loop`.
+/// droplet's long semi-axis at the rig's largest aspect ratio: 30 mm on the paper rig) written
+/// into `loop`.
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop);
 
 /// summary.json's `budget`: {mode, time_budget_ms, cold_time_budget_ms, transport_time_budget_ms}

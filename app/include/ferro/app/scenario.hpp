@@ -16,6 +16,8 @@ enum class TaskKind { kTrack, kTransport };
 
 struct Scenario {
   std::string file;
+  /// SHA-256 of the text it was parsed from.
+  std::string sha256;
   std::string name;
   /// The scenario's `rig` value: a built-in rig's name or a rig file's path.
   std::string rig_source = "paper";

@@ -72,7 +72,7 @@ struct RigLoopSettings {
   double tracking_error_limit_s = 1.0;
   /// The estimated droplet centre must stay within this distance of the dish centre [m]
   /// (stop: workspace); infinite for no check. The app sets the dish's radius less the
-  /// droplet's footprint radius: beyond it the droplet touches the dish wall.
+  /// droplet's longest reach: beyond it the droplet touches the dish wall.
   double workspace_radius_m = std::numeric_limits<double>::infinity();
   /// When a coil counts as dead from the driver's measurements.
   CoilHealthSettings coil_health;
