@@ -285,6 +285,13 @@ StudyResult runStudy(const StudyOptions& options) {
   result.plot_problem = plot(options);
   environment.plots = plotFiles(options.out_dir);
   environment.load_end = loadAverage1m();
+  environment.load_max = std::fmax(environment.load_start, environment.load_end);
+  for (const StudyRun& run : result.runs) {
+    const nlohmann::json& p = run.summary.is_object() ? run.summary.value("provenance", json::object()) : json::object();
+    for (const char* key : {"load_average_start", "load_average_end"}) {
+      if (p.contains(key) && p[key].is_number()) environment.load_max = std::fmax(environment.load_max, p[key].get<double>());
+    }
+  }
   environment.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   const fs::path report = fs::path(options.out_dir) / "report.md";

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "ferro/app/provenance.hpp"
+
 namespace ferro::app {
 namespace {
 
@@ -262,7 +264,20 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
      << (options.camera ? "in the loop" : "off (--no-camera)") << "; " << options.jobs << " runs at a time on "
      << environment.cores << " cores; load average " << fixed(environment.load_start, 2) << " at the start, "
      << fixed(environment.load_end, 2) << " at the end; " << fixed(environment.wall_s, 0) << " s; " << environment.date
-     << ".\n\n";
+     << "; ferro " << ferroVersion() << ".\n\n";
+  if (options.budget == mpc::BudgetMode::kVirtual) {
+    md << "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
+          "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "
+          "and on a busy machine (docs/nmpc.md).\n\n";
+  } else {
+    md << "Solver budget: wall clock (`--budget wall`): how far each solve got depended on this machine's load.";
+    if (environment.load_max > environment.cores) {
+      md << " **Warning: the load average reached " << fixed(environment.load_max, 2) << " on " << environment.cores
+         << " cores**: the NMPC's results are likely worse than on a quiet machine; run again with `--budget "
+            "virtual`, or on a quiet machine.";
+    }
+    md << "\n\n";
+  }
   md << "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
         "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
         "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "

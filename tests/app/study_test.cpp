@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "app/test_support.hpp"
+#include "ferro/app/provenance.hpp"
 #include "ferro/app/study.hpp"
 #include "ferro/app/study_report.hpp"
 
@@ -97,6 +98,9 @@ TEST(StudyTest, TinyScenarioTwoSeedsBothControllersWritesTheResultsReportAndPlot
   // One scenario, which the NMPC wins (a tiny circle is within both controllers' reach).
   EXPECT_TRUE(contains(report, "lower rms error in 1 scenario, the PID baseline in 0.")) << report;
   EXPECT_FALSE(contains(report, "Ball transport")) << report;
+  EXPECT_TRUE(contains(report, std::string("ferro ") + ferroVersion())) << report;
+  EXPECT_TRUE(contains(report, "Solver budget: virtual")) << report;
+  for (const StudyRun& run : result.runs) EXPECT_EQ(run.summary["budget"]["mode"], "virtual");
 
   EXPECT_TRUE(result.plot_problem.empty()) << result.plot_problem;
   for (const char* plot : {"tiny-circle-path.png", "tiny-circle-error.png", "tiny-circle-currents.png",
@@ -171,6 +175,22 @@ TEST(StudyReportTest, ThePapersFiguresBelongToThePapersScenarios) {
   ASSERT_TRUE(deformed);
   EXPECT_DOUBLE_EQ(deformed->error_mm, 0.9);
   EXPECT_FALSE(paperFigure(loadScenario(root + "fast-circle-w08-none.yaml")));
+}
+
+TEST(StudyReportTest, AWallClockStudyOnAnOverloadedMachineIsWarnedAbout) {
+  StudyResult result;
+  StudyOptions options;
+  options.budget = mpc::BudgetMode::kWall;
+  StudyEnvironment environment;
+  environment.cores = 2;
+  environment.load_max = 1.9;
+  EXPECT_FALSE(contains(studyReport(result, options, environment), "Warning"));
+  EXPECT_TRUE(contains(studyReport(result, options, environment), "Solver budget: wall clock"));
+  environment.load_max = 3.4;
+  const std::string loaded = studyReport(result, options, environment);
+  EXPECT_TRUE(contains(loaded, "**Warning: the load average reached 3.40 on 2 cores**")) << loaded;
+  options.budget = mpc::BudgetMode::kVirtual;
+  EXPECT_FALSE(contains(studyReport(result, options, environment), "Warning"));
 }
 
 TEST(StudyReportTest, SpreadIsTheMeanAndSampleDeviationOfTheFiniteValues) {

@@ -39,6 +39,9 @@ struct StudyEnvironment {
   unsigned cores = 0;
   double load_start = 0.0;
   double load_end = 0.0;
+  /// The highest load average seen: at the start, the end, and at every run's start and end
+  /// (the runs' provenance).
+  double load_max = 0.0;
   /// When the study ran (UTC, ISO 8601).
   std::string date;
   double wall_s = 0.0;
