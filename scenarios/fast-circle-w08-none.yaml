@@ -3,6 +3,10 @@ name: fast-circle-w08-none
 rig: paper
 duration_s: 12
 settle_s: 3
+# The PID baseline falls several millimetres behind this reference (docs/benchmarks.md): the study
+# measures how far, so the tracking interlock (default 5 mm for 1 s) is widened to 20 mm here;
+# it still stops a run whose droplet has left the circle for good.
+max_tracking_error_mm: 20
 task:
   kind: track
   path:
