@@ -115,6 +115,10 @@ TEST_F(RigCliTest, RunsEndToEndAndWritesTheSameFilesAsTheSimulation) {
   for (const auto& item : sim.items()) EXPECT_TRUE(rig.contains(item.key())) << item.key();
   EXPECT_EQ(rig.size(), sim.size());
   EXPECT_EQ(rig["stop"], "completed");
+  // The rig's budget is the wall clock, whatever the simulation used.
+  EXPECT_EQ(sim["budget"]["mode"], "virtual");
+  EXPECT_EQ(rig["budget"]["mode"], "wall");
+  EXPECT_TRUE(contains(rig["provenance"]["command"].get<std::string>(), "ferro rig ")) << rig["provenance"];
   // On a machine too busy to decode the video at 50 fps the loop overruns, and the deadlines
   // that passed meanwhile are skipped, not run back to back: every cycle run is logged, and
   // the run and skipped cycles make up the schedule.
