@@ -10,6 +10,12 @@
 namespace ferro::app {
 namespace {
 
+/// What the fallbacks column counts, under each table.
+constexpr const char* kFallbackLegend =
+    "Fallbacks (summed over the runs): cycles whose solve failed or ran out of its budget without an iterate worth "
+    "using, so the previous plan's control for that moment was sent instead (docs/nmpc.md, \"When the budget runs "
+    "out\").";
+
 using nlohmann::json;
 
 /// The paper's figures (section IV). Fig. 6 and Fig. 8 plot the error per axis; the text
@@ -290,10 +296,13 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
   if (any_track) {
     md << "\n## Droplet tracking\n\n";
     trackTable(md, result, all);
+    md << "\n" << kFallbackLegend << " Deadline misses: cycles longer than the rig's cycle on this machine's wall "
+          "clock (timing, like the solve times).\n";
   }
   if (any_transport) {
     md << "\n## Ball transport\n\n";
     transportTable(md, result, all);
+    md << "\n" << kFallbackLegend << "\n";
   }
   if (find(all, 0, "nmpc") != nullptr && find(all, 0, "pid") != nullptr) {
     md << "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";

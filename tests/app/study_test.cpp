@@ -100,6 +100,7 @@ TEST(StudyTest, TinyScenarioTwoSeedsBothControllersWritesTheResultsReportAndPlot
   EXPECT_FALSE(contains(report, "Ball transport")) << report;
   EXPECT_TRUE(contains(report, std::string("ferro ") + ferroVersion())) << report;
   EXPECT_TRUE(contains(report, "Solver budget: virtual")) << report;
+  EXPECT_TRUE(contains(report, "Fallbacks (summed over the runs): cycles whose solve failed")) << report;
   for (const StudyRun& run : result.runs) EXPECT_EQ(run.summary["budget"]["mode"], "virtual");
 
   EXPECT_TRUE(result.plot_problem.empty()) << result.plot_problem;
