@@ -24,8 +24,6 @@ namespace {
 
 using nlohmann::json;
 
-json orNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
 double maxOf(const std::vector<double>& v) {
   return v.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(v.begin(), v.end());
 }

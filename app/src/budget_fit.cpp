@@ -14,8 +14,6 @@ using nlohmann::json;
 
 constexpr double kUsPerMs = 1e3;
 
-json orNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
 json spread(const std::vector<double>& v) {
   const double max = v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
   return {{"p50", orNull(percentile(v, 0.5))}, {"p99", orNull(percentile(v, 0.99))}, {"max", orNull(max)}};

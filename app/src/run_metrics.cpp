@@ -9,8 +9,6 @@ namespace {
 
 using nlohmann::json;
 
-json orNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
 double rms(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   double s = 0.0;
@@ -32,6 +30,8 @@ json timingStats(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+json orNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();

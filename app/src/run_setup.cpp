@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ferro/app/provenance.hpp"
+#include "ferro/app/run_metrics.hpp"
 
 namespace ferro::app {
 namespace {
@@ -21,8 +22,6 @@ nlohmann::json workCostUs(const mpc::WorkCost& c) {
           {"extra_trial_us", c.extra_trial_s * kUsPerS},
           {"regularization_us", c.regularization_s * kUsPerS}};
 }
-
-nlohmann::json orNull(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr); }
 
 }  // namespace
 

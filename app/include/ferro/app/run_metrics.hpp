@@ -14,6 +14,8 @@ namespace ferro::app {
 
 /// Linear-interpolated percentile (q in [0, 1]) of unsorted values; NaN when empty.
 double percentile(std::vector<double> values, double q);
+/// A metric for summary.json: the number, or null when it is not finite (nothing measured).
+nlohmann::json orNull(double value);
 
 struct RunInfo {
   std::string scenario;
