@@ -115,10 +115,13 @@ TEST(ReproducibilityTest, TheVirtualBudgetGivesTheSameRunOnAQuietAndOnABusyMachi
 
 TEST(ReproducibilityTest, TheWallClockBudgetRunsAndSaysSo) {
   const std::filesystem::path dir = testing::freshDir("repro_wall");
-  const std::string scenario = testing::writeFile(dir / "s.yaml", kFastCircle);
+  const std::string scenario = testing::writeShortCircle(dir, "wall", 1.5);
   const testing::ProcessResult run =
       testing::runFerro("sim " + scenario + " --budget wall --out " + (dir / "run").string());
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // How far each solve gets now depends on this machine's load: on a machine busy enough even
+  // this slow circle may be lost (exit 1, tracking_lost), which is what the mode is documented
+  // to do. It runs, and says which budget it used.
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.output;
   const json s = json::parse(std::ifstream(dir / "run" / "summary.json"));
   EXPECT_EQ(s["budget"]["mode"], "wall");
   EXPECT_FALSE(s["budget"].contains("work_cost_us"));
