@@ -22,11 +22,23 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 
-# Every library keeps its sources in src/ and its public headers in include/ferro/<lib>/.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(FERRO_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Ferro)
+
+# Every library keeps its sources in src/ and its public headers in include/ferro/<lib>/. It is
+# installed with its headers and exported as Ferro::<lib> (ferro_model -> Ferro::model), the
+# name other projects link after find_package(Ferro); inside the tree the same alias works.
 function(ferro_library name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  string(REPLACE "ferro_" "" short ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${short})
+  add_library(Ferro::${short} ALIAS ${name})
+  install(TARGETS ${name} EXPORT FerroTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 add_subdirectory(model)
@@ -34,6 +46,18 @@ add_subdirectory(mpc)
 add_subdirectory(estimation)
 add_subdirectory(hardware)
 add_subdirectory(app)
+
+# The package: `cmake --install build --prefix P` gives P/bin/ferro, the libraries and their
+# headers, the built-in configs in P/share/ferro/config, and P/lib/cmake/Ferro for
+# find_package(Ferro) (tests/consumer builds a project against it).
+install(FILES config/rig-paper.yaml config/controllers.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/ferro/config)
+install(EXPORT FerroTargets NAMESPACE Ferro:: DESTINATION ${FERRO_CMAKE_INSTALL_DIR})
+configure_package_config_file(cmake/FerroConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/FerroConfig.cmake
+                              INSTALL_DESTINATION ${FERRO_CMAKE_INSTALL_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/FerroConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/FerroConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/FerroConfigVersion.cmake
+        DESTINATION ${FERRO_CMAKE_INSTALL_DIR})
 
 if(FERRO_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -26,5 +26,6 @@ target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_hardware ferro_estimation
 
 add_executable(ferro main.cpp)
 target_link_libraries(ferro PRIVATE ferro_app CLI11::CLI11)
+install(TARGETS ferro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # `ferro study` draws its plots with the repository's matplotlib script (--plot-script overrides).
 target_compile_definitions(ferro PRIVATE FERRO_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_study.py")

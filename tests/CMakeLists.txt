@@ -25,3 +25,8 @@ ferro_test_suite(hardware ferro_hardware)
 ferro_test_suite(app ferro_app)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
+
+# Another project builds against the installed package (find_package(Ferro), Ferro::model).
+add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer)
