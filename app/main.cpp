@@ -2,10 +2,12 @@
 // naming the file, key and what was expected; runtime faults exit 1.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -16,6 +18,7 @@
 #include "ferro/app/calibrate.hpp"
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/dsp_emulator_command.hpp"
+#include "ferro/app/input_bounds.hpp"
 #include "ferro/app/measure_field.hpp"
 #include "ferro/app/rig_run.hpp"
 #include "ferro/app/scenario.hpp"
@@ -24,6 +27,7 @@
 #include "ferro/app/summary_text.hpp"
 #include "ferro/app/track_video.hpp"
 #include "ferro/hardware/stop_signal.hpp"
+#include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/config_error.hpp"
 
 namespace {
@@ -61,6 +65,45 @@ int runSim(const SimArgs& args) {
   std::cerr << "ferro sim: stopped early (" << summary["stop"].get<std::string>()
             << "): " << summary["stop_message"].get<std::string>() << "; coils commanded to zero\n";
   return kExitRuntimeFault;
+}
+
+/// A number within [lo, hi] that is finite: CLI11's own PositiveNumber and Range let "nan"
+/// through (every comparison with NaN is false), and inf through the open ends.
+CLI::Validator finiteIn(double lo, double hi, bool lo_open, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double value = 0.0;
+        const bool parsed = CLI::detail::lexical_cast(text, value);
+        const bool ok = parsed && std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
+        return ok ? std::string() : "expected " + what + ", got '" + text.substr(0, 40) + "'";
+      },
+      "NUMBER");
+}
+const CLI::Validator kPositive = finiteIn(0.0, std::numeric_limits<double>::max(), true, "a finite number > 0");
+const CLI::Validator kNonNegative = finiteIn(0.0, std::numeric_limits<double>::max(), false, "a finite number >= 0");
+CLI::Validator finiteRange(double lo, double hi) {
+  std::ostringstream what;
+  what << "a number in [" << lo << ", " << hi << "]";
+  return finiteIn(lo, hi, false, what.str());
+}
+
+/// A seed: decimal digits only, at most bounds::kMaxSeed. CLI11 alone would read "-1" and
+/// values past 2^64 as the largest unsigned number.
+template <typename Seed>
+CLI::Option* addSeedOption(CLI::App* command, const std::string& name, Seed& seed, const std::string& help) {
+  CLI::Option* option = command->add_option_function<std::string>(
+      name, [&seed](const std::string& text) { seed = std::stoull(text); }, help);
+  option->check(CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string digits = std::to_string(ferro::app::bounds::kMaxSeed);
+        const bool all_digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const std::string trimmed = all_digits ? text.substr(std::min(text.find_first_not_of('0'), text.size() - 1)) : "";
+        const bool in_range = all_digits && (trimmed.size() < digits.size() ||
+                                             (trimmed.size() == digits.size() && trimmed <= digits));
+        return in_range ? std::string() : "expected a whole number from 0 to " + digits + ", got '" + text.substr(0, 40) + "'";
+      },
+      "SEED"));
+  return option;
 }
 
 /// An option given in edge units (mm, mT) and stored in SI: value * to_si. Help shows the default.
@@ -164,6 +207,7 @@ int runStudyCommand(StudyArgs& args, int argc, char** argv) {
   std::printf("wrote %s/report.md and %s/results.csv%s\n", options.out_dir.c_str(), options.out_dir.c_str(),
               plots.c_str());
   if (!result.plot_problem.empty()) std::cerr << "ferro study: " << result.plot_problem << "\n";
+  if (stop.requested()) std::cerr << "ferro study: interrupted by " << stop.signalName() << "\n";
   if (result.failed() > 0) {
     std::cerr << "ferro study: " << result.failed() << " of " << result.runs.size()
               << " runs failed or did not run (see report.md)\n";
@@ -174,6 +218,7 @@ int runStudyCommand(StudyArgs& args, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  ferro::hardware::quietVideoLibraries();
   CLI::App app{"ferro: control of a ferrofluid droplet robot with five planar electromagnets"};
   app.require_subcommand(1);
 
@@ -182,7 +227,7 @@ int main(int argc, char** argv) {
   sim->add_option("scenario", sim_args.scenario, "Scenario file (YAML)")->required();
   sim->add_option("--controller", sim_args.controller, "Controller")
       ->check(CLI::IsMember(ferro::app::controllerNames()));
-  sim->add_option("--seed", sim_args.seed, "Seed of the plant and camera noise (overrides plant.seed)");
+  addSeedOption(sim, "--seed", sim_args.seed, "Seed of the plant and camera noise (overrides plant.seed)");
   sim->add_option("--out", sim_args.out, "Output directory (default runs/<scenario>-<controller>)");
   sim->add_option("--settings", sim_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
   sim->add_flag("--no-camera", sim_args.no_camera,
@@ -204,30 +249,31 @@ int main(int argc, char** argv) {
   calibrate->add_option("--validate", cal.validate, "Held-out measurements (may add the four gradient columns)");
   calibrate->add_option("--report", cal.report, "Write the residuals as JSON (REPORT.json)");
   addScaledOption(calibrate, "--knot-spacing-mm", cal.fit.knot_spacing_m, 1e-3, "Distance between spline knots")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   calibrate->add_option("--smoothness", cal.fit.smoothness, "Weight of the third-derivative penalty")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   calibrate->add_option("--curl-weight", cal.fit.curl_weight, "Weight of the curl-free penalty")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(kNonNegative)->capture_default_str();
   addScaledOption(calibrate, "--repeat-tolerance-mt", cal.csv.repeat_tolerance_t, 1e-3,
-                  "How far repeated readings of one point may differ")->check(CLI::NonNegativeNumber);
+                  "How far repeated readings of one point may differ")->check(kNonNegative);
 
   ferro::app::MeasureFieldOptions mf;
   CLI::App* measure = app.add_subcommand("measure-field", "Simulated probe measurements of the plant's true field; writes a measurement CSV");
   measure->add_option("--out", mf.out, "Output measurement CSV")->required();
   CLI::Option* from_scenario = measure->add_option("--scenario", mf.scenario, "Measure this scenario's plant (rig, plant seed)");
   measure->add_option("--rig", mf.rig, "Rig file or built-in rig name (default plant)")->excludes(from_scenario)->capture_default_str();
-  addScaledOption(measure, "--grid-mm", mf.grid_m, 1e-3, "Side of the square grid, centred")->check(CLI::PositiveNumber);
-  addScaledOption(measure, "--step-mm", mf.step_m, 1e-3, "Grid step")->check(CLI::PositiveNumber);
-  addScaledOption(measure, "--reach-mm", mf.reach_m, 1e-3, "Only points this close to the centre")->check(CLI::PositiveNumber);
+  addScaledOption(measure, "--grid-mm", mf.grid_m, 1e-3, "Side of the square grid, centred")->check(kPositive);
+  addScaledOption(measure, "--step-mm", mf.step_m, 1e-3, "Grid step")->check(kPositive);
+  addScaledOption(measure, "--reach-mm", mf.reach_m, 1e-3, "Only points this close to the centre")->check(kPositive);
   measure->add_option("--random-points", mf.random_points, "This many random points within reach instead of the grid")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   measure->add_option("--current-a", mf.current_a, "Current of every reading (default: the rig's limit)");
   addScaledOption(measure, "--noise-mt", mf.noise_t, 1e-3, "Probe noise per component (standard deviation)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   addScaledOption(measure, "--position-error-mm", mf.position_error_m, 1e-3, "Probe position error per axis (standard deviation)")
-      ->check(CLI::NonNegativeNumber);
-  measure->add_option("--seed", mf.seed, "Seed of the probe's noise, position error and random points")->capture_default_str();
+      ->check(kNonNegative);
+  addSeedOption(measure, "--seed", mf.seed, "Seed of the probe's noise, position error and random points")
+      ->default_str(std::to_string(mf.seed));
   measure->add_flag("--with-gradients", mf.with_gradients, "Add the true gradient columns (for validation files)");
 
   RigArgs rig_args;
@@ -247,13 +293,13 @@ int main(int argc, char** argv) {
   rig->add_option("--settings", rig_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
   rig->add_option("--baud", rig_args.options.driver.baud, "Serial baud rate")->capture_default_str();
   rig->add_option("--reply-timeout-ms", rig_args.reply_timeout_ms, "Longest wait for the DSP's reply to a command")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   rig->add_option("--watchdog-ms", rig_args.watchdog_ms,
                   "Stop when this long passes between two commands (the DSP's watchdog)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   rig->add_option("--max-frame-age-ms", rig_args.max_frame_age_ms,
                   "A frame older than this when tracked counts as one without the droplet")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
 
   ferro::app::DspEmulatorOptions dsp;
   double dsp_watchdog_ms = dsp.settings.watchdog_s * 1e3;
@@ -265,27 +311,28 @@ int main(int argc, char** argv) {
       "dsp-emulator", "Coil-driver DSP emulator on a pseudo-terminal; prints its path first, serves until stopped");
   emulator->add_option("--rig", dsp_rig, "Rig file or built-in rig name (the current limit)")->capture_default_str();
   emulator->add_option("--watchdog-ms", dsp_watchdog_ms, "Zero the coils when no valid command comes for this long")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   emulator->add_option("--faults-after", dsp.settings.faults.after_commands,
                        "Answer this many commands faithfully before injecting drops, corruption and delays")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(kNonNegative)->capture_default_str();
   emulator->add_option("--drop", dsp.settings.faults.drop_probability, "Probability of not sending a reply")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(finiteRange(0.0, 1.0))->capture_default_str();
   emulator->add_option("--corrupt", dsp.settings.faults.corrupt_probability,
-                       "Probability of changing one byte of a reply")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+                       "Probability of changing one byte of a reply")->check(finiteRange(0.0, 1.0))->capture_default_str();
   emulator->add_option("--delay-ms", dsp_delay_ms, "Hold replies back by this long")
-      ->check(CLI::Range(0.0, 10000.0))->capture_default_str();
+      ->check(finiteRange(0.0, 10000.0))->capture_default_str();
   emulator->add_option("--delay-fraction", dsp_delay_fraction, "Fraction of the replies held back by --delay-ms")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(finiteRange(0.0, 1.0))->capture_default_str();
   emulator->add_option("--stop-after", dsp.settings.faults.stop_after_commands,
                        "Hang after answering this many commands: no more answers, the watchdog zeroes the coils")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   emulator->add_option("--overcurrent-after", dsp.settings.faults.overcurrent_after_commands,
-                       "Trip an over-current after this many commands")->check(CLI::NonNegativeNumber);
+                       "Trip an over-current after this many commands")->check(kNonNegative);
   emulator->add_option("--dead-coil", dsp_dead_coil,
                        "This coil (1-5) has an open winding: it carries and measures no current, with no fault bit")
       ->check(CLI::Range(1, ferro::kNumCoils));
-  emulator->add_option("--seed", dsp.settings.faults.seed, "Seed of the injected faults")->capture_default_str();
+  addSeedOption(emulator, "--seed", dsp.settings.faults.seed, "Seed of the injected faults")
+      ->default_str(std::to_string(dsp.settings.faults.seed));
   emulator->add_option("--log", dsp.command_log, "Write every command applied to this CSV file");
 
   BenchArgs bench_args;
@@ -300,7 +347,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(ferro::app::controllerNames()))->delimiter(',')->capture_default_str();
   bench->add_option("--max-duration-s", bench_args.options.max_duration_s,
                     "Cut every run to at most this long (0: the scenarios' durations); the JSON records it")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(kNonNegative)->capture_default_str();
   bench->add_option("--out", bench_args.options.out_dir, "Directory of the runs' logs")->capture_default_str();
   bench->add_option("--settings", bench_args.settings, "Controller settings file (YAML; see config/controllers.yaml)");
   bench->add_flag("--no-camera", bench_args.no_camera, "Skip the images (time the controllers without the tracker)");

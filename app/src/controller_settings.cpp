@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "ferro/app/ipopt_options.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro::app {
@@ -70,9 +71,7 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.linear_solver = s.choice("linear_solver", {"ldl", "mumps"}, n.linear_solver);
   if (s.has("ipopt")) {
     YamlSection ipopt = s.section("ipopt");
-    n.ipopt_options.clear();
-    for (const std::string& name : ipopt.keys()) n.ipopt_options.emplace_back(name, ipopt.text(name));
-    ipopt.finish();
+    n.ipopt_options = readIpoptOptions(ipopt);
   }
   n.mumps_mem_percent = s.integer("mumps_mem_percent", 1, 10000, n.mumps_mem_percent);
   s.finish();
@@ -145,6 +144,7 @@ void parseTransport(YamlSection s, mpc::TransportSettings& t) {
 
 ControllerSettings parse(YamlSection root) {
   ControllerSettings settings;
+  settings.file = root.file();
   if (root.has("pid")) parsePid(root.section("pid"), settings.pid);
   if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
   if (root.has("transport")) parseTransport(root.section("transport"), settings.transport);

@@ -1,7 +1,9 @@
 #include "ferro/app/controllers.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
+#include "ferro/model/config_error.hpp"
 #include "ferro/model/controller_field_map.hpp"
 #include "ferro/mpc/nmpc.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
@@ -9,6 +11,25 @@
 #include "ferro/mpc/transport_nmpc.hpp"
 
 namespace ferro::app {
+namespace {
+
+/// Step lengths are read in whole milliseconds or so; this only absorbs the rounding of ms to s.
+constexpr double kStepToleranceS = 1e-9;
+
+/// The horizon's first interval is the command that gets applied: it must be the rig's cycle.
+/// Checked here, where the settings meet the scenario's rig, so that the message names both.
+void checkHorizonFitsRig(const ControllerSettings& settings, const Scenario& scenario) {
+  const double first_s = settings.nmpc.steps_s.front();
+  if (std::abs(first_s - scenario.rig.cycle_s) <= kStepToleranceS) return;
+  const std::string source = settings.file.empty() ? "the built-in controller settings" : settings.file;
+  throw ConfigError(source, "nmpc.steps_ms",
+                    "the first step is " + std::to_string(first_s * 1e3) + " ms, but the rig of " + scenario.file +
+                        " (rig '" + scenario.rig.name + "', control.cycle_ms) runs a " +
+                        std::to_string(scenario.rig.cycle_s * 1e3) +
+                        " ms cycle; expected the first step to equal the cycle (it is the command applied)");
+}
+
+}  // namespace
 
 const std::vector<std::string>& controllerNames() {
   static const std::vector<std::string> names{"nmpc", "pid"};
@@ -17,6 +38,7 @@ const std::vector<std::string>& controllerNames() {
 
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,
                                 const ControllerSettings& settings) {
+  if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
   ControllerBundle bundle;
   bundle.rig_map = makeControllerFieldMap(scenario.rig);
   bundle.map = std::make_unique<MaskedFieldMap>(*bundle.rig_map);

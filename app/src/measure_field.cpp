@@ -1,9 +1,11 @@
 #include "ferro/app/measure_field.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 
+#include "ferro/app/input_bounds.hpp"
 #include "ferro/app/measurement_csv.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/plant.hpp"
@@ -17,6 +19,12 @@ constexpr double kRoundingSlack = 1e-9;
 
 std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
   const double steps = o.grid_m / o.step_m;
+  // Checked as a double first: a tiny step would overflow the count itself.
+  if ((steps + 1.0) * (steps + 1.0) > static_cast<double>(bounds::kMaxProbePositions)) {
+    throw std::invalid_argument("a " + std::to_string(o.grid_m * 1e3) + " mm grid (--grid-mm) at steps of " +
+                                std::to_string(o.step_m * 1e3) + " mm (--step-mm) has more than " +
+                                std::to_string(bounds::kMaxProbePositions) + " points, the most measured");
+  }
   const long n = std::lround(steps);
   if (n < 1 || std::abs(steps - static_cast<double>(n)) > kRoundingSlack * steps) {
     throw std::invalid_argument("the grid side (--grid-mm) must be a whole number of steps (--step-mm)");
@@ -34,8 +42,14 @@ std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
 }
 
 std::vector<Vec2> randomPositions(const MeasureFieldOptions& o, std::mt19937_64& rng) {
-  if (*o.random_points < 1) throw std::invalid_argument("the number of random points (--random-points) must be at least 1");
-  std::uniform_real_distribution<double> coordinate(-o.grid_m / 2.0, o.grid_m / 2.0);
+  if (*o.random_points < 1 || *o.random_points > bounds::kMaxProbePositions) {
+    throw std::invalid_argument("the number of random points (--random-points) must be 1 to " +
+                                std::to_string(bounds::kMaxProbePositions));
+  }
+  // Drawn from the square around the smaller of the grid and the reach disc, so that at least
+  // π/4 of the draws land: a reach far inside the grid would otherwise hardly ever be hit.
+  const double half_side = std::min(o.grid_m / 2.0, o.reach_m);
+  std::uniform_real_distribution<double> coordinate(-half_side, half_side);
   std::vector<Vec2> positions;
   while (positions.size() < static_cast<size_t>(*o.random_points)) {
     const Vec2 p(coordinate(rng), coordinate(rng));

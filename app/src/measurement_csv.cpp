@@ -11,12 +11,17 @@
 #include <tuple>
 
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
+#include "ferro/model/input_file.hpp"
 
 namespace ferro::app {
 namespace {
 
 constexpr double kMm = 1e-3;
 constexpr double kMt = 1e-3;
+/// Generous bound on a probe's position [mm]: a metre from the centre is far outside any
+/// rig, and catches metres typed as millimetres (the fit's grid grows with the area).
+constexpr double kMaxCoordinateMm = 1000.0;
 
 enum Column { kX, kY, kCoil, kCurrent, kBx, kBy, kDbxDx, kDbxDy, kDbyDx, kDbyDy, kColumnCount };
 const std::array<const char*, kColumnCount> kNames{"x_mm",           "y_mm",           "coil",
@@ -72,8 +77,8 @@ class Reader {
       for (int c = 0; c < kColumnCount; ++c) {
         if (fields[i] == kNames[static_cast<size_t>(c)]) known = c;
       }
-      if (known < 0) fail(1, "unknown column '" + fields[i] + "' (expected " + expectedColumns() + ")");
-      if (where[static_cast<size_t>(known)] >= 0) fail(1, "column '" + fields[i] + "' appears twice");
+      if (known < 0) fail(1, "unknown column " + quoteExcerpt(fields[i]) + " (expected " + expectedColumns() + ")");
+      if (where[static_cast<size_t>(known)] >= 0) fail(1, "column " + quoteExcerpt(fields[i]) + " appears twice");
       where[static_cast<size_t>(known)] = static_cast<int>(i);
     }
     for (int c = 0; c < kRequiredColumns; ++c) {
@@ -94,8 +99,8 @@ class Reader {
     char* end = nullptr;
     const double value = std::strtod(begin, &end);
     if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-      fail(line, std::string("column '") + kNames[static_cast<size_t>(column)] + "': expected a finite number, got '" +
-                     text + "'");
+      fail(line, std::string("column '") + kNames[static_cast<size_t>(column)] + "': expected a finite number, got " +
+                     quoteExcerpt(text));
     }
     return value;
   }
@@ -103,7 +108,7 @@ class Reader {
   int coil(const std::string& text, int line) const {
     const double value = finite(text, line, kCoil);
     if (value != std::floor(value) || value < 1 || value > kNumCoils) {
-      fail(line, "column 'coil': expected a coil number 1.." + std::to_string(kNumCoils) + ", got '" + text + "'");
+      fail(line, "column 'coil': expected a coil number 1.." + std::to_string(kNumCoils) + ", got " + quoteExcerpt(text));
     }
     return static_cast<int>(value) - 1;
   }
@@ -121,8 +126,7 @@ class Reader {
 }  // namespace
 
 std::vector<FieldSample> readMeasurements(const std::string& file, const MeasurementCsvSettings& settings) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file, "", "cannot open the measurement file");
+  std::istringstream in(readInputFile(file, bounds::kMaxInputFileBytes));
   const Reader reader(file);
   std::string text;
   if (!std::getline(in, text) || trim(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
@@ -144,9 +148,16 @@ std::vector<FieldSample> readMeasurements(const std::string& file, const Measure
     if (f.size() != columns) {
       reader.fail(line, "expected " + std::to_string(columns) + " fields, got " + std::to_string(f.size()));
     }
+    if (samples.size() == bounds::kMaxMeasurementRows) {
+      reader.fail(line, "more than " + std::to_string(bounds::kMaxMeasurementRows) + " rows; no fit needs that many");
+    }
     auto value = [&](int c) { return reader.finite(f[static_cast<size_t>(where[static_cast<size_t>(c)])], line, c); };
     FieldSample s;
     s.position = Vec2(value(kX), value(kY)) * kMm;
+    if (s.position.cwiseAbs().maxCoeff() > kMaxCoordinateMm * kMm) {
+      reader.fail(line, "expected positions within " + number(kMaxCoordinateMm) + " mm of the centre, got (" +
+                            number(s.position.x() / kMm) + ", " + number(s.position.y() / kMm) + ") mm");
+    }
     s.coil = reader.coil(f[static_cast<size_t>(where[kCoil])], line);
     s.current_a = value(kCurrent);
     if (s.current_a == 0.0) reader.fail(line, "column 'current_a': expected a non-zero current (the fit is per ampere)");
@@ -163,8 +174,8 @@ std::vector<FieldSample> readMeasurements(const std::string& file, const Measure
       const double scale = std::max(std::abs(first.current_a), std::abs(s.current_a));
       const double spread = (first.field_t / first.current_a - s.field_t / s.current_a).norm() * scale;
       if (spread > settings.repeat_tolerance_t) {
-        reader.fail(line, "repeats the point (" + f[static_cast<size_t>(where[kX])] + ", " +
-                              f[static_cast<size_t>(where[kY])] + ") mm of coil " + std::to_string(s.coil + 1) +
+        reader.fail(line, "repeats the point (" + number(s.position.x() / kMm) + ", " +
+                              number(s.position.y() / kMm) + ") mm of coil " + std::to_string(s.coil + 1) +
                               " from line " + std::to_string(first.line) + " with a field " + number(spread / kMt) +
                               " mT apart (repeats may differ by at most " + number(settings.repeat_tolerance_t / kMt) +
                               " mT)");

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/camera_tracker.hpp"
@@ -52,6 +53,8 @@ int RigOutcome::exitCode() const {
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   const Rig& rig = scenario.rig;
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
+  // Where the run writes is checked before the camera is opened or the port touched.
+  prepareOutputDir(options.out_dir, "--out");
 
   // A recording stands in for the camera: it is played as the camera would deliver it.
   hardware::VideoCameraSettings camera_settings;

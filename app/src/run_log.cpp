@@ -22,7 +22,12 @@ RunLog::RunLog(const std::string& path) : path_(path) {
       "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
       "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop\n",
       file_);
-  std::fflush(file_);
+  if (std::fflush(file_) != 0) {
+    const int error = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error(path + ": cannot write the log: " + std::strerror(error));
+  }
 }
 
 RunLog::~RunLog() {
@@ -49,7 +54,7 @@ void RunLog::write(const CycleRecord& r) {
   if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
   std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s\n", r.grab_ms, r.track_ms, r.estimate_ms, r.send_ms,
                r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop);
-  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed");
+  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
 }
 
 }  // namespace ferro::app

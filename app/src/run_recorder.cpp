@@ -1,10 +1,13 @@
 #include "ferro/app/run_recorder.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "ferro/app/output_paths.hpp"
 #include "ferro/model/deformation.hpp"
 
 namespace ferro::app {
@@ -14,7 +17,7 @@ double axisAngle(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 
 /// The log's path, once its directory exists.
 std::string logPath(const std::string& out_dir) {
-  std::filesystem::create_directories(out_dir);
+  prepareOutputDir(out_dir, "--out");
   return (std::filesystem::path(out_dir) / "log.csv").string();
 }
 
@@ -32,6 +35,32 @@ RunInfo runInfo(const Scenario& scenario, const std::string& controller, long cy
 
 }  // namespace
 
+void RunRecorder::writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const {
+  // Written whole to a temporary file and renamed over summary.json: a summary that exists is
+  // complete, and a failed write never leaves a truncated one behind.
+  const std::filesystem::path path = std::filesystem::path(out_dir_) / "summary.json";
+  const std::filesystem::path partial = std::filesystem::path(out_dir_) / "summary.json.partial";
+  std::string problem;
+  {
+    std::ofstream out(partial);
+    // Text in a summary has been checked when read; replacing what is not UTF-8 still beats
+    // throwing away a whole run's result.
+    out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    out.flush();
+    if (!out) problem = partial.string() + ": cannot write the summary: " + std::strerror(errno);
+  }
+  std::error_code error;
+  if (problem.empty()) {
+    std::filesystem::rename(partial, path, error);
+    if (error) problem = path.string() + ": cannot write the summary: " + error.message();
+  }
+  if (problem.empty()) return;
+  std::filesystem::remove(partial, error);
+  // When the run itself stopped on a write error, that one came first and is the cause.
+  if (result.reason == hardware::StopReason::kError) problem = result.message + "; then " + problem;
+  throw std::runtime_error(problem);
+}
+
 RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller, long cycles,
                          const RecorderOptions& options)
     : scenario_(scenario),
@@ -43,12 +72,25 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
-  tracks_.emplace((std::filesystem::path(out_dir_) / "tracks.csv").string());
+  const std::string tracks_path = (std::filesystem::path(out_dir_) / "tracks.csv").string();
+  tracks_.emplace(tracks_path);
   const cv::Size size(rig.camera.width_px, rig.camera.height_px);
-  if (!options.video_path.empty()) video_.emplace(options.video_path, rig.camera.fps, size);
-  if (!options.overlay_path.empty()) {
-    overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
-    overlay_.emplace(rig, reference_, scenario.duration_s, static_cast<int>(cycles));
+  try {
+    if (!options.video_path.empty()) video_.emplace(options.video_path, rig.camera.fps, size);
+    if (!options.overlay_path.empty()) {
+      overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
+      overlay_.emplace(rig, reference_, scenario.duration_s, static_cast<int>(cycles));
+    }
+  } catch (...) {
+    // A run that cannot start leaves no header-only files that look like one that did.
+    std::error_code ignored;
+    if (video_) {
+      video_.reset();
+      std::filesystem::remove(options.video_path, ignored);
+    }
+    std::filesystem::remove(std::filesystem::path(out_dir_) / "log.csv", ignored);
+    std::filesystem::remove(tracks_path, ignored);
+    throw;
   }
 }
 
@@ -144,10 +186,7 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result) {
                      {"late_replies", link.late_replies},
                      {"corrupt_replies", link.corrupt_replies},
                      {"fault", hardware::toString(link.fault)}};
-  const std::filesystem::path path = std::filesystem::path(out_dir_) / "summary.json";
-  std::ofstream out(path);
-  out << summary.dump(2) << "\n";
-  if (!out) throw std::runtime_error(path.string() + ": cannot write the summary");
+  writeSummary(summary, result);
   return summary;
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "ferro/app/input_bounds.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/yaml_section.hpp"
 
@@ -18,13 +19,36 @@ constexpr double kCoordMm = 1000.0;
 /// Half a pixel of the paper camera, the blob tracker's typical centre noise.
 constexpr double kDefaultCameraNoiseMm = 0.05;
 
+/// The scenario's name names its run folders (runs/<name>-<controller>, a study's
+/// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
+/// no name can climb out of the output folder or hide in it.
+void requireSafeName(YamlSection& s, const std::string& key, const std::string& name) {
+  const auto plain = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+           c == '-';
+  };
+  const bool ok = !name.empty() && name.size() <= bounds::kMaxNameLength && name.front() != '.' &&
+                  name.front() != '-' && std::all_of(name.begin(), name.end(), plain);
+  if (!ok) {
+    s.fail(key, "expected a name of 1 to " + std::to_string(bounds::kMaxNameLength) +
+                    " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names the run's folders), got " +
+                    quoteExcerpt(name));
+  }
+}
+
+void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig) {
+  if (p.norm() >= rig.dish_diameter_m / 2.0) {
+    s.fail(key, "expected a point inside the dish (radius " + std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+  }
+}
+
 struct ParsedPath {
   std::shared_ptr<const mpc::Path> path;
   bool is_circle = false;
   Vec2 circle_center = Vec2::Zero();
 };
 
-ParsedPath parsePath(YamlSection s) {
+ParsedPath parsePath(YamlSection s, const Rig& rig) {
   const std::string kind = s.choice("kind", {"circle", "line", "polyline"});
   ParsedPath parsed;
   std::shared_ptr<const mpc::Path>& path = parsed.path;
@@ -33,6 +57,11 @@ ParsedPath parsePath(YamlSection s) {
     parsed.is_circle = true;
     parsed.circle_center = center;
     const double radius = s.number("diameter_mm", 1e-3, kCoordMm) * kMm / 2.0;
+    // The dish is a disc: the circle lies in it when its farthest point does.
+    if (center.norm() + radius >= rig.dish_diameter_m / 2.0) {
+      s.fail("diameter_mm", "expected the circle inside the dish (radius " +
+                                std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+    }
     const bool has_omega = s.has("omega_rad_s");
     const bool has_speed = s.has("speed_mm_s");
     if (has_omega == has_speed) s.fail("omega_rad_s", "give exactly one of omega_rad_s and speed_mm_s");
@@ -51,6 +80,9 @@ ParsedPath parsePath(YamlSection s) {
   } else if (kind == "line") {
     const Vec2 from = s.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
     const Vec2 to = s.vec2("to_mm", -kCoordMm, kCoordMm) * kMm;
+    // The dish is convex: a segment lies in it when its ends do.
+    requireInDish(s, "from_mm", from, rig);
+    requireInDish(s, "to_mm", to, rig);
     if ((to - from).norm() <= 0.0) s.fail("to_mm", "expected a point different from from_mm");
     path = mpc::makeLine(from, to, s.number("speed_mm_s", 1e-3, 1000.0) * kMm);
   } else {
@@ -59,7 +91,10 @@ ParsedPath parsePath(YamlSection s) {
     for (std::size_t i = 1; i < points.size(); ++i) {
       if (points[i] == points[i - 1]) s.fail("points_mm", "consecutive points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
-    for (Vec2& p : points) p *= kMm;
+    for (Vec2& p : points) {
+      p *= kMm;
+      requireInDish(s, "points_mm", p, rig);
+    }
     const double speed = s.number("speed_mm_s", 1e-3, 1000.0) * kMm;
     path = mpc::makePolyline(points, speed, s.boolean("closed", false));
   }
@@ -94,7 +129,16 @@ void parsePlant(YamlSection s, Scenario& sc) {
   sc.latency_cycles = s.integer("latency_cycles", 0, 50, 1);
   const std::vector<int> disabled = s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
   p.disabled_coils.clear();
-  for (int coil : disabled) p.disabled_coils.push_back(coil - 1);
+  for (int coil : disabled) {
+    if (std::count(disabled.begin(), disabled.end(), coil) > 1) {
+      s.fail("disabled_coils", "names coil " + std::to_string(coil) + " twice");
+    }
+    p.disabled_coils.push_back(coil - 1);
+  }
+  if (kNumCoils - static_cast<int>(disabled.size()) < kMinLiveCoils) {
+    s.fail("disabled_coils", "leaves " + std::to_string(kNumCoils - static_cast<int>(disabled.size())) +
+                                 " coils working; at least " + std::to_string(kMinLiveCoils) + " are needed to steer");
+  }
   p.saturating_magnetisation = s.boolean("saturating_magnetisation", p.saturating_magnetisation);
   p.finite_size_force = s.boolean("finite_size_force", p.finite_size_force);
   p.shape_time_constant_s = s.number("shape_time_constant_ms", 0.0, 1e4, p.shape_time_constant_s * 1e3) * 1e-3;
@@ -114,16 +158,11 @@ void parsePlant(YamlSection s, Scenario& sc) {
   s.finish();
 }
 
-void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig) {
-  if (p.norm() >= rig.dish_diameter_m / 2.0) {
-    s.fail(key, "expected a point inside the dish (radius " + std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
-  }
-}
-
 Scenario parse(YamlSection root, const std::string& label) {
   Scenario sc;
   sc.file = label;
   sc.name = root.text("name");
+  requireSafeName(root, "name", sc.name);
   const std::string rig_name = root.text("rig", "paper");
   try {
     sc.rig = loadRig(rig_name);
@@ -131,13 +170,18 @@ Scenario parse(YamlSection root, const std::string& label) {
     root.fail("rig", std::string("cannot load the rig: ") + e.what());
   }
   sc.duration_s = root.number("duration_s", 1e-3, 1e5);
+  const double cycles = std::round(sc.duration_s / sc.rig.cycle_s);
+  if (cycles < 1.0 || cycles > static_cast<double>(bounds::kMaxRunCycles)) {
+    root.fail("duration_s", "expected 1 to " + std::to_string(bounds::kMaxRunCycles) + " control cycles of " +
+                                std::to_string(sc.rig.cycle_s * 1e3) + " ms, got " + std::to_string(cycles));
+  }
   sc.settle_s = root.number("settle_s", 0.0, 1e5, 0.0);
   if (sc.settle_s >= sc.duration_s) root.fail("settle_s", "expected less than duration_s");
 
   YamlSection task = root.section("task");
   const std::string kind = task.choice("kind", {"track", "transport"});
   sc.task = kind == "track" ? TaskKind::kTrack : TaskKind::kTransport;
-  const ParsedPath path = parsePath(task.section("path"));
+  const ParsedPath path = parsePath(task.section("path"), sc.rig);
   sc.path = path.path;
   if (task.has("deformation")) {
     if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
@@ -161,6 +205,13 @@ Scenario parse(YamlSection root, const std::string& label) {
     YamlSection ball = root.section("ball");
     sc.rig.ball.diameter_m = ball.number("diameter_mm", 0.1, 20.0, sc.rig.ball.diameter_m / kMm) * kMm;
     ball.finish();
+  }
+  // Overlapping bodies would start with a contact force the plant cannot resolve gently.
+  const double touching_m = sc.rig.droplet.footprint_radius_m + sc.rig.ball.diameter_m / 2.0;
+  if (sc.has_ball && (sc.initial_ball - sc.initial_droplet).norm() < touching_m) {
+    YamlSection(YAML::Node(YAML::NodeType::Map), label, "initial")
+        .fail("ball_mm", "expected the ball to start clear of the droplet (centres at least " +
+                             std::to_string(touching_m / kMm) + " mm apart)");
   }
   // An absent plant section means every knob at its default.
   parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/rig_loop.hpp"
@@ -17,18 +19,27 @@ namespace {
 /// Without camera noise the estimator still needs a measurement variance: a micrometre.
 constexpr double kMinPositionNoiseM = 1e-6;
 
-void checkVideoOptions(const SimulationOptions& options) {
-  for (const std::string* path : {&options.video_path, &options.overlay_path}) {
+void checkOutputs(const SimulationOptions& options) {
+  const std::pair<const char*, const std::string*> videos[] = {{"--video", &options.video_path},
+                                                               {"--overlay", &options.overlay_path}};
+  for (const auto& [option, path] : videos) {
     if (path->empty()) continue;
     if (!options.camera) throw std::invalid_argument(*path + ": videos need the camera in the loop (drop --no-camera)");
     hardware::VideoRecorder::checkPath(*path);
+    requireWritableFile(*path, option);
   }
+  const std::filesystem::path dir(options.out_dir);
+  requireDistinctPaths({{"--video", options.video_path},
+                        {"--overlay", options.overlay_path},
+                        {"--out's log", (dir / "log.csv").string()},
+                        {"--out's tracks", (dir / "tracks.csv").string()},
+                        {"--out's summary", (dir / "summary.json").string()}});
 }
 
 }  // namespace
 
 nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options) {
-  checkVideoOptions(options);
+  checkOutputs(options);
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   const Rig& rig = scenario.rig;
   const long cycles = std::llround(scenario.duration_s / rig.cycle_s);

@@ -17,6 +17,8 @@
 #include <unistd.h>
 
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/input_bounds.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/app/study_jobs.hpp"
 #include "ferro/app/study_report.hpp"
 
@@ -70,7 +72,17 @@ void checkOptions(const StudyOptions& options) {
     }
   }
   if (options.seeds < 1) throw std::invalid_argument("study: --seeds must be at least 1");
-  if (options.jobs < 1) throw std::invalid_argument("study: --jobs must be at least 1");
+  const double runs = static_cast<double>(options.scenario_files.size()) *
+                      static_cast<double>(options.controllers.size()) * options.seeds;
+  if (runs > static_cast<double>(bounds::kMaxStudyRuns)) {
+    throw std::invalid_argument("study: " + std::to_string(options.scenario_files.size()) + " scenarios x " +
+                                std::to_string(options.controllers.size()) + " controllers x " +
+                                std::to_string(options.seeds) + " seeds (--seeds) is more than " +
+                                std::to_string(bounds::kMaxStudyRuns) + " runs, the most one study makes");
+  }
+  if (options.jobs < 1 || options.jobs > bounds::kMaxStudyJobs) {
+    throw std::invalid_argument("study: --jobs must be 1 to " + std::to_string(bounds::kMaxStudyJobs));
+  }
   if (options.ferro_binary.empty()) throw std::invalid_argument("study: no ferro program to run");
   if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
     throw std::invalid_argument(options.settings_file + ": no such settings file");
@@ -144,6 +156,7 @@ std::string describeProgress(const StudyResult& result, const StudyRun& run, std
 /// Runs the plot script: DIR/plots/*.png. Returns why it did not work, empty when it did.
 std::string plot(const StudyOptions& options) {
   if (options.plot_script.empty()) return "";
+  if (options.stop != nullptr && options.stop->requested()) return "no plots: the study was interrupted";
   Job job;
   job.argv = {options.python, options.plot_script, options.out_dir};
   job.output_file = (fs::path(options.out_dir) / "plots.log").string();
@@ -159,8 +172,11 @@ std::string plot(const StudyOptions& options) {
       }
     }
   }
-  const JobOutcome outcome = runJobs({job}, 1, nullptr).front();
+  const JobOutcome outcome = runJobs({job}, 1, nullptr, options.stop).front();
   if (outcome.exit_code == 0) return "";
+  if (options.stop != nullptr && options.stop->requested()) {
+    return std::string("the plots were interrupted by ") + options.stop->signalName() + "; see " + job.output_file;
+  }
   const std::string said = lastLine(job.output_file);
   return options.python + " " + options.plot_script + " failed (exit code " + std::to_string(outcome.exit_code) +
          "): " + (said.empty() ? "no output" : said) + "; see " + job.output_file;
@@ -244,13 +260,22 @@ StudyResult runStudy(const StudyOptions& options) {
     }
   }
 
+  for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
+    if (result.scenarios[i].plant.seed + static_cast<std::uint64_t>(options.seeds - 1) > bounds::kMaxSeed) {
+      throw std::invalid_argument(options.scenario_files[i] + ": plant.seed " +
+                                  std::to_string(result.scenarios[i].plant.seed) + " and the " +
+                                  std::to_string(options.seeds - 1) + " seeds after it (--seeds) pass " +
+                                  std::to_string(bounds::kMaxSeed) + ", the largest seed");
+    }
+  }
+
   const auto started = std::chrono::steady_clock::now();
   StudyEnvironment environment;
   environment.cores = std::thread::hardware_concurrency();
   environment.load_start = loadAverage1m();
   environment.date = utcNow();
 
-  fs::create_directories(options.out_dir);
+  prepareOutputDir(options.out_dir, "--out");
   std::vector<Job> jobs;
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
     for (const std::string& controller : options.controllers) {
@@ -260,8 +285,10 @@ StudyResult runStudy(const StudyOptions& options) {
         run.controller = controller;
         run.seed = result.scenarios[s].plant.seed + static_cast<std::uint64_t>(k);
         run.dir = (fs::path("runs") / result.scenarios[s].name / (controller + "-seed" + std::to_string(run.seed))).string();
-        const fs::path dir = fs::path(options.out_dir) / run.dir;
         // A run's directory holds only this run: an old summary must not pass for a new one.
+        // The name is checked when read; a link on the way could still lead outside --out.
+        fs::create_directories(pathInside(options.out_dir, fs::path(run.dir).parent_path()));
+        const fs::path dir = pathInside(options.out_dir, run.dir);
         fs::remove_all(dir);
         fs::create_directories(dir);
         jobs.push_back(simJob(options, options.scenario_files[s], run));
@@ -290,6 +317,7 @@ StudyResult runStudy(const StudyOptions& options) {
   environment.plots = plotFiles(options.out_dir);
   environment.load_end = loadAverage1m();
   environment.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (options.stop != nullptr && options.stop->requested()) environment.interrupted_by = options.stop->signalName();
 
   const fs::path report = fs::path(options.out_dir) / "report.md";
   std::ofstream out(report);

@@ -61,7 +61,10 @@ std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, int parallel,
   while (next < jobs.size() || !running.empty()) {
     if (!interrupted && stop != nullptr && stop->requested()) {
       interrupted = true;
-      for (const Running& r : running) ::kill(r.pid, SIGINT);
+      // The children hear what the parent heard (SIGTERM stays SIGTERM), so that each stops
+      // as cleanly as it would have alone.
+      const int sig = stop->signal() != 0 ? stop->signal() : SIGINT;
+      for (const Running& r : running) ::kill(r.pid, sig);
     }
     while (!interrupted && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
       const Clock::time_point now = Clock::now();

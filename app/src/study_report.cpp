@@ -251,6 +251,10 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
   std::ostringstream md;
   md << "# NMPC vs PID study\n\n";
   md << "`" << (options.command_line.empty() ? "ferro study" : options.command_line) << "`\n\n";
+  if (!environment.interrupted_by.empty()) {
+    md << "**Interrupted** by " << environment.interrupted_by
+       << ": the runs under way were stopped and the rest not started; the tables cover only what ran.\n\n";
+  }
   int completed = 0, stopped = 0;
   for (const StudyRun& run : result.runs) {
     completed += run.outcome == RunOutcome::kCompleted ? 1 : 0;

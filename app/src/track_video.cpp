@@ -3,6 +3,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "ferro/app/input_bounds.hpp"
 #include "ferro/app/tracks_csv.hpp"
 #include "ferro/estimation/tracker.hpp"
 #include "ferro/hardware/video_camera.hpp"
@@ -30,6 +31,15 @@ std::int64_t trackVideo(const TrackOptions& options) {
     ++frames;
   }
   if (frames == 0) throw std::invalid_argument(options.video + ": the video has no frames");
+  const std::int64_t announced = camera.announcedFrameCount();
+  const double lost = static_cast<double>(announced - frames);
+  if (announced > 0 && lost > bounds::kMaxLostFrameFraction * static_cast<double>(announced)) {
+    throw std::invalid_argument(options.video + ": decoded " + std::to_string(frames) + " of the " +
+                                std::to_string(announced) + " frames its container announces (at most " +
+                                std::to_string(static_cast<int>(bounds::kMaxLostFrameFraction * 100)) +
+                                " % may be lost): the file is cut short or damaged; " + options.out +
+                                " holds the frames decoded");
+  }
   return frames;
 }
 

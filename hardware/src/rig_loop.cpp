@@ -59,6 +59,8 @@ void require(bool ok, const std::string& what) {
 
 const RigLoopSettings& validated(const RigLoopSettings& s) {
   require(s.lost_droplet_limit_s > 0.0, "lost_droplet_limit_s must be positive");
+  require(s.max_lost_view_fraction > 0.0 && s.max_lost_view_fraction <= 1.0, "max_lost_view_fraction must lie in (0, 1]");
+  require(s.lost_view_window_s > 0.0, "lost_view_window_s must be positive");
   require(s.max_frame_age_s > 0.0, "max_frame_age_s must be positive");
   require(s.controller_fault_limit_s > 0.0, "controller_fault_limit_s must be positive");
   require(s.watchdog_s > 0.0, "watchdog_s must be positive");
@@ -104,7 +106,8 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
       controller_(controller),
       settings_(validated(settings)),
       health_(settings.coil_health),
-      in_flight_(static_cast<std::size_t>(settings.observation_delay_cycles) + 1) {
+      in_flight_(static_cast<std::size_t>(settings.observation_delay_cycles) + 1),
+      lost_window_(static_cast<std::size_t>(std::max(1.0, std::round(settings.lost_view_window_s / rig.cycle_s)))) {
   stop_command_.status = mpc::SolveStatus::kSafeStop;
 }
 
@@ -123,6 +126,13 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
     message_ = format("stopped by %s", stop->signalName());
     return StopReason::kSignal;
   }
+  int working = 0;
+  for (int c = 0; c < kNumCoils; ++c) working += health_.dead(c) ? 0 : 1;
+  if (working < kMinLiveCoils) {
+    message_ = format("only %d of the %d coils work (the others were found dead); at least %d are needed to steer",
+                      working, kNumCoils, kMinLiveCoils);
+    return StopReason::kControllerFault;
+  }
   if (!command.currents.allFinite()) {
     message_ = "the controller commanded currents that are not finite";
     return StopReason::kControllerFault;
@@ -133,7 +143,17 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
     return StopReason::kControllerFault;
   }
   const bool too_old = frame_age_s > settings_.max_frame_age_s;
-  if (!seen.lost && !too_old) {
+  const bool unseen = seen.lost || too_old;
+  lost_in_window_ += (unseen ? 1 : 0) - (lost_window_[lost_window_next_] ? 1 : 0);
+  lost_window_[lost_window_next_] = unseen;
+  lost_window_next_ = (lost_window_next_ + 1) % lost_window_.size();
+  const double window_s = static_cast<double>(lost_window_.size()) * parts_.clock.period();
+  if (lost_in_window_ > settings_.max_lost_view_fraction * static_cast<double>(lost_window_.size())) {
+    message_ = format("the droplet was unseen in %d of the last %zu cycles (%.1f s; at most %.0f %% may be)",
+                      lost_in_window_, lost_window_.size(), window_s, settings_.max_lost_view_fraction * 100.0);
+    return StopReason::kDropletLost;
+  }
+  if (!unseen) {
     lost_since_s_ = -1.0;
   } else {
     if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
@@ -202,6 +222,9 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
   have_sent_ = false;
   health_ = CoilHealth(settings_.coil_health);
   lost_since_s_ = -1.0;
+  std::fill(lost_window_.begin(), lost_window_.end(), false);
+  lost_window_next_ = 0;
+  lost_in_window_ = 0;
   no_command_since_s_ = -1.0;
   message_.clear();
 

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <cstdlib>
+
+#include <opencv2/core/utils/logger.hpp>
 #include <pthread.h>
 #include <signal.h>
 
@@ -15,6 +18,14 @@ namespace {
 double steadyNowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 }  // namespace
+
+void quietVideoLibraries() {
+  constexpr int kNoOverwrite = 0;
+  if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  // FFmpeg's AV_LOG_QUIET; OpenCV's FFmpeg backend reads this when it first loads.
+  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", kNoOverwrite);
+  ::setenv("GST_DEBUG", "0", kNoOverwrite);
+}
 
 VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings)
     : settings_(settings), fps_(fps), drops_(fps, settings.drops) {
@@ -29,7 +40,9 @@ VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCamer
     throw std::invalid_argument(source + ": cannot open this video source");
   }
   // Asked here, once: the reader thread owns the capture from now on.
-  live_ = !(capture_.get(cv::CAP_PROP_FRAME_COUNT) > 0.0);
+  const double frame_count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+  live_ = !(frame_count > 0.0);
+  if (!live_ && std::isfinite(frame_count)) announced_frames_ = static_cast<std::int64_t>(frame_count);
   if (live_) capture_.set(cv::CAP_PROP_BUFFERSIZE, settings.live_buffer_frames);
   const double width = capture_.get(cv::CAP_PROP_FRAME_WIDTH);
   const double height = capture_.get(cv::CAP_PROP_FRAME_HEIGHT);

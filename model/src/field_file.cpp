@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro {
@@ -45,6 +46,10 @@ CalibratedFieldMap loadFieldFile(const std::string& file) {
   if (intervals.size() != 2) root.fail("intervals", "expected [along x, along y], got " + std::to_string(intervals.size()) + " numbers");
   grid.intervals_x = intervals[0];
   grid.intervals_y = intervals[1];
+  if (static_cast<long>(grid.intervals_x) * grid.intervals_y > bounds::kMaxFitCells) {
+    root.fail("intervals", "expected at most " + std::to_string(bounds::kMaxFitCells) + " knot cells in all, got " +
+                               std::to_string(grid.intervals_x) + " x " + std::to_string(grid.intervals_y));
+  }
 
   std::vector<Vec2> vertices = root.points("region_mm", -kMaxCoordMm, kMaxCoordMm);
   for (Vec2& v : vertices) v *= kMm;

@@ -4,11 +4,14 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
+
+#include "ferro/model/input_bounds.hpp"
 
 namespace ferro {
 namespace {
@@ -101,10 +104,20 @@ SplineGrid coveringGrid(const std::vector<FieldSample>& samples, double spacing)
     lo = lo.cwiseMin(s.position);
     hi = hi.cwiseMax(s.position);
   }
+  // Counted in doubles first: a tiny spacing over a wide area overflows an int.
+  const double along_x = std::max(1.0, std::ceil((hi.x() - lo.x()) / spacing));
+  const double along_y = std::max(1.0, std::ceil((hi.y() - lo.y()) / spacing));
+  if (along_x * along_y > static_cast<double>(bounds::kMaxFitCells)) {
+    std::ostringstream problem;
+    problem << "a knot spacing of " << spacing * 1e3 << " mm over the samples' " << (hi.x() - lo.x()) * 1e3 << " x "
+            << (hi.y() - lo.y()) * 1e3 << " mm gives " << along_x * along_y << " knot cells; at most "
+            << bounds::kMaxFitCells << " are fitted (a wider spacing, or samples over a smaller area)";
+    throw std::invalid_argument(problem.str());
+  }
   SplineGrid grid;
   grid.spacing_m = spacing;
-  grid.intervals_x = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / spacing)));
-  grid.intervals_y = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / spacing)));
+  grid.intervals_x = static_cast<int>(along_x);
+  grid.intervals_y = static_cast<int>(along_y);
   grid.origin = (lo + hi) / 2.0 - spacing * Vec2(grid.intervals_x, grid.intervals_y) / 2.0;
   return grid;
 }

@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro {
@@ -12,6 +12,9 @@ namespace {
 
 constexpr double kMu0 = 4e-7 * M_PI;
 constexpr double kDegToRad = M_PI / 180.0;
+/// Two coils closer than this act as one: the currents that share their pull are then
+/// arbitrary, and the actuation matrix loses rank.
+constexpr double kMinCoilSeparationDeg = 1.0;
 
 const char* const kPaperRigText =
 #include "ferro/model/builtin_rigs.inc"
@@ -25,7 +28,9 @@ FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_
     settings.kind = FieldMapSettings::Kind::kCalibrated;
     const std::filesystem::path file = s.text("file");
     settings.file = (file.is_absolute() ? file : base_dir / file).string();
-    if (!std::ifstream(settings.file).good()) s.fail("file", "cannot open the field map file " + settings.file);
+    if (!std::filesystem::is_regular_file(settings.file)) {
+      s.fail("file", "expected a field map file, and " + quoteExcerpt(settings.file) + " is none");
+    }
   } else if (s.has("file")) {
     s.fail("file", "only a calibrated field map takes a file");
   }
@@ -44,6 +49,16 @@ Rig parseRig(YamlSection root, const std::filesystem::path& base_dir) {
                                  std::to_string(angles.size()));
   }
   for (int i = 0; i < kNumCoils; ++i) rig.coils.angle_rad[static_cast<size_t>(i)] = angles[static_cast<size_t>(i)] * kDegToRad;
+  for (int i = 0; i < kNumCoils; ++i) {
+    for (int j = 0; j < i; ++j) {
+      const double apart = std::remainder(angles[static_cast<size_t>(i)] - angles[static_cast<size_t>(j)], 360.0);
+      if (std::abs(apart) < kMinCoilSeparationDeg) {
+        coils.fail("angles_deg", "coils " + std::to_string(j + 1) + " and " + std::to_string(i + 1) +
+                                     " sit at the same angle; expected them at least " +
+                                     std::to_string(kMinCoilSeparationDeg) + " degrees apart");
+      }
+    }
+  }
   rig.coils.resistance_ohm = coils.number("resistance_ohm", 1e-3, 1e3);
   rig.coils.supply_v = coils.number("supply_v", 1e-3, 1e3);
   rig.coils.max_current_a = coils.number("max_current_a", 1e-3, 100.0);
@@ -80,6 +95,10 @@ Rig parseRig(YamlSection root, const std::filesystem::path& base_dir) {
   YamlSection camera = root.section("camera");
   rig.camera.width_px = camera.integer("width_px", 16, 16384);
   rig.camera.height_px = camera.integer("height_px", 16, 16384);
+  if (static_cast<long>(rig.camera.width_px) * rig.camera.height_px > bounds::kMaxCameraPixels) {
+    camera.fail("height_px", "expected at most " + std::to_string(bounds::kMaxCameraPixels) + " pixels per frame, got " +
+                                 std::to_string(rig.camera.width_px) + " x " + std::to_string(rig.camera.height_px));
+  }
   rig.camera.fps = camera.number("fps", 0.1, 10000.0);
   rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);
   rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
@@ -116,7 +135,7 @@ std::string builtinRigText(const std::string& name) {
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
   if (!builtin.empty()) return parseRig(YamlSection::fromText(builtin, "built-in rig '" + file_or_builtin + "'"), {});
-  if (!std::ifstream(file_or_builtin).good()) {
+  if (!std::filesystem::exists(file_or_builtin)) {
     throw ConfigError(file_or_builtin, "", "no such rig file and no built-in rig of that name (built in: paper)");
   }
   return parseRig(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());

@@ -1,9 +1,14 @@
 #include "ferro/model/yaml_section.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
+#include "ferro/model/input_file.hpp"
+#include "ferro/model/nearest_name.hpp"
+#include "yaml_shape.hpp"
 
 namespace ferro {
 namespace {
@@ -15,7 +20,7 @@ std::string rangeText(double min, double max) {
 }
 
 std::string describe(const YAML::Node& node) {
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsScalar()) return quoteExcerpt(node.Scalar());
   if (node.IsSequence()) return "a list";
   if (node.IsMap()) return "a mapping";
   return "nothing";
@@ -28,21 +33,35 @@ YamlSection::YamlSection(YAML::Node node, std::string file, std::string path)
   if (!node_.IsMap()) {
     throw ConfigError(file_, path_, "expected a mapping of keys, got " + describe(node_));
   }
+  // yaml-cpp keeps every pair of a mapping and looks up the first: a second value for a key
+  // would be silently ignored, so it is refused here, as is a key that is not plain text.
+  std::map<std::string, int> lines;
+  for (const auto& entry : node_) {
+    const int line = entry.first.Mark().line + 1;
+    if (!entry.first.IsScalar()) {
+      throw ConfigError(file_, path_, "line " + std::to_string(line) + ": a key must be plain text, got " +
+                                          describe(entry.first));
+    }
+    const std::string& key = entry.first.Scalar();
+    requireCleanText(key, file_, keyPath(key));
+    const auto [first, fresh] = lines.emplace(key, line);
+    if (!fresh) {
+      fail(key, "given twice (lines " + std::to_string(first->second) + " and " + std::to_string(line) +
+                    "); give each key once");
+    }
+  }
 }
 
 YamlSection YamlSection::fromFile(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file, "", "cannot open the file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
-  }
-  return YamlSection(root, file, "");
+  return fromText(readInputFile(file, bounds::kMaxInputFileBytes), file);
 }
 
 YamlSection YamlSection::fromText(const std::string& text, const std::string& label) {
+  if (text.size() > bounds::kMaxInputFileBytes) {
+    throw ConfigError(label, "", "is over " + std::to_string(bounds::kMaxInputFileBytes) + " bytes, the most accepted");
+  }
+  requireCleanText(text, label, "");
+  checkYamlShape(text, label);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -64,14 +83,24 @@ bool YamlSection::has(const std::string& key) const { return static_cast<bool>(n
 
 std::vector<std::string> YamlSection::keys() const {
   std::vector<std::string> names;
-  for (const auto& entry : node_) names.push_back(entry.first.as<std::string>());
+  for (const auto& entry : node_) names.push_back(entry.first.Scalar());
   return names;
 }
 
 YAML::Node YamlSection::require(const std::string& key) {
   read_.insert(key);
   YAML::Node child = node_[key];
-  if (!child || child.IsNull()) fail(key, "missing; it is required");
+  if (!child || child.IsNull()) {
+    // A misspelt required key shows up as this one missing: name the typo, not the absence.
+    std::vector<std::string> unread;
+    for (const std::string& k : keys()) {
+      if (read_.count(k) == 0) unread.push_back(k);
+    }
+    const std::string typo = nearestName(key, unread);
+    if (!typo.empty()) fail(typo, "unknown key; did you mean '" + key + "'?");
+    if (child && child.IsNull()) fail(key, "has no value; it is required");
+    fail(key, "missing; it is required");
+  }
   return child;
 }
 
@@ -129,6 +158,8 @@ bool YamlSection::boolean(const std::string& key, bool fallback) {
 std::string YamlSection::text(const std::string& key) {
   const YAML::Node node = require(key);
   if (!node.IsScalar()) fail(key, "expected a string, got " + describe(node));
+  // Escapes in quoted YAML strings can still produce control characters or bad UTF-8.
+  requireCleanText(node.Scalar(), file_, keyPath(key));
   return node.Scalar();
 }
 
@@ -143,7 +174,7 @@ std::string YamlSection::choice(const std::string& key, const std::vector<std::s
   }
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : " | ") + c;
-  fail(key, "expected one of " + list + ", got '" + value + "'");
+  fail(key, "expected one of " + list + ", got " + quoteExcerpt(value));
 }
 
 std::string YamlSection::choice(const std::string& key, const std::vector<std::string>& choices,
@@ -195,9 +226,11 @@ YamlSection YamlSection::section(const std::string& key) {
 }
 
 void YamlSection::finish() const {
-  for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
-    if (read_.count(key) == 0) fail(key, "unknown key");
+  const std::vector<std::string> known(read_.begin(), read_.end());
+  for (const std::string& key : keys()) {
+    if (read_.count(key) != 0) continue;
+    const std::string meant = nearestName(key, known);
+    fail(key, meant.empty() ? "unknown key" : "unknown key; did you mean '" + meant + "'?");
   }
 }
 

@@ -199,7 +199,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCsv{"fields", 5, "-45.000000,0.000000,4,2.5,1.0", -1, "line 5: expected 6 fields, got 5"},
         BadCsv{"unknown_coil", 6, "-45.000000,0.000000,6,2.5,1.0,1.0", -1, "line 6: column 'coil': expected a coil number 1..5, got '6'"},
         BadCsv{"zero_current", 7, "-40.000000,-20.000000,1,0,1.0,1.0", -1, "line 7: column 'current_a': expected a non-zero current"},
-        BadCsv{"conflict", 7, "-45.000000,0.000000,1,2.5,-7.0,0.0", -1, "line 7: repeats the point (-45.000000, 0.000000) mm of coil 1 from line 2"},
+        BadCsv{"conflict", 7, "-45.000000,0.000000,1,2.5,-7.0,0.0", -1, "line 7: repeats the point (-45, 0) mm of coil 1 from line 2"},
         BadCsv{"too_few", 0, "", 50, "coil 1 has 10 rows; the fit needs at least 16"},
         BadCsv{"no_rows", 0, "", 0, "line 2: expected at least one measurement row"}),
     [](const ::testing::TestParamInfo<BadCsv>& info) { return info.param.name; });

@@ -89,7 +89,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"kind: circle", "kind: spiral", "task.path.kind", "circle | line | polyline"},
         BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0.2, speed_mm_s: 2}", "task.path.omega_rad_s", "exactly one"},
         BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0}", "task.path.omega_rad_s", "non-zero"},
-        BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diameter_mm", "missing"},
+        BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diametre_mm", "unknown key; did you mean 'diameter_mm'?"},
         BadScenario{"mode: tangential", "mode: sideways", "task.deformation.mode", "none | radial"},
         BadScenario{"sigma: 1.8", "sigma: 9", "task.deformation.sigma", "expected a number in"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [50, 0]", "initial.droplet_mm", "inside the dish"},

@@ -50,7 +50,7 @@ class FakeSource final : public ObservationSource {
   }
   const estimation::Observation& track() override {
     observation_.t_s = grabs_ > old_after ? t_ - lag_per_frame_s * static_cast<double>(grabs_ - old_after) : t_;
-    observation_.lost = grabs_ > lose_after;
+    observation_.lost = grabs_ > lose_after || (lose_every_other && grabs_ % 2 == 0);
     observation_.confidence = 1.0;
     observation_.droplet_position = Vec2(1e-3, 0.0);
     return observation_;
@@ -60,6 +60,8 @@ class FakeSource final : public ObservationSource {
 
   /// Frames from this one on (1-based) show no droplet.
   long lose_after = std::numeric_limits<long>::max();
+  /// Every even frame shows no droplet.
+  bool lose_every_other = false;
   /// After this frame (1-based) each frame is lag_per_frame_s older than the one before when
   /// grabbed: a camera falling behind.
   long old_after = std::numeric_limits<long>::max();
@@ -85,6 +87,9 @@ class FakeDriver final : public CoilDriver {
       return false;
     }
     status_.sent = currents;
+    // A healthy driver measures what it drives; dead coils measure nothing.
+    status_.measured = currents;
+    for (int c : dead_coils) status_.measured[c] = 0.0;
     return true;
   }
   void safeStop() noexcept override {
@@ -98,6 +103,7 @@ class FakeDriver final : public CoilDriver {
   int sends = 0;
   int safe_stops = 0;
   int fail_at = -1;
+  std::vector<int> dead_coils;
 
  private:
   bool safe_ = false;
@@ -195,6 +201,32 @@ TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
   EXPECT_TRUE(r.faulted());
   expectStoppedAt(10, StopReason::kDropletLost);
   EXPECT_NE(r.message.find("not been seen"), std::string::npos) << r.message;
+}
+
+TEST_F(RigLoopTest, FewerThanTwoWorkingCoilsIsAControllerFault) {
+  // Four open windings: the driver measures nothing where it drives. With one coil left no
+  // controller can steer, and driving it on at full current only pulls the droplet to it.
+  driver_.dead_coils = {0, 1, 2, 3};
+  const RigLoopResult r = run(50, RigLoopSettings{});
+  EXPECT_EQ(r.reason, StopReason::kControllerFault);
+  EXPECT_NE(r.message.find("only 1 of the 5 coils work"), std::string::npos) << r.message;
+  EXPECT_TRUE(driver_.safe());
+}
+
+TEST_F(RigLoopTest, OneDeadCoilLeavesTheLoopRunning) {
+  driver_.dead_coils = {0};
+  const RigLoopResult r = run(30, RigLoopSettings{});
+  EXPECT_EQ(r.reason, StopReason::kCompleted) << r.message;
+}
+
+TEST_F(RigLoopTest, ADropletLostInHalfTheFramesOfASecondStopsTheLoop) {
+  // Every other frame lost: never two in a row, so the lost-for-a-time limit alone never trips.
+  source_.lose_every_other = true;
+  RigLoopSettings s;
+  s.max_lost_view_fraction = 0.4;
+  const RigLoopResult r = run(200, s);
+  EXPECT_EQ(r.reason, StopReason::kDropletLost);
+  EXPECT_NE(r.message.find("unseen in"), std::string::npos) << r.message;
 }
 
 TEST_F(RigLoopTest, FramesTooOldToShowTheDropletNowCountAsLost) {

@@ -112,7 +112,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadField{"spacing", "knot_spacing_mm: [0-9.]+", "knot_spacing_mm: 1", "region_mm", "spline rectangle"},
                       BadField{"count", "bx_mt_per_a: \\[\\n    [^,]+,", "bx_mt_per_a: [\n", "coil_1.bx_mt_per_a", "coefficients, got"},
                       BadField{"nan", "by_mt_per_a: \\[\\n    [^,]+", "by_mt_per_a: [\n    .nan", "coil_1.by_mt_per_a[0]", "expected a number"},
-                      BadField{"coil", "coil_5:", "coil_6:", "coil_5", "missing"},
+                      BadField{"coil", "coil_5:", "coil_6:", "coil_6", "unknown key; did you mean 'coil_5'?"},
                       BadField{"region", "region_mm:\\n  - \\[[^\\]]+\\]\\n  - \\[[^\\]]+\\]\\n", "region_mm:\n  - [0, 0]\n  - [1, 0]\n  - [0, 1]\n  - [1, 1]\n", "region_mm", "convex"},
                       BadField{"unknown", "origin_mm:", "origin_mm: [0, 0]\nshift_mm:", "shift_mm", "unknown key"}),
     [](const ::testing::TestParamInfo<BadField>& info) { return info.param.name; });

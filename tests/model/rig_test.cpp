@@ -87,7 +87,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRig{"max_current_a: 2.5", "max_current_a: lots", "coils.max_current_a", "expected a number"},
         BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216]", "coils.angles_deg", "expected 5 angles"},
         BadRig{"volume_ml: 0.02", "volume_ml: -0.02", "droplet.volume_ml", "expected a number in"},
-        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibility", "missing"},
+        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibilty", "unknown key; did you mean 'susceptibility'?"},
         BadRig{"fps: 50", "fps: 50\n  exposure_ms: 3", "camera.exposure_ms", "unknown key"},
         BadRig{"width_px: 512", "width_px: 512.5", "camera.width_px", "whole number"},
         BadRig{"centre_px: [256, 192]", "centre_px: [256]", "camera.centre_px", "pair"},

@@ -12,6 +12,8 @@
 namespace ferro::app {
 
 struct ControllerSettings {
+  /// The file they came from, for messages; empty for the built-in defaults.
+  std::string file;
   mpc::PidTuning pid;
   mpc::NmpcSettings nmpc;
   mpc::TransportSettings transport;

@@ -37,16 +37,21 @@ struct RecorderOptions {
 
 class RunRecorder final : public hardware::CycleObserver {
  public:
-  /// Creates the directory and the files; `scenario` must outlive the recorder. Throws std::runtime_error or std::invalid_argument
-  /// when they cannot be written.
+  /// Creates the directory and the files; `scenario` must outlive the recorder. Throws
+  /// std::invalid_argument for an output folder that cannot be written, std::runtime_error
+  /// when a file cannot be created (then none is left behind).
   RunRecorder(const Scenario& scenario, const std::string& controller, long cycles, const RecorderOptions& options);
 
   void onCycle(const hardware::CycleReport& report) override;
   /// Writes summary.json: the metrics, and how the loop ended (`stop`, `stop_message`,
-  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`). Returns it.
+  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`) atomically: it
+  /// exists complete or not at all. Returns it; throws std::runtime_error naming the first
+  /// write that failed (the log's, when that is what stopped the run).
   nlohmann::json finish(const hardware::RigLoopResult& result);
 
  private:
+  void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
+
   const Scenario& scenario_;
   mpc::Reference reference_;
   std::string out_dir_;

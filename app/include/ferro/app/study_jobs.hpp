@@ -28,7 +28,7 @@ struct JobOutcome {
 
 /// Runs every job, at most `parallel` at once, and calls `done(index, outcome)` as each one
 /// ends (in the caller's thread, one call at a time). When `stop` fires, the running jobs get
-/// SIGINT (a `ferro sim` then stops cleanly, coils zeroed, and writes its summary) and the
+/// the signal it caught (a `ferro sim` then stops cleanly, coils zeroed, and writes its summary) and the
 /// jobs not started yet are not run (never reported, `finished` false). Returns the outcomes in
 /// job order. Throws std::invalid_argument when `parallel` < 1.
 std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, int parallel,

@@ -44,6 +44,8 @@ struct StudyEnvironment {
   double wall_s = 0.0;
   /// Plot files, relative to the study's directory.
   std::vector<std::string> plots;
+  /// The signal that stopped the study ("SIGINT"); empty when it ran to its end.
+  std::string interrupted_by;
 };
 
 std::string studyReport(const StudyResult& result, const StudyOptions& options, const StudyEnvironment& environment);

@@ -44,6 +44,12 @@ struct RigLoopSettings {
   /// hidden a little longer (a glare, the ball passing over it) is found again, one that has
   /// left the view or the dish is not searched for with the coils on.
   double lost_droplet_limit_s = 0.5;
+  /// Over the last lost_view_window_s, the droplet may go unseen in at most this fraction of
+  /// the cycles. Short losses that come back again and again (a damaged recording, a flickering
+  /// light) never trip lost_droplet_limit_s, yet leave the controller steering on predictions:
+  /// half the frames lost for a whole second is a view that cannot be trusted.
+  double max_lost_view_fraction = 0.5;
+  double lost_view_window_s = 1.0;
   /// A frame older than this when it is tracked shows where the droplet was, not where it is
   /// [s]: it counts as a frame without the droplet (the estimator predicts instead of being
   /// corrected, and lost_droplet_limit_s applies). The estimator's own horizon: it predicts
@@ -205,6 +211,10 @@ class RigLoop {
   estimation::Observation too_old_;
   /// When the current streaks of lost frames and unusable commands began; negative: none.
   double lost_since_s_ = -1.0;
+  /// Whether the droplet was unseen in each of the last cycles (a ring), and how many were.
+  std::vector<bool> lost_window_;
+  std::size_t lost_window_next_ = 0;
+  int lost_in_window_ = 0;
   double no_command_since_s_ = -1.0;
   std::string message_;
 };

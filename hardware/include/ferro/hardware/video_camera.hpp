@@ -39,6 +39,11 @@ struct VideoCameraSettings {
   bool recording_in_real_time = false;
 };
 
+/// Keeps OpenCV's, FFmpeg's and GStreamer's own warnings off stderr, so that Ferro's message
+/// about a source is the one seen (the frames decoded are counted and reported instead). Call
+/// before the first capture; variables the user has set are left alone, for debugging.
+void quietVideoLibraries();
+
 class VideoCamera final : public Camera {
  public:
   /// `source` all digits opens that device; anything else is passed to cv::VideoCapture as it
@@ -57,6 +62,8 @@ class VideoCamera final : public Camera {
   bool live() const { return live_; }
   /// The frame size the source announces; empty when it does not say.
   cv::Size announcedSize() const { return announced_size_; }
+  /// The frames a recording's container announces; 0 for a live source or one that does not say.
+  std::int64_t announcedFrameCount() const { return announced_frames_; }
   /// Frames lost so far, by the source or replaced before they were taken.
   std::int64_t droppedFrames() const;
 
@@ -72,6 +79,7 @@ class VideoCamera final : public Camera {
   double fps_;
   bool live_ = false;
   cv::Size announced_size_;
+  std::int64_t announced_frames_ = 0;
   FrameDropDetector drops_;
 
   mutable std::mutex mutex_;

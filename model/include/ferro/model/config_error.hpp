@@ -4,12 +4,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "ferro/model/input_file.hpp"
+
 namespace ferro {
 
 class ConfigError : public std::runtime_error {
  public:
   ConfigError(std::string file, std::string key, std::string problem)
-      : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key '" + key + "': ") +
+      : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key " + quoteExcerpt(key) + ": ") +
                            problem),
         file_(std::move(file)),
         key_(std::move(key)) {}

@@ -6,6 +6,9 @@
 namespace ferro {
 
 inline constexpr int kNumCoils = 5;
+/// Fewest working coils that can still steer: two pull along two directions; with one, the
+/// droplet can only be drawn towards it.
+inline constexpr int kMinLiveCoils = 2;
 
 using Vec2 = Eigen::Vector2d;
 using Mat2 = Eigen::Matrix2d;

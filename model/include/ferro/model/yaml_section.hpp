@@ -17,7 +17,9 @@ class YamlSection {
   /// `file` names the source in messages; `path` is the dotted key of this mapping ("" = root).
   YamlSection(YAML::Node node, std::string file, std::string path);
 
-  /// Parses a whole file (or, when `text_label` is set, YAML text) into its root section.
+  /// Parses a whole file (or YAML text, `label` naming it in messages) into its root section,
+  /// within the bounds of ferro/model/input_bounds.hpp. A key given twice or one that is not
+  /// plain text is an error in every mapping.
   static YamlSection fromFile(const std::string& file);
   static YamlSection fromText(const std::string& text, const std::string& label);
 
@@ -44,7 +46,8 @@ class YamlSection {
   /// A nested mapping; `section(key)` requires it, check has() for optional ones.
   YamlSection section(const std::string& key);
 
-  /// Throws ConfigError naming the first key that was never read.
+  /// Throws ConfigError naming the first key that was never read, and the key read that it is
+  /// likely a slip for. (A required key that is missing is reported as the typo it likely is.)
   void finish() const;
 
   const std::string& file() const { return file_; }

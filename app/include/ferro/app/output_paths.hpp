@@ -1,0 +1,31 @@
+#pragma once
+// Where a command writes, checked before anything is opened, sent or written: an output folder
+// that is a file, cannot be made or cannot be written, two outputs that are one file, or a
+// derived path that a symbolic link would take outside its folder is bad input (exit 2).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace ferro::app {
+
+/// Creates `dir` and its parents when missing. Throws std::invalid_argument naming `dir`
+/// (and `option`, the argument it came from) when it is not a writable directory.
+void prepareOutputDir(const std::string& dir, const std::string& option);
+
+/// Throws std::invalid_argument when `file`'s folder does not exist or cannot be written, or
+/// `file` is a directory.
+void requireWritableFile(const std::string& file, const std::string& option);
+
+struct NamedPath {
+  std::string option;
+  std::string path;
+};
+/// Throws std::invalid_argument when two of the paths (empty ones skipped) are the same file.
+void requireDistinctPaths(const std::vector<NamedPath>& paths);
+
+/// `dir / relative`, or std::invalid_argument when it does not resolve inside `dir` (`..`, an
+/// absolute path, or a symbolic link on the way that points elsewhere). `dir` must exist.
+std::filesystem::path pathInside(const std::filesystem::path& dir, const std::filesystem::path& relative);
+
+}  // namespace ferro::app
