@@ -116,9 +116,10 @@ CLI::Option* addScaledOption(CLI::App* command, const std::string& name, double&
 }
 
 int runTrack(const ferro::app::TrackOptions& options) {
-  const std::int64_t frames = ferro::app::trackVideo(options);
-  std::printf("tracked %lld frames of %s; wrote %s\n", static_cast<long long>(frames), options.video.c_str(),
-              options.out.c_str());
+  const ferro::app::TrackOutcome outcome = ferro::app::trackVideo(options);
+  std::printf("tracked %lld frames of %s (its container announces %lld), the droplet lost in %lld; wrote %s\n",
+              static_cast<long long>(outcome.frames), options.video.c_str(), static_cast<long long>(outcome.announced),
+              static_cast<long long>(outcome.lost), options.out.c_str());
   return 0;
 }
 
@@ -203,7 +204,8 @@ int runStudyCommand(StudyArgs& args, int argc, char** argv) {
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const ferro::app::StudyResult result = ferro::app::runStudy(options);
-  const std::string plots = options.plot_script.empty() ? "" : ", plots in " + options.out_dir + "/plots/";
+  const std::string plots =
+      options.plot_script.empty() || !result.plot_problem.empty() ? "" : ", plots in " + options.out_dir + "/plots/";
   std::printf("wrote %s/report.md and %s/results.csv%s\n", options.out_dir.c_str(), options.out_dir.c_str(),
               plots.c_str());
   if (!result.plot_problem.empty()) std::cerr << "ferro study: " << result.plot_problem << "\n";

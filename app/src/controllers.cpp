@@ -23,9 +23,9 @@ void checkHorizonFitsRig(const ControllerSettings& settings, const Scenario& sce
   if (std::abs(first_s - scenario.rig.cycle_s) <= kStepToleranceS) return;
   const std::string source = settings.file.empty() ? "the built-in controller settings" : settings.file;
   throw ConfigError(source, "nmpc.steps_ms",
-                    "the first step is " + std::to_string(first_s * 1e3) + " ms, but the rig of " + scenario.file +
+                    "the first step is " + messageNumber(first_s * 1e3) + " ms, but the rig of " + scenario.file +
                         " (rig '" + scenario.rig.name + "', control.cycle_ms) runs a " +
-                        std::to_string(scenario.rig.cycle_s * 1e3) +
+                        messageNumber(scenario.rig.cycle_s * 1e3) +
                         " ms cycle; expected the first step to equal the cycle (it is the command applied)");
 }
 

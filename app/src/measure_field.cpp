@@ -8,6 +8,7 @@
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/measurement_csv.hpp"
 #include "ferro/app/scenario.hpp"
+#include "ferro/model/config_error.hpp"
 #include "ferro/model/plant.hpp"
 
 namespace ferro::app {
@@ -21,8 +22,8 @@ std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
   const double steps = o.grid_m / o.step_m;
   // Checked as a double first: a tiny step would overflow the count itself.
   if ((steps + 1.0) * (steps + 1.0) > static_cast<double>(bounds::kMaxProbePositions)) {
-    throw std::invalid_argument("a " + std::to_string(o.grid_m * 1e3) + " mm grid (--grid-mm) at steps of " +
-                                std::to_string(o.step_m * 1e3) + " mm (--step-mm) has more than " +
+    throw std::invalid_argument("a " + messageNumber(o.grid_m * 1e3) + " mm grid (--grid-mm) at steps of " +
+                                messageNumber(o.step_m * 1e3) + " mm (--step-mm) has more than " +
                                 std::to_string(bounds::kMaxProbePositions) + " points, the most measured");
   }
   const long n = std::lround(steps);

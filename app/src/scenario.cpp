@@ -38,7 +38,7 @@ void requireSafeName(YamlSection& s, const std::string& key, const std::string& 
 
 void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig) {
   if (p.norm() >= rig.dish_diameter_m / 2.0) {
-    s.fail(key, "expected a point inside the dish (radius " + std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+    s.fail(key, "expected a point inside the dish (radius " + messageNumber(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
   }
 }
 
@@ -60,7 +60,7 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     // The dish is a disc: the circle lies in it when its farthest point does.
     if (center.norm() + radius >= rig.dish_diameter_m / 2.0) {
       s.fail("diameter_mm", "expected the circle inside the dish (radius " +
-                                std::to_string(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+                                messageNumber(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
     }
     const bool has_omega = s.has("omega_rad_s");
     const bool has_speed = s.has("speed_mm_s");
@@ -173,7 +173,7 @@ Scenario parse(YamlSection root, const std::string& label) {
   const double cycles = std::round(sc.duration_s / sc.rig.cycle_s);
   if (cycles < 1.0 || cycles > static_cast<double>(bounds::kMaxRunCycles)) {
     root.fail("duration_s", "expected 1 to " + std::to_string(bounds::kMaxRunCycles) + " control cycles of " +
-                                std::to_string(sc.rig.cycle_s * 1e3) + " ms, got " + std::to_string(cycles));
+                                messageNumber(sc.rig.cycle_s * 1e3) + " ms, got " + messageNumber(cycles));
   }
   sc.settle_s = root.number("settle_s", 0.0, 1e5, 0.0);
   if (sc.settle_s >= sc.duration_s) root.fail("settle_s", "expected less than duration_s");
@@ -211,7 +211,7 @@ Scenario parse(YamlSection root, const std::string& label) {
   if (sc.has_ball && (sc.initial_ball - sc.initial_droplet).norm() < touching_m) {
     YamlSection(YAML::Node(YAML::NodeType::Map), label, "initial")
         .fail("ball_mm", "expected the ball to start clear of the droplet (centres at least " +
-                             std::to_string(touching_m / kMm) + " mm apart)");
+                             messageNumber(touching_m / kMm) + " mm apart)");
   }
   // An absent plant section means every knob at its default.
   parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);

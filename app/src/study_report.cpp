@@ -253,7 +253,8 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
   md << "`" << (options.command_line.empty() ? "ferro study" : options.command_line) << "`\n\n";
   if (!environment.interrupted_by.empty()) {
     md << "**Interrupted** by " << environment.interrupted_by
-       << ": the runs under way were stopped and the rest not started; the tables cover only what ran.\n\n";
+       << ": runs under way were stopped, runs not started were not run, and the plots may be missing; the tables "
+          "cover only what ran.\n\n";
   }
   int completed = 0, stopped = 0;
   for (const StudyRun& run : result.runs) {

@@ -11,13 +11,14 @@
 
 namespace ferro::app {
 
-std::int64_t trackVideo(const TrackOptions& options) {
+TrackOutcome trackVideo(const TrackOptions& options) {
   const Rig rig = loadRig(options.rig);
   hardware::VideoCamera camera(options.video, rig.camera.fps);
   estimation::Tracker tracker(rig);
   hardware::Frame frame;
   std::optional<TracksCsv> tracks;
   std::int64_t frames = 0;
+  std::int64_t lost = 0;
   while (camera.grab(frame)) {
     if (frame.image.type() != CV_8UC3 || frame.image.cols != rig.camera.width_px ||
         frame.image.rows != rig.camera.height_px) {
@@ -27,20 +28,29 @@ std::int64_t trackVideo(const TrackOptions& options) {
                                   std::to_string(rig.camera.height_px) + " BGR frames");
     }
     if (!tracks) tracks.emplace(options.out);
-    tracks->write(frame.index, tracker.track(frame.image, frame.t_s));
+    const estimation::Observation& seen = tracker.track(frame.image, frame.t_s);
+    tracks->write(frame.index, seen);
+    lost += seen.lost ? 1 : 0;
     ++frames;
   }
   if (frames == 0) throw std::invalid_argument(options.video + ": the video has no frames");
   const std::int64_t announced = camera.announcedFrameCount();
-  const double lost = static_cast<double>(announced - frames);
-  if (announced > 0 && lost > bounds::kMaxLostFrameFraction * static_cast<double>(announced)) {
+  const double missing = static_cast<double>(announced - frames);
+  if (announced > 0 && missing > bounds::kMaxLostFrameFraction * static_cast<double>(announced)) {
     throw std::invalid_argument(options.video + ": decoded " + std::to_string(frames) + " of the " +
                                 std::to_string(announced) + " frames its container announces (at most " +
                                 std::to_string(static_cast<int>(bounds::kMaxLostFrameFraction * 100)) +
                                 " % may be lost): the file is cut short or damaged; " + options.out +
                                 " holds the frames decoded");
   }
-  return frames;
+  if (static_cast<double>(lost) > bounds::kMaxTrackerLostFraction * static_cast<double>(frames)) {
+    throw std::runtime_error(options.video + ": the tracker lost the droplet in " + std::to_string(lost) + " of " +
+                             std::to_string(frames) + " frames (at most " +
+                             std::to_string(static_cast<int>(bounds::kMaxTrackerLostFraction * 100)) +
+                             " % may be lost): damaged frames, or not this rig's view; " + options.out +
+                             " has every frame, lost ones marked");
+  }
+  return TrackOutcome{frames, announced, lost};
 }
 
 }  // namespace ferro::app

@@ -84,14 +84,17 @@ std::string readInputFile(const std::string& file, std::size_t max_bytes) {
   if (contents.size() > max_bytes) {
     throw ConfigError(file, "", "is over " + std::to_string(max_bytes) + " bytes, the most accepted");
   }
-  const std::size_t bad = firstBadByte(contents);
-  if (bad != std::string::npos) {
-    const long line = 1 + static_cast<long>(std::count(contents.begin(), contents.begin() + static_cast<long>(bad), '\n'));
-    throw ConfigError(file, "", "line " + std::to_string(line) + ": byte " +
-                                    hexByte(static_cast<unsigned char>(contents[bad])) +
-                                    " is not UTF-8 text (or is a control character)");
-  }
+  requireTextFile(contents, file);
   return contents;
+}
+
+void requireTextFile(const std::string& contents, const std::string& file) {
+  const std::size_t bad = firstBadByte(contents);
+  if (bad == std::string::npos) return;
+  const long line = 1 + static_cast<long>(std::count(contents.begin(), contents.begin() + static_cast<long>(bad), '\n'));
+  throw ConfigError(file, "", "line " + std::to_string(line) + ": byte " +
+                                  hexByte(static_cast<unsigned char>(contents[bad])) +
+                                  " is not UTF-8 text (or is a control character)");
 }
 
 void requireCleanText(const std::string& text, const std::string& label, const std::string& key) {

@@ -55,7 +55,7 @@ Rig parseRig(YamlSection root, const std::filesystem::path& base_dir) {
       if (std::abs(apart) < kMinCoilSeparationDeg) {
         coils.fail("angles_deg", "coils " + std::to_string(j + 1) + " and " + std::to_string(i + 1) +
                                      " sit at the same angle; expected them at least " +
-                                     std::to_string(kMinCoilSeparationDeg) + " degrees apart");
+                                     messageNumber(kMinCoilSeparationDeg) + " degrees apart");
       }
     }
   }

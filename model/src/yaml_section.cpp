@@ -1,6 +1,7 @@
 #include "ferro/model/yaml_section.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -15,7 +16,8 @@ namespace {
 
 std::string rangeText(double min, double max) {
   std::ostringstream s;
-  s << "a number in [" << min << ", " << max << "]";
+  // Enough digits that integer bounds such as the largest seed show whole.
+  s << std::setprecision(12) << "a number in [" << min << ", " << max << "]";
   return s.str();
 }
 
@@ -60,7 +62,7 @@ YamlSection YamlSection::fromText(const std::string& text, const std::string& la
   if (text.size() > bounds::kMaxInputFileBytes) {
     throw ConfigError(label, "", "is over " + std::to_string(bounds::kMaxInputFileBytes) + " bytes, the most accepted");
   }
-  requireCleanText(text, label, "");
+  requireTextFile(text, label);
   checkYamlShape(text, label);
   YAML::Node root;
   try {

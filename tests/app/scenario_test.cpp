@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -96,7 +97,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
         BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]", "expected a number in [1, 5]"},
         BadScenario{"latency_cycles: 1", "latency_cycles: 1.5", "plant.latency_cycles", "whole number"},
-        BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key"}),
+        BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key; did you mean 'seed'?"},
+        // Issue 18: every one of these was accepted before.
+        BadScenario{"name: t", "name: ../../../victim", "name", "letters, digits"},
+        BadScenario{"name: t", "name: runs/x", "name", "letters, digits"},
+        BadScenario{"name: t", "name: .hidden", "name", "not starting with '.'"},
+        BadScenario{"name: t", "name: \"caf\\x01\"", "name", "not UTF-8 text (or is a control character)"},
+        BadScenario{"duration_s: 4", "duration_s: 4\nduration_s: 5", "duration_s", "given twice (lines 3 and 4)"},
+        BadScenario{"duration_s: 4\nsettle_s: 1", "duration_s: 0.005\nsettle_s: 0", "duration_s",
+                    "expected 1 to 500000 control cycles of 20 ms, got 0"},
+        BadScenario{"duration_s: 4", "duration_s: 99999", "duration_s", "control cycles"},
+        BadScenario{"disabled_coils: [2]", "disabled_coils: [1, 1]", "plant.disabled_coils", "names coil 1 twice"},
+        BadScenario{"disabled_coils: [2]", "disabled_coils: [1, 2, 3, 4]", "plant.disabled_coils",
+                    "leaves 1 coils working; at least 2"},
+        BadScenario{"diameter_mm: 26.4", "diameter_mm: 70", "task.path.diameter_mm", "circle inside the dish"},
+        BadScenario{"center_mm: [0, 0]", "center_mm: [30, 0]", "task.path.diameter_mm", "circle inside the dish"},
+        BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
+        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& info) {
       std::string name = info.param.key + "_" + std::to_string(info.index);
@@ -115,6 +132,47 @@ TEST(ScenarioTest, RadialDeformationNeedsACircle) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "task.deformation.mode");
+  }
+}
+
+TEST(ScenarioTest, LinesAndPolylinesMustLieInTheDish) {
+  const std::string line = replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                                   "{kind: line, from_mm: [0, 0], to_mm: [40, 0], speed_mm_s: 2}");
+  const std::string polyline = replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                                       "{kind: polyline, points_mm: [[0, 0], [10, 0], [10, 36]], speed_mm_s: 2}");
+  for (const auto& [text, key] : {std::pair{line, "task.path.to_mm"}, std::pair{polyline, "task.path.points_mm"}}) {
+    try {
+      parseScenario(replace(text, "deformation: {mode: tangential, sigma: 1.8}", "deformation: {mode: none}"), "p.yaml");
+      FAIL() << key;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_NE(std::string(e.what()).find("inside the dish"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ScenarioTest, ABallStartingInsideTheDropletIsRefused) {
+  const std::string transport = R"(name: t
+duration_s: 4
+task:
+  kind: transport
+  path: {kind: line, from_mm: [-10, 0], to_mm: [10, 0], speed_mm_s: 1}
+initial: {droplet_mm: [-11, 0], ball_mm: [-10, 0]}
+)";
+  try {
+    parseScenario(transport, "t.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "initial.ball_mm") << e.what();
+    EXPECT_NE(std::string(e.what()).find("clear of the droplet (centres at least 3.5 mm apart)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(parseScenario(replace(transport, "droplet_mm: [-11, 0]", "droplet_mm: [-14, 0]"), "t.yaml"));
+}
+
+TEST(ScenarioTest, EveryShippedScenarioStillLoads) {
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(FERRO_SOURCE_DIR) + "/scenarios")) {
+    EXPECT_NO_THROW(loadScenario(entry.path().string())) << entry.path();
   }
 }
 

@@ -32,5 +32,9 @@ constexpr long kMaxProbePositions = 40000;
 /// `ferro track` fails when more than this fraction of the container's frames could not be
 /// decoded: a few damaged frames are a recording's, more are a damaged file.
 constexpr double kMaxLostFrameFraction = 0.01;
+/// `ferro track` fails when the tracker lost the droplet in more than this fraction of the
+/// frames: a ball passing over it or a glare hides it for a few frames, damaged or foreign
+/// frames hide it for many.
+constexpr double kMaxTrackerLostFraction = 0.1;
 
 }  // namespace ferro::app::bounds

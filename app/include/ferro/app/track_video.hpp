@@ -14,9 +14,20 @@ struct TrackOptions {
   std::string rig = "paper";
 };
 
-/// Tracks every frame and writes TRACKS.csv; returns the number of frames. Throws ConfigError
-/// for a bad rig and std::invalid_argument for a video that cannot be opened or whose frames
-/// are not the rig camera's size; in both cases before anything is written.
-std::int64_t trackVideo(const TrackOptions& options);
+struct TrackOutcome {
+  std::int64_t frames = 0;
+  /// The container's frame count; 0 when it does not say.
+  std::int64_t announced = 0;
+  /// Frames in which the tracker did not find the droplet.
+  std::int64_t lost = 0;
+};
+
+/// Tracks every frame and writes TRACKS.csv. Throws ConfigError for a bad rig and
+/// std::invalid_argument for a video that cannot be opened or whose frames are not the rig
+/// camera's size (before anything is written), or that decodes to fewer frames than its
+/// container announces (bounds::kMaxLostFrameFraction); std::runtime_error when the tracker
+/// lost the droplet in more than bounds::kMaxTrackerLostFraction of the frames. TRACKS.csv
+/// then holds what was tracked.
+TrackOutcome trackVideo(const TrackOptions& options);
 
 }  // namespace ferro::app

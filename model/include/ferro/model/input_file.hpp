@@ -12,6 +12,10 @@ namespace ferro {
 /// file of at most `max_bytes`, or is not valid UTF-8 (naming the line).
 std::string readInputFile(const std::string& file, std::size_t max_bytes);
 
+/// Throws ConfigError naming the file and the line when `contents` is not valid UTF-8 or holds
+/// a control character other than tab, newline and carriage return.
+void requireTextFile(const std::string& contents, const std::string& file);
+
 /// Throws ConfigError(label, key, ...) when `text` is not valid UTF-8 or holds a control
 /// character other than tab, newline and carriage return.
 void requireCleanText(const std::string& text, const std::string& label, const std::string& key);
