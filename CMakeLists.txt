@@ -14,13 +14,34 @@ option(FERRO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Sanitizers for the whole build, e.g. -DFERRO_SANITIZE=address,undefined (scripts/test.sh's
+# second pass, in build-asan). Undefined behaviour stops the program, as a crash would.
+set(FERRO_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target; empty for none")
+if(FERRO_SANITIZE)
+  add_compile_options(-fsanitize=${FERRO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FERRO_SANITIZE})
+endif()
+
+# Fuzz targets (fuzz/, scripts/fuzz.sh): clang's libFuzzer with ASan and UBSan on the parsers
+# and ferro_model; nothing else is built in that configuration.
+option(FERRO_FUZZ "Build only the parsers' libFuzzer targets (clang)" OFF)
+if(FERRO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FERRO_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+if(NOT FERRO_FUZZ)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+endif()
 
 # Every library keeps its sources in src/ and its public headers in include/ferro/<lib>/.
 function(ferro_library name)
@@ -30,6 +51,10 @@ function(ferro_library name)
 endfunction()
 
 add_subdirectory(model)
+if(FERRO_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(mpc)
 add_subdirectory(estimation)
 add_subdirectory(hardware)

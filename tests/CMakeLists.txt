@@ -1,6 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Under the sanitizers, leaks inside third-party libraries (libusb's when OpenCV probes a
+# source it cannot open, ...) are suppressed by name in one file; Ferro's own are still errors.
+# The `ferro` children of the CLI tests inherit the same settings.
+if(FERRO_SANITIZE)
+  set(FERRO_SANITIZER_ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0"
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 # One executable per module: tests/<module>/*_test.cpp -> ferro_<module>_tests.
 function(ferro_test_suite module)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
@@ -15,7 +25,7 @@ function(ferro_test_suite module)
     FERRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FERRO_BINARY="$<TARGET_FILE:ferro>")
   gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                       PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR};${FERRO_SANITIZER_ENVIRONMENT}")
 endfunction()
 
 ferro_test_suite(model ferro_model)

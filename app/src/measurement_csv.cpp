@@ -126,7 +126,16 @@ class Reader {
 }  // namespace
 
 std::vector<FieldSample> readMeasurements(const std::string& file, const MeasurementCsvSettings& settings) {
-  std::istringstream in(readInputFile(file, bounds::kMaxInputFileBytes));
+  return parseMeasurements(readInputFile(file, bounds::kMaxInputFileBytes), file, settings);
+}
+
+std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std::string& file,
+                                           const MeasurementCsvSettings& settings) {
+  if (text_in.size() > bounds::kMaxInputFileBytes) {
+    throw ConfigError(file, "", "is over " + std::to_string(bounds::kMaxInputFileBytes) + " bytes, the most accepted");
+  }
+  requireTextFile(text_in, file);
+  std::istringstream in(text_in);
   const Reader reader(file);
   std::string text;
   if (!std::getline(in, text) || trim(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");

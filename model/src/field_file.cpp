@@ -31,8 +31,9 @@ std::string number(double v) {
 
 }  // namespace
 
-CalibratedFieldMap loadFieldFile(const std::string& file) {
-  YamlSection root = YamlSection::fromFile(file);
+namespace {
+
+CalibratedFieldMap parseFieldSection(YamlSection root) {
   root.choice("format", {kFormat});
   const int degree = root.integer("degree", 0, 100);
   if (degree != kSplineDegree) {
@@ -82,6 +83,14 @@ CalibratedFieldMap loadFieldFile(const std::string& file) {
   } catch (const std::invalid_argument& e) {
     root.fail("region_mm", std::string("does not fit the spline grid: ") + e.what());
   }
+}
+
+}  // namespace
+
+CalibratedFieldMap loadFieldFile(const std::string& file) { return parseFieldSection(YamlSection::fromFile(file)); }
+
+CalibratedFieldMap parseFieldFile(const std::string& yaml_text, const std::string& label) {
+  return parseFieldSection(YamlSection::fromText(yaml_text, label));
 }
 
 void saveFieldFile(const std::string& file, const CalibratedFieldMap& map, const std::vector<std::string>& comment) {

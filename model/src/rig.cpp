@@ -38,7 +38,7 @@ FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_
   return settings;
 }
 
-Rig parseRig(YamlSection root, const std::filesystem::path& base_dir) {
+Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   Rig rig;
   rig.name = root.text("name");
 
@@ -134,11 +134,15 @@ std::string builtinRigText(const std::string& name) {
 
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
-  if (!builtin.empty()) return parseRig(YamlSection::fromText(builtin, "built-in rig '" + file_or_builtin + "'"), {});
+  if (!builtin.empty()) return parseRig(builtin, "built-in rig '" + file_or_builtin + "'");
   if (!std::filesystem::exists(file_or_builtin)) {
     throw ConfigError(file_or_builtin, "", "no such rig file and no built-in rig of that name (built in: paper)");
   }
-  return parseRig(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());
+  return parseRigSection(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());
+}
+
+Rig parseRig(const std::string& yaml_text, const std::string& label, const std::string& base_dir) {
+  return parseRigSection(YamlSection::fromText(yaml_text, label), base_dir);
 }
 
 }  // namespace ferro

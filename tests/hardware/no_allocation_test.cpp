@@ -1,10 +1,12 @@
 // The tracker and the simulated camera allocate nothing per frame after the first, nor does a
 // whole cycle of the rig loop on the simulated rig. OpenCV allocates through malloc and
-// posix_memalign, not operator new, so this test binary interposes the C allocator itself and
-// counts calls while armed.
+// posix_memalign, not operator new, so every C allocation is counted while armed: through the
+// sanitizer's allocation hook under AddressSanitizer (which owns malloc, and whose start-up
+// a replaced malloc crashes), else by interposing the C allocator itself.
 
 #include <atomic>
 #include <cstddef>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
 
@@ -18,12 +20,13 @@
 #include "ferro/mpc/pid_baseline.hpp"
 #include "ferro/mpc/reference.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-}
+#if defined(__SANITIZE_ADDRESS__)
+#define FERRO_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FERRO_ASAN 1
+#endif
+#endif
 
 namespace {
 std::atomic<bool> g_count_allocations{false};
@@ -32,6 +35,23 @@ void count() {
   if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
+
+#ifdef FERRO_ASAN
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void countMalloc(const volatile void*, std::size_t) { count(); }
+void ignoreFree(const volatile void*) {}
+// Installed before main, ahead of any allocation a test could make.
+[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(countMalloc, ignoreFree);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
 
 extern "C" {
 void* malloc(std::size_t size) {
@@ -60,9 +80,20 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   return *out != nullptr ? 0 : 12;  // ENOMEM
 }
 }
+#endif
 
 namespace ferro::hardware {
 namespace {
+
+TEST(NoAllocationTest, TheCountSeesACAllocation) {
+  // Without this the tests below would pass if the counting itself had stopped working.
+  g_allocations = 0;
+  g_count_allocations = true;
+  void* volatile p = std::malloc(24);
+  g_count_allocations = false;
+  std::free(p);
+  EXPECT_GE(g_allocations.load(), 1);
+}
 
 TEST(NoAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
   const Rig rig = loadRig("paper");

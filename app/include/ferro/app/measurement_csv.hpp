@@ -22,6 +22,9 @@ struct MeasurementCsvSettings {
 /// Throws ConfigError for an unreadable file, a missing or unknown column, a value that is not
 /// a finite number, an unknown coil, a zero current, conflicting repeats or no rows at all.
 std::vector<FieldSample> readMeasurements(const std::string& file, const MeasurementCsvSettings& settings = {});
+/// The same from CSV text; `label` names it in messages.
+std::vector<FieldSample> parseMeasurements(const std::string& text, const std::string& label,
+                                           const MeasurementCsvSettings& settings = {});
 
 /// Writes the samples; the gradient columns only when `with_gradients` (then every sample must
 /// carry one). Throws ConfigError when the file cannot be written.

@@ -92,6 +92,9 @@ struct Rig {
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.
 Rig loadRig(const std::string& file_or_builtin);
+/// Parses rig YAML text (`label` names it in messages; a calibrated field map's file is taken
+/// relative to `base_dir`). Throws ConfigError.
+Rig parseRig(const std::string& yaml_text, const std::string& label, const std::string& base_dir = "");
 /// The YAML text of a built-in rig, or an empty string when there is none of that name.
 std::string builtinRigText(const std::string& name);
 

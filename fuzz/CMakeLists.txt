@@ -1,0 +1,29 @@
+# One libFuzzer target per parser (issue 18; docs/inputs.md). Only configured with
+# -DFERRO_FUZZ=ON and clang, by scripts/fuzz.sh in build-fuzz: the whole of ferro_model (the
+# YAML reader, rigs, field maps) and the parsers' own sources are built with coverage,
+# AddressSanitizer and UndefinedBehaviorSanitizer; the rest of Ferro is not built at all.
+
+set(FERRO_FUZZ_SOURCES_DIR ${PROJECT_SOURCE_DIR})
+set(FERRO_FUZZ_INCLUDES
+    ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/mpc/include ${PROJECT_SOURCE_DIR}/hardware/include
+    ${PROJECT_SOURCE_DIR}/estimation/include)
+
+function(ferro_fuzzer name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${FERRO_FUZZ_INCLUDES} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ferro_model)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
+             ${PROJECT_SOURCE_DIR}/mpc/src/reference.cpp)
+ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
+ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
+             ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)
+target_link_libraries(settings_fuzz PRIVATE PkgConfig::IPOPT)
+ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp)
+ferro_fuzzer(field_file_fuzz field_file_fuzz.cpp)
+ferro_fuzzer(coil_frame_fuzz coil_frame_fuzz.cpp ${PROJECT_SOURCE_DIR}/hardware/src/coil_protocol.cpp)
+
+add_custom_target(ferro_fuzzers DEPENDS scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz
+                                        coil_frame_fuzz)

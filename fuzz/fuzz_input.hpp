@@ -1,0 +1,45 @@
+#pragma once
+// What every parser's fuzz target checks (issue 18): whatever the bytes, the parser either
+// accepts them or refuses them with the one error type for bad input, and its message stays
+// short (it never echoes a whole value). Anything else — another exception, a crash, a hang,
+// memory beyond the per-input limit — is a finding. libFuzzer supplies the bytes
+// (scripts/fuzz.sh runs every target on the seed corpus with time and memory limits).
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "ferro/model/config_error.hpp"
+
+namespace ferro::fuzz {
+
+/// Longest message a refusal may have: file, key and a value cut at 80 characters fit easily.
+constexpr std::size_t kMaxMessageBytes = 2000;
+
+inline void checkMessage(const char* what) {
+  if (std::strlen(what) > kMaxMessageBytes) {
+    std::fprintf(stderr, "refusal of %zu bytes: %.200s...\n", std::strlen(what), what);
+    std::abort();
+  }
+}
+
+/// Runs `parse(text)`; a ConfigError or std::invalid_argument (both exit 2 in `ferro`) is a
+/// refusal, everything else propagates to libFuzzer as a crash.
+template <typename Parse>
+int parseOrRefuse(const std::uint8_t* data, std::size_t size, Parse parse) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    parse(text);
+  } catch (const ConfigError& e) {
+    checkMessage(e.what());
+  } catch (const std::invalid_argument& e) {
+    checkMessage(e.what());
+  }
+  return 0;
+}
+
+}  // namespace ferro::fuzz
