@@ -109,6 +109,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BadField{"degree", "degree: 5", "degree: 3", "degree", "quintic"},
                       BadField{"format", "format: ferro-field-map-v1", "format: other", "format", "expected one of"},
                       BadField{"intervals", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [$1]", "intervals", "expected [along x"},
+                      // Issue 18: 10005² coefficients (8 GB) were allocated before any check.
+                      BadField{"cells", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [10000, 10000]", "intervals",
+                               "expected at most 10000 knot cells in all"},
                       BadField{"spacing", "knot_spacing_mm: [0-9.]+", "knot_spacing_mm: 1", "region_mm", "spline rectangle"},
                       BadField{"count", "bx_mt_per_a: \\[\\n    [^,]+,", "bx_mt_per_a: [\n", "coil_1.bx_mt_per_a", "coefficients, got"},
                       BadField{"nan", "by_mt_per_a: \\[\\n    [^,]+", "by_mt_per_a: [\n    .nan", "coil_1.by_mt_per_a[0]", "expected a number"},

@@ -92,7 +92,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadRig{"width_px: 512", "width_px: 512.5", "camera.width_px", "whole number"},
         BadRig{"centre_px: [256, 192]", "centre_px: [256]", "camera.centre_px", "pair"},
         BadRig{"dish_diameter_mm: 70", "dish_diameter_mm: 140", "workspace.dish_diameter_mm", "inside the coils"},
-        BadRig{"cycle_ms: 20", "cycle_ms: .nan", "control.cycle_ms", "expected a number"}));
+        BadRig{"cycle_ms: 20", "cycle_ms: .nan", "control.cycle_ms", "expected a number"},
+        // Issue 18: accepted before.
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 0, 0, 0, 0]", "coils.angles_deg",
+               "coils 1 and 2 sit at the same angle"},
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216, 360.5]", "coils.angles_deg",
+               "coils 1 and 5 sit at the same angle"},
+        BadRig{"width_px: 512", "width_px: 16384", "camera.height_px", "expected at most 4194304 pixels"},
+        BadRig{"fps: 50", "fps: 50\n  fps: 60", "camera.fps", "given twice"}));
 
 TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   try {
