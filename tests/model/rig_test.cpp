@@ -96,7 +96,7 @@ INSTANTIATE_TEST_SUITE_P(
         // Issue 18: accepted before.
         BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 0, 0, 0, 0]", "coils.angles_deg",
                "coils 1 and 2 sit at the same angle"},
-        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216, 360.5]", "coils.angles_deg",
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0.5, 72, 144, 216, 360]", "coils.angles_deg",
                "coils 1 and 5 sit at the same angle"},
         BadRig{"width_px: 512", "width_px: 16384", "camera.height_px", "expected at most 4194304 pixels"},
         BadRig{"fps: 50", "fps: 50\n  fps: 60", "camera.fps", "given twice"}));
