@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include <sys/stat.h>
 
@@ -77,10 +76,14 @@ std::string readInputFile(const std::string& file, std::size_t max_bytes) {
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file, "", std::string("cannot open the file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  // The size may have changed since stat; what counts is what was read.
-  std::string contents = text.str();
+  // Read at most one chunk past the bound: files in /proc and /sys say size 0 and can be
+  // endless, and any file may grow after the stat.
+  std::string contents;
+  char chunk[1 << 16];
+  while (contents.size() <= max_bytes && in.read(chunk, sizeof chunk).gcount() > 0) {
+    contents.append(chunk, static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw ConfigError(file, "", std::string("cannot read the file: ") + std::strerror(errno));
   if (contents.size() > max_bytes) {
     throw ConfigError(file, "", "is over " + std::to_string(max_bytes) + " bytes, the most accepted");
   }

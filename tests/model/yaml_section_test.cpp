@@ -123,6 +123,8 @@ TEST(YamlSectionTest, ADirectoryADeviceAndAnOversizedFileAreRefusedByName) {
   const std::string dir = std::filesystem::temp_directory_path().string();
   EXPECT_TRUE(contains(refusal([&] { YamlSection::fromFile(dir); }), dir + ": is a directory"));
   EXPECT_TRUE(contains(refusal([] { YamlSection::fromFile("/dev/zero"); }), "/dev/zero: is not a regular file"));
+  // Says it is empty, and reads on for the whole address space.
+  EXPECT_TRUE(contains(refusal([] { YamlSection::fromFile("/proc/self/pagemap"); }), "is over 8388608 bytes"));
   const std::filesystem::path big = scratch("big.yaml");
   std::ofstream(big) << "a: " << std::string(bounds::kMaxInputFileBytes, '1') << "\n";
   EXPECT_TRUE(contains(refusal([&] { YamlSection::fromFile(big.string()); }), "bytes; at most 8388608 are accepted"));
