@@ -1,13 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Under the sanitizers, leaks inside third-party libraries (libusb's when OpenCV probes a
-# source it cannot open, ...) are suppressed by name in one file; Ferro's own are still errors.
-# The `ferro` children of the CLI tests inherit the same settings.
+# Under the sanitizers, leaks inside third-party libraries (libusb's and libgphoto2's when
+# OpenCV probes a source it cannot open) are suppressed by name in one file; Ferro's own are
+# still errors. The full unwinder at every allocation (≈ 10 % slower) is what reaches the
+# frames that name them: the fast one stops in plugins built without frame pointers. The
+# `ferro` children of the CLI tests inherit the same settings.
 if(FERRO_SANITIZE)
   set(FERRO_SANITIZER_ENVIRONMENT
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0"
-      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1"
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:fast_unwind_on_malloc=0"
       "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 
@@ -21,11 +23,17 @@ function(ferro_test_suite module)
   add_executable(ferro_${module}_tests ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
   target_link_libraries(ferro_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_include_directories(ferro_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # The sanitizers' settings come in front of the command (`cmake -E env ...`), for the test
+  # discovery as for the tests: gtest_discover_tests would split a list of several variables.
+  if(FERRO_SANITIZE)
+    set_target_properties(ferro_${module}_tests PROPERTIES CROSSCOMPILING_EMULATOR
+                          "${CMAKE_COMMAND};-E;env;${FERRO_SANITIZER_ENVIRONMENT}")
+  endif()
   target_compile_definitions(ferro_${module}_tests PRIVATE
     FERRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FERRO_BINARY="$<TARGET_FILE:ferro>")
   gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR};${FERRO_SANITIZER_ENVIRONMENT}")
+                       PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
 ferro_test_suite(model ferro_model)

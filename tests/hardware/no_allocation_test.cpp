@@ -37,7 +37,9 @@ void count() {
 }  // namespace
 
 #ifdef FERRO_ASAN
-#include <sanitizer/allocator_interface.h>
+// The sanitizer runtime's hook (sanitizer/allocator_interface.h, which GCC does not install).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void countMalloc(const volatile void*, std::size_t) { count(); }
