@@ -23,7 +23,12 @@ RunLog::RunLog(const std::string& path) : path_(path) {
       "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop,"
       "trial_points,regularized,virtual_ms\n",
       file_);
-  std::fflush(file_);
+  if (std::fflush(file_) != 0) {
+    const int error = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error(path + ": cannot write the log: " + std::strerror(error));
+  }
 }
 
 RunLog::~RunLog() {
@@ -51,7 +56,7 @@ void RunLog::write(const CycleRecord& r) {
   std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%d,%d,%.4f\n", r.grab_ms, r.track_ms, r.estimate_ms,
                r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points, r.regularized,
                r.virtual_ms);
-  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed");
+  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
 }
 
 }  // namespace ferro::app

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro {
@@ -30,8 +31,9 @@ std::string number(double v) {
 
 }  // namespace
 
-CalibratedFieldMap loadFieldFile(const std::string& file) {
-  YamlSection root = YamlSection::fromFile(file);
+namespace {
+
+CalibratedFieldMap parseFieldSection(YamlSection root) {
   root.choice("format", {kFormat});
   const int degree = root.integer("degree", 0, 100);
   if (degree != kSplineDegree) {
@@ -45,6 +47,10 @@ CalibratedFieldMap loadFieldFile(const std::string& file) {
   if (intervals.size() != 2) root.fail("intervals", "expected [along x, along y], got " + std::to_string(intervals.size()) + " numbers");
   grid.intervals_x = intervals[0];
   grid.intervals_y = intervals[1];
+  if (static_cast<long>(grid.intervals_x) * grid.intervals_y > bounds::kMaxFitCells) {
+    root.fail("intervals", "expected at most " + std::to_string(bounds::kMaxFitCells) + " knot cells in all, got " +
+                               std::to_string(grid.intervals_x) + " x " + std::to_string(grid.intervals_y));
+  }
 
   std::vector<Vec2> vertices = root.points("region_mm", -kMaxCoordMm, kMaxCoordMm);
   for (Vec2& v : vertices) v *= kMm;
@@ -77,6 +83,14 @@ CalibratedFieldMap loadFieldFile(const std::string& file) {
   } catch (const std::invalid_argument& e) {
     root.fail("region_mm", std::string("does not fit the spline grid: ") + e.what());
   }
+}
+
+}  // namespace
+
+CalibratedFieldMap loadFieldFile(const std::string& file) { return parseFieldSection(YamlSection::fromFile(file)); }
+
+CalibratedFieldMap parseFieldFile(const std::string& yaml_text, const std::string& label) {
+  return parseFieldSection(YamlSection::fromText(yaml_text, label));
 }
 
 void saveFieldFile(const std::string& file, const CalibratedFieldMap& map, const std::vector<std::string>& comment) {

@@ -87,12 +87,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadRig{"max_current_a: 2.5", "max_current_a: lots", "coils.max_current_a", "expected a number"},
         BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216]", "coils.angles_deg", "expected 5 angles"},
         BadRig{"volume_ml: 0.02", "volume_ml: -0.02", "droplet.volume_ml", "expected a number in"},
-        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibility", "missing"},
+        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibilty", "unknown key; did you mean 'susceptibility'?"},
         BadRig{"fps: 50", "fps: 50\n  exposure_ms: 3", "camera.exposure_ms", "unknown key"},
         BadRig{"width_px: 512", "width_px: 512.5", "camera.width_px", "whole number"},
         BadRig{"centre_px: [256, 192]", "centre_px: [256]", "camera.centre_px", "pair"},
         BadRig{"dish_diameter_mm: 70", "dish_diameter_mm: 140", "workspace.dish_diameter_mm", "inside the coils"},
-        BadRig{"cycle_ms: 20", "cycle_ms: .nan", "control.cycle_ms", "expected a number"}));
+        BadRig{"cycle_ms: 20", "cycle_ms: .nan", "control.cycle_ms", "expected a number"},
+        // Issue 18: accepted before.
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 0, 0, 0, 0]", "coils.angles_deg",
+               "coils 1 and 2 sit at the same angle"},
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0.5, 72, 144, 216, 360]", "coils.angles_deg",
+               "coils 1 and 5 sit at the same angle"},
+        BadRig{"width_px: 512", "width_px: 16384", "camera.height_px", "expected at most 4194304 pixels"},
+        BadRig{"fps: 50", "fps: 50\n  fps: 60", "camera.fps", "given twice"}));
 
 TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   try {
