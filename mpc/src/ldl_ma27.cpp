@@ -1,6 +1,7 @@
 #include "ldl_ma27.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -25,9 +26,12 @@ constexpr int kInfoLength = 20;
 // Layout of the persistent integer workspace IW.
 enum Header { kGeneration, kN, kNz, kNzA, kNzL, kHeaderSize };
 
-int g_primal_count = 0;
-/// Counts analyses, so that a factorisation knows whether IW still holds its structure.
-int g_generation = 0;
+/// The primal count of the solve running on this thread (LdlScope).
+thread_local int t_primal_count = 0;
+/// Numbers every analysis in the process, so that a factorisation knows whether IW still holds
+/// its structure. Process-wide rather than per solver: a freshly allocated IW may hold an old IW
+/// of another solver, whose number must not match. Atomic: solvers analyse on several threads.
+std::atomic<int> g_next_analysis{1};
 
 struct Offsets {
   // Integer arrays in IW.
@@ -148,8 +152,6 @@ bool analyse(int n, int nz, const int* irn, const int* icn, const int* ikeep, in
 }  // namespace
 }  // namespace ferro::mpc
 
-using ferro::mpc::g_generation;
-using ferro::mpc::g_primal_count;
 using namespace ferro::mpc;
 
 extern "C" {
@@ -170,8 +172,8 @@ void ferro_ldl_ma27ad(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* ic
     info[kInfoFlag] = kFlagOutOfRange;
     return;
   }
-  ikeep[0] = ++g_generation;
-  stageOrder(*n, std::clamp(g_primal_count, 0, static_cast<int>(*n)), pattern, ikeep + 1);
+  ikeep[0] = g_next_analysis.fetch_add(1, std::memory_order_relaxed);
+  stageOrder(*n, std::clamp(t_primal_count, 0, static_cast<int>(*n)), pattern, ikeep + 1);
   std::vector<int> lp(static_cast<size_t>(*n + 1)), parent(static_cast<size_t>(*n)), lnz(static_cast<size_t>(*n)),
       flag(static_cast<size_t>(*n)), pinv(static_cast<size_t>(*n));
   ldl_symbolic(*n, pattern.ap.data(), pattern.ai.data(), lp.data(), parent.data(), lnz.data(), flag.data(), ikeep + 1,
@@ -246,6 +248,8 @@ void registerLdlAsMa27() {
   (void)registered;
 }
 
-void setLdlPrimalCount(int primal_count) { g_primal_count = primal_count; }
+LdlScope::LdlScope(int primal_count) : previous_(t_primal_count) { t_primal_count = primal_count; }
+
+LdlScope::~LdlScope() { t_primal_count = previous_; }
 
 }  // namespace ferro::mpc

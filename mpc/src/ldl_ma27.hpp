@@ -11,7 +11,8 @@
 // and the factor stays banded. Sylvester's law gives the inertia Ipopt needs from the signs
 // of D; a pivot below the pivot tolerance reports "singular", and Ipopt regularises.
 //
-// The multiplier ordering needs to know which rows are primal: set it before each solve.
+// The multiplier ordering needs to know which rows are primal, and the MA27 interface has no
+// room for it: a solver names its count for the solves it runs on a thread with an LdlScope.
 
 #include <IpoptConfig.h>
 #include <IpTypes.hpp>
@@ -21,9 +22,26 @@ namespace ferro::mpc {
 /// Registers the routines with Ipopt (idempotent); afterwards `linear_solver ma27` uses them.
 void registerLdlAsMa27();
 
-/// Number of primal variables in the KKT systems of the next solves (Ipopt orders the
-/// augmented system primal variables first, then the equality multipliers).
-void setLdlPrimalCount(int primal_count);
+/// Makes `primal_count` the number of primal variables of the KKT systems the routines see on
+/// this thread while the scope lives (Ipopt orders the augmented system primal variables first,
+/// then the equality multipliers); the previous count is restored when it ends.
+///
+/// Why a thread-local count rather than state keyed on Ipopt's workspace arrays: Ipopt calls the
+/// MA27 routines synchronously on the thread that runs the solve, so the solve's thread names
+/// its solver exactly, and one solver solves on one thread at a time. Keying on the IKEEP/IW
+/// arrays would need a locked registry of arrays that Ipopt may reallocate at any analysis,
+/// and a fresh array does not say whose problem it is: the count would still have to come from
+/// the solver.
+class LdlScope {
+ public:
+  explicit LdlScope(int primal_count);
+  ~LdlScope();
+  LdlScope(const LdlScope&) = delete;
+  LdlScope& operator=(const LdlScope&) = delete;
+
+ private:
+  int previous_;
+};
 
 }  // namespace ferro::mpc
 

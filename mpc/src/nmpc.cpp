@@ -13,8 +13,6 @@
 namespace ferro::mpc {
 namespace {
 
-constexpr double kMmPerM = 1e3;
-constexpr double kMtPerT = 1e3;
 /// Time comparisons on the cycle grid allow for rounding of sums of steps.
 constexpr double kTimeEpsilon = 1e-9;
 

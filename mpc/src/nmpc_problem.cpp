@@ -1,15 +1,7 @@
 #include "ferro/mpc/nmpc_problem.hpp"
 
-#include <algorithm>
-#include <cstring>
-#include <stdexcept>
-
 namespace ferro::mpc {
 namespace {
-
-constexpr double kMmPerM = 1e3;
-constexpr double kMPerMm = 1e-3;
-constexpr double kMtPerT = 1e3;
 
 using StageMatrix = Eigen::Matrix<double, NmpcProblem::kStage, NmpcProblem::kStage>;
 
@@ -35,15 +27,10 @@ void lowerTriangleStructure(int offset, int size, int*& rows, int*& cols) {
 }  // namespace
 
 NmpcProblem::NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings& settings)
-    : actuation_(map, rig.droplet.forceCoefficient()),
+    : ShootingProblem(rig, map, settings.steps_s, kNx, settings.weights.power_per_w,
+                      settings.weights.current_rate_per_a2, "NmpcProblem"),
       weights_(settings.weights),
-      grid_(rig, settings.steps_s, "NmpcProblem"),
-      limit_(rig.coils.max_current_a),
-      resistance_ohm_(rig.coils.resistance_ohm) {
-  references_.resize(static_cast<size_t>(intervals() + 1));
-  stage_.resize(static_cast<size_t>(intervals()));
-  cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
-}
+      references_(static_cast<size_t>(intervals() + 1)) {}
 
 int NmpcProblem::jacobianNonZeros() const { return (kNx + kNx * kNu) * intervals() + kNx * kNx * (intervals() - 1); }
 
@@ -53,38 +40,9 @@ int NmpcProblem::hessianNonZeros() const {
   return u_block + (stage_block + kNu) * (intervals() - 1) + kNx;
 }
 
-void NmpcProblem::setInitialState(const Vec2& position_m, const Vec2& velocity_m_s) {
-  initial_position_mm_ = position_m * kMmPerM;
-  initial_velocity_mm_s_ = velocity_m_s * kMmPerM;
-}
-
-Vec2 NmpcProblem::positionMm(const double* z, int k) const {
-  if (k == 0) return initial_position_mm_;
-  const int i = stateIndex(k);
-  return Vec2(z[i], z[i + 1]);
-}
-
-Vec2 NmpcProblem::velocityMmS(const double* z, int k) const {
-  if (k == 0) return initial_velocity_mm_s_;
-  const int i = stateIndex(k) + 2;
-  return Vec2(z[i], z[i + 1]);
-}
-
-void NmpcProblem::evaluate(const double* z, int order) {
-  const size_t bytes = sizeof(double) * static_cast<size_t>(variableCount());
-  if (cached_order_ >= order && std::memcmp(z, cached_z_.data(), bytes) == 0) return;
-  for (int k = 0; k < intervals(); ++k) {
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    actuation_.evaluate(positionMm(z, k) * kMPerMm, u, order, stage_[static_cast<size_t>(k)]);
-  }
-  std::memcpy(cached_z_.data(), z, bytes);
-  cached_order_ = order;
-}
-
-double NmpcProblem::deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const {
+double NmpcProblem::deformationCost(const ActuationData& a, int k, Vec2* grad_b, Mat2* hess_b) const {
   const NodeReference& ref = reference(k);
-  const ActuationData& d = stage_[static_cast<size_t>(k)];
-  const Vec2 b = d.b * kMtPerT;
+  const Vec2 b = a.b * kMtPerT;
   const Vec2 across(ref.axis.y(), -ref.axis.x());
   const double bd2 = ref.field_mt * ref.field_mt;
   const double sine = b.dot(across);       // |b| sin(angle error)
@@ -98,22 +56,20 @@ double NmpcProblem::deformationCost(int k, Vec2* grad_b, Mat2* hess_b) const {
   return qa * sine * sine + qm * excess * excess;
 }
 
-void NmpcProblem::rolloutStates(double* z) {
-  ActuationData& d = stage_[0];
+void NmpcProblem::rollout(ShootingData& data, double* z) const {
+  ActuationData& d = data.actuation[0];
   for (int k = 0; k < intervals(); ++k) {
-    const DragStepCoefficients& cf = grid_.drag(k);
     const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
-    actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, d);
-    const Vec2 force = d.force + disturbance_n_;
+    actuation().evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, d);
     const int s = stateIndex(k + 1);
-    Eigen::Map<Vec2>(z + s) = p + cf.pv * v + cf.pf * kMmPerM * force;
-    Eigen::Map<Vec2>(z + s + 2) = cf.vv * v + cf.vf * kMmPerM * force;
+    Vec2 p_next, v_next;
+    dragStep(k, p, v, d.force + disturbance(), p_next, v_next);
+    Eigen::Map<Vec2>(z + s) = p_next;
+    Eigen::Map<Vec2>(z + s + 2) = v_next;
   }
-  cached_order_ = -1;  // the stage cache now holds other points
 }
 
-double NmpcProblem::objective(const double* z) {
-  evaluate(z, 0);
+double NmpcProblem::nodeCost(const ShootingData&, const double* z) const {
   const NmpcWeights& w = weights_;
   double cost = 0.0;
   for (int k = 1; k <= intervals(); ++k) {
@@ -122,21 +78,15 @@ double NmpcProblem::objective(const double* z) {
                              w.velocity_per_mm2_s2 * (velocityMmS(z, k) - ref.velocity_mm_s).squaredNorm());
   }
   cost += w.terminal_position_per_mm2 * (positionMm(z, intervals()) - reference(intervals()).position_mm).squaredNorm();
-  Currents previous = previous_currents_;
-  for (int k = 0; k < intervals(); ++k) {
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    double stage = w.power_per_w * resistance_ohm_ * u.squaredNorm();
-    if (reference(k).has_deformation) stage += deformationCost(k, nullptr, nullptr);
-    cost += intervalWeight(k) * stage + w.current_rate_per_a2 * (u - previous).squaredNorm();
-    previous = u;
-  }
   return cost;
 }
 
-void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
-  evaluate(z, 1);
+void NmpcProblem::addStageCost(const ShootingData& data, int k, double& stage) const {
+  if (reference(k).has_deformation) stage += deformationCost(data.actuation[static_cast<size_t>(k)], k, nullptr, nullptr);
+}
+
+void NmpcProblem::addNodeGradient(const ShootingData&, const double* z, double* gradient) const {
   const NmpcWeights& w = weights_;
-  std::fill(gradient, gradient + variableCount(), 0.0);
   for (int k = 1; k <= intervals(); ++k) {
     const NodeReference& ref = reference(k);
     Eigen::Map<Vec2> gp(gradient + stateIndex(k));
@@ -146,31 +96,21 @@ void NmpcProblem::objectiveGradient(const double* z, double* gradient) {
   }
   Eigen::Map<Vec2>(gradient + stateIndex(intervals())) +=
       2.0 * w.terminal_position_per_mm2 * (positionMm(z, intervals()) - reference(intervals()).position_mm);
-  for (int k = 0; k < intervals(); ++k) {
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    const Currents previous = k == 0 ? previous_currents_ : Currents(Eigen::Map<const Currents>(z + controlIndex(k - 1)));
-    Eigen::Map<Currents> gu(gradient + controlIndex(k));
-    gu += intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ * u + 2.0 * w.current_rate_per_a2 * (u - previous);
-    if (k > 0) Eigen::Map<Currents>(gradient + controlIndex(k - 1)) -= 2.0 * w.current_rate_per_a2 * (u - previous);
-    if (reference(k).has_deformation) {
-      Vec2 gb;
-      deformationCost(k, &gb, nullptr);
-      const ActuationData& d = stage_[static_cast<size_t>(k)];
-      gu += intervalWeight(k) * kMtPerT * d.jet.b.transpose() * gb;
-      // b [mT] over p [mm]: the two unit factors cancel.
-      if (k > 0) Eigen::Map<Vec2>(gradient + stateIndex(k)) += intervalWeight(k) * d.jb.transpose() * gb;
-    }
-  }
 }
 
-void NmpcProblem::constraints(const double* z, double* c) {
-  evaluate(z, 0);
+void NmpcProblem::addStageGradient(const ShootingData& data, int k, double* gradient) const {
+  if (!reference(k).has_deformation) return;
+  const ActuationData& a = data.actuation[static_cast<size_t>(k)];
+  Vec2 gb;
+  deformationCost(a, k, &gb, nullptr);
+  addFieldCostGradient(a, k, gb, gradient);
+}
+
+void NmpcProblem::evaluateConstraints(const ShootingData& data, const double* z, double* c) const {
   for (int k = 0; k < intervals(); ++k) {
-    const DragStepCoefficients& cf = grid_.drag(k);
-    const Vec2 force = stage_[static_cast<size_t>(k)].force + disturbance_n_;
-    const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
-    const Vec2 p_next = p + cf.pv * v + cf.pf * kMmPerM * force;
-    const Vec2 v_next = cf.vv * v + cf.vf * kMmPerM * force;
+    Vec2 p_next, v_next;
+    dragStep(k, positionMm(z, k), velocityMmS(z, k), data.actuation[static_cast<size_t>(k)].force + disturbance(),
+             p_next, v_next);
     Eigen::Map<Vec2>(c + kNx * k) = positionMm(z, k + 1) - p_next;
     Eigen::Map<Vec2>(c + kNx * k + 2) = velocityMmS(z, k + 1) - v_next;
   }
@@ -199,11 +139,10 @@ void NmpcProblem::jacobianStructure(int* rows, int* cols) const {
   }
 }
 
-void NmpcProblem::jacobianValues(const double* z, double* values) {
-  evaluate(z, 1);
+void NmpcProblem::evaluateJacobian(const ShootingData& data, double* values) const {
   for (int k = 0; k < intervals(); ++k) {
-    const DragStepCoefficients& cf = grid_.drag(k);
-    const ActuationData& d = stage_[static_cast<size_t>(k)];
+    const DragStepCoefficients& cf = grid().drag(k);
+    const ActuationData& d = data.actuation[static_cast<size_t>(k)];
     for (int j = 0; j < kNx; ++j) *values++ = 1.0;
     // Rows p_r then v_r; F in N, states in mm.
     for (int j = 0; j < kNx; ++j) {
@@ -244,13 +183,10 @@ void NmpcProblem::hessianStructure(int* rows, int* cols) const {
   }
 }
 
-void NmpcProblem::hessianValues(const double* z, double objective_factor, const double* lambda, double* values) {
-  evaluate(z, 2);
+void NmpcProblem::evaluateHessian(const ShootingData& data, double sigma, const double* lambda, double* values) const {
   const NmpcWeights& w = weights_;
-  const double sigma = objective_factor;
   for (int k = 0; k < intervals(); ++k) {
-    const ActuationData& d = stage_[static_cast<size_t>(k)];
-    const DragStepCoefficients& cf = grid_.drag(k);
+    const ActuationData& d = data.actuation[static_cast<size_t>(k)];
     // Local block over (p [mm], v [mm/s], u [A]); for k = 0 only the u part is a variable.
     StageMatrix h = StageMatrix::Zero();
     auto pp = h.block<2, 2>(0, 0);
@@ -261,39 +197,20 @@ void NmpcProblem::hessianValues(const double* z, double objective_factor, const 
       pp.diagonal().array() += sigma * 2.0 * nodeWeight(k) * w.position_per_mm2;
       vv.diagonal().array() += sigma * 2.0 * nodeWeight(k) * w.velocity_per_mm2_s2;
     }
-    const double rate_terms = k + 1 < intervals() ? 2.0 : 1.0;
-    uu.diagonal().array() +=
-        sigma * (intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ + rate_terms * 2.0 * w.current_rate_per_a2);
+    uu.diagonal().array() += controlCurvature(k, sigma);
     if (reference(k).has_deformation) {
       Vec2 gb;
       Mat2 hb;
-      deformationCost(k, &gb, &hb);
-      const Mat2x5 db_du = kMtPerT * d.jet.b;
-      const double s = sigma * intervalWeight(k);
-      uu += s * db_du.transpose() * hb * db_du;
-      Mat2x5 cross = d.jb.transpose() * hb * db_du;  // (p_c, u_i)
-      Mat2 ppd = d.jb.transpose() * hb * d.jb;
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) cross.row(c) += gb(r) * d.jet.d1[static_cast<size_t>(c)].row(r);
-        ppd += gb(r) * kMPerMm * d.d2b_dp2[static_cast<size_t>(r)];
-      }
-      up += s * cross.transpose();
-      pp += s * ppd;
+      deformationCost(d, k, &gb, &hb);
+      addFieldCostCurvature(d, gb, hb, sigma * intervalWeight(k), uu, up, pp);
     }
-    // Dynamics: Σ_j λ_j ∇²c_j = −Σ_r (λ_{p_r} pf + λ_{v_r} vf) ∇²F_r, F in N and p in mm.
-    for (int r = 0; r < 2; ++r) {
-      const double mult = -kMmPerM * (lambda[kNx * k + r] * cf.pf + lambda[kNx * k + 2 + r] * cf.vf);
-      uu += mult * d.d2f_di2[static_cast<size_t>(r)];
-      up += mult * kMPerMm * d.d2f_dp_di[static_cast<size_t>(r)].transpose();
-      pp += mult * kMPerMm * kMPerMm * d.d2f_dp2[static_cast<size_t>(r)];
-    }
+    addForceCurvature(d, forceMultipliers(k, lambda), uu, up, pp);
     if (k == 0) {
       values = writeLowerTriangle<kNu>(uu, values);
       continue;
     }
-    h.block<2, kNu>(0, kNx) = up.transpose();
     values = writeLowerTriangle<kStage>(h, values);
-    for (int i = 0; i < kNu; ++i) *values++ = -sigma * 2.0 * w.current_rate_per_a2;
+    for (int i = 0; i < kNu; ++i) *values++ = rateCoupling(sigma);
   }
   for (int j = 0; j < kNx; ++j) {
     const double q = j < 2 ? nodeWeight(intervals()) * w.position_per_mm2 + w.terminal_position_per_mm2

@@ -38,10 +38,11 @@ constexpr double kSaturatedFraction = 1e-3;
 
 }  // namespace
 
-/// Owns the Ipopt application and the TNLP; one solve at a time (MUMPS is not thread-safe).
+/// Owns the Ipopt application and the TNLP. With the LDL, solvers may solve on several threads
+/// at once; with MUMPS (not thread-safe) one solve at a time in the process.
 class ShootingSolver {
  public:
-  ShootingSolver(ShootingProblem& problem, const NmpcSettings& settings)
+  ShootingSolver(const ShootingProblem& problem, const NmpcSettings& settings)
       : settings_(settings),
         primal_count_(problem.variableCount()),
         tnlp_(new ShootingTnlp(problem)),
@@ -90,7 +91,8 @@ class ShootingSolver {
   Ipopt::ApplicationReturnStatus solve(RealTimeShooting::Start from, bool cold_iteration_cap) {
     const bool warm = from == RealTimeShooting::Start::kWarm;
     tnlp_->beginSolve();
-    setLdlPrimalCount(primal_count_);
+    // Unused with MUMPS; cheap either way.
+    const LdlScope ldl(primal_count_);
     Ipopt::OptionsList& o = *app_->Options();
     o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
     o.SetIntegerValue("max_iter", warm && !cold_iteration_cap ? settings_.max_iterations : settings_.max_iterations_cold);
@@ -120,13 +122,13 @@ class ShootingSolver {
   bool solved_once_ = false;
 };
 
-RealTimeShooting::RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost)
-    : problem_(problem), settings_(settings), cost_(cost), solver_(std::make_unique<ShootingSolver>(problem, settings)) {
-  const int n = problem_.intervals();
-  node_offsets_s_.assign(static_cast<size_t>(n + 1), 0.0);
-  for (int k = 0; k < n; ++k) {
-    node_offsets_s_[static_cast<size_t>(k + 1)] = node_offsets_s_[static_cast<size_t>(k)] + problem_.stepLength(k);
-  }
+RealTimeShooting::RealTimeShooting(const ShootingProblem& problem, const NmpcSettings& settings,
+                                   const WorkCost& cost)
+    : problem_(problem),
+      settings_(settings),
+      cost_(cost),
+      solver_(std::make_unique<ShootingSolver>(problem, settings)),
+      rollout_data_(problem.createData()) {
   const auto nz = static_cast<size_t>(problem_.variableCount());
   plan_z_.assign(nz, 0.0);
   plan_z_lower_.assign(nz, 0.0);
@@ -148,18 +150,18 @@ void RealTimeShooting::reset() {
 
 double* RealTimeShooting::startPoint() { return solver_->tnlp().start().z.data(); }
 
-void RealTimeShooting::rolloutStart() { problem_.rolloutStates(startPoint()); }
+void RealTimeShooting::rolloutStart() { problem_.rolloutStates(*rollout_data_, startPoint()); }
 
 int RealTimeShooting::planIntervalAt(double s) const {
   const int n = problem_.intervals();
   for (int i = 0; i < n; ++i) {
-    if (s < node_offsets_s_[static_cast<size_t>(i + 1)] - kTimeEpsilon) return i;
+    if (s < problem_.grid().nodeOffset(i + 1) - kTimeEpsilon) return i;
   }
   return n - 1;
 }
 
 RealTimeShooting::Start RealTimeShooting::prepare(double t_s) {
-  const double horizon = node_offsets_s_.back();
+  const double horizon = problem_.grid().horizon();
   // A plan that no longer reaches t (after many failed cycles) is no start: begin cold.
   if (have_plan_ && t_s - plan_t_s_ < horizon - kTimeEpsilon) {
     shiftedGuess(t_s, plan_z_, plan_t_s_);
@@ -179,8 +181,8 @@ void RealTimeShooting::shiftedGuess(double t_s, const std::vector<double>& from_
   const int n = problem_.intervals();
   const int nx = problem_.stateSize();
   for (int k = 0; k < n; ++k) {
-    const double begin = t_s + node_offsets_s_[static_cast<size_t>(k)] - from_t_s;
-    const double end = t_s + node_offsets_s_[static_cast<size_t>(k + 1)] - from_t_s;
+    const double begin = t_s + problem_.grid().nodeOffset(k) - from_t_s;
+    const double end = t_s + problem_.grid().nodeOffset(k + 1) - from_t_s;
     // Controls and their bound multipliers from the old interval in force at the new one's
     // start; a bound multiplier scales with its interval's length, like the stage cost.
     const int j = planIntervalAt(begin);
@@ -202,13 +204,13 @@ void RealTimeShooting::shiftedGuess(double t_s, const std::vector<double>& from_
     }
   }
   // States from the new initial state under the shifted controls: the start is feasible.
-  problem_.rolloutStates(start.z.data());
+  problem_.rolloutStates(*rollout_data_, start.z.data());
 }
 
 bool RealTimeShooting::planControlAt(double t_s, Currents& currents) const {
   if (!have_plan_) return false;
   const double s = t_s - plan_t_s_;
-  if (s < -kTimeEpsilon || s >= node_offsets_s_.back() - kTimeEpsilon) return false;
+  if (s < -kTimeEpsilon || s >= problem_.grid().horizon() - kTimeEpsilon) return false;
   currents = Eigen::Map<const Currents>(plan_z_.data() + problem_.controlOffset(planIntervalAt(s)));
   return true;
 }
@@ -232,9 +234,9 @@ void RealTimeShooting::acceptPlan(double t_s, const std::vector<double>& z) {
 bool RealTimeShooting::rolloutImproves() {
   const std::vector<double>& reached = solver_->tnlp().solution().z;
   std::copy(reached.begin(), reached.end(), rollout_z_.begin());
-  problem_.rolloutStates(rollout_z_.data());
-  const double cost = problem_.objective(rollout_z_.data());
-  return std::isfinite(cost) && cost < problem_.objective(startPoint());
+  problem_.rolloutStates(*rollout_data_, rollout_z_.data());
+  const double cost = problem_.objective(*rollout_data_, rollout_z_.data(), true);
+  return std::isfinite(cost) && cost < problem_.objective(*rollout_data_, startPoint(), true);
 }
 
 void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,

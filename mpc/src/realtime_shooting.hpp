@@ -2,8 +2,9 @@
 // The real-time solve of a ShootingProblem, one per control cycle (design §5): start from the
 // previous plan shifted in time (warm: its controls, multipliers and a rollout of its states),
 // or continue a solve that was cut short when there is no plan, or from the caller's cold
-// guess; solve with Ipopt within a budget (wall clock or virtual, NmpcSettings::budget_mode); use the result when it converged, or
-// stopped at the iteration cap or the deadline with a consistent iterate, or when the reached
+// guess; solve with Ipopt within a budget (wall clock or virtual, NmpcSettings::budget_mode);
+// use the result when it converged, or stopped at the iteration cap or the deadline with a
+// consistent iterate, or when the reached
 // iterate's controls, rolled out through the model, cost less than the start; else fall back to
 // the previous plan's control for this time (then to zero currents).
 
@@ -27,7 +28,7 @@ class RealTimeShooting {
   /// The problem must outlive this object; `cost` is what its work costs on the reference
   /// machine (the virtual budget's clock). Throws std::invalid_argument for a linear solver
   /// that is not ldl or mumps, std::runtime_error when Ipopt does not initialise.
-  RealTimeShooting(ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost);
+  RealTimeShooting(const ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost);
   ~RealTimeShooting();
 
   /// Prepares this cycle's starting point with the problem's parameters already set. With
@@ -72,11 +73,12 @@ class RealTimeShooting {
   bool rolloutImproves();
   void acceptPlan(double t_s, const std::vector<double>& z);
 
-  ShootingProblem& problem_;
+  const ShootingProblem& problem_;
   NmpcSettings settings_;
   WorkCost cost_;
   std::unique_ptr<ShootingSolver> solver_;
-  std::vector<double> node_offsets_s_;
+  /// The rollouts' evaluations, apart from the solver's (whose data stays at Ipopt's point).
+  std::unique_ptr<ShootingData> rollout_data_;
   bool have_plan_ = false;
   double plan_t_s_ = 0.0;
   std::vector<double> plan_z_, plan_z_lower_, plan_z_upper_, plan_lambda_;

@@ -9,7 +9,7 @@ namespace ferro::mpc {
 using Ipopt::Index;
 using Ipopt::Number;
 
-ShootingTnlp::ShootingTnlp(ShootingProblem& problem) : problem_(problem) {
+ShootingTnlp::ShootingTnlp(const ShootingProblem& problem) : problem_(problem), data_(problem.createData()) {
   start_.resize(problem.variableCount(), problem.constraintCount());
   solution_.resize(problem.variableCount(), problem.constraintCount());
 }
@@ -24,6 +24,8 @@ bool ShootingTnlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz
 }
 
 void ShootingTnlp::beginSolve() {
+  // A new solve's first point is new whatever Ipopt says: the parameters have changed.
+  data_->invalidate();
   timed_out_ = false;
   failing_ = fail_next_;
   fail_next_ = false;
@@ -75,38 +77,39 @@ bool ShootingTnlp::get_starting_point(Index n, bool init_x, Number* x, bool init
   return true;
 }
 
-bool ShootingTnlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
+bool ShootingTnlp::eval_f(Index, const Number* x, bool new_x, Number& obj_value) {
   if (failing_) return false;
-  obj_value = problem_.objective(x);
+  obj_value = problem_.objective(*data_, x, new_x);
   return std::isfinite(obj_value);
 }
 
-bool ShootingTnlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
-  problem_.objectiveGradient(x, grad_f);
+bool ShootingTnlp::eval_grad_f(Index, const Number* x, bool new_x, Number* grad_f) {
+  problem_.objectiveGradient(*data_, x, new_x, grad_f);
   return true;
 }
 
-bool ShootingTnlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
+bool ShootingTnlp::eval_g(Index, const Number* x, bool new_x, Index, Number* g) {
   if (failing_) return false;
-  problem_.constraints(x, g);
+  problem_.constraints(*data_, x, new_x, g);
   return true;
 }
 
-bool ShootingTnlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow, Index* jCol, Number* values) {
+bool ShootingTnlp::eval_jac_g(Index, const Number* x, bool new_x, Index, Index, Index* iRow, Index* jCol,
+                              Number* values) {
   if (values == nullptr) {
     problem_.jacobianStructure(iRow, jCol);
   } else {
-    problem_.jacobianValues(x, values);
+    problem_.jacobianValues(*data_, x, new_x, values);
   }
   return true;
 }
 
-bool ShootingTnlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
-                          Index* iRow, Index* jCol, Number* values) {
+bool ShootingTnlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, Index, const Number* lambda, bool,
+                          Index, Index* iRow, Index* jCol, Number* values) {
   if (values == nullptr) {
     problem_.hessianStructure(iRow, jCol);
   } else {
-    problem_.hessianValues(x, obj_factor, lambda, values);
+    problem_.hessianValues(*data_, x, new_x, obj_factor, lambda, values);
   }
   return true;
 }

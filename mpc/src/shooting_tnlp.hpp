@@ -1,11 +1,13 @@
 #pragma once
 // Ipopt's view of a ShootingProblem: bounds (on the currents only), starting point, forwarding
-// of the evaluations, the budget (checked in intermediate_callback, because 3.11's
+// of the evaluations into its own ShootingData (reused while Ipopt's new_x says the point has
+// not changed), the budget (checked in intermediate_callback, because 3.11's
 // max_cpu_time counts the process's CPU time; on the wall clock or on the modelled cost of the
 // work done, see BudgetMode), the count of that work, and the hand-back of the solution.
 
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <IpTNLP.hpp>
@@ -28,7 +30,8 @@ struct ShootingPoint {
 
 class ShootingTnlp final : public Ipopt::TNLP {
  public:
-  explicit ShootingTnlp(ShootingProblem& problem);
+  /// The problem must outlive the adapter.
+  explicit ShootingTnlp(const ShootingProblem& problem);
 
   /// Starting point of the next solve (its multipliers are read when Ipopt warm-starts).
   ShootingPoint& start() { return start_; }
@@ -78,7 +81,9 @@ class ShootingTnlp final : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
  private:
-  ShootingProblem& problem_;
+  const ShootingProblem& problem_;
+  /// What the problem computed at Ipopt's last point.
+  std::unique_ptr<ShootingData> data_;
   ShootingPoint start_;
   ShootingPoint solution_;
   /// Seconds since the budget's start on its clock.

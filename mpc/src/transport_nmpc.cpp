@@ -21,7 +21,6 @@ TransportApproachSettings nmpcApproach(const TransportSettings& transport) {
   return approach;
 }
 
-constexpr double kMmPerM = 1e3;
 constexpr double kTimeEpsilon = 1e-9;
 /// A cycle longer than this (a stall) moves the references as if it were this long [s].
 constexpr double kMaxStepS = 0.1;

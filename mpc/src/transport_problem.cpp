@@ -1,7 +1,5 @@
 #include "ferro/mpc/transport_problem.hpp"
 
-#include <algorithm>
-#include <cstring>
 #include <stdexcept>
 
 #include <Eigen/LU>
@@ -10,10 +8,6 @@
 
 namespace ferro::mpc {
 namespace {
-
-constexpr double kMmPerM = 1e3;
-constexpr double kMPerMm = 1e-3;
-constexpr double kMtPerT = 1e3;
 
 /// Newton steps of one interval's implicit contact in a rollout, the residual it stops at [mm]
 /// and the halvings its line search may take.
@@ -34,25 +28,28 @@ constexpr int kB1 = 15;
 
 TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
                                    const TransportNmpcSettings& settings, double push_sigma)
-    : actuation_(map, rig.droplet.forceCoefficient()),
+    : ShootingProblem(rig, map, steps_s, kNx, settings.weights.power_per_w, settings.weights.current_rate_per_a2,
+                      "TransportProblem"),
       contact_(rig.deformation, rig.droplet.footprint_radius_m, 0.5 * rig.ball.diameter_m,
                ContactSettings{rig.ball.contact_stiffness_n_per_m, settings.contact_smoothing_m > 0.0
                                                                        ? settings.contact_smoothing_m
                                                                        : rig.ball.contact_smoothing_m}),
-      weights_(settings.weights),
-      grid_(rig, steps_s, "TransportProblem"),
-      limit_(rig.coils.max_current_a),
-      resistance_ohm_(rig.coils.resistance_ohm) {
+      weights_(settings.weights) {
   if (!(rig.ball.drag_n_s_per_m > 0.0)) throw std::invalid_argument("TransportProblem: the ball's drag must be > 0");
-  for (int k = 0; k < intervals(); ++k) ball_mobility_.push_back(grid_.step(k) / rig.ball.drag_n_s_per_m);
+  for (int k = 0; k < intervals(); ++k) ball_mobility_.push_back(stepLength(k) / rig.ball.drag_n_s_per_m);
   if (!(settings.contact_gap_width_m > 0.0)) throw std::invalid_argument("TransportProblem: contact_gap_width must be > 0");
   gap_target_mm_ = settings.contact_gap_m * kMmPerM;
   gap_width_mm_ = settings.contact_gap_width_m * kMmPerM;
   push_field_mt_ = DeformationLaw(rig.deformation).fieldForSigma(push_sigma) * kMtPerT;
   references_.resize(static_cast<size_t>(intervals() + 1));
-  stage_.resize(static_cast<size_t>(intervals()));
-  cached_z_.assign(static_cast<size_t>(variableCount()), 0.0);
 }
+
+struct TransportProblem::Data final : ShootingData {
+  explicit Data(int intervals) : ShootingData(intervals), contact(static_cast<size_t>(intervals)) {}
+  std::vector<FieldContactJet> contact;
+};
+
+std::unique_ptr<ShootingData> TransportProblem::createData() const { return std::make_unique<Data>(intervals()); }
 
 int TransportProblem::jacobianNonZeros() const { return kNx * (kLocal - kNx) + kNx * kLocal * (intervals() - 1); }
 
@@ -64,55 +61,39 @@ int TransportProblem::hessianNonZeros() const {
 }
 
 void TransportProblem::setInitialState(const Vec2& droplet_m, const Vec2& velocity_m_s, const Vec2& ball_m) {
-  initial_position_mm_ = droplet_m * kMmPerM;
-  initial_velocity_mm_s_ = velocity_m_s * kMmPerM;
+  setInitialDroplet(droplet_m, velocity_m_s);
   initial_ball_mm_ = ball_m * kMmPerM;
-}
-
-Vec2 TransportProblem::positionMm(const double* z, int k) const {
-  return k == 0 ? initial_position_mm_ : Vec2(Eigen::Map<const Vec2>(z + stateIndex(k)));
-}
-
-Vec2 TransportProblem::velocityMmS(const double* z, int k) const {
-  return k == 0 ? initial_velocity_mm_s_ : Vec2(Eigen::Map<const Vec2>(z + stateIndex(k) + 2));
 }
 
 Vec2 TransportProblem::ballMm(const double* z, int k) const {
   return k == 0 ? initial_ball_mm_ : Vec2(Eigen::Map<const Vec2>(z + stateIndex(k) + 4));
 }
 
-void TransportProblem::evaluate(const double* z, int order) {
-  const size_t bytes = sizeof(double) * static_cast<size_t>(variableCount());
-  if (cached_order_ >= order && std::memcmp(z, cached_z_.data(), bytes) == 0) return;
+void TransportProblem::evaluateStage(ShootingData& data, const double* z, int k, int order) const {
+  Data& d = static_cast<Data&>(data);
+  const auto i = static_cast<size_t>(k);
+  contact_.evaluate((ballMm(z, k + 1) - positionMm(z, k + 1)) * kMPerMm, d.actuation[i].b, order, d.contact[i]);
+}
+
+void TransportProblem::evaluateConstraints(const ShootingData& data, const double* z, double* c) const {
+  const Data& d = static_cast<const Data&>(data);
   for (int k = 0; k < intervals(); ++k) {
-    Stage& s = stage_[static_cast<size_t>(k)];
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    actuation_.evaluate(positionMm(z, k) * kMPerMm, u, order, s.actuation);
-    contact_.evaluate((ballMm(z, k + 1) - positionMm(z, k + 1)) * kMPerMm, s.actuation.b, order, s.contact);
+    const auto i = static_cast<size_t>(k);
+    const Vec2 contact = d.contact[i].force;
+    Vec2 p_next, v_next;
+    dragStep(k, positionMm(z, k), velocityMmS(z, k), d.actuation[i].force + disturbance() - contact, p_next, v_next);
+    Eigen::Map<Vec2>(c + kNx * k) = positionMm(z, k + 1) - p_next;
+    Eigen::Map<Vec2>(c + kNx * k + 2) = velocityMmS(z, k + 1) - v_next;
+    Eigen::Map<Vec2>(c + kNx * k + 4) = ballMm(z, k + 1) - (ballMm(z, k) + ball_mobility_[i] * kMmPerM * contact);
   }
-  std::memcpy(cached_z_.data(), z, bytes);
-  cached_order_ = order;
 }
 
-Eigen::Matrix<double, TransportProblem::kNx, 1> TransportProblem::residual(const double* z, int k) const {
-  const Stage& s = stage_[static_cast<size_t>(k)];
-  const DragStepCoefficients& cf = grid_.drag(k);
-  const Vec2 contact = s.contact.force;
-  const Vec2 force = s.actuation.force + disturbance_n_ - contact;
-  const Vec2 p = positionMm(z, k), v = velocityMmS(z, k);
-  Eigen::Matrix<double, kNx, 1> r;
-  r.segment<2>(0) = positionMm(z, k + 1) - (p + cf.pv * v + cf.pf * kMmPerM * force);
-  r.segment<2>(2) = velocityMmS(z, k + 1) - (cf.vv * v + cf.vf * kMmPerM * force);
-  r.segment<2>(4) = ballMm(z, k + 1) - (ballMm(z, k) + ball_mobility_[static_cast<size_t>(k)] * kMmPerM * contact);
-  return r;
-}
-
-TransportProblem::LocalJacobian TransportProblem::localJacobian(int k) const {
-  const Stage& s = stage_[static_cast<size_t>(k)];
-  const ActuationData& a = s.actuation;
-  const DragStepCoefficients& cf = grid_.drag(k);
-  const Mat2 jq = s.contact.jacobian.leftCols<2>();
-  const Mat2 jb = s.contact.jacobian.rightCols<2>();
+TransportProblem::LocalJacobian TransportProblem::localJacobian(const Data& data, int k) const {
+  const ActuationData& a = data.actuation[static_cast<size_t>(k)];
+  const FieldContactJet& c = data.contact[static_cast<size_t>(k)];
+  const DragStepCoefficients& cf = grid().drag(k);
+  const Mat2 jq = c.jacobian.leftCols<2>();
+  const Mat2 jb = c.jacobian.rightCols<2>();
   // Contact force [N] per local variable: through B = B(p_k, u_k) and q = (b_{k+1} - p_{k+1}) / 1000.
   const Mat2x5 contact_du = jb * a.jet.b;
   const Mat2 contact_dp = jb * a.jb * kMPerMm;
@@ -146,8 +127,8 @@ TransportProblem::LocalJacobian TransportProblem::localJacobian(int k) const {
   return j;
 }
 
-double TransportProblem::fieldCost(int k, Vec2* grad_beta, Mat2* hess_beta) const {
-  const Vec2 beta = stage_[static_cast<size_t>(k)].actuation.b * kMtPerT;
+double TransportProblem::fieldCost(const Data& data, int k, Vec2* grad_beta, Mat2* hess_beta) const {
+  const Vec2 beta = data.actuation[static_cast<size_t>(k)].b * kMtPerT;
   const Vec2& tangent = reference(k + 1).path_tangent;
   const double target2 = push_field_mt_ * push_field_mt_;
   const double excess = beta.squaredNorm() - target2;
@@ -162,8 +143,8 @@ double TransportProblem::fieldCost(int k, Vec2* grad_beta, Mat2* hess_beta) cons
   return qm * excess * excess + qa * along * along;
 }
 
-double TransportProblem::gapCost(int k, double* d1, double* d2) const {
-  const double gap = stage_[static_cast<size_t>(k)].contact.gap_m * kMmPerM;
+double TransportProblem::gapCost(const Data& data, int k, double* d1, double* d2) const {
+  const double gap = data.contact[static_cast<size_t>(k)].gap_m * kMmPerM;
   const double w = gap_width_mm_;
   const double u = (gap - gap_target_mm_) / w;
   const double excess = softplus(u), slope = softplusSlope(u);
@@ -172,8 +153,9 @@ double TransportProblem::gapCost(int k, double* d1, double* d2) const {
   return gap_weight_ * w * w * excess * excess;
 }
 
-Eigen::Matrix<double, kFieldContactInputs, TransportProblem::kLocal> TransportProblem::contactInputJacobian(int k) const {
-  const ActuationData& a = stage_[static_cast<size_t>(k)].actuation;
+Eigen::Matrix<double, kFieldContactInputs, TransportProblem::kLocal> TransportProblem::contactInputJacobian(
+    const Data& data, int k) const {
+  const ActuationData& a = data.actuation[static_cast<size_t>(k)];
   Eigen::Matrix<double, kFieldContactInputs, kLocal> d = Eigen::Matrix<double, kFieldContactInputs, kLocal>::Zero();
   d.block<2, 2>(0, kP1) = -kMPerMm * Mat2::Identity();
   d.block<2, 2>(0, kB1) = kMPerMm * Mat2::Identity();
@@ -188,22 +170,23 @@ Mat2 TransportProblem::ballWeight(int k) const {
   return w;
 }
 
-void TransportProblem::stepInterval(double* z, int k) {
-  Stage& s = stage_[0];
-  const DragStepCoefficients& cf = grid_.drag(k);
+void TransportProblem::stepInterval(Data& data, double* z, int k) const {
+  ActuationData& a = data.actuation[0];
+  FieldContactJet& jet = data.contact[0];
+  const DragStepCoefficients& cf = grid().drag(k);
   const Vec2 p = positionMm(z, k), v = velocityMmS(z, k), b = ballMm(z, k);
-  actuation_.evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, s.actuation);
-  const Vec2 field = s.actuation.b;
-  const Vec2 pushed = p + cf.pv * v + cf.pf * kMmPerM * (s.actuation.force + disturbance_n_);
+  actuation().evaluate(p * kMPerMm, Eigen::Map<const Currents>(z + controlIndex(k)), 0, a);
+  const Vec2 field = a.b;
+  const Vec2 pushed = p + cf.pv * v + cf.pf * kMmPerM * (a.force + disturbance());
   const double pf = cf.pf * kMmPerM;
   const double mobility = ball_mobility_[static_cast<size_t>(k)] * kMmPerM;
   // Unknowns y = (p_{k+1}, b_{k+1}) [mm]: R(y) = 0 is the implicit step, from the step without
   // the contact.
   using Vec4 = Eigen::Matrix<double, 4, 1>;
   const auto residualAt = [&](const Vec4& y, int order, Vec4& r) {
-    contact_.evaluate((y.tail<2>() - y.head<2>()) * kMPerMm, field, order, s.contact);
-    r.head<2>() = y.head<2>() - (pushed - pf * s.contact.force);
-    r.tail<2>() = y.tail<2>() - (b + mobility * s.contact.force);
+    contact_.evaluate((y.tail<2>() - y.head<2>()) * kMPerMm, field, order, jet);
+    r.head<2>() = y.head<2>() - (pushed - pf * jet.force);
+    r.tail<2>() = y.tail<2>() - (b + mobility * jet.force);
   };
   Vec4 y;
   y << pushed, b;
@@ -212,7 +195,7 @@ void TransportProblem::stepInterval(double* z, int k) {
   for (int iteration = 0; iteration < kRolloutIterations && r.lpNorm<Eigen::Infinity>() > kRolloutTolerance;
        ++iteration) {
     // d Fc / d (b_{k+1} - p_{k+1}) per mm.
-    const Mat2 jq = s.contact.jacobian.leftCols<2>() * kMPerMm;
+    const Mat2 jq = jet.jacobian.leftCols<2>() * kMPerMm;
     Eigen::Matrix4d jacobian;
     jacobian.block<2, 2>(0, 0) = Mat2::Identity() - pf * jq;
     jacobian.block<2, 2>(0, 2) = pf * jq;
@@ -231,21 +214,18 @@ void TransportProblem::stepInterval(double* z, int k) {
     residualAt(y, 1, r);
   }
   residualAt(y, 0, r);
-  const Vec2 force = s.actuation.force + disturbance_n_ - s.contact.force;
+  const Vec2 force = a.force + disturbance() - jet.force;
   const int i = stateIndex(k + 1);
   Eigen::Map<Vec2>(z + i) = y.head<2>();
   Eigen::Map<Vec2>(z + i + 2) = cf.vv * v + cf.vf * kMmPerM * force;
   Eigen::Map<Vec2>(z + i + 4) = y.tail<2>();
 }
 
-void TransportProblem::rolloutStates(double* z) {
-  for (int k = 0; k < intervals(); ++k) stepInterval(z, k);
-  cached_order_ = -1;  // the stage cache now holds other points
+void TransportProblem::rollout(ShootingData& data, double* z) const {
+  for (int k = 0; k < intervals(); ++k) stepInterval(static_cast<Data&>(data), z, k);
 }
 
-double TransportProblem::objective(const double* z) {
-  evaluate(z, 0);
-  const TransportNmpcWeights& w = weights_;
+double TransportProblem::nodeCost(const ShootingData&, const double* z) const {
   double cost = 0.0;
   for (int k = 1; k <= intervals(); ++k) {
     const TransportNodeReference& ref = reference(k);
@@ -254,21 +234,16 @@ double TransportProblem::objective(const double* z) {
     cost += nodeWeight(k) * (ref.droplet_weight * (positionMm(z, k) - ref.droplet_mm).squaredNorm() +
                              ref.velocity_weight * (velocityMmS(z, k) - ref.droplet_velocity_mm_s).squaredNorm());
   }
-  Currents previous = previous_currents_;
-  for (int k = 0; k < intervals(); ++k) {
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    double stage = w.power_per_w * resistance_ohm_ * u.squaredNorm() + fieldCost(k, nullptr, nullptr);
-    if (gap_weight_ > 0.0) stage += gapCost(k, nullptr, nullptr);
-    cost += intervalWeight(k) * stage + w.current_rate_per_a2 * (u - previous).squaredNorm();
-    previous = u;
-  }
   return cost;
 }
 
-void TransportProblem::objectiveGradient(const double* z, double* gradient) {
-  evaluate(z, 1);
-  const TransportNmpcWeights& w = weights_;
-  std::fill(gradient, gradient + variableCount(), 0.0);
+void TransportProblem::addStageCost(const ShootingData& data, int k, double& stage) const {
+  const Data& d = static_cast<const Data&>(data);
+  stage += fieldCost(d, k, nullptr, nullptr);
+  if (gap_weight_ > 0.0) stage += gapCost(d, k, nullptr, nullptr);
+}
+
+void TransportProblem::addNodeGradient(const ShootingData&, const double* z, double* gradient) const {
   for (int k = 1; k <= intervals(); ++k) {
     const TransportNodeReference& ref = reference(k);
     const int i = stateIndex(k);
@@ -277,32 +252,20 @@ void TransportProblem::objectiveGradient(const double* z, double* gradient) {
         2.0 * nodeWeight(k) * ref.velocity_weight * (velocityMmS(z, k) - ref.droplet_velocity_mm_s);
     Eigen::Map<Vec2>(gradient + i + 4) += 2.0 * ballWeight(k) * (ballMm(z, k) - ref.ball_mm);
   }
-  for (int k = 0; k < intervals(); ++k) {
-    const Currents u = Eigen::Map<const Currents>(z + controlIndex(k));
-    const Currents previous =
-        k == 0 ? previous_currents_ : Currents(Eigen::Map<const Currents>(z + controlIndex(k - 1)));
-    Eigen::Map<Currents> gu(gradient + controlIndex(k));
-    gu += intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ * u + 2.0 * w.current_rate_per_a2 * (u - previous);
-    if (k > 0) Eigen::Map<Currents>(gradient + controlIndex(k - 1)) -= 2.0 * w.current_rate_per_a2 * (u - previous);
-    Vec2 g_beta;
-    fieldCost(k, &g_beta, nullptr);
-    const ActuationData& a = stage_[static_cast<size_t>(k)].actuation;
-    gu += intervalWeight(k) * kMtPerT * a.jet.b.transpose() * g_beta;
-    // beta [mT] over p [mm]: the unit factors cancel.
-    if (k > 0) Eigen::Map<Vec2>(gradient + stateIndex(k)) += intervalWeight(k) * a.jb.transpose() * g_beta;
-    if (gap_weight_ > 0.0) {
-      double d1 = 0.0;
-      gapCost(k, &d1, nullptr);
-      const LocalVector local = intervalWeight(k) * d1 * kMmPerM *
-                                (stage_[static_cast<size_t>(k)].contact.gap_gradient * contactInputJacobian(k)).transpose();
-      for (int i = firstLocal(k); i < kLocal; ++i) gradient[stateIndex(k) + i] += local(i);
-    }
-  }
 }
 
-void TransportProblem::constraints(const double* z, double* c) {
-  evaluate(z, 0);
-  for (int k = 0; k < intervals(); ++k) Eigen::Map<Eigen::Matrix<double, kNx, 1>>(c + kNx * k) = residual(z, k);
+void TransportProblem::addStageGradient(const ShootingData& data, int k, double* gradient) const {
+  const Data& d = static_cast<const Data&>(data);
+  Vec2 g_beta;
+  fieldCost(d, k, &g_beta, nullptr);
+  addFieldCostGradient(d.actuation[static_cast<size_t>(k)], k, g_beta, gradient);
+  if (gap_weight_ > 0.0) {
+    double d1 = 0.0;
+    gapCost(d, k, &d1, nullptr);
+    const LocalVector local = intervalWeight(k) * d1 * kMmPerM *
+                              (d.contact[static_cast<size_t>(k)].gap_gradient * contactInputJacobian(d, k)).transpose();
+    for (int i = firstLocal(k); i < kLocal; ++i) gradient[stateIndex(k) + i] += local(i);
+  }
 }
 
 void TransportProblem::jacobianStructure(int* rows, int* cols) const {
@@ -316,10 +279,10 @@ void TransportProblem::jacobianStructure(int* rows, int* cols) const {
   }
 }
 
-void TransportProblem::jacobianValues(const double* z, double* values) {
-  evaluate(z, 1);
+void TransportProblem::evaluateJacobian(const ShootingData& data, double* values) const {
+  const Data& d = static_cast<const Data&>(data);
   for (int k = 0; k < intervals(); ++k) {
-    const LocalJacobian j = localJacobian(k);
+    const LocalJacobian j = localJacobian(d, k);
     for (int r = 0; r < kNx; ++r) {
       for (int i = firstLocal(k); i < kLocal; ++i) *values++ = j(r, i);
     }
@@ -359,74 +322,51 @@ void TransportProblem::hessianStructure(int* rows, int* cols) const {
   }
 }
 
-void TransportProblem::hessianValues(const double* z, double objective_factor, const double* lambda,
-                                     double* values) {
-  evaluate(z, 2);
-  const TransportNmpcWeights& w = weights_;
-  const double sigma = objective_factor;
+void TransportProblem::evaluateHessian(const ShootingData& data, double sigma, const double* lambda,
+                                       double* values) const {
+  const Data& td = static_cast<const Data&>(data);
   // The (x_{k+1}, x_{k+1}) part of interval k belongs to the next own block (or the terminal one).
   Eigen::Matrix<double, kNx, kNx> carry = Eigen::Matrix<double, kNx, kNx>::Zero();
   for (int k = 0; k < intervals(); ++k) {
-    const Stage& s = stage_[static_cast<size_t>(k)];
-    const ActuationData& a = s.actuation;
-    const FieldContactJet& c = s.contact;
-    const DragStepCoefficients& cf = grid_.drag(k);
+    const ActuationData& a = td.actuation[static_cast<size_t>(k)];
+    const FieldContactJet& c = td.contact[static_cast<size_t>(k)];
+    // The couplings of p_k and u_k go into the lower triangle only: all that is written out.
     LocalMatrix h = LocalMatrix::Zero();
+    auto uu = h.block<kNu, kNu>(kU, kU);
+    auto up = h.block<kNu, 2>(kU, kP);
+    auto pp = h.block<2, 2>(kP, kP);
 
     // Node k's cost (k >= 1) and the carry from interval k - 1.
     if (k > 0) {
       const TransportNodeReference& ref = reference(k);
       h.block<kNx, kNx>(0, 0) += carry;
-      h.block<2, 2>(kP, kP).diagonal().array() += sigma * 2.0 * nodeWeight(k) * ref.droplet_weight;
+      pp.diagonal().array() += sigma * 2.0 * nodeWeight(k) * ref.droplet_weight;
       h.block<2, 2>(kV, kV).diagonal().array() += sigma * 2.0 * nodeWeight(k) * ref.velocity_weight;
       h.block<2, 2>(kB, kB) += sigma * 2.0 * ballWeight(k);
     }
 
     // Stage costs: power, rate, field magnitude.
-    const double rate_terms = k + 1 < intervals() ? 2.0 : 1.0;
-    h.block<kNu, kNu>(kU, kU).diagonal().array() +=
-        sigma * (intervalWeight(k) * 2.0 * w.power_per_w * resistance_ohm_ + rate_terms * 2.0 * w.current_rate_per_a2);
-    {
-      Vec2 g_beta;
-      Mat2 h_beta;
-      fieldCost(k, &g_beta, &h_beta);
-      const double scale = sigma * intervalWeight(k);
-      const Mat2x5 beta_du = kMtPerT * a.jet.b;
-      Mat2x5 cross = a.jb.transpose() * h_beta * beta_du;  // (p_c, u_i)
-      Mat2 pp = a.jb.transpose() * h_beta * a.jb;
-      for (int r = 0; r < 2; ++r) {
-        for (int col = 0; col < 2; ++col) cross.row(col) += g_beta(r) * a.jet.d1[static_cast<size_t>(col)].row(r);
-        pp += g_beta(r) * kMPerMm * a.d2b_dp2[static_cast<size_t>(r)];
-      }
-      h.block<kNu, kNu>(kU, kU) += scale * beta_du.transpose() * h_beta * beta_du;
-      h.block<kNu, 2>(kU, kP) += scale * cross.transpose();
-      h.block<2, kNu>(kP, kU) += scale * cross;
-      h.block<2, 2>(kP, kP) += scale * pp;
-    }
+    uu.diagonal().array() += controlCurvature(k, sigma);
+    Vec2 g_beta;
+    Mat2 h_beta;
+    fieldCost(td, k, &g_beta, &h_beta);
+    addFieldCostCurvature(a, g_beta, h_beta, sigma * intervalWeight(k), uu, up, pp);
 
     // Dynamics: Σ λ ∇²c = Σ_r (-m_r ∇²F_mag,r + (m_r - e_r) ∇²Fc_r) with m_r the droplet's
     // multipliers through pf and vf and e_r the ball's through h / c_ball.
     const double* l = lambda + kNx * k;
     const double mobility = ball_mobility_[static_cast<size_t>(k)] * kMmPerM;
-    Vec2 contact_factor;
-    for (int r = 0; r < 2; ++r) {
-      const double m = kMmPerM * (l[r] * cf.pf + l[2 + r] * cf.vf);
-      contact_factor(r) = m - mobility * l[4 + r];
-      const auto rr = static_cast<size_t>(r);
-      h.block<kNu, kNu>(kU, kU) -= m * a.d2f_di2[rr];
-      const Mat2x5 up = kMPerMm * a.d2f_dp_di[rr];  // (p_c, u_i)
-      h.block<kNu, 2>(kU, kP) -= m * up.transpose();
-      h.block<2, kNu>(kP, kU) -= m * up;
-      h.block<2, 2>(kP, kP) -= m * kMPerMm * kMPerMm * a.d2f_dp2[rr];
-    }
+    const Vec2 m = forceMultipliers(k, lambda);
+    const Vec2 contact_factor(m(0) - mobility * l[4], m(1) - mobility * l[5]);
+    addForceCurvature(a, m, uu, up, pp);
     // Fc(w), w = (q, B): its local Jacobian D and the curvature of B(p_k, u_k).
-    const Eigen::Matrix<double, kFieldContactInputs, kLocal> d = contactInputJacobian(k);
+    const Eigen::Matrix<double, kFieldContactInputs, kLocal> d = contactInputJacobian(td, k);
     FieldContactHessian weighted = contact_factor(0) * c.hessian[0] + contact_factor(1) * c.hessian[1];
     // Σ_r factor_r dFc_r/dB_s ∇²B_s, and the contact-gap cost's share of the same curvature.
     Vec2 field_weight = c.jacobian.rightCols<2>().transpose() * contact_factor;
     if (gap_weight_ > 0.0) {
       double d1 = 0.0, d2 = 0.0;
-      gapCost(k, &d1, &d2);
+      gapCost(td, k, &d1, &d2);
       const double scale = sigma * intervalWeight(k);
       const LocalVector grad_gap = kMmPerM * (c.gap_gradient * d).transpose();
       h += scale * d2 * grad_gap * grad_gap.transpose();
@@ -435,11 +375,10 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
     }
     h += d.transpose() * weighted * d;
     for (int sidx = 0; sidx < 2; ++sidx) {
-      Mat2x5 up;  // (p_c, u_i) of d²B_s
-      for (int col = 0; col < 2; ++col) up.row(col) = kMPerMm * a.jet.d1[static_cast<size_t>(col)].row(sidx);
-      h.block<kNu, 2>(kU, kP) += field_weight(sidx) * up.transpose();
-      h.block<2, kNu>(kP, kU) += field_weight(sidx) * up;
-      h.block<2, 2>(kP, kP) += field_weight(sidx) * kMPerMm * kMPerMm * a.d2b_dp2[static_cast<size_t>(sidx)];
+      Mat2x5 b_pu;  // (p_c, u_i) of d²B_s
+      for (int col = 0; col < 2; ++col) b_pu.row(col) = kMPerMm * a.jet.d1[static_cast<size_t>(col)].row(sidx);
+      up += field_weight(sidx) * b_pu.transpose();
+      pp += field_weight(sidx) * kMPerMm * kMPerMm * a.d2b_dp2[static_cast<size_t>(sidx)];
     }
 
     const int first = firstLocal(k);
@@ -450,7 +389,7 @@ void TransportProblem::hessianValues(const double* z, double objective_factor, c
       for (int j = first; j < kP1; ++j) *values++ = h(i, j);
     }
     if (k > 0) {
-      for (int i = 0; i < kNu; ++i) *values++ = -sigma * 2.0 * w.current_rate_per_a2;
+      for (int i = 0; i < kNu; ++i) *values++ = rateCoupling(sigma);
     }
     carry = h.block<kNx, kNx>(kP1, kP1);
   }

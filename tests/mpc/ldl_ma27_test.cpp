@@ -78,7 +78,7 @@ Factorised factorise(const Kkt& k) {
   f.n = k.primal + k.dual;
   ipfint nz = static_cast<ipfint>(k.values.size());
   ferro_ldl_ma27id(f.icntl, f.cntl);
-  setLdlPrimalCount(k.primal);
+  const LdlScope scope(k.primal);
   f.ikeep.assign(static_cast<size_t>(3 * f.n), 0);
   ipfint liw_tmp = 2 * (2 * nz + 3 * f.n + 1);
   std::vector<ipfint> iw_tmp(static_cast<size_t>(liw_tmp)), iw1(static_cast<size_t>(2 * f.n));

@@ -25,6 +25,9 @@ TEST(ShootingGrid, EachIntervalHasItsOwnExactDragStepAndTimeWeight) {
   EXPECT_DOUBLE_EQ(grid.intervalWeight(2), 3.0);
   EXPECT_DOUBLE_EQ(grid.nodeWeight(1), 1.0);  // node k closes interval k - 1
   EXPECT_DOUBLE_EQ(grid.nodeWeight(3), 3.0);
+  EXPECT_EQ(grid.nodeOffset(0), 0.0);
+  EXPECT_DOUBLE_EQ(grid.nodeOffset(2), 0.06);
+  EXPECT_DOUBLE_EQ(grid.horizon(), 0.12);
 }
 
 TEST(ShootingGrid, AnEmptyGridOrANonPositiveIntervalIsRefusedNamingItsOwner) {

@@ -1,7 +1,8 @@
 #pragma once
 // The intervals of a shooting problem's horizon and what depends only on them, shared by the
-// tracking and the transport problem: each interval's exact drag step (eq. (8), the force held
-// over it) and the time weights that make a stage's cost count by its length.
+// shooting problems and their controllers: each interval's exact drag step (eq. (8), the force
+// held over it), the time weights that make a stage's cost count by its length, and when each
+// node lies after the horizon's start.
 
 #include <string>
 #include <vector>
@@ -22,9 +23,13 @@ class ShootingGrid {
   /// Time weight of node k (k >= 1) and of interval k: its length over the first interval's.
   double nodeWeight(int k) const { return step(k - 1) / step(0); }
   double intervalWeight(int k) const { return step(k) / step(0); }
+  /// Time of node k = 0..N after the horizon's start [s], and the horizon's length.
+  double nodeOffset(int k) const { return offsets_s_[static_cast<size_t>(k)]; }
+  double horizon() const { return offsets_s_.back(); }
 
  private:
   std::vector<double> steps_s_;
+  std::vector<double> offsets_s_;
   std::vector<DragStepCoefficients> drag_;
 };
 

@@ -17,16 +17,16 @@
 // Cost, per node (time-weighted like the tracking NMPC): the ball from its reference with a
 // 2x2 weight (across and along the path), the droplet from a guide point and velocity, and per
 // interval the field magnitude towards the one of push_sigma, a soft preference for the long
-// axis across the path, power Σ R I², current rate and, while pushing, keeping in touch. The references and weights are parameters: the controller sets them for
-// pushing or for approaching (TransportNmpc).
+// axis across the path, power Σ R I², current rate and, while pushing, keeping in touch. The
+// references and weights are parameters: the controller sets them for pushing or for
+// approaching (TransportNmpc). What it shares with the tracking problem is ShootingProblem's;
+// this adds the ball, the contact and its own costs.
 
 #include <vector>
 
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/contact.hpp"
-#include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/shooting_grid.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
@@ -59,20 +59,17 @@ class TransportProblem final : public ShootingProblem {
   TransportProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
                    const TransportNmpcSettings& settings, double push_sigma);
 
-  int intervals() const override { return grid_.intervals(); }
-  int stateSize() const override { return kNx; }
-  double stepLength(int k) const override { return grid_.step(k); }
-  double currentLimit() const override { return limit_; }
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
+  void jacobianStructure(int* rows, int* cols) const override;
+  void hessianStructure(int* rows, int* cols) const override;
+  std::unique_ptr<ShootingData> createData() const override;
 
   static int controlIndex(int k) { return kStage * k; }
   static int stateIndex(int k) { return kStage * (k - 1) + kNu; }
 
-  // Parameters of one solve (SI).
+  // Parameters of one solve (SI; and the disturbance and previous currents of ShootingProblem).
   void setInitialState(const Vec2& droplet_m, const Vec2& velocity_m_s, const Vec2& ball_m);
-  void setDisturbance(const Vec2& force_n) { disturbance_n_ = force_n; }
-  void setPreviousCurrents(const Currents& currents) { previous_currents_ = currents; }
   /// Node k = 1..N; the terminal weight adds to node N's ball weight.
   TransportNodeReference& reference(int node) { return references_[static_cast<size_t>(node)]; }
   const TransportNodeReference& reference(int node) const { return references_[static_cast<size_t>(node)]; }
@@ -81,58 +78,42 @@ class TransportProblem final : public ShootingProblem {
   void setGapWeight(double per_mm2) { gap_weight_ = per_mm2; }
 
   const FieldContact& contact() const { return contact_; }
-  const Actuation& actuation() const { return actuation_; }
-
-  void rolloutStates(double* z) override;
-  double objective(const double* z) override;
-  void objectiveGradient(const double* z, double* gradient) override;
-  void constraints(const double* z, double* c) override;
-  void jacobianStructure(int* rows, int* cols) const override;
-  void jacobianValues(const double* z, double* values) override;
-  void hessianStructure(int* rows, int* cols) const override;
-  void hessianValues(const double* z, double objective_factor, const double* lambda, double* values) override;
 
  private:
   using LocalVector = Eigen::Matrix<double, kLocal, 1>;
   using LocalMatrix = Eigen::Matrix<double, kLocal, kLocal>;
   using LocalJacobian = Eigen::Matrix<double, kNx, kLocal>;
+  /// The data adds the contact at (b_{k+1} - p_{k+1}, B_k) of every interval.
+  struct Data;
 
-  struct Stage {
-    ActuationData actuation;
-    FieldContactJet contact;
-  };
-
-  /// Evaluates the actuation at (p_k, u_k) and the contact at (b_{k+1} - p_{k+1}, B_k) of
-  /// every interval to `order`, once per z.
-  void evaluate(const double* z, int order);
-  Vec2 positionMm(const double* z, int k) const;
-  Vec2 velocityMmS(const double* z, int k) const;
   Vec2 ballMm(const double* z, int k) const;
-  double nodeWeight(int k) const { return grid_.nodeWeight(k); }
-  double intervalWeight(int k) const { return grid_.intervalWeight(k); }
   /// First local index that is a variable: x_0 is a parameter.
   static int firstLocal(int k) { return k == 0 ? kNx : 0; }
-  /// Residual of interval k's dynamics.
-  Eigen::Matrix<double, kNx, 1> residual(const double* z, int k) const;
   /// d residual_k / d (x_k, u_k, x_{k+1}).
-  LocalJacobian localJacobian(int k) const;
+  LocalJacobian localJacobian(const Data& data, int k) const;
   /// Field-magnitude cost of interval k and its derivatives in beta = B [mT].
-  double fieldCost(int k, Vec2* grad_beta, Mat2* hess_beta) const;
+  double fieldCost(const Data& data, int k, Vec2* grad_beta, Mat2* hess_beta) const;
   /// Contact-gap cost of interval k and its first and second derivatives in the gap [mm].
-  double gapCost(int k, double* d1, double* d2) const;
+  double gapCost(const Data& data, int k, double* d1, double* d2) const;
   /// d (w = (q [m], B [T])) / d (x_k, u_k, x_{k+1}) of interval k.
-  Eigen::Matrix<double, kFieldContactInputs, kLocal> contactInputJacobian(int k) const;
+  Eigen::Matrix<double, kFieldContactInputs, kLocal> contactInputJacobian(const Data& data, int k) const;
   /// The node cost's weight matrix on the ball at node k (time weight and terminal included).
   Mat2 ballWeight(int k) const;
   /// Solves interval k's implicit step for (p_{k+1}, b_{k+1}) given x_k and u_k (z holds them).
-  void stepInterval(double* z, int k);
+  void stepInterval(Data& data, double* z, int k) const;
 
-  Actuation actuation_;
+  void evaluateStage(ShootingData& data, const double* z, int k, int order) const override;
+  double nodeCost(const ShootingData& data, const double* z) const override;
+  void addStageCost(const ShootingData& data, int k, double& stage) const override;
+  void addNodeGradient(const ShootingData& data, const double* z, double* gradient) const override;
+  void addStageGradient(const ShootingData& data, int k, double* gradient) const override;
+  void evaluateConstraints(const ShootingData& data, const double* z, double* c) const override;
+  void evaluateJacobian(const ShootingData& data, double* values) const override;
+  void evaluateHessian(const ShootingData& data, double sigma, const double* lambda, double* values) const override;
+  void rollout(ShootingData& data, double* z) const override;
+
   FieldContact contact_;
   TransportNmpcWeights weights_;
-  ShootingGrid grid_;
-  double limit_;
-  double resistance_ohm_;
   /// |B| of push_sigma [mT].
   double push_field_mt_;
   /// h_k / c_ball [m/N].
@@ -142,15 +123,7 @@ class TransportProblem final : public ShootingProblem {
   double gap_weight_ = 0.0;
   double gap_target_mm_;
   double gap_width_mm_;
-  Vec2 initial_position_mm_ = Vec2::Zero();
-  Vec2 initial_velocity_mm_s_ = Vec2::Zero();
   Vec2 initial_ball_mm_ = Vec2::Zero();
-  Vec2 disturbance_n_ = Vec2::Zero();
-  Currents previous_currents_ = Currents::Zero();
-
-  std::vector<Stage> stage_;
-  std::vector<double> cached_z_;
-  int cached_order_ = -1;
 };
 
 }  // namespace ferro::mpc
