@@ -7,13 +7,11 @@
 #include <stdexcept>
 #include <utility>
 
-#include <Eigen/SVD>
+#include "pseudo_inverse.hpp"
 
 namespace ferro::mpc {
 
 namespace {
-
-using Demand = Eigen::Matrix<double, 4, 1>;
 
 void requireNonNegative(const char* name, double value) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
@@ -102,8 +100,7 @@ const Command& PidBaseline::step(const Estimate& estimate, double t_s) {
 const Command& PidBaseline::step(const Estimate& estimate, double t_s, const ReferenceSample& reference) {
   const auto start = std::chrono::steady_clock::now();
   if (!control(estimate, t_s, reference)) safeStop();
-  command_.solve_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  command_.solve_ms = elapsedMs(start);
   return command_;
 }
 
@@ -139,16 +136,10 @@ bool PidBaseline::control(const Estimate& estimate, double t_s, const ReferenceS
   const GMatrix g = actuation_.gMatrix(jet_, field);
   // A non-finite reference or jet (e.g. at a coil's source) must not reach the SVD.
   if (!g.allFinite() || !force.allFinite() || !field.allFinite()) return false;
-  // Fixed-size JacobiSVD works on the stack; its solve() is the minimum-norm least-squares
-  // solution, i.e. the pseudo-inverse of (11) also when G loses rank. (11) is linear in the
-  // demand, so the currents split into a force part and a field part.
-  const Eigen::JacobiSVD<GMatrix> svd(g, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Demand force_demand = Demand::Zero();
-  force_demand.head<2>() = force;
-  Demand field_demand = Demand::Zero();
-  field_demand.tail<2>() = field;
-  const Currents force_part = svd.solve(force_demand);
-  const Currents field_part = svd.solve(field_demand);
+  // (11) is linear in the demand, so the currents split into a force part and a field part.
+  const PseudoInverse pseudo_inverse(g);
+  const Currents force_part = pseudo_inverse.currents(force, Vec2::Zero());
+  const Currents field_part = pseudo_inverse.currents(Vec2::Zero(), field);
   if (!force_part.allFinite() || !field_part.allFinite()) return false;
 
   const double limit = rig_.coils.max_current_a;

@@ -1,15 +1,13 @@
 #include "ferro/mpc/transport_nmpc.hpp"
 
 #include <algorithm>
-#include <chrono>
-#include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
-#include <Eigen/SVD>
-
+#include "ferro/model/contact.hpp"
 #include "ferro/model/deformation.hpp"
-#include "realtime_shooting.hpp"
+#include "pseudo_inverse.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -21,13 +19,8 @@ TransportApproachSettings nmpcApproach(const TransportSettings& transport) {
   return approach;
 }
 
-constexpr double kTimeEpsilon = 1e-9;
 /// A cycle longer than this (a stall) moves the references as if it were this long [s].
 constexpr double kMaxStepS = 0.1;
-
-double elapsedMs(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
-}
 
 }  // namespace
 
@@ -45,8 +38,10 @@ const char* toString(TransportNmpc::Mode mode) {
 
 TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const Path> path,
                              const NmpcSettings& nmpc, const TransportSettings& transport)
-    : rig_(rig),
-      nmpc_(nmpc),
+    : ShootingController(rig, controller_map,
+                         std::make_unique<TransportProblem>(rig, controller_map, nmpc.steps_s, transport.nmpc,
+                                                            transport.approach.push_sigma),
+                         nmpc, transport.nmpc.time_budget_s, transport.nmpc.work_cost, "TransportNmpc"),
       settings_(transport),
       // It arrives turned across the path (the cost's axis preference holds while approaching
       // too), so it reaches towards the ball by its half-width.
@@ -54,45 +49,20 @@ TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), transport.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
                 .b),
-      actuation_(controller_map, rig.droplet.forceCoefficient()),
-      problem_(rig, controller_map, nmpc.steps_s, transport.nmpc, transport.approach.push_sigma),
-      predictor_(rig, controller_map),
-      solver_(std::make_unique<RealTimeShooting>(problem_, nmpc, transport.nmpc.work_cost)) {
-  if (std::abs(nmpc.steps_s.front() - rig.cycle_s) > kTimeEpsilon) {
-    throw std::invalid_argument("Nmpc: the first interval must be the control cycle (" + std::to_string(rig.cycle_s) +
-                                " s); it is the command that gets applied");
-  }
-  if (!(transport.nmpc.time_budget_s > 0.0)) throw std::invalid_argument("TransportNmpc: time_budget_s must be > 0");
+      problem_(static_cast<TransportProblem&>(shootingProblem())) {
   if (!(transport.nmpc.reference_window_m >= 0.0)) {
     throw std::invalid_argument("TransportNmpc: reference_window must be >= 0");
   }
-  const int n = problem_.intervals();
-  node_offsets_s_.assign(static_cast<size_t>(n + 1), 0.0);
-  for (int k = 0; k < n; ++k) {
-    node_offsets_s_[static_cast<size_t>(k + 1)] = node_offsets_s_[static_cast<size_t>(k)] + problem_.stepLength(k);
-  }
   push_field_t_ = DeformationLaw(rig.deformation).fieldForSigma(transport.approach.push_sigma);
-  command_.predicted.assign(static_cast<size_t>(n + 1), Vec2::Zero());
-  predicted_ball_.assign(static_cast<size_t>(n + 1), Vec2::Zero());
+  predicted_ball_.assign(static_cast<size_t>(problem_.intervals() + 1), Vec2::Zero());
 }
 
-TransportNmpc::~TransportNmpc() = default;
-
-int TransportNmpc::fallbacks() const { return solver_->fallbacks(); }
-
-void TransportNmpc::failNextSolve() { solver_->failNextSolve(); }
-
 void TransportNmpc::reset() {
-  solver_->reset();
+  ShootingController::reset();
   task_.reset();
-  predictor_.reset();
   mode_ = Mode::kApproach;
   started_ = false;
   approaches_ = 0;
-  last_sent_.setZero();
-  command_.currents.setZero();
-  command_.status = SolveStatus::kOk;
-  command_.fallback = false;
 }
 
 void TransportNmpc::enter(Mode mode) {
@@ -107,7 +77,7 @@ void TransportNmpc::enter(Mode mode) {
 void TransportNmpc::supervise(double dt_s) {
   const Mode before = mode_;
   switchMode(dt_s);
-  if (mode_ != before) solver_->costChanged();
+  if (mode_ != before) costChanged();
   // The ball's reference: the path's pace while pushing, held near the ball.
   if (mode_ == Mode::kPush) reference_s_m_ += task_.speed() * dt_s;
   const double window = settings_.nmpc.reference_window_m;
@@ -146,13 +116,13 @@ void TransportNmpc::fillCost() {
   const double length = task_.path().length();
   // Centre-to-centre distance of a push with the long axis across the path.
   const double contact = Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings_.approach.push_sigma,
-                                              rig_.droplet.footprint_radius_m)
+                                              rig().droplet.footprint_radius_m)
                              .b +
                          task_.ballRadius();
   for (int k = 1; k <= n; ++k) {
     TransportNodeReference& r = problem_.reference(k);
     if (mode_ == Mode::kPush) {
-      const double s = reference_s_m_ + speed * node_offsets_s_[static_cast<size_t>(k)];
+      const double s = reference_s_m_ + speed * problem_.grid().nodeOffset(k);
       const PathFrame f = pathFrameAt(task_.path(), s);
       r.path_tangent = f.tangent;
       r.ball_mm = f.point * kMmPerM;
@@ -176,86 +146,49 @@ void TransportNmpc::fillCost() {
   problem_.setGapWeight(mode_ == Mode::kPush ? w.contact_gap_per_mm2 : 0.0);
 }
 
-void TransportNmpc::coldGuess(const Vec2& droplet) {
-  // Never from I = 0 (a stationary point of the quadratic force): the paper's pseudo-inverse
-  // (11) for the field of push_sigma across the path and the drag of the reference's velocity.
-  double* z = solver_->startPoint();
-  const double limit = nmpc_.cold_guess_current_fraction * rig_.coils.max_current_a;
-  actuation_.map().evaluate(droplet, 1, jet_);
-  const Vec2 field = push_field_t_ * task_.frame().normal;
-  const GMatrix g = actuation_.gMatrix(jet_, field);
-  const Eigen::JacobiSVD<GMatrix> svd(g, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  for (int k = 0; k < problem_.intervals(); ++k) {
-    Eigen::Matrix<double, 4, 1> demand;
-    demand << rig_.droplet.drag_n_s_per_m * problem_.reference(k + 1).droplet_velocity_mm_s / kMmPerM, field;
-    Currents u = svd.solve(demand);
-    const double peak = u.cwiseAbs().maxCoeff();
-    if (!(peak > 0.0) || !u.allFinite()) u = Currents::Constant(0.5 * limit);
-    if (peak > limit) u *= limit / peak;
-    Eigen::Map<Currents>(z + TransportProblem::controlIndex(k)) = u;
-  }
-  solver_->rolloutStart();
-}
-
-void TransportNmpc::safeStop() {
-  command_.currents.setZero();
-  command_.status = SolveStatus::kSafeStop;
-}
-
-const Command& TransportNmpc::step(const Estimate& estimate, double t_s) {
-  const auto start = std::chrono::steady_clock::now();
-  const double budget_s =
-      zero_budget_next_ ? 0.0 : (solver_->hasPlan() ? settings_.nmpc.time_budget_s : nmpc_.cold_time_budget_s);
-  zero_budget_next_ = false;
-  command_.fallback = false;
-  command_.iterations = 0;
-  command_.trial_points = 0;
-  command_.regularized = 0;
-  command_.virtual_ms = 0.0;
-  const double dt = started_ ? std::clamp(t_s - last_t_s_, 0.0, kMaxStepS) : rig_.cycle_s;
+void TransportNmpc::beginStep(double t_s) {
+  dt_s_ = started_ ? std::clamp(t_s - last_t_s_, 0.0, kMaxStepS) : rig().cycle_s;
   last_t_s_ = t_s;
+}
 
-  const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
-                    estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&
-                    estimate.ball_velocity.allFinite() && actuation_.map().contains(estimate.droplet_position) &&
-                    task_.observe(estimate, t_s);
-  if (!sane) {
-    safeStop();
-  } else {
-    if (!started_) {
-      started_ = true;
-      enter(Mode::kApproach);
-      reference_s_m_ = task_.progress();
-    }
-    supervise(dt);
-    const DropletState x0 = predictor_.predict(estimate, t_s);
-    const Vec2 ball0 = estimate.ball_position + (t_s - estimate.t_s) * estimate.ball_velocity;
-    problem_.setInitialState(x0.position, x0.velocity, ball0);
-    // The estimator's model has no ball, so its disturbance also holds the ball's reaction on
-    // average, which the prediction model has as well. Taking the disturbance as it is counts
-    // that mean twice (a bias the feedback removes); adding the modelled reaction back instead,
-    // a function of the noisy droplet-ball offset, brought the contact's noise into the model:
-    // docs/transport.md.
-    problem_.setDisturbance(estimate.disturbance_force);
-    problem_.setPreviousCurrents(last_sent_);
-    fillCost();
-    const RealTimeShooting::Start from = solver_->prepare(t_s);
-    if (from == RealTimeShooting::Start::kCold) coldGuess(x0.position);
-    solver_->solve(t_s, from, start, budget_s, command_);
-    // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
-    const std::vector<double>& plan = solver_->plan();
-    command_.predicted[0] = x0.position;
-    predicted_ball_[0] = ball0;
-    for (int k = 1; k <= problem_.intervals(); ++k) {
-      const auto i = static_cast<size_t>(TransportProblem::stateIndex(k));
-      command_.predicted[static_cast<size_t>(k)] = Vec2(plan[i], plan[i + 1]) / kMmPerM;
-      predicted_ball_[static_cast<size_t>(k)] = Vec2(plan[i + 4], plan[i + 5]) / kMmPerM;
-    }
+bool TransportNmpc::acceptsEstimate(const Estimate& estimate, double t_s) {
+  return estimate.ball_velocity.allFinite() && task_.observe(estimate, t_s);
+}
+
+void TransportNmpc::setCycle(const Estimate& estimate, double t_s, const DropletState& x0) {
+  if (!started_) {
+    started_ = true;
+    enter(Mode::kApproach);
+    reference_s_m_ = task_.progress();
   }
-  last_sent_ = command_.currents;
-  predictor_.recordCommand(t_s, command_.currents);
-  command_.solve_ms = elapsedMs(start);
-  return command_;
+  supervise(dt_s_);
+  ball0_ = estimate.ball_position + (t_s - estimate.t_s) * estimate.ball_velocity;
+  problem_.setInitialState(x0.position, x0.velocity, ball0_);
+  // The disturbance is the estimator's as it is. Its model has no ball, so it also holds the
+  // ball's reaction on average, which the prediction model has as well: that mean counts twice
+  // (a bias the feedback removes). Adding the modelled reaction back instead, a function of the
+  // noisy droplet-ball offset, brought the contact's noise into the model: docs/transport.md.
+  fillCost();
+}
+
+void TransportNmpc::coldGuess(const DropletState& x0, double* z) {
+  // The paper's pseudo-inverse (11) for the field of push_sigma across the path and the drag of
+  // the reference's velocity.
+  problem_.actuation().map().evaluate(x0.position, 1, jet_);
+  const Vec2 field = push_field_t_ * task_.frame().normal;
+  const PseudoInverse g(problem_.actuation().gMatrix(jet_, field));
+  for (int k = 0; k < problem_.intervals(); ++k) {
+    const Vec2 drag = rig().droplet.drag_n_s_per_m * problem_.reference(k + 1).droplet_velocity_mm_s / kMmPerM;
+    Eigen::Map<Currents>(z + TransportProblem::controlIndex(k)) = coldStartCurrents(g, drag, field, coldGuessLimit());
+  }
+}
+
+void TransportNmpc::planned(const std::vector<double>& plan) {
+  predicted_ball_[0] = ball0_;
+  for (int k = 1; k <= problem_.intervals(); ++k) {
+    const auto i = static_cast<size_t>(TransportProblem::stateIndex(k));
+    predicted_ball_[static_cast<size_t>(k)] = Vec2(plan[i + 4], plan[i + 5]) / kMmPerM;
+  }
 }
 
 }  // namespace ferro::mpc

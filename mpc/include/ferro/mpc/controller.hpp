@@ -1,6 +1,7 @@
 #pragma once
 // The interface every controller implements: from the current estimate to coil currents.
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct Command {
   /// Predicted droplet positions over the horizon (empty for controllers that do not predict).
   std::vector<Vec2> predicted;
 };
+
+/// Wall time since `since` [ms], for Command::solve_ms.
+inline double elapsedMs(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
 
 class Controller {
  public:

@@ -1,0 +1,93 @@
+#pragma once
+// The real-time shooting controller core (design §5) that the tracking and the transport NMPC
+// (and the many-object one to come) are; each adds only its own problem, references and cost.
+// Every cycle, step():
+//   - picks the budget: the cycle's once there has been a plan, the cold one before, none when
+//     a test asks (timeOutNextSolve);
+//   - checks the estimate: a lost or non-finite one, or one off the map, is a safe stop (zero
+//     currents), as is one the controller refuses (acceptsEstimate);
+//   - predicts the droplet at the time the currents take effect (LatencyPredictor), sets the
+//     disturbance and the previous currents, and lets the controller set the rest (setCycle);
+//   - starts from the shifted plan, a solve cut short, or the controller's cold guess, and
+//     solves within the budget, falling back to the previous plan (RealTimeShooting);
+//   - reports the plan's droplet positions, the currents sent and the step's wall time.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ferro/model/rig.hpp"
+#include "ferro/mpc/controller.hpp"
+#include "ferro/mpc/latency_predictor.hpp"
+#include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/shooting_problem.hpp"
+
+namespace ferro::mpc {
+
+class RealTimeShooting;
+
+class ShootingController : public Controller {
+ public:
+  ~ShootingController() override;
+
+  const Command& step(const Estimate& estimate, double t_s) final;
+  /// Forgets the plan, the predictor's history and the currents sent; a controller that
+  /// overrides it calls it.
+  void reset() override;
+
+  /// Fallbacks so far (failed or timed-out solves whose previous plan was used).
+  int fallbacks() const;
+  /// Testing hooks: make the next solve fail in its evaluations, give it no time at all, or let
+  /// it run out of time when it reaches the given iteration.
+  void failNextSolve();
+  void timeOutNextSolve() { zero_budget_next_ = true; }
+  void timeOutNextSolveAtIteration(int iteration);
+
+ protected:
+  /// Takes the problem (built on `map`, which must outlive the controller). `time_budget_s` is
+  /// the budget of a solve with a plan to start from, on the clock of settings.budget_mode;
+  /// `cost` what the problem's work costs (the virtual clock). `owner` names the controller in
+  /// errors. Throws std::invalid_argument when the first interval is not the control cycle or
+  /// the budget is not > 0.
+  ShootingController(const Rig& rig, const FieldMap& map, std::unique_ptr<ShootingProblem> problem,
+                     const NmpcSettings& settings, double time_budget_s, const WorkCost& cost,
+                     const std::string& owner);
+
+  const Rig& rig() const { return rig_; }
+  const NmpcSettings& settings() const { return settings_; }
+  ShootingProblem& shootingProblem() { return *problem_; }
+  const ShootingProblem& shootingProblem() const { return *problem_; }
+  /// The cost changed (not just its references' progress): see RealTimeShooting::costChanged.
+  void costChanged();
+  /// The peak current of a cold guess [A] (NmpcSettings::cold_guess_current_fraction).
+  double coldGuessLimit() const { return settings_.cold_guess_current_fraction * rig_.coils.max_current_a; }
+
+ private:
+  /// Called first in every step, also when the estimate will be refused.
+  virtual void beginStep(double t_s);
+  /// The controller's own checks, asked after the common ones passed; may update its state.
+  virtual bool acceptsEstimate(const Estimate& estimate, double t_s);
+  /// Sets the rest of the problem's parameters (x_0 from the predicted droplet `x0`) and its
+  /// cost for this cycle.
+  virtual void setCycle(const Estimate& estimate, double t_s, const DropletState& x0) = 0;
+  /// Writes a cold start's controls into z (u_k at controlOffset(k)); the states are rolled out
+  /// afterwards.
+  virtual void coldGuess(const DropletState& x0, double* z) = 0;
+  /// After the solve, with the plan now in force (after a fallback the old one).
+  virtual void planned(const std::vector<double>& plan);
+
+  void safeStop();
+
+  Rig rig_;
+  NmpcSettings settings_;
+  double time_budget_s_;
+  std::unique_ptr<ShootingProblem> problem_;
+  LatencyPredictor predictor_;
+  /// Warm start, deadline, acceptance and fallback.
+  std::unique_ptr<RealTimeShooting> solver_;
+  Command command_;
+  Currents last_sent_ = Currents::Zero();
+  bool zero_budget_next_ = false;
+};
+
+}  // namespace ferro::mpc

@@ -1,0 +1,112 @@
+#include "ferro/mpc/shooting_controller.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "realtime_shooting.hpp"
+
+namespace ferro::mpc {
+namespace {
+
+/// Time comparisons on the cycle grid allow for rounding of sums of steps.
+constexpr double kTimeEpsilon = 1e-9;
+
+}  // namespace
+
+ShootingController::ShootingController(const Rig& rig, const FieldMap& map, std::unique_ptr<ShootingProblem> problem,
+                                       const NmpcSettings& settings, double time_budget_s, const WorkCost& cost,
+                                       const std::string& owner)
+    : rig_(rig),
+      settings_(settings),
+      time_budget_s_(time_budget_s),
+      problem_(std::move(problem)),
+      predictor_(rig, map),
+      solver_(std::make_unique<RealTimeShooting>(*problem_, settings, cost)) {
+  if (std::abs(problem_->stepLength(0) - rig.cycle_s) > kTimeEpsilon) {
+    throw std::invalid_argument(owner + ": the first interval must be the control cycle (" +
+                                std::to_string(rig.cycle_s) + " s); it is the command that gets applied");
+  }
+  if (!(time_budget_s > 0.0)) throw std::invalid_argument(owner + ": time_budget_s must be > 0");
+  command_.predicted.assign(static_cast<size_t>(problem_->intervals() + 1), Vec2::Zero());
+}
+
+ShootingController::~ShootingController() = default;
+
+int ShootingController::fallbacks() const { return solver_->fallbacks(); }
+
+void ShootingController::failNextSolve() { solver_->failNextSolve(); }
+
+void ShootingController::timeOutNextSolveAtIteration(int iteration) {
+  solver_->timeOutNextSolveAtIteration(iteration);
+}
+
+void ShootingController::costChanged() { solver_->costChanged(); }
+
+void ShootingController::reset() {
+  solver_->reset();
+  predictor_.reset();
+  last_sent_.setZero();
+  command_.currents.setZero();
+  command_.status = SolveStatus::kOk;
+  command_.fallback = false;
+}
+
+void ShootingController::beginStep(double) {}
+
+bool ShootingController::acceptsEstimate(const Estimate&, double) { return true; }
+
+void ShootingController::planned(const std::vector<double>&) {}
+
+void ShootingController::safeStop() {
+  command_.currents.setZero();
+  command_.status = SolveStatus::kSafeStop;
+}
+
+const Command& ShootingController::step(const Estimate& estimate, double t_s) {
+  const auto start = std::chrono::steady_clock::now();
+  // Once there has been a plan, every solve gets the cycle's budget, also a cold one after the
+  // plan has run out.
+  const double budget_s =
+      zero_budget_next_ ? 0.0 : (solver_->hasPlan() ? time_budget_s_ : settings_.cold_time_budget_s);
+  zero_budget_next_ = false;
+  command_.fallback = false;
+  command_.iterations = 0;
+  command_.trial_points = 0;
+  command_.regularized = 0;
+  command_.virtual_ms = 0.0;
+  beginStep(t_s);
+
+  const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
+                    estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&
+                    problem_->actuation().map().contains(estimate.droplet_position) &&
+                    acceptsEstimate(estimate, t_s);
+  if (!sane) {
+    safeStop();
+  } else {
+    const DropletState x0 = predictor_.predict(estimate, t_s);
+    problem_->setDisturbance(estimate.disturbance_force);
+    problem_->setPreviousCurrents(last_sent_);
+    setCycle(estimate, t_s, x0);
+    const RealTimeShooting::Start from = solver_->prepare(t_s);
+    if (from == RealTimeShooting::Start::kCold) {
+      coldGuess(x0, solver_->startPoint());
+      solver_->rolloutStart();
+    }
+    solver_->solve(t_s, from, start, budget_s, command_);
+    // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
+    const std::vector<double>& plan = solver_->plan();
+    command_.predicted[0] = x0.position;
+    for (int k = 1; k <= problem_->intervals(); ++k) {
+      const auto i = static_cast<size_t>(problem_->stateOffset(k));
+      command_.predicted[static_cast<size_t>(k)] = Vec2(plan[i], plan[i + 1]) / kMmPerM;
+    }
+    planned(plan);
+  }
+  last_sent_ = command_.currents;
+  predictor_.recordCommand(t_s, command_.currents);
+  command_.solve_ms = elapsedMs(start);
+  return command_;
+}
+
+}  // namespace ferro::mpc
