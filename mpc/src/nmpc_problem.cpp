@@ -82,7 +82,8 @@ double NmpcProblem::nodeCost(const ShootingData&, const double* z) const {
 }
 
 void NmpcProblem::addStageCost(const ShootingData& data, int k, double& stage) const {
-  if (reference(k).has_deformation) stage += deformationCost(data.actuation[static_cast<size_t>(k)], k, nullptr, nullptr);
+  if (!reference(k).has_deformation) return;
+  stage += deformationCost(data.actuation[static_cast<size_t>(k)], k, nullptr, nullptr);
 }
 
 void NmpcProblem::addNodeGradient(const ShootingData&, const double* z, double* gradient) const {

@@ -64,7 +64,8 @@ class ShootingSolver {
       o.SetStringValue("linear_solver", "mumps");
       o.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
     } else {
-      throw std::invalid_argument("Nmpc: linear_solver must be ldl or mumps, not '" + settings.linear_solver + "'");
+      throw std::invalid_argument("NmpcSettings: linear_solver must be ldl or mumps, not '" + settings.linear_solver +
+                                  "'");
     }
     o.SetStringValue("mu_strategy", "monotone");
     // Every MUMPS call costs a fixed ≈ 30 µs in this build; a refinement step that is not
@@ -79,7 +80,7 @@ class ShootingSolver {
     for (const auto& [name, value] : settings.ipopt_options) setPassThroughOption(o, name, value);
     // "" skips reading an ipopt.opt that happens to lie in the working directory.
     if (app_->Initialize("") != Ipopt::Solve_Succeeded) {
-      throw std::runtime_error("Nmpc: Ipopt failed to initialise");
+      throw std::runtime_error("RealTimeShooting: Ipopt failed to initialise");
     }
   }
 
