@@ -18,7 +18,7 @@ ShootingProblem::ShootingProblem(const Rig& rig, const FieldMap& map, const std:
 ShootingProblem::~ShootingProblem() = default;
 
 std::unique_ptr<ShootingData> ShootingProblem::createData() const {
-  return std::make_unique<ShootingData>(intervals());
+  return std::make_unique<ShootingData>(intervals(), variableCount());
 }
 
 ShootingData& ShootingProblem::ownData() {
@@ -40,7 +40,8 @@ Vec2 ShootingProblem::velocityMmS(const double* z, int k) const {
 }
 
 void ShootingProblem::evaluate(ShootingData& data, const double* z, bool new_z, int order) const {
-  if (!new_z && data.order_ >= order) return;
+  if (data.order_ >= order && (!new_z || std::equal(data.z_.begin(), data.z_.end(), z))) return;
+  std::copy(z, z + variableCount(), data.z_.begin());
   for (int k = 0; k < intervals(); ++k) {
     const Currents u = Eigen::Map<const Currents>(z + controlOffset(k));
     actuation_.evaluate(positionMm(z, k) * kMPerMm, u, order, data.actuation[static_cast<size_t>(k)]);

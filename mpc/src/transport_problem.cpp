@@ -45,11 +45,13 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
 }
 
 struct TransportProblem::Data final : ShootingData {
-  explicit Data(int intervals) : ShootingData(intervals), contact(static_cast<size_t>(intervals)) {}
+  Data(int intervals, int variables) : ShootingData(intervals, variables), contact(static_cast<size_t>(intervals)) {}
   std::vector<FieldContactJet> contact;
 };
 
-std::unique_ptr<ShootingData> TransportProblem::createData() const { return std::make_unique<Data>(intervals()); }
+std::unique_ptr<ShootingData> TransportProblem::createData() const {
+  return std::make_unique<Data>(intervals(), variableCount());
+}
 
 int TransportProblem::jacobianNonZeros() const { return kNx * (kLocal - kNx) + kNx * kLocal * (intervals() - 1); }
 

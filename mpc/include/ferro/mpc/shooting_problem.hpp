@@ -40,7 +40,8 @@ constexpr double kMtPerT = 1e3;
 /// interval at (p_k, u_k), and what a derived problem adds (Crocoddyl's Data).
 class ShootingData {
  public:
-  explicit ShootingData(int intervals) : actuation(static_cast<size_t>(intervals)) {}
+  ShootingData(int intervals, int variables)
+      : actuation(static_cast<size_t>(intervals)), z_(static_cast<size_t>(variables), 0.0) {}
   virtual ~ShootingData() = default;
 
   std::vector<ActuationData> actuation;
@@ -52,6 +53,8 @@ class ShootingData {
   friend class ShootingProblem;
   /// The derivative order held for that point; -1: none.
   int order_ = -1;
+  /// That point.
+  std::vector<double> z_;
 };
 
 class ShootingProblem {
@@ -88,7 +91,9 @@ class ShootingProblem {
   virtual std::unique_ptr<ShootingData> createData() const;
 
   // Evaluations at z into `data`. With new_z false, z is the point `data` was last evaluated at
-  // (Ipopt's new_x), and what it holds for z is reused.
+  // (Ipopt's new_x), and what it holds for z is reused. With new_z true, z is compared with
+  // that point: Ipopt also says new_x for the same values in a new vector (without the
+  // comparison, 5 % more actuation work in the cold solves, measured with callgrind).
   double objective(ShootingData& data, const double* z, bool new_z) const;
   void objectiveGradient(ShootingData& data, const double* z, bool new_z, double* gradient) const;
   void constraints(ShootingData& data, const double* z, bool new_z, double* c) const;
