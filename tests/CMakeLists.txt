@@ -2,14 +2,12 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Under the sanitizers, leaks inside third-party libraries (libusb's and libgphoto2's when
-# OpenCV probes a source it cannot open) are suppressed by name in one file; Ferro's own are
-# still errors. The full unwinder at every allocation (≈ 10 % slower) is what reaches the
-# frames that name them: the fast one stops in plugins built without frame pointers. The
-# `ferro` children of the CLI tests inherit the same settings.
+# OpenCV probes its backends for a source) are suppressed by name in one file; Ferro's own are
+# still errors. The `ferro` children of the CLI tests inherit the same settings.
 if(FERRO_SANITIZE)
   set(FERRO_SANITIZER_ENVIRONMENT
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0"
-      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:fast_unwind_on_malloc=0"
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1"
       "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 

@@ -17,6 +17,19 @@ namespace {
 
 double steadyNowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+/// A device number has a few digits; a longer run of digits is a file's name.
+constexpr std::size_t kMaxDeviceDigits = 4;
+
+/// The one backend that can open `source`, so that OpenCV does not probe every other one (its
+/// gphoto2 backend scans USB on each failed probe, and keeps what libusb gave it): a local
+/// file is FFmpeg's (Ferro records FFV1), a pipeline GStreamer's; only what is neither (a URL,
+/// say) goes through OpenCV's probing. A missing file fails at once with Ferro's message.
+cv::VideoCaptureAPIs backendFor(const std::string& source) {
+  if (source.find('!') != std::string::npos) return cv::CAP_GSTREAMER;
+  if (source.find("://") != std::string::npos) return cv::CAP_ANY;
+  return cv::CAP_FFMPEG;
+}
+
 }  // namespace
 
 void quietVideoLibraries() {
@@ -32,10 +45,9 @@ VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCamer
   if (!(settings.frame_timeout_s > 0.0) || !(settings.live_buffer_frames >= 1)) {
     throw std::invalid_argument("VideoCameraSettings: frame_timeout_s must be positive, live_buffer_frames >= 1");
   }
-  const bool device = !source.empty() && std::all_of(source.begin(), source.end(), [](unsigned char c) {
-    return std::isdigit(c) != 0;
-  });
-  const bool opened = device ? capture_.open(std::stoi(source)) : capture_.open(source);
+  const bool device = !source.empty() && source.size() <= kMaxDeviceDigits &&
+                      std::all_of(source.begin(), source.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+  const bool opened = device ? capture_.open(std::stoi(source), cv::CAP_V4L2) : capture_.open(source, backendFor(source));
   if (!opened || !capture_.isOpened()) {
     throw std::invalid_argument(source + ": cannot open this video source");
   }

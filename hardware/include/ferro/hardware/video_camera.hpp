@@ -46,9 +46,10 @@ void quietVideoLibraries();
 
 class VideoCamera final : public Camera {
  public:
-  /// `source` all digits opens that device; anything else is passed to cv::VideoCapture as it
-  /// is. `fps` is the rate the source runs at. Throws std::invalid_argument when the source
-  /// cannot be opened or the settings cannot work.
+  /// `source` of one to four digits opens that V4L2 device; a GStreamer pipeline (with '!')
+  /// goes to GStreamer, a URL (with "://") to whichever backend of OpenCV's takes it, anything
+  /// else is a file for FFmpeg. `fps` is the rate the source runs at. Throws
+  /// std::invalid_argument when the source cannot be opened or the settings cannot work.
   VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings = VideoCameraSettings{});
   ~VideoCamera() override;
   VideoCamera(const VideoCamera&) = delete;
