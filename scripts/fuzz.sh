@@ -19,9 +19,10 @@ if ! command -v clang++ > /dev/null; then
   echo "fuzz: clang++ is missing (scripts/setup.sh installs clang and libfuzzer-14-dev)" >&2
   exit 1
 fi
+mkdir -p "$build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
-  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DFERRO_FUZZ=ON > "$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log" >&2; exit 1; }
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DFERRO_FUZZ=ON > "$build/configure.log" 2>&1 ||
+  { cat "$build/configure.log" >&2; exit 1; }
 cmake --build "$build" -j "$(nproc)" --target ferro_fuzzers
 
 # target -> its seeds: the project's own files of that kind.
