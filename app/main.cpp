@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -58,14 +57,16 @@ std::string commandLine(int argc, char** argv) {
 
 /// --budget virtual|wall (ferro sim, ferro study).
 void addBudgetOption(CLI::App* command, ferro::mpc::BudgetMode& mode) {
-  const std::map<std::string, ferro::mpc::BudgetMode> modes{{"virtual", ferro::mpc::BudgetMode::kVirtual},
-                                                             {"wall", ferro::mpc::BudgetMode::kWall}};
   command
-      ->add_option("--budget", mode,
-                   "How the NMPC's solve budget is counted: virtual (the modelled cost of the solver's work: the "
-                   "same run on a quiet or a busy machine) or wall (the wall clock, as on the rig: results depend "
-                   "on the machine's load)")
-      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case))
+      ->add_option_function<std::string>(
+          "--budget",
+          [&mode](const std::string& name) {
+            mode = name == "wall" ? ferro::mpc::BudgetMode::kWall : ferro::mpc::BudgetMode::kVirtual;
+          },
+          "How the NMPC's solve budget is counted: virtual (the modelled cost of the solver's work: the "
+          "same run on a quiet or a busy machine) or wall (the wall clock, as on the rig: results depend "
+          "on the machine's load)")
+      ->check(CLI::IsMember({"virtual", "wall"}))
       ->default_str("virtual");
 }
 
