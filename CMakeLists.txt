@@ -19,6 +19,11 @@ add_compile_options(-Wall -Wextra)
 set(FERRO_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target; empty for none")
 if(FERRO_SANITIZE)
   add_compile_options(-fsanitize=${FERRO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # GCC 12's sanitizer instrumentation makes -Wmaybe-uninitialized fire inside libstdc++'s
+  # <regex> and <functional> (GCC bug 105562 and kin); the normal build keeps the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=${FERRO_SANITIZE})
 endif()
 
