@@ -20,7 +20,7 @@ set(FERRO_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every t
 if(FERRO_SANITIZE)
   add_compile_options(-fsanitize=${FERRO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   # GCC 12's sanitizer instrumentation makes -Wmaybe-uninitialized fire inside libstdc++'s
-  # <regex> and <functional> (GCC bug 105562 and kin); the normal build keeps the warning.
+  # <regex> and <functional> (a known GCC 12 false positive); the normal build keeps it.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
