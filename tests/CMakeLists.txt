@@ -45,4 +45,4 @@ add_dependencies(ferro_app_tests ferro)
 # Another project builds against the installed package (find_package(Ferro), Ferro::model).
 add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
