@@ -9,4 +9,9 @@ cmake -S "$root" -B "$root/build-asan" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCM
   -DFERRO_SANITIZE=address,undefined -DFERRO_BUILD_BENCH=OFF > /dev/null
 cmake --build "$root/build-asan" -j "$(nproc)"
 cd "$root/build-asan"
-ctest --output-on-failure -j "$(nproc)" --timeout 600
+# Two tests judge the NMPC's result within its wall-clock budget per solve (4.5 ms): under
+# ASan a solve takes ≈ 4 times as long, and on a busy machine they fail on time, not on
+# memory. They run in the normal pass; docs/inputs.md says so.
+ctest --output-on-failure -j "$(nproc)" --timeout 600 \
+  -E '^(BenchRunTest.BothControllersThroughTheCameraWithATinyBudgetInjected|CalibrationClosedLoopTest.NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap)$'
+
