@@ -15,6 +15,7 @@
 
 #include "ferro/app/budget_fit.hpp"
 #include "ferro/app/run_metrics.hpp"
+#include "ferro/app/run_recorder.hpp"
 #include "ferro/app/provenance.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
@@ -302,7 +303,7 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
   }
   for (const json& run : bench.at("runs")) {
     // A task cut short by --max-duration-s is not expected to be done by its end.
-    const bool cut_short = run.value("cut", false) && run.at("stop") == "incomplete";
+    const bool cut_short = run.value("cut", false) && run.at("stop") == kIncompleteStop;
     if (run.at("stop") != "completed" && !cut_short) {
       failures.push_back(run.at("scenario").get<std::string>() + " with " + run.at("controller").get<std::string>() +
                          " stopped before its end (" + run.at("stop").get<std::string>() + ")");

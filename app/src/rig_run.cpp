@@ -48,7 +48,7 @@ std::string describeRigLoop(const nlohmann::json& s) {
 
 int RigOutcome::exitCode() const {
   const bool camera_failed = result.reason == hardware::StopReason::kCameraEnded && live_camera;
-  const bool incomplete = summary.value("stop", "") == "incomplete";
+  const bool incomplete = summary.value("stop", "") == kIncompleteStop;
   return result.faulted() || camera_failed || incomplete ? 1 : 0;
 }
 

@@ -14,9 +14,6 @@
 namespace ferro::app {
 namespace {
 
-/// summary.json's stop of a task that ran its whole time without being done.
-constexpr const char* kIncompleteStop = "incomplete";
-
 double axisAngle(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 
 /// The log's path, once its directory exists.

@@ -25,6 +25,9 @@
 
 namespace ferro::app {
 
+/// summary.json's `stop` of a task that ran its whole time without being done.
+inline constexpr const char* kIncompleteStop = "incomplete";
+
 struct RecorderOptions {
   /// Created when missing.
   std::string out_dir;
