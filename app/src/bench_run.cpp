@@ -286,10 +286,17 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
     }
     if (controller != "nmpc") continue;
     if (c.contains("budget")) {
-      const double longest = c["budget"]["longest_permitted_solve_ms"].get<double>();
-      if (longest > limit_ms) {
+      // The claim is that a solve the virtual budget permits, with the rest of the cycle, fits the cycle here.
+      const json& budget = c["budget"];
+      const double longest = budget["longest_permitted_solve_ms"].get<double>();
+      const json& rest = budget.value("rest_of_cycle_ms_p99", json());
+      const double rest_ms = rest.is_number() ? rest.get<double>() : 0.0;
+      const double period_ms = bench.at("period_ms").get<double>();
+      if (longest + rest_ms > period_ms) {
         failures.push_back("nmpc: the virtual budget permits solves of " + format(json(longest), "%.2f ms") +
-                           " here (at this machine's p99 slowdown), beyond " + format(json(limit_ms), "%.2f ms"));
+                           " here (at this machine's p99 slowdown); with the rest of the cycle (" +
+                           format(json(rest_ms), "%.2f ms") + ") beyond the " + format(json(period_ms), "%.0f ms") +
+                           " cycle");
       }
     }
     const json& p99 = c.at("solve_ms").at("p99");

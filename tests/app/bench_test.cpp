@@ -167,14 +167,18 @@ TEST(BenchBudgetTest, TheFitRecoversTheWorkCostsAndTheSlowdownScalesTheBudget) {
   EXPECT_TRUE(compareBudget({solves.begin(), solves.begin() + 2}, 4.5)["slowdown"].is_null());
 }
 
-TEST(BenchCheckTest, FailsWhenTheVirtualBudgetPermitsSolvesBeyondHalfTheCycleHere) {
+TEST(BenchCheckTest, FailsWhenAPermittedSolveAndTheRestOfTheCycleExceedTheCycleHere) {
   json bench = syntheticBench(4.0, 0, 0);
-  bench["nmpc"]["budget"] = {{"longest_permitted_solve_ms", 9.0}};
+  bench["nmpc"]["budget"] = {{"longest_permitted_solve_ms", 19.0}, {"rest_of_cycle_ms_p99", 0.9}};
   EXPECT_TRUE(checkBench(bench).empty());
-  bench["nmpc"]["budget"]["longest_permitted_solve_ms"] = 10.5;
-  const std::vector<std::string> failures = checkBench(bench);
+  bench["nmpc"]["budget"]["rest_of_cycle_ms_p99"] = 1.5;
+  std::vector<std::string> failures = checkBench(bench);
   ASSERT_EQ(failures.size(), 1u);
-  EXPECT_TRUE(contains(failures[0], "virtual budget permits solves of 10.50 ms")) << failures[0];
+  EXPECT_TRUE(contains(failures[0], "virtual budget permits solves of 19.00 ms")) << failures[0];
+  EXPECT_TRUE(contains(failures[0], "beyond the 20 ms cycle")) << failures[0];
+  // Without a measured rest of the cycle the solve alone must fit.
+  bench["nmpc"]["budget"] = {{"longest_permitted_solve_ms", 20.5}, {"rest_of_cycle_ms_p99", nullptr}};
+  EXPECT_EQ(checkBench(bench).size(), 1u);
 }
 
 TEST(BenchTimingTest, AnUnreadableLogIsAnErrorNamingIt) {
@@ -234,7 +238,7 @@ TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
   EXPECT_TRUE(contains(benchTable(bench), "virtual budget, tracking: 4.5 ms permits")) << benchTable(bench);
   const bool within = nmpc["solve_ms"]["p99"].get<double>() <= 10.0 && nmpc["deadline_misses"] == 0 &&
                       bench["pid"]["deadline_misses"] == 0 &&
-                      budget["longest_permitted_solve_ms"].get<double>() <= 10.0;
+                      budget["margin_ms"].get<double>() >= 0.0;
   EXPECT_EQ(checkBench(bench).empty(), within);
 }
 
