@@ -22,10 +22,18 @@ target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_contro
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
 target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_hardware ferro_estimation ferro_model
-                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto)
+                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto fmt::fmt)
+
+# The command line (cli/): one registration function per sub-command, the shared option
+# helpers and the exit-code policy. A library of its own, so that tests drive the policy; it is
+# the program's, not part of the installed package.
+file(GLOB FERRO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_library(ferro_cli STATIC ${FERRO_CLI_SOURCES})
+target_include_directories(ferro_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ferro_cli PUBLIC ferro_app CLI11::CLI11 PRIVATE fmt::fmt)
+# `ferro study` draws its plots with the repository's matplotlib script (--plot-script overrides).
+target_compile_definitions(ferro_cli PRIVATE FERRO_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_study.py")
 
 add_executable(ferro main.cpp)
-target_link_libraries(ferro PRIVATE ferro_app CLI11::CLI11)
+target_link_libraries(ferro PRIVATE ferro_cli)
 install(TARGETS ferro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# `ferro study` draws its plots with the repository's matplotlib script (--plot-script overrides).
-target_compile_definitions(ferro PRIVATE FERRO_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_study.py")

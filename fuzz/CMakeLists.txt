@@ -11,7 +11,7 @@ set(FERRO_FUZZ_INCLUDES
 function(ferro_fuzzer name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${FERRO_FUZZ_INCLUDES} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE ferro_model)
+  target_link_libraries(${name} PRIVATE ferro_model fmt::fmt)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
@@ -21,7 +21,8 @@ ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)
 target_link_libraries(settings_fuzz PRIVATE PkgConfig::IPOPT)
-ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp)
+ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp
+             ${PROJECT_SOURCE_DIR}/app/src/csv.cpp)
 ferro_fuzzer(field_file_fuzz field_file_fuzz.cpp)
 ferro_fuzzer(coil_frame_fuzz coil_frame_fuzz.cpp ${PROJECT_SOURCE_DIR}/hardware/src/coil_protocol.cpp)
 

@@ -1,7 +1,7 @@
 #pragma once
 // What every parser's fuzz target checks (issue 18): whatever the bytes, the parser either
-// accepts them or refuses them with the one error type for bad input, and its message stays
-// short (it never echoes a whole value). Anything else — another exception, a crash, a hang,
+// accepts them or refuses them with the error type for bad input (InputError), and its message
+// stays short (it never echoes a whole value). Anything else — another exception, a crash, a hang,
 // memory beyond the per-input limit — is a finding. libFuzzer supplies the bytes
 // (scripts/fuzz.sh runs every target on the seed corpus with time and memory limits).
 
@@ -10,10 +10,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <stdexcept>
 #include <string>
 
-#include "ferro/model/config_error.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::fuzz {
 
@@ -27,16 +26,15 @@ inline void checkMessage(const char* what) {
   }
 }
 
-/// Runs `parse(text)`; a ConfigError or std::invalid_argument (both exit 2 in `ferro`) is a
-/// refusal, everything else propagates to libFuzzer as a crash.
+/// Runs `parse(text)`; an InputError (ConfigError among them: exit 2 in `ferro`) is a refusal,
+/// everything else propagates to libFuzzer as a crash. A std::invalid_argument escaping a
+/// parser is a finding too: it is a library's precondition the parser failed to check first.
 template <typename Parse>
 int parseOrRefuse(const std::uint8_t* data, std::size_t size, Parse parse) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     parse(text);
-  } catch (const ConfigError& e) {
-    checkMessage(e.what());
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     checkMessage(e.what());
   }
   return 0;

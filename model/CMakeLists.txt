@@ -12,7 +12,7 @@ add_custom_command(
 ferro_library(ferro_model)
 target_sources(ferro_model PRIVATE ${FERRO_GENERATED_DIR}/ferro/model/builtin_rigs.inc)
 target_include_directories(ferro_model PRIVATE ${FERRO_GENERATED_DIR})
-target_link_libraries(ferro_model PUBLIC Eigen3::Eigen yaml-cpp)
+target_link_libraries(ferro_model PUBLIC Eigen3::Eigen yaml-cpp PRIVATE fmt::fmt)
 
 # SuiteSparse (CHOLMOD) solves the field calibration's sparse normal equations. Debian 12's
 # libsuitesparse-dev ships no CMake package, so headers and libraries are found directly.

@@ -38,7 +38,7 @@ ferro_test_suite(model ferro_model)
 ferro_test_suite(mpc ferro_mpc)
 ferro_test_suite(estimation ferro_estimation)
 ferro_test_suite(hardware ferro_hardware)
-ferro_test_suite(app ferro_app)
+ferro_test_suite(app ferro_cli)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
 

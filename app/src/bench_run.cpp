@@ -2,23 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <ostream>
-#include <sstream>
-#include <stdexcept>
 #include <thread>
 #include <tuple>
+#include <utility>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ferro/app/budget_fit.hpp"
+#include "ferro/app/metric_text.hpp"
 #include "ferro/app/run_metrics.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/app/provenance.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/simulation.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -36,72 +38,34 @@ json percentiles(const std::vector<double>& v, const std::vector<std::pair<const
   return out;
 }
 
-/// The per-cycle columns the bench needs from a log.csv.
-struct LogSamples {
-  std::vector<double> solve_ms, cycle_ms, iterations;
-  /// The cycle's time outside the solve (track, estimate, send) [ms].
-  std::vector<double> rest_ms;
-  /// Every solve's wall time and work, per log.
-  std::vector<std::vector<SolveSample>> solves;
+/// Every run's timings of one controller, pooled.
+struct PooledTimings {
+  std::vector<double> solve_ms, cycle_ms, iterations, rest_ms;
   long cycles = 0;
 };
 
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream in(line);
-  std::string field;
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-/// Reads the log: every row counts as a cycle; rows whose controller solved (status other than
-/// safe_stop) count as solves.
-void readLog(const std::string& path, LogSamples& samples) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the run's log");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": the run's log is empty");
-  const std::vector<std::string> header = splitCsvLine(line);
-  auto column = [&](const char* name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw std::runtime_error(path + ": the run's log has no column '" + name + "'");
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t solve = column("solve_ms"), cycle = column("cycle_ms"), status = column("status"),
-                    iterations = column("iterations"), trials = column("trial_points"),
-                    regularized = column("regularized"), virtual_ms = column("virtual_ms");
-  const std::size_t needed = std::max({solve, cycle, status, iterations, trials, regularized, virtual_ms}) + 1;
-  std::vector<SolveSample>& solves = samples.solves.emplace_back();
-  while (std::getline(in, line)) {
-    const std::vector<std::string> f = splitCsvLine(line);
-    if (f.size() < needed) throw std::runtime_error(path + ": a row of the run's log has too few columns");
-    ++samples.cycles;
-    samples.cycle_ms.push_back(std::stod(f[cycle]));
-    if (f[status] == "safe_stop") continue;
-    const SolveSample sample{std::stod(f[solve]), std::stoi(f[iterations]), std::stoi(f[trials]),
-                             std::stoi(f[regularized]), std::stod(f[virtual_ms])};
-    samples.solve_ms.push_back(sample.wall_ms);
-    samples.iterations.push_back(sample.iterations);
-    samples.rest_ms.push_back(samples.cycle_ms.back() - sample.wall_ms);
-    solves.push_back(sample);
+PooledTimings pool(const std::vector<RunTimings>& runs) {
+  PooledTimings pooled;
+  for (const RunTimings& run : runs) {
+    pooled.cycles += static_cast<long>(run.cycle_ms.size());
+    pooled.cycle_ms.insert(pooled.cycle_ms.end(), run.cycle_ms.begin(), run.cycle_ms.end());
+    pooled.rest_ms.insert(pooled.rest_ms.end(), run.rest_ms.begin(), run.rest_ms.end());
+    for (const SolveSample& solve : run.solves) {
+      pooled.solve_ms.push_back(solve.wall_ms);
+      pooled.iterations.push_back(solve.iterations);
+    }
   }
+  return pooled;
 }
 
 std::string runDirName(const std::string& scenario, const std::string& controller) {
   return scenario + "-" + controller;
 }
 
-std::string format(const json& value, const char* pattern) {
-  if (!value.is_number()) return "n/a";
-  char text[64];
-  std::snprintf(text, sizeof text, pattern, value.get<double>());
-  return text;
-}
-
-std::string quad(const json& stats, const std::vector<const char*>& keys, const char* pattern) {
+/// "a / b / c" of the statistics named by `keys`, each with `digits` decimals.
+std::string quad(const json& stats, const std::vector<const char*>& keys, int digits) {
   std::string out;
-  for (const char* key : keys) out += (out.empty() ? "" : " / ") + format(stats[key], pattern);
+  for (const char* key : keys) out += (out.empty() ? "" : " / ") + metricText(stats[key], digits);
   return out;
 }
 
@@ -109,16 +73,17 @@ std::string quad(const json& stats, const std::vector<const char*>& keys, const 
 /// run with a ball outcome is a transport), over the runs whose summary says they ran on the
 /// virtual budget; null when none did. `margin_ms`: the cycle less the longest solve the virtual
 /// budget permits here (p99) and the rest of the cycle (p99).
-json budgetComparison(const LogSamples& samples, const std::vector<json>& summaries) {
+json budgetComparison(const std::vector<RunTimings>& runs, const std::vector<double>& rest_ms,
+                      const std::vector<json>& summaries) {
   std::vector<SolveSample> tracking, transport;
   double tracking_ms = 0.0, transport_ms = 0.0;
-  for (std::size_t i = 0; i < summaries.size() && i < samples.solves.size(); ++i) {
+  for (std::size_t i = 0; i < summaries.size() && i < runs.size(); ++i) {
     const json& s = summaries[i];
     if (!s.contains("budget") || s["budget"].value("mode", "") != mpc::toString(mpc::BudgetMode::kVirtual)) continue;
     const bool is_transport = s.value("completed", json(nullptr)).is_boolean();
     std::vector<SolveSample>& into = is_transport ? transport : tracking;
     // A controller that does not solve (the PID) has no work to compare.
-    std::copy_if(samples.solves[i].begin(), samples.solves[i].end(), std::back_inserter(into),
+    std::copy_if(runs[i].solves.begin(), runs[i].solves.end(), std::back_inserter(into),
                  [](const SolveSample& solve) { return solve.virtual_ms > 0.0; });
     (is_transport ? transport_ms : tracking_ms) =
         s["budget"].at(is_transport ? "transport_time_budget_ms" : "time_budget_ms").get<double>();
@@ -133,7 +98,7 @@ json budgetComparison(const LogSamples& samples, const std::vector<json>& summar
     const json& longest = out[name]["longest_permitted_solve_ms"];
     if (longest.is_object() && longest["p99"].is_number()) longest_ms = std::max(longest_ms, longest["p99"].get<double>());
   }
-  const double rest_p99 = percentile(samples.rest_ms, 0.99);
+  const double rest_p99 = percentile(rest_ms, 0.99);
   out["longest_permitted_solve_ms"] = longest_ms;
   out["rest_of_cycle_ms_p99"] = orNull(rest_p99);
   return out;
@@ -145,16 +110,17 @@ std::string virtualBudgetLines(const json& budget) {
   for (const char* name : {"tracking", "transport"}) {
     if (!budget.contains(name) || !budget[name]["slowdown"].is_object()) continue;
     const json& b = budget[name];
-    out += std::string("virtual budget, ") + name + ": " + format(b["budget_ms"], "%.1f") + " ms permits " +
-           format(b["longest_permitted_solve_ms"]["p99"], "%.2f") + " ms here (p99; max " +
-           format(b["longest_permitted_solve_ms"]["max"], "%.2f") + "); wall / virtual p50/p99/max " +
-           quad(b["slowdown"], {"p50", "p99", "max"}, "%.2f") + "; per iteration " +
-           quad(b["iteration_ms"], {"p50", "p99", "max"}, "%.3f") + " ms over " + std::to_string(b["solves"].get<int>()) +
-           " solves\n";
+    out += fmt::format(
+        "virtual budget, {}: {} ms permits {} ms here (p99; max {}); wall / virtual p50/p99/max {}; per iteration {} ms "
+        "over {} solves\n",
+        name, metricText(b["budget_ms"], 1), metricText(b["longest_permitted_solve_ms"]["p99"], 2),
+        metricText(b["longest_permitted_solve_ms"]["max"], 2), quad(b["slowdown"], {"p50", "p99", "max"}, 2),
+        quad(b["iteration_ms"], {"p50", "p99", "max"}, 3), b["solves"].get<int>());
   }
-  out += "virtual budget: margin to the cycle " + format(budget["margin_ms"], "%.2f") +
-         " ms (cycle less the longest permitted solve and the rest of the cycle, p99 " +
-         format(budget["rest_of_cycle_ms_p99"], "%.2f") + " ms)\n";
+  out += fmt::format(
+      "virtual budget: margin to the cycle {} ms (cycle less the longest permitted solve and the rest of the cycle, p99 "
+      "{} ms)\n",
+      metricText(budget["margin_ms"], 2), metricText(budget["rest_of_cycle_ms_p99"], 2));
   return out;
 }
 
@@ -164,16 +130,15 @@ std::vector<std::string> paperScenarioFiles(const std::string& dir) {
   return scenarioFiles(dir, {"paper-"}, "run from the repository root or pass --scenarios");
 }
 
-json controllerTiming(const std::vector<std::string>& log_files, const std::vector<json>& summaries) {
-  LogSamples samples;
-  for (const std::string& file : log_files) readLog(file, samples);
+json controllerTiming(const std::vector<RunTimings>& runs, const std::vector<json>& summaries) {
+  const PooledTimings samples = pool(runs);
   int deadline_misses = 0, fallbacks = 0;
   for (const json& s : summaries) {
     deadline_misses += s["deadline_misses"].get<int>();
     fallbacks += s["fallbacks"].get<int>();
   }
   json out;
-  out["runs"] = log_files.size();
+  out["runs"] = runs.size();
   out["cycles"] = samples.cycles;
   out["solves"] = samples.solve_ms.size();
   out["solve_ms"] = percentiles(samples.solve_ms, {{"p50", 0.5}, {"p90", 0.9}, {"p99", 0.99}});
@@ -181,15 +146,15 @@ json controllerTiming(const std::vector<std::string>& log_files, const std::vect
   out["iterations"] = percentiles(samples.iterations, {{"p50", 0.5}, {"p99", 0.99}});
   out["deadline_misses"] = deadline_misses;
   out["fallbacks"] = fallbacks;
-  const json budget = budgetComparison(samples, summaries);
+  const json budget = budgetComparison(runs, samples.rest_ms, summaries);
   if (!budget.is_null()) out["budget"] = budget;
   return out;
 }
 
 json runBench(const BenchOptions& options, const BenchLimits& limits) {
-  if (options.scenario_files.empty()) throw std::invalid_argument("bench: no scenarios to run");
-  if (options.controllers.empty()) throw std::invalid_argument("bench: no controllers to run");
-  if (!(options.max_duration_s >= 0.0)) throw std::invalid_argument("bench: the duration cap must be >= 0");
+  if (options.scenario_files.empty()) throw InputError("bench: no scenarios to run");
+  if (options.controllers.empty()) throw InputError("bench: no controllers to run");
+  if (!(options.max_duration_s >= 0.0)) throw InputError("bench: the duration cap must be >= 0");
   // Every file is read before anything runs: a typo fails at once, not after minutes.
   std::vector<Scenario> scenarios;
   for (const std::string& file : options.scenario_files) scenarios.push_back(loadScenario(file));
@@ -213,7 +178,7 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
   const std::size_t total = scenarios.size() * options.controllers.size();
   std::size_t done = 0;
   for (const std::string& controller : options.controllers) {
-    std::vector<std::string> logs;
+    std::vector<RunTimings> timings;
     std::vector<json> summaries;
     for (Scenario scenario : scenarios) {
       if (options.stop != nullptr && options.stop->requested()) break;
@@ -227,19 +192,21 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
       sim.stop = options.stop;
       sim.out_dir = (std::filesystem::path(options.out_dir) / runDirName(scenario.name, controller)).string();
       if (options.progress != nullptr) {
-        *options.progress << "bench [" << done << "/" << total << "] " << scenario.name << " with " << controller
-                          << " (" << scenario.duration_s << " s)" << std::endl;
+        fmt::print(*options.progress, "bench [{}/{}] {} with {} ({:g} s)\n", done, total, scenario.name, controller,
+                   scenario.duration_s);
+        options.progress->flush();
       }
-      json summary;
+      SimulationResult run;
       try {
-        summary = runSimulation(scenario, sim);
-      } catch (const std::invalid_argument& e) {
+        run = runSimulation(scenario, sim);
+      } catch (const InputError& e) {
         // The controller cannot do this task (e.g. no ball-transport mode): nothing ran.
         bench["skipped"].push_back({{"scenario", scenario.name}, {"controller", controller}, {"reason", e.what()}});
-        if (options.progress != nullptr) *options.progress << "  skipped: " << e.what() << std::endl;
+        if (options.progress != nullptr) fmt::print(*options.progress, "  skipped: {}\n", e.what());
         continue;
       }
-      logs.push_back((std::filesystem::path(sim.out_dir) / "log.csv").string());
+      const json& summary = run.summary;
+      timings.push_back(std::move(run.timings));
       summaries.push_back(summary);
       bench["runs"].push_back({{"scenario", scenario.name},
                                {"controller", controller},
@@ -253,7 +220,7 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
                                {"fallbacks", summary["fallbacks"]},
                                {"dir", sim.out_dir}});
     }
-    bench[controller] = controllerTiming(logs, summaries);
+    bench[controller] = controllerTiming(timings, summaries);
   }
   bench["load_avg_1m"]["end"] = orNull(loadAverage1m());
   if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) {
@@ -281,8 +248,8 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
     const json& c = bench.at(controller);
     const int misses = c.at("deadline_misses").get<int>();
     if (misses > limits.max_deadline_misses) {
-      failures.push_back(controller + ": " + std::to_string(misses) + " cycles missed their deadline (allowed " +
-                         std::to_string(limits.max_deadline_misses) + ")");
+      failures.push_back(fmt::format("{}: {} cycles missed their deadline (allowed {})", controller, misses,
+                                     limits.max_deadline_misses));
     }
     if (controller != "nmpc") continue;
     if (c.contains("budget")) {
@@ -293,76 +260,72 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
       const double rest_ms = rest.is_number() ? rest.get<double>() : 0.0;
       const double period_ms = bench.at("period_ms").get<double>();
       if (longest + rest_ms > period_ms) {
-        failures.push_back("nmpc: the virtual budget permits solves of " + format(json(longest), "%.2f ms") +
-                           " here (at this machine's p99 slowdown); with the rest of the cycle (" +
-                           format(json(rest_ms), "%.2f ms") + ") beyond the " + format(json(period_ms), "%.0f ms") +
-                           " cycle");
+        failures.push_back(fmt::format(
+            "nmpc: the virtual budget permits solves of {:.2f} ms here (at this machine's p99 slowdown); with the rest "
+            "of the cycle ({:.2f} ms) beyond the {:.0f} ms cycle",
+            longest, rest_ms, period_ms));
       }
     }
     const json& p99 = c.at("solve_ms").at("p99");
     if (!p99.is_number()) {
       failures.push_back("nmpc: no solves were measured");
     } else if (p99.get<double>() > limit_ms) {
-      failures.push_back("nmpc: p99 solve " + format(p99, "%.2f ms") + " exceeds " + format(json(limit_ms), "%.2f ms") +
-                         " (" + format(json(limits.max_solve_p99_fraction * 100.0), "%.0f") + " % of the " +
-                         format(bench.at("period_ms"), "%.0f ms") + " cycle)");
+      failures.push_back(fmt::format("nmpc: p99 solve {:.2f} ms exceeds {:.2f} ms ({:.0f} % of the {:.0f} ms cycle)",
+                                     p99.get<double>(), limit_ms, limits.max_solve_p99_fraction * 100.0,
+                                     bench.at("period_ms").get<double>()));
     }
   }
   for (const json& run : bench.at("runs")) {
     // A task cut short by --max-duration-s is not expected to be done by its end.
     const bool cut_short = run.value("cut", false) && run.at("stop") == kIncompleteStop;
     if (run.at("stop") != "completed" && !cut_short) {
-      failures.push_back(run.at("scenario").get<std::string>() + " with " + run.at("controller").get<std::string>() +
-                         " stopped before its end (" + run.at("stop").get<std::string>() + ")");
+      failures.push_back(fmt::format("{} with {} stopped before its end ({})", run.at("scenario").get<std::string>(),
+                                     run.at("controller").get<std::string>(), run.at("stop").get<std::string>()));
     }
   }
   return failures;
 }
 
 std::string benchTable(const json& bench) {
-  std::ostringstream out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-6s %7s  %-31s  %-31s  %-17s %6s %9s\n", "", "solves",
-                "solve ms p50 / p90 / p99 / max", "cycle ms p50 / p90 / p99 / max", "iter p50/p99/max", "missed",
-                "fallbacks");
-  out << line;
+  constexpr const char* kRow = "{:<6} {:>7}  {:<31}  {:<31}  {:<17} {:>6} {:>9}\n";
+  std::string out = fmt::format(kRow, "", "solves", "solve ms p50 / p90 / p99 / max", "cycle ms p50 / p90 / p99 / max",
+                                "iter p50/p99/max", "missed", "fallbacks");
   for (const std::string& controller : bench.at("controllers").get<std::vector<std::string>>()) {
     if (!bench.contains(controller)) continue;
     const json& c = bench.at(controller);
-    std::snprintf(line, sizeof line, "%-6s %7lld  %-31s  %-31s  %-17s %6d %9d\n", controller.c_str(),
-                  c.at("solves").get<long long>(), quad(c["solve_ms"], {"p50", "p90", "p99", "max"}, "%.2f").c_str(),
-                  quad(c["cycle_ms"], {"p50", "p90", "p99", "max"}, "%.2f").c_str(),
-                  quad(c["iterations"], {"p50", "p99", "max"}, "%.0f").c_str(), c.at("deadline_misses").get<int>(),
-                  c.at("fallbacks").get<int>());
-    out << line;
+    out += fmt::format(kRow, controller, c.at("solves").get<long long>(),
+                       quad(c["solve_ms"], {"p50", "p90", "p99", "max"}, 2),
+                       quad(c["cycle_ms"], {"p50", "p90", "p99", "max"}, 2),
+                       quad(c["iterations"], {"p50", "p99", "max"}, 0), c.at("deadline_misses").get<int>(),
+                       c.at("fallbacks").get<int>());
   }
-  out << bench.at("runs").size() << " runs of " << bench.at("scenarios").size() << " scenarios, camera "
-      << (bench.at("camera").get<bool>() ? "in the loop" : "off");
-  if (bench.at("max_duration_s").is_number()) out << ", each cut to " << bench["max_duration_s"].get<double>() << " s";
-  out << "; load average " << format(bench["load_avg_1m"]["start"], "%.2f") << " -> "
-      << format(bench["load_avg_1m"]["end"], "%.2f") << " on " << bench.at("cores") << " cores\n";
+  out += fmt::format("{} runs of {} scenarios, camera {}", bench.at("runs").size(), bench.at("scenarios").size(),
+                     bench.at("camera").get<bool>() ? "in the loop" : "off");
+  if (bench.at("max_duration_s").is_number()) out += fmt::format(", each cut to {:g} s", bench["max_duration_s"].get<double>());
+  out += fmt::format("; load average {} -> {} on {} cores\n", metricText(bench["load_avg_1m"]["start"], 2),
+                     metricText(bench["load_avg_1m"]["end"], 2), bench.at("cores").get<unsigned>());
   for (const json& s : bench.at("skipped")) {
-    out << "skipped " << s.at("scenario").get<std::string>() << " with " << s.at("controller").get<std::string>()
-        << ": " << s.at("reason").get<std::string>() << "\n";
+    out += fmt::format("skipped {} with {}: {}\n", s.at("scenario").get<std::string>(),
+                       s.at("controller").get<std::string>(), s.at("reason").get<std::string>());
   }
-  if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) out << virtualBudgetLines(bench["nmpc"]["budget"]);
+  if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) out += virtualBudgetLines(bench["nmpc"]["budget"]);
   const json& check = bench.at("check");
   // The check pools every NMPC cycle; a scenario over the limit on its own is worth a look.
   for (const json& run : bench.at("runs")) {
     if (run.at("controller") != "nmpc" || !run.contains("solve_ms")) continue;
     const json& p99 = run.at("solve_ms").at("p99");
     if (p99.is_number() && p99.get<double>() > check["solve_p99_limit_ms"].get<double>()) {
-      out << "note: " << run.at("scenario").get<std::string>() << " alone has an NMPC p99 solve of "
-          << format(p99, "%.2f ms") << "\n";
+      out += fmt::format("note: {} alone has an NMPC p99 solve of {}\n", run.at("scenario").get<std::string>(),
+                         metricText(p99, 2, " ms"));
     }
   }
   if (check.at("passed").get<bool>()) {
-    out << "check: passed (no missed cycle; NMPC p99 solve within " << format(check["solve_p99_limit_ms"], "%.1f ms")
-        << ")\n";
+    out += fmt::format("check: passed (no missed cycle; NMPC p99 solve within {})\n",
+                       metricText(check["solve_p99_limit_ms"], 1, " ms"));
   } else {
-    for (const json& f : check.at("failures")) out << "check: FAILED: " << f.get<std::string>() << "\n";
+    for (const json& f : check.at("failures")) out += "check: FAILED: " + f.get<std::string>() + "\n";
   }
-  return out.str();
+  return out;
 }
 
 }  // namespace ferro::app

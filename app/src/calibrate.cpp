@@ -1,12 +1,12 @@
 #include "ferro/app/calibrate.hpp"
 
 #include <array>
-#include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/field_file.hpp"
@@ -42,21 +42,16 @@ void addResiduals(nlohmann::json& out, const std::string& prefix, const FieldRes
 }
 
 void printRow(std::ostream& out, const char* set, const std::string& coil, const FieldResiduals& r) {
-  char line[160];
-  std::snprintf(line, sizeof(line), "%-9s %-5s %7d %9.4f %9.4f", set, coil.c_str(), r.samples, r.b_rms_t * kToMt,
-                r.b_max_t * kToMt);
-  out << line;
+  fmt::print(out, "{:<9} {:<5} {:>7} {:>9.4f} {:>9.4f}", set, coil, r.samples, r.b_rms_t * kToMt, r.b_max_t * kToMt);
   if (r.gradient_samples > 0) {
-    std::snprintf(line, sizeof(line), " %11.5f %11.5f", r.gradient_rms_t_per_m, r.gradient_max_t_per_m);
-    out << line;
+    fmt::print(out, " {:>11.5f} {:>11.5f}\n", r.gradient_rms_t_per_m, r.gradient_max_t_per_m);
   } else {
-    out << "           -           -";
+    fmt::print(out, " {:>11} {:>11}\n", "-", "-");
   }
-  out << "\n";
 }
 
 void printTable(std::ostream& out, const char* set, const ResidualTable& table) {
-  for (int c = 1; c <= kNumCoils; ++c) printRow(out, set, std::to_string(c), table[static_cast<size_t>(c)]);
+  for (int c = 1; c <= kNumCoils; ++c) printRow(out, set, fmt::to_string(c), table[static_cast<size_t>(c)]);
   printRow(out, set, "all", table[0]);
 }
 
@@ -67,9 +62,9 @@ std::vector<FieldSample> readChecked(const std::string& file, const CalibrateOpt
   for (const FieldSample& s : samples) ++rows[static_cast<size_t>(s.coil)];
   for (int c = 0; c < kNumCoils; ++c) {
     if (rows[static_cast<size_t>(c)] < options.fit.min_samples_per_coil) {
-      throw ConfigError(file, "", "coil " + std::to_string(c + 1) + " has " + std::to_string(rows[static_cast<size_t>(c)]) +
-                                      " rows; the fit needs at least " + std::to_string(options.fit.min_samples_per_coil) +
-                                      " per coil (e.g. a 4 x 4 grid)");
+      throw ConfigError(file, "",
+                        fmt::format("coil {} has {} rows; the fit needs at least {} per coil (e.g. a 4 x 4 grid)", c + 1,
+                                    rows[static_cast<size_t>(c)], options.fit.min_samples_per_coil));
     }
   }
   return samples;
@@ -85,7 +80,7 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
   std::optional<CalibratedFieldMap> map;
   try {
     map.emplace(fitFieldMap(training, options.fit));
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw ConfigError(options.measurements, "", std::string("cannot fit these measurements: ") + e.what());
   }
 
@@ -112,11 +107,11 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
                    {"curl_weight", options.fit.curl_weight},
                    {"region_area_mm2", map->region().area() * kToMm * kToMm}};
 
-  std::ostringstream fitted;
-  fitted << std::setprecision(4) << "train B rms " << train[0].b_rms_t * kToMt << " mT, max " << train[0].b_max_t * kToMt
-         << " mT over " << train[0].samples << " rows; knot spacing " << grid.spacing_m * kToMm << " mm, smoothness "
-         << options.fit.smoothness << ", curl weight " << options.fit.curl_weight << ".";
-  saveFieldFile(options.out, *map, {"Fitted by `ferro calibrate` from " + options.measurements + ":", fitted.str()});
+  const std::string fitted = fmt::format(
+      "train B rms {:.4g} mT, max {:.4g} mT over {} rows; knot spacing {:.4g} mm, smoothness {:.4g}, curl weight {:.4g}.",
+      train[0].b_rms_t * kToMt, train[0].b_max_t * kToMt, train[0].samples, grid.spacing_m * kToMm,
+      options.fit.smoothness, options.fit.curl_weight);
+  saveFieldFile(options.out, *map, {"Fitted by `ferro calibrate` from " + options.measurements + ":", fitted});
   if (!options.report.empty()) {
     std::ofstream out(options.report);
     out << report.dump(2) << "\n";
@@ -129,10 +124,10 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
   if (held_out) {
     printTable(table, "validate", *held_out);
     if ((*held_out)[0].outside > 0) {
-      table << (*held_out)[0].outside << " validation rows lie outside the calibrated region and are not scored\n";
+      fmt::print(table, "{} validation rows lie outside the calibrated region and are not scored\n", (*held_out)[0].outside);
     }
   }
-  table << "wrote " << options.out << (options.report.empty() ? "" : " and " + options.report) << "\n";
+  fmt::print(table, "wrote {}{}\n", options.out, options.report.empty() ? "" : " and " + options.report);
   return report;
 }
 

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/controller_field_map.hpp"
 #include "ferro/mpc/nmpc.hpp"
@@ -23,10 +26,9 @@ void checkHorizonFitsRig(const ControllerSettings& settings, const Scenario& sce
   if (std::abs(first_s - scenario.rig.cycle_s) <= kStepToleranceS) return;
   const std::string source = settings.file.empty() ? "the built-in controller settings" : settings.file;
   throw ConfigError(source, "nmpc.steps_ms",
-                    "the first step is " + messageNumber(first_s * 1e3) + " ms, but the rig of " + scenario.file +
-                        " (rig '" + scenario.rig.name + "', control.cycle_ms) runs a " +
-                        messageNumber(scenario.rig.cycle_s * 1e3) +
-                        " ms cycle; expected the first step to equal the cycle (it is the command applied)");
+                    fmt::format("the first step is {:g} ms, but the rig of {} (rig '{}', control.cycle_ms) runs a {:g} "
+                                "ms cycle; expected the first step to equal the cycle (it is the command applied)",
+                                first_s * 1e3, scenario.file, scenario.rig.name, scenario.rig.cycle_s * 1e3));
 }
 
 }  // namespace
@@ -65,9 +67,7 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
                                                            mpc::paperPidSettings(scenario.rig, settings.pid));
     return bundle;
   }
-  std::string known;
-  for (const auto& n : controllerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+  throw InputError(fmt::format("unknown controller '{}' (known: {})", name, fmt::join(controllerNames(), ", ")));
 }
 
 }  // namespace ferro::app

@@ -5,7 +5,11 @@
 #include <memory>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "ferro/hardware/stop_signal.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -23,7 +27,7 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
   std::unique_ptr<std::FILE, FileCloser> log;
   if (!options.command_log.empty()) {
     log.reset(std::fopen(options.command_log.c_str(), "w"));
-    if (!log) throw std::invalid_argument(options.command_log + ": cannot create the command log: " + std::strerror(errno));
+    if (!log) throw InputError(options.command_log + ": cannot create the command log: " + std::strerror(errno));
     std::fputs("t_s,seq,enable,i1_ma,i2_ma,i3_ma,i4_ma,i5_ma\n", log.get());
     std::fflush(log.get());
   }
@@ -31,25 +35,21 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
   if (log) {
     std::FILE* file = log.get();
     emulator.onCommand([file](const hardware::protocol::Command& c, double t_s) {
-      std::fprintf(file, "%.6f,%u,%d", t_s, static_cast<unsigned>(c.seq), c.enable ? 1 : 0);
-      for (std::int16_t ma : c.current_ma) std::fprintf(file, ",%d", static_cast<int>(ma));
-      std::fputc('\n', file);
+      fmt::print(file, "{:.6f},{},{},{}\n", t_s, c.seq, c.enable ? 1 : 0, fmt::join(c.current_ma, ","));
       std::fflush(file);
     });
   }
   const hardware::StopSignal stop;
-  std::fprintf(out, "%s\n", emulator.path().c_str());
+  fmt::print(out, "{}\n", emulator.path());
   std::fflush(out);
   while (!stop.requested()) emulator.serve(kServeSliceS);
 
   const hardware::DspState& s = emulator.state();
-  std::fprintf(out,
-               "stopped by %s: %lld commands, %lld replies, %lld rejected frames, %lld replies dropped, %lld corrupted, "
-               "%lld delayed, %lld watchdog trips; coils %s\n",
-               stop.signalName(), static_cast<long long>(s.commands), static_cast<long long>(s.replies),
-               static_cast<long long>(s.rejected_frames), static_cast<long long>(s.dropped),
-               static_cast<long long>(s.corrupted), static_cast<long long>(s.delayed),
-               static_cast<long long>(s.watchdog_trips), s.enabled ? "enabled" : "at zero");
+  fmt::print(out,
+             "stopped by {}: {} commands, {} replies, {} rejected frames, {} replies dropped, {} corrupted, {} delayed, "
+             "{} watchdog trips; coils {}\n",
+             stop.signalName(), s.commands, s.replies, s.rejected_frames, s.dropped, s.corrupted, s.delayed,
+             s.watchdog_trips, s.enabled ? "enabled" : "at zero");
   std::fflush(out);
   return 0;
 }

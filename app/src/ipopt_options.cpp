@@ -2,12 +2,12 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <map>
 
 #include <IpIpoptApplication.hpp>
 #include <IpRegOptions.hpp>
+#include <fmt/format.h>
 
 #include "ferro/model/input_file.hpp"
 #include "ferro/model/nearest_name.hpp"
@@ -79,7 +79,7 @@ std::vector<std::pair<std::string, std::string>> readIpoptOptions(YamlSection& s
             integer != static_cast<Ipopt::Index>(integer)) {
           section.fail(name, "expected a whole number within Ipopt's range for it, got " + quoteExcerpt(value));
         }
-        options.emplace_back(name, std::to_string(integer));
+        options.emplace_back(name, fmt::to_string(integer));
         break;
       case Ipopt::OT_Number:
         if (!readsAsNumber(value, number) || !option->IsValidNumberSetting(number)) {
@@ -88,9 +88,7 @@ std::vector<std::pair<std::string, std::string>> readIpoptOptions(YamlSection& s
         {
           // "1" would be passed as an integer, which Ipopt refuses for a real option: the
           // text keeps a decimal point.
-          char text[40];
-          std::snprintf(text, sizeof text, "%.17g", number);
-          std::string written = text;
+          std::string written = fmt::format("{:.17g}", number);
           if (written.find_first_of(".eE") == std::string::npos) written += ".0";
           options.emplace_back(name, written);
         }

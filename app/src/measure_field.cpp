@@ -5,6 +5,8 @@
 #include <random>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/measurement_csv.hpp"
 #include "ferro/app/scenario.hpp"
@@ -22,13 +24,13 @@ std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
   const double steps = o.grid_m / o.step_m;
   // Checked as a double first: a tiny step would overflow the count itself.
   if ((steps + 1.0) * (steps + 1.0) > static_cast<double>(bounds::kMaxProbePositions)) {
-    throw std::invalid_argument("a " + messageNumber(o.grid_m * 1e3) + " mm grid (--grid-mm) at steps of " +
-                                messageNumber(o.step_m * 1e3) + " mm (--step-mm) has more than " +
-                                std::to_string(bounds::kMaxProbePositions) + " points, the most measured");
+    throw InputError(fmt::format("a {:g} mm grid (--grid-mm) at steps of {:g} mm (--step-mm) has more than {} points, "
+                                 "the most measured",
+                                 o.grid_m * 1e3, o.step_m * 1e3, bounds::kMaxProbePositions));
   }
   const long n = std::lround(steps);
   if (n < 1 || std::abs(steps - static_cast<double>(n)) > kRoundingSlack * steps) {
-    throw std::invalid_argument("the grid side (--grid-mm) must be a whole number of steps (--step-mm)");
+    throw InputError("the grid side (--grid-mm) must be a whole number of steps (--step-mm)");
   }
   std::vector<Vec2> positions;
   // In half steps from the centre, so that the centre line is exactly zero.
@@ -44,8 +46,8 @@ std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
 
 std::vector<Vec2> randomPositions(const MeasureFieldOptions& o, std::mt19937_64& rng) {
   if (*o.random_points < 1 || *o.random_points > bounds::kMaxProbePositions) {
-    throw std::invalid_argument("the number of random points (--random-points) must be 1 to " +
-                                std::to_string(bounds::kMaxProbePositions));
+    throw InputError(
+        fmt::format("the number of random points (--random-points) must be 1 to {}", bounds::kMaxProbePositions));
   }
   // Drawn from the square around the smaller of the grid and the reach disc, so that at least
   // π/4 of the draws land: a reach far inside the grid would otherwise hardly ever be hit.
@@ -63,17 +65,17 @@ std::vector<Vec2> randomPositions(const MeasureFieldOptions& o, std::mt19937_64&
 
 std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double current_a, const MeasureFieldOptions& o) {
   if (!(o.grid_m > 0.0) || !(o.step_m > 0.0) || !(o.reach_m > 0.0)) {
-    throw std::invalid_argument("grid, step and reach (--grid-mm, --step-mm, --reach-mm) must be positive");
+    throw InputError("grid, step and reach (--grid-mm, --step-mm, --reach-mm) must be positive");
   }
   if (!(o.noise_t >= 0.0) || !(o.position_error_m >= 0.0)) {
-    throw std::invalid_argument("noise and position error (--noise-mt, --position-error-mm) must be non-negative");
+    throw InputError("noise and position error (--noise-mt, --position-error-mm) must be non-negative");
   }
   if (!std::isfinite(current_a) || current_a == 0.0) {
-    throw std::invalid_argument("the current (--current-a) must be finite and non-zero");
+    throw InputError("the current (--current-a) must be finite and non-zero");
   }
   std::mt19937_64 rng(o.seed);
   const std::vector<Vec2> positions = o.random_points ? randomPositions(o, rng) : gridPositions(o);
-  if (positions.empty()) throw std::invalid_argument("no grid point lies within the reach (--reach-mm)");
+  if (positions.empty()) throw InputError("no grid point lies within the reach (--reach-mm)");
 
   std::normal_distribution<double> unit(0.0, 1.0);
   std::vector<FieldSample> samples;
@@ -111,8 +113,8 @@ std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) 
   }
   const double current = options.current_a.value_or(rig.coils.max_current_a);
   if (std::abs(current) > rig.coils.max_current_a) {
-    throw std::invalid_argument("the measuring current (--current-a) exceeds the rig's limit of " +
-                                std::to_string(rig.coils.max_current_a) + " A");
+    throw InputError(
+        fmt::format("the measuring current (--current-a) exceeds the rig's limit of {:g} A", rig.coils.max_current_a));
   }
   const Plant truth(rig, plant, PlantState{});
   const std::vector<FieldSample> samples = simulateMeasurements(truth.trueFieldMap(), current, options);

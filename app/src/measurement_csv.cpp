@@ -1,15 +1,17 @@
 #include "ferro/app/measurement_csv.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <tuple>
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "ferro/app/csv.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
 #include "ferro/model/input_file.hpp"
@@ -36,35 +38,23 @@ std::string trim(const std::string& s) {
   return s.substr(begin, s.find_last_not_of(" \t\r") - begin + 1);
 }
 
+/// The fields of a line, blanks around each trimmed.
 std::vector<std::string> splitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream stream(line);
-  std::string field;
-  while (std::getline(stream, field, ',')) fields.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  std::vector<std::string> fields = splitCsvLine(line);
+  for (std::string& field : fields) field = trim(field);
   return fields;
 }
 
-/// The shortest text that reads back as the same double.
-std::string number(double v) {
-  char buffer[32];
-  return std::string(buffer, std::to_chars(buffer, buffer + sizeof(buffer), v).ptr);
-}
-
-/// Positions to the nanometre, far below any probe's placement, so that grid coordinates read
-/// as the round numbers they are.
-std::string position(double v_m) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.6f", v_m / kMm + 0.0);
-  return buffer;
-}
+/// Positions to the nanometre [mm], far below any probe's placement, so that grid coordinates
+/// read as the round numbers they are (+ 0.0: no "-0.000000").
+std::string position(double v_m) { return fmt::format("{:.6f}", v_m / kMm + 0.0); }
 
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(int line, const std::string& problem) const {
-    throw ConfigError(file_, "", "line " + std::to_string(line) + ": " + problem);
+    throw ConfigError(file_, "", fmt::format("line {}: {}", line, problem));
   }
 
   /// Column positions from the header; -1 for an absent optional column.
@@ -83,7 +73,7 @@ class Reader {
     }
     for (int c = 0; c < kRequiredColumns; ++c) {
       if (where[static_cast<size_t>(c)] < 0) {
-        fail(1, std::string("missing column '") + kNames[static_cast<size_t>(c)] + "' (expected " + expectedColumns() + ")");
+        fail(1, fmt::format("missing column '{}' (expected {})", kNames[static_cast<size_t>(c)], expectedColumns()));
       }
     }
     int gradients = 0;
@@ -99,8 +89,8 @@ class Reader {
     char* end = nullptr;
     const double value = std::strtod(begin, &end);
     if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-      fail(line, std::string("column '") + kNames[static_cast<size_t>(column)] + "': expected a finite number, got " +
-                     quoteExcerpt(text));
+      fail(line, fmt::format("column '{}': expected a finite number, got {}", kNames[static_cast<size_t>(column)],
+                             quoteExcerpt(text)));
     }
     return value;
   }
@@ -108,7 +98,7 @@ class Reader {
   int coil(const std::string& text, int line) const {
     const double value = finite(text, line, kCoil);
     if (value != std::floor(value) || value < 1 || value > kNumCoils) {
-      fail(line, "column 'coil': expected a coil number 1.." + std::to_string(kNumCoils) + ", got " + quoteExcerpt(text));
+      fail(line, fmt::format("column 'coil': expected a coil number 1..{}, got {}", kNumCoils, quoteExcerpt(text)));
     }
     return static_cast<int>(value) - 1;
   }
@@ -132,7 +122,7 @@ std::vector<FieldSample> readMeasurements(const std::string& file, const Measure
 std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std::string& file,
                                            const MeasurementCsvSettings& settings) {
   if (text_in.size() > bounds::kMaxInputFileBytes) {
-    throw ConfigError(file, "", "is over " + std::to_string(bounds::kMaxInputFileBytes) + " bytes, the most accepted");
+    throw ConfigError(file, "", fmt::format("is over {} bytes, the most accepted", bounds::kMaxInputFileBytes));
   }
   requireTextFile(text_in, file);
   std::istringstream in(text_in);
@@ -155,17 +145,17 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
     if (trim(text).empty()) continue;
     const std::vector<std::string> f = splitFields(text);
     if (f.size() != columns) {
-      reader.fail(line, "expected " + std::to_string(columns) + " fields, got " + std::to_string(f.size()));
+      reader.fail(line, fmt::format("expected {} fields, got {}", columns, f.size()));
     }
     if (samples.size() == bounds::kMaxMeasurementRows) {
-      reader.fail(line, "more than " + std::to_string(bounds::kMaxMeasurementRows) + " rows; no fit needs that many");
+      reader.fail(line, fmt::format("more than {} rows; no fit needs that many", bounds::kMaxMeasurementRows));
     }
     auto value = [&](int c) { return reader.finite(f[static_cast<size_t>(where[static_cast<size_t>(c)])], line, c); };
     FieldSample s;
     s.position = Vec2(value(kX), value(kY)) * kMm;
     if (s.position.cwiseAbs().maxCoeff() > kMaxCoordinateMm * kMm) {
-      reader.fail(line, "expected positions within " + number(kMaxCoordinateMm) + " mm of the centre, got (" +
-                            number(s.position.x() / kMm) + ", " + number(s.position.y() / kMm) + ") mm");
+      reader.fail(line, fmt::format("expected positions within {} mm of the centre, got ({}, {}) mm", kMaxCoordinateMm,
+                                    s.position.x() / kMm, s.position.y() / kMm));
     }
     s.coil = reader.coil(f[static_cast<size_t>(where[kCoil])], line);
     s.current_a = value(kCurrent);
@@ -183,11 +173,10 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
       const double scale = std::max(std::abs(first.current_a), std::abs(s.current_a));
       const double spread = (first.field_t / first.current_a - s.field_t / s.current_a).norm() * scale;
       if (spread > settings.repeat_tolerance_t) {
-        reader.fail(line, "repeats the point (" + number(s.position.x() / kMm) + ", " +
-                              number(s.position.y() / kMm) + ") mm of coil " + std::to_string(s.coil + 1) +
-                              " from line " + std::to_string(first.line) + " with a field " + number(spread / kMt) +
-                              " mT apart (repeats may differ by at most " + number(settings.repeat_tolerance_t / kMt) +
-                              " mT)");
+        reader.fail(line, fmt::format("repeats the point ({}, {}) mm of coil {} from line {} with a field {} mT apart "
+                                      "(repeats may differ by at most {} mT)",
+                                      s.position.x() / kMm, s.position.y() / kMm, s.coil + 1, first.line,
+                                      spread / kMt, settings.repeat_tolerance_t / kMt));
       }
     }
     samples.push_back(s);
@@ -200,17 +189,18 @@ void writeMeasurements(const std::string& file, const std::vector<FieldSample>& 
   std::ofstream out(file);
   if (!out) throw ConfigError(file, "", "cannot write the measurement file");
   const int columns = with_gradients ? kColumnCount : kRequiredColumns;
-  for (int c = 0; c < columns; ++c) out << (c ? "," : "") << kNames[static_cast<size_t>(c)];
-  out << "\n";
+  for (int c = 0; c < columns; ++c) fmt::print(out, "{}{}", c ? "," : "", kNames[static_cast<size_t>(c)]);
+  fmt::print(out, "\n");
   for (const FieldSample& s : samples) {
-    out << position(s.position.x()) << "," << position(s.position.y()) << "," << s.coil + 1 << ","
-        << number(s.current_a) << "," << number(s.field_t.x() / kMt) << "," << number(s.field_t.y() / kMt);
+    // Shortest text that reads back as the same double: the file round-trips.
+    fmt::print(out, "{},{},{},{},{},{}", position(s.position.x()), position(s.position.y()), s.coil + 1, s.current_a,
+               s.field_t.x() / kMt, s.field_t.y() / kMt);
     if (with_gradients) {
       if (!s.gradient_t_per_m) throw std::invalid_argument("writeMeasurements: a sample has no gradient");
       const Mat2& g = *s.gradient_t_per_m;
-      out << "," << number(g(0, 0)) << "," << number(g(0, 1)) << "," << number(g(1, 0)) << "," << number(g(1, 1));
+      fmt::print(out, ",{},{},{},{}", g(0, 0), g(0, 1), g(1, 0), g(1, 1));
     }
-    out << "\n";
+    fmt::print(out, "\n");
   }
   out.flush();
   if (!out) throw ConfigError(file, "", "cannot write the measurement file");

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/input_file.hpp"
 
 namespace ferro::app {
@@ -38,27 +39,27 @@ bool startsWith(const fs::path& path, const fs::path& prefix) {
 }  // namespace
 
 void prepareOutputDir(const std::string& dir, const std::string& option) {
-  if (dir.empty()) throw std::invalid_argument(option + ": expected a folder, got an empty path");
+  if (dir.empty()) throw InputError(option + ": expected a folder, got an empty path");
   std::error_code error;
   if (fs::exists(dir, error) && !fs::is_directory(dir, error)) {
-    throw std::invalid_argument(named(option, dir) + ": exists and is not a folder");
+    throw InputError(named(option, dir) + ": exists and is not a folder");
   }
   fs::create_directories(dir, error);
-  if (error) throw std::invalid_argument(named(option, dir) + ": cannot create the folder: " + error.message());
+  if (error) throw InputError(named(option, dir) + ": cannot create the folder: " + error.message());
   if (::access(dir.c_str(), W_OK | X_OK) != 0) {
-    throw std::invalid_argument(named(option, dir) + ": cannot write in the folder: " + std::strerror(errno));
+    throw InputError(named(option, dir) + ": cannot write in the folder: " + std::strerror(errno));
   }
 }
 
 void requireWritableFile(const std::string& file, const std::string& option) {
   std::error_code error;
-  if (fs::is_directory(file, error)) throw std::invalid_argument(named(option, file) + ": is a folder, expected a file");
+  if (fs::is_directory(file, error)) throw InputError(named(option, file) + ": is a folder, expected a file");
   const fs::path parent = fs::path(file).parent_path().empty() ? fs::path(".") : fs::path(file).parent_path();
   if (!fs::is_directory(parent, error)) {
-    throw std::invalid_argument(named(option, file) + ": its folder " + quoteExcerpt(parent.string()) + " does not exist");
+    throw InputError(named(option, file) + ": its folder " + quoteExcerpt(parent.string()) + " does not exist");
   }
   if (::access(parent.c_str(), W_OK | X_OK) != 0) {
-    throw std::invalid_argument(named(option, file) + ": cannot write in its folder: " + std::strerror(errno));
+    throw InputError(named(option, file) + ": cannot write in its folder: " + std::strerror(errno));
   }
 }
 
@@ -67,7 +68,7 @@ void requireDistinctPaths(const std::vector<NamedPath>& paths) {
     for (std::size_t j = 0; j < i; ++j) {
       if (paths[i].path.empty() || paths[j].path.empty()) continue;
       if (resolved(paths[i].path) == resolved(paths[j].path)) {
-        throw std::invalid_argument(named(paths[j].option, paths[j].path) + " and " + paths[i].option +
+        throw InputError(named(paths[j].option, paths[j].path) + " and " + paths[i].option +
                                     " are the same file; give each output its own");
       }
     }
@@ -78,7 +79,7 @@ fs::path pathInside(const fs::path& dir, const fs::path& relative) {
   const fs::path base = resolved(dir);
   const fs::path target = resolved(dir / relative);
   if (relative.is_absolute() || !startsWith(target, base) || target == base) {
-    throw std::invalid_argument(quoteExcerpt((dir / relative).string()) + ": resolves to " +
+    throw InputError(quoteExcerpt((dir / relative).string()) + ": resolves to " +
                                 quoteExcerpt(target.string()) + ", outside the output folder " +
                                 quoteExcerpt(base.string()));
   }

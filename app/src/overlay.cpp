@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <string>
 
+#include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include "ferro/model/deformation.hpp"
@@ -74,8 +75,7 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     const int radius = static_cast<int>(std::lround(0.5 * rig_.ball.diameter_m / camera_.metresPerPixel() * kShiftScale));
     cv::circle(out, toDrawing(seen.ball_position), radius, kBallColour, 1, cv::LINE_AA, kShift);
   }
-  char text[32];
-  std::snprintf(text, sizeof(text), "t = %.2f s%s", t_s, seen.lost ? "  LOST" : "");
+  const std::string text = fmt::format("t = {:.2f} s{}", t_s, seen.lost ? "  LOST" : "");
   cv::putText(out, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, kTextColour, 1, cv::LINE_AA);
 }
 

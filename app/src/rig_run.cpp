@@ -1,10 +1,12 @@
 #include "ferro/app/rig_run.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/metric_text.hpp"
 #include "ferro/app/output_paths.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/app/run_setup.hpp"
@@ -12,37 +14,25 @@
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
 #include "ferro/hardware/video_camera.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
-
-namespace {
-
-std::string milliseconds(const nlohmann::json& value) {
-  if (!value.is_number()) return "n/a";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2f", value.get<double>());
-  return text;
-}
-
-}  // namespace
 
 std::string describeRigLoop(const nlohmann::json& s) {
   const nlohmann::json& stages = s["stage_ms"];
   const nlohmann::json& link = s["link"];
-  std::string text = "loop: " + std::to_string(s["cycles"].get<int>()) + " cycles, " +
-                     std::to_string(s["skipped_cycles"].get<int>()) + " deadlines skipped, " +
-                     std::to_string(s["deadline_misses"].get<int>()) + " overruns; cycle p50 " +
-                     milliseconds(s["cycle_ms"]["p50"]) + " / p99 " + milliseconds(s["cycle_ms"]["p99"]) + " ms; p99";
+  std::string text = fmt::format(
+      "loop: {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99", s["cycles"].get<int>(),
+      s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(), metricText(s["cycle_ms"]["p50"], 2),
+      metricText(s["cycle_ms"]["p99"], 2));
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
-    text += std::string(" ") + stage + " " + milliseconds(stages[stage]["p99"]);
+    text += fmt::format(" {} {}", stage, metricText(stages[stage]["p99"], 2));
   }
-  text += " ms; " + std::to_string(s["dropped_frames"].get<std::int64_t>()) + " frames dropped, " +
-          std::to_string(s["late_frames"].get<int>()) + " too old; link " +
-          std::to_string(link["commands"].get<std::int64_t>()) + " commands, " +
-          std::to_string(link["replies"].get<std::int64_t>()) + " replies, " +
-          std::to_string(link["missing_replies"].get<std::int64_t>()) + " missing, " +
-          std::to_string(link["late_replies"].get<std::int64_t>()) + " late, " +
-          std::to_string(link["corrupt_replies"].get<std::int64_t>()) + " corrupt";
+  text += fmt::format(" ms; {} frames dropped, {} too old; link {} commands, {} replies, {} missing, {} late, {} corrupt",
+                      s["dropped_frames"].get<std::int64_t>(), s["late_frames"].get<int>(),
+                      link["commands"].get<std::int64_t>(), link["replies"].get<std::int64_t>(),
+                      link["missing_replies"].get<std::int64_t>(), link["late_replies"].get<std::int64_t>(),
+                      link["corrupt_replies"].get<std::int64_t>());
   return text;
 }
 
@@ -65,9 +55,8 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   const cv::Size announced = camera.announcedSize();
   const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
   if (!announced.empty() && announced != expected) {
-    throw std::invalid_argument(options.camera + ": the camera delivers " + std::to_string(announced.width) + "x" +
-                                std::to_string(announced.height) + " frames, the rig's camera is " +
-                                std::to_string(expected.width) + "x" + std::to_string(expected.height));
+    throw InputError(fmt::format("{}: the camera delivers {}x{} frames, the rig's camera is {}x{}", options.camera,
+                                 announced.width, announced.height, expected.width, expected.height));
   }
   hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
 

@@ -3,7 +3,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace ferro::app {
 
@@ -36,27 +39,33 @@ RunLog::~RunLog() {
 }
 
 void RunLog::write(const CycleRecord& r) {
-  std::fprintf(file_, "%.4f,", r.t_s);
+  // The row is formatted in a stack buffer (a row is ~300 bytes, the buffer's inline 500) and
+  // written whole, so a failed write is seen here, with errno.
+  fmt::memory_buffer row;
+  auto out = std::back_inserter(row);
+  fmt::format_to(out, "{:.4f},", r.t_s);
   if (r.has_droplet) {
-    std::fprintf(file_, "%.5f,%.5f,%.3f,%.4f,", r.droplet.x() * kToMm, r.droplet.y() * kToMm,
-                 r.droplet_angle_rad * kToDeg, r.droplet_sigma);
+    fmt::format_to(out, "{:.5f},{:.5f},{:.3f},{:.4f},", r.droplet.x() * kToMm, r.droplet.y() * kToMm,
+                   r.droplet_angle_rad * kToDeg, r.droplet_sigma);
   } else {
-    std::fputs(",,,,", file_);
+    fmt::format_to(out, ",,,,");
   }
-  std::fprintf(file_, "%.5f,%.5f,", r.estimate.x() * kToMm, r.estimate.y() * kToMm);
+  fmt::format_to(out, "{:.5f},{:.5f},", r.estimate.x() * kToMm, r.estimate.y() * kToMm);
   if (r.has_ball) {
-    std::fprintf(file_, "%.5f,%.5f,", r.ball.x() * kToMm, r.ball.y() * kToMm);
+    fmt::format_to(out, "{:.5f},{:.5f},", r.ball.x() * kToMm, r.ball.y() * kToMm);
   } else {
-    std::fputs(",,", file_);
+    fmt::format_to(out, ",,");
   }
-  std::fprintf(file_, "%.5f,%.5f,", r.reference.x() * kToMm, r.reference.y() * kToMm);
-  for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, "%.5f,", r.currents(i));
-  std::fprintf(file_, "%.4f,%.4f,%s,%d,", r.power_w, r.solve_ms, r.status, r.iterations);
-  if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
-  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%d,%d,%.4f\n", r.grab_ms, r.track_ms, r.estimate_ms,
-               r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points, r.regularized,
-               r.virtual_ms);
-  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
+  fmt::format_to(out, "{:.5f},{:.5f},", r.reference.x() * kToMm, r.reference.y() * kToMm);
+  for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, "{:.5f},", r.currents(i));
+  fmt::format_to(out, "{:.4f},{:.4f},{},{},", r.power_w, r.solve_ms, r.status, r.iterations);
+  if (r.has_ref_angle) fmt::format_to(out, "{:.3f}", r.ref_angle_deg);
+  fmt::format_to(out, ",{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.4f}\n", r.grab_ms, r.track_ms,
+                 r.estimate_ms, r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points,
+                 r.regularized, r.virtual_ms);
+  if (std::fwrite(row.data(), 1, row.size(), file_) != row.size() || std::fflush(file_) != 0) {
+    throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
+  }
 }
 
 }  // namespace ferro::app

@@ -2,11 +2,12 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ferro/app/output_paths.hpp"
 #include "ferro/model/deformation.hpp"
@@ -70,6 +71,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
       log_(logPath(options.out_dir)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
       metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+  for (auto* v : {&timings_.cycle_ms, &timings_.rest_ms}) v->reserve(static_cast<std::size_t>(cycles) + 1);
+  timings_.solves.reserve(static_cast<std::size_t>(cycles) + 1);
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
@@ -155,6 +158,11 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   metrics_.addCycle(report.sent, r.power_w, report.command.solve_ms, report.stages.cycle_ms, report.command.fallback,
                     report.overrun, report.used.lost);
   metrics_.addStages(report.stages);
+  timings_.cycle_ms.push_back(r.cycle_ms);
+  if (report.command.status != mpc::SolveStatus::kSafeStop) {
+    timings_.solves.push_back({r.solve_ms, r.iterations, r.trial_points, r.regularized, r.virtual_ms});
+    timings_.rest_ms.push_back(r.cycle_ms - r.solve_ms);
+  }
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
     const mpc::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
@@ -175,11 +183,9 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const 
   summary["stop"] = hardware::toString(result.reason);
   summary["stop_message"] = result.message;
   if (ball_ && result.reason == hardware::StopReason::kCompleted && !ball_->completed()) {
-    char text[160];
-    std::snprintf(text, sizeof text, "%s; the ball reached %.0f %% of its path and was not delivered",
-                  result.message.c_str(), 100.0 * ball_->progress());
     summary["stop"] = kIncompleteStop;
-    summary["stop_message"] = text;
+    summary["stop_message"] = fmt::format("{}; the ball reached {:.0f} % of its path and was not delivered",
+                                          result.message, 100.0 * ball_->progress());
   }
   summary["skipped_cycles"] = result.skipped_cycles;
   summary["late_frames"] = result.late_frames;

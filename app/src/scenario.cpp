@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "ferro/app/provenance.hpp"
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/model/config_error.hpp"
@@ -31,15 +33,15 @@ void requireSafeName(YamlSection& s, const std::string& key, const std::string& 
   const bool ok = !name.empty() && name.size() <= bounds::kMaxNameLength && name.front() != '.' &&
                   name.front() != '-' && std::all_of(name.begin(), name.end(), plain);
   if (!ok) {
-    s.fail(key, "expected a name of 1 to " + std::to_string(bounds::kMaxNameLength) +
-                    " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names the run's folders), got " +
-                    quoteExcerpt(name));
+    s.fail(key, fmt::format("expected a name of 1 to {} letters, digits, '.', '_' or '-', not starting with '.' or '-' "
+                            "(it names the run's folders), got {}",
+                            bounds::kMaxNameLength, quoteExcerpt(name)));
   }
 }
 
 void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig) {
   if (p.norm() >= rig.dish_diameter_m / 2.0) {
-    s.fail(key, "expected a point inside the dish (radius " + messageNumber(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+    s.fail(key, fmt::format("expected a point inside the dish (radius {:g} mm)", rig.dish_diameter_m / 2.0 / kMm));
   }
 }
 
@@ -60,8 +62,8 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     const double radius = s.number("diameter_mm", 1e-3, kCoordMm) * kMm / 2.0;
     // The dish is a disc: the circle lies in it when its farthest point does.
     if (center.norm() + radius >= rig.dish_diameter_m / 2.0) {
-      s.fail("diameter_mm", "expected the circle inside the dish (radius " +
-                                messageNumber(rig.dish_diameter_m / 2.0 / kMm) + " mm)");
+      s.fail("diameter_mm",
+             fmt::format("expected the circle inside the dish (radius {:g} mm)", rig.dish_diameter_m / 2.0 / kMm));
     }
     const bool has_omega = s.has("omega_rad_s");
     const bool has_speed = s.has("speed_mm_s");
@@ -90,7 +92,7 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     std::vector<Vec2> points = s.points("points_mm", -kCoordMm, kCoordMm);
     if (points.size() < 2) s.fail("points_mm", "expected at least two points");
     for (std::size_t i = 1; i < points.size(); ++i) {
-      if (points[i] == points[i - 1]) s.fail("points_mm", "consecutive points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+      if (points[i] == points[i - 1]) s.fail("points_mm", fmt::format("consecutive points {} and {} coincide", i - 1, i));
     }
     for (Vec2& p : points) {
       p *= kMm;
@@ -132,13 +134,13 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.disabled_coils.clear();
   for (int coil : disabled) {
     if (std::count(disabled.begin(), disabled.end(), coil) > 1) {
-      s.fail("disabled_coils", "names coil " + std::to_string(coil) + " twice");
+      s.fail("disabled_coils", fmt::format("names coil {} twice", coil));
     }
     p.disabled_coils.push_back(coil - 1);
   }
   if (kNumCoils - static_cast<int>(disabled.size()) < kMinLiveCoils) {
-    s.fail("disabled_coils", "leaves " + std::to_string(kNumCoils - static_cast<int>(disabled.size())) +
-                                 " coils working; at least " + std::to_string(kMinLiveCoils) + " are needed to steer");
+    s.fail("disabled_coils", fmt::format("leaves {} coils working; at least {} are needed to steer",
+                                         kNumCoils - static_cast<int>(disabled.size()), kMinLiveCoils));
   }
   p.saturating_magnetisation = s.boolean("saturating_magnetisation", p.saturating_magnetisation);
   p.finite_size_force = s.boolean("finite_size_force", p.finite_size_force);
@@ -174,8 +176,8 @@ Scenario parse(YamlSection root, const std::string& label) {
   sc.duration_s = root.number("duration_s", 1e-3, 1e5);
   const double cycles = std::round(sc.duration_s / sc.rig.cycle_s);
   if (cycles < 1.0 || cycles > static_cast<double>(bounds::kMaxRunCycles)) {
-    root.fail("duration_s", "expected 1 to " + std::to_string(bounds::kMaxRunCycles) + " control cycles of " +
-                                messageNumber(sc.rig.cycle_s * 1e3) + " ms, got " + messageNumber(cycles));
+    root.fail("duration_s", fmt::format("expected 1 to {} control cycles of {:g} ms, got {:g}", bounds::kMaxRunCycles,
+                                        sc.rig.cycle_s * 1e3, cycles));
   }
   sc.settle_s = root.number("settle_s", 0.0, 1e5, 0.0);
   if (sc.settle_s >= sc.duration_s) root.fail("settle_s", "expected less than duration_s");
@@ -214,8 +216,9 @@ Scenario parse(YamlSection root, const std::string& label) {
   const double touching_m = sc.rig.droplet.footprint_radius_m + sc.rig.ball.diameter_m / 2.0;
   if (sc.has_ball && (sc.initial_ball - sc.initial_droplet).norm() < touching_m) {
     YamlSection(YAML::Node(YAML::NodeType::Map), label, "initial")
-        .fail("ball_mm", "expected the ball to start clear of the droplet (centres at least " +
-                             messageNumber(touching_m / kMm) + " mm apart)");
+        .fail("ball_mm",
+              fmt::format("expected the ball to start clear of the droplet (centres at least {:g} mm apart)",
+                          touching_m / kMm));
   }
   // An absent plant section means every knob at its default.
   parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);
@@ -240,7 +243,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
 std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,
                                        const std::string& hint) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(dir)) throw std::invalid_argument(dir + ": no scenario directory (" + hint + ")");
+  if (!fs::is_directory(dir)) throw InputError(dir + ": no scenario directory (" + hint + ")");
   std::vector<std::string> files;
   for (const std::string& prefix : prefixes) {
     std::vector<std::string> group;
@@ -258,7 +261,7 @@ std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector
     for (size_t i = 0; i < prefixes.size(); ++i) {
       named += (i == 0 ? "" : i + 1 == prefixes.size() ? " or " : ", ") + prefixes[i];
     }
-    throw std::invalid_argument(dir + ": holds no " + named + "*.yaml scenario");
+    throw InputError(dir + ": holds no " + named + "*.yaml scenario");
   }
   return files;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/output_paths.hpp"
@@ -13,6 +14,7 @@
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/sim_rig.hpp"
 #include "ferro/hardware/video_recorder.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -25,7 +27,7 @@ void checkOutputs(const SimulationOptions& options) {
                                                                {"--overlay", &options.overlay_path}};
   for (const auto& [option, path] : videos) {
     if (path->empty()) continue;
-    if (!options.camera) throw std::invalid_argument(*path + ": videos need the camera in the loop (drop --no-camera)");
+    if (!options.camera) throw InputError(*path + ": videos need the camera in the loop (drop --no-camera)");
     hardware::VideoRecorder::checkPath(*path);
     requireWritableFile(*path, option);
   }
@@ -39,7 +41,7 @@ void checkOutputs(const SimulationOptions& options) {
 
 }  // namespace
 
-nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options) {
+SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options) {
   checkOutputs(options);
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   const Rig& rig = scenario.rig;
@@ -75,7 +77,8 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
   const hardware::RigLoopResult result = loop.run(cycles, recorder, options.stop);
   finishProvenance(provenance);
-  return recorder.finish(result, budgetJson(options.settings), provenance);
+  nlohmann::json summary = recorder.finish(result, budgetJson(options.settings), provenance);
+  return {std::move(summary), recorder.timings()};
 }
 
 }  // namespace ferro::app

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -15,13 +14,17 @@
 #include <stdexcept>
 #include <thread>
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/csv.hpp"
 #include "ferro/app/input_bounds.hpp"
+#include "ferro/app/metric_text.hpp"
 #include "ferro/app/output_paths.hpp"
 #include "ferro/app/study_jobs.hpp"
 #include "ferro/app/study_report.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -52,37 +55,36 @@ std::string lastLine(const std::string& file) {
 }
 
 void checkOptions(const StudyOptions& options) {
-  if (options.scenario_files.empty()) throw std::invalid_argument("study: no scenarios to run");
-  if (options.controllers.empty()) throw std::invalid_argument("study: --controllers names none");
+  if (options.scenario_files.empty()) throw InputError("study: no scenarios to run");
+  if (options.controllers.empty()) throw InputError("study: --controllers names none");
   const std::vector<std::string>& known = controllerNames();
   for (const std::string& c : options.controllers) {
     if (std::find(known.begin(), known.end(), c) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("study: --controllers: unknown controller '" + c + "' (expected " + list + ")");
+      throw InputError("study: --controllers: unknown controller '" + c + "' (expected " + list + ")");
     }
     if (std::count(options.controllers.begin(), options.controllers.end(), c) > 1) {
-      throw std::invalid_argument("study: --controllers names '" + c + "' twice");
+      throw InputError("study: --controllers names '" + c + "' twice");
     }
   }
-  if (options.seeds < 1) throw std::invalid_argument("study: --seeds must be at least 1");
+  if (options.seeds < 1) throw InputError("study: --seeds must be at least 1");
   const double runs = static_cast<double>(options.scenario_files.size()) *
                       static_cast<double>(options.controllers.size()) * options.seeds;
   if (runs > static_cast<double>(bounds::kMaxStudyRuns)) {
-    throw std::invalid_argument("study: " + std::to_string(options.scenario_files.size()) + " scenarios x " +
-                                std::to_string(options.controllers.size()) + " controllers x " +
-                                std::to_string(options.seeds) + " seeds (--seeds) is more than " +
-                                std::to_string(bounds::kMaxStudyRuns) + " runs, the most one study makes");
+    throw InputError(fmt::format(
+        "study: {} scenarios x {} controllers x {} seeds (--seeds) is more than {} runs, the most one study makes",
+        options.scenario_files.size(), options.controllers.size(), options.seeds, bounds::kMaxStudyRuns));
   }
   if (options.jobs < 1 || options.jobs > bounds::kMaxStudyJobs) {
-    throw std::invalid_argument("study: --jobs must be 1 to " + std::to_string(bounds::kMaxStudyJobs));
+    throw InputError(fmt::format("study: --jobs must be 1 to {}", bounds::kMaxStudyJobs));
   }
   if (options.ferro_binary.empty()) throw std::invalid_argument("study: no ferro program to run");
   if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
-    throw std::invalid_argument(options.settings_file + ": no such settings file");
+    throw InputError(options.settings_file + ": no such settings file");
   }
   if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script)) {
-    throw std::invalid_argument(options.plot_script + ": no such plot script");
+    throw InputError(options.plot_script + ": no such plot script");
   }
 }
 
@@ -90,7 +92,7 @@ Job simJob(const StudyOptions& options, const std::string& scenario_file, const 
   const fs::path dir = fs::path(options.out_dir) / run.dir;
   Job job;
   job.argv = {options.ferro_binary, "sim", scenario_file, "--controller", run.controller, "--seed",
-              std::to_string(run.seed), "--out", dir.string()};
+              fmt::to_string(run.seed), "--out", dir.string()};
   if (!options.settings_file.empty()) {
     job.argv.push_back("--settings");
     job.argv.push_back(options.settings_file);
@@ -120,33 +122,23 @@ void collect(const StudyOptions& options, const JobOutcome& outcome, const std::
   run.summary = nullptr;
   run.outcome = RunOutcome::kFailed;
   const std::string said = lastLine(output_file);
-  run.message = (said.empty() ? "no output" : said) + " (exit code " + std::to_string(outcome.exit_code) + ")";
+  run.message = fmt::format("{} (exit code {})", said.empty() ? "no output" : said, outcome.exit_code);
 }
 
 std::string describeProgress(const StudyResult& result, const StudyRun& run, std::size_t finished, std::size_t total,
                              int failed) {
-  std::ostringstream line;
-  line << "study [" << finished << "/" << total << "] " << result.scenarios[run.scenario].name << " " << run.controller
-       << " seed " << run.seed << ": " << toString(run.outcome);
+  std::string line = fmt::format("study [{}/{}] {} {} seed {}: {}", finished, total, result.scenarios[run.scenario].name,
+                                 run.controller, run.seed, toString(run.outcome));
   if (run.outcome == RunOutcome::kFailed || run.outcome == RunOutcome::kStopped) {
-    line << " (" << run.message << ")";
+    line += fmt::format(" ({})", run.message);
   } else {
     const bool transport = result.scenarios[run.scenario].task == TaskKind::kTransport;
-    const json& error = run.summary[transport ? "ball_error_mm" : "droplet_error_mm"]["rms"];
-    line << ", " << (transport ? "ball" : "droplet") << " error rms ";
-    if (error.is_number()) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%.3f mm", error.get<double>());
-      line << text;
-    } else {
-      line << "n/a";
-    }
+    line += fmt::format(", {} error rms {}", transport ? "ball" : "droplet",
+                        metricText(run.summary[transport ? "ball_error_mm" : "droplet_error_mm"]["rms"], 3, " mm"));
   }
-  char wall[32];
-  std::snprintf(wall, sizeof wall, "%.1f s", run.wall_s);
-  line << " in " << wall;
-  if (failed > 0) line << "; " << failed << " failed so far";
-  return line.str();
+  line += fmt::format(" in {:.1f} s", run.wall_s);
+  if (failed > 0) line += fmt::format("; {} failed so far", failed);
+  return line;
 }
 
 /// Runs the plot script: DIR/plots/*.png. Returns why it did not work, empty when it did.
@@ -174,7 +166,7 @@ std::string plot(const StudyOptions& options) {
     return std::string("the plots were interrupted by ") + options.stop->signalName() + "; see " + job.output_file;
   }
   const std::string said = lastLine(job.output_file);
-  return options.python + " " + options.plot_script + " failed (exit code " + std::to_string(outcome.exit_code) +
+  return options.python + " " + options.plot_script + " failed (exit code " + fmt::to_string(outcome.exit_code) +
          "): " + (said.empty() ? "no output" : said) + "; see " + job.output_file;
 }
 
@@ -192,20 +184,9 @@ std::vector<std::string> plotFiles(const std::string& out_dir) {
 std::string csvField(const json& value) {
   if (value.is_null()) return "";
   if (value.is_boolean()) return value.get<bool>() ? "1" : "0";
-  if (value.is_number_integer()) return std::to_string(value.get<long long>());
-  if (value.is_number()) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", value.get<double>());
-    return text;
-  }
-  const std::string text = value.is_string() ? value.get<std::string>() : value.dump();
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c == '\n' ? ' ' : c;
-  }
-  return quoted + "\"";
+  if (value.is_number_integer()) return fmt::to_string(value.get<long long>());
+  if (value.is_number()) return fmt::format("{:.6g}", value.get<double>());
+  return csvQuoted(value.is_string() ? value.get<std::string>() : value.dump());
 }
 
 /// A summary value by JSON pointer, null when the run has none.
@@ -250,7 +231,7 @@ StudyResult runStudy(const StudyOptions& options) {
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (result.scenarios[i].name == result.scenarios[j].name) {
-        throw std::invalid_argument(options.scenario_files[i] + ": scenario name '" + result.scenarios[i].name +
+        throw InputError(options.scenario_files[i] + ": scenario name '" + result.scenarios[i].name +
                                     "' is also the name of " + options.scenario_files[j]);
       }
     }
@@ -258,10 +239,9 @@ StudyResult runStudy(const StudyOptions& options) {
 
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
     if (result.scenarios[i].plant.seed + static_cast<std::uint64_t>(options.seeds - 1) > bounds::kMaxSeed) {
-      throw std::invalid_argument(options.scenario_files[i] + ": plant.seed " +
-                                  std::to_string(result.scenarios[i].plant.seed) + " and the " +
-                                  std::to_string(options.seeds - 1) + " seeds after it (--seeds) pass " +
-                                  std::to_string(bounds::kMaxSeed) + ", the largest seed");
+      throw InputError(fmt::format("{}: plant.seed {} and the {} seeds after it (--seeds) pass {}, the largest seed",
+                                   options.scenario_files[i], result.scenarios[i].plant.seed, options.seeds - 1,
+                                   bounds::kMaxSeed));
     }
   }
 
@@ -280,7 +260,7 @@ StudyResult runStudy(const StudyOptions& options) {
         run.scenario = s;
         run.controller = controller;
         run.seed = result.scenarios[s].plant.seed + static_cast<std::uint64_t>(k);
-        run.dir = (fs::path("runs") / result.scenarios[s].name / (controller + "-seed" + std::to_string(run.seed))).string();
+        run.dir = (fs::path("runs") / result.scenarios[s].name / fmt::format("{}-seed{}", controller, run.seed)).string();
         // A run's directory holds only this run: an old summary must not pass for a new one.
         // The name is checked when read; a link on the way could still lead outside --out.
         fs::create_directories(pathInside(options.out_dir, fs::path(run.dir).parent_path()));
@@ -359,17 +339,18 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
       {"tracker_lost_cycles", "/tracker_lost_cycles"},
   };
   std::ofstream out(path);
-  out << "scenario,controller,seed,outcome,message";
-  for (const auto& [name, pointer] : kMetrics) out << "," << name;
-  out << ",task,current_limit_a,camera,wall_s,run_dir\n";
+  std::string header = "scenario,controller,seed,outcome,message";
+  for (const auto& [name, pointer] : kMetrics) header += fmt::format(",{}", name);
+  out << header << ",task,current_limit_a,camera,wall_s,run_dir\n";
   for (const StudyRun& run : result.runs) {
     const Scenario& scenario = result.scenarios[run.scenario];
-    out << csvField(scenario.name) << "," << run.controller << "," << run.seed << "," << toString(run.outcome) << ","
-        << csvField(run.message);
-    for (const auto& [name, pointer] : kMetrics) out << "," << csvField(at(run.summary, pointer));
-    out << "," << (scenario.task == TaskKind::kTransport ? "transport" : "track") << ","
-        << csvField(scenario.rig.coils.max_current_a) << "," << (options.camera ? 1 : 0) << ","
-        << csvField(run.wall_s) << "," << csvField(run.dir) << "\n";
+    std::string row = fmt::format("{},{},{},{},{}", csvField(scenario.name), run.controller, run.seed,
+                                  toString(run.outcome), csvField(run.message));
+    for (const auto& [name, pointer] : kMetrics) row += "," + csvField(at(run.summary, pointer));
+    row += fmt::format(",{},{},{},{},{}\n", scenario.task == TaskKind::kTransport ? "transport" : "track",
+                       csvField(scenario.rig.coils.max_current_a), options.camera ? 1 : 0, csvField(run.wall_s),
+                       csvField(run.dir));
+    out << row;
   }
   if (!out) throw std::runtime_error(path + ": cannot write the results");
 }

@@ -1,9 +1,9 @@
 #include "ferro/app/study_report.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <sstream>
+
+#include <fmt/format.h>
 
 #include "ferro/app/provenance.hpp"
 
@@ -25,11 +25,7 @@ constexpr double kPaperCircleDeformedMm = 0.9;
 constexpr double kPaperBallLineMm = 0.6;
 constexpr double kPaperBallCircleMm = 1.0;
 
-std::string fixed(double value, int digits) {
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
+std::string fixed(double value, int digits) { return fmt::format("{:.{}f}", value, digits); }
 
 /// "mean ± sd", the mean alone for one value, "n/a" for none.
 std::string show(const Spread& s, int digits) {
@@ -68,8 +64,8 @@ struct Group {
     return n;
   }
   std::string runs() const {
-    std::string text = std::to_string(summaries.size()) + "/" + std::to_string(total);
-    if (stopped > 0) text += " (" + std::to_string(stopped) + " stopped)";
+    std::string text = fmt::format("{}/{}", summaries.size(), total);
+    if (stopped > 0) text += fmt::format(" ({} stopped)", stopped);
     return text;
   }
 };
@@ -99,36 +95,35 @@ std::string paperCell(const Scenario& scenario) {
   return figure ? "≤ " + fixed(figure->error_mm, 1) : "—";
 }
 
-void trackTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
-  md << "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | paper [mm] | angle error rms "
+void trackTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
+  md += "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | paper [mm] | angle error rms "
         "[deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (isTransport(s)) continue;
-    md << "| " << s.name << " | " << g.controller << " | " << g.runs() << " | " << show(g.metric("/droplet_error_mm/rms"), 3)
-       << " | " << show(g.metric("/droplet_error_mm/p95"), 3) << " | " << show(g.metric("/droplet_error_mm/max"), 3)
-       << " | " << paperCell(s) << " | " << show(g.metric("/angle_error_deg/rms"), 1) << " | "
-       << show(g.metric("/max_abs_current_a"), 2) << " | " << show(g.metric("/mean_power_w"), 1) << " | "
-       << show(g.metric("/solve_ms/p99"), 2) << " | " << g.sum("fallbacks") << " | " << g.sum("deadline_misses")
-       << " |\n";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s.name, g.controller,
+                      g.runs(), show(g.metric("/droplet_error_mm/rms"), 3), show(g.metric("/droplet_error_mm/p95"), 3),
+                      show(g.metric("/droplet_error_mm/max"), 3), paperCell(s),
+                      show(g.metric("/angle_error_deg/rms"), 1), show(g.metric("/max_abs_current_a"), 2),
+                      show(g.metric("/mean_power_w"), 1), show(g.metric("/solve_ms/p99"), 2), g.sum("fallbacks"),
+                      g.sum("deadline_misses"));
   }
 }
 
-void transportTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
-  md << "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
+void transportTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
+  md += "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
         "completed | time to complete [s] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (!isTransport(s)) continue;
-    md << "| " << s.name << " | " << g.controller << " | " << g.runs() << " | " << show(g.metric("/ball_error_mm/rms"), 3)
-       << " | " << show(g.metric("/ball_error_mm/p95"), 3) << " | " << show(g.metric("/ball_error_mm/max"), 3) << " | "
-       << paperCell(s) << " | " << show(g.metric("/ball_progress"), 2) << " | " << g.completedCount() << "/"
-       << g.summaries.size() << " | " << show(g.metric("/time_to_complete_s"), 1) << " | "
-       << show(g.metric("/max_abs_current_a"), 2) << " | "
-       << show(g.metric("/mean_power_w"), 1) << " | " << show(g.metric("/solve_ms/p99"), 2) << " | "
-       << g.sum("fallbacks") << " |\n";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} | {} | {} | {} |\n", s.name,
+                      g.controller, g.runs(), show(g.metric("/ball_error_mm/rms"), 3),
+                      show(g.metric("/ball_error_mm/p95"), 3), show(g.metric("/ball_error_mm/max"), 3), paperCell(s),
+                      show(g.metric("/ball_progress"), 2), g.completedCount(), g.summaries.size(),
+                      show(g.metric("/time_to_complete_s"), 1), show(g.metric("/max_abs_current_a"), 2),
+                      show(g.metric("/mean_power_w"), 1), show(g.metric("/solve_ms/p99"), 2), g.sum("fallbacks"));
   }
 }
 
@@ -141,10 +136,10 @@ const Group* find(const std::vector<Group>& all, std::size_t scenario, const cha
 
 /// Per scenario: the task's error (rms and max) and the mean power of both controllers, and
 /// which one did better.
-void comparison(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
-  md << "| scenario | error | NMPC rms [mm] | PID rms [mm] | NMPC / PID | NMPC max [mm] | PID max [mm] | NMPC / PID "
+void comparison(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
+  md += "| scenario | error | NMPC rms [mm] | PID rms [mm] | NMPC / PID | NMPC max [mm] | PID max [mm] | NMPC / PID "
         "power [W] | better (rms) |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|\n";
   int nmpc_wins = 0, pid_wins = 0;
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
     const Group* nmpc = find(all, s, "nmpc");
@@ -166,34 +161,34 @@ void comparison(std::ostringstream& md, const StudyResult& result, const std::ve
         ++pid_wins;
       }
     }
-    md << "| " << result.scenarios[s].name << " | " << (transport ? "ball" : "droplet") << " | " << show(n_rms, 3)
-       << " | " << show(p_rms, 3) << " | " << ratio << " | " << show(n_max, 3) << " | " << show(p_max, 3) << " | "
-       << show(nmpc->metric("/mean_power_w"), 1) << " / " << show(pid->metric("/mean_power_w"), 1) << " | " << verdict
-       << " |\n";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |\n", result.scenarios[s].name,
+                      transport ? "ball" : "droplet", show(n_rms, 3), show(p_rms, 3), ratio, show(n_max, 3),
+                      show(p_max, 3), show(nmpc->metric("/mean_power_w"), 1), show(pid->metric("/mean_power_w"), 1),
+                      verdict);
   }
-  md << "\nThe NMPC has the lower rms error in " << nmpc_wins << (nmpc_wins == 1 ? " scenario" : " scenarios")
-     << ", the PID baseline in " << pid_wins << ".\n";
+  md += fmt::format("\nThe NMPC has the lower rms error in {} {}, the PID baseline in {}.\n", nmpc_wins,
+                    nmpc_wins == 1 ? "scenario" : "scenarios", pid_wins);
 }
 
-void problems(std::ostringstream& md, const StudyResult& result) {
+void problems(std::string& md, const StudyResult& result) {
   bool any = false;
   for (const StudyRun& run : result.runs) {
     if (run.outcome == RunOutcome::kCompleted) continue;
-    if (!any) md << "\n## Runs that failed or stopped early\n\n";
+    if (!any) md += "\n## Runs that failed or stopped early\n\n";
     any = true;
-    md << "- " << result.scenarios[run.scenario].name << ", " << run.controller << ", seed " << run.seed << ": "
-       << toString(run.outcome) << (run.message.empty() ? "" : " — " + run.message) << " (`" << run.dir << "`)\n";
+    md += fmt::format("- {}, {}, seed {}: {}{} (`{}`)\n", result.scenarios[run.scenario].name, run.controller, run.seed,
+                      toString(run.outcome), run.message.empty() ? "" : " — " + run.message, run.dir);
   }
 }
 
-void plotsSection(std::ostringstream& md, const StudyResult& result, const StudyEnvironment& environment) {
-  md << "\n## Plots\n\n";
-  if (!result.plot_problem.empty()) md << "No plots: " << result.plot_problem << "\n\n";
+void plotsSection(std::string& md, const StudyResult& result, const StudyEnvironment& environment) {
+  md += "\n## Plots\n\n";
+  if (!result.plot_problem.empty()) md += "No plots: " + result.plot_problem + "\n\n";
   if (environment.plots.empty()) {
-    if (result.plot_problem.empty()) md << "None were asked for.\n";
+    if (result.plot_problem.empty()) md += "None were asked for.\n";
     return;
   }
-  md << "Per scenario (first seed of each controller; the solve-time histograms cover every seed): "
+  md += "Per scenario (first seed of each controller; the solve-time histograms cover every seed): "
         "path against the reference, error over time, currents with the limits, solve times.\n\n";
   for (const Scenario& s : result.scenarios) {
     std::string links;
@@ -202,12 +197,12 @@ void plotsSection(std::ostringstream& md, const StudyResult& result, const Study
       if (stem.rfind(s.name + "-", 0) != 0) continue;
       const std::string kind = stem.substr(s.name.size() + 1);
       if (kind.find('-') != std::string::npos) continue;  // another scenario whose name extends this one
-      links += (links.empty() ? "" : " · ") + std::string("[") + kind + "](" + file + ")";
+      links += fmt::format("{}[{}]({})", links.empty() ? "" : " · ", kind, file);
     }
-    if (!links.empty()) md << "- " << s.name << ": " << links << "\n";
+    if (!links.empty()) md += fmt::format("- {}: {}\n", s.name, links);
   }
   for (const std::string& file : environment.plots) {
-    if (std::filesystem::path(file).stem().string().rfind("study-", 0) == 0) md << "\n![" << file << "](" << file << ")\n";
+    if (std::filesystem::path(file).stem().string().rfind("study-", 0) == 0) md += fmt::format("\n![{0}]({0})\n", file);
   }
 }
 
@@ -256,40 +251,40 @@ Spread spreadOf(const std::vector<double>& values) {
 
 std::string studyReport(const StudyResult& result, const StudyOptions& options, const StudyEnvironment& environment) {
   const std::vector<Group> all = groups(result, options);
-  std::ostringstream md;
-  md << "# NMPC vs PID study\n\n";
-  md << "`" << (options.command_line.empty() ? "ferro study" : options.command_line) << "`\n\n";
+  std::string md = "# NMPC vs PID study\n\n";
+  md += fmt::format("`{}`\n\n", options.command_line.empty() ? "ferro study" : options.command_line);
   if (!environment.interrupted_by.empty()) {
-    md << "**Interrupted** by " << environment.interrupted_by
-       << ": runs under way were stopped, runs not started were not run, and the plots may be missing; the tables "
-          "cover only what ran.\n\n";
+    md += fmt::format("**Interrupted** by {}: runs under way were stopped, runs not started were not run, and the "
+                      "plots may be missing; the tables cover only what ran.\n\n",
+                      environment.interrupted_by);
   }
   int completed = 0, stopped = 0;
   for (const StudyRun& run : result.runs) {
     completed += run.outcome == RunOutcome::kCompleted ? 1 : 0;
     stopped += run.outcome == RunOutcome::kStopped ? 1 : 0;
   }
-  md << result.runs.size() << " runs (" << result.scenarios.size() << " scenarios × " << options.controllers.size()
-     << " controllers × " << options.seeds << " seeds): " << completed << " completed, " << stopped
-     << " stopped early, " << result.failed() << " failed or not run. Camera "
-     << (options.camera ? "in the loop" : "off (--no-camera)") << "; " << options.jobs << " runs at a time on "
-     << environment.cores << " cores; load average " << fixed(environment.load_start, 2) << " at the start, "
-     << fixed(environment.load_end, 2) << " at the end; " << fixed(environment.wall_s, 0) << " s; " << environment.date
-     << "; ferro " << ferroVersion() << ".\n\n";
+  md += fmt::format(
+      "{} runs ({} scenarios × {} controllers × {} seeds): {} completed, {} stopped early, {} failed or not run. "
+      "Camera {}; {} runs at a time on {} cores; load average {} at the start, {} at the end; {} s; {}; ferro {}.\n\n",
+      result.runs.size(), result.scenarios.size(), options.controllers.size(), options.seeds, completed, stopped,
+      result.failed(), options.camera ? "in the loop" : "off (--no-camera)", options.jobs, environment.cores,
+      fixed(environment.load_start, 2), fixed(environment.load_end, 2), fixed(environment.wall_s, 0),
+      environment.date, ferroVersion());
   if (options.budget == mpc::BudgetMode::kVirtual) {
-    md << "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
+    md += "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
           "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "
           "and on a busy machine (docs/nmpc.md).\n\n";
   } else {
-    md << "Solver budget: wall clock (`--budget wall`): how far each solve got depended on this machine's load.";
+    md += "Solver budget: wall clock (`--budget wall`): how far each solve got depended on this machine's load.";
     if (environment.load_max > environment.cores) {
-      md << " **Warning: the load average reached " << fixed(environment.load_max, 2) << " on " << environment.cores
-         << " cores**: the NMPC's results are likely worse than on a quiet machine; run again with `--budget "
-            "virtual`, or on a quiet machine.";
+      md += fmt::format(
+          " **Warning: the load average reached {} on {} cores**: the NMPC's results are likely worse than on a quiet "
+          "machine; run again with `--budget virtual`, or on a quiet machine.",
+          fixed(environment.load_max, 2), environment.cores);
     }
-    md << "\n\n";
+    md += "\n\n";
   }
-  md << "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
+  md += "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
         "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
         "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
         "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
@@ -299,33 +294,34 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
   bool any_track = false, any_transport = false;
   for (const Scenario& s : result.scenarios) (isTransport(s) ? any_transport : any_track) = true;
   if (any_track) {
-    md << "\n## Droplet tracking\n\n";
+    md += "\n## Droplet tracking\n\n";
     trackTable(md, result, all);
-    md << "\n" << kFallbackLegend << " Deadline misses: cycles longer than the rig's cycle on this machine's wall "
-          "clock (timing, like the solve times).\n";
+    md += fmt::format("\n{} Deadline misses: cycles longer than the rig's cycle on this machine's wall clock (timing, "
+                      "like the solve times).\n",
+                      kFallbackLegend);
   }
   if (any_transport) {
-    md << "\n## Ball transport\n\n";
+    md += "\n## Ball transport\n\n";
     transportTable(md, result, all);
-    md << "\n" << kFallbackLegend << "\n";
+    md += fmt::format("\n{}\n", kFallbackLegend);
   }
   if (find(all, 0, "nmpc") != nullptr && find(all, 0, "pid") != nullptr) {
-    md << "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";
+    md += "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";
     comparison(md, result, all);
   }
   problems(md, result);
 
-  md << "\n## The paper's figures\n\n";
+  md += "\n## The paper's figures\n\n";
   bool any_figure = false;
   for (const Scenario& s : result.scenarios) {
     const std::optional<PaperFigure> figure = paperFigure(s);
     if (!figure) continue;
     any_figure = true;
-    md << "- " << s.name << ": " << figure->source << ".\n";
+    md += fmt::format("- {}: {}.\n", s.name, figure->source);
   }
-  if (!any_figure) md << "None of these scenarios is one of the paper's experiments.\n";
+  if (!any_figure) md += "None of these scenarios is one of the paper's experiments.\n";
   plotsSection(md, result, environment);
-  return md.str();
+  return md;
 }
 
 }  // namespace ferro::app

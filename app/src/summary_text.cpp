@@ -1,20 +1,15 @@
 #include "ferro/app/summary_text.hpp"
 
-#include <cstdio>
+#include <fmt/format.h>
+
+#include "ferro/app/metric_text.hpp"
 
 namespace ferro::app {
 namespace {
 
-std::string number(const nlohmann::json& value, const char* pattern) {
-  if (!value.is_number()) return "n/a";
-  char text[64];
-  std::snprintf(text, sizeof text, pattern, value.get<double>());
-  return text;
-}
-
 /// Five characters of the angle, as `ferro sim` has always printed it.
 std::string angle(const nlohmann::json& value) {
-  return value.is_number() ? std::to_string(value.get<double>()).substr(0, 5) + " deg" : "n/a";
+  return value.is_number() ? fmt::format("{:.6f}", value.get<double>()).substr(0, 5) + " deg" : "n/a";
 }
 
 /// "; coil 1 found dead at 3.22 s" for each dead coil the summary lists.
@@ -22,8 +17,7 @@ std::string deadCoils(const nlohmann::json& s) {
   std::string text;
   if (!s.contains("dead_coils")) return text;
   for (const auto& coil : s["dead_coils"]) {
-    text += "; coil " + std::to_string(coil["coil"].get<int>()) + " found dead at " +
-            number(coil["found_at_s"], "%.2f s");
+    text += fmt::format("; coil {} found dead at {}", coil["coil"].get<int>(), metricText(coil["found_at_s"], 2, " s"));
   }
   return text;
 }
@@ -32,18 +26,18 @@ std::string deadCoils(const nlohmann::json& s) {
 
 std::string describeSummary(const nlohmann::json& s) {
   const std::string head = s["scenario"].get<std::string>() + " with " + s["controller"].get<std::string>() + ": ";
-  const std::string tail = "; max |I| " + number(s["max_abs_current_a"], "%.2f A") + "; mean power " +
-                           number(s["mean_power_w"], "%.1f W") + deadCoils(s);
+  const std::string tail = fmt::format("; max |I| {}; mean power {}{}", metricText(s["max_abs_current_a"], 2, " A"),
+                                       metricText(s["mean_power_w"], 1, " W"), deadCoils(s));
   if (s["completed"].is_boolean()) {
     const std::string outcome = s["completed"].get<bool>()
-                                    ? "completed in " + number(s["time_to_complete_s"], "%.1f s")
-                                    : "not completed (progress " + number(s["ball_progress"], "%.3f") + ")";
-    return head + "ball error rms " + number(s["ball_error_mm"]["rms"], "%.3f mm") + ", max " +
-           number(s["ball_error_mm"]["max"], "%.3f mm") + "; " + outcome + tail;
+                                    ? "completed in " + metricText(s["time_to_complete_s"], 1, " s")
+                                    : "not completed (progress " + metricText(s["ball_progress"], 3) + ")";
+    return fmt::format("{}ball error rms {}, max {}; {}{}", head, metricText(s["ball_error_mm"]["rms"], 3, " mm"),
+                       metricText(s["ball_error_mm"]["max"], 3, " mm"), outcome, tail);
   }
-  return head + "droplet error rms " + number(s["droplet_error_mm"]["rms"], "%.3f mm") + ", max " +
-         number(s["droplet_error_mm"]["max"], "%.3f mm") + "; angle error rms " + angle(s["angle_error_deg"]["rms"]) +
-         tail;
+  return fmt::format("{}droplet error rms {}, max {}; angle error rms {}{}", head,
+                     metricText(s["droplet_error_mm"]["rms"], 3, " mm"),
+                     metricText(s["droplet_error_mm"]["max"], 3, " mm"), angle(s["angle_error_deg"]["rms"]), tail);
 }
 
 }  // namespace ferro::app

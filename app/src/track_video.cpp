@@ -3,10 +3,13 @@
 #include <optional>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/tracks_csv.hpp"
 #include "ferro/estimation/tracker.hpp"
 #include "ferro/hardware/video_camera.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::app {
@@ -22,10 +25,9 @@ TrackOutcome trackVideo(const TrackOptions& options) {
   while (camera.grab(frame)) {
     if (frame.image.type() != CV_8UC3 || frame.image.cols != rig.camera.width_px ||
         frame.image.rows != rig.camera.height_px) {
-      throw std::invalid_argument(options.video + ": frame " + std::to_string(frame.index) + " is " +
-                                  std::to_string(frame.image.cols) + "x" + std::to_string(frame.image.rows) +
-                                  ", expected the rig camera's " + std::to_string(rig.camera.width_px) + "x" +
-                                  std::to_string(rig.camera.height_px) + " BGR frames");
+      throw InputError(fmt::format("{}: frame {} is {}x{}, expected the rig camera's {}x{} BGR frames", options.video,
+                                   frame.index, frame.image.cols, frame.image.rows, rig.camera.width_px,
+                                   rig.camera.height_px));
     }
     if (!tracks) tracks.emplace(options.out);
     const estimation::Observation& seen = tracker.track(frame.image, frame.t_s);
@@ -33,22 +35,20 @@ TrackOutcome trackVideo(const TrackOptions& options) {
     lost += seen.lost ? 1 : 0;
     ++frames;
   }
-  if (frames == 0) throw std::invalid_argument(options.video + ": the video has no frames");
+  if (frames == 0) throw InputError(options.video + ": the video has no frames");
   const std::int64_t announced = camera.announcedFrameCount();
   const double missing = static_cast<double>(announced - frames);
   if (announced > 0 && missing > bounds::kMaxLostFrameFraction * static_cast<double>(announced)) {
-    throw std::invalid_argument(options.video + ": decoded " + std::to_string(frames) + " of the " +
-                                std::to_string(announced) + " frames its container announces (at most " +
-                                std::to_string(static_cast<int>(bounds::kMaxLostFrameFraction * 100)) +
-                                " % may be lost): the file is cut short or damaged; " + options.out +
-                                " holds the frames decoded");
+    throw InputError(fmt::format("{}: decoded {} of the {} frames its container announces (at most {:.0f} % may be "
+                                 "lost): the file is cut short or damaged; {} holds the frames decoded",
+                                 options.video, frames, announced, bounds::kMaxLostFrameFraction * 100, options.out));
   }
   if (static_cast<double>(lost) > bounds::kMaxTrackerLostFraction * static_cast<double>(frames)) {
-    throw std::runtime_error(options.video + ": the tracker lost the droplet in " + std::to_string(lost) + " of " +
-                             std::to_string(frames) + " frames (at most " +
-                             std::to_string(static_cast<int>(bounds::kMaxTrackerLostFraction * 100)) +
-                             " % may be lost): damaged frames, or not this rig's view; " + options.out +
-                             " has every frame, lost ones marked");
+    throw std::runtime_error(fmt::format("{}: the tracker lost the droplet in {} of {} frames (at most {:.0f} % may be "
+                                         "lost): damaged frames, or not this rig's view; {} has every frame, lost ones "
+                                         "marked",
+                                         options.video, lost, frames, bounds::kMaxTrackerLostFraction * 100,
+                                         options.out));
   }
   return TrackOutcome{frames, announced, lost};
 }

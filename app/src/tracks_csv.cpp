@@ -3,7 +3,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ferro/model/deformation.hpp"
 
@@ -25,22 +28,27 @@ TracksCsv::~TracksCsv() {
 }
 
 void TracksCsv::write(std::int64_t frame, const estimation::Observation& o) {
-  std::fprintf(file_, "%lld,%.4f,", static_cast<long long>(frame), o.t_s);
+  // Formatted whole in a stack buffer and written at once, as log.csv's rows are.
+  fmt::memory_buffer row;
+  auto out = std::back_inserter(row);
+  fmt::format_to(out, "{},{:.4f},", frame, o.t_s);
   if (o.lost) {
-    std::fputs(",,,,", file_);
+    fmt::format_to(out, ",,,,");
   } else {
     // The axis is axial: its angle is reported in [-90, 90).
     const double angle = axialAngleDifference(std::atan2(o.droplet_axis.y(), o.droplet_axis.x()), 0.0);
-    std::fprintf(file_, "%.5f,%.5f,%.3f,%.4f,", o.droplet_position.x() * kToMm, o.droplet_position.y() * kToMm,
-                 angle * kToDeg, o.droplet_sigma);
+    fmt::format_to(out, "{:.5f},{:.5f},{:.3f},{:.4f},", o.droplet_position.x() * kToMm, o.droplet_position.y() * kToMm,
+                   angle * kToDeg, o.droplet_sigma);
   }
   if (o.ball_found) {
-    std::fprintf(file_, "%.5f,%.5f,", o.ball_position.x() * kToMm, o.ball_position.y() * kToMm);
+    fmt::format_to(out, "{:.5f},{:.5f},", o.ball_position.x() * kToMm, o.ball_position.y() * kToMm);
   } else {
-    std::fputs(",,", file_);
+    fmt::format_to(out, ",,");
   }
-  std::fprintf(file_, "%d\n", o.lost ? 1 : 0);
-  if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the tracks failed");
+  fmt::format_to(out, "{}\n", o.lost ? 1 : 0);
+  if (std::fwrite(row.data(), 1, row.size(), file_) != row.size() || std::fflush(file_) != 0) {
+    throw std::runtime_error(path_ + ": writing the tracks failed");
+  }
 }
 
 }  // namespace ferro::app

@@ -13,6 +13,8 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include "ferro/model/input_error.hpp"
+
 namespace ferro::hardware {
 namespace {
 
@@ -81,12 +83,12 @@ SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
                                 " is not one termios offers (e.g. 115200, 230400, 460800, 921600)");
   }
   fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd_ < 0) throw std::invalid_argument(path + ": cannot open the serial port: " + std::strerror(errno));
+  if (fd_ < 0) throw InputError(path + ": cannot open the serial port: " + std::strerror(errno));
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
     const int error = errno;
     ::close(fd_);
-    throw std::invalid_argument(path + ": not a serial port: " + std::strerror(error));
+    throw InputError(path + ": not a serial port: " + std::strerror(error));
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd_);
@@ -102,7 +104,7 @@ SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
   if (::tcsetattr(fd_, TCSANOW, &tio) != 0) {
     const int error = errno;
     ::close(fd_);
-    throw std::invalid_argument(path + ": cannot configure the serial port: " + std::strerror(error));
+    throw InputError(path + ": cannot configure the serial port: " + std::strerror(error));
   }
   // USB-serial adapters (FTDI and others) hold received bytes back for up to their latency
   // timer (16 ms by default) before passing them on: a 22-byte reply would miss every reply

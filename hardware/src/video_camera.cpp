@@ -12,6 +12,8 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include "ferro/model/input_error.hpp"
+
 namespace ferro::hardware {
 namespace {
 
@@ -49,7 +51,7 @@ VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCamer
                       std::all_of(source.begin(), source.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
   const bool opened = device ? capture_.open(std::stoi(source), cv::CAP_V4L2) : capture_.open(source, backendFor(source));
   if (!opened || !capture_.isOpened()) {
-    throw std::invalid_argument(source + ": cannot open this video source");
+    throw InputError(source + ": cannot open this video source");
   }
   // Asked here, once: the reader thread owns the capture from now on.
   const double frame_count = capture_.get(cv::CAP_PROP_FRAME_COUNT);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace ferro {
 namespace {
 
@@ -25,10 +27,9 @@ CalibratedFieldMap::CalibratedFieldMap(const SplineGrid& grid, std::vector<Field
     throw std::invalid_argument("spline grid needs a positive knot spacing and at least one interval per axis");
   }
   if (coefficients_.size() != static_cast<size_t>(grid_.coefficientCount())) {
-    throw std::invalid_argument("spline grid of " + std::to_string(grid_.basisX()) + " x " +
-                                std::to_string(grid_.basisY()) + " basis functions needs " +
-                                std::to_string(grid_.coefficientCount()) + " coefficients, got " +
-                                std::to_string(coefficients_.size()));
+    throw std::invalid_argument(fmt::format("spline grid of {} x {} basis functions needs {} coefficients, got {}",
+                                            grid_.basisX(), grid_.basisY(), grid_.coefficientCount(),
+                                            coefficients_.size()));
   }
   for (const FieldMatrix& c : coefficients_) {
     if (!c.allFinite()) throw std::invalid_argument("spline coefficients must be finite");

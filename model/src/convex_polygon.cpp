@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace ferro {
 namespace {
 
@@ -15,17 +17,16 @@ double leftDistance(const Vec2& a, const Vec2& b, const Vec2& p) { return cross(
 
 ConvexPolygon::ConvexPolygon(std::vector<Vec2> vertices) : vertices_(std::move(vertices)) {
   const size_t n = vertices_.size();
-  if (n < 3) throw std::invalid_argument("a polygon needs at least three vertices, got " + std::to_string(n));
+  if (n < 3) throw std::invalid_argument(fmt::format("a polygon needs at least three vertices, got {}", n));
   for (size_t i = 0; i < n; ++i) {
     const Vec2& a = vertices_[i];
     const Vec2& b = vertices_[(i + 1) % n];
     const Vec2& c = vertices_[(i + 2) % n];
     if ((b - a).norm() <= kBoundaryToleranceM) {
-      throw std::invalid_argument("polygon vertices " + std::to_string(i) + " and " + std::to_string((i + 1) % n) +
-                                  " coincide");
+      throw std::invalid_argument(fmt::format("polygon vertices {} and {} coincide", i, (i + 1) % n));
     }
     if (leftDistance(a, b, c) <= kBoundaryToleranceM) {
-      throw std::invalid_argument("polygon is not convex and counter-clockwise at vertex " + std::to_string((i + 1) % n));
+      throw std::invalid_argument(fmt::format("polygon is not convex and counter-clockwise at vertex {}", (i + 1) % n));
     }
     const Vec2 edge = (b - a).normalized();
     normals_.emplace_back(-edge.y(), edge.x());

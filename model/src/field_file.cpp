@@ -1,9 +1,11 @@
 #include "ferro/model/field_file.hpp"
 
-#include <charconv>
 #include <fstream>
 #include <optional>
 #include <stdexcept>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
@@ -20,14 +22,7 @@ constexpr double kMaxCoordMm = 1e4;
 constexpr double kMaxCoefficientMtPerA = 1e9;
 constexpr int kMaxIntervals = 10000;
 
-std::string coilKey(int coil) { return "coil_" + std::to_string(coil + 1); }
-
-/// The shortest text that reads back as the same double.
-std::string number(double v) {
-  char buffer[32];
-  const auto end = std::to_chars(buffer, buffer + sizeof(buffer), v).ptr;
-  return std::string(buffer, end);
-}
+std::string coilKey(int coil) { return fmt::format("coil_{}", coil + 1); }
 
 }  // namespace
 
@@ -37,19 +32,20 @@ CalibratedFieldMap parseFieldSection(YamlSection root) {
   root.choice("format", {kFormat});
   const int degree = root.integer("degree", 0, 100);
   if (degree != kSplineDegree) {
-    root.fail("degree", "expected " + std::to_string(kSplineDegree) + " (Ferro evaluates quintic B-splines), got " +
-                            std::to_string(degree));
+    root.fail("degree", fmt::format("expected {} (Ferro evaluates quintic B-splines), got {}", kSplineDegree, degree));
   }
   SplineGrid grid;
   grid.origin = root.vec2("origin_mm", -kMaxCoordMm, kMaxCoordMm) * kMm;
   grid.spacing_m = root.number("knot_spacing_mm", 1e-3, kMaxCoordMm) * kMm;
   const std::vector<int> intervals = root.integers("intervals", 1, kMaxIntervals);
-  if (intervals.size() != 2) root.fail("intervals", "expected [along x, along y], got " + std::to_string(intervals.size()) + " numbers");
+  if (intervals.size() != 2) {
+    root.fail("intervals", fmt::format("expected [along x, along y], got {} numbers", intervals.size()));
+  }
   grid.intervals_x = intervals[0];
   grid.intervals_y = intervals[1];
   if (static_cast<long>(grid.intervals_x) * grid.intervals_y > bounds::kMaxFitCells) {
-    root.fail("intervals", "expected at most " + std::to_string(bounds::kMaxFitCells) + " knot cells in all, got " +
-                               std::to_string(grid.intervals_x) + " x " + std::to_string(grid.intervals_y));
+    root.fail("intervals", fmt::format("expected at most {} knot cells in all, got {} x {}", bounds::kMaxFitCells,
+                                       grid.intervals_x, grid.intervals_y));
   }
 
   std::vector<Vec2> vertices = root.points("region_mm", -kMaxCoordMm, kMaxCoordMm);
@@ -69,9 +65,8 @@ CalibratedFieldMap parseFieldSection(YamlSection root) {
     for (int row = 0; row < 2; ++row) {
       const std::vector<double> values = coil.numbers(keys[row], -kMaxCoefficientMtPerA, kMaxCoefficientMtPerA);
       if (values.size() != count) {
-        coil.fail(keys[row], "expected (intervals[0] + " + std::to_string(kSplineDegree) + ") x (intervals[1] + " +
-                                 std::to_string(kSplineDegree) + ") = " + std::to_string(count) + " coefficients, got " +
-                                 std::to_string(values.size()));
+        coil.fail(keys[row], fmt::format("expected (intervals[0] + {0}) x (intervals[1] + {0}) = {1} coefficients, got {2}",
+                                         kSplineDegree, count, values.size()));
       }
       for (size_t j = 0; j < count; ++j) coefficients[j](row, c) = values[j] * kMt;
     }
@@ -96,33 +91,33 @@ CalibratedFieldMap parseFieldFile(const std::string& yaml_text, const std::strin
 void saveFieldFile(const std::string& file, const CalibratedFieldMap& map, const std::vector<std::string>& comment) {
   std::ofstream out(file);
   if (!out) throw ConfigError(file, "", "cannot write the file");
+  // Numbers are written as the shortest text that reads back as the same double ("{}").
   const SplineGrid& grid = map.grid();
-  out << "# Calibrated field map of " << kNumCoils << " coils (docs/calibration.md). Units are in the key names.\n";
-  for (const std::string& line : comment) out << "# " << line << "\n";
-  out << "format: " << kFormat << "\n";
-  out << "degree: " << kSplineDegree << "   # uniform tensor-product B-splines\n";
-  out << "origin_mm: [" << number(grid.origin.x() / kMm) << ", " << number(grid.origin.y() / kMm)
-      << "]   # lower-left corner of the spline rectangle\n";
-  out << "knot_spacing_mm: " << number(grid.spacing_m / kMm) << "\n";
-  out << "intervals: [" << grid.intervals_x << ", " << grid.intervals_y << "]   # knot intervals along x and y\n";
-  out << "# Where the map is valid (FieldMap::contains), counter-clockwise; outside it the controllers stop.\n";
-  out << "region_mm:\n";
-  for (const Vec2& v : map.region().vertices()) out << "  - [" << number(v.x() / kMm) << ", " << number(v.y() / kMm) << "]\n";
-  out << "# Per coil, the unit-current field's coefficients, x-major: index jx * (intervals[1] + " << kSplineDegree
-      << ") + jy, one jx per line.\n";
+  fmt::print(out, "# Calibrated field map of {} coils (docs/calibration.md). Units are in the key names.\n", kNumCoils);
+  for (const std::string& line : comment) fmt::print(out, "# {}\n", line);
+  fmt::print(out, "format: {}\n", kFormat);
+  fmt::print(out, "degree: {}   # uniform tensor-product B-splines\n", kSplineDegree);
+  fmt::print(out, "origin_mm: [{}, {}]   # lower-left corner of the spline rectangle\n", grid.origin.x() / kMm,
+             grid.origin.y() / kMm);
+  fmt::print(out, "knot_spacing_mm: {}\n", grid.spacing_m / kMm);
+  fmt::print(out, "intervals: [{}, {}]   # knot intervals along x and y\n", grid.intervals_x, grid.intervals_y);
+  fmt::print(out, "# Where the map is valid (FieldMap::contains), counter-clockwise; outside it the controllers stop.\n");
+  fmt::print(out, "region_mm:\n");
+  for (const Vec2& v : map.region().vertices()) fmt::print(out, "  - [{}, {}]\n", v.x() / kMm, v.y() / kMm);
+  fmt::print(out, "# Per coil, the unit-current field's coefficients, x-major: index jx * (intervals[1] + {}) + jy, one jx "
+                  "per line.\n",
+             kSplineDegree);
   const int per_row = grid.basisY();
   for (int c = 0; c < kNumCoils; ++c) {
-    out << coilKey(c) << ":\n";
+    fmt::print(out, "{}:\n", coilKey(c));
     const char* keys[2] = {"bx_mt_per_a", "by_mt_per_a"};
     for (int row = 0; row < 2; ++row) {
-      out << "  " << keys[row] << ": [";
+      fmt::print(out, "  {}: [", keys[row]);
       for (int j = 0; j < grid.coefficientCount(); ++j) {
-        if (j > 0) out << ",";
-        if (j % per_row == 0) out << "\n    ";
-        else out << " ";
-        out << number(map.coefficients()[static_cast<size_t>(j)](row, c) / kMt);
+        fmt::print(out, "{}{}{}", j > 0 ? "," : "", j % per_row == 0 ? "\n    " : " ",
+                   map.coefficients()[static_cast<size_t>(j)](row, c) / kMt);
       }
-      out << "]\n";
+      fmt::print(out, "]\n");
     }
   }
   out.flush();

@@ -4,14 +4,15 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
-#include <sstream>
 #include <string>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
+#include <fmt/format.h>
 
 #include "ferro/model/input_bounds.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro {
 namespace {
@@ -86,10 +87,9 @@ void requireSettings(const FieldFitSettings& s) {
 }
 
 void requireSample(const FieldSample& s, size_t index) {
-  const std::string which = "sample " + std::to_string(index);
+  const std::string which = fmt::format("sample {}", index);
   if (s.coil < 0 || s.coil >= kNumCoils) {
-    throw std::invalid_argument(which + ": coil must be 0.." + std::to_string(kNumCoils - 1) + ", got " +
-                                std::to_string(s.coil));
+    throw std::invalid_argument(fmt::format("{}: coil must be 0..{}, got {}", which, kNumCoils - 1, s.coil));
   }
   if (!s.position.allFinite() || !s.field_t.allFinite() || !std::isfinite(s.current_a)) {
     throw std::invalid_argument(which + ": position, current and field must be finite");
@@ -108,11 +108,10 @@ SplineGrid coveringGrid(const std::vector<FieldSample>& samples, double spacing)
   const double along_x = std::max(1.0, std::ceil((hi.x() - lo.x()) / spacing));
   const double along_y = std::max(1.0, std::ceil((hi.y() - lo.y()) / spacing));
   if (along_x * along_y > static_cast<double>(bounds::kMaxFitCells)) {
-    std::ostringstream problem;
-    problem << "a knot spacing of " << spacing * 1e3 << " mm over the samples' " << (hi.x() - lo.x()) * 1e3 << " x "
-            << (hi.y() - lo.y()) * 1e3 << " mm gives " << along_x * along_y << " knot cells; at most "
-            << bounds::kMaxFitCells << " are fitted (a wider spacing, or samples over a smaller area)";
-    throw std::invalid_argument(problem.str());
+    throw InputError(fmt::format(
+        "a knot spacing of {:g} mm over the samples' {:g} x {:g} mm gives {:g} knot cells; at most {} are fitted (a "
+        "wider spacing, or samples over a smaller area)",
+        spacing * 1e3, (hi.x() - lo.x()) * 1e3, (hi.y() - lo.y()) * 1e3, along_x * along_y, bounds::kMaxFitCells));
   }
   SplineGrid grid;
   grid.spacing_m = spacing;
@@ -237,7 +236,7 @@ class NormalEquations {
 
 CalibratedFieldMap fitFieldMap(const std::vector<FieldSample>& samples, const FieldFitSettings& settings) {
   requireSettings(settings);
-  if (samples.empty()) throw std::invalid_argument("no samples to fit");
+  if (samples.empty()) throw InputError("no samples to fit");
   std::array<std::vector<const FieldSample*>, kNumCoils> by_coil;
   for (size_t i = 0; i < samples.size(); ++i) {
     requireSample(samples[i], i);
@@ -248,15 +247,16 @@ CalibratedFieldMap fitFieldMap(const std::vector<FieldSample>& samples, const Fi
   for (int c = 0; c < kNumCoils; ++c) {
     const auto& group = by_coil[static_cast<size_t>(c)];
     if (group.size() < static_cast<size_t>(settings.min_samples_per_coil)) {
-      throw std::invalid_argument("coil " + std::to_string(c + 1) + " has " + std::to_string(group.size()) +
-                                  " samples; the fit needs at least " + std::to_string(settings.min_samples_per_coil));
+      throw InputError(fmt::format("coil {} has {} samples; the fit needs at least {}", c + 1, group.size(),
+                                   settings.min_samples_per_coil));
     }
     std::vector<Vec2> points;
     for (const FieldSample* s : group) points.push_back(s->position);
     try {
       hulls.push_back(ConvexPolygon::hull(std::move(points)));
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("coil " + std::to_string(c + 1) + ": " + e.what());
+      // The hull's precondition is the data's problem here: these samples span no area.
+      throw InputError(fmt::format("coil {}: {}", c + 1, e.what()));
     }
   }
   ConvexPolygon region = hulls.front();
@@ -264,7 +264,7 @@ CalibratedFieldMap fitFieldMap(const std::vector<FieldSample>& samples, const Fi
     try {
       region = region.intersection(hulls[c]);
     } catch (const std::invalid_argument&) {
-      throw std::invalid_argument("the coils' measured regions do not overlap");
+      throw InputError("the coils' measured regions do not overlap");
     }
   }
 

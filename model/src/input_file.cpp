@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
+
+#include <fmt/format.h>
 
 #include <sys/stat.h>
 
@@ -55,11 +56,7 @@ std::size_t firstBadByte(const std::string& text) {
   return std::string::npos;
 }
 
-std::string hexByte(unsigned char c) {
-  char buffer[8];
-  std::snprintf(buffer, sizeof buffer, "\\x%02X", c);
-  return buffer;
-}
+std::string hexByte(unsigned char c) { return fmt::format("\\x{:02X}", c); }
 
 }  // namespace
 
@@ -71,8 +68,7 @@ std::string readInputFile(const std::string& file, std::size_t max_bytes) {
   if (S_ISDIR(info.st_mode)) throw ConfigError(file, "", "is a directory; expected a file");
   if (!S_ISREG(info.st_mode)) throw ConfigError(file, "", "is not a regular file (a device, FIFO or socket)");
   if (static_cast<unsigned long long>(info.st_size) > max_bytes) {
-    throw ConfigError(file, "", "is " + std::to_string(info.st_size) + " bytes; at most " +
-                                    std::to_string(max_bytes) + " are accepted");
+    throw ConfigError(file, "", fmt::format("is {} bytes; at most {} are accepted", info.st_size, max_bytes));
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file, "", std::string("cannot open the file: ") + std::strerror(errno));
@@ -85,7 +81,7 @@ std::string readInputFile(const std::string& file, std::size_t max_bytes) {
   }
   if (in.bad()) throw ConfigError(file, "", std::string("cannot read the file: ") + std::strerror(errno));
   if (contents.size() > max_bytes) {
-    throw ConfigError(file, "", "is over " + std::to_string(max_bytes) + " bytes, the most accepted");
+    throw ConfigError(file, "", fmt::format("is over {} bytes, the most accepted", max_bytes));
   }
   requireTextFile(contents, file);
   return contents;
@@ -95,16 +91,17 @@ void requireTextFile(const std::string& contents, const std::string& file) {
   const std::size_t bad = firstBadByte(contents);
   if (bad == std::string::npos) return;
   const long line = 1 + static_cast<long>(std::count(contents.begin(), contents.begin() + static_cast<long>(bad), '\n'));
-  throw ConfigError(file, "", "line " + std::to_string(line) + ": byte " +
-                                  hexByte(static_cast<unsigned char>(contents[bad])) +
-                                  " is not UTF-8 text (or is a control character)");
+  throw ConfigError(file, "",
+                    fmt::format("line {}: byte {} is not UTF-8 text (or is a control character)", line,
+                                hexByte(static_cast<unsigned char>(contents[bad]))));
 }
 
 void requireCleanText(const std::string& text, const std::string& label, const std::string& key) {
   const std::size_t bad = firstBadByte(text);
   if (bad == std::string::npos) return;
-  throw ConfigError(label, key, "byte " + hexByte(static_cast<unsigned char>(text[bad])) + " at position " +
-                                    std::to_string(bad) + " is not UTF-8 text (or is a control character)");
+  throw ConfigError(label, key,
+                    fmt::format("byte {} at position {} is not UTF-8 text (or is a control character)",
+                                hexByte(static_cast<unsigned char>(text[bad])), bad));
 }
 
 std::string quoteExcerpt(const std::string& text) {
@@ -123,7 +120,7 @@ std::string quoteExcerpt(const std::string& text) {
     ++chars;
   }
   shown += "'";
-  if (i < text.size()) shown += "... (" + std::to_string(text.size()) + " bytes in all)";
+  if (i < text.size()) shown += fmt::format("... ({} bytes in all)", text.size());
   return shown;
 }
 

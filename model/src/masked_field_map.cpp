@@ -3,12 +3,13 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
+
 namespace ferro {
 
 void MaskedFieldMap::disableCoil(int coil) {
   if (coil < 0 || coil >= kNumCoils) {
-    throw std::out_of_range("MaskedFieldMap: no coil " + std::to_string(coil) + " (0-based, " +
-                            std::to_string(kNumCoils) + " coils)");
+    throw std::out_of_range(fmt::format("MaskedFieldMap: no coil {} (0-based, {} coils)", coil, kNumCoils));
   }
   in_use_[coil] = 0.0;
 }

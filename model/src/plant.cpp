@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "ferro/model/droplet_dynamics.hpp"
 
 namespace ferro {
@@ -75,13 +77,13 @@ long long substepCount(double dt, double h) {
 
 void requireNonNegative(double value, const char* name) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
-    reject(std::string(name) + " must be finite and >= 0 (got " + std::to_string(value) + ")");
+    reject(fmt::format("{} must be finite and >= 0 (got {})", name, value));
   }
 }
 
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    reject(std::string(name) + " must be finite and > 0 (got " + std::to_string(value) + ")");
+    reject(fmt::format("{} must be finite and > 0 (got {})", name, value));
   }
 }
 
@@ -100,8 +102,8 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
-      reject("settings.disabled_coils: coil index " + std::to_string(coil) +
-             " outside 0.." + std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+      reject(fmt::format("settings.disabled_coils: coil index {} outside 0..{} (indices are 0-based here)", coil,
+                         kNumCoils - 1));
     }
   }
 
@@ -121,8 +123,7 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     reject("initial droplet position and velocity must be finite");
   }
   if (!(initial.droplet_sigma >= 1.0) || !std::isfinite(initial.droplet_sigma)) {
-    reject("initial droplet_sigma must be finite and >= 1 (got " +
-           std::to_string(initial.droplet_sigma) + ")");
+    reject(fmt::format("initial droplet_sigma must be finite and >= 1 (got {})", initial.droplet_sigma));
   }
   if (!initial.droplet_axis.allFinite() || initial.droplet_axis.norm() <= 0.0) {
     reject("initial droplet_axis must be a finite, non-zero vector");
@@ -141,9 +142,9 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     const double stiffest = std::max(rig.ball.contact_stiffness_n_per_m,
                                      s.dish_wall ? s.dish_wall_stiffness_n_per_m : 0.0);
     if (s.substep_s * stiffest >= 2.0 * rig.ball.drag_n_s_per_m) {
-      reject("settings.substep_s " + std::to_string(s.substep_s) +
-             " s is too long for the ball: it must stay below 2 * ball drag / contact stiffness = " +
-             std::to_string(2.0 * rig.ball.drag_n_s_per_m / stiffest) + " s");
+      reject(fmt::format("settings.substep_s {} s is too long for the ball: it must stay below 2 * ball drag / contact "
+                         "stiffness = {} s",
+                         s.substep_s, 2.0 * rig.ball.drag_n_s_per_m / stiffest));
     }
   }
   return s;
@@ -160,8 +161,8 @@ Currents calibrationGains(const PlantSettings& s) {
   for (int i = 0; i < kNumCoils; ++i) {
     gains[i] = 1.0 + s.calibration_error * normal(generator);
     if (gains[i] <= 0.0) {
-      reject("settings.calibration_error " + std::to_string(s.calibration_error) +
-             " is so large that coil " + std::to_string(i) + " got a non-positive strength");
+      reject(fmt::format("settings.calibration_error {} is so large that coil {} got a non-positive strength",
+                         s.calibration_error, i));
     }
   }
   return gains;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
 #include "ferro/model/yaml_section.hpp"
@@ -45,17 +47,16 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   YamlSection coils = root.section("coils");
   const std::vector<double> angles = coils.numbers("angles_deg", -360.0, 360.0);
   if (angles.size() != static_cast<std::size_t>(kNumCoils)) {
-    coils.fail("angles_deg", "expected " + std::to_string(kNumCoils) + " angles, got " +
-                                 std::to_string(angles.size()));
+    coils.fail("angles_deg", fmt::format("expected {} angles, got {}", kNumCoils, angles.size()));
   }
   for (int i = 0; i < kNumCoils; ++i) rig.coils.angle_rad[static_cast<size_t>(i)] = angles[static_cast<size_t>(i)] * kDegToRad;
   for (int i = 0; i < kNumCoils; ++i) {
     for (int j = 0; j < i; ++j) {
       const double apart = std::remainder(angles[static_cast<size_t>(i)] - angles[static_cast<size_t>(j)], 360.0);
       if (std::abs(apart) < kMinCoilSeparationDeg) {
-        coils.fail("angles_deg", "coils " + std::to_string(j + 1) + " and " + std::to_string(i + 1) +
-                                     " sit at the same angle; expected them at least " +
-                                     messageNumber(kMinCoilSeparationDeg) + " degrees apart");
+        coils.fail("angles_deg", fmt::format("coils {} and {} sit at the same angle; expected them at least {:g} "
+                                             "degrees apart",
+                                             j + 1, i + 1, kMinCoilSeparationDeg));
       }
     }
   }
@@ -63,8 +64,8 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   rig.coils.supply_v = coils.number("supply_v", 1e-3, 1e3);
   rig.coils.max_current_a = coils.number("max_current_a", 1e-3, 100.0);
   if (rig.coils.max_current_a > rig.coils.supply_v / rig.coils.resistance_ohm * (1.0 + 1e-9)) {
-    coils.fail("max_current_a", "expected at most supply_v / resistance_ohm = " +
-                                    std::to_string(rig.coils.supply_v / rig.coils.resistance_ohm) + " A");
+    coils.fail("max_current_a", fmt::format("expected at most supply_v / resistance_ohm = {:g} A",
+                                            rig.coils.supply_v / rig.coils.resistance_ohm));
   }
   rig.coils.source_distance_m = coils.number("source_distance_mm", 1.0, 1000.0) * 1e-3;
   rig.coils.centre_field_t = coils.number("centre_field_mt", 1e-3, 1e4) * 1e-3;
@@ -96,8 +97,8 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   rig.camera.width_px = camera.integer("width_px", 16, 16384);
   rig.camera.height_px = camera.integer("height_px", 16, 16384);
   if (static_cast<long>(rig.camera.width_px) * rig.camera.height_px > bounds::kMaxCameraPixels) {
-    camera.fail("height_px", "expected at most " + std::to_string(bounds::kMaxCameraPixels) + " pixels per frame, got " +
-                                 std::to_string(rig.camera.width_px) + " x " + std::to_string(rig.camera.height_px));
+    camera.fail("height_px", fmt::format("expected at most {} pixels per frame, got {} x {}", bounds::kMaxCameraPixels,
+                                         rig.camera.width_px, rig.camera.height_px));
   }
   rig.camera.fps = camera.number("fps", 0.1, 10000.0);
   rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);

@@ -1,9 +1,9 @@
 #include "ferro/model/yaml_section.hpp"
 
 #include <cmath>
-#include <iomanip>
 #include <map>
-#include <sstream>
+
+#include <fmt/format.h>
 
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
@@ -15,10 +15,8 @@ namespace ferro {
 namespace {
 
 std::string rangeText(double min, double max) {
-  std::ostringstream s;
   // Enough digits that integer bounds such as the largest seed show whole.
-  s << std::setprecision(12) << "a number in [" << min << ", " << max << "]";
-  return s.str();
+  return fmt::format("a number in [{:.12g}, {:.12g}]", min, max);
 }
 
 std::string describe(const YAML::Node& node) {
@@ -41,15 +39,13 @@ YamlSection::YamlSection(YAML::Node node, std::string file, std::string path)
   for (const auto& entry : node_) {
     const int line = entry.first.Mark().line + 1;
     if (!entry.first.IsScalar()) {
-      throw ConfigError(file_, path_, "line " + std::to_string(line) + ": a key must be plain text, got " +
-                                          describe(entry.first));
+      throw ConfigError(file_, path_, fmt::format("line {}: a key must be plain text, got {}", line, describe(entry.first)));
     }
     const std::string& key = entry.first.Scalar();
     requireCleanText(key, file_, keyPath(key));
     const auto [first, fresh] = lines.emplace(key, line);
     if (!fresh) {
-      fail(key, "given twice (lines " + std::to_string(first->second) + " and " + std::to_string(line) +
-                    "); give each key once");
+      fail(key, fmt::format("given twice (lines {} and {}); give each key once", first->second, line));
     }
   }
 }
@@ -60,7 +56,7 @@ YamlSection YamlSection::fromFile(const std::string& file) {
 
 YamlSection YamlSection::fromText(const std::string& text, const std::string& label) {
   if (text.size() > bounds::kMaxInputFileBytes) {
-    throw ConfigError(label, "", "is over " + std::to_string(bounds::kMaxInputFileBytes) + " bytes, the most accepted");
+    throw ConfigError(label, "", fmt::format("is over {} bytes, the most accepted", bounds::kMaxInputFileBytes));
   }
   requireTextFile(text, label);
   checkYamlShape(text, label);
@@ -119,9 +115,7 @@ double YamlSection::scalarNumber(const YAML::Node& node, const std::string& key,
   }
   if (!ok || !std::isfinite(value)) fail(key, "expected " + rangeText(min, max) + ", got " + describe(node));
   if (value < min || value > max) {
-    std::ostringstream s;
-    s << "expected " << rangeText(min, max) << ", got " << value;
-    fail(key, s.str());
+    fail(key, fmt::format("expected {}, got {:g}", rangeText(min, max), value));
   }
   return value;
 }
@@ -136,7 +130,7 @@ double YamlSection::number(const std::string& key, double min, double max, doubl
 
 int YamlSection::integer(const std::string& key, int min, int max) {
   const double value = number(key, min, max);
-  if (value != std::floor(value)) fail(key, "expected a whole number, got " + std::to_string(value));
+  if (value != std::floor(value)) fail(key, fmt::format("expected a whole number, got {}", value));
   return static_cast<int>(value);
 }
 
@@ -189,7 +183,7 @@ std::vector<double> YamlSection::numbers(const std::string& key, double min, dou
   if (!node.IsSequence()) fail(key, "expected a list of numbers, got " + describe(node));
   std::vector<double> values;
   for (std::size_t i = 0; i < node.size(); ++i) {
-    values.push_back(scalarNumber(node[i], key + "[" + std::to_string(i) + "]", min, max));
+    values.push_back(scalarNumber(node[i], fmt::format("{}[{}]", key, i), min, max));
   }
   return values;
 }
@@ -198,7 +192,7 @@ std::vector<int> YamlSection::integers(const std::string& key, int min, int max)
   std::vector<int> values;
   const std::vector<double> raw = numbers(key, min, max);
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    if (raw[i] != std::floor(raw[i])) fail(key + "[" + std::to_string(i) + "]", "expected a whole number");
+    if (raw[i] != std::floor(raw[i])) fail(fmt::format("{}[{}]", key, i), "expected a whole number");
     values.push_back(static_cast<int>(raw[i]));
   }
   return values;
@@ -206,7 +200,7 @@ std::vector<int> YamlSection::integers(const std::string& key, int min, int max)
 
 Vec2 YamlSection::vec2(const std::string& key, double min, double max) {
   const std::vector<double> v = numbers(key, min, max);
-  if (v.size() != 2) fail(key, "expected a pair [x, y], got " + std::to_string(v.size()) + " numbers");
+  if (v.size() != 2) fail(key, fmt::format("expected a pair [x, y], got {} numbers", v.size()));
   return Vec2(v[0], v[1]);
 }
 
@@ -215,7 +209,7 @@ std::vector<Vec2> YamlSection::points(const std::string& key, double min, double
   if (!node.IsSequence()) fail(key, "expected a list of [x, y] pairs, got " + describe(node));
   std::vector<Vec2> values;
   for (std::size_t i = 0; i < node.size(); ++i) {
-    const std::string item = key + "[" + std::to_string(i) + "]";
+    const std::string item = fmt::format("{}[{}]", key, i);
     const YAML::Node pair = node[i];
     if (!pair.IsSequence() || pair.size() != 2) fail(item, "expected a pair [x, y], got " + describe(pair));
     values.emplace_back(scalarNumber(pair[0], item, min, max), scalarNumber(pair[1], item, min, max));

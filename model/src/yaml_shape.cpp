@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include <fmt/format.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/exceptions.h>
 #include <yaml-cpp/parser.h>
@@ -37,18 +38,18 @@ class ShapeCheck final : public YAML::EventHandler {
 
  private:
   [[noreturn]] void fail(const YAML::Mark& mark, const std::string& problem) const {
-    throw ConfigError(label_, "", "line " + std::to_string(mark.line + 1) + ": " + problem);
+    throw ConfigError(label_, "", fmt::format("line {}: {}", mark.line + 1, problem));
   }
   void node(const YAML::Mark& mark, YAML::anchor_t anchor) {
     if (anchor != YAML::NullAnchor) fail(mark, "anchors (&name) are not accepted; write the value out");
     if (++nodes_ > bounds::kMaxYamlNodes) {
-      fail(mark, "more than " + std::to_string(bounds::kMaxYamlNodes) + " values; no Ferro file needs that many");
+      fail(mark, fmt::format("more than {} values; no Ferro file needs that many", bounds::kMaxYamlNodes));
     }
   }
   void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
     node(mark, anchor);
     if (++depth_ > bounds::kMaxYamlDepth) {
-      fail(mark, "nested more than " + std::to_string(bounds::kMaxYamlDepth) + " lists or mappings deep");
+      fail(mark, fmt::format("nested more than {} lists or mappings deep", bounds::kMaxYamlDepth));
     }
   }
 

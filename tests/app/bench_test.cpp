@@ -10,6 +10,7 @@
 #include "app/test_support.hpp"
 #include "ferro/app/bench_run.hpp"
 #include "ferro/app/budget_fit.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -108,22 +109,20 @@ TEST(BenchCheckTest, TheTableNamesARunOverTheLimitThatThePooledP99Hides) {
   EXPECT_TRUE(contains(table, "check: passed")) << table;
 }
 
-TEST(BenchTimingTest, PercentilesOverEveryLogAndSolvesWithoutSafeStops) {
-  const std::filesystem::path dir = testing::freshDir("bench_timing");
-  const std::string header = "t_s,solve_ms,status,iterations,cycle_ms,stop,trial_points,regularized,virtual_ms\n";
-  std::string a = header, b = header;
-  // 100 cycles in all: solve 1..99 ms with 1..99 iterations, one safe stop (not a solve).
-  const auto row = [](int i) {
-    const std::string n = std::to_string(i);
-    return "0," + n + ",ok," + n + "," + n + ",," + n + ",0," + n + "\n";
-  };
-  for (int i = 1; i <= 50; ++i) a += row(i);
-  for (int i = 51; i <= 99; ++i) b += row(i);
-  b += "0,0.01,safe_stop,0,100,droplet_lost,0,0,0\n";
+TEST(BenchTimingTest, PercentilesOverEveryRunAndSolvesWithoutSafeStops) {
+  // 100 cycles in all: solve 1..99 ms with 1..99 iterations, then a safe stop (a cycle, no solve).
+  RunTimings a, b;
+  for (int i = 1; i <= 99; ++i) {
+    RunTimings& run = i <= 50 ? a : b;
+    const double ms = i;
+    run.cycle_ms.push_back(ms);
+    run.solves.push_back({ms, i, i, 0, ms});
+    run.rest_ms.push_back(0.0);
+  }
+  b.cycle_ms.push_back(100.0);
   const json summary_a = {{"deadline_misses", 1}, {"fallbacks", 2}};
   const json summary_b = {{"deadline_misses", 0}, {"fallbacks", 3}};
-  const json t = controllerTiming({testing::writeFile(dir / "a.csv", a), testing::writeFile(dir / "b.csv", b)},
-                                  {summary_a, summary_b});
+  const json t = controllerTiming({a, b}, {summary_a, summary_b});
   EXPECT_EQ(t["cycles"], 100);
   EXPECT_EQ(t["solves"], 99);
   EXPECT_EQ(t["runs"], 2);
@@ -179,11 +178,6 @@ TEST(BenchCheckTest, FailsWhenAPermittedSolveAndTheRestOfTheCycleExceedTheCycleH
   // Without a measured rest of the cycle the solve alone must fit.
   bench["nmpc"]["budget"] = {{"longest_permitted_solve_ms", 20.5}, {"rest_of_cycle_ms_p99", nullptr}};
   EXPECT_EQ(checkBench(bench).size(), 1u);
-}
-
-TEST(BenchTimingTest, AnUnreadableLogIsAnErrorNamingIt) {
-  EXPECT_THROW(controllerTiming({"/nonexistent/log.csv"}, {json{{"deadline_misses", 0}, {"fallbacks", 0}}}),
-               std::runtime_error);
 }
 
 TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
@@ -247,8 +241,8 @@ TEST(BenchRunTest, APaperScenarioDirectoryIsFoundAndABadOneNamed) {
   ASSERT_FALSE(files.empty());
   for (const std::string& f : files) EXPECT_TRUE(contains(std::filesystem::path(f).filename().string(), "paper-")) << f;
   EXPECT_TRUE(std::is_sorted(files.begin(), files.end()));
-  EXPECT_THROW(paperScenarioFiles("/nonexistent"), std::invalid_argument);
-  EXPECT_THROW(paperScenarioFiles(testing::freshDir("bench_empty").string()), std::invalid_argument);
+  EXPECT_THROW(paperScenarioFiles("/nonexistent"), InputError);
+  EXPECT_THROW(paperScenarioFiles(testing::freshDir("bench_empty").string()), InputError);
 }
 
 TEST(BenchCliTest, WritesTheJsonAndTheTableAndItsExitCodeIsTheCheck) {

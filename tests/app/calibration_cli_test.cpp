@@ -260,14 +260,14 @@ TEST(CalibrationMeasureFieldTest, OptionsThatMeasureNothingAreRejected) {
   MeasureFieldOptions o;
   o.reach_m = 1e-3;
   o.grid_m = o.step_m = 0.01;
-  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), std::invalid_argument);
+  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), InputError);
   o = MeasureFieldOptions{};
   o.noise_t = -1.0;
-  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), std::invalid_argument);
+  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), InputError);
   o = MeasureFieldOptions{};
-  EXPECT_THROW(simulateMeasurements(truth, 0.0, o), std::invalid_argument);
+  EXPECT_THROW(simulateMeasurements(truth, 0.0, o), InputError);
   o.random_points = 0;
-  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), std::invalid_argument);
+  EXPECT_THROW(simulateMeasurements(truth, 2.5, o), InputError);
 }
 
 TEST(CalibrationCliArgsTest, BadArgumentsAndFilesExitTwo) {

@@ -51,7 +51,7 @@ nlohmann::json runNmpc(const Scenario& scenario, const fs::path& out) {
   options.controller = "nmpc";
   options.camera = false;
   options.out_dir = out.string();
-  return runSimulation(scenario, options);
+  return runSimulation(scenario, options).summary;
 }
 
 TEST(CalibrationPlantTest, TheFittedMapHoldsThePlantsCoilGainsTheNominalMapLacks) {

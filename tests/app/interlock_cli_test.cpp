@@ -28,7 +28,7 @@ Stopped simulate(const std::string& name, const std::string& yaml, const std::st
   s.run = testing::runFerro("sim " + scenario + " " + options + " --out " + (dir / "run").string());
   s.summary = json::parse(std::ifstream(dir / "run" / "summary.json"));
   const std::vector<std::string> rows = testing::lines(dir / "run" / "log.csv");
-  s.last = testing::LogRow{testing::split(rows.front()), testing::split(rows.back())};
+  s.last = testing::LogRow{splitCsvLine(rows.front()), splitCsvLine(rows.back())};
   return s;
 }
 

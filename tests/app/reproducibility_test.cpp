@@ -44,10 +44,10 @@ bool isTiming(const std::string& name) {
 /// The log with its timing columns removed, row by row.
 std::vector<std::string> untimedLog(const std::filesystem::path& file) {
   const std::vector<std::string> rows = testing::lines(file);
-  const std::vector<std::string> header = testing::split(rows.at(0));
+  const std::vector<std::string> header = splitCsvLine(rows.at(0));
   std::vector<std::string> out;
   for (const std::string& row : rows) {
-    const std::vector<std::string> cells = testing::split(row);
+    const std::vector<std::string> cells = splitCsvLine(row);
     std::string kept;
     for (std::size_t c = 0; c < cells.size(); ++c) {
       if (!isTiming(header.at(c))) kept += cells[c] + ",";

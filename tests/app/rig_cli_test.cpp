@@ -25,7 +25,6 @@ using testing::ChildProcess;
 using testing::lines;
 using testing::LogRow;
 using testing::runFerro;
-using testing::split;
 
 /// Generous link and camera timing: a test machine busy with other tests must not look like a
 /// dead link, nor like a camera whose frames come too late (it decodes the video slowly).
@@ -41,7 +40,7 @@ nlohmann::json readJson(const std::filesystem::path& path) {
 }
 
 LogRow lastRow(const std::vector<std::string>& log) {
-  return LogRow{split(log.front()), split(log.back())};
+  return LogRow{splitCsvLine(log.front()), splitCsvLine(log.back())};
 }
 
 /// A running `ferro dsp-emulator` and the terminal it serves.
@@ -210,11 +209,11 @@ TEST_F(RigCliTest, SigintLeavesTheCoilsCommandedToZeroAndTheLogComplete) {
 
   const auto log = lines(log_path);
   ASSERT_GE(log.size(), 31u);
-  const std::size_t columns = split(log.front()).size();
+  const std::size_t columns = splitCsvLine(log.front()).size();
   double previous_t = -1.0;
   for (std::size_t i = 1; i < log.size(); ++i) {
-    ASSERT_EQ(split(log[i]).size(), columns) << "row " << i << ": " << log[i];
-    const double t = std::stod(split(log[i])[0]);
+    ASSERT_EQ(splitCsvLine(log[i]).size(), columns) << "row " << i << ": " << log[i];
+    const double t = std::stod(splitCsvLine(log[i])[0]);
     EXPECT_GT(t, previous_t) << "row " << i;
     previous_t = t;
   }

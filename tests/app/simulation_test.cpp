@@ -41,11 +41,11 @@ Scenario shortCircle(const std::string& mode, const std::string& disabled_coils 
 /// The largest |value| in column `column` of a log.csv over the rows from time `from_s` on.
 double largestAbsAfter(const std::filesystem::path& log_path, const std::string& column, double from_s) {
   const std::vector<std::string> log = testing::lines(log_path);
-  const std::vector<std::string> header = testing::split(log.at(0));
+  const std::vector<std::string> header = splitCsvLine(log.at(0));
   double largest = 0.0;
   int rows = 0;
   for (std::size_t i = 1; i < log.size(); ++i) {
-    const testing::LogRow row{header, testing::split(log[i])};
+    const testing::LogRow row{header, splitCsvLine(log[i])};
     if (std::stod(row["t_s"]) < from_s) continue;
     largest = std::max(largest, std::abs(std::stod(row[column])));
     ++rows;
@@ -57,7 +57,7 @@ nlohmann::json run(const Scenario& scenario, const std::string& dir) {
   SimulationOptions options;
   options.controller = "pid";
   options.out_dir = testing::freshDir(dir).string();
-  return runSimulation(scenario, options);
+  return runSimulation(scenario, options).summary;
 }
 
 TEST(SimulationTest, PidFollowsTheShortPaperCircleWithBoundedError) {
@@ -84,7 +84,7 @@ nlohmann::json runNmpc(const Scenario& scenario, const std::string& dir) {
   options.controller = "nmpc";
   options.settings.nmpc.time_budget_s = 10.0;
   options.out_dir = testing::freshDir(dir).string();
-  return runSimulation(scenario, options);
+  return runSimulation(scenario, options).summary;
 }
 
 TEST(SimulationTest, NmpcFollowsTheShortPaperCircleFarCloserThanPid) {
@@ -169,6 +169,41 @@ TEST(SimulationTest, LogHasTheContractColumnsAndOneRowPerCycle) {
   }
   EXPECT_EQ(rows, 400);
   EXPECT_EQ(last.rfind("7.98", 0), 0u) << last;
+}
+
+TEST(SimulationTest, TheTimingsAreTheLogsNumbersUnrounded) {
+  // The tracking interlock stops this run within a second: its last row is the stop's.
+  const Scenario scenario = parseScenario(R"(name: tight
+duration_s: 5
+max_tracking_error_mm: 0.01
+max_tracking_error_s: 0.5
+task: {kind: track, path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.4}}
+initial: {droplet_mm: [13.2, 0]}
+)",
+                                          "tight.yaml");
+  SimulationOptions options;
+  options.controller = "pid";
+  options.camera = false;
+  options.out_dir = testing::freshDir("sim_timings").string();
+  const SimulationResult result = runSimulation(scenario, options);
+  ASSERT_EQ(result.summary["stop"], "tracking_lost");
+  const std::vector<std::string> log = testing::lines(std::filesystem::path(options.out_dir) / "log.csv");
+  const std::vector<std::string> header = splitCsvLine(log.at(0));
+  const RunTimings& t = result.timings;
+  ASSERT_EQ(t.cycle_ms.size(), log.size() - 1);
+  std::size_t solve = 0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const testing::LogRow row{header, splitCsvLine(log[i])};
+    EXPECT_NEAR(t.cycle_ms[i - 1], std::stod(row["cycle_ms"]), 5e-5) << "row " << i;  // the log keeps 4 decimals
+    if (row["status"] == "safe_stop") continue;
+    ASSERT_LT(solve, t.solves.size());
+    EXPECT_NEAR(t.solves[solve].wall_ms, std::stod(row["solve_ms"]), 5e-5) << "row " << i;
+    EXPECT_EQ(t.solves[solve].iterations, std::stoi(row["iterations"])) << "row " << i;
+    EXPECT_DOUBLE_EQ(t.rest_ms[solve], t.cycle_ms[i - 1] - t.solves[solve].wall_ms) << "row " << i;
+    ++solve;
+  }
+  EXPECT_EQ(solve, t.solves.size());
+  EXPECT_EQ(t.rest_ms.size(), t.solves.size());
 }
 
 TEST(SimulationTest, SameSeedSameRunDifferentSeedDifferentRun) {

@@ -13,6 +13,7 @@
 #include "ferro/app/provenance.hpp"
 #include "ferro/app/study.hpp"
 #include "ferro/app/study_report.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -143,26 +144,26 @@ TEST(StudyTest, TheDefaultScenariosArePaperThenFastHardAndTransport) {
   for (const std::string& file : studyScenarioFiles(dir.string())) names.push_back(fs::path(file).filename().string());
   EXPECT_EQ(names, (std::vector<std::string>{"paper-a.yaml", "paper-z.yaml", "fast-c.yaml", "hard-b.yaml",
                                              "transport-a.yaml"}));
-  EXPECT_THROW(studyScenarioFiles((dir / "missing").string()), std::invalid_argument);
+  EXPECT_THROW(studyScenarioFiles((dir / "missing").string()), InputError);
 }
 
 TEST(StudyTest, BadOptionsAreRejectedBeforeAnythingRuns) {
   const fs::path dir = testing::freshDir("study_bad");
   StudyOptions options = tinyStudy(dir);
   options.seeds = 0;
-  EXPECT_THROW(runStudy(options), std::invalid_argument);
+  EXPECT_THROW(runStudy(options), InputError);
   options = tinyStudy(dir);
   options.controllers = {"nmpc", "magic"};
-  EXPECT_THROW(runStudy(options), std::invalid_argument);
+  EXPECT_THROW(runStudy(options), InputError);
   options = tinyStudy(dir);
   options.controllers = {"pid", "pid"};
-  EXPECT_THROW(runStudy(options), std::invalid_argument);
+  EXPECT_THROW(runStudy(options), InputError);
   options = tinyStudy(dir);
   options.jobs = 0;
-  EXPECT_THROW(runStudy(options), std::invalid_argument);
+  EXPECT_THROW(runStudy(options), InputError);
   options = tinyStudy(dir);
   options.scenario_files.push_back(options.scenario_files.front());  // the same name twice
-  EXPECT_THROW(runStudy(options), std::invalid_argument);
+  EXPECT_THROW(runStudy(options), InputError);
   EXPECT_FALSE(fs::exists(dir / "study"));
 }
 
@@ -219,6 +220,19 @@ TEST(StudyCliTest, BadArgumentsExitTwoWithAMessage) {
   const auto missing = testing::runFerro("study /nonexistent/x.yaml" + out);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(contains(missing.output, "/nonexistent/x.yaml")) << missing.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(StudyCliTest, ControllersAreCheckedByTheParserAndTakeOneArgument) {
+  const fs::path dir = testing::freshDir("study_cli_controllers");
+  const std::string out = " --out " + (dir / "out").string();
+  const auto unknown = testing::runFerro("study --controllers pid,magic /nonexistent/x.yaml" + out);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_TRUE(contains(unknown.output, "--controllers: magic not in {nmpc,pid}")) << unknown.output;
+  // The scenario after --controllers' one argument stays a scenario (here one that is missing).
+  const auto after = testing::runFerro("study --controllers pid /nonexistent/x.yaml" + out);
+  EXPECT_EQ(after.exit_code, 2);
+  EXPECT_TRUE(contains(after.output, "/nonexistent/x.yaml: cannot open the file")) << after.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 

@@ -1,16 +1,17 @@
 #pragma once
 // Helpers shared by the app tests: temporary directories, a short scenario file, reading the
-// files a run writes, and running the real `ferro` program.
+// files a run writes (split with the app's own splitCsvLine), and running the real `ferro` program.
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 #include <sys/wait.h>
+
+#include "ferro/app/csv.hpp"
 
 namespace ferro::app::testing {
 
@@ -35,14 +36,6 @@ task:
   deformation: {mode: tangential, sigma: 2.0}
 initial: {droplet_mm: [13.2, 0]}
 )");
-}
-
-inline std::vector<std::string> split(const std::string& line, char separator = ',') {
-  std::vector<std::string> cells;
-  std::stringstream in(line);
-  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(cell);
-  if (!line.empty() && line.back() == separator) cells.emplace_back();
-  return cells;
 }
 
 inline std::vector<std::string> lines(const std::filesystem::path& path) {

@@ -30,7 +30,7 @@ nlohmann::json run(const std::string& controller) {
   options.controller = controller;
   options.camera = false;
   options.out_dir = testing::freshDir("transport_" + controller).string();
-  return runSimulation(parseScenario(kShortLine, "short-transport.yaml"), options);
+  return runSimulation(parseScenario(kShortLine, "short-transport.yaml"), options).summary;
 }
 
 class TransportSummaryTest : public ::testing::TestWithParam<const char*> {};

@@ -17,6 +17,7 @@
 #include "ferro/hardware/coil_health.hpp"
 #include "ferro/hardware/dsp_emulator.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::hardware {
 namespace {
@@ -257,10 +258,11 @@ TEST(SerialLinkTest, BadPortsAreRejectedWithTheirName) {
   try {
     SerialCoilDriver driver("/nonexistent/ttyUSB9", kLimitA);
     FAIL() << "opened a port that does not exist";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/ttyUSB9"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA), std::invalid_argument);
+  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA), InputError);
+  // A baud rate termios does not offer is the caller's mistake (`ferro rig` checks --baud).
   SerialCoilDriverSettings odd;
   odd.baud = 12345;
   EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);

@@ -7,6 +7,7 @@
 #include "ferro/hardware/sim_camera.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/hardware/video_recorder.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::hardware {
@@ -42,10 +43,10 @@ TEST(VideoTest, RecordedFramesReadBackBitForBitWithTheirTimes) {
 }
 
 TEST(VideoTest, BadPathsAndSourcesAreRejected) {
-  EXPECT_THROW(VideoRecorder::checkPath("frames.mp4"), std::invalid_argument);
+  EXPECT_THROW(VideoRecorder::checkPath("frames.mp4"), InputError);
   EXPECT_NO_THROW(VideoRecorder::checkPath("frames.avi"));
-  EXPECT_THROW(VideoRecorder("/nonexistent/dir/x.avi", 50.0, cv::Size(64, 48)), std::invalid_argument);
-  EXPECT_THROW(VideoCamera("/nonexistent/video.avi", 50.0), std::invalid_argument);
+  EXPECT_THROW(VideoRecorder("/nonexistent/dir/x.avi", 50.0, cv::Size(64, 48)), InputError);
+  EXPECT_THROW(VideoCamera("/nonexistent/video.avi", 50.0), InputError);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "ferro/model/convex_polygon.hpp"
 #include "ferro/model/field_fit.hpp"
 #include "ferro/model/field_residuals.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 #include "support/allocation_counter.hpp"
@@ -235,7 +236,7 @@ TEST(CalibrationFitInputTest, BadSamplesAreRejectedWithAReason) {
   auto message = [](const std::vector<FieldSample>& samples, const FieldFitSettings& settings = {}) {
     try {
       fitFieldMap(samples, settings);
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::exception& e) {
       return std::string(e.what());
     }
     return std::string("accepted");
@@ -260,6 +261,12 @@ TEST(CalibrationFitInputTest, BadSamplesAreRejectedWithAReason) {
   unknown[0].coil = 5;
   EXPECT_NE(message(unknown).find("coil must be 0..4"), std::string::npos) << message(unknown);
   EXPECT_NE(message(good, FieldFitSettings{0.01, 0.0, 1.0, 16}).find("smoothness"), std::string::npos);
+  // Measurements that cannot be fitted are bad input; a sample the reader would have refused,
+  // or bad settings, a caller's mistake.
+  EXPECT_THROW(fitFieldMap(no_coil_3), InputError);
+  EXPECT_THROW(fitFieldMap(line, FieldFitSettings{0.01, 1e-4, 1.0, 5}), InputError);
+  EXPECT_THROW(fitFieldMap(zero), std::invalid_argument);
+  EXPECT_THROW(fitFieldMap(good, FieldFitSettings{0.01, 0.0, 1.0, 16}), std::invalid_argument);
   EXPECT_NE(message({}).find("no samples"), std::string::npos);
 }
 

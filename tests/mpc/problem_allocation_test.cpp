@@ -1,6 +1,6 @@
 // The NMPCs' own evaluations allocate nothing: after a first solve, the objective, gradient,
-// constraints, Jacobian, Hessian and rollout of the tracking and the transport problem, at new
-// points and at the same point again, run on the data made for them and nothing else.
+// constraints, Jacobian, Hessian and rollout of the tracking and the transport problem, at a
+// new point and at the same point again, run on the data made for them and nothing else.
 
 #include <algorithm>
 #include <memory>
@@ -40,6 +40,8 @@ long allocationsOfEvaluations(const ShootingProblem& problem) {
       std::max({problem.variableCount(), problem.jacobianNonZeros(), problem.hessianNonZeros()}));
   std::vector<double> out(size, 0.0);
   evaluateAll(problem, *data, z, lambda, out);
+  // The next round at other controls, as Ipopt's next iterate: nothing is served from the cache.
+  for (int k = 0; k < problem.intervals(); ++k) z[static_cast<size_t>(problem.controlOffset(k))] += 0.05;
   test_support::startCountingAllocations();
   evaluateAll(problem, *data, z, lambda, out);
   return test_support::stopCountingAllocations();

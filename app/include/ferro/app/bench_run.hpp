@@ -7,8 +7,9 @@
 // solves; and it checks that no cycle was missed and the NMPC's p99 solve stays within half
 // the rig's cycle.
 //
-// The samples come from each run's log.csv (the contract of design §8), the counts from its
-// summary.json, so the bench measures exactly what `ferro sim` records.
+// The samples are the runs' RunTimings, the numbers each run's recorder also writes to its
+// log.csv (unrounded here), the counts come from its summary, so the bench measures exactly
+// what `ferro sim` records.
 
 #include <iosfwd>
 #include <string>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ferro/app/controller_settings.hpp"
+#include "ferro/app/run_timings.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 
 namespace ferro::app {
@@ -46,7 +48,7 @@ struct BenchLimits {
 };
 
 /// The scenarios `ferro bench` runs by default: DIR/paper-*.yaml, sorted by name. Throws
-/// std::invalid_argument when DIR is missing or holds none.
+/// InputError when DIR is missing or holds none.
 std::vector<std::string> paperScenarioFiles(const std::string& dir);
 
 /// Runs the bench and returns its JSON: `nmpc` and `pid` (those asked for) with `solve_ms`
@@ -58,8 +60,9 @@ std::vector<std::string> paperScenarioFiles(const std::string& dir);
 /// anything.
 nlohmann::json runBench(const BenchOptions& options, const BenchLimits& limits = BenchLimits{});
 
-/// The statistics of one controller over its runs' log.csv files and summaries.
-nlohmann::json controllerTiming(const std::vector<std::string>& log_files, const std::vector<nlohmann::json>& summaries);
+/// The statistics of one controller over its runs' timings and summaries (one each, in the same
+/// order).
+nlohmann::json controllerTiming(const std::vector<RunTimings>& runs, const std::vector<nlohmann::json>& summaries);
 
 /// What --check finds wrong with a bench's JSON, one message each; empty when it passes: a
 /// missed cycle, the NMPC's p99 solve over max_solve_p99_fraction of `period_ms`, NMPC asked

@@ -7,18 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/run_timings.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 
 namespace ferro::app {
-
-/// One solve: its wall time and its work (Command's counts).
-struct SolveSample {
-  double wall_ms = 0.0;
-  int iterations = 0;
-  int trial_points = 0;
-  int regularized = 0;
-  double virtual_ms = 0.0;
-};
 
 /// The JSON of one problem's solves against its virtual budget `budget_ms`:
 ///   `solves`; `fit_us` {setup_us, iteration_us, extra_trial_us, regularization_us}: the

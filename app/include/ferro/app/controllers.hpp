@@ -25,7 +25,8 @@ struct ControllerBundle {
   std::unique_ptr<mpc::Controller> controller;
 };
 
-/// Throws std::invalid_argument for an unknown name or a task the controller cannot do.
+/// Throws InputError for an unknown name (and ConfigError for settings that do not fit the
+/// scenario's rig).
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,
                                 const ControllerSettings& settings);
 

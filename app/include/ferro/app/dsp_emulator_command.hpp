@@ -17,8 +17,9 @@ struct DspEmulatorOptions {
   std::string command_log;
 };
 
-/// Serves until a stop signal; returns the exit code (0). Throws std::invalid_argument for
-/// settings or a log path that cannot work, std::runtime_error without a pseudo-terminal.
+/// Serves until a stop signal; returns the exit code (0). Throws InputError for a log path
+/// that cannot be written, std::invalid_argument for settings that cannot work (a caller's
+/// bug: the command line checks them), std::runtime_error without a pseudo-terminal.
 int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out);
 
 }  // namespace ferro::app

@@ -43,13 +43,13 @@ struct MeasureFieldOptions {
   std::string out;
 };
 
-/// The readings of every coil at every position. Throws std::invalid_argument for options that
+/// The readings of every coil at every position. Throws InputError for options that
 /// describe no measurement (non-positive sizes, a grid that is no whole number of steps,
 /// nothing within reach).
 std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double current_a, const MeasureFieldOptions& options);
 
 /// Loads the plant, simulates, writes options.out and says so on `log`; returns the number of
-/// rows. Throws ConfigError for bad files and std::invalid_argument for bad options, before writing.
+/// rows. Throws ConfigError for bad files and InputError for bad options, before writing.
 std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log);
 
 }  // namespace ferro::app

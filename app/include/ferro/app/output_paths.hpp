@@ -9,11 +9,11 @@
 
 namespace ferro::app {
 
-/// Creates `dir` and its parents when missing. Throws std::invalid_argument naming `dir`
+/// Creates `dir` and its parents when missing. Throws InputError naming `dir`
 /// (and `option`, the argument it came from) when it is not a writable directory.
 void prepareOutputDir(const std::string& dir, const std::string& option);
 
-/// Throws std::invalid_argument when `file`'s folder does not exist or cannot be written, or
+/// Throws InputError when `file`'s folder does not exist or cannot be written, or
 /// `file` is a directory.
 void requireWritableFile(const std::string& file, const std::string& option);
 
@@ -21,10 +21,10 @@ struct NamedPath {
   std::string option;
   std::string path;
 };
-/// Throws std::invalid_argument when two of the paths (empty ones skipped) are the same file.
+/// Throws InputError when two of the paths (empty ones skipped) are the same file.
 void requireDistinctPaths(const std::vector<NamedPath>& paths);
 
-/// `dir / relative`, or std::invalid_argument when it does not resolve inside `dir` (`..`, an
+/// `dir / relative`, or InputError when it does not resolve inside `dir` (`..`, an
 /// absolute path, or a symbolic link on the way that points elsewhere). `dir` must exist.
 std::filesystem::path pathInside(const std::filesystem::path& dir, const std::filesystem::path& relative);
 

@@ -50,7 +50,7 @@ struct RigOutcome {
 std::string describeRigLoop(const nlohmann::json& summary);
 
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a
-/// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
+/// stop. Throws InputError (a bad controller, camera, frame size or port) and
 /// std::runtime_error (a DSP that does not answer) before writing anything.
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options);
 

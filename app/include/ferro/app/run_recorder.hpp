@@ -17,6 +17,7 @@
 #include "ferro/app/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
+#include "ferro/app/run_timings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/tracks_csv.hpp"
 #include "ferro/hardware/rig_loop.hpp"
@@ -41,7 +42,7 @@ struct RecorderOptions {
 class RunRecorder final : public hardware::CycleObserver {
  public:
   /// Creates the directory and the files; `scenario` must outlive the recorder. Throws
-  /// std::invalid_argument for an output folder that cannot be written, std::runtime_error
+  /// InputError for an output folder that cannot be written, std::runtime_error
   /// when a file cannot be created (then none is left behind).
   RunRecorder(const Scenario& scenario, const std::string& controller, long cycles, const RecorderOptions& options);
 
@@ -55,6 +56,9 @@ class RunRecorder final : public hardware::CycleObserver {
   nlohmann::json finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
                         const nlohmann::json& provenance);
 
+  /// Every cycle's timing so far (the bench's samples).
+  const RunTimings& timings() const { return timings_; }
+
  private:
   void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
 
@@ -63,6 +67,7 @@ class RunRecorder final : public hardware::CycleObserver {
   std::string out_dir_;
   RunLog log_;
   RunMetrics metrics_;
+  RunTimings timings_;
   std::optional<TracksCsv> tracks_;
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;

@@ -49,7 +49,7 @@ Scenario loadScenario(const std::string& file);
 Scenario parseScenario(const std::string& yaml_text, const std::string& label);
 
 /// The scenario files DIR/<prefix>*.yaml, grouped in the order of `prefixes`, sorted by name
-/// within a group. Throws std::invalid_argument when DIR is no directory (the message ends
+/// within a group. Throws InputError when DIR is no directory (the message ends
 /// with `hint`) or holds none.
 std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,
                                        const std::string& hint);

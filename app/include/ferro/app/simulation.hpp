@@ -13,6 +13,7 @@
 
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
+#include "ferro/app/run_timings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 
@@ -35,9 +36,16 @@ struct SimulationOptions {
   const hardware::StopSignal* stop = nullptr;
 };
 
-/// Runs the scenario to its end or a stop; returns the summary (also written to
-/// out_dir/summary.json; `stop` says how it ended).
-/// Throws std::invalid_argument, before writing anything, for video options that cannot work.
-nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options);
+/// What a run leaves in memory besides its files.
+struct SimulationResult {
+  /// As written to out_dir/summary.json; `stop` says how the run ended.
+  nlohmann::json summary;
+  /// Every cycle's timing, as the log has it unrounded.
+  RunTimings timings;
+};
+
+/// Runs the scenario to its end or a stop. Throws InputError, before writing anything, for
+/// video options or outputs that cannot work.
+SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options);
 
 }  // namespace ferro::app

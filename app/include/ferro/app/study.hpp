@@ -80,11 +80,11 @@ struct StudyResult {
 };
 
 /// The scenarios `ferro study` runs by default: DIR/paper-*.yaml, then DIR/fast-*.yaml,
-/// hard-*.yaml and transport-*.yaml, each group sorted. Throws std::invalid_argument when DIR
+/// hard-*.yaml and transport-*.yaml, each group sorted. Throws InputError when DIR
 /// is missing or holds none.
 std::vector<std::string> studyScenarioFiles(const std::string& dir);
 
-/// Runs the study and writes its files. Throws std::invalid_argument (bad options) or
+/// Runs the study and writes its files. Throws InputError (bad options) or
 /// ConfigError (a bad scenario file) before running anything, std::runtime_error when the
 /// output cannot be written.
 StudyResult runStudy(const StudyOptions& options);

@@ -23,7 +23,7 @@ struct TrackOutcome {
 };
 
 /// Tracks every frame and writes TRACKS.csv. Throws ConfigError for a bad rig and
-/// std::invalid_argument for a video that cannot be opened or whose frames are not the rig
+/// InputError for a video that cannot be opened or whose frames are not the rig
 /// camera's size (before anything is written), or that decodes to fewer frames than its
 /// container announces (bounds::kMaxLostFrameFraction); std::runtime_error when the tracker
 /// lost the droplet in more than bounds::kMaxTrackerLostFraction of the frames. TRACKS.csv

@@ -39,9 +39,9 @@ struct SerialCoilDriverSettings {
 class SerialCoilDriver final : public CoilDriver {
  public:
   /// Opens the port and greets the DSP with a disabled zero command, which also clears
-  /// faults latched from an earlier session. Throws std::invalid_argument for settings or a
-  /// port that cannot work and std::runtime_error when the DSP does not answer or reports
-  /// a fault it does not clear.
+  /// faults latched from an earlier session. Throws std::invalid_argument for settings that
+  /// cannot work, InputError for a port that cannot be opened, and std::runtime_error when the
+  /// DSP does not answer or reports a fault it does not clear.
   SerialCoilDriver(const std::string& port, double max_current_a,
                    const SerialCoilDriverSettings& settings = SerialCoilDriverSettings{});
   /// Commands zero currents unless already in the safe state.

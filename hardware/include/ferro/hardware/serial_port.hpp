@@ -10,8 +10,9 @@ namespace ferro::hardware {
 
 class SerialPort {
  public:
-  /// Throws std::invalid_argument for a path that cannot be opened or is not a terminal and
-  /// for a baud rate termios does not offer; std::runtime_error when another program holds it.
+  /// Throws InputError for a path that cannot be opened or is not a terminal,
+  /// std::invalid_argument for a baud rate termios does not offer (see supportsBaud), and
+  /// std::runtime_error when another program holds it.
   SerialPort(const std::string& path, int baud);
   ~SerialPort();
   SerialPort(const SerialPort&) = delete;

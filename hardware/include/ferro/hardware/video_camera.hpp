@@ -49,7 +49,8 @@ class VideoCamera final : public Camera {
   /// `source` of one to four digits opens that V4L2 device; a GStreamer pipeline (with '!')
   /// goes to GStreamer, a URL (with "://") to whichever backend of OpenCV's takes it, anything
   /// else is a file for FFmpeg. `fps` is the rate the source runs at. Throws
-  /// std::invalid_argument when the source cannot be opened or the settings cannot work.
+  /// InputError when the source cannot be opened, std::invalid_argument when the settings
+  /// cannot work.
   VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings = VideoCameraSettings{});
   ~VideoCamera() override;
   VideoCamera(const VideoCamera&) = delete;

@@ -10,11 +10,11 @@ namespace ferro::hardware {
 
 class VideoRecorder {
  public:
-  /// Throws std::invalid_argument for a path that does not end in .avi or .mkv, or that
+  /// Throws InputError for a path that does not end in .avi or .mkv, or that
   /// cannot be written.
   VideoRecorder(const std::string& path, double fps, cv::Size size);
 
-  /// Throws std::invalid_argument for a path that does not end in .avi or .mkv.
+  /// Throws InputError for a path that does not end in .avi or .mkv.
   static void checkPath(const std::string& path);
   /// Appends an 8-bit BGR frame of the size given at construction.
   void write(const cv::Mat& frame);

@@ -1,26 +1,17 @@
 #pragma once
-// The one error type for bad input files: it names the file, the key and what was expected.
+// The input error of a file: it names the file, the key and what was expected.
 
-#include <sstream>
-#include <stdexcept>
 #include <string>
 
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/input_file.hpp"
 
 namespace ferro {
 
-/// A number as a message shows it: six significant digits, no trailing zeros ("35", "0.02").
-inline std::string messageNumber(double value) {
-  std::ostringstream text;
-  text << value;
-  return text.str();
-}
-
-class ConfigError : public std::runtime_error {
+class ConfigError : public InputError {
  public:
   ConfigError(std::string file, std::string key, std::string problem)
-      : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key " + quoteExcerpt(key) + ": ") +
-                           problem),
+      : InputError(file + ": " + (key.empty() ? std::string() : "key " + quoteExcerpt(key) + ": ") + problem),
         file_(std::move(file)),
         key_(std::move(key)) {}
 

@@ -41,9 +41,11 @@ struct FieldFitSettings {
 };
 
 /// Fits every coil. The valid region is the intersection of the coils' sample hulls. Throws
-/// std::invalid_argument for bad settings or samples (non-finite values, zero current, a coil
-/// outside 0..4, a coil with too few samples, samples spanning no area), std::runtime_error
-/// when the sparse solve fails.
+/// InputError for samples that cannot be fitted (a coil with too few samples, samples spanning
+/// no area, coils' regions that do not overlap, more knot cells than bounds::kMaxFitCells),
+/// std::invalid_argument for bad settings or a bad sample (non-finite values, zero current, a
+/// coil outside 0..4: the measurement reader refuses those), std::runtime_error when the
+/// sparse solve fails.
 CalibratedFieldMap fitFieldMap(const std::vector<FieldSample>& samples, const FieldFitSettings& settings = {});
 
 }  // namespace ferro

@@ -1,0 +1,74 @@
+// ferro sim SCENARIO.yaml: the closed loop on the simulated rig (design §8).
+
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "cli/options.hpp"
+#include "ferro/app/controllers.hpp"
+#include "ferro/app/simulation.hpp"
+#include "ferro/app/summary_text.hpp"
+
+namespace ferro::cli {
+namespace {
+
+struct SimArgs {
+  std::string scenario;
+  std::string controller = "nmpc";
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  std::string settings;
+  bool no_camera = false;
+  std::string video;
+  std::string overlay;
+  mpc::BudgetMode budget = mpc::BudgetMode::kVirtual;
+};
+
+int runSim(const SimArgs& args, const std::string& command_line) {
+  app::Scenario scenario = app::loadScenario(args.scenario);
+  if (args.seed) scenario.plant.seed = *args.seed;
+  app::SimulationOptions options;
+  options.controller = args.controller;
+  if (!args.settings.empty()) options.settings = app::loadControllerSettings(args.settings);
+  options.settings.nmpc.budget_mode = args.budget;
+  options.provenance = {command_line, args.settings};
+  options.out_dir = args.out.empty() ? "runs/" + scenario.name + "-" + args.controller : args.out;
+  options.camera = !args.no_camera;
+  options.video_path = args.video;
+  options.overlay_path = args.overlay;
+  const hardware::StopSignal stop;
+  options.stop = &stop;
+  const nlohmann::json summary = app::runSimulation(scenario, options).summary;
+  fmt::print("{}\nwrote {}/log.csv and {}/summary.json\n", app::describeSummary(summary), options.out_dir,
+             options.out_dir);
+  if (summary["stop"] == "completed") return kExitOk;
+  fmt::print(stderr, "ferro sim: stopped early ({}): {}; coils commanded to zero\n",
+             summary["stop"].get<std::string>(), summary["stop_message"].get<std::string>());
+  return kExitRuntimeFault;
+}
+
+}  // namespace
+
+Command addSimCommand(CLI::App& app, const std::string& command_line) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* sim = app.add_subcommand("sim", "Closed loop on the simulated rig; writes DIR/log.csv and DIR/summary.json");
+  sim->add_option("scenario", args->scenario, "Scenario file (YAML)")->required();
+  sim->add_option("--controller", args->controller, "Controller")->check(CLI::IsMember(app::controllerNames()));
+  addSeedOption(sim, "--seed", args->seed, "Seed of the plant and camera noise (overrides plant.seed)");
+  sim->add_option("--out", args->out, "Output directory (default runs/<scenario>-<controller>)");
+  sim->add_option("--settings", args->settings, "Controller settings file (YAML; see config/controllers.yaml)");
+  sim->add_flag("--no-camera", args->no_camera,
+                "Skip the images: observe the plant's state plus the scenario's camera noise (still through the "
+                "estimator)");
+  sim->add_option("--video", args->video, "Write the raw camera frames losslessly (FFV1, .avi or .mkv)");
+  sim->add_option("--overlay", args->overlay,
+                  "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
+  addBudgetOption(sim, args->budget);
+  return {sim, [args, &command_line] { return runSim(*args, command_line); }};
+}
+
+}  // namespace ferro::cli
