@@ -72,9 +72,11 @@ if(FERRO_FUZZ)
   add_subdirectory(fuzz)
   return()
 endif()
+add_subdirectory(control)
 add_subdirectory(mpc)
 add_subdirectory(estimation)
 add_subdirectory(hardware)
+add_subdirectory(sim)
 add_subdirectory(app)
 
 # The package: `cmake --install build --prefix P` gives P/bin/ferro, the libraries and their

@@ -35,9 +35,12 @@ function(ferro_test_suite module)
 endfunction()
 
 ferro_test_suite(model ferro_model)
+ferro_test_suite(control ferro_control)
 ferro_test_suite(mpc ferro_mpc)
 ferro_test_suite(estimation ferro_estimation)
 ferro_test_suite(hardware ferro_hardware)
+# The simulated rig's tests also close the loop with the PID baseline.
+ferro_test_suite(sim ferro_sim ferro_mpc)
 ferro_test_suite(app ferro_app)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)

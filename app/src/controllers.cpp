@@ -40,8 +40,7 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
                                 const ControllerSettings& settings) {
   if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
   ControllerBundle bundle;
-  bundle.rig_map = makeControllerFieldMap(scenario.rig);
-  bundle.map = std::make_unique<MaskedFieldMap>(*bundle.rig_map);
+  bundle.map = makeControllerFieldMap(scenario.rig);
   if (name == "nmpc") {
     if (scenario.task == TaskKind::kTransport) {
       bundle.controller = std::make_unique<mpc::TransportNmpc>(scenario.rig, *bundle.map, scenario.path, settings.nmpc,
@@ -54,14 +53,15 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
   if (name == "pid") {
     // The paper's method has no notion of a dead coil, and taking one out of its map does not
     // help it: (11) becomes square on four coils, the field demand pins their currents, and the
-    // force is what saturation cuts (docs/rig-loop.md). It keeps planning over all five.
+    // force is what saturation cuts (docs/rig-loop.md). It keeps planning over all five
+    // (Controller::takeOutCoil's default).
     if (scenario.task == TaskKind::kTransport) {
-      bundle.controller = std::make_unique<mpc::PidTransport>(scenario.rig, *bundle.rig_map, scenario.path,
+      bundle.controller = std::make_unique<mpc::PidTransport>(scenario.rig, *bundle.map, scenario.path,
                                                               mpc::paperPidSettings(scenario.rig, settings.pid),
                                                               settings.transport);
       return bundle;
     }
-    bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.rig_map, scenario.reference(),
+    bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
                                                            mpc::paperPidSettings(scenario.rig, settings.pid));
     return bundle;
   }

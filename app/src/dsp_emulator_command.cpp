@@ -27,7 +27,7 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
     std::fputs("t_s,seq,enable,i1_ma,i2_ma,i3_ma,i4_ma,i5_ma\n", log.get());
     std::fflush(log.get());
   }
-  hardware::DspEmulator emulator(options.settings);
+  sim::DspEmulator emulator(options.settings);
   if (log) {
     std::FILE* file = log.get();
     emulator.onCommand([file](const hardware::protocol::Command& c, double t_s) {
@@ -42,7 +42,7 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
   std::fflush(out);
   while (!stop.requested()) emulator.serve(kServeSliceS);
 
-  const hardware::DspState& s = emulator.state();
+  const sim::DspState& s = emulator.state();
   std::fprintf(out,
                "stopped by %s: %lld commands, %lld replies, %lld rejected frames, %lld replies dropped, %lld corrupted, "
                "%lld delayed, %lld watchdog trips; coils %s\n",

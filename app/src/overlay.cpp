@@ -27,7 +27,7 @@ const cv::Scalar kTextColour(255, 255, 255);
 
 }  // namespace
 
-Overlay::Overlay(const Rig& rig, const mpc::Reference& reference, double duration_s, int cycles)
+Overlay::Overlay(const Rig& rig, const control::Reference& reference, double duration_s, int cycles)
     : rig_(rig), camera_(rig.camera) {
   const int samples = std::max(kMinPathSamples, static_cast<int>(duration_s * kPathSamplesPerSecond));
   path_.reserve(static_cast<std::size_t>(samples) + 1);
@@ -40,7 +40,7 @@ cv::Point Overlay::toDrawing(const Vec2& world_m) const {
   return cv::Point(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())));
 }
 
-void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, const mpc::ReferenceSample& reference,
+void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
                    const std::vector<Vec2>& planned, double t_s, cv::Mat& out) {
   frame.copyTo(out);
   cv::polylines(out, path_, false, kReferenceColour, 1, cv::LINE_AA, kShift);

@@ -81,8 +81,8 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::RealTimeClock clock(rig.cycle_s);
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);
-  const mpc::Reference reference = scenario.reference();
-  const hardware::RigParts parts{clock,          source, driver, nullptr, bundle.map.get(),
+  const control::Reference reference = scenario.reference();
+  const hardware::RigParts parts{clock, source, driver, nullptr,
                                  scenario.task == TaskKind::kTrack ? &reference : nullptr};
   hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
 

@@ -29,7 +29,7 @@ RunInfo runInfo(const Scenario& scenario, const std::string& controller, long cy
   info.seed = scenario.plant.seed;
   info.duration_s = static_cast<double>(cycles) * scenario.rig.cycle_s;
   info.cycle_s = scenario.rig.cycle_s;
-  info.has_angle_reference = scenario.deformation.mode != mpc::DeformationMode::kNone;
+  info.has_angle_reference = scenario.deformation.mode != control::DeformationMode::kNone;
   info.transport = scenario.task == TaskKind::kTransport;
   return info;
 }
@@ -97,7 +97,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
 
 void RunRecorder::onCycle(const hardware::CycleReport& report) {
   const double t = report.t_s;
-  const mpc::ReferenceSample ref = reference_.sample(t);
+  const control::ReferenceSample ref = reference_.sample(t);
   const estimation::Observation& seen = report.seen;
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
@@ -135,7 +135,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   r.currents = report.sent;
   r.power_w = scenario_.rig.coils.resistance_ohm * report.sent.squaredNorm();
   r.solve_ms = report.command.solve_ms;
-  r.status = mpc::toString(report.command.status);
+  r.status = control::toString(report.command.status);
   r.iterations = report.command.iterations;
   r.trial_points = report.command.trial_points;
   r.regularized = report.command.regularized;
@@ -157,7 +157,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   metrics_.addStages(report.stages);
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
-    const mpc::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
+    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
     metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));

@@ -44,7 +44,7 @@ void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const 
 }
 
 struct ParsedPath {
-  std::shared_ptr<const mpc::Path> path;
+  std::shared_ptr<const control::Path> path;
   bool is_circle = false;
   Vec2 circle_center = Vec2::Zero();
 };
@@ -52,7 +52,7 @@ struct ParsedPath {
 ParsedPath parsePath(YamlSection s, const Rig& rig) {
   const std::string kind = s.choice("kind", {"circle", "line", "polyline"});
   ParsedPath parsed;
-  std::shared_ptr<const mpc::Path>& path = parsed.path;
+  std::shared_ptr<const control::Path>& path = parsed.path;
   if (kind == "circle") {
     const Vec2 center = s.vec2("center_mm", -kCoordMm, kCoordMm) * kMm;
     parsed.is_circle = true;
@@ -77,7 +77,7 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     }
     const double phase = s.number("phase_deg", -360.0, 360.0, 0.0) * kDeg;
     const double laps = s.number("laps", 0.0, 1e4, 0.0);
-    path = mpc::makeCircle(center, radius, omega, phase, laps);
+    path = control::makeCircle(center, radius, omega, phase, laps);
   } else if (kind == "line") {
     const Vec2 from = s.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
     const Vec2 to = s.vec2("to_mm", -kCoordMm, kCoordMm) * kMm;
@@ -85,7 +85,7 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     requireInDish(s, "from_mm", from, rig);
     requireInDish(s, "to_mm", to, rig);
     if ((to - from).norm() <= 0.0) s.fail("to_mm", "expected a point different from from_mm");
-    path = mpc::makeLine(from, to, s.number("speed_mm_s", 1e-3, 1000.0) * kMm);
+    path = control::makeLine(from, to, s.number("speed_mm_s", 1e-3, 1000.0) * kMm);
   } else {
     std::vector<Vec2> points = s.points("points_mm", -kCoordMm, kCoordMm);
     if (points.size() < 2) s.fail("points_mm", "expected at least two points");
@@ -97,24 +97,24 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
       requireInDish(s, "points_mm", p, rig);
     }
     const double speed = s.number("speed_mm_s", 1e-3, 1000.0) * kMm;
-    path = mpc::makePolyline(points, speed, s.boolean("closed", false));
+    path = control::makePolyline(points, speed, s.boolean("closed", false));
   }
   s.finish();
   return parsed;
 }
 
-mpc::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path, const Rig& rig) {
-  mpc::DeformationSpec spec;
+control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path, const Rig& rig) {
+  control::DeformationSpec spec;
   const std::string mode = s.choice("mode", {"none", "radial", "tangential", "fixed"});
   if (mode == "none") {
-    spec.mode = mpc::DeformationMode::kNone;
+    spec.mode = control::DeformationMode::kNone;
   } else {
-    spec.mode = mode == "radial" ? mpc::DeformationMode::kRadial
-                : mode == "tangential" ? mpc::DeformationMode::kTangential
-                                       : mpc::DeformationMode::kFixed;
+    spec.mode = mode == "radial" ? control::DeformationMode::kRadial
+                : mode == "tangential" ? control::DeformationMode::kTangential
+                                       : control::DeformationMode::kFixed;
     spec.sigma = s.number("sigma", 1.0, rig.deformation.sigma_max - 1e-6);
-    if (spec.mode == mpc::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
-    if (spec.mode == mpc::DeformationMode::kRadial) {
+    if (spec.mode == control::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
+    if (spec.mode == control::DeformationMode::kRadial) {
       if (!path.is_circle) s.fail("mode", "radial deformation needs a circle path (it points at the centre)");
       spec.center = path.circle_center;
     }

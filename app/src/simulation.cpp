@@ -11,7 +11,7 @@
 #include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/rig_loop.hpp"
-#include "ferro/hardware/sim_rig.hpp"
+#include "ferro/sim/sim_rig.hpp"
 #include "ferro/hardware/video_recorder.hpp"
 
 namespace ferro::app {
@@ -56,10 +56,10 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   initial.droplet_position = scenario.initial_droplet;
   initial.has_ball = scenario.has_ball;
   initial.ball_position = scenario.initial_ball;
-  hardware::SimRigSettings sim_settings;
+  sim::SimRigSettings sim_settings;
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
-  hardware::SimRig sim(rig, scenario.plant, initial, sim_settings);
+  sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
 
   estimation::EstimatorSettings estimator_settings;
   if (!options.camera) estimator_settings.position_noise_m = std::max(scenario.camera_noise_m, kMinPositionNoiseM);
@@ -68,8 +68,8 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = scenario.latency_cycles;
   applyScenarioInterlocks(scenario, loop_settings);
-  const mpc::Reference reference = scenario.reference();
-  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(), bundle.map.get(),
+  const control::Reference reference = scenario.reference();
+  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(),
                                  scenario.task == TaskKind::kTrack ? &reference : nullptr};
   hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);

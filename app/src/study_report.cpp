@@ -216,7 +216,7 @@ void plotsSection(std::ostringstream& md, const StudyResult& result, const Study
 std::optional<PaperFigure> paperFigure(const Scenario& scenario) {
   if (scenario.name.rfind("paper-", 0) != 0) return std::nullopt;
   if (scenario.task == TaskKind::kTrack) {
-    if (scenario.deformation.mode == mpc::DeformationMode::kNone) {
+    if (scenario.deformation.mode == control::DeformationMode::kNone) {
       return PaperFigure{"droplet_error_mm", kPaperCircleNoDeformationMm,
                          "IV.B, Fig. 6: without deformation the position errors were generally within 0.6 mm"};
     }

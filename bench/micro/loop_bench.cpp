@@ -48,7 +48,7 @@ void controllerStep(benchmark::State& state, const std::string& file, const std:
   long iterations = 0;
   auto cycle = [&]() {
     const auto start = std::chrono::steady_clock::now();
-    const mpc::Command& command = bundle.controller->step(exactEstimate(plant->state()), t);
+    const control::Command& command = bundle.controller->step(exactEstimate(plant->state()), t);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     iterations += command.iterations;
     plant->step(command.currents, cycle_s);

@@ -30,13 +30,13 @@ mpc::NmpcSettings settingsFor(int n20, int n40, int n60) {
 struct Setup {
   Rig rig = loadRig("paper");
   MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  std::shared_ptr<const mpc::Path> path{mpc::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0)};
+  std::shared_ptr<const control::Path> path{control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0)};
 };
 
-mpc::DeformationSpec deformation(bool tangential) {
-  mpc::DeformationSpec d;
+control::DeformationSpec deformation(bool tangential) {
+  control::DeformationSpec d;
   if (tangential) {
-    d.mode = mpc::DeformationMode::kTangential;
+    d.mode = control::DeformationMode::kTangential;
     d.sigma = 2.0;
   }
   return d;
@@ -46,7 +46,7 @@ void BM_NmpcWarmSolve(benchmark::State& state) {
   Setup s;
   const mpc::NmpcSettings settings = settingsFor(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                                                  static_cast<int>(state.range(2)));
-  mpc::Nmpc nmpc(s.rig, s.map, mpc::Reference(s.path, deformation(state.range(3) != 0)), settings);
+  mpc::Nmpc nmpc(s.rig, s.map, control::Reference(s.path, deformation(state.range(3) != 0)), settings);
   const Actuation actuation(s.map, s.rig.droplet.forceCoefficient());
   const DropletDynamics dynamics(s.rig.droplet.massKg(), s.rig.droplet.drag_n_s_per_m);
   DropletState x{s.path->sample(0.0).position, Vec2::Zero()};
@@ -58,7 +58,7 @@ void BM_NmpcWarmSolve(benchmark::State& state) {
     e.t_s = t;
     e.droplet_position = x.position;
     e.droplet_velocity = x.velocity;
-    const mpc::Command& c = nmpc.step(e, t);
+    const control::Command& c = nmpc.step(e, t);
     actuation.evaluate(x.position, c.currents, 0, data);
     x = dynamics.step(x, data.force, s.rig.cycle_s);
     t += s.rig.cycle_s;
@@ -82,7 +82,7 @@ void BM_NmpcColdSolve(benchmark::State& state) {
   e.droplet_position = s.path->sample(0.0).position;
   for (auto _ : state) {
     state.PauseTiming();
-    auto nmpc = std::make_unique<mpc::Nmpc>(s.rig, s.map, mpc::Reference(s.path, deformation(state.range(3) != 0)), settings);
+    auto nmpc = std::make_unique<mpc::Nmpc>(s.rig, s.map, control::Reference(s.path, deformation(state.range(3) != 0)), settings);
     state.ResumeTiming();
     benchmark::DoNotOptimize(nmpc->step(e, 0.0).currents);
   }

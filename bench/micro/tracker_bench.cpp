@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "ferro/estimation/tracker.hpp"
-#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/sim/sim_camera.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace {
@@ -35,7 +35,7 @@ PlantState scene(int frame, bool ball) {
 }
 
 std::vector<cv::Mat> renderFrames(const ferro::Rig& rig, bool ball) {
-  ferro::hardware::SimCamera camera(rig);
+  ferro::sim::SimCamera camera(rig);
   std::vector<cv::Mat> frames(kFrames);
   for (int i = 0; i < kFrames; ++i) camera.render(scene(i, ball), frames[static_cast<std::size_t>(i)]);
   return frames;
@@ -75,7 +75,7 @@ BENCHMARK(BM_TrackerFullFrameSearch)->Unit(benchmark::kMicrosecond);
 void BM_SimCameraRender(benchmark::State& state) {
   cv::setNumThreads(1);
   const ferro::Rig rig = ferro::loadRig("paper");
-  ferro::hardware::SimCamera camera(rig);
+  ferro::sim::SimCamera camera(rig);
   cv::Mat frame;
   int i = 0;
   for (auto _ : state) {

@@ -17,7 +17,7 @@ using namespace ferro;
 struct TransportSetup {
   Rig rig = loadRig("paper");
   MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  std::shared_ptr<const mpc::Path> line{mpc::makeLine(Vec2(-10e-3, 0.0), Vec2(10e-3, 0.0), 1.111e-3)};
+  std::shared_ptr<const control::Path> line{control::makeLine(Vec2(-10e-3, 0.0), Vec2(10e-3, 0.0), 1.111e-3)};
   mpc::NmpcSettings settings = [] {
     mpc::NmpcSettings s;
     // Benchmarks measure the solve, not the budget.
@@ -43,7 +43,7 @@ void BM_TransportWarmSolve(benchmark::State& state) {
   long iterations = 0;
   long pushing = 0;
   auto advance = [&]() {
-    const mpc::Command& c = nmpc.step(exactEstimate(plant.state()), plant.state().t_s);
+    const control::Command& c = nmpc.step(exactEstimate(plant.state()), plant.state().t_s);
     plant.step(c.currents, s.rig.cycle_s);
     return c.iterations;
   };

@@ -40,7 +40,8 @@ double angleOf(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 
 Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSettings& settings)
     : settings_(validated(settings)),
-      actuation_(map, rig.droplet.forceCoefficient()),
+      map_(map),
+      actuation_(map_, rig.droplet.forceCoefficient()),
       dynamics_(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m),
       deformation_(rig.deformation),
       cycle_s_(rig.cycle_s) {}

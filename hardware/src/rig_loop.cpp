@@ -38,16 +38,16 @@ std::string format(const char* pattern, ...) {
 
 /// A command the controller stands behind: not a safe stop, and not a failed solve that fell
 /// back to nothing.
-bool usable(const mpc::Command& command) {
+bool usable(const control::Command& command) {
   switch (command.status) {
-    case mpc::SolveStatus::kOk:
-    case mpc::SolveStatus::kSaturated:
-    case mpc::SolveStatus::kPartial:
+    case control::SolveStatus::kOk:
+    case control::SolveStatus::kSaturated:
+    case control::SolveStatus::kPartial:
       return true;
-    case mpc::SolveStatus::kTimeout:
-    case mpc::SolveStatus::kFailed:
+    case control::SolveStatus::kTimeout:
+    case control::SolveStatus::kFailed:
       return command.fallback;
-    case mpc::SolveStatus::kSafeStop:
+    case control::SolveStatus::kSafeStop:
       return false;
   }
   return false;
@@ -105,7 +105,7 @@ const char* toString(StopReason reason) {
   return "unknown";
 }
 
-RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, mpc::Controller& controller,
+RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, control::Controller& controller,
                  const RigLoopSettings& settings)
     : max_current_a_(rig.coils.max_current_a),
       parts_(parts),
@@ -115,7 +115,7 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
       health_(settings.coil_health),
       in_flight_(static_cast<std::size_t>(settings.observation_delay_cycles) + 1),
       lost_window_(static_cast<std::size_t>(std::max(1.0, std::round(settings.lost_view_window_s / rig.cycle_s)))) {
-  stop_command_.status = mpc::SolveStatus::kSafeStop;
+  stop_command_.status = control::SolveStatus::kSafeStop;
 }
 
 void RigLoop::checkCoils(double t_s) {
@@ -123,7 +123,9 @@ void RigLoop::checkCoils(double t_s) {
   const DriverStatus& status = parts_.driver.status();
   const std::array<bool, kNumCoils>& found = health_.update(status.sent, status.measured, t_s);
   for (int c = 0; c < kNumCoils; ++c) {
-    if (found[static_cast<size_t>(c)] && parts_.controller_map != nullptr) parts_.controller_map->disableCoil(c);
+    if (!found[static_cast<size_t>(c)]) continue;
+    estimator_.takeOutCoil(c);
+    controller_.takeOutCoil(c);
   }
 }
 
@@ -150,7 +152,7 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
 }
 
 StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
-                                    const Estimate& estimate, const mpc::Command& command, double t_s,
+                                    const Estimate& estimate, const control::Command& command, double t_s,
                                     const StopSignal* stop) {
   if (stop != nullptr && stop->requested()) {
     message_ = format("stopped by %s", stop->signalName());
@@ -204,7 +206,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
     if (no_command_since_s_ < 0.0) no_command_since_s_ = t_s;
     if (t_s - no_command_since_s_ >= settings_.controller_fault_limit_s - kTimeSlackS) {
       message_ = format("the controller has given no usable command for %.3f s (status %s; limit %.3f s)",
-                        t_s - no_command_since_s_, mpc::toString(command.status), settings_.controller_fault_limit_s);
+                        t_s - no_command_since_s_, control::toString(command.status), settings_.controller_fault_limit_s);
       return StopReason::kControllerFault;
     }
   }
@@ -310,7 +312,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       const Estimate& estimate = estimator_.estimate(t);
       stages.estimate_ms = lapMs(lap);
 
-      const mpc::Command& command = controller_.step(estimate, t);
+      const control::Command& command = controller_.step(estimate, t);
       stages.solve_ms = lapMs(lap);
 
       reason = checkInterlocks(seen, frame_age_s, estimate, command, t, stop);

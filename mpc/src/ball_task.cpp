@@ -20,7 +20,7 @@ void requirePositive(const char* name, double value) {
 
 }  // namespace
 
-BallTask::BallTask(const Rig& rig, std::shared_ptr<const Path> path, const TransportApproachSettings& settings,
+BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, const TransportApproachSettings& settings,
                    double staging_reach_m)
     : path_(std::move(path)),
       settings_(settings),

@@ -7,9 +7,11 @@
 
 namespace ferro::mpc {
 
-Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, const NmpcSettings& settings)
-    : ShootingController(rig, controller_map, std::make_unique<NmpcProblem>(rig, controller_map, settings), settings,
-                         settings.time_budget_s, settings.work_cost, "Nmpc"),
+Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, control::Reference reference, const NmpcSettings& settings)
+    : ShootingController(
+          rig, controller_map,
+          [&](const FieldMap& map) { return std::make_unique<NmpcProblem>(rig, map, settings); }, settings,
+          settings.time_budget_s, settings.work_cost, "Nmpc"),
       reference_(std::move(reference)),
       deformation_(rig.deformation),
       problem_(static_cast<NmpcProblem&>(shootingProblem())) {}
@@ -17,7 +19,7 @@ Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, 
 void Nmpc::setCycle(const Estimate&, double t_s, const DropletState& x0) {
   problem_.setInitialState(x0.position, x0.velocity);
   for (int k = 0; k <= problem_.intervals(); ++k) {
-    const ReferenceSample r = reference_.sample(t_s + problem_.grid().nodeOffset(k));
+    const control::ReferenceSample r = reference_.sample(t_s + problem_.grid().nodeOffset(k));
     NodeReference& node = problem_.reference(k);
     node.position_mm = r.path.position * kMmPerM;
     node.velocity_mm_s = r.path.velocity * kMmPerM;

@@ -62,7 +62,7 @@ bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy poli
   return true;
 }
 
-PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, Reference reference,
+PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, control::Reference reference,
                          const PidSettings& settings)
     : rig_(rig),
       actuation_(controller_map, rig.droplet.forceCoefficient()),
@@ -77,8 +77,8 @@ PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, Referen
   if (!(rig_.coils.max_current_a > 0.0)) {
     throw std::invalid_argument("PidBaseline: the rig's max_current_a must be > 0");
   }
-  const DeformationSpec& spec = reference_.deformation();
-  if (spec.mode == DeformationMode::kNone) {
+  const control::DeformationSpec& spec = reference_.deformation();
+  if (spec.mode == control::DeformationMode::kNone) {
     if (!(settings_.free_field_t > 0.0)) {
       throw std::invalid_argument(
           "PidBaseline: free_field_t must be > 0 in deformation mode none: without a field the "
@@ -93,18 +93,18 @@ PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, Referen
   }
 }
 
-const Command& PidBaseline::step(const Estimate& estimate, double t_s) {
+const control::Command& PidBaseline::step(const Estimate& estimate, double t_s) {
   return step(estimate, t_s, reference_.sample(t_s));
 }
 
-const Command& PidBaseline::step(const Estimate& estimate, double t_s, const ReferenceSample& reference) {
+const control::Command& PidBaseline::step(const Estimate& estimate, double t_s, const control::ReferenceSample& reference) {
   const auto start = std::chrono::steady_clock::now();
   if (!control(estimate, t_s, reference)) safeStop();
-  command_.solve_ms = elapsedMs(start);
+  command_.solve_ms = control::elapsedMs(start);
   return command_;
 }
 
-bool PidBaseline::control(const Estimate& estimate, double t_s, const ReferenceSample& reference) {
+bool PidBaseline::control(const Estimate& estimate, double t_s, const control::ReferenceSample& reference) {
   const Vec2& position = estimate.droplet_position;
   if (estimate.lost || !std::isfinite(t_s) || !position.allFinite()) return false;
   // A calibrated map extrapolates badly: acting on a G we know to be wrong is worse than stopping.
@@ -155,7 +155,7 @@ bool PidBaseline::control(const Estimate& estimate, double t_s, const ReferenceS
     limited = applyCurrentLimit(currents, limit, settings_.saturation);
   }
   command_.currents = currents;
-  command_.status = limited ? SolveStatus::kSaturated : SolveStatus::kOk;
+  command_.status = limited ? control::SolveStatus::kSaturated : control::SolveStatus::kOk;
   integral_ = integral;
   previous_error_ = error;
   previous_t_ = t_s;
@@ -165,7 +165,7 @@ bool PidBaseline::control(const Estimate& estimate, double t_s, const ReferenceS
   return true;
 }
 
-Vec2 PidBaseline::desiredFieldFor(const ReferenceSample& reference, const Vec2& force,
+Vec2 PidBaseline::desiredFieldFor(const control::ReferenceSample& reference, const Vec2& force,
                                   const Estimate& estimate) const {
   const bool have_previous = desired_field_.squaredNorm() > 0.0;
   Vec2 axis;
@@ -190,7 +190,7 @@ Vec2 PidBaseline::desiredFieldFor(const ReferenceSample& reference, const Vec2& 
 
 void PidBaseline::safeStop() {
   command_.currents.setZero();
-  command_.status = SolveStatus::kSafeStop;
+  command_.status = control::SolveStatus::kSafeStop;
   // With the coils off there is no field whose sign must be kept.
   desired_force_.setZero();
   desired_field_.setZero();
@@ -204,7 +204,7 @@ void PidBaseline::reset() {
   desired_force_.setZero();
   desired_field_.setZero();
   command_.currents.setZero();
-  command_.status = SolveStatus::kOk;
+  command_.status = control::SolveStatus::kOk;
   command_.solve_ms = 0.0;
 }
 

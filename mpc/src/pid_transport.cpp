@@ -65,7 +65,7 @@ Vec2 pushAxis(double theta_rad, const Vec2& tangent) {
   return std::cos(theta_rad) * normal + std::sin(theta_rad) * tangent;
 }
 
-PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const Path> path,
+PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
                            const PidSettings& pid, const TransportSettings& settings)
     : rig_(rig),
       settings_(settings),
@@ -74,7 +74,7 @@ PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, std::
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
                 .b),
-      pid_(rig, controller_map, Reference(std::move(path), DeformationSpec{}), pid) {
+      pid_(rig, controller_map, control::Reference(std::move(path), control::DeformationSpec{}), pid) {
   const PidTransportSettings& s = settings.pid;
   requireSetting(s.step_m > 0.0, "step must be > 0");
   requireSetting(s.hold_gap_m > 0.0, "hold_gap must be > 0");
@@ -95,7 +95,7 @@ void PidTransport::reset() {
   started_ = false;
   approaches_ = 0;
   decision_ = PushDecision{};
-  command_ = Command{};
+  command_ = control::Command{};
 }
 
 void PidTransport::enter(State state, double t_s) {
@@ -143,13 +143,13 @@ Vec2 PidTransport::holdPoint(double gap_m) const {
   return task_.ball() + lateral - far * f.tangent;
 }
 
-const Command& PidTransport::step(const Estimate& estimate, double t_s) {
+const control::Command& PidTransport::step(const Estimate& estimate, double t_s) {
   const auto start = std::chrono::steady_clock::now();
   const double dt = started_ ? std::clamp(t_s - last_t_s_, 0.0, kMaxStepS) : rig_.cycle_s;
   last_t_s_ = t_s;
   if (estimate.lost || !std::isfinite(t_s) || !task_.observe(estimate, t_s)) {
     command_.currents.setZero();
-    command_.status = SolveStatus::kSafeStop;
+    command_.status = control::SolveStatus::kSafeStop;
     command_.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return command_;
   }
@@ -187,7 +187,7 @@ const Command& PidTransport::step(const Estimate& estimate, double t_s) {
       carrot_ = stepTowards(carrot_, task_.stagingPoint(), approach_step);
       break;
   }
-  ReferenceSample reference;
+  control::ReferenceSample reference;
   reference.path.position = carrot_;
   reference.path.tangent = task_.frame().tangent;
   reference.has_deformation = true;

@@ -241,7 +241,7 @@ bool RealTimeShooting::rolloutImproves() {
 }
 
 void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
-                             Command& command) {
+                             control::Command& command) {
   ShootingTnlp& tnlp = solver_->tnlp();
   tnlp.setTimeoutIteration(timeout_iteration_next_);
   timeout_iteration_next_ = std::numeric_limits<int>::max();
@@ -273,10 +273,10 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
     command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =
         command.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
-    command.status = !converged ? SolveStatus::kPartial : at_limit ? SolveStatus::kSaturated : SolveStatus::kOk;
+    command.status = !converged ? control::SolveStatus::kPartial : at_limit ? control::SolveStatus::kSaturated : control::SolveStatus::kOk;
     return;
   }
-  command.status = tnlp.timedOut() ? SolveStatus::kTimeout : SolveStatus::kFailed;
+  command.status = tnlp.timedOut() ? control::SolveStatus::kTimeout : control::SolveStatus::kFailed;
   if (reached_finite) {
     std::copy(reached.begin(), reached.end(), unfinished_z_.begin());
     unfinished_t_s_ = t_s;

@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 
@@ -41,7 +41,7 @@ class RealTimeShooting {
   /// previous plan's control; zero currents when no plan reaches t_s), iterations and the work
   /// done (trial points, regularisations, its modelled time).
   void solve(double t_s, Start from, std::chrono::steady_clock::time_point started, double budget_s,
-             Command& command);
+             control::Command& command);
 
   /// The last accepted plan and when it started.
   bool hasPlan() const { return have_plan_; }

@@ -14,14 +14,15 @@ constexpr double kTimeEpsilon = 1e-9;
 
 }  // namespace
 
-ShootingController::ShootingController(const Rig& rig, const FieldMap& map, std::unique_ptr<ShootingProblem> problem,
+ShootingController::ShootingController(const Rig& rig, const FieldMap& map, const ProblemFactory& make_problem,
                                        const NmpcSettings& settings, double time_budget_s, const WorkCost& cost,
                                        const std::string& owner)
     : rig_(rig),
       settings_(settings),
       time_budget_s_(time_budget_s),
-      problem_(std::move(problem)),
-      predictor_(rig, map),
+      map_(map),
+      problem_(make_problem(map_)),
+      predictor_(rig, map_),
       solver_(std::make_unique<RealTimeShooting>(*problem_, settings, cost)) {
   if (std::abs(problem_->stepLength(0) - rig.cycle_s) > kTimeEpsilon) {
     throw std::invalid_argument(owner + ": the first interval must be the control cycle (" +
@@ -43,12 +44,14 @@ void ShootingController::timeOutNextSolveAtIteration(int iteration) {
 
 void ShootingController::costChanged() { solver_->costChanged(); }
 
+void ShootingController::takeOutCoil(int coil) { map_.disableCoil(coil); }
+
 void ShootingController::reset() {
   solver_->reset();
   predictor_.reset();
   last_sent_.setZero();
   command_.currents.setZero();
-  command_.status = SolveStatus::kOk;
+  command_.status = control::SolveStatus::kOk;
   command_.fallback = false;
 }
 
@@ -60,10 +63,10 @@ void ShootingController::planned(const std::vector<double>&) {}
 
 void ShootingController::safeStop() {
   command_.currents.setZero();
-  command_.status = SolveStatus::kSafeStop;
+  command_.status = control::SolveStatus::kSafeStop;
 }
 
-const Command& ShootingController::step(const Estimate& estimate, double t_s) {
+const control::Command& ShootingController::step(const Estimate& estimate, double t_s) {
   const auto start = std::chrono::steady_clock::now();
   // Once there has been a plan, every solve gets the cycle's budget, also a cold one after the
   // plan has run out.
@@ -105,7 +108,7 @@ const Command& ShootingController::step(const Estimate& estimate, double t_s) {
   }
   last_sent_ = command_.currents;
   predictor_.recordCommand(t_s, command_.currents);
-  command_.solve_ms = elapsedMs(start);
+  command_.solve_ms = control::elapsedMs(start);
   return command_;
 }
 

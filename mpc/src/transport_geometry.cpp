@@ -46,8 +46,8 @@ bool criticalAngles(double d_m, double a_m, double b_m, double& theta1_rad, doub
   return true;
 }
 
-PathFrame pathFrameAt(const Path& path, double arc_length_m) {
-  const PathSample sample = path.atArcLength(arc_length_m);
+PathFrame pathFrameAt(const control::Path& path, double arc_length_m) {
+  const control::PathSample sample = path.atArcLength(arc_length_m);
   PathFrame frame;
   frame.arc_length_m = std::clamp(arc_length_m, 0.0, path.length());
   frame.point = sample.position;
@@ -56,7 +56,7 @@ PathFrame pathFrameAt(const Path& path, double arc_length_m) {
   return frame;
 }
 
-PathProgress::PathProgress(const Path& path) : path_(path) {}
+PathProgress::PathProgress(const control::Path& path) : path_(path) {}
 
 void PathProgress::reset(const Vec2& p) {
   const double global = path_.arcLengthAt(p);

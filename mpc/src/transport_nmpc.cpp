@@ -36,12 +36,15 @@ const char* toString(TransportNmpc::Mode mode) {
   return "unknown";
 }
 
-TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const Path> path,
+TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
                              const NmpcSettings& nmpc, const TransportSettings& transport)
-    : ShootingController(rig, controller_map,
-                         std::make_unique<TransportProblem>(rig, controller_map, nmpc.steps_s, transport.nmpc,
-                                                            transport.approach.push_sigma),
-                         nmpc, transport.nmpc.time_budget_s, transport.nmpc.work_cost, "TransportNmpc"),
+    : ShootingController(
+          rig, controller_map,
+          [&](const FieldMap& map) {
+            return std::make_unique<TransportProblem>(rig, map, nmpc.steps_s, transport.nmpc,
+                                                      transport.approach.push_sigma);
+          },
+          nmpc, transport.nmpc.time_budget_s, transport.nmpc.work_cost, "TransportNmpc"),
       settings_(transport),
       // It arrives turned across the path (the cost's axis preference holds while approaching
       // too), so it reaches towards the ball by its half-width.

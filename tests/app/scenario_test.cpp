@@ -38,7 +38,7 @@ TEST(ScenarioTest, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.duration_s, 4.0);
   EXPECT_DOUBLE_EQ(s.settle_s, 1.0);
   EXPECT_EQ(s.task, TaskKind::kTrack);
-  EXPECT_EQ(s.deformation.mode, mpc::DeformationMode::kTangential);
+  EXPECT_EQ(s.deformation.mode, control::DeformationMode::kTangential);
   EXPECT_DOUBLE_EQ(s.deformation.sigma, 1.8);
   EXPECT_NEAR(s.path->sample(0.0).position.x(), 0.0132, 1e-12);
   EXPECT_NEAR(s.initial_droplet.x(), 0.0132, 1e-12);

@@ -55,7 +55,7 @@ TEST_P(TransportSummaryTest, AShortLineCompletesAndTheBallMetricsAreFilledIn) {
 INSTANTIATE_TEST_SUITE_P(BothControllers, TransportSummaryTest, ::testing::Values("pid", "nmpc"));
 
 TEST(BallOutcome, CountsFromTheFirstPushToCompletion) {
-  BallOutcome outcome(std::shared_ptr<const mpc::Path>(mpc::makeLine(Vec2::Zero(), Vec2(10e-3, 0.0), 1e-3)));
+  BallOutcome outcome(std::shared_ptr<const control::Path>(control::makeLine(Vec2::Zero(), Vec2(10e-3, 0.0), 1e-3)));
   // Resting 0.3 mm off the path: not yet pushed, its error does not count.
   EXPECT_FALSE(outcome.observe(0.0, Vec2(0.0, 0.3e-3)));
   EXPECT_FALSE(outcome.observe(1.0, Vec2(0.1e-3, 0.3e-3)));

@@ -2,17 +2,18 @@
 // and driver), and once on the simulated rig: every stop commands zero, and every stop but the
 // planned end is reported as a last cycle whose currents are those zeros.
 
+#include <cmath>
 #include <csignal>
 #include <functional>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/rig_loop.hpp"
-#include "ferro/hardware/sim_rig.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 
@@ -110,10 +111,10 @@ class FakeDriver final : public CoilDriver {
   DriverStatus status_;
 };
 
-class FakeController final : public mpc::Controller {
+class FakeController final : public control::Controller {
  public:
-  const mpc::Command& step(const Estimate&, double) override {
-    command_ = mpc::Command{};
+  const control::Command& step(const Estimate&, double) override {
+    command_ = control::Command{};
     command_.currents = Currents::Constant(0.5);
     if (script) script(steps_, command_);
     ++steps_;
@@ -121,11 +122,14 @@ class FakeController final : public mpc::Controller {
   }
   void reset() override {}
   std::string name() const override { return "fake"; }
-  std::function<void(int, mpc::Command&)> script;
+  void takeOutCoil(int coil) override { taken_out.push_back({coil, steps_}); }
+  std::function<void(int, control::Command&)> script;
+  /// (coil, steps made before the call), in the order the loop told.
+  std::vector<std::pair<int, int>> taken_out;
 
  private:
   int steps_ = 0;
-  mpc::Command command_;
+  control::Command command_;
 };
 
 struct Row {
@@ -151,8 +155,8 @@ class RigLoopTest : public ::testing::Test {
   RigLoopTest() : rig_(loadRig("paper")), map_(MonopoleFieldMap::fromRig(rig_)), estimator_(rig_, map_) {}
 
   RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr,
-                    const mpc::Reference* reference = nullptr) {
-    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr, nullptr, reference}, estimator_, controller_,
+                    const control::Reference* reference = nullptr) {
+    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr, reference}, estimator_, controller_,
                  settings);
     return loop.run(cycles, rows_, stop);
   }
@@ -208,7 +212,7 @@ TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
 TEST_F(RigLoopTest, ADropletLeftBehindByItsReferenceStopsAsTrackingLost) {
   // The droplet stays at (1, 0) mm (a controller that goes nowhere); its reference leaves at
   // 5 mm/s, so it is 5 mm away at t = 1 s and the 0.5 s limit runs out by t = 1.5 s.
-  const mpc::Reference reference(mpc::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), mpc::DeformationSpec{});
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), control::DeformationSpec{});
   RigLoopSettings s;
   s.max_tracking_error_m = 5e-3;
   s.tracking_error_limit_s = 0.5;
@@ -226,7 +230,7 @@ TEST_F(RigLoopTest, ADropletLeftBehindByItsReferenceStopsAsTrackingLost) {
 
 TEST_F(RigLoopTest, ADropletWithinTheTrackingErrorRunsOn) {
   // The reference stops 4.5 mm from the droplet: within the 5 mm, the run goes on.
-  const mpc::Reference reference(mpc::makeLine(Vec2(1e-3, 0.0), Vec2(5.5e-3, 0.0), 5e-3), mpc::DeformationSpec{});
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(5.5e-3, 0.0), 5e-3), control::DeformationSpec{});
   RigLoopSettings s;
   s.tracking_error_limit_s = 0.5;
   EXPECT_EQ(run(200, s, nullptr, &reference).reason, StopReason::kCompleted);
@@ -256,6 +260,19 @@ TEST_F(RigLoopTest, OneDeadCoilLeavesTheLoopRunning) {
   driver_.dead_coils = {0};
   const RigLoopResult r = run(30, RigLoopSettings{});
   EXPECT_EQ(r.reason, StopReason::kCompleted) << r.message;
+}
+
+TEST_F(RigLoopTest, ACoilFoundDeadIsTakenOutOfTheControllerOnceBeforeItsNextStep) {
+  driver_.dead_coils = {3};
+  const RigLoopResult r = run(60, RigLoopSettings{});
+  EXPECT_EQ(r.reason, StopReason::kCompleted) << r.message;
+  ASSERT_EQ(controller_.taken_out.size(), 1u);
+  EXPECT_EQ(controller_.taken_out[0].first, 3);
+  // Told at the cycle the loop found it: the health check's time after the first send.
+  const double found_s = r.coil_dead_at_s[3];
+  ASSERT_GE(found_s, 0.0);
+  EXPECT_EQ(controller_.taken_out[0].second, static_cast<int>(std::lround(found_s / kPeriod)));
+  for (int c : {0, 1, 2, 4}) EXPECT_LT(r.coil_dead_at_s[static_cast<std::size_t>(c)], 0.0) << c;
 }
 
 TEST_F(RigLoopTest, ADropletLostInHalfTheFramesOfASecondStopsTheLoop) {
@@ -291,7 +308,7 @@ TEST_F(RigLoopTest, FramesALittleLateAreUsed) {
 }
 
 TEST_F(RigLoopTest, NonFiniteOrExcessiveCurrentsStopTheLoopAtOnce) {
-  controller_.script = [](int k, mpc::Command& c) {
+  controller_.script = [](int k, control::Command& c) {
     if (k == 3) c.currents(2) = std::numeric_limits<double>::quiet_NaN();
   };
   EXPECT_EQ(run(20).reason, StopReason::kControllerFault);
@@ -302,7 +319,7 @@ TEST_F(RigLoopTest, NonFiniteOrExcessiveCurrentsStopTheLoopAtOnce) {
   FakeClock clock;
   FakeDriver fresh;
   FakeController over;
-  over.script = [](int k, mpc::Command& c) {
+  over.script = [](int k, control::Command& c) {
     if (k == 2) c.currents(0) = 2.6;
   };
   estimation::Estimator estimator(rig_, map_);
@@ -314,10 +331,10 @@ TEST_F(RigLoopTest, NonFiniteOrExcessiveCurrentsStopTheLoopAtOnce) {
 }
 
 TEST_F(RigLoopTest, AControllerWithoutAUsableCommandForTheLimitStopsTheLoop) {
-  controller_.script = [](int k, mpc::Command& c) {
+  controller_.script = [](int k, control::Command& c) {
     if (k >= 4) {
       c.currents.setZero();
-      c.status = k % 2 == 0 ? mpc::SolveStatus::kSafeStop : mpc::SolveStatus::kFailed;
+      c.status = k % 2 == 0 ? control::SolveStatus::kSafeStop : control::SolveStatus::kFailed;
     }
   };
   RigLoopSettings s;
@@ -336,7 +353,7 @@ TEST_F(RigLoopTest, ADeadLinkStopsTheLoopWithZeroCurrentsLast) {
 }
 
 TEST_F(RigLoopTest, TooLongSinceTheLastCommandTripsTheWatchdog) {
-  controller_.script = [this](int k, mpc::Command&) {
+  controller_.script = [this](int k, control::Command&) {
     if (k == 3) clock_.advance(0.15);
   };
   EXPECT_EQ(run(20).reason, StopReason::kWatchdog);
@@ -345,7 +362,7 @@ TEST_F(RigLoopTest, TooLongSinceTheLastCommandTripsTheWatchdog) {
 }
 
 TEST_F(RigLoopTest, AnOverrunIsCountedAndPassedDeadlinesAreSkippedNotCaughtUp) {
-  controller_.script = [this](int k, mpc::Command&) {
+  controller_.script = [this](int k, control::Command&) {
     if (k == 2) clock_.advance(0.05);  // cycle 2 ends at 0.09 s, past cycle 3 and 4's deadlines
   };
   const RigLoopResult r = run(10);
@@ -360,7 +377,7 @@ TEST_F(RigLoopTest, AnOverrunIsCountedAndPassedDeadlinesAreSkippedNotCaughtUp) {
 }
 
 TEST_F(RigLoopTest, AnOverrunInTheLastCyclesSkipsOnlyDeadlinesOfTheSchedule) {
-  controller_.script = [this](int k, mpc::Command&) {
+  controller_.script = [this](int k, control::Command&) {
     if (k == 8) clock_.advance(0.07);  // cycle 8 ends at 0.23 s, past the end of the schedule
   };
   const RigLoopResult r = run(10);
@@ -373,7 +390,7 @@ TEST_F(RigLoopTest, AnOverrunInTheLastCyclesSkipsOnlyDeadlinesOfTheSchedule) {
 TEST_F(RigLoopTest, ASignalStopsTheLoopBeforeTheNextSendAndWhileWaiting) {
   {
     const StopSignal stop;
-    controller_.script = [](int k, mpc::Command&) {
+    controller_.script = [](int k, control::Command&) {
       if (k == 3) std::raise(SIGINT);
     };
     const RigLoopResult r = run(20, RigLoopSettings{}, &stop);
@@ -427,34 +444,6 @@ TEST_F(RigLoopTest, ObservationsReachTheEstimatorTheConfiguredCyclesLate) {
     EXPECT_DOUBLE_EQ(row.seen_t_s, row.t_s);
     EXPECT_DOUBLE_EQ(row.used_t_s, std::max(0.0, row.t_s - 2 * kPeriod)) << row.cycle;
   }
-}
-
-class NudgeController final : public mpc::Controller {
- public:
-  const mpc::Command& step(const Estimate&, double) override { return command_; }
-  void reset() override {}
-  std::string name() const override { return "nudge"; }
-
- private:
-  mpc::Command command_;
-};
-
-TEST(SimRigLoopTest, ADropletOutOfTheCamerasViewStopsTheSimulatedRig) {
-  const Rig rig = loadRig("paper");
-  PlantState initial;
-  initial.droplet_position = Vec2(0.031, 0.0);  // inside the dish, outside the 56 mm wide view
-  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{});
-  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  estimation::Estimator estimator(rig, map);
-  NudgeController controller;
-  RigLoop loop(rig, RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, controller);
-  Rows rows;
-  const RigLoopResult r = loop.run(200, rows, nullptr);
-  EXPECT_EQ(r.reason, StopReason::kDropletLost);
-  // Lost from the first frame; 0.5 s later the loop stops.
-  EXPECT_EQ(rows.rows.back().cycle, 25);
-  EXPECT_TRUE(sim.driver().safe());
-  EXPECT_EQ(static_cast<SimCoilDriver&>(sim.driver()).held(), Currents::Zero());
 }
 
 }  // namespace

@@ -26,11 +26,11 @@ struct Trace {
 };
 
 /// `cycles` of `controller` in closed loop with `plant`, seeing the plant's true state.
-Trace run(Controller& controller, Plant& plant, int cycles) {
+Trace run(control::Controller& controller, Plant& plant, int cycles) {
   Trace trace;
   for (int k = 0; k < cycles; ++k) {
     const PlantState& s = plant.state();
-    const Command& c = controller.step(exactEstimate(s), s.t_s);
+    const control::Command& c = controller.step(exactEstimate(s), s.t_s);
     trace.currents.push_back(c.currents);
     trace.iterations.push_back(c.iterations);
     plant.step(c.currents, plant.rig().cycle_s);
@@ -42,8 +42,8 @@ struct Runs : testing::TransportSetup {
   static constexpr int kCycles = 120;
 
   Trace tracking() const {
-    const std::shared_ptr<const Path> circle(makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
-    Nmpc nmpc(rig, map, Reference(circle, DeformationSpec{}), NmpcSettings{});
+    const std::shared_ptr<const control::Path> circle(control::makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
+    Nmpc nmpc(rig, map, control::Reference(circle, control::DeformationSpec{}), NmpcSettings{});
     PlantState initial;
     initial.droplet_position = circle->sample(0.0).position;
     Plant plant(rig, this->plant, initial);
@@ -51,7 +51,7 @@ struct Runs : testing::TransportSetup {
   }
 
   Trace transport() const {
-    const std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+    const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
     TransportNmpc nmpc(rig, map, line, NmpcSettings{}, TransportSettings{});
     Plant plant = makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
     return run(nmpc, plant, kCycles);

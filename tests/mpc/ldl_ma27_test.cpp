@@ -164,16 +164,16 @@ TEST(LdlMa27Test, TheNmpcSolvesAlikeWithLdlAndWithMumps) {
   // A well-posed case (the paper's circle, tangential axis): the problem has one local
   // optimum per field sign near the start, so both solvers must find it. (Near saturation,
   // different iteration paths may end in different local optima.)
-  const std::shared_ptr<const Path> path(makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0));
-  DeformationSpec spec;
-  spec.mode = DeformationMode::kTangential;
+  const std::shared_ptr<const control::Path> path(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0));
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kTangential;
   spec.sigma = 2.0;
   NmpcSettings with_ldl, with_mumps;
   with_mumps.linear_solver = "mumps";
   // Both solve to convergence: with the cycle's budget the outcome would depend on the load.
   with_ldl.time_budget_s = with_mumps.time_budget_s = 10.0;
-  Nmpc a(rig, map, Reference(path, spec), with_ldl);
-  Nmpc b(rig, map, Reference(path, spec), with_mumps);
+  Nmpc a(rig, map, control::Reference(path, spec), with_ldl);
+  Nmpc b(rig, map, control::Reference(path, spec), with_mumps);
   Estimate e;
   e.droplet_position = path->sample(0.0).position + Vec2(3e-4, -2e-4);
   e.droplet_velocity = Vec2(1e-3, 0.0);

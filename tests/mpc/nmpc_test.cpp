@@ -52,14 +52,14 @@ struct LoopResult {
 };
 
 /// Closes the loop on the nominal plant for `cycles`, errors counted after `settle` cycles.
-LoopResult runLoop(Controller& controller, const Rig& rig, const FieldMap& map, const Path& path, int cycles,
+LoopResult runLoop(control::Controller& controller, const Rig& rig, const FieldMap& map, const control::Path& path, int cycles,
                    int settle) {
   NominalPlant plant(rig, map, path.sample(0.0).position);
   LoopResult r;
   double sum = 0.0;
   for (int k = 0; k < cycles; ++k) {
     const double t = k * rig.cycle_s;
-    const Command& c = controller.step(plant.estimate(t), t);
+    const control::Command& c = controller.step(plant.estimate(t), t);
     r.max_current_a = std::max(r.max_current_a, c.currents.cwiseAbs().maxCoeff());
     r.fallbacks += c.fallback ? 1 : 0;
     plant.step(c.currents, rig.cycle_s);
@@ -75,8 +75,8 @@ LoopResult runLoop(Controller& controller, const Rig& rig, const FieldMap& map, 
 
 class NmpcTest : public ::testing::Test {
  protected:
-  std::shared_ptr<const Path> circle(double omega) {
-    return std::shared_ptr<const Path>(makeCircle(Vec2::Zero(), 0.0132, omega, 0.0, 0.0));
+  std::shared_ptr<const control::Path> circle(double omega) {
+    return std::shared_ptr<const control::Path>(control::makeCircle(Vec2::Zero(), 0.0132, omega, 0.0, 0.0));
   }
   /// These tests check what the controller does, not how fast: with the cycle's budget they
   /// would depend on the machine's load. Time-outs are forced through the testing hooks.
@@ -90,7 +90,7 @@ class NmpcTest : public ::testing::Test {
   Estimate identicalPasts(std::vector<std::unique_ptr<Nmpc>>& runs, int count) {
     const auto path = circle(0.2);
     for (int r = 0; r < count; ++r) {
-      runs.push_back(std::make_unique<Nmpc>(rig, map, Reference(path, DeformationSpec{}), untimed));
+      runs.push_back(std::make_unique<Nmpc>(rig, map, control::Reference(path, control::DeformationSpec{}), untimed));
     }
     NominalPlant plant(rig, map, path->sample(0.0).position);
     for (int k = 0; k < 10; ++k) {
@@ -109,24 +109,51 @@ class NmpcTest : public ::testing::Test {
 
 TEST_F(NmpcTest, TracksThePaperCircleOnItsOwnModelAlmostExactly) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   const LoopResult r = runLoop(nmpc, rig, map, *path, 150, 25);
   EXPECT_LT(r.rms_error_m, 5e-6);
   EXPECT_EQ(r.fallbacks, 0);
 }
 
+TEST_F(NmpcTest, ACoilTakenOutGetsNoCurrentAndTheCircleIsStillTracked) {
+  // The rig loop tells the controller a coil is dead: its current moves nothing in the model
+  // from then on, so the power cost drives it to zero and the other four do the work.
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
+  NominalPlant plant(rig, map, path->sample(0.0).position);
+  double coil_2_before = 0.0;
+  double coil_2_after = 0.0;
+  double worst_error_m = 0.0;
+  for (int k = 0; k < 120; ++k) {
+    const double t = k * rig.cycle_s;
+    if (k == 40) nmpc.takeOutCoil(2);
+    const control::Command& c = nmpc.step(plant.estimate(t), t);
+    // The plan it starts from still uses the coil and the current-rate cost lets it go
+    // gradually: a few cycles take it out.
+    if (k < 40) coil_2_before = std::max(coil_2_before, std::abs(c.currents[2]));
+    if (k >= 60) coil_2_after = std::max(coil_2_after, std::abs(c.currents[2]));
+    Currents applied = c.currents;
+    applied[2] = 0.0;  // the winding is open
+    plant.step(applied, rig.cycle_s);
+    if (k > 60) worst_error_m = std::max(worst_error_m, (plant.state().position - path->sample(t + rig.cycle_s).position).norm());
+  }
+  EXPECT_GT(coil_2_before, 0.05);
+  EXPECT_LT(coil_2_after, 1e-3);
+  EXPECT_LT(worst_error_m, 0.2e-3);
+}
+
 TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
   const auto path = circle(0.2);
-  DeformationSpec spec;
-  spec.mode = DeformationMode::kTangential;
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kTangential;
   spec.sigma = 2.0;
-  const Reference reference(path, spec);
+  const control::Reference reference(path, spec);
   Nmpc nmpc(rig, map, reference, untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   double worst_angle = 0.0;
   for (int k = 0; k < 100; ++k) {
     const double t = k * rig.cycle_s;
-    const Command& c = nmpc.step(plant.estimate(t), t);
+    const control::Command& c = nmpc.step(plant.estimate(t), t);
     FieldJet jet;
     map.evaluate(plant.state().position, 0, jet);
     const Vec2 b = jet.b * c.currents;
@@ -143,14 +170,14 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
 TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanClippedPid) {
   // 2 rad/s on the 26.4 mm circle is 26 mm/s: more than the coils can drive.
   const auto path = circle(2.0);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   const LoopResult n = runLoop(nmpc, rig, map, *path, 200, 50);
   EXPECT_LE(n.max_current_a, rig.coils.max_current_a);  // hard bounds, never clipped afterwards
   EXPECT_GT(n.max_current_a, 0.99 * rig.coils.max_current_a);  // it does use the full range
 
   PidTuning clip;
   clip.saturation = SaturationPolicy::kClip;
-  PidBaseline pid(rig, map, Reference(path, DeformationSpec{}), paperPidSettings(rig, clip));
+  PidBaseline pid(rig, map, control::Reference(path, control::DeformationSpec{}), paperPidSettings(rig, clip));
   const LoopResult p = runLoop(pid, rig, map, *path, 200, 50);
   EXPECT_LE(p.max_current_a, rig.coils.max_current_a);
   EXPECT_LT(n.rms_error_m, 0.5 * p.rms_error_m);
@@ -158,33 +185,33 @@ TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanCli
 
 TEST_F(NmpcTest, AFailedSolveFallsBackToThePreviousPlan) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   for (int k = 0; k < 10; ++k) {
-    const Command& c = nmpc.step(plant.estimate(k * rig.cycle_s), k * rig.cycle_s);
+    const control::Command& c = nmpc.step(plant.estimate(k * rig.cycle_s), k * rig.cycle_s);
     plant.step(c.currents, rig.cycle_s);
   }
   // The plan made at cycle 9 holds its second interval's control for cycle 10.
   const std::vector<Vec2> predicted_before = nmpc.step(plant.estimate(0.18), 0.18).predicted;
   (void)predicted_before;
   nmpc.failNextSolve();
-  const Command& failed = nmpc.step(plant.estimate(0.2), 0.2);
-  EXPECT_EQ(failed.status, SolveStatus::kFailed);
+  const control::Command& failed = nmpc.step(plant.estimate(0.2), 0.2);
+  EXPECT_EQ(failed.status, control::SolveStatus::kFailed);
   EXPECT_TRUE(failed.fallback);
   EXPECT_GT(failed.currents.norm(), 0.0);
   EXPECT_LE(failed.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
   EXPECT_EQ(nmpc.fallbacks(), 1);
 
   nmpc.timeOutNextSolve();
-  const Command& late = nmpc.step(plant.estimate(0.22), 0.22);
-  EXPECT_EQ(late.status, SolveStatus::kTimeout);
+  const control::Command& late = nmpc.step(plant.estimate(0.22), 0.22);
+  EXPECT_EQ(late.status, control::SolveStatus::kTimeout);
   EXPECT_TRUE(late.fallback);
   EXPECT_EQ(nmpc.fallbacks(), 2);
 
   // And it recovers on the next cycle.
-  const Command& next = nmpc.step(plant.estimate(0.24), 0.24);
+  const control::Command& next = nmpc.step(plant.estimate(0.24), 0.24);
   EXPECT_FALSE(next.fallback);
-  EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
+  EXPECT_TRUE(next.status == control::SolveStatus::kOk || next.status == control::SolveStatus::kSaturated);
 }
 
 TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
@@ -198,17 +225,17 @@ TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
 
   const Currents converged = runs[0]->step(knocked, 0.2).currents;
   runs[1]->timeOutNextSolveAtIteration(7);
-  const Command partial = runs[1]->step(knocked, 0.2);
+  const control::Command partial = runs[1]->step(knocked, 0.2);
   runs[2]->timeOutNextSolveAtIteration(0);
-  const Command stale = runs[2]->step(knocked, 0.2);
+  const control::Command stale = runs[2]->step(knocked, 0.2);
 
-  EXPECT_EQ(partial.status, SolveStatus::kPartial);
+  EXPECT_EQ(partial.status, control::SolveStatus::kPartial);
   EXPECT_FALSE(partial.fallback);
   EXPECT_EQ(partial.iterations, 7);
   EXPECT_EQ(runs[1]->fallbacks(), 0);
   EXPECT_LE(partial.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
   // Stopped at the start itself there is nothing new: the previous plan is used.
-  EXPECT_EQ(stale.status, SolveStatus::kTimeout);
+  EXPECT_EQ(stale.status, control::SolveStatus::kTimeout);
   EXPECT_TRUE(stale.fallback);
   // Most of a solve from this cycle's state beats the plan made for the old state.
   EXPECT_LT((partial.currents - converged).norm(), 0.5 * (stale.currents - converged).norm());
@@ -225,21 +252,21 @@ TEST_F(NmpcTest, AnInconsistentIterateIsRolledOutAndUsedWhenItBeatsTheOldPlan) {
 
   const Currents converged = runs[0]->step(knocked, 0.2).currents;
   runs[1]->timeOutNextSolveAtIteration(1);
-  const Command rolled_out = runs[1]->step(knocked, 0.2);
-  EXPECT_EQ(rolled_out.status, SolveStatus::kPartial);
+  const control::Command rolled_out = runs[1]->step(knocked, 0.2);
+  EXPECT_EQ(rolled_out.status, control::SolveStatus::kPartial);
   EXPECT_FALSE(rolled_out.fallback);
   EXPECT_EQ(rolled_out.iterations, 1);
   EXPECT_EQ(runs[1]->fallbacks(), 0);
   EXPECT_LE(rolled_out.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a);
   EXPECT_FALSE(rolled_out.currents.isApprox(converged, 1e-3));
   // The next cycle starts from the rolled-out plan and converges again.
-  const Command next = runs[1]->step(knocked, 0.22);
-  EXPECT_TRUE(next.status == SolveStatus::kOk || next.status == SolveStatus::kSaturated);
+  const control::Command next = runs[1]->step(knocked, 0.22);
+  EXPECT_TRUE(next.status == control::SolveStatus::kOk || next.status == control::SolveStatus::kSaturated);
 }
 
 TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
   const auto path = circle(0.4);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   int zero_commands = 0;
   double final_error = 0.0;
@@ -247,7 +274,7 @@ TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
     const double t = k * rig.cycle_s;
     // 40 failed cycles (0.8 s) outlast the 0.54 s plan: zero currents, the droplet drifts off.
     if (k >= 10 && k < 50) nmpc.failNextSolve();
-    const Command& c = nmpc.step(plant.estimate(t), t);
+    const control::Command& c = nmpc.step(plant.estimate(t), t);
     zero_commands += c.currents == Currents::Zero() ? 1 : 0;
     plant.step(c.currents, rig.cycle_s);
     final_error = (plant.state().position - path->sample(t + rig.cycle_s).position).norm();
@@ -258,28 +285,28 @@ TEST_F(NmpcTest, RecoversAfterItsPlanHasRunOut) {
 
 TEST_F(NmpcTest, WithoutAnyPlanAFailedSolveCommandsZeroCurrents) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   nmpc.failNextSolve();
   Estimate e;
   e.droplet_position = path->sample(0.0).position;
-  const Command& c = nmpc.step(e, 0.0);
-  EXPECT_EQ(c.status, SolveStatus::kFailed);
+  const control::Command& c = nmpc.step(e, 0.0);
+  EXPECT_EQ(c.status, control::SolveStatus::kFailed);
   EXPECT_FALSE(c.fallback);
   EXPECT_EQ(c.currents, Currents::Zero());
 }
 
 TEST_F(NmpcTest, ALostOrNonFiniteEstimateGivesASafeStop) {
   const auto path = circle(0.2);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   Estimate e;
   e.droplet_position = path->sample(0.0).position;
   nmpc.step(e, 0.0);
   e.lost = true;
-  EXPECT_EQ(nmpc.step(e, 0.02).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(nmpc.step(e, 0.02).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(nmpc.step(e, 0.02).currents, Currents::Zero());
   e.lost = false;
   e.droplet_velocity = Vec2(std::nan(""), 0.0);
-  EXPECT_EQ(nmpc.step(e, 0.04).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(nmpc.step(e, 0.04).status, control::SolveStatus::kSafeStop);
 }
 
 TEST_F(NmpcTest, LatencyPredictorReplaysTheCommandsSent) {
@@ -308,13 +335,13 @@ TEST_F(NmpcTest, LatencyPredictorReplaysTheCommandsSent) {
 
 TEST_F(NmpcTest, OneCycleOfLatencyIsCompensated) {
   const auto path = circle(0.4);
-  Nmpc nmpc(rig, map, Reference(path, DeformationSpec{}), untimed);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   NominalPlant plant(rig, map, path->sample(0.0).position);
   Estimate delayed = plant.estimate(0.0);
   double worst = 0.0;
   for (int k = 0; k < 150; ++k) {
     const double t = k * rig.cycle_s;
-    const Command& c = nmpc.step(delayed, t);  // the frame is one cycle old
+    const control::Command& c = nmpc.step(delayed, t);  // the frame is one cycle old
     delayed = plant.estimate(t);
     plant.step(c.currents, rig.cycle_s);
     if (k > 25) worst = std::max(worst, (plant.state().position - path->sample(t + rig.cycle_s).position).norm());
@@ -324,14 +351,14 @@ TEST_F(NmpcTest, OneCycleOfLatencyIsCompensated) {
 
 TEST_F(NmpcTest, IpoptsDerivativeCheckerFindsNoErrors) {
   const auto path = circle(0.2);
-  DeformationSpec spec;
-  spec.mode = DeformationMode::kRadial;
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kRadial;
   spec.sigma = 2.0;
   NmpcSettings settings;
   settings.steps_s = {0.02, 0.04, 0.06};
   settings.derivative_check = true;
   settings.cold_time_budget_s = 10.0;
-  Nmpc nmpc(rig, map, Reference(path, spec), settings);
+  Nmpc nmpc(rig, map, control::Reference(path, spec), settings);
   Estimate e;
   e.droplet_position = path->sample(0.0).position + Vec2(2e-4, -1e-4);
   e.droplet_velocity = Vec2(1e-3, 2e-3);

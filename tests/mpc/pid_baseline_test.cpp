@@ -34,8 +34,8 @@ class PidTest : public ::testing::Test {
         law_(rig_.deformation) {}
 
   /// A reference held at `target` from t = 0 on, so that e = target - p_est exactly.
-  Reference heldAt(const Vec2& target, const DeformationSpec& spec = DeformationSpec{}) const {
-    return Reference(makeLine(target - Vec2(1e-3, 0.0), target, 1.0), spec);
+  control::Reference heldAt(const Vec2& target, const control::DeformationSpec& spec = control::DeformationSpec{}) const {
+    return control::Reference(control::makeLine(target - Vec2(1e-3, 0.0), target, 1.0), spec);
   }
 
   /// Proportional-only settings: F_d = kp e.
@@ -65,9 +65,9 @@ class PidTest : public ::testing::Test {
     return actuation_.gMatrix(jet, field);
   }
 
-  static DeformationSpec fixedAxis(double sigma, double angle_rad) {
-    DeformationSpec spec;
-    spec.mode = DeformationMode::kFixed;
+  static control::DeformationSpec fixedAxis(double sigma, double angle_rad) {
+    control::DeformationSpec spec;
+    spec.mode = control::DeformationMode::kFixed;
     spec.sigma = sigma;
     spec.angle_rad = angle_rad;
     return spec;
@@ -84,8 +84,8 @@ TEST_F(PidTest, UnsaturatedCurrentsReproduceDesiredForceAndField) {
   const Vec2 e(4e-4, 2e-4);
   const double angle = M_PI / 6.0;
   PidBaseline pid(rig_, map_, heldAt(p + e, fixedAxis(1.8, angle)), proportional(0.01));
-  const Command& cmd = pid.step(at(p), 10.0);
-  ASSERT_EQ(cmd.status, SolveStatus::kOk);
+  const control::Command& cmd = pid.step(at(p), 10.0);
+  ASSERT_EQ(cmd.status, control::SolveStatus::kOk);
   EXPECT_LE(cmd.currents.cwiseAbs().maxCoeff(), rig_.coils.max_current_a);
   EXPECT_TRUE(cmd.predicted.empty());
   EXPECT_EQ(cmd.iterations, 0);
@@ -106,8 +106,8 @@ TEST_F(PidTest, ModeNoneUsesTheFreeFieldAlongTheForce) {
   const Vec2 p(-0.004, 0.006);
   const Vec2 e(-3e-4, 5e-4);
   PidBaseline pid(rig_, map_, heldAt(p + e), proportional(0.005));
-  const Command& cmd = pid.step(at(p), 5.0);
-  ASSERT_EQ(cmd.status, SolveStatus::kOk);
+  const control::Command& cmd = pid.step(at(p), 5.0);
+  ASSERT_EQ(cmd.status, control::SolveStatus::kOk);
   const Vec2 field = pid.desiredField();
   EXPECT_NEAR(field.norm(), 3e-3, 1e-15);
   EXPECT_NEAR(angleBetween(field, e), 0.0, 1e-12);
@@ -172,13 +172,13 @@ TEST(CurrentLimit, ScalingLandsExactlyOnTheLimit) {
 TEST_F(PidTest, SaturationScaleKeepsDirectionsClipDistortsThem) {
   const Vec2 p(0.008, -0.003);
   const Vec2 e(0.0, 3e-3);
-  const DeformationSpec spec = fixedAxis(1.8, 0.4);
+  const control::DeformationSpec spec = fixedAxis(1.8, 0.4);
   PidBaseline scale(rig_, map_, heldAt(p + e, spec), proportional(0.03, SaturationPolicy::kScale));
   PidBaseline clip(rig_, map_, heldAt(p + e, spec), proportional(0.03, SaturationPolicy::kClip));
-  const Command scaled = scale.step(at(p), 1.0);
-  const Command clipped = clip.step(at(p), 1.0);
-  ASSERT_EQ(scaled.status, SolveStatus::kSaturated);
-  ASSERT_EQ(clipped.status, SolveStatus::kSaturated);
+  const control::Command scaled = scale.step(at(p), 1.0);
+  const control::Command clipped = clip.step(at(p), 1.0);
+  ASSERT_EQ(scaled.status, control::SolveStatus::kSaturated);
+  ASSERT_EQ(clipped.status, control::SolveStatus::kSaturated);
 
   // The unlimited request, for reference.
   const Vec2 force = scale.desiredForce();
@@ -207,12 +207,12 @@ TEST_F(PidTest, SaturationScaleKeepsDirectionsClipDistortsThem) {
 TEST_F(PidTest, ReduceForceKeepsTheFieldAndShortensTheForce) {
   const Vec2 p(0.008, -0.003);
   const Vec2 e(0.0, 3e-3);
-  const DeformationSpec spec = fixedAxis(1.8, 0.4);
+  const control::DeformationSpec spec = fixedAxis(1.8, 0.4);
   PidBaseline reduce(rig_, map_, heldAt(p + e, spec), proportional(0.03, SaturationPolicy::kReduceForce));
   PidBaseline scale(rig_, map_, heldAt(p + e, spec), proportional(0.03, SaturationPolicy::kScale));
-  const Command reduced = reduce.step(at(p), 1.0);
-  const Command scaled = scale.step(at(p), 1.0);
-  ASSERT_EQ(reduced.status, SolveStatus::kSaturated);
+  const control::Command reduced = reduce.step(at(p), 1.0);
+  const control::Command scaled = scale.step(at(p), 1.0);
+  ASSERT_EQ(reduced.status, control::SolveStatus::kSaturated);
   const Vec2 force = reduce.desiredForce();
   const Vec2 field = reduce.desiredField();
 
@@ -302,7 +302,7 @@ TEST_F(PidTest, DerivativeOpposesApproach) {
   PidBaseline pid(rig_, map_, heldAt(target), s);
   pid.step(at(Vec2(0.0, 0.0)), 2.0);
   EXPECT_EQ(pid.desiredForce(), Vec2::Zero());  // first step: no derivative yet
-  EXPECT_EQ(pid.step(at(Vec2(0.0, 0.0)), 2.0).status, SolveStatus::kOk);
+  EXPECT_EQ(pid.step(at(Vec2(0.0, 0.0)), 2.0).status, control::SolveStatus::kOk);
   // Moving towards +x at 5 mm/s: e shrinks, de/dt = -v, the force brakes.
   pid.step(at(Vec2(1e-4, 0.0)), 2.02);
   EXPECT_NEAR(pid.desiredForce().x(), -2e-3 * 5e-3, 1e-15);
@@ -331,14 +331,14 @@ TEST_F(PidTest, ResetClearsIntegratorAndDerivativeMemory) {
 
 TEST_F(PidTest, AxialSignFollowsThePreviousField) {
   PidSettings s = proportional(0.01);
-  const DeformationSpec spec = fixedAxis(1.8, 0.0);
+  const control::DeformationSpec spec = fixedAxis(1.8, 0.0);
   const Vec2 target(0.0, 0.0);
   PidBaseline pid(rig_, map_, heldAt(target, spec), s);
   // First step: the force points to -x, so the field axis takes the -x sign.
   pid.step(at(Vec2(5e-4, 0.0)), 1.0);
   EXPECT_LT(pid.desiredField().x(), 0.0);
   // Now the force points to +x; the field keeps its sign rather than flipping the currents.
-  const Command& cmd = pid.step(at(Vec2(-5e-4, 0.0)), 1.02);
+  const control::Command& cmd = pid.step(at(Vec2(-5e-4, 0.0)), 1.02);
   EXPECT_LT(pid.desiredField().x(), 0.0);
   EXPECT_GT(pid.desiredForce().x(), 0.0);
   const ActuationData got = evaluate(Vec2(-5e-4, 0.0), cmd.currents);
@@ -352,23 +352,23 @@ TEST_F(PidTest, LostOrNonFiniteEstimateStopsSafely) {
 
   Estimate lost = good;
   lost.lost = true;
-  const Command& stopped = pid.step(lost, 1.02);
-  EXPECT_EQ(stopped.status, SolveStatus::kSafeStop);
+  const control::Command& stopped = pid.step(lost, 1.02);
+  EXPECT_EQ(stopped.status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(stopped.currents, Currents::Zero());
 
   Estimate nan = good;
   nan.droplet_position.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(pid.step(nan, 1.04).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(pid.step(nan, 1.04).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(pid.step(nan, 1.04).currents, Currents::Zero());
-  EXPECT_EQ(pid.step(good, std::numeric_limits<double>::infinity()).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(pid.step(good, std::numeric_limits<double>::infinity()).status, control::SolveStatus::kSafeStop);
 
   // Outside the field map's valid region (the dish).
-  const Command& outside = pid.step(at(Vec2(0.05, 0.0)), 1.06);
-  EXPECT_EQ(outside.status, SolveStatus::kSafeStop);
+  const control::Command& outside = pid.step(at(Vec2(0.05, 0.0)), 1.06);
+  EXPECT_EQ(outside.status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(outside.currents, Currents::Zero());
 
   // Control resumes once the estimate is good again.
-  EXPECT_EQ(pid.step(good, 1.08).status, SolveStatus::kOk);
+  EXPECT_EQ(pid.step(good, 1.08).status, control::SolveStatus::kOk);
   EXPECT_NE(pid.step(good, 1.10).currents, Currents::Zero());
 }
 
@@ -417,11 +417,11 @@ TEST_F(PidTest, PaperSettingsFollowTheRigPhysics) {
 }
 
 TEST_F(PidTest, StepDoesNotAllocate) {
-  const std::shared_ptr<const Path> circle = makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0);
-  DeformationSpec spec;
-  spec.mode = DeformationMode::kTangential;
+  const std::shared_ptr<const control::Path> circle = control::makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0);
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kTangential;
   spec.sigma = 1.8;
-  PidBaseline pid(rig_, map_, Reference(circle, spec), paperPidSettings(rig_));
+  PidBaseline pid(rig_, map_, control::Reference(circle, spec), paperPidSettings(rig_));
   pid.step(at(Vec2(0.0132, 0.0)), 0.0);
   test_support::startCountingAllocations();
   for (int k = 1; k < 20; ++k) pid.step(at(Vec2(0.013, 0.0005 * k)), 0.02 * k);
@@ -429,11 +429,11 @@ TEST_F(PidTest, StepDoesNotAllocate) {
 }
 
 TEST(SolveStatusText, NamesEveryStatus) {
-  EXPECT_STREQ(toString(SolveStatus::kOk), "ok");
-  EXPECT_STREQ(toString(SolveStatus::kSaturated), "saturated");
-  EXPECT_STREQ(toString(SolveStatus::kTimeout), "timeout");
-  EXPECT_STREQ(toString(SolveStatus::kFailed), "failed");
-  EXPECT_STREQ(toString(SolveStatus::kSafeStop), "safe_stop");
+  EXPECT_STREQ(toString(control::SolveStatus::kOk), "ok");
+  EXPECT_STREQ(toString(control::SolveStatus::kSaturated), "saturated");
+  EXPECT_STREQ(toString(control::SolveStatus::kTimeout), "timeout");
+  EXPECT_STREQ(toString(control::SolveStatus::kFailed), "failed");
+  EXPECT_STREQ(toString(control::SolveStatus::kSafeStop), "safe_stop");
 }
 
 /// The paper's circle experiment (26.4 mm at 0.2 rad/s) in the controller's own model (point
@@ -442,7 +442,7 @@ TEST(SolveStatusText, NamesEveryStatus) {
 /// radial deformation at sigma = 1.8 needs more than 2.5 A on part of the circle, so there the
 /// bound is looser (the paper reports ≈ 0.6 mm and ≈ 0.9 mm for these cases).
 struct CircleCase {
-  DeformationMode mode;
+  control::DeformationMode mode;
   double rms_bound_m;
   double max_bound_m;
 };
@@ -452,11 +452,11 @@ class PidCircle : public PidTest, public ::testing::WithParamInterface<CircleCas
 TEST_P(PidCircle, FollowsThePaperCircle) {
   const CircleCase c = GetParam();
   const double radius = 0.0132;
-  const std::shared_ptr<const Path> circle = makeCircle(Vec2::Zero(), radius, 0.2, 0.0, 0.0);
-  DeformationSpec spec;
+  const std::shared_ptr<const control::Path> circle = control::makeCircle(Vec2::Zero(), radius, 0.2, 0.0, 0.0);
+  control::DeformationSpec spec;
   spec.mode = c.mode;
   spec.sigma = 1.8;
-  PidBaseline pid(rig_, map_, Reference(circle, spec), paperPidSettings(rig_));
+  PidBaseline pid(rig_, map_, control::Reference(circle, spec), paperPidSettings(rig_));
   const DropletDynamics dynamics(rig_.droplet.massKg(), rig_.droplet.drag_n_s_per_m);
 
   DropletState state;
@@ -467,9 +467,9 @@ TEST_P(PidCircle, FollowsThePaperCircle) {
   double sum_sq = 0.0, worst = 0.0;
   int samples = 0, saturated = 0;
   for (double t = 0.0; t < duration; t += dt) {
-    const Command& cmd = pid.step(at(state.position), t + dt);  // takes effect one cycle later
-    ASSERT_NE(cmd.status, SolveStatus::kSafeStop);
-    saturated += cmd.status == SolveStatus::kSaturated;
+    const control::Command& cmd = pid.step(at(state.position), t + dt);  // takes effect one cycle later
+    ASSERT_NE(cmd.status, control::SolveStatus::kSafeStop);
+    saturated += cmd.status == control::SolveStatus::kSaturated;
     state = dynamics.step(state, evaluate(state.position, applied).force, dt);
     applied = cmd.currents;
     if (t + dt >= settle) {
@@ -487,9 +487,9 @@ TEST_P(PidCircle, FollowsThePaperCircle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperExperiments, PidCircle,
-                         ::testing::Values(CircleCase{DeformationMode::kNone, 0.2e-3, 0.2e-3},
-                                           CircleCase{DeformationMode::kTangential, 0.2e-3, 0.2e-3},
-                                           CircleCase{DeformationMode::kRadial, 1.0e-3, 1.5e-3}));
+                         ::testing::Values(CircleCase{control::DeformationMode::kNone, 0.2e-3, 0.2e-3},
+                                           CircleCase{control::DeformationMode::kTangential, 0.2e-3, 0.2e-3},
+                                           CircleCase{control::DeformationMode::kRadial, 1.0e-3, 1.5e-3}));
 
 }  // namespace
 }  // namespace ferro::mpc

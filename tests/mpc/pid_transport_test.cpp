@@ -26,14 +26,14 @@ double lateralDrift(double theta, double d, double push_s) {
   const double speed = 1e-3;
   // The droplet starts on its line, far enough behind the ball to be clear of it at any angle.
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, d));
-  DeformationSpec deformation;
-  deformation.mode = DeformationMode::kFixed;
+  control::DeformationSpec deformation;
+  deformation.mode = control::DeformationMode::kFixed;
   deformation.sigma = 2.0;
   deformation.angle_rad = std::atan2(pushAxis(theta, Vec2::UnitX()).y(), pushAxis(theta, Vec2::UnitX()).x());
-  std::shared_ptr<const Path> line(makeLine(Vec2(-5e-3, 0.0), Vec2(20e-3, 0.0), speed));
-  PidBaseline pid(s.rig, s.map, Reference(line, deformation), paperPidSettings(s.rig));
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(-5e-3, 0.0), Vec2(20e-3, 0.0), speed));
+  PidBaseline pid(s.rig, s.map, control::Reference(line, deformation), paperPidSettings(s.rig));
   while (plant.state().t_s < push_s) {
-    const Command& c = pid.step(exactEstimate(plant.state()), plant.state().t_s);
+    const control::Command& c = pid.step(exactEstimate(plant.state()), plant.state().t_s);
     plant.step(c.currents, s.rig.cycle_s);
   }
   EXPECT_GT(plant.state().ball_position.x(), 0.5e-3) << "the ball was not pushed";
@@ -51,13 +51,13 @@ TEST(PidTransportPush, TheBallMovesTheWayTheCriticalAngleSays) {
   EXPECT_GT(lateralDrift(0.0, d, 8.0), 0.2e-3);
 }
 
-PidTransport makeController(const TransportRig& s, std::shared_ptr<const Path> path) {
+PidTransport makeController(const TransportRig& s, std::shared_ptr<const control::Path> path) {
   return PidTransport(s.rig, s.map, std::move(path), paperPidSettings(s.rig), TransportSettings{});
 }
 
 TEST(PidTransport, ShortLineCompletes) {
   TransportRig s;
-  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
   PidTransport controller = makeController(s, line);
   const auto result = runTransport(plant, controller, *line, 20.0,
@@ -71,7 +71,7 @@ TEST(PidTransport, ShortLineCompletes) {
 
 TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   TransportRig s;
-  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   PidTransport controller = makeController(s, line);
   bool knocked = false;

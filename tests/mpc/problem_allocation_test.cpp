@@ -47,22 +47,22 @@ long allocationsOfEvaluations(const ShootingProblem& problem) {
 
 TEST(ProblemAllocation, TrackingProblemEvaluatesWithoutAllocatingAfterTheFirstSolve) {
   const testing::TransportSetup s;
-  const std::shared_ptr<const Path> circle(makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
+  const std::shared_ptr<const control::Path> circle(control::makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
   NmpcSettings settings;
   settings.time_budget_s = 10.0;
-  Nmpc nmpc(s.rig, s.map, Reference(circle, DeformationSpec{DeformationMode::kRadial, 2.0}), settings);
+  Nmpc nmpc(s.rig, s.map, control::Reference(circle, control::DeformationSpec{control::DeformationMode::kRadial, 2.0}), settings);
   Estimate e;
   e.droplet_position = circle->sample(0.0).position;
-  ASSERT_NE(nmpc.step(e, 0.0).status, SolveStatus::kSafeStop);
+  ASSERT_NE(nmpc.step(e, 0.0).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);
 }
 
 TEST(ProblemAllocation, TransportProblemEvaluatesWithoutAllocatingAfterTheFirstSolve) {
   const testing::TransportSetup s;
-  const std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+  const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
   TransportNmpc nmpc(s.rig, s.map, line, NmpcSettings{}, TransportSettings{});
   const Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
-  ASSERT_NE(nmpc.step(exactEstimate(plant.state()), 0.0).status, SolveStatus::kSafeStop);
+  ASSERT_NE(nmpc.step(exactEstimate(plant.state()), 0.0).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);
 }
 

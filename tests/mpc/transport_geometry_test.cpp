@@ -147,7 +147,7 @@ TEST(DecidePush, FollowsTheRule) {
 }
 
 TEST(PathProgress, CountsEveryLapOfACircle) {
-  const auto circle = makeCircle(Vec2::Zero(), 12.5e-3, 0.17, 0.3, 2.0);
+  const auto circle = control::makeCircle(Vec2::Zero(), 12.5e-3, 0.17, 0.3, 2.0);
   PathProgress progress(*circle);
   progress.reset(circle->sample(0.0).position);
   double previous = progress.arcLength();
@@ -155,7 +155,7 @@ TEST(PathProgress, CountsEveryLapOfACircle) {
   const double dt = 0.02;
   for (double t = dt; t <= circle->duration(); t += dt) {
     // A point wobbling across the path.
-    const PathSample s = circle->sample(t);
+    const control::PathSample s = circle->sample(t);
     const Vec2 normal(-s.tangent.y(), s.tangent.x());
     const double s_now = progress.update(s.position + 0.4e-3 * std::sin(3.0 * t) * normal);
     EXPECT_GE(s_now, previous - 1e-9) << t;
@@ -169,7 +169,7 @@ TEST(PathProgress, CountsEveryLapOfACircle) {
 TEST(PathProgress, APointAHairBehindTheStartOfACircleIsAtTheStart) {
   // Camera noise puts the ball a little behind the start of a two-lap circle; arcLengthAt
   // would put it at the end of the first lap, a lap ahead of the task.
-  const auto circle = makeCircle(Vec2::Zero(), 12.5e-3, 0.17, 0.0, 2.0);
+  const auto circle = control::makeCircle(Vec2::Zero(), 12.5e-3, 0.17, 0.0, 2.0);
   PathProgress progress(*circle);
   progress.reset(Vec2(12.55e-3, -0.05e-3));
   EXPECT_NEAR(progress.arcLength(), 0.0, 1e-9);
@@ -180,7 +180,7 @@ TEST(PathProgress, APointAHairBehindTheStartOfACircleIsAtTheStart) {
 }
 
 TEST(PathProgress, PassesPolylineCorners) {
-  const auto path = makePolyline({Vec2(0, 0), Vec2(5e-3, 0), Vec2(5e-3, 5e-3), Vec2(0, 5e-3)}, 1e-3, false);
+  const auto path = control::makePolyline({Vec2(0, 0), Vec2(5e-3, 0), Vec2(5e-3, 5e-3), Vec2(0, 5e-3)}, 1e-3, false);
   PathProgress progress(*path);
   progress.reset(Vec2(0.0, 0.2e-3));
   for (double s = 0.0; s <= path->length(); s += 0.1e-3) {

@@ -9,7 +9,7 @@
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 #include "ferro/mpc/transport_geometry.hpp"
 
 namespace ferro::mpc::testing {
@@ -55,7 +55,7 @@ struct LoopResult {
 
 /// Runs up to `duration_s`; `done` is asked after every cycle, `hook` (may be empty) may change
 /// the plant before it.
-inline LoopResult runTransport(Plant& plant, Controller& controller, const Path& path, double duration_s,
+inline LoopResult runTransport(Plant& plant, control::Controller& controller, const control::Path& path, double duration_s,
                                const std::function<bool()>& done,
                                const std::function<void(Plant&)>& hook = {}) {
   LoopResult result;
@@ -66,7 +66,7 @@ inline LoopResult runTransport(Plant& plant, Controller& controller, const Path&
   while (plant.state().t_s < duration_s) {
     if (hook) hook(plant);
     const PlantState& s = plant.state();
-    const Command& c = controller.step(exactEstimate(s), s.t_s);
+    const control::Command& c = controller.step(exactEstimate(s), s.t_s);
     result.max_current_a = std::max(result.max_current_a, c.currents.cwiseAbs().maxCoeff());
     plant.step(c.currents, cycle);
     const Vec2& ball = plant.state().ball_position;

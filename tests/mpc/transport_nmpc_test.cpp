@@ -18,9 +18,9 @@ namespace {
 using testing::runTransport;
 
 struct TransportRig : testing::TransportSetup {
-  std::shared_ptr<const Path> line{makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3)};
+  std::shared_ptr<const control::Path> line{control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3)};
 
-  std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const Path> path) const {
+  std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const control::Path> path) const {
     NmpcSettings nmpc;
     nmpc.cold_time_budget_s = 10.0;
     TransportSettings transport;
@@ -48,7 +48,7 @@ TEST(TransportNmpc, ShortLineCompletesWithTheBallOnItsPath) {
 
 TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   TransportRig s;
-  std::shared_ptr<const Path> line(makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(14e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   const auto controller = s.makeController(line);
   bool knocked = false;
@@ -67,25 +67,25 @@ TEST(TransportNmpc, FailedOrLateSolvesFallBackToThePreviousPlan) {
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   const auto controller = s.makeController(s.line);
   for (int k = 0; k < 150; ++k) {
-    const Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+    const control::Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
     ASSERT_FALSE(c.fallback);
     plant.step(c.currents, s.rig.cycle_s);
   }
   ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kPush);
   controller->timeOutNextSolve();
-  const Command& late = controller->step(exactEstimate(plant.state()), plant.state().t_s);
-  EXPECT_EQ(late.status, SolveStatus::kTimeout);
+  const control::Command& late = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+  EXPECT_EQ(late.status, control::SolveStatus::kTimeout);
   EXPECT_TRUE(late.fallback);
   EXPECT_GT(late.currents.cwiseAbs().maxCoeff(), 0.0);
   plant.step(late.currents, s.rig.cycle_s);
   controller->failNextSolve();
-  const Command& failed = controller->step(exactEstimate(plant.state()), plant.state().t_s);
-  EXPECT_EQ(failed.status, SolveStatus::kFailed);
+  const control::Command& failed = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+  EXPECT_EQ(failed.status, control::SolveStatus::kFailed);
   EXPECT_TRUE(failed.fallback);
   EXPECT_EQ(controller->fallbacks(), 2);
   plant.step(failed.currents, s.rig.cycle_s);
   // And the next solve is back to normal, warm from the plan.
-  const Command& next = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+  const control::Command& next = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_FALSE(next.fallback);
   EXPECT_GT(next.iterations, 0);
 }
@@ -96,11 +96,11 @@ TEST(TransportNmpc, NoBallOrALostDropletIsASafeStop) {
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   Estimate e = exactEstimate(plant.state());
   e.has_ball = false;
-  EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(controller->step(e, 0.0).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(controller->step(e, 0.0).currents, Currents::Zero());
   e = exactEstimate(plant.state());
   e.lost = true;
-  EXPECT_EQ(controller->step(e, 0.0).status, SolveStatus::kSafeStop);
+  EXPECT_EQ(controller->step(e, 0.0).status, control::SolveStatus::kSafeStop);
 }
 
 }  // namespace

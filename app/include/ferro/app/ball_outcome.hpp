@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "ferro/model/types.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 #include "ferro/mpc/transport_geometry.hpp"
 
 namespace ferro::app {
@@ -21,7 +21,7 @@ class BallOutcome {
   static constexpr double kCompletionToleranceM = 0.5e-3;
 
   /// `path` must not be null.
-  explicit BallOutcome(std::shared_ptr<const mpc::Path> path);
+  explicit BallOutcome(std::shared_ptr<const control::Path> path);
 
   /// Takes the ball's position at t; true when this cycle's cross-track error counts (after the
   /// first push, up to and including the cycle of completion).
@@ -41,7 +41,7 @@ class BallOutcome {
   double firstPushTime() const;
 
  private:
-  std::shared_ptr<const mpc::Path> path_;
+  std::shared_ptr<const control::Path> path_;
   mpc::PathProgress progress_;
   Vec2 start_ = Vec2::Zero();
   bool pushed_ = false;

@@ -1,6 +1,6 @@
 #pragma once
 // Builds the controller a run asks for, with the field map it plans on (the rig's nominal map;
-// the plant keeps its own truth), seen through a mask the rig loop takes dead coils out with.
+// the plant keeps its own truth).
 
 #include <memory>
 #include <string>
@@ -9,8 +9,7 @@
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/field_map.hpp"
-#include "ferro/model/masked_field_map.hpp"
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 
 namespace ferro::app {
 
@@ -18,11 +17,10 @@ namespace ferro::app {
 const std::vector<std::string>& controllerNames();
 
 struct ControllerBundle {
-  /// The rig's map, and what the estimator and the NMPC plan on: that map without the coils
-  /// the loop found dead. The PID baseline plans on the rig's map.
-  std::unique_ptr<FieldMap> rig_map;
-  std::unique_ptr<MaskedFieldMap> map;
-  std::unique_ptr<mpc::Controller> controller;
+  /// The rig's map, which the estimator and the controller plan on (each takes the coils the
+  /// loop finds dead out of its own view of it).
+  std::unique_ptr<FieldMap> map;
+  std::unique_ptr<control::Controller> controller;
 };
 
 /// Throws std::invalid_argument for an unknown name or a task the controller cannot do.

@@ -1,17 +1,17 @@
 #pragma once
-// `ferro dsp-emulator`: hardware::DspEmulator on a pseudo-terminal until SIGINT, SIGTERM or
+// `ferro dsp-emulator`: sim::DspEmulator on a pseudo-terminal until SIGINT, SIGTERM or
 // SIGHUP. The terminal's path is the first line of output, so that a script can read it and
 // pass it to `ferro rig --port`; a line of counts follows when it stops.
 
 #include <cstdio>
 #include <string>
 
-#include "ferro/hardware/dsp_emulator.hpp"
+#include "ferro/sim/dsp_emulator.hpp"
 
 namespace ferro::app {
 
 struct DspEmulatorOptions {
-  hardware::DspEmulatorSettings settings;
+  sim::DspEmulatorSettings settings;
   /// Every command applied, as CSV (t_s, seq, enable, i1_ma .. i5_ma), flushed per line;
   /// empty for none.
   std::string command_log;

@@ -11,17 +11,17 @@
 #include "ferro/estimation/camera_model.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::app {
 
 class Overlay {
  public:
   /// The reference path is drawn as sampled over [0, duration_s]; `cycles` sizes the trail.
-  Overlay(const Rig& rig, const mpc::Reference& reference, double duration_s, int cycles);
+  Overlay(const Rig& rig, const control::Reference& reference, double duration_s, int cycles);
 
   /// Draws over a copy of `frame` into `out`.
-  void draw(const cv::Mat& frame, const estimation::Observation& seen, const mpc::ReferenceSample& reference,
+  void draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
             const std::vector<Vec2>& planned, double t_s, cv::Mat& out);
 
  private:

@@ -21,7 +21,7 @@
 #include "ferro/app/tracks_csv.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/video_recorder.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::app {
 
@@ -59,7 +59,7 @@ class RunRecorder final : public hardware::CycleObserver {
   void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
 
   const Scenario& scenario_;
-  mpc::Reference reference_;
+  control::Reference reference_;
   std::string out_dir_;
   RunLog log_;
   RunMetrics metrics_;

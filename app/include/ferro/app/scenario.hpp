@@ -8,7 +8,7 @@
 
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::app {
 
@@ -26,8 +26,8 @@ struct Scenario {
   /// Metrics ignore the first settle_s seconds of track tasks.
   double settle_s = 0.0;
   TaskKind task = TaskKind::kTrack;
-  std::shared_ptr<const mpc::Path> path;
-  mpc::DeformationSpec deformation;
+  std::shared_ptr<const control::Path> path;
+  control::DeformationSpec deformation;
   Vec2 initial_droplet = Vec2::Zero();
   bool has_ball = false;
   Vec2 initial_ball = Vec2::Zero();
@@ -41,7 +41,7 @@ struct Scenario {
   double max_tracking_error_m = 5e-3;
   double max_tracking_error_s = 1.0;
 
-  mpc::Reference reference() const { return mpc::Reference(path, deformation); }
+  control::Reference reference() const { return control::Reference(path, deformation); }
 };
 
 /// Throws ConfigError naming the file and key on any problem.

@@ -1,5 +1,5 @@
 #pragma once
-// The closed loop on the simulated rig: hardware::RigLoop over hardware::SimRig at the rig's
+// The closed loop on the simulated rig: hardware::RigLoop over sim::SimRig at the rig's
 // cycle, plant -> SimCamera frame -> Tracker -> Estimator -> controller -> SimCoilDriver, the
 // frame reaching the estimator latency_cycles late. Without the camera the observation is the
 // plant's state plus the scenario's camera noise, still through the Estimator. Writes

@@ -26,6 +26,7 @@
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/field_map.hpp"
+#include "ferro/model/masked_field_map.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::estimation {
@@ -85,6 +86,8 @@ class Estimator {
   const Estimate& estimate(double t_s);
   /// Forgets everything: tracks, commands, the disturbance.
   void reset();
+  /// The rig loop found coil `coil` (0-based) dead: the force model leaves it out from now on.
+  void takeOutCoil(int coil) { map_.disableCoil(coil); }
 
   /// Normalised innovation squared of the last droplet position correction (chi-square with
   /// two degrees of freedom when the filter is consistent); NaN before the first.
@@ -129,6 +132,8 @@ class Estimator {
   double angleVariance(double measured_sigma) const;
 
   EstimatorSettings settings_;
+  /// The map seen without the coils found dead; declared before the actuation that uses it.
+  MaskedFieldMap map_;
   Actuation actuation_;
   DropletDynamics dynamics_;
   DeformationLaw deformation_;

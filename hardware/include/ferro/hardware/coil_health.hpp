@@ -1,8 +1,8 @@
 #pragma once
 // Finds dead coils from the driver's measurements (design §7): a coil commanded a clear current
 // that measures (almost) none, cycle after cycle, has an open winding, a burnt driver stage or a
-// loose connector. The rig loop then takes it out of the model the controllers and the
-// estimator plan on (MaskedFieldMap), instead of letting them push on a coil that is not there.
+// loose connector. The rig loop then tells the estimator and the controller (takeOutCoil), which
+// take it out of the field they plan on instead of pushing on a coil that is not there.
 
 #include <array>
 

@@ -34,11 +34,10 @@
 #include "ferro/hardware/observation_source.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/model/estimate.hpp"
-#include "ferro/model/masked_field_map.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/controller.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/controller.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::hardware {
 
@@ -134,7 +133,7 @@ struct CycleReport {
   const estimation::Observation& used;
   const Estimate& estimate;
   /// The controller's command (on a stop outside a cycle, a safe stop).
-  const mpc::Command& command;
+  const control::Command& command;
   /// What was sent to the coils: zero on a stop.
   Currents sent = Currents::Zero();
   StageTimes stages;
@@ -178,20 +177,16 @@ struct RigParts {
   CoilDriver& driver;
   /// The plant's true state (the simulated rig) or null.
   const PlantState* truth = nullptr;
-  /// The field map the controller and the estimator plan on: the loop takes the coils it finds
-  /// dead out of it, before the cycle's estimate and solve. Null: dead coils are still found
-  /// and reported, but the models keep them.
-  MaskedFieldMap* controller_map = nullptr;
   /// The droplet's reference, for the tracking-error interlock; null for none (a transport,
   /// whose droplet has no time-parameterised reference).
-  const mpc::Reference* reference = nullptr;
+  const control::Reference* reference = nullptr;
 };
 
 class RigLoop {
  public:
   /// The estimator and controller must outlive the loop. Throws std::invalid_argument for
   /// settings that cannot work.
-  RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, mpc::Controller& controller,
+  RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, control::Controller& controller,
           const RigLoopSettings& settings = RigLoopSettings{});
 
   /// Runs cycles 0 .. cycles - 1 of the schedule, or until a stop. `stop` (may be null) is
@@ -203,7 +198,7 @@ class RigLoop {
   /// The interlock that trips on this cycle's observation and command, or kNone; fills
   /// message_ when one does.
   StopReason checkInterlocks(const estimation::Observation& seen, double frame_age_s, const Estimate& estimate,
-                             const mpc::Command& command, double t_s, const StopSignal* stop);
+                             const control::Command& command, double t_s, const StopSignal* stop);
   /// The tracking-error and workspace interlocks on the estimate; fills message_ when one trips.
   StopReason checkTracking(const Estimate& estimate, double t_s);
   /// The stop for the driver's fault; fills message_.
@@ -218,7 +213,7 @@ class RigLoop {
   double max_current_a_;
   RigParts parts_;
   estimation::Estimator& estimator_;
-  mpc::Controller& controller_;
+  control::Controller& controller_;
   RigLoopSettings settings_;
   CoilHealth health_;
   /// Observations on their way to the estimator (observation_delay_cycles + 1).
@@ -226,7 +221,7 @@ class RigLoop {
   estimation::Observation last_seen_;
   estimation::Observation last_used_;
   Estimate last_estimate_;
-  mpc::Command stop_command_;
+  control::Command stop_command_;
   bool have_sent_ = false;
   double last_send_s_ = 0.0;
   /// A frame taken too long ago, passed to the estimator as one without the droplet.

@@ -9,7 +9,7 @@
 #include "ferro/model/contact.hpp"
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 #include "ferro/mpc/transport_geometry.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
@@ -21,14 +21,14 @@ class BallTask {
   /// arrives behind it (its half-width across the long axis if it comes oriented to push, its
   /// half-length if its orientation is not known). Throws std::invalid_argument for a path
   /// without an end (the task could never complete) or settings that cannot work.
-  BallTask(const Rig& rig, std::shared_ptr<const Path> path, const TransportApproachSettings& settings,
+  BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, const TransportApproachSettings& settings,
            double staging_reach_m);
 
   /// Takes in this cycle's estimate; false when it shows no ball (nothing else is then valid).
   bool observe(const Estimate& estimate, double t_s);
   void reset();
 
-  const Path& path() const { return *path_; }
+  const control::Path& path() const { return *path_; }
   /// The path's speed [m/s]: the pace the ball is pushed at.
   double speed() const { return speed_; }
   /// The path's frame at the ball's progress, and the ball's signed offset d from the path.
@@ -65,7 +65,7 @@ class BallTask {
   const ContactSettings& contact() const { return contact_; }
 
  private:
-  std::shared_ptr<const Path> path_;
+  std::shared_ptr<const control::Path> path_;
   TransportApproachSettings settings_;
   double speed_ = 0.0;
   double footprint_radius_m_;

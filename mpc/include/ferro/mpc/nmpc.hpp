@@ -13,7 +13,7 @@
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/nmpc_problem.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 #include "ferro/mpc/shooting_controller.hpp"
 
 namespace ferro::mpc {
@@ -21,7 +21,7 @@ namespace ferro::mpc {
 class Nmpc final : public ShootingController {
  public:
   /// The map must outlive the controller.
-  Nmpc(const Rig& rig, const FieldMap& controller_map, Reference reference, const NmpcSettings& settings);
+  Nmpc(const Rig& rig, const FieldMap& controller_map, control::Reference reference, const NmpcSettings& settings);
 
   std::string name() const override { return "nmpc"; }
   const NmpcProblem& problem() const { return problem_; }
@@ -30,7 +30,7 @@ class Nmpc final : public ShootingController {
   void setCycle(const Estimate& estimate, double t_s, const DropletState& x0) override;
   void coldGuess(const DropletState& x0, double* z) override;
 
-  Reference reference_;
+  control::Reference reference_;
   DeformationLaw deformation_;
   NmpcProblem& problem_;
   FieldJet jet_;

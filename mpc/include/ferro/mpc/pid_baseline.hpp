@@ -7,8 +7,8 @@
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/controller.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/controller.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::mpc {
 
@@ -88,19 +88,19 @@ bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy poli
 /// the rig's current limit by `settings.saturation`. A lost estimate, a position outside the field map, or anything
 /// non-finite gives zero currents and kSafeStop, and leaves the integrator and derivative
 /// memory as they were. No heap allocation after construction.
-class PidBaseline final : public Controller {
+class PidBaseline final : public control::Controller {
  public:
   /// Throws std::invalid_argument for negative or non-finite settings, a deformation sigma the
   /// rig cannot produce or that needs no field (sigma must lie in (1, sigma_max)), or mode `none`
   /// with free_field_t <= 0. `controller_map` must outlive the controller.
-  PidBaseline(const Rig& rig, const FieldMap& controller_map, Reference reference,
+  PidBaseline(const Rig& rig, const FieldMap& controller_map, control::Reference reference,
               const PidSettings& settings);
 
-  const Command& step(const Estimate& estimate, double t_s) override;
+  const control::Command& step(const Estimate& estimate, double t_s) override;
   /// The same step towards a reference sample given by the caller instead of the stored
   /// reference's at t_s (a supervisor such as the transport state machine moves the reference).
   /// A deformation it asks for must have a sigma in (1, sigma_max).
-  const Command& step(const Estimate& estimate, double t_s, const ReferenceSample& reference);
+  const control::Command& step(const Estimate& estimate, double t_s, const control::ReferenceSample& reference);
   void reset() override;
   std::string name() const override { return "pid"; }
 
@@ -111,15 +111,15 @@ class PidBaseline final : public Controller {
 
  private:
   /// Computes the command; false when the controller must stop safely instead.
-  bool control(const Estimate& estimate, double t_s, const ReferenceSample& reference);
-  Vec2 desiredFieldFor(const ReferenceSample& reference, const Vec2& force,
+  bool control(const Estimate& estimate, double t_s, const control::ReferenceSample& reference);
+  Vec2 desiredFieldFor(const control::ReferenceSample& reference, const Vec2& force,
                        const Estimate& estimate) const;
   void safeStop();
 
   Rig rig_;
   Actuation actuation_;
   DeformationLaw deformation_;
-  Reference reference_;
+  control::Reference reference_;
   PidSettings settings_;
   Vec2 integral_ = Vec2::Zero();
   Vec2 previous_error_ = Vec2::Zero();
@@ -128,7 +128,7 @@ class PidBaseline final : public Controller {
   Vec2 desired_force_ = Vec2::Zero();
   Vec2 desired_field_ = Vec2::Zero();
   FieldJet jet_;
-  Command command_;
+  control::Command command_;
 };
 
 }  // namespace ferro::mpc

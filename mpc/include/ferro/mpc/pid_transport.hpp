@@ -14,7 +14,7 @@
 #include <memory>
 
 #include "ferro/mpc/ball_task.hpp"
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
@@ -31,16 +31,16 @@ PushDecision decidePush(double offset_m, double a_m, double b_m, const PidTransp
 /// The long axis for theta in the path frame (t, n).
 Vec2 pushAxis(double theta_rad, const Vec2& tangent);
 
-class PidTransport final : public Controller {
+class PidTransport final : public control::Controller {
  public:
   enum class State { kApproach, kAdjust, kPush, kDone };
 
   /// The map must outlive the controller. Throws std::invalid_argument for settings that
   /// cannot work (see BallTask, PidBaseline).
-  PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const Path> path,
+  PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
                const PidSettings& pid, const TransportSettings& settings);
 
-  const Command& step(const Estimate& estimate, double t_s) override;
+  const control::Command& step(const Estimate& estimate, double t_s) override;
   void reset() override;
   std::string name() const override { return "pid"; }
 
@@ -71,7 +71,7 @@ class PidTransport final : public Controller {
   double push_length_m_ = 0.0;
   Vec2 carrot_ = Vec2::Zero();
   Vec2 axis_ = Vec2::UnitY();
-  Command command_;
+  control::Command command_;
 };
 
 const char* toString(PidTransport::State state);

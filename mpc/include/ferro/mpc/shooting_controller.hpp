@@ -12,12 +12,14 @@
 //     solves within the budget, falling back to the previous plan (RealTimeShooting);
 //   - reports the plan's droplet positions, the currents sent and the step's wall time.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "ferro/model/masked_field_map.hpp"
 #include "ferro/model/rig.hpp"
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 #include "ferro/mpc/latency_predictor.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
@@ -26,14 +28,16 @@ namespace ferro::mpc {
 
 class RealTimeShooting;
 
-class ShootingController : public Controller {
+class ShootingController : public control::Controller {
  public:
   ~ShootingController() override;
 
-  const Command& step(const Estimate& estimate, double t_s) final;
+  const control::Command& step(const Estimate& estimate, double t_s) final;
   /// Forgets the plan, the predictor's history and the currents sent; a controller that
   /// overrides it calls it.
   void reset() override;
+  /// Takes the coil out of the field map the problem and the latency predictor plan on.
+  void takeOutCoil(int coil) override;
 
   /// Fallbacks so far (failed or timed-out solves whose previous plan was used).
   int fallbacks() const;
@@ -44,12 +48,16 @@ class ShootingController : public Controller {
   void timeOutNextSolveAtIteration(int iteration);
 
  protected:
-  /// Takes the problem (built on `map`, which must outlive the controller). `time_budget_s` is
-  /// the budget of a solve with a plan to start from, on the clock of settings.budget_mode;
-  /// `cost` what the problem's work costs (the virtual clock). `owner` names the controller in
-  /// errors. Throws std::invalid_argument when the first interval is not the control cycle or
-  /// the budget is not > 0.
-  ShootingController(const Rig& rig, const FieldMap& map, std::unique_ptr<ShootingProblem> problem,
+  /// Builds a problem on the controller's own view of the field.
+  using ProblemFactory = std::function<std::unique_ptr<ShootingProblem>(const FieldMap& map)>;
+
+  /// Plans on `map` (which must outlive the controller) seen through the controller's mask of
+  /// dead coils; `make_problem` builds the problem on that view. `time_budget_s` is the budget
+  /// of a solve with a plan to start from, on the clock of settings.budget_mode; `cost` what the
+  /// problem's work costs (the virtual clock). `owner` names the controller in errors. Throws
+  /// std::invalid_argument when the first interval is not the control cycle or the budget is
+  /// not > 0.
+  ShootingController(const Rig& rig, const FieldMap& map, const ProblemFactory& make_problem,
                      const NmpcSettings& settings, double time_budget_s, const WorkCost& cost,
                      const std::string& owner);
 
@@ -81,11 +89,13 @@ class ShootingController : public Controller {
   Rig rig_;
   NmpcSettings settings_;
   double time_budget_s_;
+  /// Declared before what plans on it.
+  MaskedFieldMap map_;
   std::unique_ptr<ShootingProblem> problem_;
   LatencyPredictor predictor_;
   /// Warm start, deadline, acceptance and fallback.
   std::unique_ptr<RealTimeShooting> solver_;
-  Command command_;
+  control::Command command_;
   Currents last_sent_ = Currents::Zero();
   bool zero_budget_next_ = false;
 };

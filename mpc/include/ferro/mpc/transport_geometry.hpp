@@ -9,7 +9,7 @@
 // - where the droplet goes to get behind the ball without knocking it (state A).
 
 #include "ferro/model/types.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::mpc {
 
@@ -38,7 +38,7 @@ struct PathFrame {
   double offsetOf(const Vec2& p) const { return (p - point).dot(normal); }
 };
 
-PathFrame pathFrameAt(const Path& path, double arc_length_m);
+PathFrame pathFrameAt(const control::Path& path, double arc_length_m);
 
 /// A point's progress along a path, followed continuously: each update looks for the nearest
 /// point of the path only near the last one, so a multi-lap circle or a self-crossing polyline
@@ -46,7 +46,7 @@ PathFrame pathFrameAt(const Path& path, double arc_length_m);
 class PathProgress {
  public:
   /// The path must outlive this object.
-  explicit PathProgress(const Path& path);
+  explicit PathProgress(const control::Path& path);
 
   /// Starts at the globally nearest point (the first lap's), or at the path's start when p is
   /// about as near to it.
@@ -59,13 +59,13 @@ class PathProgress {
   double arcLength() const { return s_; }
   /// Distance from the last point to the path point at the current arc length.
   double crossTrack() const { return cross_track_; }
-  const Path& path() const { return path_; }
+  const control::Path& path() const { return path_; }
 
  private:
   /// The nearest point of the path to p with arc length in [lo, hi], and its distance.
   double nearestIn(const Vec2& p, double lo, double hi, double guess, double& distance_m) const;
 
-  const Path& path_;
+  const control::Path& path_;
   bool started_ = false;
   double s_ = 0.0;
   double cross_track_ = 0.0;

@@ -33,7 +33,7 @@ class TransportNmpc final : public ShootingController {
 
   /// The map must outlive the controller. `nmpc` gives the grid and the real-time limits (its
   /// tracking weights are not used). Throws std::invalid_argument for settings that cannot work.
-  TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const Path> path,
+  TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
                 const NmpcSettings& nmpc, const TransportSettings& transport);
 
   void reset() override;

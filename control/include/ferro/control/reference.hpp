@@ -7,7 +7,7 @@
 
 #include "ferro/model/types.hpp"
 
-namespace ferro::mpc {
+namespace ferro::control {
 
 struct PathSample {
   Vec2 position = Vec2::Zero();
@@ -87,4 +87,4 @@ class Reference {
   DeformationSpec deformation_;
 };
 
-}  // namespace ferro::mpc
+}  // namespace ferro::control

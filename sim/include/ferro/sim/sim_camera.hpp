@@ -21,7 +21,7 @@
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
 /// Reflectances of a surface in the blue, green and red channels, 0..1.
 using Reflectance = Eigen::Vector3d;
@@ -59,7 +59,7 @@ struct SimCameraSettings {
   int noise_pool_frames = 4;
 };
 
-class SimCamera final : public Camera {
+class SimCamera final : public hardware::Camera {
  public:
   /// Throws std::invalid_argument for settings that cannot be rendered.
   SimCamera(const Rig& rig, const SimCameraSettings& settings = SimCameraSettings{});
@@ -67,7 +67,7 @@ class SimCamera final : public Camera {
   /// The state the next grab() shows.
   void setScene(const PlantState& state) { scene_ = state; }
   /// Renders the scene set last, stamped with its time.
-  bool grab(Frame& frame) override;
+  bool grab(hardware::Frame& frame) override;
   /// Renders `state` into `image` (CV_8UC3, the rig camera's size; reallocated only when it is
   /// not). Does not allocate otherwise.
   void render(const PlantState& state, cv::Mat& image);
@@ -111,4 +111,4 @@ class SimCamera final : public Camera {
   double ball_radius_px_ = 0.0;
 };
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -13,12 +13,12 @@
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/estimation/tracker.hpp"
 #include "ferro/hardware/rig_loop.hpp"
-#include "ferro/hardware/sim_camera.hpp"
-#include "ferro/hardware/sim_rig.hpp"
+#include "ferro/sim/sim_camera.hpp"
+#include "ferro/sim/sim_rig.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define FERRO_ASAN 1
@@ -84,7 +84,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
 }
 #endif
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 TEST(NoAllocationTest, TheCountSeesACAllocation) {
@@ -128,16 +128,16 @@ TEST(NoAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
 }
 
 /// Counts allocations from the end of cycle `from` to the end of cycle `to`.
-class ArmingObserver final : public CycleObserver {
+class ArmingObserver final : public hardware::CycleObserver {
  public:
   ArmingObserver(long from, long to) : from_(from), to_(to) {}
-  void onCycle(const CycleReport& report) override {
+  void onCycle(const hardware::CycleReport& report) override {
     if (report.cycle == from_) {
       g_allocations = 0;
       g_count_allocations = true;
     }
     if (report.cycle == to_) g_count_allocations = false;
-    stopped_ = report.stop != StopReason::kNone;
+    stopped_ = report.stop != hardware::StopReason::kNone;
   }
   bool stopped() const { return stopped_; }
 
@@ -154,18 +154,18 @@ TEST(NoAllocationTest, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
   SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{});
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   estimation::Estimator estimator(rig, map);
-  const mpc::Reference reference(mpc::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), mpc::DeformationSpec{});
+  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), control::DeformationSpec{});
   mpc::PidBaseline pid(rig, map, reference, mpc::paperPidSettings(rig));
-  RigLoopSettings settings;
+  hardware::RigLoopSettings settings;
   settings.observation_delay_cycles = 1;
-  RigLoop loop(rig, RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
   ArmingObserver observer(3, 40);
-  const RigLoopResult result = loop.run(41, observer, nullptr);
+  const hardware::RigLoopResult result = loop.run(41, observer, nullptr);
   g_count_allocations = false;
-  EXPECT_EQ(result.reason, StopReason::kCompleted) << result.message;
+  EXPECT_EQ(result.reason, hardware::StopReason::kCompleted) << result.message;
   EXPECT_FALSE(observer.stopped());
   EXPECT_EQ(g_allocations.load(), 0);
 }
 
 }  // namespace
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

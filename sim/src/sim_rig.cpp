@@ -1,6 +1,6 @@
-#include "ferro/hardware/sim_rig.hpp"
+#include "ferro/sim/sim_rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 /// Separates the camera's random streams from the plant's own draws of the same seed.
@@ -35,4 +35,4 @@ void SimRig::showScene() {
   camera_->setScene(scene_);
 }
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,6 +1,6 @@
-#include "ferro/mpc/controller.hpp"
+#include "ferro/control/controller.hpp"
 
-namespace ferro::mpc {
+namespace ferro::control {
 
 // These strings are the `status` column of log.csv; keep them stable.
 const char* toString(SolveStatus status) {
@@ -22,4 +22,4 @@ const char* toString(SolveStatus status) {
   return "unknown";
 }
 
-}  // namespace ferro::mpc
+}  // namespace ferro::control

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/sim/sim_camera.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/hardware/video_recorder.hpp"
 #include "ferro/model/rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 std::string tempPath(const std::string& name) {
@@ -22,7 +22,7 @@ TEST(VideoTest, RecordedFramesReadBackBitForBitWithTheirTimes) {
   const std::string path = tempPath("video_roundtrip.mkv");
   std::vector<cv::Mat> frames(5);
   {
-    VideoRecorder recorder(path, rig.camera.fps, cv::Size(rig.camera.width_px, rig.camera.height_px));
+    hardware::VideoRecorder recorder(path, rig.camera.fps, cv::Size(rig.camera.width_px, rig.camera.height_px));
     PlantState s;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       s.droplet_position = Vec2(1e-4 * static_cast<double>(i), 0.0);
@@ -30,8 +30,8 @@ TEST(VideoTest, RecordedFramesReadBackBitForBitWithTheirTimes) {
       recorder.write(frames[i]);
     }
   }
-  VideoCamera video(path, rig.camera.fps);
-  Frame frame;
+  hardware::VideoCamera video(path, rig.camera.fps);
+  hardware::Frame frame;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     ASSERT_TRUE(video.grab(frame)) << i;
     EXPECT_EQ(cv::norm(frame.image, frames[i], cv::NORM_INF), 0.0) << i;
@@ -42,11 +42,11 @@ TEST(VideoTest, RecordedFramesReadBackBitForBitWithTheirTimes) {
 }
 
 TEST(VideoTest, BadPathsAndSourcesAreRejected) {
-  EXPECT_THROW(VideoRecorder::checkPath("frames.mp4"), std::invalid_argument);
-  EXPECT_NO_THROW(VideoRecorder::checkPath("frames.avi"));
-  EXPECT_THROW(VideoRecorder("/nonexistent/dir/x.avi", 50.0, cv::Size(64, 48)), std::invalid_argument);
-  EXPECT_THROW(VideoCamera("/nonexistent/video.avi", 50.0), std::invalid_argument);
+  EXPECT_THROW(hardware::VideoRecorder::checkPath("frames.mp4"), std::invalid_argument);
+  EXPECT_NO_THROW(hardware::VideoRecorder::checkPath("frames.avi"));
+  EXPECT_THROW(hardware::VideoRecorder("/nonexistent/dir/x.avi", 50.0, cv::Size(64, 48)), std::invalid_argument);
+  EXPECT_THROW(hardware::VideoCamera("/nonexistent/video.avi", 50.0), std::invalid_argument);
 }
 
 }  // namespace
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,6 +1,6 @@
 // The simulated camera: what it draws where, repeatability, noise and blur, bad settings.
 
-#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/sim/sim_camera.hpp"
 
 #include <cmath>
 
@@ -9,7 +9,7 @@
 #include "ferro/estimation/camera_model.hpp"
 #include "ferro/model/rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 class SimCameraTest : public ::testing::Test {
@@ -101,7 +101,7 @@ TEST_F(SimCameraTest, GrabShowsTheSceneSetLastWithItsTime) {
   SimCamera camera(rig_);
   scene_.t_s = 1.25;
   camera.setScene(scene_);
-  Frame frame;
+  hardware::Frame frame;
   ASSERT_TRUE(camera.grab(frame));
   EXPECT_EQ(frame.t_s, 1.25);
   EXPECT_EQ(frame.index, 0);
@@ -123,4 +123,4 @@ TEST_F(SimCameraTest, RejectsSettingsThatCannotBeRendered) {
 }
 
 }  // namespace
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -15,10 +15,10 @@
 #include <gtest/gtest.h>
 
 #include "ferro/hardware/coil_health.hpp"
-#include "ferro/hardware/dsp_emulator.hpp"
+#include "ferro/sim/dsp_emulator.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 using namespace std::chrono_literals;
@@ -63,8 +63,8 @@ class EmulatorThread {
 };
 
 /// Generous timeouts: a test machine busy with other tests must not look like a dead link.
-SerialCoilDriverSettings patientDriver() {
-  SerialCoilDriverSettings s;
+hardware::SerialCoilDriverSettings patientDriver() {
+  hardware::SerialCoilDriverSettings s;
   s.reply_timeout_s = 0.03;
   return s;
 }
@@ -79,7 +79,7 @@ DspEmulatorSettings emulatorWith(const FaultInjection& faults, double watchdog_s
 
 /// Sends a command per cycle until the driver refuses; returns the cycle (0-based) that it did
 /// at, or -1 when it never did within `cycles`.
-int cyclesUntilSafe(SerialCoilDriver& driver, int cycles) {
+int cyclesUntilSafe(hardware::SerialCoilDriver& driver, int cycles) {
   for (int k = 0; k < cycles; ++k) {
     if (!driver.send(Currents::Constant(0.5 + 0.01 * k))) return k;
   }
@@ -89,7 +89,7 @@ int cyclesUntilSafe(SerialCoilDriver& driver, int cycles) {
 TEST(SerialLinkTest, CommandsArriveClampedAndAreAcknowledged) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}));
   {
-    SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+    hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
     Currents currents;
     currents << 3.0, -7.0, 1.2346, -0.5, 0.0;
     ASSERT_TRUE(driver.send(currents));
@@ -103,7 +103,7 @@ TEST(SerialLinkTest, CommandsArriveClampedAndAreAcknowledged) {
   const DspState& s = emulator.stop();
   EXPECT_EQ(s.commands, 3);  // greeting, command, closing
   EXPECT_FALSE(s.last_command.enable);
-  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{}));
+  EXPECT_EQ(s.coils, (hardware::protocol::CoilMilliamps{}));
   EXPECT_EQ(s.rejected_frames, 0);
 }
 
@@ -111,8 +111,8 @@ TEST(SerialLinkTest, ACoilWithAnOpenWindingMeasuresNothingAndIsFoundDead) {
   FaultInjection faults;
   faults.dead_coil = 3;
   EmulatorThread emulator(emulatorWith(faults));
-  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
-  CoilHealth health(CoilHealthSettings{});
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  hardware::CoilHealth health(hardware::CoilHealthSettings{});
   const Currents command = Currents::Constant(1.0);
   double found_at = -1.0;
   for (int k = 0; k < 20 && found_at < 0.0; ++k) {
@@ -122,7 +122,7 @@ TEST(SerialLinkTest, ACoilWithAnOpenWindingMeasuresNothingAndIsFoundDead) {
     // The loop's cycle time, not the wall clock: this checks the driver's numbers only.
     if (health.update(driver.status().sent, driver.status().measured, k * 0.02)[3]) found_at = k * 0.02;
   }
-  EXPECT_NEAR(found_at, CoilHealthSettings{}.dead_after_s, 1e-9);
+  EXPECT_NEAR(found_at, hardware::CoilHealthSettings{}.dead_after_s, 1e-9);
   EXPECT_FALSE(driver.safe());  // a dead coil is no driver fault: the run goes on without it
   for (int c : {0, 1, 2, 4}) EXPECT_FALSE(health.dead(c));
 }
@@ -130,7 +130,7 @@ TEST(SerialLinkTest, ACoilWithAnOpenWindingMeasuresNothingAndIsFoundDead) {
 struct FaultCase {
   const char* name;
   FaultInjection faults;
-  DriverFault expected;
+  hardware::DriverFault expected;
   /// The hung DSP does not take the last command; its watchdog zeroes the coils.
   bool dsp_hangs = false;
 };
@@ -147,7 +147,7 @@ TEST_P(InjectedFaultTest, PutsTheDriverInItsSafeStateWithinTwoCycles) {
   if (faults.overcurrent_after_commands == 0) faults.overcurrent_after_commands = kGoodCycles + 1;
   const double watchdog_s = 0.05;
   EmulatorThread emulator(emulatorWith(faults, c.dsp_hangs ? watchdog_s : 1.0));
-  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
   const int safe_at = cyclesUntilSafe(driver, kGoodCycles + 10);
   ASSERT_GE(safe_at, kGoodCycles) << c.name;
   EXPECT_LT(safe_at, kGoodCycles + 2) << c.name;
@@ -158,7 +158,7 @@ TEST_P(InjectedFaultTest, PutsTheDriverInItsSafeStateWithinTwoCycles) {
 
   if (c.dsp_hangs) std::this_thread::sleep_for(std::chrono::duration<double>(2 * watchdog_s));
   const DspState& s = emulator.stop();
-  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{})) << c.name;
+  EXPECT_EQ(s.coils, (hardware::protocol::CoilMilliamps{})) << c.name;
   EXPECT_FALSE(s.enabled);
   if (!c.dsp_hangs) {
     EXPECT_FALSE(s.last_command.enable) << "the driver's last word is: coils off";
@@ -194,11 +194,11 @@ FaultInjection overCurrent() {
 
 INSTANTIATE_TEST_SUITE_P(
     Faults, InjectedFaultTest,
-    ::testing::Values(FaultCase{"dropped replies", drop(), DriverFault::kLinkDead},
-                      FaultCase{"corrupt replies", corrupt(), DriverFault::kLinkDead},
-                      FaultCase{"late replies", late(), DriverFault::kLinkDead},
-                      FaultCase{"hung DSP", hang(), DriverFault::kLinkDead, true},
-                      FaultCase{"over-current", overCurrent(), DriverFault::kDspFault}),
+    ::testing::Values(FaultCase{"dropped replies", drop(), hardware::DriverFault::kLinkDead},
+                      FaultCase{"corrupt replies", corrupt(), hardware::DriverFault::kLinkDead},
+                      FaultCase{"late replies", late(), hardware::DriverFault::kLinkDead},
+                      FaultCase{"hung DSP", hang(), hardware::DriverFault::kLinkDead, true},
+                      FaultCase{"over-current", overCurrent(), hardware::DriverFault::kDspFault}),
     [](const ::testing::TestParamInfo<FaultCase>& info) {
       std::string name = info.param.name;
       for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
@@ -207,18 +207,18 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(SerialLinkTest, TheDspWatchdogFiresWhenCommandsComeTooSlowly) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}, 0.04));
-  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
   ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
   std::this_thread::sleep_for(100ms);
   EXPECT_FALSE(driver.send(Currents::Constant(1.0)));
-  EXPECT_EQ(driver.status().fault, DriverFault::kWatchdog);
-  EXPECT_NE(driver.status().dsp_faults & protocol::kFaultWatchdog, 0);
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kWatchdog);
+  EXPECT_NE(driver.status().dsp_faults & hardware::protocol::kFaultWatchdog, 0);
   EXPECT_EQ(emulator.stop().watchdog_trips, 1);
 }
 
 TEST(SerialLinkTest, OneLateReplyIsToleratedAndCounted) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}));
-  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
   ASSERT_TRUE(driver.send(Currents::Constant(0.1)));
   emulator.pause(true);
   EXPECT_TRUE(driver.send(Currents::Constant(0.2)));  // no reply in time: tolerated once
@@ -233,53 +233,53 @@ TEST(SerialLinkTest, OneLateReplyIsToleratedAndCounted) {
 
 TEST(SerialLinkTest, CurrentsThatAreNotFiniteAreNeverSent) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}));
-  SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
   ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
   Currents bad = Currents::Constant(1.0);
   bad(3) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(driver.send(bad));
-  EXPECT_EQ(driver.status().fault, DriverFault::kBadCommand);
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kBadCommand);
   const DspState& s = emulator.stop();
   EXPECT_FALSE(s.last_command.enable);
-  EXPECT_EQ(s.coils, (protocol::CoilMilliamps{}));
+  EXPECT_EQ(s.coils, (hardware::protocol::CoilMilliamps{}));
 }
 
 TEST(SerialLinkTest, ADeviceThatGoesAwayIsADeadLink) {
   auto emulator = std::make_unique<EmulatorThread>(emulatorWith(FaultInjection{}));
-  SerialCoilDriver driver(emulator->path(), kLimitA, patientDriver());
+  hardware::SerialCoilDriver driver(emulator->path(), kLimitA, patientDriver());
   ASSERT_TRUE(driver.send(Currents::Constant(1.0)));
   emulator.reset();
   EXPECT_FALSE(driver.send(Currents::Constant(1.0)));
-  EXPECT_EQ(driver.status().fault, DriverFault::kLinkDead);
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kLinkDead);
 }
 
 TEST(SerialLinkTest, BadPortsAreRejectedWithTheirName) {
   try {
-    SerialCoilDriver driver("/nonexistent/ttyUSB9", kLimitA);
+    hardware::SerialCoilDriver driver("/nonexistent/ttyUSB9", kLimitA);
     FAIL() << "opened a port that does not exist";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/ttyUSB9"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA), std::invalid_argument);
-  SerialCoilDriverSettings odd;
+  EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA), std::invalid_argument);
+  hardware::SerialCoilDriverSettings odd;
   odd.baud = 12345;
-  EXPECT_THROW(SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);
+  EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);
 }
 
 TEST(SerialLinkTest, ASilentPortAndABusyPortAreRuntimeFaults) {
   DspEmulator silent(emulatorWith(FaultInjection{}));  // never served
-  SerialCoilDriverSettings quick;
+  hardware::SerialCoilDriverSettings quick;
   quick.reply_timeout_s = 0.005;
   try {
-    SerialCoilDriver driver(silent.path(), kLimitA, quick);
+    hardware::SerialCoilDriver driver(silent.path(), kLimitA, quick);
     FAIL() << "a port nobody answers on was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("does not answer"), std::string::npos) << e.what();
   }
   EmulatorThread emulator(emulatorWith(FaultInjection{}));
-  SerialCoilDriver first(emulator.path(), kLimitA, patientDriver());
-  EXPECT_THROW(SerialCoilDriver(emulator.path(), kLimitA, patientDriver()), std::runtime_error);
+  hardware::SerialCoilDriver first(emulator.path(), kLimitA, patientDriver());
+  EXPECT_THROW(hardware::SerialCoilDriver(emulator.path(), kLimitA, patientDriver()), std::runtime_error);
 }
 
 }  // namespace
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

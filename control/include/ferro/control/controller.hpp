@@ -8,7 +8,7 @@
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/types.hpp"
 
-namespace ferro::mpc {
+namespace ferro::control {
 
 /// kPartial: the solve stopped early (out of time, or failed) after moving on from its start, and
 /// the iterate it reached is used as the plan: as it is when it is consistent with the model, else
@@ -49,7 +49,11 @@ class Controller {
   virtual const Command& step(const Estimate& estimate, double t_s) = 0;
   /// Forgets all internal state (integrators, warm starts).
   virtual void reset() = 0;
+  /// The rig loop found coil `coil` (0-based) dead: its current moves nothing from now on. A
+  /// controller that plans on a model of the field takes the coil out of it; by default a
+  /// controller keeps planning over all coils (the paper's PID, docs/rig-loop.md).
+  virtual void takeOutCoil(int coil) { static_cast<void>(coil); }
   virtual std::string name() const = 0;
 };
 
-}  // namespace ferro::mpc
+}  // namespace ferro::control

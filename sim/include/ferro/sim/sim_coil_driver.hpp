@@ -5,16 +5,16 @@
 
 #include "ferro/hardware/coil_driver.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
-class SimCoilDriver final : public CoilDriver {
+class SimCoilDriver final : public hardware::CoilDriver {
  public:
   explicit SimCoilDriver(double max_current_a);
 
   bool send(const Currents& currents) override;
   void safeStop() noexcept override;
   bool safe() const override { return safe_; }
-  const DriverStatus& status() const override { return status_; }
+  const hardware::DriverStatus& status() const override { return status_; }
 
   /// What the simulated DSP measured after the last command: the plant's coil currents (zero
   /// in a disabled coil, lagging the command by the coils' L/R).
@@ -26,7 +26,7 @@ class SimCoilDriver final : public CoilDriver {
  private:
   double max_current_a_;
   bool safe_ = false;
-  DriverStatus status_;
+  hardware::DriverStatus status_;
 };
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

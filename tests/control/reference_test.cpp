@@ -1,4 +1,4 @@
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 #include <cmath>
 #include <limits>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-namespace ferro::mpc {
+namespace ferro::control {
 namespace {
 
 constexpr double kTol = 1e-12;
@@ -293,4 +293,4 @@ TEST(Reference, BadArgumentsThrow) {
 }
 
 }  // namespace
-}  // namespace ferro::mpc
+}  // namespace ferro::control

@@ -8,16 +8,16 @@
 #include "ferro/hardware/observation_source.hpp"
 #include "ferro/model/plant.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
-class NoisyStateSource final : public ObservationSource {
+class NoisyStateSource final : public hardware::ObservationSource {
  public:
   /// `state` (the plant's) must outlive this; it is read at each track().
   NoisyStateSource(const PlantState& state, double noise_m, std::uint64_t seed);
 
   bool grab(double) override { return true; }
   const estimation::Observation& track() override;
-  const Frame* frame() const override { return nullptr; }
+  const hardware::Frame* frame() const override { return nullptr; }
   std::int64_t droppedFrames() const override { return 0; }
 
  private:
@@ -27,4 +27,4 @@ class NoisyStateSource final : public ObservationSource {
   estimation::Observation observation_;
 };
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

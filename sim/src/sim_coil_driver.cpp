@@ -1,9 +1,9 @@
-#include "ferro/hardware/sim_coil_driver.hpp"
+#include "ferro/sim/sim_coil_driver.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
 SimCoilDriver::SimCoilDriver(double max_current_a) : max_current_a_(max_current_a) {
   if (!(max_current_a > 0.0) || !std::isfinite(max_current_a)) {
@@ -14,12 +14,12 @@ SimCoilDriver::SimCoilDriver(double max_current_a) : max_current_a_(max_current_
 bool SimCoilDriver::send(const Currents& currents) {
   if (safe_) return false;
   if (!currents.allFinite()) {
-    status_.fault = DriverFault::kBadCommand;
+    status_.fault = hardware::DriverFault::kBadCommand;
     status_.detail = "asked for currents that are not finite";
     safeStop();
     return false;
   }
-  status_.sent = clampCurrents(currents, max_current_a_);
+  status_.sent = hardware::clampCurrents(currents, max_current_a_);
   // The simulated link never fails: every command is acknowledged; what it measured comes from
   // the plant (measure()).
   ++status_.commands;
@@ -37,4 +37,4 @@ void SimCoilDriver::safeStop() noexcept {
   status_.measured.setZero();
 }
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -9,11 +9,11 @@
 #include <gtest/gtest.h>
 
 #include "ferro/estimation/tracker.hpp"
-#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/sim/sim_camera.hpp"
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 using estimation::Observation;
@@ -258,4 +258,4 @@ TEST(TrackerSettingsTest, RejectsSettingsThatCannotWork) {
 }
 
 }  // namespace
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,4 +1,4 @@
-#include "ferro/hardware/sim_camera.hpp"
+#include "ferro/sim/sim_camera.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "ferro/estimation/camera_model.hpp"
 #include "ferro/model/deformation.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 /// Frames are composed in 16-bit fixed point with this many fractional bits, so that blurred
@@ -151,7 +151,7 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
   rng_.fill(noise_pool_, cv::RNG::NORMAL, 0.0, settings_.noise_grey * kFixedScale);
 }
 
-bool SimCamera::grab(Frame& frame) {
+bool SimCamera::grab(hardware::Frame& frame) {
   render(scene_, frame.image);
   frame.t_s = scene_.t_s;
   frame.index = frames_++;
@@ -283,4 +283,4 @@ double SimCamera::ballCoverage(int x, int y) const {
   return static_cast<double>(inside) / (s * s);
 }
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,4 +1,4 @@
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace ferro::mpc {
+namespace ferro::control {
 
 namespace {
 
@@ -284,4 +284,4 @@ ReferenceSample Reference::sample(double t_s) const {
   return out;
 }
 
-}  // namespace ferro::mpc
+}  // namespace ferro::control

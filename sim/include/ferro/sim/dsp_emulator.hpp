@@ -14,7 +14,7 @@
 
 #include "ferro/hardware/coil_protocol.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
 struct FaultInjection {
   /// Commands answered faithfully before drops, corruption and delays begin.
@@ -46,14 +46,14 @@ struct DspEmulatorSettings {
 
 struct DspState {
   /// What the coils carry now [mA].
-  protocol::CoilMilliamps coils{};
+  hardware::protocol::CoilMilliamps coils{};
   bool enabled = false;
   /// Latched fault bits.
   std::uint16_t faults = 0;
   /// Valid commands received (including those ignored while hung).
   std::int64_t commands = 0;
   bool has_command = false;
-  protocol::Command last_command;
+  hardware::protocol::Command last_command;
   std::int64_t rejected_frames = 0;
   std::int64_t replies = 0;
   std::int64_t dropped = 0;
@@ -78,17 +78,17 @@ class DspEmulator {
   void serve(double timeout_s);
   const DspState& state() const { return state_; }
   /// Called with each command applied and the seconds since the emulator started.
-  void onCommand(std::function<void(const protocol::Command&, double)> callback) { on_command_ = std::move(callback); }
+  void onCommand(std::function<void(const hardware::protocol::Command&, double)> callback) { on_command_ = std::move(callback); }
 
  private:
   using Clock = std::chrono::steady_clock;
   struct Pending {
     Clock::time_point due;
-    std::array<std::uint8_t, protocol::kReplyFrameSize> bytes{};
+    std::array<std::uint8_t, hardware::protocol::kReplyFrameSize> bytes{};
   };
   static constexpr std::size_t kMaxPending = 32;
 
-  void apply(const protocol::Command& command, Clock::time_point now);
+  void apply(const hardware::protocol::Command& command, Clock::time_point now);
   void reply(std::uint16_t ack_seq, Clock::time_point now);
   void writeReply(const std::uint8_t* bytes, std::size_t size);
   void sendDue(Clock::time_point now);
@@ -102,7 +102,7 @@ class DspEmulator {
   /// Held open so that the terminal survives a driver closing it and opening it again.
   int slave_ = -1;
   std::string path_;
-  protocol::Parser parser_;
+  hardware::protocol::Parser parser_;
   DspState state_;
   std::uint16_t reply_seq_ = 0;
   bool overcurrent_tripped_ = false;
@@ -112,7 +112,7 @@ class DspEmulator {
   std::size_t pending_count_ = 0;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
-  std::function<void(const protocol::Command&, double)> on_command_;
+  std::function<void(const hardware::protocol::Command&, double)> on_command_;
 };
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,4 +1,4 @@
-#include "ferro/hardware/dsp_emulator.hpp"
+#include "ferro/sim/dsp_emulator.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -12,7 +12,7 @@
 #include <termios.h>
 #include <unistd.h>
 
-namespace ferro::hardware {
+namespace ferro::sim {
 namespace {
 
 void require(bool ok, const std::string& what) {
@@ -97,18 +97,18 @@ void DspEmulator::serve(double timeout_s) {
     const ssize_t n = ::read(master_, buffer.data(), buffer.size());
     if (n <= 0) continue;
     parser_.feed(buffer.data(), static_cast<std::size_t>(n));
-    protocol::Command command;
-    protocol::Reply ignored;
-    protocol::Parser::Kind kind;
+    hardware::protocol::Command command;
+    hardware::protocol::Reply ignored;
+    hardware::protocol::Parser::Kind kind;
     now = Clock::now();
-    while ((kind = parser_.next(command, ignored)) != protocol::Parser::Kind::kNone) {
-      if (kind == protocol::Parser::Kind::kCommand) apply(command, now);
+    while ((kind = parser_.next(command, ignored)) != hardware::protocol::Parser::Kind::kNone) {
+      if (kind == hardware::protocol::Parser::Kind::kCommand) apply(command, now);
     }
     state_.rejected_frames = static_cast<std::int64_t>(parser_.rejectedFrames());
   }
 }
 
-void DspEmulator::apply(const protocol::Command& command, Clock::time_point now) {
+void DspEmulator::apply(const hardware::protocol::Command& command, Clock::time_point now) {
   ++state_.commands;
   const FaultInjection& f = settings_.faults;
   if (f.stop_after_commands >= 0 && state_.commands > f.stop_after_commands) return;
@@ -124,7 +124,7 @@ void DspEmulator::apply(const protocol::Command& command, Clock::time_point now)
     const bool beyond = std::any_of(command.current_ma.begin(), command.current_ma.end(),
                                     [this](std::int16_t ma) { return std::abs(static_cast<int>(ma)) > limit_ma_; });
     if (beyond) {
-      state_.faults |= protocol::kFaultCommandLimit;
+      state_.faults |= hardware::protocol::kFaultCommandLimit;
     } else {
       state_.coils = command.current_ma;
       if (f.dead_coil >= 0 && f.dead_coil < kNumCoils) state_.coils[static_cast<size_t>(f.dead_coil)] = 0;
@@ -133,7 +133,7 @@ void DspEmulator::apply(const protocol::Command& command, Clock::time_point now)
   }
   if (f.overcurrent_after_commands >= 0 && state_.commands > f.overcurrent_after_commands && !overcurrent_tripped_) {
     overcurrent_tripped_ = true;
-    state_.faults |= protocol::kFaultOverCurrent;
+    state_.faults |= hardware::protocol::kFaultOverCurrent;
   }
   if (state_.faults != 0) {
     state_.coils.fill(0);
@@ -144,13 +144,13 @@ void DspEmulator::apply(const protocol::Command& command, Clock::time_point now)
 }
 
 void DspEmulator::reply(std::uint16_t ack_seq, Clock::time_point now) {
-  protocol::Reply r;
+  hardware::protocol::Reply r;
   r.seq = ++reply_seq_;
   r.ack_seq = ack_seq;
   r.measured_ma = state_.coils;
   r.faults = state_.faults;
   Pending out;
-  const std::size_t size = protocol::encode(r, out.bytes.data());
+  const std::size_t size = hardware::protocol::encode(r, out.bytes.data());
   const FaultInjection& f = settings_.faults;
   if (state_.commands > f.after_commands) {
     if (chance(f.drop_probability)) {
@@ -201,8 +201,8 @@ void DspEmulator::runWatchdog(Clock::time_point now) {
   if (!state_.enabled || now - last_command_ <= watchdog_) return;
   state_.coils.fill(0);
   state_.enabled = false;
-  state_.faults |= protocol::kFaultWatchdog;
+  state_.faults |= hardware::protocol::kFaultWatchdog;
   ++state_.watchdog_trips;
 }
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

@@ -1,6 +1,6 @@
-#include "ferro/hardware/noisy_state_source.hpp"
+#include "ferro/sim/noisy_state_source.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
 NoisyStateSource::NoisyStateSource(const PlantState& state, double noise_m, std::uint64_t seed)
     : state_(state), noise_(0.0, noise_m), rng_(seed) {}
@@ -19,4 +19,4 @@ const estimation::Observation& NoisyStateSource::track() {
   return o;
 }
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim

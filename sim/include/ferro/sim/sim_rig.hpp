@@ -9,13 +9,13 @@
 
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
-#include "ferro/hardware/noisy_state_source.hpp"
-#include "ferro/hardware/sim_camera.hpp"
-#include "ferro/hardware/sim_coil_driver.hpp"
+#include "ferro/sim/noisy_state_source.hpp"
+#include "ferro/sim/sim_camera.hpp"
+#include "ferro/sim/sim_coil_driver.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 
-namespace ferro::hardware {
+namespace ferro::sim {
 
 struct SimRigSettings {
   /// Close the loop through rendered frames and the tracker; otherwise the noisy state.
@@ -24,7 +24,7 @@ struct SimRigSettings {
   double camera_noise_m = 0.0;
 };
 
-class SimRig final : public LoopClock {
+class SimRig final : public hardware::LoopClock {
  public:
   /// The camera's noise and the noisy observations draw from streams seeded by the plant's
   /// seed, apart from the plant's own.
@@ -36,8 +36,8 @@ class SimRig final : public LoopClock {
   /// Steps the plant cycle by cycle up to cycle k.
   bool waitForCycle(long k) override;
 
-  ObservationSource& source() { return camera_ ? static_cast<ObservationSource&>(*camera_tracker_) : *noisy_; }
-  CoilDriver& driver() { return driver_; }
+  hardware::ObservationSource& source() { return camera_ ? static_cast<hardware::ObservationSource&>(*camera_tracker_) : *noisy_; }
+  hardware::CoilDriver& driver() { return driver_; }
   /// The plant's true state now.
   const PlantState& state() const { return plant_.state(); }
 
@@ -50,8 +50,8 @@ class SimRig final : public LoopClock {
   long cycle_ = 0;
   PlantState scene_;
   std::optional<SimCamera> camera_;
-  std::optional<CameraTracker> camera_tracker_;
+  std::optional<hardware::CameraTracker> camera_tracker_;
   std::optional<NoisyStateSource> noisy_;
 };
 
-}  // namespace ferro::hardware
+}  // namespace ferro::sim
