@@ -23,8 +23,8 @@ struct DspArgs {
 
 Command addDspEmulatorCommand(CLI::App& app) {
   auto args = std::make_shared<DspArgs>();
-  hardware::DspEmulatorSettings& settings = args->options.settings;
-  hardware::FaultInjection& faults = settings.faults;
+  sim::DspEmulatorSettings& settings = args->options.settings;
+  sim::FaultInjection& faults = settings.faults;
   // Given --delay-ms alone, every reply is held back.
   faults.delay_probability = 1.0;
   CLI::App* emulator = app.add_subcommand(

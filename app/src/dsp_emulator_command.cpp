@@ -31,7 +31,7 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
     std::fputs("t_s,seq,enable,i1_ma,i2_ma,i3_ma,i4_ma,i5_ma\n", log.get());
     std::fflush(log.get());
   }
-  hardware::DspEmulator emulator(options.settings);
+  sim::DspEmulator emulator(options.settings);
   if (log) {
     std::FILE* file = log.get();
     emulator.onCommand([file](const hardware::protocol::Command& c, double t_s) {
@@ -44,7 +44,7 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
   std::fflush(out);
   while (!stop.requested()) emulator.serve(kServeSliceS);
 
-  const hardware::DspState& s = emulator.state();
+  const sim::DspState& s = emulator.state();
   fmt::print(out,
              "stopped by {}: {} commands, {} replies, {} rejected frames, {} replies dropped, {} corrupted, {} delayed, "
              "{} watchdog trips; coils {}\n",

@@ -30,7 +30,7 @@ RunInfo runInfo(const Scenario& scenario, const std::string& controller, long cy
   info.seed = scenario.plant.seed;
   info.duration_s = static_cast<double>(cycles) * scenario.rig.cycle_s;
   info.cycle_s = scenario.rig.cycle_s;
-  info.has_angle_reference = scenario.deformation.mode != mpc::DeformationMode::kNone;
+  info.has_angle_reference = scenario.deformation.mode != control::DeformationMode::kNone;
   info.transport = scenario.task == TaskKind::kTransport;
   return info;
 }
@@ -100,7 +100,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
 
 void RunRecorder::onCycle(const hardware::CycleReport& report) {
   const double t = report.t_s;
-  const mpc::ReferenceSample ref = reference_.sample(t);
+  const control::ReferenceSample ref = reference_.sample(t);
   const estimation::Observation& seen = report.seen;
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
@@ -138,7 +138,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   r.currents = report.sent;
   r.power_w = scenario_.rig.coils.resistance_ohm * report.sent.squaredNorm();
   r.solve_ms = report.command.solve_ms;
-  r.status = mpc::toString(report.command.status);
+  r.status = control::toString(report.command.status);
   r.iterations = report.command.iterations;
   r.trial_points = report.command.trial_points;
   r.regularized = report.command.regularized;
@@ -159,13 +159,13 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
                     report.overrun, report.used.lost);
   metrics_.addStages(report.stages);
   timings_.cycle_ms.push_back(r.cycle_ms);
-  if (report.command.status != mpc::SolveStatus::kSafeStop) {
+  if (report.command.status != control::SolveStatus::kSafeStop) {
     timings_.solves.push_back({r.solve_ms, r.iterations, r.trial_points, r.regularized, r.virtual_ms});
     timings_.rest_ms.push_back(r.cycle_ms - r.solve_ms);
   }
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
-    const mpc::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
+    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
     metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));

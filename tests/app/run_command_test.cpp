@@ -11,7 +11,7 @@
 #include "cli/exit_codes.hpp"
 #include "cli/run_command.hpp"
 #include "ferro/model/config_error.hpp"
-#include "ferro/mpc/reference.hpp"
+#include "ferro/control/reference.hpp"
 
 namespace ferro::cli {
 namespace {
@@ -40,7 +40,7 @@ TEST(RunCommandTest, ABrokenPreconditionInsideALibraryIsAnInternalErrorNotBadInp
   // A real one: a line's ends must differ, which the scenario reader checks before it builds one.
   const int code = runCommand(
       [] {
-        mpc::makeLine(Vec2::Zero(), Vec2::Zero(), 1e-3);
+        control::makeLine(Vec2::Zero(), Vec2::Zero(), 1e-3);
         return kExitOk;
       },
       errors);
