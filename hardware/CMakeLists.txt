@@ -1,4 +1,4 @@
 ferro_library(ferro_hardware)
 find_package(Threads REQUIRED)
 target_link_libraries(ferro_hardware PUBLIC ferro_control ferro_estimation ferro_model opencv_core opencv_videoio
-                      Threads::Threads)
+                      Threads::Threads PRIVATE fmt::fmt)

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include <fmt/format.h>
 
 namespace ferro::control {
 
@@ -14,9 +15,7 @@ namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 
 [[noreturn]] void invalid(const std::string& where, const std::string& what, double got) {
-  std::ostringstream message;
-  message << where << ": " << what << " (got " << got << ")";
-  throw std::invalid_argument(message.str());
+  throw std::invalid_argument(fmt::format("{}: {} (got {:g})", where, what, got));
 }
 
 bool finite(const Vec2& v) { return v.allFinite(); }

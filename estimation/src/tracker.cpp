@@ -6,6 +6,7 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <fmt/format.h>
 
 #include "ferro/estimation/ellipse_fit.hpp"
 
@@ -143,10 +144,8 @@ void Tracker::reset() {
 
 const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
   if (frame.type() != CV_8UC3 || frame.cols != camera_.width() || frame.rows != camera_.height()) {
-    throw std::invalid_argument("Tracker::track: expected a " + std::to_string(camera_.width()) + "x" +
-                                std::to_string(camera_.height()) + " 8-bit BGR frame, got " +
-                                std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " of type " +
-                                std::to_string(frame.type()));
+    throw std::invalid_argument(fmt::format("Tracker::track: expected a {}x{} 8-bit BGR frame, got {}x{} of type {}",
+                                            camera_.width(), camera_.height(), frame.cols, frame.rows, frame.type()));
   }
   coarse_ready_ = false;
   observation_ = Observation{};

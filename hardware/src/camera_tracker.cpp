@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
+
 namespace ferro::hardware {
 
 CameraTracker::CameraTracker(Camera& camera, const Rig& rig, const estimation::TrackerSettings& settings)
@@ -12,10 +14,10 @@ CameraTracker::CameraTracker(Camera& camera, const Rig& rig, const estimation::T
 bool CameraTracker::grab(double now_s) {
   if (!camera_.grab(frame_)) return false;
   if (frame_.image.type() != CV_8UC3 || frame_.image.size() != size_) {
-    throw std::invalid_argument("camera frame " + std::to_string(frame_.index) + " is " +
-                                std::to_string(frame_.image.cols) + "x" + std::to_string(frame_.image.rows) +
-                                ", expected the rig camera's " + std::to_string(size_.width) + "x" +
-                                std::to_string(size_.height) + " BGR frames");
+    // The camera changed what it delivers during the run: a runtime fault of the device.
+    throw std::runtime_error(fmt::format("camera frame {} is {}x{}, expected the rig camera's {}x{} BGR frames",
+                                         frame_.index, frame_.image.cols, frame_.image.rows, size_.width,
+                                         size_.height));
   }
   if (!anchored_) {
     offset_s_ = now_s - frame_.t_s;

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace ferro::hardware {
 namespace {
@@ -25,15 +25,6 @@ double lapMs(Clock::time_point& lap) {
   const double ms = std::chrono::duration<double, std::milli>(now - lap).count();
   lap = now;
   return ms;
-}
-
-std::string format(const char* pattern, ...) {
-  char text[256];
-  va_list args;
-  va_start(args, pattern);
-  std::vsnprintf(text, sizeof text, pattern, args);
-  va_end(args);
-  return text;
 }
 
 /// A command the controller stands behind: not a safe stop, and not a failed solve that fell
@@ -133,7 +124,7 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
   const Vec2& p = estimate.droplet_position;
   if (!p.allFinite()) return StopReason::kNone;  // the lost-droplet interlock's case
   if (p.norm() > settings_.workspace_radius_m) {
-    message_ = format("the droplet is %.2f mm from the dish centre, beyond the usable %.2f mm", p.norm() * 1e3,
+    message_ = fmt::format("the droplet is {:.2f} mm from the dish centre, beyond the usable {:.2f} mm", p.norm() * 1e3,
                       settings_.workspace_radius_m * 1e3);
     return StopReason::kWorkspace;
   }
@@ -145,7 +136,7 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
   }
   if (off_reference_since_s_ < 0.0) off_reference_since_s_ = t_s;
   if (t_s - off_reference_since_s_ < settings_.tracking_error_limit_s - kTimeSlackS) return StopReason::kNone;
-  message_ = format("the droplet has been more than %.2f mm from its reference for %.3f s (limit %.3f s; now %.2f mm)",
+  message_ = fmt::format("the droplet has been more than {:.2f} mm from its reference for {:.3f} s (limit {:.3f} s; now {:.2f} mm)",
                     settings_.max_tracking_error_m * 1e3, t_s - off_reference_since_s_,
                     settings_.tracking_error_limit_s, error_m * 1e3);
   return StopReason::kTrackingLost;
@@ -155,13 +146,13 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
                                     const Estimate& estimate, const control::Command& command, double t_s,
                                     const StopSignal* stop) {
   if (stop != nullptr && stop->requested()) {
-    message_ = format("stopped by %s", stop->signalName());
+    message_ = fmt::format("stopped by {}", stop->signalName());
     return StopReason::kSignal;
   }
   int working = 0;
   for (int c = 0; c < kNumCoils; ++c) working += health_.dead(c) ? 0 : 1;
   if (working < kMinLiveCoils) {
-    message_ = format("only %d of the %d coils work (the others were found dead); at least %d are needed to steer",
+    message_ = fmt::format("only {} of the {} coils work (the others were found dead); at least {} are needed to steer",
                       working, kNumCoils, kMinLiveCoils);
     return StopReason::kControllerFault;
   }
@@ -171,7 +162,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   }
   const double peak = command.currents.cwiseAbs().maxCoeff();
   if (peak > max_current_a_ + kCurrentSlackA) {
-    message_ = format("the controller commanded %.4f A, beyond the rig's %.3f A limit", peak, max_current_a_);
+    message_ = fmt::format("the controller commanded {:.4f} A, beyond the rig's {:.3f} A limit", peak, max_current_a_);
     return StopReason::kControllerFault;
   }
   const bool too_old = frame_age_s > settings_.max_frame_age_s;
@@ -181,7 +172,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   lost_window_next_ = (lost_window_next_ + 1) % lost_window_.size();
   const double window_s = static_cast<double>(lost_window_.size()) * parts_.clock.period();
   if (lost_in_window_ > settings_.max_lost_view_fraction * static_cast<double>(lost_window_.size())) {
-    message_ = format("the droplet was unseen in %d of the last %zu cycles (%.1f s; at most %.0f %% may be)",
+    message_ = fmt::format("the droplet was unseen in {} of the last {} cycles ({:.1f} s; at most {:.0f} % may be)",
                       lost_in_window_, lost_window_.size(), window_s, settings_.max_lost_view_fraction * 100.0);
     return StopReason::kDropletLost;
   }
@@ -191,11 +182,11 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
     if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
     if (t_s - lost_since_s_ >= settings_.lost_droplet_limit_s - kTimeSlackS) {
       message_ = too_old && !seen.lost
-                     ? format("the droplet has not been seen in time for %.3f s (limit %.3f s): the camera's "
-                              "frames are %.0f ms old when they arrive (limit %.0f ms)",
+                     ? fmt::format("the droplet has not been seen in time for {:.3f} s (limit {:.3f} s): the camera's "
+                              "frames are {:.0f} ms old when they arrive (limit {:.0f} ms)",
                               t_s - lost_since_s_, settings_.lost_droplet_limit_s, frame_age_s * 1e3,
                               settings_.max_frame_age_s * 1e3)
-                     : format("the droplet has not been seen for %.3f s (limit %.3f s)", t_s - lost_since_s_,
+                     : fmt::format("the droplet has not been seen for {:.3f} s (limit {:.3f} s)", t_s - lost_since_s_,
                               settings_.lost_droplet_limit_s);
       return StopReason::kDropletLost;
     }
@@ -205,7 +196,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   } else {
     if (no_command_since_s_ < 0.0) no_command_since_s_ = t_s;
     if (t_s - no_command_since_s_ >= settings_.controller_fault_limit_s - kTimeSlackS) {
-      message_ = format("the controller has given no usable command for %.3f s (status %s; limit %.3f s)",
+      message_ = fmt::format("the controller has given no usable command for {:.3f} s (status {}; limit {:.3f} s)",
                         t_s - no_command_since_s_, control::toString(command.status), settings_.controller_fault_limit_s);
       return StopReason::kControllerFault;
     }
@@ -216,7 +207,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   }
   const double since_send_s = parts_.clock.now() - last_send_s_;
   if (have_sent_ && since_send_s > settings_.watchdog_s) {
-    message_ = format("%.1f ms since the last command, beyond the %.1f ms watchdog: the coils are no longer driven",
+    message_ = fmt::format("{:.1f} ms since the last command, beyond the {:.1f} ms watchdog: the coils are no longer driven",
                       since_send_s * 1e3, settings_.watchdog_s * 1e3);
     return StopReason::kWatchdog;
   }
@@ -225,7 +216,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
 
 StopReason RigLoop::driverStop() {
   const DriverStatus& status = parts_.driver.status();
-  message_ = format("coil driver: %s: %s", hardware::toString(status.fault), status.detail);
+  message_ = fmt::format("coil driver: {}: {}", hardware::toString(status.fault), status.detail);
   switch (status.fault) {
     case DriverFault::kLinkDead:
       return StopReason::kLinkDead;
@@ -274,7 +265,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       while (!due && !stopping()) due = clock.waitForCycle(k);
       if (stopping()) {
         reason = StopReason::kSignal;
-        message_ = format("stopped by %s", stop->signalName());
+        message_ = fmt::format("stopped by {}", stop->signalName());
         reportStop(k, reason, observer, result);
         break;
       }
@@ -283,7 +274,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       StageTimes stages;
       if (!parts_.source.grab(clock.now())) {
         reason = StopReason::kCameraEnded;
-        message_ = format("the camera delivered no more frames after %ld cycles", done);
+        message_ = fmt::format("the camera delivered no more frames after {} cycles", done);
         reportStop(k, reason, observer, result);
         break;
       }
@@ -351,8 +342,8 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
     if (reason == StopReason::kNone) {
       reason = StopReason::kCompleted;
       message_ = result.skipped_cycles == 0
-                     ? format("ran all %ld cycles", cycles)
-                     : format("ran %d of %ld cycles; %d deadline%s passed during overruns", result.cycles, cycles,
+                     ? fmt::format("ran all {} cycles", cycles)
+                     : fmt::format("ran {} of {} cycles; {} deadline{} passed during overruns", result.cycles, cycles,
                               result.skipped_cycles, result.skipped_cycles == 1 ? "" : "s");
     }
   } catch (const std::exception& e) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace ferro::hardware {
 namespace {
 
@@ -14,7 +16,7 @@ void require(bool ok, const std::string& what) {
 }
 
 const SerialCoilDriverSettings& validated(const SerialCoilDriverSettings& s) {
-  require(SerialPort::supportsBaud(s.baud), "baud " + std::to_string(s.baud) + " is not one termios offers");
+  require(SerialPort::supportsBaud(s.baud), fmt::format("baud {} is not one termios offers", s.baud));
   require(s.reply_timeout_s > 0.0 && s.reply_timeout_s < 1.0, "reply_timeout_s must lie in (0, 1)");
   require(s.write_timeout_s > 0.0 && s.write_timeout_s < 1.0, "write_timeout_s must lie in (0, 1)");
   require(s.max_bad_replies >= 1, "max_bad_replies must be >= 1");
@@ -49,9 +51,9 @@ SerialCoilDriver::SerialCoilDriver(const std::string& port, double max_current_a
   }
   // Nothing answers: there is nothing to put into a safe state either.
   safe_ = true;
-  throw std::runtime_error(port + ": the coil driver does not answer (no valid reply to " +
-                           std::to_string(settings_.handshake_attempts) + " commands within " +
-                           std::to_string(static_cast<int>(timeout_s * 1e3)) + " ms each)");
+  throw std::runtime_error(fmt::format("{}: the coil driver does not answer (no valid reply to {} commands within {} "
+                                       "ms each)",
+                                       port, settings_.handshake_attempts, static_cast<int>(timeout_s * 1e3)));
 }
 
 SerialCoilDriver::~SerialCoilDriver() { safeStop(); }

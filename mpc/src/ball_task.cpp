@@ -1,9 +1,10 @@
 #include "ferro/mpc/ball_task.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "ferro/model/deformation.hpp"
 
@@ -12,9 +13,7 @@ namespace {
 
 void requirePositive(const char* name, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    std::ostringstream message;
-    message << "transport settings: " << name << " must be finite and > 0 (got " << value << ")";
-    throw std::invalid_argument(message.str());
+    throw std::invalid_argument(fmt::format("transport settings: {} must be finite and > 0 (got {:g})", name, value));
   }
 }
 
@@ -34,10 +33,8 @@ BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, co
   }
   speed_ = path_->length() / path_->duration();
   if (!(settings.push_sigma > 1.0 && settings.push_sigma < rig.deformation.sigma_max)) {
-    std::ostringstream message;
-    message << "transport settings: push_sigma must lie in (1, " << rig.deformation.sigma_max << ") (got "
-            << settings.push_sigma << ")";
-    throw std::invalid_argument(message.str());
+    throw std::invalid_argument(fmt::format("transport settings: push_sigma must lie in (1, {:g}) (got {:g})",
+                                            rig.deformation.sigma_max, settings.push_sigma));
   }
   requirePositive("approach_speed", settings.approach_speed_m_s);
   requirePositive("staging_gap", settings.staging_gap_m);

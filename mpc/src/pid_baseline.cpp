@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "pseudo_inverse.hpp"
 
@@ -15,9 +16,7 @@ namespace {
 
 void requireNonNegative(const char* name, double value) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
-    std::ostringstream message;
-    message << "PidBaseline: " << name << " must be finite and >= 0 (got " << value << ")";
-    throw std::invalid_argument(message.str());
+    throw std::invalid_argument(fmt::format("PidBaseline: {} must be finite and >= 0 (got {:g})", name, value));
   }
 }
 
@@ -85,11 +84,10 @@ PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, control
           "droplet feels no force");
     }
   } else if (!(spec.sigma > 1.0 && spec.sigma < deformation_.sigmaMax())) {
-    std::ostringstream message;
-    message << "PidBaseline: deformation sigma must lie in (1, " << deformation_.sigmaMax()
-            << ") for this rig (got " << spec.sigma
-            << "); sigma = 1 needs zero field, which leaves no force";
-    throw std::invalid_argument(message.str());
+    throw std::invalid_argument(fmt::format(
+        "PidBaseline: deformation sigma must lie in (1, {:g}) for this rig (got {:g}); sigma = 1 needs zero field, "
+        "which leaves no force",
+        deformation_.sigmaMax(), spec.sigma));
   }
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "realtime_shooting.hpp"
 
 namespace ferro::mpc {
@@ -25,8 +27,9 @@ ShootingController::ShootingController(const Rig& rig, const FieldMap& map, cons
       predictor_(rig, map_),
       solver_(std::make_unique<RealTimeShooting>(*problem_, settings, cost)) {
   if (std::abs(problem_->stepLength(0) - rig.cycle_s) > kTimeEpsilon) {
-    throw std::invalid_argument(owner + ": the first interval must be the control cycle (" +
-                                std::to_string(rig.cycle_s) + " s); it is the command that gets applied");
+    throw std::invalid_argument(fmt::format(
+        "{}: the first interval must be the control cycle ({:g} s); it is the command that gets applied", owner,
+        rig.cycle_s));
   }
   if (!(time_budget_s > 0.0)) throw std::invalid_argument(owner + ": time_budget_s must be > 0");
   command_.predicted.assign(static_cast<size_t>(problem_->intervals() + 1), Vec2::Zero());
