@@ -12,7 +12,14 @@ endif()
 option(FERRO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FERRO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 
-add_compile_options(-Wall -Wextra)
+# Every build warns (third-party headers are system includes and stay quiet); the tree builds
+# without a warning. FERRO_WERROR makes a warning fail the build: CI's scripts/test.sh sets it,
+# scripts/build.sh does not (a newer compiler's new warning should not stop a user's build).
+add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
+option(FERRO_WERROR "Treat every compiler warning as an error (-Werror)" OFF)
+if(FERRO_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # Sanitizers for the whole build, e.g. -DFERRO_SANITIZE=address,undefined (scripts/test.sh's
 # second pass, in build-asan). Undefined behaviour stops the program, as a crash would.

@@ -202,7 +202,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCsv{"conflict", 7, "-45.000000,0.000000,1,2.5,-7.0,0.0", -1, "line 7: repeats the point (-45, 0) mm of coil 1 from line 2"},
         BadCsv{"too_few", 0, "", 50, "coil 1 has 10 rows; the fit needs at least 16"},
         BadCsv{"no_rows", 0, "", 0, "line 2: expected at least one measurement row"}),
-    [](const ::testing::TestParamInfo<BadCsv>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<BadCsv>& param_info) { return param_info.param.name; });
 
 TEST_F(CalibrationCliTest, RepeatsWithinTheToleranceAreFittedTogether) {
   std::string text = readText(train());

@@ -115,8 +115,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
         BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
-    [](const ::testing::TestParamInfo<BadScenario>& info) {
-      std::string name = info.param.key + "_" + std::to_string(info.index);
+    [](const ::testing::TestParamInfo<BadScenario>& param_info) {
+      std::string name = param_info.param.key + "_" + std::to_string(param_info.index);
       for (char& c : name) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }

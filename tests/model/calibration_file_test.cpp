@@ -118,7 +118,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadField{"coil", "coil_5:", "coil_6:", "coil_6", "unknown key; did you mean 'coil_5'?"},
                       BadField{"region", "region_mm:\\n  - \\[[^\\]]+\\]\\n  - \\[[^\\]]+\\]\\n", "region_mm:\n  - [0, 0]\n  - [1, 0]\n  - [0, 1]\n  - [1, 1]\n", "region_mm", "convex"},
                       BadField{"unknown", "origin_mm:", "origin_mm: [0, 0]\nshift_mm:", "shift_mm", "unknown key"}),
-    [](const ::testing::TestParamInfo<BadField>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<BadField>& param_info) { return param_info.param.name; });
 
 TEST(CalibrationFileErrorTest, MissingFileIsAClearError) {
   try {

@@ -46,15 +46,15 @@ struct Runs : testing::TransportSetup {
     Nmpc nmpc(rig, map, control::Reference(circle, control::DeformationSpec{}), NmpcSettings{});
     PlantState initial;
     initial.droplet_position = circle->sample(0.0).position;
-    Plant plant(rig, this->plant, initial);
-    return run(nmpc, plant, kCycles);
+    Plant truth(rig, plant, initial);
+    return run(nmpc, truth, kCycles);
   }
 
   Trace transport() const {
     const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
     TransportNmpc nmpc(rig, map, line, NmpcSettings{}, TransportSettings{});
-    Plant plant = makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
-    return run(nmpc, plant, kCycles);
+    Plant truth = makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
+    return run(nmpc, truth, kCycles);
   }
 };
 
