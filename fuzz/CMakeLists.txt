@@ -15,8 +15,11 @@ function(ferro_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
+# A scenario's content hash (app/src/sha256.cpp) is OpenSSL's.
+find_package(OpenSSL REQUIRED)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
-             ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+             ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ferro/app/provenance.hpp"
+#include "ferro/app/sha256.hpp"
 #include "ferro/app/run_metrics.hpp"
 
 namespace ferro::app {

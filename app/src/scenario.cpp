@@ -7,8 +7,8 @@
 
 #include <fmt/format.h>
 
-#include "ferro/app/provenance.hpp"
 #include "ferro/app/input_bounds.hpp"
+#include "ferro/app/sha256.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/yaml_section.hpp"
 
