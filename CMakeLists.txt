@@ -44,8 +44,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# The operator console's HTTP server (Debian's libcpp-httplib-dev).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 if(NOT FERRO_FUZZ)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 endif()
 
 include(GNUInstallDirs)
@@ -77,6 +79,7 @@ add_subdirectory(mpc)
 add_subdirectory(estimation)
 add_subdirectory(hardware)
 add_subdirectory(sim)
+add_subdirectory(console)
 add_subdirectory(app)
 
 # The package: `cmake --install build --prefix P` gives P/bin/ferro, the libraries and their

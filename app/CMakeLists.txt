@@ -21,10 +21,10 @@ ferro_library(ferro_app)
 target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_controllers.inc)
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
-target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
+target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_console ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
                       nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto)
 
-add_executable(ferro main.cpp)
+add_executable(ferro main.cpp cli/console_options.cpp)
 target_link_libraries(ferro PRIVATE ferro_app CLI11::CLI11)
 install(TARGETS ferro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # `ferro study` draws its plots with the repository's matplotlib script (--plot-script overrides).

@@ -14,6 +14,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/console_options.hpp"
+
 #include "ferro/app/bench_run.hpp"
 #include "ferro/app/calibrate.hpp"
 #include "ferro/app/controllers.hpp"
@@ -46,6 +48,8 @@ struct SimArgs {
   std::string video;
   std::string overlay;
   ferro::mpc::BudgetMode budget = ferro::mpc::BudgetMode::kVirtual;
+  ferro::app::ConsoleOptions console;
+  bool realtime = false;
 };
 
 /// The command line as typed, for summary.json's provenance.
@@ -82,12 +86,14 @@ int runSim(const SimArgs& args, const std::string& command_line) {
   options.camera = !args.no_camera;
   options.video_path = args.video;
   options.overlay_path = args.overlay;
+  options.console = args.console;
+  options.realtime = args.realtime;
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
   std::printf("%s\n", ferro::app::describeSummary(summary).c_str());
   std::printf("wrote %s/log.csv and %s/summary.json\n", options.out_dir.c_str(), options.out_dir.c_str());
-  if (summary["stop"] == "completed") return 0;
+  if (summary["stop"] == "completed" || summary["stop"] == "operator") return 0;
   std::cerr << "ferro sim: stopped early (" << summary["stop"].get<std::string>()
             << "): " << summary["stop_message"].get<std::string>() << "; coils commanded to zero\n";
   return kExitRuntimeFault;
@@ -268,6 +274,8 @@ int main(int argc, char** argv) {
   sim->add_option("--overlay", sim_args.overlay,
                   "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
   addBudgetOption(sim, sim_args.budget);
+  ferro::cli::addConsoleOptions(sim, sim_args.console);
+  ferro::cli::addRealtimeOption(sim, sim_args.realtime);
 
   ferro::app::TrackOptions track_options;
   CLI::App* track = app.add_subcommand("track", "Run the tracker over a recorded video; writes TRACKS.csv");
@@ -333,6 +341,7 @@ int main(int argc, char** argv) {
   rig->add_option("--max-frame-age-ms", rig_args.max_frame_age_ms,
                   "A frame older than this when tracked counts as one without the droplet")
       ->check(kPositive)->capture_default_str();
+  ferro::cli::addConsoleOptions(rig, rig_args.options.console);
 
   ferro::app::DspEmulatorOptions dsp;
   double dsp_watchdog_ms = dsp.settings.watchdog_s * 1e3;

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libssl-dev python3 python3-matplotlib
   clang libfuzzer-14-dev
+  libcpp-httplib-dev chromium python3-websocket
 )
 
 missing=()

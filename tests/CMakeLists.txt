@@ -41,6 +41,7 @@ ferro_test_suite(estimation ferro_estimation)
 ferro_test_suite(hardware ferro_hardware)
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
+ferro_test_suite(console ferro_console)
 ferro_test_suite(app ferro_app)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
@@ -49,3 +50,5 @@ add_dependencies(ferro_app_tests ferro)
 add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
+# The console's API tests talk to it with cpp-httplib's client.
+target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)

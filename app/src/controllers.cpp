@@ -36,19 +36,14 @@ const std::vector<std::string>& controllerNames() {
   return names;
 }
 
-ControllerBundle makeController(const std::string& name, const Scenario& scenario,
-                                const ControllerSettings& settings) {
-  if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
-  ControllerBundle bundle;
-  bundle.map = makeControllerFieldMap(scenario.rig);
+std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const std::string& name,
+                                                      const Scenario& scenario, const ControllerSettings& settings) {
   if (name == "nmpc") {
+    checkHorizonFitsRig(settings, scenario);
     if (scenario.task == TaskKind::kTransport) {
-      bundle.controller = std::make_unique<mpc::TransportNmpc>(scenario.rig, *bundle.map, scenario.path, settings.nmpc,
-                                                               settings.transport);
-      return bundle;
+      return std::make_unique<mpc::TransportNmpc>(scenario.rig, map, scenario.path, settings.nmpc, settings.transport);
     }
-    bundle.controller = std::make_unique<mpc::Nmpc>(scenario.rig, *bundle.map, scenario.reference(), settings.nmpc);
-    return bundle;
+    return std::make_unique<mpc::Nmpc>(scenario.rig, map, scenario.reference(), settings.nmpc);
   }
   if (name == "pid") {
     // The paper's method has no notion of a dead coil, and taking one out of its map does not
@@ -56,18 +51,23 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
     // force is what saturation cuts (docs/rig-loop.md). It keeps planning over all five
     // (Controller::takeOutCoil's default).
     if (scenario.task == TaskKind::kTransport) {
-      bundle.controller = std::make_unique<mpc::PidTransport>(scenario.rig, *bundle.map, scenario.path,
-                                                              mpc::paperPidSettings(scenario.rig, settings.pid),
-                                                              settings.transport);
-      return bundle;
+      return std::make_unique<mpc::PidTransport>(scenario.rig, map, scenario.path,
+                                                 mpc::paperPidSettings(scenario.rig, settings.pid), settings.transport);
     }
-    bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
-                                                           mpc::paperPidSettings(scenario.rig, settings.pid));
-    return bundle;
+    return std::make_unique<mpc::PidBaseline>(scenario.rig, map, scenario.reference(),
+                                              mpc::paperPidSettings(scenario.rig, settings.pid));
   }
   std::string known;
   for (const auto& n : controllerNames()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+}
+
+ControllerBundle makeController(const std::string& name, const Scenario& scenario,
+                                const ControllerSettings& settings) {
+  ControllerBundle bundle;
+  bundle.map = makeControllerFieldMap(scenario.rig);
+  bundle.controller = makeControllerOn(*bundle.map, name, scenario, settings);
+  return bundle;
 }
 
 }  // namespace ferro::app

@@ -1,5 +1,7 @@
 #include "ferro/app/rig_run.hpp"
 
+#include <optional>
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -81,15 +83,19 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::RealTimeClock clock(rig.cycle_s);
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);
-  const control::Reference reference = scenario.reference();
-  const hardware::RigParts parts{clock, source, driver, nullptr,
-                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
-  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
+  const hardware::RigParts parts{clock, source, driver, nullptr};
+  std::optional<ConsoleSession> console;
+  if (options.console.enabled) {
+    console.emplace(scenario, options.settings, options.controller, *bundle.map, std::move(bundle.controller),
+                    options.console, options.out_dir, driver, recorder, options.stop);
+  }
+  control::Controller& controller = console ? console->controller() : *bundle.controller;
+  hardware::RigLoop loop(rig, parts, estimator, controller, loop_settings);
 
   RigOutcome outcome;
   outcome.live_camera = camera.live();
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
-  outcome.result = loop.run(cycles, recorder, options.stop);
+  outcome.result = loop.run(cycles, console ? console->observer() : recorder, console ? console->stop() : options.stop);
   finishProvenance(provenance);
   outcome.summary = recorder.finish(outcome.result, budgetJson(options.settings), provenance);
   return outcome;

@@ -97,13 +97,16 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
 
 void RunRecorder::onCycle(const hardware::CycleReport& report) {
   const double t = report.t_s;
-  const control::ReferenceSample ref = reference_.sample(t);
+  // The controller's own reference when it has one: an operator's task replaces the file's.
+  const control::Reference& followed = report.reference != nullptr ? *report.reference : reference_;
+  const control::ReferenceSample ref = followed.sample(t);
   const estimation::Observation& seen = report.seen;
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
     if (overlay_) {
-      overlay_->draw(report.frame->image, seen, ref, report.command.predicted, t, annotated_);
+      overlay_->draw(report.frame->image, seen, ref, report.command.predicted.data(), report.command.predicted.size(), t,
+                     annotated_);
       overlay_video_->write(annotated_);
     }
   }
@@ -157,7 +160,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   metrics_.addStages(report.stages);
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
-    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
+    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : followed.sample(truth_t);
     metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include "ferro/app/controllers.hpp"
@@ -10,6 +11,7 @@
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
+#include "ferro/hardware/paced_clock.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/sim/sim_rig.hpp"
 #include "ferro/hardware/video_recorder.hpp"
@@ -68,12 +70,20 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = scenario.latency_cycles;
   applyScenarioInterlocks(scenario, loop_settings);
-  const control::Reference reference = scenario.reference();
-  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(),
-                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
-  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
+  hardware::PacedClock paced(sim);
+  hardware::LoopClock& clock = options.realtime ? static_cast<hardware::LoopClock&>(paced) : sim;
+  const hardware::RigParts parts{clock, sim.source(), sim.driver(), &sim.state()};
+  std::optional<ConsoleSession> console;
+  if (options.console.enabled) {
+    console.emplace(scenario, options.settings, options.controller, *bundle.map, std::move(bundle.controller),
+                    options.console, options.out_dir, sim.driver(), recorder, options.stop);
+  }
+  control::Controller& controller = console ? console->controller() : *bundle.controller;
+  hardware::CycleObserver& observer = console ? console->observer() : recorder;
+  const hardware::StopRequest* stop = console ? console->stop() : options.stop;
+  hardware::RigLoop loop(rig, parts, estimator, controller, loop_settings);
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
-  const hardware::RigLoopResult result = loop.run(cycles, recorder, options.stop);
+  const hardware::RigLoopResult result = loop.run(cycles, observer, stop);
   finishProvenance(provenance);
   return recorder.finish(result, budgetJson(options.settings), provenance);
 }

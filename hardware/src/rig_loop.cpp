@@ -82,6 +82,8 @@ const char* toString(StopReason reason) {
       return "completed";
     case StopReason::kSignal:
       return "signal";
+    case StopReason::kOperator:
+      return "operator";
     case StopReason::kCameraEnded:
       return "camera_ended";
     case StopReason::kDropletLost:
@@ -137,8 +139,9 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
                       settings_.workspace_radius_m * 1e3);
     return StopReason::kWorkspace;
   }
-  if (parts_.reference == nullptr) return StopReason::kNone;
-  const double error_m = (p - parts_.reference->sample(t_s).path.position).norm();
+  const control::Reference* reference = controller_.reference();
+  if (reference == nullptr) return StopReason::kNone;
+  const double error_m = (p - reference->sample(t_s).path.position).norm();
   if (error_m <= settings_.max_tracking_error_m) {
     off_reference_since_s_ = -1.0;
     return StopReason::kNone;
@@ -153,10 +156,10 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
 
 StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
                                     const Estimate& estimate, const control::Command& command, double t_s,
-                                    const StopSignal* stop) {
+                                    const StopRequest* stop) {
   if (stop != nullptr && stop->requested()) {
-    message_ = format("stopped by %s", stop->signalName());
-    return StopReason::kSignal;
+    message_ = format("stopped by %s", stop->who());
+    return stop->reason();
   }
   int working = 0;
   for (int c = 0; c < kNumCoils; ++c) working += health_.dead(c) ? 0 : 1;
@@ -242,12 +245,12 @@ StopReason RigLoop::driverStop() {
 void RigLoop::reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result) {
   parts_.driver.safeStop();
   const CycleReport report{cycle, parts_.clock.now(), parts_.truth, nullptr, last_seen_, last_used_, last_estimate_,
-                           stop_command_, Currents::Zero(), StageTimes{}, false, reason};
+                           stop_command_, Currents::Zero(), StageTimes{}, false, reason, controller_.reference()};
   ++result.cycles;
   observer.onCycle(report);
 }
 
-RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSignal* stop) {
+RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopRequest* stop) {
   RigLoopResult result;
   LoopClock& clock = parts_.clock;
   const double period_s = clock.period();
@@ -273,8 +276,8 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       bool due = clock.waitForCycle(k);
       while (!due && !stopping()) due = clock.waitForCycle(k);
       if (stopping()) {
-        reason = StopReason::kSignal;
-        message_ = format("stopped by %s", stop->signalName());
+        reason = stop->reason();
+        message_ = format("stopped by %s", stop->who());
         reportStop(k, reason, observer, result);
         break;
       }
@@ -335,8 +338,8 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       last_seen_ = seen;
       last_used_ = used;
       last_estimate_ = estimate;
-      const CycleReport report{k, t, parts_.truth, parts_.source.frame(), seen, used, estimate, command, sent, stages,
-                               overrun, reason};
+      const CycleReport report{k,     t,       parts_.truth, parts_.source.frame(), seen, used, estimate, command, sent,
+                               stages, overrun, reason, controller_.reference()};
       ++result.cycles;
       result.overruns += overrun ? 1 : 0;
       observer.onCycle(report);

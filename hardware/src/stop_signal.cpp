@@ -3,6 +3,8 @@
 #include <atomic>
 #include <stdexcept>
 
+#include "ferro/hardware/rig_loop.hpp"
+
 namespace ferro::hardware {
 namespace {
 
@@ -33,6 +35,8 @@ StopSignal::~StopSignal() {
 }
 
 bool StopSignal::requested() const { return g_signal != 0; }
+
+StopReason StopSignal::reason() const { return StopReason::kSignal; }
 
 int StopSignal::signal() const { return g_signal; }
 

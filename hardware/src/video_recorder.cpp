@@ -12,9 +12,11 @@ void VideoRecorder::checkPath(const std::string& path) {
   }
 }
 
-VideoRecorder::VideoRecorder(const std::string& path, double fps, cv::Size size) {
+VideoRecorder::VideoRecorder(const std::string& path, double fps, cv::Size size, Codec codec) {
   checkPath(path);
-  if (!writer_.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), fps, size, true)) {
+  const int fourcc = codec == Codec::kLossless ? cv::VideoWriter::fourcc('F', 'F', 'V', '1')
+                                               : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+  if (!writer_.open(path, cv::CAP_FFMPEG, fourcc, fps, size, true)) {
     throw std::invalid_argument(path + ": cannot write this video file");
   }
 }

@@ -14,6 +14,7 @@
 
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/rig_loop.hpp"
+#include "ferro/hardware/stop_signal.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 
@@ -123,6 +124,8 @@ class FakeController final : public control::Controller {
   void reset() override {}
   std::string name() const override { return "fake"; }
   void takeOutCoil(int coil) override { taken_out.push_back({coil, steps_}); }
+  const control::Reference* reference() const override { return followed; }
+  const control::Reference* followed = nullptr;
   std::function<void(int, control::Command&)> script;
   /// (coil, steps made before the call), in the order the loop told.
   std::vector<std::pair<int, int>> taken_out;
@@ -156,7 +159,8 @@ class RigLoopTest : public ::testing::Test {
 
   RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr,
                     const control::Reference* reference = nullptr) {
-    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr, reference}, estimator_, controller_,
+    controller_.followed = reference;
+    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr}, estimator_, controller_,
                  settings);
     return loop.run(cycles, rows_, stop);
   }

@@ -23,6 +23,11 @@ struct ControllerBundle {
   std::unique_ptr<control::Controller> controller;
 };
 
+/// The controller for the scenario's task, planning on `map` (which must outlive it). Throws
+/// std::invalid_argument for an unknown name or a task the controller cannot do.
+std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const std::string& name,
+                                                      const Scenario& scenario, const ControllerSettings& settings);
+
 /// Throws std::invalid_argument for an unknown name or a task the controller cannot do.
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,
                                 const ControllerSettings& settings);

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
@@ -33,7 +34,9 @@ struct RigOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
 };
 
 struct RigOutcome {

@@ -14,7 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "ferro/app/ball_outcome.hpp"
-#include "ferro/app/overlay.hpp"
+#include "ferro/console/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
 #include "ferro/app/scenario.hpp"
@@ -66,7 +66,7 @@ class RunRecorder final : public hardware::CycleObserver {
   std::optional<TracksCsv> tracks_;
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;
-  std::optional<Overlay> overlay_;
+  std::optional<console::Overlay> overlay_;
   /// Transport tasks only.
   std::optional<BallOutcome> ball_;
   cv::Mat annotated_;

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
@@ -32,7 +33,11 @@ struct SimulationOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
+  /// Pace the simulated rig at the wall clock (for a person at the console).
+  bool realtime = false;
 };
 
 /// Runs the scenario to its end or a stop; returns the summary (also written to

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ferro/control/reference.hpp"
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/types.hpp"
 
@@ -54,6 +55,9 @@ class Controller {
   /// controller keeps planning over all coils (the paper's PID, docs/rig-loop.md).
   virtual void takeOutCoil(int coil) { static_cast<void>(coil); }
   virtual std::string name() const = 0;
+  /// The time-parameterised reference the droplet follows, for the rig loop's tracking-error
+  /// interlock; null for a task without one (a transport steers the droplet by the ball).
+  virtual const Reference* reference() const { return nullptr; }
 };
 
 }  // namespace ferro::control

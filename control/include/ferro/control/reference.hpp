@@ -52,6 +52,12 @@ std::unique_ptr<Path> makeLine(const Vec2& from, const Vec2& to, double speed_m_
 /// std::invalid_argument when fewer than 2 distinct points remain or speed <= 0.
 std::unique_ptr<Path> makePolyline(const std::vector<Vec2>& points, double speed_m_s, bool closed);
 
+/// A point held still (duration and length 0): the reference of a droplet told to stay.
+std::unique_ptr<Path> makeStationary(const Vec2& at);
+/// `path` started at start_s instead of 0 (held at its start before): a task given while a run
+/// is under way. Throws std::invalid_argument for a null path or a non-finite start.
+std::unique_ptr<Path> delayPath(std::shared_ptr<const Path> path, double start_s);
+
 enum class DeformationMode { kNone, kRadial, kTangential, kFixed };
 
 struct DeformationSpec {

@@ -32,12 +32,11 @@
 #include "ferro/hardware/coil_health.hpp"
 #include "ferro/hardware/loop_clock.hpp"
 #include "ferro/hardware/observation_source.hpp"
-#include "ferro/hardware/stop_signal.hpp"
+#include "ferro/hardware/stop_request.hpp"
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/control/controller.hpp"
-#include "ferro/control/reference.hpp"
 
 namespace ferro::hardware {
 
@@ -70,7 +69,7 @@ struct RigLoopSettings {
   /// pipeline latency (a scenario's latency_cycles). 0 on the real rig, whose frames carry
   /// the time they were taken and arrive as they arrive.
   int observation_delay_cycles = 0;
-  /// The estimated droplet may stay further than this from its reference (RigParts::reference)
+  /// The estimated droplet may stay further than this from its reference (Controller::reference)
   /// for tracking_error_limit_s before the run stops with tracking_lost [m], [s]: a run that
   /// has lost its reference is not one that completed.
   double max_tracking_error_m = 5e-3;
@@ -91,6 +90,8 @@ enum class StopReason {
   /// Ran all its cycles.
   kCompleted,
   kSignal,
+  /// The operator pressed STOP (the console).
+  kOperator,
   /// The camera delivered no more frames (the end of a recording, or a device that stopped).
   kCameraEnded,
   kDropletLost,
@@ -140,6 +141,8 @@ struct CycleReport {
   bool overrun = false;
   /// kNone except on the last report of a run stopped before its end.
   StopReason stop = StopReason::kNone;
+  /// The reference the controller followed this cycle (Controller::reference), or null.
+  const control::Reference* reference = nullptr;
 };
 
 class CycleObserver {
@@ -166,7 +169,8 @@ struct RigLoopResult {
   DriverStatus driver;
   /// The run stopped for a fault or a signal rather than reaching its end (or its video's).
   bool faulted() const {
-    return reason != StopReason::kCompleted && reason != StopReason::kCameraEnded && reason != StopReason::kNone;
+    return reason != StopReason::kCompleted && reason != StopReason::kCameraEnded && reason != StopReason::kOperator &&
+           reason != StopReason::kNone;
   }
 };
 
@@ -177,9 +181,6 @@ struct RigParts {
   CoilDriver& driver;
   /// The plant's true state (the simulated rig) or null.
   const PlantState* truth = nullptr;
-  /// The droplet's reference, for the tracking-error interlock; null for none (a transport,
-  /// whose droplet has no time-parameterised reference).
-  const control::Reference* reference = nullptr;
 };
 
 class RigLoop {
@@ -192,13 +193,13 @@ class RigLoop {
   /// Runs cycles 0 .. cycles - 1 of the schedule, or until a stop. `stop` (may be null) is
   /// looked at before every cycle and before every send. Does not throw: a fault ends the
   /// run and is described in the result. Allocates nothing per cycle.
-  RigLoopResult run(long cycles, CycleObserver& observer, const StopSignal* stop);
+  RigLoopResult run(long cycles, CycleObserver& observer, const StopRequest* stop);
 
  private:
   /// The interlock that trips on this cycle's observation and command, or kNone; fills
   /// message_ when one does.
   StopReason checkInterlocks(const estimation::Observation& seen, double frame_age_s, const Estimate& estimate,
-                             const control::Command& command, double t_s, const StopSignal* stop);
+                             const control::Command& command, double t_s, const StopRequest* stop);
   /// The tracking-error and workspace interlocks on the estimate; fills message_ when one trips.
   StopReason checkTracking(const Estimate& estimate, double t_s);
   /// The stop for the driver's fault; fills message_.

@@ -5,9 +5,11 @@
 
 #include <csignal>
 
+#include "ferro/hardware/stop_request.hpp"
+
 namespace ferro::hardware {
 
-class StopSignal {
+class StopSignal final : public StopRequest {
  public:
   /// Throws std::logic_error when another StopSignal exists.
   StopSignal();
@@ -15,7 +17,9 @@ class StopSignal {
   StopSignal(const StopSignal&) = delete;
   StopSignal& operator=(const StopSignal&) = delete;
 
-  bool requested() const;
+  bool requested() const override;
+  StopReason reason() const override;
+  const char* who() const override { return signalName(); }
   /// The signal that asked, 0 before one did.
   int signal() const;
   /// Its name, e.g. "SIGINT".

@@ -10,9 +10,13 @@ namespace ferro::hardware {
 
 class VideoRecorder {
  public:
+  /// kLossless: FFV1, every pixel kept (a recording to track again); kShareable: Motion JPEG,
+  /// about a twentieth of the size, for people to watch.
+  enum class Codec { kLossless, kShareable };
+
   /// Throws std::invalid_argument for a path that does not end in .avi or .mkv, or that
   /// cannot be written.
-  VideoRecorder(const std::string& path, double fps, cv::Size size);
+  VideoRecorder(const std::string& path, double fps, cv::Size size, Codec codec = Codec::kLossless);
 
   /// Throws std::invalid_argument for a path that does not end in .avi or .mkv.
   static void checkPath(const std::string& path);

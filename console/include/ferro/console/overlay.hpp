@@ -1,0 +1,53 @@
+#pragma once
+// The annotated view of a run, like the paper's time-lapse figures: over each camera frame the
+// reference path and the point on it now, the trail of tracked positions, the tracked footprint
+// with its long axis, the ball, and the controller's planned path when it has one. The annotated
+// video (`ferro sim --overlay`) and the console's live image (with guides: a scale bar and the
+// coils' directions, in thicker lines) are drawn by it.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ferro/estimation/camera_model.hpp"
+#include "ferro/estimation/observation.hpp"
+#include "ferro/model/rig.hpp"
+#include "ferro/control/reference.hpp"
+
+namespace ferro::console {
+
+class Overlay {
+ public:
+  /// The reference path is drawn as sampled over [0, duration_s]; `cycles` sizes the trail.
+  /// `line_px` is the width of every line.
+  Overlay(const Rig& rig, const control::Reference& reference, double duration_s, int cycles, int line_px = 1);
+
+  /// No path until setPath gives one.
+  Overlay(const Rig& rig, int cycles, int line_px);
+
+  /// Draws another path from now on: `reference` sampled over [from_s, to_s]; none when
+  /// `reference` is null. Forgets the trail.
+  void setPath(const control::Reference* reference, double from_s, double to_s);
+  /// A 10 mm scale bar in a corner and, at the image's edge, an arrow towards each coil with
+  /// its number.
+  void drawGuides(cv::Mat& out) const;
+
+  /// Draws over a copy of `frame` into `out`; `planned` holds `planned_count` points.
+  void draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
+            const Vec2* planned, std::size_t planned_count, double t_s, cv::Mat& out);
+
+ private:
+  /// World point to a sub-pixel drawing coordinate (shifted by kShift bits).
+  cv::Point toDrawing(const Vec2& world_m) const;
+
+  Rig rig_;
+  estimation::CameraModel camera_;
+  int line_px_;
+  /// The trail's capacity: it restarts when full rather than grow.
+  std::size_t trail_capacity_;
+  std::vector<cv::Point> path_;
+  std::vector<cv::Point> trail_;
+  std::vector<cv::Point> planned_;
+};
+
+}  // namespace ferro::console
