@@ -52,3 +52,14 @@ add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
 # The console's API tests talk to it with cpp-httplib's client.
 target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)
+
+# The console in a real browser: Debian's chromium, headless, driven through the DevTools
+# protocol (tests/browser/console_browser_test.py; scripts/setup.sh installs both). It runs a
+# real-time simulation of about 30 s and leaves a screenshot in the build folder. Not under the
+# sanitizers: there the simulation cannot keep real time.
+if(NOT FERRO_SANITIZE)
+  add_test(NAME ConsoleInARealBrowser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/console_browser_test.py $<TARGET_FILE:ferro>
+                   ${PROJECT_SOURCE_DIR}/scenarios/console-transport.yaml ${PROJECT_BINARY_DIR}/console-browser)
+  set_tests_properties(ConsoleInARealBrowser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -191,12 +191,15 @@ void ConsoleServer::routes() {
     if (!authorised(q, r, false)) return;
     frame_wanted_until_s_ = steadyNowS() + kFrameInterestS;
     std::shared_ptr<const std::string> jpeg;
+    long cycle = -1;
     {
       const std::lock_guard<std::mutex> lock(products_mutex_);
       jpeg = frame_jpeg_;
+      cycle = frame_cycle_;
     }
     if (!jpeg) return error(r, 503, "no image yet (the run has no camera, or has not started)");
     r.set_header("Cache-Control", "no-store");
+    r.set_header("X-Ferro-Cycle", std::to_string(cycle));
     r.set_content(*jpeg, "image/jpeg");
   });
   s.Get("/api/events", [this](const httplib::Request& q, httplib::Response& r) {
@@ -492,6 +495,7 @@ void ConsoleServer::drawFrame(const LiveSnapshot& s) {
   auto jpeg = std::make_shared<const std::string>(jpeg_.begin(), jpeg_.end());
   const std::lock_guard<std::mutex> products(products_mutex_);
   frame_jpeg_ = std::move(jpeg);
+  frame_cycle_ = s.cycle;
 }
 
 std::string ConsoleServer::setRecording(bool on) {

@@ -4,6 +4,7 @@
 "use strict";
 
 const HISTORY_S = 30;
+const REDRAW_MS = 200;         // the status and the plots, 5 times a second: enough to read
 const FRAME_INTERVAL_MS = 40;  // at most 25 images a second
 const BALL_PICK_PX = 12;       // a click this close to a ball selects it
 const COIL_COLOURS = ["#e74c3c", "#f1c40f", "#2ecc71", "#3498db", "#9b59b6"];
@@ -37,24 +38,33 @@ async function post(path, body) {
   return answer;
 }
 
-// The image: one request at a time, so a slow link shows fewer frames instead of queueing them.
-async function frameLoop() {
-  const img = $("frame");
+// The image: two requests in flight at most, each loop waiting for its own, so that a slow link
+// shows fewer frames instead of queueing them, and a frame older than the one shown is dropped.
+let shownCycle = -1;
+async function frameLoop(offsetMs) {
+  await new Promise((resolve) => setTimeout(resolve, offsetMs));
   for (;;) {
     const started = performance.now();
     try {
       const headers = token ? { "Authorization": "Bearer " + token } : {};
-      const response = await fetch("/api/frame.jpg?n=" + ferroConsole.framesShown, { headers, cache: "no-store" });
-      if (response.ok) {
-        const url = URL.createObjectURL(await response.blob());
-        await new Promise((resolve) => { img.onload = resolve; img.onerror = resolve; img.src = url; });
-        URL.revokeObjectURL(url);
-        ferroConsole.framesShown += 1;
+      const response = await fetch("/api/frame.jpg", { headers, cache: "no-store" });
+      const cycle = Number(response.headers.get("X-Ferro-Cycle"));
+      if (response.ok && cycle > shownCycle) {
+        const bitmap = await createImageBitmap(await response.blob());
+        if (cycle > shownCycle) {
+          shownCycle = cycle;
+          const canvas = $("frame");
+          canvas.width = bitmap.width;
+          canvas.height = bitmap.height;
+          canvas.getContext("2d").drawImage(bitmap, 0, 0);
+          ferroConsole.framesShown += 1;
+        }
+        bitmap.close();
       }
     } catch (e) {
       // The run ended or the link dropped: keep trying quietly.
     }
-    const wait = FRAME_INTERVAL_MS - (performance.now() - started);
+    const wait = 2 * FRAME_INTERVAL_MS - (performance.now() - started);
     await new Promise((resolve) => setTimeout(resolve, Math.max(wait, 0)));
   }
 }
@@ -238,10 +248,16 @@ function onState(s) {
     samples.push({ t: s.t_s, error: s.error_mm, currents: s.currents_a, solve: s.solve_ms, power: s.power_w });
   }
   while (samples.length > 0 && samples[0].t < s.t_s - HISTORY_S) samples.shift();
-  showStatus(s);
-  drawPlots();
-  drawMarks();
+  // The state comes 20 times a second; redrawing the page that often costs the image frames.
+  const now = performance.now();
+  if (s.stop || now - lastRedraw >= REDRAW_MS) {
+    lastRedraw = now;
+    showStatus(s);
+    drawPlots();
+    drawMarks();
+  }
 }
+let lastRedraw = -Infinity;
 
 function connect() {
   const events = new EventSource(withToken("/api/events"));
@@ -277,4 +293,5 @@ document.querySelectorAll("input[name=mode]").forEach((r) => r.addEventListener(
 }));
 hint();
 connect();
-frameLoop();
+frameLoop(0);
+frameLoop(FRAME_INTERVAL_MS);

@@ -121,13 +121,14 @@ def main():
         wait_for("the console", lambda: get_json(base + "/api/state")["cycle"] >= 0, 30)
         browser = subprocess.Popen(
             ["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
+             "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
              f"--user-data-dir={profile}", f"--remote-debugging-port={debug_port}",
-             "--window-size=1400,1000", "about:blank"],
+             "--window-size=1400,1250", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         page = Page(debug_port)
         page.call("Page.enable")
         page.call("Page.navigate", url=base + "/")
-        wait_for("the page's state", lambda: page.eval("ferroConsole.state !== null"), 20)
+        wait_for("the page's state", lambda: page.eval("typeof ferroConsole !== 'undefined' && ferroConsole.state !== null"), 30)
 
         # The image updates, fast enough to watch; the plots fill.
         wait_for("a first image", lambda: page.eval("ferroConsole.framesShown") > 0, 20)

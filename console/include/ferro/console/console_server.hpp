@@ -138,6 +138,7 @@ class ConsoleServer {
   mutable std::mutex products_mutex_;
   std::shared_ptr<const std::string> state_json_;
   std::shared_ptr<const std::string> frame_jpeg_;
+  long frame_cycle_ = -1;
   std::condition_variable products_changed_;
   std::uint64_t state_version_ = 0;
 
