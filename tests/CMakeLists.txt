@@ -50,8 +50,9 @@ add_dependencies(ferro_app_tests ferro)
 add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
-# The console's API tests talk to it with cpp-httplib's client.
+# The console's API tests (and the rig CLI's console test) talk to it with cpp-httplib's client.
 target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)
+target_link_libraries(ferro_app_tests PRIVATE PkgConfig::HTTPLIB)
 
 # The console in a real browser: Debian's chromium, headless, driven through the DevTools
 # protocol (tests/browser/console_browser_test.py; scripts/setup.sh installs both). It runs a

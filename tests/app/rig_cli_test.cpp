@@ -17,6 +17,8 @@
 #include "app/child_process.hpp"
 #include "app/test_support.hpp"
 #include "ferro/hardware/video_recorder.hpp"
+// After Eigen: httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's parameter names.
+#include <httplib.h>
 
 namespace ferro::app {
 namespace {
@@ -227,6 +229,45 @@ TEST_F(RigCliTest, SigintLeavesTheCoilsCommandedToZeroAndTheLogComplete) {
 
   const std::string stopped = emulator.stop();
   EXPECT_TRUE(contains(stopped, "coils at zero")) << stopped;
+  const auto commands = lines(dir_ / "commands.csv");
+  EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
+}
+
+TEST_F(RigCliTest, TheConsolesStopEndsTheRunWithStopOperatorTheCoilsAtZeroAndExitZero) {
+  prepare("console", 6.0);
+  Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+  std::vector<std::string> args = rigArgs(emulator.path(), "rig");
+  args.insert(args.end(), {"--console", "127.0.0.1:0"});
+  ChildProcess rig(args);
+  std::string line;
+  ASSERT_TRUE(rig.readLine(line, kProcessTimeoutS));
+  const std::string prefix = "console: http://127.0.0.1:";
+  ASSERT_EQ(line.rfind(prefix, 0), 0u) << line;
+  httplib::Client console("127.0.0.1", std::stoi(line.substr(prefix.size())));
+  console.set_read_timeout(5, 0);
+  nlohmann::json state;
+  for (int i = 0; i < 500; ++i) {
+    auto r = console.Get("/api/state");
+    if (r && r->status == 200 && nlohmann::json::parse(r->body).value("cycle", -1L) >= 20) {
+      state = nlohmann::json::parse(r->body);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(state.is_null()) << "the console never showed cycle 20";
+  EXPECT_EQ(state["controller"], "pid");
+  EXPECT_GT(state["link"]["commands"].get<int>(), 0);
+  auto stopped = console.Post("/api/stop", "{}", "application/json");
+  ASSERT_TRUE(stopped);
+  EXPECT_EQ(stopped->status, 200);
+  const std::string output = rig.readAll(kProcessTimeoutS);
+  EXPECT_EQ(rig.wait(kProcessTimeoutS), 0) << output;
+  EXPECT_TRUE(contains(output, "stopped by the operator")) << output;
+  const LogRow last = lastRow(lines(dir_ / "rig" / "log.csv"));
+  EXPECT_EQ(last["stop"], "operator");
+  EXPECT_TRUE(last.currentsAreZero());
+  EXPECT_EQ(readJson(dir_ / "rig" / "summary.json")["stop"], "operator");
+  emulator.stop();
   const auto commands = lines(dir_ / "commands.csv");
   EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
 }
