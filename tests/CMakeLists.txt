@@ -41,6 +41,7 @@ ferro_test_suite(estimation ferro_estimation)
 ferro_test_suite(hardware ferro_hardware)
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
+ferro_test_suite(console ferro_console)
 ferro_test_suite(app ferro_cli)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
@@ -49,3 +50,17 @@ add_dependencies(ferro_app_tests ferro)
 add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
+# The console's API tests (and the rig CLI's console test) talk to it with cpp-httplib's client.
+target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)
+target_link_libraries(ferro_app_tests PRIVATE PkgConfig::HTTPLIB)
+
+# The console in a real browser: Debian's chromium, headless, driven through the DevTools
+# protocol (tests/browser/console_browser_test.py; scripts/setup.sh installs both). It runs a
+# real-time simulation of about 30 s and leaves a screenshot in the build folder. Not under the
+# sanitizers: there the simulation cannot keep real time.
+if(NOT FERRO_SANITIZE)
+  add_test(NAME ConsoleInARealBrowser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/console_browser_test.py $<TARGET_FILE:ferro>
+                   ${PROJECT_SOURCE_DIR}/scenarios/console-transport.yaml ${PROJECT_BINARY_DIR}/console-browser)
+  set_tests_properties(ConsoleInARealBrowser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
