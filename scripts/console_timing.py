@@ -64,7 +64,7 @@ def run(ferro, scenario, video, work, browsers, rig_args):
         for i in range(browsers):
             profile = tempfile.mkdtemp(prefix="ferro-timing-")
             pages.append((subprocess.Popen(
-                ["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                ["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-dev-shm-usage",
                  f"--user-data-dir={profile}", "--window-size=1400,1000", f"http://127.0.0.1:{port}/"],
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), profile))
         output = rig.communicate(timeout=600)[0]

@@ -121,7 +121,7 @@ def main():
         wait_for("the console", lambda: get_json(base + "/api/state")["cycle"] >= 0, 30)
         browser = subprocess.Popen(
             ["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
-             "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
+             "--disable-background-timer-throttling", "--disable-renderer-backgrounding", "--disable-dev-shm-usage",
              f"--user-data-dir={profile}", f"--remote-debugging-port={debug_port}",
              "--window-size=1400,1250", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
