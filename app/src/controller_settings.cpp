@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "ferro/app/ipopt_options.hpp"
 #include "ferro/model/yaml_section.hpp"
 
@@ -104,6 +106,11 @@ void parseTransportApproach(YamlSection s, mpc::TransportApproachSettings& a) {
   a.detach_gap_m = millimetres(s, "detach_gap_mm", 1e-3, 50.0, a.detach_gap_m);
   a.detach_time_s = s.number("detach_time_s", 0.0, 100.0, a.detach_time_s);
   a.done_tolerance_m = millimetres(s, "done_tolerance_mm", 1e-3, 50.0, a.done_tolerance_m);
+  if (!(a.detach_gap_m > a.staging_gap_m + a.arrive_tolerance_m)) {
+    s.fail("detach_gap_mm", fmt::format("expected more than staging_gap_mm + arrive_tolerance_mm = {:g} mm (a droplet "
+                                        "that has just arrived behind the ball would count as detached)",
+                                        (a.staging_gap_m + a.arrive_tolerance_m) * 1e3));
+  }
   s.finish();
 }
 

@@ -21,14 +21,28 @@ constexpr double kStepToleranceS = 1e-9;
 
 /// The horizon's first interval is the command that gets applied: it must be the rig's cycle.
 /// Checked here, where the settings meet the scenario's rig, so that the message names both.
+std::string settingsSource(const ControllerSettings& settings) {
+  return settings.file.empty() ? "the built-in controller settings" : settings.file;
+}
+
 void checkHorizonFitsRig(const ControllerSettings& settings, const Scenario& scenario) {
   const double first_s = settings.nmpc.steps_s.front();
   if (std::abs(first_s - scenario.rig.cycle_s) <= kStepToleranceS) return;
-  const std::string source = settings.file.empty() ? "the built-in controller settings" : settings.file;
-  throw ConfigError(source, "nmpc.steps_ms",
+  throw ConfigError(settingsSource(settings), "nmpc.steps_ms",
                     fmt::format("the first step is {:g} ms, but the rig of {} (rig '{}', control.cycle_ms) runs a {:g} "
                                 "ms cycle; expected the first step to equal the cycle (it is the command applied)",
                                 first_s * 1e3, scenario.file, scenario.rig.name, scenario.rig.cycle_s * 1e3));
+}
+
+/// Both transport controllers push with the aspect ratio push_sigma, which the rig's droplet
+/// must be able to take (deformation.sigma_max).
+void checkPushFitsRig(const ControllerSettings& settings, const Scenario& scenario) {
+  const double sigma_max = scenario.rig.deformation.sigma_max;
+  if (settings.transport.approach.push_sigma < sigma_max) return;
+  throw ConfigError(settingsSource(settings), "transport.approach.push_sigma",
+                    fmt::format("expected less than {:g}, the largest aspect ratio of the droplet of rig '{}' ({}, "
+                                "deformation.sigma_max), got {:g}",
+                                sigma_max, scenario.rig.name, scenario.file, settings.transport.approach.push_sigma));
 }
 
 }  // namespace
@@ -41,6 +55,7 @@ const std::vector<std::string>& controllerNames() {
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,
                                 const ControllerSettings& settings) {
   if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
+  if (scenario.task == TaskKind::kTransport) checkPushFitsRig(settings, scenario);
   ControllerBundle bundle;
   bundle.map = makeControllerFieldMap(scenario.rig);
   if (name == "nmpc") {

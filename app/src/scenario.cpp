@@ -115,6 +115,7 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
                 : mode == "tangential" ? control::DeformationMode::kTangential
                                        : control::DeformationMode::kFixed;
     spec.sigma = s.number("sigma", 1.0, rig.deformation.sigma_max - 1e-6);
+    if (spec.sigma == 1.0) s.fail("sigma", "expected more than 1: a round droplet needs no field to hold it (mode: none)");
     if (spec.mode == control::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
     if (spec.mode == control::DeformationMode::kRadial) {
       if (!path.is_circle) s.fail("mode", "radial deformation needs a circle path (it points at the centre)");

@@ -135,6 +135,7 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"nmpc: {steps_ms: []}", "nmpc.steps_ms"},
       {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
       {"transport: {approach: {push_sigma: 1}}", "transport.approach.push_sigma"},
+      {"transport: {approach: {detach_gap_mm: 0.5}}", "transport.approach.detach_gap_mm"},
   };
   for (const auto& [text, key] : cases) {
     try {

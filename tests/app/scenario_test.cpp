@@ -93,6 +93,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diametre_mm", "unknown key; did you mean 'diameter_mm'?"},
         BadScenario{"mode: tangential", "mode: sideways", "task.deformation.mode", "none | radial"},
         BadScenario{"sigma: 1.8", "sigma: 9", "task.deformation.sigma", "expected a number in"},
+        BadScenario{"sigma: 1.8", "sigma: 1", "task.deformation.sigma", "expected more than 1"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [50, 0]", "initial.droplet_mm", "inside the dish"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
         BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]", "expected a number in [1, 5]"},
