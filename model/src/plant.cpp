@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "ferro/model/droplet_dynamics.hpp"
+#include "ferro/model/object_contacts.hpp"
 
 namespace ferro {
 
@@ -87,6 +88,51 @@ void requirePositive(double value, const char* name) {
   }
 }
 
+/// The plant's scene: the given one, or the rig's ball when the state has one and no scene came.
+Scene sceneFor(const Rig& rig, const PlantState& initial, const Scene& scene) {
+  if (scene.objects.empty() && initial.has_ball) {
+    Scene one = oneBallScene(rig);
+    one.obstacles = scene.obstacles;
+    return one;
+  }
+  return scene;
+}
+
+void validateScene(const Rig& rig, const Scene& scene, const PlantSettings& s, const PlantState& initial) {
+  const int count = static_cast<int>(scene.objects.size());
+  if (count > kMaxObjects) reject(fmt::format("the scene holds {} objects, at most {}", count, kMaxObjects));
+  requirePositive(s.object_contact_stiffness_n_per_m, "settings.object_contact_stiffness_n_per_m");
+  requirePositive(s.object_contact_smoothing_m, "settings.object_contact_smoothing_m");
+  for (const SceneObject& object : scene.objects) {
+    requirePositive(object.diameter_m, ("scene object " + object.id + " diameter_m").c_str());
+    requirePositive(object.drag_n_s_per_m, ("scene object " + object.id + " drag_n_s_per_m").c_str());
+    requireNonNegative(object.friction_n, ("scene object " + object.id + " friction_n").c_str());
+  }
+  for (const Obstacle& obstacle : scene.obstacles) {
+    if (!obstacle.from.allFinite() || !obstacle.to.allFinite()) reject("obstacle ends must be finite");
+    requirePositive(obstacle.radius_m, "obstacle radius_m");
+  }
+  if (initial.has_ball && initial.object_count == 0 && count == 1) return;
+  if (initial.object_count != count) {
+    reject(fmt::format("initial object_count {} differs from the scene's {} objects", initial.object_count, count));
+  }
+  for (int i = 0; i < count; ++i) {
+    if (!initial.objects[static_cast<std::size_t>(i)].position.allFinite()) reject("initial object positions must be finite");
+  }
+  // An object held by the droplet, two neighbours and a wall at once must still step stably.
+  if (count > 1 || !scene.obstacles.empty()) {
+    for (const SceneObject& object : scene.objects) {
+      const double stiffness = rig.ball.contact_stiffness_n_per_m + 2.0 * s.object_contact_stiffness_n_per_m +
+                               s.dish_wall_stiffness_n_per_m;
+      if (s.substep_s * stiffness >= 2.0 * object.drag_n_s_per_m) {
+        reject(fmt::format("settings.substep_s {} s is too long for object {}: it must stay below 2 * its drag / the "
+                           "stiffness of its contacts = {} s",
+                           s.substep_s, object.id, 2.0 * object.drag_n_s_per_m / stiffness));
+      }
+    }
+  }
+}
+
 const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const PlantState& initial) {
   requirePositive(s.substep_s, "settings.substep_s");
   requireNonNegative(s.shape_time_constant_s, "settings.shape_time_constant_s");
@@ -115,7 +161,7 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     requirePositive(rig.droplet.saturation_field_t, "rig.droplet.saturation_field_t");
   }
   if (s.dish_wall) requirePositive(rig.dish_diameter_m, "rig.dish_diameter_m");
-  if (initial.has_ball || s.dish_wall) {
+  if (initial.has_ball || initial.object_count > 0 || s.dish_wall) {
     requirePositive(rig.ball.contact_smoothing_m, "rig.ball.contact_smoothing_m");
   }
 
@@ -170,18 +216,35 @@ Currents calibrationGains(const PlantSettings& s) {
 
 }  // namespace
 
-Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial)
+Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial, const Scene& scene)
     : rig_(rig),
       settings_(validated(rig, settings, initial)),
       true_map_(MonopoleFieldMap::fromRig(rig).withGains(calibrationGains(settings))),
       deformation_(rig.deformation),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},
+      object_contact_{settings.object_contact_stiffness_n_per_m, settings.object_contact_smoothing_m},
+      obstacle_contact_{settings.dish_wall_stiffness_n_per_m, settings.object_contact_smoothing_m},
+      scene_(sceneFor(rig, initial, scene)),
       state_(initial),
       disturbance_rng_(settings.seed ^ kDisturbanceStreamSalt) {
   for (int coil : settings_.disabled_coils) enabled_[coil] = 0.0;
   state_.droplet_axis.normalize();
   state_.coil_currents = state_.coil_currents.cwiseProduct(enabled_);
+  validateScene(rig_, scene_, settings_, initial);
+  if (initial.object_count == 0 && initial.has_ball) {
+    state_.objects[0] = ObjectState{initial.ball_position, initial.ball_velocity, initial.contact_force};
+  }
+  state_.object_count = static_cast<int>(scene_.objects.size());
+  mirrorBall();
+}
+
+void Plant::mirrorBall() {
+  state_.has_ball = state_.object_count > 0;
+  if (!state_.has_ball) return;
+  state_.ball_position = state_.objects[0].position;
+  state_.ball_velocity = state_.objects[0].velocity;
+  state_.contact_force = state_.objects[0].contact_force;
 }
 
 void Plant::step(const Currents& command, double dt_s) {
@@ -228,19 +291,12 @@ void Plant::substep(const Currents& target, double h) {
   // (c), (d) Magnetic pull, the wandering disturbance, the ball's reaction and the rim.
   wanderDisturbance(h);
   Vec2 force = magneticForceAt(shape, state_.coil_currents) + state_.disturbance_force;
-  Vec2 ball_force = Vec2::Zero();
-  if (state_.has_ball) {
-    const ContactResult touch =
-        contactForce(shape, state_.ball_position, 0.5 * rig_.ball.diameter_m, contact_);
-    state_.contact_force = touch.force_on_ball;
-    force -= touch.force_on_ball;
-    ball_force = touch.force_on_ball;
-  }
+  if (state_.object_count > 0) force += objectForces(shape);
   if (settings_.dish_wall) {
     force += wallForce(state_.droplet_position, reach(shape, state_.droplet_position.normalized()));
-    if (state_.has_ball) {
-      ball_force += wallForce(state_.ball_position, 0.5 * rig_.ball.diameter_m);
-    }
+  }
+  for (const Obstacle& obstacle : scene_.obstacles) {
+    force -= dropletObstacleContact(shape, obstacle, wall_).force_on_ball;
   }
 
   // (e) Exact drag step per body axis, with the axis frozen over the sub-step.
@@ -258,11 +314,43 @@ void Plant::substep(const Currents& target, double h) {
   state_.droplet_position += (ca.pv * va + ca.pf * fa) * along + (cc.pv * vc + cc.pf * fc) * across;
   state_.droplet_velocity = (ca.vv * va + ca.vf * fa) * along + (cc.vv * vc + cc.vf * fc) * across;
 
-  // (f) The ball is over-damped: its velocity follows the force at once.
-  if (state_.has_ball) {
-    state_.ball_velocity = ballVelocity(ball_force);
-    state_.ball_position += h * state_.ball_velocity;
+  // (f) The objects are over-damped: their velocities follow the forces at once.
+  for (int i = 0; i < state_.object_count; ++i) {
+    ObjectState& object = state_.objects[static_cast<std::size_t>(i)];
+    object.velocity = objectVelocity(object_forces_[static_cast<std::size_t>(i)], scene_.objects[static_cast<std::size_t>(i)]);
+    object.position += h * object.velocity;
   }
+  mirrorBall();
+}
+
+Vec2 Plant::objectForces(const Footprint& shape) {
+  const int n = state_.object_count;
+  Vec2 reaction = Vec2::Zero();
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    ObjectState& object = state_.objects[k];
+    const ContactResult touch = contactForce(shape, object.position, 0.5 * scene_.objects[k].diameter_m, contact_);
+    object.contact_force = touch.force_on_ball;
+    reaction -= touch.force_on_ball;
+    object_forces_[k] = touch.force_on_ball;
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const double radius = 0.5 * scene_.objects[k].diameter_m;
+    for (int j = i + 1; j < n; ++j) {
+      const std::size_t l = static_cast<std::size_t>(j);
+      const Vec2 push = discPairContact(state_.objects[k].position - state_.objects[l].position, radius,
+                                        0.5 * scene_.objects[l].diameter_m, object_contact_)
+                            .force;
+      object_forces_[k] += push;
+      object_forces_[l] -= push;
+    }
+    for (const Obstacle& obstacle : scene_.obstacles) {
+      object_forces_[k] += objectObstacleContact(state_.objects[k].position, radius, obstacle, obstacle_contact_).force;
+    }
+    if (settings_.dish_wall) object_forces_[k] += wallForce(state_.objects[k].position, radius);
+  }
+  return reaction;
 }
 
 void Plant::wanderDisturbance(double h) {
@@ -330,9 +418,9 @@ Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {
   return -(contactNormalForce(gap, wall_) / r) * center;
 }
 
-Vec2 Plant::ballVelocity(const Vec2& force) const {
-  const double drag = rig_.ball.drag_n_s_per_m;
-  const double friction = settings_.ball_friction ? rig_.ball.friction_n : 0.0;
+Vec2 Plant::objectVelocity(const Vec2& force, const SceneObject& object) const {
+  const double drag = object.drag_n_s_per_m;
+  const double friction = settings_.ball_friction ? object.friction_n : 0.0;
   const double magnitude = force.norm();
   if (friction <= 0.0) return force / drag;
   if (magnitude <= 0.0) return Vec2::Zero();
@@ -371,6 +459,11 @@ Estimate exactEstimate(const PlantState& state) {
   e.has_ball = state.has_ball;
   e.ball_position = state.ball_position;
   e.ball_velocity = state.ball_velocity;
+  e.object_count = state.object_count;
+  for (int i = 0; i < state.object_count; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    e.objects[k] = ObjectEstimate{true, false, state.objects[k].position, state.objects[k].velocity};
+  }
   return e;
 }
 

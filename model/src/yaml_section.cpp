@@ -221,6 +221,18 @@ YamlSection YamlSection::section(const std::string& key) {
   return YamlSection(require(key), file_, keyPath(key));
 }
 
+std::vector<YamlSection> YamlSection::sections(const std::string& key) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list of mappings, got " + describe(node));
+  std::vector<YamlSection> items;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string item = fmt::format("{}[{}]", key, i);
+    if (!node[i].IsMap()) fail(item, "expected a mapping {key: value, ...}, got " + describe(node[i]));
+    items.emplace_back(node[i], file_, keyPath(item));
+  }
+  return items;
+}
+
 void YamlSection::finish() const {
   const std::vector<std::string> known(read_.begin(), read_.end());
   for (const std::string& key : keys()) {

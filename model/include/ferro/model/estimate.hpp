@@ -2,9 +2,23 @@
 // What the controllers know about the world at one cycle: the output of estimation::Estimator,
 // predicted to the time the next currents take effect.
 
+#include <array>
+
+#include "ferro/model/scene.hpp"
 #include "ferro/model/types.hpp"
 
 namespace ferro {
+
+/// One object's estimated state, indexed like the scene's objects (Scene::objects, whose ids
+/// name them).
+struct ObjectEstimate {
+  /// The object has been seen: its track has started.
+  bool tracked = false;
+  /// Not seen for too long; position and velocity are predictions from the last sighting.
+  bool lost = false;
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+};
 
 struct Estimate {
   /// The time the state describes [s].
@@ -22,6 +36,10 @@ struct Estimate {
   bool has_ball = false;
   Vec2 ball_position = Vec2::Zero();
   Vec2 ball_velocity = Vec2::Zero();
+  /// Every object of the scene the tracker watches; has_ball and the ball_ fields mirror
+  /// object 0 (objects[0].tracked, .position, .velocity).
+  int object_count = 0;
+  std::array<ObjectEstimate, kMaxObjects> objects{};
   /// The droplet has not been seen for too long (or not yet); the values are predictions from
   /// the last sighting.
   bool lost = false;

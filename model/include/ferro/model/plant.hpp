@@ -3,6 +3,7 @@
 // than the controllers' model; every effect has a knob, documented in docs/plant.md, whose
 // default is what we believe the paper's rig does. A seed makes a run repeatable.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -14,6 +15,7 @@
 #include "ferro/model/estimate.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 
 namespace ferro {
 
@@ -45,6 +47,12 @@ struct PlantSettings {
   bool dish_wall = true;
   /// Stiffness of the rim [N/m]; the smoothing length is the ball contact's.
   double dish_wall_stiffness_n_per_m = 0.2;
+  /// Contacts of objects with each other and with obstacles (issue 15): stiffness [N/m] and
+  /// smoothing length [m]. Shorter than the droplet's: hard objects that start touching should
+  /// stay within a few hundredths of a millimetre of each other, not drift a quarter apart.
+  /// Obstacles are as stiff as the rim.
+  double object_contact_stiffness_n_per_m = 0.02;
+  double object_contact_smoothing_m = 1e-5;
   /// A slowly wandering force on the droplet: contact-line pinning on the floor, convection in
   /// the water, a slight tilt. Ornstein-Uhlenbeck per axis with this standard deviation [N]
   /// (≈ 20 % of the drag force of the paper's 2.6 mm/s circle) and correlation time [s].
@@ -75,6 +83,10 @@ struct PlantState {
   Vec2 contact_force = Vec2::Zero();
   /// The wandering disturbance force on the droplet now.
   Vec2 disturbance_force = Vec2::Zero();
+  /// Every object of the plant's scene (Plant::scene()), indexed like it. has_ball and the
+  /// ball_ fields above mirror object 0, the object the one-ball tasks push.
+  int object_count = 0;
+  ObjectStates objects{};
 };
 
 /// What a perfect estimator would report: the true state itself. For tests and benchmarks of a
@@ -83,7 +95,9 @@ Estimate exactEstimate(const PlantState& state);
 
 class Plant {
  public:
-  Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial);
+  /// With a scene, the objects start at initial.objects[i].position (object_count must be the
+  /// scene's); without one, a state with has_ball holds the rig's ball (oneBallScene).
+  Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial, const Scene& scene = Scene{});
 
   /// Advances by dt with `command` held at the driver input (clamped to the rig limit).
   void step(const Currents& command, double dt_s);
@@ -91,6 +105,8 @@ class Plant {
   const PlantState& state() const { return state_; }
   const Rig& rig() const { return rig_; }
   const PlantSettings& settings() const { return settings_; }
+  /// The objects and obstacles this plant simulates.
+  const Scene& scene() const { return scene_; }
   /// The true field map (nominal map with this plant's calibration error).
   const MonopoleFieldMap& trueFieldMap() const { return true_map_; }
   /// The net magnetic force on the droplet at the current state and coil currents.
@@ -109,10 +125,15 @@ class Plant {
   Vec2 pointForce(const Vec2& p, const Currents& currents, double volume_fraction) const;
   /// Rim force on a body at `center` that reaches `extent_m` from it towards the rim.
   Vec2 wallForce(const Vec2& center, double extent_m) const;
-  /// The ball's over-damped velocity under `force`, less rolling friction.
-  Vec2 ballVelocity(const Vec2& force) const;
+  /// An object's over-damped velocity under `force`, less its rolling friction.
+  Vec2 objectVelocity(const Vec2& force, const SceneObject& object) const;
+  /// Forces of the droplet, the other objects, the obstacles and the rim on every object into
+  /// object_forces_, and their reaction on the droplet.
+  Vec2 objectForces(const Footprint& shape);
   /// Advances the Ornstein-Uhlenbeck disturbance exactly over h.
   void wanderDisturbance(double h);
+  /// has_ball and the ball_ fields from object 0.
+  void mirrorBall();
 
   Rig rig_;
   PlantSettings settings_;
@@ -120,8 +141,12 @@ class Plant {
   DeformationLaw deformation_;
   ContactSettings contact_;
   ContactSettings wall_;
+  ContactSettings object_contact_;
+  ContactSettings obstacle_contact_;
   Currents enabled_ = Currents::Ones();
+  Scene scene_;
   PlantState state_;
+  std::array<Vec2, kMaxObjects> object_forces_{};
   mutable FieldJet jet_;
   std::mt19937_64 disturbance_rng_;
   std::normal_distribution<double> unit_normal_{0.0, 1.0};

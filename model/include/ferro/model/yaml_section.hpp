@@ -45,6 +45,8 @@ class YamlSection {
 
   /// A nested mapping; `section(key)` requires it, check has() for optional ones.
   YamlSection section(const std::string& key);
+  /// A list of mappings (`key[0]`, `key[1]`, ... in messages); every item must be a mapping.
+  std::vector<YamlSection> sections(const std::string& key);
 
   /// Throws ConfigError naming the first key that was never read, and the key read that it is
   /// likely a slip for. (A required key that is missing is reported as the typo it likely is.)
