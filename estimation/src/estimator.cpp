@@ -49,7 +49,9 @@ Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSetting
 void Estimator::reset() {
   state_ = State{};
   droplet_started_ = false;
-  ball_started_ = false;
+  object_started_.fill(false);
+  object_misses_.fill(0);
+  object_count_ = 0;
   misses_ = 0;
   sent_count_ = 0;
   nis_ = std::numeric_limits<double>::quiet_NaN();
@@ -127,16 +129,17 @@ void Estimator::step(State& state, const Currents& currents, double h) {
     state.angle_variance = (1.0 - axis_pull) * (1.0 - axis_pull) * state.angle_variance +
                            settings_.angle_random_walk_rad * settings_.angle_random_walk_rad * h;
   }
-  if (ball_started_) {
+  for (std::size_t k = 0; k < object_started_.size(); ++k) {
+    if (!object_started_[k]) continue;
     Mat4 a = Mat4::Identity();
     a.block<2, 2>(0, 2) = h * Mat2::Identity();
-    state.ball = a * state.ball;
+    state.objects[k] = a * state.objects[k];
     const double q = settings_.ball_acceleration_noise * settings_.ball_acceleration_noise;
     Mat4 noise = Mat4::Zero();
     noise.block<2, 2>(0, 0) = (q * h * h * h / 3.0) * Mat2::Identity();
     noise.block<2, 2>(0, 2) = noise.block<2, 2>(2, 0) = (q * h * h / 2.0) * Mat2::Identity();
     noise.block<2, 2>(2, 2) = (q * h) * Mat2::Identity();
-    state.ball_covariance = a * state.ball_covariance * a.transpose() + noise;
+    state.object_covariances[k] = a * state.object_covariances[k] * a.transpose() + noise;
   }
 }
 
@@ -165,7 +168,21 @@ void Estimator::correct(const Observation& observation) {
     }
     misses_ = 0;
   }
-  if (observation.ball_found) correctBall(observation);
+  if (observation.object_count > 0) {
+    object_count_ = std::min(observation.object_count, kMaxObjects);
+    for (int k = 0; k < object_count_; ++k) {
+      const ObjectObservation& seen = observation.objects[static_cast<std::size_t>(k)];
+      if (seen.found) {
+        correctObject(k, seen.position);
+        object_misses_[static_cast<std::size_t>(k)] = 0;
+      } else {
+        ++object_misses_[static_cast<std::size_t>(k)];
+      }
+    }
+  } else if (observation.ball_found) {
+    // A tracker without a scene reports only the ball: object 0.
+    correctObject(0, observation.ball_position);
+  }
 }
 
 void Estimator::startDroplet(const Observation& observation) {
@@ -208,24 +225,26 @@ void Estimator::correctDroplet(const Observation& observation) {
   state_.angle_variance *= 1.0 - angle_gain;
 }
 
-void Estimator::correctBall(const Observation& observation) {
+void Estimator::correctObject(int k, const Vec2& measured) {
+  const std::size_t i = static_cast<std::size_t>(k);
   const double variance = settings_.position_noise_m * settings_.position_noise_m;
-  if (!ball_started_) {
+  // An object lost for long restarts at rest where it is seen again.
+  if (!object_started_[i] || object_misses_[i] >= settings_.lost_after_frames) {
     const double speed = settings_.initial_speed_std_m_s;
-    state_.ball << observation.ball_position, Vec2::Zero();
+    state_.objects[i] << measured, Vec2::Zero();
     Vec4 spread;
     spread << variance, variance, speed * speed, speed * speed;
-    state_.ball_covariance = spread.asDiagonal();
-    ball_started_ = true;
+    state_.object_covariances[i] = spread.asDiagonal();
+    object_started_[i] = true;
     return;
   }
-  const Mat4& p = state_.ball_covariance;
+  const Mat4& p = state_.object_covariances[i];
   const Mat2 s = p.block<2, 2>(0, 0) + variance * Mat2::Identity();
   const Eigen::Matrix<double, 4, 2> gain = p.block<4, 2>(0, 0) * s.inverse();
-  state_.ball += gain * (observation.ball_position - state_.ball.segment<2>(0));
+  state_.objects[i] += gain * (measured - state_.objects[i].segment<2>(0));
   Mat4 keep = Mat4::Identity();
   keep.block<4, 2>(0, 0) -= gain;
-  state_.ball_covariance = keep * p * keep.transpose() + variance * gain * gain.transpose();
+  state_.object_covariances[i] = keep * p * keep.transpose() + variance * gain * gain.transpose();
 }
 
 const Estimate& Estimator::estimate(double t_s) {
@@ -243,9 +262,17 @@ const Estimate& Estimator::estimate(double t_s) {
   e.droplet_position_covariance = predicted_.droplet_covariance.block<2, 2>(0, 0);
   e.droplet_sigma = std::max(predicted_.sigma, 1.0);
   e.droplet_axis = Vec2(std::cos(predicted_.angle_rad), std::sin(predicted_.angle_rad));
-  e.has_ball = ball_started_;
-  e.ball_position = predicted_.ball.segment<2>(0);
-  e.ball_velocity = predicted_.ball.segment<2>(2);
+  e.has_ball = object_started_[0];
+  e.ball_position = predicted_.objects[0].segment<2>(0);
+  e.ball_velocity = predicted_.objects[0].segment<2>(2);
+  e.object_count = object_count_;
+  for (int k = 0; k < object_count_; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    e.objects[i].tracked = object_started_[i];
+    e.objects[i].lost = object_misses_[i] >= settings_.lost_after_frames;
+    e.objects[i].position = predicted_.objects[i].segment<2>(0);
+    e.objects[i].velocity = predicted_.objects[i].segment<2>(2);
+  }
   return e;
 }
 

@@ -32,6 +32,12 @@ void require(bool ok, const std::string& what) {
 
 const TrackerSettings& validated(const TrackerSettings& s) {
   require(s.droplet_roi_half_px >= 8 && s.ball_roi_half_px >= 8, "the region half-sizes must be >= 8 px");
+  require(s.colour_threshold > 0.0 && s.colour_threshold < 1.0, "colour_threshold must lie in (0, 1)");
+  require(s.white_contrast_threshold > 0.0 && s.white_contrast_threshold < 1.0,
+          "white_contrast_threshold must lie in (0, 1)");
+  require(s.droplet_colour_exclusion > 0.0 && s.droplet_colour_exclusion < 1.0,
+          "droplet_colour_exclusion must lie in (0, 1)");
+  require(s.object_roi_margin_px >= 1, "object_roi_margin_px must be >= 1");
   require(s.droplet_contrast_threshold > 0.0 && s.droplet_contrast_threshold < 1.0,
           "droplet_contrast_threshold must lie in (0, 1)");
   require(s.ball_redness_threshold > 0.0 && s.ball_redness_threshold < 1.0, "ball_redness_threshold must lie in (0, 1)");
@@ -104,25 +110,72 @@ double coreMean(const cv::Mat& weights, const cv::Mat& labels, const Blob& blob,
   return count > 0 ? sum / count : 0.0;
 }
 
+constexpr int kColours = 5;
+
+int colourIndex(ObjectColour colour) { return static_cast<int>(colour); }
+
+/// An object colour's score of one BGR pixel in grey levels: zero or below on the grey floor
+/// and the black droplet. White's is its darkest channel, weighed against a background later.
+int colourScore(ObjectColour colour, const unsigned char* bgr) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  switch (colour) {
+    case ObjectColour::kRed: return r - g;
+    case ObjectColour::kGreen: return g - std::max(r, b);
+    case ObjectColour::kBlue: return b - std::max(r, g);
+    case ObjectColour::kYellow: return std::min(r, g) - b;
+    case ObjectColour::kWhite: return std::min(b, std::min(g, r));
+  }
+  return r - g;
+}
+
+/// Green or blue above red: an object dark in red.
+int tint(const unsigned char* bgr) { return std::max(bgr[0], bgr[1]) - bgr[2]; }
+
 /// Buffers for the largest region or the full-frame search's block image, whichever is larger.
-cv::Size bufferSize(const Rig& rig, const TrackerSettings& s) {
-  const int side = 2 * std::max(s.droplet_roi_half_px, s.ball_roi_half_px) + 1;
+/// Half the side of the region searched for an object of radius r [px]: the ball's at least.
+int objectRegionHalf(double radius_px, const TrackerSettings& s) {
+  return std::max(s.ball_roi_half_px, static_cast<int>(std::ceil(radius_px)) + s.object_roi_margin_px);
+}
+
+double largestObjectRadiusPx(const Rig& rig, const Scene& scene) {
+  double diameter = rig.ball.diameter_m;
+  for (const SceneObject& object : scene.objects) diameter = std::max(diameter, object.diameter_m);
+  return 0.5 * diameter / CameraModel(rig.camera).metresPerPixel();
+}
+
+cv::Size bufferSize(const Rig& rig, const TrackerSettings& s, const Scene& scene) {
+  const int object_half = objectRegionHalf(largestObjectRadiusPx(rig, scene), s);
+  const int side = 2 * std::max({s.droplet_roi_half_px, s.ball_roi_half_px, object_half}) + 1;
   return cv::Size(std::max(side, rig.camera.width_px / s.acquisition_block_px),
                   std::max(side, rig.camera.height_px / s.acquisition_block_px));
 }
 
 }  // namespace
 
-Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
+Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& scene)
     : settings_(validated(settings)),
       camera_(rig.camera),
       droplet_area_px_(M_PI * std::pow(rig.droplet.footprint_radius_m / camera_.metresPerPixel(), 2)),
-      ball_area_px_(M_PI * std::pow(0.5 * rig.ball.diameter_m / camera_.metresPerPixel(), 2)),
       coarse_droplet_area_(droplet_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
-      coarse_ball_area_(ball_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
-      blobs_(bufferSize(rig, settings).height, bufferSize(rig, settings).width, kMaxBlobs) {
-  const int rows = bufferSize(rig, settings_).height;
-  const int cols = bufferSize(rig, settings_).width;
+      blobs_(bufferSize(rig, settings, scene).height, bufferSize(rig, settings, scene).width, kMaxBlobs) {
+  const int rows = bufferSize(rig, settings_, scene).height;
+  const int cols = bufferSize(rig, settings_, scene).width;
+  if (scene.objects.size() > static_cast<std::size_t>(kMaxObjects)) {
+    throw std::invalid_argument("Tracker: the scene holds more than kMaxObjects objects");
+  }
+  // Without a scene, the one red ball of the rig.
+  const Scene& looked_for = scene.objects.empty() ? oneBallScene(rig) : scene;
+  report_objects_ = !scene.objects.empty();
+  object_count_ = static_cast<int>(looked_for.objects.size());
+  for (int i = 0; i < object_count_; ++i) {
+    const SceneObject& object = looked_for.objects[static_cast<std::size_t>(i)];
+    TrackedObject& o = objects_[static_cast<std::size_t>(i)];
+    o.colour = object.colour;
+    o.radius_px = 0.5 * object.diameter_m / camera_.metresPerPixel();
+    o.area_px = M_PI * std::pow(o.radius_px, 2);
+    o.roi_half_px = objectRegionHalf(o.radius_px, settings_);
+    exclude_coloured_ = exclude_coloured_ || object.colour == ObjectColour::kGreen || object.colour == ObjectColour::kBlue;
+  }
   const int coarse_rows = camera_.height() / settings_.acquisition_block_px;
   const int coarse_cols = camera_.width() / settings_.acquisition_block_px;
   channel_buffer_.create(rows, cols, CV_32F);
@@ -131,7 +184,11 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
   grown_buffer_.create(rows, cols, CV_8U);
   spread_buffer_.create(rows, cols, CV_8U);
   coarse_red_.create(coarse_rows, coarse_cols, CV_32F);
-  coarse_redness_.create(coarse_rows, coarse_cols, CV_32F);
+  coarse_tint_.create(coarse_rows, coarse_cols, CV_32F);
+  for (int i = 0; i < object_count_; ++i) {
+    cv::Mat& score = coarse_scores_[static_cast<std::size_t>(colourIndex(objects_[static_cast<std::size_t>(i)].colour))];
+    if (score.empty()) score.create(coarse_rows, coarse_cols, CV_32F);
+  }
   // Each row and each column of a region crosses a convex blob's edge twice; a few more
   // crossings where noise wobbles about the half level.
   edge_points_.resize(static_cast<std::size_t>(4 * (rows + cols)));
@@ -139,7 +196,12 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
 
 void Tracker::reset() {
   has_droplet_ = false;
-  has_ball_ = false;
+  for (TrackedObject& o : objects_) o.known = false;
+}
+
+void Tracker::expectObjectAt(int k, const Vec2& position_m) {
+  if (k < 0 || k >= object_count_) throw std::invalid_argument("Tracker::expectObjectAt: no such object");
+  objects_[static_cast<std::size_t>(k)].px = camera_.toPixel(position_m);
 }
 
 const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
@@ -162,12 +224,21 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
     observation_.droplet_axis = CameraModel::flipDirection(droplet.axis_px).normalized();
   }
 
-  BlobMeasurement ball;
-  has_ball_ = findBall(frame, ball_px_, ball);
-  if (has_ball_) {
-    ball_px_ = ball.centre_px;
+  for (int k = 0; k < object_count_; ++k) {
+    TrackedObject& o = objects_[static_cast<std::size_t>(k)];
+    BlobMeasurement seen;
+    o.known = findObject(frame, k, o.px, seen);
+    if (o.known) o.px = seen.centre_px;
+    if (report_objects_) {
+      ObjectObservation& out = observation_.objects[static_cast<std::size_t>(k)];
+      out.found = o.known;
+      out.position = o.known ? camera_.toWorld(o.px) : Vec2::Zero();
+    }
+  }
+  observation_.object_count = report_objects_ ? object_count_ : 0;
+  if (objects_[0].known) {
     observation_.ball_found = true;
-    observation_.ball_position = camera_.toWorld(ball.centre_px);
+    observation_.ball_position = camera_.toWorld(objects_[0].px);
   }
   return observation_;
 }
@@ -186,13 +257,14 @@ bool Tracker::findDroplet(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& 
   return false;
 }
 
-bool Tracker::findBall(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out) {
-  for (int pass = has_ball_ ? 0 : 1; pass < 2; ++pass) {
+bool Tracker::findObject(const cv::Mat& frame, int k, Vec2 guess_px, BlobMeasurement& out) {
+  for (int pass = objects_[static_cast<std::size_t>(k)].known ? 0 : 1; pass < 2; ++pass) {
     if (pass == 1) {
       prepareCoarse(frame);
-      if (!acquireBall(guess_px)) return false;
+      if (!acquireObject(k, guess_px)) return false;
     }
-    if (measureBall(frame, guess_px, out) && (!out.cut_by_region || measureBall(frame, out.centre_px, out))) {
+    if (measureObject(frame, k, guess_px, out) &&
+        (!out.cut_by_region || measureObject(frame, k, out.centre_px, out))) {
       return true;
     }
   }
@@ -212,6 +284,23 @@ int Tracker::pickBlob(double expected_area) const {
     const double area = blobs_.blob(i).area;
     if (area < settings_.min_area_fraction * expected_area || area > settings_.max_area_fraction * expected_area) continue;
     if (best < 0 || blobs_.blob(i).area > blobs_.blob(best).area) best = i;
+  }
+  return best;
+}
+
+int Tracker::nearestBlob(const Vec2& guess, double expected_area, double max_area) const {
+  int best = -1;
+  double best_distance = 0.0;
+  for (int i = 0; i < blobs_.count(); ++i) {
+    const Blob& blob = blobs_.blob(i);
+    if (blob.area < settings_.min_area_fraction * expected_area || blob.area > settings_.max_area_fraction * max_area) {
+      continue;
+    }
+    const double distance = (Vec2(blob.cx, blob.cy) - guess).squaredNorm();
+    if (best < 0 || distance < best_distance) {
+      best = i;
+      best_distance = distance;
+    }
   }
   return best;
 }
@@ -292,6 +381,20 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
       dark[x] = contrast[x] > threshold;
     }
   }
+  if (exclude_coloured_) {
+    const int exclusion = static_cast<int>(std::lround(settings_.droplet_colour_exclusion * kFullScale));
+    for (int y = 0; y < roi.height; ++y) {
+      const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
+      float* contrast = contrast_.ptr<float>(y);
+      unsigned char* dark = binary_.ptr<unsigned char>(y);
+      for (int x = 0; x < roi.width; ++x) {
+        if (tint(bgr + 3 * x) > exclusion) {
+          contrast[x] = 0.0f;
+          dark[x] = 0;
+        }
+      }
+    }
+  }
   blobs_.find(binary_);
   const int index = pickBlob(droplet_area_px_);
   if (index < 0) return false;
@@ -361,34 +464,111 @@ std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double
   return count;
 }
 
-bool Tracker::measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
-  const cv::Rect roi = regionAround(guess_px, settings_.ball_roi_half_px);
-  if (roi.width < 1 || roi.height < 1) return false;
+bool Tracker::scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::Rect& roi) {
   const cv::Rect view(0, 0, roi.width, roi.height);
   contrast_ = contrast_buffer_(view);
   binary_ = binary_buffer_(view);
   grown_ = grown_buffer_(view);
   spread_ = spread_buffer_(view);
-  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  if (colour == ObjectColour::kWhite) {
+    // Brighter than the lit floor in every channel: the darkest channel against its background.
+    if (std::min(roi.width, roi.height) < kMinRegionBands * settings_.background_band_px) return false;
+    channel_ = channel_buffer_(view);
+    for (int y = 0; y < roi.height; ++y) {
+      const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
+      float* darkest = channel_.ptr<float>(y);
+      for (int x = 0; x < roi.width; ++x) darkest[x] = static_cast<float>(colourScore(colour, bgr + 3 * x));
+    }
+    if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
+                         settings_.background_outlier_fraction)) {
+      return false;
+    }
+    const float threshold = static_cast<float>(settings_.white_contrast_threshold);
+    for (int y = 0; y < roi.height; ++y) {
+      const float* darkest = channel_.ptr<float>(y);
+      float* contrast = contrast_.ptr<float>(y);
+      unsigned char* bright = binary_.ptr<unsigned char>(y);
+      background_.row(y, roi.width, contrast);
+      for (int x = 0; x < roi.width; ++x) {
+        contrast[x] = contrast[x] > 0.0f ? std::max(darkest[x] / contrast[x] - 1.0f, 0.0f) : 0.0f;
+        bright[x] = contrast[x] > threshold;
+      }
+    }
+    return true;
+  }
+  const float threshold = static_cast<float>(colour == ObjectColour::kRed ? settings_.ball_redness_threshold
+                                                                           : settings_.colour_threshold);
   for (int y = 0; y < roi.height; ++y) {
     const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
-    float* redness = contrast_.ptr<float>(y);
-    unsigned char* red = binary_.ptr<unsigned char>(y);
+    float* score = contrast_.ptr<float>(y);
+    unsigned char* in = binary_.ptr<unsigned char>(y);
     for (int x = 0; x < roi.width; ++x) {
-      redness[x] = static_cast<float>((bgr[3 * x + 2] - bgr[3 * x + 1]) / kFullScale);
-      red[x] = redness[x] > threshold;
+      score[x] = static_cast<float>(colourScore(colour, bgr + 3 * x) / kFullScale);
+      in[x] = score[x] > threshold;
     }
   }
+  return true;
+}
+
+void Tracker::keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, const cv::Rect& box) {
+  const TrackedObject& own = objects_[static_cast<std::size_t>(k)];
+  for (int j = 0; j < object_count_; ++j) {
+    const TrackedObject& other = objects_[static_cast<std::size_t>(j)];
+    if (j == k || other.colour != own.colour) continue;
+    // Only a neighbour that could share the blob: its disc reaches into the region.
+    const Vec2 other_local = other.px - Vec2(roi.x, roi.y);
+    if (other_local.x() < -other.radius_px || other_local.y() < -other.radius_px ||
+        other_local.x() > roi.width + other.radius_px || other_local.y() > roi.height + other.radius_px) {
+      continue;
+    }
+    const Vec2 own_local = own_px - Vec2(roi.x, roi.y);
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      unsigned char* in = grown_.ptr<unsigned char>(y);
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        if (!in[x]) continue;
+        const Vec2 p(x, y);
+        if ((p - other_local).norm() / other.radius_px < (p - own_local).norm() / own.radius_px) in[x] = 0;
+      }
+    }
+  }
+}
+
+bool Tracker::measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, BlobMeasurement& out) {
+  const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
+  const cv::Rect roi = regionAround(guess_px, o.roi_half_px);
+  if (roi.width < 1 || roi.height < 1) return false;
+  if (!scoreRegion(frame, o.colour, roi)) return false;
   blobs_.find(binary_);
-  const int index = pickBlob(ball_area_px_);
+  // Objects of this colour whose discs reach into the region may have merged into one blob.
+  double sharing_area = 0.0;
+  for (int j = 0; j < object_count_; ++j) {
+    const TrackedObject& other = objects_[static_cast<std::size_t>(j)];
+    if (other.colour != o.colour) continue;
+    const Vec2 local = other.px - Vec2(roi.x, roi.y);
+    const bool reaches = local.x() >= -other.radius_px && local.y() >= -other.radius_px &&
+                         local.x() <= roi.width + other.radius_px && local.y() <= roi.height + other.radius_px;
+    if (j == k || reaches) sharing_area += other.area_px;
+  }
+  const int index = nearestBlob(guess_px - Vec2(roi.x, roi.y), o.area_px, sharing_area);
   if (index < 0) return false;
   const Blob& blob = blobs_.blob(index);
   const cv::Rect box = growBlob(blob, roi.size());
+  if (sharing_area > o.area_px) {
+    // Its last position splits a merged blob best; one far from the blob (never seen there, or
+    // before an occlusion) says nothing of it, and the blob's centre must do.
+    const Vec2 local = o.px - Vec2(roi.x, roi.y);
+    const bool credible = local.x() >= blob.x0 - o.radius_px && local.x() <= blob.x1 + o.radius_px &&
+                          local.y() >= blob.y0 - o.radius_px && local.y() <= blob.y1 + o.radius_px;
+    keepOwnPixels(k, credible ? o.px : guess_px, roi, box);
+  }
   const Moments moments = weightedMoments(contrast_, grown_, box, blob);
   if (!(moments.mass > 0.0)) return false;
   const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
+  const double threshold = o.colour == ObjectColour::kRed     ? settings_.ball_redness_threshold
+                           : o.colour == ObjectColour::kWhite ? settings_.white_contrast_threshold
+                                                              : settings_.colour_threshold;
   out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
-  out.area_ratio = moments.mass / (core > 0.0 ? core : settings_.ball_redness_threshold) / ball_area_px_;
+  out.area_ratio = moments.mass / (core > 0.0 ? core : threshold) / o.area_px;
   out.cut_by_region = cutByRegion(blob, roi);
   return true;
 }
@@ -397,28 +577,50 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
   if (coarse_ready_) return;
   const int b = settings_.acquisition_block_px;
   const float scale = 1.0f / static_cast<float>(b * b);
+  std::array<int, kColours> sums{};
   for (int by = 0; by < coarse_red_.rows; ++by) {
     float* red = coarse_red_.ptr<float>(by);
-    float* redness = coarse_redness_.ptr<float>(by);
+    float* tinted = coarse_tint_.ptr<float>(by);
     std::fill(red, red + coarse_red_.cols, 0.0f);
-    std::fill(redness, redness + coarse_redness_.cols, 0.0f);
+    std::fill(tinted, tinted + coarse_tint_.cols, 0.0f);
+    for (cv::Mat& score : coarse_scores_) {
+      if (!score.empty()) std::fill(score.ptr<float>(by), score.ptr<float>(by) + score.cols, 0.0f);
+    }
     for (int k = 0; k < b; ++k) {
       const unsigned char* bgr = frame.ptr<unsigned char>(by * b + k);
       for (int bx = 0; bx < coarse_red_.cols; ++bx) {
         int r_sum = 0;
-        int rg_sum = 0;
+        int tint_sum = 0;
+        sums.fill(0);
         for (int j = 0; j < b; ++j) {
           const unsigned char* px = bgr + 3 * (bx * b + j);
           r_sum += px[2];
-          rg_sum += px[2] - px[1];
+          if (exclude_coloured_) tint_sum += tint(px);
+          for (int c = 0; c < kColours; ++c) {
+            if (!coarse_scores_[static_cast<std::size_t>(c)].empty()) {
+              sums[static_cast<std::size_t>(c)] += colourScore(static_cast<ObjectColour>(c), px);
+            }
+          }
         }
         red[bx] += static_cast<float>(r_sum);
-        redness[bx] += static_cast<float>(rg_sum);
+        tinted[bx] += static_cast<float>(tint_sum);
+        for (int c = 0; c < kColours; ++c) {
+          cv::Mat& score = coarse_scores_[static_cast<std::size_t>(c)];
+          if (!score.empty()) score.ptr<float>(by)[bx] += static_cast<float>(sums[static_cast<std::size_t>(c)]);
+        }
       }
     }
     for (int bx = 0; bx < coarse_red_.cols; ++bx) {
       red[bx] *= scale;
-      redness[bx] *= scale / static_cast<float>(kFullScale);
+      tinted[bx] *= scale / static_cast<float>(kFullScale);
+    }
+    for (int c = 0; c < kColours; ++c) {
+      cv::Mat& score = coarse_scores_[static_cast<std::size_t>(c)];
+      if (score.empty()) continue;
+      // White's score is a brightness, weighed against its background when it is searched.
+      const float to_score = static_cast<ObjectColour>(c) == ObjectColour::kWhite ? scale : scale / static_cast<float>(kFullScale);
+      float* row = score.ptr<float>(by);
+      for (int bx = 0; bx < score.cols; ++bx) row[bx] *= to_score;
     }
   }
   coarse_ready_ = true;
@@ -440,7 +642,11 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
     const float* red = coarse_red_.ptr<float>(y);
     unsigned char* dark = binary_.ptr<unsigned char>(y);
     background_.row(y, cols, background);
-    for (int x = 0; x < cols; ++x) dark[x] = background[x] > 0.0f && 1.0f - red[x] / background[x] > threshold;
+    const float* tinted = coarse_tint_.ptr<float>(y);
+    const float exclusion = static_cast<float>(settings_.droplet_colour_exclusion);
+    for (int x = 0; x < cols; ++x) {
+      dark[x] = background[x] > 0.0f && 1.0f - red[x] / background[x] > threshold && tinted[x] <= exclusion;
+    }
   }
   blobs_.find(binary_);
   const int index = pickBlob(coarse_droplet_area_);
@@ -451,21 +657,81 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
   return true;
 }
 
-bool Tracker::acquireBall(Vec2& guess_px) {
-  const int rows = coarse_redness_.rows;
-  const int cols = coarse_redness_.cols;
+bool Tracker::acquireObject(int k, Vec2& guess_px) {
+  const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
+  const cv::Mat& score = coarse_scores_[static_cast<std::size_t>(colourIndex(o.colour))];
+  const int rows = score.rows;
+  const int cols = score.cols;
+  const int b = settings_.acquisition_block_px;
+  float threshold = static_cast<float>(o.colour == ObjectColour::kRed ? settings_.ball_redness_threshold
+                                                                       : settings_.colour_threshold);
+  if (o.colour == ObjectColour::kWhite) {
+    if (!background_.fit(score, std::max(rows, cols), settings_.background_refits, settings_.background_outlier_fraction,
+                         settings_.acquisition_fit_step)) {
+      return false;
+    }
+    threshold = static_cast<float>(settings_.white_contrast_threshold);
+  }
   binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
-  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  float* background = contrast_buffer_.ptr<float>(0);
   for (int y = 0; y < rows; ++y) {
-    const float* redness = coarse_redness_.ptr<float>(y);
-    unsigned char* red = binary_.ptr<unsigned char>(y);
-    for (int x = 0; x < cols; ++x) red[x] = redness[x] > threshold;
+    const float* value = score.ptr<float>(y);
+    unsigned char* in = binary_.ptr<unsigned char>(y);
+    if (o.colour == ObjectColour::kWhite) {
+      background_.row(y, cols, background);
+      for (int x = 0; x < cols; ++x) in[x] = background[x] > 0.0f && value[x] / background[x] - 1.0f > threshold;
+    } else {
+      for (int x = 0; x < cols; ++x) in[x] = value[x] > threshold;
+    }
   }
   blobs_.find(binary_);
-  const int index = pickBlob(coarse_ball_area_);
-  if (index < 0) return false;
-  const int b = settings_.acquisition_block_px;
-  guess_px = Vec2(blobs_.blob(index).cx * b + 0.5 * (b - 1), blobs_.blob(index).cy * b + 0.5 * (b - 1));
+  // Block (i, j) averages pixels i b .. i b + b - 1: its centre is at i b + (b - 1) / 2.
+  const auto centre = [&](const Blob& blob) { return Vec2(blob.cx * b + 0.5 * (b - 1), blob.cy * b + 0.5 * (b - 1)); };
+  // Objects of this colour that touch show as one blob: it may be as large as all of them.
+  double colour_area = 0.0;
+  for (int j = 0; j < object_count_; ++j) {
+    if (objects_[static_cast<std::size_t>(j)].colour == o.colour) colour_area += objects_[static_cast<std::size_t>(j)].area_px;
+  }
+  const double coarse_area = o.area_px / (b * b);
+  // The blob around where it was first; else the one whose size is most like its own, and of
+  // those the nearest.
+  int best = -1;
+  bool best_near = false;
+  double best_mismatch = 0.0;
+  double best_distance = 0.0;
+  for (int i = 0; i < blobs_.count(); ++i) {
+    const Blob& blob = blobs_.blob(i);
+    if (blob.area < settings_.min_area_fraction * coarse_area ||
+        blob.area > settings_.max_area_fraction * colour_area / (b * b)) {
+      continue;
+    }
+    // How far the object's last position is from the blob's box (0 inside it), in pixels.
+    const Vec2 low(blob.x0 * b, blob.y0 * b), high(blob.x1 * b + b - 1, blob.y1 * b + b - 1);
+    const double distance = (o.px - o.px.cwiseMax(low).cwiseMin(high)).norm();
+    // A blob away from where it was, with another known object of its colour inside, is that
+    // one's.
+    bool taken = false;
+    for (int j = 0; j < object_count_ && !taken && distance > o.radius_px; ++j) {
+      const TrackedObject& other = objects_[static_cast<std::size_t>(j)];
+      taken = j != k && other.known && other.colour == o.colour && other.px.x() >= low.x() && other.px.x() <= high.x() &&
+              other.px.y() >= low.y() && other.px.y() <= high.y();
+    }
+    if (taken) continue;
+    const bool near = distance <= o.radius_px;
+    const double mismatch = std::abs(std::log(blob.area / coarse_area));
+    const bool better = best < 0 || (near != best_near ? near
+                                     : near            ? distance < best_distance
+                                     : mismatch != best_mismatch ? mismatch < best_mismatch
+                                                                 : distance < best_distance);
+    if (better) {
+      best = i;
+      best_near = near;
+      best_mismatch = mismatch;
+      best_distance = distance;
+    }
+  }
+  if (best < 0) return false;
+  guess_px = centre(blobs_.blob(best));
   return true;
 }
 

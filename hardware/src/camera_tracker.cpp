@@ -8,8 +8,9 @@
 
 namespace ferro::hardware {
 
-CameraTracker::CameraTracker(Camera& camera, const Rig& rig, const estimation::TrackerSettings& settings)
-    : camera_(camera), tracker_(rig, settings), size_(rig.camera.width_px, rig.camera.height_px) {}
+CameraTracker::CameraTracker(Camera& camera, const Rig& rig, const estimation::TrackerSettings& settings,
+                             const Scene& scene)
+    : camera_(camera), tracker_(rig, settings, scene), size_(rig.camera.width_px, rig.camera.height_px) {}
 
 bool CameraTracker::grab(double now_s) {
   if (!camera_.grab(frame_)) return false;

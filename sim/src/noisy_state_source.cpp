@@ -16,6 +16,13 @@ const estimation::Observation& NoisyStateSource::track() {
   o.droplet_axis = s.droplet_axis;
   o.ball_found = s.has_ball;
   o.ball_position = s.ball_position + Vec2(noise_(rng_), noise_(rng_));
+  // Object 0 is the ball, with the ball's noise; the others draw their own after it.
+  o.object_count = s.object_count;
+  for (int i = 0; i < s.object_count; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    o.objects[k].found = true;
+    o.objects[k].position = i == 0 ? o.ball_position : Vec2(s.objects[k].position + Vec2(noise_(rng_), noise_(rng_)));
+  }
   return o;
 }
 

@@ -34,7 +34,8 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   require(s.vignetting >= 0.0 && s.vignetting < 1.0, "vignetting must lie in [0, 1)");
   require(std::abs(s.lighting_gradient) < 1.0, "|lighting_gradient| must be < 1");
   require(isReflectance(s.floor) && isReflectance(s.droplet) && isReflectance(s.ball) && isReflectance(s.wall) &&
-              isReflectance(s.outside),
+              isReflectance(s.outside) && isReflectance(s.green) && isReflectance(s.blue) && isReflectance(s.yellow) &&
+              isReflectance(s.white) && isReflectance(s.obstacle),
           "reflectances must lie in [0, 1]");
   require(s.wall_thickness_m >= 0.0, "wall_thickness_m must be >= 0");
   require(s.noise_grey >= 0.0 && s.noise_grey <= 100.0, "noise_grey must lie in [0, 100]");
@@ -79,6 +80,25 @@ void blur(const cv::Mat& src, cv::Mat& tmp, cv::Mat& dst, const std::vector<floa
   }
 }
 
+const Reflectance& reflectanceOf(ObjectColour colour, const SimCameraSettings& s) {
+  switch (colour) {
+    case ObjectColour::kRed: return s.ball;
+    case ObjectColour::kGreen: return s.green;
+    case ObjectColour::kBlue: return s.blue;
+    case ObjectColour::kYellow: return s.yellow;
+    case ObjectColour::kWhite: return s.white;
+  }
+  return s.ball;
+}
+
+/// Signed distance of pixel point p from an obstacle's edge in the image [px]: < 0 inside.
+double obstacleDistance(const Vec2& p, const Vec2& from, const Vec2& to, double radius) {
+  const Vec2 along = to - from;
+  const double length2 = along.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((p - from).dot(along) / length2, 0.0, 1.0) : 0.0;
+  return (p - from - t * along).norm() - radius;
+}
+
 std::vector<float> gaussianKernel(double sigma) {
   const int r = sigma > 0.0 ? static_cast<int>(std::ceil(kBlurReachSigmas * sigma)) : 0;
   std::vector<float> kernel(static_cast<std::size_t>(r) + 1, 1.0f);
@@ -94,7 +114,7 @@ std::vector<float> gaussianKernel(double sigma) {
 
 }  // namespace
 
-SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
+SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Scene& scene)
     : rig_(rig),
       settings_(validated(settings)),
       camera_(rig.camera),
@@ -139,6 +159,50 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
       scene_sharp_.at<cv::Vec3f>(y, x) = static_cast<float>(light) * reflectance;
     }
   }
+  // The obstacles stand on the floor: part of the static scene, drawn by their pixel coverage.
+  const int n = kSceneSupersampling;
+  for (const Obstacle& obstacle : scene.obstacles) {
+    const Vec2 from = camera_.toPixel(obstacle.from);
+    const Vec2 to = camera_.toPixel(obstacle.to);
+    const double radius = obstacle.radius_m / camera_.metresPerPixel();
+    const cv::Rect box = cv::Rect(static_cast<int>(std::floor(std::min(from.x(), to.x()) - radius)) - 1,
+                                  static_cast<int>(std::floor(std::min(from.y(), to.y()) - radius)) - 1,
+                                  static_cast<int>(std::ceil(std::abs(to.x() - from.x()) + 2.0 * radius)) + 3,
+                                  static_cast<int>(std::ceil(std::abs(to.y() - from.y()) + 2.0 * radius)) + 3) &
+                         cv::Rect(0, 0, width, height);
+    const cv::Vec3f dark = toVec(settings_.obstacle);
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        const double d = obstacleDistance(Vec2(x, y), from, to, radius);
+        if (d >= kHalfDiagonal) continue;
+        double covered = 1.0;
+        if (d > -kHalfDiagonal) {
+          int inside = 0;
+          for (int i = 0; i < n; ++i) {
+            for (int j = 0; j < n; ++j) {
+              inside += obstacleDistance(Vec2(x - 0.5 + (j + 0.5) / n, y - 0.5 + (i + 0.5) / n), from, to, radius) <= 0.0;
+            }
+          }
+          covered = static_cast<double>(inside) / (n * n);
+        }
+        const float c = static_cast<float>(covered);
+        cv::Vec3f& value = scene_sharp_.at<cv::Vec3f>(y, x);
+        value = (1.0f - c) * value + (c * illumination_.at<float>(y, x)) * dark;
+      }
+    }
+  }
+  scene_objects_ = static_cast<int>(scene.objects.size());
+  if (scene_objects_ > kMaxObjects) throw std::invalid_argument("SimCamera: the scene holds more than kMaxObjects objects");
+  const double m_per_px = camera_.metresPerPixel();
+  if (scene_objects_ == 0) {
+    objects_[0] = DrawnObject{Vec2::Zero(), 0.5 * rig.ball.diameter_m / m_per_px, toVec(settings_.ball)};
+  }
+  for (int i = 0; i < scene_objects_; ++i) {
+    const SceneObject& object = scene.objects[static_cast<std::size_t>(i)];
+    objects_[static_cast<std::size_t>(i)] =
+        DrawnObject{Vec2::Zero(), 0.5 * object.diameter_m / m_per_px, toVec(reflectanceOf(object.colour, settings_))};
+  }
+
   patch_buffer_.create(height, width, CV_32FC3);
   blur_tmp_buffer_.create(height, width, CV_32FC3);
   blurred_buffer_.create(height, width, CV_32FC3);
@@ -174,9 +238,15 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
   droplet_axis_px_ = estimation::CameraModel::flipDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
   droplet_b_px_ = footprint.b / m_per_px;
-  has_ball_ = state.has_ball;
-  ball_px_ = camera_.toPixel(state.ball_position);
-  ball_radius_px_ = 0.5 * rig_.ball.diameter_m / m_per_px;
+  if (scene_objects_ == 0) {
+    drawn_count_ = state.has_ball ? 1 : 0;
+    objects_[0].px = camera_.toPixel(state.ball_position);
+  } else {
+    drawn_count_ = std::min(state.object_count, scene_objects_);
+    for (int i = 0; i < drawn_count_; ++i) {
+      objects_[static_cast<std::size_t>(i)].px = camera_.toPixel(state.objects[static_cast<std::size_t>(i)].position);
+    }
+  }
 
   background_.copyTo(work_);
   // Coverage reaches one pixel past the edge, the blur its radius further.
@@ -185,7 +255,10 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const Vec2 droplet_extent(std::hypot(droplet_a_px_ * n.x(), droplet_b_px_ * n.y()),
                             std::hypot(droplet_a_px_ * n.y(), droplet_b_px_ * n.x()));
   renderPatch(objectBox(droplet_px_, droplet_extent, reach));
-  if (has_ball_) renderPatch(objectBox(ball_px_, Vec2(ball_radius_px_, ball_radius_px_), reach));
+  for (int i = 0; i < drawn_count_; ++i) {
+    const DrawnObject& object = objects_[static_cast<std::size_t>(i)];
+    renderPatch(objectBox(object.px, Vec2(object.radius_px, object.radius_px), reach));
+  }
 
   image.create(work_.rows, work_.cols, CV_8UC3);
   const int row_values = work_.cols * 3;
@@ -210,7 +283,7 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   cv::Mat sharp = patch_buffer_(view);
   cv::Mat tmp = blur_tmp_buffer_(view);
   cv::Mat blurred = blurred_buffer_(view);
-  const cv::Vec3f droplet = toVec(settings_.droplet), ball = toVec(settings_.ball);
+  const cv::Vec3f droplet = toVec(settings_.droplet);
   for (int y = 0; y < expanded.height; ++y) {
     const int gy = expanded.y + y;
     const cv::Vec3f* scene = scene_sharp_.ptr<cv::Vec3f>(gy) + expanded.x;
@@ -218,11 +291,15 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
     cv::Vec3f* out = sharp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < expanded.width; ++x) {
       const int gx = expanded.x + x;
-      // The ball sits on the floor and stands taller than the flat droplet: it is drawn over it.
+      // The objects sit on the floor and stand taller than the flat droplet: they are drawn over it.
       const float cd = static_cast<float>(dropletCoverage(gx, gy));
-      const float cb = has_ball_ ? static_cast<float>(ballCoverage(gx, gy)) : 0.0f;
-      const cv::Vec3f under = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet;
-      out[x] = (1.0f - cb) * under + (cb * light[x]) * ball;
+      cv::Vec3f value = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet;
+      for (int i = 0; i < drawn_count_; ++i) {
+        const DrawnObject& object = objects_[static_cast<std::size_t>(i)];
+        const float c = static_cast<float>(discCoverage(gx, gy, object.px, object.radius_px));
+        if (c > 0.0f) value = (1.0f - c) * value + (c * light[x]) * object.reflectance;
+      }
+      out[x] = value;
     }
   }
   blur(sharp, tmp, blurred, kernel_);
@@ -262,16 +339,16 @@ double SimCamera::dropletCoverage(int x, int y) const {
   return static_cast<double>(inside) / (s * s);
 }
 
-double SimCamera::ballCoverage(int x, int y) const {
-  const double dx = x - ball_px_.x();
-  const double dy = y - ball_px_.y();
+double SimCamera::discCoverage(int x, int y, const Vec2& c, double radius) const {
+  const double dx = x - c.x();
+  const double dy = y - c.y();
   const double distance = std::hypot(dx, dy);
-  if (ball_radius_px_ - distance >= kHalfDiagonal) return 1.0;
-  if (distance - ball_radius_px_ >= kHalfDiagonal) return 0.0;
+  if (radius - distance >= kHalfDiagonal) return 1.0;
+  if (distance - radius >= kHalfDiagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
-  const double r2 = ball_radius_px_ * ball_radius_px_;
+  const double r2 = radius * radius;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
     const double sy = dy + first + i * step;

@@ -8,13 +8,18 @@ constexpr std::uint64_t kCameraStreamSalt = 0x9E3779B97F4A7C15ULL;
 
 }  // namespace
 
-SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings)
-    : period_s_(rig.cycle_s), plant_(rig, plant, initial), driver_(rig.coils.max_current_a) {
+SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings,
+               const Scene& scene)
+    : period_s_(rig.cycle_s), plant_(rig, plant, initial, scene), driver_(rig.coils.max_current_a) {
   if (settings.camera) {
     SimCameraSettings camera_settings;
     camera_settings.seed = plant.seed ^ kCameraStreamSalt;
-    camera_.emplace(rig, camera_settings);
-    camera_tracker_.emplace(*camera_, rig);
+    // Camera and tracker see the plant's scene: the one given, or the rig's ball in a state with one.
+    camera_.emplace(rig, camera_settings, plant_.scene());
+    camera_tracker_.emplace(*camera_, rig, estimation::TrackerSettings{}, plant_.scene());
+    for (int i = 0; i < plant_.state().object_count; ++i) {
+      camera_tracker_->tracker().expectObjectAt(i, plant_.state().objects[static_cast<std::size_t>(i)].position);
+    }
     showScene();
   } else {
     noisy_.emplace(plant_.state(), settings.camera_noise_m, plant.seed ^ kCameraStreamSalt);

@@ -6,7 +6,9 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -165,6 +167,61 @@ TEST(NoAllocationTest, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
   EXPECT_EQ(result.reason, hardware::StopReason::kCompleted) << result.message;
   EXPECT_FALSE(observer.stopped());
   EXPECT_EQ(g_allocations.load(), 0);
+}
+
+/// Ten objects of every colour and both shapes, a wall and a post, the droplet among them.
+Scene crowdedScene(const Rig& rig, PlantState& initial) {
+  Scene scene;
+  const ObjectColour colours[] = {ObjectColour::kRed, ObjectColour::kGreen, ObjectColour::kBlue, ObjectColour::kYellow,
+                                  ObjectColour::kWhite};
+  for (int i = 0; i < kMaxObjects; ++i) {
+    SceneObject object = sizedObject(rig, i % 2 == 0 ? ObjectShape::kBall : ObjectShape::kDisc, 1.5e-3 + 0.25e-3 * (i % 4));
+    object.id = "o" + std::to_string(i);
+    object.colour = colours[i % 5];
+    scene.objects.push_back(object);
+    const double angle = 2.0 * M_PI * i / kMaxObjects;
+    initial.objects[static_cast<std::size_t>(i)].position = 0.02 * Vec2(std::cos(angle), std::sin(angle));
+  }
+  initial.object_count = kMaxObjects;
+  Obstacle wall;
+  wall.kind = Obstacle::Kind::kWall;
+  wall.from = Vec2(-5e-3, -8e-3);
+  wall.to = Vec2(5e-3, -8e-3);
+  wall.radius_m = 0.5e-3;
+  Obstacle post;
+  post.from = post.to = Vec2(0.0, 9e-3);
+  post.radius_m = 1.5e-3;
+  scene.obstacles = {wall, post};
+  return scene;
+}
+
+TEST(NoAllocationTest, ACycleWithTenObjectsAndObstaclesAllocatesNothing) {
+  const Rig rig = loadRig("paper");
+  PlantState initial;
+  initial.droplet_position = Vec2(0.0132, 0.0);
+  const Scene scene = crowdedScene(rig, initial);
+  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{}, scene);
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  estimation::Estimator estimator(rig, map);
+  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), control::DeformationSpec{});
+  mpc::PidBaseline pid(rig, map, reference, mpc::paperPidSettings(rig));
+  hardware::RigLoopSettings settings;
+  settings.observation_delay_cycles = 1;
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
+  ArmingObserver observer(3, 40);
+  const hardware::RigLoopResult result = loop.run(41, observer, nullptr);
+  g_count_allocations = false;
+  EXPECT_EQ(result.reason, hardware::StopReason::kCompleted) << result.message;
+  EXPECT_EQ(g_allocations.load(), 0);
+  // The loop did see them all.
+  const Estimate& e = estimator.estimate(sim.now());
+  ASSERT_EQ(e.object_count, kMaxObjects);
+  for (int i = 0; i < kMaxObjects; ++i) {
+    EXPECT_TRUE(e.objects[static_cast<std::size_t>(i)].tracked) << i;
+    EXPECT_LT((e.objects[static_cast<std::size_t>(i)].position - sim.state().objects[static_cast<std::size_t>(i)].position).norm(),
+              0.1e-3)
+        << i;
+  }
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 // Estimating d makes the model-based controllers offset-free.
 // Shape: sigma relaxes towards the deformation law at the modelled |B|, the long axis towards
 // the field's axis (axial, so its angle is filtered modulo pi); both are corrected by the
-// tracker's measurements. Ball: constant velocity with white acceleration.
+// tracker's measurements. Ball and every other object of the scene: constant velocity with white
+// acceleration, one filter per object index (Observation::objects; object 0 is the ball).
 //
 // Timing: correct() folds in a frame at the time it was taken; estimate(t) replays the
 // commands sent since then to predict the state at t, when the next currents take effect.
@@ -109,9 +110,9 @@ class Estimator {
     double sigma_variance = 0.0;
     double angle_rad = 0.0;
     double angle_variance = 0.0;
-    /// Ball position, velocity.
-    Vec4 ball = Vec4::Zero();
-    Mat4 ball_covariance = Mat4::Zero();
+    /// Each object's position, velocity (object 0: the ball).
+    std::array<Vec4, kMaxObjects> objects{};
+    std::array<Mat4, kMaxObjects> object_covariances{};
   };
   struct Sent {
     double t_s = 0.0;
@@ -127,7 +128,7 @@ class Estimator {
   const Currents& commandAt(double t_s, double& next_t_s) const;
   void startDroplet(const Observation& observation);
   void correctDroplet(const Observation& observation);
-  void correctBall(const Observation& observation);
+  void correctObject(int k, const Vec2& measured);
   double positionVariance(const Observation& observation) const;
   double angleVariance(double measured_sigma) const;
 
@@ -143,7 +144,10 @@ class Estimator {
   State state_;
   State predicted_;
   bool droplet_started_ = false;
-  bool ball_started_ = false;
+  std::array<bool, kMaxObjects> object_started_{};
+  std::array<int, kMaxObjects> object_misses_{};
+  /// Objects the observations have reported (0 with a tracker that knows no scene).
+  int object_count_ = 0;
   int misses_ = 0;
   std::array<Sent, kHistory> sent_{};
   std::size_t sent_count_ = 0;

@@ -13,10 +13,22 @@
 //
 // Ball: the redness R - G, zero on the grey floor and the black droplet, weighted the same way.
 //
+// Objects of a scene (issue 15): each object is found by its colour's score — red R - G, green
+// G - max(R, B), blue B - max(R, G), yellow min(R, G) - B (zero on grey and black), white the
+// brightness of min(B, G, R) above a background fitted like the droplet's — in a region around
+// its last position, and identified by colour and size: the blob of its colour nearest to where
+// it was, of at least min_area_fraction of its disc. Objects of one colour that touch merge into
+// one blob; each then takes the pixels nearer to its own last centre (in units of its radius)
+// than to the others'. An object not found keeps its last position and is searched again around
+// it, and then in the whole frame away from the other objects, so it keeps its identity through
+// a short occlusion. Pixels in which green or blue outshine red (objects dark in red) are no
+// part of the droplet. Without a scene the tracker looks for one red ball of the rig's size.
+//
 // When a region holds no acceptable blob, the whole frame is searched on block means and the
 // region re-centred on what is found. Every buffer is sized in the constructor: track() does
 // not allocate.
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,6 +38,7 @@
 #include "ferro/estimation/camera_model.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 
 namespace ferro::estimation {
 
@@ -69,19 +82,36 @@ struct TrackerSettings {
   /// ... and fits the frame's lighting to every this-many-th block in each direction: 1.4k
   /// samples of a smooth surface are plenty for its six coefficients.
   int acquisition_fit_step = 3;
+  /// A pixel is an object's when its colour's score exceeds this fraction of full scale
+  /// (colours other than red and white; red uses ball_redness_threshold). Objects under the
+  /// rig's light score ≈ 0.4-0.6, the floor and the droplet ≈ 0.
+  double colour_threshold = 0.2;
+  /// A pixel is a white object's when its darkest channel is brighter than the floor's
+  /// background by more than this fraction (white ≈ 0.97 on the 0.82 floor: ≈ 0.18).
+  double white_contrast_threshold = 0.08;
+  /// A pixel whose green or blue exceeds its red by more than this fraction of full scale is
+  /// an object dark in red, not the droplet (grey floor and black droplet: ≈ 0).
+  double droplet_colour_exclusion = 0.15;
+  /// Half the side of an object's region beyond its radius [px]: a few frames of motion.
+  int object_roi_margin_px = 14;
 };
 
 class Tracker {
  public:
   /// The camera model and the expected blob sizes come from the rig. Throws
   /// std::invalid_argument for settings that cannot work.
-  explicit Tracker(const Rig& rig, const TrackerSettings& settings = TrackerSettings{});
+  /// With a scene, every one of its objects is tracked (Observation::objects); without, one red
+  /// ball of the rig's size (Observation::ball_found, ball_position).
+  explicit Tracker(const Rig& rig, const TrackerSettings& settings = TrackerSettings{}, const Scene& scene = Scene{});
 
   /// Tracks one CV_8UC3 BGR frame of the rig camera's size, taken at t_s. Throws
   /// std::invalid_argument for another size or type.
   const Observation& track(const cv::Mat& frame, double t_s);
   /// Forgets where things were: the next frame is searched in full.
   void reset();
+  /// Where object k (an index of the scene's objects) is expected at first sight [m]: among
+  /// objects alike in colour and size, the one nearest to here is taken for it.
+  void expectObjectAt(int k, const Vec2& position_m);
 
   const CameraModel& camera() const { return camera_; }
   const TrackerSettings& settings() const { return settings_; }
@@ -100,19 +130,37 @@ class Tracker {
   };
 
   bool findDroplet(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out);
-  bool findBall(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out);
+  /// What the tracker knows of one object it looks for.
+  struct TrackedObject {
+    ObjectColour colour = ObjectColour::kRed;
+    double radius_px = 0.0;
+    double area_px = 0.0;
+    int roi_half_px = 0;
+    bool known = false;
+    Vec2 px = Vec2::Zero();
+  };
+
+  bool findObject(const cv::Mat& frame, int k, Vec2 guess_px, BlobMeasurement& out);
   bool measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out);
-  bool measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out);
+  bool measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, BlobMeasurement& out);
+  /// The object's colour score of every pixel of `roi` into contrast_, above threshold into
+  /// binary_; false when the region holds too little to fit a background to (white).
+  bool scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::Rect& roi);
+  /// Clears grown_ where another object of k's colour is nearer, in radii, than k (at own_px).
+  void keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, const cv::Rect& box);
   /// The frame's block means for the full-frame search, once per frame.
   void prepareCoarse(const cv::Mat& frame);
   bool acquireDroplet(Vec2& guess_px);
-  bool acquireBall(Vec2& guess_px);
+  bool acquireObject(int k, Vec2& guess_px);
 
   /// The square of half-side `half` around p, clipped to the image.
   cv::Rect regionAround(const Vec2& p, int half) const;
   /// The largest blob of binary_ whose area lies within the accepted fractions of `expected`;
   /// -1 when there is none.
   int pickBlob(double expected_area) const;
+  /// The blob of binary_ with at least min_area_fraction of `expected_area` nearest to
+  /// `guess` (region pixels) and at most max_area_fraction of `max_area`; -1 when none.
+  int nearestBlob(const Vec2& guess, double expected_area, double max_area) const;
   /// Sets grown_ over the blob's box widened by the mask margin (clipped to `size`), returns it.
   cv::Rect growBlob(const Blob& blob, cv::Size size);
   /// Sub-pixel points where contrast / core_contrast crosses 1/2 inside `box` of the region
@@ -124,14 +172,22 @@ class Tracker {
   TrackerSettings settings_;
   CameraModel camera_;
   double droplet_area_px_;
-  double ball_area_px_;
   double coarse_droplet_area_;
-  double coarse_ball_area_;
+  /// Objects dark in red are in the scene: the droplet's pixels exclude them.
+  bool exclude_coloured_ = false;
+  /// The scene's objects are reported (Observation::objects), not just the ball.
+  bool report_objects_ = false;
+  int object_count_ = 0;
+  std::array<TrackedObject, kMaxObjects> objects_{};
 
   // Views of these are sized per region; the buffers are sized for the largest.
   cv::Mat channel_buffer_, contrast_buffer_, binary_buffer_, grown_buffer_, spread_buffer_;
   cv::Mat channel_, contrast_, binary_, grown_, spread_;
-  cv::Mat coarse_red_, coarse_redness_;
+  cv::Mat coarse_red_;
+  /// Block means of max(G, B) - R over full scale: objects dark in red, not the droplet.
+  cv::Mat coarse_tint_;
+  /// Block means of each colour's score (white: of the darkest channel), for those in the scene.
+  std::array<cv::Mat, 5> coarse_scores_;
   BlobFinder blobs_;
   BackgroundSurface background_;
   std::vector<Vec2> edge_points_;
@@ -139,8 +195,6 @@ class Tracker {
 
   bool has_droplet_ = false;
   Vec2 droplet_px_ = Vec2::Zero();
-  bool has_ball_ = false;
-  Vec2 ball_px_ = Vec2::Zero();
   Observation observation_;
 };
 

@@ -15,13 +15,15 @@ class CameraTracker final : public ObservationSource {
   /// `camera` must outlive this. Throws std::invalid_argument for tracker settings that
   /// cannot work.
   CameraTracker(Camera& camera, const Rig& rig,
-                const estimation::TrackerSettings& settings = estimation::TrackerSettings{});
+                const estimation::TrackerSettings& settings = estimation::TrackerSettings{},
+                const Scene& scene = Scene{});
 
   /// Throws std::invalid_argument for a frame that is not the rig camera's size and type.
   bool grab(double now_s) override;
   const estimation::Observation& track() override;
   const Frame* frame() const override { return &frame_; }
   std::int64_t droppedFrames() const override { return dropped_; }
+  estimation::Tracker& tracker() { return tracker_; }
 
  private:
   Camera& camera_;

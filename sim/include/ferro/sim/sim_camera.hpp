@@ -2,7 +2,8 @@
 // The simulated rig camera (design §7): renders a plant state into 512 x 384 BGR frames like
 // the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
 // the dish wall in the corners, the black droplet with its true deformed footprint, the red
-// ball, a little blur and sensor noise — so that the real tracker runs on a real image.
+// ball (or every object of the scene in its colour and size, and its obstacles), a little blur
+// and sensor noise — so that the real tracker runs on a real image.
 //
 // Edges are drawn by their exact coverage of each pixel (supersampled where an edge crosses a
 // pixel), so sub-pixel motion moves the image. The static scene is lit and blurred once; each
@@ -10,6 +11,7 @@
 // noise comes from a seeded pool of several frames' worth of Gaussian samples, read at a random
 // offset per frame: drawing half a million fresh samples would cost more than the tracker.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -20,6 +22,7 @@
 #include "ferro/hardware/camera.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 
 namespace ferro::sim {
 
@@ -44,6 +47,14 @@ struct SimCameraSettings {
   /// A red ball. Its red reflectance equals the floor's: the tracker finds the droplet in the
   /// red channel, where a ball touching it then does not show.
   Reflectance ball{0.12, 0.14, 0.82};
+  /// The other colours of a scene's objects (issue 15); a red object is drawn as the ball.
+  Reflectance green{0.18, 0.70, 0.16};
+  Reflectance blue{0.78, 0.32, 0.12};
+  Reflectance yellow{0.12, 0.80, 0.86};
+  Reflectance white{0.97, 0.97, 0.97};
+  /// Walls and posts seen from above: dark plastic, darker than the floor but, in the red
+  /// channel, well short of the droplet's contrast so that the tracker does not take them for it.
+  Reflectance obstacle{0.52, 0.52, 0.54};
   /// The dish wall (a ring of this thickness outside the rig's dish diameter) and what lies
   /// beyond it; on the paper rig the 70 mm dish reaches just into the image corners.
   Reflectance wall{0.45, 0.47, 0.48};
@@ -62,7 +73,9 @@ struct SimCameraSettings {
 class SimCamera final : public hardware::Camera {
  public:
   /// Throws std::invalid_argument for settings that cannot be rendered.
-  SimCamera(const Rig& rig, const SimCameraSettings& settings = SimCameraSettings{});
+  /// The scene's obstacles are part of the static background; its objects are drawn at the
+  /// positions of PlantState::objects. Without a scene, the state's ball is the rig's red ball.
+  SimCamera(const Rig& rig, const SimCameraSettings& settings = SimCameraSettings{}, const Scene& scene = Scene{});
 
   /// The state the next grab() shows.
   void setScene(const PlantState& state) { scene_ = state; }
@@ -79,7 +92,8 @@ class SimCamera final : public hardware::Camera {
   int blurRadius() const { return static_cast<int>(kernel_.size()) - 1; }
   /// Fraction of pixel (x, y) that the droplet's footprint covers.
   double dropletCoverage(int x, int y) const;
-  double ballCoverage(int x, int y) const;
+  /// Fraction of pixel (x, y) that the disc of centre c and radius r covers [px].
+  double discCoverage(int x, int y, const Vec2& c, double r) const;
   /// The pixels an object's coverage reaches, widened by `margin`, clipped to the image.
   cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
 
@@ -106,9 +120,16 @@ class SimCamera final : public hardware::Camera {
   Vec2 droplet_axis_px_ = Vec2::UnitX();
   double droplet_a_px_ = 0.0;
   double droplet_b_px_ = 0.0;
-  bool has_ball_ = false;
-  Vec2 ball_px_ = Vec2::Zero();
-  double ball_radius_px_ = 0.0;
+  struct DrawnObject {
+    Vec2 px = Vec2::Zero();
+    double radius_px = 0.0;
+    cv::Vec3f reflectance;
+  };
+  /// Radius and reflectance of each object the state may hold (index as PlantState::objects).
+  std::array<DrawnObject, kMaxObjects> objects_{};
+  /// Objects in the scene (0: the state's ball, if any, is the rig's red ball).
+  int scene_objects_ = 0;
+  int drawn_count_ = 0;
 };
 
 }  // namespace ferro::sim

@@ -28,7 +28,9 @@ class SimRig final : public hardware::LoopClock {
  public:
   /// The camera's noise and the noisy observations draw from streams seeded by the plant's
   /// seed, apart from the plant's own.
-  SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings);
+  /// `scene` holds the objects and obstacles (empty: a state with has_ball holds the rig's ball).
+  SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings,
+         const Scene& scene = Scene{});
 
   double period() const override { return period_s_; }
   /// The time of the cycle last waited for: virtual time stands still while the loop works.
