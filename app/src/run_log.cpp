@@ -15,7 +15,9 @@ constexpr double kToMm = 1e3;
 constexpr double kToDeg = 180.0 / M_PI;
 }  // namespace
 
-RunLog::RunLog(const std::string& path) : path_(path) {
+RunLog::RunLog(const std::string& path, const std::vector<std::string>& object_ids)
+    : path_(path), object_columns_(object_ids.size() > 1 ? static_cast<int>(object_ids.size()) : 0) {
+  if (object_columns_ > kMaxObjects) throw std::invalid_argument("RunLog: more than kMaxObjects objects");
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) {
     throw std::runtime_error(path + ": cannot create the log: " + std::strerror(errno));
@@ -24,8 +26,13 @@ RunLog::RunLog(const std::string& path) : path_(path) {
       "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
       "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
       "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop,"
-      "trial_points,regularized,virtual_ms\n",
+      "trial_points,regularized,virtual_ms",
       file_);
+  for (int i = 0; i < object_columns_; ++i) {
+    const std::string& id = object_ids[static_cast<std::size_t>(i)];
+    fmt::print(file_, ",obj_{0}_x_mm,obj_{0}_y_mm,obj_{0}_est_x_mm,obj_{0}_est_y_mm", id);
+  }
+  std::fputs("\n", file_);
   if (std::fflush(file_) != 0) {
     const int error = errno;
     std::fclose(file_);
@@ -60,9 +67,23 @@ void RunLog::write(const CycleRecord& r) {
   for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, "{:.5f},", r.currents(i));
   fmt::format_to(out, "{:.4f},{:.4f},{},{},", r.power_w, r.solve_ms, r.status, r.iterations);
   if (r.has_ref_angle) fmt::format_to(out, "{:.3f}", r.ref_angle_deg);
-  fmt::format_to(out, ",{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.4f}\n", r.grab_ms, r.track_ms,
+  fmt::format_to(out, ",{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.4f}", r.grab_ms, r.track_ms,
                  r.estimate_ms, r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points,
                  r.regularized, r.virtual_ms);
+  for (int i = 0; i < object_columns_; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (r.has_object[k]) {
+      fmt::format_to(out, ",{:.5f},{:.5f}", r.objects[k].x() * kToMm, r.objects[k].y() * kToMm);
+    } else {
+      fmt::format_to(out, ",,");
+    }
+    if (r.has_object_estimate[k]) {
+      fmt::format_to(out, ",{:.5f},{:.5f}", r.object_estimates[k].x() * kToMm, r.object_estimates[k].y() * kToMm);
+    } else {
+      fmt::format_to(out, ",,");
+    }
+  }
+  fmt::format_to(out, "\n");
   if (std::fwrite(row.data(), 1, row.size(), file_) != row.size() || std::fflush(file_) != 0) {
     throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
   }

@@ -63,12 +63,22 @@ void RunRecorder::writeSummary(const nlohmann::json& summary, const hardware::Ri
   throw std::runtime_error(problem);
 }
 
+namespace {
+
+std::vector<std::string> objectIds(const Scenario& scenario) {
+  std::vector<std::string> ids;
+  for (const SceneObject& object : scenario.scene.objects) ids.push_back(object.id);
+  return ids;
+}
+
+}  // namespace
+
 RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller, long cycles,
                          const RecorderOptions& options)
     : scenario_(scenario),
       reference_(scenario.reference()),
       out_dir_(options.out_dir),
-      log_(logPath(options.out_dir)),
+      log_(logPath(options.out_dir), objectIds(scenario)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
       metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
   for (auto* v : {&timings_.cycle_ms, &timings_.rest_ms}) v->reserve(static_cast<std::size_t>(cycles) + 1);
@@ -126,6 +136,11 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     r.droplet_sigma = s.droplet_sigma;
     r.has_ball = s.has_ball;
     r.ball = s.ball_position;
+    for (int i = 0; i < s.object_count; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      r.has_object[k] = true;
+      r.objects[k] = s.objects[k].position;
+    }
   } else {
     truth_t = seen.t_s;
     r.has_droplet = !seen.lost;
@@ -134,6 +149,16 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     r.droplet_sigma = seen.droplet_sigma;
     r.has_ball = seen.ball_found;
     r.ball = seen.ball_position;
+    for (int i = 0; i < seen.object_count; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      r.has_object[k] = seen.objects[k].found;
+      r.objects[k] = seen.objects[k].position;
+    }
+  }
+  for (int i = 0; i < report.estimate.object_count; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    r.has_object_estimate[k] = report.estimate.objects[k].tracked;
+    r.object_estimates[k] = report.estimate.objects[k].position;
   }
   r.t_s = t;
   r.estimate = report.estimate.droplet_position;

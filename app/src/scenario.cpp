@@ -21,6 +21,15 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kCoordMm = 1000.0;
 /// Half a pixel of the paper camera, the blob tracker's typical centre noise.
 constexpr double kDefaultCameraNoiseMm = 0.05;
+/// Objects' sizes (issue 15): the paper's balls and discs are 1 to 4 mm across.
+constexpr double kMinObjectDiameterMm = 1.0;
+constexpr double kMaxObjectDiameterMm = 4.0;
+/// Bodies may start touching, overlapping by at most this much [mm]: a tenth of a pixel more
+/// would start with a push the objects' contact resolves with a jolt.
+constexpr double kStartOverlapToleranceMm = 0.05;
+/// Obstacles' sizes [mm]: from a hair-thin wall to a post as wide as the droplet is long.
+constexpr double kMinObstacleSizeMm = 0.1;
+constexpr double kMaxObstacleSizeMm = 20.0;
 
 /// The scenario's name names its run folders (runs/<name>-<controller>, a study's
 /// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
@@ -36,6 +45,136 @@ void requireSafeName(YamlSection& s, const std::string& key, const std::string& 
     s.fail(key, fmt::format("expected a name of 1 to {} letters, digits, '.', '_' or '-', not starting with '.' or '-' "
                             "(it names the run's folders), got {}",
                             bounds::kMaxNameLength, quoteExcerpt(name)));
+  }
+}
+
+void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const Rig& rig);
+
+/// A body of `radius` at p lies wholly inside the dish.
+void requireWhollyInDish(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Rig& rig) {
+  if (p.norm() + radius >= rig.dish_diameter_m / 2.0) {
+    s.fail(key, fmt::format("expected it wholly inside the dish (radius {:g} mm), but it reaches {:g} mm from the centre",
+                            rig.dish_diameter_m / 2.0 / kMm, (p.norm() + radius) / kMm));
+  }
+}
+
+ObjectColour parseColour(YamlSection& s) {
+  const std::string colour = s.choice("colour", {"red", "green", "blue", "yellow", "white"});
+  return colour == "red" ? ObjectColour::kRed
+         : colour == "green" ? ObjectColour::kGreen
+         : colour == "blue" ? ObjectColour::kBlue
+         : colour == "yellow" ? ObjectColour::kYellow
+                              : ObjectColour::kWhite;
+}
+
+/// `objects:`: each with its id, shape, size, colour and start; drag and friction scale from
+/// the rig's ball unless given.
+void parseObjects(YamlSection& root, Scenario& sc) {
+  std::vector<YamlSection> items = root.sections("objects");
+  const int already = static_cast<int>(sc.scene.objects.size());
+  if (items.empty() || already + static_cast<int>(items.size()) > kMaxObjects) {
+    root.fail("objects", fmt::format("expected 1 to {} objects in the scene{}, got {}", kMaxObjects,
+                                     already > 0 ? " (with the ball of initial.ball_mm)" : "",
+                                     already + static_cast<int>(items.size())));
+  }
+  for (YamlSection& item : items) {
+    const std::string id = item.text("id");
+    requireSafeName(item, "id", id);
+    if (sc.scene.indexOf(id) >= 0) {
+      item.fail("id", fmt::format("expected a unique id, but '{}' names an earlier object{}", id,
+                                  id == "ball" && already > 0 ? " (the ball of initial.ball_mm is 'ball')" : ""));
+    }
+    const ObjectShape shape = item.choice("shape", {"ball", "disc"}) == "disc" ? ObjectShape::kDisc : ObjectShape::kBall;
+    const double diameter = item.number("diameter_mm", kMinObjectDiameterMm, kMaxObjectDiameterMm) * kMm;
+    SceneObject object = sizedObject(sc.rig, shape, diameter);
+    object.id = id;
+    object.colour = parseColour(item);
+    object.drag_n_s_per_m = item.number("drag_n_s_per_m", 1e-9, 1.0, object.drag_n_s_per_m);
+    object.friction_n = item.number("friction_n", 0.0, 1e-3, object.friction_n);
+    const Vec2 at = item.vec2("at_mm", -kCoordMm, kCoordMm) * kMm;
+    requireWhollyInDish(item, "at_mm", at, diameter / 2.0, sc.rig);
+    item.finish();
+    sc.scene.objects.push_back(object);
+    sc.initial_objects.push_back(at);
+  }
+}
+
+/// `obstacles:`: walls (segments with a thickness) and posts (discs), wholly inside the dish.
+void parseObstacles(YamlSection& root, Scenario& sc) {
+  std::vector<YamlSection> items = root.sections("obstacles");
+  if (items.empty() || static_cast<int>(items.size()) > kMaxObstacles) {
+    root.fail("obstacles", fmt::format("expected 1 to {} obstacles, got {}", kMaxObstacles, items.size()));
+  }
+  for (YamlSection& item : items) {
+    Obstacle obstacle;
+    if (item.choice("kind", {"wall", "post"}) == "wall") {
+      obstacle.kind = Obstacle::Kind::kWall;
+      obstacle.from = item.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
+      obstacle.to = item.vec2("to_mm", -kCoordMm, kCoordMm) * kMm;
+      if ((obstacle.to - obstacle.from).norm() <= 0.0) item.fail("to_mm", "expected a point different from from_mm");
+      obstacle.radius_m = item.number("thickness_mm", kMinObstacleSizeMm, kMaxObstacleSizeMm) * kMm / 2.0;
+      requireWhollyInDish(item, "from_mm", obstacle.from, obstacle.radius_m, sc.rig);
+      requireWhollyInDish(item, "to_mm", obstacle.to, obstacle.radius_m, sc.rig);
+    } else {
+      obstacle.kind = Obstacle::Kind::kPost;
+      obstacle.from = obstacle.to = item.vec2("at_mm", -kCoordMm, kCoordMm) * kMm;
+      obstacle.radius_m = item.number("diameter_mm", kMinObstacleSizeMm, kMaxObstacleSizeMm) * kMm / 2.0;
+      requireWhollyInDish(item, "at_mm", obstacle.from, obstacle.radius_m, sc.rig);
+    }
+    item.finish();
+    sc.scene.obstacles.push_back(obstacle);
+  }
+}
+
+/// Where the bodies start: objects may touch but not overlap by more than the tolerance, and
+/// start clear of the droplet's undeformed disc; the droplet starts clear of every obstacle.
+void requireApartAtStart(const std::string& label, const Scenario& sc, bool ball_from_initial) {
+  const double tolerance = kStartOverlapToleranceMm * kMm;
+  const double droplet_radius = sc.rig.droplet.footprint_radius_m;
+  const auto fail = [&](const std::string& key, const std::string& problem) {
+    YamlSection(YAML::Node(YAML::NodeType::Map), label, "").fail(key, problem);
+  };
+  const auto objectKey = [&](std::size_t i) {
+    return ball_from_initial && i == 0 ? std::string("initial.ball_mm")
+                                 : fmt::format("objects[{}].at_mm", i - (ball_from_initial ? 1 : 0));
+  };
+  const auto obstacleKey = [&](std::size_t k) { return fmt::format("obstacles[{}]", k); };
+  for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
+    const Obstacle& obstacle = sc.scene.obstacles[k];
+    const double gap = (sc.initial_droplet - obstacle.nearestAxisPoint(sc.initial_droplet)).norm() - obstacle.radius_m -
+                       droplet_radius;
+    if (gap < 0.0) {
+      fail("initial.droplet_mm", fmt::format("expected the droplet (radius {:g} mm) to start clear of {}, but they "
+                                             "overlap by {:.3f} mm",
+                                             droplet_radius / kMm, obstacleKey(k), -gap / kMm));
+    }
+  }
+  for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
+    const Vec2& p = sc.initial_objects[i];
+    const double r = sc.scene.objects[i].diameter_m / 2.0;
+    const std::string& id = sc.scene.objects[i].id;
+    // The ball of initial.ball_mm has its own check below, with the message it always had.
+    if (!(ball_from_initial && i == 0) && (p - sc.initial_droplet).norm() < droplet_radius + r) {
+      fail(objectKey(i), fmt::format("expected object {} to start clear of the droplet (centres at least {:g} mm apart)",
+                                     id, (droplet_radius + r) / kMm));
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      const double gap = (p - sc.initial_objects[j]).norm() - r - sc.scene.objects[j].diameter_m / 2.0;
+      if (gap < -tolerance) {
+        fail(objectKey(i), fmt::format("objects {} and {} overlap by {:.3f} mm at the start; they may touch, "
+                                       "overlapping by at most {:g} mm",
+                                       id, sc.scene.objects[j].id, -gap / kMm, kStartOverlapToleranceMm));
+      }
+    }
+    for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
+      const Obstacle& obstacle = sc.scene.obstacles[k];
+      const double gap = (p - obstacle.nearestAxisPoint(p)).norm() - r - obstacle.radius_m;
+      if (gap < -tolerance) {
+        fail(objectKey(i), fmt::format("object {} overlaps {} by {:.3f} mm at the start; it may touch it, "
+                                       "overlapping by at most {:g} mm",
+                                       id, obstacleKey(k), -gap / kMm, kStartOverlapToleranceMm));
+      }
+    }
   }
 }
 
@@ -156,6 +295,9 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.ball_friction_width = s.number("ball_friction_width", 1e-3, 10.0, p.ball_friction_width);
   p.dish_wall = s.boolean("dish_wall", p.dish_wall);
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
+  p.object_contact_stiffness_n_per_m =
+      s.number("object_contact_stiffness_n_per_m", 1e-6, 1e3, p.object_contact_stiffness_n_per_m);
+  p.object_contact_smoothing_m = s.number("object_contact_smoothing_mm", 1e-4, 1.0, p.object_contact_smoothing_m / kMm) * kMm;
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
@@ -199,12 +341,13 @@ Scenario parse(YamlSection root, const std::string& label) {
   YamlSection initial = root.section("initial");
   sc.initial_droplet = initial.vec2("droplet_mm", -kCoordMm, kCoordMm) * kMm;
   requireInDish(initial, "droplet_mm", sc.initial_droplet, sc.rig);
-  if (sc.task == TaskKind::kTransport) {
+  // A transport task pushes the ball of initial.ball_mm, or else the first of its objects.
+  if (sc.task == TaskKind::kTransport && (initial.has("ball_mm") || !root.has("objects"))) {
     sc.has_ball = true;
     sc.initial_ball = initial.vec2("ball_mm", -kCoordMm, kCoordMm) * kMm;
     requireInDish(initial, "ball_mm", sc.initial_ball, sc.rig);
   } else if (initial.has("ball_mm")) {
-    initial.fail("ball_mm", "only transport tasks have a ball");
+    initial.fail("ball_mm", "only transport tasks have a ball (other tasks may have objects:)");
   }
   initial.finish();
 
@@ -221,6 +364,18 @@ Scenario parse(YamlSection root, const std::string& label) {
               fmt::format("expected the ball to start clear of the droplet (centres at least {:g} mm apart)",
                           touching_m / kMm));
   }
+  const bool ball_from_initial = sc.has_ball;
+  if (ball_from_initial) {
+    sc.scene = oneBallScene(sc.rig);
+    sc.initial_objects.push_back(sc.initial_ball);
+  }
+  if (root.has("objects")) parseObjects(root, sc);
+  if (root.has("obstacles")) parseObstacles(root, sc);
+  if (!sc.scene.objects.empty()) {
+    sc.has_ball = true;
+    sc.initial_ball = sc.initial_objects.front();
+  }
+  requireApartAtStart(label, sc, ball_from_initial);
   // An absent plant section means every knob at its default.
   parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);
   root.finish();

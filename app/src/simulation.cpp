@@ -60,10 +60,12 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   initial.droplet_position = scenario.initial_droplet;
   initial.has_ball = scenario.has_ball;
   initial.ball_position = scenario.initial_ball;
+  initial.object_count = static_cast<int>(scenario.initial_objects.size());
+  for (std::size_t i = 0; i < scenario.initial_objects.size(); ++i) initial.objects[i].position = scenario.initial_objects[i];
   sim::SimRigSettings sim_settings;
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
-  sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
+  sim::SimRig sim(rig, scenario.plant, initial, sim_settings, scenario.scene);
 
   estimation::EstimatorSettings estimator_settings;
   if (!options.camera) estimator_settings.position_noise_m = std::max(scenario.camera_noise_m, kMinPositionNoiseM);

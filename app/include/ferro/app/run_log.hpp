@@ -2,11 +2,15 @@
 // log.csv (design §8): one row per cycle, written and flushed as soon as the cycle ends so that
 // a crash or a kill loses nothing already recorded. After the columns of the design come the
 // rig loop's: the stage timings, overruns, lost frames and, in the last row of a run stopped
-// early, why (docs/rig-loop.md).
+// early, why (docs/rig-loop.md). A scene of more than one object adds, at the end, each
+// object's true and estimated position (docs/transport.md, "log.csv with many objects").
 
+#include <array>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "ferro/model/scene.hpp"
 #include "ferro/model/types.hpp"
 
 namespace ferro::app {
@@ -42,12 +46,19 @@ struct CycleRecord {
   bool lost = false;
   /// Empty, or why the run stopped (the last row).
   const char* stop = "";
+  /// Each object's true (or, on the real rig, seen) and estimated position, indexed like the
+  /// scene's objects; written only for a log of more than one object.
+  std::array<bool, kMaxObjects> has_object{};
+  std::array<Vec2, kMaxObjects> objects{};
+  std::array<bool, kMaxObjects> has_object_estimate{};
+  std::array<Vec2, kMaxObjects> object_estimates{};
 };
 
 class RunLog {
  public:
   /// Opens (truncates) the file and writes the header; throws std::runtime_error on failure.
-  explicit RunLog(const std::string& path);
+  /// `object_ids`: the scene's objects; more than one adds their columns at the end.
+  explicit RunLog(const std::string& path, const std::vector<std::string>& object_ids = {});
   ~RunLog();
   RunLog(const RunLog&) = delete;
   RunLog& operator=(const RunLog&) = delete;
@@ -57,6 +68,8 @@ class RunLog {
  private:
   std::FILE* file_ = nullptr;
   std::string path_;
+  /// Objects with columns of their own (0 unless the scene holds more than one).
+  int object_columns_ = 0;
 };
 
 }  // namespace ferro::app

@@ -8,6 +8,7 @@
 
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 #include "ferro/control/reference.hpp"
 
 namespace ferro::app {
@@ -31,6 +32,11 @@ struct Scenario {
   Vec2 initial_droplet = Vec2::Zero();
   bool has_ball = false;
   Vec2 initial_ball = Vec2::Zero();
+  /// The objects (`objects:`, or the one red ball "ball" of `initial.ball_mm` — then has_ball
+  /// and initial_ball are object 0's) and the obstacles (`obstacles:`), and where each object
+  /// starts, indexed like scene.objects. A transport task pushes object 0.
+  Scene scene;
+  std::vector<Vec2> initial_objects;
   PlantSettings plant;
   /// Standard deviation of the measured droplet and ball positions [m].
   double camera_noise_m = 0.0;
