@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.18)
-project(ferro VERSION 0.1.0 LANGUAGES CXX)
+# C for the reference firmware of the coil driver's DSP (firmware/).
+project(ferro VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,8 +32,8 @@ endif()
 # and ferro_model; nothing else is built in that configuration.
 option(FERRO_FUZZ "Build only the parsers' libFuzzer targets (clang)" OFF)
 if(FERRO_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "FERRO_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FERRO_FUZZ needs clang (-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
@@ -68,6 +69,7 @@ function(ferro_library name)
 endfunction()
 
 add_subdirectory(model)
+add_subdirectory(firmware)
 if(FERRO_FUZZ)
   add_subdirectory(fuzz)
   return()

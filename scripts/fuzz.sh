@@ -5,7 +5,7 @@
 # script and leaves the input in build-fuzz/findings/. Writes each target's executions per
 # second and inputs tried to build-fuzz/fuzz-stats.txt (docs/inputs.md quotes them).
 #
-# FERRO_FUZZ_SECONDS (default 15) is each target's run time: six targets stay within two
+# FERRO_FUZZ_SECONDS (default 15) is each target's run time: seven targets stay within two
 # minutes on the CI's two cores.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,13 +15,13 @@ timeout_s=5
 rss_limit_mb=1024
 build="$root/build-fuzz"
 
-if ! command -v clang++ > /dev/null; then
+if ! command -v clang++ > /dev/null || ! command -v clang > /dev/null; then
   echo "fuzz: clang++ is missing (scripts/setup.sh installs clang and libfuzzer-14-dev)" >&2
   exit 1
 fi
 mkdir -p "$build"
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
-  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DFERRO_FUZZ=ON > "$build/configure.log" 2>&1 ||
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
+  "-DCMAKE_C_FLAGS_RELEASE=-O1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DFERRO_FUZZ=ON > "$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 1; }
 cmake --build "$build" -j "$(nproc)" --target ferro_fuzzers
 
@@ -33,11 +33,13 @@ declare -A seeds=(
   [measurement_csv_fuzz]="$root/fuzz/seeds/measurement_csv/*"
   [field_file_fuzz]="$root/fuzz/seeds/field_file/*"
   [coil_frame_fuzz]="$root/fuzz/seeds/coil_frame/*"
+  [firmware_frame_fuzz]="$root/fuzz/seeds/firmware_frame/*"
 )
 mkdir -p "$build/findings"
 stats="$build/fuzz-stats.txt"
 printf '%-22s %10s %12s %8s %s\n' target "exec/s" inputs seconds corpus > "$stats"
-for target in scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz coil_frame_fuzz; do
+for target in scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz coil_frame_fuzz \
+    firmware_frame_fuzz; do
   corpus="$build/corpus/$target"
   mkdir -p "$corpus"
   # shellcheck disable=SC2086 # the seeds are globs

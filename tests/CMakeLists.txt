@@ -39,6 +39,11 @@ ferro_test_suite(control ferro_control)
 ferro_test_suite(mpc ferro_mpc)
 ferro_test_suite(estimation ferro_estimation)
 ferro_test_suite(hardware ferro_hardware)
+# The firmware's C, driven from GoogleTest; the host's protocol code is its counterpart.
+ferro_test_suite(firmware ferro_firmware ferro_hardware)
+add_test(NAME FirmwareUsesNoHeap
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIBRARY=$<TARGET_FILE:ferro_firmware>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/no_heap_check.cmake)
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
 ferro_test_suite(app ferro_app)

@@ -1,9 +1,12 @@
 #pragma once
 // An emulator of the coil driver's DSP on a pseudo-terminal (`ferro dsp-emulator`), so that
-// the serial path can be run and tested without hardware. It speaks docs/protocol.md: applies
-// each valid command to its (ideal) coils, answers with what they carry and its fault bits,
-// and runs the watchdog. Faults can be injected: replies dropped, corrupted or delayed, the
-// DSP hanging (no more answers), an over-current.
+// the serial path can be run and tested without hardware. The DSP is the reference firmware
+// (firmware/, docs/firmware.md), run as it is on an emulated board: ideal coils that carry what
+// they are driven with, their current sense, and the UART as the pseudo-terminal. Every byte
+// the driver writes goes through the firmware's parser, every reply is the firmware's. Faults
+// are injected around the firmware, where they happen on a real rig: replies dropped,
+// corrupted or delayed on the wire, the DSP's main loop hanging (its watchdog still runs), an
+// over-current seen by the current sense, a coil with an open winding.
 
 #include <array>
 #include <chrono>
@@ -13,6 +16,7 @@
 #include <string>
 
 #include "ferro/hardware/coil_protocol.hpp"
+#include "ferro_dsp/device.h"
 
 namespace ferro::sim {
 
@@ -26,9 +30,10 @@ struct FaultInjection {
   double delay_probability = 0.0;
   double delay_s = 0.0;
   /// After answering this many commands the DSP hangs: it neither applies nor answers any
-  /// more, and its watchdog zeroes the coils. -1: never.
+  /// more, and its watchdog (a timer, still running) zeroes the coils. -1: never.
   std::int64_t stop_after_commands = -1;
-  /// After this many commands an over-current trips: coils zeroed, fault reported. -1: never.
+  /// From the command after this many, coil 1's current sense reads beyond the trip level
+  /// until the firmware has tripped on it once: coils zeroed, over-current reported. -1: never.
   std::int64_t overcurrent_after_commands = -1;
   /// This coil (0-based) has an open winding: it carries, and so measures, no current whatever
   /// it is commanded; no fault bit tells. -1: none.
@@ -41,6 +46,9 @@ struct DspEmulatorSettings {
   double max_current_a = 2.5;
   /// Without a valid command for this long the coils are zeroed [s] (docs/protocol.md).
   double watchdog_s = 0.1;
+  /// The firmware's over-current trip level as a multiple of max_current_a: a driver stage's
+  /// comparator sits above the largest current it is ever commanded.
+  double trip_factor = 1.2;
   FaultInjection faults;
 };
 
@@ -50,7 +58,7 @@ struct DspState {
   bool enabled = false;
   /// Latched fault bits.
   std::uint16_t faults = 0;
-  /// Valid commands received (including those ignored while hung).
+  /// Valid commands received (including those a hung DSP no longer took).
   std::int64_t commands = 0;
   bool has_command = false;
   hardware::protocol::Command last_command;
@@ -88,26 +96,41 @@ class DspEmulator {
   };
   static constexpr std::size_t kMaxPending = 32;
 
-  void apply(const hardware::protocol::Command& command, Clock::time_point now);
-  void reply(std::uint16_t ack_seq, Clock::time_point now);
+  // The emulated board, behind the firmware's hardware interface (ferro_dsp_hal).
+  static void setCurrent(void* self, unsigned int coil, std::int16_t milliamps);
+  static std::int16_t readCurrent(void* self, unsigned int coil);
+  static void sendReply(void* self, const unsigned char* octets, unsigned int size);
+
+  /// Hands received bytes to the firmware, or to nobody once it hangs.
+  void receive(const std::uint8_t* bytes, std::size_t size);
+  /// The firmware's microsecond clock: time since the emulator started, wrapping as a
+  /// microcontroller's counter does.
+  std::uint32_t firmwareMicros(Clock::time_point now) const;
+  void onReply(const unsigned char* octets, unsigned int size);
   void writeReply(const std::uint8_t* bytes, std::size_t size);
   void sendDue(Clock::time_point now);
-  void runWatchdog(Clock::time_point now);
+  /// Copies what the firmware holds into state_.
+  void refreshState();
   bool chance(double probability);
 
   DspEmulatorSettings settings_;
-  std::int16_t limit_ma_;
-  Clock::duration watchdog_;
   int master_ = -1;
   /// Held open so that the terminal survives a driver closing it and opening it again.
   int slave_ = -1;
   std::string path_;
-  hardware::protocol::Parser parser_;
-  DspState state_;
-  std::uint16_t reply_seq_ = 0;
+  ferro_dsp_device device_{};
+  /// What the emulated coils carry [mA].
+  hardware::protocol::CoilMilliamps coils_{};
+  std::int16_t trip_ma_ = 0;
+  bool hung_ = false;
+  /// Counts the commands a hung DSP no longer takes.
+  ferro_dsp_parser ignored_parser_{};
+  std::int64_t ignored_commands_ = 0;
   bool overcurrent_tripped_ = false;
+  DspState state_;
   Clock::time_point started_;
-  Clock::time_point last_command_;
+  /// When the bytes being handed to the firmware arrived.
+  Clock::time_point now_;
   std::array<Pending, kMaxPending> pending_{};
   std::size_t pending_count_ = 0;
   std::mt19937_64 rng_;
