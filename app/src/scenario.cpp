@@ -156,6 +156,27 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  // Wiring mistakes for `ferro check-rig` to find, 1-based in the file.
+  p.swapped_coils.clear();
+  std::array<int, kNumCoils> swapped{};
+  for (const std::array<int, 2>& pair : s.has("swapped_coils") ? s.integerPairs("swapped_coils", 1, kNumCoils)
+                                                               : std::vector<std::array<int, 2>>{}) {
+    if (pair[0] == pair[1]) s.fail("swapped_coils", "swaps coil " + std::to_string(pair[0]) + " with itself");
+    for (int coil : pair) {
+      if (++swapped[static_cast<size_t>(coil - 1)] > 1) {
+        s.fail("swapped_coils", "names coil " + std::to_string(coil) + " in more than one pair");
+      }
+    }
+    p.swapped_coils.push_back({pair[0] - 1, pair[1] - 1});
+  }
+  const std::vector<int> inverted = s.has("inverted_coils") ? s.integers("inverted_coils", 1, kNumCoils) : std::vector<int>{};
+  p.inverted_coils.clear();
+  for (int coil : inverted) {
+    if (std::count(inverted.begin(), inverted.end(), coil) > 1) {
+      s.fail("inverted_coils", "names coil " + std::to_string(coil) + " twice");
+    }
+    p.inverted_coils.push_back(coil - 1);
+  }
   s.finish();
 }
 

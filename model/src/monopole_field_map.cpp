@@ -27,6 +27,18 @@ MonopoleFieldMap MonopoleFieldMap::withGains(const Currents& gain) const {
   return MonopoleFieldMap(sources_, strength, valid_radius_m_);
 }
 
+MonopoleFieldMap MonopoleFieldMap::rewired(const std::array<int, kNumCoils>& coil_of_channel,
+                                           const Currents& sign) const {
+  std::array<Vec2, kNumCoils> sources;
+  std::array<double, kNumCoils> strength;
+  for (size_t c = 0; c < static_cast<size_t>(kNumCoils); ++c) {
+    const size_t coil = static_cast<size_t>(coil_of_channel[c]);
+    sources[c] = sources_[coil];
+    strength[c] = strength_[coil] * sign(static_cast<int>(c));
+  }
+  return MonopoleFieldMap(sources, strength, valid_radius_m_);
+}
+
 bool MonopoleFieldMap::contains(const Vec2& p) const { return p.norm() <= valid_radius_m_; }
 
 void MonopoleFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {

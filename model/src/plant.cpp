@@ -104,6 +104,32 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
              " outside 0.." + std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
     }
   }
+  std::array<int, kNumCoils> swaps{};
+  for (const std::array<int, 2>& pair : s.swapped_coils) {
+    for (int coil : pair) {
+      if (coil < 0 || coil >= kNumCoils) {
+        reject("settings.swapped_coils: coil index " + std::to_string(coil) + " outside 0.." +
+               std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+      }
+      ++swaps[static_cast<size_t>(coil)];
+    }
+    if (pair[0] == pair[1]) reject("settings.swapped_coils: coil " + std::to_string(pair[0]) + " swapped with itself");
+  }
+  for (int coil = 0; coil < kNumCoils; ++coil) {
+    if (swaps[static_cast<size_t>(coil)] > 1) {
+      reject("settings.swapped_coils: coil " + std::to_string(coil) + " is in more than one pair");
+    }
+  }
+  std::array<int, kNumCoils> inversions{};
+  for (int coil : s.inverted_coils) {
+    if (coil < 0 || coil >= kNumCoils) {
+      reject("settings.inverted_coils: coil index " + std::to_string(coil) + " outside 0.." +
+             std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+    }
+    if (++inversions[static_cast<size_t>(coil)] > 1) {
+      reject("settings.inverted_coils: coil " + std::to_string(coil) + " named twice");
+    }
+  }
 
   requireNonNegative(rig.coils.max_current_a, "rig.coils.max_current_a");
   requirePositive(rig.droplet.massKg(), "rig droplet mass (volume_m3 * density_kg_m3)");
@@ -149,6 +175,24 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   return s;
 }
 
+/// The true map as the driver's channels see it: each coil's calibration error, then the
+/// wiring (swapped cables, coils wired the other way round).
+MonopoleFieldMap wiredTrueMap(const Rig& rig, const PlantSettings& s, const Currents& gains) {
+  std::array<int, kNumCoils> coil_of_channel{};
+  for (int c = 0; c < kNumCoils; ++c) coil_of_channel[static_cast<size_t>(c)] = c;
+  for (const std::array<int, 2>& pair : s.swapped_coils) {
+    coil_of_channel[static_cast<size_t>(pair[0])] = pair[1];
+    coil_of_channel[static_cast<size_t>(pair[1])] = pair[0];
+  }
+  Currents sign = Currents::Ones();
+  for (int c = 0; c < kNumCoils; ++c) {
+    for (int coil : s.inverted_coils) {
+      if (coil_of_channel[static_cast<size_t>(c)] == coil) sign(c) = -1.0;
+    }
+  }
+  return MonopoleFieldMap::fromRig(rig).withGains(gains).rewired(coil_of_channel, sign);
+}
+
 /// Keeps the disturbance's random stream apart from the calibration draws of the same seed.
 constexpr std::uint64_t kDisturbanceStreamSalt = 0xD1B54A32D192ED03ULL;
 
@@ -172,7 +216,7 @@ Currents calibrationGains(const PlantSettings& s) {
 Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial)
     : rig_(rig),
       settings_(validated(rig, settings, initial)),
-      true_map_(MonopoleFieldMap::fromRig(rig).withGains(calibrationGains(settings))),
+      true_map_(wiredTrueMap(rig, settings_, calibrationGains(settings_))),
       deformation_(rig.deformation),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},

@@ -223,6 +223,25 @@ std::vector<Vec2> YamlSection::points(const std::string& key, double min, double
   return values;
 }
 
+std::vector<std::array<int, 2>> YamlSection::integerPairs(const std::string& key, int min, int max) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list of pairs like [[2, 3]], got " + describe(node));
+  std::vector<std::array<int, 2>> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string item = key + "[" + std::to_string(i) + "]";
+    const YAML::Node pair = node[i];
+    if (!pair.IsSequence() || pair.size() != 2) fail(item, "expected a pair of whole numbers, got " + describe(pair));
+    std::array<int, 2> values_of_pair{};
+    for (std::size_t j = 0; j < 2; ++j) {
+      const double value = scalarNumber(pair[j], item, min, max);
+      if (value != std::floor(value)) fail(item, "expected a pair of whole numbers");
+      values_of_pair[j] = static_cast<int>(value);
+    }
+    values.push_back(values_of_pair);
+  }
+  return values;
+}
+
 YamlSection YamlSection::section(const std::string& key) {
   return YamlSection(require(key), file_, keyPath(key));
 }

@@ -23,7 +23,7 @@ task:
   path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}
   deformation: {mode: tangential, sigma: 1.8}
 initial: {droplet_mm: [13.2, 0]}
-plant: {seed: 7, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: [2]}
+plant: {seed: 7, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: [2], swapped_coils: [[3, 5]], inverted_coils: [1]}
 )";
 
 std::string replace(std::string text, const std::string& from, const std::string& to) {
@@ -46,6 +46,11 @@ TEST(ScenarioTest, ParsesEveryField) {
   EXPECT_NEAR(s.camera_noise_m, 5e-5, 1e-15);
   ASSERT_EQ(s.plant.disabled_coils.size(), 1u);
   EXPECT_EQ(s.plant.disabled_coils[0], 1);  // coil 2 in the file is index 1
+  ASSERT_EQ(s.plant.swapped_coils.size(), 1u);
+  EXPECT_EQ(s.plant.swapped_coils[0], (std::array<int, 2>{2, 4}));
+  EXPECT_EQ(s.plant.inverted_coils, std::vector<int>{0});
+  EXPECT_TRUE(parseScenario(replace(replace(kGood, "swapped_coils: [[3, 5]], ", ""), ", inverted_coils: [1]", ""), "g.yaml")
+                  .plant.swapped_coils.empty());
 }
 
 TEST(ScenarioTest, AllShippedScenariosLoad) {
@@ -113,7 +118,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"diameter_mm: 26.4", "diameter_mm: 70", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"center_mm: [0, 0]", "center_mm: [30, 0]", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
-        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"}),
+        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 6]]", "plant.swapped_coils[0]", "expected a number in [1, 5]"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 3]]", "plant.swapped_coils", "swaps coil 3 with itself"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 5], [1, 5]]", "plant.swapped_coils",
+                    "names coil 5 in more than one pair"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [3, 5]", "plant.swapped_coils[0]", "expected a pair of whole numbers"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 4.5]]", "plant.swapped_coils[0]", "whole numbers"},
+        BadScenario{"inverted_coils: [1]", "inverted_coils: [2, 2]", "plant.inverted_coils", "names coil 2 twice"},
+        BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]", "expected a number in [1, 5]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& info) {
       std::string name = info.param.key + "_" + std::to_string(info.index);

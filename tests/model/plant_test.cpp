@@ -202,6 +202,51 @@ TEST(Plant, DisabledCoilsDeliverNoCurrent) {
   EXPECT_EQ(lone.state().droplet_position, Vec2(1e-3, 1e-3));
 }
 
+TEST(Plant, SwappedCablesDriveEachOthersCoilAndAReversedCoilsFieldPointsTheOtherWay) {
+  const Rig rig = paperRig();
+  PlantSettings nominal = quietSettings();
+  PlantSettings wired = nominal;
+  wired.swapped_coils = {{1, 2}};
+  wired.inverted_coils = {3};
+  const Plant right(rig, nominal, at(Vec2::Zero()));
+  const Plant wrong(rig, wired, at(Vec2::Zero()));
+  const Vec2 p(4e-3, -2e-3);
+  FieldJet a;
+  FieldJet b;
+  right.trueFieldMap().evaluate(p, 2, a);
+  wrong.trueFieldMap().evaluate(p, 2, b);
+  // By channel: 2 drives coil 3, 3 drives coil 2, 4 carries minus its current; every derivative.
+  EXPECT_EQ(b.b.col(0), a.b.col(0));
+  EXPECT_EQ(b.b.col(1), a.b.col(2));
+  EXPECT_EQ(b.b.col(2), a.b.col(1));
+  EXPECT_EQ(b.b.col(3), -a.b.col(3));
+  EXPECT_EQ(b.d1[1].col(3), -a.d1[1].col(3));
+  EXPECT_EQ(b.d2[2].col(2), a.d2[2].col(1));
+
+  // The physics the bring-up check relies on: a coil alone pulls the same whatever its wiring's
+  // sign; with a second coil, the reversed one acts as the other sign of current would.
+  const auto moved = [&rig](const PlantSettings& settings, const Currents& command) {
+    Plant plant(rig, settings, at(Vec2(1e-3, 2e-3)));
+    for (int cycle = 0; cycle < 25; ++cycle) plant.step(command, rig.cycle_s);
+    return Vec2(plant.state().droplet_position - Vec2(1e-3, 2e-3));
+  };
+  EXPECT_NEAR((moved(wired, single(3, 1.5)) - moved(nominal, single(3, 1.5))).norm(), 0.0, 1e-12);
+  EXPECT_GT(moved(nominal, single(3, 1.5)).norm(), 0.3e-3);
+  Currents alike = single(0, 1.5);
+  alike(3) = 1.5;
+  Currents opposite = alike;
+  opposite(3) = -1.5;
+  EXPECT_NEAR((moved(wired, alike) - moved(nominal, opposite)).norm(), 0.0, 1e-12);
+  EXPECT_GT((moved(nominal, alike) - moved(nominal, opposite)).norm(), 0.3e-3);
+  // A swapped cable pulls towards the other coil.
+  EXPECT_NEAR((moved(wired, single(1, 1.5)) - moved(nominal, single(2, 1.5))).norm(), 0.0, 1e-12);
+
+  // Each channel still measures what it drives (the DSP's shunt sits before the cable).
+  Plant driven(rig, wired, at(Vec2::Zero()));
+  for (int cycle = 0; cycle < 10; ++cycle) driven.step(single(3, 1.0), rig.cycle_s);
+  EXPECT_NEAR(driven.state().coil_currents(3), 1.0, 1e-9);
+}
+
 TEST(Plant, CoilCurrentReaches63PercentAfterOneTimeConstant) {
   const Rig rig = paperRig();
   PlantSettings settings = quietSettings();
@@ -536,6 +581,18 @@ TEST(Plant, RejectsBadSettings) {
   expectRejected(s, "disabled_coils");
   s.disabled_coils = {-1};
   expectRejected(s, "disabled_coils");
+  s = quietSettings();
+  s.swapped_coils = {{1, 5}};
+  expectRejected(s, "swapped_coils");
+  s.swapped_coils = {{2, 2}};
+  expectRejected(s, "swapped with itself");
+  s.swapped_coils = {{0, 1}, {1, 2}};
+  expectRejected(s, "more than one pair");
+  s = quietSettings();
+  s.inverted_coils = {3, 3};
+  expectRejected(s, "inverted_coils");
+  s.inverted_coils = {-1};
+  expectRejected(s, "inverted_coils");
 
   PlantState bad;
   bad.droplet_sigma = 0.5;

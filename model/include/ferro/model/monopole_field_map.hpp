@@ -19,6 +19,9 @@ class MonopoleFieldMap final : public FieldMap {
   static MonopoleFieldMap fromRig(const Rig& rig);
   /// The same map with every coil's strength multiplied by gain[i] (calibration error).
   MonopoleFieldMap withGains(const Currents& gain) const;
+  /// The map as the driver's channels see it when channel c drives coil coil_of_channel[c]
+  /// (a permutation) with polarity sign[c] (+1, or -1 for a coil wired the other way round).
+  MonopoleFieldMap rewired(const std::array<int, kNumCoils>& coil_of_channel, const Currents& sign) const;
 
   void evaluate(const Vec2& p, int order, FieldJet& jet) const override;
   bool contains(const Vec2& p) const override;

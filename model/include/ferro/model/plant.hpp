@@ -3,6 +3,7 @@
 // than the controllers' model; every effect has a knob, documented in docs/plant.md, whose
 // default is what we believe the paper's rig does. A seed makes a run repeatable.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -54,6 +55,13 @@ struct PlantSettings {
   double substep_s = 5e-4;
   /// Coils (0-based) that deliver no current whatever they are commanded.
   std::vector<int> disabled_coils;
+  /// Wiring mistakes, for the bring-up check (`ferro check-rig`) to find; both off by default.
+  /// Pairs of coils (0-based) whose cables are swapped: the driver channel of each drives the
+  /// other coil. Its current sense still measures its own channel, as a DSP's shunt does.
+  std::vector<std::array<int, 2>> swapped_coils;
+  /// Coils (0-based) wired the other way round: each carries minus the current its channel
+  /// drives (its field points the other way; its channel still measures what it drives).
+  std::vector<int> inverted_coils;
 };
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
@@ -91,7 +99,8 @@ class Plant {
   const PlantState& state() const { return state_; }
   const Rig& rig() const { return rig_; }
   const PlantSettings& settings() const { return settings_; }
-  /// The true field map (nominal map with this plant's calibration error).
+  /// The true field map (nominal map with this plant's calibration error and wiring), by driver
+  /// channel.
   const MonopoleFieldMap& trueFieldMap() const { return true_map_; }
   /// The net magnetic force on the droplet at the current state and coil currents.
   Vec2 magneticForce() const;

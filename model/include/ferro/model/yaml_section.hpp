@@ -2,6 +2,7 @@
 // Strict reading of one YAML mapping: every key read is checked for type and range, and
 // finish() rejects keys nobody asked for, so a misspelt key is an error and never a silent default.
 
+#include <array>
 #include <set>
 #include <string>
 #include <vector>
@@ -42,6 +43,8 @@ class YamlSection {
   std::vector<double> numbers(const std::string& key, double min, double max);
   std::vector<int> integers(const std::string& key, int min, int max);
   std::vector<Vec2> points(const std::string& key, double min, double max);
+  /// A list of pairs of whole numbers, e.g. [[2, 3], [1, 5]].
+  std::vector<std::array<int, 2>> integerPairs(const std::string& key, int min, int max);
 
   /// A nested mapping; `section(key)` requires it, check has() for optional ones.
   YamlSection section(const std::string& key);
