@@ -30,6 +30,9 @@
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/config_error.hpp"
+#include "src/cli/check_rig_command.hpp"
+#include "src/cli/coils_command.hpp"
+#include "src/cli/confirm_on_terminal.hpp"
 
 namespace {
 
@@ -155,6 +158,7 @@ struct RigArgs {
   double reply_timeout_ms = 0.0;
   double watchdog_ms = 0.0;
   double max_frame_age_ms = 0.0;
+  bool yes = false;
   ferro::app::RigOptions options;
 };
 
@@ -169,6 +173,11 @@ int runRig(RigArgs& args, const std::string& command_line) {
   options.driver.reply_timeout_s = args.reply_timeout_ms * 1e-3;
   options.loop.watchdog_s = args.watchdog_ms * 1e-3;
   options.loop.max_frame_age_s = args.max_frame_age_ms * 1e-3;
+  if (!args.yes) {
+    options.confirm = [](const std::string& what) {
+      return ferro::app::cli::confirmOnTerminal("ferro rig", what, "pass --yes to drive them, or --dry-run to send zeros");
+    };
+  }
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const ferro::app::RigOutcome outcome = ferro::app::runRig(scenario, options);
@@ -333,6 +342,11 @@ int main(int argc, char** argv) {
   rig->add_option("--max-frame-age-ms", rig_args.max_frame_age_ms,
                   "A frame older than this when tracked counts as one without the droplet")
       ->check(kPositive)->capture_default_str();
+  rig->add_flag("--dry-run", rig_args.options.dry_run,
+                "Run camera, tracker, estimator and controller at the rig's cycle and log everything, but send the "
+                "coils zero currents (log.csv: i*_a what was sent, cmd_i*_a what the controller commanded)");
+  rig->add_flag("--yes", rig_args.yes,
+                "Drive the real coils without asking (needed when standard input is not a terminal)");
 
   ferro::app::DspEmulatorOptions dsp;
   double dsp_watchdog_ms = dsp.settings.watchdog_s * 1e3;
@@ -367,6 +381,9 @@ int main(int argc, char** argv) {
   addSeedOption(emulator, "--seed", dsp.settings.faults.seed, "Seed of the injected faults")
       ->default_str(std::to_string(dsp.settings.faults.seed));
   emulator->add_option("--log", dsp.command_log, "Write every command applied to this CSV file");
+
+  const ferro::app::cli::SubCommand coils = ferro::app::cli::addCoilsCommand(app);
+  const ferro::app::cli::SubCommand check_rig = ferro::app::cli::addCheckRigCommand(app);
 
   BenchArgs bench_args;
   CLI::App* bench = app.add_subcommand(
@@ -428,6 +445,8 @@ int main(int argc, char** argv) {
     if (calibrate->parsed()) return (ferro::app::calibrate(cal, std::cout), 0);
     if (measure->parsed()) return (ferro::app::measureField(mf, std::cout), 0);
     if (rig->parsed()) return runRig(rig_args, commandLine(argc, argv));
+    if (coils.chosen()) return coils.run();
+    if (check_rig.chosen()) return check_rig.run();
     if (emulator->parsed()) {
       dsp.settings.max_current_a = ferro::loadRig(dsp_rig).coils.max_current_a;
       dsp.settings.watchdog_s = dsp_watchdog_ms * 1e-3;

@@ -57,23 +57,25 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   // Where the run writes is checked before the camera is opened or the port touched.
   prepareOutputDir(options.out_dir, "--out");
+  if (!options.dry_run && options.confirm) {
+    char what[256];
+    std::snprintf(what, sizeof what, "drive the coils on %s at up to %.3f A for %.1f s (%s with %s)",
+                  options.port.c_str(), rig.coils.max_current_a, scenario.duration_s, scenario.name.c_str(),
+                  options.controller.c_str());
+    if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
+  }
 
   // A recording stands in for the camera: it is played as the camera would deliver it.
   hardware::VideoCameraSettings camera_settings;
   camera_settings.recording_in_real_time = true;
   hardware::VideoCamera camera(options.camera, rig.camera.fps, camera_settings);
-  const cv::Size announced = camera.announcedSize();
-  const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
-  if (!announced.empty() && announced != expected) {
-    throw std::invalid_argument(options.camera + ": the camera delivers " + std::to_string(announced.width) + "x" +
-                                std::to_string(announced.height) + " frames, the rig's camera is " +
-                                std::to_string(expected.width) + "x" + std::to_string(expected.height));
-  }
+  requireRigFrameSize(camera.announcedSize(), options.camera, rig);
   hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
 
   const long cycles = std::llround(scenario.duration_s / rig.cycle_s);
   RecorderOptions recorder_options;
   recorder_options.out_dir = options.out_dir;
+  recorder_options.dry_run = options.dry_run;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
 
   hardware::CameraTracker source(camera, rig);
@@ -81,6 +83,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::RealTimeClock clock(rig.cycle_s);
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);
+  loop_settings.dry_run = options.dry_run;
   const control::Reference reference = scenario.reference();
   const hardware::RigParts parts{clock, source, driver, nullptr,
                                  scenario.task == TaskKind::kTrack ? &reference : nullptr};

@@ -21,7 +21,7 @@ RunLog::RunLog(const std::string& path) : path_(path) {
       "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
       "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
       "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop,"
-      "trial_points,regularized,virtual_ms\n",
+      "trial_points,regularized,virtual_ms,cmd_i1_a,cmd_i2_a,cmd_i3_a,cmd_i4_a,cmd_i5_a\n",
       file_);
   if (std::fflush(file_) != 0) {
     const int error = errno;
@@ -53,9 +53,11 @@ void RunLog::write(const CycleRecord& r) {
   for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, "%.5f,", r.currents(i));
   std::fprintf(file_, "%.4f,%.4f,%s,%d,", r.power_w, r.solve_ms, r.status, r.iterations);
   if (r.has_ref_angle) std::fprintf(file_, "%.3f", r.ref_angle_deg);
-  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%d,%d,%.4f\n", r.grab_ms, r.track_ms, r.estimate_ms,
+  std::fprintf(file_, ",%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%d,%d,%.4f", r.grab_ms, r.track_ms, r.estimate_ms,
                r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points, r.regularized,
                r.virtual_ms);
+  for (int i = 0; i < kNumCoils; ++i) std::fprintf(file_, ",%.5f", r.commanded(i));
+  std::fputc('\n', file_);
   if (std::fflush(file_) != 0) throw std::runtime_error(path_ + ": writing the log failed: " + std::strerror(errno));
 }
 

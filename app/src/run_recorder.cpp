@@ -67,6 +67,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
     : scenario_(scenario),
       reference_(scenario.reference()),
       out_dir_(options.out_dir),
+      dry_run_(options.dry_run),
       log_(logPath(options.out_dir)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
       metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
@@ -133,6 +134,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   r.estimate = report.estimate.droplet_position;
   r.reference = ref.path.position;
   r.currents = report.sent;
+  r.commanded = report.command.currents;
   r.power_w = scenario_.rig.coils.resistance_ohm * report.sent.squaredNorm();
   r.solve_ms = report.command.solve_ms;
   r.status = control::toString(report.command.status);
@@ -198,6 +200,7 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const 
                      {"late_replies", link.late_replies},
                      {"corrupt_replies", link.corrupt_replies},
                      {"fault", hardware::toString(link.fault)}};
+  summary["dry_run"] = dry_run_;
   summary["budget"] = budget;
   summary["provenance"] = provenance;
   writeSummary(summary, result);

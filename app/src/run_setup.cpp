@@ -1,6 +1,7 @@
 #include "ferro/app/run_setup.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "ferro/app/provenance.hpp"
 #include "ferro/app/run_metrics.hpp"
@@ -25,14 +26,25 @@ nlohmann::json workCostUs(const mpc::WorkCost& c) {
 
 }  // namespace
 
+double usableDishRadius(const Rig& rig) {
+  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
+  // touches the rim, which then holds it: no reference there can be followed.
+  return rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+}
+
+void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig) {
+  const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
+  if (!announced.empty() && announced != expected) {
+    throw std::invalid_argument(camera + ": the camera delivers " + std::to_string(announced.width) + "x" +
+                                std::to_string(announced.height) + " frames, the rig's camera is " +
+                                std::to_string(expected.width) + "x" + std::to_string(expected.height));
+  }
+}
+
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop) {
   loop.max_tracking_error_m = scenario.max_tracking_error_m;
   loop.tracking_error_limit_s = scenario.max_tracking_error_s;
-  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
-  // touches the rim, which then holds it: no reference there can be followed.
-  const Rig& rig = scenario.rig;
-  loop.workspace_radius_m =
-      rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+  loop.workspace_radius_m = usableDishRadius(scenario.rig);
 }
 
 nlohmann::json budgetJson(const ControllerSettings& settings) {

@@ -18,6 +18,8 @@ constexpr double kTimeSlackS = 1e-9;
 constexpr double kCurrentSlackA = 1e-9;
 /// Observation delays beyond this are a mistake, not a camera [cycles].
 constexpr int kMaxObservationDelayCycles = 1000;
+/// What a dry run sends.
+const Currents kNoCurrents = Currents::Zero();
 
 /// Milliseconds since `lap`, which moves on to now.
 double lapMs(Clock::time_point& lap) {
@@ -119,7 +121,7 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
 }
 
 void RigLoop::checkCoils(double t_s) {
-  if (!have_sent_) return;
+  if (!have_sent_ || settings_.dry_run) return;
   const DriverStatus& status = parts_.driver.status();
   const std::array<bool, kNumCoils>& found = health_.update(status.sent, status.measured, t_s);
   for (int c = 0; c < kNumCoils; ++c) {
@@ -137,7 +139,7 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
                       settings_.workspace_radius_m * 1e3);
     return StopReason::kWorkspace;
   }
-  if (parts_.reference == nullptr) return StopReason::kNone;
+  if (parts_.reference == nullptr || settings_.dry_run) return StopReason::kNone;
   const double error_m = (p - parts_.reference->sample(t_s).path.position).norm();
   if (error_m <= settings_.max_tracking_error_m) {
     off_reference_since_s_ = -1.0;
@@ -223,10 +225,8 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   return StopReason::kNone;
 }
 
-StopReason RigLoop::driverStop() {
-  const DriverStatus& status = parts_.driver.status();
-  message_ = format("coil driver: %s: %s", hardware::toString(status.fault), status.detail);
-  switch (status.fault) {
+StopReason stopFor(DriverFault fault) {
+  switch (fault) {
     case DriverFault::kLinkDead:
       return StopReason::kLinkDead;
     case DriverFault::kWatchdog:
@@ -237,6 +237,12 @@ StopReason RigLoop::driverStop() {
       return StopReason::kDriverFault;
   }
   return StopReason::kDriverFault;
+}
+
+StopReason RigLoop::driverStop() {
+  const DriverStatus& status = parts_.driver.status();
+  message_ = format("coil driver: %s: %s", hardware::toString(status.fault), status.detail);
+  return stopFor(status.fault);
 }
 
 void RigLoop::reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result) {
@@ -318,7 +324,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopSigna
       reason = checkInterlocks(seen, frame_age_s, estimate, command, t, stop);
       Currents sent = Currents::Zero();
       if (reason == StopReason::kNone) {
-        if (parts_.driver.send(command.currents)) {
+        if (parts_.driver.send(settings_.dry_run ? kNoCurrents : command.currents)) {
           sent = parts_.driver.status().sent;
           estimator_.command(sent, t);
           have_sent_ = true;

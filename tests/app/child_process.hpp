@@ -2,6 +2,8 @@
 // The real `ferro` program as a child process the test can talk to: its output read line by
 // line with timeouts, signals sent to it by pid, its exit waited for with a timeout. A child
 // still running when the test ends is killed, so that a failing test never leaves one behind.
+// Its standard input is /dev/null (never the terminal the tests were started from), or a
+// terminal the test names.
 
 #include <cerrno>
 #include <chrono>
@@ -22,12 +24,15 @@ class ChildProcess {
   using Clock = std::chrono::steady_clock;
 
  public:
-  /// Starts `ferro ARGS...` with stdout and stderr on one pipe.
-  explicit ChildProcess(const std::vector<std::string>& args) {
+  /// Starts `ferro ARGS...` with stdout and stderr on one pipe and `stdin_path` as its input.
+  explicit ChildProcess(const std::vector<std::string>& args, const std::string& stdin_path = "/dev/null") {
     int fds[2];
     if (::pipe(fds) != 0) return;
     pid_ = ::fork();
     if (pid_ == 0) {
+      const int in = ::open(stdin_path.c_str(), O_RDWR);
+      if (in < 0) ::_exit(126);
+      ::dup2(in, STDIN_FILENO);
       ::dup2(fds[1], STDOUT_FILENO);
       ::dup2(fds[1], STDERR_FILENO);
       ::close(fds[0]);

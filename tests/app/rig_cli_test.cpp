@@ -4,6 +4,7 @@
 // record complete up to that last command.
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -11,10 +12,14 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "app/child_process.hpp"
+#include "app/emulator_process.hpp"
 #include "app/test_support.hpp"
 #include "ferro/hardware/video_recorder.hpp"
 
@@ -22,6 +27,8 @@ namespace ferro::app {
 namespace {
 
 using testing::ChildProcess;
+using testing::commandRows;
+using testing::Emulator;
 using testing::lines;
 using testing::LogRow;
 using testing::runFerro;
@@ -44,32 +51,6 @@ LogRow lastRow(const std::vector<std::string>& log) {
   return LogRow{split(log.front()), split(log.back())};
 }
 
-/// A running `ferro dsp-emulator` and the terminal it serves.
-class Emulator {
- public:
-  explicit Emulator(std::vector<std::string> args) : process_([&] {
-    args.insert(args.begin(), "dsp-emulator");
-    args.insert(args.end(), {"--watchdog-ms", "1000"});
-    return args;
-  }()) {
-    process_.readLine(path_, kProcessTimeoutS);
-  }
-  const std::string& path() const { return path_; }
-  /// Stops it with SIGINT; returns what it printed after the path.
-  std::string stop() {
-    process_.signal(SIGINT);
-    std::string out = process_.readAll(kProcessTimeoutS);
-    exit_code_ = process_.wait(kProcessTimeoutS);
-    return out;
-  }
-  int exitCode() const { return exit_code_; }
-
- private:
-  ChildProcess process_;
-  std::string path_;
-  int exit_code_ = -1;
-};
-
 class RigCliTest : public ::testing::Test {
  protected:
   void prepare(const std::string& name, double duration_s) {
@@ -80,14 +61,19 @@ class RigCliTest : public ::testing::Test {
         runFerro("sim " + scenario_ + " --controller pid --out " + (dir_ / "sim").string() + " --video " + video_);
     ASSERT_EQ(sim.exit_code, 0) << sim.output;
   }
-  std::vector<std::string> rigArgs(const std::string& port, const std::string& out) const {
+  /// A run on the real coils says --yes unless `extra` holds the run's own choice.
+  std::vector<std::string> rigArgs(const std::string& port, const std::string& out,
+                                   const std::vector<std::string>& extra = {"--yes"}) const {
     std::vector<std::string> args = {"rig",  scenario_, "--controller", "pid", "--camera", video_,
                                      "--port", port,     "--out",        (dir_ / out).string()};
     args.insert(args.end(), kPatientRig.begin(), kPatientRig.end());
+    args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }
-  testing::ProcessResult rig(const std::string& port, const std::string& out) const {
-    ChildProcess process(rigArgs(port, out));
+  testing::ProcessResult rig(const std::string& port, const std::string& out,
+                             const std::vector<std::string>& extra = {"--yes"},
+                             const std::string& stdin_path = "/dev/null") const {
+    ChildProcess process(rigArgs(port, out, extra), stdin_path);
     testing::ProcessResult r;
     r.output = process.readAll(kProcessTimeoutS);
     r.exit_code = process.wait(kProcessTimeoutS);
@@ -231,6 +217,108 @@ TEST_F(RigCliTest, SigintLeavesTheCoilsCommandedToZeroAndTheLogComplete) {
   EXPECT_EQ(commands.back().substr(commands.back().find(',', commands.back().find(',') + 1)), ",0,0,0,0,0,0");
 }
 
+TEST_F(RigCliTest, ADryRunSendsOnlyZerosAndLogsWhatTheControllerCommanded) {
+  prepare("dry_run", 1.0);
+  Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+  // No --yes and no terminal: a dry run drives nothing, so nobody is asked.
+  const auto r = rig(emulator.path(), "rig", {"--dry-run"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  emulator.stop();
+
+  const auto commands = commandRows((dir_ / "commands.csv").string());
+  const nlohmann::json summary = readJson(dir_ / "rig" / "summary.json");
+  ASSERT_EQ(commands.size(), static_cast<std::size_t>(summary["cycles"].get<int>()) + 2);
+  int enabled = 0;
+  for (const auto& row : commands) {
+    ASSERT_EQ(row.size(), 8u);
+    enabled += row[2] == "1" ? 1 : 0;
+    for (std::size_t i = 3; i < 8; ++i) EXPECT_EQ(row[i], "0") << "the DSP was sent a current";
+  }
+  // The link ran as in a real run: every cycle an enabled command, answered.
+  EXPECT_EQ(enabled, summary["cycles"].get<int>());
+  EXPECT_EQ(summary["link"]["missing_replies"], 0);
+  EXPECT_EQ(summary["dry_run"], true);
+  EXPECT_EQ(summary["stop"], "completed");
+  EXPECT_EQ(summary["max_abs_current_a"], 0.0);
+
+  const auto log = lines(dir_ / "rig" / "log.csv");
+  const std::vector<std::string> header = split(log.front());
+  double largest_commanded = 0.0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const LogRow row{header, split(log[i])};
+    EXPECT_TRUE(row.currentsAreZero()) << log[i];
+    for (const char* c : {"cmd_i1_a", "cmd_i2_a", "cmd_i3_a", "cmd_i4_a", "cmd_i5_a"}) {
+      largest_commanded = std::max(largest_commanded, std::abs(std::stod(row[c])));
+    }
+  }
+  EXPECT_GT(largest_commanded, 0.5) << "the controller commanded currents that were not sent";
+}
+
+TEST_F(RigCliTest, ARunOnTheCoilsWithoutATerminalOrYesIsRefusedBeforeAnythingIsSent) {
+  prepare("no_yes", 0.5);
+  Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+  const auto r = rig(emulator.path(), "rig", {});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "standard input is not a terminal")) << r.output;
+  EXPECT_TRUE(contains(r.output, "--yes")) << r.output;
+  EXPECT_TRUE(contains(r.output, emulator.path())) << r.output;
+  emulator.stop();
+  EXPECT_TRUE(commandRows((dir_ / "commands.csv").string()).empty()) << "not even the greeting";
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "rig" / "log.csv"));
+}
+
+/// A pseudo-terminal for a child's standard input: the child is asked as an operator would be.
+class Terminal {
+ public:
+  Terminal() {
+    master_ = ::posix_openpt(O_RDWR | O_NOCTTY);
+    char name[128] = {};
+    if (master_ >= 0 && ::grantpt(master_) == 0 && ::unlockpt(master_) == 0) ::ptsname_r(master_, name, sizeof name);
+    path_ = name;
+  }
+  ~Terminal() {
+    if (master_ >= 0) ::close(master_);
+  }
+  const std::string& path() const { return path_; }
+  void type(const std::string& text) { ASSERT_EQ(::write(master_, text.data(), text.size()), static_cast<ssize_t>(text.size())); }
+
+ private:
+  int master_ = -1;
+  std::string path_;
+};
+
+TEST_F(RigCliTest, OnATerminalTheOperatorIsAskedAndOnlyYesDrivesTheCoils) {
+  prepare("asked", 0.5);
+  for (const char* answer : {"no", "yes"}) {
+    Emulator emulator({"--log", (dir_ / "commands.csv").string()});
+    Terminal terminal;
+    ASSERT_FALSE(terminal.path().empty());
+    ChildProcess process(rigArgs(emulator.path(), answer, {}), terminal.path());
+    std::string seen;
+    // The question has no newline: read what comes until it shows.
+    for (int i = 0; i < 200 && !contains(seen, "Type yes"); ++i) {
+      seen += process.readAll(0.05);
+    }
+    ASSERT_TRUE(contains(seen, "about to drive the coils on " + emulator.path())) << seen;
+    terminal.type(std::string(answer) + "\n");
+    const std::string output = seen + process.readAll(kProcessTimeoutS);
+    const int exit_code = process.wait(kProcessTimeoutS);
+    emulator.stop();
+    const auto commands = commandRows((dir_ / "commands.csv").string());
+    if (std::string(answer) == "no") {
+      EXPECT_EQ(exit_code, 1) << output;
+      EXPECT_TRUE(contains(output, "not confirmed")) << output;
+      EXPECT_TRUE(commands.empty());
+    } else {
+      EXPECT_EQ(exit_code, 0) << output;
+      const bool drove = std::any_of(commands.begin(), commands.end(), [](const std::vector<std::string>& row) {
+        return row[2] == "1" && (row[3] != "0" || row[4] != "0" || row[5] != "0" || row[6] != "0" || row[7] != "0");
+      });
+      EXPECT_TRUE(drove) << "an enabled command with current";
+    }
+  }
+}
+
 TEST(RigCliBadInputTest, BadCamerasAndOptionsExitTwoBeforeWritingAnything) {
   const auto dir = testing::freshDir("rig_cli_bad");
   const std::string scenario = std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml";
@@ -238,7 +326,7 @@ TEST(RigCliBadInputTest, BadCamerasAndOptionsExitTwoBeforeWritingAnything) {
     hardware::VideoRecorder small((dir / "small.avi").string(), 50.0, cv::Size(64, 48));
     small.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(128)));
   }
-  const std::string out = " --out " + (dir / "out").string();
+  const std::string out = " --yes --out " + (dir / "out").string();
   const auto wrong_size = runFerro("rig " + scenario + " --camera " + (dir / "small.avi").string() + " --port /dev/null" + out);
   EXPECT_EQ(wrong_size.exit_code, 2);
   EXPECT_TRUE(contains(wrong_size.output, "64x48")) << wrong_size.output;
@@ -262,7 +350,7 @@ initial: {droplet_mm: [13.2, 0]}
   ASSERT_EQ(runFerro("sim " + scenario + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code,
             0);
   const std::string rig =
-      "rig " + scenario + " --controller pid --camera " + video + " --out " + (dir / "out").string() + " --port ";
+      "rig " + scenario + " --yes --controller pid --camera " + video + " --out " + (dir / "out").string() + " --port ";
   const auto missing = runFerro(rig + "/nonexistent/ttyS9");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(contains(missing.output, "/nonexistent/ttyS9")) << missing.output;

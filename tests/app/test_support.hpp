@@ -71,10 +71,10 @@ struct ProcessResult {
   std::string output;  // stdout and stderr together
 };
 
-/// Runs `ferro ARGS` and collects its exit code and output.
+/// Runs `ferro ARGS` with standard input from /dev/null and collects its exit code and output.
 inline ProcessResult runFerro(const std::string& args) {
   ProcessResult result;
-  const std::string command = std::string(FERRO_BINARY) + " " + args + " 2>&1";
+  const std::string command = std::string(FERRO_BINARY) + " " + args + " < /dev/null 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};

@@ -140,12 +140,13 @@ struct Row {
   Currents sent;
   StopReason stop;
   bool overrun;
+  Currents commanded;
 };
 
 class Rows final : public CycleObserver {
  public:
   void onCycle(const CycleReport& r) override {
-    rows.push_back(Row{r.cycle, r.t_s, r.seen.t_s, r.used.t_s, r.sent, r.stop, r.overrun});
+    rows.push_back(Row{r.cycle, r.t_s, r.seen.t_s, r.used.t_s, r.sent, r.stop, r.overrun, r.command.currents});
   }
   std::vector<Row> rows;
 };
@@ -196,6 +197,77 @@ TEST_F(RigLoopTest, RunsEveryCycleOnScheduleAndZeroesTheCoilsAtTheEnd) {
   EXPECT_TRUE(driver_.safe());
   EXPECT_EQ(r.overruns, 0);
   EXPECT_EQ(r.dropped_frames, 3);
+}
+
+TEST_F(RigLoopTest, ADryRunSendsZerosEveryCycleAndReportsWhatTheControllerCommanded) {
+  RigLoopSettings s;
+  s.dry_run = true;
+  const RigLoopResult r = run(10, s);
+  EXPECT_EQ(r.reason, StopReason::kCompleted);
+  ASSERT_EQ(rows_.rows.size(), 10u);
+  for (const Row& row : rows_.rows) {
+    EXPECT_EQ(row.sent, Currents::Zero());
+    EXPECT_EQ(row.commanded, Currents::Constant(0.5));
+  }
+  EXPECT_EQ(driver_.sends, 10) << "the link is exercised as in a real run";
+  EXPECT_EQ(driver_.status().measured, Currents::Zero());
+}
+
+TEST_F(RigLoopTest, ADryRunNeitherFindsDeadCoilsNorStopsOnTheTrackingError) {
+  // Every coil measures nothing and the droplet stays put while its reference leaves: with the
+  // coils off both are what a healthy rig does, not faults.
+  driver_.dead_coils = {0, 1, 2, 3, 4};
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), control::DeformationSpec{});
+  RigLoopSettings s;
+  s.dry_run = true;
+  s.tracking_error_limit_s = 0.5;
+  const RigLoopResult r = run(200, s, nullptr, &reference);
+  EXPECT_EQ(r.reason, StopReason::kCompleted) << r.message;
+  EXPECT_TRUE(controller_.taken_out.empty());
+  for (double at : r.coil_dead_at_s) EXPECT_LT(at, 0.0);
+  // The same run on the coils stops on the tracking error.
+  s.dry_run = false;
+  FakeDriver driver;
+  FakeClock clock;
+  FakeSource source;
+  estimation::Estimator estimator(rig_, map_);
+  RigLoop loop(rig_, RigParts{clock, source, driver, nullptr, &reference}, estimator, controller_, s);
+  const RigLoopResult on_the_coils = loop.run(200, rows_, nullptr);
+  EXPECT_EQ(on_the_coils.reason, StopReason::kTrackingLost) << on_the_coils.message;
+}
+
+TEST_F(RigLoopTest, ADryRunStillStopsOnTheInterlocksItCanCheck) {
+  controller_.script = [](int k, control::Command& c) {
+    if (k == 4) c.currents(1) = 2.6;
+  };
+  RigLoopSettings s;
+  s.dry_run = true;
+  EXPECT_EQ(run(20, s).reason, StopReason::kControllerFault);
+  expectStoppedAt(4, StopReason::kControllerFault);
+
+  // Each further run on fresh parts (the estimator's clock starts again with the loop's).
+  FakeController controller;
+  {
+    FakeClock clock;
+    FakeDriver driver;
+    FakeSource lost;
+    lost.lose_after = 3;
+    s.lost_droplet_limit_s = 0.1;
+    estimation::Estimator estimator(rig_, map_);
+    RigLoop loop(rig_, RigParts{clock, lost, driver, nullptr}, estimator, controller, s);
+    const RigLoopResult r = loop.run(50, rows_, nullptr);
+    EXPECT_EQ(r.reason, StopReason::kDropletLost) << r.message;
+  }
+  {
+    FakeClock clock;
+    FakeDriver driver;
+    FakeSource source;
+    s.workspace_radius_m = 0.8e-3;
+    estimation::Estimator estimator(rig_, map_);
+    RigLoop outside(rig_, RigParts{clock, source, driver, nullptr}, estimator, controller, s);
+    const RigLoopResult r = outside.run(50, rows_, nullptr);
+    EXPECT_EQ(r.reason, StopReason::kWorkspace) << r.message;
+  }
 }
 
 TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {

@@ -5,6 +5,7 @@
 // DIR/summary.json as `ferro sim`; with no plant to look at, the camera's view stands in for
 // the true state.
 
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -34,6 +35,13 @@ struct RigOptions {
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
   const hardware::StopSignal* stop = nullptr;
+  /// Camera, tracker, estimator and controller as usual, but zero currents sent
+  /// (RigLoopSettings::dry_run).
+  bool dry_run = false;
+  /// Unless a dry run: asked, once every input has been checked and before the camera or the
+  /// port is opened, whether to drive the real coils as `what` says; false ends the run with
+  /// nothing opened or sent. Null: no question (the operator said --yes).
+  std::function<bool(const std::string& what)> confirm;
 };
 
 struct RigOutcome {
@@ -51,7 +59,7 @@ std::string describeRigLoop(const nlohmann::json& summary);
 
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a
 /// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
-/// std::runtime_error (a DSP that does not answer) before writing anything.
+/// std::runtime_error (a DSP that does not answer, a run not confirmed) before writing anything.
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options);
 
 }  // namespace ferro::app

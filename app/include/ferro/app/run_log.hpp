@@ -2,7 +2,8 @@
 // log.csv (design §8): one row per cycle, written and flushed as soon as the cycle ends so that
 // a crash or a kill loses nothing already recorded. After the columns of the design come the
 // rig loop's: the stage timings, overruns, lost frames and, in the last row of a run stopped
-// early, why (docs/rig-loop.md).
+// early, why (docs/rig-loop.md); then the solver's work, and what the controller commanded
+// (cmd_i1_a .. cmd_i5_a: equal to i1_a .. i5_a but in a dry run and on a stop).
 
 #include <cstdio>
 #include <string>
@@ -22,7 +23,10 @@ struct CycleRecord {
   bool has_ball = false;
   Vec2 ball = Vec2::Zero();
   Vec2 reference = Vec2::Zero();
+  /// What was sent to the coils (zero in a dry run and on a stop).
   Currents currents = Currents::Zero();
+  /// What the controller commanded.
+  Currents commanded = Currents::Zero();
   double power_w = 0.0;
   double solve_ms = 0.0;
   const char* status = "";

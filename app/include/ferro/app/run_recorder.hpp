@@ -36,6 +36,8 @@ struct RecorderOptions {
   /// Raw frames and the annotated overlay (.avi or .mkv); empty for none.
   std::string video_path;
   std::string overlay_path;
+  /// The driver was sent zero currents (`ferro rig --dry-run`): summary.json's `dry_run`.
+  bool dry_run = false;
 };
 
 class RunRecorder final : public hardware::CycleObserver {
@@ -47,7 +49,7 @@ class RunRecorder final : public hardware::CycleObserver {
 
   void onCycle(const hardware::CycleReport& report) override;
   /// Writes summary.json: the metrics, how the loop ended (`stop`, `stop_message`,
-  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`), and the `budget`
+  /// `skipped_cycles`, `late_frames`, `dropped_frames`, `dead_coils`, `link`), `dry_run`, and the `budget`
   /// and `provenance` given, atomically: it exists complete or not at all. A transport whose
   /// ball did not reach the end of its path by the run's end has not completed: its stop is
   /// `incomplete`. Returns the summary; throws std::runtime_error naming the first write that
@@ -61,6 +63,7 @@ class RunRecorder final : public hardware::CycleObserver {
   const Scenario& scenario_;
   control::Reference reference_;
   std::string out_dir_;
+  bool dry_run_;
   RunLog log_;
   RunMetrics metrics_;
   std::optional<TracksCsv> tracks_;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
@@ -13,9 +14,15 @@
 
 namespace ferro::app {
 
-/// The scenario's tracking-error limits and the dish's usable radius (its radius less the
-/// droplet's long semi-axis at the rig's largest aspect ratio: 30 mm on the paper rig) written
-/// into `loop`.
+/// The dish's usable radius: its radius less the droplet's long semi-axis at the rig's largest
+/// aspect ratio (30 mm on the paper rig). Beyond it the droplet touches the rim, which holds it.
+double usableDishRadius(const Rig& rig);
+
+/// Throws std::invalid_argument, naming `camera`, when a camera announces frames of another size
+/// than the rig's camera (an empty size: it does not say, and frames are checked as they come).
+void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig);
+
+/// The scenario's tracking-error limits and the dish's usable radius written into `loop`.
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop);
 
 /// summary.json's `budget`: {mode, time_budget_ms, cold_time_budget_ms, transport_time_budget_ms}

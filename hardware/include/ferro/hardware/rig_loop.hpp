@@ -16,7 +16,7 @@
 // a stop signal. Every cycle, too, the driver's measured currents are compared with the
 // command before: a coil found dead is taken out of the controllers' field map and the run goes
 // on without it (CoilHealth). The driver's own faults (dead link, DSP fault, the DSP's watchdog) end the
-// loop too. Any stop commands zero currents, and every stop but the planned end is reported
+// loop too. A dry run sends zero currents every cycle (RigLoopSettings::dry_run). Any stop commands zero currents, and every stop but the planned end is reported
 // as one last cycle whose currents are those zeros. An exception anywhere in a cycle is a stop
 // as well: the loop never leaves the coils driven.
 
@@ -81,6 +81,12 @@ struct RigLoopSettings {
   double workspace_radius_m = std::numeric_limits<double>::infinity();
   /// When a coil counts as dead from the driver's measurements.
   CoilHealthSettings coil_health;
+  /// A dry run (`ferro rig --dry-run`): camera, tracker, estimator and controller run as
+  /// usual, but the driver is sent zero currents whatever the controller commands; the report's
+  /// command is what it commanded, `sent` the zeros. The interlocks that need current flowing
+  /// are off: the dead-coil check (a coil sent nothing tells nothing) and the tracking error (a
+  /// droplet the coils do not move cannot follow its reference). Every other one still holds.
+  bool dry_run = false;
 };
 
 /// Why the loop stopped. The strings of toString() are the `stop` column of log.csv and the
@@ -106,6 +112,8 @@ enum class StopReason {
   kError,
 };
 const char* toString(StopReason reason);
+/// The stop a driver's fault means: kLinkDead, kWatchdog or kDriverFault.
+StopReason stopFor(DriverFault fault);
 
 struct StageTimes {
   double grab_ms = 0.0;

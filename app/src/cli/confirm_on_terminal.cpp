@@ -1,0 +1,22 @@
+#include "confirm_on_terminal.hpp"
+
+#include <iostream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+namespace ferro::app::cli {
+
+bool confirmOnTerminal(const std::string& command, const std::string& what, const std::string& bypass) {
+  if (::isatty(STDIN_FILENO) == 0) {
+    throw std::invalid_argument(command + ": standard input is not a terminal, so nobody can answer whether to " +
+                                what + "; " + bypass);
+  }
+  std::cerr << command << ": about to " << what << ". Type yes to go on: " << std::flush;
+  std::string answer;
+  // A stop signal interrupts the read: no answer is no.
+  if (!std::getline(std::cin, answer)) return false;
+  return answer == "yes";
+}
+
+}  // namespace ferro::app::cli
