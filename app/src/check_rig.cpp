@@ -39,10 +39,12 @@ std::string describeCheck(const Rig& rig, const hardware::CoilCheckSettings& che
   // A throw-away check tells the schedule's length; its map is never evaluated.
   const std::unique_ptr<FieldMap> map = makeControllerFieldMap(rig);
   const hardware::CoilCheck schedule(rig, *map, check);
-  char text[200];
+  char text[320];
   std::snprintf(text, sizeof text,
-                "%d single pulses and %d pairs of %.3f A, %.2f s each with %.2f s rests between: %.1f s", kNumCoils,
-                kNumCoils, check.current_a, check.pulse_s, check.rest_s,
+                "each of the %d channels alone, then %d pairs with equal and opposite signs, each pair after a pulse "
+                "back towards the centre; pulses of at most %.3f A (back: up to %.3f A) in %.2f s windows, %.2f s "
+                "rests: %.1f s",
+                kNumCoils, kNumCoils, check.current_a, rig.coils.max_current_a, check.pulse_s, check.rest_s,
                 static_cast<double>(schedule.cycles()) * rig.cycle_s);
   return text;
 }

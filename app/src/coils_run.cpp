@@ -63,8 +63,12 @@ class StepPrinter final : public hardware::DriveObserver {
     char head[96];
     std::snprintf(head, sizeof head, "step %d of %zu, %.3f-%.3f s: sent ", step_ + 1, schedule_.steps().size(),
                   s.start_s, schedule_.stepEndS(step_));
-    out_ << head << amps(s.currents) << "; measured " << amps(measured) << " (mean of "
-         << std::max(measured_cycles_, 1) << " cycle" << (measured_cycles_ > 1 ? "s" : "") << ")\n";
+    out_ << head << amps(s.currents) << "; measured " << amps(measured);
+    if (measured_cycles_ > 0) {
+      out_ << " (mean of " << measured_cycles_ << " cycle" << (measured_cycles_ > 1 ? "s" : "") << ")\n";
+    } else {
+      out_ << " (its last cycle)\n";
+    }
     // The dead-coil rule of the rig loop (CoilHealthSettings), said rather than acted on here.
     const hardware::CoilHealthSettings health;
     for (int c = 0; c < kNumCoils; ++c) {

@@ -57,9 +57,13 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
       text += "measures no current (an open winding, a loose connector or a dead driver stage)\n";
       continue;
     }
+    if (!f.measured) {
+      text += "not measured: the check stopped before its pulse and the rest after it were done\n";
+      continue;
+    }
     if (f.coil < 0) {
-      text += f.motion_m > 0.0 ? format("moved the droplet %.2f mm, towards no coil clearly (best cos %.2f)", f.motion_m * 1e3, f.cosine)
-                               : std::string("did not move the droplet enough to tell");
+      text += f.moved ? format("moved the droplet %.2f mm, towards no coil clearly (best cos %.2f)", f.motion_m * 1e3, f.cosine)
+                      : format("did not move the droplet enough to tell (%.2f mm)", f.motion_m * 1e3);
     } else {
       text += format("moved the droplet %.2f mm towards ", f.motion_m * 1e3) + coilName(rig, f.coil) +
               format(", cos %.2f", f.cosine);
@@ -90,7 +94,7 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
       }
     }
     for (int c = 0; c < kNumCoils; ++c) {
-      if (channels[static_cast<size_t>(c)].coil < 0) {
+      if (channels[static_cast<size_t>(c)].coil < 0 && channels[static_cast<size_t>(c)].measured) {
         text += "numbering: channel " + std::to_string(c + 1) +
                 " could not be placed: is its coil connected, the droplet free to move, the current high enough?\n";
       }
@@ -98,7 +102,7 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
   }
   if (!polarity_consistent) {
     text += "polarity: the pairs contradict one another (a disturbance, or too weak a pulse): run the check again, "
-            "perhaps with a larger --current-a\n";
+            "perhaps with a larger current\n";
   }
   for (int c = 0; c < kNumCoils; ++c) {
     if (channels[static_cast<size_t>(c)].polarity == Polarity::kInverted) {
@@ -335,9 +339,11 @@ void CoilCheck::findNumbering(CoilCheckReport& report) const {
     if (f.dead || !slot.decided || before.frames < settings_.min_rest_frames || after.frames < settings_.min_rest_frames) {
       continue;
     }
+    f.measured = true;
     const Vec2 motion = pulseMotion(before, after, midPulseS(c));
     f.motion_m = motion.norm();
     if (f.motion_m < settings_.min_motion_m) continue;
+    f.moved = true;
     moved[static_cast<size_t>(c)] = true;
     // Each coil at the pulse's current: the channel's coil is one that pulls this way.
     const Vec2 start = before.positionAt(slotStartS(c));

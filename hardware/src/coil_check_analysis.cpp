@@ -168,6 +168,7 @@ PolaritySolution solvePolarity(const std::vector<PairVerdict>& verdicts) {
       largest_size = size;
     }
   }
+  if (largest < 0) return solution;  // no pair told: every polarity unknown
   int plus = 0;
   int minus = 0;
   for (int c = 0; c < kNumCoils; ++c) {

@@ -171,6 +171,26 @@ TEST(SimulationTest, LogHasTheContractColumnsAndOneRowPerCycle) {
   EXPECT_EQ(last.rfind("7.98", 0), 0u) << last;
 }
 
+TEST(SimulationTest, TheCommandedCurrentsComeLastAndAreTheSentOnesWhenNothingStops) {
+  const nlohmann::json summary = run(shortCircle("tangential, sigma: 1.8"), "sim_commanded");
+  EXPECT_EQ(summary["dry_run"], false);
+  const std::vector<std::string> log = testing::lines(std::filesystem::temp_directory_path() / "ferro_test_sim_commanded" / "log.csv");
+  const std::vector<std::string> header = testing::split(log.at(0));
+  ASSERT_GE(header.size(), 5u);
+  EXPECT_EQ(std::vector<std::string>(header.end() - 5, header.end()),
+            (std::vector<std::string>{"cmd_i1_a", "cmd_i2_a", "cmd_i3_a", "cmd_i4_a", "cmd_i5_a"}));
+  double largest = 0.0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const testing::LogRow row{header, testing::split(log[i])};
+    for (int c = 1; c <= 5; ++c) {
+      const std::string n = std::to_string(c);
+      EXPECT_EQ(row["cmd_i" + n + "_a"], row["i" + n + "_a"]) << "row " << i;
+      largest = std::max(largest, std::abs(std::stod(row["i" + n + "_a"])));
+    }
+  }
+  EXPECT_GT(largest, 0.5);
+}
+
 TEST(SimulationTest, SameSeedSameRunDifferentSeedDifferentRun) {
   Scenario a = shortCircle("none");
   const double e1 = run(a, "sim_seed_a")["droplet_error_mm"]["rms"];

@@ -4,11 +4,15 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ferro/hardware/coil_check_analysis.hpp"
+#include "ferro/model/actuation.hpp"
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/rig.hpp"
 
 namespace ferro::hardware {
 namespace {
@@ -62,14 +66,39 @@ TEST(CoilCheckAnalysisTest, EveryChannelGetsItsOwnCoilByTheBestSumOfCosines) {
   EXPECT_EQ(assignCoils(cosine, moved)[2], 2);
 }
 
+TEST(CoilCheckAnalysisTest, ThePaperRigsCrossTermShowsInCoilsTwoApartAndHardlyInNeighbours) {
+  // The numbers the pairs are chosen by (docs/bring-up.md): at the centre the motion with equal
+  // minus opposite signs is 2.12 times a single coil's pull for coils two apart, 0.12 for
+  // neighbours; a coil alone pulls the same whatever the sign of its current.
+  const Rig rig = loadRig("paper");
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  const Actuation actuation(map, rig.droplet.forceCoefficient());
+  ActuationData data;
+  const auto force = [&](const Currents& i) {
+    actuation.evaluate(Vec2::Zero(), i, 0, data);
+    return data.force;
+  };
+  Currents one = Currents::Zero();
+  one(0) = 1.0;
+  const double single = force(one).norm();
+  EXPECT_NEAR((force(-one) - force(one)).norm(), 0.0, 1e-12 * single);
+  for (const auto& [other, ratio] : {std::pair<int, double>{1, 0.12}, {2, 2.12}, {3, 2.12}, {4, 0.12}}) {
+    Currents alike = one;
+    alike(other) = 1.0;
+    Currents opposite = one;
+    opposite(other) = -1.0;
+    EXPECT_NEAR((force(alike) - force(opposite)).norm() / single, ratio, 0.01) << "coils 1 and " << other + 1;
+  }
+}
+
 TEST(CoilCheckAnalysisTest, PairsFormASpanningTreeOfTheStrongestThenTheNextStrongest) {
   // The paper rig at its centre: opposite coils (two apart) show their cross term, neighbours
-  // hardly (1.06 vs 0.06 of a single coil's pull).
+  // hardly (2.12 vs 0.12 of a single coil's pull).
   std::array<std::array<double, kNumCoils>, kNumCoils> strength{};
   for (int a = 0; a < kNumCoils; ++a) {
     for (int b = 0; b < kNumCoils; ++b) {
       const int apart = std::abs(a - b);
-      strength[static_cast<size_t>(a)][static_cast<size_t>(b)] = apart == 0 ? 0.0 : (apart == 1 || apart == 4) ? 0.06 : 1.06;
+      strength[static_cast<size_t>(a)][static_cast<size_t>(b)] = apart == 0 ? 0.0 : (apart == 1 || apart == 4) ? 0.12 : 2.12;
     }
   }
   std::array<bool, kNumCoils> all{};
@@ -108,6 +137,11 @@ TEST(CoilCheckAnalysisTest, PolaritiesComeFromThePairsAndTheMinorityIsInverted) 
   EXPECT_EQ(partial.channel[3], Polarity::kUnknown);
   EXPECT_EQ(partial.channel[4], Polarity::kUnknown);
   EXPECT_EQ(solvePolarity({{0, 1, -1}}).channel[1], Polarity::kAmbiguous);
+  // Without a pair that told, nothing is known.
+  for (const std::vector<PairVerdict>& none : {std::vector<PairVerdict>{}, std::vector<PairVerdict>{{0, 1, 0}}}) {
+    const PolaritySolution unknown = solvePolarity(none);
+    for (Polarity p : unknown.channel) EXPECT_EQ(p, Polarity::kUnknown);
+  }
 }
 
 }  // namespace

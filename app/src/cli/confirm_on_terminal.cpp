@@ -9,8 +9,9 @@ namespace ferro::app::cli {
 
 bool confirmOnTerminal(const std::string& command, const std::string& what, const std::string& bypass) {
   if (::isatty(STDIN_FILENO) == 0) {
-    throw std::invalid_argument(command + ": standard input is not a terminal, so nobody can answer whether to " +
-                                what + "; " + bypass);
+    // Said by `ferro: ` in front, as every input error is.
+    throw std::invalid_argument("standard input is not a terminal, so nobody can answer whether to " + what + "; " +
+                                bypass);
   }
   std::cerr << command << ": about to " << what << ". Type yes to go on: " << std::flush;
   std::string answer;

@@ -5,9 +5,9 @@
 
 namespace ferro::app::cli {
 
-/// Asks on the terminal whether to `what`; true only when the answer is "yes". Throws
-/// std::invalid_argument (exit 2) when standard input is not a terminal, naming `bypass`: nobody
-/// is there to answer, and a script that drives coils has to say so.
+/// Asks on the terminal, as `command`, whether to `what`; true only when the answer is "yes".
+/// Throws std::invalid_argument (exit 2) when standard input is not a terminal, naming `bypass`:
+/// nobody is there to answer, and a script that drives coils has to say so.
 bool confirmOnTerminal(const std::string& command, const std::string& what, const std::string& bypass);
 
 }  // namespace ferro::app::cli

@@ -42,8 +42,8 @@ namespace ferro::hardware {
 
 struct CoilCheckSettings {
   /// The pulses' largest current [A] (a pulse that would move the droplet too far at it is
-  /// weaker): 1.5 A moves the droplet ≈ 1.5 mm in half a second near the paper rig's centre,
-  /// several times the wander of its disturbances over that time.
+  /// weaker): 1.5 A moves the droplet ≈ 2 mm in half a second near the paper rig's centre
+  /// (CoilCheckTest), ten times the ≈ 0.2 mm its disturbances move it over that time.
   double current_a = 1.5;
   double pulse_s = 0.5;
   /// Coils off between pulses; the first settle_s of each rest are left out of its line, while
@@ -68,6 +68,10 @@ struct CoilCheckSettings {
 
 /// What one driver channel did.
 struct ChannelFinding {
+  /// Its pulse ran, with the droplet seen in the rests before and after it.
+  bool measured = false;
+  /// Its pulse moved the droplet at least min_motion_m.
+  bool moved = false;
   /// Its pulse moved the droplet by this much [m], and the motion's direction pointed closest
   /// to the pull of coil `coil` of the rig file (0-based; -1 when it did not move the droplet,
   /// or not clearly towards any coil) with this cosine.
@@ -119,6 +123,8 @@ class CoilCheck final : public control::Controller, public CycleObserver {
   /// Cycles of the whole check on the rig's cycle.
   long cycles() const { return cycles_; }
 
+  /// The schedule's currents at t_s. Plans the pairs once, when the first pair's slot begins
+  /// (a few small allocations); every other step allocates nothing.
   const control::Command& step(const Estimate& estimate, double t_s) override;
   void reset() override;
   void takeOutCoil(int coil) override;
