@@ -16,8 +16,18 @@ function(ferro_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
+# A scenario records its text's SHA-256 (provenance.cpp, with the version it names).
+set(FERRO_FUZZ_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(fuzz_version_inc
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DFALLBACK=${PROJECT_VERSION}
+          -DOUTPUT=${FERRO_FUZZ_GENERATED}/ferro/app/version.inc -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${FERRO_FUZZ_GENERATED}/ferro/app/version.inc)
+find_package(OpenSSL REQUIRED)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
-             ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+             ${PROJECT_SOURCE_DIR}/app/src/provenance.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+add_dependencies(scenario_fuzz fuzz_version_inc)
+target_include_directories(scenario_fuzz PRIVATE ${FERRO_FUZZ_GENERATED})
+target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)

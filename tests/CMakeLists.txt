@@ -44,6 +44,14 @@ ferro_test_suite(firmware ferro_firmware ferro_hardware)
 add_test(NAME FirmwareUsesNoHeap
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIBRARY=$<TARGET_FILE:ferro_firmware>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/no_heap_check.cmake)
+# With clang at hand (scripts/setup.sh installs it for the fuzz targets), the firmware is also
+# built for a Cortex-M4 and a 16-bit-int MSP430.
+find_program(FERRO_CLANG clang)
+if(FERRO_CLANG)
+  add_test(NAME FirmwareBuildsForSmallParts
+           COMMAND ${CMAKE_COMMAND} -DCLANG=${FERRO_CLANG} -DSOURCE=${PROJECT_SOURCE_DIR}/firmware
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/firmware-cross -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/cross_compile_check.cmake)
+endif()
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
 ferro_test_suite(app ferro_app)
