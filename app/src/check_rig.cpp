@@ -60,7 +60,7 @@ CheckRigOutcome checkSimulatedRig(const Scenario& scenario, const CheckRigOption
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
   hardware::RigLoopSettings loop = options.loop;
   loop.observation_delay_cycles = scenario.latency_cycles;
-  return runCheck(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state(), nullptr}, loop, options);
+  return runCheck(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, loop, options);
 }
 
 CheckRigOutcome checkRealRig(const Rig& rig, const CheckRigOptions& options) {
@@ -71,7 +71,7 @@ CheckRigOutcome checkRealRig(const Rig& rig, const CheckRigOptions& options) {
   hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
   hardware::CameraTracker source(camera, rig);
   hardware::RealTimeClock clock(rig.cycle_s);
-  return runCheck(rig, hardware::RigParts{clock, source, driver, nullptr, nullptr}, options.loop, options);
+  return runCheck(rig, hardware::RigParts{clock, source, driver, nullptr}, options.loop, options);
 }
 
 }  // namespace ferro::app

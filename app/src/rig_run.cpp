@@ -1,10 +1,14 @@
 #include "ferro/app/rig_run.hpp"
 
+#include <optional>
+
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/metric_text.hpp"
 #include "ferro/app/output_paths.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/app/run_setup.hpp"
@@ -12,37 +16,25 @@
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
 #include "ferro/hardware/video_camera.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
-
-namespace {
-
-std::string milliseconds(const nlohmann::json& value) {
-  if (!value.is_number()) return "n/a";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2f", value.get<double>());
-  return text;
-}
-
-}  // namespace
 
 std::string describeRigLoop(const nlohmann::json& s) {
   const nlohmann::json& stages = s["stage_ms"];
   const nlohmann::json& link = s["link"];
-  std::string text = "loop: " + std::to_string(s["cycles"].get<int>()) + " cycles, " +
-                     std::to_string(s["skipped_cycles"].get<int>()) + " deadlines skipped, " +
-                     std::to_string(s["deadline_misses"].get<int>()) + " overruns; cycle p50 " +
-                     milliseconds(s["cycle_ms"]["p50"]) + " / p99 " + milliseconds(s["cycle_ms"]["p99"]) + " ms; p99";
+  std::string text = fmt::format(
+      "loop: {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99", s["cycles"].get<int>(),
+      s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(), metricText(s["cycle_ms"]["p50"], 2),
+      metricText(s["cycle_ms"]["p99"], 2));
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
-    text += std::string(" ") + stage + " " + milliseconds(stages[stage]["p99"]);
+    text += fmt::format(" {} {}", stage, metricText(stages[stage]["p99"], 2));
   }
-  text += " ms; " + std::to_string(s["dropped_frames"].get<std::int64_t>()) + " frames dropped, " +
-          std::to_string(s["late_frames"].get<int>()) + " too old; link " +
-          std::to_string(link["commands"].get<std::int64_t>()) + " commands, " +
-          std::to_string(link["replies"].get<std::int64_t>()) + " replies, " +
-          std::to_string(link["missing_replies"].get<std::int64_t>()) + " missing, " +
-          std::to_string(link["late_replies"].get<std::int64_t>()) + " late, " +
-          std::to_string(link["corrupt_replies"].get<std::int64_t>()) + " corrupt";
+  text += fmt::format(" ms; {} frames dropped, {} too old; link {} commands, {} replies, {} missing, {} late, {} corrupt",
+                      s["dropped_frames"].get<std::int64_t>(), s["late_frames"].get<int>(),
+                      link["commands"].get<std::int64_t>(), link["replies"].get<std::int64_t>(),
+                      link["missing_replies"].get<std::int64_t>(), link["late_replies"].get<std::int64_t>(),
+                      link["corrupt_replies"].get<std::int64_t>());
   return text;
 }
 
@@ -58,10 +50,8 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   // Where the run writes is checked before the camera is opened or the port touched.
   prepareOutputDir(options.out_dir, "--out");
   if (!options.dry_run && options.confirm) {
-    char what[256];
-    std::snprintf(what, sizeof what, "drive the coils on %s at up to %.3f A for %.1f s (%s with %s)",
-                  options.port.c_str(), rig.coils.max_current_a, scenario.duration_s, scenario.name.c_str(),
-                  options.controller.c_str());
+    const std::string what = fmt::format("drive the coils on {} at up to {:.3f} A for {:.1f} s ({} with {})", options.port,
+                                         rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
     if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
   }
 
@@ -84,15 +74,19 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);
   loop_settings.dry_run = options.dry_run;
-  const control::Reference reference = scenario.reference();
-  const hardware::RigParts parts{clock, source, driver, nullptr,
-                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
-  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
+  const hardware::RigParts parts{clock, source, driver, nullptr};
+  std::optional<ConsoleSession> console;
+  if (options.console.enabled) {
+    console.emplace(scenario, options.settings, options.controller, *bundle.map, std::move(bundle.controller),
+                    options.console, options.out_dir, driver, recorder, options.stop);
+  }
+  control::Controller& controller = console ? console->controller() : *bundle.controller;
+  hardware::RigLoop loop(rig, parts, estimator, controller, loop_settings);
 
   RigOutcome outcome;
   outcome.live_camera = camera.live();
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
-  outcome.result = loop.run(cycles, recorder, options.stop);
+  outcome.result = loop.run(cycles, console ? console->observer() : recorder, console ? console->stop() : options.stop);
   finishProvenance(provenance);
   outcome.summary = recorder.finish(outcome.result, budgetJson(options.settings), provenance);
   return outcome;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "ferro/app/provenance.hpp"
+#include "ferro/app/sha256.hpp"
 #include "ferro/app/run_metrics.hpp"
 
 namespace ferro::app {

@@ -13,7 +13,7 @@ constexpr double kTimeSlackS = 1e-9;
 }  // namespace
 
 DriveResult driveSchedule(const CurrentSchedule& schedule, CoilDriver& driver, LoopClock& clock,
-                          DriveObserver& observer, const StopSignal* stop) {
+                          DriveObserver& observer, const StopRequest* stop) {
   DriveResult result;
   const auto stopping = [stop] { return stop != nullptr && stop->requested(); };
   const long cycles = static_cast<long>(std::ceil(schedule.endS() / clock.period() - kTimeSlackS));
@@ -22,8 +22,8 @@ DriveResult driveSchedule(const CurrentSchedule& schedule, CoilDriver& driver, L
       while (!clock.waitForCycle(k) && !stopping()) {
       }
       if (stopping()) {
-        result.reason = StopReason::kSignal;
-        result.message = std::string("stopped by ") + stop->signalName();
+        result.reason = stop->reason();
+        result.message = std::string("stopped by ") + stop->who();
         break;
       }
       const double t = static_cast<double>(k) * clock.period();

@@ -44,7 +44,7 @@ class Emulator {
 inline std::vector<std::vector<std::string>> commandRows(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
   const std::vector<std::string> all = lines(path);
-  for (std::size_t i = 1; i < all.size(); ++i) rows.push_back(split(all[i]));
+  for (std::size_t i = 1; i < all.size(); ++i) rows.push_back(splitCsvLine(all[i]));
   return rows;
 }
 

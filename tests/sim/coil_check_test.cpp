@@ -39,7 +39,7 @@ Checked runCheck(const PlantSettings& plant, const Vec2& start = Vec2::Zero()) {
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = 1;
   loop_settings.workspace_radius_m = 0.03;
-  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state(), nullptr}, estimator,
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator,
                          check, loop_settings);
   Checked out;
   out.result = loop.run(check.cycles(), check, nullptr);

@@ -17,6 +17,7 @@
 #include "ferro/hardware/coil_health.hpp"
 #include "ferro/sim/dsp_emulator.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::sim {
 namespace {
@@ -199,8 +200,8 @@ INSTANTIATE_TEST_SUITE_P(
                       FaultCase{"late replies", late(), hardware::DriverFault::kLinkDead},
                       FaultCase{"hung DSP", hang(), hardware::DriverFault::kLinkDead, true},
                       FaultCase{"over-current", overCurrent(), hardware::DriverFault::kDspFault}),
-    [](const ::testing::TestParamInfo<FaultCase>& info) {
-      std::string name = info.param.name;
+    [](const ::testing::TestParamInfo<FaultCase>& param_info) {
+      std::string name = param_info.param.name;
       for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
       return name;
     });
@@ -257,10 +258,11 @@ TEST(SerialLinkTest, BadPortsAreRejectedWithTheirName) {
   try {
     hardware::SerialCoilDriver driver("/nonexistent/ttyUSB9", kLimitA);
     FAIL() << "opened a port that does not exist";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/ttyUSB9"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA), std::invalid_argument);
+  EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA), InputError);
+  // A baud rate termios does not offer is the caller's mistake (`ferro rig` checks --baud).
   hardware::SerialCoilDriverSettings odd;
   odd.baud = 12345;
   EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);

@@ -10,7 +10,7 @@
 #include "ferro/hardware/coil_check.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
-#include "ferro/hardware/stop_signal.hpp"
+#include "ferro/hardware/stop_request.hpp"
 
 namespace ferro::app {
 
@@ -23,7 +23,7 @@ struct CheckRigOptions {
   std::string port;
   hardware::SerialCoilDriverSettings driver;
   /// Ends the check early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
 };
 
 struct CheckRigOutcome {

@@ -10,7 +10,7 @@
 #include "ferro/hardware/current_schedule.hpp"
 #include "ferro/hardware/schedule_drive.hpp"
 #include "ferro/hardware/serial_coil_driver.hpp"
-#include "ferro/hardware/stop_signal.hpp"
+#include "ferro/hardware/stop_request.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::app {
@@ -27,7 +27,7 @@ struct CoilsOptions {
   /// for none.
   std::string log;
   /// Ends the drive early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
 };
 
 /// Drives `schedule` (checked against the rig's limit when it was built) on the rig's cycle and

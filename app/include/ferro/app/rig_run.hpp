@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
@@ -34,7 +35,9 @@ struct RigOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
   /// Camera, tracker, estimator and controller as usual, but zero currents sent
   /// (RigLoopSettings::dry_run).
   bool dry_run = false;
@@ -58,7 +61,7 @@ struct RigOutcome {
 std::string describeRigLoop(const nlohmann::json& summary);
 
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a
-/// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
+/// stop. Throws InputError (a bad controller, camera, frame size or port) and
 /// std::runtime_error (a DSP that does not answer, a run not confirmed) before writing anything.
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options);
 

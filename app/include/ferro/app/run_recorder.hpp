@@ -14,9 +14,10 @@
 #include <opencv2/core.hpp>
 
 #include "ferro/app/ball_outcome.hpp"
-#include "ferro/app/overlay.hpp"
+#include "ferro/console/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
+#include "ferro/app/run_timings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/tracks_csv.hpp"
 #include "ferro/hardware/rig_loop.hpp"
@@ -43,7 +44,7 @@ struct RecorderOptions {
 class RunRecorder final : public hardware::CycleObserver {
  public:
   /// Creates the directory and the files; `scenario` must outlive the recorder. Throws
-  /// std::invalid_argument for an output folder that cannot be written, std::runtime_error
+  /// InputError for an output folder that cannot be written, std::runtime_error
   /// when a file cannot be created (then none is left behind).
   RunRecorder(const Scenario& scenario, const std::string& controller, long cycles, const RecorderOptions& options);
 
@@ -57,6 +58,9 @@ class RunRecorder final : public hardware::CycleObserver {
   nlohmann::json finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
                         const nlohmann::json& provenance);
 
+  /// Every cycle's timing so far (the bench's samples).
+  const RunTimings& timings() const { return timings_; }
+
  private:
   void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
 
@@ -66,10 +70,11 @@ class RunRecorder final : public hardware::CycleObserver {
   bool dry_run_;
   RunLog log_;
   RunMetrics metrics_;
+  RunTimings timings_;
   std::optional<TracksCsv> tracks_;
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;
-  std::optional<Overlay> overlay_;
+  std::optional<console::Overlay> overlay_;
   /// Transport tasks only.
   std::optional<BallOutcome> ball_;
   cv::Mat annotated_;

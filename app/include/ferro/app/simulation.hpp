@@ -11,8 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
+#include "ferro/app/run_timings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 
@@ -32,12 +34,23 @@ struct SimulationOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
+  /// Pace the simulated rig at the wall clock (for a person at the console).
+  bool realtime = false;
 };
 
-/// Runs the scenario to its end or a stop; returns the summary (also written to
-/// out_dir/summary.json; `stop` says how it ended).
-/// Throws std::invalid_argument, before writing anything, for video options that cannot work.
-nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options);
+/// What a run leaves in memory besides its files.
+struct SimulationResult {
+  /// As written to out_dir/summary.json; `stop` says how the run ended.
+  nlohmann::json summary;
+  /// Every cycle's timing, as the log has it unrounded.
+  RunTimings timings;
+};
+
+/// Runs the scenario to its end or a stop. Throws InputError, before writing anything, for
+/// video options or outputs that cannot work.
+SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options);
 
 }  // namespace ferro::app

@@ -10,7 +10,7 @@
 #include "ferro/hardware/current_schedule.hpp"
 #include "ferro/hardware/loop_clock.hpp"
 #include "ferro/hardware/rig_loop.hpp"
-#include "ferro/hardware/stop_signal.hpp"
+#include "ferro/hardware/stop_request.hpp"
 
 namespace ferro::hardware {
 
@@ -44,6 +44,6 @@ struct DriveResult {
 /// command. Always leaves the driver in its safe state (zero currents, coils disabled). Never
 /// throws.
 DriveResult driveSchedule(const CurrentSchedule& schedule, CoilDriver& driver, LoopClock& clock,
-                          DriveObserver& observer, const StopSignal* stop);
+                          DriveObserver& observer, const StopRequest* stop);
 
 }  // namespace ferro::hardware

@@ -24,6 +24,7 @@ class Nmpc final : public ShootingController {
   Nmpc(const Rig& rig, const FieldMap& controller_map, control::Reference reference, const NmpcSettings& settings);
 
   std::string name() const override { return "nmpc"; }
+  const control::Reference* reference() const override { return &reference_; }
   const NmpcProblem& problem() const { return problem_; }
 
  private:

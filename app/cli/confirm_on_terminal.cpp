@@ -1,17 +1,17 @@
-#include "confirm_on_terminal.hpp"
+#include "cli/confirm_on_terminal.hpp"
 
 #include <iostream>
-#include <stdexcept>
 
 #include <unistd.h>
 
-namespace ferro::app::cli {
+#include "ferro/model/input_error.hpp"
+
+namespace ferro::cli {
 
 bool confirmOnTerminal(const std::string& command, const std::string& what, const std::string& bypass) {
   if (::isatty(STDIN_FILENO) == 0) {
     // Said by `ferro: ` in front, as every input error is.
-    throw std::invalid_argument("standard input is not a terminal, so nobody can answer whether to " + what + "; " +
-                                bypass);
+    throw InputError("standard input is not a terminal, so nobody can answer whether to " + what + "; " + bypass);
   }
   std::cerr << command << ": about to " << what << ". Type yes to go on: " << std::flush;
   std::string answer;
@@ -20,4 +20,4 @@ bool confirmOnTerminal(const std::string& command, const std::string& what, cons
   return answer == "yes";
 }
 
-}  // namespace ferro::app::cli
+}  // namespace ferro::cli
