@@ -61,7 +61,9 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     const Footprint f = Footprint::fromSigma(seen.droplet_position, seen.droplet_axis, seen.droplet_sigma,
                                              rig_.droplet.footprint_radius_m);
     const double to_px = 1.0 / camera_.metresPerPixel();
-    const Vec2 image_axis = estimation::CameraModel::flipDirection(f.axis);
+    // Drawn as the ideal lens's ellipse at the recorded centre: the lens bends a droplet's
+    // outline by a small fraction of a pixel.
+    const Vec2 image_axis = camera_.toImageDirection(f.axis);
     const double angle_deg = std::atan2(image_axis.y(), image_axis.x()) * 180.0 / M_PI;
     const cv::Size axes(static_cast<int>(std::lround(f.a * to_px * kShiftScale)),
                         static_cast<int>(std::lround(f.b * to_px * kShiftScale)));

@@ -61,6 +61,8 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   // A recording stands in for the camera: it is played as the camera would deliver it.
   hardware::VideoCameraSettings camera_settings;
   camera_settings.recording_in_real_time = true;
+  camera_settings.device_size = cv::Size(rig.camera.width_px, rig.camera.height_px);
+  camera_settings.device_fps = rig.camera.fps;
   hardware::VideoCamera camera(options.camera, rig.camera.fps, camera_settings);
   const cv::Size announced = camera.announcedSize();
   const cv::Size expected(rig.camera.width_px, rig.camera.height_px);

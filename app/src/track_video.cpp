@@ -13,7 +13,10 @@ namespace ferro::app {
 
 TrackOutcome trackVideo(const TrackOptions& options) {
   const Rig rig = loadRig(options.rig);
-  hardware::VideoCamera camera(options.video, rig.camera.fps);
+  hardware::VideoCameraSettings camera_settings;
+  camera_settings.device_size = cv::Size(rig.camera.width_px, rig.camera.height_px);
+  camera_settings.device_fps = rig.camera.fps;
+  hardware::VideoCamera camera(options.video, rig.camera.fps, camera_settings);
   estimation::Tracker tracker(rig);
   hardware::Frame frame;
   std::optional<TracksCsv> tracks;

@@ -1,11 +1,13 @@
 #include "ferro/estimation/tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include "ferro/estimation/ellipse_fit.hpp"
 
@@ -17,6 +19,9 @@ constexpr int kMaxBlobs = 64;
 constexpr double kFullScale = 255.0;
 /// Smallest region worth measuring, in background bands: the band must leave an inside.
 constexpr int kMinRegionBands = 4;
+/// Step of the finite differences of the lens's Jacobian [px]: the lens bends over hundreds of
+/// pixels, so its Jacobian is quadratic to far below rounding over one.
+constexpr double kLensDerivativeStepPx = 1.0;
 
 struct Moments {
   double mass = 0.0;
@@ -30,19 +35,39 @@ void require(bool ok, const std::string& what) {
 }
 
 const TrackerSettings& validated(const TrackerSettings& s) {
-  require(s.droplet_roi_half_px >= 8 && s.ball_roi_half_px >= 8, "the region half-sizes must be >= 8 px");
-  require(s.droplet_contrast_threshold > 0.0 && s.droplet_contrast_threshold < 1.0,
-          "droplet_contrast_threshold must lie in (0, 1)");
-  require(s.ball_redness_threshold > 0.0 && s.ball_redness_threshold < 1.0, "ball_redness_threshold must lie in (0, 1)");
   require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
   require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
-  require(s.background_outlier_fraction > 0.0, "background_outlier_fraction must be > 0");
-  require(s.min_area_fraction > 0.0 && s.min_area_fraction < 1.0 && s.max_area_fraction > 1.0,
-          "expected 0 < min_area_fraction < 1 < max_area_fraction");
-  require(s.psf_sigma_px >= 0.0, "psf_sigma_px must be >= 0");
   require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
   require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1, "acquisition_block_px and _fit_step must be >= 1");
   return s;
+}
+
+/// The rig parser refuses these with the file and key; a rig built in code is checked here.
+const TrackerThresholds& validated(const TrackerThresholds& t) {
+  const auto fraction = [](double v) { return v > 0.0 && v < 1.0; };
+  require(fraction(t.droplet_contrast_threshold), "droplet_contrast_threshold must lie in (0, 1)");
+  require(fraction(t.ball_threshold), "ball_threshold must lie in (0, 1)");
+  require(fraction(t.background_outlier_fraction), "background_outlier_fraction must lie in (0, 1)");
+  require(fraction(t.min_area_fraction) && t.max_area_fraction > 1.0,
+          "expected 0 < min_area_fraction < 1 < max_area_fraction");
+  require(t.blur_sigma_px >= 0.0, "blur_sigma_px must be >= 0");
+  require(t.droplet_search_margin_m >= 0.0 && t.ball_search_margin_m >= 0.0, "search margins must be >= 0");
+  return t;
+}
+
+/// The ball's channel is compared with this one: the floor and the droplet are grey, so the
+/// difference is zero on both and large on a ball of that colour.
+int referenceChannel(TrackerThresholds::Channel ball) {
+  return ball == TrackerThresholds::Channel::kRed ? static_cast<int>(TrackerThresholds::Channel::kGreen)
+       : ball == TrackerThresholds::Channel::kGreen ? static_cast<int>(TrackerThresholds::Channel::kRed)
+                                                     : static_cast<int>(TrackerThresholds::Channel::kGreen);
+}
+
+/// Half the side of a search region [px]: the object's reach plus the search margin, and at
+/// least enough for a background band on each side with an inside between them.
+int regionHalfPx(double reach_m, double margin_m, double m_per_px, const TrackerSettings& s) {
+  const int wanted = static_cast<int>(std::ceil((reach_m + margin_m) / m_per_px));
+  return std::max(wanted, kMinRegionBands * s.background_band_px);
 }
 
 /// Aspect ratio and long axis of a blob from its second moments: an ellipse with semi-axes
@@ -104,8 +129,8 @@ double coreMean(const cv::Mat& weights, const cv::Mat& labels, const Blob& blob,
 }
 
 /// Buffers for the largest region or the full-frame search's block image, whichever is larger.
-cv::Size bufferSize(const Rig& rig, const TrackerSettings& s) {
-  const int side = 2 * std::max(s.droplet_roi_half_px, s.ball_roi_half_px) + 1;
+cv::Size bufferSize(const Rig& rig, const TrackerSettings& s, int largest_region_half_px) {
+  const int side = 2 * largest_region_half_px + 1;
   return cv::Size(std::max(side, rig.camera.width_px / s.acquisition_block_px),
                   std::max(side, rig.camera.height_px / s.acquisition_block_px));
 }
@@ -114,14 +139,25 @@ cv::Size bufferSize(const Rig& rig, const TrackerSettings& s) {
 
 Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
     : settings_(validated(settings)),
+      thresholds_(validated(rig.tracker)),
       camera_(rig.camera),
+      // The longest droplet the deformation law allows has a = R0 sqrt(sigma_max).
+      droplet_roi_half_px_(regionHalfPx(rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max),
+                                        thresholds_.droplet_search_margin_m, camera_.metresPerPixel(), settings_)),
+      ball_roi_half_px_(regionHalfPx(0.5 * rig.ball.diameter_m, thresholds_.ball_search_margin_m,
+                                     camera_.metresPerPixel(), settings_)),
+      droplet_channel_(static_cast<int>(thresholds_.droplet_channel)),
+      ball_channel_(static_cast<int>(thresholds_.ball_colour)),
+      ball_reference_channel_(referenceChannel(thresholds_.ball_colour)),
       droplet_area_px_(M_PI * std::pow(rig.droplet.footprint_radius_m / camera_.metresPerPixel(), 2)),
       ball_area_px_(M_PI * std::pow(0.5 * rig.ball.diameter_m / camera_.metresPerPixel(), 2)),
       coarse_droplet_area_(droplet_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
       coarse_ball_area_(ball_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
-      blobs_(bufferSize(rig, settings).height, bufferSize(rig, settings).width, kMaxBlobs) {
-  const int rows = bufferSize(rig, settings_).height;
-  const int cols = bufferSize(rig, settings_).width;
+      blobs_(bufferSize(rig, settings, std::max(droplet_roi_half_px_, ball_roi_half_px_)).height,
+             bufferSize(rig, settings, std::max(droplet_roi_half_px_, ball_roi_half_px_)).width, kMaxBlobs) {
+  const cv::Size buffer = bufferSize(rig, settings_, std::max(droplet_roi_half_px_, ball_roi_half_px_));
+  const int rows = buffer.height;
+  const int cols = buffer.width;
   const int coarse_rows = camera_.height() / settings_.acquisition_block_px;
   const int coarse_cols = camera_.width() / settings_.acquisition_block_px;
   channel_buffer_.create(rows, cols, CV_32F);
@@ -158,9 +194,9 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
     droplet_px_ = droplet.centre_px;
     observation_.lost = false;
     observation_.confidence = std::min(droplet.area_ratio, 1.0 / droplet.area_ratio);
-    observation_.droplet_position = camera_.toWorld(droplet.centre_px);
+    observation_.droplet_position = camera_.idealToWorld(droplet.ideal_centre_px);
     observation_.droplet_sigma = droplet.sigma;
-    observation_.droplet_axis = CameraModel::flipDirection(droplet.axis_px).normalized();
+    observation_.droplet_axis = camera_.toWorldDirection(droplet.axis_px).normalized();
   }
 
   BlobMeasurement ball;
@@ -168,7 +204,7 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
   if (has_ball_) {
     ball_px_ = ball.centre_px;
     observation_.ball_found = true;
-    observation_.ball_position = camera_.toWorld(ball.centre_px);
+    observation_.ball_position = camera_.idealToWorld(ball.ideal_centre_px);
   }
   return observation_;
 }
@@ -211,7 +247,7 @@ int Tracker::pickBlob(double expected_area) const {
   int best = -1;
   for (int i = 0; i < blobs_.count(); ++i) {
     const double area = blobs_.blob(i).area;
-    if (area < settings_.min_area_fraction * expected_area || area > settings_.max_area_fraction * expected_area) continue;
+    if (area < thresholds_.min_area_fraction * expected_area || area > thresholds_.max_area_fraction * expected_area) continue;
     if (best < 0 || blobs_.blob(i).area > blobs_.blob(best).area) best = i;
   }
   return best;
@@ -265,7 +301,7 @@ bool Tracker::nearImageBorder(const Blob& blob, const cv::Rect& roi) const {
 }
 
 bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
-  const cv::Rect roi = regionAround(guess_px, settings_.droplet_roi_half_px);
+  const cv::Rect roi = regionAround(guess_px, droplet_roi_half_px_);
   if (std::min(roi.width, roi.height) < kMinRegionBands * settings_.background_band_px) return false;
   const cv::Rect view(0, 0, roi.width, roi.height);
   channel_ = channel_buffer_(view);
@@ -276,13 +312,13 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
   for (int y = 0; y < roi.height; ++y) {
     const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
     float* red = channel_.ptr<float>(y);
-    for (int x = 0; x < roi.width; ++x) red[x] = bgr[3 * x + 2];
+    for (int x = 0; x < roi.width; ++x) red[x] = bgr[3 * x + droplet_channel_];
   }
   if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
-                       settings_.background_outlier_fraction)) {
+                       thresholds_.background_outlier_fraction)) {
     return false;
   }
-  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  const float threshold = static_cast<float>(thresholds_.droplet_contrast_threshold);
   for (int y = 0; y < roi.height; ++y) {
     const float* red = channel_.ptr<float>(y);
     float* contrast = contrast_.ptr<float>(y);
@@ -302,20 +338,31 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
   if (!(moments.mass > 0.0)) return false;
   const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
   // A blob too thin to have an inside is weighed against the threshold contrast instead.
-  const double full_contrast = core > 0.0 ? core : settings_.droplet_contrast_threshold;
+  const double full_contrast = core > 0.0 ? core : thresholds_.droplet_contrast_threshold;
 
   // The sum over pixel centres misses each pixel's own second moment (1/12 px²); the blur
   // adds its variance.
-  const double psf = settings_.psf_sigma_px;
-  const Mat2 covariance = moments.covariance + (1.0 / 12.0 - psf * psf) * Mat2::Identity();
+  const double psf = thresholds_.blur_sigma_px;
+  Mat2 covariance = moments.covariance + (1.0 / 12.0 - psf * psf) * Mat2::Identity();
   out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
+  out.ideal_centre_px = out.centre_px;
+  double ideal_pixels_per_pixel = 1.0;
+  if (camera_.distorted()) {
+    // The lens's local Jacobian maps the shape and the area as an ideal lens would see them.
+    Mat2 to_ideal;
+    out.ideal_centre_px = idealCentroid(out.centre_px, covariance, to_ideal);
+    covariance = to_ideal * covariance * to_ideal.transpose();
+    ideal_pixels_per_pixel = to_ideal.determinant();
+  }
   shapeFromCovariance(covariance, out.sigma, out.axis_px);
-  out.area_ratio = moments.mass / full_contrast / droplet_area_px_;
+  out.area_ratio = moments.mass / full_contrast * ideal_pixels_per_pixel / droplet_area_px_;
   out.cut_by_region = cutByRegion(blob, roi);
   if (nearImageBorder(blob, roi)) {
     Ellipse ellipse;
     if (fitEllipse(edge_points_.data(), edgePoints(roi, box, full_contrast), ellipse)) {
-      out.centre_px = ellipse.centre;
+      // The edge points are ideal pixels (edgePoints): the ellipse is the ideal lens's.
+      out.ideal_centre_px = ellipse.centre;
+      out.centre_px = camera_.distort(ellipse.centre);
       out.sigma = ellipse.semi_major / ellipse.semi_minor;
       out.axis_px = ellipse.axis;
     }
@@ -331,7 +378,7 @@ std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double
   const auto add = [&](double x, double y) {
     const Vec2 p(roi.x + x, roi.y + y);
     if (count < edge_points_.size() && p.x() >= m && p.y() >= m && p.x() <= max_x && p.y() <= max_y) {
-      edge_points_[count++] = p;
+      edge_points_[count++] = camera_.undistort(p);
     }
   };
   // Where the covered fraction, contrast / core contrast, passes one half between neighbours.
@@ -363,20 +410,20 @@ std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double
 }
 
 bool Tracker::measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
-  const cv::Rect roi = regionAround(guess_px, settings_.ball_roi_half_px);
+  const cv::Rect roi = regionAround(guess_px, ball_roi_half_px_);
   if (roi.width < 1 || roi.height < 1) return false;
   const cv::Rect view(0, 0, roi.width, roi.height);
   contrast_ = contrast_buffer_(view);
   binary_ = binary_buffer_(view);
   grown_ = grown_buffer_(view);
   spread_ = spread_buffer_(view);
-  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  const float threshold = static_cast<float>(thresholds_.ball_threshold);
   for (int y = 0; y < roi.height; ++y) {
     const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
     float* redness = contrast_.ptr<float>(y);
     unsigned char* red = binary_.ptr<unsigned char>(y);
     for (int x = 0; x < roi.width; ++x) {
-      redness[x] = static_cast<float>((bgr[3 * x + 2] - bgr[3 * x + 1]) / kFullScale);
+      redness[x] = static_cast<float>((bgr[3 * x + ball_channel_] - bgr[3 * x + ball_reference_channel_]) / kFullScale);
       red[x] = redness[x] > threshold;
     }
   }
@@ -389,9 +436,37 @@ bool Tracker::measureBall(const cv::Mat& frame, const Vec2& guess_px, BlobMeasur
   if (!(moments.mass > 0.0)) return false;
   const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
   out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
-  out.area_ratio = moments.mass / (core > 0.0 ? core : settings_.ball_redness_threshold) / ball_area_px_;
+  out.ideal_centre_px = out.centre_px;
+  if (camera_.distorted()) {
+    Mat2 to_ideal;
+    const Mat2 covariance = moments.covariance + (1.0 / 12.0 - thresholds_.blur_sigma_px * thresholds_.blur_sigma_px) * Mat2::Identity();
+    out.ideal_centre_px = idealCentroid(out.centre_px, covariance, to_ideal);
+  }
+  out.area_ratio = moments.mass / (core > 0.0 ? core : thresholds_.ball_threshold) / ball_area_px_;
   out.cut_by_region = cutByRegion(blob, roi);
   return true;
+}
+
+Vec2 Tracker::idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2& to_ideal) const {
+  const Vec2 ideal = camera_.undistort(centre_px, &to_ideal);
+  // The ideal centroid weighs each image pixel by the ideal area it covers, |J|, and maps it
+  // through the lens to second order: ideal(c) + J Σ ∇ln|J| + ½ ∂J:Σ, with the derivatives of
+  // J by central differences a pixel either side.
+  std::array<Mat2, 2> slope;
+  Vec2 log_area_slope;
+  for (int k = 0; k < 2; ++k) {
+    Mat2 ahead, behind;
+    const Vec2 step = kLensDerivativeStepPx * Vec2::Unit(k);
+    camera_.undistort(centre_px + step, &ahead);
+    camera_.undistort(centre_px - step, &behind);
+    slope[static_cast<std::size_t>(k)] = (ahead - behind) / (2.0 * kLensDerivativeStepPx);
+    log_area_slope(k) = (ahead.determinant() - behind.determinant()) / (2.0 * kLensDerivativeStepPx * to_ideal.determinant());
+  }
+  Vec2 curvature = Vec2::Zero();
+  for (int j = 0; j < 2; ++j) {
+    for (int k = 0; k < 2; ++k) curvature += 0.5 * covariance(j, k) * slope[static_cast<std::size_t>(k)].col(j);
+  }
+  return ideal + to_ideal * covariance * log_area_slope + curvature;
 }
 
 void Tracker::prepareCoarse(const cv::Mat& frame) {
@@ -410,8 +485,8 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
         int rg_sum = 0;
         for (int j = 0; j < b; ++j) {
           const unsigned char* px = bgr + 3 * (bx * b + j);
-          r_sum += px[2];
-          rg_sum += px[2] - px[1];
+          r_sum += px[droplet_channel_];
+          rg_sum += px[ball_channel_] - px[ball_reference_channel_];
         }
         red[bx] += static_cast<float>(r_sum);
         redness[bx] += static_cast<float>(rg_sum);
@@ -430,13 +505,13 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
   const int cols = coarse_red_.cols;
   // A band as wide as the image samples all of it: the lighting over the whole frame.
   if (!background_.fit(coarse_red_, std::max(rows, cols), settings_.background_refits,
-                       settings_.background_outlier_fraction, settings_.acquisition_fit_step)) {
+                       thresholds_.background_outlier_fraction, settings_.acquisition_fit_step)) {
     return false;
   }
   binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
   // The contrast buffer serves as the row of background values.
   float* background = contrast_buffer_.ptr<float>(0);
-  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  const float threshold = static_cast<float>(thresholds_.droplet_contrast_threshold);
   for (int y = 0; y < rows; ++y) {
     const float* red = coarse_red_.ptr<float>(y);
     unsigned char* dark = binary_.ptr<unsigned char>(y);
@@ -456,7 +531,7 @@ bool Tracker::acquireBall(Vec2& guess_px) {
   const int rows = coarse_redness_.rows;
   const int cols = coarse_redness_.cols;
   binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
-  const float threshold = static_cast<float>(settings_.ball_redness_threshold);
+  const float threshold = static_cast<float>(thresholds_.ball_threshold);
   for (int y = 0; y < rows; ++y) {
     const float* redness = coarse_redness_.ptr<float>(y);
     unsigned char* red = binary_.ptr<unsigned char>(y);

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include <cstdlib>
+#include <sstream>
+#include <string>
 
 #include <opencv2/core/utils/logger.hpp>
 #include <pthread.h>
@@ -30,7 +32,67 @@ cv::VideoCaptureAPIs backendFor(const std::string& source) {
   return cv::CAP_FFMPEG;
 }
 
+/// A positive finite number, or the message why not.
+double positiveValue(const std::string& source, const std::string& key, const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0.0)) {
+    throw std::invalid_argument(source + ": device setting '" + key + "': expected a positive number, got '" +
+                                text.substr(0, 40) + "'");
+  }
+  return value;
+}
+
+/// Asks the device for what `device` names, then checks the size it delivers.
+void configureDevice(cv::VideoCapture& capture, const DeviceSource& device, const std::string& source) {
+  if (device.width_px > 0) capture.set(cv::CAP_PROP_FRAME_WIDTH, device.width_px);
+  if (device.height_px > 0) capture.set(cv::CAP_PROP_FRAME_HEIGHT, device.height_px);
+  if (device.fps > 0.0) capture.set(cv::CAP_PROP_FPS, device.fps);
+  if (device.exposure > 0.0) {
+    // V4L2's exposure_auto: 1 is manual, as OpenCV's V4L2 backend passes it through.
+    capture.set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
+    capture.set(cv::CAP_PROP_EXPOSURE, device.exposure);
+  }
+  const int width = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_WIDTH));
+  const int height = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_HEIGHT));
+  if ((device.width_px > 0 && width != device.width_px) || (device.height_px > 0 && height != device.height_px)) {
+    throw std::invalid_argument(source + ": the device delivers " + std::to_string(width) + "x" + std::to_string(height) +
+                                " frames, not the " + std::to_string(device.width_px) + "x" +
+                                std::to_string(device.height_px) + " asked for (v4l2-ctl --list-formats-ext lists its sizes)");
+  }
+}
+
 }  // namespace
+
+bool parseDeviceSource(const std::string& source, DeviceSource& device) {
+  const std::size_t colon = source.find(':');
+  const std::string number = source.substr(0, colon);
+  const bool digits = !number.empty() && number.size() <= kMaxDeviceDigits &&
+                      std::all_of(number.begin(), number.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+  if (!digits) return false;
+  device = DeviceSource{};
+  device.device = std::stoi(number);
+  if (colon == std::string::npos) return true;
+  std::stringstream settings(source.substr(colon + 1));
+  for (std::string item; std::getline(settings, item, ',');) {
+    const std::size_t equals = item.find('=');
+    const std::string key = item.substr(0, equals);
+    const std::string value = equals == std::string::npos ? "" : item.substr(equals + 1);
+    if (key == "width") {
+      device.width_px = static_cast<int>(positiveValue(source, key, value));
+    } else if (key == "height") {
+      device.height_px = static_cast<int>(positiveValue(source, key, value));
+    } else if (key == "fps") {
+      device.fps = positiveValue(source, key, value);
+    } else if (key == "exposure") {
+      device.exposure = positiveValue(source, key, value);
+    } else {
+      throw std::invalid_argument(source + ": unknown device setting '" + key.substr(0, 40) +
+                                  "' (expected width, height, fps or exposure, as N:width=W,height=H,fps=F,exposure=E)");
+    }
+  }
+  return true;
+}
 
 void quietVideoLibraries() {
   constexpr int kNoOverwrite = 0;
@@ -45,11 +107,17 @@ VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCamer
   if (!(settings.frame_timeout_s > 0.0) || !(settings.live_buffer_frames >= 1)) {
     throw std::invalid_argument("VideoCameraSettings: frame_timeout_s must be positive, live_buffer_frames >= 1");
   }
-  const bool device = !source.empty() && source.size() <= kMaxDeviceDigits &&
-                      std::all_of(source.begin(), source.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-  const bool opened = device ? capture_.open(std::stoi(source), cv::CAP_V4L2) : capture_.open(source, backendFor(source));
+  DeviceSource request;
+  const bool device = parseDeviceSource(source, request);
+  const bool opened = device ? capture_.open(request.device, cv::CAP_V4L2) : capture_.open(source, backendFor(source));
   if (!opened || !capture_.isOpened()) {
     throw std::invalid_argument(source + ": cannot open this video source");
+  }
+  if (device) {
+    if (request.width_px == 0) request.width_px = settings.device_size.width;
+    if (request.height_px == 0) request.height_px = settings.device_size.height;
+    if (request.fps == 0.0) request.fps = settings.device_fps;
+    configureDevice(capture_, request, source);
   }
   // Asked here, once: the reader thread owns the capture from now on.
   const double frame_count = capture_.get(cv::CAP_PROP_FRAME_COUNT);

@@ -1,5 +1,6 @@
 #include "ferro/model/rig.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -15,6 +16,18 @@ constexpr double kDegToRad = M_PI / 180.0;
 /// Two coils closer than this act as one: the currents that share their pull are then
 /// arbitrary, and the actuation matrix loses rank.
 constexpr double kMinCoilSeparationDeg = 1.0;
+/// A focal length from a tenth to a hundred image sizes: from a fish-eye to a long telephoto.
+constexpr double kMinFocalImageSizes = 0.1;
+constexpr double kMaxFocalImageSizes = 100.0;
+/// OpenCV's fits of real lenses stay within a few units; far beyond is a typing error.
+constexpr double kMaxDistortionCoefficient = 1e3;
+/// Thresholds and fractions lie strictly between 0 and 1.
+constexpr double kMinFraction = 1e-3;
+constexpr double kMaxFraction = 1.0 - 1e-3;
+/// A blob ten times the expected area is something else.
+constexpr double kMaxAreaFraction = 10.0;
+constexpr double kMaxBlurSigmaPx = 10.0;
+constexpr double kMaxSearchMarginMm = 100.0;
 
 const char* const kPaperRigText =
 #include "ferro/model/builtin_rigs.inc"
@@ -36,6 +49,52 @@ FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_
   }
   s.finish();
   return settings;
+}
+
+/// `camera.lens: {focal_px: [fx, fy], principal_px: [cx, cy], distortion: [k1, k2, p1, p2, k3]}`,
+/// as cv::calibrateCamera finds them (`ferro calibrate-camera` writes it).
+LensSettings parseLens(YamlSection s, const CameraSettings& camera) {
+  LensSettings lens;
+  const double size = std::max(camera.width_px, camera.height_px);
+  lens.focal_px = s.vec2("focal_px", kMinFocalImageSizes * size, kMaxFocalImageSizes * size);
+  lens.principal_px = s.vec2("principal_px", -size, 2.0 * size);
+  const std::vector<double> k = s.numbers("distortion", -kMaxDistortionCoefficient, kMaxDistortionCoefficient);
+  if (k.size() != lens.distortion.size()) {
+    s.fail("distortion", "expected the five coefficients k1, k2, p1, p2, k3, got " + std::to_string(k.size()));
+  }
+  std::copy(k.begin(), k.end(), lens.distortion.begin());
+  if (lensFoldsWithin(lens, camera.width_px, camera.height_px)) {
+    s.fail("distortion", "these coefficients fold the image over within its " + std::to_string(camera.width_px) +
+                             " x " + std::to_string(camera.height_px) +
+                             " pixels (two points of the dish would land on one pixel); expected a lens that can be undone "
+                             "over the whole image");
+  }
+  s.finish();
+  return lens;
+}
+
+TrackerThresholds::Channel parseChannel(YamlSection& s, const std::string& key, TrackerThresholds::Channel fallback) {
+  static const std::vector<std::string> kNames = {"blue", "green", "red"};
+  const std::string name = s.choice(key, kNames, kNames[static_cast<std::size_t>(fallback)]);
+  return static_cast<TrackerThresholds::Channel>(std::find(kNames.begin(), kNames.end(), name) - kNames.begin());
+}
+
+/// The optional `tracker` section: what a lab with other lighting or another ball tunes.
+TrackerThresholds parseTracker(YamlSection s) {
+  TrackerThresholds t;
+  t.droplet_channel = parseChannel(s, "droplet_channel", t.droplet_channel);
+  t.droplet_contrast_threshold = s.number("droplet_contrast_threshold", kMinFraction, kMaxFraction, t.droplet_contrast_threshold);
+  t.ball_colour = parseChannel(s, "ball_colour", t.ball_colour);
+  t.ball_threshold = s.number("ball_threshold", kMinFraction, kMaxFraction, t.ball_threshold);
+  t.min_area_fraction = s.number("min_area_fraction", kMinFraction, kMaxFraction, t.min_area_fraction);
+  t.max_area_fraction = s.number("max_area_fraction", 1.0 + kMinFraction, kMaxAreaFraction, t.max_area_fraction);
+  t.background_outlier_fraction =
+      s.number("background_outlier_fraction", kMinFraction, kMaxFraction, t.background_outlier_fraction);
+  t.blur_sigma_px = s.number("blur_sigma_px", 0.0, kMaxBlurSigmaPx, t.blur_sigma_px);
+  t.droplet_search_margin_m = s.number("droplet_search_margin_mm", 0.0, kMaxSearchMarginMm, t.droplet_search_margin_m * 1e3) * 1e-3;
+  t.ball_search_margin_m = s.number("ball_search_margin_mm", 0.0, kMaxSearchMarginMm, t.ball_search_margin_m * 1e3) * 1e-3;
+  s.finish();
+  return t;
 }
 
 Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
@@ -102,7 +161,11 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   rig.camera.fps = camera.number("fps", 0.1, 10000.0);
   rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);
   rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
+  rig.camera.rotation_rad = camera.number("rotation_deg", -180.0, 180.0, 0.0) * kDegToRad;
+  if (camera.has("lens")) rig.camera.lens = parseLens(camera.section("lens"), rig.camera);
   camera.finish();
+
+  if (root.has("tracker")) rig.tracker = parseTracker(root.section("tracker"));
 
   if (root.has("field_map")) rig.field_map = parseFieldMap(root.section("field_map"), base_dir);
 

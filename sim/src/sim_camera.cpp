@@ -44,6 +44,20 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   return s;
 }
 
+/// What the lens adds to a sub-sample's offset (ox, oy) within a pixel, in ideal pixels: the
+/// local Jacobian less the identity, so that the sum with the plain offset is the lens's
+/// offset, and with an ideal lens the correction is exactly zero (the frame is bit for bit the
+/// one the renderer drew before it knew of lenses).
+Vec2 lensCorrection(const Mat2& to_ideal, double ox, double oy) {
+  return Vec2((to_ideal(0, 0) - 1.0) * ox + to_ideal(0, 1) * oy, to_ideal(1, 0) * ox + (to_ideal(1, 1) - 1.0) * oy);
+}
+
+/// How far a pixel's corners reach from its centre in ideal pixels, through the lens's local
+/// Jacobian (kHalfDiagonal for an ideal lens).
+double idealHalfDiagonal(const Mat2& to_ideal) {
+  return std::max((to_ideal * Vec2(0.5, 0.5)).norm(), (to_ideal * Vec2(0.5, -0.5)).norm());
+}
+
 cv::Vec3f toVec(const Reflectance& r) {
   return cv::Vec3f(static_cast<float>(r(0)), static_cast<float>(r(1)), static_cast<float>(r(2)));
 }
@@ -113,8 +127,9 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
   const double dish_px = 0.5 * rig.dish_diameter_m / camera_.metresPerPixel();
   const double wall_px = dish_px + settings_.wall_thickness_m / camera_.metresPerPixel();
   const cv::Vec3f floor = toVec(settings_.floor), wall = toVec(settings_.wall), outside = toVec(settings_.outside);
+  // The dish is round in ideal pixels, about the world origin; the lens bends it in the image.
   const auto surface = [&](double x, double y) {
-    const double r = (Vec2(x, y) - centre).norm();
+    const double r = (camera_.undistort(Vec2(x, y)) - centre).norm();
     return r < dish_px ? floor : r < wall_px ? wall : outside;
   };
 
@@ -128,7 +143,10 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
                            (1.0 + settings_.lighting_gradient * (p - centre).dot(gradient) / edge);
       illumination_.at<float>(y, x) = static_cast<float>(light);
       cv::Vec3f reflectance = surface(x, y);
-      if (std::abs(rho - dish_px) < kHalfDiagonal || std::abs(rho - wall_px) < kHalfDiagonal) {
+      Mat2 to_ideal;
+      const double r = (camera_.undistort(p, &to_ideal) - centre).norm();
+      const double half_diagonal = camera_.distorted() ? idealHalfDiagonal(to_ideal) : kHalfDiagonal;
+      if (std::abs(r - dish_px) < half_diagonal || std::abs(r - wall_px) < half_diagonal) {
         reflectance = cv::Vec3f(0, 0, 0);
         const int n = kSceneSupersampling;
         for (int i = 0; i < n; ++i) {
@@ -159,10 +177,29 @@ bool SimCamera::grab(hardware::Frame& frame) {
 }
 
 cv::Rect SimCamera::objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const {
-  const int x0 = static_cast<int>(std::floor(centre_px.x() - half_extent_px.x())) - margin;
-  const int y0 = static_cast<int>(std::floor(centre_px.y() - half_extent_px.y())) - margin;
-  const int x1 = static_cast<int>(std::ceil(centre_px.x() + half_extent_px.x())) + margin;
-  const int y1 = static_cast<int>(std::ceil(centre_px.y() + half_extent_px.y())) + margin;
+  Vec2 low = centre_px - half_extent_px;
+  Vec2 high = centre_px + half_extent_px;
+  if (camera_.distorted()) {
+    // The lens bends the ideal box's edges: its corners and edge midpoints, one pixel further
+    // out for the bulge between them, bound the object in the image.
+    const Vec2 c = centre_px;
+    const Vec2 h = half_extent_px;
+    low = high = camera_.distort(c);
+    for (int i = -1; i <= 1; ++i) {
+      for (int j = -1; j <= 1; ++j) {
+        const Vec2 p = camera_.distort(c + Vec2(i * h.x(), j * h.y()));
+        low = low.cwiseMin(p);
+        high = high.cwiseMax(p);
+      }
+    }
+    low -= Vec2::Ones();
+    high += Vec2::Ones();
+  }
+  const int x0 = static_cast<int>(std::floor(low.x())) - margin;
+  const int y0 = static_cast<int>(std::floor(low.y())) - margin;
+  const int x1 = static_cast<int>(std::ceil(high.x())) + margin;
+  const int y1 = static_cast<int>(std::ceil(high.y())) + margin;
+  if (!(x1 >= x0 && y1 >= y0)) return cv::Rect();
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & cv::Rect(0, 0, work_.cols, work_.rows);
 }
 
@@ -170,12 +207,12 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const double m_per_px = camera_.metresPerPixel();
   const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma,
                                                    rig_.droplet.footprint_radius_m);
-  droplet_px_ = camera_.toPixel(footprint.center);
-  droplet_axis_px_ = estimation::CameraModel::flipDirection(footprint.axis);
+  droplet_px_ = camera_.toIdeal(footprint.center);
+  droplet_axis_px_ = camera_.toImageDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
   droplet_b_px_ = footprint.b / m_per_px;
   has_ball_ = state.has_ball;
-  ball_px_ = camera_.toPixel(state.ball_position);
+  ball_px_ = camera_.toIdeal(state.ball_position);
   ball_radius_px_ = 0.5 * rig_.ball.diameter_m / m_per_px;
 
   background_.copyTo(work_);
@@ -218,9 +255,10 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
     cv::Vec3f* out = sharp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < expanded.width; ++x) {
       const int gx = expanded.x + x;
+      const IdealPixel pixel = idealPixel(gx, gy);
       // The ball sits on the floor and stands taller than the flat droplet: it is drawn over it.
-      const float cd = static_cast<float>(dropletCoverage(gx, gy));
-      const float cb = has_ball_ ? static_cast<float>(ballCoverage(gx, gy)) : 0.0f;
+      const float cd = static_cast<float>(dropletCoverage(pixel));
+      const float cb = has_ball_ ? static_cast<float>(ballCoverage(pixel)) : 0.0f;
       const cv::Vec3f under = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet;
       out[x] = (1.0f - cb) * under + (cb * light[x]) * ball;
     }
@@ -233,27 +271,36 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   }
 }
 
-double SimCamera::dropletCoverage(int x, int y) const {
+SimCamera::IdealPixel SimCamera::idealPixel(int x, int y) const {
+  IdealPixel pixel;
+  pixel.centre = camera_.undistort(Vec2(x, y), &pixel.to_ideal);
+  pixel.half_diagonal = camera_.distorted() ? idealHalfDiagonal(pixel.to_ideal) : kHalfDiagonal;
+  return pixel;
+}
+
+double SimCamera::dropletCoverage(const IdealPixel& pixel) const {
   const Vec2& n = droplet_axis_px_;
   const double a = droplet_a_px_;
   const double b = droplet_b_px_;
-  const double dx = x - droplet_px_.x();
-  const double dy = y - droplet_px_.y();
+  const double dx = pixel.centre.x() - droplet_px_.x();
+  const double dy = pixel.centre.y() - droplet_px_.y();
   const double u = (dx * n.x() + dy * n.y()) / a;
   const double v = (dy * n.x() - dx * n.y()) / b;
   // A point at normalised radius r lies on the footprint scaled by r; the footprint contains
   // the disc of radius b, so that scaled ellipse is at least |r - 1| b from the edge.
   const double r = std::hypot(u, v);
-  if ((1.0 - r) * b >= kHalfDiagonal) return 1.0;
-  if ((r - 1.0) * b >= kHalfDiagonal) return 0.0;
+  if ((1.0 - r) * b >= pixel.half_diagonal) return 1.0;
+  if ((r - 1.0) * b >= pixel.half_diagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
+    const double sy0 = dy + first + i * step;
     for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
+      const Vec2 lens = lensCorrection(pixel.to_ideal, first + j * step, first + i * step);
+      const double sx = dx + first + j * step + lens.x();
+      const double sy = sy0 + lens.y();
       const double su = (sx * n.x() + sy * n.y()) / a;
       const double sv = (sy * n.x() - sx * n.y()) / b;
       inside += su * su + sv * sv <= 1.0;
@@ -262,21 +309,23 @@ double SimCamera::dropletCoverage(int x, int y) const {
   return static_cast<double>(inside) / (s * s);
 }
 
-double SimCamera::ballCoverage(int x, int y) const {
-  const double dx = x - ball_px_.x();
-  const double dy = y - ball_px_.y();
+double SimCamera::ballCoverage(const IdealPixel& pixel) const {
+  const double dx = pixel.centre.x() - ball_px_.x();
+  const double dy = pixel.centre.y() - ball_px_.y();
   const double distance = std::hypot(dx, dy);
-  if (ball_radius_px_ - distance >= kHalfDiagonal) return 1.0;
-  if (distance - ball_radius_px_ >= kHalfDiagonal) return 0.0;
+  if (ball_radius_px_ - distance >= pixel.half_diagonal) return 1.0;
+  if (distance - ball_radius_px_ >= pixel.half_diagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
   const double r2 = ball_radius_px_ * ball_radius_px_;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
+    const double sy0 = dy + first + i * step;
     for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
+      const Vec2 lens = lensCorrection(pixel.to_ideal, first + j * step, first + i * step);
+      const double sx = dx + first + j * step + lens.x();
+      const double sy = sy0 + lens.y();
       inside += sx * sx + sy * sy <= r2;
     }
   }

@@ -11,6 +11,7 @@
 
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/rig_file.hpp"
 
 namespace ferro {
 namespace {
@@ -99,7 +100,94 @@ INSTANTIATE_TEST_SUITE_P(
         BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0.5, 72, 144, 216, 360]", "coils.angles_deg",
                "coils 1 and 5 sit at the same angle"},
         BadRig{"width_px: 512", "width_px: 16384", "camera.height_px", "expected at most 4194304 pixels"},
-        BadRig{"fps: 50", "fps: 50\n  fps: 60", "camera.fps", "given twice"}));
+        BadRig{"fps: 50", "fps: 50\n  fps: 60", "camera.fps", "given twice"},
+        // Issue 13: the camera's pose and lens, the tracker's thresholds.
+        BadRig{"centre_px: [256, 192]", "centre_px: [256, 192]\n  rotation_deg: 270", "camera.rotation_deg",
+               "expected a number in [-180, 180]"},
+        BadRig{"centre_px: [256, 192]",
+               "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-0.2, 0.1]}",
+               "camera.lens.distortion", "expected the five coefficients k1, k2, p1, p2, k3, got 2"},
+        BadRig{"centre_px: [256, 192]",
+               "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-6, 5, 0, 0, 0]}",
+               "camera.lens.distortion", "fold the image over"},
+        BadRig{"centre_px: [256, 192]",
+               "centre_px: [256, 192]\n  lens: {focal_px: [0, 800], principal_px: [256, 192], distortion: [0, 0, 0, 0, 0]}",
+               "camera.lens.focal_px[0]", "expected a number in [51.2, 51200]"},
+        BadRig{"control:", "tracker: {droplet_contrast_threshold: 1.5}\ncontrol:", "tracker.droplet_contrast_threshold",
+               "expected a number in [0.001, 0.999]"},
+        BadRig{"control:", "tracker: {ball_colour: purple}\ncontrol:", "tracker.ball_colour",
+               "expected one of blue | green | red"},
+        BadRig{"control:", "tracker: {max_area_fraction: 0.9}\ncontrol:", "tracker.max_area_fraction", "expected a number in"},
+        BadRig{"control:", "tracker: {droplet_search_margin_mm: -1}\ncontrol:", "tracker.droplet_search_margin_mm",
+               "expected a number in [0, 100]"},
+        BadRig{"control:", "tracker: {contrast_threshold: 0.3}\ncontrol:", "tracker.contrast_threshold", "unknown key"}));
+
+TEST(RigTest, WithoutTheNewCameraAndTrackerKeysTheModelIsTodays) {
+  const Rig rig = loadRig("paper");
+  EXPECT_EQ(rig.camera.rotation_rad, 0.0);
+  EXPECT_FALSE(rig.camera.lens.distorts());
+  const TrackerThresholds defaults;
+  EXPECT_EQ(rig.tracker.droplet_channel, TrackerThresholds::Channel::kRed);
+  EXPECT_EQ(rig.tracker.ball_colour, TrackerThresholds::Channel::kRed);
+  EXPECT_EQ(rig.tracker.droplet_contrast_threshold, 0.45);
+  EXPECT_EQ(rig.tracker.ball_threshold, 0.2);
+  EXPECT_EQ(rig.tracker.blur_sigma_px, defaults.blur_sigma_px);
+  EXPECT_EQ(rig.tracker.min_area_fraction, defaults.min_area_fraction);
+}
+
+TEST(RigTest, ReadsTheCamerasPoseLensAndTheTrackersThresholds) {
+  std::string text = replace(paperText(), "centre_px: [256, 192]",
+                             "centre_px: [250.5, 190.25]\n  rotation_deg: -2.5\n"
+                             "  lens: {focal_px: [820, 818], principal_px: [259, 189.5], distortion: [-0.21, 0.12, 6e-4, -4e-4, 0]}");
+  text = replace(text, "control:",
+                 "tracker: {droplet_channel: blue, ball_colour: blue, ball_threshold: 0.3, blur_sigma_px: 1.2,\n"
+                 "          droplet_search_margin_mm: 3}\ncontrol:");
+  const Rig rig = parseRig(text, "lab rig");
+  EXPECT_NEAR(rig.camera.rotation_rad, -2.5 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(rig.camera.centre_px, Vec2(250.5, 190.25));
+  EXPECT_EQ(rig.camera.lens.focal_px, Vec2(820, 818));
+  EXPECT_EQ(rig.camera.lens.distortion[1], 0.12);
+  EXPECT_TRUE(rig.camera.lens.distorts());
+  EXPECT_EQ(rig.tracker.droplet_channel, TrackerThresholds::Channel::kBlue);
+  EXPECT_EQ(rig.tracker.ball_colour, TrackerThresholds::Channel::kBlue);
+  EXPECT_EQ(rig.tracker.ball_threshold, 0.3);
+  EXPECT_EQ(rig.tracker.blur_sigma_px, 1.2);
+  EXPECT_NEAR(rig.tracker.droplet_search_margin_m, 3e-3, 1e-15);
+  EXPECT_EQ(rig.tracker.droplet_contrast_threshold, 0.45);
+}
+
+TEST(RigFileTest, AWrittenRigReadsBackAsTheSameRig) {
+  Rig rig = loadRig("paper");
+  rig.name = "lab \"east\"";
+  rig.droplet.drag_n_s_per_m = 1.2345678901234e-3;
+  rig.droplet.susceptibility = 1.0 / 3.0;
+  rig.camera.rotation_rad = 0.0123;
+  rig.camera.width_px = 1280;
+  rig.camera.height_px = 960;
+  rig.camera.lens.focal_px = Vec2(1500.5, 1499.25);
+  rig.camera.lens.principal_px = Vec2(641.0, 479.5);
+  rig.camera.lens.distortion = {-0.1, 0.05, 1e-4, -2e-4, 0.01};
+  rig.tracker.ball_colour = TrackerThresholds::Channel::kGreen;
+  rig.tracker.ball_threshold = 0.15;
+  const std::string path = writeRig(rigText(rig, {"written by a test"}, ::testing::TempDir()), "written_rig");
+  const Rig back = loadRig(path);
+  const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); };
+  EXPECT_EQ(back.name, rig.name);
+  for (int i = 0; i < kNumCoils; ++i) EXPECT_TRUE(close(back.coils.angle_rad[i], rig.coils.angle_rad[i]));
+  EXPECT_TRUE(close(back.droplet.drag_n_s_per_m, rig.droplet.drag_n_s_per_m));
+  EXPECT_TRUE(close(back.droplet.susceptibility, rig.droplet.susceptibility));
+  EXPECT_TRUE(close(back.droplet.volume_m3, rig.droplet.volume_m3));
+  EXPECT_TRUE(close(back.deformation.sigma_per_t, rig.deformation.sigma_per_t));
+  EXPECT_TRUE(close(back.camera.rotation_rad, rig.camera.rotation_rad));
+  EXPECT_EQ(back.camera.width_px, 1280);
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_TRUE(close(back.camera.lens.distortion[k], rig.camera.lens.distortion[k]));
+  EXPECT_EQ(back.camera.lens.focal_px, rig.camera.lens.focal_px);
+  EXPECT_EQ(back.tracker.ball_colour, TrackerThresholds::Channel::kGreen);
+  EXPECT_EQ(back.tracker.ball_threshold, 0.15);
+  EXPECT_TRUE(close(back.cycle_s, rig.cycle_s));
+  EXPECT_TRUE(close(back.dish_diameter_m, rig.dish_diameter_m));
+  EXPECT_EQ(back.field_map.kind, FieldMapSettings::Kind::kAnalytic);
+}
 
 TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   try {

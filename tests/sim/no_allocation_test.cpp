@@ -97,8 +97,18 @@ TEST(NoAllocationTest, TheCountSeesACAllocation) {
   EXPECT_GE(g_allocations.load(), 1);
 }
 
-TEST(NoAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
-  const Rig rig = loadRig("paper");
+/// The paper rig, and the same camera turned and seen through a lens: the tracker undoes the
+/// lens point by point, never on whole frames, and allocates nothing doing so.
+class TrackerAllocationTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(TrackerAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
+  Rig rig = loadRig("paper");
+  if (GetParam()) {
+    rig.camera.rotation_rad = 0.3;
+    rig.camera.lens.focal_px = Vec2(820.0, 819.5);
+    rig.camera.lens.principal_px = Vec2(259.0, 189.5);
+    rig.camera.lens.distortion = {-0.21, 0.12, 6e-4, -4e-4, 0.0};
+  }
   SimCamera camera(rig);
   estimation::Tracker tracker(rig);
   cv::Mat frame;
@@ -126,6 +136,9 @@ TEST(NoAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFrame) {
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_FALSE(tracker.track(frame, s.t_s).lost);
 }
+
+INSTANTIATE_TEST_SUITE_P(Cameras, TrackerAllocationTest, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "TurnedWithALens" : "Paper"; });
 
 /// Counts allocations from the end of cycle `from` to the end of cycle `to`.
 class ArmingObserver final : public hardware::CycleObserver {

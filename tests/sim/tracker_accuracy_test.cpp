@@ -250,10 +250,10 @@ TEST_F(TrackerAccuracy, RejectsAFrameOfTheWrongSizeOrType) {
 TEST(TrackerSettingsTest, RejectsSettingsThatCannotWork) {
   const Rig rig = loadRig("paper");
   estimation::TrackerSettings s;
-  s.min_area_fraction = 1.5;
+  s.core_depth_px = 0;
   EXPECT_THROW(Tracker(rig, s), std::invalid_argument);
   s = estimation::TrackerSettings{};
-  s.droplet_contrast_threshold = 0.0;
+  s.acquisition_block_px = 0;
   EXPECT_THROW(Tracker(rig, s), std::invalid_argument);
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // The droplet and ball tracker (design §6) on 8-bit BGR frames of the rig camera.
 //
-// Droplet: the red channel, in which the dark ferrofluid stands out and a red ball looks like
-// the floor, so a touching ball is neither merged into the droplet nor biases it. Around the
+// Droplet: the rig's droplet channel (red by default), in which the dark ferrofluid stands out
+// and a ball of that colour looks like the floor, so a touching ball is neither merged into the
+// droplet nor biases it. Around the
 // last position, a quadratic background is fitted to the border of a region of interest; each
 // pixel's contrast 1 - R / background is, up to noise, the fraction of it the droplet covers
 // (the camera's anti-aliasing and blur mix linearly). The blob above a threshold, grown by a
@@ -11,7 +12,12 @@
 // A droplet cut off by the image border is fitted instead by an ellipse through its sub-pixel
 // edge points in view.
 //
-// Ball: the redness R - G, zero on the grey floor and the black droplet, weighted the same way.
+// Ball: its colour channel less a reference channel (for red, R - G), zero on the grey floor and
+// the black droplet, weighted the same way.
+//
+// Positions are found in the recorded image and undone through the camera model: the centre
+// point by the lens's inverse, the shape by its local Jacobian, and a cut-off droplet's edge
+// points one by one before the ellipse fit. Whole frames are never undistorted.
 //
 // When a region holds no acceptable blob, the whole frame is searched on block means and the
 // region re-centred on what is found. Every buffer is sized in the constructor: track() does
@@ -29,36 +35,20 @@
 
 namespace ferro::estimation {
 
+/// How the tracker processes the image, fixed by the camera's optics and the algorithm; what a
+/// lab tunes to its lighting and its ball (thresholds, colours, blob sizes, search margins) is in
+/// the rig file's `tracker` section (TrackerThresholds). Lengths here are pixels: they follow
+/// the blur and the anti-aliased edge, which are a pixel or two wide whatever the scale.
 struct TrackerSettings {
-  /// Half the side of the square searched around the droplet's last position [px]. The
-  /// longest droplet the deformation law allows (sigma_max 4: a = 2 R0 = 45 px on the paper
-  /// rig) fits with room for a few frames of motion at the droplet's top speed (≈ 2 px/frame).
-  int droplet_roi_half_px = 64;
-  /// The same for the ball (radius 9 px on the paper rig).
-  int ball_roi_half_px = 24;
-  /// A pixel is the droplet's when its red channel is darker than the background by more than
-  /// this fraction. Ferrofluid on the lit floor has a contrast of ≈ 0.9; half of that splits
-  /// the anti-aliased edge in the middle.
-  double droplet_contrast_threshold = 0.45;
-  /// A pixel is the ball's when R - G exceeds this fraction of full scale (255). A red ball
-  /// under the rig's light reaches ≈ 0.5, the grey floor and the black droplet ≈ 0.
-  double ball_redness_threshold = 0.2;
   /// Pixels this far around the thresholded blob are weighted too [px]: anti-aliasing and the
   /// camera blur spread the edge over ≈ 2 px on each side of the threshold.
   int mask_margin_px = 3;
   /// Width of the region's border band to which the background is fitted [px].
   int background_band_px = 3;
-  /// Refits of the background without the samples further than background_outlier_fraction
-  /// from the previous fit (the droplet, the ball or the dish rim reaching into the band).
+  /// Refits of the background without the samples further than the rig's
+  /// background_outlier_fraction from the previous fit (the droplet, the ball or the dish rim
+  /// reaching into the band).
   int background_refits = 2;
-  double background_outlier_fraction = 0.08;
-  /// Blobs with this fraction of the expected area (the rig's footprint disc, the ball's disc)
-  /// are accepted; the lower bound admits a droplet mostly cut off by the image border.
-  double min_area_fraction = 0.3;
-  double max_area_fraction = 2.5;
-  /// Standard deviation of the camera's blur [px]: a Gaussian blur adds its variance to the
-  /// second moments, so it is taken off again. 0.6 px is SimCamera's default.
-  double psf_sigma_px = 0.6;
   /// The droplet's contrast is measured on blob pixels at least this deep inside it [px].
   int core_depth_px = 2;
   /// A blob within this distance of the image border is cut off by it [px]; edge points this
@@ -73,8 +63,10 @@ struct TrackerSettings {
 
 class Tracker {
  public:
-  /// The camera model and the expected blob sizes come from the rig. Throws
-  /// std::invalid_argument for settings that cannot work.
+  /// The camera model, the expected blob sizes and the thresholds come from the rig; the
+  /// regions searched around the droplet and the ball are as large in pixels as the rig's
+  /// longest droplet and its ball plus their search margins. Throws std::invalid_argument for
+  /// settings that cannot work.
   explicit Tracker(const Rig& rig, const TrackerSettings& settings = TrackerSettings{});
 
   /// Tracks one CV_8UC3 BGR frame of the rig camera's size, taken at t_s. Throws
@@ -85,13 +77,19 @@ class Tracker {
 
   const CameraModel& camera() const { return camera_; }
   const TrackerSettings& settings() const { return settings_; }
+  const TrackerThresholds& thresholds() const { return thresholds_; }
+  /// Half the side of the square searched around the droplet's and the ball's last position [px].
+  int dropletRegionHalfPx() const { return droplet_roi_half_px_; }
+  int ballRegionHalfPx() const { return ball_roi_half_px_; }
 
  private:
   /// Moments and shape of the blob measured in one region, in full-image pixels.
   struct BlobMeasurement {
+    /// The centroid in the recorded image, and as an ideal lens would see it.
     Vec2 centre_px = Vec2::Zero();
+    Vec2 ideal_centre_px = Vec2::Zero();
+    /// Aspect ratio and unit long axis as an ideal lens would see them (ideal pixels).
     double sigma = 1.0;
-    /// Unit long axis in the image.
     Vec2 axis_px = Vec2::UnitX();
     /// Area seen, in expected areas.
     double area_ratio = 0.0;
@@ -116,13 +114,23 @@ class Tracker {
   /// Sets grown_ over the blob's box widened by the mask margin (clipped to `size`), returns it.
   cv::Rect growBlob(const Blob& blob, cv::Size size);
   /// Sub-pixel points where contrast / core_contrast crosses 1/2 inside `box` of the region
-  /// `roi`, away from the image border; fills edge_points_, returns how many.
+  /// `roi`, away from the image border, as ideal pixels; fills edge_points_, returns how many.
   std::size_t edgePoints(const cv::Rect& roi, const cv::Rect& box, double core_contrast);
   bool cutByRegion(const Blob& blob, const cv::Rect& roi) const;
+  /// The ideal-lens centroid of a blob with image centroid `centre_px` and second moments
+  /// `covariance` [px²], and the lens's d ideal / d image there.
+  Vec2 idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2& to_ideal) const;
   bool nearImageBorder(const Blob& blob, const cv::Rect& roi) const;
 
   TrackerSettings settings_;
+  TrackerThresholds thresholds_;
   CameraModel camera_;
+  int droplet_roi_half_px_;
+  int ball_roi_half_px_;
+  /// Channel indices (BGR) of the droplet's channel, the ball's and the ball's reference.
+  int droplet_channel_;
+  int ball_channel_;
+  int ball_reference_channel_;
   double droplet_area_px_;
   double ball_area_px_;
   double coarse_droplet_area_;

@@ -37,7 +37,26 @@ struct VideoCameraSettings {
   /// frames, as with a live camera, instead of lagging further behind with every deadline it
   /// misses. Off: every frame in turn, as fast as they are taken (`ferro track`).
   bool recording_in_real_time = false;
+  /// What a V4L2 device is asked for when its source names nothing else (the rig camera's
+  /// size and rate); 0 leaves the driver's own setting.
+  cv::Size device_size;
+  double device_fps = 0.0;
 };
+
+/// A V4L2 device source: "N" or "N:key=value,..." with the keys width, height (px), fps and
+/// exposure (the driver's units, V4L2's exposure_time_absolute: 100 µs steps on UVC cameras;
+/// giving it turns auto exposure off). 0 or absent leaves a setting to the driver.
+struct DeviceSource {
+  int device = 0;
+  int width_px = 0;
+  int height_px = 0;
+  double fps = 0.0;
+  double exposure = 0.0;
+};
+
+/// Whether `source` names a device ("N" or "N:..."), and if so what it asks. Throws
+/// std::invalid_argument naming a key that is unknown or a value that is not a positive number.
+bool parseDeviceSource(const std::string& source, DeviceSource& device);
 
 /// Keeps OpenCV's, FFmpeg's and GStreamer's own warnings off stderr, so that Ferro's message
 /// about a source is the one seen (the frames decoded are counted and reported instead). Call
@@ -46,7 +65,8 @@ void quietVideoLibraries();
 
 class VideoCamera final : public Camera {
  public:
-  /// `source` of one to four digits opens that V4L2 device; a GStreamer pipeline (with '!')
+  /// `source` of one to four digits opens that V4L2 device (with its settings: DeviceSource;
+  /// a size the device does not deliver is refused); a GStreamer pipeline (with '!')
   /// goes to GStreamer, a URL (with "://") to whichever backend of OpenCV's takes it, anything
   /// else is a file for FFmpeg. `fps` is the rate the source runs at. Throws
   /// std::invalid_argument when the source cannot be opened or the settings cannot work.

@@ -5,6 +5,7 @@
 #include <array>
 #include <string>
 
+#include "ferro/model/lens.hpp"
 #include "ferro/model/types.hpp"
 
 namespace ferro {
@@ -58,13 +59,49 @@ struct BallSettings {
   double contact_smoothing_m = 5e-5;
 };
 
+/// The camera and the pose of the dish plane in its image (docs/rig.md, "The camera"): an ideal
+/// pixel is centre_px + R(rotation) F world / mm_per_px, with F = diag(1, -1) (image rows grow
+/// downwards, world y upwards); the lens then distorts it into the pixel the sensor records.
 struct CameraSettings {
   int width_px = 512;
   int height_px = 384;
   double fps = 50.0;
   double mm_per_px = 0.11;
-  /// Pixel of the world origin (workspace centre), x right, y down in the image.
+  /// Ideal pixel of the world origin (workspace centre), x right, y down in the image.
   Vec2 centre_px{256.0, 192.0};
+  /// Angle from the image's x axis to the world's, counter-clockwise as the image is viewed [rad].
+  double rotation_rad = 0.0;
+  /// An ideal lens unless the rig names one.
+  LensSettings lens;
+};
+
+/// What the tracker looks for in the image (rig section `tracker`, every key optional;
+/// docs/rig.md and docs/estimation.md say what each does and why its default is what it is).
+/// Lengths that follow the scene are in mm and scale with the camera's mm_per_px; the blur is
+/// the optics', in pixels.
+struct TrackerThresholds {
+  /// Colour channels in OpenCV's BGR order.
+  enum class Channel { kBlue = 0, kGreen = 1, kRed = 2 };
+  /// The droplet is found in this channel, the one in which the ball looks like the floor.
+  Channel droplet_channel = Channel::kRed;
+  /// A pixel is the droplet's when that channel is darker than the background by more than this fraction.
+  double droplet_contrast_threshold = 0.45;
+  /// The ball's colour: red, green or blue. Its pixels are where that channel exceeds a
+  /// reference channel (red: green, green: red, blue: green) by more than ball_threshold of
+  /// full scale.
+  Channel ball_colour = Channel::kRed;
+  double ball_threshold = 0.2;
+  /// Blobs with this fraction of the expected area (the footprint disc, the ball's disc) are accepted.
+  double min_area_fraction = 0.3;
+  double max_area_fraction = 2.5;
+  /// Background samples further than this fraction from the fitted lighting are refitted without.
+  double background_outlier_fraction = 0.08;
+  /// Standard deviation of the camera's blur [px].
+  double blur_sigma_px = 0.6;
+  /// How far the droplet and the ball may move between two frames and still be found in the
+  /// region around their last position (beyond it, the whole frame is searched) [m].
+  double droplet_search_margin_m = 2e-3;
+  double ball_search_margin_m = 1.6e-3;
 };
 
 /// The field map the controllers plan on (rig key `field_map`, optional); the plant always keeps
@@ -83,6 +120,7 @@ struct Rig {
   DeformationSettings deformation;
   BallSettings ball;
   CameraSettings camera;
+  TrackerThresholds tracker;
   FieldMapSettings field_map;
   double cycle_s = 0.02;
   double dish_diameter_m = 0.07;

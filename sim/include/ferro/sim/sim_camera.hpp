@@ -1,6 +1,7 @@
 #pragma once
-// The simulated rig camera (design §7): renders a plant state into 512 x 384 BGR frames like
-// the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
+// The simulated rig camera (design §7): renders a plant state into BGR frames of the rig
+// camera's size (512 x 384 on the paper rig), through its camera model — the dish plane's pose
+// and the lens's distortion — like the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
 // the dish wall in the corners, the black droplet with its true deformed footprint, the red
 // ball, a little blur and sensor noise — so that the real tracker runs on a real image.
 //
@@ -77,10 +78,19 @@ class SimCamera final : public hardware::Camera {
   /// that, and writes `inner` back: there it equals the blur of the whole composited image.
   void renderPatch(const cv::Rect& inner);
   int blurRadius() const { return static_cast<int>(kernel_.size()) - 1; }
-  /// Fraction of pixel (x, y) that the droplet's footprint covers.
-  double dropletCoverage(int x, int y) const;
-  double ballCoverage(int x, int y) const;
-  /// The pixels an object's coverage reaches, widened by `margin`, clipped to the image.
+  /// An image pixel as an ideal lens would see it: its centre, the map of offsets within it and
+  /// how far its corners reach (all in ideal pixels; the pixel itself for an ideal lens).
+  struct IdealPixel {
+    Vec2 centre = Vec2::Zero();
+    Mat2 to_ideal = Mat2::Identity();
+    double half_diagonal = 0.0;
+  };
+  IdealPixel idealPixel(int x, int y) const;
+  /// Fraction of a pixel that the droplet's footprint covers.
+  double dropletCoverage(const IdealPixel& pixel) const;
+  double ballCoverage(const IdealPixel& pixel) const;
+  /// The image pixels an object reaches whose ideal box is centre ± half extent, widened by
+  /// `margin`, clipped to the image.
   cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
 
   Rig rig_;
@@ -101,7 +111,7 @@ class SimCamera final : public hardware::Camera {
   cv::RNG rng_;
   PlantState scene_;
   std::int64_t frames_ = 0;
-  // The objects of the frame being rendered, in pixels.
+  // The objects of the frame being rendered, in ideal pixels.
   Vec2 droplet_px_ = Vec2::Zero();
   Vec2 droplet_axis_px_ = Vec2::UnitX();
   double droplet_a_px_ = 0.0;
