@@ -45,7 +45,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 if(NOT FERRO_FUZZ)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio calib3d imgcodecs)
 endif()
 
 include(GNUInstallDirs)

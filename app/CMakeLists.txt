@@ -22,9 +22,14 @@ target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_contro
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
 target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
-                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto)
+                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto opencv_imgcodecs)
+# The sub-commands' command-line wiring (src/cli/, CLI11) is the program's, not the library's.
+get_target_property(FERRO_APP_SOURCES ferro_app SOURCES)
+list(FILTER FERRO_APP_SOURCES EXCLUDE REGEX "/src/cli/")
+set_target_properties(ferro_app PROPERTIES SOURCES "${FERRO_APP_SOURCES}")
+file(GLOB FERRO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 
-add_executable(ferro main.cpp)
+add_executable(ferro main.cpp ${FERRO_CLI_SOURCES})
 target_link_libraries(ferro PRIVATE ferro_app CLI11::CLI11)
 install(TARGETS ferro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # `ferro study` draws its plots with the repository's matplotlib script (--plot-script overrides).

@@ -30,6 +30,7 @@
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/config_error.hpp"
+#include "src/cli/calibrate_camera_command.hpp"
 
 namespace {
 
@@ -316,7 +317,9 @@ int main(int argc, char** argv) {
   CLI::App* rig = app.add_subcommand(
       "rig", "Closed loop on the real rig (camera + serial DSP); writes DIR/log.csv and DIR/summary.json");
   rig->add_option("scenario", rig_args.scenario, "Scenario file (YAML): the reference, the rig, the duration")->required();
-  rig->add_option("--camera", rig_args.options.camera, "Camera: device number, video file or capture pipeline")
+  rig->add_option("--camera", rig_args.options.camera,
+                  "Camera: device number (asked for the rig camera's size and fps; N:width=W,height=H,fps=F,exposure=E "
+                  "sets them on V4L2), video file or capture pipeline")
       ->required();
   rig->add_option("--port", rig_args.options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")
       ->required();
@@ -407,6 +410,10 @@ int main(int argc, char** argv) {
   study->add_flag("--no-plots", study_args.no_plots, "Skip the plots");
   addBudgetOption(study, study_args.options.budget);
 
+  // Sub-commands whose wiring has a file of its own (app/src/cli/): one line each.
+  ferro::app::cli::CommandList commands;
+  ferro::app::cli::addCalibrateCameraCommand(app, commands);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -428,6 +435,7 @@ int main(int argc, char** argv) {
     if (calibrate->parsed()) return (ferro::app::calibrate(cal, std::cout), 0);
     if (measure->parsed()) return (ferro::app::measureField(mf, std::cout), 0);
     if (rig->parsed()) return runRig(rig_args, commandLine(argc, argv));
+    if (const auto run = commands.parsed()) return run();
     if (emulator->parsed()) {
       dsp.settings.max_current_a = ferro::loadRig(dsp_rig).coils.max_current_a;
       dsp.settings.watchdog_s = dsp_watchdog_ms * 1e-3;

@@ -37,11 +37,13 @@ endfunction()
 ferro_test_suite(model ferro_model)
 ferro_test_suite(control ferro_control)
 ferro_test_suite(mpc ferro_mpc)
-ferro_test_suite(estimation ferro_estimation)
+# The camera registration's tests render their own chessboards (imgproc).
+ferro_test_suite(estimation ferro_estimation opencv_imgproc)
 ferro_test_suite(hardware ferro_hardware)
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
-ferro_test_suite(app ferro_app)
+# `ferro calibrate-camera`'s test writes its chessboard images as PNG files.
+ferro_test_suite(app ferro_app opencv_imgcodecs)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
 
