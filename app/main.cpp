@@ -31,6 +31,7 @@
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/config_error.hpp"
 #include "src/cli/calibrate_camera_command.hpp"
+#include "src/cli/identify_command.hpp"
 
 namespace {
 
@@ -292,7 +293,11 @@ int main(int argc, char** argv) {
                   "How far repeated readings of one point may differ")->check(kNonNegative);
 
   ferro::app::MeasureFieldOptions mf;
-  CLI::App* measure = app.add_subcommand("measure-field", "Simulated probe measurements of the plant's true field; writes a measurement CSV");
+  CLI::App* measure = app.add_subcommand(
+      "measure-field",
+      "SIMULATED probe readings of the simulated plant's true field, for trying calibrate without a rig; writes a "
+      "measurement CSV. Not a measurement of a real rig: that is a Hall probe on a grid with `ferro coils --set` "
+      "(docs/calibration.md, \"Measuring a real rig\")");
   measure->add_option("--out", mf.out, "Output measurement CSV")->required();
   CLI::Option* from_scenario = measure->add_option("--scenario", mf.scenario, "Measure this scenario's plant (rig, plant seed)");
   measure->add_option("--rig", mf.rig, "Rig file or built-in rig name (default plant)")->excludes(from_scenario)->capture_default_str();
@@ -413,6 +418,7 @@ int main(int argc, char** argv) {
   // Sub-commands whose wiring has a file of its own (app/src/cli/): one line each.
   ferro::app::cli::CommandList commands;
   ferro::app::cli::addCalibrateCameraCommand(app, commands);
+  ferro::app::cli::addIdentifyCommand(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -23,7 +23,8 @@ ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/contr
 target_link_libraries(settings_fuzz PRIVATE PkgConfig::IPOPT)
 ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp)
 ferro_fuzzer(field_file_fuzz field_file_fuzz.cpp)
+ferro_fuzzer(motion_log_fuzz motion_log_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/motion_log.cpp)
 ferro_fuzzer(coil_frame_fuzz coil_frame_fuzz.cpp ${PROJECT_SOURCE_DIR}/hardware/src/coil_protocol.cpp)
 
 add_custom_target(ferro_fuzzers DEPENDS scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz
-                                        coil_frame_fuzz)
+                                        coil_frame_fuzz motion_log_fuzz)

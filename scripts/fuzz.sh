@@ -28,16 +28,17 @@ cmake --build "$build" -j "$(nproc)" --target ferro_fuzzers
 # target -> its seeds: the project's own files of that kind.
 declare -A seeds=(
   [scenario_fuzz]="$root/scenarios/*.yaml"
-  [rig_fuzz]="$root/config/rig-paper.yaml"
+  [rig_fuzz]="$root/config/rig-paper.yaml $root/fuzz/seeds/rig/*"
   [settings_fuzz]="$root/config/controllers.yaml"
   [measurement_csv_fuzz]="$root/fuzz/seeds/measurement_csv/*"
   [field_file_fuzz]="$root/fuzz/seeds/field_file/*"
   [coil_frame_fuzz]="$root/fuzz/seeds/coil_frame/*"
+  [motion_log_fuzz]="$root/fuzz/seeds/motion_log/*"
 )
 mkdir -p "$build/findings"
 stats="$build/fuzz-stats.txt"
 printf '%-22s %10s %12s %8s %s\n' target "exec/s" inputs seconds corpus > "$stats"
-for target in scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz coil_frame_fuzz; do
+for target in scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz coil_frame_fuzz motion_log_fuzz; do
   corpus="$build/corpus/$target"
   mkdir -p "$corpus"
   # shellcheck disable=SC2086 # the seeds are globs

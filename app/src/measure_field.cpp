@@ -120,6 +120,8 @@ std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) 
   log << "wrote " << samples.size() << " readings (" << samples.size() / kNumCoils << " positions x " << kNumCoils
       << " coils at " << current << " A) of rig '" << rig.name << "' (plant seed " << plant.seed << ") to "
       << options.out << "\n";
+  log << "these are simulated readings of the simulated plant, not of a real rig: measure a real rig with a Hall probe "
+         "(docs/calibration.md, \"Measuring a real rig\")\n";
   return samples.size();
 }
 

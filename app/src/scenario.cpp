@@ -19,6 +19,9 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kCoordMm = 1000.0;
 /// Half a pixel of the paper camera, the blob tracker's typical centre noise.
 constexpr double kDefaultCameraNoiseMm = 0.05;
+/// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
+constexpr double kMinTrueScale = 0.1;
+constexpr double kMaxTrueScale = 10.0;
 
 /// The scenario's name names its run folders (runs/<name>-<controller>, a study's
 /// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
@@ -156,6 +159,8 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
+  p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
   s.finish();
 }
 

@@ -98,6 +98,8 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requirePositive(s.ball_friction_width, "settings.ball_friction_width");
   requireNonNegative(s.disturbance_force_n, "settings.disturbance_force_n");
   requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
+  requirePositive(s.drag_scale, "settings.drag_scale");
+  requirePositive(s.force_scale, "settings.force_scale");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject("settings.disabled_coils: coil index " + std::to_string(coil) +
@@ -247,7 +249,7 @@ void Plant::substep(const Currents& target, double h) {
   const Vec2 across(-along.y(), along.x());
   const double stretch = std::pow(state_.droplet_sigma, settings_.drag_anisotropy_exponent);
   const double mass = rig_.droplet.massKg();
-  const double drag = rig_.droplet.drag_n_s_per_m;
+  const double drag = rig_.droplet.drag_n_s_per_m * settings_.drag_scale;
   const DragStepCoefficients ca = dragStepCoefficients(mass, drag / stretch, h);
   const DragStepCoefficients cc = dragStepCoefficients(mass, drag * stretch, h);
   const double va = state_.droplet_velocity.dot(along);
@@ -318,7 +320,7 @@ Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fr
       settings_.saturating_magnetisation
           ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t)
           : 1.0;
-  return (volume_fraction * rig_.droplet.forceCoefficient() * law) * (jacobian * field);
+  return (volume_fraction * rig_.droplet.forceCoefficient() * settings_.force_scale * law) * (jacobian * field);
 }
 
 Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {

@@ -62,6 +62,8 @@ TEST(CalibrationMeasureFieldTest, WritesTheContractColumns) {
   const auto r = runFerro("measure-field --with-gradients --out " + (dir / "M.csv").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "253 positions x 5 coils at 2.5 A")) << r.output;
+  // Nobody should take these for readings of a real rig.
+  EXPECT_TRUE(contains(r.output, "simulated readings of the simulated plant, not of a real rig")) << r.output;
   std::ifstream in(dir / "M.csv");
   std::string header, first;
   std::getline(in, header);
@@ -300,6 +302,8 @@ TEST(CalibrationCliArgsTest, HelpListsTheOptions) {
   }
   const auto mf = runFerro("measure-field --help");
   EXPECT_EQ(mf.exit_code, 0);
+  EXPECT_TRUE(contains(mf.output, "SIMULATED probe readings")) << mf.output;
+  EXPECT_TRUE(contains(mf.output, "Not a measurement of a real rig")) << mf.output;
   for (const char* option : {"--scenario", "--rig", "--grid-mm", "--step-mm", "--noise-mt", "--position-error-mm", "--seed",
                              "--with-gradients"}) {
     EXPECT_TRUE(contains(mf.output, option)) << option;

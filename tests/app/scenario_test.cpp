@@ -46,6 +46,14 @@ TEST(ScenarioTest, ParsesEveryField) {
   EXPECT_NEAR(s.camera_noise_m, 5e-5, 1e-15);
   ASSERT_EQ(s.plant.disabled_coils.size(), 1u);
   EXPECT_EQ(s.plant.disabled_coils[0], 1);  // coil 2 in the file is index 1
+  EXPECT_EQ(s.plant.drag_scale, 1.0);
+  EXPECT_EQ(s.plant.force_scale, 1.0);
+}
+
+TEST(ScenarioTest, ThePlantsTrueDragAndForceCanDifferFromTheRigs) {
+  const Scenario s = parseScenario(replace(kGood, "disabled_coils: [2]}", "drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
+  EXPECT_EQ(s.plant.drag_scale, 1.4);
+  EXPECT_EQ(s.plant.force_scale, 0.6);
 }
 
 TEST(ScenarioTest, AllShippedScenariosLoad) {
@@ -113,7 +121,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"diameter_mm: 26.4", "diameter_mm: 70", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"center_mm: [0, 0]", "center_mm: [30, 0]", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
-        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"}),
+        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"},
+        BadScenario{"seed: 7", "seed: 7, drag_scale: 0", "plant.drag_scale", "expected a number in [0.1, 10]"},
+        BadScenario{"seed: 7", "seed: 7, force_scale: 20", "plant.force_scale", "expected a number in [0.1, 10]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& info) {
       std::string name = info.param.key + "_" + std::to_string(info.index);

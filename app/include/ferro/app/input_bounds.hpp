@@ -16,6 +16,10 @@ constexpr std::uint64_t kMaxSeed = 2147483647;
 /// keep ten numbers per cycle (≈ 40 MB at this bound).
 constexpr long kMaxRunCycles = 500000;
 
+/// Largest run log `ferro identify` reads: the longest run's rows at 512 bytes each, twice
+/// what a row of log.csv takes.
+constexpr std::size_t kMaxLogFileBytes = static_cast<std::size_t>(kMaxRunCycles) * 512;
+
 /// Longest scenario name, which names the run's folders.
 constexpr std::size_t kMaxNameLength = 64;
 

@@ -54,6 +54,10 @@ struct PlantSettings {
   double substep_s = 5e-4;
   /// Coils (0-based) that deliver no current whatever they are commanded.
   std::vector<int> disabled_coils;
+  /// The droplet's true drag k_d and force coefficient k of eq. (5) as multiples of what the
+  /// rig file says: a droplet unlike its description, for `ferro identify` to find.
+  double drag_scale = 1.0;
+  double force_scale = 1.0;
 };
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
