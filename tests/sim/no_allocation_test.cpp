@@ -138,7 +138,7 @@ TEST_P(TrackerAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFra
 }
 
 INSTANTIATE_TEST_SUITE_P(Cameras, TrackerAllocationTest, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "TurnedWithALens" : "Paper"; });
+                         [](const ::testing::TestParamInfo<bool>& param_info) { return param_info.param ? "TurnedWithALens" : "Paper"; });
 
 /// Counts allocations from the end of cycle `from` to the end of cycle `to`.
 class ArmingObserver final : public hardware::CycleObserver {
