@@ -5,8 +5,8 @@
 
 set(FERRO_FUZZ_SOURCES_DIR ${PROJECT_SOURCE_DIR})
 set(FERRO_FUZZ_INCLUDES
-    ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/mpc/include ${PROJECT_SOURCE_DIR}/hardware/include
-    ${PROJECT_SOURCE_DIR}/estimation/include)
+    ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/mpc/include ${PROJECT_SOURCE_DIR}/control/include
+    ${PROJECT_SOURCE_DIR}/hardware/include ${PROJECT_SOURCE_DIR}/estimation/include)
 
 function(ferro_fuzzer name)
   add_executable(${name} ${ARGN})
@@ -16,7 +16,7 @@ function(ferro_fuzzer name)
 endfunction()
 
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
-             ${PROJECT_SOURCE_DIR}/mpc/src/reference.cpp)
+             ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)
