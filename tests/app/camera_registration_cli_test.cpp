@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -93,6 +94,37 @@ TEST_F(CameraRegistrationCliTest, BadPatternsImagesAndPlaneViewsExitTwo) {
     EXPECT_TRUE(contains(r.output, c.expected)) << c.args << ": " << r.output;
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+TEST(CameraRegistrationSimTest, TheSimulatedRigRunsThroughAnotherCameraWithALens) {
+  // A 1024 x 768 camera at half the paper's scale, turned and seen through a barrel lens: the
+  // renderer draws through it, the tracker undoes it, the loop closes on it.
+  const fs::path dir = testing::freshDir("camera_registration_sim");
+  std::string rig = builtinRigText("paper");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = rig.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    rig.replace(at, from.size(), to);
+  };
+  replace("name: paper", "name: lab");
+  replace("width_px: 512", "width_px: 1024");
+  replace("height_px: 384", "height_px: 768");
+  replace("mm_per_px: 0.11", "mm_per_px: 0.055");
+  replace("centre_px: [256, 192]",
+          "centre_px: [509.5, 387.25]\n  rotation_deg: -4\n"
+          "  lens: {focal_px: [1640, 1639], principal_px: [518, 379], distortion: [-0.21, 0.12, 6e-4, -4e-4, 0]}");
+  testing::writeFile(dir / "lab.yaml", rig);
+  std::ifstream in(testing::writeShortCircle(dir, "lab-camera", 3.0));
+  std::stringstream text;
+  text << in.rdbuf();
+  in.close();
+  testing::writeFile(dir / "s.yaml", text.str() + "rig: " + (dir / "lab.yaml").string() + "\n");
+  const auto r = testing::runFerro("sim " + (dir / "s.yaml").string() + " --controller pid --out " + (dir / "run").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream summary_file(dir / "run" / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(summary["tracker_lost_cycles"], 0);
+  EXPECT_LT(summary["droplet_error_mm"]["rms"].get<double>(), 1.0);
 }
 
 TEST(CameraRegistrationHelpTest, HelpListsTheOptions) {

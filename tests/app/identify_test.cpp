@@ -93,6 +93,23 @@ TEST_F(IdentifyTest, ClosedLoopRunsGiveTheTrueDragAndForceWithinFivePercent) {
   }
 }
 
+TEST_F(IdentifyTest, ATimeConstantKnownTooPoorlyKeepsTheRigsDragAndWritesOnlyKOverKd) {
+  const Rig rig = loadRig("paper");
+  IdentifyOptions options = optionsFor(cases_->front().log);
+  // No time constant is known well enough for this: the fallback the command takes for a log
+  // without transients.
+  options.max_time_constant_error = 0.0;
+  options.out = (testing::freshDir("identify_fallback") / "rig.yaml").string();
+  std::ostringstream printed;
+  const nlohmann::json report = identify(options, printed);
+  EXPECT_FALSE(report["time_constant_identified"].get<bool>());
+  EXPECT_TRUE(contains(printed.str(), "only k/k_d is identified")) << printed.str();
+  const Rig written = loadRig(options.out);
+  EXPECT_EQ(written.droplet.drag_n_s_per_m, rig.droplet.drag_n_s_per_m);
+  EXPECT_NEAR(written.droplet.forceCoefficient() / written.droplet.drag_n_s_per_m, report["mobility"].get<double>(),
+              1e-9 * report["mobility"].get<double>());
+}
+
 TEST_F(IdentifyTest, TheProgramWritesARigFileWithTheIdentifiedDroplet) {
   const Case& c = cases_->front();
   const fs::path dir = testing::freshDir("identify_cli");
