@@ -12,7 +12,14 @@ endif()
 option(FERRO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FERRO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 
-add_compile_options(-Wall -Wextra)
+# Every build warns (third-party headers are system includes and stay quiet); the tree builds
+# without a warning. FERRO_WERROR makes a warning fail the build: CI's scripts/test.sh sets it,
+# scripts/build.sh does not (a newer compiler's new warning should not stop a user's build).
+add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
+option(FERRO_WERROR "Treat every compiler warning as an error (-Werror)" OFF)
+if(FERRO_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # Sanitizers for the whole build, e.g. -DFERRO_SANITIZE=address,undefined (scripts/test.sh's
 # second pass, in build-asan). Undefined behaviour stops the program, as a crash would.
@@ -40,12 +47,16 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+# {fmt}: the one way text is made from values (docs/architecture.md, "Text").
+find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# The operator console's HTTP server (Debian's libcpp-httplib-dev).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 if(NOT FERRO_FUZZ)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio calib3d imgcodecs)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 endif()
 
 include(GNUInstallDirs)
@@ -77,6 +88,7 @@ add_subdirectory(mpc)
 add_subdirectory(estimation)
 add_subdirectory(hardware)
 add_subdirectory(sim)
+add_subdirectory(console)
 add_subdirectory(app)
 
 # The package: `cmake --install build --prefix P` gives P/bin/ferro, the libraries and their

@@ -5,25 +5,29 @@
 
 set(FERRO_FUZZ_SOURCES_DIR ${PROJECT_SOURCE_DIR})
 set(FERRO_FUZZ_INCLUDES
-    ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/mpc/include ${PROJECT_SOURCE_DIR}/control/include
-    ${PROJECT_SOURCE_DIR}/hardware/include ${PROJECT_SOURCE_DIR}/estimation/include)
+    ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/control/include ${PROJECT_SOURCE_DIR}/mpc/include
+    ${PROJECT_SOURCE_DIR}/hardware/include ${PROJECT_SOURCE_DIR}/sim/include ${PROJECT_SOURCE_DIR}/estimation/include)
 
 function(ferro_fuzzer name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${FERRO_FUZZ_INCLUDES} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE ferro_model)
+  target_link_libraries(${name} PRIVATE ferro_model fmt::fmt)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
+# A scenario's content hash (app/src/sha256.cpp) is OpenSSL's.
+find_package(OpenSSL REQUIRED)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
-             ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+             ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)
 target_link_libraries(settings_fuzz PRIVATE PkgConfig::IPOPT)
-ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp)
+ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp
+             ${PROJECT_SOURCE_DIR}/app/src/csv.cpp)
 ferro_fuzzer(field_file_fuzz field_file_fuzz.cpp)
-ferro_fuzzer(motion_log_fuzz motion_log_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/motion_log.cpp)
+ferro_fuzzer(motion_log_fuzz motion_log_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/motion_log.cpp ${PROJECT_SOURCE_DIR}/app/src/csv.cpp)
 ferro_fuzzer(coil_frame_fuzz coil_frame_fuzz.cpp ${PROJECT_SOURCE_DIR}/hardware/src/coil_protocol.cpp)
 
 add_custom_target(ferro_fuzzers DEPENDS scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz

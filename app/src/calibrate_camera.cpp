@@ -12,6 +12,7 @@
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/model/rig_file.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -19,14 +20,14 @@ namespace {
 constexpr double kToDeg = 180.0 / M_PI;
 
 cv::Mat readImage(const std::string& file) {
-  if (!std::filesystem::is_regular_file(file)) throw std::invalid_argument(file + ": no such image file");
+  if (!std::filesystem::is_regular_file(file)) throw InputError(file + ": no such image file");
   cv::Mat image;
   try {
     image = cv::imread(file, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
     image.release();
   }
-  if (image.empty()) throw std::invalid_argument(file + ": cannot read this as an image (PNG, JPEG, TIFF, BMP, ...)");
+  if (image.empty()) throw InputError(file + ": cannot read this as an image (PNG, JPEG, TIFF, BMP, ...)");
   if (image.depth() != CV_8U) {
     cv::Mat scaled;
     image.convertTo(scaled, CV_8U, image.depth() == CV_16U ? 1.0 / 257.0 : 255.0);

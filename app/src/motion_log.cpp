@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <string_view>
 
+#include "ferro/app/csv.hpp"
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_file.hpp"
@@ -19,18 +21,6 @@ constexpr double kDeg = M_PI / 180.0;
 enum Column { kTime, kX, kY, kI1, kI2, kI3, kI4, kI5, kColumnCount };
 const std::array<const char*, kColumnCount> kNames{"t_s", "droplet_x_mm", "droplet_y_mm", "i1_a",
                                                    "i2_a", "i3_a", "i4_a", "i5_a"};
-
-std::vector<std::string> splitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream stream(line);
-  std::string field;
-  while (std::getline(stream, field, ',')) {
-    if (!field.empty() && field.back() == '\r') field.pop_back();
-    fields.push_back(field);
-  }
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 double finite(const std::string& file, int line, const char* column, const std::string& text) {
   const char* begin = text.c_str();
@@ -63,7 +53,12 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
   std::istringstream in(text);
   std::string line_text;
   if (!std::getline(in, line_text)) throw ConfigError(file, "", "line 1: expected the header of a run's log.csv");
-  const std::vector<std::string> header = splitFields(line_text);
+  // A log that went through a Windows editor ends its lines in CR LF.
+  const auto line_of = [](std::string& raw) -> std::string_view {
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    return raw;
+  };
+  const std::vector<std::string> header = splitCsvLine(line_of(line_text));
   std::array<int, kColumnCount> where;
   where.fill(-1);
   int lost_column = -1, sigma_column = -1, angle_column = -1;
@@ -84,8 +79,8 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
   }
   std::vector<MotionSample> samples;
   for (int line = 2; std::getline(in, line_text); ++line) {
-    if (line_text.empty() || line_text == "\r") continue;
-    const std::vector<std::string> f = splitFields(line_text);
+    if (line_of(line_text).empty()) continue;
+    const std::vector<std::string> f = splitCsvLine(line_text);
     if (f.size() != header.size()) {
       throw ConfigError(file, "", "line " + std::to_string(line) + ": expected " + std::to_string(header.size()) +
                                       " fields, got " + std::to_string(f.size()));

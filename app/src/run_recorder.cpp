@@ -2,11 +2,12 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ferro/app/output_paths.hpp"
 #include "ferro/model/deformation.hpp"
@@ -70,6 +71,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
       log_(logPath(options.out_dir)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
       metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+  for (auto* v : {&timings_.cycle_ms, &timings_.rest_ms}) v->reserve(static_cast<std::size_t>(cycles) + 1);
+  timings_.solves.reserve(static_cast<std::size_t>(cycles) + 1);
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
@@ -97,13 +100,16 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
 
 void RunRecorder::onCycle(const hardware::CycleReport& report) {
   const double t = report.t_s;
-  const control::ReferenceSample ref = reference_.sample(t);
+  // The controller's own reference when it has one: an operator's task replaces the file's.
+  const control::Reference& followed = report.reference != nullptr ? *report.reference : reference_;
+  const control::ReferenceSample ref = followed.sample(t);
   const estimation::Observation& seen = report.seen;
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
     if (overlay_) {
-      overlay_->draw(report.frame->image, seen, ref, report.command.predicted, t, annotated_);
+      overlay_->draw(report.frame->image, seen, ref, report.command.predicted.data(), report.command.predicted.size(), t,
+                     annotated_);
       overlay_video_->write(annotated_);
     }
   }
@@ -155,9 +161,14 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   metrics_.addCycle(report.sent, r.power_w, report.command.solve_ms, report.stages.cycle_ms, report.command.fallback,
                     report.overrun, report.used.lost);
   metrics_.addStages(report.stages);
+  timings_.cycle_ms.push_back(r.cycle_ms);
+  if (report.command.status != control::SolveStatus::kSafeStop) {
+    timings_.solves.push_back({r.solve_ms, r.iterations, r.trial_points, r.regularized, r.virtual_ms});
+    timings_.rest_ms.push_back(r.cycle_ms - r.solve_ms);
+  }
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
-    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
+    const control::ReferenceSample at_truth = report.truth != nullptr ? ref : followed.sample(truth_t);
     metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
@@ -175,11 +186,9 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const 
   summary["stop"] = hardware::toString(result.reason);
   summary["stop_message"] = result.message;
   if (ball_ && result.reason == hardware::StopReason::kCompleted && !ball_->completed()) {
-    char text[160];
-    std::snprintf(text, sizeof text, "%s; the ball reached %.0f %% of its path and was not delivered",
-                  result.message.c_str(), 100.0 * ball_->progress());
     summary["stop"] = kIncompleteStop;
-    summary["stop_message"] = text;
+    summary["stop_message"] = fmt::format("{}; the ball reached {:.0f} % of its path and was not delivered",
+                                          result.message, 100.0 * ball_->progress());
   }
   summary["skipped_cycles"] = result.skipped_cycles;
   summary["late_frames"] = result.late_frames;

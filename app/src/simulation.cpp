@@ -3,16 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/output_paths.hpp"
 #include "ferro/app/run_recorder.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
+#include "ferro/hardware/paced_clock.hpp"
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/sim/sim_rig.hpp"
 #include "ferro/hardware/video_recorder.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -25,7 +29,7 @@ void checkOutputs(const SimulationOptions& options) {
                                                                {"--overlay", &options.overlay_path}};
   for (const auto& [option, path] : videos) {
     if (path->empty()) continue;
-    if (!options.camera) throw std::invalid_argument(*path + ": videos need the camera in the loop (drop --no-camera)");
+    if (!options.camera) throw InputError(*path + ": videos need the camera in the loop (drop --no-camera)");
     hardware::VideoRecorder::checkPath(*path);
     requireWritableFile(*path, option);
   }
@@ -39,7 +43,7 @@ void checkOutputs(const SimulationOptions& options) {
 
 }  // namespace
 
-nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& options) {
+SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options) {
   checkOutputs(options);
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   const Rig& rig = scenario.rig;
@@ -68,14 +72,23 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = scenario.latency_cycles;
   applyScenarioInterlocks(scenario, loop_settings);
-  const control::Reference reference = scenario.reference();
-  const hardware::RigParts parts{sim, sim.source(), sim.driver(), &sim.state(),
-                                 scenario.task == TaskKind::kTrack ? &reference : nullptr};
-  hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
+  hardware::PacedClock paced(sim);
+  hardware::LoopClock& clock = options.realtime ? static_cast<hardware::LoopClock&>(paced) : sim;
+  const hardware::RigParts parts{clock, sim.source(), sim.driver(), &sim.state()};
+  std::optional<ConsoleSession> console;
+  if (options.console.enabled) {
+    console.emplace(scenario, options.settings, options.controller, *bundle.map, std::move(bundle.controller),
+                    options.console, options.out_dir, sim.driver(), recorder, options.stop);
+  }
+  control::Controller& controller = console ? console->controller() : *bundle.controller;
+  hardware::CycleObserver& observer = console ? console->observer() : recorder;
+  const hardware::StopRequest* stop = console ? console->stop() : options.stop;
+  hardware::RigLoop loop(rig, parts, estimator, controller, loop_settings);
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
-  const hardware::RigLoopResult result = loop.run(cycles, recorder, options.stop);
+  const hardware::RigLoopResult result = loop.run(cycles, observer, stop);
   finishProvenance(provenance);
-  return recorder.finish(result, budgetJson(options.settings), provenance);
+  nlohmann::json summary = recorder.finish(result, budgetJson(options.settings), provenance);
+  return {std::move(summary), recorder.timings()};
 }
 
 }  // namespace ferro::app

@@ -10,6 +10,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ferro/model/input_error.hpp"
+
 namespace ferro::estimation {
 namespace {
 
@@ -115,7 +117,7 @@ CalibrationPattern parseCalibrationPattern(const std::string& text) {
   const std::string expected =
       "expected chessboard:COLSxROWS:SQUARE_MM or circles:COLSxROWS:SPACING_MM (inner corners or circles per row "
       "and per column, e.g. chessboard:9x6:5), got '" + text.substr(0, 60) + "'";
-  if (!std::regex_match(text, m, kForm)) throw std::invalid_argument(expected);
+  if (!std::regex_match(text, m, kForm)) throw InputError(expected);
   CalibrationPattern p;
   p.kind = m[1] == "chessboard" ? CalibrationPattern::Kind::kChessboard : CalibrationPattern::Kind::kCircleGrid;
   p.columns = std::stoi(m[2]);
@@ -123,11 +125,11 @@ CalibrationPattern parseCalibrationPattern(const std::string& text) {
   const double pitch_mm = std::stod(m[4]);
   if (p.columns < kMinPatternPoints || p.rows < kMinPatternPoints || p.columns > kMaxPatternPoints ||
       p.rows > kMaxPatternPoints) {
-    throw std::invalid_argument(expected + ": each count must lie in " + std::to_string(kMinPatternPoints) + ".." +
+    throw InputError(expected + ": each count must lie in " + std::to_string(kMinPatternPoints) + ".." +
                                 std::to_string(kMaxPatternPoints));
   }
   if (!(pitch_mm > 0.0 && pitch_mm <= kMaxPitchMm)) {
-    throw std::invalid_argument(expected + ": the square size must lie in (0, " + std::to_string(static_cast<int>(kMaxPitchMm)) + "] mm");
+    throw InputError(expected + ": the square size must lie in (0, " + std::to_string(static_cast<int>(kMaxPitchMm)) + "] mm");
   }
   p.pitch_m = pitch_mm * 1e-3;
   return p;
@@ -150,10 +152,10 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
   for (std::size_t i = 0; i < images.size(); ++i) {
     const CalibrationImage& view = images[i];
     if (view.image.empty() || view.image.depth() != CV_8U) {
-      throw std::invalid_argument(view.name + ": expected an 8-bit grey or colour image");
+      throw InputError(view.name + ": expected an 8-bit grey or colour image");
     }
     if (view.image.size() != size) {
-      throw std::invalid_argument(view.name + ": is " + std::to_string(view.image.cols) + "x" +
+      throw InputError(view.name + ": is " + std::to_string(view.image.cols) + "x" +
                                   std::to_string(view.image.rows) + ", the first image " + images.front().name + " " +
                                   std::to_string(size.width) + "x" + std::to_string(size.height) +
                                   "; expected every view from the one camera");
@@ -161,7 +163,7 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
     std::vector<cv::Point2f> points;
     if (!findPattern(view.image, pattern, points)) {
       if (i == plane_view) {
-        throw std::invalid_argument(view.name + ": the plane view shows no " + std::to_string(pattern.columns) + "x" +
+        throw InputError(view.name + ": the plane view shows no " + std::to_string(pattern.columns) + "x" +
                                     std::to_string(pattern.rows) + " pattern; expected the pattern flat on the dish floor, whole and in focus");
       }
       out.rejected.push_back(view.name);
@@ -173,7 +175,7 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
     out.used.push_back(view.name);
   }
   if (static_cast<int>(object_points.size()) < settings.min_views) {
-    throw std::invalid_argument("the pattern was found in " + std::to_string(object_points.size()) + " of " +
+    throw InputError("the pattern was found in " + std::to_string(object_points.size()) + " of " +
                                 std::to_string(images.size()) + " images; expected at least " +
                                 std::to_string(settings.min_views) + " views (tilted in different directions) to fit the lens");
   }
@@ -193,7 +195,7 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
   for (const cv::Point2f& p : image_points[plane_index]) {
     Vec2 u;
     if (!undistortPixel(lens, Vec2(p.x, p.y), u)) {
-      throw std::invalid_argument(images[plane_view].name + ": the fitted lens cannot be undone at the plane view's points; "
+      throw InputError(images[plane_view].name + ": the fitted lens cannot be undone at the plane view's points; "
                                   "expected views that cover the image");
     }
     ideal.push_back(u);

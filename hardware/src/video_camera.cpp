@@ -14,6 +14,8 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include "ferro/model/input_error.hpp"
+
 namespace ferro::hardware {
 namespace {
 
@@ -37,7 +39,7 @@ double positiveValue(const std::string& source, const std::string& key, const st
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0.0)) {
-    throw std::invalid_argument(source + ": device setting '" + key + "': expected a positive number, got '" +
+    throw InputError(source + ": device setting '" + key + "': expected a positive number, got '" +
                                 text.substr(0, 40) + "'");
   }
   return value;
@@ -56,7 +58,7 @@ void configureDevice(cv::VideoCapture& capture, const DeviceSource& device, cons
   const int width = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_WIDTH));
   const int height = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   if ((device.width_px > 0 && width != device.width_px) || (device.height_px > 0 && height != device.height_px)) {
-    throw std::invalid_argument(source + ": the device delivers " + std::to_string(width) + "x" + std::to_string(height) +
+    throw InputError(source + ": the device delivers " + std::to_string(width) + "x" + std::to_string(height) +
                                 " frames, not the " + std::to_string(device.width_px) + "x" +
                                 std::to_string(device.height_px) + " asked for (v4l2-ctl --list-formats-ext lists its sizes)");
   }
@@ -87,7 +89,7 @@ bool parseDeviceSource(const std::string& source, DeviceSource& device) {
     } else if (key == "exposure") {
       device.exposure = positiveValue(source, key, value);
     } else {
-      throw std::invalid_argument(source + ": unknown device setting '" + key.substr(0, 40) +
+      throw InputError(source + ": unknown device setting '" + key.substr(0, 40) +
                                   "' (expected width, height, fps or exposure, as N:width=W,height=H,fps=F,exposure=E)");
     }
   }
@@ -111,7 +113,7 @@ VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCamer
   const bool device = parseDeviceSource(source, request);
   const bool opened = device ? capture_.open(request.device, cv::CAP_V4L2) : capture_.open(source, backendFor(source));
   if (!opened || !capture_.isOpened()) {
-    throw std::invalid_argument(source + ": cannot open this video source");
+    throw InputError(source + ": cannot open this video source");
   }
   if (device) {
     if (request.width_px == 0) request.width_px = settings.device_size.width;

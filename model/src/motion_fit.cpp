@@ -10,6 +10,7 @@
 
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/droplet_dynamics.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro {
 namespace {
@@ -329,7 +330,7 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     throw std::invalid_argument("fitDropletMotion: settings that cannot work");
   }
   const double cycle = medianCycle(samples);
-  if (!(cycle > 0.0)) throw std::invalid_argument("the log's times do not increase");
+  if (!(cycle > 0.0)) throw InputError("the log's times do not increase");
 
   // The chains of regular cycles with both ends seen, and the coils' currents along the whole log.
   std::vector<PositionJet> jets;
@@ -386,7 +387,7 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     chained = true;
   }
   if (static_cast<int>(equations.size()) < kMinEquations) {
-    throw std::invalid_argument("the log has " + std::to_string(equations.size()) +
+    throw InputError("the log has " + std::to_string(equations.size()) +
                                 " runs of three consecutive cycles with the droplet seen; expected at least " +
                                 std::to_string(kMinEquations));
   }
@@ -396,7 +397,7 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
   Currents square_sum = Currents::Zero();
   for (const Interval& in : intervals) square_sum += in.sent.cwiseAbs2();
   const double most = square_sum.maxCoeff();
-  if (!(most > 0.0)) throw std::invalid_argument("the log's currents are all zero: nothing moved the droplet");
+  if (!(most > 0.0)) throw InputError("the log's currents are all zero: nothing moved the droplet");
   Eigen::Matrix<bool, kNumCoils, 1> driven = (square_sum.array() > kUndrivenCurrentFraction * kUndrivenCurrentFraction * most).matrix();
   Eigen::Matrix<bool, kNumCoils, 1> free_gain = Eigen::Matrix<bool, kNumCoils, 1>::Constant(false);
   if (settings.per_coil_gains) {
@@ -433,7 +434,7 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     }
   }
   if (!(best_mobility > 0.0)) {
-    throw std::invalid_argument(
+    throw InputError(
         "the droplet does not move the way the modelled force pulls it (no positive mobility fits): check the coils' "
         "numbering and polarity against the rig file, and that the log's currents were sent with the droplet in view");
   }

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -27,7 +29,8 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 class CameraRegistrationCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::freshDir("camera_registration"));
+    // CTest runs every test in a process of its own, in parallel: one directory per process.
+    dir_ = new fs::path(testing::freshDir("camera_registration_" + std::to_string(::getpid())));
     images_ = new std::string;
     int seed = 1;
     for (const ferro::testing::ChessboardView& v : ferro::testing::registrationViews(kTurn, Vec2::Zero())) {
@@ -38,6 +41,7 @@ class CameraRegistrationCliTest : public ::testing::Test {
     }
   }
   static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
     delete dir_;
     delete images_;
   }

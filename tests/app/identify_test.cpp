@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "ferro/app/scenario.hpp"
@@ -55,16 +57,21 @@ fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale
 class IdentifyTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const fs::path dir = testing::freshDir("identify");
+    // CTest runs every test in a process of its own, in parallel: one directory per process.
+    dir_ = new fs::path(testing::freshDir("identify_" + std::to_string(::getpid())));
     cases_ = new std::vector<Case>{{1.4, 0.6, {}}, {0.6, 1.4, {}}};
-    for (Case& c : *cases_) c.log = simulatedLog(dir, c.drag_scale, c.force_scale);
+    for (Case& c : *cases_) c.log = simulatedLog(*dir_, c.drag_scale, c.force_scale);
   }
   static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
     delete cases_;
     cases_ = nullptr;
   }
+  static fs::path* dir_;
   static std::vector<Case>* cases_;
 };
+fs::path* IdentifyTest::dir_ = nullptr;
 std::vector<Case>* IdentifyTest::cases_ = nullptr;
 
 IdentifyOptions optionsFor(const fs::path& log) {

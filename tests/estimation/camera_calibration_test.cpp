@@ -6,11 +6,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
 
 #include <gtest/gtest.h>
 
 #include "ferro/estimation/camera_model.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/rig.hpp"
 #include "support/pattern_images.hpp"
 
@@ -118,7 +118,7 @@ TEST(CameraCalibrationTest, PatternsAreParsedAndBadOnesRefused) {
   EXPECT_DOUBLE_EQ(p.pitch_m, 2.5e-3);
   for (const char* bad : {"chessboard:9x6", "chessboard:9:6:4", "checkers:9x6:4", "chessboard:1x6:4", "chessboard:9x6:0",
                           "chessboard:9x6:-4", "chessboard:9x6:nan"}) {
-    EXPECT_THROW(parseCalibrationPattern(bad), std::invalid_argument) << bad;
+    EXPECT_THROW(parseCalibrationPattern(bad), InputError) << bad;
   }
 }
 
@@ -132,16 +132,16 @@ TEST(CameraCalibrationTest, ViewsThatCannotBeUsedAreRefusedByName) {
   try {
     calibrateCamera(blank, 0, board(), base);
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("plane.png: the plane view shows no 9x6 pattern"), std::string::npos) << e.what();
   }
   // A view of another size.
   std::vector<CalibrationImage> mixed = images;
   cv::resize(images[1].image, mixed[1].image, cv::Size(640, 480));
-  EXPECT_THROW(calibrateCamera(mixed, 0, board(), base), std::invalid_argument);
+  EXPECT_THROW(calibrateCamera(mixed, 0, board(), base), InputError);
   // Too few views show the pattern; one without it is named as rejected when enough remain.
   std::vector<CalibrationImage> few(images.begin(), images.begin() + 2);
-  EXPECT_THROW(calibrateCamera(few, 0, board(), base), std::invalid_argument);
+  EXPECT_THROW(calibrateCamera(few, 0, board(), base), InputError);
   images[3].image = cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(128));
   const CameraCalibration result = calibrateCamera(images, 0, board(), base);
   ASSERT_EQ(result.rejected.size(), 1u);

@@ -1,10 +1,10 @@
 // The camera source's device settings: `--camera N:width=W,height=H,fps=F,exposure=E`.
 
-#include <stdexcept>
 
 #include <gtest/gtest.h>
 
 #include "ferro/hardware/video_camera.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::hardware {
 namespace {
@@ -37,7 +37,7 @@ TEST(DeviceSourceTest, BadSettingsAreRefusedByName) {
     try {
       parseDeviceSource(bad, d);
       FAIL() << bad;
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
     }
   }

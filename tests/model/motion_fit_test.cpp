@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 
@@ -182,15 +183,15 @@ TEST(MotionFitTest, LogsThatCannotBeFittedAreRefused) {
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   std::vector<MotionSample> log = coilStepLog(rig, idealPlantSettings(), 2.0, 1);
   log.resize(15);
-  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), std::invalid_argument);
+  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
   log = coilStepLog(rig, idealPlantSettings(), 4.0, 1);
   for (MotionSample& m : log) m.currents.setZero();
-  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), std::invalid_argument);
+  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
   // Mirrored through its start, the droplet runs away from every pull (as with coils wired
   // the wrong way round, or numbered unlike the rig file).
   log = coilStepLog(rig, idealPlantSettings(), 4.0, 1);
   for (MotionSample& m : log) m.position = 2.0 * log.front().position - m.position;
-  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), std::invalid_argument);
+  EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
 }
 
 }  // namespace

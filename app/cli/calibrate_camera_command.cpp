@@ -1,14 +1,17 @@
-#include "calibrate_camera_command.hpp"
+// ferro calibrate-camera IMAGES... --pattern chessboard:COLSxROWS:SQUARE_MM --out RIG.yaml: the rig
+// camera from pattern images (docs/calibration.md, "Camera registration").
 
 #include <iostream>
 #include <memory>
 
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "ferro/app/calibrate_camera.hpp"
 
-namespace ferro::app::cli {
+namespace ferro::cli {
 
-void addCalibrateCameraCommand(CLI::App& app, CommandList& commands) {
-  auto options = std::make_shared<CalibrateCameraOptions>();
+Command addCalibrateCameraCommand(CLI::App& app) {
+  auto options = std::make_shared<app::CalibrateCameraOptions>();
   CLI::App* command = app.add_subcommand(
       "calibrate-camera",
       "Register the rig camera from images of a printed pattern: the lens (all views, tilted in different directions) and "
@@ -26,10 +29,10 @@ void addCalibrateCameraCommand(CLI::App& app, CommandList& commands) {
                       "along the world x axis (default: the first image)");
   command->add_flag("--fit-k3", options->calibration.fit_k3, "Also fit the sixth-order radial term k3 (wide-angle lenses)");
   command->add_option("--report", options->report, "Write the registration as JSON");
-  commands.add(command, [options] {
-    calibrateCameraCommand(*options, std::cout);
-    return 0;
-  });
+  return {command, [options] {
+            app::calibrateCameraCommand(*options, std::cout);
+            return kExitOk;
+          }};
 }
 
-}  // namespace ferro::app::cli
+}  // namespace ferro::cli
