@@ -62,7 +62,10 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* rig = app.add_subcommand(
       "rig", "Closed loop on the real rig (camera + serial DSP); writes DIR/log.csv and DIR/summary.json");
   rig->add_option("scenario", args->scenario, "Scenario file (YAML): the reference, the rig, the duration")->required();
-  rig->add_option("--camera", options.camera, "Camera: device number, video file or capture pipeline")->required();
+  rig->add_option("--camera", options.camera,
+                  "Camera: device number (asked for the rig camera's size and fps; N:width=W,height=H,fps=F,exposure=E "
+                  "sets them on V4L2), video file or capture pipeline")
+      ->required();
   rig->add_option("--port", options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")
       ->required();
   rig->add_option("--controller", options.controller, "Controller")
