@@ -57,7 +57,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # The operator console's HTTP server (Debian's libcpp-httplib-dev).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 if(NOT FERRO_FUZZ)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 endif()
 
 include(GNUInstallDirs)

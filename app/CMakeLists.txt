@@ -22,7 +22,7 @@ target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_contro
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
 target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_console ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
-                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto fmt::fmt)
+                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto fmt::fmt opencv_imgcodecs)
 
 # The command line (cli/): one registration function per sub-command, the shared option
 # helpers and the exit-code policy. A library of its own, so that tests drive the policy; it is

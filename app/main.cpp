@@ -37,8 +37,9 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands{addSimCommand(app, command_line), addTrackCommand(app),
                                       addCalibrateCommand(app),          addMeasureFieldCommand(app),
                                       addRigCommand(app, command_line),  addDspEmulatorCommand(app),
-                                      addCoilsCommand(app),              addCheckRigCommand(app),
-                                      addBenchCommand(app),              addStudyCommand(app, command_line)};
+                                      addBenchCommand(app),              addStudyCommand(app, command_line),
+                                      addCalibrateCameraCommand(app),    addIdentifyCommand(app),
+                                      addCoilsCommand(app),              addCheckRigCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -27,6 +27,7 @@ target_link_libraries(settings_fuzz PRIVATE PkgConfig::IPOPT)
 ferro_fuzzer(measurement_csv_fuzz measurement_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/measurement_csv.cpp
              ${PROJECT_SOURCE_DIR}/app/src/csv.cpp)
 ferro_fuzzer(field_file_fuzz field_file_fuzz.cpp)
+ferro_fuzzer(motion_log_fuzz motion_log_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/motion_log.cpp ${PROJECT_SOURCE_DIR}/app/src/csv.cpp)
 ferro_fuzzer(coil_frame_fuzz coil_frame_fuzz.cpp ${PROJECT_SOURCE_DIR}/hardware/src/coil_protocol.cpp)
 # The firmware's side of the same frames, in C against the firmware alone (built with coverage
 # and the sanitizers like everything in this configuration).
@@ -36,4 +37,4 @@ target_link_libraries(firmware_frame_fuzz PRIVATE ferro_firmware)
 target_link_options(firmware_frame_fuzz PRIVATE -fsanitize=fuzzer)
 
 add_custom_target(ferro_fuzzers DEPENDS scenario_fuzz rig_fuzz settings_fuzz measurement_csv_fuzz field_file_fuzz
-                                        coil_frame_fuzz firmware_frame_fuzz)
+                                        coil_frame_fuzz firmware_frame_fuzz motion_log_fuzz)

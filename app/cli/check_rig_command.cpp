@@ -12,6 +12,7 @@
 #include "ferro/app/check_rig.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::cli {
@@ -32,6 +33,11 @@ int runCheckRig(CheckRigArgs& args) {
     if (args.seed) scenario->plant.seed = *args.seed;
   }
   const Rig rig = scenario ? scenario->rig : loadRig(args.rig);
+  // The rig is known only now: the one bound of an option that depends on it.
+  if (!(options.check.current_a <= rig.coils.max_current_a)) {
+    throw InputError(fmt::format("--current-a: expected at most the rig's limit of {:.3f} A (rig {}), got {:g} A",
+                                 rig.coils.max_current_a, rig.name, options.check.current_a));
+  }
   const std::string plan = app::describeCheck(rig, options.check);
   const hardware::StopSignal stop;
   options.stop = &stop;

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -39,11 +40,17 @@ struct CoilsArgs {
 hardware::CurrentSchedule schedule(const CoilsArgs& args, const Rig& rig) {
   const double limit = rig.coils.max_current_a;
   if (!args.sequence.empty()) return app::readCurrentSequence(args.sequence, limit);
-  if (args.pulse > 0) {
-    return hardware::CurrentSchedule::pulse(args.pulse - 1, args.pulse_a, args.hold_s.value_or(kDefaultPulseS), limit);
+  // The schedule checks every current against the rig's limit: here that check is of the
+  // command line's values, so its refusal is the user's input error.
+  try {
+    if (args.pulse > 0) {
+      return hardware::CurrentSchedule::pulse(args.pulse - 1, args.pulse_a, args.hold_s.value_or(kDefaultPulseS), limit);
+    }
+    return hardware::CurrentSchedule::hold(app::parseCoilCurrents(args.set), args.hold_s.value_or(kDefaultHoldS),
+                                           args.ramp_s, limit);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: {} (rig {})", args.pulse > 0 ? "--pulse-a" : "--set", e.what(), rig.name));
   }
-  return hardware::CurrentSchedule::hold(app::parseCoilCurrents(args.set), args.hold_s.value_or(kDefaultHoldS),
-                                         args.ramp_s, limit);
 }
 
 int runCoils(CoilsArgs& args) {

@@ -20,5 +20,7 @@ Command addCoilsCommand(CLI::App& app);
 Command addCheckRigCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addStudyCommand(CLI::App& app, const std::string& command_line);
+Command addCalibrateCameraCommand(CLI::App& app);
+Command addIdentifyCommand(CLI::App& app);
 
 }  // namespace ferro::cli

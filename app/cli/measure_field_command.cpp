@@ -1,4 +1,4 @@
-// ferro measure-field: simulated probe measurements of the plant's true field (docs/calibration.md).
+// ferro measure-field: simulated probe measurements of the plant's true field, not a real rig's (docs/calibration.md).
 
 #include <iostream>
 #include <memory>
@@ -15,7 +15,10 @@ namespace ferro::cli {
 Command addMeasureFieldCommand(CLI::App& app) {
   auto mf = std::make_shared<app::MeasureFieldOptions>();
   CLI::App* measure = app.add_subcommand(
-      "measure-field", "Simulated probe measurements of the plant's true field; writes a measurement CSV");
+      "measure-field",
+      "SIMULATED probe readings of the simulated plant's true field, for trying calibrate without a rig; writes a "
+      "measurement CSV. Not a measurement of a real rig: that is a Hall probe on a grid with `ferro coils --set` "
+      "(docs/calibration.md, \"Measuring a real rig\")");
   measure->add_option("--out", mf->out, "Output measurement CSV")->required();
   CLI::Option* from_scenario =
       measure->add_option("--scenario", mf->scenario, "Measure this scenario's plant (rig, plant seed)");

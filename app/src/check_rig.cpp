@@ -1,7 +1,8 @@
 #include "ferro/app/check_rig.hpp"
 
-#include <cstdio>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ferro/app/run_setup.hpp"
 #include "ferro/estimation/estimator.hpp"
@@ -39,14 +40,11 @@ std::string describeCheck(const Rig& rig, const hardware::CoilCheckSettings& che
   // A throw-away check tells the schedule's length; its map is never evaluated.
   const std::unique_ptr<FieldMap> map = makeControllerFieldMap(rig);
   const hardware::CoilCheck schedule(rig, *map, check);
-  char text[320];
-  std::snprintf(text, sizeof text,
-                "each of the %d channels alone, then %d pairs with equal and opposite signs, each pair after a pulse "
-                "back towards the centre; pulses of at most %.3f A (back: up to %.3f A) in %.2f s windows, %.2f s "
-                "rests: %.1f s",
-                kNumCoils, kNumCoils, check.current_a, rig.coils.max_current_a, check.pulse_s, check.rest_s,
-                static_cast<double>(schedule.cycles()) * rig.cycle_s);
-  return text;
+  return fmt::format(
+      "each of the {} channels alone, then {} pairs with equal and opposite signs, each pair after a pulse back towards "
+      "the centre; pulses of at most {:.3f} A (back: up to {:.3f} A) in {:.2f} s windows, {:.2f} s rests: {:.1f} s",
+      kNumCoils, kNumCoils, check.current_a, rig.coils.max_current_a, check.pulse_s, check.rest_s,
+      static_cast<double>(schedule.cycles()) * rig.cycle_s);
 }
 
 CheckRigOutcome checkSimulatedRig(const Scenario& scenario, const CheckRigOptions& options) {

@@ -5,14 +5,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include "ferro/app/output_paths.hpp"
 #include "ferro/hardware/coil_health.hpp"
 #include "ferro/hardware/loop_clock.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/model/input_file.hpp"
 
 namespace ferro::app {
@@ -24,11 +29,7 @@ struct FileCloser {
 
 std::string amps(const Currents& currents) {
   std::string text;
-  char cell[16];
-  for (int c = 0; c < kNumCoils; ++c) {
-    std::snprintf(cell, sizeof cell, "%s%+.3f", c == 0 ? "" : " ", currents(c));
-    text += cell;
-  }
+  for (int c = 0; c < kNumCoils; ++c) fmt::format_to(std::back_inserter(text), "{}{:+.3f}", c == 0 ? "" : " ", currents(c));
   return text + " A";
 }
 
@@ -60,25 +61,20 @@ class StepPrinter final : public hardware::DriveObserver {
     if (step_ < 0) return;
     const hardware::CurrentStep& s = schedule_.steps()[static_cast<std::size_t>(step_)];
     const Currents measured = measured_cycles_ > 0 ? Currents(measured_sum_ / measured_cycles_) : last_measured_;
-    char head[96];
-    std::snprintf(head, sizeof head, "step %d of %zu, %.3f-%.3f s: sent ", step_ + 1, schedule_.steps().size(),
-                  s.start_s, schedule_.stepEndS(step_));
-    out_ << head << amps(s.currents) << "; measured " << amps(measured);
+    fmt::print(out_, "step {} of {}, {:.3f}-{:.3f} s: sent {}; measured {}", step_ + 1, schedule_.steps().size(),
+               s.start_s, schedule_.stepEndS(step_), amps(s.currents), amps(measured));
     if (measured_cycles_ > 0) {
-      out_ << " (mean of " << measured_cycles_ << " cycle" << (measured_cycles_ > 1 ? "s" : "") << ")\n";
+      fmt::print(out_, " (mean of {} cycle{})\n", measured_cycles_, measured_cycles_ > 1 ? "s" : "");
     } else {
-      out_ << " (its last cycle)\n";
+      fmt::print(out_, " (its last cycle)\n");
     }
     // The dead-coil rule of the rig loop (CoilHealthSettings), said rather than acted on here.
     const hardware::CoilHealthSettings health;
     for (int c = 0; c < kNumCoils; ++c) {
       if (std::abs(s.currents(c)) >= health.min_command_a &&
           std::abs(measured(c)) < health.max_measured_fraction * std::abs(s.currents(c))) {
-        char warning[160];
-        std::snprintf(warning, sizeof warning,
-                      "  coil %d measured %+.3f A of %+.3f A: an open winding, a loose connector or a dead driver stage?\n",
-                      c + 1, measured(c), s.currents(c));
-        out_ << warning;
+        fmt::print(out_, "  coil {} measured {:+.3f} A of {:+.3f} A: an open winding, a loose connector or a dead driver stage?\n",
+                   c + 1, measured(c), s.currents(c));
       }
     }
     out_.flush();
@@ -89,11 +85,9 @@ class StepPrinter final : public hardware::DriveObserver {
 
  private:
   void writeLog(const hardware::DriveCycle& c) {
-    std::fprintf(log_, "%.4f,%d", c.t_s, c.step + 1);
-    for (int i = 0; i < kNumCoils; ++i) std::fprintf(log_, ",%.4f", c.sent(i));
-    for (int i = 0; i < kNumCoils; ++i) std::fprintf(log_, ",%.4f", c.measured(i));
-    std::fputc('\n', log_);
-    if (std::fflush(log_) != 0) throw std::runtime_error(std::string("writing the log failed: ") + std::strerror(errno));
+    fmt::print(log_, "{:.4f},{},{:.4f},{:.4f}\n", c.t_s, c.step + 1, fmt::join(c.sent.data(), c.sent.data() + kNumCoils, ","),
+               fmt::join(c.measured.data(), c.measured.data() + kNumCoils, ","));
+    if (std::fflush(log_) != 0) throw std::runtime_error(fmt::format("writing the log failed: {}", std::strerror(errno)));
   }
 
   const hardware::CurrentSchedule& schedule_;
@@ -109,8 +103,9 @@ class StepPrinter final : public hardware::DriveObserver {
 
 Currents parseCoilCurrents(const std::string& text) {
   const auto bad = [&text](const std::string& why) {
-    return std::invalid_argument("--set: " + why + " (expected COIL=AMPS,... with coils 1.." +
-                                 std::to_string(kNumCoils) + ", e.g. 1=0.5,3=-0.5), got " + quoteExcerpt(text));
+    return InputError(
+        fmt::format("--set: {} (expected COIL=AMPS,... with coils 1..{}, e.g. 1=0.5,3=-0.5), got {}", why, kNumCoils,
+                    quoteExcerpt(text)));
   };
   Currents currents = Currents::Zero();
   bool named[kNumCoils] = {};
@@ -125,11 +120,11 @@ Currents parseCoilCurrents(const std::string& text) {
     char* end = nullptr;
     const long coil = std::strtol(coil_text.c_str(), &end, 10);
     if (coil_text.empty() || *end != '\0' || coil < 1 || coil > kNumCoils) throw bad("no coil '" + coil_text.substr(0, 20) + "'");
-    if (named[coil - 1]) throw bad("coil " + std::to_string(coil) + " is named twice");
+    if (named[coil - 1]) throw bad(fmt::format("coil {} is named twice", coil));
     named[coil - 1] = true;
     const double value = std::strtod(value_text.c_str(), &end);
     if (value_text.empty() || *end != '\0' || !std::isfinite(value)) {
-      throw bad("coil " + std::to_string(coil) + ": '" + value_text.substr(0, 20) + "' is not a finite number");
+      throw bad(fmt::format("coil {}: '{}' is not a finite number", coil, value_text.substr(0, 20)));
     }
     currents(static_cast<int>(coil - 1)) = value;
   }
@@ -143,27 +138,22 @@ hardware::DriveResult runCoils(const Rig& rig, const hardware::CurrentSchedule& 
   if (!options.log.empty()) {
     requireWritableFile(options.log, "--log");
     log.reset(std::fopen(options.log.c_str(), "w"));
-    if (!log) throw std::invalid_argument(options.log + ": cannot create the log: " + std::strerror(errno));
+    if (!log) throw InputError(fmt::format("{}: cannot create the log: {}", options.log, std::strerror(errno)));
     std::fputs("t_s,step,i1_a,i2_a,i3_a,i4_a,i5_a,meas_i1_a,meas_i2_a,meas_i3_a,meas_i4_a,meas_i5_a\n", log.get());
   }
   hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
-  char head[160];
-  std::snprintf(head, sizeof head, "coils on %s: rig %s (limit %.3f A), a command every %.0f ms\n", options.port.c_str(),
-                rig.name.c_str(), rig.coils.max_current_a, rig.cycle_s * 1e3);
-  out << head << std::flush;
+  fmt::print(out, "coils on {}: rig {} (limit {:.3f} A), a command every {:.0f} ms\n", options.port, rig.name,
+             rig.coils.max_current_a, rig.cycle_s * 1e3);
+  out << std::flush;
   hardware::RealTimeClock clock(rig.cycle_s);
   StepPrinter printer(schedule, log.get(), out);
   const hardware::DriveResult result = hardware::driveSchedule(schedule, driver, clock, printer, options.stop);
   printer.finishStep();
   const hardware::DriverStatus& link = result.driver;
-  char tail[256];
-  std::snprintf(tail, sizeof tail,
-                "%s; coils commanded to zero, the DSP measures %s; link %lld commands, %lld replies, %lld missing, "
-                "%lld late, %lld corrupt\n",
-                result.message.c_str(), amps(link.measured).c_str(), static_cast<long long>(link.commands),
-                static_cast<long long>(link.replies), static_cast<long long>(link.missing_replies),
-                static_cast<long long>(link.late_replies), static_cast<long long>(link.corrupt_replies));
-  out << tail << std::flush;
+  fmt::print(out, "{}; coils commanded to zero, the DSP measures {}; link {} commands, {} replies, {} missing, {} late, {} corrupt\n",
+             result.message, amps(link.measured), link.commands, link.replies, link.missing_replies, link.late_replies,
+             link.corrupt_replies);
+  out << std::flush;
   return result;
 }
 

@@ -1,10 +1,12 @@
 #include "ferro/app/current_sequence_csv.hpp"
 
-#include <cmath>
-#include <cstdlib>
+#include <optional>
 #include <sstream>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "ferro/app/csv.hpp"
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
@@ -18,21 +20,7 @@ constexpr int kColumns = 1 + kNumCoils;
 /// A row per cycle of the longest run Ferro accepts is the most a sequence can use.
 constexpr long kMaxRows = bounds::kMaxRunCycles;
 
-std::string trimmed(const std::string& s) {
-  const auto begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return {};
-  return s.substr(begin, s.find_last_not_of(" \t\r") - begin + 1);
-}
-
-std::vector<std::string> fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream stream(line);
-  for (std::string field; std::getline(stream, field, ',');) out.push_back(trimmed(field));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-std::string columnName(int column) { return column == 0 ? "t_s" : "i" + std::to_string(column) + "_a"; }
+std::string columnName(int column) { return column == 0 ? "t_s" : fmt::format("i{}_a", column); }
 
 }  // namespace
 
@@ -44,44 +32,43 @@ hardware::CurrentSchedule parseCurrentSequence(const std::string& text, const st
                                                double max_current_a) {
   requireTextFile(text, label);
   const auto fail = [&label](int line, const std::string& problem) {
-    throw ConfigError(label, "", "line " + std::to_string(line) + ": " + problem);
+    throw ConfigError(label, "", fmt::format("line {}: {}", line, problem));
   };
   std::istringstream in(text);
   std::string line;
-  if (!std::getline(in, line) || trimmed(line) != kHeader) {
-    fail(1, std::string("expected the header ") + kHeader + ", got " + quoteExcerpt(trimmed(line)));
+  if (!std::getline(in, line) || trimmedCsvField(line) != kHeader) {
+    fail(1, fmt::format("expected the header {}, got {}", kHeader, quoteExcerpt(trimmedCsvField(line))));
   }
   std::vector<hardware::CurrentStep> steps;
   int last_line = 1;
   for (int number = 2; std::getline(in, line); ++number) {
-    if (trimmed(line).empty()) continue;
-    const std::vector<std::string> f = fields(line);
+    if (trimmedCsvField(line).empty()) continue;
+    const std::vector<std::string> f = splitTrimmedCsvLine(line);
     if (f.size() != static_cast<std::size_t>(kColumns)) {
-      fail(number, "expected " + std::to_string(kColumns) + " fields, got " + std::to_string(f.size()));
+      fail(number, fmt::format("expected {} fields, got {}", kColumns, f.size()));
     }
-    if (static_cast<long>(steps.size()) == kMaxRows) fail(number, "more than " + std::to_string(kMaxRows) + " rows");
+    if (static_cast<long>(steps.size()) == kMaxRows) fail(number, fmt::format("more than {} rows", kMaxRows));
     double values[kColumns];
     for (int c = 0; c < kColumns; ++c) {
-      const char* begin = f[static_cast<std::size_t>(c)].c_str();
-      char* end = nullptr;
-      values[c] = std::strtod(begin, &end);
-      if (f[static_cast<std::size_t>(c)].empty() || *end != '\0' || !std::isfinite(values[c])) {
-        fail(number, "column '" + columnName(c) + "': expected a finite number, got " +
-                         quoteExcerpt(f[static_cast<std::size_t>(c)]));
+      const std::optional<double> value = csvNumber(f[static_cast<std::size_t>(c)]);
+      if (!value) {
+        fail(number, fmt::format("column '{}': expected a finite number, got {}", columnName(c),
+                                 quoteExcerpt(f[static_cast<std::size_t>(c)])));
       }
+      values[c] = *value;
     }
     hardware::CurrentStep step;
     step.start_s = values[0];
-    if (step.start_s < 0.0) fail(number, "column 't_s': expected a time >= 0, got " + messageNumber(step.start_s) + " s");
+    if (step.start_s < 0.0) fail(number, fmt::format("column 't_s': expected a time >= 0, got {} s", step.start_s));
     if (!steps.empty() && step.start_s <= steps.back().start_s) {
-      fail(number, "column 't_s': " + messageNumber(step.start_s) + " s does not come after the row before (" +
-                       messageNumber(steps.back().start_s) + " s)");
+      fail(number, fmt::format("column 't_s': {} s does not come after the row before ({} s)", step.start_s,
+                               steps.back().start_s));
     }
     for (int c = 0; c < kNumCoils; ++c) {
       step.currents(c) = values[c + 1];
       if (std::abs(step.currents(c)) > max_current_a) {
-        fail(number, "column '" + columnName(c + 1) + "': " + messageNumber(step.currents(c)) +
-                         " A is beyond the rig's limit of " + messageNumber(max_current_a) + " A");
+        fail(number, fmt::format("column '{}': {} A is beyond the rig's limit of {} A", columnName(c + 1), step.currents(c),
+                                 max_current_a));
       }
     }
     steps.push_back(step);

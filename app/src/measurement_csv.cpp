@@ -32,19 +32,6 @@ const std::array<const char*, kColumnCount> kNames{"x_mm",           "y_mm",    
                                                    "dby_dy_t_per_m"};
 constexpr int kRequiredColumns = kDbxDx;
 
-std::string trim(const std::string& s) {
-  const auto begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return {};
-  return s.substr(begin, s.find_last_not_of(" \t\r") - begin + 1);
-}
-
-/// The fields of a line, blanks around each trimmed.
-std::vector<std::string> splitFields(const std::string& line) {
-  std::vector<std::string> fields = splitCsvLine(line);
-  for (std::string& field : fields) field = trim(field);
-  return fields;
-}
-
 /// Positions to the nanometre [mm], far below any probe's placement, so that grid coordinates
 /// read as the round numbers they are (+ 0.0: no "-0.000000").
 std::string position(double v_m) { return fmt::format("{:.6f}", v_m / kMm + 0.0); }
@@ -61,7 +48,7 @@ class Reader {
   std::array<int, kColumnCount> header(const std::string& text) const {
     std::array<int, kColumnCount> where;
     where.fill(-1);
-    const std::vector<std::string> fields = splitFields(text);
+    const std::vector<std::string> fields = splitTrimmedCsvLine(text);
     for (size_t i = 0; i < fields.size(); ++i) {
       int known = -1;
       for (int c = 0; c < kColumnCount; ++c) {
@@ -85,14 +72,12 @@ class Reader {
   }
 
   double finite(const std::string& text, int line, int column) const {
-    const char* begin = text.c_str();
-    char* end = nullptr;
-    const double value = std::strtod(begin, &end);
-    if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
+    const std::optional<double> value = csvNumber(text);
+    if (!value) {
       fail(line, fmt::format("column '{}': expected a finite number, got {}", kNames[static_cast<size_t>(column)],
                              quoteExcerpt(text)));
     }
-    return value;
+    return *value;
   }
 
   int coil(const std::string& text, int line) const {
@@ -128,7 +113,7 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
   std::istringstream in(text_in);
   const Reader reader(file);
   std::string text;
-  if (!std::getline(in, text) || trim(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
+  if (!std::getline(in, text) || trimmedCsvField(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
   const std::array<int, kColumnCount> where = reader.header(text);
   const bool gradients = where[kDbxDx] >= 0;
   size_t columns = 0;
@@ -142,8 +127,8 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
   std::map<std::tuple<double, double, int>, Seen> seen;
   std::vector<FieldSample> samples;
   for (int line = 2; std::getline(in, text); ++line) {
-    if (trim(text).empty()) continue;
-    const std::vector<std::string> f = splitFields(text);
+    if (trimmedCsvField(text).empty()) continue;
+    const std::vector<std::string> f = splitTrimmedCsvLine(text);
     if (f.size() != columns) {
       reader.fail(line, fmt::format("expected {} fields, got {}", columns, f.size()));
     }

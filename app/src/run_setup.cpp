@@ -1,9 +1,11 @@
 #include "ferro/app/run_setup.hpp"
 
 #include <cmath>
-#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ferro/app/provenance.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/app/run_metrics.hpp"
 
@@ -36,9 +38,8 @@ double usableDishRadius(const Rig& rig) {
 void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig) {
   const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
   if (!announced.empty() && announced != expected) {
-    throw std::invalid_argument(camera + ": the camera delivers " + std::to_string(announced.width) + "x" +
-                                std::to_string(announced.height) + " frames, the rig's camera is " +
-                                std::to_string(expected.width) + "x" + std::to_string(expected.height));
+    throw InputError(fmt::format("{}: the camera delivers {}x{} frames, the rig's camera is {}x{}", camera,
+                                 announced.width, announced.height, expected.width, expected.height));
   }
 }
 

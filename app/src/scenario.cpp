@@ -21,6 +21,9 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kCoordMm = 1000.0;
 /// Half a pixel of the paper camera, the blob tracker's typical centre noise.
 constexpr double kDefaultCameraNoiseMm = 0.05;
+/// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
+constexpr double kMinTrueScale = 0.1;
+constexpr double kMaxTrueScale = 10.0;
 
 /// The scenario's name names its run folders (runs/<name>-<controller>, a study's
 /// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
@@ -164,10 +167,10 @@ void parsePlant(YamlSection s, Scenario& sc) {
   std::array<int, kNumCoils> swapped{};
   for (const std::array<int, 2>& pair : s.has("swapped_coils") ? s.integerPairs("swapped_coils", 1, kNumCoils)
                                                                : std::vector<std::array<int, 2>>{}) {
-    if (pair[0] == pair[1]) s.fail("swapped_coils", "swaps coil " + std::to_string(pair[0]) + " with itself");
+    if (pair[0] == pair[1]) s.fail("swapped_coils", fmt::format("swaps coil {} with itself", pair[0]));
     for (int coil : pair) {
       if (++swapped[static_cast<size_t>(coil - 1)] > 1) {
-        s.fail("swapped_coils", "names coil " + std::to_string(coil) + " in more than one pair");
+        s.fail("swapped_coils", fmt::format("names coil {} in more than one pair", coil));
       }
     }
     p.swapped_coils.push_back({pair[0] - 1, pair[1] - 1});
@@ -176,10 +179,12 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.inverted_coils.clear();
   for (int coil : inverted) {
     if (std::count(inverted.begin(), inverted.end(), coil) > 1) {
-      s.fail("inverted_coils", "names coil " + std::to_string(coil) + " twice");
+      s.fail("inverted_coils", fmt::format("names coil {} twice", coil));
     }
     p.inverted_coils.push_back(coil - 1);
   }
+  p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
+  p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
   s.finish();
 }
 

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace ferro::hardware {
 namespace {
@@ -19,16 +20,8 @@ constexpr double kMaxPulseMotions = 2.0;
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0) {
-  char text[160];
-  std::snprintf(text, sizeof text, pattern, a, b, c);
-  return text;
-}
-
 std::string coilName(const Rig& rig, int coil) {
-  char text[48];
-  std::snprintf(text, sizeof text, "coil %d (%.0f deg)", coil + 1, rig.coils.angle_rad[static_cast<size_t>(coil)] * kRadToDeg);
-  return text;
+  return fmt::format("coil {} ({:.0f} deg)", coil + 1, rig.coils.angle_rad[static_cast<size_t>(coil)] * kRadToDeg);
 }
 
 }  // namespace
@@ -52,7 +45,7 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
   std::string text;
   for (int c = 0; c < kNumCoils; ++c) {
     const ChannelFinding& f = channels[static_cast<size_t>(c)];
-    text += "channel " + std::to_string(c + 1) + ": ";
+    text += fmt::format("channel {}: ", c + 1);
     if (f.dead) {
       text += "measures no current (an open winding, a loose connector or a dead driver stage)\n";
       continue;
@@ -62,19 +55,20 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
       continue;
     }
     if (f.coil < 0) {
-      text += f.moved ? format("moved the droplet %.2f mm, towards no coil clearly (best cos %.2f)", f.motion_m * 1e3, f.cosine)
-                      : format("did not move the droplet enough to tell (%.2f mm)", f.motion_m * 1e3);
+      text += f.moved ? fmt::format("moved the droplet {:.2f} mm, towards no coil clearly (best cos {:.2f})", f.motion_m * 1e3,
+                                    f.cosine)
+                      : fmt::format("did not move the droplet enough to tell ({:.2f} mm)", f.motion_m * 1e3);
     } else {
-      text += format("moved the droplet %.2f mm towards ", f.motion_m * 1e3) + coilName(rig, f.coil) +
-              format(", cos %.2f", f.cosine);
+      text += fmt::format("moved the droplet {:.2f} mm towards {}, cos {:.2f}", f.motion_m * 1e3, coilName(rig, f.coil),
+                          f.cosine);
       text += f.coil == c ? ": as the rig file says" : ": the rig file says " + coilName(rig, c);
     }
-    text += std::string("; polarity ") + toString(f.polarity) + "\n";
+    text += fmt::format("; polarity {}\n", toString(f.polarity));
   }
   for (const PairFinding& p : pairs) {
-    text += "pair " + std::to_string(p.a + 1) + "+" + std::to_string(p.b + 1) + ": equal minus opposite signs " +
-            format("%.2f mm, cos %.2f with the prediction: ", p.observed_m.norm() * 1e3, p.cosine) +
-            (p.relative > 0 ? "alike" : p.relative < 0 ? "one of them reversed" : "not told") + "\n";
+    text += fmt::format("pair {}+{}: equal minus opposite signs {:.2f} mm, cos {:.2f} with the prediction: {}\n", p.a + 1,
+                        p.b + 1, p.observed_m.norm() * 1e3, p.cosine,
+                        p.relative > 0 ? "alike" : p.relative < 0 ? "one of them reversed" : "not told");
   }
   if (!complete) text += "the check did not run to its end: the findings above are partial\n";
   if (!numberingMatches()) {
@@ -86,17 +80,20 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
     for (int c : elsewhere) {
       const int coil = channels[static_cast<size_t>(c)].coil;
       if (coil > c && channels[static_cast<size_t>(coil)].coil == c) {
-        text += "numbering: channels " + std::to_string(c + 1) + " and " + std::to_string(coil + 1) +
-                " drive each other's coils: swap their cables, or their angles in the rig file\n";
+        text += fmt::format(
+            "numbering: channels {} and {} drive each other's coils: swap their cables, or their angles in the rig file\n",
+            c + 1, coil + 1);
       } else if (!(coil < c && channels[static_cast<size_t>(coil)].coil == c)) {
-        text += "numbering: channel " + std::to_string(c + 1) + " drives " + coilName(rig, coil) +
-                ": put its cable on that coil's connector, or change the rig file\n";
+        text += fmt::format("numbering: channel {} drives {}: put its cable on that coil's connector, or change the rig file\n",
+                            c + 1, coilName(rig, coil));
       }
     }
     for (int c = 0; c < kNumCoils; ++c) {
       if (channels[static_cast<size_t>(c)].coil < 0 && channels[static_cast<size_t>(c)].measured) {
-        text += "numbering: channel " + std::to_string(c + 1) +
-                " could not be placed: is its coil connected, the droplet free to move, the current high enough?\n";
+        text += fmt::format(
+            "numbering: channel {} could not be placed: is its coil connected, the droplet free to move, the current high "
+            "enough?\n",
+            c + 1);
       }
     }
   }
@@ -107,9 +104,8 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
   for (int c = 0; c < kNumCoils; ++c) {
     if (channels[static_cast<size_t>(c)].polarity == Polarity::kInverted) {
       const int coil = channels[static_cast<size_t>(c)].coil;
-      text += "polarity: the coil on channel " + std::to_string(c + 1) +
-              (coil >= 0 ? " (" + coilName(rig, coil) + ")" : std::string()) +
-              " is wired the other way round from the others: swap its two wires\n";
+      text += fmt::format("polarity: the coil on channel {}{} is wired the other way round from the others: swap its two wires\n",
+                          c + 1, coil >= 0 ? fmt::format(" ({})", coilName(rig, coil)) : std::string());
     }
   }
   text += passed() ? "check passed: every channel drives the coil the rig file says, all wired alike\n"
@@ -128,8 +124,8 @@ CoilCheck::CoilCheck(const Rig& rig, const FieldMap& map, const CoilCheckSetting
     if (!ok) throw std::invalid_argument("CoilCheckSettings: " + what);
   };
   require(settings.current_a > 0.0 && settings.current_a <= rig.coils.max_current_a,
-          format("the pulses' current must lie in (0, %.3f] A, the rig's limit; got %.3f A", rig.coils.max_current_a,
-                 settings.current_a));
+          fmt::format("the pulses' current must lie in (0, {:.3f}] A, the rig's limit; got {:.3f} A",
+                      rig.coils.max_current_a, settings.current_a));
   require(pulse_cycles_ >= 1, "a pulse must last at least one cycle");
   require(settings.min_rest_frames >= 2, "a rest line needs at least two frames");
   require(settings.settle_s >= 0.0 && settings.settle_s < settings.rest_s &&

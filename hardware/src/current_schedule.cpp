@@ -1,20 +1,15 @@
 #include "ferro/hardware/current_schedule.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace ferro::hardware {
 namespace {
 
-std::string number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
 [[noreturn]] void reject(std::size_t step, const std::string& problem) {
-  throw std::invalid_argument("step " + std::to_string(step + 1) + ": " + problem);
+  throw std::invalid_argument(fmt::format("step {}: {}", step + 1, problem));
 }
 
 }  // namespace
@@ -29,35 +24,33 @@ CurrentSchedule::CurrentSchedule(std::vector<CurrentStep> steps, double end_s, d
   for (std::size_t i = 0; i < steps_.size(); ++i) {
     const CurrentStep& s = steps_[i];
     if (!std::isfinite(s.start_s) || s.start_s < reached_s) {
-      reject(i, "starts at " + number(s.start_s) + " s, before the step before it has been reached (" +
-                    number(reached_s) + " s)");
+      reject(i, fmt::format("starts at {:g} s, before the step before it has been reached ({:g} s)", s.start_s, reached_s));
     }
     if (!(s.ramp_s >= 0.0) || !std::isfinite(s.ramp_s)) reject(i, "its ramp must be a finite number of seconds >= 0");
     for (int c = 0; c < kNumCoils; ++c) {
-      if (!std::isfinite(s.currents(c))) reject(i, "coil " + std::to_string(c + 1) + "'s current is not finite");
+      if (!std::isfinite(s.currents(c))) reject(i, fmt::format("coil {}'s current is not finite", c + 1));
       if (std::abs(s.currents(c)) > max_current_a) {
-        reject(i, "coil " + std::to_string(c + 1) + " at " + number(s.currents(c)) + " A is beyond the rig's limit of " +
-                      number(max_current_a) + " A");
+        reject(i, fmt::format("coil {} at {:g} A is beyond the rig's limit of {:g} A", c + 1, s.currents(c), max_current_a));
       }
     }
     reached_s = s.start_s + s.ramp_s;
   }
   if (!std::isfinite(end_s_) || end_s_ < reached_s) {
-    throw std::invalid_argument("the schedule ends at " + number(end_s_) + " s, before its last step is reached (" +
-                                number(reached_s) + " s)");
+    throw std::invalid_argument(
+        fmt::format("the schedule ends at {:g} s, before its last step is reached ({:g} s)", end_s_, reached_s));
   }
 }
 
 CurrentSchedule CurrentSchedule::hold(const Currents& currents, double hold_s, double ramp_s, double max_current_a) {
-  if (!(hold_s > 0.0)) throw std::invalid_argument("the hold time must be positive, got " + number(hold_s) + " s");
+  if (!(hold_s > 0.0)) throw std::invalid_argument(fmt::format("the hold time must be positive, got {:g} s", hold_s));
   std::vector<CurrentStep> steps = {CurrentStep{0.0, ramp_s, currents}};
   if (ramp_s > 0.0) steps.push_back(CurrentStep{ramp_s + hold_s, ramp_s, Currents::Zero()});
   return CurrentSchedule(std::move(steps), 2.0 * ramp_s + hold_s, max_current_a);
 }
 
 CurrentSchedule CurrentSchedule::pulse(int coil, double current_a, double pulse_s, double max_current_a) {
-  if (coil < 0 || coil >= kNumCoils) throw std::invalid_argument("no coil " + std::to_string(coil + 1));
-  if (!(pulse_s > 0.0)) throw std::invalid_argument("the pulse must last a positive time, got " + number(pulse_s) + " s");
+  if (coil < 0 || coil >= kNumCoils) throw std::invalid_argument(fmt::format("no coil {}", coil + 1));
+  if (!(pulse_s > 0.0)) throw std::invalid_argument(fmt::format("the pulse must last a positive time, got {:g} s", pulse_s));
   Currents currents = Currents::Zero();
   currents(coil) = current_a;
   return CurrentSchedule({CurrentStep{0.0, 0.0, currents}}, pulse_s, max_current_a);

@@ -1,8 +1,9 @@
 #include "ferro/hardware/schedule_drive.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <exception>
+
+#include <fmt/format.h>
 
 namespace ferro::hardware {
 namespace {
@@ -29,18 +30,16 @@ DriveResult driveSchedule(const CurrentSchedule& schedule, CoilDriver& driver, L
       const double t = static_cast<double>(k) * clock.period();
       if (!driver.send(schedule.at(t))) {
         result.reason = stopFor(driver.status().fault);
-        result.message = std::string("coil driver: ") + toString(driver.status().fault) + ": " + driver.status().detail;
+        result.message = fmt::format("coil driver: {}: {}", toString(driver.status().fault), driver.status().detail);
         break;
       }
       ++result.cycles;
       observer.onCycle(DriveCycle{k, t, schedule.stepAt(t), driver.status().sent, driver.status().measured});
     }
     if (result.reason == StopReason::kNone) {
-      char text[96];
-      std::snprintf(text, sizeof text, "drove %zu step%s over %.3f s (%ld cycles)", schedule.steps().size(),
-                    schedule.steps().size() == 1 ? "" : "s", static_cast<double>(cycles) * clock.period(), cycles);
       result.reason = StopReason::kCompleted;
-      result.message = text;
+      result.message = fmt::format("drove {} step{} over {:.3f} s ({} cycles)", schedule.steps().size(),
+                                   schedule.steps().size() == 1 ? "" : "s", static_cast<double>(cycles) * clock.period(), cycles);
     }
   } catch (const std::exception& e) {
     result.reason = StopReason::kError;

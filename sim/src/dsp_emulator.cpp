@@ -7,6 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
@@ -68,9 +70,8 @@ DspEmulator::DspEmulator(const DspEmulatorSettings& settings) : settings_(valida
   hal.read_current = &DspEmulator::readCurrent;
   hal.send = &DspEmulator::sendReply;
   if (ferro_dsp_init(&device_, &config, &hal) != FERRO_DSP_INIT_OK) {
-    throw std::invalid_argument("DspEmulatorSettings: the firmware refuses limit " + std::to_string(config.limit_ma) +
-                                " mA, trip " + std::to_string(config.trip_ma) + " mA, watchdog " +
-                                std::to_string(config.watchdog_us) + " us");
+    throw std::invalid_argument(fmt::format("DspEmulatorSettings: the firmware refuses limit {} mA, trip {} mA, watchdog {} us",
+                                            config.limit_ma, config.trip_ma, config.watchdog_us));
   }
   ferro_dsp_parser_init(&ignored_parser_);
   hung_ = settings_.faults.stop_after_commands == 0;

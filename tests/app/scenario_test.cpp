@@ -51,6 +51,14 @@ TEST(ScenarioTest, ParsesEveryField) {
   EXPECT_EQ(s.plant.inverted_coils, std::vector<int>{0});
   EXPECT_TRUE(parseScenario(replace(replace(kGood, "swapped_coils: [[3, 5]], ", ""), ", inverted_coils: [1]", ""), "g.yaml")
                   .plant.swapped_coils.empty());
+  EXPECT_EQ(s.plant.drag_scale, 1.0);
+  EXPECT_EQ(s.plant.force_scale, 1.0);
+}
+
+TEST(ScenarioTest, ThePlantsTrueDragAndForceCanDifferFromTheRigs) {
+  const Scenario s = parseScenario(replace(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
+  EXPECT_EQ(s.plant.drag_scale, 1.4);
+  EXPECT_EQ(s.plant.force_scale, 0.6);
 }
 
 TEST(ScenarioTest, AllShippedScenariosLoad) {
@@ -127,7 +135,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [3, 5]", "plant.swapped_coils[0]", "expected a pair of whole numbers"},
         BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 4.5]]", "plant.swapped_coils[0]", "whole numbers"},
         BadScenario{"inverted_coils: [1]", "inverted_coils: [2, 2]", "plant.inverted_coils", "names coil 2 twice"},
-        BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]", "expected a number in [1, 5]"}),
+        BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]", "expected a number in [1, 5]"},
+        BadScenario{"seed: 7", "seed: 7, drag_scale: 0", "plant.drag_scale", "expected a number in [0.1, 10]"},
+        BadScenario{"seed: 7", "seed: 7, force_scale: 20", "plant.force_scale", "expected a number in [0.1, 10]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& param_info) {
       std::string name = param_info.param.key + "_" + std::to_string(param_info.index);

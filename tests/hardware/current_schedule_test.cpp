@@ -13,6 +13,7 @@
 
 #include "ferro/hardware/current_schedule.hpp"
 #include "ferro/hardware/schedule_drive.hpp"
+#include "ferro/hardware/stop_signal.hpp"
 
 namespace ferro::hardware {
 namespace {

@@ -15,8 +15,8 @@
 
 namespace ferro::app {
 
-/// "1=0.5,3=-0.5": currents by 1-based coil [A], the others zero. Throws std::invalid_argument
-/// for another form, a coil outside 1..5 or named twice, or a value that is not a finite number.
+/// "1=0.5,3=-0.5": currents by 1-based coil [A], the others zero. Throws InputError for
+/// another form, a coil outside 1..5 or named twice, or a value that is not a finite number.
 Currents parseCoilCurrents(const std::string& text);
 
 struct CoilsOptions {

@@ -62,6 +62,10 @@ struct PlantSettings {
   /// Coils (0-based) wired the other way round: each carries minus the current its channel
   /// drives (its field points the other way; its channel still measures what it drives).
   std::vector<int> inverted_coils;
+  /// The droplet's true drag k_d and force coefficient k of eq. (5) as multiples of what the
+  /// rig file says: a droplet unlike its description, for `ferro identify` to find.
+  double drag_scale = 1.0;
+  double force_scale = 1.0;
 };
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
