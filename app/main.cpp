@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
                                       addCalibrateCommand(app),          addMeasureFieldCommand(app),
                                       addRigCommand(app, command_line),  addDspEmulatorCommand(app),
                                       addBenchCommand(app),              addStudyCommand(app, command_line),
-                                      addCalibrateCameraCommand(app),    addIdentifyCommand(app)};
+                                      addCalibrateCameraCommand(app),    addIdentifyCommand(app),
+                                      addCoilsCommand(app),              addCheckRigCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,8 @@
 #include "ferro/app/csv.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 namespace ferro::app {
 
 std::vector<std::string> splitCsvLine(std::string_view line) {
@@ -12,6 +15,26 @@ std::vector<std::string> splitCsvLine(std::string_view line) {
   }
   fields.emplace_back(line.substr(start));
   return fields;
+}
+
+std::string trimmedCsvField(std::string_view text) {
+  const auto begin = text.find_first_not_of(" \t\r");
+  if (begin == std::string_view::npos) return {};
+  return std::string(text.substr(begin, text.find_last_not_of(" \t\r") - begin + 1));
+}
+
+std::vector<std::string> splitTrimmedCsvLine(std::string_view line) {
+  std::vector<std::string> fields = splitCsvLine(line);
+  for (std::string& field : fields) field = trimmedCsvField(field);
+  return fields;
+}
+
+std::optional<double> csvNumber(const std::string& field) {
+  const char* begin = field.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (field.empty() || end != begin + field.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
 }
 
 std::string csvQuoted(std::string_view text) {

@@ -2,10 +2,11 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <optional>
 #include <sstream>
 #include <string_view>
+
+#include <fmt/format.h>
 
 #include "ferro/app/csv.hpp"
 #include "ferro/app/input_bounds.hpp"
@@ -23,20 +24,12 @@ const std::array<const char*, kColumnCount> kNames{"t_s", "droplet_x_mm", "dropl
                                                    "i2_a", "i3_a", "i4_a", "i5_a"};
 
 double finite(const std::string& file, int line, const char* column, const std::string& text) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double value = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || !std::isfinite(value)) {
-    throw ConfigError(file, "", "line " + std::to_string(line) + ": column '" + column + "': expected a finite number, got " +
-                                    quoteExcerpt(text));
+  const std::optional<double> value = csvNumber(text);
+  if (!value) {
+    throw ConfigError(file, "", fmt::format("line {}: column '{}': expected a finite number, got {}", line, column,
+                                            quoteExcerpt(text)));
   }
-  return value;
-}
-
-std::string number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", value);
-  return text;
+  return *value;
 }
 
 }  // namespace
@@ -47,7 +40,7 @@ std::vector<MotionSample> readMotionLog(const std::string& file) {
 
 std::vector<MotionSample> parseMotionLog(const std::string& text, const std::string& file) {
   if (text.size() > bounds::kMaxLogFileBytes) {
-    throw ConfigError(file, "", "is over " + std::to_string(bounds::kMaxLogFileBytes) + " bytes, the most accepted");
+    throw ConfigError(file, "", fmt::format("is over {} bytes, the most accepted", bounds::kMaxLogFileBytes));
   }
   requireTextFile(text, file);
   std::istringstream in(text);
@@ -72,9 +65,9 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
   }
   for (int c = 0; c < kColumnCount; ++c) {
     if (where[static_cast<std::size_t>(c)] < 0) {
-      throw ConfigError(file, "", std::string("line 1: missing column '") + kNames[static_cast<std::size_t>(c)] +
-                                      "' (expected a log.csv of ferro sim or ferro rig: t_s, droplet_x_mm, droplet_y_mm, "
-                                      "i1_a .. i5_a)");
+      throw ConfigError(file, "", fmt::format("line 1: missing column '{}' (expected a log.csv of ferro sim or ferro rig: "
+                                              "t_s, droplet_x_mm, droplet_y_mm, i1_a .. i5_a)",
+                                              kNames[static_cast<std::size_t>(c)]));
     }
   }
   std::vector<MotionSample> samples;
@@ -82,19 +75,18 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
     if (line_of(line_text).empty()) continue;
     const std::vector<std::string> f = splitCsvLine(line_text);
     if (f.size() != header.size()) {
-      throw ConfigError(file, "", "line " + std::to_string(line) + ": expected " + std::to_string(header.size()) +
-                                      " fields, got " + std::to_string(f.size()));
+      throw ConfigError(file, "", fmt::format("line {}: expected {} fields, got {}", line, header.size(), f.size()));
     }
     if (static_cast<long>(samples.size()) > bounds::kMaxRunCycles) {
-      throw ConfigError(file, "", "line " + std::to_string(line) + ": more than " + std::to_string(bounds::kMaxRunCycles) +
-                                      " cycles, the longest run there is");
+      throw ConfigError(file, "",
+                        fmt::format("line {}: more than {} cycles, the longest run there is", line, bounds::kMaxRunCycles));
     }
     const auto field = [&](int c) -> const std::string& { return f[static_cast<std::size_t>(where[static_cast<std::size_t>(c)])]; };
     MotionSample s;
     s.t_s = finite(file, line, kNames[kTime], field(kTime));
     if (!samples.empty() && !(s.t_s > samples.back().t_s)) {
-      throw ConfigError(file, "", "line " + std::to_string(line) + ": column 't_s': expected times that increase, got " +
-                                      quoteExcerpt(field(kTime)) + " after " + number(samples.back().t_s));
+      throw ConfigError(file, "", fmt::format("line {}: column 't_s': expected times that increase, got {} after {:.4g}",
+                                              line, quoteExcerpt(field(kTime)), samples.back().t_s));
     }
     const bool lost = lost_column >= 0 && f[static_cast<std::size_t>(lost_column)] == "1";
     s.seen = !lost && !field(kX).empty() && !field(kY).empty();
@@ -105,8 +97,8 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
         s.sigma = finite(file, line, "droplet_sigma", f[static_cast<std::size_t>(sigma_column)]);
         s.axis_angle_rad = finite(file, line, "droplet_angle_deg", f[static_cast<std::size_t>(angle_column)]) * kDeg;
         if (s.sigma < 1.0) {
-          throw ConfigError(file, "", "line " + std::to_string(line) + ": column 'droplet_sigma': expected an aspect ratio >= 1, got " +
-                                          quoteExcerpt(f[static_cast<std::size_t>(sigma_column)]));
+          throw ConfigError(file, "", fmt::format("line {}: column 'droplet_sigma': expected an aspect ratio >= 1, got {}", line,
+                                                quoteExcerpt(f[static_cast<std::size_t>(sigma_column)])));
         }
       }
     }
