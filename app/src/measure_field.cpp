@@ -108,6 +108,7 @@ std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) 
     rig = loadRig(options.rig);
   } else {
     const Scenario scenario = loadScenario(options.scenario);
+    requireBuildablePlant(scenario);
     rig = scenario.rig;
     plant = scenario.plant;
   }

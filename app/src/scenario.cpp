@@ -10,6 +10,7 @@
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/plant.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro::app {
@@ -51,7 +52,8 @@ struct ParsedPath {
   Vec2 circle_center = Vec2::Zero();
 };
 
-ParsedPath parsePath(YamlSection s, const Rig& rig) {
+/// `needs_end`: a transport delivers its ball at the path's end, so a circle must have laps.
+ParsedPath parsePath(YamlSection s, const Rig& rig, bool needs_end) {
   const std::string kind = s.choice("kind", {"circle", "line", "polyline"});
   ParsedPath parsed;
   std::shared_ptr<const control::Path>& path = parsed.path;
@@ -79,6 +81,9 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     }
     const double phase = s.number("phase_deg", -360.0, 360.0, 0.0) * kDeg;
     const double laps = s.number("laps", 0.0, 1e4, 0.0);
+    if (needs_end && laps == 0.0) {
+      s.fail("laps", "expected laps > 0: a transport's ball is delivered at the end of its path");
+    }
     path = control::makeCircle(center, radius, omega, phase, laps);
   } else if (kind == "line") {
     const Vec2 from = s.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
@@ -159,6 +164,12 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  const double longest_s = Plant::longestBallSubstep(sc.rig, p);
+  if (sc.has_ball && !(p.substep_s < longest_s)) {
+    s.fail("substep_ms", fmt::format("expected less than {:g} ms with a ball (2 x ball drag / contact stiffness: the "
+                                     "ball is stepped explicitly)",
+                                     longest_s * 1e3));
+  }
   s.finish();
 }
 
@@ -188,7 +199,7 @@ Scenario parse(YamlSection root, const std::string& label) {
   YamlSection task = root.section("task");
   const std::string kind = task.choice("kind", {"track", "transport"});
   sc.task = kind == "track" ? TaskKind::kTrack : TaskKind::kTransport;
-  const ParsedPath path = parsePath(task.section("path"), sc.rig);
+  const ParsedPath path = parsePath(task.section("path"), sc.rig, sc.task == TaskKind::kTransport);
   sc.path = path.path;
   if (task.has("deformation")) {
     if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
@@ -228,6 +239,17 @@ Scenario parse(YamlSection root, const std::string& label) {
 }
 
 }  // namespace
+
+void requireBuildablePlant(const Scenario& scenario) {
+  const Currents gains = Plant::calibrationGains(scenario.plant);
+  for (int c = 0; c < kNumCoils; ++c) {
+    if (gains[c] > 0.0) continue;
+    throw ConfigError(scenario.file, "plant.calibration_error",
+                      fmt::format("{:g} with seed {} gives coil {} a strength of {:.3f} (1 + calibration_error * N(0, "
+                                  "1)); expected every coil's above 0: a smaller error or another seed",
+                                  scenario.plant.calibration_error, scenario.plant.seed, c + 1, gains[c]));
+  }
+}
 
 Scenario loadScenario(const std::string& file) {
   Scenario scenario = parse(YamlSection::fromFile(file), file);

@@ -43,6 +43,7 @@ void checkOutputs(const SimulationOptions& options) {
 
 SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options) {
   checkOutputs(options);
+  requireBuildablePlant(scenario);
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   const Rig& rig = scenario.rig;
   const long cycles = std::llround(scenario.duration_s / rig.cycle_s);

@@ -243,6 +243,9 @@ StudyResult runStudy(const StudyOptions& options) {
                                    options.scenario_files[i], result.scenarios[i].plant.seed, options.seeds - 1,
                                    bounds::kMaxSeed));
     }
+    // Every seed's plant, before any run: a draw that cannot be built fails them all at once.
+    Scenario seeded = result.scenarios[i];
+    for (int k = 0; k < options.seeds; ++k, ++seeded.plant.seed) requireBuildablePlant(seeded);
   }
 
   const auto started = std::chrono::steady_clock::now();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -138,13 +139,18 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     requirePositive(rig.ball.drag_n_s_per_m, "rig.ball.drag_n_s_per_m");
     requireNonNegative(rig.ball.friction_n, "rig.ball.friction_n");
     requireNonNegative(rig.ball.contact_stiffness_n_per_m, "rig.ball.contact_stiffness_n_per_m");
-    // The over-damped ball is stepped explicitly, which is stable only while h k / c < 2.
-    const double stiffest = std::max(rig.ball.contact_stiffness_n_per_m,
-                                     s.dish_wall ? s.dish_wall_stiffness_n_per_m : 0.0);
-    if (s.substep_s * stiffest >= 2.0 * rig.ball.drag_n_s_per_m) {
+    const double longest_s = Plant::longestBallSubstep(rig, s);
+    if (!(s.substep_s < longest_s)) {
       reject(fmt::format("settings.substep_s {} s is too long for the ball: it must stay below 2 * ball drag / contact "
                          "stiffness = {} s",
-                         s.substep_s, 2.0 * rig.ball.drag_n_s_per_m / stiffest));
+                         s.substep_s, longest_s));
+    }
+  }
+  const Currents gains = Plant::calibrationGains(s);
+  for (int i = 0; i < kNumCoils; ++i) {
+    if (!(gains[i] > 0.0)) {
+      reject(fmt::format("settings.calibration_error {} is so large that coil {} got a non-positive strength",
+                         s.calibration_error, i));
     }
   }
   return s;
@@ -153,27 +159,28 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
 /// Keeps the disturbance's random stream apart from the calibration draws of the same seed.
 constexpr std::uint64_t kDisturbanceStreamSalt = 0xD1B54A32D192ED03ULL;
 
-/// g_i = 1 + calibration_error * N(0, 1), the same for the same seed.
-Currents calibrationGains(const PlantSettings& s) {
-  std::mt19937_64 generator(s.seed);
+}  // namespace
+
+Currents Plant::calibrationGains(const PlantSettings& settings) {
+  // The same draws for the same seed.
+  std::mt19937_64 generator(settings.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   Currents gains;
-  for (int i = 0; i < kNumCoils; ++i) {
-    gains[i] = 1.0 + s.calibration_error * normal(generator);
-    if (gains[i] <= 0.0) {
-      reject(fmt::format("settings.calibration_error {} is so large that coil {} got a non-positive strength",
-                         s.calibration_error, i));
-    }
-  }
+  for (int i = 0; i < kNumCoils; ++i) gains[i] = 1.0 + settings.calibration_error * normal(generator);
   return gains;
 }
 
-}  // namespace
+double Plant::longestBallSubstep(const Rig& rig, const PlantSettings& settings) {
+  // The over-damped ball is stepped explicitly, which is stable only while h k / c < 2.
+  const double stiffest =
+      std::max(rig.ball.contact_stiffness_n_per_m, settings.dish_wall ? settings.dish_wall_stiffness_n_per_m : 0.0);
+  return stiffest > 0.0 ? 2.0 * rig.ball.drag_n_s_per_m / stiffest : std::numeric_limits<double>::infinity();
+}
 
 Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial)
     : rig_(rig),
       settings_(validated(rig, settings, initial)),
-      true_map_(MonopoleFieldMap::fromRig(rig).withGains(calibrationGains(settings))),
+      true_map_(MonopoleFieldMap::fromRig(rig).withGains(Plant::calibrationGains(settings))),
       deformation_(rig.deformation),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},

@@ -56,5 +56,27 @@ TEST(InputErrorCliTest, TransportSettingsTheControllersCannotUseExitTwoNamingThe
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(InputErrorCliTest, APlantThatCannotBeSimulatedExitsTwoNamingTheScenariosKey) {
+  const fs::path dir = testing::freshDir("input_error_plant");
+  const std::string out = " --no-camera --controller pid --out " + (dir / "out").string();
+  const auto transport = [&](const std::string& file, const std::string& path, const std::string& plant) {
+    return testing::writeFile(dir / file, "name: t\nduration_s: 1\ntask:\n  kind: transport\n  path: " + path +
+                                              "\ninitial: {droplet_mm: [-5, 8], ball_mm: [0, 0]}\nplant: " + plant +
+                                              "\n");
+  };
+  const std::string line = "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 1}";
+  const std::string endless =
+      transport("endless.yaml", "{kind: circle, center_mm: [0, 0], diameter_mm: 20, omega_rad_s: 0.2}", "{}");
+  expectBadInput(testing::runFerro("sim " + endless + out), endless + ": key 'task.path.laps': expected laps > 0");
+  const std::string coarse = transport("coarse.yaml", line, "{substep_ms: 20}");
+  expectBadInput(testing::runFerro("sim " + coarse + out), coarse + ": key 'plant.substep_ms': expected less than");
+  // Seed 3 draws a negative strength for coil 5 at this calibration error; seed 1 does not, so
+  // the file reads and it is --seed that makes the plant impossible.
+  const std::string erroneous = transport("erroneous.yaml", line, "{calibration_error: 0.5, seed: 1}");
+  expectBadInput(testing::runFerro("sim " + erroneous + " --seed 3" + out),
+                 erroneous + ": key 'plant.calibration_error': 0.5 with seed 3 gives coil 5");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace ferro::app

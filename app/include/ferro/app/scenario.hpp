@@ -48,6 +48,11 @@ struct Scenario {
 Scenario loadScenario(const std::string& file);
 Scenario parseScenario(const std::string& yaml_text, const std::string& label);
 
+/// Throws ConfigError naming plant.calibration_error when the plant's calibration draws for the
+/// scenario's seed give a coil a strength that is not positive (the plant cannot be built). Not
+/// checked when the file is read: --seed may change the seed after that.
+void requireBuildablePlant(const Scenario& scenario);
+
 /// The scenario files DIR/<prefix>*.yaml, grouped in the order of `prefixes`, sorted by name
 /// within a group. Throws InputError when DIR is no directory (the message ends
 /// with `hint`) or holds none.

@@ -45,7 +45,8 @@ struct SimulationResult {
 };
 
 /// Runs the scenario to its end or a stop. Throws InputError, before writing anything, for
-/// video options or outputs that cannot work.
+/// video options or outputs that cannot work, or a plant its seed cannot build
+/// (requireBuildablePlant).
 SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions& options);
 
 }  // namespace ferro::app

@@ -83,7 +83,16 @@ Estimate exactEstimate(const PlantState& state);
 
 class Plant {
  public:
+  /// Throws std::invalid_argument for settings or a state it cannot simulate: among them a
+  /// substep past longestBallSubstep with a ball, and a calibrationGains draw that is not positive.
   Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial);
+
+  /// The per-coil strength factors g_i = 1 + calibration_error * N(0, 1) this plant draws from
+  /// settings.seed; every one must be positive.
+  static Currents calibrationGains(const PlantSettings& settings);
+  /// The longest substep that keeps the explicitly stepped ball stable with `settings`'s contact
+  /// stiffnesses: h k / c < 2 [s]; infinity without a stiffness.
+  static double longestBallSubstep(const Rig& rig, const PlantSettings& settings);
 
   /// Advances by dt with `command` held at the driver input (clamped to the rig limit).
   void step(const Currents& command, double dt_s);
