@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/console_options.hpp"
 #include "cli/options.hpp"
 #include "ferro/app/controllers.hpp"
 #include "ferro/app/rig_run.hpp"
@@ -79,6 +80,7 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   addScaledOption(rig, "--max-frame-age-ms", options.loop.max_frame_age_s, 1e-3,
                   "A frame older than this when tracked counts as one without the droplet")
       ->check(positive());
+  addConsoleOptions(rig, options.console);
   return {rig, [args, &command_line] { return runRig(*args, command_line); }};
 }
 

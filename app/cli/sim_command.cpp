@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "cli/console_options.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/options.hpp"
 #include "ferro/app/controllers.hpp"
@@ -26,6 +27,8 @@ struct SimArgs {
   std::string video;
   std::string overlay;
   mpc::BudgetMode budget = mpc::BudgetMode::kVirtual;
+  app::ConsoleOptions console;
+  bool realtime = false;
 };
 
 int runSim(const SimArgs& args, const std::string& command_line) {
@@ -40,12 +43,15 @@ int runSim(const SimArgs& args, const std::string& command_line) {
   options.camera = !args.no_camera;
   options.video_path = args.video;
   options.overlay_path = args.overlay;
+  options.console = args.console;
+  options.realtime = args.realtime;
   const hardware::StopSignal stop;
   options.stop = &stop;
   const nlohmann::json summary = app::runSimulation(scenario, options).summary;
   fmt::print("{}\nwrote {}/log.csv and {}/summary.json\n", app::describeSummary(summary), options.out_dir,
              options.out_dir);
-  if (summary["stop"] == "completed") return kExitOk;
+  // The operator's STOP at the console is a deliberate end, not a fault.
+  if (summary["stop"] == "completed" || summary["stop"] == "operator") return kExitOk;
   fmt::print(stderr, "ferro sim: stopped early ({}): {}; coils commanded to zero\n",
              summary["stop"].get<std::string>(), summary["stop_message"].get<std::string>());
   return kExitRuntimeFault;
@@ -68,6 +74,8 @@ Command addSimCommand(CLI::App& app, const std::string& command_line) {
   sim->add_option("--overlay", args->overlay,
                   "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
   addBudgetOption(sim, args->budget);
+  addConsoleOptions(sim, args->console);
+  addRealtimeOption(sim, args->realtime);
   return {sim, [args, &command_line] { return runSim(*args, command_line); }};
 }
 

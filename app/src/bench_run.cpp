@@ -225,8 +225,13 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
   bench["load_avg_1m"]["end"] = orNull(loadAverage1m());
   if (bench.contains("nmpc") && bench["nmpc"].contains("budget")) {
     json& budget = bench["nmpc"]["budget"];
-    budget["margin_ms"] = orNull(period_s * 1e3 - budget["longest_permitted_solve_ms"].get<double>() -
-                                 budget.value("rest_of_cycle_ms_p99", std::nan("")));
+    // The same sum as the check's (a rest of the cycle not measured counts as none); null when
+    // too few solves were timed to fit the budget.
+    const json& longest = budget["longest_permitted_solve_ms"];
+    const json& rest = budget["rest_of_cycle_ms_p99"];
+    budget["margin_ms"] = longest.is_number() ? orNull(period_s * 1e3 - longest.get<double>() -
+                                                       (rest.is_number() ? rest.get<double>() : 0.0))
+                                              : json();
   }
 
   const std::vector<std::string> failures = checkBench(bench, limits);
@@ -252,7 +257,7 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
                                      limits.max_deadline_misses));
     }
     if (controller != "nmpc") continue;
-    if (c.contains("budget")) {
+    if (c.contains("budget") && c["budget"].value("longest_permitted_solve_ms", json()).is_number()) {
       // The claim is that a solve the virtual budget permits, with the rest of the cycle, fits the cycle here.
       const json& budget = c["budget"];
       const double longest = budget["longest_permitted_solve_ms"].get<double>();

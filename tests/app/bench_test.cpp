@@ -227,12 +227,12 @@ TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
   EXPECT_GT(budget["tracking"]["iteration_ms"]["p50"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(budget["tracking"]["budget_ms"].get<double>(), 4.5);
   EXPECT_FALSE(budget.contains("transport"));
-  EXPECT_TRUE(budget["margin_ms"].is_number());
+  EXPECT_TRUE(budget["margin_ms"].is_number() || budget["longest_permitted_solve_ms"].is_null());
   EXPECT_FALSE(bench["pid"].contains("budget"));
   EXPECT_TRUE(contains(benchTable(bench), "virtual budget, tracking: 4.5 ms permits")) << benchTable(bench);
   const bool within = nmpc["solve_ms"]["p99"].get<double>() <= 10.0 && nmpc["deadline_misses"] == 0 &&
                       bench["pid"]["deadline_misses"] == 0 &&
-                      budget["margin_ms"].get<double>() >= 0.0;
+                      (!budget["margin_ms"].is_number() || budget["margin_ms"].get<double>() >= 0.0);
   EXPECT_EQ(checkBench(bench).empty(), within);
 }
 

@@ -23,6 +23,12 @@ struct ControllerBundle {
   std::unique_ptr<control::Controller> controller;
 };
 
+/// The controller for the scenario's task, planning on `map` (which must outlive it). Throws
+/// InputError for an unknown name (and ConfigError for settings that do not fit the scenario's
+/// rig).
+std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const std::string& name,
+                                                      const Scenario& scenario, const ControllerSettings& settings);
+
 /// Throws InputError for an unknown name (and ConfigError for settings that do not fit the
 /// scenario's rig).
 ControllerBundle makeController(const std::string& name, const Scenario& scenario,

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/run_timings.hpp"
@@ -33,7 +34,11 @@ struct SimulationOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
+  /// Pace the simulated rig at the wall clock (for a person at the console).
+  bool realtime = false;
 };
 
 /// What a run leaves in memory besides its files.

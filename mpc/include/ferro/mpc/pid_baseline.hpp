@@ -103,6 +103,7 @@ class PidBaseline final : public control::Controller {
   const control::Command& step(const Estimate& estimate, double t_s, const control::ReferenceSample& reference);
   void reset() override;
   std::string name() const override { return "pid"; }
+  const control::Reference* reference() const override { return &reference_; }
 
   /// The desired force and field of the last step [N], [T] (before the current limit); zero
   /// after a safe stop or reset.
