@@ -32,7 +32,13 @@ function(ferro_test_suite module)
     FERRO_BINARY="$<TARGET_FILE:ferro>")
   gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_dependencies(ferro_tests ferro_${module}_tests)
 endfunction()
+
+# Every test executable and the program the CLI tests run, and nothing else (no benchmark, no
+# fuzz target): what the sanitizer pass builds (scripts/sanitize.sh).
+add_custom_target(ferro_tests)
+add_dependencies(ferro_tests ferro)
 
 ferro_test_suite(model ferro_model)
 ferro_test_suite(control ferro_control)
