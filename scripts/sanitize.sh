@@ -1,17 +1,27 @@
 #!/usr/bin/env bash
-# The whole test suite again under AddressSanitizer and UndefinedBehaviorSanitizer, built in
-# build-asan at -O1 (the sanitizers' own advice: faster to build and run than -O2/-O3, and
-# still optimised enough for the real-time tests). Leaks in third-party libraries are
-# suppressed by tests/support/lsan.supp; Ferro's own are errors. The benchmarks are not built.
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer: the last step of
+# scripts/test.sh, so of CI. Built in build-asan at -O1 (the sanitizers' own advice: faster to
+# build and run than -O2/-O3, still optimised enough for the closed loops), and only what the
+# tests need: target ferro_tests, the test executables and the `ferro` program the CLI tests
+# run; no benchmark, no fuzz target. Any finding fails the step: ASan stops at its first report,
+# UBSan is compiled with -fno-sanitize-recover=all and run with halt_on_error=1, and leaks are
+# errors but for the third-party ones tests/support/lsan.supp names (tests/CMakeLists.txt).
+#
+# Left out, because they are long closed loops or judge wall-clock time, which the sanitizers
+# slow several times over (they fail on time, not on memory; the normal pass runs them all):
+#   FERRO_SANITIZER_SKIP below, each with its reason (docs/inputs.md, "Sanitizers").
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-cmake -S "$root" -B "$root/build-asan" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
+build="$root/build-asan"
+skip=(
+  # The NMPC's result within its 4.5 ms wall-clock budget per solve: under ASan a solve takes
+  # about 4 times as long.
+  'BenchRunTest.BothControllersThroughTheCameraWithATinyBudgetInjected'
+  'CalibrationClosedLoopTest.NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap'
+)
+pattern="^($(IFS='|'; echo "${skip[*]}"))\$"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
   -DFERRO_SANITIZE=address,undefined -DFERRO_BUILD_BENCH=OFF > /dev/null
-cmake --build "$root/build-asan" -j "$(nproc)"
-cd "$root/build-asan"
-# Two tests judge the NMPC's result within its wall-clock budget per solve (4.5 ms): under
-# ASan a solve takes ≈ 4 times as long, and on a busy machine they fail on time, not on
-# memory. They run in the normal pass; docs/inputs.md says so.
-ctest --output-on-failure -j "$(nproc)" --timeout 600 \
-  -E '^(BenchRunTest.BothControllersThroughTheCameraWithATinyBudgetInjected|CalibrationClosedLoopTest.NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap)$'
-
+cmake --build "$build" -j "$(nproc)" --target ferro_tests
+cd "$build"
+ctest --output-on-failure -j "$(nproc)" --timeout 600 -E "$pattern"
