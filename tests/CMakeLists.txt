@@ -32,17 +32,38 @@ function(ferro_test_suite module)
     FERRO_BINARY="$<TARGET_FILE:ferro>")
   gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_dependencies(ferro_tests ferro_${module}_tests)
 endfunction()
+
+# Every test executable and the program the CLI tests run, and nothing else (no benchmark, no
+# fuzz target): what the sanitizer pass builds (scripts/sanitize.sh).
+add_custom_target(ferro_tests)
+add_dependencies(ferro_tests ferro)
 
 ferro_test_suite(model ferro_model)
 ferro_test_suite(control ferro_control)
 ferro_test_suite(mpc ferro_mpc)
-ferro_test_suite(estimation ferro_estimation)
+# The camera registration's tests render their own chessboards (imgproc).
+ferro_test_suite(estimation ferro_estimation opencv_imgproc)
 ferro_test_suite(hardware ferro_hardware)
+# The firmware's C, driven from GoogleTest; the host's protocol code is its counterpart.
+ferro_test_suite(firmware ferro_firmware ferro_hardware)
+add_test(NAME FirmwareUsesNoHeap
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIBRARY=$<TARGET_FILE:ferro_firmware>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/no_heap_check.cmake)
+# With clang at hand (scripts/setup.sh installs it for the fuzz targets), the firmware is also
+# built for a Cortex-M4 and a 16-bit-int MSP430.
+find_program(FERRO_CLANG clang)
+if(FERRO_CLANG)
+  add_test(NAME FirmwareBuildsForSmallParts
+           COMMAND ${CMAKE_COMMAND} -DCLANG=${FERRO_CLANG} -DSOURCE=${PROJECT_SOURCE_DIR}/firmware
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/firmware-cross -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/cross_compile_check.cmake)
+endif()
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
 ferro_test_suite(console ferro_console)
-ferro_test_suite(app ferro_cli)
+# `ferro calibrate-camera`'s test writes its chessboard images as PNG files.
+ferro_test_suite(app ferro_cli opencv_imgcodecs)
 # The command-line tests run the real program.
 add_dependencies(ferro_app_tests ferro)
 
@@ -64,3 +85,9 @@ if(NOT FERRO_SANITIZE)
                    ${PROJECT_SOURCE_DIR}/scenarios/console-transport.yaml ${PROJECT_BINARY_DIR}/console-browser)
   set_tests_properties(ConsoleInARealBrowser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# The registration tests' synthetic chessboard views as PNG files, to try `ferro calibrate-camera`
+# without a camera (docs/bring-up.md).
+add_executable(ferro_chessboard_views tools/chessboard_views.cpp)
+target_link_libraries(ferro_chessboard_views PRIVATE ferro_model opencv_imgproc opencv_imgcodecs fmt::fmt)
+target_include_directories(ferro_chessboard_views PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

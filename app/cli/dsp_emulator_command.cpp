@@ -30,9 +30,10 @@ Command addDspEmulatorCommand(CLI::App& app) {
   CLI::App* emulator = app.add_subcommand(
       "dsp-emulator", "Coil-driver DSP emulator on a pseudo-terminal; prints its path first, serves until stopped");
   emulator->add_option("--rig", args->rig, "Rig file or built-in rig name (the current limit)")->capture_default_str();
+  // The firmware counts its watchdog in a 32-bit microsecond clock: a minute at most.
   addScaledOption(emulator, "--watchdog-ms", settings.watchdog_s, 1e-3,
                   "Zero the coils when no valid command comes for this long")
-      ->check(positive());
+      ->check(finiteIn(0.0, 60000.0, true, "a number of milliseconds in (0, 60000]"));
   emulator->add_option("--faults-after", faults.after_commands,
                        "Answer this many commands faithfully before injecting drops, corruption and delays")
       ->check(nonNegative())

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "cli/confirm_on_terminal.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/console_options.hpp"
 #include "cli/options.hpp"
@@ -19,6 +20,7 @@ namespace {
 struct RigArgs {
   std::string scenario;
   std::string settings;
+  bool yes = false;
   app::RigOptions options;
 };
 
@@ -30,6 +32,11 @@ int runRig(RigArgs& args, const std::string& command_line) {
   options.settings.nmpc.budget_mode = mpc::BudgetMode::kWall;
   options.provenance = {command_line, args.settings};
   if (options.out_dir.empty()) options.out_dir = "runs/" + scenario.name + "-rig-" + options.controller;
+  if (!args.yes) {
+    options.confirm = [](const std::string& what) {
+      return confirmOnTerminal("ferro rig", what, "pass --yes to drive them, or --dry-run to send zeros");
+    };
+  }
   const hardware::StopSignal stop;
   options.stop = &stop;
   const app::RigOutcome outcome = app::runRig(scenario, options);
@@ -62,7 +69,10 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* rig = app.add_subcommand(
       "rig", "Closed loop on the real rig (camera + serial DSP); writes DIR/log.csv and DIR/summary.json");
   rig->add_option("scenario", args->scenario, "Scenario file (YAML): the reference, the rig, the duration")->required();
-  rig->add_option("--camera", options.camera, "Camera: device number, video file or capture pipeline")->required();
+  rig->add_option("--camera", options.camera,
+                  "Camera: device number (asked for the rig camera's size and fps; N:width=W,height=H,fps=F,exposure=E "
+                  "sets them on V4L2), video file or capture pipeline")
+      ->required();
   rig->add_option("--port", options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")
       ->required();
   rig->add_option("--controller", options.controller, "Controller")
@@ -80,6 +90,10 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   addScaledOption(rig, "--max-frame-age-ms", options.loop.max_frame_age_s, 1e-3,
                   "A frame older than this when tracked counts as one without the droplet")
       ->check(positive());
+  rig->add_flag("--dry-run", options.dry_run,
+                "Run camera, tracker, estimator and controller at the rig's cycle and log everything, but send the "
+                "coils zero currents (log.csv: i*_a what was sent, cmd_i*_a what the controller commanded)");
+  rig->add_flag("--yes", args->yes, "Drive the real coils without asking (needed when standard input is not a terminal)");
   addConsoleOptions(rig, options.console);
   return {rig, [args, &command_line] { return runRig(*args, command_line); }};
 }

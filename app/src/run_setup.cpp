@@ -2,7 +2,10 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "ferro/app/provenance.hpp"
+#include "ferro/model/input_error.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/app/run_metrics.hpp"
 
@@ -26,14 +29,24 @@ nlohmann::json workCostUs(const mpc::WorkCost& c) {
 
 }  // namespace
 
+double usableDishRadius(const Rig& rig) {
+  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
+  // touches the rim, which then holds it: no reference there can be followed.
+  return rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+}
+
+void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig) {
+  const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
+  if (!announced.empty() && announced != expected) {
+    throw InputError(fmt::format("{}: the camera delivers {}x{} frames, the rig's camera is {}x{}", camera,
+                                 announced.width, announced.height, expected.width, expected.height));
+  }
+}
+
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop) {
   loop.max_tracking_error_m = scenario.max_tracking_error_m;
   loop.tracking_error_limit_s = scenario.max_tracking_error_s;
-  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
-  // touches the rim, which then holds it: no reference there can be followed.
-  const Rig& rig = scenario.rig;
-  loop.workspace_radius_m =
-      rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+  loop.workspace_radius_m = usableDishRadius(scenario.rig);
 }
 
 nlohmann::json budgetJson(const ControllerSettings& settings) {

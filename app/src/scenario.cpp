@@ -10,6 +10,7 @@
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/plant.hpp"
 #include "ferro/model/yaml_section.hpp"
 
 namespace ferro::app {
@@ -21,6 +22,9 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kCoordMm = 1000.0;
 /// Half a pixel of the paper camera, the blob tracker's typical centre noise.
 constexpr double kDefaultCameraNoiseMm = 0.05;
+/// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
+constexpr double kMinTrueScale = 0.1;
+constexpr double kMaxTrueScale = 10.0;
 /// Objects' sizes (issue 15): the paper's balls and discs are 1 to 4 mm across.
 constexpr double kMinObjectDiameterMm = 1.0;
 constexpr double kMaxObjectDiameterMm = 4.0;
@@ -190,7 +194,8 @@ struct ParsedPath {
   Vec2 circle_center = Vec2::Zero();
 };
 
-ParsedPath parsePath(YamlSection s, const Rig& rig) {
+/// `needs_end`: a transport delivers its ball at the path's end, so a circle must have laps.
+ParsedPath parsePath(YamlSection s, const Rig& rig, bool needs_end) {
   const std::string kind = s.choice("kind", {"circle", "line", "polyline"});
   ParsedPath parsed;
   std::shared_ptr<const control::Path>& path = parsed.path;
@@ -218,6 +223,9 @@ ParsedPath parsePath(YamlSection s, const Rig& rig) {
     }
     const double phase = s.number("phase_deg", -360.0, 360.0, 0.0) * kDeg;
     const double laps = s.number("laps", 0.0, 1e4, 0.0);
+    if (needs_end && laps == 0.0) {
+      s.fail("laps", "expected laps > 0: a transport's ball is delivered at the end of its path");
+    }
     path = control::makeCircle(center, radius, omega, phase, laps);
   } else if (kind == "line") {
     const Vec2 from = s.vec2("from_mm", -kCoordMm, kCoordMm) * kMm;
@@ -301,6 +309,35 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  // Wiring mistakes for `ferro check-rig` to find, 1-based in the file.
+  p.swapped_coils.clear();
+  std::array<int, kNumCoils> swapped{};
+  for (const std::array<int, 2>& pair : s.has("swapped_coils") ? s.integerPairs("swapped_coils", 1, kNumCoils)
+                                                               : std::vector<std::array<int, 2>>{}) {
+    if (pair[0] == pair[1]) s.fail("swapped_coils", fmt::format("swaps coil {} with itself", pair[0]));
+    for (int coil : pair) {
+      if (++swapped[static_cast<size_t>(coil - 1)] > 1) {
+        s.fail("swapped_coils", fmt::format("names coil {} in more than one pair", coil));
+      }
+    }
+    p.swapped_coils.push_back({pair[0] - 1, pair[1] - 1});
+  }
+  const std::vector<int> inverted = s.has("inverted_coils") ? s.integers("inverted_coils", 1, kNumCoils) : std::vector<int>{};
+  p.inverted_coils.clear();
+  for (int coil : inverted) {
+    if (std::count(inverted.begin(), inverted.end(), coil) > 1) {
+      s.fail("inverted_coils", fmt::format("names coil {} twice", coil));
+    }
+    p.inverted_coils.push_back(coil - 1);
+  }
+  p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
+  p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
+  const double longest_s = Plant::longestBallSubstep(sc.rig, p);
+  if (sc.has_ball && !(p.substep_s < longest_s)) {
+    s.fail("substep_ms", fmt::format("expected less than {:g} ms with a ball (2 x ball drag / contact stiffness: the "
+                                     "ball is stepped explicitly)",
+                                     longest_s * 1e3));
+  }
   s.finish();
 }
 
@@ -330,7 +367,7 @@ Scenario parse(YamlSection root, const std::string& label) {
   YamlSection task = root.section("task");
   const std::string kind = task.choice("kind", {"track", "transport"});
   sc.task = kind == "track" ? TaskKind::kTrack : TaskKind::kTransport;
-  const ParsedPath path = parsePath(task.section("path"), sc.rig);
+  const ParsedPath path = parsePath(task.section("path"), sc.rig, sc.task == TaskKind::kTransport);
   sc.path = path.path;
   if (task.has("deformation")) {
     if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
@@ -383,6 +420,17 @@ Scenario parse(YamlSection root, const std::string& label) {
 }
 
 }  // namespace
+
+void requireBuildablePlant(const Scenario& scenario) {
+  const Currents gains = Plant::calibrationGains(scenario.plant);
+  for (int c = 0; c < kNumCoils; ++c) {
+    if (gains[c] > 0.0) continue;
+    throw ConfigError(scenario.file, "plant.calibration_error",
+                      fmt::format("{:g} with seed {} gives coil {} a strength of {:.3f} (1 + calibration_error * N(0, "
+                                  "1)); expected every coil's above 0: a smaller error or another seed",
+                                  scenario.plant.calibration_error, scenario.plant.seed, c + 1, gains[c]));
+  }
+}
 
 Scenario loadScenario(const std::string& file) {
   Scenario scenario = parse(YamlSection::fromFile(file), file);

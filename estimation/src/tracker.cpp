@@ -1,11 +1,13 @@
 #include "ferro/estimation/tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "ferro/estimation/ellipse_fit.hpp"
@@ -18,6 +20,9 @@ constexpr int kMaxBlobs = 64;
 constexpr double kFullScale = 255.0;
 /// Smallest region worth measuring, in background bands: the band must leave an inside.
 constexpr int kMinRegionBands = 4;
+/// Step of the finite differences of the lens's Jacobian [px]: the lens bends over hundreds of
+/// pixels, so its Jacobian is quadratic to far below rounding over one.
+constexpr double kLensDerivativeStepPx = 1.0;
 
 struct Moments {
   double mass = 0.0;
@@ -31,25 +36,90 @@ void require(bool ok, const std::string& what) {
 }
 
 const TrackerSettings& validated(const TrackerSettings& s) {
-  require(s.droplet_roi_half_px >= 8 && s.ball_roi_half_px >= 8, "the region half-sizes must be >= 8 px");
+  require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
+  require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
+  require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
+  require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1, "acquisition_block_px and _fit_step must be >= 1");
   require(s.colour_threshold > 0.0 && s.colour_threshold < 1.0, "colour_threshold must lie in (0, 1)");
   require(s.white_contrast_threshold > 0.0 && s.white_contrast_threshold < 1.0,
           "white_contrast_threshold must lie in (0, 1)");
   require(s.droplet_colour_exclusion > 0.0 && s.droplet_colour_exclusion < 1.0,
           "droplet_colour_exclusion must lie in (0, 1)");
-  require(s.object_roi_margin_px >= 1, "object_roi_margin_px must be >= 1");
-  require(s.droplet_contrast_threshold > 0.0 && s.droplet_contrast_threshold < 1.0,
-          "droplet_contrast_threshold must lie in (0, 1)");
-  require(s.ball_redness_threshold > 0.0 && s.ball_redness_threshold < 1.0, "ball_redness_threshold must lie in (0, 1)");
-  require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
-  require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
-  require(s.background_outlier_fraction > 0.0, "background_outlier_fraction must be > 0");
-  require(s.min_area_fraction > 0.0 && s.min_area_fraction < 1.0 && s.max_area_fraction > 1.0,
-          "expected 0 < min_area_fraction < 1 < max_area_fraction");
-  require(s.psf_sigma_px >= 0.0, "psf_sigma_px must be >= 0");
-  require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
-  require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1, "acquisition_block_px and _fit_step must be >= 1");
   return s;
+}
+
+/// The rig parser refuses these with the file and key; a rig built in code is checked here.
+const TrackerThresholds& validated(const TrackerThresholds& t) {
+  const auto fraction = [](double v) { return v > 0.0 && v < 1.0; };
+  require(fraction(t.droplet_contrast_threshold), "droplet_contrast_threshold must lie in (0, 1)");
+  require(fraction(t.ball_threshold), "ball_threshold must lie in (0, 1)");
+  require(fraction(t.background_outlier_fraction), "background_outlier_fraction must lie in (0, 1)");
+  require(fraction(t.min_area_fraction) && t.max_area_fraction > 1.0,
+          "expected 0 < min_area_fraction < 1 < max_area_fraction");
+  require(t.blur_sigma_px >= 0.0, "blur_sigma_px must be >= 0");
+  require(t.droplet_search_margin_m >= 0.0 && t.ball_search_margin_m >= 0.0, "search margins must be >= 0");
+  return t;
+}
+
+/// The ball's channel is compared with this one: the floor and the droplet are grey, so the
+/// difference is zero on both and large on a ball of that colour.
+int referenceChannel(TrackerThresholds::Channel ball) {
+  return ball == TrackerThresholds::Channel::kRed ? static_cast<int>(TrackerThresholds::Channel::kGreen)
+       : ball == TrackerThresholds::Channel::kGreen ? static_cast<int>(TrackerThresholds::Channel::kRed)
+                                                     : static_cast<int>(TrackerThresholds::Channel::kGreen);
+}
+
+/// Colour slots of the block-mean scores: the five object colours and the rig's ball.
+constexpr int kScoreSlots = 6;
+constexpr int kRigBallSlot = 5;
+
+/// An object colour's score of one BGR pixel in grey levels: zero or below on the grey floor
+/// and the black droplet. White's is its darkest channel, weighed against a background later.
+int colourScore(ObjectColour colour, const unsigned char* bgr) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  switch (colour) {
+    case ObjectColour::kRed: return r - g;
+    case ObjectColour::kGreen: return g - std::max(r, b);
+    case ObjectColour::kBlue: return b - std::max(r, g);
+    case ObjectColour::kYellow: return std::min(r, g) - b;
+    case ObjectColour::kWhite: return std::min(b, std::min(g, r));
+  }
+  return r - g;
+}
+
+/// How far the brightest other channel outshines the droplet's: an object dark in it.
+int tint(const unsigned char* bgr, int droplet_channel) {
+  int other = 0;
+  for (int c = 0; c < 3; ++c) {
+    if (c != droplet_channel) other = std::max(other, static_cast<int>(bgr[c]));
+  }
+  return other - bgr[droplet_channel];
+}
+
+/// An object of this colour is dark in BGR channel c (green and blue in red, say): in that
+/// channel it would look like the droplet.
+bool darkIn(ObjectColour colour, int c) {
+  switch (colour) {
+    case ObjectColour::kRed: return c != 2;
+    case ObjectColour::kGreen: return c != 1;
+    case ObjectColour::kBlue: return c != 0;
+    case ObjectColour::kYellow: return c == 0;
+    case ObjectColour::kWhite: return false;
+  }
+  return false;
+}
+
+double largestObjectRadiusM(const Rig& rig, const Scene& scene) {
+  double diameter = rig.ball.diameter_m;
+  for (const SceneObject& object : scene.objects) diameter = std::max(diameter, object.diameter_m);
+  return 0.5 * diameter;
+}
+
+/// Half the side of a search region [px]: the object's reach plus the search margin, and at
+/// least enough for a background band on each side with an inside between them.
+int regionHalfPx(double reach_m, double margin_m, double m_per_px, const TrackerSettings& s) {
+  const int wanted = static_cast<int>(std::ceil((reach_m + margin_m) / m_per_px));
+  return std::max(wanted, kMinRegionBands * s.background_band_px);
 }
 
 /// Aspect ratio and long axis of a blob from its second moments: an ellipse with semi-axes
@@ -110,42 +180,9 @@ double coreMean(const cv::Mat& weights, const cv::Mat& labels, const Blob& blob,
   return count > 0 ? sum / count : 0.0;
 }
 
-constexpr int kColours = 5;
-
-int colourIndex(ObjectColour colour) { return static_cast<int>(colour); }
-
-/// An object colour's score of one BGR pixel in grey levels: zero or below on the grey floor
-/// and the black droplet. White's is its darkest channel, weighed against a background later.
-int colourScore(ObjectColour colour, const unsigned char* bgr) {
-  const int b = bgr[0], g = bgr[1], r = bgr[2];
-  switch (colour) {
-    case ObjectColour::kRed: return r - g;
-    case ObjectColour::kGreen: return g - std::max(r, b);
-    case ObjectColour::kBlue: return b - std::max(r, g);
-    case ObjectColour::kYellow: return std::min(r, g) - b;
-    case ObjectColour::kWhite: return std::min(b, std::min(g, r));
-  }
-  return r - g;
-}
-
-/// Green or blue above red: an object dark in red.
-int tint(const unsigned char* bgr) { return std::max(bgr[0], bgr[1]) - bgr[2]; }
-
 /// Buffers for the largest region or the full-frame search's block image, whichever is larger.
-/// Half the side of the region searched for an object of radius r [px]: the ball's at least.
-int objectRegionHalf(double radius_px, const TrackerSettings& s) {
-  return std::max(s.ball_roi_half_px, static_cast<int>(std::ceil(radius_px)) + s.object_roi_margin_px);
-}
-
-double largestObjectRadiusPx(const Rig& rig, const Scene& scene) {
-  double diameter = rig.ball.diameter_m;
-  for (const SceneObject& object : scene.objects) diameter = std::max(diameter, object.diameter_m);
-  return 0.5 * diameter / CameraModel(rig.camera).metresPerPixel();
-}
-
-cv::Size bufferSize(const Rig& rig, const TrackerSettings& s, const Scene& scene) {
-  const int object_half = objectRegionHalf(largestObjectRadiusPx(rig, scene), s);
-  const int side = 2 * std::max({s.droplet_roi_half_px, s.ball_roi_half_px, object_half}) + 1;
+cv::Size bufferSize(const Rig& rig, const TrackerSettings& s, int largest_region_half_px) {
+  const int side = 2 * largest_region_half_px + 1;
   return cv::Size(std::max(side, rig.camera.width_px / s.acquisition_block_px),
                   std::max(side, rig.camera.height_px / s.acquisition_block_px));
 }
@@ -154,16 +191,38 @@ cv::Size bufferSize(const Rig& rig, const TrackerSettings& s, const Scene& scene
 
 Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& scene)
     : settings_(validated(settings)),
+      thresholds_(validated(rig.tracker)),
       camera_(rig.camera),
+      // The longest droplet the deformation law allows has a = R0 sqrt(sigma_max).
+      droplet_roi_half_px_(regionHalfPx(rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max),
+                                        thresholds_.droplet_search_margin_m, camera_.metresPerPixel(), settings_)),
+      ball_roi_half_px_(regionHalfPx(0.5 * rig.ball.diameter_m, thresholds_.ball_search_margin_m,
+                                     camera_.metresPerPixel(), settings_)),
+      droplet_channel_(static_cast<int>(thresholds_.droplet_channel)),
+      ball_channel_(static_cast<int>(thresholds_.ball_colour)),
+      ball_reference_channel_(referenceChannel(thresholds_.ball_colour)),
       droplet_area_px_(M_PI * std::pow(rig.droplet.footprint_radius_m / camera_.metresPerPixel(), 2)),
       coarse_droplet_area_(droplet_area_px_ / (settings.acquisition_block_px * settings.acquisition_block_px)),
-      blobs_(bufferSize(rig, settings, scene).height, bufferSize(rig, settings, scene).width, kMaxBlobs) {
-  const int rows = bufferSize(rig, settings_, scene).height;
-  const int cols = bufferSize(rig, settings_, scene).width;
+      blobs_(bufferSize(rig, settings,
+                        std::max({droplet_roi_half_px_, ball_roi_half_px_,
+                                  regionHalfPx(largestObjectRadiusM(rig, scene), thresholds_.ball_search_margin_m,
+                                               camera_.metresPerPixel(), settings_)}))
+                 .height,
+             bufferSize(rig, settings,
+                        std::max({droplet_roi_half_px_, ball_roi_half_px_,
+                                  regionHalfPx(largestObjectRadiusM(rig, scene), thresholds_.ball_search_margin_m,
+                                               camera_.metresPerPixel(), settings_)}))
+                 .width,
+             kMaxBlobs) {
   if (scene.objects.size() > static_cast<std::size_t>(kMaxObjects)) {
     throw std::invalid_argument("Tracker: the scene holds more than kMaxObjects objects");
   }
-  // Without a scene, the one red ball of the rig.
+  const cv::Size buffer = bufferSize(rig, settings_,
+                                     std::max({droplet_roi_half_px_, ball_roi_half_px_,
+                                               regionHalfPx(largestObjectRadiusM(rig, scene),
+                                                            thresholds_.ball_search_margin_m,
+                                                            camera_.metresPerPixel(), settings_)}));
+  // Without a scene, the one ball of the rig.
   const Scene& looked_for = scene.objects.empty() ? oneBallScene(rig) : scene;
   report_objects_ = !scene.objects.empty();
   object_count_ = static_cast<int>(looked_for.objects.size());
@@ -171,11 +230,15 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
     const SceneObject& object = looked_for.objects[static_cast<std::size_t>(i)];
     TrackedObject& o = objects_[static_cast<std::size_t>(i)];
     o.colour = object.colour;
+    o.rig_ball = !report_objects_;
     o.radius_px = 0.5 * object.diameter_m / camera_.metresPerPixel();
     o.area_px = M_PI * std::pow(o.radius_px, 2);
-    o.roi_half_px = objectRegionHalf(o.radius_px, settings_);
-    exclude_coloured_ = exclude_coloured_ || object.colour == ObjectColour::kGreen || object.colour == ObjectColour::kBlue;
+    o.roi_half_px = regionHalfPx(0.5 * object.diameter_m, thresholds_.ball_search_margin_m, camera_.metresPerPixel(),
+                                 settings_);
+    exclude_coloured_ = exclude_coloured_ || (report_objects_ && darkIn(object.colour, droplet_channel_));
   }
+  const int rows = buffer.height;
+  const int cols = buffer.width;
   const int coarse_rows = camera_.height() / settings_.acquisition_block_px;
   const int coarse_cols = camera_.width() / settings_.acquisition_block_px;
   channel_buffer_.create(rows, cols, CV_32F);
@@ -186,8 +249,9 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
   coarse_red_.create(coarse_rows, coarse_cols, CV_32F);
   coarse_tint_.create(coarse_rows, coarse_cols, CV_32F);
   for (int i = 0; i < object_count_; ++i) {
-    cv::Mat& score = coarse_scores_[static_cast<std::size_t>(colourIndex(objects_[static_cast<std::size_t>(i)].colour))];
-    if (score.empty()) score.create(coarse_rows, coarse_cols, CV_32F);
+    const TrackedObject& o = objects_[static_cast<std::size_t>(i)];
+    cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
+    if (slot.empty()) slot.create(coarse_rows, coarse_cols, CV_32F);
   }
   // Each row and each column of a region crosses a convex blob's edge twice; a few more
   // crossings where noise wobbles about the half level.
@@ -219,9 +283,9 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
     droplet_px_ = droplet.centre_px;
     observation_.lost = false;
     observation_.confidence = std::min(droplet.area_ratio, 1.0 / droplet.area_ratio);
-    observation_.droplet_position = camera_.toWorld(droplet.centre_px);
+    observation_.droplet_position = camera_.idealToWorld(droplet.ideal_centre_px);
     observation_.droplet_sigma = droplet.sigma;
-    observation_.droplet_axis = CameraModel::flipDirection(droplet.axis_px).normalized();
+    observation_.droplet_axis = camera_.toWorldDirection(droplet.axis_px).normalized();
   }
 
   for (int k = 0; k < object_count_; ++k) {
@@ -229,17 +293,18 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
     BlobMeasurement seen;
     o.known = findObject(frame, k, o.px, seen);
     if (o.known) o.px = seen.centre_px;
+    const Vec2 world = o.known ? camera_.idealToWorld(seen.ideal_centre_px) : Vec2::Zero();
     if (report_objects_) {
       ObjectObservation& out = observation_.objects[static_cast<std::size_t>(k)];
       out.found = o.known;
-      out.position = o.known ? camera_.toWorld(o.px) : Vec2::Zero();
+      out.position = world;
+    }
+    if (k == 0 && o.known) {
+      observation_.ball_found = true;
+      observation_.ball_position = world;
     }
   }
   observation_.object_count = report_objects_ ? object_count_ : 0;
-  if (objects_[0].known) {
-    observation_.ball_found = true;
-    observation_.ball_position = camera_.toWorld(objects_[0].px);
-  }
   return observation_;
 }
 
@@ -271,6 +336,16 @@ bool Tracker::findObject(const cv::Mat& frame, int k, Vec2 guess_px, BlobMeasure
   return false;
 }
 
+int Tracker::score(const TrackedObject& o, const unsigned char* bgr) const {
+  return o.rig_ball ? bgr[ball_channel_] - bgr[ball_reference_channel_] : colourScore(o.colour, bgr);
+}
+
+double Tracker::threshold(const TrackedObject& o) const {
+  return o.rig_ball || o.colour == ObjectColour::kRed ? thresholds_.ball_threshold
+         : o.colour == ObjectColour::kWhite          ? settings_.white_contrast_threshold
+                                                      : settings_.colour_threshold;
+}
+
 cv::Rect Tracker::regionAround(const Vec2& p, int half) const {
   const int cx = static_cast<int>(std::lround(p.x()));
   const int cy = static_cast<int>(std::lround(p.y()));
@@ -282,7 +357,7 @@ int Tracker::pickBlob(double expected_area) const {
   int best = -1;
   for (int i = 0; i < blobs_.count(); ++i) {
     const double area = blobs_.blob(i).area;
-    if (area < settings_.min_area_fraction * expected_area || area > settings_.max_area_fraction * expected_area) continue;
+    if (area < thresholds_.min_area_fraction * expected_area || area > thresholds_.max_area_fraction * expected_area) continue;
     if (best < 0 || blobs_.blob(i).area > blobs_.blob(best).area) best = i;
   }
   return best;
@@ -293,7 +368,7 @@ int Tracker::nearestBlob(const Vec2& guess, double expected_area, double max_are
   double best_distance = 0.0;
   for (int i = 0; i < blobs_.count(); ++i) {
     const Blob& blob = blobs_.blob(i);
-    if (blob.area < settings_.min_area_fraction * expected_area || blob.area > settings_.max_area_fraction * max_area) {
+    if (blob.area < thresholds_.min_area_fraction * expected_area || blob.area > thresholds_.max_area_fraction * max_area) {
       continue;
     }
     const double distance = (Vec2(blob.cx, blob.cy) - guess).squaredNorm();
@@ -353,7 +428,7 @@ bool Tracker::nearImageBorder(const Blob& blob, const cv::Rect& roi) const {
 }
 
 bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out) {
-  const cv::Rect roi = regionAround(guess_px, settings_.droplet_roi_half_px);
+  const cv::Rect roi = regionAround(guess_px, droplet_roi_half_px_);
   if (std::min(roi.width, roi.height) < kMinRegionBands * settings_.background_band_px) return false;
   const cv::Rect view(0, 0, roi.width, roi.height);
   channel_ = channel_buffer_(view);
@@ -364,13 +439,13 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
   for (int y = 0; y < roi.height; ++y) {
     const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
     float* red = channel_.ptr<float>(y);
-    for (int x = 0; x < roi.width; ++x) red[x] = bgr[3 * x + 2];
+    for (int x = 0; x < roi.width; ++x) red[x] = bgr[3 * x + droplet_channel_];
   }
   if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
-                       settings_.background_outlier_fraction)) {
+                       thresholds_.background_outlier_fraction)) {
     return false;
   }
-  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  const float threshold = static_cast<float>(thresholds_.droplet_contrast_threshold);
   for (int y = 0; y < roi.height; ++y) {
     const float* red = channel_.ptr<float>(y);
     float* contrast = contrast_.ptr<float>(y);
@@ -388,7 +463,7 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
       float* contrast = contrast_.ptr<float>(y);
       unsigned char* dark = binary_.ptr<unsigned char>(y);
       for (int x = 0; x < roi.width; ++x) {
-        if (tint(bgr + 3 * x) > exclusion) {
+        if (tint(bgr + 3 * x, droplet_channel_) > exclusion) {
           contrast[x] = 0.0f;
           dark[x] = 0;
         }
@@ -404,20 +479,31 @@ bool Tracker::measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMea
   if (!(moments.mass > 0.0)) return false;
   const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
   // A blob too thin to have an inside is weighed against the threshold contrast instead.
-  const double full_contrast = core > 0.0 ? core : settings_.droplet_contrast_threshold;
+  const double full_contrast = core > 0.0 ? core : thresholds_.droplet_contrast_threshold;
 
   // The sum over pixel centres misses each pixel's own second moment (1/12 px²); the blur
   // adds its variance.
-  const double psf = settings_.psf_sigma_px;
-  const Mat2 covariance = moments.covariance + (1.0 / 12.0 - psf * psf) * Mat2::Identity();
+  const double psf = thresholds_.blur_sigma_px;
+  Mat2 covariance = moments.covariance + (1.0 / 12.0 - psf * psf) * Mat2::Identity();
   out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
+  out.ideal_centre_px = out.centre_px;
+  double ideal_pixels_per_pixel = 1.0;
+  if (camera_.distorted()) {
+    // The lens's local Jacobian maps the shape and the area as an ideal lens would see them.
+    Mat2 to_ideal;
+    out.ideal_centre_px = idealCentroid(out.centre_px, covariance, to_ideal);
+    covariance = to_ideal * covariance * to_ideal.transpose();
+    ideal_pixels_per_pixel = to_ideal.determinant();
+  }
   shapeFromCovariance(covariance, out.sigma, out.axis_px);
-  out.area_ratio = moments.mass / full_contrast / droplet_area_px_;
+  out.area_ratio = moments.mass / full_contrast * ideal_pixels_per_pixel / droplet_area_px_;
   out.cut_by_region = cutByRegion(blob, roi);
   if (nearImageBorder(blob, roi)) {
     Ellipse ellipse;
     if (fitEllipse(edge_points_.data(), edgePoints(roi, box, full_contrast), ellipse)) {
-      out.centre_px = ellipse.centre;
+      // The edge points are ideal pixels (edgePoints): the ellipse is the ideal lens's.
+      out.ideal_centre_px = ellipse.centre;
+      out.centre_px = camera_.distort(ellipse.centre);
       out.sigma = ellipse.semi_major / ellipse.semi_minor;
       out.axis_px = ellipse.axis;
     }
@@ -433,7 +519,7 @@ std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double
   const auto add = [&](double x, double y) {
     const Vec2 p(roi.x + x, roi.y + y);
     if (count < edge_points_.size() && p.x() >= m && p.y() >= m && p.x() <= max_x && p.y() <= max_y) {
-      edge_points_[count++] = p;
+      edge_points_[count++] = camera_.undistort(p);
     }
   };
   // Where the covered fraction, contrast / core contrast, passes one half between neighbours.
@@ -464,26 +550,27 @@ std::size_t Tracker::edgePoints(const cv::Rect& roi, const cv::Rect& box, double
   return count;
 }
 
-bool Tracker::scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::Rect& roi) {
+bool Tracker::scoreRegion(const cv::Mat& frame, int k, const cv::Rect& roi) {
+  const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
   const cv::Rect view(0, 0, roi.width, roi.height);
   contrast_ = contrast_buffer_(view);
   binary_ = binary_buffer_(view);
   grown_ = grown_buffer_(view);
   spread_ = spread_buffer_(view);
-  if (colour == ObjectColour::kWhite) {
+  const float cut = static_cast<float>(threshold(o));
+  if (!o.rig_ball && o.colour == ObjectColour::kWhite) {
     // Brighter than the lit floor in every channel: the darkest channel against its background.
     if (std::min(roi.width, roi.height) < kMinRegionBands * settings_.background_band_px) return false;
     channel_ = channel_buffer_(view);
     for (int y = 0; y < roi.height; ++y) {
       const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
       float* darkest = channel_.ptr<float>(y);
-      for (int x = 0; x < roi.width; ++x) darkest[x] = static_cast<float>(colourScore(colour, bgr + 3 * x));
+      for (int x = 0; x < roi.width; ++x) darkest[x] = static_cast<float>(score(o, bgr + 3 * x));
     }
     if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
-                         settings_.background_outlier_fraction)) {
+                         thresholds_.background_outlier_fraction)) {
       return false;
     }
-    const float threshold = static_cast<float>(settings_.white_contrast_threshold);
     for (int y = 0; y < roi.height; ++y) {
       const float* darkest = channel_.ptr<float>(y);
       float* contrast = contrast_.ptr<float>(y);
@@ -491,20 +578,18 @@ bool Tracker::scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::R
       background_.row(y, roi.width, contrast);
       for (int x = 0; x < roi.width; ++x) {
         contrast[x] = contrast[x] > 0.0f ? std::max(darkest[x] / contrast[x] - 1.0f, 0.0f) : 0.0f;
-        bright[x] = contrast[x] > threshold;
+        bright[x] = contrast[x] > cut;
       }
     }
     return true;
   }
-  const float threshold = static_cast<float>(colour == ObjectColour::kRed ? settings_.ball_redness_threshold
-                                                                           : settings_.colour_threshold);
   for (int y = 0; y < roi.height; ++y) {
     const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
-    float* score = contrast_.ptr<float>(y);
+    float* value = contrast_.ptr<float>(y);
     unsigned char* in = binary_.ptr<unsigned char>(y);
     for (int x = 0; x < roi.width; ++x) {
-      score[x] = static_cast<float>(colourScore(colour, bgr + 3 * x) / kFullScale);
-      in[x] = score[x] > threshold;
+      value[x] = static_cast<float>(score(o, bgr + 3 * x) / kFullScale);
+      in[x] = value[x] > cut;
     }
   }
   return true;
@@ -512,6 +597,7 @@ bool Tracker::scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::R
 
 void Tracker::keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, const cv::Rect& box) {
   const TrackedObject& own = objects_[static_cast<std::size_t>(k)];
+  const Vec2 own_local = own_px - Vec2(roi.x, roi.y);
   for (int j = 0; j < object_count_; ++j) {
     const TrackedObject& other = objects_[static_cast<std::size_t>(j)];
     if (j == k || other.colour != own.colour) continue;
@@ -521,7 +607,6 @@ void Tracker::keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, cons
         other_local.x() > roi.width + other.radius_px || other_local.y() > roi.height + other.radius_px) {
       continue;
     }
-    const Vec2 own_local = own_px - Vec2(roi.x, roi.y);
     for (int y = box.y; y < box.y + box.height; ++y) {
       unsigned char* in = grown_.ptr<unsigned char>(y);
       for (int x = box.x; x < box.x + box.width; ++x) {
@@ -537,7 +622,7 @@ bool Tracker::measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, B
   const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
   const cv::Rect roi = regionAround(guess_px, o.roi_half_px);
   if (roi.width < 1 || roi.height < 1) return false;
-  if (!scoreRegion(frame, o.colour, roi)) return false;
+  if (!scoreRegion(frame, k, roi)) return false;
   blobs_.find(binary_);
   // Objects of this colour whose discs reach into the region may have merged into one blob.
   double sharing_area = 0.0;
@@ -564,27 +649,57 @@ bool Tracker::measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, B
   const Moments moments = weightedMoments(contrast_, grown_, box, blob);
   if (!(moments.mass > 0.0)) return false;
   const double core = coreMean(contrast_, blobs_.labels(), blob, settings_.core_depth_px);
-  const double threshold = o.colour == ObjectColour::kRed     ? settings_.ball_redness_threshold
-                           : o.colour == ObjectColour::kWhite ? settings_.white_contrast_threshold
-                                                              : settings_.colour_threshold;
   out.centre_px = Vec2(roi.x + blob.cx, roi.y + blob.cy) + moments.offset;
-  out.area_ratio = moments.mass / (core > 0.0 ? core : threshold) / o.area_px;
+  out.ideal_centre_px = out.centre_px;
+  if (camera_.distorted()) {
+    Mat2 to_ideal;
+    const Mat2 covariance = moments.covariance + (1.0 / 12.0 - thresholds_.blur_sigma_px * thresholds_.blur_sigma_px) * Mat2::Identity();
+    out.ideal_centre_px = idealCentroid(out.centre_px, covariance, to_ideal);
+  }
+  out.area_ratio = moments.mass / (core > 0.0 ? core : threshold(o)) / o.area_px;
   out.cut_by_region = cutByRegion(blob, roi);
   return true;
+}
+
+Vec2 Tracker::idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2& to_ideal) const {
+  const Vec2 ideal = camera_.undistort(centre_px, &to_ideal);
+  // The ideal centroid weighs each image pixel by the ideal area it covers, |J|, and maps it
+  // through the lens to second order: ideal(c) + J Σ ∇ln|J| + ½ ∂J:Σ, with the derivatives of
+  // J by central differences a pixel either side.
+  std::array<Mat2, 2> slope;
+  Vec2 log_area_slope;
+  for (int k = 0; k < 2; ++k) {
+    Mat2 ahead, behind;
+    const Vec2 step = kLensDerivativeStepPx * Vec2::Unit(k);
+    camera_.undistort(centre_px + step, &ahead);
+    camera_.undistort(centre_px - step, &behind);
+    slope[static_cast<std::size_t>(k)] = (ahead - behind) / (2.0 * kLensDerivativeStepPx);
+    log_area_slope(k) = (ahead.determinant() - behind.determinant()) / (2.0 * kLensDerivativeStepPx * to_ideal.determinant());
+  }
+  Vec2 curvature = Vec2::Zero();
+  for (int j = 0; j < 2; ++j) {
+    for (int k = 0; k < 2; ++k) curvature += 0.5 * covariance(j, k) * slope[static_cast<std::size_t>(k)].col(j);
+  }
+  return ideal + to_ideal * covariance * log_area_slope + curvature;
 }
 
 void Tracker::prepareCoarse(const cv::Mat& frame) {
   if (coarse_ready_) return;
   const int b = settings_.acquisition_block_px;
   const float scale = 1.0f / static_cast<float>(b * b);
-  std::array<int, kColours> sums{};
+  std::array<int, kScoreSlots> sums{};
+  // Slot s holds the score of colour s, the last slot the rig ball's.
+  const auto slotScore = [&](int slot, const unsigned char* px) {
+    return slot == kRigBallSlot ? px[ball_channel_] - px[ball_reference_channel_]
+                                : colourScore(static_cast<ObjectColour>(slot), px);
+  };
   for (int by = 0; by < coarse_red_.rows; ++by) {
     float* red = coarse_red_.ptr<float>(by);
     float* tinted = coarse_tint_.ptr<float>(by);
     std::fill(red, red + coarse_red_.cols, 0.0f);
     std::fill(tinted, tinted + coarse_tint_.cols, 0.0f);
-    for (cv::Mat& score : coarse_scores_) {
-      if (!score.empty()) std::fill(score.ptr<float>(by), score.ptr<float>(by) + score.cols, 0.0f);
+    for (cv::Mat& slot : coarse_scores_) {
+      if (!slot.empty()) std::fill(slot.ptr<float>(by), slot.ptr<float>(by) + slot.cols, 0.0f);
     }
     for (int k = 0; k < b; ++k) {
       const unsigned char* bgr = frame.ptr<unsigned char>(by * b + k);
@@ -594,19 +709,17 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
         sums.fill(0);
         for (int j = 0; j < b; ++j) {
           const unsigned char* px = bgr + 3 * (bx * b + j);
-          r_sum += px[2];
-          if (exclude_coloured_) tint_sum += tint(px);
-          for (int c = 0; c < kColours; ++c) {
-            if (!coarse_scores_[static_cast<std::size_t>(c)].empty()) {
-              sums[static_cast<std::size_t>(c)] += colourScore(static_cast<ObjectColour>(c), px);
-            }
+          r_sum += px[droplet_channel_];
+          if (exclude_coloured_) tint_sum += tint(px, droplet_channel_);
+          for (int c = 0; c < kScoreSlots; ++c) {
+            if (!coarse_scores_[static_cast<std::size_t>(c)].empty()) sums[static_cast<std::size_t>(c)] += slotScore(c, px);
           }
         }
         red[bx] += static_cast<float>(r_sum);
         tinted[bx] += static_cast<float>(tint_sum);
-        for (int c = 0; c < kColours; ++c) {
-          cv::Mat& score = coarse_scores_[static_cast<std::size_t>(c)];
-          if (!score.empty()) score.ptr<float>(by)[bx] += static_cast<float>(sums[static_cast<std::size_t>(c)]);
+        for (int c = 0; c < kScoreSlots; ++c) {
+          cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(c)];
+          if (!slot.empty()) slot.ptr<float>(by)[bx] += static_cast<float>(sums[static_cast<std::size_t>(c)]);
         }
       }
     }
@@ -614,13 +727,13 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
       red[bx] *= scale;
       tinted[bx] *= scale / static_cast<float>(kFullScale);
     }
-    for (int c = 0; c < kColours; ++c) {
-      cv::Mat& score = coarse_scores_[static_cast<std::size_t>(c)];
-      if (score.empty()) continue;
+    for (int c = 0; c < kScoreSlots; ++c) {
+      cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(c)];
+      if (slot.empty()) continue;
       // White's score is a brightness, weighed against its background when it is searched.
-      const float to_score = static_cast<ObjectColour>(c) == ObjectColour::kWhite ? scale : scale / static_cast<float>(kFullScale);
-      float* row = score.ptr<float>(by);
-      for (int bx = 0; bx < score.cols; ++bx) row[bx] *= to_score;
+      const float to_score = c == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
+      float* row = slot.ptr<float>(by);
+      for (int bx = 0; bx < slot.cols; ++bx) row[bx] *= to_score;
     }
   }
   coarse_ready_ = true;
@@ -631,13 +744,13 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
   const int cols = coarse_red_.cols;
   // A band as wide as the image samples all of it: the lighting over the whole frame.
   if (!background_.fit(coarse_red_, std::max(rows, cols), settings_.background_refits,
-                       settings_.background_outlier_fraction, settings_.acquisition_fit_step)) {
+                       thresholds_.background_outlier_fraction, settings_.acquisition_fit_step)) {
     return false;
   }
   binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
   // The contrast buffer serves as the row of background values.
   float* background = contrast_buffer_.ptr<float>(0);
-  const float threshold = static_cast<float>(settings_.droplet_contrast_threshold);
+  const float threshold = static_cast<float>(thresholds_.droplet_contrast_threshold);
   for (int y = 0; y < rows; ++y) {
     const float* red = coarse_red_.ptr<float>(y);
     unsigned char* dark = binary_.ptr<unsigned char>(y);
@@ -659,29 +772,26 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
 
 bool Tracker::acquireObject(int k, Vec2& guess_px) {
   const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
-  const cv::Mat& score = coarse_scores_[static_cast<std::size_t>(colourIndex(o.colour))];
-  const int rows = score.rows;
-  const int cols = score.cols;
+  const bool white = !o.rig_ball && o.colour == ObjectColour::kWhite;
+  const cv::Mat& values = coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
+  const int rows = values.rows;
+  const int cols = values.cols;
   const int b = settings_.acquisition_block_px;
-  float threshold = static_cast<float>(o.colour == ObjectColour::kRed ? settings_.ball_redness_threshold
-                                                                       : settings_.colour_threshold);
-  if (o.colour == ObjectColour::kWhite) {
-    if (!background_.fit(score, std::max(rows, cols), settings_.background_refits, settings_.background_outlier_fraction,
-                         settings_.acquisition_fit_step)) {
-      return false;
-    }
-    threshold = static_cast<float>(settings_.white_contrast_threshold);
+  const float cut = static_cast<float>(threshold(o));
+  if (white && !background_.fit(values, std::max(rows, cols), settings_.background_refits,
+                                thresholds_.background_outlier_fraction, settings_.acquisition_fit_step)) {
+    return false;
   }
   binary_ = binary_buffer_(cv::Rect(0, 0, cols, rows));
   float* background = contrast_buffer_.ptr<float>(0);
   for (int y = 0; y < rows; ++y) {
-    const float* value = score.ptr<float>(y);
+    const float* value = values.ptr<float>(y);
     unsigned char* in = binary_.ptr<unsigned char>(y);
-    if (o.colour == ObjectColour::kWhite) {
+    if (white) {
       background_.row(y, cols, background);
-      for (int x = 0; x < cols; ++x) in[x] = background[x] > 0.0f && value[x] / background[x] - 1.0f > threshold;
+      for (int x = 0; x < cols; ++x) in[x] = background[x] > 0.0f && value[x] / background[x] - 1.0f > cut;
     } else {
-      for (int x = 0; x < cols; ++x) in[x] = value[x] > threshold;
+      for (int x = 0; x < cols; ++x) in[x] = value[x] > cut;
     }
   }
   blobs_.find(binary_);
@@ -701,8 +811,8 @@ bool Tracker::acquireObject(int k, Vec2& guess_px) {
   double best_distance = 0.0;
   for (int i = 0; i < blobs_.count(); ++i) {
     const Blob& blob = blobs_.blob(i);
-    if (blob.area < settings_.min_area_fraction * coarse_area ||
-        blob.area > settings_.max_area_fraction * colour_area / (b * b)) {
+    if (blob.area < thresholds_.min_area_fraction * coarse_area ||
+        blob.area > thresholds_.max_area_fraction * colour_area / (b * b)) {
       continue;
     }
     // How far the object's last position is from the blob's box (0 inside it), in pixels.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -146,10 +147,38 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requirePositive(s.ball_friction_width, "settings.ball_friction_width");
   requireNonNegative(s.disturbance_force_n, "settings.disturbance_force_n");
   requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
+  requirePositive(s.drag_scale, "settings.drag_scale");
+  requirePositive(s.force_scale, "settings.force_scale");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject(fmt::format("settings.disabled_coils: coil index {} outside 0..{} (indices are 0-based here)", coil,
                          kNumCoils - 1));
+    }
+  }
+  std::array<int, kNumCoils> swaps{};
+  for (const std::array<int, 2>& pair : s.swapped_coils) {
+    for (int coil : pair) {
+      if (coil < 0 || coil >= kNumCoils) {
+        reject("settings.swapped_coils: coil index " + std::to_string(coil) + " outside 0.." +
+               std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+      }
+      ++swaps[static_cast<size_t>(coil)];
+    }
+    if (pair[0] == pair[1]) reject("settings.swapped_coils: coil " + std::to_string(pair[0]) + " swapped with itself");
+  }
+  for (int coil = 0; coil < kNumCoils; ++coil) {
+    if (swaps[static_cast<size_t>(coil)] > 1) {
+      reject("settings.swapped_coils: coil " + std::to_string(coil) + " is in more than one pair");
+    }
+  }
+  std::array<int, kNumCoils> inversions{};
+  for (int coil : s.inverted_coils) {
+    if (coil < 0 || coil >= kNumCoils) {
+      reject("settings.inverted_coils: coil index " + std::to_string(coil) + " outside 0.." +
+             std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+    }
+    if (++inversions[static_cast<size_t>(coil)] > 1) {
+      reject("settings.inverted_coils: coil " + std::to_string(coil) + " named twice");
     }
   }
 
@@ -184,42 +213,66 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     requirePositive(rig.ball.drag_n_s_per_m, "rig.ball.drag_n_s_per_m");
     requireNonNegative(rig.ball.friction_n, "rig.ball.friction_n");
     requireNonNegative(rig.ball.contact_stiffness_n_per_m, "rig.ball.contact_stiffness_n_per_m");
-    // The over-damped ball is stepped explicitly, which is stable only while h k / c < 2.
-    const double stiffest = std::max(rig.ball.contact_stiffness_n_per_m,
-                                     s.dish_wall ? s.dish_wall_stiffness_n_per_m : 0.0);
-    if (s.substep_s * stiffest >= 2.0 * rig.ball.drag_n_s_per_m) {
+    const double longest_s = Plant::longestBallSubstep(rig, s);
+    if (!(s.substep_s < longest_s)) {
       reject(fmt::format("settings.substep_s {} s is too long for the ball: it must stay below 2 * ball drag / contact "
                          "stiffness = {} s",
-                         s.substep_s, 2.0 * rig.ball.drag_n_s_per_m / stiffest));
+                         s.substep_s, longest_s));
+    }
+  }
+  const Currents gains = Plant::calibrationGains(s);
+  for (int i = 0; i < kNumCoils; ++i) {
+    if (!(gains[i] > 0.0)) {
+      reject(fmt::format("settings.calibration_error {} is so large that coil {} got a non-positive strength",
+                         s.calibration_error, i));
     }
   }
   return s;
 }
 
+/// The true map as the driver's channels see it: each coil's calibration error, then the
+/// wiring (swapped cables, coils wired the other way round).
+MonopoleFieldMap wiredTrueMap(const Rig& rig, const PlantSettings& s, const Currents& gains) {
+  std::array<int, kNumCoils> coil_of_channel{};
+  for (int c = 0; c < kNumCoils; ++c) coil_of_channel[static_cast<size_t>(c)] = c;
+  for (const std::array<int, 2>& pair : s.swapped_coils) {
+    coil_of_channel[static_cast<size_t>(pair[0])] = pair[1];
+    coil_of_channel[static_cast<size_t>(pair[1])] = pair[0];
+  }
+  Currents sign = Currents::Ones();
+  for (int c = 0; c < kNumCoils; ++c) {
+    for (int coil : s.inverted_coils) {
+      if (coil_of_channel[static_cast<size_t>(c)] == coil) sign(c) = -1.0;
+    }
+  }
+  return MonopoleFieldMap::fromRig(rig).withGains(gains).rewired(coil_of_channel, sign);
+}
+
 /// Keeps the disturbance's random stream apart from the calibration draws of the same seed.
 constexpr std::uint64_t kDisturbanceStreamSalt = 0xD1B54A32D192ED03ULL;
 
-/// g_i = 1 + calibration_error * N(0, 1), the same for the same seed.
-Currents calibrationGains(const PlantSettings& s) {
-  std::mt19937_64 generator(s.seed);
+}  // namespace
+
+Currents Plant::calibrationGains(const PlantSettings& settings) {
+  // The same draws for the same seed.
+  std::mt19937_64 generator(settings.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   Currents gains;
-  for (int i = 0; i < kNumCoils; ++i) {
-    gains[i] = 1.0 + s.calibration_error * normal(generator);
-    if (gains[i] <= 0.0) {
-      reject(fmt::format("settings.calibration_error {} is so large that coil {} got a non-positive strength",
-                         s.calibration_error, i));
-    }
-  }
+  for (int i = 0; i < kNumCoils; ++i) gains[i] = 1.0 + settings.calibration_error * normal(generator);
   return gains;
 }
 
-}  // namespace
+double Plant::longestBallSubstep(const Rig& rig, const PlantSettings& settings) {
+  // The over-damped ball is stepped explicitly, which is stable only while h k / c < 2.
+  const double stiffest =
+      std::max(rig.ball.contact_stiffness_n_per_m, settings.dish_wall ? settings.dish_wall_stiffness_n_per_m : 0.0);
+  return stiffest > 0.0 ? 2.0 * rig.ball.drag_n_s_per_m / stiffest : std::numeric_limits<double>::infinity();
+}
 
 Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial, const Scene& scene)
     : rig_(rig),
       settings_(validated(rig, settings, initial)),
-      true_map_(MonopoleFieldMap::fromRig(rig).withGains(calibrationGains(settings))),
+      true_map_(wiredTrueMap(rig, settings_, calibrationGains(settings_))),
       deformation_(rig.deformation),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},
@@ -304,7 +357,7 @@ void Plant::substep(const Currents& target, double h) {
   const Vec2 across(-along.y(), along.x());
   const double stretch = std::pow(state_.droplet_sigma, settings_.drag_anisotropy_exponent);
   const double mass = rig_.droplet.massKg();
-  const double drag = rig_.droplet.drag_n_s_per_m;
+  const double drag = rig_.droplet.drag_n_s_per_m * settings_.drag_scale;
   const DragStepCoefficients ca = dragStepCoefficients(mass, drag / stretch, h);
   const DragStepCoefficients cc = dragStepCoefficients(mass, drag * stretch, h);
   const double va = state_.droplet_velocity.dot(along);
@@ -407,7 +460,7 @@ Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fr
       settings_.saturating_magnetisation
           ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t)
           : 1.0;
-  return (volume_fraction * rig_.droplet.forceCoefficient() * law) * (jacobian * field);
+  return (volume_fraction * rig_.droplet.forceCoefficient() * settings_.force_scale * law) * (jacobian * field);
 }
 
 Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {

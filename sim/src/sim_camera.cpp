@@ -45,6 +45,20 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   return s;
 }
 
+/// What the lens adds to a sub-sample's offset (ox, oy) within a pixel, in ideal pixels: the
+/// local Jacobian less the identity, so that the sum with the plain offset is the lens's
+/// offset, and with an ideal lens the correction is exactly zero (the frame is bit for bit the
+/// one the renderer drew before it knew of lenses).
+Vec2 lensCorrection(const Mat2& to_ideal, double ox, double oy) {
+  return Vec2((to_ideal(0, 0) - 1.0) * ox + to_ideal(0, 1) * oy, to_ideal(1, 0) * ox + (to_ideal(1, 1) - 1.0) * oy);
+}
+
+/// How far a pixel's corners reach from its centre in ideal pixels, through the lens's local
+/// Jacobian (kHalfDiagonal for an ideal lens).
+double idealHalfDiagonal(const Mat2& to_ideal) {
+  return std::max((to_ideal * Vec2(0.5, 0.5)).norm(), (to_ideal * Vec2(0.5, -0.5)).norm());
+}
+
 cv::Vec3f toVec(const Reflectance& r) {
   return cv::Vec3f(static_cast<float>(r(0)), static_cast<float>(r(1)), static_cast<float>(r(2)));
 }
@@ -91,7 +105,7 @@ const Reflectance& reflectanceOf(ObjectColour colour, const SimCameraSettings& s
   return s.ball;
 }
 
-/// Signed distance of pixel point p from an obstacle's edge in the image [px]: < 0 inside.
+/// Signed distance of point p from an obstacle's edge [px]: < 0 inside.
 double obstacleDistance(const Vec2& p, const Vec2& from, const Vec2& to, double radius) {
   const Vec2 along = to - from;
   const double length2 = along.squaredNorm();
@@ -133,8 +147,9 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
   const double dish_px = 0.5 * rig.dish_diameter_m / camera_.metresPerPixel();
   const double wall_px = dish_px + settings_.wall_thickness_m / camera_.metresPerPixel();
   const cv::Vec3f floor = toVec(settings_.floor), wall = toVec(settings_.wall), outside = toVec(settings_.outside);
+  // The dish is round in ideal pixels, about the world origin; the lens bends it in the image.
   const auto surface = [&](double x, double y) {
-    const double r = (Vec2(x, y) - centre).norm();
+    const double r = (camera_.undistort(Vec2(x, y)) - centre).norm();
     return r < dish_px ? floor : r < wall_px ? wall : outside;
   };
 
@@ -148,7 +163,10 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
                            (1.0 + settings_.lighting_gradient * (p - centre).dot(gradient) / edge);
       illumination_.at<float>(y, x) = static_cast<float>(light);
       cv::Vec3f reflectance = surface(x, y);
-      if (std::abs(rho - dish_px) < kHalfDiagonal || std::abs(rho - wall_px) < kHalfDiagonal) {
+      Mat2 to_ideal;
+      const double r = (camera_.undistort(p, &to_ideal) - centre).norm();
+      const double half_diagonal = camera_.distorted() ? idealHalfDiagonal(to_ideal) : kHalfDiagonal;
+      if (std::abs(r - dish_px) < half_diagonal || std::abs(r - wall_px) < half_diagonal) {
         reflectance = cv::Vec3f(0, 0, 0);
         const int n = kSceneSupersampling;
         for (int i = 0; i < n; ++i) {
@@ -159,28 +177,29 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
       scene_sharp_.at<cv::Vec3f>(y, x) = static_cast<float>(light) * reflectance;
     }
   }
-  // The obstacles stand on the floor: part of the static scene, drawn by their pixel coverage.
+  // The obstacles stand on the floor: part of the static scene, drawn by their pixel coverage,
+  // their shapes in ideal pixels as the dish's.
+  work_.create(height, width, CV_16SC3);
   const int n = kSceneSupersampling;
+  const double m_per_px = camera_.metresPerPixel();
   for (const Obstacle& obstacle : scene.obstacles) {
-    const Vec2 from = camera_.toPixel(obstacle.from);
-    const Vec2 to = camera_.toPixel(obstacle.to);
-    const double radius = obstacle.radius_m / camera_.metresPerPixel();
-    const cv::Rect box = cv::Rect(static_cast<int>(std::floor(std::min(from.x(), to.x()) - radius)) - 1,
-                                  static_cast<int>(std::floor(std::min(from.y(), to.y()) - radius)) - 1,
-                                  static_cast<int>(std::ceil(std::abs(to.x() - from.x()) + 2.0 * radius)) + 3,
-                                  static_cast<int>(std::ceil(std::abs(to.y() - from.y()) + 2.0 * radius)) + 3) &
-                         cv::Rect(0, 0, width, height);
+    const Vec2 from = camera_.toIdeal(obstacle.from);
+    const Vec2 to = camera_.toIdeal(obstacle.to);
+    const double radius = obstacle.radius_m / m_per_px;
+    const cv::Rect box = objectBox(0.5 * (from + to), 0.5 * (to - from).cwiseAbs() + Vec2(radius, radius), 1);
     const cv::Vec3f dark = toVec(settings_.obstacle);
     for (int y = box.y; y < box.y + box.height; ++y) {
       for (int x = box.x; x < box.x + box.width; ++x) {
-        const double d = obstacleDistance(Vec2(x, y), from, to, radius);
-        if (d >= kHalfDiagonal) continue;
+        const IdealPixel pixel = idealPixel(x, y);
+        const double d = obstacleDistance(pixel.centre, from, to, radius);
+        if (d >= pixel.half_diagonal) continue;
         double covered = 1.0;
-        if (d > -kHalfDiagonal) {
+        if (d > -pixel.half_diagonal) {
           int inside = 0;
           for (int i = 0; i < n; ++i) {
             for (int j = 0; j < n; ++j) {
-              inside += obstacleDistance(Vec2(x - 0.5 + (j + 0.5) / n, y - 0.5 + (i + 0.5) / n), from, to, radius) <= 0.0;
+              const Vec2 sample = camera_.undistort(Vec2(x - 0.5 + (j + 0.5) / n, y - 0.5 + (i + 0.5) / n));
+              inside += obstacleDistance(sample, from, to, radius) <= 0.0;
             }
           }
           covered = static_cast<double>(inside) / (n * n);
@@ -193,7 +212,6 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
   }
   scene_objects_ = static_cast<int>(scene.objects.size());
   if (scene_objects_ > kMaxObjects) throw std::invalid_argument("SimCamera: the scene holds more than kMaxObjects objects");
-  const double m_per_px = camera_.metresPerPixel();
   if (scene_objects_ == 0) {
     objects_[0] = DrawnObject{Vec2::Zero(), 0.5 * rig.ball.diameter_m / m_per_px, toVec(settings_.ball)};
   }
@@ -208,7 +226,6 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
   blurred_buffer_.create(height, width, CV_32FC3);
   blur(scene_sharp_, blur_tmp_buffer_, blurred_buffer_, kernel_);
   blurred_buffer_.convertTo(background_, CV_16SC3, kFixedScale);
-  work_.create(height, width, CV_16SC3);
 
   const int frame_values = width * height * 3;
   noise_pool_.create(1, settings_.noise_pool_frames * frame_values + frame_values, CV_16S);
@@ -223,10 +240,29 @@ bool SimCamera::grab(hardware::Frame& frame) {
 }
 
 cv::Rect SimCamera::objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const {
-  const int x0 = static_cast<int>(std::floor(centre_px.x() - half_extent_px.x())) - margin;
-  const int y0 = static_cast<int>(std::floor(centre_px.y() - half_extent_px.y())) - margin;
-  const int x1 = static_cast<int>(std::ceil(centre_px.x() + half_extent_px.x())) + margin;
-  const int y1 = static_cast<int>(std::ceil(centre_px.y() + half_extent_px.y())) + margin;
+  Vec2 low = centre_px - half_extent_px;
+  Vec2 high = centre_px + half_extent_px;
+  if (camera_.distorted()) {
+    // The lens bends the ideal box's edges: its corners and edge midpoints, one pixel further
+    // out for the bulge between them, bound the object in the image.
+    const Vec2 c = centre_px;
+    const Vec2 h = half_extent_px;
+    low = high = camera_.distort(c);
+    for (int i = -1; i <= 1; ++i) {
+      for (int j = -1; j <= 1; ++j) {
+        const Vec2 p = camera_.distort(c + Vec2(i * h.x(), j * h.y()));
+        low = low.cwiseMin(p);
+        high = high.cwiseMax(p);
+      }
+    }
+    low -= Vec2::Ones();
+    high += Vec2::Ones();
+  }
+  const int x0 = static_cast<int>(std::floor(low.x())) - margin;
+  const int y0 = static_cast<int>(std::floor(low.y())) - margin;
+  const int x1 = static_cast<int>(std::ceil(high.x())) + margin;
+  const int y1 = static_cast<int>(std::ceil(high.y())) + margin;
+  if (!(x1 >= x0 && y1 >= y0)) return cv::Rect();
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & cv::Rect(0, 0, work_.cols, work_.rows);
 }
 
@@ -234,17 +270,17 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const double m_per_px = camera_.metresPerPixel();
   const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma,
                                                    rig_.droplet.footprint_radius_m);
-  droplet_px_ = camera_.toPixel(footprint.center);
-  droplet_axis_px_ = estimation::CameraModel::flipDirection(footprint.axis);
+  droplet_px_ = camera_.toIdeal(footprint.center);
+  droplet_axis_px_ = camera_.toImageDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
   droplet_b_px_ = footprint.b / m_per_px;
   if (scene_objects_ == 0) {
     drawn_count_ = state.has_ball ? 1 : 0;
-    objects_[0].px = camera_.toPixel(state.ball_position);
+    objects_[0].px = camera_.toIdeal(state.ball_position);
   } else {
     drawn_count_ = std::min(state.object_count, scene_objects_);
     for (int i = 0; i < drawn_count_; ++i) {
-      objects_[static_cast<std::size_t>(i)].px = camera_.toPixel(state.objects[static_cast<std::size_t>(i)].position);
+      objects_[static_cast<std::size_t>(i)].px = camera_.toIdeal(state.objects[static_cast<std::size_t>(i)].position);
     }
   }
 
@@ -291,12 +327,13 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
     cv::Vec3f* out = sharp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < expanded.width; ++x) {
       const int gx = expanded.x + x;
+      const IdealPixel pixel = idealPixel(gx, gy);
       // The objects sit on the floor and stand taller than the flat droplet: they are drawn over it.
-      const float cd = static_cast<float>(dropletCoverage(gx, gy));
+      const float cd = static_cast<float>(dropletCoverage(pixel));
       cv::Vec3f value = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet;
       for (int i = 0; i < drawn_count_; ++i) {
         const DrawnObject& object = objects_[static_cast<std::size_t>(i)];
-        const float c = static_cast<float>(discCoverage(gx, gy, object.px, object.radius_px));
+        const float c = static_cast<float>(discCoverage(pixel, object.px, object.radius_px));
         if (c > 0.0f) value = (1.0f - c) * value + (c * light[x]) * object.reflectance;
       }
       out[x] = value;
@@ -310,27 +347,36 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   }
 }
 
-double SimCamera::dropletCoverage(int x, int y) const {
+SimCamera::IdealPixel SimCamera::idealPixel(int x, int y) const {
+  IdealPixel pixel;
+  pixel.centre = camera_.undistort(Vec2(x, y), &pixel.to_ideal);
+  pixel.half_diagonal = camera_.distorted() ? idealHalfDiagonal(pixel.to_ideal) : kHalfDiagonal;
+  return pixel;
+}
+
+double SimCamera::dropletCoverage(const IdealPixel& pixel) const {
   const Vec2& n = droplet_axis_px_;
   const double a = droplet_a_px_;
   const double b = droplet_b_px_;
-  const double dx = x - droplet_px_.x();
-  const double dy = y - droplet_px_.y();
+  const double dx = pixel.centre.x() - droplet_px_.x();
+  const double dy = pixel.centre.y() - droplet_px_.y();
   const double u = (dx * n.x() + dy * n.y()) / a;
   const double v = (dy * n.x() - dx * n.y()) / b;
   // A point at normalised radius r lies on the footprint scaled by r; the footprint contains
   // the disc of radius b, so that scaled ellipse is at least |r - 1| b from the edge.
   const double r = std::hypot(u, v);
-  if ((1.0 - r) * b >= kHalfDiagonal) return 1.0;
-  if ((r - 1.0) * b >= kHalfDiagonal) return 0.0;
+  if ((1.0 - r) * b >= pixel.half_diagonal) return 1.0;
+  if ((r - 1.0) * b >= pixel.half_diagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
+    const double sy0 = dy + first + i * step;
     for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
+      const Vec2 lens = lensCorrection(pixel.to_ideal, first + j * step, first + i * step);
+      const double sx = dx + first + j * step + lens.x();
+      const double sy = sy0 + lens.y();
       const double su = (sx * n.x() + sy * n.y()) / a;
       const double sv = (sy * n.x() - sx * n.y()) / b;
       inside += su * su + sv * sv <= 1.0;
@@ -339,21 +385,23 @@ double SimCamera::dropletCoverage(int x, int y) const {
   return static_cast<double>(inside) / (s * s);
 }
 
-double SimCamera::discCoverage(int x, int y, const Vec2& c, double radius) const {
-  const double dx = x - c.x();
-  const double dy = y - c.y();
+double SimCamera::discCoverage(const IdealPixel& pixel, const Vec2& c, double radius) const {
+  const double dx = pixel.centre.x() - c.x();
+  const double dy = pixel.centre.y() - c.y();
   const double distance = std::hypot(dx, dy);
-  if (radius - distance >= kHalfDiagonal) return 1.0;
-  if (distance - radius >= kHalfDiagonal) return 0.0;
+  if (radius - distance >= pixel.half_diagonal) return 1.0;
+  if (distance - radius >= pixel.half_diagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
   const double r2 = radius * radius;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
+    const double sy0 = dy + first + i * step;
     for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
+      const Vec2 lens = lensCorrection(pixel.to_ideal, first + j * step, first + i * step);
+      const double sx = dx + first + j * step + lens.x();
+      const double sy = sy0 + lens.y();
       inside += sx * sx + sy * sy <= r2;
     }
   }

@@ -1,8 +1,9 @@
 #pragma once
 // The droplet and ball tracker (design §6) on 8-bit BGR frames of the rig camera.
 //
-// Droplet: the red channel, in which the dark ferrofluid stands out and a red ball looks like
-// the floor, so a touching ball is neither merged into the droplet nor biases it. Around the
+// Droplet: the rig's droplet channel (red by default), in which the dark ferrofluid stands out
+// and a ball of that colour looks like the floor, so a touching ball is neither merged into the
+// droplet nor biases it. Around the
 // last position, a quadratic background is fitted to the border of a region of interest; each
 // pixel's contrast 1 - R / background is, up to noise, the fraction of it the droplet covers
 // (the camera's anti-aliasing and blur mix linearly). The blob above a threshold, grown by a
@@ -11,7 +12,12 @@
 // A droplet cut off by the image border is fitted instead by an ellipse through its sub-pixel
 // edge points in view.
 //
-// Ball: the redness R - G, zero on the grey floor and the black droplet, weighted the same way.
+// Ball: its colour channel less a reference channel (for red, R - G), zero on the grey floor and
+// the black droplet, weighted the same way.
+//
+// Positions are found in the recorded image and undone through the camera model: the centre
+// point by the lens's inverse, the shape by its local Jacobian, and a cut-off droplet's edge
+// points one by one before the ellipse fit. Whole frames are never undistorted.
 //
 // Objects of a scene (issue 15): each object is found by its colour's score — red R - G, green
 // G - max(R, B), blue B - max(R, G), yellow min(R, G) - B (zero on grey and black), white the
@@ -19,10 +25,11 @@
 // its last position, and identified by colour and size: the blob of its colour nearest to where
 // it was, of at least min_area_fraction of its disc. Objects of one colour that touch merge into
 // one blob; each then takes the pixels nearer to its own last centre (in units of its radius)
-// than to the others'. An object not found keeps its last position and is searched again around
-// it, and then in the whole frame away from the other objects, so it keeps its identity through
-// a short occlusion. Pixels in which green or blue outshine red (objects dark in red) are no
-// part of the droplet. Without a scene the tracker looks for one red ball of the rig's size.
+// than to the others'. An object not found keeps its last position and is searched again in the
+// whole frame, nearest to where it was and away from the other objects of its colour, so it
+// keeps its identity through a short occlusion. Pixels in which another channel outshines the
+// droplet's (objects dark in it) are no part of the droplet. Without a scene the tracker looks
+// for one ball of the rig's size and colour.
 //
 // When a region holds no acceptable blob, the whole frame is searched on block means and the
 // region re-centred on what is found. Every buffer is sized in the constructor: track() does
@@ -42,36 +49,20 @@
 
 namespace ferro::estimation {
 
+/// How the tracker processes the image, fixed by the camera's optics and the algorithm; what a
+/// lab tunes to its lighting and its ball (thresholds, colours, blob sizes, search margins) is in
+/// the rig file's `tracker` section (TrackerThresholds). Lengths here are pixels: they follow
+/// the blur and the anti-aliased edge, which are a pixel or two wide whatever the scale.
 struct TrackerSettings {
-  /// Half the side of the square searched around the droplet's last position [px]. The
-  /// longest droplet the deformation law allows (sigma_max 4: a = 2 R0 = 45 px on the paper
-  /// rig) fits with room for a few frames of motion at the droplet's top speed (≈ 2 px/frame).
-  int droplet_roi_half_px = 64;
-  /// The same for the ball (radius 9 px on the paper rig).
-  int ball_roi_half_px = 24;
-  /// A pixel is the droplet's when its red channel is darker than the background by more than
-  /// this fraction. Ferrofluid on the lit floor has a contrast of ≈ 0.9; half of that splits
-  /// the anti-aliased edge in the middle.
-  double droplet_contrast_threshold = 0.45;
-  /// A pixel is the ball's when R - G exceeds this fraction of full scale (255). A red ball
-  /// under the rig's light reaches ≈ 0.5, the grey floor and the black droplet ≈ 0.
-  double ball_redness_threshold = 0.2;
   /// Pixels this far around the thresholded blob are weighted too [px]: anti-aliasing and the
   /// camera blur spread the edge over ≈ 2 px on each side of the threshold.
   int mask_margin_px = 3;
   /// Width of the region's border band to which the background is fitted [px].
   int background_band_px = 3;
-  /// Refits of the background without the samples further than background_outlier_fraction
-  /// from the previous fit (the droplet, the ball or the dish rim reaching into the band).
+  /// Refits of the background without the samples further than the rig's
+  /// background_outlier_fraction from the previous fit (the droplet, the ball or the dish rim
+  /// reaching into the band).
   int background_refits = 2;
-  double background_outlier_fraction = 0.08;
-  /// Blobs with this fraction of the expected area (the rig's footprint disc, the ball's disc)
-  /// are accepted; the lower bound admits a droplet mostly cut off by the image border.
-  double min_area_fraction = 0.3;
-  double max_area_fraction = 2.5;
-  /// Standard deviation of the camera's blur [px]: a Gaussian blur adds its variance to the
-  /// second moments, so it is taken off again. 0.6 px is SimCamera's default.
-  double psf_sigma_px = 0.6;
   /// The droplet's contrast is measured on blob pixels at least this deep inside it [px].
   int core_depth_px = 2;
   /// A blob within this distance of the image border is cut off by it [px]; edge points this
@@ -83,25 +74,27 @@ struct TrackerSettings {
   /// samples of a smooth surface are plenty for its six coefficients.
   int acquisition_fit_step = 3;
   /// A pixel is an object's when its colour's score exceeds this fraction of full scale
-  /// (colours other than red and white; red uses ball_redness_threshold). Objects under the
+  /// (scene objects but red, which keeps the rig's ball_threshold, and white). Objects under the
   /// rig's light score ≈ 0.4-0.6, the floor and the droplet ≈ 0.
   double colour_threshold = 0.2;
   /// A pixel is a white object's when its darkest channel is brighter than the floor's
   /// background by more than this fraction (white ≈ 0.97 on the 0.82 floor: ≈ 0.18).
   double white_contrast_threshold = 0.08;
-  /// A pixel whose green or blue exceeds its red by more than this fraction of full scale is
-  /// an object dark in red, not the droplet (grey floor and black droplet: ≈ 0).
+  /// A pixel whose brightest other channel exceeds the droplet's channel by more than this
+  /// fraction of full scale is an object dark in that channel, not the droplet (grey floor and
+  /// black droplet: ≈ 0).
   double droplet_colour_exclusion = 0.15;
-  /// Half the side of an object's region beyond its radius [px]: a few frames of motion.
-  int object_roi_margin_px = 14;
 };
 
 class Tracker {
  public:
-  /// The camera model and the expected blob sizes come from the rig. Throws
-  /// std::invalid_argument for settings that cannot work.
-  /// With a scene, every one of its objects is tracked (Observation::objects); without, one red
-  /// ball of the rig's size (Observation::ball_found, ball_position).
+  /// The camera model, the expected blob sizes and the thresholds come from the rig; the
+  /// regions searched around the droplet and the ball are as large in pixels as the rig's
+  /// longest droplet and its ball plus their search margins. Throws std::invalid_argument for
+  /// settings that cannot work.
+  /// With a scene, every one of its objects is tracked (Observation::objects), each in a region
+  /// of its own size plus the ball's search margin; without, one ball of the rig's size and colour
+  /// (Observation::ball_found, ball_position).
   explicit Tracker(const Rig& rig, const TrackerSettings& settings = TrackerSettings{}, const Scene& scene = Scene{});
 
   /// Tracks one CV_8UC3 BGR frame of the rig camera's size, taken at t_s. Throws
@@ -115,13 +108,19 @@ class Tracker {
 
   const CameraModel& camera() const { return camera_; }
   const TrackerSettings& settings() const { return settings_; }
+  const TrackerThresholds& thresholds() const { return thresholds_; }
+  /// Half the side of the square searched around the droplet's and the ball's last position [px].
+  int dropletRegionHalfPx() const { return droplet_roi_half_px_; }
+  int ballRegionHalfPx() const { return ball_roi_half_px_; }
 
  private:
   /// Moments and shape of the blob measured in one region, in full-image pixels.
   struct BlobMeasurement {
+    /// The centroid in the recorded image, and as an ideal lens would see it.
     Vec2 centre_px = Vec2::Zero();
+    Vec2 ideal_centre_px = Vec2::Zero();
+    /// Aspect ratio and unit long axis as an ideal lens would see them (ideal pixels).
     double sigma = 1.0;
-    /// Unit long axis in the image.
     Vec2 axis_px = Vec2::UnitX();
     /// Area seen, in expected areas.
     double area_ratio = 0.0;
@@ -133,21 +132,27 @@ class Tracker {
   /// What the tracker knows of one object it looks for.
   struct TrackedObject {
     ObjectColour colour = ObjectColour::kRed;
+    /// The rig's own ball (no scene): scored in the rig's ball and reference channels.
+    bool rig_ball = false;
     double radius_px = 0.0;
     double area_px = 0.0;
     int roi_half_px = 0;
     bool known = false;
+    /// Last centre in the recorded image [px].
     Vec2 px = Vec2::Zero();
   };
 
   bool findObject(const cv::Mat& frame, int k, Vec2 guess_px, BlobMeasurement& out);
   bool measureDroplet(const cv::Mat& frame, const Vec2& guess_px, BlobMeasurement& out);
   bool measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, BlobMeasurement& out);
-  /// The object's colour score of every pixel of `roi` into contrast_, above threshold into
+  /// Object k's colour score of every pixel of `roi` into contrast_, above threshold into
   /// binary_; false when the region holds too little to fit a background to (white).
-  bool scoreRegion(const cv::Mat& frame, ObjectColour colour, const cv::Rect& roi);
+  bool scoreRegion(const cv::Mat& frame, int k, const cv::Rect& roi);
   /// Clears grown_ where another object of k's colour is nearer, in radii, than k (at own_px).
   void keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, const cv::Rect& box);
+  /// An object's colour score of one BGR pixel in grey levels.
+  int score(const TrackedObject& o, const unsigned char* bgr) const;
+  double threshold(const TrackedObject& o) const;
   /// The frame's block means for the full-frame search, once per frame.
   void prepareCoarse(const cv::Mat& frame);
   bool acquireDroplet(Vec2& guess_px);
@@ -164,16 +169,26 @@ class Tracker {
   /// Sets grown_ over the blob's box widened by the mask margin (clipped to `size`), returns it.
   cv::Rect growBlob(const Blob& blob, cv::Size size);
   /// Sub-pixel points where contrast / core_contrast crosses 1/2 inside `box` of the region
-  /// `roi`, away from the image border; fills edge_points_, returns how many.
+  /// `roi`, away from the image border, as ideal pixels; fills edge_points_, returns how many.
   std::size_t edgePoints(const cv::Rect& roi, const cv::Rect& box, double core_contrast);
   bool cutByRegion(const Blob& blob, const cv::Rect& roi) const;
+  /// The ideal-lens centroid of a blob with image centroid `centre_px` and second moments
+  /// `covariance` [px²], and the lens's d ideal / d image there.
+  Vec2 idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2& to_ideal) const;
   bool nearImageBorder(const Blob& blob, const cv::Rect& roi) const;
 
   TrackerSettings settings_;
+  TrackerThresholds thresholds_;
   CameraModel camera_;
+  int droplet_roi_half_px_;
+  int ball_roi_half_px_;
+  /// Channel indices (BGR) of the droplet's channel, the ball's and the ball's reference.
+  int droplet_channel_;
+  int ball_channel_;
+  int ball_reference_channel_;
   double droplet_area_px_;
   double coarse_droplet_area_;
-  /// Objects dark in red are in the scene: the droplet's pixels exclude them.
+  /// Objects dark in the droplet's channel are in the scene: the droplet's pixels exclude them.
   bool exclude_coloured_ = false;
   /// The scene's objects are reported (Observation::objects), not just the ball.
   bool report_objects_ = false;
@@ -184,10 +199,11 @@ class Tracker {
   cv::Mat channel_buffer_, contrast_buffer_, binary_buffer_, grown_buffer_, spread_buffer_;
   cv::Mat channel_, contrast_, binary_, grown_, spread_;
   cv::Mat coarse_red_;
-  /// Block means of max(G, B) - R over full scale: objects dark in red, not the droplet.
+  /// Block means of how far another channel outshines the droplet's, over full scale.
   cv::Mat coarse_tint_;
-  /// Block means of each colour's score (white: of the darkest channel), for those in the scene.
-  std::array<cv::Mat, 5> coarse_scores_;
+  /// Block means of each colour's score (white: of the darkest channel; the last: the rig
+  /// ball's), for those looked for.
+  std::array<cv::Mat, 6> coarse_scores_;
   BlobFinder blobs_;
   BackgroundSurface background_;
   std::vector<Vec2> edge_points_;

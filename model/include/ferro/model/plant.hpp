@@ -62,6 +62,17 @@ struct PlantSettings {
   double substep_s = 5e-4;
   /// Coils (0-based) that deliver no current whatever they are commanded.
   std::vector<int> disabled_coils;
+  /// Wiring mistakes, for the bring-up check (`ferro check-rig`) to find; both off by default.
+  /// Pairs of coils (0-based) whose cables are swapped: the driver channel of each drives the
+  /// other coil. Its current sense still measures its own channel, as a DSP's shunt does.
+  std::vector<std::array<int, 2>> swapped_coils;
+  /// Coils (0-based) wired the other way round: each carries minus the current its channel
+  /// drives (its field points the other way; its channel still measures what it drives).
+  std::vector<int> inverted_coils;
+  /// The droplet's true drag k_d and force coefficient k of eq. (5) as multiples of what the
+  /// rig file says: a droplet unlike its description, for `ferro identify` to find.
+  double drag_scale = 1.0;
+  double force_scale = 1.0;
 };
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
@@ -95,9 +106,18 @@ Estimate exactEstimate(const PlantState& state);
 
 class Plant {
  public:
+  /// Throws std::invalid_argument for settings or a state it cannot simulate: among them a
+  /// substep past longestBallSubstep with a ball, and a calibrationGains draw that is not positive.
   /// With a scene, the objects start at initial.objects[i].position (object_count must be the
   /// scene's); without one, a state with has_ball holds the rig's ball (oneBallScene).
   Plant(const Rig& rig, const PlantSettings& settings, const PlantState& initial, const Scene& scene = Scene{});
+
+  /// The per-coil strength factors g_i = 1 + calibration_error * N(0, 1) this plant draws from
+  /// settings.seed; every one must be positive.
+  static Currents calibrationGains(const PlantSettings& settings);
+  /// The longest substep that keeps the explicitly stepped ball stable with `settings`'s contact
+  /// stiffnesses: h k / c < 2 [s]; infinity without a stiffness.
+  static double longestBallSubstep(const Rig& rig, const PlantSettings& settings);
 
   /// Advances by dt with `command` held at the driver input (clamped to the rig limit).
   void step(const Currents& command, double dt_s);
@@ -107,7 +127,8 @@ class Plant {
   const PlantSettings& settings() const { return settings_; }
   /// The objects and obstacles this plant simulates.
   const Scene& scene() const { return scene_; }
-  /// The true field map (nominal map with this plant's calibration error).
+  /// The true field map (nominal map with this plant's calibration error and wiring), by driver
+  /// channel.
   const MonopoleFieldMap& trueFieldMap() const { return true_map_; }
   /// The net magnetic force on the droplet at the current state and coil currents.
   Vec2 magneticForce() const;
