@@ -1,13 +1,13 @@
 #include "ferro/app/calibrate.hpp"
 
 #include <array>
-#include <fstream>
 #include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "ferro/app/json_report.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/field_file.hpp"
 #include "ferro/model/field_residuals.hpp"
@@ -113,9 +113,7 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
       options.fit.smoothness, options.fit.curl_weight);
   saveFieldFile(options.out, *map, {"Fitted by `ferro calibrate` from " + options.measurements + ":", fitted});
   if (!options.report.empty()) {
-    std::ofstream out(options.report);
-    out << report.dump(2) << "\n";
-    if (!out) throw ConfigError(options.report, "", "cannot write the report");
+    writeJsonReport(options.report, report);
   }
 
   table << "field residuals: |B_map I - B| [mT], |grad B_map I - grad B| (Frobenius) [T/m]\n";

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ferro/app/json_report.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/model/rig_file.hpp"
@@ -106,9 +106,7 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
                summary});
   out << "wrote " << options.out << "\n";
   if (!options.report.empty()) {
-    std::ofstream file(options.report);
-    file << report.dump(2) << "\n";
-    if (!file) throw ConfigError(options.report, "", "cannot write the report");
+    writeJsonReport(options.report, report);
     out << "wrote " << options.report << "\n";
   }
   return report;

@@ -49,10 +49,7 @@ std::string describeCheck(const Rig& rig, const hardware::CoilCheckSettings& che
 
 CheckRigOutcome checkSimulatedRig(const Scenario& scenario, const CheckRigOptions& options) {
   const Rig& rig = scenario.rig;
-  PlantState initial;
-  initial.droplet_position = scenario.initial_droplet;
-  initial.has_ball = scenario.has_ball;
-  initial.ball_position = scenario.initial_ball;
+  const PlantState initial = initialPlantState(scenario);
   sim::SimRigSettings sim_settings;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings);

@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "ferro/app/json_report.hpp"
 #include "ferro/app/motion_log.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/controller_field_map.hpp"
@@ -150,9 +150,7 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
         << scientific(susceptibility) << ")\n";
   }
   if (!options.report.empty()) {
-    std::ofstream file(options.report);
-    file << report.dump(2) << "\n";
-    if (!file) throw ConfigError(options.report, "", "cannot write the report");
+    writeJsonReport(options.report, report);
     out << "wrote " << options.report << "\n";
   }
   return report;

@@ -277,6 +277,14 @@ void requireBuildablePlant(const Scenario& scenario) {
   }
 }
 
+PlantState initialPlantState(const Scenario& scenario) {
+  PlantState initial;
+  initial.droplet_position = scenario.initial_droplet;
+  initial.has_ball = scenario.has_ball;
+  initial.ball_position = scenario.initial_ball;
+  return initial;
+}
+
 Scenario loadScenario(const std::string& file) {
   Scenario scenario = parse(YamlSection::fromFile(file), file);
   scenario.sha256 = fileSha256(file);

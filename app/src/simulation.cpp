@@ -57,10 +57,7 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   recorder_options.overlay_path = options.overlay_path;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
 
-  PlantState initial;
-  initial.droplet_position = scenario.initial_droplet;
-  initial.has_ball = scenario.has_ball;
-  initial.ball_position = scenario.initial_ball;
+  const PlantState initial = initialPlantState(scenario);
   sim::SimRigSettings sim_settings;
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;

@@ -48,6 +48,9 @@ struct Scenario {
 Scenario loadScenario(const std::string& file);
 Scenario parseScenario(const std::string& yaml_text, const std::string& label);
 
+/// The plant's state at t = 0: the droplet and the ball where the scenario puts them, at rest.
+PlantState initialPlantState(const Scenario& scenario);
+
 /// Throws ConfigError naming plant.calibration_error when the plant's calibration draws for the
 /// scenario's seed give a coil a strength that is not positive (the plant cannot be built). Not
 /// checked when the file is read: --seed may change the seed after that.
