@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ferro/app/json_report.hpp"
@@ -58,24 +59,20 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
   const CameraSettings& c = result.camera;
   const auto& k = c.lens.distortion;
 
-  char line[320];
-  std::snprintf(line, sizeof line, "the %dx%d %s was found in %zu of %zu images%s\n", pattern.columns, pattern.rows,
-                pattern.kind == estimation::CalibrationPattern::Kind::kChessboard ? "chessboard" : "circle grid",
-                result.used.size(), views.size(), result.rejected.empty() ? "" : "; not in:");
-  out << line;
+  fmt::print(out, "the {}x{} {} was found in {} of {} images{}\n", pattern.columns, pattern.rows,
+             pattern.kind == estimation::CalibrationPattern::Kind::kChessboard ? "chessboard" : "circle grid",
+             result.used.size(), views.size(), result.rejected.empty() ? "" : "; not in:");
   for (const std::string& name : result.rejected) out << "  " << name << "\n";
-  std::snprintf(line, sizeof line,
-                "lens: focal %.2f x %.2f px, principal point (%.2f, %.2f) px, distortion k1 %.5f k2 %.5f p1 %.6f p2 %.6f "
-                "k3 %.5f; reprojection RMS %.3f px\n",
-                c.lens.focal_px.x(), c.lens.focal_px.y(), c.lens.principal_px.x(), c.lens.principal_px.y(), k[0], k[1], k[2],
-                k[3], k[4], result.reprojection_rms_px);
-  out << line;
-  std::snprintf(line, sizeof line,
-                "dish plane (%s): %.6f mm/px, rotation %.4f deg, centre (%.3f, %.3f) px; off the similarity RMS %.3f / max "
-                "%.3f px; tilt %.2f deg\n",
-                views[plane_view].name.c_str(), c.mm_per_px, c.rotation_rad * kToDeg, c.centre_px.x(), c.centre_px.y(),
-                result.plane_residual_rms_px, result.plane_residual_max_px, result.plane_tilt_rad * kToDeg);
-  out << line;
+  fmt::print(out,
+             "lens: focal {:.2f} x {:.2f} px, principal point ({:.2f}, {:.2f}) px, distortion k1 {:.5f} k2 {:.5f} p1 {:.6f} "
+             "p2 {:.6f} k3 {:.5f}; reprojection RMS {:.3f} px\n",
+             c.lens.focal_px.x(), c.lens.focal_px.y(), c.lens.principal_px.x(), c.lens.principal_px.y(), k[0], k[1], k[2],
+             k[3], k[4], result.reprojection_rms_px);
+  fmt::print(out,
+             "dish plane ({}): {:.6f} mm/px, rotation {:.4f} deg, centre ({:.3f}, {:.3f}) px; off the similarity RMS {:.3f} / "
+             "max {:.3f} px; tilt {:.2f} deg\n",
+             views[plane_view].name, c.mm_per_px, c.rotation_rad * kToDeg, c.centre_px.x(), c.centre_px.y(),
+             result.plane_residual_rms_px, result.plane_residual_max_px, result.plane_tilt_rad * kToDeg);
 
   nlohmann::json report = {
       {"images", views.size()},
@@ -97,10 +94,9 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
   };
   Rig registered = rig;
   registered.camera = c;
-  char summary[200];
-  std::snprintf(summary, sizeof summary, "reprojection RMS %.3f px over %zu views; plane view %s, tilt %.2f deg",
-                result.reprojection_rms_px, result.used.size(), views[plane_view].name.c_str(),
-                result.plane_tilt_rad * kToDeg);
+  const std::string summary =
+      fmt::format("reprojection RMS {:.3f} px over {} views; plane view {}, tilt {:.2f} deg", result.reprojection_rms_px,
+                  result.used.size(), views[plane_view].name, result.plane_tilt_rad * kToDeg);
   saveRigFile(options.out, registered,
               {"Camera registered by `ferro calibrate-camera` (pattern " + options.pattern + ") on rig " + options.rig + ":",
                summary});

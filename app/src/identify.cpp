@@ -1,10 +1,12 @@
 #include "ferro/app/identify.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ferro/app/json_report.hpp"
 #include "ferro/app/motion_log.hpp"
@@ -19,17 +21,9 @@ namespace {
 constexpr double kMm = 1e-3;
 constexpr double kMu0 = 4e-7 * M_PI;
 
-std::string percent(double fraction) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2g %%", 100.0 * fraction);
-  return text;
-}
+std::string percent(double fraction) { return fmt::format("{:.2g} %", 100.0 * fraction); }
 
-std::string scientific(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", value);
-  return text;
-}
+std::string scientific(double value) { return fmt::format("{:.4g}", value); }
 
 }  // namespace
 
@@ -55,46 +49,38 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
   }
   const double susceptibility = fraction / (1.0 - fraction);
 
-  char line[256];
   std::string wandering = options.fit.difference_equations ? "differenced away" : "not modelled";
-  if (fit.windows > 0) wandering += ", held constant over " + std::to_string(fit.windows) + " windows";
-  std::snprintf(line, sizeof line, "%s on rig '%s' (droplet mass %s kg): %d equations from %zu cycles; the wandering force %s\n",
-                options.log.c_str(), rig.name.c_str(), scientific(mass).c_str(), fit.equations, kept.size(),
-                wandering.c_str());
-  out << line;
-  std::snprintf(line, sizeof line, "  time constant m/k_d   %10.3f ms        ± %s\n", fit.time_constant_s * 1e3,
-                percent(fit.time_constant_rel_error).c_str());
-  out << line;
-  std::snprintf(line, sizeof line, "  mobility k/k_d        %10.4g m/s/(T²/m) ± %s   (correlation of their errors %.2f)\n",
-                fit.mobility, percent(fit.mobility_rel_error).c_str(), fit.correlation);
-  out << line;
-  std::snprintf(line, sizeof line, "  drag k_d              %10.4g N s/m     ± %s   (rig: %s)\n", fit.drag_n_s_per_m,
-                percent(fit.drag_rel_error).c_str(), scientific(rig.droplet.drag_n_s_per_m).c_str());
-  out << line;
-  std::snprintf(line, sizeof line, "  force coefficient k   %10.4g           ± %s   (rig: %s)\n", fit.force_coefficient,
-                percent(fit.force_rel_error).c_str(), scientific(rig.droplet.forceCoefficient()).c_str());
-  out << line;
+  if (fit.windows > 0) wandering += fmt::format(", held constant over {} windows", fit.windows);
+  fmt::print(out, "{} on rig '{}' (droplet mass {} kg): {} equations from {} cycles; the wandering force {}\n",
+             options.log, rig.name, scientific(mass), fit.equations, kept.size(), wandering);
+  fmt::print(out, "  time constant m/k_d   {:>10.3f} ms        ± {}\n", fit.time_constant_s * 1e3,
+             percent(fit.time_constant_rel_error));
+  fmt::print(out, "  mobility k/k_d        {:>10.4g} m/s/(T²/m) ± {}   (correlation of their errors {:.2f})\n",
+             fit.mobility, percent(fit.mobility_rel_error), fit.correlation);
+  fmt::print(out, "  drag k_d              {:>10.4g} N s/m     ± {}   (rig: {})\n", fit.drag_n_s_per_m,
+             percent(fit.drag_rel_error), scientific(rig.droplet.drag_n_s_per_m));
+  fmt::print(out, "  force coefficient k   {:>10.4g}           ± {}   (rig: {})\n", fit.force_coefficient,
+             percent(fit.force_rel_error), scientific(rig.droplet.forceCoefficient()));
   if (fit.drag_anisotropy_fitted) {
-    std::snprintf(line, sizeof line, "  drag anisotropy e     %10.3f           ± %.2g   (k_d σ^-e along the long axis, k_d σ^e across)\n",
-                  fit.drag_anisotropy_exponent, fit.drag_anisotropy_error);
+    fmt::print(out, "  drag anisotropy e     {:>10.3f}           ± {:.2g}   (k_d σ^-e along the long axis, k_d σ^e across)\n",
+               fit.drag_anisotropy_exponent, fit.drag_anisotropy_error);
   } else {
-    std::snprintf(line, sizeof line, "  drag anisotropy e     %10.3f           (held: %s)\n", fit.drag_anisotropy_exponent,
-                  options.fit.fit_drag_anisotropy ? "the log's shapes do not vary" : "as given");
+    fmt::print(out, "  drag anisotropy e     {:>10.3f}           (held: {})\n", fit.drag_anisotropy_exponent,
+               options.fit.fit_drag_anisotropy ? "the log's shapes do not vary" : "as given");
   }
-  out << line;
   if (options.fit.per_coil_gains) {
     out << "  coil gains (geometric mean 1):";
     for (int i = 0; i < kNumCoils; ++i) {
-      std::snprintf(line, sizeof line, fit.gain_fitted[i] ? "  %d: %.4f ± %s" : "  %d: not driven", i + 1, fit.gains[i],
-                    percent(fit.gain_rel_errors[i]).c_str());
-      out << line;
+      if (fit.gain_fitted[i]) {
+        fmt::print(out, "  {}: {:.4f} ± {}", i + 1, fit.gains[i], percent(fit.gain_rel_errors[i]));
+      } else {
+        fmt::print(out, "  {}: not driven", i + 1);
+      }
     }
     out << "\n  (reported only: the rig file has no per-coil gains; `ferro calibrate` measures each coil's field)\n";
   }
-  std::snprintf(line, sizeof line, "  residual %.3g mm per cycle, %s of the %.3g mm the equations explain\n",
-                fit.residual_rms_m / kMm, percent(fit.residual_rms_m / fit.explained_rms_m).c_str(),
-                fit.explained_rms_m / kMm);
-  out << line;
+  fmt::print(out, "  residual {:.3g} mm per cycle, {} of the {:.3g} mm the equations explain\n", fit.residual_rms_m / kMm,
+             percent(fit.residual_rms_m / fit.explained_rms_m), fit.explained_rms_m / kMm);
   if (!separated) {
     out << "  the log's transients do not pin down the time constant (± " << percent(fit.time_constant_rel_error)
         << ", more than " << percent(options.max_time_constant_error)
@@ -138,11 +124,10 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
     Rig identified = rig;
     identified.droplet.drag_n_s_per_m = drag;
     identified.droplet.susceptibility = susceptibility;
-    char k_text[160];
-    std::snprintf(k_text, sizeof k_text, "k_d %s N s/m (± %s), k %s (± %s) as susceptibility %s",
-                  scientific(drag).c_str(), percent(separated ? fit.drag_rel_error : 0.0).c_str(),
-                  scientific(force).c_str(), percent(separated ? fit.force_rel_error : fit.mobility_rel_error).c_str(),
-                  scientific(susceptibility).c_str());
+    const std::string k_text =
+        fmt::format("k_d {} N s/m (± {}), k {} (± {}) as susceptibility {}", scientific(drag),
+                    percent(separated ? fit.drag_rel_error : 0.0), scientific(force),
+                    percent(separated ? fit.force_rel_error : fit.mobility_rel_error), scientific(susceptibility));
     saveRigFile(options.out, identified,
                 {"Identified by `ferro identify` from " + options.log + " on rig " + options.rig + ":", k_text,
                  separated ? "both from the log" : "k_d kept from the rig: the log did not pin down the time constant"});

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <Eigen/Dense>
+#include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -125,11 +126,10 @@ CalibrationPattern parseCalibrationPattern(const std::string& text) {
   const double pitch_mm = std::stod(m[4]);
   if (p.columns < kMinPatternPoints || p.rows < kMinPatternPoints || p.columns > kMaxPatternPoints ||
       p.rows > kMaxPatternPoints) {
-    throw InputError(expected + ": each count must lie in " + std::to_string(kMinPatternPoints) + ".." +
-                                std::to_string(kMaxPatternPoints));
+    throw InputError(fmt::format("{}: each count must lie in {}..{}", expected, kMinPatternPoints, kMaxPatternPoints));
   }
   if (!(pitch_mm > 0.0 && pitch_mm <= kMaxPitchMm)) {
-    throw InputError(expected + ": the square size must lie in (0, " + std::to_string(static_cast<int>(kMaxPitchMm)) + "] mm");
+    throw InputError(fmt::format("{}: the square size must lie in (0, {}] mm", expected, static_cast<int>(kMaxPitchMm)));
   }
   p.pitch_m = pitch_mm * 1e-3;
   return p;
@@ -155,16 +155,16 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
       throw InputError(view.name + ": expected an 8-bit grey or colour image");
     }
     if (view.image.size() != size) {
-      throw InputError(view.name + ": is " + std::to_string(view.image.cols) + "x" +
-                                  std::to_string(view.image.rows) + ", the first image " + images.front().name + " " +
-                                  std::to_string(size.width) + "x" + std::to_string(size.height) +
-                                  "; expected every view from the one camera");
+      throw InputError(fmt::format("{}: is {}x{}, the first image {} {}x{}; expected every view from the one camera",
+                                   view.name, view.image.cols, view.image.rows, images.front().name, size.width,
+                                   size.height));
     }
     std::vector<cv::Point2f> points;
     if (!findPattern(view.image, pattern, points)) {
       if (i == plane_view) {
-        throw InputError(view.name + ": the plane view shows no " + std::to_string(pattern.columns) + "x" +
-                                    std::to_string(pattern.rows) + " pattern; expected the pattern flat on the dish floor, whole and in focus");
+        throw InputError(fmt::format("{}: the plane view shows no {}x{} pattern; expected the pattern flat on the dish "
+                                     "floor, whole and in focus",
+                                     view.name, pattern.columns, pattern.rows));
       }
       out.rejected.push_back(view.name);
       continue;
@@ -175,9 +175,9 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
     out.used.push_back(view.name);
   }
   if (static_cast<int>(object_points.size()) < settings.min_views) {
-    throw InputError("the pattern was found in " + std::to_string(object_points.size()) + " of " +
-                                std::to_string(images.size()) + " images; expected at least " +
-                                std::to_string(settings.min_views) + " views (tilted in different directions) to fit the lens");
+    throw InputError(fmt::format("the pattern was found in {} of {} images; expected at least {} views (tilted in "
+                                 "different directions) to fit the lens",
+                                 object_points.size(), images.size(), settings.min_views));
   }
 
   cv::Mat camera_matrix, distortion;

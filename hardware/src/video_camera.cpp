@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <opencv2/core/utils/logger.hpp>
 #include <pthread.h>
 #include <signal.h>
@@ -58,9 +59,9 @@ void configureDevice(cv::VideoCapture& capture, const DeviceSource& device, cons
   const int width = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_WIDTH));
   const int height = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   if ((device.width_px > 0 && width != device.width_px) || (device.height_px > 0 && height != device.height_px)) {
-    throw InputError(source + ": the device delivers " + std::to_string(width) + "x" + std::to_string(height) +
-                                " frames, not the " + std::to_string(device.width_px) + "x" +
-                                std::to_string(device.height_px) + " asked for (v4l2-ctl --list-formats-ext lists its sizes)");
+    throw InputError(fmt::format("{}: the device delivers {}x{} frames, not the {}x{} asked for (v4l2-ctl "
+                                 "--list-formats-ext lists its sizes)",
+                                 source, width, height, device.width_px, device.height_px));
   }
 }
 

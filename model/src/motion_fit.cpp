@@ -7,6 +7,7 @@
 #include <string>
 
 #include <Eigen/Dense>
+#include <fmt/format.h>
 
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/droplet_dynamics.hpp"
@@ -387,9 +388,9 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     chained = true;
   }
   if (static_cast<int>(equations.size()) < kMinEquations) {
-    throw InputError("the log has " + std::to_string(equations.size()) +
-                                " runs of three consecutive cycles with the droplet seen; expected at least " +
-                                std::to_string(kMinEquations));
+    throw InputError(fmt::format("the log has {} runs of three consecutive cycles with the droplet seen; expected at "
+                                 "least {}",
+                                 equations.size(), kMinEquations));
   }
 
   // Which coils were driven enough to have a gain of their own; the first of them is the

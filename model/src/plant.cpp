@@ -113,26 +113,26 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   for (const std::array<int, 2>& pair : s.swapped_coils) {
     for (int coil : pair) {
       if (coil < 0 || coil >= kNumCoils) {
-        reject("settings.swapped_coils: coil index " + std::to_string(coil) + " outside 0.." +
-               std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+        reject(fmt::format("settings.swapped_coils: coil index {} outside 0..{} (indices are 0-based here)", coil,
+                           kNumCoils - 1));
       }
       ++swaps[static_cast<size_t>(coil)];
     }
-    if (pair[0] == pair[1]) reject("settings.swapped_coils: coil " + std::to_string(pair[0]) + " swapped with itself");
+    if (pair[0] == pair[1]) reject(fmt::format("settings.swapped_coils: coil {} swapped with itself", pair[0]));
   }
   for (int coil = 0; coil < kNumCoils; ++coil) {
     if (swaps[static_cast<size_t>(coil)] > 1) {
-      reject("settings.swapped_coils: coil " + std::to_string(coil) + " is in more than one pair");
+      reject(fmt::format("settings.swapped_coils: coil {} is in more than one pair", coil));
     }
   }
   std::array<int, kNumCoils> inversions{};
   for (int coil : s.inverted_coils) {
     if (coil < 0 || coil >= kNumCoils) {
-      reject("settings.inverted_coils: coil index " + std::to_string(coil) + " outside 0.." +
-             std::to_string(kNumCoils - 1) + " (indices are 0-based here)");
+      reject(fmt::format("settings.inverted_coils: coil index {} outside 0..{} (indices are 0-based here)", coil,
+                         kNumCoils - 1));
     }
     if (++inversions[static_cast<size_t>(coil)] > 1) {
-      reject("settings.inverted_coils: coil " + std::to_string(coil) + " named twice");
+      reject(fmt::format("settings.inverted_coils: coil {} named twice", coil));
     }
   }
 

@@ -62,14 +62,14 @@ LensSettings parseLens(YamlSection s, const CameraSettings& camera) {
   lens.principal_px = s.vec2("principal_px", -size, 2.0 * size);
   const std::vector<double> k = s.numbers("distortion", -kMaxDistortionCoefficient, kMaxDistortionCoefficient);
   if (k.size() != lens.distortion.size()) {
-    s.fail("distortion", "expected the five coefficients k1, k2, p1, p2, k3, got " + std::to_string(k.size()));
+    s.fail("distortion", fmt::format("expected the five coefficients k1, k2, p1, p2, k3, got {}", k.size()));
   }
   std::copy(k.begin(), k.end(), lens.distortion.begin());
   if (lensFoldsWithin(lens, camera.width_px, camera.height_px)) {
-    s.fail("distortion", "these coefficients fold the image over within its " + std::to_string(camera.width_px) +
-                             " x " + std::to_string(camera.height_px) +
-                             " pixels (two points of the dish would land on one pixel); expected a lens that can be undone "
-                             "over the whole image");
+    s.fail("distortion", fmt::format("these coefficients fold the image over within its {} x {} pixels (two points of "
+                                     "the dish would land on one pixel); expected a lens that can be undone over the "
+                                     "whole image",
+                                     camera.width_px, camera.height_px));
   }
   s.finish();
   return lens;

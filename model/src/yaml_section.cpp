@@ -222,7 +222,7 @@ std::vector<std::array<int, 2>> YamlSection::integerPairs(const std::string& key
   if (!node.IsSequence()) fail(key, "expected a list of pairs like [[2, 3]], got " + describe(node));
   std::vector<std::array<int, 2>> values;
   for (std::size_t i = 0; i < node.size(); ++i) {
-    const std::string item = key + "[" + std::to_string(i) + "]";
+    const std::string item = fmt::format("{}[{}]", key, i);
     const YAML::Node pair = node[i];
     if (!pair.IsSequence() || pair.size() != 2) fail(item, "expected a pair of whole numbers, got " + describe(pair));
     std::array<int, 2> values_of_pair{};
