@@ -18,6 +18,20 @@ skip=(
   # about 4 times as long.
   'BenchRunTest.BothControllersThroughTheCameraWithATinyBudgetInjected'
   'CalibrationClosedLoopTest.NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap'
+  # `ferro rig` on the wall clock (a recording and the DSP emulator) against the simulation:
+  # slowed 4 times, the rig's NMPC meets fewer of its wall-clock budgets and tracks differently.
+  'RigCliTest.RunsEndToEndAndWritesTheSameFilesAsTheSimulation'
+  # CI's 30 minutes: the longest numeric fits, 45-120 s each under the sanitizers (the suite's
+  # slowest quarter together). The same code runs under them in their suites' shorter tests
+  # (MotionFitTest's ideal-plant and per-coil-gain fits, IdentifyCliTest, CameraCalibrationTest's
+  # refusals and tilted view).
+  'MotionFitTest.RecoversDragAndForceWithinFivePercentOnTheFullPlant'
+  'IdentifyTest.ClosedLoopRunsGiveTheTrueDragAndForceWithinFivePercent'
+  'IdentifyTest.TheProgramWritesARigFileWithTheIdentifiedDroplet'
+  'IdentifyTest.ATimeConstantKnownTooPoorlyKeepsTheRigsDragAndWritesOnlyKOverKd'
+  'CameraCalibrationTest.RecoversTheDishPlanesScaleRotationAndCentreAndTheLens'
+  'CameraRegistrationCliTest.BadPatternsImagesAndPlaneViewsExitTwo'
+  'CameraRegistrationCliTest.WritesTheRigsCameraSectionAndTheTrackerRunsOnIt'
 )
 pattern="^($(IFS='|'; echo "${skip[*]}"))\$"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \

@@ -17,8 +17,10 @@ function(ferro_test_suite module)
   if(NOT sources)
     return()
   endif()
-  # Every suite gets the counting operator new (support/allocation_counter.hpp).
-  add_executable(ferro_${module}_tests ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
+  # Every suite gets the counting operator new (support/allocation_counter.hpp) and its build
+  # tree's own temporary folder (support/test_tmpdir.cpp).
+  add_executable(ferro_${module}_tests ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/support/test_tmpdir.cpp)
   target_link_libraries(ferro_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_include_directories(ferro_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # The sanitizers' settings come in front of the command (`cmake -E env ...`), for the test
@@ -29,7 +31,8 @@ function(ferro_test_suite module)
   endif()
   target_compile_definitions(ferro_${module}_tests PRIVATE
     FERRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FERRO_BINARY="$<TARGET_FILE:ferro>")
+    FERRO_BINARY="$<TARGET_FILE:ferro>"
+    FERRO_TEST_TMPDIR="${CMAKE_BINARY_DIR}/test-tmp")
   gtest_discover_tests(ferro_${module}_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "FERRO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   add_dependencies(ferro_tests ferro_${module}_tests)

@@ -168,7 +168,9 @@ TEST(TrackerCameraTest, TheRigsTrackerSectionFindsABlueBallAndAPaleDroplet) {
   SimCamera(rig, look).render(truth, frame);
 
   // The defaults look for a red ball and a droplet darker than 45 %: neither is there.
-  const estimation::Observation& untuned = estimation::Tracker(rig).track(frame, 0.0);
+  // track() returns a reference into the tracker's own workspace: the tracker must outlive it.
+  estimation::Tracker defaults(rig);
+  const estimation::Observation& untuned = defaults.track(frame, 0.0);
   EXPECT_TRUE(untuned.lost);
   EXPECT_FALSE(untuned.ball_found);
 
