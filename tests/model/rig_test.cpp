@@ -79,6 +79,7 @@ TEST_P(BadRigTest, IsRejectedNamingFileAndKey) {
     EXPECT_EQ(e.key(), bad.key) << message;
     EXPECT_NE(message.find(bad.expected), std::string::npos) << message;
   }
+  std::remove(path.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -171,6 +172,7 @@ TEST(RigFileTest, AWrittenRigReadsBackAsTheSameRig) {
   rig.tracker.ball_threshold = 0.15;
   const std::string path = writeRig(rigText(rig, {"written by a test"}, ::testing::TempDir()), "written_rig");
   const Rig back = loadRig(path);
+  std::remove(path.c_str());
   const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); };
   EXPECT_EQ(back.name, rig.name);
   for (int i = 0; i < kNumCoils; ++i) EXPECT_TRUE(close(back.coils.angle_rad[i], rig.coils.angle_rad[i]));
