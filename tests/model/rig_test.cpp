@@ -205,6 +205,7 @@ TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("not valid YAML"), std::string::npos) << e.what();
   }
+  std::remove(path.c_str());
 }
 
 }  // namespace
