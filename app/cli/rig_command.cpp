@@ -12,6 +12,7 @@
 #include "ferro/app/rig_run.hpp"
 #include "ferro/app/summary_text.hpp"
 #include "ferro/hardware/serial_port.hpp"
+#include "ferro/hardware/thread_priority.hpp"
 
 namespace ferro::cli {
 namespace {
@@ -80,6 +81,11 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   addScaledOption(rig, "--max-frame-age-ms", options.loop.max_frame_age_s, 1e-3,
                   "A frame older than this when tracked counts as one without the droplet")
       ->check(positive());
+  rig->add_option("--loop-priority", options.loop_priority,
+                  "Run the loop's thread under SCHED_FIFO at this priority (0: normal scheduling); when the system "
+                  "refuses, the run goes on at normal priority with a warning")
+      ->check(CLI::Range(0, hardware::kMaxRealtimePriority))
+      ->capture_default_str();
   addConsoleOptions(rig, options.console);
   return {rig, [args, &command_line] { return runRig(*args, command_line); }};
 }

@@ -15,6 +15,7 @@
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
+#include "ferro/hardware/thread_priority.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/input_error.hpp"
 
@@ -23,8 +24,11 @@ namespace ferro::app {
 std::string describeRigLoop(const nlohmann::json& s) {
   const nlohmann::json& stages = s["stage_ms"];
   const nlohmann::json& link = s["link"];
+  const bool scheduled = s.contains("provenance") && s["provenance"].contains("loop_scheduling");
   std::string text = fmt::format(
-      "loop: {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99", s["cycles"].get<int>(),
+      "loop ({}): {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99",
+      scheduled ? s["provenance"]["loop_scheduling"].get<std::string>() : std::string("SCHED_OTHER"),
+      s["cycles"].get<int>(),
       s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(), metricText(s["cycle_ms"]["p50"], 2),
       metricText(s["cycle_ms"]["p99"], 2));
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
@@ -49,6 +53,13 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   // Where the run writes is checked before the camera is opened or the port touched.
   prepareOutputDir(options.out_dir, "--out");
+  // Raised before the camera opens: its reader thread (and its decoder's) inherit the priority,
+  // being links of the loop's chain; the console's threads put themselves back to normal.
+  const hardware::ThreadScheduling scheduling = hardware::runAtRealtimePriority(options.loop_priority);
+  if (!scheduling.problem.empty()) {
+    fmt::print(stderr, "warning: the loop runs at normal priority ({}): other programs on this machine can delay its "
+                       "cycles\n", scheduling.problem);
+  }
 
   // A recording stands in for the camera: it is played as the camera would deliver it.
   hardware::VideoCameraSettings camera_settings;
@@ -84,6 +95,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   RigOutcome outcome;
   outcome.live_camera = camera.live();
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
+  provenance["loop_scheduling"] = scheduling.describe();
   outcome.result = loop.run(cycles, console ? console->observer() : recorder, console ? console->stop() : options.stop);
   finishProvenance(provenance);
   outcome.summary = recorder.finish(outcome.result, budgetJson(options.settings), provenance);

@@ -19,6 +19,10 @@
 
 namespace ferro::app {
 
+/// Above every normal thread, just below the interrupt threads of a PREEMPT_RT kernel (50), so
+/// that the camera's and the serial port's interrupts are still served while the loop computes.
+constexpr int kDefaultLoopPriority = 49;
+
 struct RigOptions {
   std::string controller = "nmpc";
   ControllerSettings settings;
@@ -37,6 +41,10 @@ struct RigOptions {
   const hardware::StopRequest* stop = nullptr;
   /// The operator console while the run goes.
   ConsoleOptions console;
+  /// The loop's thread runs under SCHED_FIFO at this priority (hardware/thread_priority.hpp);
+  /// 0 for normal scheduling. Refused (not root, no CAP_SYS_NICE), the run goes on at normal
+  /// priority with a warning, and summary.json's provenance says which it was.
+  int loop_priority = kDefaultLoopPriority;
 };
 
 struct RigOutcome {
@@ -48,8 +56,8 @@ struct RigOutcome {
   int exitCode() const;
 };
 
-/// The loop's account of a run, from its summary.json: cycles run and skipped, overruns,
-/// the cycle time and each stage's p99, dropped frames, and the link's counts.
+/// The loop's account of a run, from its summary.json: its thread's scheduling, cycles run and
+/// skipped, overruns, the cycle time and each stage's p99, dropped frames, and the link's counts.
 std::string describeRigLoop(const nlohmann::json& summary);
 
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a

@@ -1,0 +1,42 @@
+#include "ferro/hardware/thread_priority.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <pthread.h>
+#include <sched.h>
+
+namespace ferro::hardware {
+
+std::string ThreadScheduling::describe() const {
+  if (realtime) return fmt::format("SCHED_FIFO {}", priority);
+  return problem.empty() ? std::string("SCHED_OTHER") : fmt::format("SCHED_OTHER ({})", problem);
+}
+
+ThreadScheduling runAtRealtimePriority(int priority) {
+  if (priority < 0 || priority > kMaxRealtimePriority) {
+    throw std::invalid_argument(
+        fmt::format("loop priority: expected 0 (normal scheduling) to {}, got {}", kMaxRealtimePriority, priority));
+  }
+  ThreadScheduling outcome;
+  if (priority == 0) return outcome;
+  sched_param param{};
+  param.sched_priority = priority;
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (error != 0) {
+    outcome.problem = fmt::format("SCHED_FIFO {} refused: {}", priority, std::strerror(error));
+    return outcome;
+  }
+  outcome.realtime = true;
+  outcome.priority = priority;
+  return outcome;
+}
+
+void runAtNormalPriority() {
+  sched_param param{};
+  param.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+}
+
+}  // namespace ferro::hardware
