@@ -108,7 +108,8 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
     if (overlay_) {
-      overlay_->draw(report.frame->image, seen, ref, report.command.predicted.data(), report.command.predicted.size(), t,
+      overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
+                     {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t,
                      annotated_);
       overlay_video_->write(annotated_);
     }

@@ -11,6 +11,7 @@
 #include <httplib.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ferro/hardware/thread_priority.hpp"
 #include "ferro/hardware/video_recorder.hpp"
 
 namespace ferro::console {
@@ -28,9 +29,8 @@ const char* const kConsoleCss =
 
 constexpr double kMmPerM = 1e3;
 constexpr double kDegPerRad = 180.0 / M_PI;
-/// The console thread's tick, and how long after the last image request images are still made.
+/// The console thread's tick.
 constexpr auto kConsoleTick = std::chrono::milliseconds(5);
-constexpr double kFrameInterestS = 2.0;
 /// Longest wait of a request for an image newer than the one the page has.
 constexpr auto kFrameWait = std::chrono::seconds(1);
 /// Seconds a socket may stay silent, and requests one keep-alive connection may carry.
@@ -143,13 +143,19 @@ void ConsoleServer::start() {
                              " (in use, or not an address of this machine)");
   }
   running_ = true;
+  // The loop's thread may run at a real-time priority and start the console: the console's
+  // threads (and cpp-httplib's workers, started by the listening one) must not compete with it.
   http_thread_ = std::thread([this] {
+    hardware::runAtNormalPriority();
     http_->listen_after_bind();
     listen_ended_ = true;
   });
   // A stop before the server runs would be lost and leave it listening.
   while (!http_->is_running() && !listen_ended_) std::this_thread::sleep_for(kConsoleTick);
-  console_thread_ = std::thread([this] { consoleLoop(); });
+  console_thread_ = std::thread([this] {
+    hardware::runAtNormalPriority();
+    consoleLoop();
+  });
 }
 
 void ConsoleServer::stop() {
@@ -191,10 +197,10 @@ void ConsoleServer::routes() {
   });
   s.Get("/api/frame.jpg", [this](const httplib::Request& q, httplib::Response& r) {
     if (!authorised(q, r, false)) return;
-    frame_wanted_until_s_ = steadyNowS() + kFrameInterestS;
     // ?after=CYCLE waits (up to a second) for an image newer than the one the page shows, so
-    // that a page asking again at once gets every image made and no image twice.
-    long after = -1;
+    // that a page asking again at once gets every image made and no image twice; without it,
+    // the image of the newest cycle the console has.
+    long after = latest_cycle_.load() - 1;
     if (q.has_param("after")) {
       const std::string text = q.get_param_value("after");
       if (text.empty() || text.size() > 18 || text.find_first_not_of("-0123456789") != std::string::npos) {
@@ -206,7 +212,11 @@ void ConsoleServer::routes() {
     long cycle = -1;
     {
       std::unique_lock<std::mutex> lock(products_mutex_);
+      // Images are encoded only for requests waiting for one (consoleLoop): never more than
+      // the clients ask for, and at most one per frame_period_s however many ask.
+      ++frame_waiters_;
       products_changed_.wait_for(lock, kFrameWait, [&] { return !running_ || (frame_jpeg_ && frame_cycle_ > after); });
+      --frame_waiters_;
       jpeg = frame_jpeg_;
       cycle = frame_cycle_;
     }
@@ -414,6 +424,7 @@ void ConsoleServer::noteLatest(const LiveSnapshot& s) {
   latest_ = s;
   latest_.frame.release();
   have_latest_ = true;
+  latest_cycle_ = s.cycle;
   advanceQueue(s);
 }
 
@@ -421,7 +432,11 @@ void ConsoleServer::refresh(const LiveSnapshot& s) {
   nlohmann::json j;
   {
     const std::lock_guard<std::mutex> lock(tasks_mutex_);
-    nlohmann::json task = {{"id", s.task_id}, {"paused", paused_}};
+    // The transport's phase in the paper's state machine; null for a task that is not one.
+    const char* phase = control::toString(s.phase);
+    nlohmann::json task = {{"id", s.task_id},
+                           {"paused", paused_},
+                           {"phase", *phase != '\0' ? nlohmann::json(phase) : nlohmann::json(nullptr)}};
     if (running_task_) {
       task["description"] = running_task_->description;
     } else if (s.task_id == 0) {
@@ -466,6 +481,16 @@ void ConsoleServer::refresh(const LiveSnapshot& s) {
     j["reference"] = nullptr;
     j["error_mm"] = nullptr;
   }
+  nlohmann::json plan = {{"droplet_mm", nlohmann::json::array()}, {"ball_mm", nlohmann::json::array()}};
+  for (int k = 0; k < s.planned_count; ++k) plan["droplet_mm"].push_back(mm(s.planned[static_cast<size_t>(k)]));
+  for (int k = 0; k < s.planned_ball_count; ++k) plan["ball_mm"].push_back(mm(s.planned_ball[static_cast<size_t>(k)]));
+  j["plan"] = plan;
+  // Numbered from 1, as in summary.json, the scenario files and the paper.
+  nlohmann::json dead = nlohmann::json::array();
+  for (int c = 0; c < kNumCoils; ++c) {
+    if (s.coil_dead[static_cast<size_t>(c)]) dead.push_back(c + 1);
+  }
+  j["dead_coils"] = dead;
   j["currents_a"] = currents(s.sent);
   j["commanded_a"] = currents(s.commanded);
   j["max_current_a"] = rig_.coils.max_current_a;
@@ -501,10 +526,12 @@ void ConsoleServer::drawFrame(const LiveSnapshot& s) {
   std::unique_lock<std::mutex> lock(tasks_mutex_);
   control::ReferenceSample target;
   target.path.position = s.has_reference ? s.reference : running_built_ ? running_built_->goal_m : s.estimate.droplet_position;
-  overlay_.draw(s.frame, s.seen, target, s.planned.data(), static_cast<std::size_t>(s.planned_count), s.t_s, annotated_);
+  overlay_.draw(s.frame, s.seen, target, {s.planned.data(), static_cast<std::size_t>(s.planned_count)},
+                {s.planned_ball.data(), static_cast<std::size_t>(s.planned_ball_count)}, s.t_s, annotated_);
   overlay_.drawGuides(annotated_);
   lock.unlock();
   cv::imencode(".jpg", annotated_, jpeg_, {cv::IMWRITE_JPEG_QUALITY, settings_.jpeg_quality});
+  ++images_encoded_;
   auto jpeg = std::make_shared<const std::string>(jpeg_.begin(), jpeg_.end());
   {
     const std::lock_guard<std::mutex> products(products_mutex_);
@@ -536,7 +563,8 @@ void ConsoleServer::record(const LiveSnapshot& s) {
   const std::lock_guard<std::mutex> lock(tasks_mutex_);
   control::ReferenceSample target;
   target.path.position = s.has_reference ? s.reference : s.estimate.droplet_position;
-  overlay_.draw(s.frame, s.seen, target, s.planned.data(), static_cast<std::size_t>(s.planned_count), s.t_s, annotated_);
+  overlay_.draw(s.frame, s.seen, target, {s.planned.data(), static_cast<std::size_t>(s.planned_count)},
+                {s.planned_ball.data(), static_cast<std::size_t>(s.planned_ball_count)}, s.t_s, annotated_);
   overlay_.drawGuides(annotated_);
   overlay_video_->write(annotated_);
   ++recorded_frames_;
@@ -571,7 +599,7 @@ void ConsoleServer::consoleLoop() {
       last_state_s = now;
       state_due = false;
     }
-    if (frame_due && now < frame_wanted_until_s_.load() && now - last_frame_t_ >= settings_.frame_period_s) {
+    if (frame_due && frame_waiters_.load() > 0 && now - last_frame_t_ >= settings_.frame_period_s) {
       drawFrame(s);
       last_frame_t_ = now;
       frame_due = false;

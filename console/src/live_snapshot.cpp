@@ -35,6 +35,11 @@ void fillSnapshot(const hardware::CycleReport& report, const hardware::DriverSta
   const std::size_t plan = std::min(report.command.predicted.size(), out.planned.size());
   std::copy_n(report.command.predicted.begin(), plan, out.planned.begin());
   out.planned_count = static_cast<int>(plan);
+  const std::size_t ball_plan = std::min(report.command.predicted_ball.size(), out.planned_ball.size());
+  std::copy_n(report.command.predicted_ball.begin(), ball_plan, out.planned_ball.begin());
+  out.planned_ball_count = static_cast<int>(ball_plan);
+  out.phase = report.command.phase;
+  out.coil_dead = report.coil_dead;
   out.link = link;
   out.stop = report.stop;
   out.task_id = task_id;

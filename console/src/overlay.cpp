@@ -25,6 +25,9 @@ const cv::Scalar kTrailColour(0, 200, 255);
 const cv::Scalar kTrackedColour(255, 255, 0);
 const cv::Scalar kBallColour(255, 0, 255);
 const cv::Scalar kPlanColour(255, 128, 0);
+const cv::Scalar kBallPlanColour(180, 120, 255);
+/// Dashes of the planned ball's outline.
+constexpr int kBallPlanDashes = 12;
 const cv::Scalar kTextColour(255, 255, 255);
 const cv::Scalar kCoilColour(60, 60, 255);
 constexpr double kScaleBarMm = 10.0;
@@ -92,7 +95,7 @@ cv::Point Overlay::toDrawing(const Vec2& world_m) const {
 }
 
 void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
-                   const Vec2* planned, std::size_t planned_count, double t_s, cv::Mat& out) {
+                   PlanView droplet_plan, PlanView ball_plan, double t_s, cv::Mat& out) {
   frame.copyTo(out);
   if (path_.size() > 1) cv::polylines(out, path_, false, kReferenceColour, line_px_, cv::LINE_AA, kShift);
   if (trail_.size() == trail_capacity_) trail_.clear();
@@ -104,10 +107,24 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
   cv::line(out, target - cv::Point(arm, 0), target + cv::Point(arm, 0), kReferenceColour, line_px_, cv::LINE_AA, kShift);
   cv::line(out, target - cv::Point(0, arm), target + cv::Point(0, arm), kReferenceColour, line_px_, cv::LINE_AA, kShift);
 
-  if (planned_count > 0) {
+  if (droplet_plan.count > 0) {
     planned_.clear();
-    for (std::size_t i = 0; i < planned_count; ++i) planned_.push_back(toDrawing(planned[i]));
+    for (std::size_t i = 0; i < droplet_plan.count; ++i) planned_.push_back(toDrawing(droplet_plan.points[i]));
     cv::polylines(out, planned_, false, kPlanColour, line_px_, cv::LINE_AA, kShift);
+  }
+  const int ball_radius = static_cast<int>(std::lround(0.5 * rig_.ball.diameter_m / camera_.metresPerPixel() * kShiftScale));
+  if (ball_plan.count > 0) {
+    planned_.clear();
+    for (std::size_t i = 0; i < ball_plan.count; ++i) planned_.push_back(toDrawing(ball_plan.points[i]));
+    cv::polylines(out, planned_, false, kBallPlanColour, line_px_, cv::LINE_AA, kShift);
+    for (const cv::Point& node : planned_) {
+      cv::circle(out, node, static_cast<int>(line_px_ * kShiftScale), kBallPlanColour, cv::FILLED, cv::LINE_AA, kShift);
+    }
+    const double dash_deg = 360.0 / (2 * kBallPlanDashes);
+    for (int d = 0; d < kBallPlanDashes; ++d) {
+      cv::ellipse(out, planned_.back(), cv::Size(ball_radius, ball_radius), 0.0, 2 * d * dash_deg, (2 * d + 1) * dash_deg,
+                  kBallPlanColour, line_px_, cv::LINE_AA, kShift);
+    }
   }
   if (!seen.lost) {
     const Footprint f = Footprint::fromSigma(seen.droplet_position, seen.droplet_axis, seen.droplet_sigma,
@@ -122,10 +139,7 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     cv::line(out, toDrawing(f.center - f.a * f.axis), toDrawing(f.center + f.a * f.axis), kTrackedColour, line_px_,
              cv::LINE_AA, kShift);
   }
-  if (seen.ball_found) {
-    const int radius = static_cast<int>(std::lround(0.5 * rig_.ball.diameter_m / camera_.metresPerPixel() * kShiftScale));
-    cv::circle(out, toDrawing(seen.ball_position), radius, kBallColour, line_px_, cv::LINE_AA, kShift);
-  }
+  if (seen.ball_found) cv::circle(out, toDrawing(seen.ball_position), ball_radius, kBallColour, line_px_, cv::LINE_AA, kShift);
   const std::string text = fmt::format("t = {:.2f} s{}", t_s, seen.lost ? "  LOST" : "");
   cv::putText(out, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, kTextColour, 1, cv::LINE_AA);
 }

@@ -158,18 +158,23 @@ function drawMarks() {
 
 function fmt(x, digits) { return x === null || x === undefined ? "–" : Number(x).toFixed(digits); }
 
+// The paper's names for the transport's states (III.B).
+const PHASES = { approach: "A · approach", adjust: "B · adjust", push: "C · push", done: "done" };
+
 function showStatus(s) {
   const link = s.link;
   const rows = [
     ["run", s.scenario + " · " + s.controller],
     ["time", fmt(s.t_s, 2) + " of " + fmt(s.duration_s, 0) + " s"],
     ["task", "#" + s.task.id + " " + (s.task.description || "") + (s.task.paused ? " (paused)" : "")],
+    ["phase", s.task.phase ? PHASES[s.task.phase] || s.task.phase : "–"],
     ["droplet", s.droplet.lost ? "LOST" : "(" + fmt(s.droplet.mm[0], 2) + ", " + fmt(s.droplet.mm[1], 2) +
       ") mm, σ " + fmt(s.droplet.sigma, 2)],
     ["error", fmt(s.error_mm, 3) + " mm"],
     ["solve", fmt(s.solve_ms, 2) + " ms of " + fmt(s.budget_ms, 1) + " (" + s.status + ")"],
     ["power", fmt(s.power_w, 1) + " W"],
     ["link", link.commands + " commands, " + link.missing_replies + " missing, " + link.corrupt_replies + " corrupt"],
+    ["dead coils", s.dead_coils.length ? s.dead_coils.join(", ") : "none"],
     ["fallbacks", s.fallbacks + " · overruns " + s.overruns + " · dropped frames " + s.dropped_frames],
     ["recording", s.recording.on ? "on, " + s.recording.frames + " frames" : "off"],
     ["stop", s.stop || "running"],
@@ -178,8 +183,8 @@ function showStatus(s) {
   dl.replaceChildren();
   for (const [k, v] of rows) {
     const dt = document.createElement("dt"); dt.textContent = k;
-    const dd = document.createElement("dd"); dd.textContent = v;
-    if (k === "stop" && s.stop) dd.className = "stopped";
+    const dd = document.createElement("dd"); dd.textContent = v; dd.dataset.key = k;
+    if ((k === "stop" && s.stop) || (k === "dead coils" && s.dead_coils.length)) dd.className = "stopped";
     dl.append(dt, dd);
   }
   $("run").textContent = s.stop ? "stopped: " + s.stop : "running";

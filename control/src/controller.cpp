@@ -22,4 +22,20 @@ const char* toString(SolveStatus status) {
   return "unknown";
 }
 
+const char* toString(TaskPhase phase) {
+  switch (phase) {
+    case TaskPhase::kNone:
+      return "";
+    case TaskPhase::kApproach:
+      return "approach";
+    case TaskPhase::kAdjust:
+      return "adjust";
+    case TaskPhase::kPush:
+      return "push";
+    case TaskPhase::kDone:
+      return "done";
+  }
+  return "unknown";
+}
+
 }  // namespace ferro::control

@@ -111,6 +111,12 @@ RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& e
   stop_command_.status = control::SolveStatus::kSafeStop;
 }
 
+std::array<bool, kNumCoils> RigLoop::deadCoils() const {
+  std::array<bool, kNumCoils> dead{};
+  for (int c = 0; c < kNumCoils; ++c) dead[static_cast<size_t>(c)] = health_.dead(c);
+  return dead;
+}
+
 void RigLoop::checkCoils(double t_s) {
   if (!have_sent_) return;
   const DriverStatus& status = parts_.driver.status();
@@ -236,7 +242,8 @@ StopReason RigLoop::driverStop() {
 void RigLoop::reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result) {
   parts_.driver.safeStop();
   const CycleReport report{cycle, parts_.clock.now(), parts_.truth, nullptr, last_seen_, last_used_, last_estimate_,
-                           stop_command_, Currents::Zero(), StageTimes{}, false, reason, controller_.reference()};
+                           stop_command_, Currents::Zero(), StageTimes{}, false, reason, controller_.reference(),
+                           deadCoils()};
   ++result.cycles;
   observer.onCycle(report);
 }
@@ -330,7 +337,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopReque
       last_used_ = used;
       last_estimate_ = estimate;
       const CycleReport report{k,     t,       parts_.truth, parts_.source.frame(), seen, used, estimate, command, sent,
-                               stages, overrun, reason, controller_.reference()};
+                               stages, overrun, reason, controller_.reference(), deadCoils()};
       ++result.cycles;
       result.overruns += overrun ? 1 : 0;
       observer.onCycle(report);

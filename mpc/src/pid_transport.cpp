@@ -26,6 +26,20 @@ void requireSetting(bool ok, const char* what) {
 
 }  // namespace
 
+control::TaskPhase phaseOf(PidTransport::State state) {
+  switch (state) {
+    case PidTransport::State::kApproach:
+      return control::TaskPhase::kApproach;
+    case PidTransport::State::kAdjust:
+      return control::TaskPhase::kAdjust;
+    case PidTransport::State::kPush:
+      return control::TaskPhase::kPush;
+    case PidTransport::State::kDone:
+      return control::TaskPhase::kDone;
+  }
+  return control::TaskPhase::kNone;
+}
+
 const char* toString(PidTransport::State state) {
   switch (state) {
     case PidTransport::State::kApproach:
@@ -150,6 +164,7 @@ const control::Command& PidTransport::step(const Estimate& estimate, double t_s)
   if (estimate.lost || !std::isfinite(t_s) || !task_.observe(estimate, t_s)) {
     command_.currents.setZero();
     command_.status = control::SolveStatus::kSafeStop;
+    command_.phase = phaseOf(state_);
     command_.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return command_;
   }
@@ -194,6 +209,7 @@ const control::Command& PidTransport::step(const Estimate& estimate, double t_s)
   reference.sigma = settings_.approach.push_sigma;
   reference.axis = axis_;
   command_ = pid_.step(estimate, t_s, reference);
+  command_.phase = phaseOf(state_);
   command_.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return command_;
 }

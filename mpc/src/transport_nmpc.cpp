@@ -24,6 +24,18 @@ constexpr double kMaxStepS = 0.1;
 
 }  // namespace
 
+control::TaskPhase phaseOf(TransportNmpc::Mode mode) {
+  switch (mode) {
+    case TransportNmpc::Mode::kApproach:
+      return control::TaskPhase::kApproach;
+    case TransportNmpc::Mode::kPush:
+      return control::TaskPhase::kPush;
+    case TransportNmpc::Mode::kDone:
+      return control::TaskPhase::kDone;
+  }
+  return control::TaskPhase::kNone;
+}
+
 const char* toString(TransportNmpc::Mode mode) {
   switch (mode) {
     case TransportNmpc::Mode::kApproach:
@@ -52,18 +64,21 @@ TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), transport.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
                 .b),
-      problem_(static_cast<TransportProblem&>(shootingProblem())) {
+      problem_(static_cast<TransportProblem&>(shootingProblem())),
+      predicted_ball_(command().predicted_ball) {
   if (!(transport.nmpc.reference_window_m >= 0.0)) {
     throw std::invalid_argument("TransportNmpc: reference_window must be >= 0");
   }
   push_field_t_ = DeformationLaw(rig.deformation).fieldForSigma(transport.approach.push_sigma);
   predicted_ball_.assign(static_cast<size_t>(problem_.intervals() + 1), Vec2::Zero());
+  command().phase = phaseOf(mode_);
 }
 
 void TransportNmpc::reset() {
   ShootingController::reset();
   task_.reset();
   mode_ = Mode::kApproach;
+  command().phase = phaseOf(mode_);
   started_ = false;
   approaches_ = 0;
 }
@@ -165,6 +180,7 @@ void TransportNmpc::setCycle(const Estimate& estimate, double t_s, const Droplet
     reference_s_m_ = task_.progress();
   }
   supervise(dt_s_);
+  command().phase = phaseOf(mode_);
   ball0_ = estimate.ball_position + (t_s - estimate.t_s) * estimate.ball_velocity;
   problem_.setInitialState(x0.position, x0.velocity, ball0_);
   // The disturbance is the estimator's as it is. Its model has no ball, so it also holds the

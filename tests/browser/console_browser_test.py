@@ -101,6 +101,33 @@ def image_point(page, px):
         f" return [r.left + {px[0]} / c.width * r.width, r.top + {px[1]} / c.height * r.height]; }})()")
 
 
+PHASES = {"approach": "A · approach", "adjust": "B · adjust", "push": "C · push", "done": "done"}
+
+
+def check_status_panel(page, base):
+    """During the transport: the status panel shows the transport's phase and the dead coils as
+    /api/state gives them, and the state holds the NMPC's plan of the ball, starting at the ball."""
+    def shown(key):
+        return page.eval(f"document.querySelector('#status dd[data-key=\"{key}\"]').textContent")
+
+    def consistent():
+        state = get_json(base + "/api/state")
+        phase, dead = state["task"]["phase"], state["dead_coils"]
+        if phase is None or shown("phase") != PHASES[phase]:
+            return None
+        if shown("dead coils") != (", ".join(str(c) for c in dead) if dead else "none"):
+            return None
+        return state
+    state = wait_for("the status panel to show the transport's phase and the dead coils", consistent, 5)
+    print(f"browser: status panel: phase {shown('phase')!r}, dead coils {shown('dead coils')!r}")
+    plan = state["plan"]["ball_mm"]
+    if state["controller"] == "nmpc":
+        assert len(plan) > 1, "the state holds no plan of the ball"
+        ball = state["objects"][0]["mm"]
+        start = ((plan[0][0] - ball[0]) ** 2 + (plan[0][1] - ball[1]) ** 2) ** 0.5
+        assert start < 0.5, f"the ball's plan starts {start:.2f} mm from the ball"
+
+
 def read_log(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -163,6 +190,7 @@ def main():
         goal_mm = answer["answer"]["goal_mm"]
         print(f"browser: clicked ball 0 at {ball['mm']} mm and a goal at {goal_mm} mm: task {task_id}")
         time.sleep(4.0)
+        check_status_panel(page, base)
         screenshot = os.path.join(out_dir, "console-screenshot.png")
         page.screenshot(screenshot)
 

@@ -4,6 +4,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <sstream>
 #include <thread>
 
 #include <opencv2/videoio.hpp>
@@ -11,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "ferro/console/console_server.hpp"
+#include "ferro/hardware/thread_priority.hpp"
 #include "ferro/model/rig.hpp"
 // After Eigen: httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's parameter names.
 #include <httplib.h>
@@ -65,8 +70,8 @@ class ConsoleServerTest : public ::testing::Test {
     client->set_read_timeout(5, 0);
   }
 
-  /// The loop publishes cycle k; waits until the console shows it.
-  void publish(long k, bool ball = false) {
+  /// The loop publishes cycle k (after `fill` has its say); waits until the console shows it.
+  void publish(long k, bool ball = false, const std::function<void(LiveSnapshot&)>& fill = {}) {
     LiveSnapshot& s = live.back();
     s.cycle = k;
     s.t_s = 0.02 * k;
@@ -74,6 +79,10 @@ class ConsoleServerTest : public ::testing::Test {
     s.estimate.droplet_position = Vec2(1e-3, 2e-3);
     s.estimate.has_ball = ball;
     s.estimate.ball_position = Vec2(-3e-3, 0.0);
+    s.phase = control::TaskPhase::kNone;
+    s.planned_count = s.planned_ball_count = 0;
+    s.coil_dead = {};
+    if (fill) fill(s);
     live.publish();
     for (int i = 0; i < 200; ++i) {
       if (json::parse(server->stateJson()).value("cycle", -1L) == k) return;
@@ -140,6 +149,97 @@ TEST_F(ConsoleServerTest, TheStateFollowsTheLoopAndTheFrameIsAJpeg) {
   EXPECT_EQ(client->Get("/api/frame.jpg?after=x")->status, 400);
   EXPECT_EQ(static_cast<unsigned char>(jpeg[0]), 0xFF);
   EXPECT_EQ(static_cast<unsigned char>(jpeg[1]), 0xD8);
+}
+
+TEST_F(ConsoleServerTest, ImagesAreEncodedOnlyForRequestsWaitingForOne) {
+  start();
+  for (long k = 1; k <= 20; ++k) publish(k);
+  EXPECT_EQ(server->imagesEncoded(), 0);
+  // Without `after`, the image of the newest cycle the console has: made for this request.
+  auto r = client->Get("/api/frame.jpg");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("X-Ferro-Cycle"), "20");
+  EXPECT_EQ(server->imagesEncoded(), 1);
+  // Cycles nobody asks an image of are not encoded, however soon after a request they come.
+  for (long k = 21; k <= 40; ++k) publish(k);
+  EXPECT_EQ(server->imagesEncoded(), 1);
+  // Asked again, the newest again; the one before is not served as if it were.
+  r = client->Get("/api/frame.jpg");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->get_header_value("X-Ferro-Cycle"), "40");
+  EXPECT_EQ(server->imagesEncoded(), 2);
+}
+
+TEST_F(ConsoleServerTest, TheStateShowsTheTransportsPhaseThePlansAndTheDeadCoils) {
+  start();
+  publish(1, true, [](LiveSnapshot& s) {
+    s.phase = control::TaskPhase::kPush;
+    s.planned_count = 2;
+    s.planned[0] = Vec2(1e-3, 2e-3);
+    s.planned[1] = Vec2(1.5e-3, 2e-3);
+    s.planned_ball_count = 3;
+    s.planned_ball[0] = Vec2(-3e-3, 0.0);
+    s.planned_ball[1] = Vec2(-2.9e-3, 0.1e-3);
+    s.planned_ball[2] = Vec2(-2.8e-3, 0.2e-3);
+    s.coil_dead[2] = true;
+    s.coil_dead[4] = true;
+  });
+  json state = json::parse(client->Get("/api/state")->body);
+  EXPECT_EQ(state["task"]["phase"], "push");
+  ASSERT_EQ(state["plan"]["droplet_mm"].size(), 2u);
+  EXPECT_NEAR(state["plan"]["droplet_mm"][1][0].get<double>(), 1.5, 1e-9);
+  ASSERT_EQ(state["plan"]["ball_mm"].size(), 3u);
+  EXPECT_NEAR(state["plan"]["ball_mm"][2][0].get<double>(), -2.8, 1e-9);
+  EXPECT_NEAR(state["plan"]["ball_mm"][2][1].get<double>(), 0.2, 1e-9);
+  // Numbered from 1, as in summary.json.
+  EXPECT_EQ(state["dead_coils"], json::array({3, 5}));
+
+  publish(2, false, [](LiveSnapshot& s) { s.phase = control::TaskPhase::kAdjust; });
+  state = json::parse(client->Get("/api/state")->body);
+  EXPECT_EQ(state["task"]["phase"], "adjust");
+  EXPECT_TRUE(state["plan"]["ball_mm"].empty());
+  EXPECT_TRUE(state["dead_coils"].empty());
+  // A task that is not a transport has no phase.
+  publish(3);
+  state = json::parse(client->Get("/api/state")->body);
+  EXPECT_TRUE(state["task"]["phase"].is_null());
+}
+
+/// Threads of this process under SCHED_FIFO (field 41 of /proc/self/task/TID/stat is the policy).
+int realtimeThreads() {
+  int count = 0;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream stat(task.path() / "stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    // The command name (field 2) may hold spaces: count fields after its closing parenthesis.
+    std::istringstream rest(text.substr(text.rfind(')') + 2));
+    std::string field;
+    for (int i = 3; i <= 41 && rest >> field; ++i) {
+      if (i == 41 && field == "1") ++count;
+    }
+  }
+  return count;
+}
+
+TEST_F(ConsoleServerTest, StartedByARealTimeLoopItsThreadsRunAtNormalPriority) {
+  int realtime_while_serving = -1;
+  bool permitted = true;
+  std::thread loop([&] {
+    if (!hardware::runAtRealtimePriority(10).realtime) {
+      permitted = false;
+      return;
+    }
+    start();
+    publish(1);
+    ASSERT_EQ(client->Get("/api/frame.jpg")->status, 200);  // the workers and the console thread at work
+    realtime_while_serving = realtimeThreads();
+    server->stop();
+  });
+  loop.join();
+  if (!permitted) GTEST_SKIP() << "real-time scheduling not permitted here";
+  // The loop's thread only: not the listener, its workers nor the console's own thread.
+  EXPECT_EQ(realtime_while_serving, 1);
 }
 
 TEST_F(ConsoleServerTest, TheEventStreamSendsTheState) {

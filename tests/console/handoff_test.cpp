@@ -9,6 +9,7 @@
 
 #include "ferro/console/bounded_queue.hpp"
 #include "ferro/console/frame_ring.hpp"
+#include "ferro/console/live_snapshot.hpp"
 #include "ferro/console/task_switch.hpp"
 #include "ferro/console/triple_buffer.hpp"
 #include "support/allocation_counter.hpp"
@@ -165,6 +166,29 @@ TEST(TaskSwitchTest, WithTheOutboxFullTheOldControllerIsKeptUntilThereIsRoom) {
   EXPECT_DOUBLE_EQ(tasks.step(e, 0.04).currents[0], 0.3);
   EXPECT_EQ(tasks.taskId(), 2);
   EXPECT_EQ(outbox.size(), ControllerOutbox::capacity());
+}
+
+TEST(LiveSnapshotTest, TheCycleIsCopiedWithBothPlansThePhaseAndTheDeadCoilsWithoutAllocating) {
+  const estimation::Observation seen;
+  const Estimate estimate;
+  control::Command command;
+  command.predicted = {Vec2(1e-3, 0.0), Vec2(1.2e-3, 0.1e-3)};
+  command.predicted_ball = {Vec2(2e-3, 0.0), Vec2(2.05e-3, 0.0), Vec2(2.1e-3, 0.01e-3)};
+  command.phase = control::TaskPhase::kPush;
+  hardware::CycleReport report{7, 0.14, nullptr, nullptr, seen, seen, estimate, command};
+  report.coil_dead[3] = true;
+  LiveSnapshot out = sizedSnapshot(8, 8);
+  test_support::startCountingAllocations();
+  fillSnapshot(report, hardware::DriverStatus{}, 2, out);
+  EXPECT_EQ(test_support::stopCountingAllocations(), 0);
+  EXPECT_EQ(out.cycle, 7);
+  ASSERT_EQ(out.planned_count, 2);
+  EXPECT_EQ(out.planned[1], command.predicted[1]);
+  ASSERT_EQ(out.planned_ball_count, 3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(out.planned_ball[static_cast<size_t>(k)], command.predicted_ball[static_cast<size_t>(k)]);
+  EXPECT_EQ(out.phase, control::TaskPhase::kPush);
+  EXPECT_EQ(out.coil_dead, (std::array<bool, kNumCoils>{false, false, false, true, false}));
+  EXPECT_EQ(out.task_id, 2);
 }
 
 TEST(FrameRingTest, KeepsEveryFrameWhileThereIsRoomAndCountsTheOnesDropped) {

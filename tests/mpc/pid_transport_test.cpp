@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -67,6 +68,30 @@ TEST(PidTransport, ShortLineCompletes) {
   EXPECT_LT(result.max_cross_track_m, 0.5e-3);
   EXPECT_NEAR(result.ball.x(), 6e-3, 0.3e-3);
   EXPECT_LE(result.max_current_a, s.rig.coils.max_current_a);
+}
+
+TEST(PidTransport, ItsCommandsCarryThePapersPhasesInOrder) {
+  TransportRig s;
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
+  PidTransport controller = makeController(s, line);
+  std::vector<control::TaskPhase> seen;
+  while (plant.state().t_s < 20.0 && controller.state() != PidTransport::State::kDone) {
+    const control::Command& c = controller.step(exactEstimate(plant.state()), plant.state().t_s);
+    ASSERT_EQ(c.phase, phaseOf(controller.state()));
+    if (seen.empty() || seen.back() != c.phase) seen.push_back(c.phase);
+    EXPECT_TRUE(c.predicted_ball.empty());  // the PID plans nothing
+    plant.step(c.currents, s.rig.cycle_s);
+  }
+  // A, then B and C in turn (each push is one step), then done.
+  ASSERT_GE(seen.size(), 4u);
+  EXPECT_EQ(seen[0], control::TaskPhase::kApproach);
+  EXPECT_EQ(seen[1], control::TaskPhase::kAdjust);
+  EXPECT_EQ(seen[2], control::TaskPhase::kPush);
+  for (std::size_t i = 1; i + 1 < seen.size(); ++i) {
+    EXPECT_TRUE(seen[i] == control::TaskPhase::kAdjust || seen[i] == control::TaskPhase::kPush);
+  }
+  EXPECT_EQ(seen.back(), control::TaskPhase::kDone);
 }
 
 TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {

@@ -3,6 +3,7 @@
 // out of time falls back to the previous plan. The solves get all the time they need here (the
 // wall-clock budget is for the rig, and would make the tests depend on the machine's load).
 
+#include <cmath>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -88,6 +89,49 @@ TEST(TransportNmpc, FailedOrLateSolvesFallBackToThePreviousPlan) {
   const control::Command& next = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_FALSE(next.fallback);
   EXPECT_GT(next.iterations, 0);
+}
+
+TEST(TransportNmpc, ItsCommandsCarryThePhaseAndABallPlanThePlantFollows) {
+  TransportRig s;
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(10e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
+  const auto controller = s.makeController(line);
+  const int n = controller->problem().intervals();
+  const double horizon_s = controller->problem().grid().nodeOffset(n);
+  const auto step = [&] {
+    const control::Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+    EXPECT_EQ(c.phase, phaseOf(controller->mode()));
+    plant.step(c.currents, s.rig.cycle_s);
+    return c;
+  };
+  bool approached = false;
+  double pushing_since_s = -1.0;
+  // A second into the push: the plan is one of pushing.
+  while (plant.state().t_s < 10.0 && (pushing_since_s < 0.0 || plant.state().t_s < pushing_since_s + 1.0)) {
+    const control::Command c = step();
+    approached = approached || c.phase == control::TaskPhase::kApproach;
+    if (c.phase == control::TaskPhase::kPush && pushing_since_s < 0.0) pushing_since_s = plant.state().t_s;
+  }
+  ASSERT_TRUE(approached);
+  ASSERT_GE(pushing_since_s, 0.0) << "the push never began";
+  const Vec2 ball_now = plant.state().ball_position;
+  const control::Command planned = step();
+  ASSERT_EQ(planned.phase, control::TaskPhase::kPush);
+  ASSERT_EQ(planned.predicted_ball.size(), static_cast<size_t>(n + 1));
+  EXPECT_EQ(planned.predicted_ball, controller->predictedBall());
+  // x_0 is the ball as seen (exact, no latency here); the plan pushes it on along the line.
+  EXPECT_LT((planned.predicted_ball.front() - ball_now).norm(), 1e-9);
+  const Vec2 planned_move = planned.predicted_ball.back() - planned.predicted_ball.front();
+  EXPECT_GT(planned_move.x(), 0.3 * 1.1e-3 * horizon_s);
+  // Where the plan has the ball at the horizon's end is where the closed loop takes it, to a
+  // fraction of the push's contact distance (the droplet's plan, a ball's radius and more
+  // behind, would be far off).
+  const long cycles = std::lround(horizon_s / s.rig.cycle_s) - 1;
+  for (long k = 0; k < cycles; ++k) step();
+  EXPECT_LT((plant.state().ball_position - planned.predicted_ball.back()).norm(), 0.2e-3)
+      << "planned " << planned.predicted_ball.back().transpose() << ", reached "
+      << plant.state().ball_position.transpose();
+  EXPECT_GT((planned.predicted.back() - planned.predicted_ball.back()).norm(), 1e-3);
 }
 
 TEST(TransportNmpc, NoBallOrALostDropletIsASafeStop) {

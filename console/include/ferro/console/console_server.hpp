@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -93,6 +94,9 @@ class ConsoleServer {
 
   /// The state as GET /api/state gives it (for tests).
   std::string stateJson() const;
+  /// Images encoded so far: one for each new cycle a request waited for, at most one per
+  /// frame_period_s (for tests).
+  std::int64_t imagesEncoded() const { return images_encoded_.load(); }
 
  private:
   struct TaskEntry {
@@ -150,7 +154,11 @@ class ConsoleServer {
   cv::Mat annotated_;
   std::vector<unsigned char> jpeg_;
   double last_frame_t_ = -1e9;
-  std::atomic<double> frame_wanted_until_s_{0.0};
+  /// Image requests waiting for an image newer than the last one made,
+  /// and the newest cycle the console has seen.
+  std::atomic<int> frame_waiters_{0};
+  std::atomic<long> latest_cycle_{-1};
+  std::atomic<std::int64_t> images_encoded_{0};
   std::deque<TaskEntry> queue_;
   std::optional<TaskEntry> running_task_;
   std::optional<BuiltTask> running_built_;

@@ -43,6 +43,13 @@ struct LiveSnapshot {
   Vec2 reference = Vec2::Zero();
   std::array<Vec2, kMaxPlanPoints> planned{};
   int planned_count = 0;
+  /// The ball's planned path over the same horizon (a transport NMPC's), x_0 first.
+  std::array<Vec2, kMaxPlanPoints> planned_ball{};
+  int planned_ball_count = 0;
+  /// Where a transport is in the paper's state machine; kNone for other tasks.
+  control::TaskPhase phase = control::TaskPhase::kNone;
+  /// The coils the loop has found dead.
+  std::array<bool, kNumCoils> coil_dead{};
   hardware::DriverStatus link;
   hardware::StopReason stop = hardware::StopReason::kNone;
   /// The operator task in force (0: the run's own task).

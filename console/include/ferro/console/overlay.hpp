@@ -16,6 +16,12 @@
 
 namespace ferro::console {
 
+/// A controller's plan over its horizon, x_0 first [m]; none when count is 0.
+struct PlanView {
+  const Vec2* points = nullptr;
+  std::size_t count = 0;
+};
+
 class Overlay {
  public:
   /// The reference path is drawn as sampled over [0, duration_s]; `cycles` sizes the trail.
@@ -32,9 +38,11 @@ class Overlay {
   /// its number.
   void drawGuides(cv::Mat& out) const;
 
-  /// Draws over a copy of `frame` into `out`; `planned` holds `planned_count` points.
+  /// Draws over a copy of `frame` into `out`, with the droplet's and the ball's planned paths:
+  /// the ball's as a line with a dot at each node and, dashed, the ball where the plan has it at
+  /// the horizon's end (a ball pushed at 1.1 mm/s moves under a millimetre in a horizon).
   void draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
-            const Vec2* planned, std::size_t planned_count, double t_s, cv::Mat& out);
+            PlanView droplet_plan, PlanView ball_plan, double t_s, cv::Mat& out);
 
  private:
   /// World point to a sub-pixel drawing coordinate (shifted by kShift bits).

@@ -19,6 +19,14 @@ namespace ferro::control {
 enum class SolveStatus { kOk, kSaturated, kPartial, kTimeout, kFailed, kSafeStop };
 const char* toString(SolveStatus status);
 
+/// Where a ball transport is in the paper's state machine (III.B): A approach (round the ball to
+/// the staging point behind it), B adjust (turn and shift for the push; the PID's, the NMPC
+/// chooses angle and shift within its push), C push, and done; kNone for a task that is not a
+/// transport.
+enum class TaskPhase { kNone, kApproach, kAdjust, kPush, kDone };
+/// "" for kNone, else "approach", "adjust", "push", "done".
+const char* toString(TaskPhase phase);
+
 struct Command {
   /// Currents to apply, always within the rig limit.
   Currents currents = Currents::Zero();
@@ -36,6 +44,10 @@ struct Command {
   double virtual_ms = 0.0;
   /// Predicted droplet positions over the horizon (empty for controllers that do not predict).
   std::vector<Vec2> predicted;
+  /// Predicted ball positions over the same horizon, x_0 first (empty for controllers that do
+  /// not predict a ball).
+  std::vector<Vec2> predicted_ball;
+  TaskPhase phase = TaskPhase::kNone;
 };
 
 /// Wall time since `since` [ms], for Command::solve_ms.

@@ -143,6 +143,8 @@ struct CycleReport {
   StopReason stop = StopReason::kNone;
   /// The reference the controller followed this cycle (Controller::reference), or null.
   const control::Reference* reference = nullptr;
+  /// The coils found dead so far (CoilHealth), by index.
+  std::array<bool, kNumCoils> coil_dead{};
 };
 
 class CycleObserver {
@@ -210,6 +212,7 @@ class RigLoop {
 
   /// Finds the coils dead in the driver's last reply and takes them out of the controller map.
   void checkCoils(double t_s);
+  std::array<bool, kNumCoils> deadCoils() const;
 
   double max_current_a_;
   RigParts parts_;

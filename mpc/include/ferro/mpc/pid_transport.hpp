@@ -75,5 +75,7 @@ class PidTransport final : public control::Controller {
 };
 
 const char* toString(PidTransport::State state);
+/// The state as the paper's phase, for the commands it gives (Command::phase).
+control::TaskPhase phaseOf(PidTransport::State state);
 
 }  // namespace ferro::mpc

@@ -65,6 +65,9 @@ class ShootingController : public control::Controller {
   const NmpcSettings& settings() const { return settings_; }
   ShootingProblem& shootingProblem() { return *problem_; }
   const ShootingProblem& shootingProblem() const { return *problem_; }
+  /// The command step() gives, for what a controller adds to it (a phase, its ball's plan);
+  /// step() sets the currents, the status, the timings and the droplet's plan.
+  control::Command& command() { return command_; }
   /// The cost changed (not just its references' progress): see RealTimeShooting::costChanged.
   void costChanged();
   /// The peak current of a cold guess [A] (NmpcSettings::cold_guess_current_fraction).

@@ -44,7 +44,7 @@ class TransportNmpc final : public ShootingController {
   int approaches() const { return approaches_; }
   const BallTask& task() const { return task_; }
   const TransportProblem& problem() const { return problem_; }
-  /// The last accepted plan's predicted ball positions (x_0 first) [m].
+  /// The last accepted plan's predicted ball positions (x_0 first) [m]: the command's.
   const std::vector<Vec2>& predictedBall() const { return predicted_ball_; }
 
  private:
@@ -76,10 +76,13 @@ class TransportNmpc final : public ShootingController {
   double push_field_t_ = 0.0;
   /// The ball at the time the currents take effect [m].
   Vec2 ball0_ = Vec2::Zero();
-  std::vector<Vec2> predicted_ball_;
+  /// The command's ball plan (Command::predicted_ball), sized once.
+  std::vector<Vec2>& predicted_ball_;
   FieldJet jet_;
 };
 
 const char* toString(TransportNmpc::Mode mode);
+/// The mode as the paper's phase (Command::phase): the NMPC has no separate adjust.
+control::TaskPhase phaseOf(TransportNmpc::Mode mode);
 
 }  // namespace ferro::mpc
