@@ -4,9 +4,16 @@
 `ferro rig` on the DSP emulator, its camera a video the simulated rig recorded, the NMPC in
 the loop on the wall clock, the console served; each of N headless chromium pages shows the
 live image, the plots and the event stream for the whole run. Prints, per N, the cycle time's
-p50/p99/max, the deadline misses and the overruns from summary.json.
+p50/p99/max, the deadline misses, the frames too old, the link's late and missing replies, the
+loop's scheduling (summary.json's provenance.loop_scheduling) and the load average before and
+after the run.
+
+The emulator stands in for the DSP, a processor of its own on the real rig: it runs under
+SCHED_FIFO (`chrt`, --emulator-priority) so that the browsers starve it no more than they could
+starve the DSP; 0 runs it at normal priority.
 
 usage: console_timing.py FERRO SCENARIO WORK_DIR [--duration-s S] [--browsers 0,1,3]
+                         [--emulator-priority P] [--rig-arg ARG ...]
 """
 
 import argparse
@@ -49,10 +56,11 @@ def wait_until_up(url, timeout_s):
     raise SystemExit(f"{url} did not answer")
 
 
-def run(ferro, scenario, video, work, browsers, rig_args):
+def run(ferro, scenario, video, work, browsers, rig_args, emulator_priority):
     out = os.path.join(work, f"rig-{browsers}")
     shutil.rmtree(out, ignore_errors=True)
-    emulator = subprocess.Popen([ferro, "dsp-emulator"], stdout=subprocess.PIPE, text=True)
+    chrt = ["chrt", "--fifo", str(emulator_priority)] if emulator_priority > 0 else []
+    emulator = subprocess.Popen(chrt + [ferro, "dsp-emulator"], stdout=subprocess.PIPE, text=True)
     port_path = emulator.stdout.readline().strip()
     port = free_port()
     rig = subprocess.Popen([ferro, "rig", scenario, "--camera", video, "--port", port_path, "--controller", "nmpc",
@@ -88,6 +96,7 @@ def main():
     parser.add_argument("--duration-s", type=float, default=30.0)
     parser.add_argument("--browsers", default="0,1,3")
     parser.add_argument("--rig-arg", action="append", default=[], help="passed on to ferro rig")
+    parser.add_argument("--emulator-priority", type=int, default=49, help="SCHED_FIFO priority of the emulator")
     a = parser.parse_args()
     os.makedirs(a.work, exist_ok=True)
     scenario = shortened(a.scenario, a.duration_s, os.path.join(a.work, "scenario.yaml"))
@@ -95,12 +104,17 @@ def main():
     subprocess.run([a.ferro, "sim", scenario, "--controller", "pid", "--video", video, "--out",
                     os.path.join(a.work, "recording")], check=True, stdout=subprocess.DEVNULL)
     print(f"{'browsers':>8} {'cycles':>7} {'cycle p50':>9} {'p99':>6} {'max':>6} {'solve p99':>9} "
-          f"{'missed':>6} {'overruns':>8} {'stop':>10}")
+          f"{'missed':>6} {'too old':>7} {'late/missing replies':>20} {'stop':>12}  scheduling, load before → after")
     for n in [int(x) for x in a.browsers.split(",")]:
-        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg)
-        c = s["cycle_ms"]
+        load_before = os.getloadavg()[0]
+        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg, a.emulator_priority)
+        load_after = os.getloadavg()[0]
+        c, link = s["cycle_ms"], s["link"]
+        replies = f"{link['late_replies']}/{link['missing_replies']}"
+        scheduling = s["provenance"].get("loop_scheduling", "?")
         print(f"{n:>8} {s['cycles']:>7} {c['p50']:>9.2f} {c['p99']:>6.2f} {c['max']:>6.2f} "
-              f"{s['solve_ms']['p99']:>9.2f} {s['deadline_misses']:>6} {s.get('overruns', 0):>8} {s['stop']:>10}")
+              f"{s['solve_ms']['p99']:>9.2f} {s['deadline_misses']:>6} {s['late_frames']:>7} {replies:>20} "
+              f"{s['stop']:>12}  {scheduling}, {load_before:.2f} → {load_after:.2f}", flush=True)
 
 
 if __name__ == "__main__":
