@@ -120,6 +120,17 @@ TEST_F(RigCliTest, RunsEndToEndAndWritesTheSameFilesAsTheSimulation) {
   EXPECT_EQ(sim["budget"]["mode"], "virtual");
   EXPECT_EQ(rig["budget"]["mode"], "wall");
   EXPECT_TRUE(contains(rig["provenance"]["command"].get<std::string>(), "ferro rig ")) << rig["provenance"];
+  // The loop's thread under SCHED_FIFO at the default priority where permitted (root here), and
+  // where not, a warning and the reason in the summary.
+  const std::string scheduling = rig["provenance"]["loop_scheduling"].get<std::string>();
+  if (scheduling.rfind("SCHED_FIFO", 0) == 0) {
+    EXPECT_EQ(scheduling, "SCHED_FIFO 49");
+    EXPECT_FALSE(contains(r.output, "warning: the loop runs at normal priority")) << r.output;
+  } else {
+    EXPECT_TRUE(contains(scheduling, "SCHED_FIFO 49 refused")) << scheduling;
+    EXPECT_TRUE(contains(r.output, "warning: the loop runs at normal priority")) << r.output;
+  }
+  EXPECT_TRUE(contains(r.output, "loop (" + scheduling + ")")) << r.output;
   // On a machine too busy to decode the video at 50 fps the loop overruns, and the deadlines
   // that passed meanwhile are skipped, not run back to back: every cycle run is logged, and
   // the run and skipped cycles make up the schedule.

@@ -175,7 +175,8 @@ TEST(LiveSnapshotTest, TheCycleIsCopiedWithBothPlansThePhaseAndTheDeadCoilsWitho
   command.predicted = {Vec2(1e-3, 0.0), Vec2(1.2e-3, 0.1e-3)};
   command.predicted_ball = {Vec2(2e-3, 0.0), Vec2(2.05e-3, 0.0), Vec2(2.1e-3, 0.01e-3)};
   command.phase = control::TaskPhase::kPush;
-  hardware::CycleReport report{7, 0.14, nullptr, nullptr, seen, seen, estimate, command};
+  hardware::CycleReport report{7,     0.14,  nullptr, nullptr, seen, seen, estimate, command, Currents::Zero(),
+                               hardware::StageTimes{}, false, hardware::StopReason::kNone};
   report.coil_dead[3] = true;
   LiveSnapshot out = sizedSnapshot(8, 8);
   test_support::startCountingAllocations();
