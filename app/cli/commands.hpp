@@ -16,7 +16,11 @@ Command addCalibrateCommand(CLI::App& app);
 Command addMeasureFieldCommand(CLI::App& app);
 Command addRigCommand(CLI::App& app, const std::string& command_line);
 Command addDspEmulatorCommand(CLI::App& app);
+Command addCoilsCommand(CLI::App& app);
+Command addCheckRigCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addStudyCommand(CLI::App& app, const std::string& command_line);
+Command addCalibrateCameraCommand(CLI::App& app);
+Command addIdentifyCommand(CLI::App& app);
 
 }  // namespace ferro::cli

@@ -53,6 +53,11 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   ControllerBundle bundle = makeController(options.controller, scenario, options.settings);
   // Where the run writes is checked before the camera is opened or the port touched.
   prepareOutputDir(options.out_dir, "--out");
+  if (!options.dry_run && options.confirm) {
+    const std::string what = fmt::format("drive the coils on {} at up to {:.3f} A for {:.1f} s ({} with {})", options.port,
+                                         rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
+    if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
+  }
   // Raised before the camera opens: its reader thread (and its decoder's) inherit the priority,
   // being links of the loop's chain; the console's threads put themselves back to normal.
   const hardware::ThreadScheduling scheduling = hardware::runAtRealtimePriority(options.loop_priority);
@@ -64,18 +69,16 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   // A recording stands in for the camera: it is played as the camera would deliver it.
   hardware::VideoCameraSettings camera_settings;
   camera_settings.recording_in_real_time = true;
+  camera_settings.device_size = cv::Size(rig.camera.width_px, rig.camera.height_px);
+  camera_settings.device_fps = rig.camera.fps;
   hardware::VideoCamera camera(options.camera, rig.camera.fps, camera_settings);
-  const cv::Size announced = camera.announcedSize();
-  const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
-  if (!announced.empty() && announced != expected) {
-    throw InputError(fmt::format("{}: the camera delivers {}x{} frames, the rig's camera is {}x{}", options.camera,
-                                 announced.width, announced.height, expected.width, expected.height));
-  }
+  requireRigFrameSize(camera.announcedSize(), options.camera, rig);
   hardware::SerialCoilDriver driver(options.port, rig.coils.max_current_a, options.driver);
 
   const long cycles = std::llround(scenario.duration_s / rig.cycle_s);
   RecorderOptions recorder_options;
   recorder_options.out_dir = options.out_dir;
+  recorder_options.dry_run = options.dry_run;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
 
   hardware::CameraTracker source(camera, rig);
@@ -83,6 +86,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   hardware::RealTimeClock clock(rig.cycle_s);
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);
+  loop_settings.dry_run = options.dry_run;
   const hardware::RigParts parts{clock, source, driver, nullptr};
   std::optional<ConsoleSession> console;
   if (options.console.enabled) {
