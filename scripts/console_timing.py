@@ -13,7 +13,7 @@ SCHED_FIFO (`chrt`, --emulator-priority) so that the browsers starve it no more 
 starve the DSP; 0 runs it at normal priority.
 
 usage: console_timing.py FERRO SCENARIO WORK_DIR [--duration-s S] [--browsers 0,1,3]
-                         [--emulator-priority P] [--rig-arg ARG ...]
+                         [--emulator-priority P] [--rig-arg ARG ...] [--emulator-arg ARG ...]
 """
 
 import argparse
@@ -56,11 +56,11 @@ def wait_until_up(url, timeout_s):
     raise SystemExit(f"{url} did not answer")
 
 
-def run(ferro, scenario, video, work, browsers, rig_args, emulator_priority):
+def run(ferro, scenario, video, work, browsers, rig_args, emulator_args, emulator_priority):
     out = os.path.join(work, f"rig-{browsers}")
     shutil.rmtree(out, ignore_errors=True)
     chrt = ["chrt", "--fifo", str(emulator_priority)] if emulator_priority > 0 else []
-    emulator = subprocess.Popen(chrt + [ferro, "dsp-emulator"], stdout=subprocess.PIPE, text=True)
+    emulator = subprocess.Popen(chrt + [ferro, "dsp-emulator"] + emulator_args, stdout=subprocess.PIPE, text=True)
     port_path = emulator.stdout.readline().strip()
     port = free_port()
     rig = subprocess.Popen([ferro, "rig", scenario, "--camera", video, "--port", port_path, "--controller", "nmpc",
@@ -96,6 +96,7 @@ def main():
     parser.add_argument("--duration-s", type=float, default=30.0)
     parser.add_argument("--browsers", default="0,1,3")
     parser.add_argument("--rig-arg", action="append", default=[], help="passed on to ferro rig")
+    parser.add_argument("--emulator-arg", action="append", default=[], help="passed on to ferro dsp-emulator")
     parser.add_argument("--emulator-priority", type=int, default=49, help="SCHED_FIFO priority of the emulator")
     a = parser.parse_args()
     os.makedirs(a.work, exist_ok=True)
@@ -107,7 +108,7 @@ def main():
           f"{'missed':>6} {'too old':>7} {'late/missing replies':>20} {'stop':>12}  scheduling, load before → after")
     for n in [int(x) for x in a.browsers.split(",")]:
         load_before = os.getloadavg()[0]
-        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg, a.emulator_priority)
+        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg, a.emulator_arg, a.emulator_priority)
         load_after = os.getloadavg()[0]
         c, link = s["cycle_ms"], s["link"]
         replies = f"{link['late_replies']}/{link['missing_replies']}"
