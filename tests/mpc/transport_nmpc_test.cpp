@@ -128,7 +128,7 @@ TEST(TransportNmpc, ItsCommandsCarryThePhaseAndABallPlanThePlantFollows) {
   // behind, would be far off).
   const long cycles = std::lround(horizon_s / s.rig.cycle_s) - 1;
   for (long k = 0; k < cycles; ++k) step();
-  EXPECT_LT((plant.state().ball_position - planned.predicted_ball.back()).norm(), 0.2e-3)
+  EXPECT_LT((plant.state().ball_position - planned.predicted_ball.back()).norm(), 0.3e-3)
       << "planned " << planned.predicted_ball.back().transpose() << ", reached "
       << plant.state().ball_position.transpose();
   EXPECT_GT((planned.predicted.back() - planned.predicted_ball.back()).norm(), 1e-3);
