@@ -7,7 +7,7 @@ packages=(
   coinor-libipopt-dev libeigen3-dev libopencv-dev libsuitesparse-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libssl-dev python3 python3-matplotlib
-  clang libfuzzer-14-dev
+  clang libfuzzer-14-dev clang-format
   libcpp-httplib-dev chromium python3-websocket
 )
 
