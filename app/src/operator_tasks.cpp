@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "ferro/app/controllers.hpp"
+#include "ferro/app/run_setup.hpp"
 
 namespace ferro::app {
 namespace {
@@ -35,11 +36,10 @@ std::string OperatorTasks::describe(const Scenario& scenario) {
 }
 
 void OperatorTasks::requireReachable(const Vec2& p_m, const std::string& what) const {
-  const Rig& rig = scenario_.rig;
-  const double usable_m = rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+  const double usable_m = usableDishRadius(scenario_.rig);
   if (p_m.norm() > usable_m) {
-    throw TaskError(what + ": " + mmText(p_m) + " is outside the usable dish (within " +
-                    fmt::format("{:.0f}", usable_m * kMmPerM) + " mm of its centre)");
+    throw TaskError(fmt::format("{}: {} is outside the usable dish (within {:.0f} mm of its centre)", what, mmText(p_m),
+                                usable_m * kMmPerM));
   }
 }
 
@@ -72,6 +72,13 @@ BuiltTask OperatorTasks::build(const TaskRequest& request, const console::LiveSn
   if (now.estimate.lost) throw TaskError("the droplet is not in view: no task can start from where it is");
   const Vec2 droplet = now.estimate.droplet_position;
   const double start_s = now.t_s + kTaskLeadS;
+  // The request's σ is bounded where it was parsed without a rig; the rig's own cap, as a
+  // scenario file's deformation.sigma is held to it.
+  const double sigma_max = scenario_.rig.deformation.sigma_max;
+  if (request.deformation.mode != control::DeformationMode::kNone && !(request.deformation.sigma < sigma_max)) {
+    throw TaskError(fmt::format("deformation.sigma: expected less than the rig's deformation.sigma_max {:g}, got {:g}",
+                                sigma_max, request.deformation.sigma));
+  }
   Scenario task = scenario_;
   task.deformation = request.deformation;
   const double speed = request.speed_m_s > 0.0 ? request.speed_m_s : kDefaultDropletSpeedMS;
@@ -92,17 +99,17 @@ BuiltTask OperatorTasks::build(const TaskRequest& request, const console::LiveSn
       case console::TaskKind::kTrack: {
         std::vector<Vec2> points{droplet};
         for (std::size_t i = 0; i < request.points_m.size(); ++i) {
-          requireReachable(request.points_m[i], "points[" + fmt::format("{}", i) + "]");
+          requireReachable(request.points_m[i], fmt::format("points[{}]", i));
           points.push_back(request.points_m[i]);
         }
         task.path = control::delayPath(control::makePolyline(points, speed, request.closed), start_s);
         return buildTrack(std::move(task), start_s,
-                          "track a drawn path of " + fmt::format("{}", request.points_m.size()) + " points");
+                          fmt::format("track a drawn path of {} points", request.points_m.size()));
       }
       case console::TaskKind::kTransport: {
         if (!now.estimate.has_ball) throw TaskError("ball: no ball is tracked");
         if (request.ball != 0) {
-          throw TaskError("ball: there is no ball " + fmt::format("{}", request.ball) + " (1 is tracked: ball 0)");
+          throw TaskError(fmt::format("ball: there is no ball {} (1 is tracked: ball 0)", request.ball));
         }
         requireReachable(request.to_m, "to");
         const Vec2 ball = now.estimate.ball_position;

@@ -123,7 +123,7 @@ ConsoleServer::~ConsoleServer() { stop(); }
 
 std::string ConsoleServer::url() const {
   const std::string host = settings_.host.find(':') != std::string::npos ? "[" + settings_.host + "]" : settings_.host;
-  return "http://" + host + ":" + fmt::format("{}", port_) + "/";
+  return fmt::format("http://{}:{}/", host, port_);
 }
 
 void ConsoleServer::start() {
@@ -139,8 +139,8 @@ void ConsoleServer::start() {
   port_ = settings_.port == 0 ? http_->bind_to_any_port(settings_.host.c_str())
                               : (http_->bind_to_port(settings_.host.c_str(), settings_.port) ? settings_.port : -1);
   if (port_ < 0) {
-    throw std::runtime_error("console: cannot listen on " + settings_.host + ":" + fmt::format("{}", settings_.port) +
-                             " (in use, or not an address of this machine)");
+    throw std::runtime_error(fmt::format("console: cannot listen on {}:{} (in use, or not an address of this machine)",
+                                         settings_.host, settings_.port));
   }
   running_ = true;
   // The loop's thread may run at a real-time priority and start the console: the console's
@@ -229,7 +229,7 @@ void ConsoleServer::routes() {
     if (!authorised(q, r, false)) return;
     if (event_streams_.fetch_add(1) >= settings_.max_event_streams) {
       --event_streams_;
-      return error(r, 503, "too many event streams open (" + fmt::format("{}", settings_.max_event_streams) + ")");
+      return error(r, 503, fmt::format("too many event streams open ({})", settings_.max_event_streams));
     }
     r.set_header("Cache-Control", "no-store");
     auto last = std::make_shared<std::uint64_t>(0);
@@ -345,7 +345,7 @@ void ConsoleServer::routes() {
     if (!r.body.empty()) return;
     const std::string what = r.status == 404   ? "no such page or endpoint: " + q.path
                              : r.status == 413 ? "the request is too large"
-                                               : "HTTP " + fmt::format("{}", r.status);
+                                               : fmt::format("HTTP {}", r.status);
     error(r, r.status, what);
   });
 }

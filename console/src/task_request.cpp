@@ -21,7 +21,7 @@ double number(const nlohmann::json& j, const std::string& field, double lo, doub
   if (!j.is_number()) fail(field, "a number");
   const double v = j.get<double>();
   if (!std::isfinite(v) || v < lo || v > hi) {
-    fail(field, "a number in [" + fmt::format("{}", lo) + ", " + fmt::format("{}", hi) + "]");
+    fail(field, fmt::format("a number in [{}, {}]", lo, hi));
   }
   return v;
 }
@@ -46,12 +46,12 @@ std::vector<Vec2> points(const nlohmann::json& body, const estimation::CameraMod
   const std::string field = mm ? "points_mm" : "points_px";
   const nlohmann::json& list = body[field];
   if (!list.is_array() || list.empty() || list.size() > kMaxTaskPoints) {
-    fail(field, "a list of 1 to " + fmt::format("{}", kMaxTaskPoints) + " points");
+    fail(field, fmt::format("a list of 1 to {} points", kMaxTaskPoints));
   }
   std::vector<Vec2> out;
   out.reserve(list.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
-    const Vec2 p = pair(list[i], field + "[" + fmt::format("{}", i) + "]");
+    const Vec2 p = pair(list[i], fmt::format("{}[{}]", field, i));
     out.push_back(mm ? Vec2(p * kMPerMm) : camera.toWorld(p));
   }
   return out;
