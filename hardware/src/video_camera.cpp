@@ -15,6 +15,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include "ferro/model/input_bounds.hpp"
 #include "ferro/model/input_error.hpp"
 
 namespace ferro::hardware {
@@ -35,15 +36,29 @@ cv::VideoCaptureAPIs backendFor(const std::string& source) {
   return cv::CAP_FFMPEG;
 }
 
-/// A positive finite number, or the message why not.
-double positiveValue(const std::string& source, const std::string& key, const std::string& text) {
+/// Exposure in the driver's units (UVC: 100 µs steps), at most 100 s.
+constexpr double kMaxExposure = 1e6;
+
+/// A finite number in (0, hi] — a whole one when `whole` — or InputError naming the setting.
+double settingValue(const std::string& source, const std::string& key, const std::string& text, double hi, bool whole) {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0.0)) {
-    throw InputError(source + ": device setting '" + key + "': expected a positive number, got '" +
-                                text.substr(0, 40) + "'");
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0.0) || value > hi ||
+      (whole && value != std::floor(value))) {
+    throw InputError(fmt::format("{}: device setting '{}': expected {} in (0, {:g}], got '{}'", source, key,
+                                 whole ? "a whole number" : "a number", hi, text.substr(0, 40)));
   }
   return value;
+}
+
+/// A frame side [px]: a whole number within the rig file's bounds.
+int sideValue(const std::string& source, const std::string& key, const std::string& text) {
+  const double value = settingValue(source, key, text, bounds::kMaxCameraSidePx, true);
+  if (value < bounds::kMinCameraSidePx) {
+    throw InputError(fmt::format("{}: device setting '{}': expected at least {} px, got '{}'", source, key,
+                                 bounds::kMinCameraSidePx, text.substr(0, 40)));
+  }
+  return static_cast<int>(value);
 }
 
 /// Asks the device for what `device` names, then checks the size it delivers.
@@ -82,13 +97,13 @@ bool parseDeviceSource(const std::string& source, DeviceSource& device) {
     const std::string key = item.substr(0, equals);
     const std::string value = equals == std::string::npos ? "" : item.substr(equals + 1);
     if (key == "width") {
-      device.width_px = static_cast<int>(positiveValue(source, key, value));
+      device.width_px = sideValue(source, key, value);
     } else if (key == "height") {
-      device.height_px = static_cast<int>(positiveValue(source, key, value));
+      device.height_px = sideValue(source, key, value);
     } else if (key == "fps") {
-      device.fps = positiveValue(source, key, value);
+      device.fps = settingValue(source, key, value, bounds::kMaxCameraFps, false);
     } else if (key == "exposure") {
-      device.exposure = positiveValue(source, key, value);
+      device.exposure = settingValue(source, key, value, kMaxExposure, false);
     } else {
       throw InputError(source + ": unknown device setting '" + key.substr(0, 40) +
                                   "' (expected width, height, fps or exposure, as N:width=W,height=H,fps=F,exposure=E)");

@@ -153,13 +153,13 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   ball.finish();
 
   YamlSection camera = root.section("camera");
-  rig.camera.width_px = camera.integer("width_px", 16, 16384);
-  rig.camera.height_px = camera.integer("height_px", 16, 16384);
+  rig.camera.width_px = camera.integer("width_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
+  rig.camera.height_px = camera.integer("height_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
   if (static_cast<long>(rig.camera.width_px) * rig.camera.height_px > bounds::kMaxCameraPixels) {
     camera.fail("height_px", fmt::format("expected at most {} pixels per frame, got {} x {}", bounds::kMaxCameraPixels,
                                          rig.camera.width_px, rig.camera.height_px));
   }
-  rig.camera.fps = camera.number("fps", 0.1, 10000.0);
+  rig.camera.fps = camera.number("fps", 0.1, bounds::kMaxCameraFps);
   rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);
   rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
   rig.camera.rotation_rad = camera.number("rotation_deg", -180.0, 180.0, 0.0) * kDegToRad;

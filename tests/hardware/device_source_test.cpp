@@ -33,7 +33,8 @@ TEST(DeviceSourceTest, FilesPipelinesAndUrlsAreNotDevices) {
 
 TEST(DeviceSourceTest, BadSettingsAreRefusedByName) {
   DeviceSource d;
-  for (const char* bad : {"0:width=-640", "0:fps=nan", "0:gain=3", "0:width", "0:exposure=0"}) {
+  for (const char* bad : {"0:width=-640", "0:fps=nan", "0:gain=3", "0:width", "0:exposure=0", "0:width=1e300",
+                          "0:height=480.5", "0:width=8", "0:fps=1e9", "0:exposure=1e12"}) {
     try {
       parseDeviceSource(bad, d);
       FAIL() << bad;

@@ -28,5 +28,10 @@ constexpr std::size_t kMaxMeasurementRows = 200000;
 /// Most pixels of the rig camera's frame (width × height): 4 Mpx is 20 times the paper's
 /// 512 × 384 camera; every frame is rendered, tracked and perhaps written at that size.
 constexpr long kMaxCameraPixels = 4L << 20;
+/// A camera frame's side [px] and frame rate [1/s]: the rig file's bounds, and a V4L2
+/// device's asked-for mode (`--camera N:width=…`).
+constexpr int kMinCameraSidePx = 16;
+constexpr int kMaxCameraSidePx = 16384;
+constexpr double kMaxCameraFps = 10000.0;
 
 }  // namespace ferro::bounds
