@@ -9,8 +9,10 @@
 #include <fmt/ostream.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ferro/app/input_bounds.hpp"
 #include "ferro/app/json_report.hpp"
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_bounds.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/model/rig_file.hpp"
 #include "ferro/model/input_error.hpp"
@@ -29,6 +31,10 @@ cv::Mat readImage(const std::string& file) {
     image.release();
   }
   if (image.empty()) throw InputError(file + ": cannot read this as an image (PNG, JPEG, TIFF, BMP, ...)");
+  if (static_cast<long>(image.cols) * image.rows > ferro::bounds::kMaxCameraPixels) {
+    throw InputError(fmt::format("{}: is {}x{}, more than the {} pixels a rig camera's frame may have", file, image.cols,
+                                 image.rows, ferro::bounds::kMaxCameraPixels));
+  }
   if (image.depth() != CV_8U) {
     cv::Mat scaled;
     image.convertTo(scaled, CV_8U, image.depth() == CV_16U ? 1.0 / 257.0 : 255.0);
@@ -42,6 +48,10 @@ cv::Mat readImage(const std::string& file) {
 nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std::ostream& out) {
   const estimation::CalibrationPattern pattern = estimation::parseCalibrationPattern(options.pattern);
   const Rig rig = loadRig(options.rig);
+  if (options.images.size() + (options.plane.empty() ? 0 : 1) > bounds::kMaxRegistrationImages) {
+    throw InputError(fmt::format("{} images: expected at most {} (10 to 20 views fix a lens)",
+                                 options.images.size() + (options.plane.empty() ? 0 : 1), bounds::kMaxRegistrationImages));
+  }
   std::vector<estimation::CalibrationImage> views;
   for (const std::string& file : options.images) views.push_back({file, readImage(file)});
   std::size_t plane_view = 0;

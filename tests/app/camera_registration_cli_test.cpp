@@ -84,6 +84,10 @@ TEST_F(CameraRegistrationCliTest, BadPatternsImagesAndPlaneViewsExitTwo) {
   const std::string blank = (*dir_ / "blank.png").string();
   cv::imwrite(blank, cv::Mat(384, 512, CV_8U, cv::Scalar(128)));
   const std::string not_image = testing::writeFile(*dir_ / "notes.png", "not an image");
+  const std::string huge = (*dir_ / "huge.png").string();
+  cv::imwrite(huge, cv::Mat(2100, 2100, CV_8U, cv::Scalar(128)));
+  std::string too_many;
+  for (int i = 0; i < 101; ++i) too_many += " " + blank;
   struct Case {
     std::string args, expected;
   };
@@ -92,6 +96,8 @@ TEST_F(CameraRegistrationCliTest, BadPatternsImagesAndPlaneViewsExitTwo) {
                         Case{*images_ + " /nonexistent/view.png --pattern chessboard:9x6:4", "/nonexistent/view.png: no such image file"},
                         Case{*images_ + " " + not_image + " --pattern chessboard:9x6:4", "notes.png: cannot read this as an image"},
                         Case{*images_ + " --plane " + blank + " --pattern chessboard:9x6:4", "blank.png: the plane view shows no 9x6 pattern"},
+                        Case{*images_ + " " + huge + " --pattern chessboard:9x6:4", "huge.png: is 2100x2100, more than the"},
+                        Case{too_many + " --pattern chessboard:9x6:4", "101 images: expected at most 100"},
                         Case{*images_ + " --pattern chessboard:9x6:4 --rig /nonexistent/rig.yaml", "/nonexistent/rig.yaml"}}) {
     const auto r = testing::runFerro("calibrate-camera" + c.args + " --out " + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;

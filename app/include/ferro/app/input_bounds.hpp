@@ -32,6 +32,9 @@ constexpr int kMaxStudyJobs = 256;
 /// Most probe positions of `ferro measure-field` (five readings each): a 1 mm grid over the
 /// paper's 10 cm × 10 cm is 10 201.
 constexpr long kMaxProbePositions = 40000;
+/// Most pattern images a camera registration reads: OpenCV's guide wants 10–20; each is held
+/// decoded (up to kMaxCameraPixels) until the fit is done.
+constexpr std::size_t kMaxRegistrationImages = 100;
 
 /// `ferro track` fails when more than this fraction of the container's frames could not be
 /// decoded: a few damaged frames are a recording's, more are a damaged file.
