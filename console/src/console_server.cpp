@@ -1,8 +1,10 @@
 #include "ferro/console/console_server.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
@@ -203,10 +205,13 @@ void ConsoleServer::routes() {
     long after = latest_cycle_.load() - 1;
     if (q.has_param("after")) {
       const std::string text = q.get_param_value("after");
-      if (text.empty() || text.size() > 18 || text.find_first_not_of("-0123456789") != std::string::npos) {
+      // strtol on the whole text: "5-" or "--5" passed a character check and made std::stol throw.
+      char* end = nullptr;
+      errno = 0;
+      after = text.empty() || text.size() > 18 ? 0 : std::strtol(text.c_str(), &end, 10);
+      if (end == nullptr || end != text.c_str() + text.size() || errno == ERANGE) {
         return error(r, 400, "after: expected a cycle number");
       }
-      after = std::stol(text);
     }
     std::shared_ptr<const std::string> jpeg;
     long cycle = -1;

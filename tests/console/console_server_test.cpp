@@ -146,7 +146,9 @@ TEST_F(ConsoleServerTest, TheStateFollowsTheLoopAndTheFrameIsAJpeg) {
   auto later = client->Get("/api/frame.jpg?after=1000000");
   ASSERT_TRUE(later);
   EXPECT_EQ(later->status, 200);
-  EXPECT_EQ(client->Get("/api/frame.jpg?after=x")->status, 400);
+  for (const char* bad : {"x", "5-", "--5", "", "1e3", "99999999999999999999"}) {
+    EXPECT_EQ(client->Get(std::string("/api/frame.jpg?after=") + bad)->status, 400) << bad;
+  }
   EXPECT_EQ(static_cast<unsigned char>(jpeg[0]), 0xFF);
   EXPECT_EQ(static_cast<unsigned char>(jpeg[1]), 0xD8);
 }
