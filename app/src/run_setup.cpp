@@ -32,7 +32,7 @@ nlohmann::json workCostUs(const mpc::WorkCost& c) {
 double usableDishRadius(const Rig& rig) {
   // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
   // touches the rim, which then holds it: no reference there can be followed.
-  return rig.dish_diameter_m / 2.0 - rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max);
+  return rig.dish_diameter_m / 2.0 - rig.longestDropletSemiAxisM();
 }
 
 void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig) {

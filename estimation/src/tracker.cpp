@@ -142,8 +142,7 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings)
     : settings_(validated(settings)),
       thresholds_(validated(rig.tracker)),
       camera_(rig.camera),
-      // The longest droplet the deformation law allows has a = R0 sqrt(sigma_max).
-      droplet_roi_half_px_(regionHalfPx(rig.droplet.footprint_radius_m * std::sqrt(rig.deformation.sigma_max),
+      droplet_roi_half_px_(regionHalfPx(rig.longestDropletSemiAxisM(),
                                         thresholds_.droplet_search_margin_m, camera_.metresPerPixel(), settings_)),
       ball_roi_half_px_(regionHalfPx(0.5 * rig.ball.diameter_m, thresholds_.ball_search_margin_m,
                                      camera_.metresPerPixel(), settings_)),

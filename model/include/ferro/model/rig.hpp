@@ -3,6 +3,7 @@
 // camera and control cycle. Loaded from YAML once, validated once; all members are SI.
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "ferro/model/lens.hpp"
@@ -126,6 +127,9 @@ struct Rig {
   double dish_diameter_m = 0.07;
 
   double maxPowerPerCoilW() const { return coils.max_current_a * coils.max_current_a * coils.resistance_ohm; }
+  /// The droplet's longest reach from its centre [m]: the long semi-axis a = R0 sqrt(σ) of the
+  /// area-keeping ellipse at the largest aspect ratio the deformation law allows.
+  double longestDropletSemiAxisM() const { return droplet.footprint_radius_m * std::sqrt(deformation.sigma_max); }
 };
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.
