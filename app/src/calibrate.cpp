@@ -8,6 +8,7 @@
 #include <fmt/ostream.h>
 
 #include "ferro/app/json_report.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/field_file.hpp"
 #include "ferro/model/field_residuals.hpp"
@@ -73,6 +74,8 @@ std::vector<FieldSample> readChecked(const std::string& file, const CalibrateOpt
 }  // namespace
 
 nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
+  requireOutputsApartFromInputs({{"--out", options.out}, {"--report", options.report}},
+                                {{"measurement file", options.measurements}, {"--validate file", options.validate}});
   const std::vector<FieldSample> training = readChecked(options.measurements, options, true);
   std::optional<std::vector<FieldSample>> validation;
   if (!options.validate.empty()) validation = readChecked(options.validate, options, false);

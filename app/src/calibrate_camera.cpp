@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "ferro/app/input_bounds.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/app/json_report.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_bounds.hpp"
@@ -52,6 +53,10 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
     throw InputError(fmt::format("{} images: expected at most {} (10 to 20 views fix a lens)",
                                  options.images.size() + (options.plane.empty() ? 0 : 1), bounds::kMaxRegistrationImages));
   }
+  std::vector<NamedPath> images;
+  for (const std::string& file : options.images) images.push_back({"image", file});
+  images.push_back({"--plane image", options.plane});
+  requireOutputsApartFromInputs({{"--out", options.out}, {"--report", options.report}}, images);
   std::vector<estimation::CalibrationImage> views;
   for (const std::string& file : options.images) views.push_back({file, readImage(file)});
   std::size_t plane_view = 0;

@@ -9,6 +9,7 @@
 #include <fmt/ostream.h>
 
 #include "ferro/app/json_report.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/app/motion_log.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/controller_field_map.hpp"
@@ -28,6 +29,7 @@ std::string scientific(double value) { return fmt::format("{:.4g}", value); }
 }  // namespace
 
 nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
+  requireOutputsApartFromInputs({{"--out", options.out}, {"--report", options.report}}, {{"log", options.log}});
   const Rig rig = loadRig(options.rig);
   std::vector<MotionSample> kept;
   for (const MotionSample& s : readMotionLog(options.log)) {

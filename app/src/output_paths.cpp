@@ -75,6 +75,19 @@ void requireDistinctPaths(const std::vector<NamedPath>& paths) {
   }
 }
 
+void requireOutputsApartFromInputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
+  requireDistinctPaths(outputs);
+  for (const NamedPath& output : outputs) {
+    for (const NamedPath& input : inputs) {
+      if (output.path.empty() || input.path.empty()) continue;
+      if (resolved(output.path) == resolved(input.path)) {
+        throw InputError(named(output.option, output.path) + " is the " + input.option +
+                         " it would be made from; write it elsewhere");
+      }
+    }
+  }
+}
+
 fs::path pathInside(const fs::path& dir, const fs::path& relative) {
   const fs::path base = resolved(dir);
   const fs::path target = resolved(dir / relative);

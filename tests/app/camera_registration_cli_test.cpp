@@ -98,6 +98,8 @@ TEST_F(CameraRegistrationCliTest, BadPatternsImagesAndPlaneViewsExitTwo) {
                         Case{*images_ + " --plane " + blank + " --pattern chessboard:9x6:4", "blank.png: the plane view shows no 9x6 pattern"},
                         Case{*images_ + " " + huge + " --pattern chessboard:9x6:4", "huge.png: is 2100x2100, more than the"},
                         Case{too_many + " --pattern chessboard:9x6:4", "101 images: expected at most 100"},
+                        Case{*images_ + " --pattern chessboard:9x6:4 --report " + (*dir_ / "view15.png").string(),
+                             "is the image it would be made from"},
                         Case{*images_ + " --pattern chessboard:9x6:4 --rig /nonexistent/rig.yaml", "/nonexistent/rig.yaml"}}) {
     const auto r = testing::runFerro("calibrate-camera" + c.args + " --out " + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;

@@ -166,6 +166,12 @@ TEST(IdentifyCliTest, BadLogsExitTwoNamingTheFileAndLine) {
   EXPECT_TRUE(contains(missing.output, "/nonexistent/log.csv")) << missing.output;
   const auto bad_option = testing::runFerro("identify " + (dir / "nan.csv").string() + " --coil-lag-ms nan");
   EXPECT_EQ(bad_option.exit_code, 2) << bad_option.output;
+  // The rig file written over the log it would come from: refused, the log kept.
+  const std::string log = (dir / "short.csv").string();
+  const auto over_log = testing::runFerro("identify " + log + " --out " + log);
+  EXPECT_EQ(over_log.exit_code, 2) << over_log.output;
+  EXPECT_TRUE(contains(over_log.output, "is the log it would be made from")) << over_log.output;
+  EXPECT_EQ(testing::lines(log).front(), "t_s,droplet_x_mm,droplet_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a") << "the log was written over";
 }
 
 TEST(IdentifyCliTest, HelpListsTheOptions) {

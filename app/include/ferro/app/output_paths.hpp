@@ -24,6 +24,11 @@ struct NamedPath {
 /// Throws InputError when two of the paths (empty ones skipped) are the same file.
 void requireDistinctPaths(const std::vector<NamedPath>& paths);
 
+/// Before a command reads and fits: every output (empty ones skipped) its own file, and none of
+/// them one of the inputs — so that a fit never writes over what it was given (a log, a
+/// measurement, an image). Throws InputError naming both.
+void requireOutputsApartFromInputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
+
 /// `dir / relative`, or InputError when it does not resolve inside `dir` (`..`, an
 /// absolute path, or a symbolic link on the way that points elsewhere). `dir` must exist.
 std::filesystem::path pathInside(const std::filesystem::path& dir, const std::filesystem::path& relative);
