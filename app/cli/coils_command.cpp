@@ -13,6 +13,7 @@
 #include "ferro/app/coils_run.hpp"
 #include "ferro/app/current_sequence_csv.hpp"
 #include "ferro/app/input_bounds.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/model/input_error.hpp"
 #include "ferro/model/rig.hpp"
@@ -54,6 +55,7 @@ hardware::CurrentSchedule schedule(const CoilsArgs& args, const Rig& rig) {
 }
 
 int runCoils(CoilsArgs& args) {
+  app::requireOutputsApartFromInputs({{"--log", args.options.log}}, {{"--sequence", args.sequence}});
   const Rig rig = loadRig(args.rig);
   // Every current against the rig's limit before the port is opened: nothing is sent.
   const hardware::CurrentSchedule plan = schedule(args, rig);

@@ -106,6 +106,12 @@ TEST_F(CoilsCliTest, ModesAreExclusiveAndOneIsNeeded) {
     const auto r = runFerro(std::string("coils --port /dev/null ") + args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
   }
+  // The cycle log written over the sequence it plays: refused before the port is opened.
+  const std::string sequence = testing::writeFile(dir_ / "kept.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.2,0,0,0,0,0\n");
+  const auto over = runFerro("coils --port /dev/null --sequence " + sequence + " --log " + sequence);
+  EXPECT_EQ(over.exit_code, 2) << over.output;
+  EXPECT_TRUE(contains(over.output, "is the --sequence it would be made from")) << over.output;
+  EXPECT_EQ(testing::lines(sequence).front(), "t_s,i1_a,i2_a,i3_a,i4_a,i5_a");
   const auto help = runFerro("coils --help");
   for (const char* option : {"--set", "--hold-s", "--ramp-s", "--sequence", "--pulse", "--pulse-a", "--log", "--rig"}) {
     EXPECT_TRUE(contains(help.output, option)) << option;
