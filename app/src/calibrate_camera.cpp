@@ -24,7 +24,8 @@ namespace {
 constexpr double kToDeg = 180.0 / M_PI;
 
 cv::Mat readImage(const std::string& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError(file + ": no such image file");
+  std::error_code unreadable;  // a name too long or a loop of links: no image file either
+  if (!std::filesystem::is_regular_file(file, unreadable)) throw InputError(file + ": no such image file");
   cv::Mat image;
   try {
     image = cv::imread(file, cv::IMREAD_UNCHANGED);

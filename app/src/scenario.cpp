@@ -300,16 +300,20 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
 std::vector<std::string> scenarioFiles(const std::string& dir, const std::vector<std::string>& prefixes,
                                        const std::string& hint) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(dir)) throw InputError(dir + ": no scenario directory (" + hint + ")");
+  std::error_code unreadable;  // a name too long or a loop of links: no directory either
+  if (!fs::is_directory(dir, unreadable)) throw InputError(dir + ": no scenario directory (" + hint + ")");
   std::vector<std::string> files;
   for (const std::string& prefix : prefixes) {
     std::vector<std::string> group;
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    for (fs::directory_iterator it(dir, unreadable), end; !unreadable && it != end; it.increment(unreadable)) {
+      const fs::directory_entry& entry = *it;
       const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && name.rfind(prefix, 0) == 0 && entry.path().extension() == ".yaml") {
+      std::error_code vanished;
+      if (entry.is_regular_file(vanished) && name.rfind(prefix, 0) == 0 && entry.path().extension() == ".yaml") {
         group.push_back(entry.path().string());
       }
     }
+    if (unreadable) throw InputError(dir + ": cannot be read: " + unreadable.message());
     std::sort(group.begin(), group.end());
     files.insert(files.end(), group.begin(), group.end());
   }

@@ -80,10 +80,11 @@ void checkOptions(const StudyOptions& options) {
     throw InputError(fmt::format("study: --jobs must be 1 to {}", bounds::kMaxStudyJobs));
   }
   if (options.ferro_binary.empty()) throw std::invalid_argument("study: no ferro program to run");
-  if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
+  std::error_code unreadable;  // a name too long or a loop of links: not a file either
+  if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file, unreadable)) {
     throw InputError(options.settings_file + ": no such settings file");
   }
-  if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script)) {
+  if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script, unreadable)) {
     throw InputError(options.plot_script + ": no such plot script");
   }
 }

@@ -43,7 +43,8 @@ FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_
     settings.kind = FieldMapSettings::Kind::kCalibrated;
     const std::filesystem::path file = s.text("file");
     settings.file = (file.is_absolute() ? file : base_dir / file).string();
-    if (!std::filesystem::is_regular_file(settings.file)) {
+    std::error_code unreadable;  // a name too long, a loop of links: none is a field map file
+    if (!std::filesystem::is_regular_file(settings.file, unreadable)) {
       s.fail("file", "expected a field map file, and " + quoteExcerpt(settings.file) + " is none");
     }
   } else if (s.has("file")) {
@@ -199,8 +200,10 @@ std::string builtinRigText(const std::string& name) {
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
   if (!builtin.empty()) return parseRig(builtin, "built-in rig '" + file_or_builtin + "'");
-  if (!std::filesystem::exists(file_or_builtin)) {
-    throw ConfigError(file_or_builtin, "", "no such rig file and no built-in rig of that name (built in: paper)");
+  std::error_code unreadable;  // a name too long or a loop of links is no rig file either
+  if (!std::filesystem::exists(file_or_builtin, unreadable)) {
+    throw ConfigError(quoteExcerpt(file_or_builtin), "",
+                      "no such rig file and no built-in rig of that name (built in: paper)");
   }
   return parseRigSection(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());
 }

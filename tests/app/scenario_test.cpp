@@ -2,14 +2,17 @@
 
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -207,6 +210,30 @@ TEST(ScenarioTest, MissingFileIsAClearError) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml"), std::string::npos);
   }
+}
+
+// Found by scenario_fuzz: a rig name longer than the file system allows made std::filesystem
+// throw its own error through the parser.
+TEST(ScenarioTest, NamesLongerThanTheFileSystemAllowsAreInputErrors) {
+  const std::string too_long(5000, 'x');
+  EXPECT_THROW(parseScenario(replace(kGood, "rig: paper", "rig: " + too_long), "long.yaml"), ConfigError);
+  EXPECT_THROW(scenarioFiles(too_long, {"paper-"}, "a test"), InputError);
+}
+
+TEST(ScenarioTest, AScenarioFolderIsListedInOrderOfItsGroups) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "scenario_groups";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "paper-folder.yaml");
+  for (const char* name : {"paper-b.yaml", "paper-a.yaml", "other-a.yaml", "paper-c.txt"}) {
+    std::ofstream(dir / name) << kGood;
+  }
+  const std::vector<std::string> files = scenarioFiles(dir.string(), {"paper-", "other-"}, "a test");
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(std::filesystem::path(files[0]).filename(), "paper-a.yaml");
+  EXPECT_EQ(std::filesystem::path(files[1]).filename(), "paper-b.yaml");
+  EXPECT_EQ(std::filesystem::path(files[2]).filename(), "other-a.yaml");
+  EXPECT_THROW(scenarioFiles(dir.string(), {"none-"}, "a test"), InputError);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -208,5 +208,28 @@ TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   std::remove(path.c_str());
 }
 
+// Found by scenario_fuzz: a name longer than the file system allows made std::filesystem throw
+// its own error past the parser, which ended the program.
+TEST(RigTest, ANameLongerThanTheFileSystemAllowsIsNoRigFileAndNoFieldMapFile) {
+  const std::string too_long(5000, 'r');
+  try {
+    loadRig(too_long);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such rig file"), std::string::npos) << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 400u) << "the name is cut in the message";
+  }
+  const std::string path = writeRig(replace(paperText(), "field_map: {kind: analytic}",
+                                            "field_map: {kind: calibrated, file: " + too_long + "}"),
+                                    "long_field_map_rig");
+  try {
+    loadRig(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a field map file"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace ferro
