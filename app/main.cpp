@@ -46,6 +46,7 @@ struct SimArgs {
   std::string video;
   std::string overlay;
   ferro::mpc::BudgetMode budget = ferro::mpc::BudgetMode::kVirtual;
+  std::optional<ferro::app::PlantProfile> profile;
 };
 
 /// The command line as typed, for summary.json's provenance.
@@ -70,8 +71,18 @@ void addBudgetOption(CLI::App* command, ferro::mpc::BudgetMode& mode) {
       ->default_str("virtual");
 }
 
+/// --profile ideal|paper (ferro sim, ferro study): the simulated rig, replacing the scenario's
+/// plant.profile.
+void addProfileOption(CLI::App* command, std::optional<ferro::app::PlantProfile>& profile, const std::string& help) {
+  command
+      ->add_option_function<std::string>(
+          "--profile", [&profile](const std::string& name) { profile = ferro::app::plantProfileFromName(name); },
+          help)
+      ->check(CLI::IsMember(ferro::app::plantProfileNames()));
+}
+
 int runSim(const SimArgs& args, const std::string& command_line) {
-  ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario);
+  ferro::app::Scenario scenario = ferro::app::loadScenario(args.scenario, args.profile);
   if (args.seed) scenario.plant.seed = *args.seed;
   ferro::app::SimulationOptions options;
   options.controller = args.controller;
@@ -268,6 +279,8 @@ int main(int argc, char** argv) {
   sim->add_option("--overlay", sim_args.overlay,
                   "Write an annotated video: tracked pose, reference, planned path (FFV1, .avi or .mkv)");
   addBudgetOption(sim, sim_args.budget);
+  addProfileOption(sim, sim_args.profile,
+                   "The simulated rig's plant profile (docs/plant.md), replacing the scenario's plant.profile");
 
   ferro::app::TrackOptions track_options;
   CLI::App* track = app.add_subcommand("track", "Run the tracker over a recorded video; writes TRACKS.csv");
@@ -406,6 +419,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   study->add_flag("--no-plots", study_args.no_plots, "Skip the plots");
   addBudgetOption(study, study_args.options.budget);
+  addProfileOption(study, study_args.options.profile,
+                   "The plant profile of every run (docs/plant.md), replacing the scenarios' plant.profile");
 
   try {
     app.parse(argc, argv);

@@ -17,8 +17,6 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = M_PI / 180.0;
 /// Generous bounds on coordinates in files [mm]; the dish check is separate.
 constexpr double kCoordMm = 1000.0;
-/// Half a pixel of the paper camera, the blob tracker's typical centre noise.
-constexpr double kDefaultCameraNoiseMm = 0.05;
 
 /// The scenario's name names its run folders (runs/<name>-<controller>, a study's
 /// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
@@ -123,11 +121,18 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
   return spec;
 }
 
-void parsePlant(YamlSection s, Scenario& sc) {
+void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile) {
+  // The profile is read first: every other key's default is the profile's.
+  const std::string named = s.choice("profile", plantProfileNames(), toString(PlantProfile::kIdeal));
+  sc.profile = profile ? *profile : plantProfileFromName(named);
+  const PlantProfileDefaults defaults = plantProfileDefaults(sc.profile);
+  sc.plant = defaults.plant;
+  sc.camera = defaults.camera;
+  sc.tracker_noise_m = defaults.tracker_noise_m;
   PlantSettings& p = sc.plant;
-  p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, 1));
-  sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, kDefaultCameraNoiseMm) * kMm;
-  sc.latency_cycles = s.integer("latency_cycles", 0, 50, 1);
+  p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, static_cast<int>(defaults.plant.seed)));
+  sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, defaults.camera_noise_m / kMm) * kMm;
+  sc.latency_cycles = s.integer("latency_cycles", 0, 50, defaults.latency_cycles);
   const std::vector<int> disabled = s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
   p.disabled_coils.clear();
   for (int coil : disabled) {
@@ -159,7 +164,7 @@ void parsePlant(YamlSection s, Scenario& sc) {
   s.finish();
 }
 
-Scenario parse(YamlSection root, const std::string& label) {
+Scenario parse(YamlSection root, const std::string& label, std::optional<PlantProfile> profile) {
   Scenario sc;
   sc.file = label;
   sc.name = root.text("name");
@@ -218,21 +223,22 @@ Scenario parse(YamlSection root, const std::string& label) {
                              messageNumber(touching_m / kMm) + " mm apart)");
   }
   // An absent plant section means every knob at its default.
-  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);
+  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc,
+             profile);
   root.finish();
   return sc;
 }
 
 }  // namespace
 
-Scenario loadScenario(const std::string& file) {
-  Scenario scenario = parse(YamlSection::fromFile(file), file);
+Scenario loadScenario(const std::string& file, std::optional<PlantProfile> profile) {
+  Scenario scenario = parse(YamlSection::fromFile(file), file, profile);
   scenario.sha256 = fileSha256(file);
   return scenario;
 }
 
-Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
-  Scenario scenario = parse(YamlSection::fromText(yaml_text, label), label);
+Scenario parseScenario(const std::string& yaml_text, const std::string& label, std::optional<PlantProfile> profile) {
+  Scenario scenario = parse(YamlSection::fromText(yaml_text, label), label, profile);
   scenario.sha256 = sha256Hex(yaml_text);
   return scenario;
 }

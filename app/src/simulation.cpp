@@ -59,10 +59,12 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   sim::SimRigSettings sim_settings;
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
+  sim_settings.camera_settings = scenario.camera;
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
 
   estimation::EstimatorSettings estimator_settings;
-  if (!options.camera) estimator_settings.position_noise_m = std::max(scenario.camera_noise_m, kMinPositionNoiseM);
+  estimator_settings.position_noise_m =
+      options.camera ? scenario.tracker_noise_m : std::max(scenario.camera_noise_m, kMinPositionNoiseM);
   estimation::Estimator estimator(rig, *bundle.map, estimator_settings);
 
   hardware::RigLoopSettings loop_settings;
@@ -73,6 +75,7 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
                                  scenario.task == TaskKind::kTrack ? &reference : nullptr};
   hardware::RigLoop loop(rig, parts, estimator, *bundle.controller, loop_settings);
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
+  provenance["plant_profile"] = toString(scenario.profile);
   const hardware::RigLoopResult result = loop.run(cycles, recorder, options.stop);
   finishProvenance(provenance);
   return recorder.finish(result, budgetJson(options.settings), provenance);

@@ -98,6 +98,10 @@ Job simJob(const StudyOptions& options, const std::string& scenario_file, const 
   if (!options.camera) job.argv.push_back("--no-camera");
   job.argv.push_back("--budget");
   job.argv.push_back(mpc::toString(options.budget));
+  if (options.profile) {
+    job.argv.push_back("--profile");
+    job.argv.push_back(toString(*options.profile));
+  }
   job.output_file = (dir / "output.txt").string();
   return job;
 }
@@ -246,7 +250,7 @@ StudyResult runStudy(const StudyOptions& options) {
   checkOptions(options);
   StudyResult result;
   // Every file is read before anything runs: a typo fails at once, not after minutes.
-  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file));
+  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file, options.profile));
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (result.scenarios[i].name == result.scenarios[j].name) {

@@ -254,6 +254,24 @@ Spread spreadOf(const std::vector<double>& values) {
   return s;
 }
 
+/// Which simulated rig the runs ran on: the study's --profile, or each scenario's own.
+void profileLine(std::ostream& md, const StudyResult& result, const StudyOptions& options) {
+  if (options.profile) {
+    md << "Plant profile: " << toString(*options.profile) << " (`--profile " << toString(*options.profile)
+       << "`) for every run (docs/plant.md).\n\n";
+    return;
+  }
+  std::string parts;
+  for (const std::string& name : plantProfileNames()) {
+    std::string scenarios;
+    for (const Scenario& s : result.scenarios) {
+      if (toString(s.profile) == name) scenarios += (scenarios.empty() ? "" : ", ") + s.name;
+    }
+    if (!scenarios.empty()) parts += (parts.empty() ? "" : "; ") + name + " for " + scenarios;
+  }
+  md << "Plant profile: each scenario's own `plant.profile` (docs/plant.md): " << parts << ".\n\n";
+}
+
 std::string studyReport(const StudyResult& result, const StudyOptions& options, const StudyEnvironment& environment) {
   const std::vector<Group> all = groups(result, options);
   std::ostringstream md;
@@ -276,6 +294,7 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
      << environment.cores << " cores; load average " << fixed(environment.load_start, 2) << " at the start, "
      << fixed(environment.load_end, 2) << " at the end; " << fixed(environment.wall_s, 0) << " s; " << environment.date
      << "; ferro " << ferroVersion() << ".\n\n";
+  profileLine(md, result, options);
   if (options.budget == mpc::BudgetMode::kVirtual) {
     md << "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
           "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "

@@ -344,7 +344,7 @@ Vec2 Plant::ballVelocity(const Vec2& force) const {
   return (driving / (magnitude * drag)) * force;
 }
 
-PlantSettings idealPlantSettings() {
+PlantSettings reducedPlantSettings() {
   PlantSettings s;
   s.saturating_magnetisation = false;
   s.finite_size_force = false;

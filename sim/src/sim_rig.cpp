@@ -11,7 +11,7 @@ constexpr std::uint64_t kCameraStreamSalt = 0x9E3779B97F4A7C15ULL;
 SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings)
     : period_s_(rig.cycle_s), plant_(rig, plant, initial), driver_(rig.coils.max_current_a) {
   if (settings.camera) {
-    SimCameraSettings camera_settings;
+    SimCameraSettings camera_settings = settings.camera_settings;
     camera_settings.seed = plant.seed ^ kCameraStreamSalt;
     camera_.emplace(rig, camera_settings);
     camera_tracker_.emplace(*camera_, rig);

@@ -34,6 +34,12 @@ TEST(CliTest, UnknownControllerExitsTwo) {
   EXPECT_TRUE(contains(r.output, "magic")) << r.output;
 }
 
+TEST(CliTest, UnknownPlantProfileExitsTwo) {
+  const auto r = runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --profile realistic");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.output, "--profile")) << r.output;
+}
+
 TEST(CliTest, MissingScenarioExitsTwoNamingTheFile) {
   const auto r = runFerro("sim /nonexistent/thing.yaml");
   EXPECT_EQ(r.exit_code, 2);

@@ -136,12 +136,14 @@ TEST(ReproducibilityTest, EverySummaryTracesItsInputs) {
   ASSERT_EQ(testing::runFerro("sim " + scenario + " --controller pid --out " + out).exit_code, 0);
   const json p = json::parse(std::ifstream(dir / "run" / "summary.json"))["provenance"];
   for (const char* key : {"ferro_version", "command", "scenario_file", "scenario_sha256", "rig", "rig_sha256",
-                          "settings_sha256", "field_map", "budget", "load_average_start", "load_average_end"}) {
+                          "settings_sha256", "field_map", "budget", "load_average_start", "load_average_end",
+                          "plant_profile"}) {
     EXPECT_TRUE(p.contains(key)) << key;
   }
   EXPECT_EQ(p["scenario_file"], scenario);
   EXPECT_EQ(p["rig"], "paper");
   EXPECT_EQ(p["field_map"], "analytic");
+  EXPECT_EQ(p["plant_profile"], "ideal");
   EXPECT_EQ(p["command"], "ferro sim " + scenario + " --controller pid --out " + out);
   EXPECT_EQ(p["scenario_sha256"].get<std::string>().size(), 64u);
   // A changed scenario file is a different input.

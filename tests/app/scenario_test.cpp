@@ -48,6 +48,25 @@ TEST(ScenarioTest, ParsesEveryField) {
   EXPECT_EQ(s.plant.disabled_coils[0], 1);  // coil 2 in the file is index 1
 }
 
+TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
+  const Scenario absent = parseScenario(kGood, "good.yaml");
+  const Scenario named = parseScenario(replace(kGood, "seed: 7", "seed: 7, profile: ideal"), "named.yaml");
+  const PlantProfileDefaults ideal = plantProfileDefaults(PlantProfile::kIdeal);
+  for (const Scenario* s : {&absent, &named}) {
+    EXPECT_EQ(s->profile, PlantProfile::kIdeal);
+    EXPECT_EQ(s->plant.shape_time_constant_s, ideal.plant.shape_time_constant_s);
+    EXPECT_EQ(s->plant.disturbance_force_n, ideal.plant.disturbance_force_n);
+    EXPECT_EQ(s->camera.noise_grey, ideal.camera.noise_grey);
+    EXPECT_EQ(s->tracker_noise_m, ideal.tracker_noise_m);
+  }
+  // The ideal profile is the plant, renderer and estimator noise Ferro had before profiles.
+  EXPECT_EQ(ideal.plant.shape_time_constant_s, PlantSettings{}.shape_time_constant_s);
+  EXPECT_EQ(ideal.camera.blur_sigma_px, sim::SimCameraSettings{}.blur_sigma_px);
+  EXPECT_EQ(ideal.latency_cycles, 1);
+  EXPECT_DOUBLE_EQ(ideal.camera_noise_m, 5e-5);
+  EXPECT_DOUBLE_EQ(ideal.tracker_noise_m, 1e-5);
+}
+
 TEST(ScenarioTest, AllShippedScenariosLoad) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(FERRO_SOURCE_DIR) + "/scenarios")) {
@@ -113,7 +132,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"diameter_mm: 26.4", "diameter_mm: 70", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"center_mm: [0, 0]", "center_mm: [30, 0]", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
-        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"}),
+        BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"},
+        // Issue 19: the plant profile.
+        BadScenario{"seed: 7", "seed: 7, profile: realistic", "plant.profile", "ideal"},
+        BadScenario{"seed: 7", "seed: 7, profile: [ideal]", "plant.profile", "expected a string, got a list"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& info) {
       std::string name = info.param.key + "_" + std::to_string(info.index);

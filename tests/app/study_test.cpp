@@ -194,6 +194,19 @@ TEST(StudyReportTest, AWallClockStudyOnAnOverloadedMachineIsWarnedAbout) {
   EXPECT_FALSE(contains(studyReport(result, options, environment), "Warning"));
 }
 
+TEST(StudyReportTest, NamesThePlantProfileOfTheRuns) {
+  StudyResult result;
+  result.scenarios.push_back(parseScenario(kTinyCircle, "tiny-circle.yaml"));
+  StudyOptions options;
+  const StudyEnvironment environment;
+  const std::string own = studyReport(result, options, environment);
+  EXPECT_TRUE(contains(own, "Plant profile: each scenario's own `plant.profile` (docs/plant.md): ideal for tiny-circle."))
+      << own;
+  options.profile = PlantProfile::kIdeal;
+  const std::string given = studyReport(result, options, environment);
+  EXPECT_TRUE(contains(given, "Plant profile: ideal (`--profile ideal`) for every run")) << given;
+}
+
 TEST(StudyReportTest, SpreadIsTheMeanAndSampleDeviationOfTheFiniteValues) {
   const Spread s = spreadOf({1.0, 2.0, 3.0, std::nan("")});
   EXPECT_EQ(s.count, 3);
@@ -211,7 +224,8 @@ TEST(StudyCliTest, BadArgumentsExitTwoWithAMessage) {
     std::string args, says;
   };
   for (const Case& c : {Case{"--seeds 0", "--seeds"}, Case{"--controllers nmpc,magic", "magic"},
-                        Case{"--jobs 0", "--jobs"}, Case{"--seeds many", "--seeds"}}) {
+                        Case{"--jobs 0", "--jobs"}, Case{"--seeds many", "--seeds"},
+                        Case{"--profile realistic", "--profile"}}) {
     const auto r = testing::runFerro("study " + scenario + " " + c.args + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
     EXPECT_TRUE(contains(r.output, c.says)) << c.args << ": " << r.output;

@@ -48,13 +48,13 @@ double langevinRatio(double x) {
 
 double angleOf(const Vec2& v) { return std::atan2(v.y(), v.x()); }
 
-TEST(Plant, IdealForceEqualsActuation) {
+TEST(Plant, ReducedForceEqualsActuation) {
   const Rig rig = paperRig();
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   const Actuation actuation(map, rig.droplet.forceCoefficient());
   PlantState initial = at(Vec2(3e-3, -2e-3));
   initial.coil_currents << 1.0, -0.5, 2.0, 0.3, -1.2;
-  const Plant plant(rig, idealPlantSettings(), initial);
+  const Plant plant(rig, reducedPlantSettings(), initial);
   ActuationData data;
   actuation.evaluate(initial.droplet_position, initial.coil_currents, 0, data);
   const Vec2 force = plant.magneticForce();
@@ -62,13 +62,13 @@ TEST(Plant, IdealForceEqualsActuation) {
   EXPECT_NEAR((force - data.force).norm(), 0.0, 1e-12 * data.force.norm());
 }
 
-TEST(Plant, IdealTrajectoryMatchesDropletDynamics) {
+TEST(Plant, ReducedTrajectoryMatchesDropletDynamics) {
   const Rig rig = paperRig();
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   const Actuation actuation(map, rig.droplet.forceCoefficient());
   const DropletDynamics dynamics(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m);
   const DeformationLaw law(rig.deformation);
-  const PlantSettings settings = idealPlantSettings();
+  const PlantSettings settings = reducedPlantSettings();
 
   PlantState initial = at(Vec2(-4e-3, 6e-3));
   initial.droplet_velocity = Vec2(1e-3, 0.0);
@@ -114,7 +114,7 @@ TEST(Plant, SingleCoilPullsTheDropletTowardsIt) {
 
 TEST(Plant, SaturationFollowsTheLangevinLaw) {
   const Rig rig = paperRig();
-  PlantSettings linear = idealPlantSettings();
+  PlantSettings linear = reducedPlantSettings();
   PlantSettings saturating = linear;
   saturating.saturating_magnetisation = true;
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
@@ -147,14 +147,14 @@ TEST(Plant, SaturationFollowsTheLangevinLaw) {
 
 TEST(Plant, FiniteSizeForceIsTheFootprintAverage) {
   const Rig rig = paperRig();
-  PlantSettings settings = idealPlantSettings();
+  PlantSettings settings = reducedPlantSettings();
   settings.finite_size_force = true;
   PlantState initial = at(Vec2(18e-3, 6e-3));
   initial.droplet_sigma = 3.0;
   initial.droplet_axis = Vec2(std::cos(0.5), std::sin(0.5));
   initial.coil_currents << 2.5, -1.0, 0.0, 0.5, 2.0;
   const Vec2 finite = Plant(rig, settings, initial).magneticForce();
-  const Vec2 point = Plant(rig, idealPlantSettings(), initial).magneticForce();
+  const Vec2 point = Plant(rig, reducedPlantSettings(), initial).magneticForce();
 
   // Midpoint rule in polar coordinates over the ellipse, fine enough to be the reference.
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
@@ -319,7 +319,7 @@ TEST(Plant, SeedDrawsTheCalibrationGains) {
 TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
   Rig rig = paperRig();
   rig.droplet.drag_n_s_per_m = 1e6;  // hold the droplet in place: only the shape moves
-  PlantSettings settings = idealPlantSettings();
+  PlantSettings settings = reducedPlantSettings();
   settings.shape_time_constant_s = 0.06;
   Plant plant(rig, settings, at(Vec2::Zero()));
   plant.step(single(0, 2.0), settings.shape_time_constant_s);
@@ -332,7 +332,7 @@ TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
 TEST(Plant, AxisTurnsTheShortWayAndNeverFlips) {
   Rig rig = paperRig();
   rig.droplet.drag_n_s_per_m = 1e6;
-  PlantSettings settings = idealPlantSettings();
+  PlantSettings settings = reducedPlantSettings();
   settings.axis_time_constant_s = 0.04;
   const double deg = M_PI / 180.0;
   // Coil 1 alone makes the field at the centre point along -x: the axis 0° ≡ 180°.

@@ -122,14 +122,14 @@ TEST(TransportProblemPlantTest, TheBallMovesTheWayTheModelPredicts) {
   // The plant with every effect the model leaves out switched off; what remains is the time
   // step: the plant's explicit 0.5 ms sub-steps against the model's implicit 20-60 ms intervals.
   Push push;
-  const PlantSettings ideal = idealPlantSettings();
+  const PlantSettings reduced = reducedPlantSettings();
   PlantState initial;
   initial.droplet_position = push.droplet;
   initial.has_ball = true;
   initial.ball_position = push.ball;
   initial.droplet_sigma = DeformationLaw(push.rig.deformation).sigma(push.field_t);
   initial.droplet_axis = Vec2::UnitY();
-  Plant plant(push.rig, ideal, initial);
+  Plant plant(push.rig, reduced, initial);
 
   const std::vector<double> steps{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
   // The plant's own contact (the controller's default is softer, on purpose).

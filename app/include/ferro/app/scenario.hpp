@@ -3,9 +3,11 @@
 // how the simulated plant and camera behave. Parsed strictly: unknown keys are errors.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "ferro/app/plant_profile.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/control/reference.hpp"
@@ -31,9 +33,16 @@ struct Scenario {
   Vec2 initial_droplet = Vec2::Zero();
   bool has_ball = false;
   Vec2 initial_ball = Vec2::Zero();
+  /// The simulated rig's profile (`plant.profile`), whose defaults the plant section's keys
+  /// override: the plant, the rendered camera and the estimator's measurement noise.
+  PlantProfile profile = PlantProfile::kIdeal;
   PlantSettings plant;
-  /// Standard deviation of the measured droplet and ball positions [m].
+  sim::SimCameraSettings camera;
+  /// Standard deviation of the measured droplet and ball positions without the camera [m].
   double camera_noise_m = 0.0;
+  /// The estimator's position noise with the camera in the loop: the tracker's accuracy on the
+  /// profile's frames [m].
+  double tracker_noise_m = 0.0;
   /// Cycles between the frame being taken and its currents taking effect.
   int latency_cycles = 1;
   /// The tracking-error interlock (track tasks): the droplet may stay further than this from
@@ -44,9 +53,12 @@ struct Scenario {
   control::Reference reference() const { return control::Reference(path, deformation); }
 };
 
-/// Throws ConfigError naming the file and key on any problem.
-Scenario loadScenario(const std::string& file);
-Scenario parseScenario(const std::string& yaml_text, const std::string& label);
+/// Throws ConfigError naming the file and key on any problem. A `profile` given here replaces
+/// the file's `plant.profile` (`ferro sim --profile`, `ferro study --profile`); the file's other
+/// plant keys still apply on top of it.
+Scenario loadScenario(const std::string& file, std::optional<PlantProfile> profile = std::nullopt);
+Scenario parseScenario(const std::string& yaml_text, const std::string& label,
+                       std::optional<PlantProfile> profile = std::nullopt);
 
 /// The scenario files DIR/<prefix>*.yaml, grouped in the order of `prefixes`, sorted by name
 /// within a group. Throws std::invalid_argument when DIR is no directory (the message ends

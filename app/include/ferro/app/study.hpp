@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct StudyOptions {
   bool camera = true;
   /// Passed to every run as --budget.
   mpc::BudgetMode budget = mpc::BudgetMode::kVirtual;
+  /// Passed to every run as --profile, replacing the scenarios' plant.profile; none: each
+  /// scenario's own.
+  std::optional<PlantProfile> profile;
   /// The plot script and the Python that runs it (a path, or a name looked up on PATH); an
   /// empty script: no plots. The default is the interpreter of Debian's python3-matplotlib
   /// (scripts/setup.sh), which a python3 earlier on PATH (pyenv, a venv) may lack.

@@ -58,7 +58,7 @@ struct PlantSettings {
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
 /// the two).
-PlantSettings idealPlantSettings();
+PlantSettings reducedPlantSettings();
 
 struct PlantState {
   double t_s = 0.0;

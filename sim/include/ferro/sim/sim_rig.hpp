@@ -22,6 +22,8 @@ struct SimRigSettings {
   bool camera = true;
   /// Standard deviation of the noise on observed positions without the camera [m].
   double camera_noise_m = 0.0;
+  /// How the camera renders; its seed is replaced by one drawn from the plant's.
+  SimCameraSettings camera_settings;
 };
 
 class SimRig final : public hardware::LoopClock {

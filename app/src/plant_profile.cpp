@@ -1,0 +1,47 @@
+#include "ferro/app/plant_profile.hpp"
+
+#include <stdexcept>
+
+namespace ferro::app {
+namespace {
+
+/// Half a pixel of the paper camera, the blob tracker's typical centre noise.
+constexpr double kIdealCameraNoiseM = 5e-5;
+/// Several times the tracker's error on the ideal renderer's frames, whose error is partly a
+/// pose-dependent bias rather than white noise (docs/estimation.md).
+constexpr double kIdealTrackerNoiseM = 1e-5;
+
+}  // namespace
+
+const std::vector<std::string>& plantProfileNames() {
+  static const std::vector<std::string> names{"ideal"};
+  return names;
+}
+
+const char* toString(PlantProfile profile) {
+  switch (profile) {
+    case PlantProfile::kIdeal:
+      return "ideal";
+  }
+  return "unknown";
+}
+
+PlantProfile plantProfileFromName(const std::string& name) {
+  if (name == "ideal") return PlantProfile::kIdeal;
+  std::string list;
+  for (const std::string& known : plantProfileNames()) list += (list.empty() ? "" : ", ") + known;
+  throw std::invalid_argument("unknown plant profile '" + name.substr(0, 40) + "' (expected " + list + ")");
+}
+
+PlantProfileDefaults plantProfileDefaults(PlantProfile profile) {
+  PlantProfileDefaults d;
+  switch (profile) {
+    case PlantProfile::kIdeal:
+      d.camera_noise_m = kIdealCameraNoiseM;
+      d.tracker_noise_m = kIdealTrackerNoiseM;
+      break;
+  }
+  return d;
+}
+
+}  // namespace ferro::app
