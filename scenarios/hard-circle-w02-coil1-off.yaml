@@ -18,4 +18,4 @@ task:
     omega_rad_s: 0.2
   deformation: {mode: none}
 initial: {droplet_mm: [13.2, 0]}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: [1]}
+plant: {seed: 1, disabled_coils: [1]}

@@ -13,4 +13,4 @@ task:
     omega_rad_s: 0.2
   deformation: {mode: none}
 initial: {droplet_mm: [13.2, 0]}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
+plant: {profile: paper, seed: 1, disabled_coils: []}

@@ -17,4 +17,4 @@ task:
     omega_rad_s: 0.4
   deformation: {mode: radial, sigma: 2.0}
 initial: {droplet_mm: [13.2, 0]}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
+plant: {profile: paper, seed: 1, disabled_coils: []}

@@ -8,4 +8,4 @@ task:
   path: {kind: circle, center_mm: [0, 0], diameter_mm: 25, speed_mm_s: 2.094, laps: 2}
 initial: {droplet_mm: [17, -5], ball_mm: [12.5, 0]}
 ball: {diameter_mm: 2.0}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
+plant: {profile: paper, seed: 1, disabled_coils: []}

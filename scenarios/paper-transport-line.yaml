@@ -9,4 +9,4 @@ task:
   path: {kind: line, from_mm: [-10, 0], to_mm: [10, 0], speed_mm_s: 1.111}
 initial: {droplet_mm: [-14, 6], ball_mm: [-10, 0]}
 ball: {diameter_mm: 2.0}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
+plant: {profile: paper, seed: 1, disabled_coils: []}

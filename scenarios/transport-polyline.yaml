@@ -8,4 +8,4 @@ task:
   path: {kind: polyline, points_mm: [[-12, -5], [-2, -5], [4, 3], [12, 3]], speed_mm_s: 1.111}
 initial: {droplet_mm: [-16, 0], ball_mm: [-12, -5]}
 ball: {diameter_mm: 2.0}
-plant: {seed: 1, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: []}
+plant: {seed: 1, disabled_coils: []}

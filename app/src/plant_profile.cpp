@@ -10,11 +10,16 @@ constexpr double kIdealCameraNoiseM = 5e-5;
 /// Several times the tracker's error on the ideal renderer's frames, whose error is partly a
 /// pose-dependent bias rather than white noise (docs/estimation.md).
 constexpr double kIdealTrackerNoiseM = 1e-5;
+/// A frame reaches the program two cycles after it was taken: the exposure, the USB camera's
+/// driver buffer and the tracker (docs/plant.md, "Fitted to the paper").
+constexpr int kPaperLatencyCycles = 2;
+/// k_d re-identified from the paper's currents at its speeds (docs/plant.md, "Fitted to the paper").
+constexpr double kPaperRigDragNsPerM = 4e-4;
 
 }  // namespace
 
 const std::vector<std::string>& plantProfileNames() {
-  static const std::vector<std::string> names{"ideal"};
+  static const std::vector<std::string> names{"ideal", "paper"};
   return names;
 }
 
@@ -22,12 +27,15 @@ const char* toString(PlantProfile profile) {
   switch (profile) {
     case PlantProfile::kIdeal:
       return "ideal";
+    case PlantProfile::kPaper:
+      return "paper";
   }
   return "unknown";
 }
 
 PlantProfile plantProfileFromName(const std::string& name) {
   if (name == "ideal") return PlantProfile::kIdeal;
+  if (name == "paper") return PlantProfile::kPaper;
   std::string list;
   for (const std::string& known : plantProfileNames()) list += (list.empty() ? "" : ", ") + known;
   throw std::invalid_argument("unknown plant profile '" + name.substr(0, 40) + "' (expected " + list + ")");
@@ -37,6 +45,13 @@ PlantProfileDefaults plantProfileDefaults(PlantProfile profile) {
   PlantProfileDefaults d;
   switch (profile) {
     case PlantProfile::kIdeal:
+      d.camera_noise_m = kIdealCameraNoiseM;
+      d.tracker_noise_m = kIdealTrackerNoiseM;
+      break;
+    case PlantProfile::kPaper:
+      d.plant = paperPlantSettings();
+      d.latency_cycles = kPaperLatencyCycles;
+      d.paper_rig_drag_n_s_per_m = kPaperRigDragNsPerM;
       d.camera_noise_m = kIdealCameraNoiseM;
       d.tracker_noise_m = kIdealTrackerNoiseM;
       break;

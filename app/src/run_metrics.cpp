@@ -71,7 +71,10 @@ void RunMetrics::addStages(const hardware::StageTimes& stages) {
   send_ms_.push_back(stages.send_ms);
 }
 
-void RunMetrics::addDropletError(double error_m) { droplet_error_mm_.push_back(error_m * 1e3); }
+void RunMetrics::addDropletError(const Vec2& error_m) {
+  droplet_error_mm_.push_back(error_m.norm() * 1e3);
+  droplet_axis_max_mm_ = std::max(droplet_axis_max_mm_, error_m.cwiseAbs().maxCoeff() * 1e3);
+}
 void RunMetrics::addAngleError(double error_rad) { angle_error_deg_.push_back(std::abs(error_rad) * 180.0 / M_PI); }
 void RunMetrics::addBallError(double error_m) { ball_error_mm_.push_back(error_m * 1e3); }
 
@@ -91,6 +94,7 @@ json RunMetrics::summary() const {
   s["duration_s"] = info_.duration_s;
   s["cycles"] = cycles_;
   s["droplet_error_mm"] = errorStats(droplet_error_mm_, true);
+  s["droplet_error_mm"]["axis_max"] = droplet_error_mm_.empty() ? json(nullptr) : json(droplet_axis_max_mm_);
   json angle = errorStats(angle_error_deg_, info_.has_angle_reference);
   angle.erase("p95");
   s["angle_error_deg"] = angle;

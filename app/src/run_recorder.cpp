@@ -158,7 +158,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
     const control::ReferenceSample at_truth = report.truth != nullptr ? ref : reference_.sample(truth_t);
-    metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
+    metrics_.addDropletError(r.droplet - at_truth.path.position);
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
     }

@@ -126,6 +126,9 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   const std::string named = s.choice("profile", plantProfileNames(), toString(PlantProfile::kIdeal));
   sc.profile = profile ? *profile : plantProfileFromName(named);
   const PlantProfileDefaults defaults = plantProfileDefaults(sc.profile);
+  if (defaults.paper_rig_drag_n_s_per_m && !builtinRigText(sc.rig_source).empty()) {
+    sc.rig.droplet.drag_n_s_per_m = *defaults.paper_rig_drag_n_s_per_m;
+  }
   sc.plant = defaults.plant;
   sc.camera = defaults.camera;
   sc.tracker_noise_m = defaults.tracker_noise_m;
@@ -160,6 +163,23 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
+  if (s.has("drag_n_s_per_m")) p.drag_n_s_per_m = s.number("drag_n_s_per_m", 1e-6, 1.0);
+  p.pinning_static_force_n = s.number("pinning_static_force_n", 0.0, 1e-3, p.pinning_static_force_n);
+  p.pinning_sliding_force_n = s.number("pinning_sliding_force_n", 0.0, 1e-3, p.pinning_sliding_force_n);
+  if (p.pinning_sliding_force_n > p.pinning_static_force_n) {
+    s.fail("pinning_sliding_force_n", "expected at most pinning_static_force_n (" +
+                                          messageNumber(p.pinning_static_force_n) +
+                                          " N): a contact line holds at rest at least as hard as while it slides");
+  }
+  p.pinning_release_speed_m_s =
+      s.number("pinning_release_speed_mm_s", 1e-3, 1e3, p.pinning_release_speed_m_s / kMm) * kMm;
+  p.pinning_onset_width = s.number("pinning_onset_width", 1e-3, 10.0, p.pinning_onset_width);
+  p.pinning_heterogeneity = s.number("pinning_heterogeneity", 0.0, 2.0, p.pinning_heterogeneity);
+  if (s.has("ball_friction_n")) p.ball_friction_n = s.number("ball_friction_n", 0.0, 1e-3);
+  p.floor_slope_force_n = s.number("floor_slope_force_n", 0.0, 1e-3, p.floor_slope_force_n);
+  p.floor_correlation_length_m =
+      s.number("floor_correlation_length_mm", 1e-3, 1e3, p.floor_correlation_length_m / kMm) * kMm;
+  p.taper_gain = s.number("taper_gain", 0.0, 10.0, p.taper_gain);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
   s.finish();
 }

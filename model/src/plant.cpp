@@ -60,6 +60,13 @@ double reach(const Footprint& f, const Vec2& u) {
   return std::hypot(along, across);
 }
 
+/// A smooth max(0, magnitude - threshold) of onset width w: a softplus shifted to vanish at
+/// magnitude 0, so that a body nothing pushes stays exactly where it is. It is magnitude -
+/// threshold well above the threshold and creeps only ~ w e^(-threshold/w) below it.
+double beyondThreshold(double magnitude, double threshold, double w) {
+  return std::max(0.0, w * (softplus((magnitude - threshold) / w) - softplus(-threshold / w)));
+}
+
 /// Sub-steps of at most h that make up dt; the last one is shorter.
 long long substepCount(double dt, double h) {
   long long n = static_cast<long long>(std::ceil(dt / h));
@@ -98,6 +105,21 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requirePositive(s.ball_friction_width, "settings.ball_friction_width");
   requireNonNegative(s.disturbance_force_n, "settings.disturbance_force_n");
   requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
+  if (s.drag_n_s_per_m) requirePositive(*s.drag_n_s_per_m, "settings.drag_n_s_per_m");
+  requireNonNegative(s.pinning_static_force_n, "settings.pinning_static_force_n");
+  requireNonNegative(s.pinning_sliding_force_n, "settings.pinning_sliding_force_n");
+  if (s.pinning_sliding_force_n > s.pinning_static_force_n) {
+    reject("settings.pinning_sliding_force_n " + std::to_string(s.pinning_sliding_force_n) +
+           " N exceeds pinning_static_force_n " + std::to_string(s.pinning_static_force_n) +
+           " N: a contact line holds at rest at least as hard as while it slides");
+  }
+  requirePositive(s.pinning_release_speed_m_s, "settings.pinning_release_speed_m_s");
+  requirePositive(s.pinning_onset_width, "settings.pinning_onset_width");
+  requireNonNegative(s.pinning_heterogeneity, "settings.pinning_heterogeneity");
+  if (s.ball_friction_n) requireNonNegative(*s.ball_friction_n, "settings.ball_friction_n");
+  requireNonNegative(s.floor_slope_force_n, "settings.floor_slope_force_n");
+  requirePositive(s.floor_correlation_length_m, "settings.floor_correlation_length_m");
+  requireNonNegative(s.taper_gain, "settings.taper_gain");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject("settings.disabled_coils: coil index " + std::to_string(coil) +
@@ -108,6 +130,18 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requireNonNegative(rig.coils.max_current_a, "rig.coils.max_current_a");
   requirePositive(rig.droplet.massKg(), "rig droplet mass (volume_m3 * density_kg_m3)");
   requirePositive(rig.droplet.drag_n_s_per_m, "rig.droplet.drag_n_s_per_m");
+  // The pinning force follows the speed explicitly, sub-step by sub-step: a speed change of dv
+  // changes it by up to (static - sliding) / release speed * dv, which must not undo more
+  // than the change itself within one sub-step of the droplet's inertia.
+  const double pinning_slope =
+      (s.pinning_static_force_n - s.pinning_sliding_force_n) / s.pinning_release_speed_m_s;
+  if (s.substep_s * pinning_slope >= rig.droplet.massKg()) {
+    reject("settings.pinning_release_speed_m_s " + std::to_string(s.pinning_release_speed_m_s) +
+           " m/s is too small for the sub-step: it must exceed substep_s * (static - sliding pinning force) / "
+           "droplet mass = " +
+           std::to_string(s.substep_s * (s.pinning_static_force_n - s.pinning_sliding_force_n) / rig.droplet.massKg()) +
+           " m/s");
+  }
   requirePositive(rig.droplet.footprint_radius_m, "rig.droplet.footprint_radius_m");
   if (s.saturating_magnetisation) {
     requirePositive(rig.droplet.saturation_field_t, "rig.droplet.saturation_field_t");
@@ -126,6 +160,9 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   }
   if (!initial.droplet_axis.allFinite() || initial.droplet_axis.norm() <= 0.0) {
     reject("initial droplet_axis must be a finite, non-zero vector");
+  }
+  if (!initial.droplet_taper.allFinite() || initial.droplet_taper.norm() > kMaxTeardropTaper) {
+    reject("initial droplet_taper must be finite and at most " + std::to_string(kMaxTeardropTaper) + " long");
   }
   if (!initial.coil_currents.allFinite() ||
       initial.coil_currents.cwiseAbs().maxCoeff() > rig.coils.max_current_a) {
@@ -151,6 +188,8 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
 
 /// Keeps the disturbance's random stream apart from the calibration draws of the same seed.
 constexpr std::uint64_t kDisturbanceStreamSalt = 0xD1B54A32D192ED03ULL;
+/// The same for the floor's defects.
+constexpr std::uint64_t kFloorStreamSalt = 0x8CB92BA72F3D8DD7ULL;
 
 /// g_i = 1 + calibration_error * N(0, 1), the same for the same seed.
 Currents calibrationGains(const PlantSettings& s) {
@@ -177,7 +216,20 @@ Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& in
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       state_(initial),
+      drag_(settings_.drag_n_s_per_m.value_or(rig.droplet.drag_n_s_per_m)),
+      ball_friction_n_(settings_.ball_friction_n.value_or(rig.ball.friction_n)),
       disturbance_rng_(settings.seed ^ kDisturbanceStreamSalt) {
+  // Plane waves with Gaussian-distributed wavevectors of spread 1/l per axis and uniform
+  // phases: their normalised sum has unit variance and the correlation exp(-r² / (2 l²)).
+  std::mt19937_64 floor_rng(settings_.seed ^ kFloorStreamSalt);
+  std::normal_distribution<double> wavenumber(0.0, 1.0 / settings_.floor_correlation_length_m);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  for (FloorField* field : {&floor_defects_, &floor_height_}) {
+    for (FloorWave& wave : *field) {
+      wave.wavevector = Vec2(wavenumber(floor_rng), wavenumber(floor_rng));
+      wave.phase = phase(floor_rng);
+    }
+  }
   for (int coil : settings_.disabled_coils) enabled_[coil] = 0.0;
   state_.droplet_axis.normalize();
   state_.coil_currents = state_.coil_currents.cwiseProduct(enabled_);
@@ -219,9 +271,18 @@ void Plant::substep(const Currents& target, double h) {
   state_.coil_currents += lagFraction(h, settings_.coil_time_constant_s) *
                           (target - state_.coil_currents);
 
-  // (b) The shape follows the field at the centre.
-  true_map_.evaluate(state_.droplet_position, 0, jet_);
-  relaxShape(jet_.b * state_.coil_currents, h);
+  // (b) The shape follows the field at the centre (and, for the teardrop, its gradient).
+  const bool taper = settings_.taper_gain > 0.0;
+  true_map_.evaluate(state_.droplet_position, taper ? 1 : 0, jet_);
+  const Vec2 field = jet_.b * state_.coil_currents;
+  if (taper) {
+    Mat2 jacobian;  // jacobian(r, a) = dB_r / dp_a
+    jacobian.col(0) = jet_.d1[0] * state_.coil_currents;
+    jacobian.col(1) = jet_.d1[1] * state_.coil_currents;
+    state_.droplet_taper += lagFraction(h, settings_.shape_time_constant_s) *
+                            (wantedTaper(field, jacobian) - state_.droplet_taper);
+  }
+  relaxShape(field, h);
   const Footprint shape = footprint();
 
   // (c), (d) Magnetic pull, the wandering disturbance, the ball's reaction and the rim.
@@ -241,15 +302,17 @@ void Plant::substep(const Currents& target, double h) {
       ball_force += wallForce(state_.ball_position, 0.5 * rig_.ball.diameter_m);
     }
   }
+  if (state_.has_ball) ball_force += floorSlopeForce(state_.ball_position);
 
-  // (e) Exact drag step per body axis, with the axis frozen over the sub-step.
+  // (e) The contact line holds back what does not exceed its pinning; then the exact drag step
+  // per body axis, with the axis frozen over the sub-step.
+  force = depinnedForce(force, shape);
   const Vec2 along = state_.droplet_axis;
   const Vec2 across(-along.y(), along.x());
   const double stretch = std::pow(state_.droplet_sigma, settings_.drag_anisotropy_exponent);
   const double mass = rig_.droplet.massKg();
-  const double drag = rig_.droplet.drag_n_s_per_m;
-  const DragStepCoefficients ca = dragStepCoefficients(mass, drag / stretch, h);
-  const DragStepCoefficients cc = dragStepCoefficients(mass, drag * stretch, h);
+  const DragStepCoefficients ca = dragStepCoefficients(mass, drag_ / stretch, h);
+  const DragStepCoefficients cc = dragStepCoefficients(mass, drag_ * stretch, h);
   const double va = state_.droplet_velocity.dot(along);
   const double vc = state_.droplet_velocity.dot(across);
   const double fa = force.dot(along);
@@ -271,6 +334,56 @@ void Plant::wanderDisturbance(double h) {
   for (int a = 0; a < 2; ++a) {
     state_.disturbance_force(a) = decay * state_.disturbance_force(a) + spread * unit_normal_(disturbance_rng_);
   }
+}
+
+double Plant::pinningForceAt(const Vec2& p, double speed_m_s) const {
+  const PlantSettings& s = settings_;
+  double force = s.pinning_sliding_force_n + (s.pinning_static_force_n - s.pinning_sliding_force_n) *
+                                                 std::exp(-speed_m_s / s.pinning_release_speed_m_s);
+  if (s.pinning_heterogeneity > 0.0) {
+    double floor = 0.0;
+    for (const FloorWave& wave : floor_defects_) floor += std::cos(wave.wavevector.dot(p) + wave.phase);
+    floor *= std::sqrt(2.0 / static_cast<double>(kFloorWaves));
+    force *= std::max(0.0, 1.0 + s.pinning_heterogeneity * floor);
+  }
+  return force;
+}
+
+Vec2 Plant::floorSlopeForce(const Vec2& p) const {
+  if (settings_.floor_slope_force_n <= 0.0) return Vec2::Zero();
+  // The height is F0 l xi(p) / weight: each component of l grad xi has unit variance, and the
+  // ball is pushed down the slope, -F0 l grad xi.
+  Vec2 gradient = Vec2::Zero();
+  for (const FloorWave& wave : floor_height_) gradient -= std::sin(wave.wavevector.dot(p) + wave.phase) * wave.wavevector;
+  return -(settings_.floor_slope_force_n * settings_.floor_correlation_length_m *
+           std::sqrt(2.0 / static_cast<double>(kFloorWaves))) *
+         gradient;
+}
+
+Vec2 Plant::depinnedForce(const Vec2& force, const Footprint& shape) const {
+  if (settings_.pinning_static_force_n <= 0.0) return force;
+  const double magnitude = force.norm();
+  if (magnitude <= 0.0) return force;
+  // Furmidge's retention force grows with the width of the contact line across the motion: a
+  // droplet pushed broadside is held harder than one pushed along its long axis.
+  const Vec2 across(-force.y() / magnitude, force.x() / magnitude);
+  const double threshold = pinningForceAt(state_.droplet_position, state_.droplet_velocity.norm()) *
+                           reach(shape, across) / rig_.droplet.footprint_radius_m;
+  if (threshold <= 0.0) return force;
+  return (beyondThreshold(magnitude, threshold, settings_.pinning_onset_width * threshold) / magnitude) * force;
+}
+
+Vec2 Plant::wantedTaper(const Vec2& field, const Mat2& jacobian) const {
+  const double magnitude = field.norm();
+  if (magnitude <= settings_.axis_hold_field_t) return Vec2::Zero();
+  // grad |B| = J^T B / |B|; relative to |B| and over R0 it is how much stronger the field is on
+  // the side towards the pull. A round droplet (sigma = 1: no magnetic stress) has no taper.
+  const Vec2 relative_gradient = jacobian.transpose() * field / (magnitude * magnitude);
+  const double sigma = deformation_.sigma(magnitude);
+  Vec2 taper = settings_.taper_gain * (1.0 - 1.0 / sigma) * rig_.droplet.footprint_radius_m * relative_gradient;
+  const double size = taper.norm();
+  if (size > kMaxTeardropTaper) taper *= kMaxTeardropTaper / size;
+  return taper;
 }
 
 void Plant::relaxShape(const Vec2& field, double h) {
@@ -331,16 +444,11 @@ Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {
 
 Vec2 Plant::ballVelocity(const Vec2& force) const {
   const double drag = rig_.ball.drag_n_s_per_m;
-  const double friction = settings_.ball_friction ? rig_.ball.friction_n : 0.0;
+  const double friction = settings_.ball_friction ? ball_friction_n_ : 0.0;
   const double magnitude = force.norm();
   if (friction <= 0.0) return force / drag;
   if (magnitude <= 0.0) return Vec2::Zero();
-  // A softplus of width w shifted to vanish at |f| = 0: a smooth max(0, |f| - F) that is
-  // |f| - F above the friction, creeps only ~ w e^(-F/w) below it and leaves an untouched ball
-  // exactly where it is.
-  const double w = settings_.ball_friction_width * friction;
-  const double driving =
-      std::max(0.0, w * (softplus((magnitude - friction) / w) - softplus(-friction / w)));
+  const double driving = beyondThreshold(magnitude, friction, settings_.ball_friction_width * friction);
   return (driving / (magnitude * drag)) * force;
 }
 
@@ -358,6 +466,44 @@ PlantSettings reducedPlantSettings() {
   s.dish_wall = false;
   s.disturbance_force_n = 0.0;
   return s;
+}
+
+TeardropOutline teardropOutline(const Footprint& footprint, const Vec2& taper, double radius_m) {
+  TeardropOutline outline;
+  outline.ellipse = footprint;
+  outline.taper = taper;
+  outline.radius_m = radius_m;
+  const double size = taper.norm();
+  if (size <= 0.0) return outline;
+  // In the frame (x along the taper, y across it) the map is (x, y) -> (x, y (1 - size x / R0)):
+  // it keeps the area, and moves the centroid of the centred ellipse by
+  // -(size / R0) (E[x²], 2 E[x y]), with the moments of the uniform ellipse, Σ = (a² u uᵀ + b² w wᵀ) / 4.
+  const Vec2 along = taper / size;
+  const Vec2 across(-along.y(), along.x());
+  const Vec2& u = footprint.axis;
+  const Vec2 w(-u.y(), u.x());
+  const Mat2 moments = 0.25 * (footprint.a * footprint.a * u * u.transpose() + footprint.b * footprint.b * w * w.transpose());
+  const Vec2 shift = -(size / radius_m) * (along.dot(moments * along) * along + 2.0 * along.dot(moments * across) * across);
+  outline.ellipse.center = footprint.center - shift;
+  return outline;
+}
+
+bool TeardropOutline::contains(const Vec2& p) const {
+  const Vec2 q = p - ellipse.center;
+  const double size = taper.norm();
+  Vec2 preimage = q;
+  if (size > 0.0) {
+    const Vec2 along = taper / size;
+    const Vec2 across(-along.y(), along.x());
+    const double x = q.dot(along);
+    const double width = 1.0 - size * x / radius_m;
+    if (width <= 0.0) return false;
+    preimage = x * along + (q.dot(across) / width) * across;
+  }
+  const Vec2& u = ellipse.axis;
+  const double s = preimage.dot(u) / ellipse.a;
+  const double t = (preimage.y() * u.x() - preimage.x() * u.y()) / ellipse.b;
+  return s * s + t * t <= 1.0;
 }
 
 Estimate exactEstimate(const PlantState& state) {

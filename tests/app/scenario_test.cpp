@@ -67,6 +67,40 @@ TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
   EXPECT_DOUBLE_EQ(ideal.tracker_noise_m, 1e-5);
 }
 
+TEST(ScenarioTest, ThePaperProfileSetsItsPlantItsLatencyAndThePaperRigsIdentifiedDrag) {
+  const std::string paper = replace(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
+  const Scenario s = parseScenario(paper, "paper.yaml");
+  const PlantProfileDefaults defaults = plantProfileDefaults(PlantProfile::kPaper);
+  EXPECT_EQ(s.profile, PlantProfile::kPaper);
+  EXPECT_EQ(s.plant.seed, 7u);
+  EXPECT_EQ(s.plant.pinning_static_force_n, paperPlantSettings().pinning_static_force_n);
+  EXPECT_GT(s.plant.pinning_static_force_n, 0.0);
+  EXPECT_EQ(s.latency_cycles, defaults.latency_cycles);
+  EXPECT_GT(s.latency_cycles, 1);
+  ASSERT_TRUE(defaults.paper_rig_drag_n_s_per_m);
+  EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, *defaults.paper_rig_drag_n_s_per_m);
+  EXPECT_NE(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
+  // A key of the file applies on top of its profile.
+  const Scenario tuned = parseScenario(replace(paper, "seed: 7", "seed: 7, pinning_static_force_n: 1.0e-6"), "t.yaml");
+  EXPECT_EQ(tuned.plant.pinning_static_force_n, 1e-6);
+  // A profile given from outside replaces the file's; the file's own keys still apply.
+  const Scenario replaced = parseScenario(kGood, "good.yaml", PlantProfile::kPaper);
+  EXPECT_EQ(replaced.profile, PlantProfile::kPaper);
+  EXPECT_EQ(replaced.latency_cycles, 1);
+  EXPECT_EQ(replaced.plant.pinning_static_force_n, paperPlantSettings().pinning_static_force_n);
+  EXPECT_EQ(parseScenario(paper, "paper.yaml", PlantProfile::kIdeal).profile, PlantProfile::kIdeal);
+}
+
+TEST(ScenarioTest, ThePaperProfilesDragIsThePaperRigsAlone) {
+  // A rig file of one's own states its own identified drag.
+  const std::filesystem::path rig = std::filesystem::temp_directory_path() / "ferro_scenario_own_rig.yaml";
+  std::filesystem::copy_file(std::string(FERRO_SOURCE_DIR) + "/config/rig-paper.yaml", rig,
+                             std::filesystem::copy_options::overwrite_existing);
+  const Scenario s = parseScenario(replace(replace(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7", "profile: paper, seed: 7"),
+                                   "own.yaml");
+  EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
+}
+
 TEST(ScenarioTest, AllShippedScenariosLoad) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(FERRO_SOURCE_DIR) + "/scenarios")) {
@@ -135,7 +169,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"},
         // Issue 19: the plant profile.
         BadScenario{"seed: 7", "seed: 7, profile: realistic", "plant.profile", "ideal"},
-        BadScenario{"seed: 7", "seed: 7, profile: [ideal]", "plant.profile", "expected a string, got a list"}),
+        BadScenario{"seed: 7", "seed: 7, profile: [ideal]", "plant.profile", "expected a string, got a list"},
+        BadScenario{"seed: 7", "seed: 7, pinning_sliding_force_n: 2.0e-6", "plant.pinning_sliding_force_n",
+                    "expected at most pinning_static_force_n"},
+        BadScenario{"seed: 7", "seed: 7, pinning_static_force_n: -1.0e-6", "plant.pinning_static_force_n",
+                    "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, pinning_heterogeneity: 3", "plant.pinning_heterogeneity", "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, floor_correlation_length_mm: 0", "plant.floor_correlation_length_mm",
+                    "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, drag_n_s_per_m: 0", "plant.drag_n_s_per_m", "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, taper_gain: -1", "plant.taper_gain", "expected a number in"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& info) {
       std::string name = info.param.key + "_" + std::to_string(info.index);

@@ -1,8 +1,10 @@
 #pragma once
 // A plant profile: the simulated rig a scenario runs on, as one named set of defaults for its
 // `plant` section (docs/plant.md, "Profiles"). `ideal` is the plant, renderer and estimator
-// Ferro had before the paper's measurements were fitted; the scenario's own keys apply on top.
+// Ferro had before the paper's measurements were fitted; `paper` is fitted so that the paper's
+// PID reproduces the paper's own figures. The scenario's own keys apply on top.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,7 +13,7 @@
 
 namespace ferro::app {
 
-enum class PlantProfile { kIdeal };
+enum class PlantProfile { kIdeal, kPaper };
 
 /// Every profile's name, in the order `--help` and messages list them.
 const std::vector<std::string>& plantProfileNames();
@@ -30,6 +32,10 @@ struct PlantProfileDefaults {
   /// The estimator's measurement noise with the camera in the loop: the tracker's measured
   /// accuracy on this profile's frames (docs/estimation.md) [m].
   double tracker_noise_m = 0.0;
+  /// The built-in paper rig's droplet drag k_d as this profile identifies it [N s/m]: the rig
+  /// plant and controllers share then has it (a rig file of one's own keeps its own); unset:
+  /// the rig file's.
+  std::optional<double> paper_rig_drag_n_s_per_m;
 };
 
 PlantProfileDefaults plantProfileDefaults(PlantProfile profile);

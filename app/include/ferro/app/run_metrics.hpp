@@ -36,7 +36,8 @@ class RunMetrics {
   /// The rig loop's per-stage wall times of one cycle.
   void addStages(const hardware::StageTimes& stages);
   /// Tracking errors are only counted after the settle time.
-  void addDropletError(double error_m);
+  /// The droplet's position less its reference's [m].
+  void addDropletError(const Vec2& error_m);
   void addAngleError(double error_rad);
   void addBallError(double error_m);
   void setBallOutcome(double progress, bool completed, double time_to_complete_s, double speed_m_s);
@@ -49,6 +50,8 @@ class RunMetrics {
   int cycles_ = 0;
   std::vector<double> droplet_error_mm_, angle_error_deg_, ball_error_mm_, solve_ms_, cycle_ms_;
   std::vector<double> grab_ms_, track_ms_, estimate_ms_, step_ms_, send_ms_;
+  /// The largest error along either axis (the paper's Fig. 6 plots the errors per axis) [mm].
+  double droplet_axis_max_mm_ = 0.0;
   double max_abs_current_a_ = 0.0;
   double power_sum_w_ = 0.0;
   double max_power_w_ = 0.0;

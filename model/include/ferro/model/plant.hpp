@@ -3,8 +3,10 @@
 // than the controllers' model; every effect has a knob, documented in docs/plant.md, whose
 // default is what we believe the paper's rig does. A seed makes a run repeatable.
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -31,6 +33,33 @@ struct PlantSettings {
   double axis_hold_field_t = 1e-4;
   /// Drag along the long axis k_d sigma^-e, across it k_d sigma^+e; 0 = isotropic.
   double drag_anisotropy_exponent = 0.3;
+  /// The droplet's true drag coefficient k_d [N s/m]; unset: the rig's droplet.drag_n_s_per_m,
+  /// which is what the controllers assume.
+  std::optional<double> drag_n_s_per_m;
+  /// Contact-line pinning of the droplet on the dish floor, a smoothed static friction with a
+  /// stick threshold: the droplet moves only with the part of the net force beyond the pinning
+  /// force. For a round droplet that is pinning_static_force_n at rest and falls towards
+  /// pinning_sliding_force_n, e-folding with the speed over pinning_release_speed_m_s [N], [N],
+  /// [m/s]; it scales with the footprint's width across the force (Furmidge). 0 = no pinning.
+  double pinning_static_force_n = 0.0;
+  double pinning_sliding_force_n = 0.0;
+  double pinning_release_speed_m_s = 5e-4;
+  /// Width of the smooth onset at the threshold, as a fraction of the pinning force.
+  double pinning_onset_width = 0.1;
+  /// Defects on the floor: the pinning force varies over the floor with this relative standard
+  /// deviation (a seeded smooth random field); 0 = a uniform floor.
+  double pinning_heterogeneity = 0.0;
+  /// The ball's true rolling friction [N]; unset: the rig's ball.friction_n.
+  std::optional<double> ball_friction_n;
+  /// The floor is not flat: its slopes push the ball downhill with this standard deviation per
+  /// axis [N] (its buoyant weight times the slope; a seeded smooth random height); 0 = flat.
+  double floor_slope_force_n = 0.0;
+  /// Correlation length of the floor's defects and undulation [m].
+  double floor_correlation_length_m = 5e-4;
+  /// Teardrop: in a field gradient the side towards the pull stretches more and narrows. The
+  /// footprint's width falls towards the pull by taper_gain (1 - 1/sigma) R0 |grad |B|| / |B|
+  /// per R0 (docs/plant.md); 0 = an ellipse. Relaxes with shape_time_constant_s.
+  double taper_gain = 0.0;
   /// First-order lag of each coil's current, L/R [s]; 0 = instant.
   double coil_time_constant_s = 0.005;
   /// Current resolution of the driver [A]; 0 = continuous.
@@ -60,12 +89,36 @@ struct PlantSettings {
 /// the two).
 PlantSettings reducedPlantSettings();
 
+/// The plant fitted so that the paper's PID reproduces the paper's own measurements (the `paper`
+/// profile; every number and its source in docs/plant.md, "Fitted to the paper").
+PlantSettings paperPlantSettings();
+
+/// The largest taper the teardrop takes (per R0): the map keeps the footprint's width positive
+/// out to the longest reach the deformation law allows (2 R0 at sigma_max = 4) with room.
+inline constexpr double kMaxTeardropTaper = 0.3;
+
+/// The teardrop footprint as a map of its ellipse: a point q of the ellipse, relative to its
+/// centre, goes to q with its part across the taper t scaled by (1 - t·q / R0). The map keeps
+/// the area; `centre_shift` moves the ellipse so that the teardrop's area centroid is the
+/// droplet's position.
+struct TeardropOutline {
+  Footprint ellipse;
+  Vec2 taper = Vec2::Zero();
+  double radius_m = 0.0;
+  /// Whether p lies inside the teardrop.
+  bool contains(const Vec2& p) const;
+};
+TeardropOutline teardropOutline(const Footprint& footprint, const Vec2& taper, double radius_m);
+
 struct PlantState {
   double t_s = 0.0;
   Vec2 droplet_position = Vec2::Zero();
   Vec2 droplet_velocity = Vec2::Zero();
   double droplet_sigma = 1.0;
   Vec2 droplet_axis = Vec2::UnitX();
+  /// The teardrop: the footprint narrows along this direction by its length per R0 (zero: an
+  /// ellipse). The footprint's area centroid stays at droplet_position (teardropOutline).
+  Vec2 droplet_taper = Vec2::Zero();
   /// Currents actually flowing in the coils.
   Currents coil_currents = Currents::Zero();
   bool has_ball = false;
@@ -95,6 +148,11 @@ class Plant {
   const MonopoleFieldMap& trueFieldMap() const { return true_map_; }
   /// The net magnetic force on the droplet at the current state and coil currents.
   Vec2 magneticForce() const;
+  /// The contact line's pinning force on a round droplet at p sliding at `speed` [N]: the
+  /// threshold below which it stays put (a footprint scales it by its width across the pull).
+  double pinningForceAt(const Vec2& p, double speed_m_s) const;
+  /// The force with which the floor's slope at p pushes the ball downhill [N].
+  Vec2 floorSlopeForce(const Vec2& p) const;
 
  private:
   /// `target` is what the driver outputs (clamped, masked, quantised); the coils lag behind it.
@@ -113,6 +171,10 @@ class Plant {
   Vec2 ballVelocity(const Vec2& force) const;
   /// Advances the Ornstein-Uhlenbeck disturbance exactly over h.
   void wanderDisturbance(double h);
+  /// What of `force` moves the droplet of this footprint past the contact line's pinning.
+  Vec2 depinnedForce(const Vec2& force, const Footprint& shape) const;
+  /// The teardrop's taper that the field and its gradient at the centre ask for.
+  Vec2 wantedTaper(const Vec2& field, const Mat2& jacobian) const;
 
   Rig rig_;
   PlantSettings settings_;
@@ -123,6 +185,18 @@ class Plant {
   Currents enabled_ = Currents::Ones();
   PlantState state_;
   mutable FieldJet jet_;
+  double drag_;
+  /// The floor's defects and its height, each a sum of random plane waves (unit variance,
+  /// Gaussian correlation).
+  struct FloorWave {
+    Vec2 wavevector = Vec2::Zero();
+    double phase = 0.0;
+  };
+  static constexpr std::size_t kFloorWaves = 48;
+  using FloorField = std::array<FloorWave, kFloorWaves>;
+  FloorField floor_defects_{};
+  FloorField floor_height_{};
+  double ball_friction_n_;
   std::mt19937_64 disturbance_rng_;
   std::normal_distribution<double> unit_normal_{0.0, 1.0};
 };
