@@ -22,7 +22,7 @@ target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_contro
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
 target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
-                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto)
+                      nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto opencv_imgcodecs)
 
 add_executable(ferro main.cpp)
 target_link_libraries(ferro PRIVATE ferro_app CLI11::CLI11)

@@ -47,6 +47,7 @@ struct SimArgs {
   std::string overlay;
   ferro::mpc::BudgetMode budget = ferro::mpc::BudgetMode::kVirtual;
   std::optional<ferro::app::PlantProfile> profile;
+  std::vector<std::string> snapshots;
 };
 
 /// The command line as typed, for summary.json's provenance.
@@ -93,6 +94,7 @@ int runSim(const SimArgs& args, const std::string& command_line) {
   options.camera = !args.no_camera;
   options.video_path = args.video;
   options.overlay_path = args.overlay;
+  for (const std::string& snapshot : args.snapshots) options.snapshots.push_back(ferro::app::parseFrameSnapshot(snapshot));
   const ferro::hardware::StopSignal stop;
   options.stop = &stop;
   const nlohmann::json summary = ferro::app::runSimulation(scenario, options);
@@ -281,6 +283,8 @@ int main(int argc, char** argv) {
   addBudgetOption(sim, sim_args.budget);
   addProfileOption(sim, sim_args.profile,
                    "The simulated rig's plant profile (docs/plant.md), replacing the scenario's plant.profile");
+  sim->add_option("--snapshot", sim_args.snapshots,
+                  "SECONDS:FILE.png: write the camera frame taken at that time as a PNG (repeatable)");
 
   ferro::app::TrackOptions track_options;
   CLI::App* track = app.add_subcommand("track", "Run the tracker over a recorded video; writes TRACKS.csv");
@@ -419,8 +423,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   study->add_flag("--no-plots", study_args.no_plots, "Skip the plots");
   addBudgetOption(study, study_args.options.budget);
+  study_args.options.profile = ferro::app::PlantProfile::kPaper;
   addProfileOption(study, study_args.options.profile,
-                   "The plant profile of every run (docs/plant.md), replacing the scenarios' plant.profile");
+                   "The plant profile of every run (docs/plant.md), replacing the scenarios' plant.profile "
+                   "(default: paper)");
 
   try {
     app.parse(argc, argv);

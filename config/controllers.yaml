@@ -56,7 +56,7 @@ transport:                          # automatic ball transport (task kind transp
     step_mm: 1.0                    # one push of state C
     push_speed_factor: 1.5          # C moves at this multiple of the path speed
     hold_gap_mm: 0.3                # B waits this far from the ball (no push)
-    position_tolerance_mm: 0.25     # B -> C once this close to the hold point ...
+    position_tolerance_mm: 0.5      # B -> C once this close to the hold point ...
     align_tolerance_deg: 10.0       # ... and the long axis this close to theta
     adjust_timeout_s: 1.0           # ... or after this long
     dead_band_mm: 0.05              # |d| below this: push straight

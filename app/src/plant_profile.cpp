@@ -13,6 +13,10 @@ constexpr double kIdealTrackerNoiseM = 1e-5;
 /// A frame reaches the program two cycles after it was taken: the exposure, the USB camera's
 /// driver buffer and the tracker (docs/plant.md, "Fitted to the paper").
 constexpr int kPaperLatencyCycles = 2;
+/// The tracker's centre error on the paper camera's frames, RMS over random poses (docs/estimation.md,
+/// tests/sim/tracker_paper_camera_test.cpp): the estimator's measurement noise, and the
+/// observation noise without the camera.
+constexpr double kPaperTrackerNoiseM = 4e-5;
 /// k_d re-identified from the paper's currents at its speeds (docs/plant.md, "Fitted to the paper").
 constexpr double kPaperRigDragNsPerM = 4e-4;
 
@@ -50,10 +54,11 @@ PlantProfileDefaults plantProfileDefaults(PlantProfile profile) {
       break;
     case PlantProfile::kPaper:
       d.plant = paperPlantSettings();
+      d.camera = sim::paperCameraSettings();
       d.latency_cycles = kPaperLatencyCycles;
       d.paper_rig_drag_n_s_per_m = kPaperRigDragNsPerM;
-      d.camera_noise_m = kIdealCameraNoiseM;
-      d.tracker_noise_m = kIdealTrackerNoiseM;
+      d.camera_noise_m = kPaperTrackerNoiseM;
+      d.tracker_noise_m = kPaperTrackerNoiseM;
       break;
   }
   return d;

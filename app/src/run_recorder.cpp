@@ -69,7 +69,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
       out_dir_(options.out_dir),
       log_(logPath(options.out_dir)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
-      metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+      metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1),
+      snapshots_(options.snapshots) {
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
@@ -102,6 +103,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
+    snapshots_.offer(report.frame->image, report.frame->t_s);
     if (overlay_) {
       overlay_->draw(report.frame->image, seen, ref, report.command.predicted, t, annotated_);
       overlay_video_->write(annotated_);

@@ -29,12 +29,18 @@ void checkOutputs(const SimulationOptions& options) {
     hardware::VideoRecorder::checkPath(*path);
     requireWritableFile(*path, option);
   }
+  if (!options.snapshots.empty() && !options.camera) {
+    throw std::invalid_argument(options.snapshots.front().path + ": snapshots need the camera in the loop (drop --no-camera)");
+  }
+  checkFrameSnapshots(options.snapshots);
   const std::filesystem::path dir(options.out_dir);
-  requireDistinctPaths({{"--video", options.video_path},
-                        {"--overlay", options.overlay_path},
-                        {"--out's log", (dir / "log.csv").string()},
-                        {"--out's tracks", (dir / "tracks.csv").string()},
-                        {"--out's summary", (dir / "summary.json").string()}});
+  std::vector<NamedPath> outputs{{"--video", options.video_path},
+                                 {"--overlay", options.overlay_path},
+                                 {"--out's log", (dir / "log.csv").string()},
+                                 {"--out's tracks", (dir / "tracks.csv").string()},
+                                 {"--out's summary", (dir / "summary.json").string()}};
+  for (const FrameSnapshot& s : options.snapshots) outputs.push_back({"--snapshot", s.path});
+  requireDistinctPaths(outputs);
 }
 
 }  // namespace
@@ -50,6 +56,7 @@ nlohmann::json runSimulation(const Scenario& scenario, const SimulationOptions& 
   recorder_options.camera = options.camera;
   recorder_options.video_path = options.video_path;
   recorder_options.overlay_path = options.overlay_path;
+  recorder_options.snapshots = options.snapshots;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
 
   PlantState initial;

@@ -365,7 +365,8 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
   std::ofstream out(path);
   out << "scenario,controller,seed,outcome,message";
   for (const auto& [name, pointer] : kMetrics) out << "," << name;
-  out << ",task,current_limit_a,camera,wall_s,run_dir\n";
+  // Columns added later come last, so that readers by position keep working.
+  out << ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile\n";
   for (const StudyRun& run : result.runs) {
     const Scenario& scenario = result.scenarios[run.scenario];
     out << csvField(scenario.name) << "," << run.controller << "," << run.seed << "," << toString(run.outcome) << ","
@@ -373,7 +374,8 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
     for (const auto& [name, pointer] : kMetrics) out << "," << csvField(at(run.summary, pointer));
     out << "," << (scenario.task == TaskKind::kTransport ? "transport" : "track") << ","
         << csvField(scenario.rig.coils.max_current_a) << "," << (options.camera ? 1 : 0) << ","
-        << csvField(run.wall_s) << "," << csvField(run.dir) << "\n";
+        << csvField(run.wall_s) << "," << csvField(run.dir) << "," << csvField(at(run.summary, "/droplet_error_mm/axis_max"))
+        << "," << toString(scenario.profile) << "\n";
   }
   if (!out) throw std::runtime_error(path + ": cannot write the results");
 }

@@ -100,15 +100,16 @@ std::string paperCell(const Scenario& scenario) {
 }
 
 void trackTable(std::ostringstream& md, const StudyResult& result, const std::vector<Group>& all) {
-  md << "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | paper [mm] | angle error rms "
-        "[deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | per-axis max [mm] | paper [mm] | "
+        "angle error rms [deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (isTransport(s)) continue;
     md << "| " << s.name << " | " << g.controller << " | " << g.runs() << " | " << show(g.metric("/droplet_error_mm/rms"), 3)
        << " | " << show(g.metric("/droplet_error_mm/p95"), 3) << " | " << show(g.metric("/droplet_error_mm/max"), 3)
-       << " | " << paperCell(s) << " | " << show(g.metric("/angle_error_deg/rms"), 1) << " | "
+       << " | " << show(g.metric("/droplet_error_mm/axis_max"), 3) << " | " << paperCell(s) << " | "
+       << show(g.metric("/angle_error_deg/rms"), 1) << " | "
        << show(g.metric("/max_abs_current_a"), 2) << " | " << show(g.metric("/mean_power_w"), 1) << " | "
        << show(g.metric("/solve_ms/p99"), 2) << " | " << g.sum("fallbacks") << " | " << g.sum("deadline_misses")
        << " |\n";
@@ -312,7 +313,8 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
         "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
         "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
         "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
-        "Fig. 6 and Fig. 8); compare it with the p95 and max columns. Timing is inflated by the parallel runs and the "
+        "Fig. 6 and Fig. 8); compare it with the per-axis max (the largest error along x or y, as Fig. 6 plots them) "
+        "and, for the ball, the max column. Timing is inflated by the parallel runs and the "
         "load: `ferro bench` measures it alone.\n";
 
   bool any_track = false, any_transport = false;

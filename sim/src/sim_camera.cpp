@@ -22,6 +22,26 @@ constexpr double kHalfDiagonal = 0.70710678118654752;
 constexpr int kSceneSupersampling = 4;
 /// The blur kernel reaches this many standard deviations.
 constexpr double kBlurReachSigmas = 3.0;
+/// With shot noise the pool holds unit normal samples at this scale, and noise_scale_ each
+/// grey level's standard deviation in fixed point times 2^kNoiseScaleBits / kUnitNoise.
+constexpr double kUnitNoise = 64.0;
+constexpr int kNoiseScaleBits = 10;
+/// The flicker's gain is applied in fixed point with this many fractional bits.
+constexpr int kGainBits = 12;
+/// A highlight is drawn out to this many of its standard deviations.
+constexpr double kHighlightReachSigmas = 4.0;
+/// The highlight stays this far inside the footprint (as a fraction of its normalised radius)
+/// when the lamp is so low that the dome's reflection would leave it.
+constexpr double kHighlightMaxRadius = 0.8;
+/// Motion blur: at least one drawn position per this many pixels of travel over the exposure.
+constexpr double kExposureSamplePx = 0.25;
+/// The diffuser's blotches: plane waves summed to a smooth random field of unit variance.
+constexpr int kLightWaves = 24;
+/// Keeps the diffuser's pattern apart from the sensor noise of the same seed.
+constexpr std::uint64_t kLightStreamSalt = 0x2545F4914F6CDD1DULL;
+/// The widest the teardrop makes its blunt end, relative to its ellipse: 1 + taper x / R0 with
+/// the largest taper at the longest reach (2 R0).
+constexpr double kTeardropWidening = 1.0 + 2.0 * kMaxTeardropTaper;
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("SimCameraSettings: " + what);
@@ -41,6 +61,18 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   require(s.blur_sigma_px >= 0.0 && s.blur_sigma_px <= 10.0, "blur_sigma_px must lie in [0, 10]");
   require(s.supersampling >= 1 && s.supersampling <= 64, "supersampling must lie in 1..64");
   require(s.noise_pool_frames >= 1, "noise_pool_frames must be >= 1");
+  require(s.exposure_s >= 0.0 && s.exposure_s <= 1.0, "exposure_s must lie in [0, 1]");
+  require(s.highlight_brightness >= 0.0 && s.highlight_brightness <= 10.0, "highlight_brightness must lie in [0, 10]");
+  require(s.highlight_radius_m > 0.0, "highlight_radius_m must be > 0");
+  require(s.lamp_position_m.allFinite() && s.lamp_position_m.z() > 0.0, "lamp_position_m must be finite, above the dish");
+  require(s.camera_height_m > 0.0 && s.droplet_height_m > 0.0, "camera_height_m and droplet_height_m must be > 0");
+  require(s.meniscus_brightness >= 0.0 && s.meniscus_brightness <= 1.0, "meniscus_brightness must lie in [0, 1]");
+  require(s.meniscus_width_m > 0.0, "meniscus_width_m must be > 0");
+  require(s.meniscus_lamp_contrast >= 0.0 && s.meniscus_lamp_contrast <= 1.0, "meniscus_lamp_contrast must lie in [0, 1]");
+  require(s.flicker >= 0.0 && s.flicker < 0.2, "flicker must lie in [0, 0.2)");
+  require(s.uneven_light >= 0.0 && s.uneven_light < 0.2, "uneven_light must lie in [0, 0.2)");
+  require(s.uneven_light_length_m > 0.0, "uneven_light_length_m must be > 0");
+  require(s.electrons_per_grey >= 0.0, "electrons_per_grey must be >= 0");
   return s;
 }
 
@@ -118,6 +150,24 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
     return r < dish_px ? floor : r < wall_px ? wall : outside;
   };
 
+  // The diffuser's blotches: random plane waves with Gaussian wavevectors of spread 1/l per
+  // axis, in the world, so that they stay where they are on the floor.
+  std::array<Eigen::Vector3d, kLightWaves> waves{};
+  if (settings_.uneven_light > 0.0) {
+    cv::RNG light_rng(settings_.seed ^ kLightStreamSalt);
+    for (Eigen::Vector3d& wave : waves) {
+      wave = Eigen::Vector3d(light_rng.gaussian(1.0 / settings_.uneven_light_length_m),
+                             light_rng.gaussian(1.0 / settings_.uneven_light_length_m), light_rng.uniform(0.0, 2.0 * M_PI));
+    }
+  }
+  const auto blotches = [&](const Vec2& p_px) {
+    if (settings_.uneven_light <= 0.0) return 1.0;
+    const Vec2 world = camera_.toWorld(p_px);
+    double sum = 0.0;
+    for (const Eigen::Vector3d& wave : waves) sum += std::cos(wave.x() * world.x() + wave.y() * world.y() + wave.z());
+    return 1.0 + settings_.uneven_light * std::sqrt(2.0 / kLightWaves) * sum;
+  };
+
   illumination_.create(height, width, CV_32F);
   scene_sharp_.create(height, width, CV_32FC3);
   for (int y = 0; y < height; ++y) {
@@ -125,7 +175,7 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
       const Vec2 p(x, y);
       const double rho = (p - centre).norm();
       const double light = settings_.illumination * (1.0 - settings_.vignetting * (rho / corner) * (rho / corner)) *
-                           (1.0 + settings_.lighting_gradient * (p - centre).dot(gradient) / edge);
+                           (1.0 + settings_.lighting_gradient * (p - centre).dot(gradient) / edge) * blotches(p);
       illumination_.at<float>(y, x) = static_cast<float>(light);
       cv::Vec3f reflectance = surface(x, y);
       if (std::abs(rho - dish_px) < kHalfDiagonal || std::abs(rho - wall_px) < kHalfDiagonal) {
@@ -148,7 +198,16 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
 
   const int frame_values = width * height * 3;
   noise_pool_.create(1, settings_.noise_pool_frames * frame_values + frame_values, CV_16S);
-  rng_.fill(noise_pool_, cv::RNG::NORMAL, 0.0, settings_.noise_grey * kFixedScale);
+  if (settings_.electrons_per_grey > 0.0) {
+    rng_.fill(noise_pool_, cv::RNG::NORMAL, 0.0, kUnitNoise);
+    for (std::size_t level = 0; level < noise_scale_.size(); ++level) {
+      const double sigma = std::sqrt(settings_.noise_grey * settings_.noise_grey +
+                                     static_cast<double>(level) / settings_.electrons_per_grey);
+      noise_scale_[level] = static_cast<int>(std::lround(sigma * kFixedScale * (1 << kNoiseScaleBits) / kUnitNoise));
+    }
+  } else {
+    rng_.fill(noise_pool_, cv::RNG::NORMAL, 0.0, settings_.noise_grey * kFixedScale);
+  }
 }
 
 bool SimCamera::grab(hardware::Frame& frame) {
@@ -166,37 +225,94 @@ cv::Rect SimCamera::objectBox(const Vec2& centre_px, const Vec2& half_extent_px,
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & cv::Rect(0, 0, work_.cols, work_.rows);
 }
 
+int SimCamera::exposureSamples(double travel_px) {
+  return std::clamp(static_cast<int>(std::ceil(travel_px / kExposureSamplePx)), 1, kMaxExposureSamples);
+}
+
+Vec2 SimCamera::highlightAt(const Footprint& footprint) const {
+  // The dome z = h (1 - (u/a)² - (v/b)²) mirrors the lamp into the camera where its normal,
+  // (2 h u / a², 2 h v / b², 1), is along the sum of the unit vectors towards lamp and camera.
+  const Eigen::Vector3d at(footprint.center.x(), footprint.center.y(), 0.0);
+  const Eigen::Vector3d lamp = (settings_.lamp_position_m - at).normalized();
+  const Eigen::Vector3d camera = (Eigen::Vector3d(0.0, 0.0, settings_.camera_height_m) - at).normalized();
+  const Eigen::Vector3d halfway = lamp + camera;
+  const Vec2 slope = Vec2(halfway.x(), halfway.y()) / halfway.z();
+  const Vec2& u = footprint.axis;
+  const Vec2 w(-u.y(), u.x());
+  const double h = settings_.droplet_height_m;
+  // In units of the semi-axes: the normalised position of the reflection on the footprint.
+  Vec2 normalised(footprint.a * slope.dot(u) / (2.0 * h), footprint.b * slope.dot(w) / (2.0 * h));
+  if (normalised.norm() > kHighlightMaxRadius) normalised *= kHighlightMaxRadius / normalised.norm();
+  return footprint.center + footprint.a * normalised.x() * u + footprint.b * normalised.y() * w;
+}
+
 void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const double m_per_px = camera_.metresPerPixel();
-  const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma,
-                                                   rig_.droplet.footprint_radius_m);
-  droplet_px_ = camera_.toPixel(footprint.center);
+  const double radius_m = rig_.droplet.footprint_radius_m;
+  const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma, radius_m);
+  const TeardropOutline outline = teardropOutline(footprint, state.droplet_taper, radius_m);
   droplet_axis_px_ = estimation::CameraModel::flipDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
   droplet_b_px_ = footprint.b / m_per_px;
+  const double taper = state.droplet_taper.norm();
+  taper_per_px_ = taper * m_per_px / radius_m;
+  if (taper > 0.0) taper_axis_px_ = estimation::CameraModel::flipDirection(state.droplet_taper / taper);
+  highlight_offset_px_ = estimation::CameraModel::flipDirection(highlightAt(footprint) - footprint.center) / m_per_px;
+  const Vec2 lamp_xy(settings_.lamp_position_m.x(), settings_.lamp_position_m.y());
+  lamp_direction_px_ = estimation::CameraModel::flipDirection((lamp_xy - state.droplet_position).normalized());
   has_ball_ = state.has_ball;
-  ball_px_ = camera_.toPixel(state.ball_position);
   ball_radius_px_ = 0.5 * rig_.ball.diameter_m / m_per_px;
 
+  // Over the exposure, ending now, each object is drawn at evenly spaced earlier positions.
+  const Vec2 droplet_px = camera_.toPixel(outline.ellipse.center);
+  const Vec2 ball_px = camera_.toPixel(state.ball_position);
+  const double exposure = settings_.exposure_s;
+  const Vec2 droplet_travel = estimation::CameraModel::flipDirection(state.droplet_velocity) * (exposure / m_per_px);
+  const Vec2 ball_travel = estimation::CameraModel::flipDirection(state.ball_velocity) * (exposure / m_per_px);
+  samples_ = exposureSamples(std::max(droplet_travel.norm(), has_ball_ ? ball_travel.norm() : 0.0));
+  for (int k = 0; k < samples_; ++k) {
+    const double before = 1.0 - (k + 0.5) / samples_;
+    droplet_px_[static_cast<std::size_t>(k)] = droplet_px - before * droplet_travel;
+    ball_px_[static_cast<std::size_t>(k)] = ball_px - before * ball_travel;
+  }
+
   background_.copyTo(work_);
-  // Coverage reaches one pixel past the edge, the blur its radius further.
+  // Coverage reaches one pixel past the edge, the blur its radius further, the motion its travel.
   const int reach = 1 + blurRadius();
   const Vec2& n = droplet_axis_px_;
-  const Vec2 droplet_extent(std::hypot(droplet_a_px_ * n.x(), droplet_b_px_ * n.y()),
-                            std::hypot(droplet_a_px_ * n.y(), droplet_b_px_ * n.x()));
-  renderPatch(objectBox(droplet_px_, droplet_extent, reach));
-  if (has_ball_) renderPatch(objectBox(ball_px_, Vec2(ball_radius_px_, ball_radius_px_), reach));
+  const double widening = taper > 0.0 ? kTeardropWidening : 1.0;
+  const Vec2 droplet_extent = widening * Vec2(std::hypot(droplet_a_px_ * n.x(), droplet_b_px_ * n.y()),
+                                              std::hypot(droplet_a_px_ * n.y(), droplet_b_px_ * n.x())) +
+                              0.5 * droplet_travel.cwiseAbs();
+  renderPatch(objectBox(droplet_px - 0.5 * droplet_travel, droplet_extent, reach));
+  if (has_ball_) {
+    renderPatch(objectBox(ball_px - 0.5 * ball_travel, Vec2::Constant(ball_radius_px_) + 0.5 * ball_travel.cwiseAbs(),
+                          reach));
+  }
 
   image.create(work_.rows, work_.cols, CV_8UC3);
   const int row_values = work_.cols * 3;
   const std::int16_t* noise = noise_pool_.ptr<std::int16_t>(0) +
                               rng_.uniform(0, noise_pool_.cols - work_.rows * row_values + 1);
+  const bool shot_noise = settings_.electrons_per_grey > 0.0;
+  const int gain = settings_.flicker > 0.0
+                       ? static_cast<int>(std::lround((1.0 + settings_.flicker * rng_.gaussian(1.0)) * (1 << kGainBits)))
+                       : 1 << kGainBits;
   for (int y = 0; y < work_.rows; ++y, noise += row_values) {
     const std::int16_t* in = work_.ptr<std::int16_t>(y);
     unsigned char* out = image.ptr<unsigned char>(y);
+    if (!shot_noise && gain == 1 << kGainBits) {
+      for (int i = 0; i < row_values; ++i) {
+        const int value = (in[i] + noise[i] + kRoundHalf) >> kFractionBits;
+        out[i] = static_cast<unsigned char>(std::clamp(value, 0, 255));
+      }
+      continue;
+    }
     for (int i = 0; i < row_values; ++i) {
-      const int value = (in[i] + noise[i] + kRoundHalf) >> kFractionBits;
-      out[i] = static_cast<unsigned char>(std::clamp(value, 0, 255));
+      const int lit = (in[i] * gain) >> kGainBits;
+      const int level = std::clamp(lit >> kFractionBits, 0, 255);
+      const int spread = shot_noise ? (noise[i] * noise_scale_[static_cast<std::size_t>(level)]) >> kNoiseScaleBits : noise[i];
+      out[i] = static_cast<unsigned char>(std::clamp((lit + spread + kRoundHalf) >> kFractionBits, 0, 255));
     }
   }
 }
@@ -211,6 +327,7 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   cv::Mat tmp = blur_tmp_buffer_(view);
   cv::Mat blurred = blurred_buffer_(view);
   const cv::Vec3f droplet = toVec(settings_.droplet), ball = toVec(settings_.ball);
+  const float per_sample = 1.0f / static_cast<float>(samples_);
   for (int y = 0; y < expanded.height; ++y) {
     const int gy = expanded.y + y;
     const cv::Vec3f* scene = scene_sharp_.ptr<cv::Vec3f>(gy) + expanded.x;
@@ -218,10 +335,20 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
     cv::Vec3f* out = sharp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < expanded.width; ++x) {
       const int gx = expanded.x + x;
-      // The ball sits on the floor and stands taller than the flat droplet: it is drawn over it.
-      const float cd = static_cast<float>(dropletCoverage(gx, gy));
-      const float cb = has_ball_ ? static_cast<float>(ballCoverage(gx, gy)) : 0.0f;
-      const cv::Vec3f under = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet;
+      // Averaged over the exposure's positions. The ball sits on the floor and stands taller
+      // than the flat droplet: it is drawn over it.
+      float cd = 0.0f, added = 0.0f, cb = 0.0f;
+      for (int k = 0; k < samples_; ++k) {
+        double coverage = 0.0, extra = 0.0;
+        dropletAt(k, gx, gy, coverage, extra);
+        cd += static_cast<float>(coverage);
+        added += static_cast<float>(extra);
+        if (has_ball_) cb += static_cast<float>(ballCoverage(k, gx, gy));
+      }
+      cd *= per_sample;
+      added *= per_sample;
+      cb *= per_sample;
+      const cv::Vec3f under = (1.0f - cd) * scene[x] + (cd * light[x]) * droplet + cv::Vec3f::all(added * light[x]);
       out[x] = (1.0f - cb) * under + (cb * light[x]) * ball;
     }
   }
@@ -233,38 +360,76 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   }
 }
 
-double SimCamera::dropletCoverage(int x, int y) const {
+bool SimCamera::preimage(const Vec2& d, Vec2& q) const {
+  q = d;
+  if (taper_per_px_ <= 0.0) return true;
+  // The teardrop scales the part across its taper by 1 - taper x / R0 (TeardropOutline).
+  const Vec2& t = taper_axis_px_;
+  const double along = d.dot(t);
+  const double width = 1.0 - taper_per_px_ * along;
+  if (width <= 0.0) return false;
+  const double across = (d.y() * t.x() - d.x() * t.y()) / width;
+  q = Vec2(along * t.x() - across * t.y(), along * t.y() + across * t.x());
+  return true;
+}
+
+void SimCamera::dropletAt(int k, int x, int y, double& coverage, double& added) const {
   const Vec2& n = droplet_axis_px_;
   const double a = droplet_a_px_;
   const double b = droplet_b_px_;
-  const double dx = x - droplet_px_.x();
-  const double dy = y - droplet_px_.y();
-  const double u = (dx * n.x() + dy * n.y()) / a;
-  const double v = (dy * n.x() - dx * n.y()) / b;
-  // A point at normalised radius r lies on the footprint scaled by r; the footprint contains
-  // the disc of radius b, so that scaled ellipse is at least |r - 1| b from the edge.
-  const double r = std::hypot(u, v);
-  if ((1.0 - r) * b >= kHalfDiagonal) return 1.0;
-  if ((r - 1.0) * b >= kHalfDiagonal) return 0.0;
-  const int s = settings_.supersampling;
-  const double step = 1.0 / s;
-  const double first = -0.5 + 0.5 * step;
-  int inside = 0;
-  for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
-    for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
-      const double su = (sx * n.x() + sy * n.y()) / a;
-      const double sv = (sy * n.x() - sx * n.y()) / b;
-      inside += su * su + sv * sv <= 1.0;
+  const Vec2 d = Vec2(x, y) - droplet_px_[static_cast<std::size_t>(k)];
+  const auto inside = [&](const Vec2& p) {
+    Vec2 q;
+    if (!preimage(p, q)) return false;
+    const double su = (q.x() * n.x() + q.y() * n.y()) / a;
+    const double sv = (q.y() * n.x() - q.x() * n.y()) / b;
+    return su * su + sv * sv <= 1.0;
+  };
+  Vec2 q;
+  const bool mapped = preimage(d, q);
+  const double r = mapped ? std::hypot((q.x() * n.x() + q.y() * n.y()) / a, (q.y() * n.x() - q.x() * n.y()) / b) : 2.0;
+  // A point at normalised radius r lies on the ellipse scaled by r, which contains the disc of
+  // radius b, so it is at least |r - 1| b from the edge on the ellipse; the teardrop's map
+  // shrinks distances by at most its width factor here (less a margin for the pixel's extent).
+  const double shrink = taper_per_px_ > 0.0 ? std::max(0.1, 1.0 - taper_per_px_ * (std::abs(d.x()) + std::abs(d.y()) + 1.0)) : 1.0;
+  coverage = 0.0;
+  added = 0.0;
+  if (mapped && (1.0 - r) * b * shrink >= kHalfDiagonal) {
+    coverage = 1.0;
+  } else if (!mapped || (r - 1.0) * b * shrink < kHalfDiagonal) {
+    const int s = settings_.supersampling;
+    const double step = 1.0 / s;
+    const double first = -0.5 + 0.5 * step;
+    int count = 0;
+    for (int i = 0; i < s; ++i) {
+      const double sy = d.y() + first + i * step;
+      for (int j = 0; j < s; ++j) count += inside(Vec2(d.x() + first + j * step, sy));
+    }
+    coverage = static_cast<double>(count) / (s * s);
+  }
+  if (coverage <= 0.0) return;
+  const double m_per_px = camera_.metresPerPixel();
+  if (settings_.meniscus_brightness > 0.0 && mapped && r > 0.0) {
+    // The radial distance to the outline, on the ellipse: (1/r - 1) |q|.
+    const double inside_px = std::max(0.0, (1.0 / r - 1.0) * q.norm());
+    const double facing = d.norm() > 0.0 ? d.dot(lamp_direction_px_) / d.norm() : 0.0;
+    added += settings_.meniscus_brightness * (1.0 + settings_.meniscus_lamp_contrast * facing) *
+             std::exp(-inside_px * m_per_px / settings_.meniscus_width_m);
+  }
+  if (settings_.highlight_brightness > 0.0) {
+    const double sigma_px = settings_.highlight_radius_m / m_per_px;
+    const double d2 = (d - highlight_offset_px_).squaredNorm();
+    if (d2 < kHighlightReachSigmas * kHighlightReachSigmas * sigma_px * sigma_px) {
+      added += settings_.highlight_brightness * std::exp(-0.5 * d2 / (sigma_px * sigma_px));
     }
   }
-  return static_cast<double>(inside) / (s * s);
+  added *= coverage;
 }
 
-double SimCamera::ballCoverage(int x, int y) const {
-  const double dx = x - ball_px_.x();
-  const double dy = y - ball_px_.y();
+double SimCamera::ballCoverage(int k, int x, int y) const {
+  const Vec2& centre = ball_px_[static_cast<std::size_t>(k)];
+  const double dx = x - centre.x();
+  const double dy = y - centre.y();
   const double distance = std::hypot(dx, dy);
   if (ball_radius_px_ - distance >= kHalfDiagonal) return 1.0;
   if (distance - ball_radius_px_ >= kHalfDiagonal) return 0.0;

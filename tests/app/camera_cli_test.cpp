@@ -63,6 +63,27 @@ TEST(CameraCliTest, ARecordedRunIsTrackedAgainToTheSameTracks) {
   EXPECT_EQ(readAll(tracks), readAll(dir / "run" / "tracks.csv"));
 }
 
+TEST(CameraCliTest, ASnapshotIsTheFrameTakenAtItsTimeAsAPng) {
+  const auto dir = testing::freshDir("camera_cli_snapshot");
+  const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.5);
+  const std::string png = (dir / "at-0.2.png").string();
+  const auto sim = runFerro("sim " + scenario + " --out " + (dir / "run").string() + " --snapshot 0.2:" + png);
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string bytes = readAll(png);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GT(bytes.size(), 10000u);  // a 512 x 384 frame, not a blank
+  for (const std::string& bad : {"0.2:" + (dir / "x.jpg").string(), std::string("later:") + png, std::string("-1:") + png,
+                                 std::string("0.2")}) {
+    const auto r = runFerro("sim " + scenario + " --out " + (dir / "bad").string() + " --snapshot " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "snapshot")) << r.output;
+  }
+  const auto blind = runFerro("sim " + scenario + " --no-camera --out " + (dir / "blind").string() + " --snapshot 0.1:" +
+                              (dir / "b.png").string());
+  EXPECT_EQ(blind.exit_code, 2) << blind.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "blind" / "log.csv"));
+}
+
 TEST(CameraCliTest, BadVideoOptionsExitTwoBeforeWritingAnything) {
   const auto dir = testing::freshDir("camera_cli_bad");
   const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.2);

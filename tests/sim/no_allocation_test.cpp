@@ -147,11 +147,17 @@ class ArmingObserver final : public hardware::CycleObserver {
   bool stopped_ = false;
 };
 
-TEST(NoAllocationTest, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
+class NoAllocationOnEitherCamera : public ::testing::TestWithParam<bool> {};
+
+TEST_P(NoAllocationOnEitherCamera, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
   const Rig rig = loadRig("paper");
   PlantState initial;
   initial.droplet_position = Vec2(0.0132, 0.0);
-  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{});
+  // The ideal renderer and plant, or the paper profile's (motion blur, highlight, shot noise, pinning).
+  const bool paper = GetParam();
+  SimRigSettings sim_settings;
+  if (paper) sim_settings.camera_settings = paperCameraSettings();
+  SimRig sim(rig, paper ? paperPlantSettings() : PlantSettings{}, initial, sim_settings);
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   estimation::Estimator estimator(rig, map);
   const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), control::DeformationSpec{});
@@ -166,6 +172,9 @@ TEST(NoAllocationTest, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesNothing) {
   EXPECT_FALSE(observer.stopped());
   EXPECT_EQ(g_allocations.load(), 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(IdealAndPaper, NoAllocationOnEitherCamera, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "paper" : "ideal"; });
 
 }  // namespace
 }  // namespace ferro::sim

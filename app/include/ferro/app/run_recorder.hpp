@@ -9,11 +9,13 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "ferro/app/ball_outcome.hpp"
+#include "ferro/app/frame_snapshots.hpp"
 #include "ferro/app/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
@@ -36,6 +38,8 @@ struct RecorderOptions {
   /// Raw frames and the annotated overlay (.avi or .mkv); empty for none.
   std::string video_path;
   std::string overlay_path;
+  /// Single frames as PNG images.
+  std::vector<FrameSnapshot> snapshots;
 };
 
 class RunRecorder final : public hardware::CycleObserver {
@@ -67,6 +71,7 @@ class RunRecorder final : public hardware::CycleObserver {
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;
   std::optional<Overlay> overlay_;
+  FrameSnapshots snapshots_;
   /// Transport tasks only.
   std::optional<BallOutcome> ball_;
   cv::Mat annotated_;

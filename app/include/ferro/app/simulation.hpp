@@ -8,10 +8,12 @@
 // interlocks apply as on the real rig: a run may stop early (summary.json `stop`).
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "ferro/app/controller_settings.hpp"
+#include "ferro/app/frame_snapshots.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/hardware/stop_signal.hpp"
@@ -29,6 +31,8 @@ struct SimulationOptions {
   std::string video_path;
   /// The annotated frames (see Overlay); empty for none. Needs the camera.
   std::string overlay_path;
+  /// Single frames as PNG images. Need the camera.
+  std::vector<FrameSnapshot> snapshots;
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.

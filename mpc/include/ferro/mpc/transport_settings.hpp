@@ -43,8 +43,11 @@ struct PidTransportSettings {
   /// soft contact's force there (≈ 2.5e-9 N at 0.3 mm) is below the ball's friction.
   double hold_gap_m = 0.3e-3;
   /// B ends, and C begins, once the droplet is this close to its hold point and its long axis
-  /// this close to the angle chosen, or after adjust_timeout_s [m], [rad], [s].
-  double position_tolerance_m = 0.25e-3;
+  /// this close to the angle chosen, or after adjust_timeout_s [m], [rad], [s]. The paper's
+  /// PID errs by ≈ 0.6 mm on its rig (IV.B) and still pushed the ball at 2.1 mm/s (IV.D): its
+  /// tolerance cannot have been much tighter than its errors, or each 1 mm step would wait out
+  /// the timeout (on the `paper` plant profile 0.25 mm halves the pace; docs/transport.md).
+  double position_tolerance_m = 0.5e-3;
   double align_tolerance_rad = 10.0 * M_PI / 180.0;
   double adjust_timeout_s = 1.0;
   /// The rule [theta, D] = f(d): |d| below dead_band_m pushes straight (theta = 0, D = 0); while

@@ -4,12 +4,18 @@
 // the dish wall in the corners, the black droplet with its true deformed footprint, the red
 // ball, a little blur and sensor noise — so that the real tracker runs on a real image.
 //
+// What a real camera of the dish adds, each off by default and set by the `paper` profile
+// (paperCameraSettings): the lamp's specular highlight on the droplet's dome and the bright
+// meniscus at its rim, the teardrop outline the plant gives it in a gradient, motion blur over the
+// exposure, flicker, blotchy light from the diffuser, and shot noise.
+//
 // Edges are drawn by their exact coverage of each pixel (supersampled where an edge crosses a
 // pixel), so sub-pixel motion moves the image. The static scene is lit and blurred once; each
 // frame composites the objects over it in a patch around them and blurs only that patch. The
 // noise comes from a seeded pool of several frames' worth of Gaussian samples, read at a random
 // offset per frame: drawing half a million fresh samples would cost more than the tracker.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -57,7 +63,41 @@ struct SimCameraSettings {
   int supersampling = 8;
   /// Frames' worth of noise samples in the pool.
   int noise_pool_frames = 4;
+
+  /// Exposure time [s]: moving objects are drawn where they were over it, the exposure ending
+  /// at the frame's time (motion blur); 0 = an instant.
+  double exposure_s = 0.0;
+  /// The lamp's specular highlight on the droplet's dome: its peak, as a fraction of what a
+  /// white surface reflects, and its radius (a Gaussian's standard deviation) [m]; 0 = none.
+  double highlight_brightness = 0.0;
+  double highlight_radius_m = 1.2e-4;
+  /// The lamp and the camera relative to the dish centre (x, y in the dish plane as the world's,
+  /// z above it) [m], and the height of the droplet's dome [m]: the highlight sits where the
+  /// dome's normal halves the angle between them, so it moves as the droplet does.
+  Eigen::Vector3d lamp_position_m{-0.08, 0.10, 0.20};
+  double camera_height_m = 0.30;
+  double droplet_height_m = 1.0e-3;
+  /// The meniscus: the rim, where the droplet's surface curves down to the floor, reflects the
+  /// lit surroundings. Its reflectance rises by meniscus_brightness at the outline, falling off
+  /// inwards over meniscus_width_m, and by meniscus_lamp_contrast more (or less) on the side
+  /// facing (or away from) the lamp; 0 = none.
+  double meniscus_brightness = 0.0;
+  double meniscus_width_m = 1.5e-4;
+  double meniscus_lamp_contrast = 0.5;
+  /// Flicker: the light changes from frame to frame by this relative standard deviation.
+  double flicker = 0.0;
+  /// Uneven light: smooth blotches of the diffuser, their relative standard deviation and
+  /// correlation length [m]; 0 = none.
+  double uneven_light = 0.0;
+  double uneven_light_length_m = 8e-3;
+  /// Shot noise: the sensor's electrons per grey level; its variance, signal / gain, adds to
+  /// noise_grey². 0 = none (noise_grey alone).
+  double electrons_per_grey = 0.0;
 };
+
+/// The camera that looks like the paper's: every effect above at the level of a small industrial
+/// camera over a lit dish (docs/estimation.md, "The paper camera"; the `paper` profile).
+SimCameraSettings paperCameraSettings();
 
 class SimCamera final : public hardware::Camera {
  public:
@@ -73,15 +113,26 @@ class SimCamera final : public hardware::Camera {
   void render(const PlantState& state, cv::Mat& image);
 
  private:
+  /// The most positions an object is drawn at over one exposure.
+  static constexpr int kMaxExposureSamples = 8;
+
   /// Composites the objects over the sharp scene in `inner` widened by the blur radius, blurs
   /// that, and writes `inner` back: there it equals the blur of the whole composited image.
   void renderPatch(const cv::Rect& inner);
   int blurRadius() const { return static_cast<int>(kernel_.size()) - 1; }
-  /// Fraction of pixel (x, y) that the droplet's footprint covers.
-  double dropletCoverage(int x, int y) const;
-  double ballCoverage(int x, int y) const;
+  /// What the droplet does to pixel (x, y) at exposure sample k: the fraction it covers, and
+  /// the light its highlight and meniscus add there (as a fraction of white).
+  void dropletAt(int k, int x, int y, double& coverage, double& added) const;
+  /// The droplet outline's preimage (on its ellipse, relative to its centre, in pixels) of the
+  /// pixel offset d from that centre; false when d lies beyond the teardrop's narrow end.
+  bool preimage(const Vec2& d, Vec2& q) const;
+  double ballCoverage(int k, int x, int y) const;
   /// The pixels an object's coverage reaches, widened by `margin`, clipped to the image.
   cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
+  /// Where the lamp's highlight sits on a droplet of this footprint, in the world [m].
+  Vec2 highlightAt(const Footprint& footprint) const;
+  /// How many positions an object moving `travel_px` in the exposure is drawn at.
+  static int exposureSamples(double travel_px);
 
   Rig rig_;
   SimCameraSettings settings_;
@@ -98,16 +149,26 @@ class SimCamera final : public hardware::Camera {
   cv::Mat blur_tmp_buffer_;
   cv::Mat blurred_buffer_;
   cv::Mat noise_pool_;
+  /// With shot noise: each grey level's noise standard deviation, in pool units (see render()).
+  std::array<int, 256> noise_scale_{};
   cv::RNG rng_;
   PlantState scene_;
   std::int64_t frames_ = 0;
-  // The objects of the frame being rendered, in pixels.
-  Vec2 droplet_px_ = Vec2::Zero();
+  // The objects of the frame being rendered, in pixels: each exposure sample's centres (the
+  // teardrop's ellipse centre for the droplet), the outline and the highlight relative to them.
+  int samples_ = 1;
+  std::array<Vec2, kMaxExposureSamples> droplet_px_{};
+  std::array<Vec2, kMaxExposureSamples> ball_px_{};
   Vec2 droplet_axis_px_ = Vec2::UnitX();
   double droplet_a_px_ = 0.0;
   double droplet_b_px_ = 0.0;
+  /// The teardrop's narrowing direction in the image and its taper per pixel of reach.
+  Vec2 taper_axis_px_ = Vec2::UnitX();
+  double taper_per_px_ = 0.0;
+  Vec2 highlight_offset_px_ = Vec2::Zero();
+  /// The direction from the droplet towards the lamp in the image.
+  Vec2 lamp_direction_px_ = Vec2::UnitX();
   bool has_ball_ = false;
-  Vec2 ball_px_ = Vec2::Zero();
   double ball_radius_px_ = 0.0;
 };
 

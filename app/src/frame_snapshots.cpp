@@ -1,0 +1,59 @@
+#include "ferro/app/frame_snapshots.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <utility>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "ferro/app/output_paths.hpp"
+
+namespace ferro::app {
+
+FrameSnapshot parseFrameSnapshot(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  const std::string shown = text.substr(0, 80);
+  FrameSnapshot snapshot;
+  std::size_t used = 0;
+  bool parsed = false;
+  if (colon != std::string::npos && colon > 0) {
+    try {
+      snapshot.t_s = std::stod(text.substr(0, colon), &used);
+      parsed = used == colon;
+    } catch (const std::exception&) {
+      parsed = false;
+    }
+  }
+  if (!parsed || !std::isfinite(snapshot.t_s) || snapshot.t_s < 0.0 || colon + 1 >= text.size()) {
+    throw std::invalid_argument("--snapshot: expected SECONDS:FILE.png with SECONDS >= 0, got '" + shown + "'");
+  }
+  snapshot.path = text.substr(colon + 1);
+  return snapshot;
+}
+
+void checkFrameSnapshots(const std::vector<FrameSnapshot>& snapshots) {
+  for (const FrameSnapshot& s : snapshots) {
+    if (std::filesystem::path(s.path).extension() != ".png") {
+      throw std::invalid_argument(s.path + ": --snapshot writes PNG images; give the file a .png name");
+    }
+    requireWritableFile(s.path, "--snapshot");
+  }
+}
+
+FrameSnapshots::FrameSnapshots(std::vector<FrameSnapshot> snapshots)
+    : snapshots_(std::move(snapshots)), written_(snapshots_.size(), false) {}
+
+void FrameSnapshots::offer(const cv::Mat& frame, double t_s) {
+  for (std::size_t i = 0; i < snapshots_.size(); ++i) {
+    // A frame stamped a hair before the time asked for (the clock's rounding) is that frame.
+    constexpr double kTimeTolerance = 1e-9;
+    if (written_[i] || t_s < snapshots_[i].t_s - kTimeTolerance) continue;
+    if (!cv::imwrite(snapshots_[i].path, frame)) {
+      throw std::runtime_error(snapshots_[i].path + ": cannot write the snapshot");
+    }
+    written_[i] = true;
+  }
+}
+
+}  // namespace ferro::app
