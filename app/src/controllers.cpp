@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/controller_field_map.hpp"
 #include "ferro/mpc/nmpc.hpp"
@@ -18,15 +21,28 @@ constexpr double kStepToleranceS = 1e-9;
 
 /// The horizon's first interval is the command that gets applied: it must be the rig's cycle.
 /// Checked here, where the settings meet the scenario's rig, so that the message names both.
+std::string settingsSource(const ControllerSettings& settings) {
+  return settings.file.empty() ? "the built-in controller settings" : settings.file;
+}
+
 void checkHorizonFitsRig(const ControllerSettings& settings, const Scenario& scenario) {
   const double first_s = settings.nmpc.steps_s.front();
   if (std::abs(first_s - scenario.rig.cycle_s) <= kStepToleranceS) return;
-  const std::string source = settings.file.empty() ? "the built-in controller settings" : settings.file;
-  throw ConfigError(source, "nmpc.steps_ms",
-                    "the first step is " + messageNumber(first_s * 1e3) + " ms, but the rig of " + scenario.file +
-                        " (rig '" + scenario.rig.name + "', control.cycle_ms) runs a " +
-                        messageNumber(scenario.rig.cycle_s * 1e3) +
-                        " ms cycle; expected the first step to equal the cycle (it is the command applied)");
+  throw ConfigError(settingsSource(settings), "nmpc.steps_ms",
+                    fmt::format("the first step is {:g} ms, but the rig of {} (rig '{}', control.cycle_ms) runs a {:g} "
+                                "ms cycle; expected the first step to equal the cycle (it is the command applied)",
+                                first_s * 1e3, scenario.file, scenario.rig.name, scenario.rig.cycle_s * 1e3));
+}
+
+/// Both transport controllers push with the aspect ratio push_sigma, which the rig's droplet
+/// must be able to take (deformation.sigma_max).
+void checkPushFitsRig(const ControllerSettings& settings, const Scenario& scenario) {
+  const double sigma_max = scenario.rig.deformation.sigma_max;
+  if (settings.transport.approach.push_sigma < sigma_max) return;
+  throw ConfigError(settingsSource(settings), "transport.approach.push_sigma",
+                    fmt::format("expected less than {:g}, the largest aspect ratio of the droplet of rig '{}' ({}, "
+                                "deformation.sigma_max), got {:g}",
+                                sigma_max, scenario.rig.name, scenario.file, settings.transport.approach.push_sigma));
 }
 
 }  // namespace
@@ -36,19 +52,15 @@ const std::vector<std::string>& controllerNames() {
   return names;
 }
 
-ControllerBundle makeController(const std::string& name, const Scenario& scenario,
-                                const ControllerSettings& settings) {
-  if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
-  ControllerBundle bundle;
-  bundle.map = makeControllerFieldMap(scenario.rig);
+std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const std::string& name,
+                                                      const Scenario& scenario, const ControllerSettings& settings) {
+  if (scenario.task == TaskKind::kTransport) checkPushFitsRig(settings, scenario);
   if (name == "nmpc") {
+    checkHorizonFitsRig(settings, scenario);
     if (scenario.task == TaskKind::kTransport) {
-      bundle.controller = std::make_unique<mpc::TransportNmpc>(scenario.rig, *bundle.map, scenario.path, settings.nmpc,
-                                                               settings.transport);
-      return bundle;
+      return std::make_unique<mpc::TransportNmpc>(scenario.rig, map, scenario.path, settings.nmpc, settings.transport);
     }
-    bundle.controller = std::make_unique<mpc::Nmpc>(scenario.rig, *bundle.map, scenario.reference(), settings.nmpc);
-    return bundle;
+    return std::make_unique<mpc::Nmpc>(scenario.rig, map, scenario.reference(), settings.nmpc);
   }
   if (name == "pid") {
     // The paper's method has no notion of a dead coil, and taking one out of its map does not
@@ -56,18 +68,21 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
     // force is what saturation cuts (docs/rig-loop.md). It keeps planning over all five
     // (Controller::takeOutCoil's default).
     if (scenario.task == TaskKind::kTransport) {
-      bundle.controller = std::make_unique<mpc::PidTransport>(scenario.rig, *bundle.map, scenario.path,
-                                                              mpc::paperPidSettings(scenario.rig, settings.pid),
-                                                              settings.transport);
-      return bundle;
+      return std::make_unique<mpc::PidTransport>(scenario.rig, map, scenario.path,
+                                                 mpc::paperPidSettings(scenario.rig, settings.pid), settings.transport);
     }
-    bundle.controller = std::make_unique<mpc::PidBaseline>(scenario.rig, *bundle.map, scenario.reference(),
-                                                           mpc::paperPidSettings(scenario.rig, settings.pid));
-    return bundle;
+    return std::make_unique<mpc::PidBaseline>(scenario.rig, map, scenario.reference(),
+                                              mpc::paperPidSettings(scenario.rig, settings.pid));
   }
-  std::string known;
-  for (const auto& n : controllerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+  throw InputError(fmt::format("unknown controller '{}' (known: {})", name, fmt::join(controllerNames(), ", ")));
+}
+
+ControllerBundle makeController(const std::string& name, const Scenario& scenario,
+                                const ControllerSettings& settings) {
+  ControllerBundle bundle;
+  bundle.map = makeControllerFieldMap(scenario.rig);
+  bundle.controller = makeControllerOn(*bundle.map, name, scenario, settings);
+  return bundle;
 }
 
 }  // namespace ferro::app

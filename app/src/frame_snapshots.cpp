@@ -5,9 +5,11 @@
 #include <stdexcept>
 #include <utility>
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ferro/app/output_paths.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 
@@ -26,7 +28,7 @@ FrameSnapshot parseFrameSnapshot(const std::string& text) {
     }
   }
   if (!parsed || !std::isfinite(snapshot.t_s) || snapshot.t_s < 0.0 || colon + 1 >= text.size()) {
-    throw std::invalid_argument("--snapshot: expected SECONDS:FILE.png with SECONDS >= 0, got '" + shown + "'");
+    throw InputError(fmt::format("--snapshot: expected SECONDS:FILE.png with SECONDS >= 0, got '{}'", shown));
   }
   snapshot.path = text.substr(colon + 1);
   return snapshot;
@@ -35,7 +37,7 @@ FrameSnapshot parseFrameSnapshot(const std::string& text) {
 void checkFrameSnapshots(const std::vector<FrameSnapshot>& snapshots) {
   for (const FrameSnapshot& s : snapshots) {
     if (std::filesystem::path(s.path).extension() != ".png") {
-      throw std::invalid_argument(s.path + ": --snapshot writes PNG images; give the file a .png name");
+      throw InputError(fmt::format("{}: --snapshot writes PNG images; give the file a .png name", s.path));
     }
     requireWritableFile(s.path, "--snapshot");
   }
@@ -50,7 +52,7 @@ void FrameSnapshots::offer(const cv::Mat& frame, double t_s) {
     constexpr double kTimeTolerance = 1e-9;
     if (written_[i] || t_s < snapshots_[i].t_s - kTimeTolerance) continue;
     if (!cv::imwrite(snapshots_[i].path, frame)) {
-      throw std::runtime_error(snapshots_[i].path + ": cannot write the snapshot");
+      throw std::runtime_error(fmt::format("{}: cannot write the snapshot", snapshots_[i].path));
     }
     written_[i] = true;
   }

@@ -24,7 +24,7 @@ double pidAxisMaxMm(PlantProfile profile, const std::string& dir) {
   SimulationOptions options;
   options.controller = "pid";
   options.out_dir = testing::freshDir(dir).string();
-  const nlohmann::json summary = runSimulation(scenario, options);
+  const nlohmann::json summary = runSimulation(scenario, options).summary;
   EXPECT_EQ(summary["stop"], "completed");
   EXPECT_EQ(summary["provenance"]["plant_profile"], toString(profile));
   return summary["droplet_error_mm"]["axis_max"].get<double>();

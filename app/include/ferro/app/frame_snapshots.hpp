@@ -15,11 +15,11 @@ struct FrameSnapshot {
   std::string path;
 };
 
-/// "T:FILE.png" with T a finite number of seconds >= 0. Throws std::invalid_argument naming
-/// the option and what was expected.
+/// "T:FILE.png" with T a finite number of seconds >= 0. Throws InputError naming the option and
+/// what was expected.
 FrameSnapshot parseFrameSnapshot(const std::string& text);
 
-/// Throws std::invalid_argument for a path that is not a .png file that can be written.
+/// Throws InputError for a path that is not a .png file that can be written.
 void checkFrameSnapshots(const std::vector<FrameSnapshot>& snapshots);
 
 /// Writes each snapshot's frame once, when it comes.

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ferro/app/console_session.hpp"
 #include "ferro/app/controller_settings.hpp"
 #include "ferro/app/run_setup.hpp"
 #include "ferro/app/scenario.hpp"
@@ -33,7 +34,9 @@ struct RigOptions {
   /// How the run was asked for, for summary.json's provenance.
   ProvenanceInputs provenance;
   /// Ends the run early, coils zeroed, when it fires; null for none.
-  const hardware::StopSignal* stop = nullptr;
+  const hardware::StopRequest* stop = nullptr;
+  /// The operator console while the run goes.
+  ConsoleOptions console;
 };
 
 struct RigOutcome {
@@ -50,7 +53,7 @@ struct RigOutcome {
 std::string describeRigLoop(const nlohmann::json& summary);
 
 /// Runs the scenario's reference on the rig until its duration, the end of a recording or a
-/// stop. Throws std::invalid_argument (a bad controller, camera, frame size or port) and
+/// stop. Throws InputError (a bad controller, camera, frame size or port) and
 /// std::runtime_error (a DSP that does not answer) before writing anything.
 RigOutcome runRig(const Scenario& scenario, const RigOptions& options);
 
