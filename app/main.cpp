@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands{addSimCommand(app, command_line), addTrackCommand(app),
                                       addCalibrateCommand(app),          addMeasureFieldCommand(app),
                                       addRigCommand(app, command_line),  addDspEmulatorCommand(app),
-                                      addBenchCommand(app),              addStudyCommand(app, command_line)};
+                                      addBenchCommand(app),              addStudyCommand(app, command_line),
+                                      addCalibrateCameraCommand(app),    addIdentifyCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

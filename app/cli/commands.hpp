@@ -18,5 +18,7 @@ Command addRigCommand(CLI::App& app, const std::string& command_line);
 Command addDspEmulatorCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addStudyCommand(CLI::App& app, const std::string& command_line);
+Command addCalibrateCameraCommand(CLI::App& app);
+Command addIdentifyCommand(CLI::App& app);
 
 }  // namespace ferro::cli

@@ -19,6 +19,9 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = M_PI / 180.0;
 /// Generous bounds on coordinates in files [mm]; the dish check is separate.
 constexpr double kCoordMm = 1000.0;
+/// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
+constexpr double kMinTrueScale = 0.1;
+constexpr double kMaxTrueScale = 10.0;
 
 /// The scenario's name names its run folders (runs/<name>-<controller>, a study's
 /// runs/<name>/...): plain letters, digits, '.', '_' and '-', not starting with a dot, so that
@@ -166,13 +169,13 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
-  if (s.has("drag_n_s_per_m")) p.drag_n_s_per_m = s.number("drag_n_s_per_m", 1e-6, 1.0);
   p.pinning_static_force_n = s.number("pinning_static_force_n", 0.0, 1e-3, p.pinning_static_force_n);
   p.pinning_sliding_force_n = s.number("pinning_sliding_force_n", 0.0, 1e-3, p.pinning_sliding_force_n);
   if (p.pinning_sliding_force_n > p.pinning_static_force_n) {
-    s.fail("pinning_sliding_force_n", "expected at most pinning_static_force_n (" +
-                                          messageNumber(p.pinning_static_force_n) +
-                                          " N): a contact line holds at rest at least as hard as while it slides");
+    s.fail("pinning_sliding_force_n",
+           fmt::format("expected at most pinning_static_force_n ({:g} N): a contact line holds at rest at least as "
+                       "hard as while it slides",
+                       p.pinning_static_force_n));
   }
   p.pinning_release_speed_m_s =
       s.number("pinning_release_speed_mm_s", 1e-3, 1e3, p.pinning_release_speed_m_s / kMm) * kMm;
@@ -184,6 +187,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
       s.number("floor_correlation_length_mm", 1e-3, 1e3, p.floor_correlation_length_m / kMm) * kMm;
   p.taper_gain = s.number("taper_gain", 0.0, 10.0, p.taper_gain);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
+  p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
+  p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
   s.finish();
 }
 

@@ -107,13 +107,12 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requirePositive(s.ball_friction_width, "settings.ball_friction_width");
   requireNonNegative(s.disturbance_force_n, "settings.disturbance_force_n");
   requirePositive(s.disturbance_time_constant_s, "settings.disturbance_time_constant_s");
-  if (s.drag_n_s_per_m) requirePositive(*s.drag_n_s_per_m, "settings.drag_n_s_per_m");
   requireNonNegative(s.pinning_static_force_n, "settings.pinning_static_force_n");
   requireNonNegative(s.pinning_sliding_force_n, "settings.pinning_sliding_force_n");
   if (s.pinning_sliding_force_n > s.pinning_static_force_n) {
-    reject("settings.pinning_sliding_force_n " + std::to_string(s.pinning_sliding_force_n) +
-           " N exceeds pinning_static_force_n " + std::to_string(s.pinning_static_force_n) +
-           " N: a contact line holds at rest at least as hard as while it slides");
+    reject(fmt::format("settings.pinning_sliding_force_n {:g} N exceeds pinning_static_force_n {:g} N: a contact line "
+                       "holds at rest at least as hard as while it slides",
+                       s.pinning_sliding_force_n, s.pinning_static_force_n));
   }
   requirePositive(s.pinning_release_speed_m_s, "settings.pinning_release_speed_m_s");
   requirePositive(s.pinning_onset_width, "settings.pinning_onset_width");
@@ -122,6 +121,8 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requireNonNegative(s.floor_slope_force_n, "settings.floor_slope_force_n");
   requirePositive(s.floor_correlation_length_m, "settings.floor_correlation_length_m");
   requireNonNegative(s.taper_gain, "settings.taper_gain");
+  requirePositive(s.drag_scale, "settings.drag_scale");
+  requirePositive(s.force_scale, "settings.force_scale");
   for (int coil : s.disabled_coils) {
     if (coil < 0 || coil >= kNumCoils) {
       reject(fmt::format("settings.disabled_coils: coil index {} outside 0..{} (indices are 0-based here)", coil,
@@ -217,7 +218,7 @@ Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& in
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       wall_{settings.dish_wall_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       state_(initial),
-      drag_(settings_.drag_n_s_per_m.value_or(rig.droplet.drag_n_s_per_m)),
+      drag_(rig.droplet.drag_n_s_per_m * settings_.drag_scale),
       ball_friction_n_(settings_.ball_friction_n.value_or(rig.ball.friction_n)),
       disturbance_rng_(settings.seed ^ kDisturbanceStreamSalt) {
   // Plane waves with Gaussian-distributed wavevectors of spread 1/l per axis and uniform
@@ -432,7 +433,7 @@ Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fr
       settings_.saturating_magnetisation
           ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t)
           : 1.0;
-  return (volume_fraction * rig_.droplet.forceCoefficient() * law) * (jacobian * field);
+  return (volume_fraction * rig_.droplet.forceCoefficient() * settings_.force_scale * law) * (jacobian * field);
 }
 
 Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {

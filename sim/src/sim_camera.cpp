@@ -76,6 +76,20 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   return s;
 }
 
+/// What the lens adds to a sub-sample's offset (ox, oy) within a pixel, in ideal pixels: the
+/// local Jacobian less the identity, so that the sum with the plain offset is the lens's
+/// offset, and with an ideal lens the correction is exactly zero (the frame is bit for bit the
+/// one the renderer drew before it knew of lenses).
+Vec2 lensCorrection(const Mat2& to_ideal, double ox, double oy) {
+  return Vec2((to_ideal(0, 0) - 1.0) * ox + to_ideal(0, 1) * oy, to_ideal(1, 0) * ox + (to_ideal(1, 1) - 1.0) * oy);
+}
+
+/// How far a pixel's corners reach from its centre in ideal pixels, through the lens's local
+/// Jacobian (kHalfDiagonal for an ideal lens).
+double idealHalfDiagonal(const Mat2& to_ideal) {
+  return std::max((to_ideal * Vec2(0.5, 0.5)).norm(), (to_ideal * Vec2(0.5, -0.5)).norm());
+}
+
 cv::Vec3f toVec(const Reflectance& r) {
   return cv::Vec3f(static_cast<float>(r(0)), static_cast<float>(r(1)), static_cast<float>(r(2)));
 }
@@ -145,8 +159,9 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
   const double dish_px = 0.5 * rig.dish_diameter_m / camera_.metresPerPixel();
   const double wall_px = dish_px + settings_.wall_thickness_m / camera_.metresPerPixel();
   const cv::Vec3f floor = toVec(settings_.floor), wall = toVec(settings_.wall), outside = toVec(settings_.outside);
+  // The dish is round in ideal pixels, about the world origin; the lens bends it in the image.
   const auto surface = [&](double x, double y) {
-    const double r = (Vec2(x, y) - centre).norm();
+    const double r = (camera_.undistort(Vec2(x, y)) - centre).norm();
     return r < dish_px ? floor : r < wall_px ? wall : outside;
   };
 
@@ -178,7 +193,10 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings)
                            (1.0 + settings_.lighting_gradient * (p - centre).dot(gradient) / edge) * blotches(p);
       illumination_.at<float>(y, x) = static_cast<float>(light);
       cv::Vec3f reflectance = surface(x, y);
-      if (std::abs(rho - dish_px) < kHalfDiagonal || std::abs(rho - wall_px) < kHalfDiagonal) {
+      Mat2 to_ideal;
+      const double r = (camera_.undistort(p, &to_ideal) - centre).norm();
+      const double half_diagonal = camera_.distorted() ? idealHalfDiagonal(to_ideal) : kHalfDiagonal;
+      if (std::abs(r - dish_px) < half_diagonal || std::abs(r - wall_px) < half_diagonal) {
         reflectance = cv::Vec3f(0, 0, 0);
         const int n = kSceneSupersampling;
         for (int i = 0; i < n; ++i) {
@@ -218,10 +236,29 @@ bool SimCamera::grab(hardware::Frame& frame) {
 }
 
 cv::Rect SimCamera::objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const {
-  const int x0 = static_cast<int>(std::floor(centre_px.x() - half_extent_px.x())) - margin;
-  const int y0 = static_cast<int>(std::floor(centre_px.y() - half_extent_px.y())) - margin;
-  const int x1 = static_cast<int>(std::ceil(centre_px.x() + half_extent_px.x())) + margin;
-  const int y1 = static_cast<int>(std::ceil(centre_px.y() + half_extent_px.y())) + margin;
+  Vec2 low = centre_px - half_extent_px;
+  Vec2 high = centre_px + half_extent_px;
+  if (camera_.distorted()) {
+    // The lens bends the ideal box's edges: its corners and edge midpoints, one pixel further
+    // out for the bulge between them, bound the object in the image.
+    const Vec2 c = centre_px;
+    const Vec2 h = half_extent_px;
+    low = high = camera_.distort(c);
+    for (int i = -1; i <= 1; ++i) {
+      for (int j = -1; j <= 1; ++j) {
+        const Vec2 p = camera_.distort(c + Vec2(i * h.x(), j * h.y()));
+        low = low.cwiseMin(p);
+        high = high.cwiseMax(p);
+      }
+    }
+    low -= Vec2::Ones();
+    high += Vec2::Ones();
+  }
+  const int x0 = static_cast<int>(std::floor(low.x())) - margin;
+  const int y0 = static_cast<int>(std::floor(low.y())) - margin;
+  const int x1 = static_cast<int>(std::ceil(high.x())) + margin;
+  const int y1 = static_cast<int>(std::ceil(high.y())) + margin;
+  if (!(x1 >= x0 && y1 >= y0)) return cv::Rect();
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & cv::Rect(0, 0, work_.cols, work_.rows);
 }
 
@@ -251,24 +288,24 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const double radius_m = rig_.droplet.footprint_radius_m;
   const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma, radius_m);
   const TeardropOutline outline = teardropOutline(footprint, state.droplet_taper, radius_m);
-  droplet_axis_px_ = estimation::CameraModel::flipDirection(footprint.axis);
+  droplet_axis_px_ = camera_.toImageDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
   droplet_b_px_ = footprint.b / m_per_px;
   const double taper = state.droplet_taper.norm();
   taper_per_px_ = taper * m_per_px / radius_m;
-  if (taper > 0.0) taper_axis_px_ = estimation::CameraModel::flipDirection(state.droplet_taper / taper);
-  highlight_offset_px_ = estimation::CameraModel::flipDirection(highlightAt(footprint) - footprint.center) / m_per_px;
+  if (taper > 0.0) taper_axis_px_ = camera_.toImageDirection(state.droplet_taper / taper);
+  highlight_offset_px_ = camera_.toImageDirection(highlightAt(footprint) - footprint.center) / m_per_px;
   const Vec2 lamp_xy(settings_.lamp_position_m.x(), settings_.lamp_position_m.y());
-  lamp_direction_px_ = estimation::CameraModel::flipDirection((lamp_xy - state.droplet_position).normalized());
+  lamp_direction_px_ = camera_.toImageDirection((lamp_xy - state.droplet_position).normalized());
   has_ball_ = state.has_ball;
   ball_radius_px_ = 0.5 * rig_.ball.diameter_m / m_per_px;
 
   // Over the exposure, ending now, each object is drawn at evenly spaced earlier positions.
-  const Vec2 droplet_px = camera_.toPixel(outline.ellipse.center);
-  const Vec2 ball_px = camera_.toPixel(state.ball_position);
+  const Vec2 droplet_px = camera_.toIdeal(outline.ellipse.center);
+  const Vec2 ball_px = camera_.toIdeal(state.ball_position);
   const double exposure = settings_.exposure_s;
-  const Vec2 droplet_travel = estimation::CameraModel::flipDirection(state.droplet_velocity) * (exposure / m_per_px);
-  const Vec2 ball_travel = estimation::CameraModel::flipDirection(state.ball_velocity) * (exposure / m_per_px);
+  const Vec2 droplet_travel = camera_.toImageDirection(state.droplet_velocity) * (exposure / m_per_px);
+  const Vec2 ball_travel = camera_.toImageDirection(state.ball_velocity) * (exposure / m_per_px);
   samples_ = exposureSamples(std::max(droplet_travel.norm(), has_ball_ ? ball_travel.norm() : 0.0));
   for (int k = 0; k < samples_; ++k) {
     const double before = 1.0 - (k + 0.5) / samples_;
@@ -335,15 +372,16 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
     cv::Vec3f* out = sharp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < expanded.width; ++x) {
       const int gx = expanded.x + x;
+      const IdealPixel pixel = idealPixel(gx, gy);
       // Averaged over the exposure's positions. The ball sits on the floor and stands taller
       // than the flat droplet: it is drawn over it.
       float cd = 0.0f, added = 0.0f, cb = 0.0f;
       for (int k = 0; k < samples_; ++k) {
         double coverage = 0.0, extra = 0.0;
-        dropletAt(k, gx, gy, coverage, extra);
+        dropletAt(k, pixel, coverage, extra);
         cd += static_cast<float>(coverage);
         added += static_cast<float>(extra);
-        if (has_ball_) cb += static_cast<float>(ballCoverage(k, gx, gy));
+        if (has_ball_) cb += static_cast<float>(ballCoverage(k, pixel));
       }
       cd *= per_sample;
       added *= per_sample;
@@ -360,6 +398,13 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
   }
 }
 
+SimCamera::IdealPixel SimCamera::idealPixel(int x, int y) const {
+  IdealPixel pixel;
+  pixel.centre = camera_.undistort(Vec2(x, y), &pixel.to_ideal);
+  pixel.half_diagonal = camera_.distorted() ? idealHalfDiagonal(pixel.to_ideal) : kHalfDiagonal;
+  return pixel;
+}
+
 bool SimCamera::preimage(const Vec2& d, Vec2& q) const {
   q = d;
   if (taper_per_px_ <= 0.0) return true;
@@ -373,11 +418,11 @@ bool SimCamera::preimage(const Vec2& d, Vec2& q) const {
   return true;
 }
 
-void SimCamera::dropletAt(int k, int x, int y, double& coverage, double& added) const {
+void SimCamera::dropletAt(int k, const IdealPixel& pixel, double& coverage, double& added) const {
   const Vec2& n = droplet_axis_px_;
   const double a = droplet_a_px_;
   const double b = droplet_b_px_;
-  const Vec2 d = Vec2(x, y) - droplet_px_[static_cast<std::size_t>(k)];
+  const Vec2 d = pixel.centre - droplet_px_[static_cast<std::size_t>(k)];
   const auto inside = [&](const Vec2& p) {
     Vec2 q;
     if (!preimage(p, q)) return false;
@@ -394,16 +439,18 @@ void SimCamera::dropletAt(int k, int x, int y, double& coverage, double& added) 
   const double shrink = taper_per_px_ > 0.0 ? std::max(0.1, 1.0 - taper_per_px_ * (std::abs(d.x()) + std::abs(d.y()) + 1.0)) : 1.0;
   coverage = 0.0;
   added = 0.0;
-  if (mapped && (1.0 - r) * b * shrink >= kHalfDiagonal) {
+  if (mapped && (1.0 - r) * b * shrink >= pixel.half_diagonal) {
     coverage = 1.0;
-  } else if (!mapped || (r - 1.0) * b * shrink < kHalfDiagonal) {
+  } else if (!mapped || (r - 1.0) * b * shrink < pixel.half_diagonal) {
     const int s = settings_.supersampling;
     const double step = 1.0 / s;
     const double first = -0.5 + 0.5 * step;
     int count = 0;
     for (int i = 0; i < s; ++i) {
       const double sy = d.y() + first + i * step;
-      for (int j = 0; j < s; ++j) count += inside(Vec2(d.x() + first + j * step, sy));
+      for (int j = 0; j < s; ++j) {
+        count += inside(Vec2(d.x() + first + j * step, sy) + lensCorrection(pixel.to_ideal, first + j * step, first + i * step));
+      }
     }
     coverage = static_cast<double>(count) / (s * s);
   }
@@ -426,22 +473,24 @@ void SimCamera::dropletAt(int k, int x, int y, double& coverage, double& added) 
   added *= coverage;
 }
 
-double SimCamera::ballCoverage(int k, int x, int y) const {
+double SimCamera::ballCoverage(int k, const IdealPixel& pixel) const {
   const Vec2& centre = ball_px_[static_cast<std::size_t>(k)];
-  const double dx = x - centre.x();
-  const double dy = y - centre.y();
+  const double dx = pixel.centre.x() - centre.x();
+  const double dy = pixel.centre.y() - centre.y();
   const double distance = std::hypot(dx, dy);
-  if (ball_radius_px_ - distance >= kHalfDiagonal) return 1.0;
-  if (distance - ball_radius_px_ >= kHalfDiagonal) return 0.0;
+  if (ball_radius_px_ - distance >= pixel.half_diagonal) return 1.0;
+  if (distance - ball_radius_px_ >= pixel.half_diagonal) return 0.0;
   const int s = settings_.supersampling;
   const double step = 1.0 / s;
   const double first = -0.5 + 0.5 * step;
   const double r2 = ball_radius_px_ * ball_radius_px_;
   int inside = 0;
   for (int i = 0; i < s; ++i) {
-    const double sy = dy + first + i * step;
+    const double sy0 = dy + first + i * step;
     for (int j = 0; j < s; ++j) {
-      const double sx = dx + first + j * step;
+      const Vec2 lens = lensCorrection(pixel.to_ideal, first + j * step, first + i * step);
+      const double sx = dx + first + j * step + lens.x();
+      const double sy = sy0 + lens.y();
       inside += sx * sx + sy * sy <= r2;
     }
   }

@@ -188,13 +188,13 @@ TEST(PlantFloor, ABallAtRestOnASlopeBeyondItsFrictionRollsDownhill) {
   EXPECT_LT((held.state().ball_position - initial.ball_position).norm(), 1e-3 * moved.norm());
 }
 
-TEST(PlantFloor, ThePlantsOwnDragAndBallFrictionReplaceTheRigs) {
+TEST(PlantFloor, ThePlantsScaledDragAndOwnBallFrictionReplaceTheRigs) {
   const Rig rig = paperRig();
   PlantSettings s = reducedPlantSettings();
   PlantState start = atRest(Vec2::Zero());
   start.coil_currents = coil(0, 1.0);
   const double rig_drag = movedIn(rig, s, 1.0, coil(0, 1.0), start);
-  s.drag_n_s_per_m = 0.5 * rig.droplet.drag_n_s_per_m;
+  s.drag_scale = 0.5;
   const double half_drag = movedIn(rig, s, 1.0, coil(0, 1.0), start);
   // Nearly terminal velocity: half the drag, about twice the way (more, as the pull grows).
   EXPECT_GT(half_drag / rig_drag, 1.9);

@@ -33,9 +33,6 @@ struct PlantSettings {
   double axis_hold_field_t = 1e-4;
   /// Drag along the long axis k_d sigma^-e, across it k_d sigma^+e; 0 = isotropic.
   double drag_anisotropy_exponent = 0.3;
-  /// The droplet's true drag coefficient k_d [N s/m]; unset: the rig's droplet.drag_n_s_per_m,
-  /// which is what the controllers assume.
-  std::optional<double> drag_n_s_per_m;
   /// Contact-line pinning of the droplet on the dish floor, a smoothed static friction with a
   /// stick threshold: the droplet moves only with the part of the net force beyond the pinning
   /// force. For a round droplet that is pinning_static_force_n at rest and falls towards
@@ -83,6 +80,10 @@ struct PlantSettings {
   double substep_s = 5e-4;
   /// Coils (0-based) that deliver no current whatever they are commanded.
   std::vector<int> disabled_coils;
+  /// The droplet's true drag k_d and force coefficient k of eq. (5) as multiples of what the
+  /// rig file says: a droplet unlike its description, for `ferro identify` to find.
+  double drag_scale = 1.0;
+  double force_scale = 1.0;
 };
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare

@@ -1,6 +1,7 @@
 #pragma once
-// The simulated rig camera (design §7): renders a plant state into 512 x 384 BGR frames like
-// the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
+// The simulated rig camera (design §7): renders a plant state into BGR frames of the rig
+// camera's size (512 x 384 on the paper rig), through its camera model — the dish plane's pose
+// and the lens's distortion — like the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
 // the dish wall in the corners, the black droplet with its true deformed footprint, the red
 // ball, a little blur and sensor noise — so that the real tracker runs on a real image.
 //
@@ -120,14 +121,23 @@ class SimCamera final : public hardware::Camera {
   /// that, and writes `inner` back: there it equals the blur of the whole composited image.
   void renderPatch(const cv::Rect& inner);
   int blurRadius() const { return static_cast<int>(kernel_.size()) - 1; }
-  /// What the droplet does to pixel (x, y) at exposure sample k: the fraction it covers, and
-  /// the light its highlight and meniscus add there (as a fraction of white).
-  void dropletAt(int k, int x, int y, double& coverage, double& added) const;
-  /// The droplet outline's preimage (on its ellipse, relative to its centre, in pixels) of the
-  /// pixel offset d from that centre; false when d lies beyond the teardrop's narrow end.
+  /// An image pixel as an ideal lens would see it: its centre, the map of offsets within it and
+  /// how far its corners reach (all in ideal pixels; the pixel itself for an ideal lens).
+  struct IdealPixel {
+    Vec2 centre = Vec2::Zero();
+    Mat2 to_ideal = Mat2::Identity();
+    double half_diagonal = 0.0;
+  };
+  IdealPixel idealPixel(int x, int y) const;
+  /// What the droplet does to a pixel at exposure sample k: the fraction it covers, and the
+  /// light its highlight and meniscus add there (as a fraction of white).
+  void dropletAt(int k, const IdealPixel& pixel, double& coverage, double& added) const;
+  /// The droplet outline's preimage (on its ellipse, relative to its centre, in ideal pixels) of
+  /// the offset d from that centre; false when d lies beyond the teardrop's narrow end.
   bool preimage(const Vec2& d, Vec2& q) const;
-  double ballCoverage(int k, int x, int y) const;
-  /// The pixels an object's coverage reaches, widened by `margin`, clipped to the image.
+  double ballCoverage(int k, const IdealPixel& pixel) const;
+  /// The image pixels an object reaches whose ideal box is centre ± half extent, widened by
+  /// `margin`, clipped to the image.
   cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
   /// Where the lamp's highlight sits on a droplet of this footprint, in the world [m].
   Vec2 highlightAt(const Footprint& footprint) const;
@@ -154,8 +164,9 @@ class SimCamera final : public hardware::Camera {
   cv::RNG rng_;
   PlantState scene_;
   std::int64_t frames_ = 0;
-  // The objects of the frame being rendered, in pixels: each exposure sample's centres (the
-  // teardrop's ellipse centre for the droplet), the outline and the highlight relative to them.
+  // The objects of the frame being rendered, in ideal pixels: each exposure sample's centres
+  // (the teardrop's ellipse centre for the droplet), the outline and the highlight relative to
+  // them.
   int samples_ = 1;
   std::array<Vec2, kMaxExposureSamples> droplet_px_{};
   std::array<Vec2, kMaxExposureSamples> ball_px_{};
