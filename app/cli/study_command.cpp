@@ -76,6 +76,10 @@ Command addStudyCommand(CLI::App& app, const std::string& command_line) {
       ->capture_default_str();
   study->add_flag("--no-plots", args->no_plots, "Skip the plots");
   addBudgetOption(study, options.budget);
+  options.profile = app::PlantProfile::kPaper;
+  addProfileOption(study, options.profile,
+                   "The plant profile of every run (docs/plant.md), replacing the scenarios' plant.profile "
+                   "(default: paper)");
   return {study, [args, &command_line] { return runStudy(*args, command_line); }};
 }
 

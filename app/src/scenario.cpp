@@ -20,8 +20,6 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = M_PI / 180.0;
 /// Generous bounds on coordinates in files [mm]; the dish check is separate.
 constexpr double kCoordMm = 1000.0;
-/// Half a pixel of the paper camera, the blob tracker's typical centre noise.
-constexpr double kDefaultCameraNoiseMm = 0.05;
 /// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
 constexpr double kMinTrueScale = 0.1;
 constexpr double kMaxTrueScale = 10.0;
@@ -134,11 +132,21 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
   return spec;
 }
 
-void parsePlant(YamlSection s, Scenario& sc) {
+void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile) {
+  // The profile is read first: every other key's default is the profile's.
+  const std::string named = s.choice("profile", plantProfileNames(), toString(PlantProfile::kIdeal));
+  sc.profile = profile ? *profile : plantProfileFromName(named);
+  const PlantProfileDefaults defaults = plantProfileDefaults(sc.profile);
+  if (defaults.paper_rig_drag_n_s_per_m && !builtinRigText(sc.rig_source).empty()) {
+    sc.rig.droplet.drag_n_s_per_m = *defaults.paper_rig_drag_n_s_per_m;
+  }
+  sc.plant = defaults.plant;
+  sc.camera = defaults.camera;
+  sc.tracker_noise_m = defaults.tracker_noise_m;
   PlantSettings& p = sc.plant;
-  p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, 1));
-  sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, kDefaultCameraNoiseMm) * kMm;
-  sc.latency_cycles = s.integer("latency_cycles", 0, 50, 1);
+  p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, static_cast<int>(defaults.plant.seed)));
+  sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, defaults.camera_noise_m / kMm) * kMm;
+  sc.latency_cycles = s.integer("latency_cycles", 0, 50, defaults.latency_cycles);
   const std::vector<int> disabled = s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
   p.disabled_coils.clear();
   for (int coil : disabled) {
@@ -166,6 +174,23 @@ void parsePlant(YamlSection s, Scenario& sc) {
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
+  p.pinning_static_force_n = s.number("pinning_static_force_n", 0.0, 1e-3, p.pinning_static_force_n);
+  p.pinning_sliding_force_n = s.number("pinning_sliding_force_n", 0.0, 1e-3, p.pinning_sliding_force_n);
+  if (p.pinning_sliding_force_n > p.pinning_static_force_n) {
+    s.fail("pinning_sliding_force_n",
+           fmt::format("expected at most pinning_static_force_n ({:g} N): a contact line holds at rest at least as "
+                       "hard as while it slides",
+                       p.pinning_static_force_n));
+  }
+  p.pinning_release_speed_m_s =
+      s.number("pinning_release_speed_mm_s", 1e-3, 1e3, p.pinning_release_speed_m_s / kMm) * kMm;
+  p.pinning_onset_width = s.number("pinning_onset_width", 1e-3, 10.0, p.pinning_onset_width);
+  p.pinning_heterogeneity = s.number("pinning_heterogeneity", 0.0, 2.0, p.pinning_heterogeneity);
+  if (s.has("ball_friction_n")) p.ball_friction_n = s.number("ball_friction_n", 0.0, 1e-3);
+  p.floor_slope_force_n = s.number("floor_slope_force_n", 0.0, 1e-3, p.floor_slope_force_n);
+  p.floor_correlation_length_m =
+      s.number("floor_correlation_length_mm", 1e-3, 1e3, p.floor_correlation_length_m / kMm) * kMm;
+  p.taper_gain = s.number("taper_gain", 0.0, 10.0, p.taper_gain);
   p.substep_s = s.number("substep_ms", 1e-3, 20.0, p.substep_s * 1e3) * 1e-3;
   // Wiring mistakes for `ferro check-rig` to find, 1-based in the file.
   p.swapped_coils.clear();
@@ -199,7 +224,7 @@ void parsePlant(YamlSection s, Scenario& sc) {
   s.finish();
 }
 
-Scenario parse(YamlSection root, const std::string& label) {
+Scenario parse(YamlSection root, const std::string& label, std::optional<PlantProfile> profile) {
   Scenario sc;
   sc.file = label;
   sc.name = root.text("name");
@@ -259,7 +284,8 @@ Scenario parse(YamlSection root, const std::string& label) {
                           touching_m / kMm));
   }
   // An absent plant section means every knob at its default.
-  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc);
+  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc,
+             profile);
   root.finish();
   return sc;
 }
@@ -285,14 +311,14 @@ PlantState initialPlantState(const Scenario& scenario) {
   return initial;
 }
 
-Scenario loadScenario(const std::string& file) {
-  Scenario scenario = parse(YamlSection::fromFile(file), file);
+Scenario loadScenario(const std::string& file, std::optional<PlantProfile> profile) {
+  Scenario scenario = parse(YamlSection::fromFile(file), file, profile);
   scenario.sha256 = fileSha256(file);
   return scenario;
 }
 
-Scenario parseScenario(const std::string& yaml_text, const std::string& label) {
-  Scenario scenario = parse(YamlSection::fromText(yaml_text, label), label);
+Scenario parseScenario(const std::string& yaml_text, const std::string& label, std::optional<PlantProfile> profile) {
+  Scenario scenario = parse(YamlSection::fromText(yaml_text, label), label, profile);
   scenario.sha256 = sha256Hex(yaml_text);
   return scenario;
 }

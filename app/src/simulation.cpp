@@ -33,12 +33,18 @@ void checkOutputs(const SimulationOptions& options) {
     hardware::VideoRecorder::checkPath(*path);
     requireWritableFile(*path, option);
   }
+  if (!options.snapshots.empty() && !options.camera) {
+    throw InputError(options.snapshots.front().path + ": snapshots need the camera in the loop (drop --no-camera)");
+  }
+  checkFrameSnapshots(options.snapshots);
   const std::filesystem::path dir(options.out_dir);
-  requireDistinctPaths({{"--video", options.video_path},
-                        {"--overlay", options.overlay_path},
-                        {"--out's log", (dir / "log.csv").string()},
-                        {"--out's tracks", (dir / "tracks.csv").string()},
-                        {"--out's summary", (dir / "summary.json").string()}});
+  std::vector<NamedPath> outputs{{"--video", options.video_path},
+                                 {"--overlay", options.overlay_path},
+                                 {"--out's log", (dir / "log.csv").string()},
+                                 {"--out's tracks", (dir / "tracks.csv").string()},
+                                 {"--out's summary", (dir / "summary.json").string()}};
+  for (const FrameSnapshot& s : options.snapshots) outputs.push_back({"--snapshot", s.path});
+  requireDistinctPaths(outputs);
 }
 
 }  // namespace
@@ -55,16 +61,19 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   recorder_options.camera = options.camera;
   recorder_options.video_path = options.video_path;
   recorder_options.overlay_path = options.overlay_path;
+  recorder_options.snapshots = options.snapshots;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
 
   const PlantState initial = initialPlantState(scenario);
   sim::SimRigSettings sim_settings;
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
+  sim_settings.camera_settings = scenario.camera;
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
 
   estimation::EstimatorSettings estimator_settings;
-  if (!options.camera) estimator_settings.position_noise_m = std::max(scenario.camera_noise_m, kMinPositionNoiseM);
+  estimator_settings.position_noise_m =
+      options.camera ? scenario.tracker_noise_m : std::max(scenario.camera_noise_m, kMinPositionNoiseM);
   estimation::Estimator estimator(rig, *bundle.map, estimator_settings);
 
   hardware::RigLoopSettings loop_settings;
@@ -83,6 +92,7 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   const hardware::StopRequest* stop = console ? console->stop() : options.stop;
   hardware::RigLoop loop(rig, parts, estimator, controller, loop_settings);
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
+  provenance["plant_profile"] = toString(scenario.profile);
   const hardware::RigLoopResult result = loop.run(cycles, observer, stop);
   finishProvenance(provenance);
   nlohmann::json summary = recorder.finish(result, budgetJson(options.settings), provenance);
