@@ -14,9 +14,9 @@ namespace {
 constexpr double kBackFraction = 0.8;
 /// The droplet is back when within this many target motions of the centre.
 constexpr double kBackWithinTargets = 1.0;
-/// A single or pair pulse moves the droplet at most this many target motions (by its predicted
-/// force and the mobility known when it begins).
-constexpr double kMaxPulseMotions = 2.0;
+/// A ramped pulse reaches full strength after this share of its window, and holds it: a slow
+/// ramp finds where a pinned droplet lets go, the hold moves it when it does so late.
+constexpr double kRampShare = 0.5;
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
@@ -57,10 +57,11 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
     if (f.coil < 0) {
       text += f.moved ? fmt::format("moved the droplet {:.2f} mm, towards no coil clearly (best cos {:.2f})", f.motion_m * 1e3,
                                     f.cosine)
-                      : fmt::format("did not move the droplet enough to tell ({:.2f} mm)", f.motion_m * 1e3);
+                      : fmt::format("did not move the droplet enough to tell ({:.2f} mm at up to {:.2f} A)",
+                                    f.motion_m * 1e3, f.pulse_a);
     } else {
-      text += fmt::format("moved the droplet {:.2f} mm towards {}, cos {:.2f}", f.motion_m * 1e3, coilName(rig, f.coil),
-                          f.cosine);
+      text += fmt::format("moved the droplet {:.2f} mm towards {} at {:.2f} A, cos {:.2f}", f.motion_m * 1e3,
+                          coilName(rig, f.coil), f.pulse_a, f.cosine);
       text += f.coil == c ? ": as the rig file says" : ": the rig file says " + coilName(rig, c);
     }
     text += fmt::format("; polarity {}\n", toString(f.polarity));
@@ -201,11 +202,6 @@ double CoilCheck::mobility() const {
   return mobility_ > 0.0 ? mobility_ : 1.0 / rig_.droplet.drag_n_s_per_m;
 }
 
-double CoilCheck::scaleFor(double force_n, double motion_m) const {
-  const double predicted = mobility() * force_n * static_cast<double>(pulse_cycles_) * rig_.cycle_s;
-  return predicted > motion_m ? std::sqrt(motion_m / predicted) : 1.0;
-}
-
 void CoilCheck::decide(int index) {
   Slot& slot = slots_[static_cast<size_t>(index)];
   slot.decided = true;
@@ -214,28 +210,17 @@ void CoilCheck::decide(int index) {
   const double i = settings_.current_a;
   Vec2 at = Vec2::Zero();
   const bool seen = positionBefore(index, at);
+  slot.from = at;
   if (slot.kind == SlotKind::kSingle) {
-    // As strong as keeps the droplet within kMaxPulseMotions target motions even if this channel
-    // drives the coil that pulls hardest here of those it may drive: which one is not known yet.
+    // Ramped up to the settings' current: however hard this channel's coil pulls here, and
+    // however hard the floor holds the droplet, the pulse ends once it has moved.
     CoilCheckReport so_far;
     findNumbering(so_far);
     mobility_ = so_far.mobility_m_per_n_s;
-    // Only a coil no channel pulsed before has been seen to drive can be this channel's.
-    std::array<bool, kNumCoils> claimed{};
-    for (const ChannelFinding& f : so_far.channels) {
-      if (f.coil >= 0) claimed[static_cast<size_t>(f.coil)] = true;
-    }
-    std::array<int, kNumCoils> identity{};
-    for (int c = 0; c < kNumCoils; ++c) identity[static_cast<size_t>(c)] = c;
-    double strongest = 0.0;
-    for (int coil = 0; coil < kNumCoils; ++coil) {
-      if (claimed[static_cast<size_t>(coil)]) continue;
-      Currents one = Currents::Zero();
-      one(coil) = i;
-      strongest = std::max(strongest, force(at, one, identity).norm());
-    }
-    slot.currents(slot.index) = i * scaleFor(strongest, kMaxPulseMotions * settings_.target_motion_m);
-    slot.pulse_cycles = pulse_cycles_;
+    slot.currents(slot.index) = i;
+    slot.ramped = true;
+    slot.pulse_cycles = seen ? pulse_cycles_ : 0;
+    slot.stop_motion_m = settings_.target_motion_m;
     return;
   }
   if (!planned_) {
@@ -262,31 +247,26 @@ void CoilCheck::decide(int index) {
     if (channel < 0 || cosine < settings_.min_cosine) return;
     slot.currents(channel) = strongest;
     slot.pulse_cycles = cyclesFor(pulls[static_cast<size_t>(channel)], kBackFraction * home.norm());
+    slot.stop_motion_m = kBackFraction * home.norm();
     return;
   }
   if (slot.index >= static_cast<int>(pairs_.size())) return;
   const auto [a, b] = pairs_[static_cast<size_t>(slot.index)];
   slot.pulse_cycles = pulse_cycles_;
+  slot.stop_motion_m = settings_.target_motion_m;
   if (slot.kind == SlotKind::kOpposite) {
     // The currents of its pulse with equal signs, b's turned round: their difference is then
     // the cross term's alone (and the negative of the prediction when one coil is reversed).
     slot.currents = slots_[static_cast<size_t>(index) - 1].currents;
     slot.currents(b) = -slot.currents(b);
+    slot.ramped = true;
     return;
   }
-  // As strong as makes the difference the pair shows target_motion_m, and keeps either pulse
-  // within kMaxPulseMotions of it (forces are quadratic in the currents).
-  Currents alike = Currents::Zero();
-  alike(a) = i;
-  alike(b) = i;
-  Currents opposite = alike;
-  opposite(b) = -i;
-  const Vec2 alike_force = force(at, alike, coil_of_);
-  const Vec2 opposite_force = force(at, opposite, coil_of_);
-  const double scale =
-      std::min(scaleFor((alike_force - opposite_force).norm(), settings_.target_motion_m),
-               scaleFor(std::max(alike_force.norm(), opposite_force.norm()), kMaxPulseMotions * settings_.target_motion_m));
-  slot.currents = alike * scale;
+  // Ramped as a single pulse is: each of the two pulses moves the droplet target_motion_m, or
+  // less when the window ends first.
+  slot.currents(a) = i;
+  slot.currents(b) = i;
+  slot.ramped = true;
 }
 
 const control::Command& CoilCheck::step(const Estimate&, double t_s) {
@@ -295,11 +275,27 @@ const control::Command& CoilCheck::step(const Estimate&, double t_s) {
   command_.currents.setZero();
   if (slot >= 0 && slot < kSlots) {
     if (!slots_[static_cast<size_t>(slot)].decided) decide(static_cast<int>(slot));
-    const Slot& s = slots_[static_cast<size_t>(slot)];
+    Slot& s = slots_[static_cast<size_t>(slot)];
     const long into = cycle - rest_cycles_ - slot * (pulse_cycles_ + rest_cycles_);
-    if (into < s.pulse_cycles) command_.currents = s.currents;
+    if (into < s.pulse_cycles) {
+      const bool moved_far_enough = into > 0 && !seen_.empty() && seen_.back().t_s >= slotStartS(static_cast<int>(slot)) &&
+                                    (seen_.back().position - s.from).norm() >= s.stop_motion_m;
+      if (moved_far_enough) {
+        s.pulse_cycles = into;
+      } else {
+        s.last_share = shareAt(s, into);
+        command_.currents = s.currents * s.last_share;
+        s.full_strength_s += s.last_share * s.last_share * rig_.cycle_s;
+      }
+    }
   }
   return command_;
+}
+
+double CoilCheck::shareAt(const Slot& slot, long into) const {
+  if (!slot.ramped) return 1.0;
+  const double ramp_cycles = kRampShare * static_cast<double>(pulse_cycles_);
+  return std::min(1.0, static_cast<double>(into + 1) / ramp_cycles);
 }
 
 void CoilCheck::takeOutCoil(int coil) {
@@ -336,6 +332,7 @@ void CoilCheck::findNumbering(CoilCheckReport& report) const {
       continue;
     }
     f.measured = true;
+    f.pulse_a = slot.currents(c) * slot.last_share;
     const Vec2 motion = pulseMotion(before, after, midPulseS(c));
     f.motion_m = motion.norm();
     if (f.motion_m < settings_.min_motion_m) continue;
@@ -363,8 +360,8 @@ void CoilCheck::findNumbering(CoilCheckReport& report) const {
     if (f.cosine < settings_.min_cosine) continue;
     f.coil = coil;
     const double pull = pull_n[static_cast<size_t>(c)][static_cast<size_t>(coil)];
-    const double pulse_s = static_cast<double>(slots_[static_cast<size_t>(c)].pulse_cycles) * rig_.cycle_s;
-    if (pull > 0.0) mobilities[measured++] = f.motion_m / (pull * pulse_s);
+    const double impulse_s = slots_[static_cast<size_t>(c)].full_strength_s;
+    if (pull > 0.0 && impulse_s > 0.0) mobilities[measured++] = f.motion_m / (pull * impulse_s);
   }
   // The median: one channel pulled off its line by a disturbance does not set the others' pulses.
   for (std::size_t k = 1; k < measured; ++k) {
@@ -427,10 +424,14 @@ CoilCheckReport CoilCheck::report() const {
     const int need = settings_.min_rest_frames;
     if (sa.pulse_cycles > 0 && so.pulse_cycles > 0 && r0.frames >= need && r1.frames >= need && r2.frames >= need) {
       p.observed_m = pulseMotion(r0, r1, midPulseS(alike)) - pulseMotion(r1, r2, midPulseS(opposite));
-      const double ta = static_cast<double>(sa.pulse_cycles) * rig_.cycle_s;
-      const double to = static_cast<double>(so.pulse_cycles) * rig_.cycle_s;
-      p.predicted_m = mobility() * (force(r0.positionAt(slotStartS(alike)), sa.currents, coil_of_) * ta -
-                                    force(r1.positionAt(slotStartS(opposite)), so.currents, coil_of_) * to);
+      // Each pulse ends when it has moved the droplet as far as it is meant to, and on a floor
+      // that pins the droplet how far it goes is not proportional to the pull: the prediction
+      // takes the directions of the two pulls, wired alike, at the observed lengths.
+      const Vec2 alike_pull = force(r0.positionAt(slotStartS(alike)), sa.currents, coil_of_);
+      const Vec2 opposite_pull = force(r1.positionAt(slotStartS(opposite)), so.currents, coil_of_);
+      const Vec2 alike_motion = pulseMotion(r0, r1, midPulseS(alike));
+      const Vec2 opposite_motion = pulseMotion(r1, r2, midPulseS(opposite));
+      p.predicted_m = alike_motion.norm() * alike_pull.normalized() - opposite_motion.norm() * opposite_pull.normalized();
       const double lengths = p.observed_m.norm() * p.predicted_m.norm();
       p.cosine = lengths > 0.0 ? p.observed_m.dot(p.predicted_m) / lengths : 0.0;
       if (p.observed_m.norm() >= settings_.min_motion_m && std::abs(p.cosine) >= settings_.min_pair_cosine) {

@@ -45,9 +45,17 @@ TEST(CheckRigCliTest, ARigAsItsFileSaysPasses) {
   const auto r = runFerro("check-rig --sim " + scenario(dir, ""));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "check passed")) << r.output;
-  // A shipped scenario's droplet starts 13.2 mm off the centre: the check works there too.
-  const auto shipped = runFerro("check-rig --sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml");
-  EXPECT_EQ(shipped.exit_code, 0) << shipped.output;
+  // A shipped scenario's droplet starts 13.2 mm off the centre, on the paper profile's floor that
+  // pins it: far from a coil at 1.5 A it does not let go (the report says so), at the rig's
+  // limit it does. The pulses are ramped and end once the droplet has moved, whatever the current.
+  const std::string shipped = std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml";
+  const auto weak = runFerro("check-rig --sim " + shipped);
+  EXPECT_EQ(weak.exit_code, 1) << weak.output;
+  EXPECT_TRUE(contains(weak.output, "did not move the droplet enough to tell")) << weak.output;
+  EXPECT_TRUE(contains(weak.output, "the current high enough?")) << weak.output;
+  const auto strong = runFerro("check-rig --sim " + shipped + " --current-a 2.5");
+  EXPECT_EQ(strong.exit_code, 0) << strong.output;
+  EXPECT_TRUE(contains(strong.output, "check passed")) << strong.output;
 }
 
 TEST(CheckRigCliTest, OnTheRealRigsPathThePulsesReachTheDspAndTheCoilsEndAtZero) {

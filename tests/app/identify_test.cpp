@@ -30,7 +30,8 @@ struct Case {
   fs::path log;
 };
 
-/// The 0.4 rad/s paper circle (19 s) with the NMPC, the plant's droplet scaled as given.
+/// The 0.4 rad/s paper circle (19 s) with the NMPC on the ideal profile, the plant's droplet
+/// scaled as given.
 fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale) {
   std::ifstream in(std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w04-none.yaml");
   std::stringstream text;
@@ -44,6 +45,10 @@ fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale
   char plant[96];
   std::snprintf(plant, sizeof plant, "disabled_coils: [], drag_scale: %.1f, force_scale: %.1f}", drag_scale, force_scale);
   replace("disabled_coils: []}", plant);
+  // The plant of eq. (5), whose drag identify's fit assumes: on the paper profile's floor part of
+  // the pull holds the droplet against its pinning (docs/calibration.md says what identify makes
+  // of that).
+  replace("profile: paper", "profile: ideal");
   const fs::path file = dir / ("scaled-" + std::to_string(static_cast<int>(drag_scale * 10)) + ".yaml");
   std::ofstream(file) << scenario;
   SimulationOptions options;

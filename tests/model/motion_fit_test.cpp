@@ -77,7 +77,7 @@ TEST(MotionFitTest, RecoversDragAndForceOfAnIdealPlantFromCoilSteps) {
   const Rig rig = loadRig("paper");
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   for (const auto& scales : {std::pair{1.4, 0.6}, std::pair{0.6, 1.4}, std::pair{1.0, 1.0}}) {
-    PlantSettings s = idealPlantSettings();
+    PlantSettings s = reducedPlantSettings();
     s.drag_scale = scales.first;
     s.force_scale = scales.second;
     const Truth truth = truthOf(rig, s);
@@ -122,7 +122,7 @@ TEST(MotionFitTest, RecoversDragAndForceWithinFivePercentOnTheFullPlant) {
 
 TEST(MotionFitTest, RecoversPerCoilGains) {
   const Rig rig = loadRig("paper");
-  PlantSettings s = idealPlantSettings();
+  PlantSettings s = reducedPlantSettings();
   s.calibration_error = 0.08;
   s.seed = 11;
   s.drag_scale = 1.3;
@@ -152,7 +152,7 @@ TEST(MotionFitTest, RecoversPerCoilGains) {
 
 TEST(MotionFitTest, TheCoilsCurrentLagMustBeModelledToFindTheTimeConstant) {
   const Rig rig = loadRig("paper");
-  PlantSettings s = idealPlantSettings();
+  PlantSettings s = reducedPlantSettings();
   s.coil_time_constant_s = 0.005;
   // The plant holds each sub-step's current at its end value; finer steps make its lag the
   // continuous exponential the fit models (at 0.5 ms that shifts k_d by ≈ 0.7 %).
@@ -181,15 +181,15 @@ TEST(MotionFitTest, TheCoilsCurrentLagMustBeModelledToFindTheTimeConstant) {
 TEST(MotionFitTest, LogsThatCannotBeFittedAreRefused) {
   const Rig rig = loadRig("paper");
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
-  std::vector<MotionSample> log = coilStepLog(rig, idealPlantSettings(), 2.0, 1);
+  std::vector<MotionSample> log = coilStepLog(rig, reducedPlantSettings(), 2.0, 1);
   log.resize(15);
   EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
-  log = coilStepLog(rig, idealPlantSettings(), 4.0, 1);
+  log = coilStepLog(rig, reducedPlantSettings(), 4.0, 1);
   for (MotionSample& m : log) m.currents.setZero();
   EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
   // Mirrored through its start, the droplet runs away from every pull (as with coils wired
   // the wrong way round, or numbered unlike the rig file).
-  log = coilStepLog(rig, idealPlantSettings(), 4.0, 1);
+  log = coilStepLog(rig, reducedPlantSettings(), 4.0, 1);
   for (MotionSample& m : log) m.position = 2.0 * log.front().position - m.position;
   EXPECT_THROW(fitDropletMotion(log, map, rig.droplet.massKg()), InputError);
 }

@@ -237,8 +237,8 @@ TEST(PlantFloor, RejectsPinningAndFloorSettingsThatCannotWork) {
   s.floor_correlation_length_m = 0.0;
   rejects(s, "floor_correlation_length_m");
   s = quiet();
-  s.drag_n_s_per_m = 0.0;
-  rejects(s, "drag_n_s_per_m");
+  s.drag_scale = 0.0;
+  rejects(s, "drag_scale");
   s = quiet();
   s.ball_friction_n = -1e-9;
   rejects(s, "ball_friction_n");

@@ -103,6 +103,31 @@ TEST(CoilCheckTest, AReversedCoilInASwappedPairIsFoundFromOffTheCentre) {
   }
 }
 
+// On the paper profile's floor the contact line pins the droplet until the pull passes a
+// threshold: pulses of a fixed strength, weak enough for the coil that pulls hardest, left it
+// where it was for the others (every seed failed). Ramped pulses that end once it has moved find
+// each coil's, swapped and reversed coils included, and the droplet stays near where it was.
+TEST(CoilCheckTest, OnAFloorThatPinsTheDropletRampedPulsesFindEveryCoil) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    PlantSettings plant = paperPlantSettings();
+    plant.seed = seed;
+    const Checked right = runCheck(plant);
+    ASSERT_EQ(right.result.reason, hardware::StopReason::kCompleted) << right.result.message;
+    EXPECT_TRUE(right.report.passed()) << right.text;
+    for (const auto& f : right.report.channels) EXPECT_LT(f.motion_m, 4.0 * hardware::CoilCheckSettings{}.target_motion_m);
+    plant.swapped_coils = {{1, 2}};
+    plant.inverted_coils = {3};
+    const Checked wrong = runCheck(plant);
+    ASSERT_EQ(wrong.result.reason, hardware::StopReason::kCompleted) << wrong.result.message;
+    const std::array<int, kNumCoils> expected = {0, 2, 1, 3, 4};
+    for (int ch = 0; ch < kNumCoils; ++ch) {
+      EXPECT_EQ(wrong.report.channels[static_cast<size_t>(ch)].coil, expected[static_cast<size_t>(ch)]) << wrong.text;
+      EXPECT_EQ(wrong.report.channels[static_cast<size_t>(ch)].polarity, ch == 3 ? Polarity::kInverted : Polarity::kAsTheOthers)
+          << wrong.text;
+    }
+  }
+}
+
 TEST(CoilCheckTest, ACoilThatCarriesNoCurrentIsFoundDeadAndFailsTheCheck) {
   PlantSettings plant;
   plant.disabled_coils = {2};

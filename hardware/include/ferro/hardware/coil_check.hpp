@@ -18,13 +18,20 @@
 // their coils are wired alike and against it when one is reversed. The pairs are chosen after
 // the numbering, where the droplet then is, as those whose predicted difference is largest.
 //
-// Two coils at once pull harder than one, and the pull grows as the droplet nears a coil: left
-// to themselves the pair pulses would carry the droplet out of the camera's view. So the first
-// phase also measures how fast the droplet moves under a predicted force (its mobility, 1/k_d
-// for the rig file's force coefficient), each pair pulse then lasts as long as the droplet needs
-// to show a difference of target_motion_m, and before each pair one coil alone, as strong as the
-// rig allows — its pull does not depend on any polarity — brings the droplet back towards the
-// dish's centre, where the pairs were chosen.
+// A real droplet's contact line pins it to the floor (docs/plant.md): it does not move at all
+// until the pull passes a threshold nobody knows beforehand, and then it slips. So a single pulse
+// ramps its current up from zero and ends as soon as the tracked droplet has moved
+// target_motion_m: it is as strong as this coil needs here and no stronger, whichever coil the
+// channel drives. Every pulse ends once it has moved the droplet as far as it is meant to.
+//
+// The pull grows as the droplet nears a coil: left to themselves the pulses would carry the
+// droplet out of the camera's view. So each pair pulse is ramped and ended as a single one is, a
+// pair's polarity is read from the directions of its two motions (their lengths depend on how
+// the floor holds the droplet, their directions on the pulls), and before each pair one coil
+// alone, as strong as the rig allows — its pull does not depend on any polarity — brings the
+// droplet back towards the dish's centre, where the pairs were chosen; how long that pulse needs
+// the first phase tells, by how fast the droplet moved per newton of predicted pull (its
+// mobility).
 
 #include <array>
 #include <string>
@@ -41,9 +48,10 @@
 namespace ferro::hardware {
 
 struct CoilCheckSettings {
-  /// The pulses' largest current [A] (a pulse that would move the droplet too far at it is
-  /// weaker): 1.5 A moves the droplet ≈ 2 mm in half a second near the paper rig's centre
-  /// (CoilCheckTest), ten times the ≈ 0.2 mm its disturbances move it over that time.
+  /// The pulses' largest current [A] (a single pulse ramps up to it over pulse_s; a pair pulse
+  /// that would move the droplet too far at it is weaker): 1.5 A moves the droplet ≈ 2 mm in
+  /// half a second near the paper rig's centre (CoilCheckTest), ten times the ≈ 0.2 mm its
+  /// disturbances move it over that time.
   double current_a = 1.5;
   double pulse_s = 0.5;
   /// Coils off between pulses; the first settle_s of each rest are left out of its line, while
@@ -77,6 +85,8 @@ struct ChannelFinding {
   /// or not clearly towards any coil) with this cosine.
   double motion_m = 0.0;
   int coil = -1;
+  /// The current the pulse had ramped up to when it ended [A].
+  double pulse_a = 0.0;
   double cosine = 0.0;
   /// The rig loop found it measuring no current (an open winding).
   bool dead = false;
@@ -98,7 +108,9 @@ struct PairFinding {
 
 struct CoilCheckReport {
   std::array<ChannelFinding, kNumCoils> channels{};
-  /// The droplet's speed per newton of predicted force, from the single pulses [m/(N s)];
+  /// The droplet's speed per newton of predicted force, from the single pulses [m/(N s)]; on a
+  /// floor that pins the droplet, less than 1/k_d (part of the pull only holds it against the
+  /// floor);
   /// 0 when no channel was placed.
   double mobility_m_per_n_s = 0.0;
   std::vector<PairFinding> pairs;
@@ -123,8 +135,9 @@ class CoilCheck final : public control::Controller, public CycleObserver {
   /// Cycles of the whole check on the rig's cycle.
   long cycles() const { return cycles_; }
 
-  /// The schedule's currents at t_s. Plans the pairs once, when the first pair's slot begins
-  /// (a few small allocations); every other step allocates nothing.
+  /// The schedule's currents at t_s, ending a pulse once the droplet (as last seen) has moved as
+  /// far as the pulse is meant to. Plans the pairs once, when the first pair's slot begins (a
+  /// few small allocations); every other step allocates nothing.
   const control::Command& step(const Estimate& estimate, double t_s) override;
   void reset() override;
   void takeOutCoil(int coil) override;
@@ -143,8 +156,20 @@ class CoilCheck final : public control::Controller, public CycleObserver {
     /// The channel (single) or the pair's index (alike, opposite, back).
     int index = 0;
     bool decided = false;
+    /// At full strength; a ramped pulse reaches them at the end of its window.
     Currents currents = Currents::Zero();
+    bool ramped = false;
+    /// Cycles the pulse lasts, or lasted when it ended early.
     long pulse_cycles = 0;
+    /// The pulse ends once the droplet is this far from where it was as the slot began [m];
+    /// `from` is that place.
+    double stop_motion_m = 0.0;
+    Vec2 from = Vec2::Zero();
+    /// The integral of (current / full strength)^2 over the pulse [s]: the force is quadratic in
+    /// the currents, so the full-strength force times this is the pulse's impulse.
+    double full_strength_s = 0.0;
+    /// Its currents' share of full strength in its last cycle.
+    double last_share = 0.0;
   };
   static constexpr int kSinglePulses = kNumCoils;
   /// A spanning tree of four pairs and one more that checks it.
@@ -165,9 +190,8 @@ class CoilCheck final : public control::Controller, public CycleObserver {
   /// The droplet's speed per newton: measured by the single pulses so far, else the rig file's
   /// 1/k_d [m/(N s)].
   double mobility() const;
-  /// The factor (at most 1) on a pulse's currents that keeps its predicted motion over a whole
-  /// pulse within motion_m, for a force of force_n at the full currents.
-  double scaleFor(double force_n, double motion_m) const;
+  /// The share of full strength the slot's pulse has `into` cycles after it began.
+  double shareAt(const Slot& slot, long into) const;
   /// The numbering from the single pulses, and the mobility.
   void findNumbering(CoilCheckReport& report) const;
   void planPairs(const CoilCheckReport& numbering);
