@@ -6,7 +6,9 @@ For each set of plant knobs it runs `ferro sim --controller pid` on the paper's 
 circles and its two ball transports over several seeds, and prints what the paper reports on its
 rig: the per-axis max error of the droplet (summary.json droplet_error_mm.axis_max), the largest
 coil current (max and the 95th percentile of each cycle's largest), the mean total power, and the
-ball's largest distance to its path; each is the mean over the seeds, with their range. The knobs are scenario `plant` keys
+ball's largest distance to its path; each is the mean over the seeds, with their range (the
+largest current is the largest over the seeds; the 95th percentiles of each cycle's largest
+current and of each cycle's total power are means over the seeds). The knobs are scenario `plant` keys
 (docs/plant.md), given as KEY=VALUE, and rig_drag_n_s_per_m, the droplet drag k_d of the rig
 that plant and controllers share; several values KEY=V1,V2 make a grid.
 
@@ -89,17 +91,22 @@ def run(ferro, scenario, seed, out, profile, camera):
         raise RuntimeError(" ".join(command) + " failed: " + done.stdout[-400:])
     summary = json.loads(summary_file.read_text())
     # Each cycle's largest coil current: how often the paper's "within 1.5 A" holds.
+    # Each cycle's total power: the paper's "around 30 W" at those currents.
     peaks = []
+    powers = []
     with open(pathlib.Path(out) / "log.csv") as log:
         for row in csv.DictReader(log):
             peaks.append(max(abs(float(row["i%d_a" % k])) for k in range(1, 6)))
+            powers.append(float(row["power_w"]))
     peaks.sort()
+    powers.sort()
     return {
         "axis_max_mm": summary["droplet_error_mm"]["axis_max"],
         "rms_mm": summary["droplet_error_mm"]["rms"],
         "max_current_a": summary["max_abs_current_a"],
         "p95_current_a": peaks[int(0.95 * (len(peaks) - 1))],
         "power_w": summary["mean_power_w"],
+        "p95_power_w": powers[int(0.95 * (len(powers) - 1))],
         "ball_max_mm": summary["ball_error_mm"]["max"],
         "ball_rms_mm": summary["ball_error_mm"]["rms"],
         "completed": summary["completed"],
@@ -129,8 +136,8 @@ def measure(ferro, knobs, seeds, profile, camera, jobs, scenarios):
 
 def report(knobs, table):
     print("knobs: " + (", ".join("%s=%s" % kv for kv in knobs.items()) or "(the profile's)"))
-    print("  %-28s %9s %9s %9s %8s %8s %8s  %s" % ("scenario", "measure", "mean", "min-max", "max|I|A", "p95|I|A",
-                                                      "power W", "band"))
+    print("  %-28s %9s %9s %9s %8s %8s %8s %8s  %s" % ("scenario", "measure", "mean", "min-max", "max|I|A", "p95|I|A",
+                                                           "power W", "p95 P W", "band"))
     for name, runs in table.items():
         transport = "transport" in name
         key = "ball_max_mm" if transport else "axis_max_mm"
@@ -140,9 +147,10 @@ def report(knobs, table):
         inside = "in" if lo <= measured <= hi else "OUT"
         spread = "%.2f-%.2f" % (min(values), max(values)) if values else "n/a"
         done = "" if not transport else " delivered %d/%d" % (sum(1 for r in runs if r["completed"]), len(runs))
-        print("  %-28s %9s %9.3f %9s %8.2f %8.2f %8.1f  %.2f-%.2f %s%s" % (
+        print("  %-28s %9s %9.3f %9s %8.2f %8.2f %8.1f %8.1f  %.2f-%.2f %s%s" % (
             name, "ball max" if transport else "axis max", measured, spread, max(r["max_current_a"] for r in runs),
-            mean([r["p95_current_a"] for r in runs]), mean([r["power_w"] for r in runs]), lo, hi, inside, done))
+            mean([r["p95_current_a"] for r in runs]), mean([r["power_w"] for r in runs]),
+            mean([r["p95_power_w"] for r in runs]), lo, hi, inside, done))
     sys.stdout.flush()
 
 
