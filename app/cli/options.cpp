@@ -74,4 +74,11 @@ CLI::Option* addBudgetOption(CLI::App* command, mpc::BudgetMode& mode) {
       ->default_str("virtual");
 }
 
+CLI::Option* addProfileOption(CLI::App* command, std::optional<app::PlantProfile>& profile, const std::string& help) {
+  return command
+      ->add_option_function<std::string>(
+          "--profile", [&profile](const std::string& name) { profile = app::plantProfileFromName(name); }, help)
+      ->check(CLI::IsMember(app::plantProfileNames()));
+}
+
 }  // namespace ferro::cli

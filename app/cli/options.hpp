@@ -3,10 +3,12 @@
 // in edge units (mm, ms, mT) and stored in SI, and --budget.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "ferro/app/plant_profile.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 
 namespace ferro::cli {
@@ -42,5 +44,9 @@ CLI::Option* addScaledOption(CLI::App* command, const std::string& name, double&
 
 /// --budget virtual|wall (ferro sim, ferro study).
 CLI::Option* addBudgetOption(CLI::App* command, mpc::BudgetMode& mode);
+
+/// --profile ideal|paper (ferro sim, ferro study): the simulated rig's plant profile
+/// (docs/plant.md), replacing the scenario's plant.profile.
+CLI::Option* addProfileOption(CLI::App* command, std::optional<app::PlantProfile>& profile, const std::string& help);
 
 }  // namespace ferro::cli

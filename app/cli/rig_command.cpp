@@ -13,6 +13,7 @@
 #include "ferro/app/rig_run.hpp"
 #include "ferro/app/summary_text.hpp"
 #include "ferro/hardware/serial_port.hpp"
+#include "ferro/hardware/thread_priority.hpp"
 
 namespace ferro::cli {
 namespace {
@@ -94,6 +95,11 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
                 "Run camera, tracker, estimator and controller at the rig's cycle and log everything, but send the "
                 "coils zero currents (log.csv: i*_a what was sent, cmd_i*_a what the controller commanded)");
   rig->add_flag("--yes", args->yes, "Drive the real coils without asking (needed when standard input is not a terminal)");
+  rig->add_option("--loop-priority", options.loop_priority,
+                  "Run the loop's thread under SCHED_FIFO at this priority (0: normal scheduling); when the system "
+                  "refuses, the run goes on at normal priority with a warning")
+      ->check(CLI::Range(0, hardware::kMaxRealtimePriority))
+      ->capture_default_str();
   addConsoleOptions(rig, options.console);
   return {rig, [args, &command_line] { return runRig(*args, command_line); }};
 }

@@ -3,6 +3,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -29,10 +31,12 @@ struct SimArgs {
   mpc::BudgetMode budget = mpc::BudgetMode::kVirtual;
   app::ConsoleOptions console;
   bool realtime = false;
+  std::optional<app::PlantProfile> profile;
+  std::vector<std::string> snapshots;
 };
 
 int runSim(const SimArgs& args, const std::string& command_line) {
-  app::Scenario scenario = app::loadScenario(args.scenario);
+  app::Scenario scenario = app::loadScenario(args.scenario, args.profile);
   if (args.seed) scenario.plant.seed = *args.seed;
   app::SimulationOptions options;
   options.controller = args.controller;
@@ -45,6 +49,7 @@ int runSim(const SimArgs& args, const std::string& command_line) {
   options.overlay_path = args.overlay;
   options.console = args.console;
   options.realtime = args.realtime;
+  for (const std::string& snapshot : args.snapshots) options.snapshots.push_back(app::parseFrameSnapshot(snapshot));
   const hardware::StopSignal stop;
   options.stop = &stop;
   const nlohmann::json summary = app::runSimulation(scenario, options).summary;
@@ -76,6 +81,10 @@ Command addSimCommand(CLI::App& app, const std::string& command_line) {
   addBudgetOption(sim, args->budget);
   addConsoleOptions(sim, args->console);
   addRealtimeOption(sim, args->realtime);
+  addProfileOption(sim, args->profile,
+                   "The simulated rig's plant profile (docs/plant.md), replacing the scenario's plant.profile");
+  sim->add_option("--snapshot", args->snapshots,
+                  "SECONDS:FILE.png: write the camera frame taken at that time as a PNG (repeatable)");
   return {sim, [args, &command_line] { return runSim(*args, command_line); }};
 }
 

@@ -1,13 +1,14 @@
 #include "ferro/app/calibrate.hpp"
 
 #include <array>
-#include <fstream>
 #include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "ferro/app/json_report.hpp"
+#include "ferro/app/output_paths.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/field_file.hpp"
 #include "ferro/model/field_residuals.hpp"
@@ -73,6 +74,8 @@ std::vector<FieldSample> readChecked(const std::string& file, const CalibrateOpt
 }  // namespace
 
 nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
+  requireOutputsApartFromInputs({{"--out", options.out}, {"--report", options.report}},
+                                {{"measurement file", options.measurements}, {"--validate file", options.validate}});
   const std::vector<FieldSample> training = readChecked(options.measurements, options, true);
   std::optional<std::vector<FieldSample>> validation;
   if (!options.validate.empty()) validation = readChecked(options.validate, options, false);
@@ -113,9 +116,7 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
       options.fit.smoothness, options.fit.curl_weight);
   saveFieldFile(options.out, *map, {"Fitted by `ferro calibrate` from " + options.measurements + ":", fitted});
   if (!options.report.empty()) {
-    std::ofstream out(options.report);
-    out << report.dump(2) << "\n";
-    if (!out) throw ConfigError(options.report, "", "cannot write the report");
+    writeJsonReport(options.report, report);
   }
 
   table << "field residuals: |B_map I - B| [mT], |grad B_map I - grad B| (Frobenius) [T/m]\n";

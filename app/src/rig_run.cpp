@@ -15,6 +15,7 @@
 #include "ferro/estimation/estimator.hpp"
 #include "ferro/hardware/camera_tracker.hpp"
 #include "ferro/hardware/loop_clock.hpp"
+#include "ferro/hardware/thread_priority.hpp"
 #include "ferro/hardware/video_camera.hpp"
 #include "ferro/model/input_error.hpp"
 
@@ -23,8 +24,11 @@ namespace ferro::app {
 std::string describeRigLoop(const nlohmann::json& s) {
   const nlohmann::json& stages = s["stage_ms"];
   const nlohmann::json& link = s["link"];
+  const bool scheduled = s.contains("provenance") && s["provenance"].contains("loop_scheduling");
   std::string text = fmt::format(
-      "loop: {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99", s["cycles"].get<int>(),
+      "loop ({}): {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99",
+      scheduled ? s["provenance"]["loop_scheduling"].get<std::string>() : std::string("SCHED_OTHER"),
+      s["cycles"].get<int>(),
       s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(), metricText(s["cycle_ms"]["p50"], 2),
       metricText(s["cycle_ms"]["p99"], 2));
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
@@ -53,6 +57,13 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
     const std::string what = fmt::format("drive the coils on {} at up to {:.3f} A for {:.1f} s ({} with {})", options.port,
                                          rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
     if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
+  }
+  // Raised before the camera opens: its reader thread (and its decoder's) inherit the priority,
+  // being links of the loop's chain; the console's threads put themselves back to normal.
+  const hardware::ThreadScheduling scheduling = hardware::runAtRealtimePriority(options.loop_priority);
+  if (!scheduling.problem.empty()) {
+    fmt::print(stderr, "warning: the loop runs at normal priority ({}): other programs on this machine can delay its "
+                       "cycles\n", scheduling.problem);
   }
 
   // A recording stands in for the camera: it is played as the camera would deliver it.
@@ -88,6 +99,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   RigOutcome outcome;
   outcome.live_camera = camera.live();
   nlohmann::json provenance = startProvenance(scenario, options.settings, options.provenance);
+  provenance["loop_scheduling"] = scheduling.describe();
   outcome.result = loop.run(cycles, console ? console->observer() : recorder, console ? console->stop() : options.stop);
   finishProvenance(provenance);
   outcome.summary = recorder.finish(outcome.result, budgetJson(options.settings), provenance);

@@ -81,7 +81,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
       dry_run_(options.dry_run),
       log_(logPath(options.out_dir), objectIds(scenario)),
       // One more than planned: a run stopped early reports its stop as a last cycle.
-      metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1) {
+      metrics_(runInfo(scenario, controller, cycles), static_cast<int>(cycles) + 1),
+      snapshots_(options.snapshots) {
   for (auto* v : {&timings_.cycle_ms, &timings_.rest_ms}) v->reserve(static_cast<std::size_t>(cycles) + 1);
   timings_.solves.reserve(static_cast<std::size_t>(cycles) + 1);
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
@@ -118,8 +119,10 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
+    snapshots_.offer(report.frame->image, report.frame->t_s);
     if (overlay_) {
-      overlay_->draw(report.frame->image, seen, ref, report.command.predicted.data(), report.command.predicted.size(), t,
+      overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
+                     {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t,
                      annotated_);
       overlay_video_->write(annotated_);
     }
@@ -196,7 +199,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   // A transport task has no reference for the droplet: the ball's error is what counts.
   if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
     const control::ReferenceSample at_truth = report.truth != nullptr ? ref : followed.sample(truth_t);
-    metrics_.addDropletError((r.droplet - at_truth.path.position).norm());
+    metrics_.addDropletError(r.droplet - at_truth.path.position);
     if (at_truth.has_deformation) {
       metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
     }

@@ -80,10 +80,11 @@ void checkOptions(const StudyOptions& options) {
     throw InputError(fmt::format("study: --jobs must be 1 to {}", bounds::kMaxStudyJobs));
   }
   if (options.ferro_binary.empty()) throw std::invalid_argument("study: no ferro program to run");
-  if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file)) {
+  std::error_code unreadable;  // a name too long or a loop of links: not a file either
+  if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file, unreadable)) {
     throw InputError(options.settings_file + ": no such settings file");
   }
-  if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script)) {
+  if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script, unreadable)) {
     throw InputError(options.plot_script + ": no such plot script");
   }
 }
@@ -100,6 +101,10 @@ Job simJob(const StudyOptions& options, const std::string& scenario_file, const 
   if (!options.camera) job.argv.push_back("--no-camera");
   job.argv.push_back("--budget");
   job.argv.push_back(mpc::toString(options.budget));
+  if (options.profile) {
+    job.argv.push_back("--profile");
+    job.argv.push_back(toString(*options.profile));
+  }
   job.output_file = (dir / "output.txt").string();
   return job;
 }
@@ -227,7 +232,7 @@ StudyResult runStudy(const StudyOptions& options) {
   checkOptions(options);
   StudyResult result;
   // Every file is read before anything runs: a typo fails at once, not after minutes.
-  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file));
+  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file, options.profile));
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (result.scenarios[i].name == result.scenarios[j].name) {
@@ -344,15 +349,17 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
   std::ofstream out(path);
   std::string header = "scenario,controller,seed,outcome,message";
   for (const auto& [name, pointer] : kMetrics) header += fmt::format(",{}", name);
-  out << header << ",task,current_limit_a,camera,wall_s,run_dir\n";
+  // Columns added later come last, so that readers by position keep working.
+  out << header << ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile\n";
   for (const StudyRun& run : result.runs) {
     const Scenario& scenario = result.scenarios[run.scenario];
     std::string row = fmt::format("{},{},{},{},{}", csvField(scenario.name), run.controller, run.seed,
                                   toString(run.outcome), csvField(run.message));
     for (const auto& [name, pointer] : kMetrics) row += "," + csvField(at(run.summary, pointer));
-    row += fmt::format(",{},{},{},{},{}\n", scenario.task == TaskKind::kTransport ? "transport" : "track",
+    row += fmt::format(",{},{},{},{},{},{},{}\n", scenario.task == TaskKind::kTransport ? "transport" : "track",
                        csvField(scenario.rig.coils.max_current_a), options.camera ? 1 : 0, csvField(run.wall_s),
-                       csvField(run.dir));
+                       csvField(run.dir), csvField(at(run.summary, "/droplet_error_mm/axis_max")),
+                       toString(scenario.profile));
     out << row;
   }
   if (!out) throw std::runtime_error(path + ": cannot write the results");

@@ -96,16 +96,16 @@ std::string paperCell(const Scenario& scenario) {
 }
 
 void trackTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
-  md += "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | paper [mm] | angle error rms "
-        "[deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md += "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | per-axis max [mm] | paper [mm] | "
+        "angle error rms [deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (isTransport(s)) continue;
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s.name, g.controller,
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s.name, g.controller,
                       g.runs(), show(g.metric("/droplet_error_mm/rms"), 3), show(g.metric("/droplet_error_mm/p95"), 3),
-                      show(g.metric("/droplet_error_mm/max"), 3), paperCell(s),
-                      show(g.metric("/angle_error_deg/rms"), 1), show(g.metric("/max_abs_current_a"), 2),
+                      show(g.metric("/droplet_error_mm/max"), 3), show(g.metric("/droplet_error_mm/axis_max"), 3),
+                      paperCell(s), show(g.metric("/angle_error_deg/rms"), 1), show(g.metric("/max_abs_current_a"), 2),
                       show(g.metric("/mean_power_w"), 1), show(g.metric("/solve_ms/p99"), 2), g.sum("fallbacks"),
                       g.sum("deadline_misses"));
   }
@@ -249,6 +249,23 @@ Spread spreadOf(const std::vector<double>& values) {
   return s;
 }
 
+/// Which simulated rig the runs ran on: the study's --profile, or each scenario's own.
+void profileLine(std::string& md, const StudyResult& result, const StudyOptions& options) {
+  if (options.profile) {
+    md += fmt::format("Plant profile: {0} (`--profile {0}`) for every run (docs/plant.md).\n\n", toString(*options.profile));
+    return;
+  }
+  std::string parts;
+  for (const std::string& name : plantProfileNames()) {
+    std::string scenarios;
+    for (const Scenario& s : result.scenarios) {
+      if (toString(s.profile) == name) scenarios += (scenarios.empty() ? "" : ", ") + s.name;
+    }
+    if (!scenarios.empty()) parts += (parts.empty() ? "" : "; ") + name + " for " + scenarios;
+  }
+  md += fmt::format("Plant profile: each scenario's own `plant.profile` (docs/plant.md): {}.\n\n", parts);
+}
+
 std::string studyReport(const StudyResult& result, const StudyOptions& options, const StudyEnvironment& environment) {
   const std::vector<Group> all = groups(result, options);
   std::string md = "# NMPC vs PID study\n\n";
@@ -270,6 +287,7 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
       result.failed(), options.camera ? "in the loop" : "off (--no-camera)", options.jobs, environment.cores,
       fixed(environment.load_start, 2), fixed(environment.load_end, 2), fixed(environment.wall_s, 0),
       environment.date, ferroVersion());
+  profileLine(md, result, options);
   if (options.budget == mpc::BudgetMode::kVirtual) {
     md += "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
           "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "
@@ -288,7 +306,8 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
         "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
         "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
         "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
-        "Fig. 6 and Fig. 8); compare it with the p95 and max columns. Timing is inflated by the parallel runs and the "
+        "Fig. 6 and Fig. 8); compare it with the per-axis max (the largest error along x or y, as Fig. 6 plots them) "
+        "and, for the ball, the max column. Timing is inflated by the parallel runs and the "
         "load: `ferro bench` measures it alone.\n";
 
   bool any_track = false, any_transport = false;

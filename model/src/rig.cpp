@@ -43,7 +43,8 @@ FieldMapSettings parseFieldMap(YamlSection s, const std::filesystem::path& base_
     settings.kind = FieldMapSettings::Kind::kCalibrated;
     const std::filesystem::path file = s.text("file");
     settings.file = (file.is_absolute() ? file : base_dir / file).string();
-    if (!std::filesystem::is_regular_file(settings.file)) {
+    std::error_code unreadable;  // a name too long, a loop of links: none is a field map file
+    if (!std::filesystem::is_regular_file(settings.file, unreadable)) {
       s.fail("file", "expected a field map file, and " + quoteExcerpt(settings.file) + " is none");
     }
   } else if (s.has("file")) {
@@ -62,14 +63,14 @@ LensSettings parseLens(YamlSection s, const CameraSettings& camera) {
   lens.principal_px = s.vec2("principal_px", -size, 2.0 * size);
   const std::vector<double> k = s.numbers("distortion", -kMaxDistortionCoefficient, kMaxDistortionCoefficient);
   if (k.size() != lens.distortion.size()) {
-    s.fail("distortion", "expected the five coefficients k1, k2, p1, p2, k3, got " + std::to_string(k.size()));
+    s.fail("distortion", fmt::format("expected the five coefficients k1, k2, p1, p2, k3, got {}", k.size()));
   }
   std::copy(k.begin(), k.end(), lens.distortion.begin());
   if (lensFoldsWithin(lens, camera.width_px, camera.height_px)) {
-    s.fail("distortion", "these coefficients fold the image over within its " + std::to_string(camera.width_px) +
-                             " x " + std::to_string(camera.height_px) +
-                             " pixels (two points of the dish would land on one pixel); expected a lens that can be undone "
-                             "over the whole image");
+    s.fail("distortion", fmt::format("these coefficients fold the image over within its {} x {} pixels (two points of "
+                                     "the dish would land on one pixel); expected a lens that can be undone over the "
+                                     "whole image",
+                                     camera.width_px, camera.height_px));
   }
   s.finish();
   return lens;
@@ -153,13 +154,13 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   ball.finish();
 
   YamlSection camera = root.section("camera");
-  rig.camera.width_px = camera.integer("width_px", 16, 16384);
-  rig.camera.height_px = camera.integer("height_px", 16, 16384);
+  rig.camera.width_px = camera.integer("width_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
+  rig.camera.height_px = camera.integer("height_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
   if (static_cast<long>(rig.camera.width_px) * rig.camera.height_px > bounds::kMaxCameraPixels) {
     camera.fail("height_px", fmt::format("expected at most {} pixels per frame, got {} x {}", bounds::kMaxCameraPixels,
                                          rig.camera.width_px, rig.camera.height_px));
   }
-  rig.camera.fps = camera.number("fps", 0.1, 10000.0);
+  rig.camera.fps = camera.number("fps", 0.1, bounds::kMaxCameraFps);
   rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);
   rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
   rig.camera.rotation_rad = camera.number("rotation_deg", -180.0, 180.0, 0.0) * kDegToRad;
@@ -199,8 +200,10 @@ std::string builtinRigText(const std::string& name) {
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
   if (!builtin.empty()) return parseRig(builtin, "built-in rig '" + file_or_builtin + "'");
-  if (!std::filesystem::exists(file_or_builtin)) {
-    throw ConfigError(file_or_builtin, "", "no such rig file and no built-in rig of that name (built in: paper)");
+  std::error_code unreadable;  // a name too long or a loop of links is no rig file either
+  if (!std::filesystem::exists(file_or_builtin, unreadable)) {
+    throw ConfigError(quoteExcerpt(file_or_builtin), "",
+                      "no such rig file and no built-in rig of that name (built in: paper)");
   }
   return parseRigSection(YamlSection::fromFile(file_or_builtin), std::filesystem::path(file_or_builtin).parent_path());
 }

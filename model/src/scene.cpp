@@ -50,10 +50,14 @@ SceneObject sizedObject(const Rig& rig, ObjectShape shape, double diameter_m) {
   SceneObject object;
   object.shape = shape;
   object.diameter_m = diameter_m;
-  const double scale = diameter_m / rig.ball.diameter_m;
-  object.drag_n_s_per_m = rig.ball.drag_n_s_per_m * scale;
-  object.friction_n = rig.ball.friction_n * (shape == ObjectShape::kBall ? scale * scale * scale : scale * scale);
+  object.drag_n_s_per_m = rig.ball.drag_n_s_per_m * diameter_m / rig.ball.diameter_m;
+  object.friction_n = rig.ball.friction_n * weightRelativeToRigBall(rig, shape, diameter_m);
   return object;
+}
+
+double weightRelativeToRigBall(const Rig& rig, ObjectShape shape, double diameter_m) {
+  const double scale = diameter_m / rig.ball.diameter_m;
+  return shape == ObjectShape::kBall ? scale * scale * scale : scale * scale;
 }
 
 }  // namespace ferro

@@ -12,7 +12,7 @@ SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& ini
                const Scene& scene)
     : period_s_(rig.cycle_s), plant_(rig, plant, initial, scene), driver_(rig.coils.max_current_a) {
   if (settings.camera) {
-    SimCameraSettings camera_settings;
+    SimCameraSettings camera_settings = settings.camera_settings;
     camera_settings.seed = plant.seed ^ kCameraStreamSalt;
     // Camera and tracker see the plant's scene: the one given, or the rig's ball in a state with one.
     camera_.emplace(rig, camera_settings, plant_.scene());

@@ -30,7 +30,8 @@ struct Case {
   fs::path log;
 };
 
-/// The 0.4 rad/s paper circle (19 s) with the NMPC, the plant's droplet scaled as given.
+/// The 0.4 rad/s paper circle (19 s) with the NMPC on the ideal profile, the plant's droplet
+/// scaled as given.
 fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale) {
   std::ifstream in(std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w04-none.yaml");
   std::stringstream text;
@@ -44,6 +45,10 @@ fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale
   char plant[96];
   std::snprintf(plant, sizeof plant, "disabled_coils: [], drag_scale: %.1f, force_scale: %.1f}", drag_scale, force_scale);
   replace("disabled_coils: []}", plant);
+  // The plant of eq. (5), whose drag identify's fit assumes: on the paper profile's floor part of
+  // the pull holds the droplet against its pinning (docs/calibration.md says what identify makes
+  // of that).
+  replace("profile: paper", "profile: ideal");
   const fs::path file = dir / ("scaled-" + std::to_string(static_cast<int>(drag_scale * 10)) + ".yaml");
   std::ofstream(file) << scenario;
   SimulationOptions options;
@@ -166,6 +171,12 @@ TEST(IdentifyCliTest, BadLogsExitTwoNamingTheFileAndLine) {
   EXPECT_TRUE(contains(missing.output, "/nonexistent/log.csv")) << missing.output;
   const auto bad_option = testing::runFerro("identify " + (dir / "nan.csv").string() + " --coil-lag-ms nan");
   EXPECT_EQ(bad_option.exit_code, 2) << bad_option.output;
+  // The rig file written over the log it would come from: refused, the log kept.
+  const std::string log = (dir / "short.csv").string();
+  const auto over_log = testing::runFerro("identify " + log + " --out " + log);
+  EXPECT_EQ(over_log.exit_code, 2) << over_log.output;
+  EXPECT_TRUE(contains(over_log.output, "is the log it would be made from")) << over_log.output;
+  EXPECT_EQ(testing::lines(log).front(), "t_s,droplet_x_mm,droplet_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a") << "the log was written over";
 }
 
 TEST(IdentifyCliTest, HelpListsTheOptions) {

@@ -2,14 +2,17 @@
 
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
+#include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
 namespace {
@@ -59,6 +62,59 @@ TEST(ScenarioTest, ThePlantsTrueDragAndForceCanDifferFromTheRigs) {
   const Scenario s = parseScenario(replace(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
   EXPECT_EQ(s.plant.drag_scale, 1.4);
   EXPECT_EQ(s.plant.force_scale, 0.6);
+}
+
+TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
+  const Scenario absent = parseScenario(kGood, "good.yaml");
+  const Scenario named = parseScenario(replace(kGood, "seed: 7", "seed: 7, profile: ideal"), "named.yaml");
+  const PlantProfileDefaults ideal = plantProfileDefaults(PlantProfile::kIdeal);
+  for (const Scenario* s : {&absent, &named}) {
+    EXPECT_EQ(s->profile, PlantProfile::kIdeal);
+    EXPECT_EQ(s->plant.shape_time_constant_s, ideal.plant.shape_time_constant_s);
+    EXPECT_EQ(s->plant.disturbance_force_n, ideal.plant.disturbance_force_n);
+    EXPECT_EQ(s->camera.noise_grey, ideal.camera.noise_grey);
+    EXPECT_EQ(s->tracker_noise_m, ideal.tracker_noise_m);
+  }
+  // The ideal profile is the plant, renderer and estimator noise Ferro had before profiles.
+  EXPECT_EQ(ideal.plant.shape_time_constant_s, PlantSettings{}.shape_time_constant_s);
+  EXPECT_EQ(ideal.camera.blur_sigma_px, sim::SimCameraSettings{}.blur_sigma_px);
+  EXPECT_EQ(ideal.latency_cycles, 1);
+  EXPECT_DOUBLE_EQ(ideal.camera_noise_m, 5e-5);
+  EXPECT_DOUBLE_EQ(ideal.tracker_noise_m, 1e-5);
+}
+
+TEST(ScenarioTest, ThePaperProfileSetsItsPlantItsLatencyAndThePaperRigsIdentifiedDrag) {
+  const std::string paper = replace(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
+  const Scenario s = parseScenario(paper, "paper.yaml");
+  const PlantProfileDefaults defaults = plantProfileDefaults(PlantProfile::kPaper);
+  EXPECT_EQ(s.profile, PlantProfile::kPaper);
+  EXPECT_EQ(s.plant.seed, 7u);
+  EXPECT_EQ(s.plant.pinning_static_force_n, paperPlantSettings().pinning_static_force_n);
+  EXPECT_GT(s.plant.pinning_static_force_n, 0.0);
+  EXPECT_EQ(s.latency_cycles, defaults.latency_cycles);
+  EXPECT_GT(s.latency_cycles, 1);
+  ASSERT_TRUE(defaults.paper_rig_drag_n_s_per_m);
+  EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, *defaults.paper_rig_drag_n_s_per_m);
+  EXPECT_NE(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
+  // A key of the file applies on top of its profile.
+  const Scenario tuned = parseScenario(replace(paper, "seed: 7", "seed: 7, pinning_static_force_n: 1.0e-6"), "t.yaml");
+  EXPECT_EQ(tuned.plant.pinning_static_force_n, 1e-6);
+  // A profile given from outside replaces the file's; the file's own keys still apply.
+  const Scenario replaced = parseScenario(kGood, "good.yaml", PlantProfile::kPaper);
+  EXPECT_EQ(replaced.profile, PlantProfile::kPaper);
+  EXPECT_EQ(replaced.latency_cycles, 1);
+  EXPECT_EQ(replaced.plant.pinning_static_force_n, paperPlantSettings().pinning_static_force_n);
+  EXPECT_EQ(parseScenario(paper, "paper.yaml", PlantProfile::kIdeal).profile, PlantProfile::kIdeal);
+}
+
+TEST(ScenarioTest, ThePaperProfilesDragIsThePaperRigsAlone) {
+  // A rig file of one's own states its own identified drag.
+  const std::filesystem::path rig = std::filesystem::temp_directory_path() / "ferro_scenario_own_rig.yaml";
+  std::filesystem::copy_file(std::string(FERRO_SOURCE_DIR) + "/config/rig-paper.yaml", rig,
+                             std::filesystem::copy_options::overwrite_existing);
+  const Scenario s = parseScenario(replace(replace(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7", "profile: paper, seed: 7"),
+                                   "own.yaml");
+  EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
 }
 
 TEST(ScenarioTest, AllShippedScenariosLoad) {
@@ -136,6 +192,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 4.5]]", "plant.swapped_coils[0]", "whole numbers"},
         BadScenario{"inverted_coils: [1]", "inverted_coils: [2, 2]", "plant.inverted_coils", "names coil 2 twice"},
         BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]", "expected a number in [1, 5]"},
+        // Issue 19: the plant profile.
+        BadScenario{"seed: 7", "seed: 7, profile: realistic", "plant.profile", "ideal"},
+        BadScenario{"seed: 7", "seed: 7, profile: [ideal]", "plant.profile", "expected a string, got a list"},
+        BadScenario{"seed: 7", "seed: 7, pinning_sliding_force_n: 2.0e-6", "plant.pinning_sliding_force_n",
+                    "expected at most pinning_static_force_n"},
+        BadScenario{"seed: 7", "seed: 7, pinning_static_force_n: -1.0e-6", "plant.pinning_static_force_n",
+                    "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, pinning_heterogeneity: 3", "plant.pinning_heterogeneity", "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, floor_correlation_length_mm: 0", "plant.floor_correlation_length_mm",
+                    "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, taper_gain: -1", "plant.taper_gain", "expected a number in"},
         BadScenario{"seed: 7", "seed: 7, drag_scale: 0", "plant.drag_scale", "expected a number in [0.1, 10]"},
         BadScenario{"seed: 7", "seed: 7, force_scale: 20", "plant.force_scale", "expected a number in [0.1, 10]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
@@ -207,6 +274,30 @@ TEST(ScenarioTest, MissingFileIsAClearError) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml"), std::string::npos);
   }
+}
+
+// Found by scenario_fuzz: a rig name longer than the file system allows made std::filesystem
+// throw its own error through the parser.
+TEST(ScenarioTest, NamesLongerThanTheFileSystemAllowsAreInputErrors) {
+  const std::string too_long(5000, 'x');
+  EXPECT_THROW(parseScenario(replace(kGood, "rig: paper", "rig: " + too_long), "long.yaml"), ConfigError);
+  EXPECT_THROW(scenarioFiles(too_long, {"paper-"}, "a test"), InputError);
+}
+
+TEST(ScenarioTest, AScenarioFolderIsListedInOrderOfItsGroups) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "scenario_groups";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "paper-folder.yaml");
+  for (const char* name : {"paper-b.yaml", "paper-a.yaml", "other-a.yaml", "paper-c.txt"}) {
+    std::ofstream(dir / name) << kGood;
+  }
+  const std::vector<std::string> files = scenarioFiles(dir.string(), {"paper-", "other-"}, "a test");
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(std::filesystem::path(files[0]).filename(), "paper-a.yaml");
+  EXPECT_EQ(std::filesystem::path(files[1]).filename(), "paper-b.yaml");
+  EXPECT_EQ(std::filesystem::path(files[2]).filename(), "other-a.yaml");
+  EXPECT_THROW(scenarioFiles(dir.string(), {"none-"}, "a test"), InputError);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

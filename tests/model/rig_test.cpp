@@ -79,6 +79,7 @@ TEST_P(BadRigTest, IsRejectedNamingFileAndKey) {
     EXPECT_EQ(e.key(), bad.key) << message;
     EXPECT_NE(message.find(bad.expected), std::string::npos) << message;
   }
+  std::remove(path.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -171,6 +172,7 @@ TEST(RigFileTest, AWrittenRigReadsBackAsTheSameRig) {
   rig.tracker.ball_threshold = 0.15;
   const std::string path = writeRig(rigText(rig, {"written by a test"}, ::testing::TempDir()), "written_rig");
   const Rig back = loadRig(path);
+  std::remove(path.c_str());
   const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); };
   EXPECT_EQ(back.name, rig.name);
   for (int i = 0; i < kNumCoils; ++i) EXPECT_TRUE(close(back.coils.angle_rad[i], rig.coils.angle_rad[i]));
@@ -203,6 +205,30 @@ TEST(RigTest, MissingFileAndBrokenYamlAreClearErrors) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("not valid YAML"), std::string::npos) << e.what();
   }
+  std::remove(path.c_str());
+}
+
+// Found by scenario_fuzz: a name longer than the file system allows made std::filesystem throw
+// its own error past the parser, which ended the program.
+TEST(RigTest, ANameLongerThanTheFileSystemAllowsIsNoRigFileAndNoFieldMapFile) {
+  const std::string too_long(5000, 'r');
+  try {
+    loadRig(too_long);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such rig file"), std::string::npos) << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 400u) << "the name is cut in the message";
+  }
+  const std::string path = writeRig(replace(paperText(), "field_map: {kind: analytic}",
+                                            "field_map: {kind: calibrated, file: " + too_long + "}"),
+                                    "long_field_map_rig");
+  try {
+    loadRig(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a field map file"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
 }
 
 }  // namespace

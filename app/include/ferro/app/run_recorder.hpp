@@ -9,11 +9,13 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "ferro/app/ball_outcome.hpp"
+#include "ferro/app/frame_snapshots.hpp"
 #include "ferro/console/overlay.hpp"
 #include "ferro/app/run_log.hpp"
 #include "ferro/app/run_metrics.hpp"
@@ -39,6 +41,8 @@ struct RecorderOptions {
   std::string overlay_path;
   /// The driver was sent zero currents (`ferro rig --dry-run`): summary.json's `dry_run`.
   bool dry_run = false;
+  /// Single frames as PNG images.
+  std::vector<FrameSnapshot> snapshots;
 };
 
 class RunRecorder final : public hardware::CycleObserver {
@@ -75,6 +79,7 @@ class RunRecorder final : public hardware::CycleObserver {
   std::optional<hardware::VideoRecorder> video_;
   std::optional<hardware::VideoRecorder> overlay_video_;
   std::optional<console::Overlay> overlay_;
+  FrameSnapshots snapshots_;
   /// Transport tasks only.
   std::optional<BallOutcome> ball_;
   cv::Mat annotated_;

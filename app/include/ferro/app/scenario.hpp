@@ -3,9 +3,11 @@
 // how the simulated plant and camera behave. Parsed strictly: unknown keys are errors.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "ferro/app/plant_profile.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/model/scene.hpp"
@@ -37,9 +39,16 @@ struct Scenario {
   /// starts, indexed like scene.objects. A transport task pushes object 0.
   Scene scene;
   std::vector<Vec2> initial_objects;
+  /// The simulated rig's profile (`plant.profile`), whose defaults the plant section's keys
+  /// override: the plant, the rendered camera and the estimator's measurement noise.
+  PlantProfile profile = PlantProfile::kIdeal;
   PlantSettings plant;
-  /// Standard deviation of the measured droplet and ball positions [m].
+  sim::SimCameraSettings camera;
+  /// Standard deviation of the measured droplet and ball positions without the camera [m].
   double camera_noise_m = 0.0;
+  /// The estimator's position noise with the camera in the loop: the tracker's accuracy on the
+  /// profile's frames [m].
+  double tracker_noise_m = 0.0;
   /// Cycles between the frame being taken and its currents taking effect.
   int latency_cycles = 1;
   /// The tracking-error interlock (track tasks): the droplet may stay further than this from
@@ -50,9 +59,15 @@ struct Scenario {
   control::Reference reference() const { return control::Reference(path, deformation); }
 };
 
-/// Throws ConfigError naming the file and key on any problem.
-Scenario loadScenario(const std::string& file);
-Scenario parseScenario(const std::string& yaml_text, const std::string& label);
+/// Throws ConfigError naming the file and key on any problem. A `profile` given here replaces
+/// the file's `plant.profile` (`ferro sim --profile`, `ferro study --profile`); the file's other
+/// plant keys still apply on top of it.
+Scenario loadScenario(const std::string& file, std::optional<PlantProfile> profile = std::nullopt);
+Scenario parseScenario(const std::string& yaml_text, const std::string& label,
+                       std::optional<PlantProfile> profile = std::nullopt);
+
+/// The plant's state at t = 0: the droplet and the ball where the scenario puts them, at rest.
+PlantState initialPlantState(const Scenario& scenario);
 
 /// Throws ConfigError naming plant.calibration_error when the plant's calibration draws for the
 /// scenario's seed give a coil a strength that is not positive (the plant cannot be built). Not

@@ -68,6 +68,10 @@ Scene oneBallScene(const Rig& rig);
 /// cubed for a ball, squared for a disc (a disc of any diameter is as thin as the ball's).
 SceneObject sizedObject(const Rig& rig, ObjectShape shape, double diameter_m);
 
+/// The weight (less buoyancy) of an object of this shape and diameter as a multiple of the rig's
+/// ball's, by the same law: what its friction and the floor's slopes scale with.
+double weightRelativeToRigBall(const Rig& rig, ObjectShape shape, double diameter_m);
+
 /// Where one object is and how it moves (SI), indexed like Scene::objects.
 struct ObjectState {
   Vec2 position = Vec2::Zero();

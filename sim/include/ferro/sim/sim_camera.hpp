@@ -6,6 +6,11 @@
 // ball (or every object of the scene in its colour and size, and its obstacles), a little blur
 // and sensor noise — so that the real tracker runs on a real image.
 //
+// What a real camera of the dish adds, each off by default and set by the `paper` profile
+// (paperCameraSettings): the lamp's specular highlight on the droplet's dome and the bright
+// meniscus at its rim, the teardrop outline the plant gives it in a gradient, motion blur over the
+// exposure, flicker, blotchy light from the diffuser, and shot noise.
+//
 // Edges are drawn by their exact coverage of each pixel (supersampled where an edge crosses a
 // pixel), so sub-pixel motion moves the image. The static scene is lit and blurred once; each
 // frame composites the objects over it in a patch around them and blurs only that patch. The
@@ -69,7 +74,41 @@ struct SimCameraSettings {
   int supersampling = 8;
   /// Frames' worth of noise samples in the pool.
   int noise_pool_frames = 4;
+
+  /// Exposure time [s]: moving objects are drawn where they were over it, the exposure ending
+  /// at the frame's time (motion blur); 0 = an instant.
+  double exposure_s = 0.0;
+  /// The lamp's specular highlight on the droplet's dome: its peak, as a fraction of what a
+  /// white surface reflects, and its radius (a Gaussian's standard deviation) [m]; 0 = none.
+  double highlight_brightness = 0.0;
+  double highlight_radius_m = 1.2e-4;
+  /// The lamp and the camera relative to the dish centre (x, y in the dish plane as the world's,
+  /// z above it) [m], and the height of the droplet's dome [m]: the highlight sits where the
+  /// dome's normal halves the angle between them, so it moves as the droplet does.
+  Eigen::Vector3d lamp_position_m{-0.08, 0.10, 0.20};
+  double camera_height_m = 0.30;
+  double droplet_height_m = 1.0e-3;
+  /// The meniscus: the rim, where the droplet's surface curves down to the floor, reflects the
+  /// lit surroundings. Its reflectance rises by meniscus_brightness at the outline, falling off
+  /// inwards over meniscus_width_m, and by meniscus_lamp_contrast more (or less) on the side
+  /// facing (or away from) the lamp; 0 = none.
+  double meniscus_brightness = 0.0;
+  double meniscus_width_m = 1.5e-4;
+  double meniscus_lamp_contrast = 0.5;
+  /// Flicker: the light changes from frame to frame by this relative standard deviation.
+  double flicker = 0.0;
+  /// Uneven light: smooth blotches of the diffuser, their relative standard deviation and
+  /// correlation length [m]; 0 = none.
+  double uneven_light = 0.0;
+  double uneven_light_length_m = 8e-3;
+  /// Shot noise: the sensor's electrons per grey level; its variance, signal / gain, adds to
+  /// noise_grey². 0 = none (noise_grey alone).
+  double electrons_per_grey = 0.0;
 };
+
+/// The camera that looks like the paper's: every effect above at the level of a small industrial
+/// camera over a lit dish (docs/estimation.md, "The paper camera"; the `paper` profile).
+SimCameraSettings paperCameraSettings();
 
 class SimCamera final : public hardware::Camera {
  public:
@@ -87,6 +126,9 @@ class SimCamera final : public hardware::Camera {
   void render(const PlantState& state, cv::Mat& image);
 
  private:
+  /// The most positions an object is drawn at over one exposure.
+  static constexpr int kMaxExposureSamples = 8;
+
   /// Composites the objects over the sharp scene in `inner` widened by the blur radius, blurs
   /// that, and writes `inner` back: there it equals the blur of the whole composited image.
   void renderPatch(const cv::Rect& inner);
@@ -99,13 +141,23 @@ class SimCamera final : public hardware::Camera {
     double half_diagonal = 0.0;
   };
   IdealPixel idealPixel(int x, int y) const;
-  /// Fraction of a pixel that the droplet's footprint covers.
-  double dropletCoverage(const IdealPixel& pixel) const;
+  /// What the droplet does to a pixel at exposure sample k: the fraction it covers, and the
+  /// light its highlight and meniscus add there (as a fraction of white).
+  void dropletAt(int k, const IdealPixel& pixel, double& coverage, double& added) const;
+  /// The droplet outline's preimage (on its ellipse, relative to its centre, in ideal pixels) of
+  /// the offset d from that centre; false when d lies beyond the teardrop's narrow end.
+  bool preimage(const Vec2& d, Vec2& q) const;
   /// Fraction of a pixel that the disc of centre c and radius r [ideal px] covers.
   double discCoverage(const IdealPixel& pixel, const Vec2& c, double r) const;
   /// The image pixels an object reaches whose ideal box is centre ± half extent, widened by
   /// `margin`, clipped to the image.
   cv::Rect objectBox(const Vec2& centre_px, const Vec2& half_extent_px, int margin) const;
+  /// Where the lamp's highlight sits on a droplet of this footprint, in the world [m].
+  Vec2 highlightAt(const Footprint& footprint) const;
+  /// How many positions an object moving `travel_px` in the exposure is drawn at.
+  static int exposureSamples(double travel_px);
+  /// How far before the exposure's end sample k is taken, as a share of the exposure.
+  double exposureBefore(int k) const;
 
   Rig rig_;
   SimCameraSettings settings_;
@@ -122,17 +174,23 @@ class SimCamera final : public hardware::Camera {
   cv::Mat blur_tmp_buffer_;
   cv::Mat blurred_buffer_;
   cv::Mat noise_pool_;
+  /// With shot noise: each grey level's noise standard deviation, in pool units (see render()).
+  std::array<int, 256> noise_scale_{};
   cv::RNG rng_;
   PlantState scene_;
   std::int64_t frames_ = 0;
-  // The objects of the frame being rendered, in ideal pixels.
-  Vec2 droplet_px_ = Vec2::Zero();
+  // The objects of the frame being rendered, in ideal pixels: each exposure sample's centres
+  // (the teardrop's ellipse centre for the droplet), the outline and the highlight relative to
+  // them.
+  int samples_ = 1;
+  std::array<Vec2, kMaxExposureSamples> droplet_px_{};
   Vec2 droplet_axis_px_ = Vec2::UnitX();
   double droplet_a_px_ = 0.0;
   double droplet_b_px_ = 0.0;
   struct DrawnObject {
-    /// In ideal pixels.
+    /// In ideal pixels, at the end of the exposure, and how far it moved over the exposure.
     Vec2 px = Vec2::Zero();
+    Vec2 travel_px = Vec2::Zero();
     double radius_px = 0.0;
     cv::Vec3f reflectance;
   };
@@ -141,6 +199,12 @@ class SimCamera final : public hardware::Camera {
   /// Objects in the scene (0: the state's ball, if any, is the rig's red ball).
   int scene_objects_ = 0;
   int drawn_count_ = 0;
+  /// The teardrop's narrowing direction in the image and its taper per pixel of reach.
+  Vec2 taper_axis_px_ = Vec2::UnitX();
+  double taper_per_px_ = 0.0;
+  Vec2 highlight_offset_px_ = Vec2::Zero();
+  /// The direction from the droplet towards the lamp in the image.
+  Vec2 lamp_direction_px_ = Vec2::UnitX();
 };
 
 }  // namespace ferro::sim
