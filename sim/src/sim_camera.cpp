@@ -263,12 +263,12 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
   scene_objects_ = static_cast<int>(scene.objects.size());
   if (scene_objects_ > kMaxObjects) throw std::invalid_argument("SimCamera: the scene holds more than kMaxObjects objects");
   if (scene_objects_ == 0) {
-    objects_[0] = DrawnObject{Vec2::Zero(), 0.5 * rig.ball.diameter_m / m_per_px, toVec(settings_.ball)};
+    objects_[0] = DrawnObject{Vec2::Zero(), Vec2::Zero(), 0.5 * rig.ball.diameter_m / m_per_px, toVec(settings_.ball)};
   }
   for (int i = 0; i < scene_objects_; ++i) {
     const SceneObject& object = scene.objects[static_cast<std::size_t>(i)];
     objects_[static_cast<std::size_t>(i)] =
-        DrawnObject{Vec2::Zero(), 0.5 * object.diameter_m / m_per_px, toVec(reflectanceOf(object.colour, settings_))};
+        DrawnObject{Vec2::Zero(), Vec2::Zero(), 0.5 * object.diameter_m / m_per_px, toVec(reflectanceOf(object.colour, settings_))};
   }
 
   patch_buffer_.create(height, width, CV_32FC3);

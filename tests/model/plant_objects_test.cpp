@@ -82,7 +82,7 @@ TEST(PlantObjects, ABallPushedAgainstAWallStopsAtIt) {
 
 TEST(PlantObjects, AnObjectContactConservesTheDragWeightedCentreAndOnlyDissipates) {
   const Rig rig = paperRig();
-  PlantSettings settings = idealPlantSettings();
+  PlantSettings settings = reducedPlantSettings();
   Scene scene;
   scene.objects = {ball(rig, "small", 1.5e-3), ball(rig, "large", 3e-3)};
   // Overlapping by 0.03 mm, far from the droplet.

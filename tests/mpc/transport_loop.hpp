@@ -36,7 +36,9 @@ struct TransportSetup {
     return [this, &knocked](Plant& p) {
       if (knocked || p.state().ball_position.x() < 1e-3) return;
       PlantState moved = p.state();
-      moved.ball_position += Vec2(8e-3, 0.5e-3);
+      // Object 0 is the ball; ball_position only mirrors it.
+      moved.objects[0].position += Vec2(8e-3, 0.5e-3);
+      moved.ball_position = moved.objects[0].position;
       p = Plant(rig, plant, moved);
       knocked = true;
     };
