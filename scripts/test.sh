@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What CI runs (.ci/run): set up, build warning-free (-DFERRO_WERROR=ON), run the whole test
+# What CI runs (.ci/run): set up, check the formatting, build warning-free (-DFERRO_WERROR=ON), run the whole test
 # suite, the bench check, the parsers' fuzz targets for a bounded time (docs/inputs.md), and the
 # test suite again under AddressSanitizer + UndefinedBehaviorSanitizer (scripts/sanitize.sh).
 # Each step says how long it took; CI's budget is 30 minutes on 2 cores (docs/status.md has the
@@ -13,6 +13,8 @@ step() {
   echo "test.sh: $(basename "$1") ${*:2} took $((SECONDS - started)) s"
 }
 step "$root/scripts/setup.sh"
+# The tree stays as .clang-format says (scripts/format.sh formats it).
+step "$root/scripts/format.sh" --check
 step "$root/scripts/build.sh" -DFERRO_WERROR=ON
 cd "$root/build"
 step ctest --output-on-failure -j "$(nproc)" --timeout 600
