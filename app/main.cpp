@@ -34,12 +34,18 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ferro::app::ferroVersion(), "Print the version (git describe at build time)");
 
   const std::string command_line = commandLine(argc, argv);
-  const std::vector<Command> commands{addSimCommand(app, command_line), addTrackCommand(app),
-                                      addCalibrateCommand(app),          addMeasureFieldCommand(app),
-                                      addRigCommand(app, command_line),  addDspEmulatorCommand(app),
-                                      addBenchCommand(app),              addStudyCommand(app, command_line),
-                                      addCalibrateCameraCommand(app),    addIdentifyCommand(app),
-                                      addCoilsCommand(app),              addCheckRigCommand(app)};
+  const std::vector<Command> commands{addSimCommand(app, command_line),
+                                      addTrackCommand(app),
+                                      addCalibrateCommand(app),
+                                      addMeasureFieldCommand(app),
+                                      addRigCommand(app, command_line),
+                                      addDspEmulatorCommand(app),
+                                      addBenchCommand(app),
+                                      addStudyCommand(app, command_line),
+                                      addCalibrateCameraCommand(app),
+                                      addIdentifyCommand(app),
+                                      addCoilsCommand(app),
+                                      addCheckRigCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

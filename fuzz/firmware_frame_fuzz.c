@@ -20,28 +20,28 @@ typedef struct board {
   unsigned char reply[FERRO_DSP_REPLY_FRAME_SIZE];
 } board;
 
-static void set_current(void *context, unsigned int coil, int16_t milliamps) {
-  board *b = (board *)context;
+static void set_current(void* context, unsigned int coil, int16_t milliamps) {
+  board* b = (board*)context;
   if (coil >= FERRO_DSP_NUM_COILS || milliamps > LIMIT_MA || milliamps < -LIMIT_MA) abort();
   b->driven[coil] = milliamps;
 }
 
-static int16_t read_current(void *context, unsigned int coil) { return ((board *)context)->driven[coil]; }
+static int16_t read_current(void* context, unsigned int coil) { return ((board*)context)->driven[coil]; }
 
-static void send(void *context, const unsigned char *octets, unsigned int size) {
-  board *b = (board *)context;
+static void send(void* context, const unsigned char* octets, unsigned int size) {
+  board* b = (board*)context;
   unsigned int i;
   if (size != FERRO_DSP_REPLY_FRAME_SIZE) abort();
   for (i = 0; i < size; ++i) b->reply[i] = octets[i];
   ++b->sends;
 }
 
-static unsigned int u16(const unsigned char *p) { return (unsigned int)p[0] | ((unsigned int)p[1] << 8); }
+static unsigned int u16(const unsigned char* p) { return (unsigned int)p[0] | ((unsigned int)p[1] << 8); }
 
 /* The 19 octets ending at `last` judged as a command frame, without the parser. The stream
  * starts at data[1] (data[0] sets the clock). */
-static int is_valid_command(const uint8_t *data, size_t last) {
-  const uint8_t *f;
+static int is_valid_command(const uint8_t* data, size_t last) {
+  const uint8_t* f;
   unsigned char copy[FERRO_DSP_COMMAND_FRAME_SIZE];
   unsigned int i;
   if (last < FERRO_DSP_COMMAND_FRAME_SIZE) return 0;
@@ -51,12 +51,12 @@ static int is_valid_command(const uint8_t *data, size_t last) {
          ferro_dsp_crc16(copy + 2, 15) == u16(copy + 17);
 }
 
-static int is_reply_to(const unsigned char *r, unsigned int seq) {
+static int is_reply_to(const unsigned char* r, unsigned int seq) {
   return r[0] == 0xA5 && r[1] == 0x5A && r[4] == 0x52 && r[5] == 14 && u16(r + 6) == seq &&
          ferro_dsp_crc16(r + 2, 18) == u16(r + 20) && (u16(r + 18) & ~FERRO_DSP_KNOWN_FAULTS) == 0;
 }
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   board b = {{0}, 0, {0}};
   ferro_dsp_device device;
   ferro_dsp_config config;

@@ -5,6 +5,6 @@
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  return ferro::fuzz::parseOrRefuse(data, size,
-                                    [](const std::string& text) { ferro::app::parseControllerSettings(text, "fuzz.yaml"); });
+  return ferro::fuzz::parseOrRefuse(
+      data, size, [](const std::string& text) { ferro::app::parseControllerSettings(text, "fuzz.yaml"); });
 }

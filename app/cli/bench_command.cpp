@@ -50,8 +50,9 @@ int runBench(BenchArgs& args) {
 Command addBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* bench = app.add_subcommand(
-      "bench", "Closed-loop timing over the paper scenarios (both controllers, camera in the loop): solve and cycle "
-               "percentiles, iterations, deadline misses, fallbacks");
+      "bench",
+      "Closed-loop timing over the paper scenarios (both controllers, camera in the loop): solve and cycle "
+      "percentiles, iterations, deadline misses, fallbacks");
   bench->add_flag("--check", args->check,
                   "Exit 1 when a cycle missed its deadline, a run stopped early or the NMPC's p99 solve exceeds half "
                   "the cycle");
@@ -61,8 +62,9 @@ Command addBenchCommand(CLI::App& app) {
       ->check(CLI::IsMember(app::controllerNames()))
       ->delimiter(',')
       ->capture_default_str();
-  bench->add_option("--max-duration-s", args->options.max_duration_s,
-                    "Cut every run to at most this long (0: the scenarios' durations); the JSON records it")
+  bench
+      ->add_option("--max-duration-s", args->options.max_duration_s,
+                   "Cut every run to at most this long (0: the scenarios' durations); the JSON records it")
       ->check(nonNegative())
       ->capture_default_str();
   bench->add_option("--out", args->options.out_dir, "Directory of the runs' logs")->capture_default_str();

@@ -44,7 +44,8 @@ int runCheckRig(CheckRigArgs& args) {
   fmt::print("check-rig on {} (rig {}): {}\n",
              scenario ? "the simulated rig of " + args.sim : options.port + " and " + options.camera, rig.name, plan);
   std::fflush(stdout);
-  const app::CheckRigOutcome outcome = scenario ? app::checkSimulatedRig(*scenario, options) : app::checkRealRig(rig, options);
+  const app::CheckRigOutcome outcome =
+      scenario ? app::checkSimulatedRig(*scenario, options) : app::checkRealRig(rig, options);
   fmt::print("{}; coils commanded to zero\n{}", outcome.result.message, outcome.report.describe(rig));
   std::fflush(stdout);
   if (outcome.result.reason != hardware::StopReason::kCompleted) {
@@ -61,14 +62,17 @@ Command addCheckRigCommand(CLI::App& app) {
   app::CheckRigOptions& options = args->options;
   hardware::CoilCheckSettings& check = options.check;
   CLI::App* command = app.add_subcommand(
-      "check-rig", "Pulse each coil with the droplet in view: do the channels drive the coils of the rig file, all wired "
-                   "alike? Exit 0 when they do, 1 with what to fix when not");
+      "check-rig",
+      "Pulse each coil with the droplet in view: do the channels drive the coils of the rig file, all wired "
+      "alike? Exit 0 when they do, 1 with what to fix when not");
   CLI::Option* sim = command->add_option(
       "--sim", args->sim, "Check the simulated rig of this scenario (its plant may swap or reverse coils) instead");
   CLI::Option* port = command->add_option("--port", options.port, "Serial port of the coil driver's DSP");
-  CLI::Option* camera = command->add_option("--camera", options.camera, "Camera: device number, video file or pipeline");
+  CLI::Option* camera =
+      command->add_option("--camera", options.camera, "Camera: device number, video file or pipeline");
   CLI::Option* rig = command->add_option("--rig", args->rig, "Rig file or built-in rig name")->capture_default_str();
-  CLI::Option* seed = addSeedOption(command, "--seed", args->seed, "With --sim: the plant's seed (overrides plant.seed)");
+  CLI::Option* seed =
+      addSeedOption(command, "--seed", args->seed, "With --sim: the plant's seed (overrides plant.seed)");
   command->add_option("--current-a", check.current_a, "The pulses' largest current (at most the rig's limit)")
       ->check(positive())
       ->capture_default_str();

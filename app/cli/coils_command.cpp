@@ -45,7 +45,8 @@ hardware::CurrentSchedule schedule(const CoilsArgs& args, const Rig& rig) {
   // command line's values, so its refusal is the user's input error.
   try {
     if (args.pulse > 0) {
-      return hardware::CurrentSchedule::pulse(args.pulse - 1, args.pulse_a, args.hold_s.value_or(kDefaultPulseS), limit);
+      return hardware::CurrentSchedule::pulse(args.pulse - 1, args.pulse_a, args.hold_s.value_or(kDefaultPulseS),
+                                              limit);
     }
     return hardware::CurrentSchedule::hold(app::parseCoilCurrents(args.set), args.hold_s.value_or(kDefaultHoldS),
                                            args.ramp_s, limit);
@@ -82,7 +83,8 @@ Command addCoilsCommand(CLI::App& app) {
       ->required();
   coils->add_option("--rig", args->rig, "Rig file or built-in rig name (the current limit, the cycle)")
       ->capture_default_str();
-  CLI::Option* set = coils->add_option("--set", args->set, "Currents by 1-based coil in A, e.g. 1=0.5,3=-0.5 (others 0)");
+  CLI::Option* set =
+      coils->add_option("--set", args->set, "Currents by 1-based coil in A, e.g. 1=0.5,3=-0.5 (others 0)");
   CLI::Option* sequence = coils->add_option(
       "--sequence", args->sequence,
       "CSV t_s,i1_a,...,i5_a: each row's currents from its t_s to the next row's; the last row (zeros) ends it");
@@ -90,9 +92,10 @@ Command addCoilsCommand(CLI::App& app) {
                            ->check(CLI::Range(1, kNumCoils));
   CLI::Option* hold =
       coils
-          ->add_option("--hold-s", args->hold_s,
-                       fmt::format("How long --set holds its currents (default {:g} s) or a --pulse lasts (default {:g} s)",
-                                   kDefaultHoldS, kDefaultPulseS))
+          ->add_option(
+              "--hold-s", args->hold_s,
+              fmt::format("How long --set holds its currents (default {:g} s) or a --pulse lasts (default {:g} s)",
+                          kDefaultHoldS, kDefaultPulseS))
           ->check(finiteIn(1e-3, 1e4, false, "a number of seconds in [0.001, 10000]"));
   coils->add_option("--ramp-s", args->ramp_s, "With --set: reach the currents, and zero at the end, over this long")
       ->check(finiteRange(0.0, 1e3))

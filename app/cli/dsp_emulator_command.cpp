@@ -34,8 +34,9 @@ Command addDspEmulatorCommand(CLI::App& app) {
   addScaledOption(emulator, "--watchdog-ms", settings.watchdog_s, 1e-3,
                   "Zero the coils when no valid command comes for this long")
       ->check(finiteIn(0.0, 60000.0, true, "a number of milliseconds in (0, 60000]"));
-  emulator->add_option("--faults-after", faults.after_commands,
-                       "Answer this many commands faithfully before injecting drops, corruption and delays")
+  emulator
+      ->add_option("--faults-after", faults.after_commands,
+                   "Answer this many commands faithfully before injecting drops, corruption and delays")
       ->check(nonNegative())
       ->capture_default_str();
   emulator->add_option("--drop", faults.drop_probability, "Probability of not sending a reply")
@@ -49,11 +50,13 @@ Command addDspEmulatorCommand(CLI::App& app) {
   emulator->add_option("--delay-fraction", faults.delay_probability, "Fraction of the replies held back by --delay-ms")
       ->check(finiteRange(0.0, 1.0))
       ->capture_default_str();
-  emulator->add_option("--stop-after", faults.stop_after_commands,
-                       "Hang after answering this many commands: no more answers, the watchdog zeroes the coils")
+  emulator
+      ->add_option("--stop-after", faults.stop_after_commands,
+                   "Hang after answering this many commands: no more answers, the watchdog zeroes the coils")
       ->check(nonNegative());
-  emulator->add_option("--overcurrent-after", faults.overcurrent_after_commands,
-                       "Trip an over-current after this many commands")
+  emulator
+      ->add_option("--overcurrent-after", faults.overcurrent_after_commands,
+                   "Trip an over-current after this many commands")
       ->check(nonNegative());
   // Coils are numbered from 1 on the command line, as in the files and the paper.
   emulator
@@ -61,7 +64,8 @@ Command addDspEmulatorCommand(CLI::App& app) {
           "--dead-coil", [&faults](int coil) { faults.dead_coil = coil - 1; },
           "This coil (1-5) has an open winding: it carries and measures no current, with no fault bit")
       ->check(CLI::Range(1, kNumCoils));
-  addSeedOption(emulator, "--seed", faults.seed, "Seed of the injected faults")->default_str(fmt::to_string(faults.seed));
+  addSeedOption(emulator, "--seed", faults.seed, "Seed of the injected faults")
+      ->default_str(fmt::to_string(faults.seed));
   emulator->add_option("--log", args->options.command_log, "Write every command applied to this CSV file");
   return {emulator, [args] {
             args->options.settings.max_current_a = loadRig(args->rig).coils.max_current_a;

@@ -27,9 +27,7 @@ CLI::Validator finiteIn(double lo, double hi, bool lo_open, const std::string& w
       "NUMBER");
 }
 
-CLI::Validator positive() {
-  return finiteIn(0.0, std::numeric_limits<double>::max(), true, "a finite number > 0");
-}
+CLI::Validator positive() { return finiteIn(0.0, std::numeric_limits<double>::max(), true, "a finite number > 0"); }
 
 CLI::Validator nonNegative() {
   return finiteIn(0.0, std::numeric_limits<double>::max(), false, "a finite number >= 0");
@@ -46,8 +44,8 @@ CLI::Validator seedCheck() {
         const bool all_digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
         const std::string trimmed =
             all_digits ? text.substr(std::min(text.find_first_not_of('0'), text.size() - 1)) : "";
-        const bool in_range = all_digits && (trimmed.size() < digits.size() ||
-                                             (trimmed.size() == digits.size() && trimmed <= digits));
+        const bool in_range =
+            all_digits && (trimmed.size() < digits.size() || (trimmed.size() == digits.size() && trimmed <= digits));
         return in_range ? std::string()
                         : fmt::format("expected a whole number from 0 to {}, got '{}'", digits, excerpt(text));
       },
@@ -56,7 +54,9 @@ CLI::Validator seedCheck() {
 
 CLI::Option* addScaledOption(CLI::App* command, const std::string& name, double& si, double to_si,
                              const std::string& help) {
-  return command->add_option_function<double>(name, [&si, to_si](double v) { si = v * to_si; }, help)
+  return command
+      ->add_option_function<double>(
+          name, [&si, to_si](double v) { si = v * to_si; }, help)
       ->default_str(fmt::format("{:g}", si / to_si));
 }
 

@@ -74,8 +74,7 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
                   "Camera: device number (asked for the rig camera's size and fps; N:width=W,height=H,fps=F,exposure=E "
                   "sets them on V4L2), video file or capture pipeline")
       ->required();
-  rig->add_option("--port", options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")
-      ->required();
+  rig->add_option("--port", options.port, "Serial port of the coil driver's DSP (or ferro dsp-emulator's)")->required();
   rig->add_option("--controller", options.controller, "Controller")
       ->check(CLI::IsMember(app::controllerNames()))
       ->capture_default_str();
@@ -94,7 +93,8 @@ Command addRigCommand(CLI::App& app, const std::string& command_line) {
   rig->add_flag("--dry-run", options.dry_run,
                 "Run camera, tracker, estimator and controller at the rig's cycle and log everything, but send the "
                 "coils zero currents (log.csv: i*_a what was sent, cmd_i*_a what the controller commanded)");
-  rig->add_flag("--yes", args->yes, "Drive the real coils without asking (needed when standard input is not a terminal)");
+  rig->add_flag("--yes", args->yes,
+                "Drive the real coils without asking (needed when standard input is not a terminal)");
   rig->add_option("--loop-priority", options.loop_priority,
                   "Run the loop's thread under SCHED_FIFO at this priority (0: normal scheduling); when the system "
                   "refuses, the run goes on at normal priority with a warning")

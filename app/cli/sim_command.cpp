@@ -57,8 +57,8 @@ int runSim(const SimArgs& args, const std::string& command_line) {
              options.out_dir);
   // The operator's STOP at the console is a deliberate end, not a fault.
   if (summary["stop"] == "completed" || summary["stop"] == "operator") return kExitOk;
-  fmt::print(stderr, "ferro sim: stopped early ({}): {}; coils commanded to zero\n",
-             summary["stop"].get<std::string>(), summary["stop_message"].get<std::string>());
+  fmt::print(stderr, "ferro sim: stopped early ({}): {}; coils commanded to zero\n", summary["stop"].get<std::string>(),
+             summary["stop_message"].get<std::string>());
   return kExitRuntimeFault;
 }
 
@@ -66,7 +66,8 @@ int runSim(const SimArgs& args, const std::string& command_line) {
 
 Command addSimCommand(CLI::App& app, const std::string& command_line) {
   auto args = std::make_shared<SimArgs>();
-  CLI::App* sim = app.add_subcommand("sim", "Closed loop on the simulated rig; writes DIR/log.csv and DIR/summary.json");
+  CLI::App* sim =
+      app.add_subcommand("sim", "Closed loop on the simulated rig; writes DIR/log.csv and DIR/summary.json");
   sim->add_option("scenario", args->scenario, "Scenario file (YAML)")->required();
   sim->add_option("--controller", args->controller, "Controller")->check(CLI::IsMember(app::controllerNames()));
   addSeedOption(sim, "--seed", args->seed, "Seed of the plant and camera noise (overrides plant.seed)");

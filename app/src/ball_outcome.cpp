@@ -11,8 +11,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-BallOutcome::BallOutcome(std::shared_ptr<const control::Path> path)
-    : path_(std::move(path)), progress_(*path_) {}
+BallOutcome::BallOutcome(std::shared_ptr<const control::Path> path) : path_(std::move(path)), progress_(*path_) {}
 
 bool BallOutcome::observe(double t_s, const Vec2& ball) {
   if (!progress_.started()) {

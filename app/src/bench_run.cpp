@@ -96,7 +96,8 @@ json budgetComparison(const std::vector<RunTimings>& runs, const std::vector<dou
     if (solves->empty()) continue;
     out[name] = compareBudget(*solves, budget_ms);
     const json& longest = out[name]["longest_permitted_solve_ms"];
-    if (longest.is_object() && longest["p99"].is_number()) longest_ms = std::max(longest_ms, longest["p99"].get<double>());
+    if (longest.is_object() && longest["p99"].is_number())
+      longest_ms = std::max(longest_ms, longest["p99"].get<double>());
   }
   const double rest_p99 = percentile(rest_ms, 0.99);
   out["longest_permitted_solve_ms"] = longest_ms;
@@ -229,9 +230,10 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
     // too few solves were timed to fit the budget.
     const json& longest = budget["longest_permitted_solve_ms"];
     const json& rest = budget["rest_of_cycle_ms_p99"];
-    budget["margin_ms"] = longest.is_number() ? orNull(period_s * 1e3 - longest.get<double>() -
-                                                       (rest.is_number() ? rest.get<double>() : 0.0))
-                                              : json();
+    budget["margin_ms"] =
+        longest.is_number()
+            ? orNull(period_s * 1e3 - longest.get<double>() - (rest.is_number() ? rest.get<double>() : 0.0))
+            : json();
   }
 
   const std::vector<std::string> failures = checkBench(bench, limits);
@@ -298,15 +300,15 @@ std::string benchTable(const json& bench) {
   for (const std::string& controller : bench.at("controllers").get<std::vector<std::string>>()) {
     if (!bench.contains(controller)) continue;
     const json& c = bench.at(controller);
-    out += fmt::format(kRow, controller, c.at("solves").get<long long>(),
-                       quad(c["solve_ms"], {"p50", "p90", "p99", "max"}, 2),
-                       quad(c["cycle_ms"], {"p50", "p90", "p99", "max"}, 2),
-                       quad(c["iterations"], {"p50", "p99", "max"}, 0), c.at("deadline_misses").get<int>(),
-                       c.at("fallbacks").get<int>());
+    out += fmt::format(
+        kRow, controller, c.at("solves").get<long long>(), quad(c["solve_ms"], {"p50", "p90", "p99", "max"}, 2),
+        quad(c["cycle_ms"], {"p50", "p90", "p99", "max"}, 2), quad(c["iterations"], {"p50", "p99", "max"}, 0),
+        c.at("deadline_misses").get<int>(), c.at("fallbacks").get<int>());
   }
   out += fmt::format("{} runs of {} scenarios, camera {}", bench.at("runs").size(), bench.at("scenarios").size(),
                      bench.at("camera").get<bool>() ? "in the loop" : "off");
-  if (bench.at("max_duration_s").is_number()) out += fmt::format(", each cut to {:g} s", bench["max_duration_s"].get<double>());
+  if (bench.at("max_duration_s").is_number())
+    out += fmt::format(", each cut to {:g} s", bench["max_duration_s"].get<double>());
   out += fmt::format("; load average {} -> {} on {} cores\n", metricText(bench["load_avg_1m"]["start"], 2),
                      metricText(bench["load_avg_1m"]["end"], 2), bench.at("cores").get<unsigned>());
   for (const json& s : bench.at("skipped")) {

@@ -64,8 +64,8 @@ std::vector<FieldSample> readChecked(const std::string& file, const CalibrateOpt
   for (int c = 0; c < kNumCoils; ++c) {
     if (rows[static_cast<size_t>(c)] < options.fit.min_samples_per_coil) {
       throw ConfigError(file, "",
-                        fmt::format("coil {} has {} rows; the fit needs at least {} per coil (e.g. a 4 x 4 grid)", c + 1,
-                                    rows[static_cast<size_t>(c)], options.fit.min_samples_per_coil));
+                        fmt::format("coil {} has {} rows; the fit needs at least {} per coil (e.g. a 4 x 4 grid)",
+                                    c + 1, rows[static_cast<size_t>(c)], options.fit.min_samples_per_coil));
     }
   }
   return samples;
@@ -125,7 +125,8 @@ nlohmann::json calibrate(const CalibrateOptions& options, std::ostream& table) {
   if (held_out) {
     printTable(table, "validate", *held_out);
     if ((*held_out)[0].outside > 0) {
-      fmt::print(table, "{} validation rows lie outside the calibrated region and are not scored\n", (*held_out)[0].outside);
+      fmt::print(table, "{} validation rows lie outside the calibrated region and are not scored\n",
+                 (*held_out)[0].outside);
     }
   }
   fmt::print(table, "wrote {}{}\n", options.out, options.report.empty() ? "" : " and " + options.report);

@@ -34,8 +34,8 @@ cv::Mat readImage(const std::string& file) {
   }
   if (image.empty()) throw InputError(file + ": cannot read this as an image (PNG, JPEG, TIFF, BMP, ...)");
   if (static_cast<long>(image.cols) * image.rows > ferro::bounds::kMaxCameraPixels) {
-    throw InputError(fmt::format("{}: is {}x{}, more than the {} pixels a rig camera's frame may have", file, image.cols,
-                                 image.rows, ferro::bounds::kMaxCameraPixels));
+    throw InputError(fmt::format("{}: is {}x{}, more than the {} pixels a rig camera's frame may have", file,
+                                 image.cols, image.rows, ferro::bounds::kMaxCameraPixels));
   }
   if (image.depth() != CV_8U) {
     cv::Mat scaled;
@@ -52,7 +52,8 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
   const Rig rig = loadRig(options.rig);
   if (options.images.size() + (options.plane.empty() ? 0 : 1) > bounds::kMaxRegistrationImages) {
     throw InputError(fmt::format("{} images: expected at most {} (10 to 20 views fix a lens)",
-                                 options.images.size() + (options.plane.empty() ? 0 : 1), bounds::kMaxRegistrationImages));
+                                 options.images.size() + (options.plane.empty() ? 0 : 1),
+                                 bounds::kMaxRegistrationImages));
   }
   std::vector<NamedPath> images;
   for (const std::string& file : options.images) images.push_back({"image", file});
@@ -79,16 +80,18 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
              pattern.kind == estimation::CalibrationPattern::Kind::kChessboard ? "chessboard" : "circle grid",
              result.used.size(), views.size(), result.rejected.empty() ? "" : "; not in:");
   for (const std::string& name : result.rejected) out << "  " << name << "\n";
-  fmt::print(out,
-             "lens: focal {:.2f} x {:.2f} px, principal point ({:.2f}, {:.2f}) px, distortion k1 {:.5f} k2 {:.5f} p1 {:.6f} "
-             "p2 {:.6f} k3 {:.5f}; reprojection RMS {:.3f} px\n",
-             c.lens.focal_px.x(), c.lens.focal_px.y(), c.lens.principal_px.x(), c.lens.principal_px.y(), k[0], k[1], k[2],
-             k[3], k[4], result.reprojection_rms_px);
-  fmt::print(out,
-             "dish plane ({}): {:.6f} mm/px, rotation {:.4f} deg, centre ({:.3f}, {:.3f}) px; off the similarity RMS {:.3f} / "
-             "max {:.3f} px; tilt {:.2f} deg\n",
-             views[plane_view].name, c.mm_per_px, c.rotation_rad * kToDeg, c.centre_px.x(), c.centre_px.y(),
-             result.plane_residual_rms_px, result.plane_residual_max_px, result.plane_tilt_rad * kToDeg);
+  fmt::print(
+      out,
+      "lens: focal {:.2f} x {:.2f} px, principal point ({:.2f}, {:.2f}) px, distortion k1 {:.5f} k2 {:.5f} p1 {:.6f} "
+      "p2 {:.6f} k3 {:.5f}; reprojection RMS {:.3f} px\n",
+      c.lens.focal_px.x(), c.lens.focal_px.y(), c.lens.principal_px.x(), c.lens.principal_px.y(), k[0], k[1], k[2],
+      k[3], k[4], result.reprojection_rms_px);
+  fmt::print(
+      out,
+      "dish plane ({}): {:.6f} mm/px, rotation {:.4f} deg, centre ({:.3f}, {:.3f}) px; off the similarity RMS {:.3f} / "
+      "max {:.3f} px; tilt {:.2f} deg\n",
+      views[plane_view].name, c.mm_per_px, c.rotation_rad * kToDeg, c.centre_px.x(), c.centre_px.y(),
+      result.plane_residual_rms_px, result.plane_residual_max_px, result.plane_tilt_rad * kToDeg);
 
   nlohmann::json report = {
       {"images", views.size()},
@@ -110,12 +113,13 @@ nlohmann::json calibrateCameraCommand(const CalibrateCameraOptions& options, std
   };
   Rig registered = rig;
   registered.camera = c;
-  const std::string summary =
-      fmt::format("reprojection RMS {:.3f} px over {} views; plane view {}, tilt {:.2f} deg", result.reprojection_rms_px,
-                  result.used.size(), views[plane_view].name, result.plane_tilt_rad * kToDeg);
-  saveRigFile(options.out, registered,
-              {"Camera registered by `ferro calibrate-camera` (pattern " + options.pattern + ") on rig " + options.rig + ":",
-               summary});
+  const std::string summary = fmt::format("reprojection RMS {:.3f} px over {} views; plane view {}, tilt {:.2f} deg",
+                                          result.reprojection_rms_px, result.used.size(), views[plane_view].name,
+                                          result.plane_tilt_rad * kToDeg);
+  saveRigFile(
+      options.out, registered,
+      {"Camera registered by `ferro calibrate-camera` (pattern " + options.pattern + ") on rig " + options.rig + ":",
+       summary});
   out << "wrote " << options.out << "\n";
   if (!options.report.empty()) {
     writeJsonReport(options.report, report);

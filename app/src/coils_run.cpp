@@ -29,7 +29,8 @@ struct FileCloser {
 
 std::string amps(const Currents& currents) {
   std::string text;
-  for (int c = 0; c < kNumCoils; ++c) fmt::format_to(std::back_inserter(text), "{}{:+.3f}", c == 0 ? "" : " ", currents(c));
+  for (int c = 0; c < kNumCoils; ++c)
+    fmt::format_to(std::back_inserter(text), "{}{:+.3f}", c == 0 ? "" : " ", currents(c));
   return text + " A";
 }
 
@@ -73,8 +74,10 @@ class StepPrinter final : public hardware::DriveObserver {
     for (int c = 0; c < kNumCoils; ++c) {
       if (std::abs(s.currents(c)) >= health.min_command_a &&
           std::abs(measured(c)) < health.max_measured_fraction * std::abs(s.currents(c))) {
-        fmt::print(out_, "  coil {} measured {:+.3f} A of {:+.3f} A: an open winding, a loose connector or a dead driver stage?\n",
-                   c + 1, measured(c), s.currents(c));
+        fmt::print(
+            out_,
+            "  coil {} measured {:+.3f} A of {:+.3f} A: an open winding, a loose connector or a dead driver stage?\n",
+            c + 1, measured(c), s.currents(c));
       }
     }
     out_.flush();
@@ -85,9 +88,11 @@ class StepPrinter final : public hardware::DriveObserver {
 
  private:
   void writeLog(const hardware::DriveCycle& c) {
-    fmt::print(log_, "{:.4f},{},{:.4f},{:.4f}\n", c.t_s, c.step + 1, fmt::join(c.sent.data(), c.sent.data() + kNumCoils, ","),
+    fmt::print(log_, "{:.4f},{},{:.4f},{:.4f}\n", c.t_s, c.step + 1,
+               fmt::join(c.sent.data(), c.sent.data() + kNumCoils, ","),
                fmt::join(c.measured.data(), c.measured.data() + kNumCoils, ","));
-    if (std::fflush(log_) != 0) throw std::runtime_error(fmt::format("writing the log failed: {}", std::strerror(errno)));
+    if (std::fflush(log_) != 0)
+      throw std::runtime_error(fmt::format("writing the log failed: {}", std::strerror(errno)));
   }
 
   const hardware::CurrentSchedule& schedule_;
@@ -103,9 +108,8 @@ class StepPrinter final : public hardware::DriveObserver {
 
 Currents parseCoilCurrents(const std::string& text) {
   const auto bad = [&text](const std::string& why) {
-    return InputError(
-        fmt::format("--set: {} (expected COIL=AMPS,... with coils 1..{}, e.g. 1=0.5,3=-0.5), got {}", why, kNumCoils,
-                    quoteExcerpt(text)));
+    return InputError(fmt::format("--set: {} (expected COIL=AMPS,... with coils 1..{}, e.g. 1=0.5,3=-0.5), got {}", why,
+                                  kNumCoils, quoteExcerpt(text)));
   };
   Currents currents = Currents::Zero();
   bool named[kNumCoils] = {};
@@ -119,7 +123,8 @@ Currents parseCoilCurrents(const std::string& text) {
     const std::string value_text = item.substr(equals + 1);
     char* end = nullptr;
     const long coil = std::strtol(coil_text.c_str(), &end, 10);
-    if (coil_text.empty() || *end != '\0' || coil < 1 || coil > kNumCoils) throw bad("no coil '" + coil_text.substr(0, 20) + "'");
+    if (coil_text.empty() || *end != '\0' || coil < 1 || coil > kNumCoils)
+      throw bad("no coil '" + coil_text.substr(0, 20) + "'");
     if (named[coil - 1]) throw bad(fmt::format("coil {} is named twice", coil));
     named[coil - 1] = true;
     const double value = std::strtod(value_text.c_str(), &end);
@@ -150,9 +155,11 @@ hardware::DriveResult runCoils(const Rig& rig, const hardware::CurrentSchedule& 
   const hardware::DriveResult result = hardware::driveSchedule(schedule, driver, clock, printer, options.stop);
   printer.finishStep();
   const hardware::DriverStatus& link = result.driver;
-  fmt::print(out, "{}; coils commanded to zero, the DSP measures {}; link {} commands, {} replies, {} missing, {} late, {} corrupt\n",
-             result.message, amps(link.measured), link.commands, link.replies, link.missing_replies, link.late_replies,
-             link.corrupt_replies);
+  fmt::print(
+      out,
+      "{}; coils commanded to zero, the DSP measures {}; link {} commands, {} replies, {} missing, {} late, {} corrupt\n",
+      result.message, amps(link.measured), link.commands, link.replies, link.missing_replies, link.late_replies,
+      link.corrupt_replies);
   out << std::flush;
   return result;
 }

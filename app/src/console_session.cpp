@@ -45,7 +45,8 @@ ConsoleSession::ConsoleSession(const Scenario& scenario, const ControllerSetting
   tasks_ = std::make_unique<console::TaskSwitch>(std::move(controller), inbox_, outbox_);
   publisher_ = std::make_unique<console::LivePublisher>(recorder, live_, driver, *tasks_, recording_);
   console::ConsoleSettings server_settings = options.settings;
-  if (server_settings.record_dir.empty()) server_settings.record_dir = (std::filesystem::path(out_dir) / "recording").string();
+  if (server_settings.record_dir.empty())
+    server_settings.record_dir = (std::filesystem::path(out_dir) / "recording").string();
   server_ = std::make_unique<console::ConsoleServer>(scenario.rig, server_settings,
                                                      runInfo(scenario, settings, controller_name), live_, inbox_,
                                                      outbox_, operator_stop_, factory_, recording_);

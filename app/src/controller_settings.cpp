@@ -119,7 +119,8 @@ void parseTransportPid(YamlSection s, mpc::PidTransportSettings& p) {
   p.push_speed_factor = s.number("push_speed_factor", 1.0, 100.0, p.push_speed_factor);
   p.hold_gap_m = millimetres(s, "hold_gap_mm", 1e-3, 50.0, p.hold_gap_m);
   p.position_tolerance_m = millimetres(s, "position_tolerance_mm", 1e-3, 50.0, p.position_tolerance_m);
-  p.align_tolerance_rad = s.number("align_tolerance_deg", 1e-3, 90.0, p.align_tolerance_rad * 180.0 / M_PI) * M_PI / 180.0;
+  p.align_tolerance_rad =
+      s.number("align_tolerance_deg", 1e-3, 90.0, p.align_tolerance_rad * 180.0 / M_PI) * M_PI / 180.0;
   p.adjust_timeout_s = s.number("adjust_timeout_s", 1e-3, 100.0, p.adjust_timeout_s);
   p.dead_band_m = millimetres(s, "dead_band_mm", 0.0, 50.0, p.dead_band_m);
   p.offset_gain = s.number("offset_gain", 1.0, 100.0, p.offset_gain);

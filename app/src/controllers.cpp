@@ -77,8 +77,7 @@ std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const
   throw InputError(fmt::format("unknown controller '{}' (known: {})", name, fmt::join(controllerNames(), ", ")));
 }
 
-ControllerBundle makeController(const std::string& name, const Scenario& scenario,
-                                const ControllerSettings& settings) {
+ControllerBundle makeController(const std::string& name, const Scenario& scenario, const ControllerSettings& settings) {
   ControllerBundle bundle;
   bundle.map = makeControllerFieldMap(scenario.rig);
   bundle.controller = makeControllerOn(*bundle.map, name, scenario, settings);

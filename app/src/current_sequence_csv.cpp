@@ -67,8 +67,8 @@ hardware::CurrentSchedule parseCurrentSequence(const std::string& text, const st
     for (int c = 0; c < kNumCoils; ++c) {
       step.currents(c) = values[c + 1];
       if (std::abs(step.currents(c)) > max_current_a) {
-        fail(number, fmt::format("column '{}': {} A is beyond the rig's limit of {} A", columnName(c + 1), step.currents(c),
-                                 max_current_a));
+        fail(number, fmt::format("column '{}': {} A is beyond the rig's limit of {} A", columnName(c + 1),
+                                 step.currents(c), max_current_a));
       }
     }
     steps.push_back(step);

@@ -45,11 +45,12 @@ int serveDspEmulator(const DspEmulatorOptions& options, std::FILE* out) {
   while (!stop.requested()) emulator.serve(kServeSliceS);
 
   const sim::DspState& s = emulator.state();
-  fmt::print(out,
-             "stopped by {}: {} commands, {} replies, {} rejected frames, {} replies dropped, {} corrupted, {} delayed, "
-             "{} watchdog trips; coils {}\n",
-             stop.signalName(), s.commands, s.replies, s.rejected_frames, s.dropped, s.corrupted, s.delayed,
-             s.watchdog_trips, s.enabled ? "enabled" : "at zero");
+  fmt::print(
+      out,
+      "stopped by {}: {} commands, {} replies, {} rejected frames, {} replies dropped, {} corrupted, {} delayed, "
+      "{} watchdog trips; coils {}\n",
+      stop.signalName(), s.commands, s.replies, s.rejected_frames, s.dropped, s.corrupted, s.delayed, s.watchdog_trips,
+      s.enabled ? "enabled" : "at zero");
   std::fflush(out);
   return 0;
 }

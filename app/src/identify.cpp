@@ -64,8 +64,9 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
   fmt::print(out, "  force coefficient k   {:>10.4g}           ± {}   (rig: {})\n", fit.force_coefficient,
              percent(fit.force_rel_error), scientific(rig.droplet.forceCoefficient()));
   if (fit.drag_anisotropy_fitted) {
-    fmt::print(out, "  drag anisotropy e     {:>10.3f}           ± {:.2g}   (k_d σ^-e along the long axis, k_d σ^e across)\n",
-               fit.drag_anisotropy_exponent, fit.drag_anisotropy_error);
+    fmt::print(
+        out, "  drag anisotropy e     {:>10.3f}           ± {:.2g}   (k_d σ^-e along the long axis, k_d σ^e across)\n",
+        fit.drag_anisotropy_exponent, fit.drag_anisotropy_error);
   } else {
     fmt::print(out, "  drag anisotropy e     {:>10.3f}           (held: {})\n", fit.drag_anisotropy_exponent,
                options.fit.fit_drag_anisotropy ? "the log's shapes do not vary" : "as given");
@@ -81,8 +82,8 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
     }
     out << "\n  (reported only: the rig file has no per-coil gains; `ferro calibrate` measures each coil's field)\n";
   }
-  fmt::print(out, "  residual {:.3g} mm per cycle, {} of the {:.3g} mm the equations explain\n", fit.residual_rms_m / kMm,
-             percent(fit.residual_rms_m / fit.explained_rms_m), fit.explained_rms_m / kMm);
+  fmt::print(out, "  residual {:.3g} mm per cycle, {} of the {:.3g} mm the equations explain\n",
+             fit.residual_rms_m / kMm, percent(fit.residual_rms_m / fit.explained_rms_m), fit.explained_rms_m / kMm);
   if (!separated) {
     out << "  the log's transients do not pin down the time constant (± " << percent(fit.time_constant_rel_error)
         << ", more than " << percent(options.max_time_constant_error)
@@ -130,9 +131,10 @@ nlohmann::json identify(const IdentifyOptions& options, std::ostream& out) {
         fmt::format("k_d {} N s/m (± {}), k {} (± {}) as susceptibility {}", scientific(drag),
                     percent(separated ? fit.drag_rel_error : 0.0), scientific(force),
                     percent(separated ? fit.force_rel_error : fit.mobility_rel_error), scientific(susceptibility));
-    saveRigFile(options.out, identified,
-                {"Identified by `ferro identify` from " + options.log + " on rig " + options.rig + ":", k_text,
-                 separated ? "both from the log" : "k_d kept from the rig: the log did not pin down the time constant"});
+    saveRigFile(
+        options.out, identified,
+        {"Identified by `ferro identify` from " + options.log + " on rig " + options.rig + ":", k_text,
+         separated ? "both from the log" : "k_d kept from the rig: the log did not pin down the time constant"});
     out << "wrote " << options.out << " (droplet.drag_n_s_per_m " << scientific(drag) << ", droplet.susceptibility "
         << scientific(susceptibility) << ")\n";
   }

@@ -69,7 +69,8 @@ std::vector<std::pair<std::string, std::string>> readIpoptOptions(YamlSection& s
     const Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = registered->GetOption(name);
     if (Ipopt::IsNull(option)) {
       const std::string meant = nearestName(name, known);
-      section.fail(name, "not an option of this Ipopt" + (meant.empty() ? std::string() : "; did you mean '" + meant + "'?"));
+      section.fail(name,
+                   "not an option of this Ipopt" + (meant.empty() ? std::string() : "; did you mean '" + meant + "'?"));
     }
     long integer = 0;
     double number = 0.0;

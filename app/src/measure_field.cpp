@@ -24,9 +24,10 @@ std::vector<Vec2> gridPositions(const MeasureFieldOptions& o) {
   const double steps = o.grid_m / o.step_m;
   // Checked as a double first: a tiny step would overflow the count itself.
   if ((steps + 1.0) * (steps + 1.0) > static_cast<double>(bounds::kMaxProbePositions)) {
-    throw InputError(fmt::format("a {:g} mm grid (--grid-mm) at steps of {:g} mm (--step-mm) has more than {} points, "
-                                 "the most measured",
-                                 o.grid_m * 1e3, o.step_m * 1e3, bounds::kMaxProbePositions));
+    throw InputError(
+        fmt::format("a {:g} mm grid (--grid-mm) at steps of {:g} mm (--step-mm) has more than {} points, "
+                    "the most measured",
+                    o.grid_m * 1e3, o.step_m * 1e3, bounds::kMaxProbePositions));
   }
   const long n = std::lround(steps);
   if (n < 1 || std::abs(steps - static_cast<double>(n)) > kRoundingSlack * steps) {

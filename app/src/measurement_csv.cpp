@@ -26,10 +26,9 @@ constexpr double kMt = 1e-3;
 constexpr double kMaxCoordinateMm = 1000.0;
 
 enum Column { kX, kY, kCoil, kCurrent, kBx, kBy, kDbxDx, kDbxDy, kDbyDx, kDbyDy, kColumnCount };
-const std::array<const char*, kColumnCount> kNames{"x_mm",           "y_mm",           "coil",
-                                                   "current_a",      "bx_mt",          "by_mt",
-                                                   "dbx_dx_t_per_m", "dbx_dy_t_per_m", "dby_dx_t_per_m",
-                                                   "dby_dy_t_per_m"};
+const std::array<const char*, kColumnCount> kNames{
+    "x_mm",  "y_mm",           "coil",           "current_a",      "bx_mt",
+    "by_mt", "dbx_dx_t_per_m", "dbx_dy_t_per_m", "dby_dx_t_per_m", "dby_dy_t_per_m"};
 constexpr int kRequiredColumns = kDbxDx;
 
 /// Positions to the nanometre [mm], far below any probe's placement, so that grid coordinates
@@ -66,7 +65,9 @@ class Reader {
     int gradients = 0;
     for (int c = kRequiredColumns; c < kColumnCount; ++c) gradients += where[static_cast<size_t>(c)] >= 0 ? 1 : 0;
     if (gradients != 0 && gradients != kColumnCount - kRequiredColumns) {
-      fail(1, "expected all four gradient columns (dbx_dx_t_per_m, dbx_dy_t_per_m, dby_dx_t_per_m, dby_dy_t_per_m) or none");
+      fail(
+          1,
+          "expected all four gradient columns (dbx_dx_t_per_m, dbx_dy_t_per_m, dby_dx_t_per_m, dby_dy_t_per_m) or none");
     }
     return where;
   }
@@ -113,7 +114,8 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
   std::istringstream in(text_in);
   const Reader reader(file);
   std::string text;
-  if (!std::getline(in, text) || trimmedCsvField(text).empty()) reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
+  if (!std::getline(in, text) || trimmedCsvField(text).empty())
+    reader.fail(1, "expected the header x_mm,y_mm,coil,current_a,bx_mt,by_mt");
   const std::array<int, kColumnCount> where = reader.header(text);
   const bool gradients = where[kDbxDx] >= 0;
   size_t columns = 0;
@@ -144,7 +146,8 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
     }
     s.coil = reader.coil(f[static_cast<size_t>(where[kCoil])], line);
     s.current_a = value(kCurrent);
-    if (s.current_a == 0.0) reader.fail(line, "column 'current_a': expected a non-zero current (the fit is per ampere)");
+    if (s.current_a == 0.0)
+      reader.fail(line, "column 'current_a': expected a non-zero current (the fit is per ampere)");
     s.field_t = Vec2(value(kBx), value(kBy)) * kMt;
     if (gradients) {
       Mat2 g;
@@ -160,8 +163,8 @@ std::vector<FieldSample> parseMeasurements(const std::string& text_in, const std
       if (spread > settings.repeat_tolerance_t) {
         reader.fail(line, fmt::format("repeats the point ({}, {}) mm of coil {} from line {} with a field {} mT apart "
                                       "(repeats may differ by at most {} mT)",
-                                      s.position.x() / kMm, s.position.y() / kMm, s.coil + 1, first.line,
-                                      spread / kMt, settings.repeat_tolerance_t / kMt));
+                                      s.position.x() / kMm, s.position.y() / kMm, s.coil + 1, first.line, spread / kMt,
+                                      settings.repeat_tolerance_t / kMt));
       }
     }
     samples.push_back(s);

@@ -20,14 +20,15 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = M_PI / 180.0;
 
 enum Column { kTime, kX, kY, kI1, kI2, kI3, kI4, kI5, kColumnCount };
-const std::array<const char*, kColumnCount> kNames{"t_s", "droplet_x_mm", "droplet_y_mm", "i1_a",
-                                                   "i2_a", "i3_a", "i4_a", "i5_a"};
+const std::array<const char*, kColumnCount> kNames{"t_s",  "droplet_x_mm", "droplet_y_mm", "i1_a",
+                                                   "i2_a", "i3_a",         "i4_a",         "i5_a"};
 
 double finite(const std::string& file, int line, const char* column, const std::string& text) {
   const std::optional<double> value = csvNumber(text);
   if (!value) {
-    throw ConfigError(file, "", fmt::format("line {}: column '{}': expected a finite number, got {}", line, column,
-                                            quoteExcerpt(text)));
+    throw ConfigError(
+        file, "",
+        fmt::format("line {}: column '{}': expected a finite number, got {}", line, column, quoteExcerpt(text)));
   }
   return *value;
 }
@@ -65,9 +66,10 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
   }
   for (int c = 0; c < kColumnCount; ++c) {
     if (where[static_cast<std::size_t>(c)] < 0) {
-      throw ConfigError(file, "", fmt::format("line 1: missing column '{}' (expected a log.csv of ferro sim or ferro rig: "
-                                              "t_s, droplet_x_mm, droplet_y_mm, i1_a .. i5_a)",
-                                              kNames[static_cast<std::size_t>(c)]));
+      throw ConfigError(file, "",
+                        fmt::format("line 1: missing column '{}' (expected a log.csv of ferro sim or ferro rig: "
+                                    "t_s, droplet_x_mm, droplet_y_mm, i1_a .. i5_a)",
+                                    kNames[static_cast<std::size_t>(c)]));
     }
   }
   std::vector<MotionSample> samples;
@@ -78,15 +80,18 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
       throw ConfigError(file, "", fmt::format("line {}: expected {} fields, got {}", line, header.size(), f.size()));
     }
     if (static_cast<long>(samples.size()) > bounds::kMaxRunCycles) {
-      throw ConfigError(file, "",
-                        fmt::format("line {}: more than {} cycles, the longest run there is", line, bounds::kMaxRunCycles));
+      throw ConfigError(
+          file, "", fmt::format("line {}: more than {} cycles, the longest run there is", line, bounds::kMaxRunCycles));
     }
-    const auto field = [&](int c) -> const std::string& { return f[static_cast<std::size_t>(where[static_cast<std::size_t>(c)])]; };
+    const auto field = [&](int c) -> const std::string& {
+      return f[static_cast<std::size_t>(where[static_cast<std::size_t>(c)])];
+    };
     MotionSample s;
     s.t_s = finite(file, line, kNames[kTime], field(kTime));
     if (!samples.empty() && !(s.t_s > samples.back().t_s)) {
-      throw ConfigError(file, "", fmt::format("line {}: column 't_s': expected times that increase, got {} after {:.4g}",
-                                              line, quoteExcerpt(field(kTime)), samples.back().t_s));
+      throw ConfigError(file, "",
+                        fmt::format("line {}: column 't_s': expected times that increase, got {} after {:.4g}", line,
+                                    quoteExcerpt(field(kTime)), samples.back().t_s));
     }
     const bool lost = lost_column >= 0 && f[static_cast<std::size_t>(lost_column)] == "1";
     s.seen = !lost && !field(kX).empty() && !field(kY).empty();
@@ -97,12 +102,14 @@ std::vector<MotionSample> parseMotionLog(const std::string& text, const std::str
         s.sigma = finite(file, line, "droplet_sigma", f[static_cast<std::size_t>(sigma_column)]);
         s.axis_angle_rad = finite(file, line, "droplet_angle_deg", f[static_cast<std::size_t>(angle_column)]) * kDeg;
         if (s.sigma < 1.0) {
-          throw ConfigError(file, "", fmt::format("line {}: column 'droplet_sigma': expected an aspect ratio >= 1, got {}", line,
-                                                quoteExcerpt(f[static_cast<std::size_t>(sigma_column)])));
+          throw ConfigError(file, "",
+                            fmt::format("line {}: column 'droplet_sigma': expected an aspect ratio >= 1, got {}", line,
+                                        quoteExcerpt(f[static_cast<std::size_t>(sigma_column)])));
         }
       }
     }
-    for (int i = 0; i < kNumCoils; ++i) s.currents[i] = finite(file, line, kNames[static_cast<std::size_t>(kI1 + i)], field(kI1 + i));
+    for (int i = 0; i < kNumCoils; ++i)
+      s.currents[i] = finite(file, line, kNames[static_cast<std::size_t>(kI1 + i)], field(kI1 + i));
     samples.push_back(s);
   }
   if (samples.empty()) throw ConfigError(file, "", "line 2: expected at least one cycle after the header");

@@ -114,8 +114,8 @@ BuiltTask OperatorTasks::build(const TaskRequest& request, const console::LiveSn
         requireReachable(request.to_m, "to");
         const Vec2 ball = now.estimate.ball_position;
         if ((request.to_m - ball).norm() < 1e-6) throw TaskError("to: the ball is there already");
-        task.path = control::makeLine(ball, request.to_m,
-                                      request.speed_m_s > 0.0 ? request.speed_m_s : kDefaultBallSpeedMS);
+        task.path =
+            control::makeLine(ball, request.to_m, request.speed_m_s > 0.0 ? request.speed_m_s : kDefaultBallSpeedMS);
         task.initial_ball = ball;
         return buildTransport(std::move(task), "push ball 0 from " + mmText(ball) + " to " + mmText(request.to_m));
       }
@@ -126,7 +126,8 @@ BuiltTask OperatorTasks::build(const TaskRequest& request, const console::LiveSn
                               {"task", request.scenario_task},
                               {"initial", {{"droplet_mm", {droplet.x() * kMmPerM, droplet.y() * kMmPerM}}}}};
         if (request.scenario_task.value("kind", "") == "transport" && now.estimate.has_ball) {
-          doc["initial"]["ball_mm"] = {now.estimate.ball_position.x() * kMmPerM, now.estimate.ball_position.y() * kMmPerM};
+          doc["initial"]["ball_mm"] = {now.estimate.ball_position.x() * kMmPerM,
+                                       now.estimate.ball_position.y() * kMmPerM};
         }
         Scenario parsed;
         try {

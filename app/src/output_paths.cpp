@@ -69,7 +69,7 @@ void requireDistinctPaths(const std::vector<NamedPath>& paths) {
       if (paths[i].path.empty() || paths[j].path.empty()) continue;
       if (resolved(paths[i].path) == resolved(paths[j].path)) {
         throw InputError(named(paths[j].option, paths[j].path) + " and " + paths[i].option +
-                                    " are the same file; give each output its own");
+                         " are the same file; give each output its own");
       }
     }
   }
@@ -92,9 +92,8 @@ fs::path pathInside(const fs::path& dir, const fs::path& relative) {
   const fs::path base = resolved(dir);
   const fs::path target = resolved(dir / relative);
   if (relative.is_absolute() || !startsWith(target, base) || target == base) {
-    throw InputError(quoteExcerpt((dir / relative).string()) + ": resolves to " +
-                                quoteExcerpt(target.string()) + ", outside the output folder " +
-                                quoteExcerpt(base.string()));
+    throw InputError(quoteExcerpt((dir / relative).string()) + ": resolves to " + quoteExcerpt(target.string()) +
+                     ", outside the output folder " + quoteExcerpt(base.string()));
   }
   return dir / relative;
 }

@@ -25,20 +25,19 @@ std::string describeRigLoop(const nlohmann::json& s) {
   const nlohmann::json& stages = s["stage_ms"];
   const nlohmann::json& link = s["link"];
   const bool scheduled = s.contains("provenance") && s["provenance"].contains("loop_scheduling");
-  std::string text = fmt::format(
-      "loop ({}): {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99",
-      scheduled ? s["provenance"]["loop_scheduling"].get<std::string>() : std::string("SCHED_OTHER"),
-      s["cycles"].get<int>(),
-      s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(), metricText(s["cycle_ms"]["p50"], 2),
-      metricText(s["cycle_ms"]["p99"], 2));
+  std::string text =
+      fmt::format("loop ({}): {} cycles, {} deadlines skipped, {} overruns; cycle p50 {} / p99 {} ms; p99",
+                  scheduled ? s["provenance"]["loop_scheduling"].get<std::string>() : std::string("SCHED_OTHER"),
+                  s["cycles"].get<int>(), s["skipped_cycles"].get<int>(), s["deadline_misses"].get<int>(),
+                  metricText(s["cycle_ms"]["p50"], 2), metricText(s["cycle_ms"]["p99"], 2));
   for (const char* stage : {"grab", "track", "estimate", "solve", "send"}) {
     text += fmt::format(" {} {}", stage, metricText(stages[stage]["p99"], 2));
   }
-  text += fmt::format(" ms; {} frames dropped, {} too old; link {} commands, {} replies, {} missing, {} late, {} corrupt",
-                      s["dropped_frames"].get<std::int64_t>(), s["late_frames"].get<int>(),
-                      link["commands"].get<std::int64_t>(), link["replies"].get<std::int64_t>(),
-                      link["missing_replies"].get<std::int64_t>(), link["late_replies"].get<std::int64_t>(),
-                      link["corrupt_replies"].get<std::int64_t>());
+  text += fmt::format(
+      " ms; {} frames dropped, {} too old; link {} commands, {} replies, {} missing, {} late, {} corrupt",
+      s["dropped_frames"].get<std::int64_t>(), s["late_frames"].get<int>(), link["commands"].get<std::int64_t>(),
+      link["replies"].get<std::int64_t>(), link["missing_replies"].get<std::int64_t>(),
+      link["late_replies"].get<std::int64_t>(), link["corrupt_replies"].get<std::int64_t>());
   return text;
 }
 
@@ -54,16 +53,18 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   // Where the run writes is checked before the camera is opened or the port touched.
   prepareOutputDir(options.out_dir, "--out");
   if (!options.dry_run && options.confirm) {
-    const std::string what = fmt::format("drive the coils on {} at up to {:.3f} A for {:.1f} s ({} with {})", options.port,
-                                         rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
+    const std::string what =
+        fmt::format("drive the coils on {} at up to {:.3f} A for {:.1f} s ({} with {})", options.port,
+                    rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
     if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
   }
   // Raised before the camera opens: its reader thread (and its decoder's) inherit the priority,
   // being links of the loop's chain; the console's threads put themselves back to normal.
   const hardware::ThreadScheduling scheduling = hardware::runAtRealtimePriority(options.loop_priority);
   if (!scheduling.problem.empty()) {
-    fmt::print(stderr, "warning: the loop runs at normal priority ({}): other programs on this machine can delay its "
-                       "cycles\n", scheduling.problem);
+    fmt::print(stderr,
+               "warning: the loop runs at normal priority ({}): other programs on this machine can delay its cycles\n",
+               scheduling.problem);
   }
 
   // A recording stands in for the camera: it is played as the camera would deliver it.

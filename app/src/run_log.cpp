@@ -67,9 +67,9 @@ void RunLog::write(const CycleRecord& r) {
   for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, "{:.5f},", r.currents(i));
   fmt::format_to(out, "{:.4f},{:.4f},{},{},", r.power_w, r.solve_ms, r.status, r.iterations);
   if (r.has_ref_angle) fmt::format_to(out, "{:.3f}", r.ref_angle_deg);
-  fmt::format_to(out, ",{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.4f}", r.grab_ms, r.track_ms,
-                 r.estimate_ms, r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points,
-                 r.regularized, r.virtual_ms);
+  fmt::format_to(out, ",{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.4f}", r.grab_ms, r.track_ms, r.estimate_ms,
+                 r.send_ms, r.cycle_ms, r.overrun ? 1 : 0, r.lost ? 1 : 0, r.stop, r.trial_points, r.regularized,
+                 r.virtual_ms);
   for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, ",{:.5f}", r.commanded(i));
   for (int i = 0; i < object_columns_; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);

@@ -122,8 +122,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     snapshots_.offer(report.frame->image, report.frame->t_s);
     if (overlay_) {
       overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
-                     {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t,
-                     annotated_);
+                     {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t, annotated_);
       overlay_video_->write(annotated_);
     }
   }

@@ -67,20 +67,21 @@ nlohmann::json startProvenance(const Scenario& scenario, const ControllerSetting
   const std::string builtin_rig = builtinRigText(scenario.rig_source);
   const FieldMapSettings& field = scenario.rig.field_map;
   const bool calibrated = field.kind == FieldMapSettings::Kind::kCalibrated;
-  return {{"ferro_version", ferroVersion()},
-          {"command", inputs.command},
-          {"scenario_file", scenario.file},
-          {"scenario_sha256", scenario.sha256},
-          {"rig", scenario.rig_source},
-          {"rig_sha256", builtin_rig.empty() ? fileSha256(scenario.rig_source) : sha256Hex(builtin_rig)},
-          {"settings_file", inputs.settings_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(inputs.settings_file)},
-          {"settings_sha256",
-           inputs.settings_file.empty() ? sha256Hex(kDefaultSettingsText) : fileSha256(inputs.settings_file)},
-          {"field_map", calibrated ? field.file : std::string("analytic")},
-          {"field_map_sha256", calibrated ? nlohmann::json(fileSha256(field.file)) : nlohmann::json(nullptr)},
-          {"budget", budgetJson(settings)},
-          {"load_average_start", orNull(loadAverage1m())},
-          {"load_average_end", nullptr}};
+  return {
+      {"ferro_version", ferroVersion()},
+      {"command", inputs.command},
+      {"scenario_file", scenario.file},
+      {"scenario_sha256", scenario.sha256},
+      {"rig", scenario.rig_source},
+      {"rig_sha256", builtin_rig.empty() ? fileSha256(scenario.rig_source) : sha256Hex(builtin_rig)},
+      {"settings_file", inputs.settings_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(inputs.settings_file)},
+      {"settings_sha256",
+       inputs.settings_file.empty() ? sha256Hex(kDefaultSettingsText) : fileSha256(inputs.settings_file)},
+      {"field_map", calibrated ? field.file : std::string("analytic")},
+      {"field_map_sha256", calibrated ? nlohmann::json(fileSha256(field.file)) : nlohmann::json(nullptr)},
+      {"budget", budgetJson(settings)},
+      {"load_average_start", orNull(loadAverage1m())},
+      {"load_average_end", nullptr}};
 }
 
 void finishProvenance(nlohmann::json& provenance) { provenance["load_average_end"] = orNull(loadAverage1m()); }

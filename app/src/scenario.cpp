@@ -55,16 +55,17 @@ void requireInDish(YamlSection& s, const std::string& key, const Vec2& p, const 
 /// A body of `radius` at p lies wholly inside the dish.
 void requireWhollyInDish(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Rig& rig) {
   if (p.norm() + radius >= rig.dish_diameter_m / 2.0) {
-    s.fail(key, fmt::format("expected it wholly inside the dish (radius {:g} mm), but it reaches {:g} mm from the centre",
-                            rig.dish_diameter_m / 2.0 / kMm, (p.norm() + radius) / kMm));
+    s.fail(key,
+           fmt::format("expected it wholly inside the dish (radius {:g} mm), but it reaches {:g} mm from the centre",
+                       rig.dish_diameter_m / 2.0 / kMm, (p.norm() + radius) / kMm));
   }
 }
 
 ObjectColour parseColour(YamlSection& s) {
   const std::string colour = s.choice("colour", {"red", "green", "blue", "yellow", "white"});
-  return colour == "red" ? ObjectColour::kRed
-         : colour == "green" ? ObjectColour::kGreen
-         : colour == "blue" ? ObjectColour::kBlue
+  return colour == "red"      ? ObjectColour::kRed
+         : colour == "green"  ? ObjectColour::kGreen
+         : colour == "blue"   ? ObjectColour::kBlue
          : colour == "yellow" ? ObjectColour::kYellow
                               : ObjectColour::kWhite;
 }
@@ -86,7 +87,8 @@ void parseObjects(YamlSection& root, Scenario& sc) {
       item.fail("id", fmt::format("expected a unique id, but '{}' names an earlier object{}", id,
                                   id == "ball" && already > 0 ? " (the ball of initial.ball_mm is 'ball')" : ""));
     }
-    const ObjectShape shape = item.choice("shape", {"ball", "disc"}) == "disc" ? ObjectShape::kDisc : ObjectShape::kBall;
+    const ObjectShape shape =
+        item.choice("shape", {"ball", "disc"}) == "disc" ? ObjectShape::kDisc : ObjectShape::kBall;
     const double diameter = item.number("diameter_mm", kMinObjectDiameterMm, kMaxObjectDiameterMm) * kMm;
     SceneObject object = sizedObject(sc.rig, shape, diameter);
     object.id = id;
@@ -138,7 +140,7 @@ void requireApartAtStart(const std::string& label, const Scenario& sc, bool ball
   };
   const auto objectKey = [&](std::size_t i) {
     return ball_from_initial && i == 0 ? std::string("initial.ball_mm")
-                                 : fmt::format("objects[{}].at_mm", i - (ball_from_initial ? 1 : 0));
+                                       : fmt::format("objects[{}].at_mm", i - (ball_from_initial ? 1 : 0));
   };
   const auto obstacleKey = [&](std::size_t k) { return fmt::format("obstacles[{}]", k); };
   for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
@@ -157,8 +159,9 @@ void requireApartAtStart(const std::string& label, const Scenario& sc, bool ball
     const std::string& id = sc.scene.objects[i].id;
     // The ball of initial.ball_mm has its own check below, with the message it always had.
     if (!(ball_from_initial && i == 0) && (p - sc.initial_droplet).norm() < droplet_radius + r) {
-      fail(objectKey(i), fmt::format("expected object {} to start clear of the droplet (centres at least {:g} mm apart)",
-                                     id, (droplet_radius + r) / kMm));
+      fail(objectKey(i),
+           fmt::format("expected object {} to start clear of the droplet (centres at least {:g} mm apart)", id,
+                       (droplet_radius + r) / kMm));
     }
     for (std::size_t j = 0; j < i; ++j) {
       const double gap = (p - sc.initial_objects[j]).norm() - r - sc.scene.objects[j].diameter_m / 2.0;
@@ -237,7 +240,8 @@ ParsedPath parsePath(YamlSection s, const Rig& rig, bool needs_end) {
     std::vector<Vec2> points = s.points("points_mm", -kCoordMm, kCoordMm);
     if (points.size() < 2) s.fail("points_mm", "expected at least two points");
     for (std::size_t i = 1; i < points.size(); ++i) {
-      if (points[i] == points[i - 1]) s.fail("points_mm", fmt::format("consecutive points {} and {} coincide", i - 1, i));
+      if (points[i] == points[i - 1])
+        s.fail("points_mm", fmt::format("consecutive points {} and {} coincide", i - 1, i));
     }
     for (Vec2& p : points) {
       p *= kMm;
@@ -256,11 +260,12 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
   if (mode == "none") {
     spec.mode = control::DeformationMode::kNone;
   } else {
-    spec.mode = mode == "radial" ? control::DeformationMode::kRadial
+    spec.mode = mode == "radial"       ? control::DeformationMode::kRadial
                 : mode == "tangential" ? control::DeformationMode::kTangential
                                        : control::DeformationMode::kFixed;
     spec.sigma = s.number("sigma", 1.0, rig.deformation.sigma_max - 1e-6);
-    if (spec.sigma == 1.0) s.fail("sigma", "expected more than 1: a round droplet needs no field to hold it (mode: none)");
+    if (spec.sigma == 1.0)
+      s.fail("sigma", "expected more than 1: a round droplet needs no field to hold it (mode: none)");
     if (spec.mode == control::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
     if (spec.mode == control::DeformationMode::kRadial) {
       if (!path.is_circle) s.fail("mode", "radial deformation needs a circle path (it points at the centre)");
@@ -286,7 +291,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647, static_cast<int>(defaults.plant.seed)));
   sc.camera_noise_m = s.number("camera_noise_mm", 0.0, 10.0, defaults.camera_noise_m / kMm) * kMm;
   sc.latency_cycles = s.integer("latency_cycles", 0, 50, defaults.latency_cycles);
-  const std::vector<int> disabled = s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
+  const std::vector<int> disabled =
+      s.has("disabled_coils") ? s.integers("disabled_coils", 1, kNumCoils) : std::vector<int>{};
   p.disabled_coils.clear();
   for (int coil : disabled) {
     if (std::count(disabled.begin(), disabled.end(), coil) > 1) {
@@ -313,7 +319,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   p.dish_wall_stiffness_n_per_m = s.number("dish_wall_stiffness_n_per_m", 1e-6, 1e3, p.dish_wall_stiffness_n_per_m);
   p.object_contact_stiffness_n_per_m =
       s.number("object_contact_stiffness_n_per_m", 1e-6, 1e3, p.object_contact_stiffness_n_per_m);
-  p.object_contact_smoothing_m = s.number("object_contact_smoothing_mm", 1e-4, 1.0, p.object_contact_smoothing_m / kMm) * kMm;
+  p.object_contact_smoothing_m =
+      s.number("object_contact_smoothing_mm", 1e-4, 1.0, p.object_contact_smoothing_m / kMm) * kMm;
   p.disturbance_force_n = s.number("disturbance_force_n", 0.0, 1e-3, p.disturbance_force_n);
   p.disturbance_time_constant_s = s.number("disturbance_time_constant_s", 1e-3, 1e4, p.disturbance_time_constant_s);
   p.pinning_static_force_n = s.number("pinning_static_force_n", 0.0, 1e-3, p.pinning_static_force_n);
@@ -337,8 +344,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   // Wiring mistakes for `ferro check-rig` to find, 1-based in the file.
   p.swapped_coils.clear();
   std::array<int, kNumCoils> swapped{};
-  for (const std::array<int, 2>& pair : s.has("swapped_coils") ? s.integerPairs("swapped_coils", 1, kNumCoils)
-                                                               : std::vector<std::array<int, 2>>{}) {
+  for (const std::array<int, 2>& pair :
+       s.has("swapped_coils") ? s.integerPairs("swapped_coils", 1, kNumCoils) : std::vector<std::array<int, 2>>{}) {
     if (pair[0] == pair[1]) s.fail("swapped_coils", fmt::format("swaps coil {} with itself", pair[0]));
     for (int coil : pair) {
       if (++swapped[static_cast<size_t>(coil - 1)] > 1) {
@@ -347,7 +354,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
     }
     p.swapped_coils.push_back({pair[0] - 1, pair[1] - 1});
   }
-  const std::vector<int> inverted = s.has("inverted_coils") ? s.integers("inverted_coils", 1, kNumCoils) : std::vector<int>{};
+  const std::vector<int> inverted =
+      s.has("inverted_coils") ? s.integers("inverted_coils", 1, kNumCoils) : std::vector<int>{};
   p.inverted_coils.clear();
   for (int coil : inverted) {
     if (std::count(inverted.begin(), inverted.end(), coil) > 1) {
@@ -422,9 +430,8 @@ Scenario parse(YamlSection root, const std::string& label, std::optional<PlantPr
   const double touching_m = sc.rig.droplet.footprint_radius_m + sc.rig.ball.diameter_m / 2.0;
   if (sc.has_ball && (sc.initial_ball - sc.initial_droplet).norm() < touching_m) {
     YamlSection(YAML::Node(YAML::NodeType::Map), label, "initial")
-        .fail("ball_mm",
-              fmt::format("expected the ball to start clear of the droplet (centres at least {:g} mm apart)",
-                          touching_m / kMm));
+        .fail("ball_mm", fmt::format("expected the ball to start clear of the droplet (centres at least {:g} mm apart)",
+                                     touching_m / kMm));
   }
   const bool ball_from_initial = sc.has_ball;
   if (ball_from_initial) {
@@ -439,8 +446,8 @@ Scenario parse(YamlSection root, const std::string& label, std::optional<PlantPr
   }
   requireApartAtStart(label, sc, ball_from_initial);
   // An absent plant section means every knob at its default.
-  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"), sc,
-             profile);
+  parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"),
+             sc, profile);
   root.finish();
   return sc;
 }
@@ -464,7 +471,8 @@ PlantState initialPlantState(const Scenario& scenario) {
   initial.has_ball = scenario.has_ball;
   initial.ball_position = scenario.initial_ball;
   initial.object_count = static_cast<int>(scenario.initial_objects.size());
-  for (std::size_t i = 0; i < scenario.initial_objects.size(); ++i) initial.objects[i].position = scenario.initial_objects[i];
+  for (std::size_t i = 0; i < scenario.initial_objects.size(); ++i)
+    initial.objects[i].position = scenario.initial_objects[i];
   return initial;
 }
 

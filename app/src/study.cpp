@@ -92,7 +92,7 @@ void checkOptions(const StudyOptions& options) {
 Job simJob(const StudyOptions& options, const std::string& scenario_file, const StudyRun& run) {
   const fs::path dir = fs::path(options.out_dir) / run.dir;
   Job job;
-  job.argv = {options.ferro_binary, "sim", scenario_file, "--controller", run.controller, "--seed",
+  job.argv = {options.ferro_binary,     "sim",   scenario_file, "--controller", run.controller, "--seed",
               fmt::to_string(run.seed), "--out", dir.string()};
   if (!options.settings_file.empty()) {
     job.argv.push_back("--settings");
@@ -132,8 +132,8 @@ void collect(const StudyOptions& options, const JobOutcome& outcome, const std::
 
 std::string describeProgress(const StudyResult& result, const StudyRun& run, std::size_t finished, std::size_t total,
                              int failed) {
-  std::string line = fmt::format("study [{}/{}] {} {} seed {}: {}", finished, total, result.scenarios[run.scenario].name,
-                                 run.controller, run.seed, toString(run.outcome));
+  std::string line = fmt::format("study [{}/{}] {} {} seed {}: {}", finished, total,
+                                 result.scenarios[run.scenario].name, run.controller, run.seed, toString(run.outcome));
   if (run.outcome == RunOutcome::kFailed || run.outcome == RunOutcome::kStopped) {
     line += fmt::format(" ({})", run.message);
   } else {
@@ -232,12 +232,13 @@ StudyResult runStudy(const StudyOptions& options) {
   checkOptions(options);
   StudyResult result;
   // Every file is read before anything runs: a typo fails at once, not after minutes.
-  for (const std::string& file : options.scenario_files) result.scenarios.push_back(loadScenario(file, options.profile));
+  for (const std::string& file : options.scenario_files)
+    result.scenarios.push_back(loadScenario(file, options.profile));
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (result.scenarios[i].name == result.scenarios[j].name) {
         throw InputError(options.scenario_files[i] + ": scenario name '" + result.scenarios[i].name +
-                                    "' is also the name of " + options.scenario_files[j]);
+                         "' is also the name of " + options.scenario_files[j]);
       }
     }
   }
@@ -268,7 +269,8 @@ StudyResult runStudy(const StudyOptions& options) {
         run.scenario = s;
         run.controller = controller;
         run.seed = result.scenarios[s].plant.seed + static_cast<std::uint64_t>(k);
-        run.dir = (fs::path("runs") / result.scenarios[s].name / fmt::format("{}-seed{}", controller, run.seed)).string();
+        run.dir =
+            (fs::path("runs") / result.scenarios[s].name / fmt::format("{}-seed{}", controller, run.seed)).string();
         // A run's directory holds only this run: an old summary must not pass for a new one.
         // The name is checked when read; a link on the way could still lead outside --out.
         fs::create_directories(pathInside(options.out_dir, fs::path(run.dir).parent_path()));
@@ -302,9 +304,11 @@ StudyResult runStudy(const StudyOptions& options) {
   environment.load_end = loadAverage1m();
   environment.load_max = std::fmax(environment.load_start, environment.load_end);
   for (const StudyRun& run : result.runs) {
-    const nlohmann::json& p = run.summary.is_object() ? run.summary.value("provenance", json::object()) : json::object();
+    const nlohmann::json& p =
+        run.summary.is_object() ? run.summary.value("provenance", json::object()) : json::object();
     for (const char* key : {"load_average_start", "load_average_end"}) {
-      if (p.contains(key) && p[key].is_number()) environment.load_max = std::fmax(environment.load_max, p[key].get<double>());
+      if (p.contains(key) && p[key].is_number())
+        environment.load_max = std::fmax(environment.load_max, p[key].get<double>());
     }
   }
   environment.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

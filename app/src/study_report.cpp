@@ -96,9 +96,10 @@ std::string paperCell(const Scenario& scenario) {
 }
 
 void trackTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
-  md += "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | per-axis max [mm] | paper [mm] | "
-        "angle error rms [deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| scenario | controller | runs | droplet error rms [mm] | p95 [mm] | max [mm] | per-axis max [mm] | paper [mm] | "
+      "angle error rms [deg] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks | missed cycles |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (isTransport(s)) continue;
@@ -112,9 +113,10 @@ void trackTable(std::string& md, const StudyResult& result, const std::vector<Gr
 }
 
 void transportTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
-  md += "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
-        "completed | time to complete [s] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| scenario | controller | runs | ball error rms [mm] | p95 [mm] | max [mm] | paper [mm] | ball progress | "
+      "completed | time to complete [s] | max abs I [A] | mean power [W] | solve p99 [ms] | fallbacks |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
     if (!isTransport(s)) continue;
@@ -137,9 +139,10 @@ const Group* find(const std::vector<Group>& all, std::size_t scenario, const cha
 /// Per scenario: the task's error (rms and max) and the mean power of both controllers, and
 /// which one did better.
 void comparison(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
-  md += "| scenario | error | NMPC rms [mm] | PID rms [mm] | NMPC / PID | NMPC max [mm] | PID max [mm] | NMPC / PID "
-        "power [W] | better (rms) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| scenario | error | NMPC rms [mm] | PID rms [mm] | NMPC / PID | NMPC max [mm] | PID max [mm] | NMPC / PID "
+      "power [W] | better (rms) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   int nmpc_wins = 0, pid_wins = 0;
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
     const Group* nmpc = find(all, s, "nmpc");
@@ -188,8 +191,9 @@ void plotsSection(std::string& md, const StudyResult& result, const StudyEnviron
     if (result.plot_problem.empty()) md += "None were asked for.\n";
     return;
   }
-  md += "Per scenario (first seed of each controller; the solve-time histograms cover every seed): "
-        "path against the reference, error over time, currents with the limits, solve times.\n\n";
+  md +=
+      "Per scenario (first seed of each controller; the solve-time histograms cover every seed): "
+      "path against the reference, error over time, currents with the limits, solve times.\n\n";
   for (const Scenario& s : result.scenarios) {
     std::string links;
     for (const std::string& file : environment.plots) {
@@ -252,7 +256,8 @@ Spread spreadOf(const std::vector<double>& values) {
 /// Which simulated rig the runs ran on: the study's --profile, or each scenario's own.
 void profileLine(std::string& md, const StudyResult& result, const StudyOptions& options) {
   if (options.profile) {
-    md += fmt::format("Plant profile: {0} (`--profile {0}`) for every run (docs/plant.md).\n\n", toString(*options.profile));
+    md += fmt::format("Plant profile: {0} (`--profile {0}`) for every run (docs/plant.md).\n\n",
+                      toString(*options.profile));
     return;
   }
   std::string parts;
@@ -271,9 +276,10 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
   std::string md = "# NMPC vs PID study\n\n";
   md += fmt::format("`{}`\n\n", options.command_line.empty() ? "ferro study" : options.command_line);
   if (!environment.interrupted_by.empty()) {
-    md += fmt::format("**Interrupted** by {}: runs under way were stopped, runs not started were not run, and the "
-                      "plots may be missing; the tables cover only what ran.\n\n",
-                      environment.interrupted_by);
+    md += fmt::format(
+        "**Interrupted** by {}: runs under way were stopped, runs not started were not run, and the "
+        "plots may be missing; the tables cover only what ran.\n\n",
+        environment.interrupted_by);
   }
   int completed = 0, stopped = 0;
   for (const StudyRun& run : result.runs) {
@@ -285,13 +291,14 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
       "Camera {}; {} runs at a time on {} cores; load average {} at the start, {} at the end; {} s; {}; ferro {}.\n\n",
       result.runs.size(), result.scenarios.size(), options.controllers.size(), options.seeds, completed, stopped,
       result.failed(), options.camera ? "in the loop" : "off (--no-camera)", options.jobs, environment.cores,
-      fixed(environment.load_start, 2), fixed(environment.load_end, 2), fixed(environment.wall_s, 0),
-      environment.date, ferroVersion());
+      fixed(environment.load_start, 2), fixed(environment.load_end, 2), fixed(environment.wall_s, 0), environment.date,
+      ferroVersion());
   profileLine(md, result, options);
   if (options.budget == mpc::BudgetMode::kVirtual) {
-    md += "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
-          "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "
-          "and on a busy machine (docs/nmpc.md).\n\n";
+    md +=
+        "Solver budget: virtual (`--budget virtual`): each solve may do the work that takes its budget on the "
+        "reference machine, whatever the load here, so every number below but the timing is the same on a quiet "
+        "and on a busy machine (docs/nmpc.md).\n\n";
   } else {
     md += "Solver budget: wall clock (`--budget wall`): how far each solve got depended on this machine's load.";
     if (environment.load_max > environment.cores) {
@@ -302,22 +309,24 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
     }
     md += "\n\n";
   }
-  md += "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
-        "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
-        "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
-        "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
-        "Fig. 6 and Fig. 8); compare it with the per-axis max (the largest error along x or y, as Fig. 6 plots them) "
-        "and, for the ball, the max column. Timing is inflated by the parallel runs and the "
-        "load: `ferro bench` measures it alone.\n";
+  md +=
+      "Values are the mean ± sample standard deviation over the seeds (each seed changes the plant's "
+      "disturbances, calibration error and camera noise). Errors are measured on the plant's true state after "
+      "the settle time: droplet error = distance to the time-parameterised reference, ball error = distance from the "
+      "ball to the path. \"paper\" is the bound the paper's errors generally stayed within (per axis, read off "
+      "Fig. 6 and Fig. 8); compare it with the per-axis max (the largest error along x or y, as Fig. 6 plots them) "
+      "and, for the ball, the max column. Timing is inflated by the parallel runs and the "
+      "load: `ferro bench` measures it alone.\n";
 
   bool any_track = false, any_transport = false;
   for (const Scenario& s : result.scenarios) (isTransport(s) ? any_transport : any_track) = true;
   if (any_track) {
     md += "\n## Droplet tracking\n\n";
     trackTable(md, result, all);
-    md += fmt::format("\n{} Deadline misses: cycles longer than the rig's cycle on this machine's wall clock (timing, "
-                      "like the solve times).\n",
-                      kFallbackLegend);
+    md += fmt::format(
+        "\n{} Deadline misses: cycles longer than the rig's cycle on this machine's wall clock (timing, "
+        "like the solve times).\n",
+        kFallbackLegend);
   }
   if (any_transport) {
     md += "\n## Ball transport\n\n";

@@ -42,16 +42,16 @@ TrackOutcome trackVideo(const TrackOptions& options) {
   const std::int64_t announced = camera.announcedFrameCount();
   const double missing = static_cast<double>(announced - frames);
   if (announced > 0 && missing > bounds::kMaxLostFrameFraction * static_cast<double>(announced)) {
-    throw InputError(fmt::format("{}: decoded {} of the {} frames its container announces (at most {:.0f} % may be "
-                                 "lost): the file is cut short or damaged; {} holds the frames decoded",
-                                 options.video, frames, announced, bounds::kMaxLostFrameFraction * 100, options.out));
+    throw InputError(
+        fmt::format("{}: decoded {} of the {} frames its container announces (at most {:.0f} % may be "
+                    "lost): the file is cut short or damaged; {} holds the frames decoded",
+                    options.video, frames, announced, bounds::kMaxLostFrameFraction * 100, options.out));
   }
   if (static_cast<double>(lost) > bounds::kMaxTrackerLostFraction * static_cast<double>(frames)) {
-    throw std::runtime_error(fmt::format("{}: the tracker lost the droplet in {} of {} frames (at most {:.0f} % may be "
-                                         "lost): damaged frames, or not this rig's view; {} has every frame, lost ones "
-                                         "marked",
-                                         options.video, lost, frames, bounds::kMaxTrackerLostFraction * 100,
-                                         options.out));
+    throw std::runtime_error(
+        fmt::format("{}: the tracker lost the droplet in {} of {} frames (at most {:.0f} % may be "
+                    "lost): damaged frames, or not this rig's view; {} has every frame, lost ones marked",
+                    options.video, lost, frames, bounds::kMaxTrackerLostFraction * 100, options.out));
   }
   return TrackOutcome{frames, announced, lost};
 }

@@ -43,9 +43,7 @@ void BM_CalibrationFit(benchmark::State& state) {
 }
 BENCHMARK(BM_CalibrationFit)->Args({10, 100})->Args({10, 45})->Args({5, 100})->Unit(benchmark::kMillisecond);
 
-void BM_CalibratedFieldJet(benchmark::State& state) {
-  bench::evaluateFieldJets(state, fitFieldMap(paperGrid(0.045)));
-}
+void BM_CalibratedFieldJet(benchmark::State& state) { bench::evaluateFieldJets(state, fitFieldMap(paperGrid(0.045))); }
 BENCHMARK(BM_CalibratedFieldJet)->DenseRange(0, 3);
 
 }  // namespace

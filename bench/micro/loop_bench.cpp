@@ -63,7 +63,8 @@ void controllerStep(benchmark::State& state, const std::string& file, const std:
   for (int k = 0; k < kWarmupCycles; ++k) cycle();
   iterations = 0;
   for (auto _ : state) state.SetIterationTime(cycle());
-  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
 }
 
 /// Registers BM_ControllerStep/<scenario>/<controller> for the paper scenarios.

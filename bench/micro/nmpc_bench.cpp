@@ -44,8 +44,8 @@ control::DeformationSpec deformation(bool tangential) {
 
 void BM_NmpcWarmSolve(benchmark::State& state) {
   Setup s;
-  const mpc::NmpcSettings settings = settingsFor(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                                 static_cast<int>(state.range(2)));
+  const mpc::NmpcSettings settings =
+      settingsFor(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
   mpc::Nmpc nmpc(s.rig, s.map, control::Reference(s.path, deformation(state.range(3) != 0)), settings);
   const Actuation actuation(s.map, s.rig.droplet.forceCoefficient());
   const DropletDynamics dynamics(s.rig.droplet.massKg(), s.rig.droplet.drag_n_s_per_m);
@@ -66,7 +66,8 @@ void BM_NmpcWarmSolve(benchmark::State& state) {
   };
   for (int k = 0; k < 10; ++k) advance();  // past the cold start
   for (auto _ : state) iterations += advance();
-  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
   state.counters["horizon_s"] = [&] {
     double h = 0.0;
     for (double step : settings.steps_s) h += step;
@@ -76,13 +77,14 @@ void BM_NmpcWarmSolve(benchmark::State& state) {
 
 void BM_NmpcColdSolve(benchmark::State& state) {
   Setup s;
-  const mpc::NmpcSettings settings = settingsFor(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                                 static_cast<int>(state.range(2)));
+  const mpc::NmpcSettings settings =
+      settingsFor(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
   Estimate e;
   e.droplet_position = s.path->sample(0.0).position;
   for (auto _ : state) {
     state.PauseTiming();
-    auto nmpc = std::make_unique<mpc::Nmpc>(s.rig, s.map, control::Reference(s.path, deformation(state.range(3) != 0)), settings);
+    auto nmpc = std::make_unique<mpc::Nmpc>(s.rig, s.map, control::Reference(s.path, deformation(state.range(3) != 0)),
+                                            settings);
     state.ResumeTiming();
     benchmark::DoNotOptimize(nmpc->step(e, 0.0).currents);
   }
@@ -90,7 +92,7 @@ void BM_NmpcColdSolve(benchmark::State& state) {
 
 // Arguments: intervals of 20, 40 and 60 ms, and deformation (0 none, 1 tangential).
 void horizons(benchmark::internal::Benchmark* b) {
-  b->Args({4, 4, 5, 0})    // 0.54 s, the default grid
+  b->Args({4, 4, 5, 0})  // 0.54 s, the default grid
       ->Args({4, 4, 5, 1})
       ->Args({25, 0, 0, 0})  // 0.5 s at the cycle, no blocking
       ->Args({4, 4, 10, 0})  // 0.84 s

@@ -53,7 +53,8 @@ void BM_TransportWarmSolve(benchmark::State& state) {
     iterations += advance();
     pushing += nmpc.mode() == mpc::TransportNmpc::Mode::kPush ? 1 : 0;
   }
-  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
   state.counters["pushing"] = benchmark::Counter(static_cast<double>(pushing), benchmark::Counter::kAvgIterations);
 }
 

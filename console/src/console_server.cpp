@@ -186,13 +186,13 @@ bool ConsoleServer::authorised(const httplib::Request& request, httplib::Respons
 void ConsoleServer::routes() {
   httplib::Server& s = *http_;
   // The page is compiled in: no file is read, so no path can leave it.
-  s.Get("/", [](const httplib::Request&, httplib::Response& r) { r.set_content(kIndexHtml, "text/html; charset=utf-8"); });
+  s.Get("/",
+        [](const httplib::Request&, httplib::Response& r) { r.set_content(kIndexHtml, "text/html; charset=utf-8"); });
   s.Get("/console.js", [](const httplib::Request&, httplib::Response& r) {
     r.set_content(kConsoleJs, "text/javascript; charset=utf-8");
   });
-  s.Get("/console.css", [](const httplib::Request&, httplib::Response& r) {
-    r.set_content(kConsoleCss, "text/css; charset=utf-8");
-  });
+  s.Get("/console.css",
+        [](const httplib::Request&, httplib::Response& r) { r.set_content(kConsoleCss, "text/css; charset=utf-8"); });
   s.Get("/api/state", [this](const httplib::Request& q, httplib::Response& r) {
     if (!authorised(q, r, false)) return;
     r.set_content(stateJson(), "application/json");
@@ -260,7 +260,8 @@ void ConsoleServer::routes() {
     const std::lock_guard<std::mutex> lock(tasks_mutex_);
     nlohmann::json list = nlohmann::json::array();
     for (const nlohmann::json& f : finished_) list.push_back(f);
-    if (running_task_) list.push_back(taskJson(running_task_->id, running_task_->description, paused_ ? "paused" : "running"));
+    if (running_task_)
+      list.push_back(taskJson(running_task_->id, running_task_->description, paused_ ? "paused" : "running"));
     for (const TaskEntry& t : queue_) list.push_back(taskJson(t.id, t.description, "queued"));
     answer(r, 200, {{"tasks", list}});
   });
@@ -530,7 +531,9 @@ void ConsoleServer::drawFrame(const LiveSnapshot& s) {
   if (!s.has_frame) return;
   std::unique_lock<std::mutex> lock(tasks_mutex_);
   control::ReferenceSample target;
-  target.path.position = s.has_reference ? s.reference : running_built_ ? running_built_->goal_m : s.estimate.droplet_position;
+  target.path.position = s.has_reference  ? s.reference
+                         : running_built_ ? running_built_->goal_m
+                                          : s.estimate.droplet_position;
   overlay_.draw(s.frame, s.seen, target, {s.planned.data(), static_cast<std::size_t>(s.planned_count)},
                 {s.planned_ball.data(), static_cast<std::size_t>(s.planned_ball_count)}, s.t_s, annotated_);
   overlay_.drawGuides(annotated_);

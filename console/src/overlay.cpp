@@ -71,7 +71,8 @@ void Overlay::drawGuides(cv::Mat& out) const {
   const cv::Point bar_end(out.cols - margin, out.rows - margin);
   const cv::Point bar_start(bar_end.x - static_cast<int>(std::lround(kScaleBarMm * px_per_mm)), bar_end.y);
   cv::line(out, bar_start, bar_end, kTextColour, line_px_ + 1, cv::LINE_AA);
-  cv::putText(out, fmt::format("{:.0f} mm", kScaleBarMm), bar_start + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, kTextColour, 1, cv::LINE_AA);
+  cv::putText(out, fmt::format("{:.0f} mm", kScaleBarMm), bar_start + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              kTextColour, 1, cv::LINE_AA);
   // Each coil's direction from the dish centre, at the edge of the image.
   const Vec2 centre = camera_.toPixel(Vec2::Zero());
   const double reach = 0.5 * std::min(out.cols, out.rows) - 2.0 * margin;
@@ -81,11 +82,12 @@ void Overlay::drawGuides(cv::Mat& out) const {
     const Vec2 tip = centre + reach * dir;
     const Vec2 tail = centre + (reach - kCoilArrowPx) * dir;
     cv::arrowedLine(out, cv::Point(static_cast<int>(tail.x()), static_cast<int>(tail.y())),
-                    cv::Point(static_cast<int>(tip.x()), static_cast<int>(tip.y())), kCoilColour, line_px_,
-                    cv::LINE_AA, 0, 0.3);
+                    cv::Point(static_cast<int>(tip.x()), static_cast<int>(tip.y())), kCoilColour, line_px_, cv::LINE_AA,
+                    0, 0.3);
     const Vec2 label = centre + (reach - kCoilArrowPx - 10.0) * dir;
-    cv::putText(out, fmt::format("{}", c + 1), cv::Point(static_cast<int>(label.x()) - 4, static_cast<int>(label.y()) + 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, kCoilColour, 1, cv::LINE_AA);
+    cv::putText(out, fmt::format("{}", c + 1),
+                cv::Point(static_cast<int>(label.x()) - 4, static_cast<int>(label.y()) + 5), cv::FONT_HERSHEY_SIMPLEX,
+                0.45, kCoilColour, 1, cv::LINE_AA);
   }
 }
 
@@ -104,15 +106,18 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
 
   const cv::Point target = toDrawing(reference.path.position);
   const int arm = static_cast<int>(4 * kShiftScale);
-  cv::line(out, target - cv::Point(arm, 0), target + cv::Point(arm, 0), kReferenceColour, line_px_, cv::LINE_AA, kShift);
-  cv::line(out, target - cv::Point(0, arm), target + cv::Point(0, arm), kReferenceColour, line_px_, cv::LINE_AA, kShift);
+  cv::line(out, target - cv::Point(arm, 0), target + cv::Point(arm, 0), kReferenceColour, line_px_, cv::LINE_AA,
+           kShift);
+  cv::line(out, target - cv::Point(0, arm), target + cv::Point(0, arm), kReferenceColour, line_px_, cv::LINE_AA,
+           kShift);
 
   if (droplet_plan.count > 0) {
     planned_.clear();
     for (std::size_t i = 0; i < droplet_plan.count; ++i) planned_.push_back(toDrawing(droplet_plan.points[i]));
     cv::polylines(out, planned_, false, kPlanColour, line_px_, cv::LINE_AA, kShift);
   }
-  const int ball_radius = static_cast<int>(std::lround(0.5 * rig_.ball.diameter_m / camera_.metresPerPixel() * kShiftScale));
+  const int ball_radius =
+      static_cast<int>(std::lround(0.5 * rig_.ball.diameter_m / camera_.metresPerPixel() * kShiftScale));
   if (ball_plan.count > 0) {
     planned_.clear();
     for (std::size_t i = 0; i < ball_plan.count; ++i) planned_.push_back(toDrawing(ball_plan.points[i]));
@@ -122,8 +127,8 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     }
     const double dash_deg = 360.0 / (2 * kBallPlanDashes);
     for (int d = 0; d < kBallPlanDashes; ++d) {
-      cv::ellipse(out, planned_.back(), cv::Size(ball_radius, ball_radius), 0.0, 2 * d * dash_deg, (2 * d + 1) * dash_deg,
-                  kBallPlanColour, line_px_, cv::LINE_AA, kShift);
+      cv::ellipse(out, planned_.back(), cv::Size(ball_radius, ball_radius), 0.0, 2 * d * dash_deg,
+                  (2 * d + 1) * dash_deg, kBallPlanColour, line_px_, cv::LINE_AA, kShift);
     }
   }
   if (!seen.lost) {
@@ -141,7 +146,8 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     cv::line(out, toDrawing(f.center - f.a * f.axis), toDrawing(f.center + f.a * f.axis), kTrackedColour, line_px_,
              cv::LINE_AA, kShift);
   }
-  if (seen.ball_found) cv::circle(out, toDrawing(seen.ball_position), ball_radius, kBallColour, line_px_, cv::LINE_AA, kShift);
+  if (seen.ball_found)
+    cv::circle(out, toDrawing(seen.ball_position), ball_radius, kBallColour, line_px_, cv::LINE_AA, kShift);
   const std::string text = fmt::format("t = {:.2f} s{}", t_s, seen.lost ? "  LOST" : "");
   cv::putText(out, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, kTextColour, 1, cv::LINE_AA);
 }

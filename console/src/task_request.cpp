@@ -37,7 +37,8 @@ Vec2 point(const nlohmann::json& body, const std::string& name, const estimation
   const bool mm = body.contains(name + "_mm");
   const bool px = body.contains(name + "_px");
   if (mm == px) fail(name + "_mm", "one of " + name + "_mm and " + name + "_px");
-  return mm ? Vec2(pair(body[name + "_mm"], name + "_mm") * kMPerMm) : camera.toWorld(pair(body[name + "_px"], name + "_px"));
+  return mm ? Vec2(pair(body[name + "_mm"], name + "_mm") * kMPerMm)
+            : camera.toWorld(pair(body[name + "_px"], name + "_px"));
 }
 
 std::vector<Vec2> points(const nlohmann::json& body, const estimation::CameraModel& camera) {
@@ -80,8 +81,8 @@ control::DeformationSpec deformation(const nlohmann::json& body) {
   }
   spec.sigma = d.contains("sigma") ? number(d["sigma"], "deformation.sigma", 1.0, kMaxSigma) : 2.0;
   if (spec.mode == control::DeformationMode::kFixed) {
-    spec.angle_rad = number(d.value("angle_deg", nlohmann::json(0.0)), "deformation.angle_deg", -360.0, 360.0) *
-                     kRadPerDeg;
+    spec.angle_rad =
+        number(d.value("angle_deg", nlohmann::json(0.0)), "deformation.angle_deg", -360.0, 360.0) * kRadPerDeg;
   }
   return spec;
 }
@@ -90,11 +91,13 @@ void allowOnly(const nlohmann::json& body, const std::vector<std::string>& keys)
   for (const auto& item : body.items()) {
     bool known = false;
     for (const std::string& k : keys) known |= item.key() == k;
-    if (!known) fail(item.key(), "not this key (this task takes: " + [&] {
-      std::string list;
-      for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
-      return list;
-    }() + ")");
+    if (!known)
+      fail(
+          item.key(), "not this key (this task takes: " + [&] {
+            std::string list;
+            for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
+            return list;
+          }() + ")");
   }
 }
 

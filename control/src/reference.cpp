@@ -114,8 +114,7 @@ class CirclePath final : public Path {
 /// reference cannot represent.
 class PolylinePath final : public Path {
  public:
-  PolylinePath(std::vector<Vec2> vertices, double speed)
-      : vertices_(std::move(vertices)), speed_(speed) {
+  PolylinePath(std::vector<Vec2> vertices, double speed) : vertices_(std::move(vertices)), speed_(speed) {
     cumulative_.reserve(vertices_.size());
     cumulative_.push_back(0.0);
     for (size_t k = 1; k < vertices_.size(); ++k) {
@@ -201,8 +200,8 @@ void checkSpeed(const char* where, double speed_m_s) {
 
 }  // namespace
 
-std::unique_ptr<Path> makeCircle(const Vec2& center, double radius_m, double omega_rad_s,
-                                 double phase_rad, double laps) {
+std::unique_ptr<Path> makeCircle(const Vec2& center, double radius_m, double omega_rad_s, double phase_rad,
+                                 double laps) {
   constexpr const char* kWhere = "makeCircle";
   if (!finite(center)) throw std::invalid_argument("makeCircle: center must be finite");
   if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
@@ -235,8 +234,7 @@ std::unique_ptr<Path> makePolyline(const std::vector<Vec2>& points, double speed
   }
   if (closed && vertices.size() > 1 && vertices.back() == vertices.front()) vertices.pop_back();
   if (vertices.size() < 2) {
-    invalid("makePolyline", "points must contain at least 2 distinct points",
-            static_cast<double>(vertices.size()));
+    invalid("makePolyline", "points must contain at least 2 distinct points", static_cast<double>(vertices.size()));
   }
   checkSpeed("makePolyline", speed_m_s);
   if (closed) vertices.push_back(vertices.front());
@@ -268,8 +266,8 @@ ReferenceSample Reference::sample(double t_s) const {
       // Where the path crosses the centre the radial direction is undefined; its limit along the
       // path is the (axial) tangent, so that is the continuous choice and needs no memory.
       // Offsets at the rounding level of the subtraction carry no direction either.
-      const double rounding = std::numeric_limits<double>::epsilon() *
-                              (out.path.position.norm() + deformation_.center.norm());
+      const double rounding =
+          std::numeric_limits<double>::epsilon() * (out.path.position.norm() + deformation_.center.norm());
       out.axis = offset.norm() > rounding ? Vec2(offset.normalized()) : out.path.tangent;
       break;
     }

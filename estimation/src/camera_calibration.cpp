@@ -117,7 +117,8 @@ CalibrationPattern parseCalibrationPattern(const std::string& text) {
   std::smatch m;
   const std::string expected =
       "expected chessboard:COLSxROWS:SQUARE_MM or circles:COLSxROWS:SPACING_MM (inner corners or circles per row "
-      "and per column, e.g. chessboard:9x6:5), got '" + text.substr(0, 60) + "'";
+      "and per column, e.g. chessboard:9x6:5), got '" +
+      text.substr(0, 60) + "'";
   if (!std::regex_match(text, m, kForm)) throw InputError(expected);
   CalibrationPattern p;
   p.kind = m[1] == "chessboard" ? CalibrationPattern::Kind::kChessboard : CalibrationPattern::Kind::kCircleGrid;
@@ -129,7 +130,8 @@ CalibrationPattern parseCalibrationPattern(const std::string& text) {
     throw InputError(fmt::format("{}: each count must lie in {}..{}", expected, kMinPatternPoints, kMaxPatternPoints));
   }
   if (!(pitch_mm > 0.0 && pitch_mm <= kMaxPitchMm)) {
-    throw InputError(fmt::format("{}: the square size must lie in (0, {}] mm", expected, static_cast<int>(kMaxPitchMm)));
+    throw InputError(
+        fmt::format("{}: the square size must lie in (0, {}] mm", expected, static_cast<int>(kMaxPitchMm)));
   }
   p.pitch_m = pitch_mm * 1e-3;
   return p;
@@ -162,9 +164,10 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
     std::vector<cv::Point2f> points;
     if (!findPattern(view.image, pattern, points)) {
       if (i == plane_view) {
-        throw InputError(fmt::format("{}: the plane view shows no {}x{} pattern; expected the pattern flat on the dish "
-                                     "floor, whole and in focus",
-                                     view.name, pattern.columns, pattern.rows));
+        throw InputError(
+            fmt::format("{}: the plane view shows no {}x{} pattern; expected the pattern flat on the dish "
+                        "floor, whole and in focus",
+                        view.name, pattern.columns, pattern.rows));
       }
       out.rejected.push_back(view.name);
       continue;
@@ -175,28 +178,31 @@ CameraCalibration calibrateCamera(const std::vector<CalibrationImage>& images, s
     out.used.push_back(view.name);
   }
   if (static_cast<int>(object_points.size()) < settings.min_views) {
-    throw InputError(fmt::format("the pattern was found in {} of {} images; expected at least {} views (tilted in "
-                                 "different directions) to fit the lens",
-                                 object_points.size(), images.size(), settings.min_views));
+    throw InputError(
+        fmt::format("the pattern was found in {} of {} images; expected at least {} views (tilted in "
+                    "different directions) to fit the lens",
+                    object_points.size(), images.size(), settings.min_views));
   }
 
   cv::Mat camera_matrix, distortion;
   std::vector<cv::Mat> rotations, translations;
   const int flags = settings.fit_k3 ? 0 : cv::CALIB_FIX_K3;
-  out.reprojection_rms_px =
-      cv::calibrateCamera(object_points, image_points, size, camera_matrix, distortion, rotations, translations, flags,
-                          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, kCalibrationIterations, DBL_EPSILON));
+  out.reprojection_rms_px = cv::calibrateCamera(
+      object_points, image_points, size, camera_matrix, distortion, rotations, translations, flags,
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, kCalibrationIterations, DBL_EPSILON));
   LensSettings& lens = out.camera.lens;
   lens.focal_px = Vec2(camera_matrix.at<double>(0, 0), camera_matrix.at<double>(1, 1));
   lens.principal_px = Vec2(camera_matrix.at<double>(0, 2), camera_matrix.at<double>(1, 2));
-  for (std::size_t k = 0; k < lens.distortion.size(); ++k) lens.distortion[k] = distortion.at<double>(static_cast<int>(k));
+  for (std::size_t k = 0; k < lens.distortion.size(); ++k)
+    lens.distortion[k] = distortion.at<double>(static_cast<int>(k));
 
   std::vector<Vec2> ideal;
   for (const cv::Point2f& p : image_points[plane_index]) {
     Vec2 u;
     if (!undistortPixel(lens, Vec2(p.x, p.y), u)) {
-      throw InputError(images[plane_view].name + ": the fitted lens cannot be undone at the plane view's points; "
-                                  "expected views that cover the image");
+      throw InputError(images[plane_view].name +
+                       ": the fitted lens cannot be undone at the plane view's points; "
+                       "expected views that cover the image");
     }
     ideal.push_back(u);
   }

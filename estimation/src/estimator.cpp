@@ -20,8 +20,7 @@ void require(bool ok, const std::string& what) {
 }
 
 const EstimatorSettings& validated(const EstimatorSettings& s) {
-  require(s.position_noise_m > 0.0 && s.sigma_noise > 0.0 && s.angle_noise_rad > 0.0,
-          "measurement noises must be > 0");
+  require(s.position_noise_m > 0.0 && s.sigma_noise > 0.0 && s.angle_noise_rad > 0.0, "measurement noises must be > 0");
   require(s.force_error_fraction >= 0.0 && s.disturbance_force_n >= 0.0, "force noises must be >= 0");
   require(s.disturbance_time_constant_s > 0.0 && s.shape_time_constant_s > 0.0 && s.axis_time_constant_s > 0.0,
           "time constants must be > 0");

@@ -39,7 +39,8 @@ const TrackerSettings& validated(const TrackerSettings& s) {
   require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
   require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
   require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
-  require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1, "acquisition_block_px and _fit_step must be >= 1");
+  require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1,
+          "acquisition_block_px and _fit_step must be >= 1");
   require(s.colour_threshold > 0.0 && s.colour_threshold < 1.0, "colour_threshold must lie in (0, 1)");
   require(s.white_contrast_threshold > 0.0 && s.white_contrast_threshold < 1.0,
           "white_contrast_threshold must lie in (0, 1)");
@@ -64,9 +65,9 @@ const TrackerThresholds& validated(const TrackerThresholds& t) {
 /// The ball's channel is compared with this one: the floor and the droplet are grey, so the
 /// difference is zero on both and large on a ball of that colour.
 int referenceChannel(TrackerThresholds::Channel ball) {
-  return ball == TrackerThresholds::Channel::kRed ? static_cast<int>(TrackerThresholds::Channel::kGreen)
-       : ball == TrackerThresholds::Channel::kGreen ? static_cast<int>(TrackerThresholds::Channel::kRed)
-                                                     : static_cast<int>(TrackerThresholds::Channel::kGreen);
+  return ball == TrackerThresholds::Channel::kRed     ? static_cast<int>(TrackerThresholds::Channel::kGreen)
+         : ball == TrackerThresholds::Channel::kGreen ? static_cast<int>(TrackerThresholds::Channel::kRed)
+                                                      : static_cast<int>(TrackerThresholds::Channel::kGreen);
 }
 
 /// Colour slots of the block-mean scores: the five object colours and the rig's ball.
@@ -78,11 +79,16 @@ constexpr int kRigBallSlot = 5;
 int colourScore(ObjectColour colour, const unsigned char* bgr) {
   const int b = bgr[0], g = bgr[1], r = bgr[2];
   switch (colour) {
-    case ObjectColour::kRed: return r - g;
-    case ObjectColour::kGreen: return g - std::max(r, b);
-    case ObjectColour::kBlue: return b - std::max(r, g);
-    case ObjectColour::kYellow: return std::min(r, g) - b;
-    case ObjectColour::kWhite: return std::min(b, std::min(g, r));
+    case ObjectColour::kRed:
+      return r - g;
+    case ObjectColour::kGreen:
+      return g - std::max(r, b);
+    case ObjectColour::kBlue:
+      return b - std::max(r, g);
+    case ObjectColour::kYellow:
+      return std::min(r, g) - b;
+    case ObjectColour::kWhite:
+      return std::min(b, std::min(g, r));
   }
   return r - g;
 }
@@ -100,11 +106,16 @@ int tint(const unsigned char* bgr, int droplet_channel) {
 /// channel it would look like the droplet.
 bool darkIn(ObjectColour colour, int c) {
   switch (colour) {
-    case ObjectColour::kRed: return c != 2;
-    case ObjectColour::kGreen: return c != 1;
-    case ObjectColour::kBlue: return c != 0;
-    case ObjectColour::kYellow: return c == 0;
-    case ObjectColour::kWhite: return false;
+    case ObjectColour::kRed:
+      return c != 2;
+    case ObjectColour::kGreen:
+      return c != 1;
+    case ObjectColour::kBlue:
+      return c != 0;
+    case ObjectColour::kYellow:
+      return c == 0;
+    case ObjectColour::kWhite:
+      return false;
   }
   return false;
 }
@@ -193,8 +204,8 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
     : settings_(validated(settings)),
       thresholds_(validated(rig.tracker)),
       camera_(rig.camera),
-      droplet_roi_half_px_(regionHalfPx(rig.longestDropletSemiAxisM(),
-                                        thresholds_.droplet_search_margin_m, camera_.metresPerPixel(), settings_)),
+      droplet_roi_half_px_(regionHalfPx(rig.longestDropletSemiAxisM(), thresholds_.droplet_search_margin_m,
+                                        camera_.metresPerPixel(), settings_)),
       ball_roi_half_px_(regionHalfPx(0.5 * rig.ball.diameter_m, thresholds_.ball_search_margin_m,
                                      camera_.metresPerPixel(), settings_)),
       droplet_channel_(static_cast<int>(thresholds_.droplet_channel)),
@@ -216,11 +227,11 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
   if (scene.objects.size() > static_cast<std::size_t>(kMaxObjects)) {
     throw std::invalid_argument("Tracker: the scene holds more than kMaxObjects objects");
   }
-  const cv::Size buffer = bufferSize(rig, settings_,
-                                     std::max({droplet_roi_half_px_, ball_roi_half_px_,
-                                               regionHalfPx(largestObjectRadiusM(rig, scene),
-                                                            thresholds_.ball_search_margin_m,
-                                                            camera_.metresPerPixel(), settings_)}));
+  const cv::Size buffer =
+      bufferSize(rig, settings_,
+                 std::max({droplet_roi_half_px_, ball_roi_half_px_,
+                           regionHalfPx(largestObjectRadiusM(rig, scene), thresholds_.ball_search_margin_m,
+                                        camera_.metresPerPixel(), settings_)}));
   // Without a scene, the one ball of the rig.
   const Scene& looked_for = scene.objects.empty() ? oneBallScene(rig) : scene;
   report_objects_ = !scene.objects.empty();
@@ -232,8 +243,8 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
     o.rig_ball = !report_objects_;
     o.radius_px = 0.5 * object.diameter_m / camera_.metresPerPixel();
     o.area_px = M_PI * std::pow(o.radius_px, 2);
-    o.roi_half_px = regionHalfPx(0.5 * object.diameter_m, thresholds_.ball_search_margin_m, camera_.metresPerPixel(),
-                                 settings_);
+    o.roi_half_px =
+        regionHalfPx(0.5 * object.diameter_m, thresholds_.ball_search_margin_m, camera_.metresPerPixel(), settings_);
     exclude_coloured_ = exclude_coloured_ || (report_objects_ && darkIn(object.colour, droplet_channel_));
   }
   const int rows = buffer.height;
@@ -327,8 +338,7 @@ bool Tracker::findObject(const cv::Mat& frame, int k, Vec2 guess_px, BlobMeasure
       prepareCoarse(frame);
       if (!acquireObject(k, guess_px)) return false;
     }
-    if (measureObject(frame, k, guess_px, out) &&
-        (!out.cut_by_region || measureObject(frame, k, out.centre_px, out))) {
+    if (measureObject(frame, k, guess_px, out) && (!out.cut_by_region || measureObject(frame, k, out.centre_px, out))) {
       return true;
     }
   }
@@ -341,7 +351,7 @@ int Tracker::score(const TrackedObject& o, const unsigned char* bgr) const {
 
 double Tracker::threshold(const TrackedObject& o) const {
   return o.rig_ball || o.colour == ObjectColour::kRed ? thresholds_.ball_threshold
-         : o.colour == ObjectColour::kWhite          ? settings_.white_contrast_threshold
+         : o.colour == ObjectColour::kWhite           ? settings_.white_contrast_threshold
                                                       : settings_.colour_threshold;
 }
 
@@ -356,7 +366,8 @@ int Tracker::pickBlob(double expected_area) const {
   int best = -1;
   for (int i = 0; i < blobs_.count(); ++i) {
     const double area = blobs_.blob(i).area;
-    if (area < thresholds_.min_area_fraction * expected_area || area > thresholds_.max_area_fraction * expected_area) continue;
+    if (area < thresholds_.min_area_fraction * expected_area || area > thresholds_.max_area_fraction * expected_area)
+      continue;
     if (best < 0 || blobs_.blob(i).area > blobs_.blob(best).area) best = i;
   }
   return best;
@@ -367,7 +378,8 @@ int Tracker::nearestBlob(const Vec2& guess, double expected_area, double max_are
   double best_distance = 0.0;
   for (int i = 0; i < blobs_.count(); ++i) {
     const Blob& blob = blobs_.blob(i);
-    if (blob.area < thresholds_.min_area_fraction * expected_area || blob.area > thresholds_.max_area_fraction * max_area) {
+    if (blob.area < thresholds_.min_area_fraction * expected_area ||
+        blob.area > thresholds_.max_area_fraction * max_area) {
       continue;
     }
     const double distance = (Vec2(blob.cx, blob.cy) - guess).squaredNorm();
@@ -652,7 +664,8 @@ bool Tracker::measureObject(const cv::Mat& frame, int k, const Vec2& guess_px, B
   out.ideal_centre_px = out.centre_px;
   if (camera_.distorted()) {
     Mat2 to_ideal;
-    const Mat2 covariance = moments.covariance + (1.0 / 12.0 - thresholds_.blur_sigma_px * thresholds_.blur_sigma_px) * Mat2::Identity();
+    const Mat2 covariance =
+        moments.covariance + (1.0 / 12.0 - thresholds_.blur_sigma_px * thresholds_.blur_sigma_px) * Mat2::Identity();
     out.ideal_centre_px = idealCentroid(out.centre_px, covariance, to_ideal);
   }
   out.area_ratio = moments.mass / (core > 0.0 ? core : threshold(o)) / o.area_px;
@@ -673,7 +686,8 @@ Vec2 Tracker::idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2&
     camera_.undistort(centre_px + step, &ahead);
     camera_.undistort(centre_px - step, &behind);
     slope[static_cast<std::size_t>(k)] = (ahead - behind) / (2.0 * kLensDerivativeStepPx);
-    log_area_slope(k) = (ahead.determinant() - behind.determinant()) / (2.0 * kLensDerivativeStepPx * to_ideal.determinant());
+    log_area_slope(k) =
+        (ahead.determinant() - behind.determinant()) / (2.0 * kLensDerivativeStepPx * to_ideal.determinant());
   }
   Vec2 curvature = Vec2::Zero();
   for (int j = 0; j < 2; ++j) {
@@ -711,7 +725,8 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
           r_sum += px[droplet_channel_];
           if (exclude_coloured_) tint_sum += tint(px, droplet_channel_);
           for (int c = 0; c < kScoreSlots; ++c) {
-            if (!coarse_scores_[static_cast<std::size_t>(c)].empty()) sums[static_cast<std::size_t>(c)] += slotScore(c, px);
+            if (!coarse_scores_[static_cast<std::size_t>(c)].empty())
+              sums[static_cast<std::size_t>(c)] += slotScore(c, px);
           }
         }
         red[bx] += static_cast<float>(r_sum);
@@ -730,7 +745,8 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
       cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(c)];
       if (slot.empty()) continue;
       // White's score is a brightness, weighed against its background when it is searched.
-      const float to_score = c == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
+      const float to_score =
+          c == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
       float* row = slot.ptr<float>(by);
       for (int bx = 0; bx < slot.cols; ++bx) row[bx] *= to_score;
     }
@@ -772,7 +788,8 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
 bool Tracker::acquireObject(int k, Vec2& guess_px) {
   const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
   const bool white = !o.rig_ball && o.colour == ObjectColour::kWhite;
-  const cv::Mat& values = coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
+  const cv::Mat& values =
+      coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
   const int rows = values.rows;
   const int cols = values.cols;
   const int b = settings_.acquisition_block_px;
@@ -799,7 +816,8 @@ bool Tracker::acquireObject(int k, Vec2& guess_px) {
   // Objects of this colour that touch show as one blob: it may be as large as all of them.
   double colour_area = 0.0;
   for (int j = 0; j < object_count_; ++j) {
-    if (objects_[static_cast<std::size_t>(j)].colour == o.colour) colour_area += objects_[static_cast<std::size_t>(j)].area_px;
+    if (objects_[static_cast<std::size_t>(j)].colour == o.colour)
+      colour_area += objects_[static_cast<std::size_t>(j)].area_px;
   }
   const double coarse_area = o.area_px / (b * b);
   // The blob around where it was first; else the one whose size is most like its own, and of
@@ -822,14 +840,14 @@ bool Tracker::acquireObject(int k, Vec2& guess_px) {
     bool taken = false;
     for (int j = 0; j < object_count_ && !taken && distance > o.radius_px; ++j) {
       const TrackedObject& other = objects_[static_cast<std::size_t>(j)];
-      taken = j != k && other.known && other.colour == o.colour && other.px.x() >= low.x() && other.px.x() <= high.x() &&
-              other.px.y() >= low.y() && other.px.y() <= high.y();
+      taken = j != k && other.known && other.colour == o.colour && other.px.x() >= low.x() &&
+              other.px.x() <= high.x() && other.px.y() >= low.y() && other.px.y() <= high.y();
     }
     if (taken) continue;
     const bool near = distance <= o.radius_px;
     const double mismatch = std::abs(std::log(blob.area / coarse_area));
-    const bool better = best < 0 || (near != best_near ? near
-                                     : near            ? distance < best_distance
+    const bool better = best < 0 || (near != best_near           ? near
+                                     : near                      ? distance < best_distance
                                      : mismatch != best_mismatch ? mismatch < best_mismatch
                                                                  : distance < best_distance);
     if (better) {

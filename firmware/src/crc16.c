@@ -8,7 +8,7 @@
 #define OCTET_MASK 0xFFu
 #define SIXTEEN_BITS 0xFFFFu
 
-uint16_t ferro_dsp_crc16(const unsigned char *octets, unsigned int size) {
+uint16_t ferro_dsp_crc16(const unsigned char* octets, unsigned int size) {
   /* uint_least32_t: wide enough to shift without overflow whatever the width of int. */
   uint_least32_t crc = CRC_INITIAL;
   unsigned int i;

@@ -8,7 +8,7 @@
 /* |value| without the overflow of -32768 in a 16-bit int. */
 static int32_t magnitude(int16_t value) { return value < 0 ? -(int32_t)value : (int32_t)value; }
 
-static void drive(ferro_dsp_device *device, const int16_t *milliamps) {
+static void drive(ferro_dsp_device* device, const int16_t* milliamps) {
   unsigned int coil;
   for (coil = 0; coil < FERRO_DSP_NUM_COILS; ++coil) {
     device->drive_ma[coil] = milliamps[coil];
@@ -16,14 +16,14 @@ static void drive(ferro_dsp_device *device, const int16_t *milliamps) {
   }
 }
 
-static void zero_coils(ferro_dsp_device *device) {
+static void zero_coils(ferro_dsp_device* device) {
   static const int16_t zero[FERRO_DSP_NUM_COILS] = {0};
   drive(device, zero);
   device->enabled = 0;
 }
 
 /* Latches the faults the power stage and the current sense show now. */
-static void monitor(ferro_dsp_device *device) {
+static void monitor(ferro_dsp_device* device) {
   unsigned int coil;
   if (device->hal.read_power_faults != 0) {
     device->faults |= (uint16_t)(device->hal.read_power_faults(device->hal.context) & POWER_FAULTS);
@@ -35,7 +35,7 @@ static void monitor(ferro_dsp_device *device) {
   }
 }
 
-static int beyond_limit(const ferro_dsp_device *device, const int16_t *milliamps) {
+static int beyond_limit(const ferro_dsp_device* device, const int16_t* milliamps) {
   unsigned int coil;
   for (coil = 0; coil < FERRO_DSP_NUM_COILS; ++coil) {
     if (magnitude(milliamps[coil]) > device->config.limit_ma) return 1;
@@ -43,19 +43,20 @@ static int beyond_limit(const ferro_dsp_device *device, const int16_t *milliamps
   return 0;
 }
 
-static void reply(ferro_dsp_device *device, uint16_t ack_seq) {
+static void reply(ferro_dsp_device* device, uint16_t ack_seq) {
   ferro_dsp_reply r;
   unsigned char frame[FERRO_DSP_REPLY_FRAME_SIZE];
   unsigned int coil;
   r.seq = ++device->reply_seq;
   r.ack_seq = ack_seq;
-  for (coil = 0; coil < FERRO_DSP_NUM_COILS; ++coil) r.measured_ma[coil] = device->hal.read_current(device->hal.context, coil);
+  for (coil = 0; coil < FERRO_DSP_NUM_COILS; ++coil)
+    r.measured_ma[coil] = device->hal.read_current(device->hal.context, coil);
   r.faults = device->faults;
   device->hal.send(device->hal.context, frame, ferro_dsp_encode_reply(&r, frame));
   ++device->replies;
 }
 
-static void handle(ferro_dsp_device *device, const ferro_dsp_command *command, uint32_t now_us) {
+static void handle(ferro_dsp_device* device, const ferro_dsp_command* command, uint32_t now_us) {
   ++device->commands;
   device->last_command = *command;
   device->has_command = 1;
@@ -76,8 +77,8 @@ static void handle(ferro_dsp_device *device, const ferro_dsp_command *command, u
   reply(device, command->seq);
 }
 
-ferro_dsp_init_result ferro_dsp_init(ferro_dsp_device *device, const ferro_dsp_config *config,
-                                     const ferro_dsp_hal *hal) {
+ferro_dsp_init_result ferro_dsp_init(ferro_dsp_device* device, const ferro_dsp_config* config,
+                                     const ferro_dsp_hal* hal) {
   static const ferro_dsp_command no_command = {0, {0}, 0};
   if (config->limit_ma <= 0) return FERRO_DSP_INIT_BAD_LIMIT;
   if (config->trip_ma < config->limit_ma) return FERRO_DSP_INIT_BAD_TRIP;
@@ -98,14 +99,14 @@ ferro_dsp_init_result ferro_dsp_init(ferro_dsp_device *device, const ferro_dsp_c
   return FERRO_DSP_INIT_OK;
 }
 
-int ferro_dsp_receive(ferro_dsp_device *device, unsigned int octet, uint32_t now_us) {
+int ferro_dsp_receive(ferro_dsp_device* device, unsigned int octet, uint32_t now_us) {
   ferro_dsp_command command;
   if (!ferro_dsp_parser_push(&device->parser, octet, &command)) return 0;
   handle(device, &command, now_us);
   return 1;
 }
 
-void ferro_dsp_tick(ferro_dsp_device *device, uint32_t now_us) {
+void ferro_dsp_tick(ferro_dsp_device* device, uint32_t now_us) {
   /* Unsigned subtraction: right across a wrap of the counter. */
   if (device->enabled && (uint32_t)(now_us - device->last_command_us) > device->config.watchdog_us) {
     device->faults |= FERRO_DSP_FAULT_WATCHDOG;
@@ -115,7 +116,7 @@ void ferro_dsp_tick(ferro_dsp_device *device, uint32_t now_us) {
   if (device->faults != 0 && device->enabled) zero_coils(device);
 }
 
-int ferro_dsp_watchdog_deadline(const ferro_dsp_device *device, uint32_t *deadline_us) {
+int ferro_dsp_watchdog_deadline(const ferro_dsp_device* device, uint32_t* deadline_us) {
   if (!device->enabled) return 0;
   *deadline_us = device->last_command_us + device->config.watchdog_us;
   return 1;

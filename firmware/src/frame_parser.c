@@ -20,7 +20,7 @@ typedef enum verdict {
   VALID
 } verdict;
 
-static verdict examine(const unsigned char *b, unsigned int size) {
+static verdict examine(const unsigned char* b, unsigned int size) {
   if (size >= 1 && b[0] != FERRO_DSP_SYNC0) return NOISE;
   if (size >= 2 && b[1] != FERRO_DSP_SYNC1) return NOISE;
   if (size > TYPE_AT && b[TYPE_AT] != FERRO_DSP_TYPE_COMMAND) return REJECTED;
@@ -31,14 +31,14 @@ static verdict examine(const unsigned char *b, unsigned int size) {
   return VALID;
 }
 
-static void drop_first(ferro_dsp_parser *parser) {
+static void drop_first(ferro_dsp_parser* parser) {
   unsigned int i;
   for (i = 1; i < parser->size; ++i) parser->buffer[i - 1] = parser->buffer[i];
   --parser->size;
   ++parser->skipped_octets;
 }
 
-static void decode(const unsigned char *b, ferro_dsp_command *command) {
+static void decode(const unsigned char* b, ferro_dsp_command* command) {
   unsigned int coil;
   command->seq = ferro_dsp_get_u16(b + SEQ_AT);
   for (coil = 0; coil < FERRO_DSP_NUM_COILS; ++coil) {
@@ -47,13 +47,13 @@ static void decode(const unsigned char *b, ferro_dsp_command *command) {
   command->enable = (b[FLAGS_AT] & FERRO_DSP_FLAG_ENABLE) != 0;
 }
 
-void ferro_dsp_parser_init(ferro_dsp_parser *parser) {
+void ferro_dsp_parser_init(ferro_dsp_parser* parser) {
   parser->size = 0;
   parser->rejected_frames = 0;
   parser->skipped_octets = 0;
 }
 
-int ferro_dsp_parser_push(ferro_dsp_parser *parser, unsigned int octet, ferro_dsp_command *command) {
+int ferro_dsp_parser_push(ferro_dsp_parser* parser, unsigned int octet, ferro_dsp_command* command) {
   /* The buffer is never full here: a whole frame is either taken or rejected below. */
   parser->buffer[parser->size++] = (unsigned char)(octet & FERRO_DSP_OCTET_MASK);
   while (parser->size > 0) {

@@ -55,8 +55,8 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
       continue;
     }
     if (f.coil < 0) {
-      text += f.moved ? fmt::format("moved the droplet {:.2f} mm, towards no coil clearly (best cos {:.2f})", f.motion_m * 1e3,
-                                    f.cosine)
+      text += f.moved ? fmt::format("moved the droplet {:.2f} mm, towards no coil clearly (best cos {:.2f})",
+                                    f.motion_m * 1e3, f.cosine)
                       : fmt::format("did not move the droplet enough to tell ({:.2f} mm at up to {:.2f} A)",
                                     f.motion_m * 1e3, f.pulse_a);
     } else {
@@ -67,9 +67,11 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
     text += fmt::format("; polarity {}\n", toString(f.polarity));
   }
   for (const PairFinding& p : pairs) {
-    text += fmt::format("pair {}+{}: equal minus opposite signs {:.2f} mm, cos {:.2f} with the prediction: {}\n", p.a + 1,
-                        p.b + 1, p.observed_m.norm() * 1e3, p.cosine,
-                        p.relative > 0 ? "alike" : p.relative < 0 ? "one of them reversed" : "not told");
+    text += fmt::format("pair {}+{}: equal minus opposite signs {:.2f} mm, cos {:.2f} with the prediction: {}\n",
+                        p.a + 1, p.b + 1, p.observed_m.norm() * 1e3, p.cosine,
+                        p.relative > 0   ? "alike"
+                        : p.relative < 0 ? "one of them reversed"
+                                         : "not told");
   }
   if (!complete) text += "the check did not run to its end: the findings above are partial\n";
   if (!numberingMatches()) {
@@ -85,8 +87,9 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
             "numbering: channels {} and {} drive each other's coils: swap their cables, or their angles in the rig file\n",
             c + 1, coil + 1);
       } else if (!(coil < c && channels[static_cast<size_t>(coil)].coil == c)) {
-        text += fmt::format("numbering: channel {} drives {}: put its cable on that coil's connector, or change the rig file\n",
-                            c + 1, coilName(rig, coil));
+        text += fmt::format(
+            "numbering: channel {} drives {}: put its cable on that coil's connector, or change the rig file\n", c + 1,
+            coilName(rig, coil));
       }
     }
     for (int c = 0; c < kNumCoils; ++c) {
@@ -99,14 +102,16 @@ std::string CoilCheckReport::describe(const Rig& rig) const {
     }
   }
   if (!polarity_consistent) {
-    text += "polarity: the pairs contradict one another (a disturbance, or too weak a pulse): run the check again, "
-            "perhaps with a larger current\n";
+    text +=
+        "polarity: the pairs contradict one another (a disturbance, or too weak a pulse): run the check again, "
+        "perhaps with a larger current\n";
   }
   for (int c = 0; c < kNumCoils; ++c) {
     if (channels[static_cast<size_t>(c)].polarity == Polarity::kInverted) {
       const int coil = channels[static_cast<size_t>(c)].coil;
-      text += fmt::format("polarity: the coil on channel {}{} is wired the other way round from the others: swap its two wires\n",
-                          c + 1, coil >= 0 ? fmt::format(" ({})", coilName(rig, coil)) : std::string());
+      text += fmt::format(
+          "polarity: the coil on channel {}{} is wired the other way round from the others: swap its two wires\n",
+          c + 1, coil >= 0 ? fmt::format(" ({})", coilName(rig, coil)) : std::string());
     }
   }
   text += passed() ? "check passed: every channel drives the coil the rig file says, all wired alike\n"
@@ -278,7 +283,8 @@ const control::Command& CoilCheck::step(const Estimate&, double t_s) {
     Slot& s = slots_[static_cast<size_t>(slot)];
     const long into = cycle - rest_cycles_ - slot * (pulse_cycles_ + rest_cycles_);
     if (into < s.pulse_cycles) {
-      const bool moved_far_enough = into > 0 && !seen_.empty() && seen_.back().t_s >= slotStartS(static_cast<int>(slot)) &&
+      const bool moved_far_enough = into > 0 && !seen_.empty() &&
+                                    seen_.back().t_s >= slotStartS(static_cast<int>(slot)) &&
                                     (seen_.back().position - s.from).norm() >= s.stop_motion_m;
       if (moved_far_enough) {
         s.pulse_cycles = into;
@@ -309,7 +315,8 @@ void CoilCheck::onCycle(const CycleReport& report) {
   if (seen_.size() < seen_.capacity()) seen_.push_back(TimedPosition{seen.t_s, seen.droplet_position});
 }
 
-Vec2 CoilCheck::force(const Vec2& p, const Currents& channel_currents, const std::array<int, kNumCoils>& coil_of) const {
+Vec2 CoilCheck::force(const Vec2& p, const Currents& channel_currents,
+                      const std::array<int, kNumCoils>& coil_of) const {
   Currents coil_currents = Currents::Zero();
   for (int c = 0; c < kNumCoils; ++c) coil_currents(coil_of[static_cast<size_t>(c)]) += channel_currents(c);
   actuation_.evaluate(p, coil_currents, 0, data_);
@@ -328,7 +335,8 @@ void CoilCheck::findNumbering(CoilCheckReport& report) const {
     const Slot& slot = slots_[static_cast<size_t>(c)];
     const RestLine before = restBefore(c);
     const RestLine after = restBefore(c + 1);
-    if (f.dead || !slot.decided || before.frames < settings_.min_rest_frames || after.frames < settings_.min_rest_frames) {
+    if (f.dead || !slot.decided || before.frames < settings_.min_rest_frames ||
+        after.frames < settings_.min_rest_frames) {
       continue;
     }
     f.measured = true;
@@ -365,7 +373,8 @@ void CoilCheck::findNumbering(CoilCheckReport& report) const {
   }
   // The median: one channel pulled off its line by a disturbance does not set the others' pulses.
   for (std::size_t k = 1; k < measured; ++k) {
-    for (std::size_t j = k; j > 0 && mobilities[j - 1] > mobilities[j]; --j) std::swap(mobilities[j - 1], mobilities[j]);
+    for (std::size_t j = k; j > 0 && mobilities[j - 1] > mobilities[j]; --j)
+      std::swap(mobilities[j - 1], mobilities[j]);
   }
   if (measured > 0) report.mobility_m_per_n_s = mobilities[measured / 2];
 }
@@ -398,7 +407,8 @@ void CoilCheck::planPairs(const CoilCheckReport& numbering) {
       const double single = 0.5 * (force(at, only_a, coil_of_).norm() + force(at, only_b, coil_of_).norm());
       const double difference = (force(at, alike, coil_of_) - force(at, opposite, coil_of_)).norm();
       strength[static_cast<size_t>(a)][static_cast<size_t>(b)] = single > 0.0 ? difference / single : 0.0;
-      strength[static_cast<size_t>(b)][static_cast<size_t>(a)] = strength[static_cast<size_t>(a)][static_cast<size_t>(b)];
+      strength[static_cast<size_t>(b)][static_cast<size_t>(a)] =
+          strength[static_cast<size_t>(a)][static_cast<size_t>(b)];
     }
   }
   pairs_ = choosePairs(strength, placed_, kPairs);
@@ -431,7 +441,8 @@ CoilCheckReport CoilCheck::report() const {
       const Vec2 opposite_pull = force(r1.positionAt(slotStartS(opposite)), so.currents, coil_of_);
       const Vec2 alike_motion = pulseMotion(r0, r1, midPulseS(alike));
       const Vec2 opposite_motion = pulseMotion(r1, r2, midPulseS(opposite));
-      p.predicted_m = alike_motion.norm() * alike_pull.normalized() - opposite_motion.norm() * opposite_pull.normalized();
+      p.predicted_m =
+          alike_motion.norm() * alike_pull.normalized() - opposite_motion.norm() * opposite_pull.normalized();
       const double lengths = p.observed_m.norm() * p.predicted_m.norm();
       p.cosine = lengths > 0.0 ? p.observed_m.dot(p.predicted_m) / lengths : 0.0;
       if (p.observed_m.norm() >= settings_.min_motion_m && std::abs(p.cosine) >= settings_.min_pair_cosine) {
@@ -443,7 +454,8 @@ CoilCheckReport CoilCheck::report() const {
   }
   const PolaritySolution polarity = solvePolarity(verdicts);
   report.polarity_consistent = polarity.consistent;
-  for (int c = 0; c < kNumCoils; ++c) report.channels[static_cast<size_t>(c)].polarity = polarity.channel[static_cast<size_t>(c)];
+  for (int c = 0; c < kNumCoils; ++c)
+    report.channels[static_cast<size_t>(c)].polarity = polarity.channel[static_cast<size_t>(c)];
   return report;
 }
 

@@ -62,7 +62,8 @@ std::array<int, kNumCoils> assignCoils(const std::array<std::array<double, kNumC
   do {
     double sum = 0.0;
     for (int c = 0; c < kNumCoils; ++c) {
-      if (moved[static_cast<size_t>(c)]) sum += cosine[static_cast<size_t>(c)][static_cast<size_t>(coil_of[static_cast<size_t>(c)])];
+      if (moved[static_cast<size_t>(c)])
+        sum += cosine[static_cast<size_t>(c)][static_cast<size_t>(coil_of[static_cast<size_t>(c)])];
     }
     if (sum > best_sum) {
       best_sum = sum;
@@ -140,9 +141,9 @@ PolaritySolution solvePolarity(const std::vector<PairVerdict>& verdicts) {
       grew = false;
       for (const PairVerdict& v : verdicts) {
         if (v.relative == 0) continue;
-        const int known = component[static_cast<size_t>(v.a)] == components ? v.a
+        const int known = component[static_cast<size_t>(v.a)] == components   ? v.a
                           : component[static_cast<size_t>(v.b)] == components ? v.b
-                                                                               : -1;
+                                                                              : -1;
         const int other = known == v.a ? v.b : v.a;
         if (known < 0 || component[static_cast<size_t>(other)] >= 0) continue;
         sign[static_cast<size_t>(other)] = sign[static_cast<size_t>(known)] * v.relative;
@@ -177,8 +178,9 @@ PolaritySolution solvePolarity(const std::vector<PairVerdict>& verdicts) {
   for (int c = 0; c < kNumCoils; ++c) {
     if (component[static_cast<size_t>(c)] != largest) continue;
     const bool majority = sign[static_cast<size_t>(c)] > 0 ? plus > minus : minus > plus;
-    solution.channel[static_cast<size_t>(c)] =
-        plus == minus ? Polarity::kAmbiguous : majority ? Polarity::kAsTheOthers : Polarity::kInverted;
+    solution.channel[static_cast<size_t>(c)] = plus == minus ? Polarity::kAmbiguous
+                                               : majority    ? Polarity::kAsTheOthers
+                                                             : Polarity::kInverted;
   }
   return solution;
 }

@@ -19,8 +19,7 @@ CoilHealth::CoilHealth(const CoilHealthSettings& settings) : settings_(settings)
   dead_at_s_.fill(-1.0);
 }
 
-const std::array<bool, kNumCoils>& CoilHealth::update(const Currents& commanded, const Currents& measured,
-                                                      double t_s) {
+const std::array<bool, kNumCoils>& CoilHealth::update(const Currents& commanded, const Currents& measured, double t_s) {
   for (int c = 0; c < kNumCoils; ++c) {
     const auto i = static_cast<size_t>(c);
     found_now_[i] = false;

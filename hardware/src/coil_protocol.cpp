@@ -75,8 +75,8 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size) {
 }
 
 CoilMilliamps toMilliamps(const Currents& amps, double limit_a) {
-  const double limit_ma = std::min(std::floor(limit_a * kMilliampsPerAmp + kLimitRoundingSlack),
-                                   static_cast<double>(INT16_MAX));
+  const double limit_ma =
+      std::min(std::floor(limit_a * kMilliampsPerAmp + kLimitRoundingSlack), static_cast<double>(INT16_MAX));
   CoilMilliamps ma{};
   for (int i = 0; i < kNumCoils; ++i) {
     const double value = std::round(amps(i) * kMilliampsPerAmp);

@@ -24,13 +24,15 @@ CurrentSchedule::CurrentSchedule(std::vector<CurrentStep> steps, double end_s, d
   for (std::size_t i = 0; i < steps_.size(); ++i) {
     const CurrentStep& s = steps_[i];
     if (!std::isfinite(s.start_s) || s.start_s < reached_s) {
-      reject(i, fmt::format("starts at {:g} s, before the step before it has been reached ({:g} s)", s.start_s, reached_s));
+      reject(i, fmt::format("starts at {:g} s, before the step before it has been reached ({:g} s)", s.start_s,
+                            reached_s));
     }
     if (!(s.ramp_s >= 0.0) || !std::isfinite(s.ramp_s)) reject(i, "its ramp must be a finite number of seconds >= 0");
     for (int c = 0; c < kNumCoils; ++c) {
       if (!std::isfinite(s.currents(c))) reject(i, fmt::format("coil {}'s current is not finite", c + 1));
       if (std::abs(s.currents(c)) > max_current_a) {
-        reject(i, fmt::format("coil {} at {:g} A is beyond the rig's limit of {:g} A", c + 1, s.currents(c), max_current_a));
+        reject(i, fmt::format("coil {} at {:g} A is beyond the rig's limit of {:g} A", c + 1, s.currents(c),
+                              max_current_a));
       }
     }
     reached_s = s.start_s + s.ramp_s;
@@ -50,7 +52,8 @@ CurrentSchedule CurrentSchedule::hold(const Currents& currents, double hold_s, d
 
 CurrentSchedule CurrentSchedule::pulse(int coil, double current_a, double pulse_s, double max_current_a) {
   if (coil < 0 || coil >= kNumCoils) throw std::invalid_argument(fmt::format("no coil {}", coil + 1));
-  if (!(pulse_s > 0.0)) throw std::invalid_argument(fmt::format("the pulse must last a positive time, got {:g} s", pulse_s));
+  if (!(pulse_s > 0.0))
+    throw std::invalid_argument(fmt::format("the pulse must last a positive time, got {:g} s", pulse_s));
   Currents currents = Currents::Zero();
   currents(coil) = current_a;
   return CurrentSchedule({CurrentStep{0.0, 0.0, currents}}, pulse_s, max_current_a);

@@ -25,7 +25,8 @@ timespec toTimespec(double s) {
 }  // namespace
 
 RealTimeClock::RealTimeClock(double period_s) : period_s_(period_s) {
-  if (!(period_s > 0.0) || !std::isfinite(period_s)) throw std::invalid_argument("RealTimeClock: period must be positive");
+  if (!(period_s > 0.0) || !std::isfinite(period_s))
+    throw std::invalid_argument("RealTimeClock: period must be positive");
 }
 
 double RealTimeClock::now() { return started_ ? monotonicS() - start_s_ : 0.0; }

@@ -52,7 +52,8 @@ void require(bool ok, const std::string& what) {
 
 const RigLoopSettings& validated(const RigLoopSettings& s) {
   require(s.lost_droplet_limit_s > 0.0, "lost_droplet_limit_s must be positive");
-  require(s.max_lost_view_fraction > 0.0 && s.max_lost_view_fraction <= 1.0, "max_lost_view_fraction must lie in (0, 1]");
+  require(s.max_lost_view_fraction > 0.0 && s.max_lost_view_fraction <= 1.0,
+          "max_lost_view_fraction must lie in (0, 1]");
   require(s.lost_view_window_s > 0.0, "lost_view_window_s must be positive");
   require(s.max_frame_age_s > 0.0, "max_frame_age_s must be positive");
   require(s.controller_fault_limit_s > 0.0, "controller_fault_limit_s must be positive");
@@ -100,8 +101,8 @@ const char* toString(StopReason reason) {
   return "unknown";
 }
 
-RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator, control::Controller& controller,
-                 const RigLoopSettings& settings)
+RigLoop::RigLoop(const Rig& rig, const RigParts& parts, estimation::Estimator& estimator,
+                 control::Controller& controller, const RigLoopSettings& settings)
     : max_current_a_(rig.coils.max_current_a),
       parts_(parts),
       estimator_(estimator),
@@ -135,7 +136,7 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
   if (!p.allFinite()) return StopReason::kNone;  // the lost-droplet interlock's case
   if (p.norm() > settings_.workspace_radius_m) {
     message_ = fmt::format("the droplet is {:.2f} mm from the dish centre, beyond the usable {:.2f} mm", p.norm() * 1e3,
-                      settings_.workspace_radius_m * 1e3);
+                           settings_.workspace_radius_m * 1e3);
     return StopReason::kWorkspace;
   }
   const control::Reference* reference = controller_.reference();
@@ -147,15 +148,15 @@ StopReason RigLoop::checkTracking(const Estimate& estimate, double t_s) {
   }
   if (off_reference_since_s_ < 0.0) off_reference_since_s_ = t_s;
   if (t_s - off_reference_since_s_ < settings_.tracking_error_limit_s - kTimeSlackS) return StopReason::kNone;
-  message_ = fmt::format("the droplet has been more than {:.2f} mm from its reference for {:.3f} s (limit {:.3f} s; now {:.2f} mm)",
-                    settings_.max_tracking_error_m * 1e3, t_s - off_reference_since_s_,
-                    settings_.tracking_error_limit_s, error_m * 1e3);
+  message_ = fmt::format(
+      "the droplet has been more than {:.2f} mm from its reference for {:.3f} s (limit {:.3f} s; now {:.2f} mm)",
+      settings_.max_tracking_error_m * 1e3, t_s - off_reference_since_s_, settings_.tracking_error_limit_s,
+      error_m * 1e3);
   return StopReason::kTrackingLost;
 }
 
-StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s,
-                                    const Estimate& estimate, const control::Command& command, double t_s,
-                                    const StopRequest* stop) {
+StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double frame_age_s, const Estimate& estimate,
+                                    const control::Command& command, double t_s, const StopRequest* stop) {
   if (stop != nullptr && stop->requested()) {
     message_ = fmt::format("stopped by {}", stop->who());
     return stop->reason();
@@ -164,7 +165,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   for (int c = 0; c < kNumCoils; ++c) working += health_.dead(c) ? 0 : 1;
   if (working < kMinLiveCoils) {
     message_ = fmt::format("only {} of the {} coils work (the others were found dead); at least {} are needed to steer",
-                      working, kNumCoils, kMinLiveCoils);
+                           working, kNumCoils, kMinLiveCoils);
     return StopReason::kControllerFault;
   }
   if (!command.currents.allFinite()) {
@@ -184,7 +185,7 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   const double window_s = static_cast<double>(lost_window_.size()) * parts_.clock.period();
   if (lost_in_window_ > settings_.max_lost_view_fraction * static_cast<double>(lost_window_.size())) {
     message_ = fmt::format("the droplet was unseen in {} of the last {} cycles ({:.1f} s; at most {:.0f} % may be)",
-                      lost_in_window_, lost_window_.size(), window_s, settings_.max_lost_view_fraction * 100.0);
+                           lost_in_window_, lost_window_.size(), window_s, settings_.max_lost_view_fraction * 100.0);
     return StopReason::kDropletLost;
   }
   if (!unseen) {
@@ -193,12 +194,13 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
     if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
     if (t_s - lost_since_s_ >= settings_.lost_droplet_limit_s - kTimeSlackS) {
       message_ = too_old && !seen.lost
-                     ? fmt::format("the droplet has not been seen in time for {:.3f} s (limit {:.3f} s): the camera's "
-                              "frames are {:.0f} ms old when they arrive (limit {:.0f} ms)",
-                              t_s - lost_since_s_, settings_.lost_droplet_limit_s, frame_age_s * 1e3,
-                              settings_.max_frame_age_s * 1e3)
+                     ? fmt::format(
+                           "the droplet has not been seen in time for {:.3f} s (limit {:.3f} s): the camera's "
+                           "frames are {:.0f} ms old when they arrive (limit {:.0f} ms)",
+                           t_s - lost_since_s_, settings_.lost_droplet_limit_s, frame_age_s * 1e3,
+                           settings_.max_frame_age_s * 1e3)
                      : fmt::format("the droplet has not been seen for {:.3f} s (limit {:.3f} s)", t_s - lost_since_s_,
-                              settings_.lost_droplet_limit_s);
+                                   settings_.lost_droplet_limit_s);
       return StopReason::kDropletLost;
     }
   }
@@ -207,8 +209,9 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   } else {
     if (no_command_since_s_ < 0.0) no_command_since_s_ = t_s;
     if (t_s - no_command_since_s_ >= settings_.controller_fault_limit_s - kTimeSlackS) {
-      message_ = fmt::format("the controller has given no usable command for {:.3f} s (status {}; limit {:.3f} s)",
-                        t_s - no_command_since_s_, control::toString(command.status), settings_.controller_fault_limit_s);
+      message_ =
+          fmt::format("the controller has given no usable command for {:.3f} s (status {}; limit {:.3f} s)",
+                      t_s - no_command_since_s_, control::toString(command.status), settings_.controller_fault_limit_s);
       return StopReason::kControllerFault;
     }
   }
@@ -218,8 +221,9 @@ StopReason RigLoop::checkInterlocks(const estimation::Observation& seen, double 
   }
   const double since_send_s = parts_.clock.now() - last_send_s_;
   if (have_sent_ && since_send_s > settings_.watchdog_s) {
-    message_ = fmt::format("{:.1f} ms since the last command, beyond the {:.1f} ms watchdog: the coils are no longer driven",
-                      since_send_s * 1e3, settings_.watchdog_s * 1e3);
+    message_ =
+        fmt::format("{:.1f} ms since the last command, beyond the {:.1f} ms watchdog: the coils are no longer driven",
+                    since_send_s * 1e3, settings_.watchdog_s * 1e3);
     return StopReason::kWatchdog;
   }
   return StopReason::kNone;
@@ -247,8 +251,19 @@ StopReason RigLoop::driverStop() {
 
 void RigLoop::reportStop(long cycle, StopReason reason, CycleObserver& observer, RigLoopResult& result) {
   parts_.driver.safeStop();
-  const CycleReport report{cycle, parts_.clock.now(), parts_.truth, nullptr, last_seen_, last_used_, last_estimate_,
-                           stop_command_, Currents::Zero(), StageTimes{}, false, reason, controller_.reference(),
+  const CycleReport report{cycle,
+                           parts_.clock.now(),
+                           parts_.truth,
+                           nullptr,
+                           last_seen_,
+                           last_used_,
+                           last_estimate_,
+                           stop_command_,
+                           Currents::Zero(),
+                           StageTimes{},
+                           false,
+                           reason,
+                           controller_.reference(),
                            deadCoils()};
   ++result.cycles;
   observer.onCycle(report);
@@ -342,8 +357,9 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopReque
       last_seen_ = seen;
       last_used_ = used;
       last_estimate_ = estimate;
-      const CycleReport report{k,     t,       parts_.truth, parts_.source.frame(), seen, used, estimate, command, sent,
-                               stages, overrun, reason, controller_.reference(), deadCoils()};
+      const CycleReport report{
+          k,      t,       parts_.truth, parts_.source.frame(),   seen,       used, estimate, command, sent,
+          stages, overrun, reason,       controller_.reference(), deadCoils()};
       ++result.cycles;
       result.overruns += overrun ? 1 : 0;
       observer.onCycle(report);
@@ -360,7 +376,7 @@ RigLoopResult RigLoop::run(long cycles, CycleObserver& observer, const StopReque
       message_ = result.skipped_cycles == 0
                      ? fmt::format("ran all {} cycles", cycles)
                      : fmt::format("ran {} of {} cycles; {} deadline{} passed during overruns", result.cycles, cycles,
-                              result.skipped_cycles, result.skipped_cycles == 1 ? "" : "s");
+                                   result.skipped_cycles, result.skipped_cycles == 1 ? "" : "s");
     }
   } catch (const std::exception& e) {
     reason = StopReason::kError;

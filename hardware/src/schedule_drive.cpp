@@ -38,8 +38,9 @@ DriveResult driveSchedule(const CurrentSchedule& schedule, CoilDriver& driver, L
     }
     if (result.reason == StopReason::kNone) {
       result.reason = StopReason::kCompleted;
-      result.message = fmt::format("drove {} step{} over {:.3f} s ({} cycles)", schedule.steps().size(),
-                                   schedule.steps().size() == 1 ? "" : "s", static_cast<double>(cycles) * clock.period(), cycles);
+      result.message =
+          fmt::format("drove {} step{} over {:.3f} s ({} cycles)", schedule.steps().size(),
+                      schedule.steps().size() == 1 ? "" : "s", static_cast<double>(cycles) * clock.period(), cycles);
     }
   } catch (const std::exception& e) {
     result.reason = StopReason::kError;

@@ -51,9 +51,10 @@ SerialCoilDriver::SerialCoilDriver(const std::string& port, double max_current_a
   }
   // Nothing answers: there is nothing to put into a safe state either.
   safe_ = true;
-  throw std::runtime_error(fmt::format("{}: the coil driver does not answer (no valid reply to {} commands within {} "
-                                       "ms each)",
-                                       port, settings_.handshake_attempts, static_cast<int>(timeout_s * 1e3)));
+  throw std::runtime_error(
+      fmt::format("{}: the coil driver does not answer (no valid reply to {} commands within {} "
+                  "ms each)",
+                  port, settings_.handshake_attempts, static_cast<int>(timeout_s * 1e3)));
 }
 
 SerialCoilDriver::~SerialCoilDriver() { safeStop(); }
@@ -87,9 +88,10 @@ bool SerialCoilDriver::send(const Currents& currents) {
     case Outcome::kCorrupt:
       ++status_.missing_replies;
       if (++bad_in_a_row_ < settings_.max_bad_replies) return true;
-      fail(DriverFault::kLinkDead, outcome == Outcome::kCorrupt ? "no valid reply to consecutive commands (corrupt replies)"
-                                   : outcome == Outcome::kLate  ? "no valid reply to consecutive commands (late replies)"
-                                                                : "no reply to consecutive commands");
+      fail(DriverFault::kLinkDead, outcome == Outcome::kCorrupt
+                                       ? "no valid reply to consecutive commands (corrupt replies)"
+                                   : outcome == Outcome::kLate ? "no valid reply to consecutive commands (late replies)"
+                                                               : "no reply to consecutive commands");
       return false;
   }
   return false;
@@ -148,8 +150,7 @@ bool SerialCoilDriver::takeFrames(std::optional<std::uint16_t> awaited, bool& sa
   return acknowledged;
 }
 
-SerialCoilDriver::Outcome SerialCoilDriver::exchange(const protocol::CoilMilliamps& ma, bool enable,
-                                                     double timeout_s) {
+SerialCoilDriver::Outcome SerialCoilDriver::exchange(const protocol::CoilMilliamps& ma, bool enable, double timeout_s) {
   if (!drainStale()) return Outcome::kGone;
   const std::uint64_t rejected_before = parser_.rejectedFrames();
   command_.seq = ++seq_;

@@ -81,8 +81,8 @@ bool SerialPort::supportsBaud(int baud) {
 SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
   speed_t speed{};
   if (!speedOf(baud, speed)) {
-    throw std::invalid_argument(fmt::format(
-        "{}: baud rate {} is not one termios offers (e.g. 115200, 230400, 460800, 921600)", path, baud));
+    throw std::invalid_argument(
+        fmt::format("{}: baud rate {} is not one termios offers (e.g. 115200, 230400, 460800, 921600)", path, baud));
   }
   fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) throw InputError(path + ": cannot open the serial port: " + std::strerror(errno));

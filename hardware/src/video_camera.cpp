@@ -21,7 +21,9 @@
 namespace ferro::hardware {
 namespace {
 
-double steadyNowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double steadyNowS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 /// A device number has a few digits; a longer run of digits is a file's name.
 constexpr std::size_t kMaxDeviceDigits = 4;
@@ -74,9 +76,10 @@ void configureDevice(cv::VideoCapture& capture, const DeviceSource& device, cons
   const int width = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_WIDTH));
   const int height = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   if ((device.width_px > 0 && width != device.width_px) || (device.height_px > 0 && height != device.height_px)) {
-    throw InputError(fmt::format("{}: the device delivers {}x{} frames, not the {}x{} asked for (v4l2-ctl "
-                                 "--list-formats-ext lists its sizes)",
-                                 source, width, height, device.width_px, device.height_px));
+    throw InputError(
+        fmt::format("{}: the device delivers {}x{} frames, not the {}x{} asked for (v4l2-ctl "
+                    "--list-formats-ext lists its sizes)",
+                    source, width, height, device.width_px, device.height_px));
   }
 }
 
@@ -106,7 +109,7 @@ bool parseDeviceSource(const std::string& source, DeviceSource& device) {
       device.exposure = settingValue(source, key, value, kMaxExposure, false);
     } else {
       throw InputError(source + ": unknown device setting '" + key.substr(0, 40) +
-                                  "' (expected width, height, fps or exposure, as N:width=W,height=H,fps=F,exposure=E)");
+                       "' (expected width, height, fps or exposure, as N:width=W,height=H,fps=F,exposure=E)");
     }
   }
   return true;

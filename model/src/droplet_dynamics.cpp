@@ -16,8 +16,7 @@ DragStepCoefficients dragStepCoefficients(double mass_kg, double drag_n_s_per_m,
   return c;
 }
 
-DropletDynamics::DropletDynamics(double mass_kg, double drag_n_s_per_m)
-    : mass_(mass_kg), drag_(drag_n_s_per_m) {}
+DropletDynamics::DropletDynamics(double mass_kg, double drag_n_s_per_m) : mass_(mass_kg), drag_(drag_n_s_per_m) {}
 
 DragStepCoefficients DropletDynamics::coefficients(double dt_s) const {
   return dragStepCoefficients(mass_, drag_, dt_s);

@@ -65,8 +65,9 @@ CalibratedFieldMap parseFieldSection(YamlSection root) {
     for (int row = 0; row < 2; ++row) {
       const std::vector<double> values = coil.numbers(keys[row], -kMaxCoefficientMtPerA, kMaxCoefficientMtPerA);
       if (values.size() != count) {
-        coil.fail(keys[row], fmt::format("expected (intervals[0] + {0}) x (intervals[1] + {0}) = {1} coefficients, got {2}",
-                                         kSplineDegree, count, values.size()));
+        coil.fail(keys[row],
+                  fmt::format("expected (intervals[0] + {0}) x (intervals[1] + {0}) = {1} coefficients, got {2}",
+                              kSplineDegree, count, values.size()));
       }
       for (size_t j = 0; j < count; ++j) coefficients[j](row, c) = values[j] * kMt;
     }
@@ -101,11 +102,13 @@ void saveFieldFile(const std::string& file, const CalibratedFieldMap& map, const
              grid.origin.y() / kMm);
   fmt::print(out, "knot_spacing_mm: {}\n", grid.spacing_m / kMm);
   fmt::print(out, "intervals: [{}, {}]   # knot intervals along x and y\n", grid.intervals_x, grid.intervals_y);
-  fmt::print(out, "# Where the map is valid (FieldMap::contains), counter-clockwise; outside it the controllers stop.\n");
+  fmt::print(out,
+             "# Where the map is valid (FieldMap::contains), counter-clockwise; outside it the controllers stop.\n");
   fmt::print(out, "region_mm:\n");
   for (const Vec2& v : map.region().vertices()) fmt::print(out, "  - [{}, {}]\n", v.x() / kMm, v.y() / kMm);
-  fmt::print(out, "# Per coil, the unit-current field's coefficients, x-major: index jx * (intervals[1] + {}) + jy, one jx "
-                  "per line.\n",
+  fmt::print(out,
+             "# Per coil, the unit-current field's coefficients, x-major: index jx * (intervals[1] + {}) + jy, one jx "
+             "per line.\n",
              kSplineDegree);
   const int per_row = grid.basisY();
   for (int c = 0; c < kNumCoils; ++c) {

@@ -205,8 +205,9 @@ class NormalEquations {
           for (int ly = std::max(0, jy - kSplineDegree); ly <= std::min(ny - 1, jy + kSplineDegree); ++ly) {
             const int row = jx * ny + jy, col = lx * ny + ly;
             // Σ_i C(3,i) (∂x^{3−i} ∂y^i)², the same for both components.
-            const double third = g(gx, 3, 3)(jx, lx) * g(gy, 0, 0)(jy, ly) + 3.0 * g(gx, 2, 2)(jx, lx) * g(gy, 1, 1)(jy, ly) +
-                                 3.0 * g(gx, 1, 1)(jx, lx) * g(gy, 2, 2)(jy, ly) + g(gx, 0, 0)(jx, lx) * g(gy, 3, 3)(jy, ly);
+            const double third =
+                g(gx, 3, 3)(jx, lx) * g(gy, 0, 0)(jy, ly) + 3.0 * g(gx, 2, 2)(jx, lx) * g(gy, 1, 1)(jy, ly) +
+                3.0 * g(gx, 1, 1)(jx, lx) * g(gy, 2, 2)(jy, ly) + g(gx, 0, 0)(jx, lx) * g(gy, 3, 3)(jy, ly);
             // (∂x by − ∂y bx)²: the bx-bx and by-by parts and the cross term −2 ∂x by ∂y bx.
             const double bx_bx = g(gx, 0, 0)(jx, lx) * g(gy, 1, 1)(jy, ly);
             const double by_by = g(gx, 1, 1)(jx, lx) * g(gy, 0, 0)(jy, ly);

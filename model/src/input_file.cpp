@@ -90,7 +90,8 @@ std::string readInputFile(const std::string& file, std::size_t max_bytes) {
 void requireTextFile(const std::string& contents, const std::string& file) {
   const std::size_t bad = firstBadByte(contents);
   if (bad == std::string::npos) return;
-  const long line = 1 + static_cast<long>(std::count(contents.begin(), contents.begin() + static_cast<long>(bad), '\n'));
+  const long line =
+      1 + static_cast<long>(std::count(contents.begin(), contents.begin() + static_cast<long>(bad), '\n'));
   throw ConfigError(file, "",
                     fmt::format("line {}: byte {} is not UTF-8 text (or is a control character)", line,
                                 hexByte(static_cast<unsigned char>(contents[bad]))));

@@ -71,9 +71,8 @@ void MonopoleFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {
         for (int e = b; e < 2; ++e) {
           for (int f = e; f < 2; ++f) {
             const double dd = delta(a, b) * delta(e, f) + delta(a, e) * delta(b, f) + delta(a, f) * delta(b, e);
-            const double dpp = delta(a, b) * d(e) * d(f) + delta(a, e) * d(b) * d(f) +
-                               delta(a, f) * d(b) * d(e) + delta(b, e) * d(a) * d(f) +
-                               delta(b, f) * d(a) * d(e) + delta(e, f) * d(a) * d(b);
+            const double dpp = delta(a, b) * d(e) * d(f) + delta(a, e) * d(b) * d(f) + delta(a, f) * d(b) * d(e) +
+                               delta(b, e) * d(a) * d(f) + delta(b, f) * d(a) * d(e) + delta(e, f) * d(a) * d(b);
             const double v = -3.0 * dd * u5 + 15.0 * dpp * u7 - 105.0 * d(a) * d(b) * d(e) * d(f) * u9;
             jet.d3[static_cast<size_t>(b + e + f)](a, i) = c * v;
           }

@@ -129,9 +129,11 @@ class Problem {
   }
   Parameters unpack(const Vector& v) const {
     Parameters p;
-    p.log_time_constant = std::clamp(v(0), std::log(settings_.min_time_constant_s), std::log(settings_.max_time_constant_s));
+    p.log_time_constant =
+        std::clamp(v(0), std::log(settings_.min_time_constant_s), std::log(settings_.max_time_constant_s));
     p.log_mobility = v(1);
-    p.anisotropy = fit_anisotropy_ ? std::clamp(v(2), -kMaxAnisotropy, kMaxAnisotropy) : settings_.drag_anisotropy_exponent;
+    p.anisotropy =
+        fit_anisotropy_ ? std::clamp(v(2), -kMaxAnisotropy, kMaxAnisotropy) : settings_.drag_anisotropy_exponent;
     int k = firstGain();
     for (int i = 0; i < kNumCoils; ++i) {
       if (free_gain_[i]) p.log_gains[i] = v(k++);
@@ -363,7 +365,8 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     }
     const bool regular = std::abs(h - cycle) <= settings.cycle_tolerance * cycle;
     const auto usable = [](const MotionSample& m) {
-      return m.seen && m.position.allFinite() && m.sigma >= 1.0 && std::isfinite(m.sigma) && std::isfinite(m.axis_angle_rad);
+      return m.seen && m.position.allFinite() && m.sigma >= 1.0 && std::isfinite(m.sigma) &&
+             std::isfinite(m.axis_angle_rad);
     };
     if (!(usable(a) && usable(b) && regular && a.currents.allFinite())) {
       chained = false;
@@ -388,9 +391,10 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
     chained = true;
   }
   if (static_cast<int>(equations.size()) < kMinEquations) {
-    throw InputError(fmt::format("the log has {} runs of three consecutive cycles with the droplet seen; expected at "
-                                 "least {}",
-                                 equations.size(), kMinEquations));
+    throw InputError(
+        fmt::format("the log has {} runs of three consecutive cycles with the droplet seen; expected at "
+                    "least {}",
+                    equations.size(), kMinEquations));
   }
 
   // Which coils were driven enough to have a gain of their own; the first of them is the
@@ -399,7 +403,8 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
   for (const Interval& in : intervals) square_sum += in.sent.cwiseAbs2();
   const double most = square_sum.maxCoeff();
   if (!(most > 0.0)) throw InputError("the log's currents are all zero: nothing moved the droplet");
-  Eigen::Matrix<bool, kNumCoils, 1> driven = (square_sum.array() > kUndrivenCurrentFraction * kUndrivenCurrentFraction * most).matrix();
+  Eigen::Matrix<bool, kNumCoils, 1> driven =
+      (square_sum.array() > kUndrivenCurrentFraction * kUndrivenCurrentFraction * most).matrix();
   Eigen::Matrix<bool, kNumCoils, 1> free_gain = Eigen::Matrix<bool, kNumCoils, 1>::Constant(false);
   if (settings.per_coil_gains) {
     bool reference = true;
@@ -413,8 +418,8 @@ MotionFit fitDropletMotion(const std::vector<MotionSample>& samples, const Field
   // The anisotropy shows only where the droplet's shape changes: a log without shapes (all σ = 1)
   // cannot tell it.
   const bool fit_anisotropy = settings.fit_drag_anisotropy && highest_sigma - lowest_sigma > kMinSigmaSpread;
-  Problem problem(std::move(jets), std::move(intervals), equations, window > 0.0 ? windows : 0, settings, fit_anisotropy,
-                  free_gain);
+  Problem problem(std::move(jets), std::move(intervals), equations, window > 0.0 ? windows : 0, settings,
+                  fit_anisotropy, free_gain);
   // The time constant's start: the best of a scan over its range (the sum of squares can be
   // flat in it, when the log has few transients, and need not be convex).
   Parameters start;

@@ -80,9 +80,7 @@ long long substepCount(double dt, double h) {
   return std::max(n, 1LL);
 }
 
-[[noreturn]] void reject(const std::string& what) {
-  throw std::invalid_argument("Plant: " + what);
-}
+[[noreturn]] void reject(const std::string& what) { throw std::invalid_argument("Plant: " + what); }
 
 void requireNonNegative(double value, const char* name) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
@@ -125,17 +123,19 @@ void validateScene(const Rig& rig, const Scene& scene, const PlantSettings& s, c
     reject(fmt::format("initial object_count {} differs from the scene's {} objects", initial.object_count, count));
   }
   for (int i = 0; i < count; ++i) {
-    if (!initial.objects[static_cast<std::size_t>(i)].position.allFinite()) reject("initial object positions must be finite");
+    if (!initial.objects[static_cast<std::size_t>(i)].position.allFinite())
+      reject("initial object positions must be finite");
   }
   // An object held by the droplet, two neighbours and a wall at once must still step stably.
   if (count > 1 || !scene.obstacles.empty()) {
     for (const SceneObject& object : scene.objects) {
-      const double stiffness = rig.ball.contact_stiffness_n_per_m + 2.0 * s.object_contact_stiffness_n_per_m +
-                               s.dish_wall_stiffness_n_per_m;
+      const double stiffness =
+          rig.ball.contact_stiffness_n_per_m + 2.0 * s.object_contact_stiffness_n_per_m + s.dish_wall_stiffness_n_per_m;
       if (s.substep_s * stiffness >= 2.0 * object.drag_n_s_per_m) {
-        reject(fmt::format("settings.substep_s {} s is too long for object {}: it must stay below 2 * its drag / the "
-                           "stiffness of its contacts = {} s",
-                           s.substep_s, object.id, 2.0 * object.drag_n_s_per_m / stiffness));
+        reject(
+            fmt::format("settings.substep_s {} s is too long for object {}: it must stay below 2 * its drag / the "
+                        "stiffness of its contacts = {} s",
+                        s.substep_s, object.id, 2.0 * object.drag_n_s_per_m / stiffness));
       }
     }
   }
@@ -157,9 +157,10 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   requireNonNegative(s.pinning_static_force_n, "settings.pinning_static_force_n");
   requireNonNegative(s.pinning_sliding_force_n, "settings.pinning_sliding_force_n");
   if (s.pinning_sliding_force_n > s.pinning_static_force_n) {
-    reject(fmt::format("settings.pinning_sliding_force_n {:g} N exceeds pinning_static_force_n {:g} N: a contact line "
-                       "holds at rest at least as hard as while it slides",
-                       s.pinning_sliding_force_n, s.pinning_static_force_n));
+    reject(
+        fmt::format("settings.pinning_sliding_force_n {:g} N exceeds pinning_static_force_n {:g} N: a contact line "
+                    "holds at rest at least as hard as while it slides",
+                    s.pinning_sliding_force_n, s.pinning_static_force_n));
   }
   requirePositive(s.pinning_release_speed_m_s, "settings.pinning_release_speed_m_s");
   requirePositive(s.pinning_onset_width, "settings.pinning_onset_width");
@@ -209,8 +210,7 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   // The pinning force follows the speed explicitly, sub-step by sub-step: a speed change of dv
   // changes it by up to (static - sliding) / release speed * dv, which must not undo more
   // than the change itself within one sub-step of the droplet's inertia.
-  const double pinning_slope =
-      (s.pinning_static_force_n - s.pinning_sliding_force_n) / s.pinning_release_speed_m_s;
+  const double pinning_slope = (s.pinning_static_force_n - s.pinning_sliding_force_n) / s.pinning_release_speed_m_s;
   if (s.substep_s * pinning_slope >= rig.droplet.massKg()) {
     reject("settings.pinning_release_speed_m_s " + std::to_string(s.pinning_release_speed_m_s) +
            " m/s is too small for the sub-step: it must exceed substep_s * (static - sliding pinning force) / "
@@ -239,8 +239,7 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   if (!initial.droplet_taper.allFinite() || initial.droplet_taper.norm() > kMaxTeardropTaper) {
     reject("initial droplet_taper must be finite and at most " + std::to_string(kMaxTeardropTaper) + " long");
   }
-  if (!initial.coil_currents.allFinite() ||
-      initial.coil_currents.cwiseAbs().maxCoeff() > rig.coils.max_current_a) {
+  if (!initial.coil_currents.allFinite() || initial.coil_currents.cwiseAbs().maxCoeff() > rig.coils.max_current_a) {
     reject("initial coil_currents must be finite and within +-rig.coils.max_current_a");
   }
   if (initial.has_ball) {
@@ -251,9 +250,10 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
     requireNonNegative(rig.ball.contact_stiffness_n_per_m, "rig.ball.contact_stiffness_n_per_m");
     const double longest_s = Plant::longestBallSubstep(rig, s);
     if (!(s.substep_s < longest_s)) {
-      reject(fmt::format("settings.substep_s {} s is too long for the ball: it must stay below 2 * ball drag / contact "
-                         "stiffness = {} s",
-                         s.substep_s, longest_s));
+      reject(
+          fmt::format("settings.substep_s {} s is too long for the ball: it must stay below 2 * ball drag / contact "
+                      "stiffness = {} s",
+                      s.substep_s, longest_s));
     }
   }
   const Currents gains = Plant::calibrationGains(s);
@@ -342,7 +342,8 @@ Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& in
   for (std::size_t k = 0; k < scene_.objects.size(); ++k) {
     const SceneObject& object = scene_.objects[k];
     object_weight_share_[k] = weightRelativeToRigBall(rig_, object.shape, object.diameter_m);
-    object_friction_n_[k] = settings_.ball_friction_n ? *settings_.ball_friction_n * object_weight_share_[k] : object.friction_n;
+    object_friction_n_[k] =
+        settings_.ball_friction_n ? *settings_.ball_friction_n * object_weight_share_[k] : object.friction_n;
   }
   mirrorBall();
 }
@@ -388,8 +389,7 @@ Currents Plant::driverOutput(const Currents& command) const {
 
 void Plant::substep(const Currents& target, double h) {
   // (a) Each coil's current lags its driver output by L/R.
-  state_.coil_currents += lagFraction(h, settings_.coil_time_constant_s) *
-                          (target - state_.coil_currents);
+  state_.coil_currents += lagFraction(h, settings_.coil_time_constant_s) * (target - state_.coil_currents);
 
   // (b) The shape follows the field at the centre (and, for the teardrop, its gradient).
   const bool taper = settings_.taper_gain > 0.0;
@@ -399,8 +399,8 @@ void Plant::substep(const Currents& target, double h) {
     Mat2 jacobian;  // jacobian(r, a) = dB_r / dp_a
     jacobian.col(0) = jet_.d1[0] * state_.coil_currents;
     jacobian.col(1) = jet_.d1[1] * state_.coil_currents;
-    state_.droplet_taper += lagFraction(h, settings_.shape_time_constant_s) *
-                            (wantedTaper(field, jacobian) - state_.droplet_taper);
+    state_.droplet_taper +=
+        lagFraction(h, settings_.shape_time_constant_s) * (wantedTaper(field, jacobian) - state_.droplet_taper);
   }
   relaxShape(field, h);
   const Footprint shape = footprint();
@@ -499,7 +499,8 @@ Vec2 Plant::floorSlopeForce(const Vec2& p) const {
   // The height is F0 l xi(p) / weight: each component of l grad xi has unit variance, and the
   // ball is pushed down the slope, -F0 l grad xi.
   Vec2 gradient = Vec2::Zero();
-  for (const FloorWave& wave : floor_height_) gradient -= std::sin(wave.wavevector.dot(p) + wave.phase) * wave.wavevector;
+  for (const FloorWave& wave : floor_height_)
+    gradient -= std::sin(wave.wavevector.dot(p) + wave.phase) * wave.wavevector;
   return -(settings_.floor_slope_force_n * settings_.floor_correlation_length_m *
            std::sqrt(2.0 / static_cast<double>(kFloorWaves))) *
          gradient;
@@ -533,16 +534,15 @@ Vec2 Plant::wantedTaper(const Vec2& field, const Mat2& jacobian) const {
 
 void Plant::relaxShape(const Vec2& field, double h) {
   const double magnitude = field.norm();
-  state_.droplet_sigma += lagFraction(h, settings_.shape_time_constant_s) *
-                          (deformation_.sigma(magnitude) - state_.droplet_sigma);
+  state_.droplet_sigma +=
+      lagFraction(h, settings_.shape_time_constant_s) * (deformation_.sigma(magnitude) - state_.droplet_sigma);
   if (magnitude <= settings_.axis_hold_field_t) return;
   // Relaxing the angle by the axial difference is relaxing 2θ: the axis turns the short way
   // towards ±B and never flips by π.
   const Vec2& axis = state_.droplet_axis;
   const double angle = std::atan2(axis.y(), axis.x());
   const double wanted = std::atan2(field.y(), field.x());
-  const double turned = angle + lagFraction(h, settings_.axis_time_constant_s) *
-                                    axialAngleDifference(wanted, angle);
+  const double turned = angle + lagFraction(h, settings_.axis_time_constant_s) * axialAngleDifference(wanted, angle);
   state_.droplet_axis = Vec2(std::cos(turned), std::sin(turned));
 }
 
@@ -573,9 +573,7 @@ Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fr
   // M is along B; the linear law has |M| = chi/(mu0 (1 + chi)) |B|, which k already holds, and
   // the Langevin law scales that by 3 L(x)/x so both share the initial slope.
   const double law =
-      settings_.saturating_magnetisation
-          ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t)
-          : 1.0;
+      settings_.saturating_magnetisation ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t) : 1.0;
   return (volume_fraction * rig_.droplet.forceCoefficient() * settings_.force_scale * law) * (jacobian * field);
 }
 
@@ -627,8 +625,10 @@ TeardropOutline teardropOutline(const Footprint& footprint, const Vec2& taper, d
   const Vec2 across(-along.y(), along.x());
   const Vec2& u = footprint.axis;
   const Vec2 w(-u.y(), u.x());
-  const Mat2 moments = 0.25 * (footprint.a * footprint.a * u * u.transpose() + footprint.b * footprint.b * w * w.transpose());
-  const Vec2 shift = -(size / radius_m) * (along.dot(moments * along) * along + 2.0 * along.dot(moments * across) * across);
+  const Mat2 moments =
+      0.25 * (footprint.a * footprint.a * u * u.transpose() + footprint.b * footprint.b * w * w.transpose());
+  const Vec2 shift =
+      -(size / radius_m) * (along.dot(moments * along) * along + 2.0 * along.dot(moments * across) * across);
   outline.ellipse.center = footprint.center - shift;
   return outline;
 }

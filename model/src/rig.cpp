@@ -86,7 +86,8 @@ TrackerThresholds::Channel parseChannel(YamlSection& s, const std::string& key, 
 TrackerThresholds parseTracker(YamlSection s) {
   TrackerThresholds t;
   t.droplet_channel = parseChannel(s, "droplet_channel", t.droplet_channel);
-  t.droplet_contrast_threshold = s.number("droplet_contrast_threshold", kMinFraction, kMaxFraction, t.droplet_contrast_threshold);
+  t.droplet_contrast_threshold =
+      s.number("droplet_contrast_threshold", kMinFraction, kMaxFraction, t.droplet_contrast_threshold);
   t.ball_colour = parseChannel(s, "ball_colour", t.ball_colour);
   t.ball_threshold = s.number("ball_threshold", kMinFraction, kMaxFraction, t.ball_threshold);
   t.min_area_fraction = s.number("min_area_fraction", kMinFraction, kMaxFraction, t.min_area_fraction);
@@ -94,8 +95,10 @@ TrackerThresholds parseTracker(YamlSection s) {
   t.background_outlier_fraction =
       s.number("background_outlier_fraction", kMinFraction, kMaxFraction, t.background_outlier_fraction);
   t.blur_sigma_px = s.number("blur_sigma_px", 0.0, kMaxBlurSigmaPx, t.blur_sigma_px);
-  t.droplet_search_margin_m = s.number("droplet_search_margin_mm", 0.0, kMaxSearchMarginMm, t.droplet_search_margin_m * 1e3) * 1e-3;
-  t.ball_search_margin_m = s.number("ball_search_margin_mm", 0.0, kMaxSearchMarginMm, t.ball_search_margin_m * 1e3) * 1e-3;
+  t.droplet_search_margin_m =
+      s.number("droplet_search_margin_mm", 0.0, kMaxSearchMarginMm, t.droplet_search_margin_m * 1e3) * 1e-3;
+  t.ball_search_margin_m =
+      s.number("ball_search_margin_mm", 0.0, kMaxSearchMarginMm, t.ball_search_margin_m * 1e3) * 1e-3;
   s.finish();
   return t;
 }
@@ -109,7 +112,8 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   if (angles.size() != static_cast<std::size_t>(kNumCoils)) {
     coils.fail("angles_deg", fmt::format("expected {} angles, got {}", kNumCoils, angles.size()));
   }
-  for (int i = 0; i < kNumCoils; ++i) rig.coils.angle_rad[static_cast<size_t>(i)] = angles[static_cast<size_t>(i)] * kDegToRad;
+  for (int i = 0; i < kNumCoils; ++i)
+    rig.coils.angle_rad[static_cast<size_t>(i)] = angles[static_cast<size_t>(i)] * kDegToRad;
   for (int i = 0; i < kNumCoils; ++i) {
     for (int j = 0; j < i; ++j) {
       const double apart = std::remainder(angles[static_cast<size_t>(i)] - angles[static_cast<size_t>(j)], 360.0);
@@ -180,7 +184,8 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
   workspace.finish();
 
   if (rig.dish_diameter_m / 2.0 >= rig.coils.source_distance_m) {
-    workspace.fail("dish_diameter_mm", "expected the dish to lie inside the coils' sources (radius < coils.source_distance_mm)");
+    workspace.fail("dish_diameter_mm",
+                   "expected the dish to lie inside the coils' sources (radius < coils.source_distance_mm)");
   }
   root.finish();
   return rig;

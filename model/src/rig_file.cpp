@@ -35,9 +35,12 @@ std::string pair(double a, double b) { return fmt::format("[{}, {}]", num(a), nu
 
 const char* channelName(TrackerThresholds::Channel c) {
   switch (c) {
-    case TrackerThresholds::Channel::kBlue: return "blue";
-    case TrackerThresholds::Channel::kGreen: return "green";
-    case TrackerThresholds::Channel::kRed: return "red";
+    case TrackerThresholds::Channel::kBlue:
+      return "blue";
+    case TrackerThresholds::Channel::kGreen:
+      return "green";
+    case TrackerThresholds::Channel::kRed:
+      return "red";
   }
   return "red";
 }

@@ -7,11 +7,16 @@ namespace ferro {
 
 const char* colourName(ObjectColour colour) {
   switch (colour) {
-    case ObjectColour::kRed: return "red";
-    case ObjectColour::kGreen: return "green";
-    case ObjectColour::kBlue: return "blue";
-    case ObjectColour::kYellow: return "yellow";
-    case ObjectColour::kWhite: return "white";
+    case ObjectColour::kRed:
+      return "red";
+    case ObjectColour::kGreen:
+      return "green";
+    case ObjectColour::kBlue:
+      return "blue";
+    case ObjectColour::kYellow:
+      return "yellow";
+    case ObjectColour::kWhite:
+      return "white";
   }
   return "red";
 }

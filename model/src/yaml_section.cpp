@@ -39,7 +39,8 @@ YamlSection::YamlSection(YAML::Node node, std::string file, std::string path)
   for (const auto& entry : node_) {
     const int line = entry.first.Mark().line + 1;
     if (!entry.first.IsScalar()) {
-      throw ConfigError(file_, path_, fmt::format("line {}: a key must be plain text, got {}", line, describe(entry.first)));
+      throw ConfigError(file_, path_,
+                        fmt::format("line {}: a key must be plain text, got {}", line, describe(entry.first)));
     }
     const std::string& key = entry.first.Scalar();
     requireCleanText(key, file_, keyPath(key));
@@ -69,9 +70,7 @@ YamlSection YamlSection::fromText(const std::string& text, const std::string& la
   return YamlSection(root, label, "");
 }
 
-std::string YamlSection::keyPath(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
-}
+std::string YamlSection::keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
 void YamlSection::fail(const std::string& key, const std::string& problem) const {
   throw ConfigError(file_, keyPath(key), problem);
@@ -102,8 +101,7 @@ YAML::Node YamlSection::require(const std::string& key) {
   return child;
 }
 
-double YamlSection::scalarNumber(const YAML::Node& node, const std::string& key, double min,
-                                 double max) const {
+double YamlSection::scalarNumber(const YAML::Node& node, const std::string& key, double min, double max) const {
   double value = 0.0;
   bool ok = node.IsScalar();
   if (ok) {
@@ -236,9 +234,7 @@ std::vector<std::array<int, 2>> YamlSection::integerPairs(const std::string& key
   return values;
 }
 
-YamlSection YamlSection::section(const std::string& key) {
-  return YamlSection(require(key), file_, keyPath(key));
-}
+YamlSection YamlSection::section(const std::string& key) { return YamlSection(require(key), file_, keyPath(key)); }
 
 std::vector<YamlSection> YamlSection::sections(const std::string& key) {
   const YAML::Node node = require(key);

@@ -70,8 +70,8 @@ bool BallTask::observe(const Estimate& estimate, double t_s) {
   droplet_ = estimate.droplet_position;
   ball_ = estimate.ball_position;
   frame_ = pathFrameAt(*path_, progress_.update(ball_));
-  const Footprint seen = Footprint::fromSigma(droplet_, estimate.droplet_axis, std::max(estimate.droplet_sigma, 1.0),
-                                              footprint_radius_m_);
+  const Footprint seen =
+      Footprint::fromSigma(droplet_, estimate.droplet_axis, std::max(estimate.droplet_sigma, 1.0), footprint_radius_m_);
   gap_ = contactForce(seen, ball_, ball_radius_m_, contact_).gap_m;
   const bool away = gap_ > settings_.detach_gap_m || !behind();
   if (!away) {

@@ -162,8 +162,8 @@ void ferro_ldl_ma27id(ipfint* icntl, double* cntl) {
   cntl[kCntlPivotTolerance] = 1e-8;
 }
 
-void ferro_ldl_ma27ad(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* icn, ipfint*, ipfint*, ipfint* ikeep, ipfint*,
-               ipfint* nsteps, ipfint*, ipfint*, double*, ipfint* info, double* ops) {
+void ferro_ldl_ma27ad(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* icn, ipfint*, ipfint*, ipfint* ikeep,
+                      ipfint*, ipfint* nsteps, ipfint*, ipfint*, double*, ipfint* info, double* ops) {
   std::fill(info, info + kInfoLength, 0);
   *ops = 0.0;
   *nsteps = 1;
@@ -184,7 +184,8 @@ void ferro_ldl_ma27ad(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* ic
 }
 
 void ferro_ldl_ma27bd(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* icn, double* a, ipfint* la, ipfint* iw,
-               ipfint* liw, ipfint* ikeep, ipfint*, ipfint* maxfrt, ipfint*, ipfint*, double* cntl, ipfint* info) {
+                      ipfint* liw, ipfint* ikeep, ipfint*, ipfint* maxfrt, ipfint*, ipfint*, double* cntl,
+                      ipfint* info) {
   std::fill(info, info + kInfoLength, 0);
   *maxfrt = *n;  // ma27cd's W is our permutation workspace
   if (iw[kGeneration] != ikeep[0] || iw[kN] != *n || iw[kNz] != *nz) {
@@ -224,8 +225,8 @@ void ferro_ldl_ma27bd(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* ic
   info[kInfoNegativeEigenvalues] = negative;
 }
 
-void ferro_ldl_ma27cd(ipfint* n, double* a, ipfint*, ipfint* iw, ipfint*, double* w, ipfint*, double* rhs, ipfint*, ipfint*,
-               ipfint*, double*) {
+void ferro_ldl_ma27cd(ipfint* n, double* a, ipfint*, ipfint* iw, ipfint*, double* w, ipfint*, double* rhs, ipfint*,
+                      ipfint*, ipfint*, double*) {
   const Offsets o = offsets(*n, iw[kNz], iw[kNzA], iw[kNzL]);
   const int* p = iw + o.p;
   // x = Pᵀ L⁻ᵀ D⁻¹ L⁻¹ P b, with w as the permuted vector.

@@ -55,6 +55,6 @@ void ferro_ldl_ma27ad(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* ic
 void ferro_ldl_ma27bd(ipfint* n, ipfint* nz, const ipfint* irn, const ipfint* icn, double* a, ipfint* la, ipfint* iw,
                       ipfint* liw, ipfint* ikeep, ipfint* nsteps, ipfint* maxfrt, ipfint* iw1, ipfint* icntl,
                       double* cntl, ipfint* info);
-void ferro_ldl_ma27cd(ipfint* n, double* a, ipfint* la, ipfint* iw, ipfint* liw, double* w, ipfint* maxfrt,
-                      double* rhs, ipfint* iw1, ipfint* nsteps, ipfint* icntl, double* cntl);
+void ferro_ldl_ma27cd(ipfint* n, double* a, ipfint* la, ipfint* iw, ipfint* liw, double* w, ipfint* maxfrt, double* rhs,
+                      ipfint* iw1, ipfint* nsteps, ipfint* icntl, double* cntl);
 }

@@ -9,9 +9,8 @@ namespace ferro::mpc {
 
 Nmpc::Nmpc(const Rig& rig, const FieldMap& controller_map, control::Reference reference, const NmpcSettings& settings)
     : ShootingController(
-          rig, controller_map,
-          [&](const FieldMap& map) { return std::make_unique<NmpcProblem>(rig, map, settings); }, settings,
-          settings.time_budget_s, settings.work_cost, "Nmpc"),
+          rig, controller_map, [&](const FieldMap& map) { return std::make_unique<NmpcProblem>(rig, map, settings); },
+          settings, settings.time_budget_s, settings.work_cost, "Nmpc"),
       reference_(std::move(reference)),
       deformation_(rig.deformation),
       problem_(static_cast<NmpcProblem&>(shootingProblem())) {}

@@ -45,7 +45,7 @@ double NmpcProblem::deformationCost(const ActuationData& a, int k, Vec2* grad_b,
   const Vec2 b = a.b * kMtPerT;
   const Vec2 across(ref.axis.y(), -ref.axis.x());
   const double bd2 = ref.field_mt * ref.field_mt;
-  const double sine = b.dot(across);       // |b| sin(angle error)
+  const double sine = b.dot(across);  // |b| sin(angle error)
   const double excess = b.squaredNorm() - bd2;
   const double qa = weights_.axis / bd2;
   const double qm = weights_.field_magnitude_per_mt2 / (4.0 * bd2);

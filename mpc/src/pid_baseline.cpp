@@ -95,7 +95,8 @@ const control::Command& PidBaseline::step(const Estimate& estimate, double t_s) 
   return step(estimate, t_s, reference_.sample(t_s));
 }
 
-const control::Command& PidBaseline::step(const Estimate& estimate, double t_s, const control::ReferenceSample& reference) {
+const control::Command& PidBaseline::step(const Estimate& estimate, double t_s,
+                                          const control::ReferenceSample& reference) {
   const auto start = std::chrono::steady_clock::now();
   if (!control(estimate, t_s, reference)) safeStop();
   command_.solve_ms = control::elapsedMs(start);
@@ -126,8 +127,7 @@ bool PidBaseline::control(const Estimate& estimate, double t_s, const control::R
     integral *= settings_.integral_limit_n / integral_norm;
     integral_force = settings_.ki_n_per_m_s * integral;
   }
-  const Vec2 force =
-      settings_.kp_n_per_m * error + integral_force + settings_.kd_n_s_per_m * derivative;
+  const Vec2 force = settings_.kp_n_per_m * error + integral_force + settings_.kd_n_s_per_m * derivative;
   const Vec2 field = desiredFieldFor(reference, force, estimate);
 
   actuation_.map().evaluate(position, 1, jet_);

@@ -61,7 +61,8 @@ PushDecision decidePush(double offset_m, double a_m, double b_m, const PidTransp
   if (d <= s.dead_band_m) return decision;
   const double target = s.offset_gain * d;
   double theta1 = 0.0, theta2 = 0.0;
-  if (target <= s.convergence_fraction * maxCriticalOffset(a_m, b_m) && criticalAngles(target, a_m, b_m, theta1, theta2)) {
+  if (target <= s.convergence_fraction * maxCriticalOffset(a_m, b_m) &&
+      criticalAngles(target, a_m, b_m, theta1, theta2)) {
     decision.theta_rad = side * theta1;
     return decision;
   }
@@ -97,7 +98,8 @@ PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, std::
   requireSetting(s.adjust_timeout_s > 0.0, "adjust_timeout must be > 0");
   requireSetting(s.dead_band_m >= 0.0, "dead_band must be >= 0");
   requireSetting(s.offset_gain >= 1.0, "offset_gain must be >= 1 (theta must lie in the convergent range)");
-  requireSetting(s.convergence_fraction > 0.0 && s.convergence_fraction < 1.0, "convergence_fraction must lie in (0, 1)");
+  requireSetting(s.convergence_fraction > 0.0 && s.convergence_fraction < 1.0,
+                 "convergence_fraction must lie in (0, 1)");
   requireSetting(s.shift_margin_m > 0.0, "shift_margin must be > 0");
   requireSetting(s.push_speed_factor >= 1.0, "push_speed_factor must be >= 1");
 }
@@ -141,8 +143,8 @@ void PidTransport::enter(State state, double t_s) {
 Vec2 PidTransport::holdPoint(double gap_m) const {
   const PathFrame& f = task_.frame();
   const Vec2 lateral = (decision_.shift_m - task_.offset()) * f.normal;
-  const Footprint shape = Footprint::fromSigma(Vec2::Zero(), axis_, settings_.approach.push_sigma,
-                                               rig_.droplet.footprint_radius_m);
+  const Footprint shape =
+      Footprint::fromSigma(Vec2::Zero(), axis_, settings_.approach.push_sigma, rig_.droplet.footprint_radius_m);
   const auto gapAt = [&](double back) {
     Footprint at = shape;
     at.center = task_.ball() + lateral - back * f.tangent;

@@ -96,15 +96,16 @@ class ShootingSolver {
     const LdlScope ldl(primal_count_);
     Ipopt::OptionsList& o = *app_->Options();
     o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-    o.SetIntegerValue("max_iter", warm && !cold_iteration_cap ? settings_.max_iterations : settings_.max_iterations_cold);
+    o.SetIntegerValue("max_iter",
+                      warm && !cold_iteration_cap ? settings_.max_iterations : settings_.max_iterations_cold);
     if (warm) {
       o.SetNumericValue("mu_init", settings_.warm_mu_init);
       o.SetNumericValue("warm_start_bound_push", settings_.warm_bound_push);
       o.SetNumericValue("warm_start_bound_frac", settings_.warm_bound_frac);
       o.SetNumericValue("warm_start_mult_bound_push", settings_.warm_mult_bound_push);
     } else {
-      o.SetNumericValue("mu_init", from == RealTimeShooting::Start::kResume ? settings_.resume_mu_init
-                                                                             : settings_.cold_mu_init);
+      o.SetNumericValue("mu_init",
+                        from == RealTimeShooting::Start::kResume ? settings_.resume_mu_init : settings_.cold_mu_init);
     }
     if (!solved_once_) {
       solved_once_ = true;
@@ -123,8 +124,7 @@ class ShootingSolver {
   bool solved_once_ = false;
 };
 
-RealTimeShooting::RealTimeShooting(const ShootingProblem& problem, const NmpcSettings& settings,
-                                   const WorkCost& cost)
+RealTimeShooting::RealTimeShooting(const ShootingProblem& problem, const NmpcSettings& settings, const WorkCost& cost)
     : problem_(problem),
       settings_(settings),
       cost_(cost),
@@ -254,9 +254,9 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
   command.virtual_ms = tnlp.virtualSeconds() * 1e3;
   command.fallback = false;
   const bool consistent = tnlp.constraintViolation() <= settings_.max_violation_to_accept;
-  const bool converged = !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded ||
-                                              status == Ipopt::Solved_To_Acceptable_Level ||
-                                              (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
+  const bool converged =
+      !tnlp.timedOut() && (status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
+                           (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
   // Iteration 0 is the start itself: only an iterate that moved on from it is news.
   const bool moved = tnlp.iterations() >= 1;
   const bool partial = tnlp.timedOut() && moved && consistent;
@@ -273,7 +273,9 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
     command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =
         command.currents.cwiseAbs().maxCoeff() >= problem_.currentLimit() * (1.0 - kSaturatedFraction);
-    command.status = !converged ? control::SolveStatus::kPartial : at_limit ? control::SolveStatus::kSaturated : control::SolveStatus::kOk;
+    command.status = !converged ? control::SolveStatus::kPartial
+                     : at_limit ? control::SolveStatus::kSaturated
+                                : control::SolveStatus::kOk;
     return;
   }
   command.status = tnlp.timedOut() ? control::SolveStatus::kTimeout : control::SolveStatus::kFailed;

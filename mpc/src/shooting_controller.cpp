@@ -27,9 +27,9 @@ ShootingController::ShootingController(const Rig& rig, const FieldMap& map, cons
       predictor_(rig, map_),
       solver_(std::make_unique<RealTimeShooting>(*problem_, settings, cost)) {
   if (std::abs(problem_->stepLength(0) - rig.cycle_s) > kTimeEpsilon) {
-    throw std::invalid_argument(fmt::format(
-        "{}: the first interval must be the control cycle ({:g} s); it is the command that gets applied", owner,
-        rig.cycle_s));
+    throw std::invalid_argument(
+        fmt::format("{}: the first interval must be the control cycle ({:g} s); it is the command that gets applied",
+                    owner, rig.cycle_s));
   }
   if (!(time_budget_s > 0.0)) throw std::invalid_argument(owner + ": time_budget_s must be > 0");
   command_.predicted.assign(static_cast<size_t>(problem_->intervals() + 1), Vec2::Zero());
@@ -41,9 +41,7 @@ int ShootingController::fallbacks() const { return solver_->fallbacks(); }
 
 void ShootingController::failNextSolve() { solver_->failNextSolve(); }
 
-void ShootingController::timeOutNextSolveAtIteration(int iteration) {
-  solver_->timeOutNextSolveAtIteration(iteration);
-}
+void ShootingController::timeOutNextSolveAtIteration(int iteration) { solver_->timeOutNextSolveAtIteration(iteration); }
 
 void ShootingController::costChanged() { solver_->costChanged(); }
 
@@ -85,8 +83,7 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
 
   const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
                     estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&
-                    problem_->actuation().map().contains(estimate.droplet_position) &&
-                    acceptsEstimate(estimate, t_s);
+                    problem_->actuation().map().contains(estimate.droplet_position) && acceptsEstimate(estimate, t_s);
   if (!sane) {
     safeStop();
   } else {

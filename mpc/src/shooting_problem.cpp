@@ -68,8 +68,7 @@ Vec2 ShootingProblem::forceMultipliers(int k, const double* lambda) const {
 double ShootingProblem::controlCurvature(int k, double sigma) const {
   // u_k meets the rate cost twice, towards u_{k-1} and u_{k+1}; the last control once.
   const double rate_terms = k + 1 < intervals() ? 2.0 : 1.0;
-  return sigma *
-         (intervalWeight(k) * 2.0 * power_per_w_ * resistance_ohm_ + rate_terms * 2.0 * current_rate_per_a2_);
+  return sigma * (intervalWeight(k) * 2.0 * power_per_w_ * resistance_ohm_ + rate_terms * 2.0 * current_rate_per_a2_);
 }
 
 void ShootingProblem::addFieldCostGradient(const ActuationData& a, int k, const Vec2& g, double* gradient) const {

@@ -114,9 +114,9 @@ bool ShootingTnlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor,
   return true;
 }
 
-void ShootingTnlp::finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L, const Number* z_U,
-                                     Index m, const Number* g, const Number* lambda, Number, const Ipopt::IpoptData*,
-                                     Ipopt::IpoptCalculatedQuantities*) {
+void ShootingTnlp::finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
+                                     const Number* z_U, Index m, const Number* g, const Number* lambda, Number,
+                                     const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
   std::copy(x, x + n, solution_.z.begin());
   std::copy(z_L, z_L + n, solution_.z_lower.begin());
   std::copy(z_U, z_U + n, solution_.z_upper.begin());

@@ -37,8 +37,7 @@ class ShootingTnlp final : public Ipopt::TNLP {
   ShootingPoint& start() { return start_; }
   /// The next solve stops before an iteration that would likely end more than budget_s after
   /// `started`, counted on the clock of `mode` (virtual: `cost` of the work done).
-  void setBudget(BudgetMode mode, std::chrono::steady_clock::time_point started, double budget_s,
-                 const WorkCost& cost);
+  void setBudget(BudgetMode mode, std::chrono::steady_clock::time_point started, double budget_s, const WorkCost& cost);
   /// Treats reaching this iteration as running out of time (testing: a deterministic time-out).
   void setTimeoutIteration(int iteration) { timeout_iteration_ = iteration; }
   /// Forces the next solve to fail in the evaluations, for testing the fallback.
@@ -70,9 +69,9 @@ class ShootingTnlp final : public Ipopt::TNLP {
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
               const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
               Ipopt::Index* jCol, Ipopt::Number* values) override;
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g,
-                         const Ipopt::Number* lambda, Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* z_L,
+                         const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g, const Ipopt::Number* lambda,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
                              Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,

@@ -133,10 +133,10 @@ void TransportNmpc::fillCost() {
   const double speed = task_.speed();
   const double length = task_.path().length();
   // Centre-to-centre distance of a push with the long axis across the path.
-  const double contact = Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings_.approach.push_sigma,
-                                              rig().droplet.footprint_radius_m)
-                             .b +
-                         task_.ballRadius();
+  const double contact =
+      Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings_.approach.push_sigma, rig().droplet.footprint_radius_m)
+          .b +
+      task_.ballRadius();
   for (int k = 1; k <= n; ++k) {
     TransportNodeReference& r = problem_.reference(k);
     if (mode_ == Mode::kPush) {

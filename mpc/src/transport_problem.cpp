@@ -37,7 +37,8 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
       weights_(settings.weights) {
   if (!(rig.ball.drag_n_s_per_m > 0.0)) throw std::invalid_argument("TransportProblem: the ball's drag must be > 0");
   for (int k = 0; k < intervals(); ++k) ball_mobility_.push_back(stepLength(k) / rig.ball.drag_n_s_per_m);
-  if (!(settings.contact_gap_width_m > 0.0)) throw std::invalid_argument("TransportProblem: contact_gap_width must be > 0");
+  if (!(settings.contact_gap_width_m > 0.0))
+    throw std::invalid_argument("TransportProblem: contact_gap_width must be > 0");
   gap_target_mm_ = settings.contact_gap_m * kMmPerM;
   gap_width_mm_ = settings.contact_gap_width_m * kMmPerM;
   push_field_mt_ = DeformationLaw(rig.deformation).fieldForSigma(push_sigma) * kMtPerT;

@@ -42,9 +42,9 @@ const DspEmulatorSettings& validated(const DspEmulatorSettings& s) {
           "trip_factor must be >= 1 and keep the trip level below 32.767 A");
   const FaultInjection& f = s.faults;
   require(f.after_commands >= 0, "faults.after_commands must be >= 0");
-  require(isProbability(f.drop_probability) && isProbability(f.corrupt_probability) &&
-              isProbability(f.delay_probability),
-          "fault probabilities must lie in [0, 1]");
+  require(
+      isProbability(f.drop_probability) && isProbability(f.corrupt_probability) && isProbability(f.delay_probability),
+      "fault probabilities must lie in [0, 1]");
   require(f.delay_s >= 0.0 && f.delay_s <= 10.0, "faults.delay_s must lie in [0, 10]");
   require(f.stop_after_commands >= -1 && f.overcurrent_after_commands >= -1,
           "stop_after_commands and overcurrent_after_commands must be >= 0, or -1 for never");
@@ -57,7 +57,8 @@ std::runtime_error ptyError(const char* step) {
 
 }  // namespace
 
-DspEmulator::DspEmulator(const DspEmulatorSettings& settings) : settings_(validated(settings)), rng_(settings.faults.seed) {
+DspEmulator::DspEmulator(const DspEmulatorSettings& settings)
+    : settings_(validated(settings)), rng_(settings.faults.seed) {
   const double limit_ma = std::floor(settings_.max_current_a * kMilliampsPerAmp + kLimitRoundingSlack);
   trip_ma_ = static_cast<std::int16_t>(std::floor(limit_ma * settings_.trip_factor + kLimitRoundingSlack));
   ferro_dsp_config config{};
@@ -70,8 +71,9 @@ DspEmulator::DspEmulator(const DspEmulatorSettings& settings) : settings_(valida
   hal.read_current = &DspEmulator::readCurrent;
   hal.send = &DspEmulator::sendReply;
   if (ferro_dsp_init(&device_, &config, &hal) != FERRO_DSP_INIT_OK) {
-    throw std::invalid_argument(fmt::format("DspEmulatorSettings: the firmware refuses limit {} mA, trip {} mA, watchdog {} us",
-                                            config.limit_ma, config.trip_ma, config.watchdog_us));
+    throw std::invalid_argument(
+        fmt::format("DspEmulatorSettings: the firmware refuses limit {} mA, trip {} mA, watchdog {} us",
+                    config.limit_ma, config.trip_ma, config.watchdog_us));
   }
   ferro_dsp_parser_init(&ignored_parser_);
   hung_ = settings_.faults.stop_after_commands == 0;

@@ -65,11 +65,13 @@ const SimCameraSettings& validated(const SimCameraSettings& s) {
   require(s.exposure_s >= 0.0 && s.exposure_s <= 1.0, "exposure_s must lie in [0, 1]");
   require(s.highlight_brightness >= 0.0 && s.highlight_brightness <= 10.0, "highlight_brightness must lie in [0, 10]");
   require(s.highlight_radius_m > 0.0, "highlight_radius_m must be > 0");
-  require(s.lamp_position_m.allFinite() && s.lamp_position_m.z() > 0.0, "lamp_position_m must be finite, above the dish");
+  require(s.lamp_position_m.allFinite() && s.lamp_position_m.z() > 0.0,
+          "lamp_position_m must be finite, above the dish");
   require(s.camera_height_m > 0.0 && s.droplet_height_m > 0.0, "camera_height_m and droplet_height_m must be > 0");
   require(s.meniscus_brightness >= 0.0 && s.meniscus_brightness <= 1.0, "meniscus_brightness must lie in [0, 1]");
   require(s.meniscus_width_m > 0.0, "meniscus_width_m must be > 0");
-  require(s.meniscus_lamp_contrast >= 0.0 && s.meniscus_lamp_contrast <= 1.0, "meniscus_lamp_contrast must lie in [0, 1]");
+  require(s.meniscus_lamp_contrast >= 0.0 && s.meniscus_lamp_contrast <= 1.0,
+          "meniscus_lamp_contrast must lie in [0, 1]");
   require(s.flicker >= 0.0 && s.flicker < 0.2, "flicker must lie in [0, 0.2)");
   require(s.uneven_light >= 0.0 && s.uneven_light < 0.2, "uneven_light must lie in [0, 0.2)");
   require(s.uneven_light_length_m > 0.0, "uneven_light_length_m must be > 0");
@@ -110,7 +112,8 @@ void blur(const cv::Mat& src, cv::Mat& tmp, cv::Mat& dst, const std::vector<floa
     cv::Vec3f* out = tmp.ptr<cv::Vec3f>(y);
     for (int x = 0; x < src.cols; ++x) {
       cv::Vec3f sum = kernel[0] * in[x];
-      for (int k = 1; k <= r; ++k) sum += kernel[static_cast<std::size_t>(k)] * (in[reflect(x - k, src.cols)] + in[reflect(x + k, src.cols)]);
+      for (int k = 1; k <= r; ++k)
+        sum += kernel[static_cast<std::size_t>(k)] * (in[reflect(x - k, src.cols)] + in[reflect(x + k, src.cols)]);
       out[x] = sum;
     }
   }
@@ -128,11 +131,16 @@ void blur(const cv::Mat& src, cv::Mat& tmp, cv::Mat& dst, const std::vector<floa
 
 const Reflectance& reflectanceOf(ObjectColour colour, const SimCameraSettings& s) {
   switch (colour) {
-    case ObjectColour::kRed: return s.ball;
-    case ObjectColour::kGreen: return s.green;
-    case ObjectColour::kBlue: return s.blue;
-    case ObjectColour::kYellow: return s.yellow;
-    case ObjectColour::kWhite: return s.white;
+    case ObjectColour::kRed:
+      return s.ball;
+    case ObjectColour::kGreen:
+      return s.green;
+    case ObjectColour::kBlue:
+      return s.blue;
+    case ObjectColour::kYellow:
+      return s.yellow;
+    case ObjectColour::kWhite:
+      return s.white;
   }
   return s.ball;
 }
@@ -192,7 +200,8 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
     cv::RNG light_rng(settings_.seed ^ kLightStreamSalt);
     for (Eigen::Vector3d& wave : waves) {
       wave = Eigen::Vector3d(light_rng.gaussian(1.0 / settings_.uneven_light_length_m),
-                             light_rng.gaussian(1.0 / settings_.uneven_light_length_m), light_rng.uniform(0.0, 2.0 * M_PI));
+                             light_rng.gaussian(1.0 / settings_.uneven_light_length_m),
+                             light_rng.uniform(0.0, 2.0 * M_PI));
     }
   }
   const auto blotches = [&](const Vec2& p_px) {
@@ -261,14 +270,15 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
     }
   }
   scene_objects_ = static_cast<int>(scene.objects.size());
-  if (scene_objects_ > kMaxObjects) throw std::invalid_argument("SimCamera: the scene holds more than kMaxObjects objects");
+  if (scene_objects_ > kMaxObjects)
+    throw std::invalid_argument("SimCamera: the scene holds more than kMaxObjects objects");
   if (scene_objects_ == 0) {
     objects_[0] = DrawnObject{Vec2::Zero(), Vec2::Zero(), 0.5 * rig.ball.diameter_m / m_per_px, toVec(settings_.ball)};
   }
   for (int i = 0; i < scene_objects_; ++i) {
     const SceneObject& object = scene.objects[static_cast<std::size_t>(i)];
-    objects_[static_cast<std::size_t>(i)] =
-        DrawnObject{Vec2::Zero(), Vec2::Zero(), 0.5 * object.diameter_m / m_per_px, toVec(reflectanceOf(object.colour, settings_))};
+    objects_[static_cast<std::size_t>(i)] = DrawnObject{Vec2::Zero(), Vec2::Zero(), 0.5 * object.diameter_m / m_per_px,
+                                                        toVec(reflectanceOf(object.colour, settings_))};
   }
 
   patch_buffer_.create(height, width, CV_32FC3);
@@ -351,7 +361,8 @@ Vec2 SimCamera::highlightAt(const Footprint& footprint) const {
 void SimCamera::render(const PlantState& state, cv::Mat& image) {
   const double m_per_px = camera_.metresPerPixel();
   const double radius_m = rig_.droplet.footprint_radius_m;
-  const Footprint footprint = Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma, radius_m);
+  const Footprint footprint =
+      Footprint::fromSigma(state.droplet_position, state.droplet_axis, state.droplet_sigma, radius_m);
   const TeardropOutline outline = teardropOutline(footprint, state.droplet_taper, radius_m);
   droplet_axis_px_ = camera_.toImageDirection(footprint.axis);
   droplet_a_px_ = footprint.a / m_per_px;
@@ -386,7 +397,8 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
     longest_travel = std::max(longest_travel, objects_[static_cast<std::size_t>(i)].travel_px.norm());
   }
   samples_ = exposureSamples(longest_travel);
-  for (int k = 0; k < samples_; ++k) droplet_px_[static_cast<std::size_t>(k)] = droplet_px - exposureBefore(k) * droplet_travel;
+  for (int k = 0; k < samples_; ++k)
+    droplet_px_[static_cast<std::size_t>(k)] = droplet_px - exposureBefore(k) * droplet_travel;
 
   background_.copyTo(work_);
   // Coverage reaches one pixel past the edge, the blur its radius further, the motion its travel.
@@ -405,12 +417,13 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
 
   image.create(work_.rows, work_.cols, CV_8UC3);
   const int row_values = work_.cols * 3;
-  const std::int16_t* noise = noise_pool_.ptr<std::int16_t>(0) +
-                              rng_.uniform(0, noise_pool_.cols - work_.rows * row_values + 1);
+  const std::int16_t* noise =
+      noise_pool_.ptr<std::int16_t>(0) + rng_.uniform(0, noise_pool_.cols - work_.rows * row_values + 1);
   const bool shot_noise = settings_.electrons_per_grey > 0.0;
-  const int gain = settings_.flicker > 0.0
-                       ? static_cast<int>(std::lround((1.0 + settings_.flicker * rng_.gaussian(1.0)) * (1 << kGainBits)))
-                       : 1 << kGainBits;
+  const int gain =
+      settings_.flicker > 0.0
+          ? static_cast<int>(std::lround((1.0 + settings_.flicker * rng_.gaussian(1.0)) * (1 << kGainBits)))
+          : 1 << kGainBits;
   for (int y = 0; y < work_.rows; ++y, noise += row_values) {
     const std::int16_t* in = work_.ptr<std::int16_t>(y);
     unsigned char* out = image.ptr<unsigned char>(y);
@@ -424,7 +437,8 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
     for (int i = 0; i < row_values; ++i) {
       const int lit = (in[i] * gain) >> kGainBits;
       const int level = std::clamp(lit >> kFractionBits, 0, 255);
-      const int spread = shot_noise ? (noise[i] * noise_scale_[static_cast<std::size_t>(level)]) >> kNoiseScaleBits : noise[i];
+      const int spread =
+          shot_noise ? (noise[i] * noise_scale_[static_cast<std::size_t>(level)]) >> kNoiseScaleBits : noise[i];
       out[i] = static_cast<unsigned char>(std::clamp((lit + spread + kRoundHalf) >> kFractionBits, 0, 255));
     }
   }
@@ -433,8 +447,8 @@ void SimCamera::render(const PlantState& state, cv::Mat& image) {
 void SimCamera::renderPatch(const cv::Rect& inner) {
   if (inner.empty()) return;
   const int r = blurRadius();
-  const cv::Rect expanded =
-      cv::Rect(inner.x - r, inner.y - r, inner.width + 2 * r, inner.height + 2 * r) & cv::Rect(0, 0, work_.cols, work_.rows);
+  const cv::Rect expanded = cv::Rect(inner.x - r, inner.y - r, inner.width + 2 * r, inner.height + 2 * r) &
+                            cv::Rect(0, 0, work_.cols, work_.rows);
   const cv::Rect view(0, 0, expanded.width, expanded.height);
   cv::Mat sharp = patch_buffer_(view);
   cv::Mat tmp = blur_tmp_buffer_(view);
@@ -465,7 +479,8 @@ void SimCamera::renderPatch(const cv::Rect& inner) {
         const DrawnObject& object = objects_[static_cast<std::size_t>(i)];
         float c = 0.0f;
         for (int k = 0; k < samples_; ++k) {
-          c += static_cast<float>(discCoverage(pixel, object.px - exposureBefore(k) * object.travel_px, object.radius_px));
+          c += static_cast<float>(
+              discCoverage(pixel, object.px - exposureBefore(k) * object.travel_px, object.radius_px));
         }
         c *= per_sample;
         if (c > 0.0f) value = (1.0f - c) * value + (c * light[x]) * object.reflectance;
@@ -519,7 +534,8 @@ void SimCamera::dropletAt(int k, const IdealPixel& pixel, double& coverage, doub
   // A point at normalised radius r lies on the ellipse scaled by r, which contains the disc of
   // radius b, so it is at least |r - 1| b from the edge on the ellipse; the teardrop's map
   // shrinks distances by at most its width factor here (less a margin for the pixel's extent).
-  const double shrink = taper_per_px_ > 0.0 ? std::max(0.1, 1.0 - taper_per_px_ * (std::abs(d.x()) + std::abs(d.y()) + 1.0)) : 1.0;
+  const double shrink =
+      taper_per_px_ > 0.0 ? std::max(0.1, 1.0 - taper_per_px_ * (std::abs(d.x()) + std::abs(d.y()) + 1.0)) : 1.0;
   coverage = 0.0;
   added = 0.0;
   if (mapped && (1.0 - r) * b * shrink >= pixel.half_diagonal) {
@@ -532,7 +548,8 @@ void SimCamera::dropletAt(int k, const IdealPixel& pixel, double& coverage, doub
     for (int i = 0; i < s; ++i) {
       const double sy = d.y() + first + i * step;
       for (int j = 0; j < s; ++j) {
-        count += inside(Vec2(d.x() + first + j * step, sy) + lensCorrection(pixel.to_ideal, first + j * step, first + i * step));
+        count += inside(Vec2(d.x() + first + j * step, sy) +
+                        lensCorrection(pixel.to_ideal, first + j * step, first + i * step));
       }
     }
     coverage = static_cast<double>(count) / (s * s);

@@ -82,8 +82,8 @@ TEST_F(CalibrationCliTest, CalibrateWritesTheFieldMapTheReportAndTheTable) {
   EXPECT_TRUE(contains(r.output, "validate  all")) << r.output;
   EXPECT_TRUE(contains(readText(field), "format: ferro-field-map-v1"));
   const nlohmann::json j = nlohmann::json::parse(readText(report));
-  for (const char* key : {"train_b_rms_mt", "train_b_max_mt", "validate_b_rms_mt", "validate_b_max_mt",
-                          "validate_grad_rms_t_per_m"}) {
+  for (const char* key :
+       {"train_b_rms_mt", "train_b_max_mt", "validate_b_rms_mt", "validate_b_max_mt", "validate_grad_rms_t_per_m"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     EXPECT_TRUE(j[key].is_number()) << key;
   }
@@ -141,7 +141,8 @@ class CalibrationBadCsvTest : public CalibrationCliTest, public ::testing::WithP
 TEST_P(CalibrationBadCsvTest, IsRejectedNamingFileAndProblemAndWritesNothing) {
   const BadCsv& bad = GetParam();
   CalibrateOptions options;
-  options.measurements = testing::writeFile(*dir_ / ("bad-" + bad.name + ".csv"), editedTrain(train(), bad.line, bad.text, bad.keep));
+  options.measurements =
+      testing::writeFile(*dir_ / ("bad-" + bad.name + ".csv"), editedTrain(train(), bad.line, bad.text, bad.keep));
   options.out = (*dir_ / ("bad-" + bad.name + ".yaml")).string();
   std::ostringstream table;
   try {
@@ -171,7 +172,8 @@ TEST_F(CalibrationCliTest, ABadValidationFileExitsTwoNamingIt) {
   const fs::path out = *dir_ / "bad-validation.yaml";
   const auto r = runFerro("calibrate " + train().string() + " --out " + out.string() + " --validate " + file);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, file + ": line 2: column 'dby_dy_t_per_m': expected a finite number, got 'nan'")) << r.output;
+  EXPECT_TRUE(contains(r.output, file + ": line 2: column 'dby_dy_t_per_m': expected a finite number, got 'nan'"))
+      << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -192,18 +194,24 @@ TEST_F(CalibrationCliTest, AValidationFileWithoutGradientsScoresTheFieldOnly) {
 
 INSTANTIATE_TEST_SUITE_P(
     Csv, CalibrationBadCsvTest,
-    ::testing::Values(
-        BadCsv{"missing_column", 1, "x_mm,y_mm,coil,current_a,bx_mt", -1, "line 1: missing column 'by_mt'"},
-        BadCsv{"unknown_column", 1, "x_mm,y_mm,coil,current_a,bx_mt,bz_mt", -1, "unknown column 'bz_mt'"},
-        BadCsv{"some_gradients", 1, "x_mm,y_mm,coil,current_a,bx_mt,by_mt,dbx_dx_t_per_m", -1, "all four gradient columns"},
-        BadCsv{"nan", 3, "-45.000000,0.000000,2,2.5,nan,1.0", -1, "line 3: column 'bx_mt': expected a finite number, got 'nan'"},
-        BadCsv{"text", 4, "-45.000000,0.000000,3,two,1.0,1.0", -1, "line 4: column 'current_a': expected a finite number"},
-        BadCsv{"fields", 5, "-45.000000,0.000000,4,2.5,1.0", -1, "line 5: expected 6 fields, got 5"},
-        BadCsv{"unknown_coil", 6, "-45.000000,0.000000,6,2.5,1.0,1.0", -1, "line 6: column 'coil': expected a coil number 1..5, got '6'"},
-        BadCsv{"zero_current", 7, "-40.000000,-20.000000,1,0,1.0,1.0", -1, "line 7: column 'current_a': expected a non-zero current"},
-        BadCsv{"conflict", 7, "-45.000000,0.000000,1,2.5,-7.0,0.0", -1, "line 7: repeats the point (-45, 0) mm of coil 1 from line 2"},
-        BadCsv{"too_few", 0, "", 50, "coil 1 has 10 rows; the fit needs at least 16"},
-        BadCsv{"no_rows", 0, "", 0, "line 2: expected at least one measurement row"}),
+    ::testing::Values(BadCsv{"missing_column", 1, "x_mm,y_mm,coil,current_a,bx_mt", -1,
+                             "line 1: missing column 'by_mt'"},
+                      BadCsv{"unknown_column", 1, "x_mm,y_mm,coil,current_a,bx_mt,bz_mt", -1, "unknown column 'bz_mt'"},
+                      BadCsv{"some_gradients", 1, "x_mm,y_mm,coil,current_a,bx_mt,by_mt,dbx_dx_t_per_m", -1,
+                             "all four gradient columns"},
+                      BadCsv{"nan", 3, "-45.000000,0.000000,2,2.5,nan,1.0", -1,
+                             "line 3: column 'bx_mt': expected a finite number, got 'nan'"},
+                      BadCsv{"text", 4, "-45.000000,0.000000,3,two,1.0,1.0", -1,
+                             "line 4: column 'current_a': expected a finite number"},
+                      BadCsv{"fields", 5, "-45.000000,0.000000,4,2.5,1.0", -1, "line 5: expected 6 fields, got 5"},
+                      BadCsv{"unknown_coil", 6, "-45.000000,0.000000,6,2.5,1.0,1.0", -1,
+                             "line 6: column 'coil': expected a coil number 1..5, got '6'"},
+                      BadCsv{"zero_current", 7, "-40.000000,-20.000000,1,0,1.0,1.0", -1,
+                             "line 7: column 'current_a': expected a non-zero current"},
+                      BadCsv{"conflict", 7, "-45.000000,0.000000,1,2.5,-7.0,0.0", -1,
+                             "line 7: repeats the point (-45, 0) mm of coil 1 from line 2"},
+                      BadCsv{"too_few", 0, "", 50, "coil 1 has 10 rows; the fit needs at least 16"},
+                      BadCsv{"no_rows", 0, "", 0, "line 2: expected at least one measurement row"}),
     [](const ::testing::TestParamInfo<BadCsv>& param_info) { return param_info.param.name; });
 
 TEST_F(CalibrationCliTest, RepeatsWithinTheToleranceAreFittedTogether) {
@@ -215,7 +223,8 @@ TEST_F(CalibrationCliTest, RepeatsWithinTheToleranceAreFittedTogether) {
   options.out = (*dir_ / "repeat.yaml").string();
   std::ostringstream table;
   EXPECT_NO_THROW(calibrate(options, table));
-  const auto strict = runFerro("calibrate " + options.measurements + " --out " + options.out + " --repeat-tolerance-mt 0.01");
+  const auto strict =
+      runFerro("calibrate " + options.measurements + " --out " + options.out + " --repeat-tolerance-mt 0.01");
   EXPECT_EQ(strict.exit_code, 2) << strict.output;
   EXPECT_TRUE(contains(strict.output, "repeats the point")) << strict.output;
 }
@@ -236,7 +245,8 @@ TEST_F(CalibrationCliTest, CollinearMeasurementsCannotBeFitted) {
     calibrate(options, table);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_TRUE(contains(e.what(), options.measurements + ": cannot fit these measurements: coil 1: the points span no area"))
+    EXPECT_TRUE(
+        contains(e.what(), options.measurements + ": cannot fit these measurements: coil 1: the points span no area"))
         << e.what();
   }
 }
@@ -279,18 +289,19 @@ TEST(CalibrationCliArgsTest, BadArgumentsAndFilesExitTwo) {
   struct Case {
     std::string args, expected;
   };
-  for (const Case& c : {Case{"calibrate /nonexistent/M.csv --out x.yaml", "/nonexistent/M.csv: cannot open"},
-                        Case{"calibrate " + m, "--out"},
-                        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --knot-spacing-mm -5", "--knot-spacing-mm"},
-                        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --smoothness 0", "--smoothness"},
-                        Case{"calibrate " + m + " --out /nonexistent/dir/F.yaml", "/nonexistent/dir/F.yaml: cannot write"},
-                        Case{"calibrate " + m + " --out " + m, "is the measurement file it would be made from"},
-                        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --report " + (dir / "F.yaml").string(),
-                             "are the same file"},
-                        Case{"measure-field --step-mm 7 --out " + m, "(--grid-mm) must be a whole number of steps (--step-mm)"},
-                        Case{"measure-field --current-a 3 --out " + m, "exceeds the rig's limit"},
-                        Case{"measure-field --rig /nonexistent/rig.yaml --out " + m, "/nonexistent/rig.yaml"},
-                        Case{"measure-field --rig paper --scenario x.yaml --out " + m, "excludes"}}) {
+  for (const Case& c :
+       {Case{"calibrate /nonexistent/M.csv --out x.yaml", "/nonexistent/M.csv: cannot open"},
+        Case{"calibrate " + m, "--out"},
+        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --knot-spacing-mm -5", "--knot-spacing-mm"},
+        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --smoothness 0", "--smoothness"},
+        Case{"calibrate " + m + " --out /nonexistent/dir/F.yaml", "/nonexistent/dir/F.yaml: cannot write"},
+        Case{"calibrate " + m + " --out " + m, "is the measurement file it would be made from"},
+        Case{"calibrate " + m + " --out " + (dir / "F.yaml").string() + " --report " + (dir / "F.yaml").string(),
+             "are the same file"},
+        Case{"measure-field --step-mm 7 --out " + m, "(--grid-mm) must be a whole number of steps (--step-mm)"},
+        Case{"measure-field --current-a 3 --out " + m, "exceeds the rig's limit"},
+        Case{"measure-field --rig /nonexistent/rig.yaml --out " + m, "/nonexistent/rig.yaml"},
+        Case{"measure-field --rig paper --scenario x.yaml --out " + m, "excludes"}}) {
     const auto r = runFerro(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, c.expected)) << c.args << "\n" << r.output;
@@ -307,8 +318,8 @@ TEST(CalibrationCliArgsTest, HelpListsTheOptions) {
   EXPECT_EQ(mf.exit_code, 0);
   EXPECT_TRUE(contains(mf.output, "SIMULATED probe readings")) << mf.output;
   EXPECT_TRUE(contains(mf.output, "Not a measurement of a real rig")) << mf.output;
-  for (const char* option : {"--scenario", "--rig", "--grid-mm", "--step-mm", "--noise-mt", "--position-error-mm", "--seed",
-                             "--with-gradients"}) {
+  for (const char* option : {"--scenario", "--rig", "--grid-mm", "--step-mm", "--noise-mt", "--position-error-mm",
+                             "--seed", "--with-gradients"}) {
     EXPECT_TRUE(contains(mf.output, option)) << option;
   }
 }

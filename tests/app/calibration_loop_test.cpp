@@ -61,7 +61,8 @@ TEST(CalibrationPlantTest, TheFittedMapHoldsThePlantsCoilGainsTheNominalMapLacks
   settings.seed = 1;
   const Plant plant(rig, settings, PlantState{});
   const MeasureFieldOptions probe;
-  const CalibratedFieldMap fitted = fitFieldMap(simulateMeasurements(plant.trueFieldMap(), rig.coils.max_current_a, probe));
+  const CalibratedFieldMap fitted =
+      fitFieldMap(simulateMeasurements(plant.trueFieldMap(), rig.coils.max_current_a, probe));
   const MonopoleFieldMap nominal = MonopoleFieldMap::fromRig(rig);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.035, 0.035);
@@ -95,7 +96,8 @@ TEST(CalibrationClosedLoopTest, NmpcOnTheCalibratedMapPerformsLikeOnTheTrueMap) 
   const std::string analytic = "field_map: {kind: analytic}";
   rig.replace(rig.find(analytic), analytic.size(), "field_map: {kind: calibrated, file: FIELD.yaml}");
   std::ofstream(dir / "rig.yaml") << rig;
-  const Scenario on_map = parseScenario(scenarioText("calibrated", (dir / "rig.yaml").string()), "short-circle-calibrated.yaml");
+  const Scenario on_map =
+      parseScenario(scenarioText("calibrated", (dir / "rig.yaml").string()), "short-circle-calibrated.yaml");
   ASSERT_EQ(on_map.rig.field_map.kind, FieldMapSettings::Kind::kCalibrated);
 
   const nlohmann::json truth = runNmpc(on_truth, dir / "true");

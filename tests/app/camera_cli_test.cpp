@@ -35,7 +35,9 @@ TEST(CameraCliTest, SimRunsWithTheCameraByDefaultAndWithoutIt) {
   const auto with = runFerro("sim " + scenario + " --out " + (dir / "with").string());
   ASSERT_EQ(with.exit_code, 0) << with.output;
   const std::string tracks = readAll(dir / "with" / "tracks.csv");
-  EXPECT_EQ(tracks.rfind("frame,t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,ball_x_mm,ball_y_mm,lost\n", 0), 0u);
+  EXPECT_EQ(
+      tracks.rfind("frame,t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,ball_x_mm,ball_y_mm,lost\n", 0),
+      0u);
   EXPECT_EQ(lines(tracks), 101);
   const nlohmann::json summary = nlohmann::json::parse(readAll(dir / "with" / "summary.json"));
   EXPECT_EQ(summary["tracker_lost_cycles"], 0);
@@ -52,8 +54,8 @@ TEST(CameraCliTest, ARecordedRunIsTrackedAgainToTheSameTracks) {
   const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.5);
   const std::string video = (dir / "frames.avi").string();
   const std::string overlay = (dir / "overlay.mkv").string();
-  const auto sim = runFerro("sim " + scenario + " --out " + (dir / "run").string() + " --video " + video +
-                            " --overlay " + overlay);
+  const auto sim =
+      runFerro("sim " + scenario + " --out " + (dir / "run").string() + " --video " + video + " --overlay " + overlay);
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   EXPECT_GT(std::filesystem::file_size(overlay), 0u);
   const std::string tracks = (dir / "again.csv").string();
@@ -72,14 +74,14 @@ TEST(CameraCliTest, ASnapshotIsTheFrameTakenAtItsTimeAsAPng) {
   const std::string bytes = readAll(png);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   EXPECT_GT(bytes.size(), 10000u);  // a 512 x 384 frame, not a blank
-  for (const std::string& bad : {"0.2:" + (dir / "x.jpg").string(), std::string("later:") + png, std::string("-1:") + png,
-                                 std::string("0.2")}) {
+  for (const std::string& bad :
+       {"0.2:" + (dir / "x.jpg").string(), std::string("later:") + png, std::string("-1:") + png, std::string("0.2")}) {
     const auto r = runFerro("sim " + scenario + " --out " + (dir / "bad").string() + " --snapshot " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
     EXPECT_TRUE(contains(r.output, "snapshot")) << r.output;
   }
-  const auto blind = runFerro("sim " + scenario + " --no-camera --out " + (dir / "blind").string() + " --snapshot 0.1:" +
-                              (dir / "b.png").string());
+  const auto blind = runFerro("sim " + scenario + " --no-camera --out " + (dir / "blind").string() +
+                              " --snapshot 0.1:" + (dir / "b.png").string());
   EXPECT_EQ(blind.exit_code, 2) << blind.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "blind" / "log.csv"));
 }
@@ -87,7 +89,8 @@ TEST(CameraCliTest, ASnapshotIsTheFrameTakenAtItsTimeAsAPng) {
 TEST(CameraCliTest, BadVideoOptionsExitTwoBeforeWritingAnything) {
   const auto dir = testing::freshDir("camera_cli_bad");
   const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.2);
-  const auto mp4 = runFerro("sim " + scenario + " --out " + (dir / "a").string() + " --video " + (dir / "x.mp4").string());
+  const auto mp4 =
+      runFerro("sim " + scenario + " --out " + (dir / "a").string() + " --video " + (dir / "x.mp4").string());
   EXPECT_EQ(mp4.exit_code, 2);
   EXPECT_TRUE(contains(mp4.output, "x.mp4")) << mp4.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "a" / "log.csv"));
@@ -120,7 +123,8 @@ TEST(CameraCliTest, TrackRejectsBadInputWithExitTwo) {
 
 TEST(CameraCliTest, HelpNamesTheCameraOptions) {
   const auto sim = runFerro("sim --help");
-  for (const char* option : {"--no-camera", "--video", "--overlay"}) EXPECT_TRUE(contains(sim.output, option)) << option;
+  for (const char* option : {"--no-camera", "--video", "--overlay"})
+    EXPECT_TRUE(contains(sim.output, option)) << option;
   const auto track = runFerro("track --help");
   EXPECT_EQ(track.exit_code, 0);
   EXPECT_TRUE(contains(track.output, "--out")) << track.output;

@@ -91,16 +91,19 @@ TEST_F(CameraRegistrationCliTest, BadPatternsImagesAndPlaneViewsExitTwo) {
   struct Case {
     std::string args, expected;
   };
-  for (const Case& c : {Case{*images_ + " --pattern chessboard:9x6", "expected chessboard:COLSxROWS:SQUARE_MM"},
-                        Case{*images_ + " --pattern chessboard:9x6:0", "the square size must lie in"},
-                        Case{*images_ + " /nonexistent/view.png --pattern chessboard:9x6:4", "/nonexistent/view.png: no such image file"},
-                        Case{*images_ + " " + not_image + " --pattern chessboard:9x6:4", "notes.png: cannot read this as an image"},
-                        Case{*images_ + " --plane " + blank + " --pattern chessboard:9x6:4", "blank.png: the plane view shows no 9x6 pattern"},
-                        Case{*images_ + " " + huge + " --pattern chessboard:9x6:4", "huge.png: is 2100x2100, more than the"},
-                        Case{too_many + " --pattern chessboard:9x6:4", "101 images: expected at most 100"},
-                        Case{*images_ + " --pattern chessboard:9x6:4 --report " + (*dir_ / "view15.png").string(),
-                             "is the image it would be made from"},
-                        Case{*images_ + " --pattern chessboard:9x6:4 --rig /nonexistent/rig.yaml", "/nonexistent/rig.yaml"}}) {
+  for (const Case& c :
+       {Case{*images_ + " --pattern chessboard:9x6", "expected chessboard:COLSxROWS:SQUARE_MM"},
+        Case{*images_ + " --pattern chessboard:9x6:0", "the square size must lie in"},
+        Case{*images_ + " /nonexistent/view.png --pattern chessboard:9x6:4",
+             "/nonexistent/view.png: no such image file"},
+        Case{*images_ + " " + not_image + " --pattern chessboard:9x6:4", "notes.png: cannot read this as an image"},
+        Case{*images_ + " --plane " + blank + " --pattern chessboard:9x6:4",
+             "blank.png: the plane view shows no 9x6 pattern"},
+        Case{*images_ + " " + huge + " --pattern chessboard:9x6:4", "huge.png: is 2100x2100, more than the"},
+        Case{too_many + " --pattern chessboard:9x6:4", "101 images: expected at most 100"},
+        Case{*images_ + " --pattern chessboard:9x6:4 --report " + (*dir_ / "view15.png").string(),
+             "is the image it would be made from"},
+        Case{*images_ + " --pattern chessboard:9x6:4 --rig /nonexistent/rig.yaml", "/nonexistent/rig.yaml"}}) {
     const auto r = testing::runFerro("calibrate-camera" + c.args + " --out " + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
     EXPECT_TRUE(contains(r.output, c.expected)) << c.args << ": " << r.output;
@@ -131,7 +134,8 @@ TEST(CameraRegistrationSimTest, TheSimulatedRigRunsThroughAnotherCameraWithALens
   text << in.rdbuf();
   in.close();
   testing::writeFile(dir / "s.yaml", text.str() + "rig: " + (dir / "lab.yaml").string() + "\n");
-  const auto r = testing::runFerro("sim " + (dir / "s.yaml").string() + " --controller pid --out " + (dir / "run").string());
+  const auto r =
+      testing::runFerro("sim " + (dir / "s.yaml").string() + " --controller pid --out " + (dir / "run").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream summary_file(dir / "run" / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(summary_file);

@@ -62,7 +62,8 @@ TEST(CheckRigCliTest, OnTheRealRigsPathThePulsesReachTheDspAndTheCoilsEndAtZero)
   const auto dir = testing::freshDir("check_rig_emulator");
   const std::string s = scenario(dir, "");
   const std::string video = (dir / "frames.avi").string();
-  ASSERT_EQ(runFerro("sim " + s + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code, 0);
+  ASSERT_EQ(runFerro("sim " + s + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code,
+            0);
   const std::string log = (dir / "commands.csv").string();
   Emulator emulator({"--log", log});
   // The recording lasts 1 s: the rest, then the first pulse; then the camera ends.
@@ -97,10 +98,14 @@ TEST(CheckRigCliTest, OnTheRealRigsPathThePulsesReachTheDspAndTheCoilsEndAtZero)
 TEST(CheckRigCliTest, BadArgumentsExitTwoBeforeAnythingIsSent) {
   const auto dir = testing::freshDir("check_rig_bad");
   const std::string s = scenario(dir, "");
-  const std::vector<std::string> cases = {"", "--port /dev/null", "--sim " + s + " --port /dev/null",
-                                         "--sim " + s + " --current-a 2.6", "--sim " + s + " --pulse-s nan",
-                                         "--sim /nonexistent.yaml", "--camera x.avi --port /dev/null --current-a 3",
-                                         "--port /dev/null --camera x.avi --seed 3"};
+  const std::vector<std::string> cases = {"",
+                                          "--port /dev/null",
+                                          "--sim " + s + " --port /dev/null",
+                                          "--sim " + s + " --current-a 2.6",
+                                          "--sim " + s + " --pulse-s nan",
+                                          "--sim /nonexistent.yaml",
+                                          "--camera x.avi --port /dev/null --current-a 3",
+                                          "--port /dev/null --camera x.avi --seed 3"};
   for (const std::string& args : cases) {
     const auto r = runFerro("check-rig " + args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;

@@ -29,13 +29,15 @@ TEST(CliTest, SimHelpListsItsOptions) {
 TEST(CliTest, NoSubcommandIsAnError) { EXPECT_EQ(runFerro("").exit_code, 2); }
 
 TEST(CliTest, UnknownControllerExitsTwo) {
-  const auto r = runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --controller magic");
+  const auto r =
+      runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --controller magic");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.output, "magic")) << r.output;
 }
 
 TEST(CliTest, UnknownPlantProfileExitsTwo) {
-  const auto r = runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --profile realistic");
+  const auto r =
+      runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --profile realistic");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.output, "--profile")) << r.output;
 }
@@ -62,7 +64,8 @@ plant: {camera_noise_mm: lots}
 }
 
 TEST(CliTest, BadSeedExitsTwo) {
-  const auto r = runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --seed minus");
+  const auto r =
+      runFerro("sim " + std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml --seed minus");
   EXPECT_EQ(r.exit_code, 2);
 }
 

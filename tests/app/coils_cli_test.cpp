@@ -51,7 +51,10 @@ void expectEndsDisabledAtZero(const std::vector<Command>& sent) {
 
 class CoilsCliTest : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = testing::freshDir(std::string("coils_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void SetUp() override {
+    dir_ =
+        testing::freshDir(std::string("coils_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
   std::string log() const { return (dir_ / "commands.csv").string(); }
   testing::ProcessResult coils(const Emulator& emulator, const std::string& args) const {
     return runFerro("coils --port " + emulator.path() + " --reply-timeout-ms 50 " + args);
@@ -63,8 +66,9 @@ TEST_F(CoilsCliTest, SetHoldsTheCurrentsAndPrintsWhatTheDspMeasured) {
   Emulator emulator({"--log", log()});
   const auto r = coils(emulator, "--set 1=0.5,3=-0.5 --hold-s 0.3");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "step 1 of 1, 0.000-0.300 s: sent +0.500 +0.000 -0.500 +0.000 +0.000 A; "
-                                 "measured +0.500 +0.000 -0.500 +0.000 +0.000 A"))
+  EXPECT_TRUE(contains(r.output,
+                       "step 1 of 1, 0.000-0.300 s: sent +0.500 +0.000 -0.500 +0.000 +0.000 A; "
+                       "measured +0.500 +0.000 -0.500 +0.000 +0.000 A"))
       << r.output;
   EXPECT_TRUE(contains(r.output, "coils commanded to zero")) << r.output;
   EXPECT_TRUE(contains(stop(emulator), "coils at zero"));
@@ -80,18 +84,18 @@ TEST_F(CoilsCliTest, SetHoldsTheCurrentsAndPrintsWhatTheDspMeasured) {
 
 TEST_F(CoilsCliTest, CurrentsBeyondTheLimitAreRefusedBeforeAnythingIsSent) {
   Emulator emulator({"--log", log()});
-  const std::string sequence = testing::writeFile(dir_ / "steps.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.5,0,3,0,0,0\n1,0,0,0,0,0\n");
+  const std::string sequence =
+      testing::writeFile(dir_ / "steps.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.5,0,3,0,0,0\n1,0,0,0,0,0\n");
   struct Case {
     std::string args;
     std::string message;
   };
-  for (const Case& c : {Case{"--set 1=2.6", "coil 1 at 2.6 A is beyond the rig's limit of 2.5 A"},
-                        Case{"--pulse 2 --pulse-a -3", "coil 2 at -3 A is beyond the rig's limit of 2.5 A"},
-                        Case{"--sequence " + sequence, sequence + ": line 3: column 'i2_a': 3 A is beyond the rig's limit of 2.5 A"},
-                        Case{"--set 1=1 --rig /nonexistent.yaml", "/nonexistent.yaml"},
-                        Case{"--set 1=nan", "not a finite number"},
-                        Case{"--set 6=1", "no coil '6'"},
-                        Case{"--set 1=1,1=2", "coil 1 is named twice"}}) {
+  for (const Case& c :
+       {Case{"--set 1=2.6", "coil 1 at 2.6 A is beyond the rig's limit of 2.5 A"},
+        Case{"--pulse 2 --pulse-a -3", "coil 2 at -3 A is beyond the rig's limit of 2.5 A"},
+        Case{"--sequence " + sequence, sequence + ": line 3: column 'i2_a': 3 A is beyond the rig's limit of 2.5 A"},
+        Case{"--set 1=1 --rig /nonexistent.yaml", "/nonexistent.yaml"}, Case{"--set 1=nan", "not a finite number"},
+        Case{"--set 6=1", "no coil '6'"}, Case{"--set 1=1,1=2", "coil 1 is named twice"}}) {
     const auto r = coils(emulator, c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, c.message)) << c.args << "\n" << r.output;
@@ -107,7 +111,8 @@ TEST_F(CoilsCliTest, ModesAreExclusiveAndOneIsNeeded) {
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
   }
   // The cycle log written over the sequence it plays: refused before the port is opened.
-  const std::string sequence = testing::writeFile(dir_ / "kept.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.2,0,0,0,0,0\n");
+  const std::string sequence =
+      testing::writeFile(dir_ / "kept.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.2,0,0,0,0,0\n");
   const auto over = runFerro("coils --port /dev/null --sequence " + sequence + " --log " + sequence);
   EXPECT_EQ(over.exit_code, 2) << over.output;
   EXPECT_TRUE(contains(over.output, "is the --sequence it would be made from")) << over.output;
@@ -120,8 +125,8 @@ TEST_F(CoilsCliTest, ModesAreExclusiveAndOneIsNeeded) {
 
 TEST_F(CoilsCliTest, ASequenceIsDrivenStepByStepAndLoggedEveryCycle) {
   Emulator emulator({"--log", log()});
-  const std::string sequence =
-      testing::writeFile(dir_ / "steps.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.2,0,-1.25,0,0,0\n0.4,0,0,0,0,0\n");
+  const std::string sequence = testing::writeFile(
+      dir_ / "steps.csv", "t_s,i1_a,i2_a,i3_a,i4_a,i5_a\n0,1,0,0,0,0\n0.2,0,-1.25,0,0,0\n0.4,0,0,0,0,0\n");
   const std::string cycles = (dir_ / "cycles.csv").string();
   const auto r = coils(emulator, "--sequence " + sequence + " --log " + cycles);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -166,8 +171,10 @@ TEST_F(CoilsCliTest, ARampRisesAndFallsLinearly) {
 
 TEST_F(CoilsCliTest, SigintZeroesTheCoils) {
   Emulator emulator({"--log", log()});
-  ChildProcess process({"coils", "--port", emulator.path(), "--reply-timeout-ms", "50", "--set", "2=1.5", "--hold-s", "60"});
-  for (int i = 0; i < 1000 && commands(log()).size() < 20; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ChildProcess process(
+      {"coils", "--port", emulator.path(), "--reply-timeout-ms", "50", "--set", "2=1.5", "--hold-s", "60"});
+  for (int i = 0; i < 1000 && commands(log()).size() < 20; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   process.signal(SIGINT);
   const std::string output = process.readAll(Emulator::kTimeoutS);
   EXPECT_EQ(process.wait(Emulator::kTimeoutS), 1) << output;

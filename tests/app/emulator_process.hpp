@@ -17,11 +17,12 @@ class Emulator {
  public:
   static constexpr double kTimeoutS = 20.0;
 
-  explicit Emulator(std::vector<std::string> args) : process_([&] {
-    args.insert(args.begin(), "dsp-emulator");
-    args.insert(args.end(), {"--watchdog-ms", "1000"});
-    return args;
-  }()) {
+  explicit Emulator(std::vector<std::string> args)
+      : process_([&] {
+          args.insert(args.begin(), "dsp-emulator");
+          args.insert(args.end(), {"--watchdog-ms", "1000"});
+          return args;
+        }()) {
     process_.readLine(path_, kTimeoutS);
   }
   const std::string& path() const { return path_; }

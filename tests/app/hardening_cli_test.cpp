@@ -49,7 +49,8 @@ TEST(HardeningCliTest, AScenarioNameCannotEscapeTheStudyFolder) {
   fs::create_directories(dir / "victim");
   writeFile(dir / "victim" / "keep.txt", "precious");
   const std::string scenario = shortScenario(dir, "s.yaml", "../../../victim");
-  const auto r = runFerro("study " + scenario + " --seeds 1 --no-camera --no-plots --out " + (dir / "runs" / "a").string());
+  const auto r =
+      runFerro("study " + scenario + " --seeds 1 --no-camera --no-plots --out " + (dir / "runs" / "a").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "key 'name': expected a name of 1 to 64 letters")) << r.output;
   EXPECT_TRUE(fs::exists(dir / "victim" / "keep.txt"));
@@ -76,7 +77,8 @@ TEST(HardeningCliTest, AFailedLogWriteIsReportedNamingTheLog) {
   const fs::path dir = freshDir("h_full");
   fs::create_directories(dir / "out");
   fs::create_symlink("/dev/full", dir / "out" / "log.csv");  // every write: ENOSPC
-  const auto r = runFerro("sim " + shortScenario(dir, "s.yaml", "full") + " --no-camera --out " + (dir / "out").string());
+  const auto r =
+      runFerro("sim " + shortScenario(dir, "s.yaml", "full") + " --no-camera --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "log.csv: cannot write the log: No space left on device")) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
@@ -86,8 +88,8 @@ TEST(HardeningCliTest, ASummaryThatCannotBeWrittenLeavesNoTruncatedFile) {
   const fs::path dir = freshDir("h_summary");
   fs::create_directories(dir / "out" / "summary.json.partial");  // the temporary file cannot be made
   writeFile(dir / "out" / "summary.json", "{\"stop\": \"completed\", \"old\": true}\n");
-  const auto r = runFerro("sim " + shortScenario(dir, "s.yaml", "summary") + " --no-camera --out " +
-                          (dir / "out").string());
+  const auto r =
+      runFerro("sim " + shortScenario(dir, "s.yaml", "summary") + " --no-camera --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "summary.json.partial: cannot write the summary")) << r.output;
   // The old summary is gone with the run that replaced its log, never half-written.
@@ -120,7 +122,8 @@ TEST(HardeningCliTest, HugeCountsAreRefusedAtOnce) {
   std::ofstream(csv, std::ios::app) << "5000,5000,1,2.5,1,1\n";
   const auto far = runFerro("calibrate " + csv + " --out " + (dir / "f.yaml").string());
   EXPECT_EQ(far.exit_code, 2) << far.output;
-  EXPECT_TRUE(contains(far.output, "expected positions within 1000 mm of the centre, got (5000, 5000) mm")) << far.output;
+  EXPECT_TRUE(contains(far.output, "expected positions within 1000 mm of the centre, got (5000, 5000) mm"))
+      << far.output;
 }
 
 TEST(HardeningCliTest, AHugeCameraIsRefused) {
@@ -171,7 +174,8 @@ TEST(HardeningCliTest, ConflictingOutputsAndUnwritableVideosWriteNothing) {
   const fs::path dir = freshDir("h_outputs");
   const std::string scenario = shortScenario(dir, "s.yaml", "outputs");
   const std::string video = (dir / "v.avi").string();
-  const auto same = runFerro("sim " + scenario + " --out " + (dir / "a").string() + " --video " + video + " --overlay " + video);
+  const auto same =
+      runFerro("sim " + scenario + " --out " + (dir / "a").string() + " --video " + video + " --overlay " + video);
   EXPECT_EQ(same.exit_code, 2) << same.output;
   EXPECT_TRUE(contains(same.output, "are the same file")) << same.output;
   const auto nowhere = runFerro("sim " + scenario + " --out " + (dir / "b").string() + " --video " +
@@ -189,9 +193,9 @@ TEST(HardeningCliTest, ADirectoryGivenAsAFileExitsTwoNamingIt) {
   fs::create_directories(folder);
   const std::string with_rig = shortScenario(dir, "r.yaml", "dirs", "rig: " + folder + "\n");
   const std::string out = " --no-camera --out " + (dir / "o").string();
-  for (const std::string& args : {"sim " + folder + out, "sim " + with_rig + out,
-                                  "sim " + scenario + " --settings " + folder + out,
-                                  "calibrate " + folder + " --out " + (dir / "f.yaml").string()}) {
+  for (const std::string& args :
+       {"sim " + folder + out, "sim " + with_rig + out, "sim " + scenario + " --settings " + folder + out,
+        "calibrate " + folder + " --out " + (dir / "f.yaml").string()}) {
     const auto r = runFerro(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, folder + ": is a directory")) << args << "\n" << r.output;
@@ -223,7 +227,8 @@ TEST(HardeningCliTest, IpoptPassThroughOptionsAreCheckedWhenRead) {
   };
   for (const auto& c : cases) {
     const std::string settings = writeFile(dir / "settings.yaml", "nmpc:\n  ipopt: " + c.ipopt + "\n");
-    const auto r = runFerro("sim " + scenario + " --no-camera --settings " + settings + " --out " + (dir / "o").string());
+    const auto r =
+        runFerro("sim " + scenario + " --no-camera --settings " + settings + " --out " + (dir / "o").string());
     EXPECT_EQ(r.exit_code, 2) << c.ipopt << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, settings + ": key '" + c.key + "': ")) << r.output;
     EXPECT_TRUE(contains(r.output, c.expected)) << r.output;
@@ -265,7 +270,8 @@ TEST(HardeningCliTest, ArgumentsAreCheckedBeforeAnyPortIsOpened) {
 
 TEST(HardeningCliTest, SigintWhilePlottingStopsThePlotScriptAndSaysInterrupted) {
   const fs::path dir = freshDir("h_sigint");
-  const std::string script = writeFile(dir / "slow_plot.py", "import time\nprint('plotting', flush=True)\ntime.sleep(60)\n");
+  const std::string script =
+      writeFile(dir / "slow_plot.py", "import time\nprint('plotting', flush=True)\ntime.sleep(60)\n");
   testing::ChildProcess study({"study", shortScenario(dir, "s.yaml", "sigint"), "--controllers", "pid", "--seeds", "1",
                                "--no-camera", "--plot-script", script, "--out", (dir / "st").string()});
   std::string line;

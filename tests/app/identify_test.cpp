@@ -43,7 +43,8 @@ fs::path simulatedLog(const fs::path& dir, double drag_scale, double force_scale
     scenario.replace(at, from.size(), to);
   };
   char plant[96];
-  std::snprintf(plant, sizeof plant, "disabled_coils: [], drag_scale: %.1f, force_scale: %.1f}", drag_scale, force_scale);
+  std::snprintf(plant, sizeof plant, "disabled_coils: [], drag_scale: %.1f, force_scale: %.1f}", drag_scale,
+                force_scale);
   replace("disabled_coils: []}", plant);
   // The plant of eq. (5), whose drag identify's fit assumes: on the paper profile's floor part of
   // the pull holds the droplet against its pinning (docs/calibration.md says what identify makes
@@ -95,9 +96,10 @@ TEST_F(IdentifyTest, ClosedLoopRunsGiveTheTrueDragAndForceWithinFivePercent) {
     const nlohmann::json report = identify(optionsFor(c.log), printed);
     const double drag = rig.droplet.drag_n_s_per_m * c.drag_scale;
     const double force = rig.droplet.forceCoefficient() * c.force_scale;
-    std::printf("drag x%.1f, force x%.1f: k_d %+.2f %% (± %.2f %%), k %+.2f %% (± %.2f %%)\n", c.drag_scale, c.force_scale,
-                100 * (report["drag_n_s_per_m"].get<double>() / drag - 1), 100 * report["drag_rel_error"].get<double>(),
-                100 * (report["force_coefficient"].get<double>() / force - 1), 100 * report["force_rel_error"].get<double>());
+    std::printf(
+        "drag x%.1f, force x%.1f: k_d %+.2f %% (± %.2f %%), k %+.2f %% (± %.2f %%)\n", c.drag_scale, c.force_scale,
+        100 * (report["drag_n_s_per_m"].get<double>() / drag - 1), 100 * report["drag_rel_error"].get<double>(),
+        100 * (report["force_coefficient"].get<double>() / force - 1), 100 * report["force_rel_error"].get<double>());
     EXPECT_NEAR(report["drag_n_s_per_m"].get<double>() / drag, 1.0, 0.05) << printed.str();
     EXPECT_NEAR(report["force_coefficient"].get<double>() / force, 1.0, 0.05) << printed.str();
     EXPECT_TRUE(report["time_constant_identified"].get<bool>());
@@ -140,8 +142,9 @@ TEST_F(IdentifyTest, TheProgramWritesARigFileWithTheIdentifiedDroplet) {
   EXPECT_EQ(identified.camera.width_px, paper.camera.width_px);
   std::ifstream in(report);
   const nlohmann::json json = nlohmann::json::parse(in);
-  for (const char* key : {"drag_n_s_per_m", "drag_rel_error", "force_coefficient", "force_rel_error", "time_constant_ms",
-                          "mobility", "residual_rms_mm", "drag_anisotropy_exponent", "written_susceptibility"}) {
+  for (const char* key :
+       {"drag_n_s_per_m", "drag_rel_error", "force_coefficient", "force_rel_error", "time_constant_ms", "mobility",
+        "residual_rms_mm", "drag_anisotropy_exponent", "written_susceptibility"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
 }
@@ -152,14 +155,15 @@ TEST(IdentifyCliTest, BadLogsExitTwoNamingTheFileAndLine) {
   struct Bad {
     std::string name, text, expected;
   };
-  for (const Bad& bad : {Bad{"no_column.csv", "t_s,droplet_x_mm,i1_a\n0,1,2\n", "line 1: missing column 'droplet_y_mm'"},
-                         Bad{"nan.csv", header + "0,1,2,0,0,0,0,0\n0.02,nan,2,0,0,0,0,0\n",
-                             "line 3: column 'droplet_x_mm': expected a finite number, got 'nan'"},
-                         Bad{"backwards.csv", header + "0.02,1,2,0,0,0,0,0\n0.01,1,2,0,0,0,0,0\n",
-                             "line 3: column 't_s': expected times that increase"},
-                         Bad{"fields.csv", header + "0,1,2,0,0,0,0\n", "line 2: expected 8 fields, got 7"},
-                         Bad{"short.csv", header + "0,1,2,1,0,0,0,0\n0.02,1.1,2,1,0,0,0,0\n0.04,1.2,2,1,0,0,0,0\n",
-                             "expected at least 20"}}) {
+  for (const Bad& bad :
+       {Bad{"no_column.csv", "t_s,droplet_x_mm,i1_a\n0,1,2\n", "line 1: missing column 'droplet_y_mm'"},
+        Bad{"nan.csv", header + "0,1,2,0,0,0,0,0\n0.02,nan,2,0,0,0,0,0\n",
+            "line 3: column 'droplet_x_mm': expected a finite number, got 'nan'"},
+        Bad{"backwards.csv", header + "0.02,1,2,0,0,0,0,0\n0.01,1,2,0,0,0,0,0\n",
+            "line 3: column 't_s': expected times that increase"},
+        Bad{"fields.csv", header + "0,1,2,0,0,0,0\n", "line 2: expected 8 fields, got 7"},
+        Bad{"short.csv", header + "0,1,2,1,0,0,0,0\n0.02,1.1,2,1,0,0,0,0\n0.04,1.2,2,1,0,0,0,0\n",
+            "expected at least 20"}}) {
     const std::string file = testing::writeFile(dir / bad.name, bad.text);
     const auto r = testing::runFerro("identify " + file + " --out " + (dir / "out.yaml").string());
     EXPECT_EQ(r.exit_code, 2) << bad.name << ": " << r.output;
@@ -176,14 +180,16 @@ TEST(IdentifyCliTest, BadLogsExitTwoNamingTheFileAndLine) {
   const auto over_log = testing::runFerro("identify " + log + " --out " + log);
   EXPECT_EQ(over_log.exit_code, 2) << over_log.output;
   EXPECT_TRUE(contains(over_log.output, "is the log it would be made from")) << over_log.output;
-  EXPECT_EQ(testing::lines(log).front(), "t_s,droplet_x_mm,droplet_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a") << "the log was written over";
+  EXPECT_EQ(testing::lines(log).front(), "t_s,droplet_x_mm,droplet_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a")
+      << "the log was written over";
 }
 
 TEST(IdentifyCliTest, HelpListsTheOptions) {
   const auto r = testing::runFerro("identify --help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--rig", "--out", "--report", "--from-s", "--coil-lag-ms", "--per-coil-gains",
-                             "--disturbance-window-s", "--no-difference", "--drag-anisotropy", "--max-time-constant-error"}) {
+  for (const char* option :
+       {"--rig", "--out", "--report", "--from-s", "--coil-lag-ms", "--per-coil-gains", "--disturbance-window-s",
+        "--no-difference", "--drag-anisotropy", "--max-time-constant-error"}) {
     EXPECT_TRUE(contains(r.output, option)) << option;
   }
 }

@@ -37,8 +37,7 @@ bool isTiming(const std::string& name) {
   const auto ends = [&](const std::string& tail) {
     return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
   };
-  return (ends("_ms") && name != "virtual_ms") || name == "overrun" || name == "deadline_misses" ||
-         name == "overruns";
+  return (ends("_ms") && name != "virtual_ms") || name == "overrun" || name == "deadline_misses" || name == "overruns";
 }
 
 /// The log with its timing columns removed, row by row.
@@ -135,9 +134,9 @@ TEST(ReproducibilityTest, EverySummaryTracesItsInputs) {
   const std::string out = (dir / "run").string();
   ASSERT_EQ(testing::runFerro("sim " + scenario + " --controller pid --out " + out).exit_code, 0);
   const json p = json::parse(std::ifstream(dir / "run" / "summary.json"))["provenance"];
-  for (const char* key : {"ferro_version", "command", "scenario_file", "scenario_sha256", "rig", "rig_sha256",
-                          "settings_sha256", "field_map", "budget", "load_average_start", "load_average_end",
-                          "plant_profile"}) {
+  for (const char* key :
+       {"ferro_version", "command", "scenario_file", "scenario_sha256", "rig", "rig_sha256", "settings_sha256",
+        "field_map", "budget", "load_average_start", "load_average_end", "plant_profile"}) {
     EXPECT_TRUE(p.contains(key)) << key;
   }
   EXPECT_EQ(p["scenario_file"], scenario);

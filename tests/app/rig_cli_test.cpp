@@ -37,7 +37,7 @@ using testing::runFerro;
 
 /// Generous link and camera timing: a test machine busy with other tests must not look like a
 /// dead link, nor like a camera whose frames come too late (it decodes the video slowly).
-const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50", "--watchdog-ms", "1000",
+const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50",  "--watchdog-ms", "1000",
                                               "--max-frame-age-ms", "5000"};
 constexpr double kProcessTimeoutS = 20.0;
 
@@ -65,8 +65,8 @@ class RigCliTest : public ::testing::Test {
   /// A run on the real coils says --yes unless `extra` holds the run's own choice.
   std::vector<std::string> rigArgs(const std::string& port, const std::string& out,
                                    const std::vector<std::string>& extra = {"--yes"}) const {
-    std::vector<std::string> args = {"rig",  scenario_, "--controller", "pid", "--camera", video_,
-                                     "--port", port,     "--out",        (dir_ / out).string()};
+    std::vector<std::string> args = {"rig",  scenario_, "--controller", "pid",   "--camera",
+                                     video_, "--port",  port,           "--out", (dir_ / out).string()};
     args.insert(args.end(), kPatientRig.begin(), kPatientRig.end());
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
@@ -292,7 +292,9 @@ class Terminal {
     if (master_ >= 0) ::close(master_);
   }
   const std::string& path() const { return path_; }
-  void type(const std::string& text) { ASSERT_EQ(::write(master_, text.data(), text.size()), static_cast<ssize_t>(text.size())); }
+  void type(const std::string& text) {
+    ASSERT_EQ(::write(master_, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  }
 
  private:
   int master_ = -1;
@@ -378,7 +380,8 @@ TEST(RigCliBadInputTest, BadCamerasAndOptionsExitTwoBeforeWritingAnything) {
     small.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(128)));
   }
   const std::string out = " --yes --out " + (dir / "out").string();
-  const auto wrong_size = runFerro("rig " + scenario + " --camera " + (dir / "small.avi").string() + " --port /dev/null" + out);
+  const auto wrong_size =
+      runFerro("rig " + scenario + " --camera " + (dir / "small.avi").string() + " --port /dev/null" + out);
   EXPECT_EQ(wrong_size.exit_code, 2);
   EXPECT_TRUE(contains(wrong_size.output, "64x48")) << wrong_size.output;
   const auto no_camera = runFerro("rig " + scenario + " --camera /nonexistent/cam.avi --port /dev/null" + out);
@@ -398,8 +401,9 @@ task: {kind: track, path: {kind: circle, center_mm: [0, 0], diameter_mm: 26.4, o
 initial: {droplet_mm: [13.2, 0]}
 )");
   const std::string video = (dir / "frames.avi").string();
-  ASSERT_EQ(runFerro("sim " + scenario + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code,
-            0);
+  ASSERT_EQ(
+      runFerro("sim " + scenario + " --controller pid --out " + (dir / "sim").string() + " --video " + video).exit_code,
+      0);
   const std::string rig =
       "rig " + scenario + " --yes --controller pid --camera " + video + " --out " + (dir / "out").string() + " --port ";
   const auto missing = runFerro(rig + "/nonexistent/ttyS9");

@@ -29,8 +29,8 @@ initial: {droplet_mm: [13.2, 0]}
   const auto report = [&](const control::Command& command, double cycle_ms) {
     hardware::StageTimes stages;
     stages.cycle_ms = cycle_ms;
-    recorder.onCycle(hardware::CycleReport{0, 0.0, nullptr, nullptr, seen, seen, estimate, command,
-                                           Currents::Zero(), stages, false, hardware::StopReason::kNone});
+    recorder.onCycle(hardware::CycleReport{0, 0.0, nullptr, nullptr, seen, seen, estimate, command, Currents::Zero(),
+                                           stages, false, hardware::StopReason::kNone});
   };
   control::Command solved;
   solved.solve_ms = 2.5;

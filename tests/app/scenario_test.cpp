@@ -52,14 +52,16 @@ TEST(ScenarioTest, ParsesEveryField) {
   ASSERT_EQ(s.plant.swapped_coils.size(), 1u);
   EXPECT_EQ(s.plant.swapped_coils[0], (std::array<int, 2>{2, 4}));
   EXPECT_EQ(s.plant.inverted_coils, std::vector<int>{0});
-  EXPECT_TRUE(parseScenario(replace(replace(kGood, "swapped_coils: [[3, 5]], ", ""), ", inverted_coils: [1]", ""), "g.yaml")
-                  .plant.swapped_coils.empty());
+  EXPECT_TRUE(
+      parseScenario(replace(replace(kGood, "swapped_coils: [[3, 5]], ", ""), ", inverted_coils: [1]", ""), "g.yaml")
+          .plant.swapped_coils.empty());
   EXPECT_EQ(s.plant.drag_scale, 1.0);
   EXPECT_EQ(s.plant.force_scale, 1.0);
 }
 
 TEST(ScenarioTest, ThePlantsTrueDragAndForceCanDifferFromTheRigs) {
-  const Scenario s = parseScenario(replace(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
+  const Scenario s = parseScenario(
+      replace(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
   EXPECT_EQ(s.plant.drag_scale, 1.4);
   EXPECT_EQ(s.plant.force_scale, 0.6);
 }
@@ -84,7 +86,8 @@ TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
 }
 
 TEST(ScenarioTest, ThePaperProfileSetsItsPlantItsLatencyAndThePaperRigsIdentifiedDrag) {
-  const std::string paper = replace(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
+  const std::string paper =
+      replace(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
   const Scenario s = parseScenario(paper, "paper.yaml");
   const PlantProfileDefaults defaults = plantProfileDefaults(PlantProfile::kPaper);
   EXPECT_EQ(s.profile, PlantProfile::kPaper);
@@ -112,8 +115,8 @@ TEST(ScenarioTest, ThePaperProfilesDragIsThePaperRigsAlone) {
   const std::filesystem::path rig = std::filesystem::temp_directory_path() / "ferro_scenario_own_rig.yaml";
   std::filesystem::copy_file(std::string(FERRO_SOURCE_DIR) + "/config/rig-paper.yaml", rig,
                              std::filesystem::copy_options::overwrite_existing);
-  const Scenario s = parseScenario(replace(replace(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7", "profile: paper, seed: 7"),
-                                   "own.yaml");
+  const Scenario s = parseScenario(
+      replace(replace(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7", "profile: paper, seed: 7"), "own.yaml");
   EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
 }
 
@@ -159,13 +162,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"kind: circle", "kind: spiral", "task.path.kind", "circle | line | polyline"},
         BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0.2, speed_mm_s: 2}", "task.path.omega_rad_s", "exactly one"},
         BadScenario{"omega_rad_s: 0.2}", "omega_rad_s: 0}", "task.path.omega_rad_s", "non-zero"},
-        BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diametre_mm", "unknown key; did you mean 'diameter_mm'?"},
+        BadScenario{"diameter_mm: 26.4", "diametre_mm: 26.4", "task.path.diametre_mm",
+                    "unknown key; did you mean 'diameter_mm'?"},
         BadScenario{"mode: tangential", "mode: sideways", "task.deformation.mode", "none | radial"},
         BadScenario{"sigma: 1.8", "sigma: 9", "task.deformation.sigma", "expected a number in"},
         BadScenario{"sigma: 1.8", "sigma: 1", "task.deformation.sigma", "expected more than 1"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [50, 0]", "initial.droplet_mm", "inside the dish"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
-        BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]", "expected a number in [1, 5]"},
+        BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]",
+                    "expected a number in [1, 5]"},
         BadScenario{"latency_cycles: 1", "latency_cycles: 1.5", "plant.latency_cycles", "whole number"},
         BadScenario{"seed: 7", "sed: 7", "plant.sed", "unknown key; did you mean 'seed'?"},
         // Issue 18: every one of these was accepted before.
@@ -184,14 +189,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"center_mm: [0, 0]", "center_mm: [30, 0]", "task.path.diameter_mm", "circle inside the dish"},
         BadScenario{"seed: 7", "seed: [7]", "plant.seed", "expected a number in [0, 2147483647], got a list"},
         BadScenario{"seed: 7", "seed: -1", "plant.seed", "expected a number in [0, 2147483647]"},
-        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 6]]", "plant.swapped_coils[0]", "expected a number in [1, 5]"},
-        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 3]]", "plant.swapped_coils", "swaps coil 3 with itself"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 6]]", "plant.swapped_coils[0]",
+                    "expected a number in [1, 5]"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 3]]", "plant.swapped_coils",
+                    "swaps coil 3 with itself"},
         BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 5], [1, 5]]", "plant.swapped_coils",
                     "names coil 5 in more than one pair"},
-        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [3, 5]", "plant.swapped_coils[0]", "expected a pair of whole numbers"},
+        BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [3, 5]", "plant.swapped_coils[0]",
+                    "expected a pair of whole numbers"},
         BadScenario{"swapped_coils: [[3, 5]]", "swapped_coils: [[3, 4.5]]", "plant.swapped_coils[0]", "whole numbers"},
         BadScenario{"inverted_coils: [1]", "inverted_coils: [2, 2]", "plant.inverted_coils", "names coil 2 twice"},
-        BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]", "expected a number in [1, 5]"},
+        BadScenario{"inverted_coils: [1]", "inverted_coils: [0]", "plant.inverted_coils[0]",
+                    "expected a number in [1, 5]"},
         // Issue 19: the plant profile.
         BadScenario{"seed: 7", "seed: 7, profile: realistic", "plant.profile", "ideal"},
         BadScenario{"seed: 7", "seed: 7, profile: [ideal]", "plant.profile", "expected a string, got a list"},
@@ -199,7 +208,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "expected at most pinning_static_force_n"},
         BadScenario{"seed: 7", "seed: 7, pinning_static_force_n: -1.0e-6", "plant.pinning_static_force_n",
                     "expected a number in"},
-        BadScenario{"seed: 7", "seed: 7, pinning_heterogeneity: 3", "plant.pinning_heterogeneity", "expected a number in"},
+        BadScenario{"seed: 7", "seed: 7, pinning_heterogeneity: 3", "plant.pinning_heterogeneity",
+                    "expected a number in"},
         BadScenario{"seed: 7", "seed: 7, floor_correlation_length_mm: 0", "plant.floor_correlation_length_mm",
                     "expected a number in"},
         BadScenario{"seed: 7", "seed: 7, taper_gain: -1", "plant.taper_gain", "expected a number in"},
@@ -215,9 +225,10 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(ScenarioTest, RadialDeformationNeedsACircle) {
-  const std::string text = replace(replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
-                                           "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 2}"),
-                                   "mode: tangential", "mode: radial");
+  const std::string text =
+      replace(replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                      "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 2}"),
+              "mode: tangential", "mode: radial");
   try {
     parseScenario(text, "radial.yaml");
     FAIL();
@@ -233,7 +244,8 @@ TEST(ScenarioTest, LinesAndPolylinesMustLieInTheDish) {
                                        "{kind: polyline, points_mm: [[0, 0], [10, 0], [10, 36]], speed_mm_s: 2}");
   for (const auto& [text, key] : {std::pair{line, "task.path.to_mm"}, std::pair{polyline, "task.path.points_mm"}}) {
     try {
-      parseScenario(replace(text, "deformation: {mode: tangential, sigma: 1.8}", "deformation: {mode: none}"), "p.yaml");
+      parseScenario(replace(text, "deformation: {mode: tangential, sigma: 1.8}", "deformation: {mode: none}"),
+                    "p.yaml");
       FAIL() << key;
     } catch (const ConfigError& e) {
       EXPECT_EQ(e.key(), key) << e.what();

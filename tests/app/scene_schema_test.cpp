@@ -76,8 +76,8 @@ TEST(SceneSchemaTest, DragAndFrictionScaleWithSizeAndShapeFromTheRigsBall) {
 }
 
 TEST(SceneSchemaTest, TheBallOfATransportTaskIsOneRedBallCalledBall) {
-  const Scenario s = parseScenario(replace(kTransport, "ball_mm: [-6, 0]}", "ball_mm: [-6, 0]}\nball: {diameter_mm: 3}"),
-                                   "t.yaml");
+  const Scenario s =
+      parseScenario(replace(kTransport, "ball_mm: [-6, 0]}", "ball_mm: [-6, 0]}\nball: {diameter_mm: 3}"), "t.yaml");
   ASSERT_EQ(s.scene.objects.size(), 1u);
   EXPECT_EQ(s.scene.objects[0].id, "ball");
   EXPECT_EQ(s.scene.objects[0].colour, ObjectColour::kRed);
@@ -90,9 +90,10 @@ TEST(SceneSchemaTest, TheBallOfATransportTaskIsOneRedBallCalledBall) {
       "t.yaml");
   ASSERT_EQ(more.scene.objects.size(), 2u);
   EXPECT_EQ(more.scene.objects[1].id, "y1");
-  const Scenario first = parseScenario(
-      replace(kTransport, ", ball_mm: [-6, 0]}", "}\nobjects:\n  - {id: w1, shape: disc, diameter_mm: 2, colour: white, at_mm: [-6, 0]}"),
-      "t.yaml");
+  const Scenario first =
+      parseScenario(replace(kTransport, ", ball_mm: [-6, 0]}",
+                            "}\nobjects:\n  - {id: w1, shape: disc, diameter_mm: 2, colour: white, at_mm: [-6, 0]}"),
+                    "t.yaml");
   EXPECT_EQ(first.scene.objects[0].id, "w1");
   EXPECT_TRUE(first.has_ball);
   EXPECT_NEAR(first.initial_ball.x(), -6e-3, 1e-15);
@@ -158,8 +159,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"thickness_mm: 1.0", "thickness_mm: 0", "obstacles[0].thickness_mm", "expected a number in"},
         BadScene{"at_mm: [0, -10], diameter_mm: 3.0", "at_mm: [9, -1], diameter_mm: 3.0", "initial.droplet_mm",
                  "clear of obstacles[1]"},
-        BadScene{"initial: {droplet_mm: [10, 0]}", "initial: {droplet_mm: [10, 0], ball_mm: [0, 0]}",
-                 "initial.ball_mm", "only transport tasks have a ball"}));
+        BadScene{"initial: {droplet_mm: [10, 0]}", "initial: {droplet_mm: [10, 0], ball_mm: [0, 0]}", "initial.ball_mm",
+                 "only transport tasks have a ball"}));
 
 }  // namespace
 }  // namespace ferro::app

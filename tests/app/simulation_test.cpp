@@ -128,10 +128,26 @@ TEST(SimulationTest, NmpcKeepsTheLongAxisTangentialWhileTracking) {
 
 TEST(SimulationTest, SummaryHasEveryKeyOfTheContract) {
   const nlohmann::json s = run(shortCircle("none"), "sim_keys");
-  for (const char* key : {"scenario", "controller", "seed", "duration_s", "cycles", "droplet_error_mm", "angle_error_deg",
-                          "ball_error_mm", "ball_progress", "completed", "time_to_complete_s", "ball_speed_mm_s",
-                          "max_abs_current_a", "mean_power_w", "max_power_w", "solve_ms", "cycle_ms",
-                          "deadline_misses", "fallbacks", "tracker_lost_cycles"}) {
+  for (const char* key : {"scenario",
+                          "controller",
+                          "seed",
+                          "duration_s",
+                          "cycles",
+                          "droplet_error_mm",
+                          "angle_error_deg",
+                          "ball_error_mm",
+                          "ball_progress",
+                          "completed",
+                          "time_to_complete_s",
+                          "ball_speed_mm_s",
+                          "max_abs_current_a",
+                          "mean_power_w",
+                          "max_power_w",
+                          "solve_ms",
+                          "cycle_ms",
+                          "deadline_misses",
+                          "fallbacks",
+                          "tracker_lost_cycles"}) {
     EXPECT_TRUE(s.contains(key)) << key;
   }
   for (const char* key : {"rms", "p95", "max"}) {
@@ -174,7 +190,8 @@ TEST(SimulationTest, LogHasTheContractColumnsAndOneRowPerCycle) {
 TEST(SimulationTest, TheCommandedCurrentsComeLastAndAreTheSentOnesWhenNothingStops) {
   const nlohmann::json summary = run(shortCircle("tangential, sigma: 1.8"), "sim_commanded");
   EXPECT_EQ(summary["dry_run"], false);
-  const std::vector<std::string> log = testing::lines(std::filesystem::temp_directory_path() / "ferro_test_sim_commanded" / "log.csv");
+  const std::vector<std::string> log =
+      testing::lines(std::filesystem::temp_directory_path() / "ferro_test_sim_commanded" / "log.csv");
   const std::vector<std::string> header = splitCsvLine(log.at(0));
   ASSERT_GE(header.size(), 5u);
   EXPECT_EQ(std::vector<std::string>(header.end() - 5, header.end()),

@@ -201,7 +201,8 @@ TEST(StudyReportTest, NamesThePlantProfileOfTheRuns) {
   StudyOptions options;
   const StudyEnvironment environment;
   const std::string own = studyReport(result, options, environment);
-  EXPECT_TRUE(contains(own, "Plant profile: each scenario's own `plant.profile` (docs/plant.md): ideal for tiny-circle."))
+  EXPECT_TRUE(
+      contains(own, "Plant profile: each scenario's own `plant.profile` (docs/plant.md): ideal for tiny-circle."))
       << own;
   options.profile = PlantProfile::kIdeal;
   const std::string given = studyReport(result, options, environment);
@@ -224,9 +225,9 @@ TEST(StudyCliTest, BadArgumentsExitTwoWithAMessage) {
   struct Case {
     std::string args, says;
   };
-  for (const Case& c : {Case{"--seeds 0", "--seeds"}, Case{"--controllers nmpc,magic", "magic"},
-                        Case{"--jobs 0", "--jobs"}, Case{"--seeds many", "--seeds"},
-                        Case{"--profile realistic", "--profile"}}) {
+  for (const Case& c :
+       {Case{"--seeds 0", "--seeds"}, Case{"--controllers nmpc,magic", "magic"}, Case{"--jobs 0", "--jobs"},
+        Case{"--seeds many", "--seeds"}, Case{"--profile realistic", "--profile"}}) {
     const auto r = testing::runFerro("study " + scenario + " " + c.args + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
     EXPECT_TRUE(contains(r.output, c.says)) << c.args << ": " << r.output;

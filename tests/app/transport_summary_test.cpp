@@ -62,7 +62,8 @@ TEST(BallOutcome, CountsFromTheFirstPushToCompletion) {
   EXPECT_TRUE(std::isnan(outcome.firstPushTime()));
   // Pushed from t = 2 s at 2 mm/s.
   double t = 2.0;
-  for (double x = 0.3e-3; x <= 10e-3; x += 0.04e-3, t += 0.02) EXPECT_TRUE(outcome.observe(t, Vec2(x, 0.1e-3)) || outcome.completed());
+  for (double x = 0.3e-3; x <= 10e-3; x += 0.04e-3, t += 0.02)
+    EXPECT_TRUE(outcome.observe(t, Vec2(x, 0.1e-3)) || outcome.completed());
   EXPECT_TRUE(outcome.completed());
   EXPECT_NEAR(outcome.firstPushTime(), 2.0, 1e-12);
   EXPECT_NEAR(outcome.crossTrack(), 0.1e-3, 1e-9);

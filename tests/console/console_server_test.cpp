@@ -62,8 +62,8 @@ class ConsoleServerTest : public ::testing::Test {
     info.controller = "constant";
     info.duration_s = 10.0;
     info.task_description = "the run's own";
-    info.reference = std::make_shared<const control::Reference>(control::makeStationary(Vec2::Zero()),
-                                                                control::DeformationSpec{});
+    info.reference =
+        std::make_shared<const control::Reference>(control::makeStationary(Vec2::Zero()), control::DeformationSpec{});
     server = std::make_unique<ConsoleServer>(rig, s, info, live, inbox, outbox, stop, factory, frames);
     server->start();
     client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
@@ -379,8 +379,9 @@ TEST_F(ConsoleServerTest, RecordingWritesEveryFrameRawAndAsAShareableOverlayVide
     slot->frame.setTo(cv::Scalar(10 * k, 100, 200));
     ring.commit();
   }
-  for (int i = 0; i < 500 && json::parse(server->stateJson()).value("recording", json::object()).value("frames", 0) <
-                                 kFrames; ++i) {
+  for (int i = 0;
+       i < 500 && json::parse(server->stateJson()).value("recording", json::object()).value("frames", 0) < kFrames;
+       ++i) {
     live.back().cycle = 100 + i;
     live.publish();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

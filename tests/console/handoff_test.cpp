@@ -158,7 +158,7 @@ TEST(TaskSwitchTest, WithTheOutboxFullTheOldControllerIsKeptUntilThereIsRoom) {
   ASSERT_TRUE(inbox.push(PreparedTask{1, std::make_unique<Constant>(0.2)}));
   ASSERT_TRUE(inbox.push(PreparedTask{2, std::make_unique<Constant>(0.3)}));
   const Estimate e;
-  EXPECT_DOUBLE_EQ(tasks.step(e, 0.0).currents[0], 0.2);  // switched; the old one waits
+  EXPECT_DOUBLE_EQ(tasks.step(e, 0.0).currents[0], 0.2);   // switched; the old one waits
   EXPECT_DOUBLE_EQ(tasks.step(e, 0.02).currents[0], 0.2);  // no room: task 2 waits too
   std::unique_ptr<control::Controller> out;
   ASSERT_TRUE(outbox.pop(out));
@@ -175,8 +175,18 @@ TEST(LiveSnapshotTest, TheCycleIsCopiedWithBothPlansThePhaseAndTheDeadCoilsWitho
   command.predicted = {Vec2(1e-3, 0.0), Vec2(1.2e-3, 0.1e-3)};
   command.predicted_ball = {Vec2(2e-3, 0.0), Vec2(2.05e-3, 0.0), Vec2(2.1e-3, 0.01e-3)};
   command.phase = control::TaskPhase::kPush;
-  hardware::CycleReport report{7,     0.14,  nullptr, nullptr, seen, seen, estimate, command, Currents::Zero(),
-                               hardware::StageTimes{}, false, hardware::StopReason::kNone};
+  hardware::CycleReport report{7,
+                               0.14,
+                               nullptr,
+                               nullptr,
+                               seen,
+                               seen,
+                               estimate,
+                               command,
+                               Currents::Zero(),
+                               hardware::StageTimes{},
+                               false,
+                               hardware::StopReason::kNone};
   report.coil_dead[3] = true;
   LiveSnapshot out = sizedSnapshot(8, 8);
   test_support::startCountingAllocations();
@@ -186,7 +196,8 @@ TEST(LiveSnapshotTest, TheCycleIsCopiedWithBothPlansThePhaseAndTheDeadCoilsWitho
   ASSERT_EQ(out.planned_count, 2);
   EXPECT_EQ(out.planned[1], command.predicted[1]);
   ASSERT_EQ(out.planned_ball_count, 3);
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(out.planned_ball[static_cast<size_t>(k)], command.predicted_ball[static_cast<size_t>(k)]);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(out.planned_ball[static_cast<size_t>(k)], command.predicted_ball[static_cast<size_t>(k)]);
   EXPECT_EQ(out.phase, control::TaskPhase::kPush);
   EXPECT_EQ(out.coil_dead, (std::array<bool, kNumCoils>{false, false, false, true, false}));
   EXPECT_EQ(out.task_id, 2);

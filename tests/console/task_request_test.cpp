@@ -38,15 +38,18 @@ TEST_F(TaskRequestTest, ATransportInMillimetresOrInPixels) {
 }
 
 TEST_F(TaskRequestTest, AMoveWithADeformationAndATrackOfDrawnPoints) {
-  const TaskRequest move = parseTaskRequest(
-      {{"kind", "move"}, {"to_mm", {1, 2}}, {"speed_mm_s", 3}, {"deformation", {{"mode", "fixed"}, {"sigma", 1.8}, {"angle_deg", 90}}}},
-      camera);
+  const TaskRequest move = parseTaskRequest({{"kind", "move"},
+                                             {"to_mm", {1, 2}},
+                                             {"speed_mm_s", 3},
+                                             {"deformation", {{"mode", "fixed"}, {"sigma", 1.8}, {"angle_deg", 90}}}},
+                                            camera);
   EXPECT_EQ(move.kind, TaskKind::kMove);
   EXPECT_NEAR(move.speed_m_s, 3e-3, 1e-12);
   EXPECT_EQ(move.deformation.mode, control::DeformationMode::kFixed);
   EXPECT_NEAR(move.deformation.sigma, 1.8, 1e-12);
   EXPECT_NEAR(move.deformation.angle_rad, M_PI / 2, 1e-12);
-  const TaskRequest track = parseTaskRequest({{"kind", "track"}, {"points_mm", {{0, 0}, {5, 0}, {5, 5}}}, {"closed", true}}, camera);
+  const TaskRequest track =
+      parseTaskRequest({{"kind", "track"}, {"points_mm", {{0, 0}, {5, 0}, {5, 5}}}, {"closed", true}}, camera);
   EXPECT_EQ(track.kind, TaskKind::kTrack);
   ASSERT_EQ(track.points_m.size(), 3u);
   EXPECT_TRUE(track.closed);
@@ -54,7 +57,8 @@ TEST_F(TaskRequestTest, AMoveWithADeformationAndATrackOfDrawnPoints) {
 }
 
 TEST_F(TaskRequestTest, TheScenarioFilesFormIsPassedOnWhole) {
-  const json task = {{"kind", "track"}, {"path", {{"kind", "line"}, {"from_mm", {0, 0}}, {"to_mm", {5, 0}}, {"speed_mm_s", 1}}}};
+  const json task = {{"kind", "track"},
+                     {"path", {{"kind", "line"}, {"from_mm", {0, 0}}, {"to_mm", {5, 0}}, {"speed_mm_s", 1}}}};
   const TaskRequest r = parseTaskRequest(task, camera);
   EXPECT_EQ(r.kind, TaskKind::kScenario);
   EXPECT_EQ(r.scenario_task, task);
@@ -68,12 +72,14 @@ TEST_F(TaskRequestTest, EveryBadFieldIsNamed) {
   EXPECT_NE(refusal({{"kind", "transport"}}).find("to_mm: expected one of to_mm and to_px"), std::string::npos);
   EXPECT_NE(refusal({{"kind", "transport"}, {"to_mm", {1, 2}}, {"to_px", {1, 2}}}).find("one of"), std::string::npos);
   EXPECT_NE(refusal({{"kind", "transport"}, {"to_mm", {1}}}).find("to_mm: expected [x, y]"), std::string::npos);
-  EXPECT_NE(refusal({{"kind", "transport"}, {"to_mm", {1, "a"}}}).find("to_mm[1]: expected a number"), std::string::npos);
+  EXPECT_NE(refusal({{"kind", "transport"}, {"to_mm", {1, "a"}}}).find("to_mm[1]: expected a number"),
+            std::string::npos);
   EXPECT_NE(refusal({{"kind", "transport"}, {"ball", 0.5}, {"to_mm", {1, 2}}}).find("ball: expected a whole number"),
             std::string::npos);
   EXPECT_NE(refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"speed_mm_s", 0}}).find("speed_mm_s"), std::string::npos);
-  EXPECT_NE(refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "twist"}}}}).find("deformation.mode"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "twist"}}}}).find("deformation.mode"),
+      std::string::npos);
   EXPECT_NE(refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "radial"}, {"sigma", 9}}}})
                 .find("deformation.sigma"),
             std::string::npos);

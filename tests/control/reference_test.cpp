@@ -268,8 +268,7 @@ TEST(Reference, RadialAxisThroughTheCentreFallsBackToTheTangent) {
   // at t = 8 s). The radial axis is the line's axis on both sides, and the tangent at the centre.
   const double u = 0.001953125;
   const Vec2 dir = Vec2(3.0, 4.0) / 5.0;
-  const std::shared_ptr<const Path> line = makeLine(Vec2(-3.0 * u, -4.0 * u), Vec2(3.0 * u, 4.0 * u),
-                                                    5.0 * u / 8.0);
+  const std::shared_ptr<const Path> line = makeLine(Vec2(-3.0 * u, -4.0 * u), Vec2(3.0 * u, 4.0 * u), 5.0 * u / 8.0);
   DeformationSpec radial;
   radial.mode = DeformationMode::kRadial;
   radial.sigma = 1.5;

@@ -41,7 +41,8 @@ TEST(BlobFinderTest, BlobsBeyondTheLimitAreLabelledButNotReported) {
 TEST(BackgroundSurfaceTest, FitsAQuadraticLightingAndIgnoresADarkBlobInTheBand) {
   cv::Mat image(60, 80, CV_32F);
   for (int y = 0; y < 60; ++y) {
-    for (int x = 0; x < 80; ++x) image.at<float>(y, x) = static_cast<float>(200 + 0.3 * x - 0.2 * y - 0.01 * (x - 40) * (x - 40));
+    for (int x = 0; x < 80; ++x)
+      image.at<float>(y, x) = static_cast<float>(200 + 0.3 * x - 0.2 * y - 0.01 * (x - 40) * (x - 40));
   }
   // A dark disc reaching into the band.
   for (int y = 24; y <= 36; ++y) {

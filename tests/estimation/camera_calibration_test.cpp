@@ -80,10 +80,11 @@ TEST(CameraCalibrationTest, RecoversTheDishPlanesScaleRotationAndCentreAndTheLen
     true_camera.centre_px = truth.centre_px;
     true_camera.lens = testing::typicalLens();
     const double model_error = modelDistancePx(CameraModel(c), CameraModel(true_camera));
-    std::printf("turn %+.1f deg: scale %+.4f %%, rotation %+.4f deg, centre %.4f px; dish plane imaged within %.3f px over "
-                "the image; reprojection %.3f px, plane residual %.3f px, tilt %.3f deg (%zu views)\n",
-                turn_deg, 100 * scale_error, rotation_error / kDeg, centre_error, model_error, result.reprojection_rms_px,
-                result.plane_residual_rms_px, result.plane_tilt_rad / kDeg, result.used.size());
+    std::printf(
+        "turn %+.1f deg: scale %+.4f %%, rotation %+.4f deg, centre %.4f px; dish plane imaged within %.3f px over "
+        "the image; reprojection %.3f px, plane residual %.3f px, tilt %.3f deg (%zu views)\n",
+        turn_deg, 100 * scale_error, rotation_error / kDeg, centre_error, model_error, result.reprojection_rms_px,
+        result.plane_residual_rms_px, result.plane_tilt_rad / kDeg, result.used.size());
     EXPECT_EQ(result.used.size(), images.size());
     EXPECT_LT(std::abs(scale_error), 0.002);
     EXPECT_LT(std::abs(rotation_error), 0.1 * kDeg);
@@ -116,8 +117,8 @@ TEST(CameraCalibrationTest, PatternsAreParsedAndBadOnesRefused) {
   EXPECT_EQ(p.columns, 7);
   EXPECT_EQ(p.rows, 5);
   EXPECT_DOUBLE_EQ(p.pitch_m, 2.5e-3);
-  for (const char* bad : {"chessboard:9x6", "chessboard:9:6:4", "checkers:9x6:4", "chessboard:1x6:4", "chessboard:9x6:0",
-                          "chessboard:9x6:-4", "chessboard:9x6:nan"}) {
+  for (const char* bad : {"chessboard:9x6", "chessboard:9:6:4", "checkers:9x6:4", "chessboard:1x6:4",
+                          "chessboard:9x6:0", "chessboard:9x6:-4", "chessboard:9x6:nan"}) {
     EXPECT_THROW(parseCalibrationPattern(bad), InputError) << bad;
   }
 }
@@ -133,7 +134,8 @@ TEST(CameraCalibrationTest, ViewsThatCannotBeUsedAreRefusedByName) {
     calibrateCamera(blank, 0, board(), base);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("plane.png: the plane view shows no 9x6 pattern"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plane.png: the plane view shows no 9x6 pattern"), std::string::npos)
+        << e.what();
   }
   // A view of another size.
   std::vector<CalibrationImage> mixed = images;

@@ -92,7 +92,8 @@ TEST_F(EstimatorTest, InnovationsOnThePlantAreConsistentWithTheirCovariance) {
   const double n = static_cast<double>(nis.size());
   // The mean of n chi-square(2) variables has mean 2 and standard deviation 2 / sqrt(n); the
   // bounds are its 99.9 % interval.
-  std::printf("mean NIS %.3f over %zu cycles, %.1f %% beyond the 95 %% bound\n", mean, nis.size(), 100.0 * beyond_95 / n);
+  std::printf("mean NIS %.3f over %zu cycles, %.1f %% beyond the 95 %% bound\n", mean, nis.size(),
+              100.0 * beyond_95 / n);
   EXPECT_GT(mean, 2.0 - 3.3 * 2.0 / std::sqrt(n));
   EXPECT_LT(mean, 2.0 + 3.3 * 2.0 / std::sqrt(n));
   EXPECT_LT(beyond_95 / n, 0.08);
@@ -127,8 +128,8 @@ TEST_F(EstimatorTest, PredictingOverTheLatencyBeatsUsingTheFrameAsItIs) {
   EXPECT_LT(reach, 20 * kMm);
   const double delayed_rms = std::sqrt(delayed_sq / count);
   const double predicted_rms = std::sqrt(predicted_sq / count);
-  std::printf("position error at the time the currents act: %.4f mm as seen, %.4f mm predicted\n",
-              delayed_rms / kMm, predicted_rms / kMm);
+  std::printf("position error at the time the currents act: %.4f mm as seen, %.4f mm predicted\n", delayed_rms / kMm,
+              predicted_rms / kMm);
   EXPECT_LT(predicted_rms, 0.3 * delayed_rms);
 }
 

@@ -39,7 +39,8 @@ TEST(CoilCheckAnalysisTest, ARestLineFitsADriftAndItsOffsetIsThePulsesMotion) {
 
 TEST(CoilCheckAnalysisTest, TheClosestDirectionIsTheLargestCosine) {
   std::array<Vec2, kNumCoils> pulls;
-  for (int c = 0; c < kNumCoils; ++c) pulls[static_cast<size_t>(c)] = Vec2(std::cos(1.2566 * c), std::sin(1.2566 * c)) * 1e-6;
+  for (int c = 0; c < kNumCoils; ++c)
+    pulls[static_cast<size_t>(c)] = Vec2(std::cos(1.2566 * c), std::sin(1.2566 * c)) * 1e-6;
   double cosine = 0.0;
   EXPECT_EQ(closestDirection(Vec2(-0.8, 0.55), pulls, cosine), 2);  // 145 deg: coil 3 at 144 deg
   EXPECT_GT(cosine, 0.99);
@@ -98,7 +99,9 @@ TEST(CoilCheckAnalysisTest, PairsFormASpanningTreeOfTheStrongestThenTheNextStron
   for (int a = 0; a < kNumCoils; ++a) {
     for (int b = 0; b < kNumCoils; ++b) {
       const int apart = std::abs(a - b);
-      strength[static_cast<size_t>(a)][static_cast<size_t>(b)] = apart == 0 ? 0.0 : (apart == 1 || apart == 4) ? 0.12 : 2.12;
+      strength[static_cast<size_t>(a)][static_cast<size_t>(b)] = apart == 0                   ? 0.0
+                                                                 : (apart == 1 || apart == 4) ? 0.12
+                                                                                              : 2.12;
     }
   }
   std::array<bool, kNumCoils> all{};

@@ -67,15 +67,22 @@ TEST(CurrentScheduleTest, AHoldRampsUpAndBackDownAndAPulseIsOneCoilAtOnce) {
 }
 
 TEST(CurrentScheduleTest, CurrentsBeyondTheLimitAndBadTimesAreRefused) {
-  expectRefused([] { CurrentSchedule::hold(coil(1, 2.6), 1.0, 0.0, kLimitA); }, "coil 2 at 2.6 A is beyond the rig's limit of 2.5 A");
+  expectRefused([] { CurrentSchedule::hold(coil(1, 2.6), 1.0, 0.0, kLimitA); },
+                "coil 2 at 2.6 A is beyond the rig's limit of 2.5 A");
   expectRefused([] { CurrentSchedule::pulse(0, -3.0, 0.2, kLimitA); }, "beyond the rig's limit");
   expectRefused([] { CurrentSchedule::hold(coil(0, std::nan("")), 1.0, 0.0, kLimitA); }, "not finite");
   expectRefused([] { CurrentSchedule::hold(coil(0, 1.0), 0.0, 0.0, kLimitA); }, "hold time must be positive");
   expectRefused([] { CurrentSchedule::pulse(5, 1.0, 0.2, kLimitA); }, "no coil 6");
-  expectRefused([] { CurrentSchedule({CurrentStep{1.0, 0.0, coil(0, 1)}, CurrentStep{0.5, 0.0, coil(0, 0)}}, 2.0, kLimitA); },
-                "step 2: starts at 0.5 s, before");
-  expectRefused([] { CurrentSchedule({CurrentStep{0.0, 1.0, coil(0, 1)}, CurrentStep{0.5, 0.0, coil(0, 0)}}, 2.0, kLimitA); },
-                "step 2");
+  expectRefused(
+      [] {
+        CurrentSchedule({CurrentStep{1.0, 0.0, coil(0, 1)}, CurrentStep{0.5, 0.0, coil(0, 0)}}, 2.0, kLimitA);
+      },
+      "step 2: starts at 0.5 s, before");
+  expectRefused(
+      [] {
+        CurrentSchedule({CurrentStep{0.0, 1.0, coil(0, 1)}, CurrentStep{0.5, 0.0, coil(0, 0)}}, 2.0, kLimitA);
+      },
+      "step 2");
   expectRefused([] { CurrentSchedule({CurrentStep{0.0, 1.0, coil(0, 1)}}, 0.5, kLimitA); }, "ends at 0.5 s");
   expectRefused([] { CurrentSchedule({}, 1.0, kLimitA); }, "at least one step");
 }
@@ -145,7 +152,8 @@ TEST(ScheduleDriveTest, OneCommandPerCycleUntilTheEndThenTheCoilsAreSafe) {
   EXPECT_EQ(r.reason, StopReason::kCompleted);
   EXPECT_EQ(r.cycles, 10);
   ASSERT_EQ(driver.sent.size(), 10u);
-  for (int k = 0; k < 10; ++k) EXPECT_EQ(driver.sent[static_cast<size_t>(k)], k < 5 ? coil(0, 1.0) : coil(2, -1.0)) << k;
+  for (int k = 0; k < 10; ++k)
+    EXPECT_EQ(driver.sent[static_cast<size_t>(k)], k < 5 ? coil(0, 1.0) : coil(2, -1.0)) << k;
   ASSERT_EQ(cycles.seen.size(), 10u);
   EXPECT_EQ(cycles.seen[4].step, 0);
   EXPECT_EQ(cycles.seen[5].step, 1);

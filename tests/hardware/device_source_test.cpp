@@ -1,6 +1,5 @@
 // The camera source's device settings: `--camera N:width=W,height=H,fps=F,exposure=E`.
 
-
 #include <gtest/gtest.h>
 
 #include "ferro/hardware/video_camera.hpp"

@@ -161,8 +161,7 @@ class RigLoopTest : public ::testing::Test {
   RigLoopResult run(long cycles, const RigLoopSettings& settings = RigLoopSettings{}, const StopSignal* stop = nullptr,
                     const control::Reference* reference = nullptr) {
     controller_.followed = reference;
-    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr}, estimator_, controller_,
-                 settings);
+    RigLoop loop(rig_, RigParts{clock_, source_, driver_, nullptr}, estimator_, controller_, settings);
     return loop.run(cycles, rows_, stop);
   }
   /// The run ended with a stop row at `cycle` carrying zero currents, and the driver is safe.
@@ -221,7 +220,8 @@ TEST_F(RigLoopTest, ADryRunNeitherFindsDeadCoilsNorStopsOnTheTrackingError) {
   // Every coil measures nothing and the droplet stays put while its reference leaves: with the
   // coils off both are what a healthy rig does, not faults.
   driver_.dead_coils = {0, 1, 2, 3, 4};
-  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), control::DeformationSpec{});
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3),
+                                     control::DeformationSpec{});
   RigLoopSettings s;
   s.dry_run = true;
   s.tracking_error_limit_s = 0.5;
@@ -288,7 +288,8 @@ TEST_F(RigLoopTest, ADropletLostForTheLimitStopsTheLoop) {
 TEST_F(RigLoopTest, ADropletLeftBehindByItsReferenceStopsAsTrackingLost) {
   // The droplet stays at (1, 0) mm (a controller that goes nowhere); its reference leaves at
   // 5 mm/s, so it is 5 mm away at t = 1 s and the 0.5 s limit runs out by t = 1.5 s.
-  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3), control::DeformationSpec{});
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(20e-3, 0.0), 5e-3),
+                                     control::DeformationSpec{});
   RigLoopSettings s;
   s.max_tracking_error_m = 5e-3;
   s.tracking_error_limit_s = 0.5;
@@ -306,7 +307,8 @@ TEST_F(RigLoopTest, ADropletLeftBehindByItsReferenceStopsAsTrackingLost) {
 
 TEST_F(RigLoopTest, ADropletWithinTheTrackingErrorRunsOn) {
   // The reference stops 4.5 mm from the droplet: within the 5 mm, the run goes on.
-  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(5.5e-3, 0.0), 5e-3), control::DeformationSpec{});
+  const control::Reference reference(control::makeLine(Vec2(1e-3, 0.0), Vec2(5.5e-3, 0.0), 5e-3),
+                                     control::DeformationSpec{});
   RigLoopSettings s;
   s.tracking_error_limit_s = 0.5;
   EXPECT_EQ(run(200, s, nullptr, &reference).reason, StopReason::kCompleted);

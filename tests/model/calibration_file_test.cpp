@@ -88,8 +88,8 @@ TEST_P(CalibrationBadFieldFileTest, IsRejectedNamingFileAndKey) {
   const fs::path dir = freshDir("field_bad_" + bad.name);
   saveFieldFile((dir / "good.yaml").string(), *map_);
   const std::string text = readText(dir / "good.yaml");
-  const std::string changed = std::regex_replace(text, std::regex(bad.pattern), bad.replacement,
-                                                 std::regex_constants::format_first_only);
+  const std::string changed =
+      std::regex_replace(text, std::regex(bad.pattern), bad.replacement, std::regex_constants::format_first_only);
   ASSERT_NE(changed, text) << bad.pattern;
   const std::string file = (dir / "bad.yaml").string();
   writeText(file, changed);
@@ -106,18 +106,22 @@ TEST_P(CalibrationBadFieldFileTest, IsRejectedNamingFileAndKey) {
 
 INSTANTIATE_TEST_SUITE_P(
     Field, CalibrationBadFieldFileTest,
-    ::testing::Values(BadField{"degree", "degree: 5", "degree: 3", "degree", "quintic"},
-                      BadField{"format", "format: ferro-field-map-v1", "format: other", "format", "expected one of"},
-                      BadField{"intervals", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [$1]", "intervals", "expected [along x"},
-                      // Issue 18: 10005² coefficients (8 GB) were allocated before any check.
-                      BadField{"cells", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [10000, 10000]", "intervals",
-                               "expected at most 10000 knot cells in all"},
-                      BadField{"spacing", "knot_spacing_mm: [0-9.]+", "knot_spacing_mm: 1", "region_mm", "spline rectangle"},
-                      BadField{"count", "bx_mt_per_a: \\[\\n    [^,]+,", "bx_mt_per_a: [\n", "coil_1.bx_mt_per_a", "coefficients, got"},
-                      BadField{"nan", "by_mt_per_a: \\[\\n    [^,]+", "by_mt_per_a: [\n    .nan", "coil_1.by_mt_per_a[0]", "expected a number"},
-                      BadField{"coil", "coil_5:", "coil_6:", "coil_6", "unknown key; did you mean 'coil_5'?"},
-                      BadField{"region", "region_mm:\\n  - \\[[^\\]]+\\]\\n  - \\[[^\\]]+\\]\\n", "region_mm:\n  - [0, 0]\n  - [1, 0]\n  - [0, 1]\n  - [1, 1]\n", "region_mm", "convex"},
-                      BadField{"unknown", "origin_mm:", "origin_mm: [0, 0]\nshift_mm:", "shift_mm", "unknown key"}),
+    ::testing::Values(
+        BadField{"degree", "degree: 5", "degree: 3", "degree", "quintic"},
+        BadField{"format", "format: ferro-field-map-v1", "format: other", "format", "expected one of"},
+        BadField{"intervals", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [$1]", "intervals", "expected [along x"},
+        // Issue 18: 10005² coefficients (8 GB) were allocated before any check.
+        BadField{"cells", "intervals: \\[(\\d+), (\\d+)\\]", "intervals: [10000, 10000]", "intervals",
+                 "expected at most 10000 knot cells in all"},
+        BadField{"spacing", "knot_spacing_mm: [0-9.]+", "knot_spacing_mm: 1", "region_mm", "spline rectangle"},
+        BadField{"count", "bx_mt_per_a: \\[\\n    [^,]+,", "bx_mt_per_a: [\n", "coil_1.bx_mt_per_a",
+                 "coefficients, got"},
+        BadField{"nan", "by_mt_per_a: \\[\\n    [^,]+", "by_mt_per_a: [\n    .nan", "coil_1.by_mt_per_a[0]",
+                 "expected a number"},
+        BadField{"coil", "coil_5:", "coil_6:", "coil_6", "unknown key; did you mean 'coil_5'?"},
+        BadField{"region", "region_mm:\\n  - \\[[^\\]]+\\]\\n  - \\[[^\\]]+\\]\\n",
+                 "region_mm:\n  - [0, 0]\n  - [1, 0]\n  - [0, 1]\n  - [1, 1]\n", "region_mm", "convex"},
+        BadField{"unknown", "origin_mm:", "origin_mm: [0, 0]\nshift_mm:", "shift_mm", "unknown key"}),
     [](const ::testing::TestParamInfo<BadField>& param_info) { return param_info.param.name; });
 
 TEST(CalibrationFileErrorTest, MissingFileIsAClearError) {

@@ -70,8 +70,8 @@ TEST(CalibrationRegionTest, HullIntersectionAndContainment) {
   EXPECT_THROW(ConvexPolygon::hull({Vec2(0, 0), Vec2(1, 1), Vec2(2, 2)}), std::invalid_argument);
   EXPECT_THROW(ConvexPolygon({Vec2(0, 0), Vec2(0, 1), Vec2(1, 0)}), std::invalid_argument);  // clockwise
   EXPECT_THROW(square.intersection(ConvexPolygon::hull({Vec2(9, 9), Vec2(10, 9), Vec2(9, 10)})), std::invalid_argument);
-  EXPECT_EQ(square.nearestPoint(Vec2(1.5, 2.5)), Vec2(1.5, 2.5));  // inside: itself
-  EXPECT_LT((square.nearestPoint(Vec2(6.0, 2.5)) - Vec2(4.0, 2.5)).norm(), 1e-15);  // onto an edge
+  EXPECT_EQ(square.nearestPoint(Vec2(1.5, 2.5)), Vec2(1.5, 2.5));                    // inside: itself
+  EXPECT_LT((square.nearestPoint(Vec2(6.0, 2.5)) - Vec2(4.0, 2.5)).norm(), 1e-15);   // onto an edge
   EXPECT_LT((square.nearestPoint(Vec2(5.0, -3.0)) - Vec2(4.0, 0.0)).norm(), 1e-15);  // onto a corner
 }
 

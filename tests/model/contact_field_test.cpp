@@ -181,9 +181,9 @@ TEST(SecondOrderDual, CarriesExactGradientAndHessian) {
   EXPECT_NEAR(out.gradient(1), (value(0.7, 1.3 + h) - value(0.7, 1.3 - h)) / (2 * h), 1e-8);
   const double hxx = (value(0.7 + h, 1.3) - 2 * value(0.7, 1.3) + value(0.7 - h, 1.3)) / (h * h);
   const double hyy = (value(0.7, 1.3 + h) - 2 * value(0.7, 1.3) + value(0.7, 1.3 - h)) / (h * h);
-  const double hxy = (value(0.7 + h, 1.3 + h) - value(0.7 + h, 1.3 - h) - value(0.7 - h, 1.3 + h) +
-                      value(0.7 - h, 1.3 - h)) /
-                     (4 * h * h);
+  const double hxy =
+      (value(0.7 + h, 1.3 + h) - value(0.7 + h, 1.3 - h) - value(0.7 - h, 1.3 + h) + value(0.7 - h, 1.3 - h)) /
+      (4 * h * h);
   EXPECT_NEAR(out.hessian(0, 0), hxx, 1e-4);
   EXPECT_NEAR(out.hessian(1, 1), hyy, 1e-4);
   EXPECT_NEAR(out.hessian(0, 1), hxy, 1e-4);

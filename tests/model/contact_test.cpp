@@ -18,14 +18,11 @@ ContactSettings settings() {
 }
 
 Vec2 rotate(const Vec2& v, double angle) {
-  return Vec2(std::cos(angle) * v.x() - std::sin(angle) * v.y(),
-              std::sin(angle) * v.x() + std::cos(angle) * v.y());
+  return Vec2(std::cos(angle) * v.x() - std::sin(angle) * v.y(), std::sin(angle) * v.x() + std::cos(angle) * v.y());
 }
 
 /// A deformed droplet (sigma 2) off the origin with its long axis at 30°.
-Footprint droplet() {
-  return Footprint::fromSigma(Vec2(2e-3, -1e-3), rotate(Vec2::UnitX(), M_PI / 6.0), 2.0, kR0);
-}
+Footprint droplet() { return Footprint::fromSigma(Vec2(2e-3, -1e-3), rotate(Vec2::UnitX(), M_PI / 6.0), 2.0, kR0); }
 
 /// The boundary point at parameter t and the ellipse's true outward normal there.
 void boundary(const Footprint& f, double t, Vec2& point, Vec2& normal) {

@@ -82,9 +82,10 @@ TEST(MotionFitTest, RecoversDragAndForceOfAnIdealPlantFromCoilSteps) {
     s.force_scale = scales.second;
     const Truth truth = truthOf(rig, s);
     const MotionFit fit = fitDropletMotion(coilStepLog(rig, s, 30.0, 3), map, rig.droplet.massKg());
-    std::printf("drag x%.1f, force x%.1f: k_d %.4e (true %.4e) ± %.2f %%, k %.4e (true %.4e) ± %.2f %%, residual %.2g mm\n",
-                scales.first, scales.second, fit.drag_n_s_per_m, truth.drag, 100 * fit.drag_rel_error,
-                fit.force_coefficient, truth.force, 100 * fit.force_rel_error, fit.residual_rms_m * 1e3);
+    std::printf(
+        "drag x%.1f, force x%.1f: k_d %.4e (true %.4e) ± %.2f %%, k %.4e (true %.4e) ± %.2f %%, residual %.2g mm\n",
+        scales.first, scales.second, fit.drag_n_s_per_m, truth.drag, 100 * fit.drag_rel_error, fit.force_coefficient,
+        truth.force, 100 * fit.force_rel_error, fit.residual_rms_m * 1e3);
     EXPECT_NEAR(fit.drag_n_s_per_m / truth.drag, 1.0, 1e-3);
     EXPECT_NEAR(fit.force_coefficient / truth.force, 1.0, 1e-3);
     EXPECT_LT(fit.drag_rel_error, 1e-3);
@@ -108,11 +109,12 @@ TEST(MotionFitTest, RecoversDragAndForceWithinFivePercentOnTheFullPlant) {
     fit_settings.coil_time_constant_s = s.coil_time_constant_s;
     fit_settings.per_coil_gains = true;
     const MotionFit fit = fitDropletMotion(coilStepLog(rig, s, 60.0, 3), map, rig.droplet.massKg(), fit_settings);
-    std::printf("full plant, drag x%.1f, force x%.1f: k_d %+.2f %% (± %.2f %%), k %+.2f %% (± %.2f %%), anisotropy %.3f "
-                "(plant %.1f)\n",
-                scales.first, scales.second, 100 * (fit.drag_n_s_per_m / truth.drag - 1), 100 * fit.drag_rel_error,
-                100 * (fit.force_coefficient / truth.force - 1), 100 * fit.force_rel_error, fit.drag_anisotropy_exponent,
-                s.drag_anisotropy_exponent);
+    std::printf(
+        "full plant, drag x%.1f, force x%.1f: k_d %+.2f %% (± %.2f %%), k %+.2f %% (± %.2f %%), anisotropy %.3f "
+        "(plant %.1f)\n",
+        scales.first, scales.second, 100 * (fit.drag_n_s_per_m / truth.drag - 1), 100 * fit.drag_rel_error,
+        100 * (fit.force_coefficient / truth.force - 1), 100 * fit.force_rel_error, fit.drag_anisotropy_exponent,
+        s.drag_anisotropy_exponent);
     EXPECT_NEAR(fit.drag_n_s_per_m / truth.drag, 1.0, 0.05);
     EXPECT_NEAR(fit.force_coefficient / truth.force, 1.0, 0.05);
     EXPECT_TRUE(fit.drag_anisotropy_fitted);

@@ -161,8 +161,10 @@ TEST(PlantFloor, TheSlopesPushTheBallDownhillWithTheirSpread) {
   const double h = 1e-7;
   for (int i = 0; i < 20; ++i) {
     const Vec2 p(where(rng), where(rng));
-    const double dfx_dy = (plant.floorSlopeForce(p + Vec2(0, h)).x() - plant.floorSlopeForce(p - Vec2(0, h)).x()) / (2 * h);
-    const double dfy_dx = (plant.floorSlopeForce(p + Vec2(h, 0)).y() - plant.floorSlopeForce(p - Vec2(h, 0)).y()) / (2 * h);
+    const double dfx_dy =
+        (plant.floorSlopeForce(p + Vec2(0, h)).x() - plant.floorSlopeForce(p - Vec2(0, h)).x()) / (2 * h);
+    const double dfy_dx =
+        (plant.floorSlopeForce(p + Vec2(h, 0)).y() - plant.floorSlopeForce(p - Vec2(h, 0)).y()) / (2 * h);
     EXPECT_NEAR(dfx_dy, dfy_dx, 1e-6 * 1e-7 / 5e-4);
   }
   EXPECT_EQ(Plant(rig, quiet(), atRest(Vec2::Zero())).floorSlopeForce(Vec2(1e-3, 0.0)), Vec2::Zero());

@@ -124,9 +124,9 @@ TEST(Plant, SaturationFollowsTheLangevinLaw) {
     Vec2 position;
     double current;
   };
-  for (const Case& c : {Case{Vec2::Zero(), 0.05}, Case{Vec2::Zero(), 0.5}, Case{Vec2::Zero(), 0.57},
-                        Case{Vec2::Zero(), 0.58}, Case{Vec2::Zero(), 0.6}, Case{Vec2::Zero(), 2.5},
-                        Case{Vec2(25e-3, 0.0), 2.5}}) {
+  for (const Case& c :
+       {Case{Vec2::Zero(), 0.05}, Case{Vec2::Zero(), 0.5}, Case{Vec2::Zero(), 0.57}, Case{Vec2::Zero(), 0.58},
+        Case{Vec2::Zero(), 0.6}, Case{Vec2::Zero(), 2.5}, Case{Vec2(25e-3, 0.0), 2.5}}) {
     PlantState initial = at(c.position);
     initial.coil_currents = single(0, c.current);
     const Vec2 f_linear = Plant(rig, linear, initial).magneticForce();
@@ -140,8 +140,8 @@ TEST(Plant, SaturationFollowsTheLangevinLaw) {
   }
   PlantState strong = at(Vec2(25e-3, 0.0));
   strong.coil_currents = single(0, 2.5);
-  const double ratio = Plant(rig, saturating, strong).magneticForce().norm() /
-                       Plant(rig, linear, strong).magneticForce().norm();
+  const double ratio =
+      Plant(rig, saturating, strong).magneticForce().norm() / Plant(rig, linear, strong).magneticForce().norm();
   EXPECT_LT(ratio, 0.95);
 }
 
@@ -159,8 +159,8 @@ TEST(Plant, FiniteSizeForceIsTheFootprintAverage) {
   // Midpoint rule in polar coordinates over the ellipse, fine enough to be the reference.
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   const Actuation actuation(map, rig.droplet.forceCoefficient());
-  const Footprint f = Footprint::fromSigma(initial.droplet_position, initial.droplet_axis,
-                                           initial.droplet_sigma, rig.droplet.footprint_radius_m);
+  const Footprint f = Footprint::fromSigma(initial.droplet_position, initial.droplet_axis, initial.droplet_sigma,
+                                           rig.droplet.footprint_radius_m);
   const Vec2 across(-f.axis.y(), f.axis.x());
   const int nr = 200, nt = 256;
   ActuationData data;
@@ -266,8 +266,7 @@ TEST(Plant, StepCoversExactlyDtWhenItIsNotAMultipleOfTheSubstep) {
   Plant plant(rig, settings, at(Vec2::Zero()));
   const double dt = 0.0123;
   plant.step(single(0, -1.5), dt);
-  EXPECT_NEAR(plant.state().coil_currents[0],
-              -1.5 * (1.0 - std::exp(-dt / settings.coil_time_constant_s)), 1e-12);
+  EXPECT_NEAR(plant.state().coil_currents[0], -1.5 * (1.0 - std::exp(-dt / settings.coil_time_constant_s)), 1e-12);
   EXPECT_DOUBLE_EQ(plant.state().t_s, dt);
   plant.step(single(0, -1.5), 0.0);
   EXPECT_DOUBLE_EQ(plant.state().t_s, dt);
@@ -357,8 +356,7 @@ TEST(Plant, SeedDrawsTheCalibrationGains) {
   EXPECT_NEAR(std::sqrt(sum2 / n), settings.calibration_error, 0.1 * settings.calibration_error);
 
   settings.calibration_error = 0.0;
-  EXPECT_NEAR((gainsOf(Plant(rig, settings, at(Vec2::Zero()))) - Currents::Ones()).norm(), 0.0,
-              1e-15);
+  EXPECT_NEAR((gainsOf(Plant(rig, settings, at(Vec2::Zero()))) - Currents::Ones()).norm(), 0.0, 1e-15);
 }
 
 TEST(Plant, ShapeRelaxesWithItsTimeConstant) {
@@ -498,8 +496,7 @@ TEST(Plant, FrictionIsSubtractedFromALargeForce) {
   plant.step(Currents::Zero(), 1e-5);  // one sub-step: velocity and force belong together
   const PlantState& s = plant.state();
   ASSERT_GT(s.contact_force.norm(), 5.0 * rig.ball.friction_n);
-  EXPECT_NEAR(s.ball_velocity.norm(),
-              (s.contact_force.norm() - rig.ball.friction_n) / rig.ball.drag_n_s_per_m,
+  EXPECT_NEAR(s.ball_velocity.norm(), (s.contact_force.norm() - rig.ball.friction_n) / rig.ball.drag_n_s_per_m,
               // the smooth onset's offset, w softplus(-F/w) = 0.1 F e^-10
               1e-5 * rig.ball.friction_n / rig.ball.drag_n_s_per_m);
   EXPECT_GT(s.ball_velocity.normalized().dot(s.contact_force.normalized()), 1.0 - 1e-12);

@@ -87,9 +87,11 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadRig{"max_current_a: 2.5", "max_current_a: 3.0", "coils.max_current_a", "supply_v / resistance_ohm"},
         BadRig{"max_current_a: 2.5", "max_current_a: lots", "coils.max_current_a", "expected a number"},
-        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216]", "coils.angles_deg", "expected 5 angles"},
+        BadRig{"angles_deg: [0, 72, 144, 216, 288]", "angles_deg: [0, 72, 144, 216]", "coils.angles_deg",
+               "expected 5 angles"},
         BadRig{"volume_ml: 0.02", "volume_ml: -0.02", "droplet.volume_ml", "expected a number in"},
-        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibilty", "unknown key; did you mean 'susceptibility'?"},
+        BadRig{"susceptibility: 0.8", "susceptibilty: 0.8", "droplet.susceptibilty",
+               "unknown key; did you mean 'susceptibility'?"},
         BadRig{"fps: 50", "fps: 50\n  exposure_ms: 3", "camera.exposure_ms", "unknown key"},
         BadRig{"width_px: 512", "width_px: 512.5", "camera.width_px", "whole number"},
         BadRig{"centre_px: [256, 192]", "centre_px: [256]", "camera.centre_px", "pair"},
@@ -105,23 +107,28 @@ INSTANTIATE_TEST_SUITE_P(
         // Issue 13: the camera's pose and lens, the tracker's thresholds.
         BadRig{"centre_px: [256, 192]", "centre_px: [256, 192]\n  rotation_deg: 270", "camera.rotation_deg",
                "expected a number in [-180, 180]"},
-        BadRig{"centre_px: [256, 192]",
-               "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-0.2, 0.1]}",
-               "camera.lens.distortion", "expected the five coefficients k1, k2, p1, p2, k3, got 2"},
-        BadRig{"centre_px: [256, 192]",
-               "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-6, 5, 0, 0, 0]}",
-               "camera.lens.distortion", "fold the image over"},
-        BadRig{"centre_px: [256, 192]",
-               "centre_px: [256, 192]\n  lens: {focal_px: [0, 800], principal_px: [256, 192], distortion: [0, 0, 0, 0, 0]}",
-               "camera.lens.focal_px[0]", "expected a number in [51.2, 51200]"},
+        BadRig{
+            "centre_px: [256, 192]",
+            "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-0.2, 0.1]}",
+            "camera.lens.distortion", "expected the five coefficients k1, k2, p1, p2, k3, got 2"},
+        BadRig{
+            "centre_px: [256, 192]",
+            "centre_px: [256, 192]\n  lens: {focal_px: [800, 800], principal_px: [256, 192], distortion: [-6, 5, 0, 0, 0]}",
+            "camera.lens.distortion", "fold the image over"},
+        BadRig{
+            "centre_px: [256, 192]",
+            "centre_px: [256, 192]\n  lens: {focal_px: [0, 800], principal_px: [256, 192], distortion: [0, 0, 0, 0, 0]}",
+            "camera.lens.focal_px[0]", "expected a number in [51.2, 51200]"},
         BadRig{"control:", "tracker: {droplet_contrast_threshold: 1.5}\ncontrol:", "tracker.droplet_contrast_threshold",
                "expected a number in [0.001, 0.999]"},
         BadRig{"control:", "tracker: {ball_colour: purple}\ncontrol:", "tracker.ball_colour",
                "expected one of blue | green | red"},
-        BadRig{"control:", "tracker: {max_area_fraction: 0.9}\ncontrol:", "tracker.max_area_fraction", "expected a number in"},
+        BadRig{"control:", "tracker: {max_area_fraction: 0.9}\ncontrol:", "tracker.max_area_fraction",
+               "expected a number in"},
         BadRig{"control:", "tracker: {droplet_search_margin_mm: -1}\ncontrol:", "tracker.droplet_search_margin_mm",
                "expected a number in [0, 100]"},
-        BadRig{"control:", "tracker: {contrast_threshold: 0.3}\ncontrol:", "tracker.contrast_threshold", "unknown key"}));
+        BadRig{"control:", "tracker: {contrast_threshold: 0.3}\ncontrol:", "tracker.contrast_threshold",
+               "unknown key"}));
 
 TEST(RigTest, WithoutTheNewCameraAndTrackerKeysTheModelIsTodays) {
   const Rig rig = loadRig("paper");
@@ -137,9 +144,10 @@ TEST(RigTest, WithoutTheNewCameraAndTrackerKeysTheModelIsTodays) {
 }
 
 TEST(RigTest, ReadsTheCamerasPoseLensAndTheTrackersThresholds) {
-  std::string text = replace(paperText(), "centre_px: [256, 192]",
-                             "centre_px: [250.5, 190.25]\n  rotation_deg: -2.5\n"
-                             "  lens: {focal_px: [820, 818], principal_px: [259, 189.5], distortion: [-0.21, 0.12, 6e-4, -4e-4, 0]}");
+  std::string text =
+      replace(paperText(), "centre_px: [256, 192]",
+              "centre_px: [250.5, 190.25]\n  rotation_deg: -2.5\n"
+              "  lens: {focal_px: [820, 818], principal_px: [259, 189.5], distortion: [-0.21, 0.12, 6e-4, -4e-4, 0]}");
   text = replace(text, "control:",
                  "tracker: {droplet_channel: blue, ball_colour: blue, ball_threshold: 0.3, blur_sigma_px: 1.2,\n"
                  "          droplet_search_margin_mm: 3}\ncontrol:");
@@ -219,9 +227,9 @@ TEST(RigTest, ANameLongerThanTheFileSystemAllowsIsNoRigFileAndNoFieldMapFile) {
     EXPECT_NE(std::string(e.what()).find("no such rig file"), std::string::npos) << e.what();
     EXPECT_LT(std::string(e.what()).size(), 400u) << "the name is cut in the message";
   }
-  const std::string path = writeRig(replace(paperText(), "field_map: {kind: analytic}",
-                                            "field_map: {kind: calibrated, file: " + too_long + "}"),
-                                    "long_field_map_rig");
+  const std::string path = writeRig(
+      replace(paperText(), "field_map: {kind: analytic}", "field_map: {kind: calibrated, file: " + too_long + "}"),
+      "long_field_map_rig");
   try {
     loadRig(path);
     FAIL();

@@ -37,7 +37,8 @@ Measured measure(const TeardropOutline& outline) {
 double widthAt(const TeardropOutline& outline, const Vec2& centroid, const Vec2& along, double s) {
   const Vec2 across(-along.y(), along.x());
   double width = 0.0;
-  for (double t = -8e-3; t <= 8e-3; t += 1e-5) width += outline.contains(centroid + s * along + t * across) ? 1e-5 : 0.0;
+  for (double t = -8e-3; t <= 8e-3; t += 1e-5)
+    width += outline.contains(centroid + s * along + t * across) ? 1e-5 : 0.0;
   return width;
 }
 

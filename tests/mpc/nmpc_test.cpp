@@ -52,8 +52,8 @@ struct LoopResult {
 };
 
 /// Closes the loop on the nominal plant for `cycles`, errors counted after `settle` cycles.
-LoopResult runLoop(control::Controller& controller, const Rig& rig, const FieldMap& map, const control::Path& path, int cycles,
-                   int settle) {
+LoopResult runLoop(control::Controller& controller, const Rig& rig, const FieldMap& map, const control::Path& path,
+                   int cycles, int settle) {
   NominalPlant plant(rig, map, path.sample(0.0).position);
   LoopResult r;
   double sum = 0.0;
@@ -135,7 +135,8 @@ TEST_F(NmpcTest, ACoilTakenOutGetsNoCurrentAndTheCircleIsStillTracked) {
     Currents applied = c.currents;
     applied[2] = 0.0;  // the winding is open
     plant.step(applied, rig.cycle_s);
-    if (k > 60) worst_error_m = std::max(worst_error_m, (plant.state().position - path->sample(t + rig.cycle_s).position).norm());
+    if (k > 60)
+      worst_error_m = std::max(worst_error_m, (plant.state().position - path->sample(t + rig.cycle_s).position).norm());
   }
   EXPECT_GT(coil_2_before, 0.05);
   EXPECT_LT(coil_2_after, 1e-3);
@@ -159,7 +160,8 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
     const Vec2 b = jet.b * c.currents;
     const Vec2 axis = reference.sample(t).axis;
     if (k > 10) {
-      worst_angle = std::max(worst_angle, std::abs(axialAngleDifference(std::atan2(b.y(), b.x()), std::atan2(axis.y(), axis.x()))));
+      worst_angle = std::max(worst_angle,
+                             std::abs(axialAngleDifference(std::atan2(b.y(), b.x()), std::atan2(axis.y(), axis.x()))));
       EXPECT_NEAR(b.norm(), DeformationLaw(rig.deformation).fieldForSigma(2.0), 0.3e-3);
     }
     plant.step(c.currents, rig.cycle_s);
@@ -172,7 +174,7 @@ TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanCli
   const auto path = circle(2.0);
   Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
   const LoopResult n = runLoop(nmpc, rig, map, *path, 200, 50);
-  EXPECT_LE(n.max_current_a, rig.coils.max_current_a);  // hard bounds, never clipped afterwards
+  EXPECT_LE(n.max_current_a, rig.coils.max_current_a);         // hard bounds, never clipped afterwards
   EXPECT_GT(n.max_current_a, 0.99 * rig.coils.max_current_a);  // it does use the full range
 
   PidTuning clip;

@@ -34,7 +34,8 @@ class PidTest : public ::testing::Test {
         law_(rig_.deformation) {}
 
   /// A reference held at `target` from t = 0 on, so that e = target - p_est exactly.
-  control::Reference heldAt(const Vec2& target, const control::DeformationSpec& spec = control::DeformationSpec{}) const {
+  control::Reference heldAt(const Vec2& target,
+                            const control::DeformationSpec& spec = control::DeformationSpec{}) const {
     return control::Reference(control::makeLine(target - Vec2(1e-3, 0.0), target, 1.0), spec);
   }
 
@@ -380,10 +381,8 @@ TEST_F(PidTest, BadSettingsThrow) {
   no_field.free_field_t = 0.0;
   EXPECT_THROW(PidBaseline(rig_, map_, heldAt(target), no_field), std::invalid_argument);
   // A deformation reference needs sigma in (1, sigma_max).
-  EXPECT_THROW(PidBaseline(rig_, map_, heldAt(target, fixedAxis(1.0, 0.0)), proportional(0.01)),
-               std::invalid_argument);
-  EXPECT_THROW(PidBaseline(rig_, map_, heldAt(target, fixedAxis(rig_.deformation.sigma_max, 0.0)),
-                           proportional(0.01)),
+  EXPECT_THROW(PidBaseline(rig_, map_, heldAt(target, fixedAxis(1.0, 0.0)), proportional(0.01)), std::invalid_argument);
+  EXPECT_THROW(PidBaseline(rig_, map_, heldAt(target, fixedAxis(rig_.deformation.sigma_max, 0.0)), proportional(0.01)),
                std::invalid_argument);
   // The free field is not needed when the reference sets the field.
   EXPECT_NO_THROW(PidBaseline(rig_, map_, heldAt(target, fixedAxis(1.8, 0.0)), no_field));
@@ -480,8 +479,8 @@ TEST_P(PidCircle, FollowsThePaperCircle) {
     }
   }
   const double rms = std::sqrt(sum_sq / samples);
-  std::printf("mode %d: rms %.3f mm, max %.3f mm, saturated %d of %d cycles\n",
-              static_cast<int>(c.mode), rms * 1e3, worst * 1e3, saturated, samples);
+  std::printf("mode %d: rms %.3f mm, max %.3f mm, saturated %d of %d cycles\n", static_cast<int>(c.mode), rms * 1e3,
+              worst * 1e3, saturated, samples);
   EXPECT_LT(rms, c.rms_bound_m);
   EXPECT_LT(worst, c.max_bound_m);
 }

@@ -61,8 +61,8 @@ TEST(PidTransport, ShortLineCompletes) {
   std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
   Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
   PidTransport controller = makeController(s, line);
-  const auto result = runTransport(plant, controller, *line, 20.0,
-                                   [&] { return controller.state() == PidTransport::State::kDone; });
+  const auto result =
+      runTransport(plant, controller, *line, 20.0, [&] { return controller.state() == PidTransport::State::kDone; });
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller.approaches(), 1);
   EXPECT_LT(result.max_cross_track_m, 0.5e-3);
@@ -101,8 +101,8 @@ TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   PidTransport controller = makeController(s, line);
   bool knocked = false;
   const auto knock = s.knockBallOnce(knocked);
-  const auto result = runTransport(plant, controller, *line, 40.0,
-                                   [&] { return controller.state() == PidTransport::State::kDone; }, knock);
+  const auto result = runTransport(
+      plant, controller, *line, 40.0, [&] { return controller.state() == PidTransport::State::kDone; }, knock);
   ASSERT_TRUE(knocked);
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller.approaches(), 2);

@@ -36,8 +36,8 @@ long allocationsOfEvaluations(const ShootingProblem& problem) {
     for (int i = 0; i < kNumCoils; ++i) z[static_cast<size_t>(problem.controlOffset(k) + i)] = 0.3 * (i - 2) + 0.1 * k;
   }
   const std::vector<double> lambda(static_cast<size_t>(problem.constraintCount()), 0.5);
-  const auto size = static_cast<size_t>(
-      std::max({problem.variableCount(), problem.jacobianNonZeros(), problem.hessianNonZeros()}));
+  const auto size =
+      static_cast<size_t>(std::max({problem.variableCount(), problem.jacobianNonZeros(), problem.hessianNonZeros()}));
   std::vector<double> out(size, 0.0);
   evaluateAll(problem, *data, z, lambda, out);
   // The next round at other controls, as Ipopt's next iterate: nothing is served from the cache.
@@ -52,7 +52,8 @@ TEST(ProblemAllocation, TrackingProblemEvaluatesWithoutAllocatingAfterTheFirstSo
   const std::shared_ptr<const control::Path> circle(control::makeCircle(Vec2::Zero(), 0.0132, 0.4, 0.0, 0.0));
   NmpcSettings settings;
   settings.time_budget_s = 10.0;
-  Nmpc nmpc(s.rig, s.map, control::Reference(circle, control::DeformationSpec{control::DeformationMode::kRadial, 2.0}), settings);
+  Nmpc nmpc(s.rig, s.map, control::Reference(circle, control::DeformationSpec{control::DeformationMode::kRadial, 2.0}),
+            settings);
   Estimate e;
   e.droplet_position = circle->sample(0.0).position;
   ASSERT_NE(nmpc.step(e, 0.0).status, control::SolveStatus::kSafeStop);

@@ -22,7 +22,8 @@ inline Eigen::MatrixXd denseJacobian(ShootingProblem& problem, const std::vector
   problem.jacobianStructure(rows.data(), cols.data());
   problem.jacobianValues(at.data(), values.data());
   Eigen::MatrixXd j = Eigen::MatrixXd::Zero(problem.constraintCount(), problem.variableCount());
-  for (int e = 0; e < nnz; ++e) j(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
+  for (int e = 0; e < nnz; ++e)
+    j(rows[static_cast<size_t>(e)], cols[static_cast<size_t>(e)]) += values[static_cast<size_t>(e)];
   return j;
 }
 
@@ -98,7 +99,8 @@ inline void expectHessianMatchesFiniteDifferences(ShootingProblem& problem, cons
   for (int i = 0; i < problem.variableCount(); ++i) {
     auto [plus, minus] = perturbed(z, i, h);
     const Eigen::VectorXd fd =
-        (lagrangianGradient(problem, plus, sigma, lambda) - lagrangianGradient(problem, minus, sigma, lambda)) / (2 * h);
+        (lagrangianGradient(problem, plus, sigma, lambda) - lagrangianGradient(problem, minus, sigma, lambda)) /
+        (2 * h);
     for (int j = 0; j < problem.variableCount(); ++j) {
       EXPECT_NEAR(hess(j, i), fd(j), tolerance * (1.0 + std::abs(fd(j)))) << "entry " << j << ", " << i;
     }

@@ -198,8 +198,8 @@ TEST(Approach, LeadsRoundTheBallToTheStagingPoint) {
   g.behind_width_m = 1e-3;
   g.tolerance_m = 0.3e-3;
   const Vec2 n(-t.y(), t.x());
-  for (const Vec2& offset : {Vec2(8e-3 * t), Vec2(3e-3 * t + 1e-3 * n), Vec2(-1e-3 * n), Vec2(-8e-3 * t + 6e-3 * n),
-                             Vec2(-2e-3 * t)}) {
+  for (const Vec2& offset :
+       {Vec2(8e-3 * t), Vec2(3e-3 * t + 1e-3 * n), Vec2(-1e-3 * n), Vec2(-8e-3 * t + 6e-3 * n), Vec2(-2e-3 * t)}) {
     Vec2 droplet = ball + offset;
     double closest = 1.0;
     for (int i = 0; i < 20000; ++i) {

@@ -57,8 +57,8 @@ struct LoopResult {
 
 /// Runs up to `duration_s`; `done` is asked after every cycle, `hook` (may be empty) may change
 /// the plant before it.
-inline LoopResult runTransport(Plant& plant, control::Controller& controller, const control::Path& path, double duration_s,
-                               const std::function<bool()>& done,
+inline LoopResult runTransport(Plant& plant, control::Controller& controller, const control::Path& path,
+                               double duration_s, const std::function<bool()>& done,
                                const std::function<void(Plant&)>& hook = {}) {
   LoopResult result;
   const Vec2 start = plant.state().ball_position;

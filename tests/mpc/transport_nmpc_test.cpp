@@ -34,8 +34,8 @@ TEST(TransportNmpc, ShortLineCompletesWithTheBallOnItsPath) {
   TransportRig s;
   Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
   const auto controller = s.makeController(s.line);
-  const auto result = runTransport(plant, *controller, *s.line, 12.0,
-                                   [&] { return controller->mode() == TransportNmpc::Mode::kDone; });
+  const auto result =
+      runTransport(plant, *controller, *s.line, 12.0, [&] { return controller->mode() == TransportNmpc::Mode::kDone; });
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller->approaches(), 1);
   EXPECT_LT(result.max_cross_track_m, 0.2e-3);
@@ -54,8 +54,8 @@ TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   const auto controller = s.makeController(line);
   bool knocked = false;
   const auto knock = s.knockBallOnce(knocked);
-  const auto result = runTransport(plant, *controller, *line, 20.0,
-                                   [&] { return controller->mode() == TransportNmpc::Mode::kDone; }, knock);
+  const auto result = runTransport(
+      plant, *controller, *line, 20.0, [&] { return controller->mode() == TransportNmpc::Mode::kDone; }, knock);
   ASSERT_TRUE(knocked);
   ASSERT_TRUE(result.done);
   EXPECT_EQ(controller->approaches(), 2);

@@ -69,7 +69,8 @@ class TransportProblemTest : public ::testing::Test {
     problem.rolloutStates(z.data());
     // Off the model's trajectory a little, so that the multipliers' terms all count.
     for (int k = 1; k <= problem.intervals(); ++k) {
-      for (int i = 0; i < TransportProblem::kNx; ++i) z[static_cast<size_t>(TransportProblem::stateIndex(k) + i)] += 0.01 * u(rng);
+      for (int i = 0; i < TransportProblem::kNx; ++i)
+        z[static_cast<size_t>(TransportProblem::stateIndex(k) + i)] += 0.01 * u(rng);
     }
     lambda.resize(static_cast<size_t>(problem.constraintCount()));
     for (double& l : lambda) l = 5.0 * u(rng);

@@ -39,8 +39,8 @@ Checked runCheck(const PlantSettings& plant, const Vec2& start = Vec2::Zero()) {
   hardware::RigLoopSettings loop_settings;
   loop_settings.observation_delay_cycles = 1;
   loop_settings.workspace_radius_m = 0.03;
-  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator,
-                         check, loop_settings);
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, check,
+                         loop_settings);
   Checked out;
   out.result = loop.run(check.cycles(), check, nullptr);
   out.report = check.report();
@@ -78,9 +78,13 @@ TEST(CoilCheckTest, TwoSwappedCoilsAndAReversedOneAreFoundOverSeeds) {
     EXPECT_FALSE(c.report.passed());
     const std::array<int, kNumCoils> expected = {0, 2, 1, 3, 4};
     for (int ch = 0; ch < kNumCoils; ++ch) {
-      EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].coil, expected[static_cast<size_t>(ch)]) << "seed " << seed << "\n" << c.text;
-      EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].polarity, ch == 3 ? Polarity::kInverted : Polarity::kAsTheOthers)
-          << "seed " << seed << "\n" << c.text;
+      EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].coil, expected[static_cast<size_t>(ch)])
+          << "seed " << seed << "\n"
+          << c.text;
+      EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].polarity,
+                ch == 3 ? Polarity::kInverted : Polarity::kAsTheOthers)
+          << "seed " << seed << "\n"
+          << c.text;
     }
     EXPECT_TRUE(c.report.polarity_consistent) << c.text;
     EXPECT_TRUE(contains(c.text, "channels 2 and 3 drive each other's coils")) << c.text;
@@ -98,7 +102,8 @@ TEST(CoilCheckTest, AReversedCoilInASwappedPairIsFoundFromOffTheCentre) {
   EXPECT_EQ(c.report.channels[0].coil, 4) << c.text;
   EXPECT_EQ(c.report.channels[4].coil, 0) << c.text;
   for (int ch = 0; ch < kNumCoils; ++ch) {
-    EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].polarity, ch == 4 ? Polarity::kInverted : Polarity::kAsTheOthers)
+    EXPECT_EQ(c.report.channels[static_cast<size_t>(ch)].polarity,
+              ch == 4 ? Polarity::kInverted : Polarity::kAsTheOthers)
         << c.text;
   }
 }
@@ -114,7 +119,8 @@ TEST(CoilCheckTest, OnAFloorThatPinsTheDropletRampedPulsesFindEveryCoil) {
     const Checked right = runCheck(plant);
     ASSERT_EQ(right.result.reason, hardware::StopReason::kCompleted) << right.result.message;
     EXPECT_TRUE(right.report.passed()) << right.text;
-    for (const auto& f : right.report.channels) EXPECT_LT(f.motion_m, 4.0 * hardware::CoilCheckSettings{}.target_motion_m);
+    for (const auto& f : right.report.channels)
+      EXPECT_LT(f.motion_m, 4.0 * hardware::CoilCheckSettings{}.target_motion_m);
     plant.swapped_coils = {{1, 2}};
     plant.inverted_coils = {3};
     const Checked wrong = runCheck(plant);
@@ -122,7 +128,8 @@ TEST(CoilCheckTest, OnAFloorThatPinsTheDropletRampedPulsesFindEveryCoil) {
     const std::array<int, kNumCoils> expected = {0, 2, 1, 3, 4};
     for (int ch = 0; ch < kNumCoils; ++ch) {
       EXPECT_EQ(wrong.report.channels[static_cast<size_t>(ch)].coil, expected[static_cast<size_t>(ch)]) << wrong.text;
-      EXPECT_EQ(wrong.report.channels[static_cast<size_t>(ch)].polarity, ch == 3 ? Polarity::kInverted : Polarity::kAsTheOthers)
+      EXPECT_EQ(wrong.report.channels[static_cast<size_t>(ch)].polarity,
+                ch == 3 ? Polarity::kInverted : Polarity::kAsTheOthers)
           << wrong.text;
     }
   }

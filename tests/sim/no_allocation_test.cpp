@@ -140,7 +140,9 @@ TEST_P(TrackerAllocationTest, TrackerAndSimCameraAllocateNothingAfterTheFirstFra
 }
 
 INSTANTIATE_TEST_SUITE_P(Cameras, TrackerAllocationTest, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& param_info) { return param_info.param ? "TurnedWithALens" : "Paper"; });
+                         [](const ::testing::TestParamInfo<bool>& param_info) {
+                           return param_info.param ? "TurnedWithALens" : "Paper";
+                         });
 
 /// Counts allocations from the end of cycle `from` to the end of cycle `to`.
 class ArmingObserver final : public hardware::CycleObserver {
@@ -175,11 +177,13 @@ TEST_P(NoAllocationOnEitherCamera, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesN
   SimRig sim(rig, paper ? paperPlantSettings() : PlantSettings{}, initial, sim_settings);
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   estimation::Estimator estimator(rig, map);
-  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), control::DeformationSpec{});
+  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0),
+                                     control::DeformationSpec{});
   mpc::PidBaseline pid(rig, map, reference, mpc::paperPidSettings(rig));
   hardware::RigLoopSettings settings;
   settings.observation_delay_cycles = 1;
-  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid,
+                         settings);
   ArmingObserver observer(3, 40);
   const hardware::RigLoopResult result = loop.run(41, observer, nullptr);
   g_count_allocations = false;
@@ -189,7 +193,9 @@ TEST_P(NoAllocationOnEitherCamera, ACycleOfTheRigLoopOnTheSimulatedRigAllocatesN
 }
 
 INSTANTIATE_TEST_SUITE_P(IdealAndPaper, NoAllocationOnEitherCamera, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& param_info) { return param_info.param ? "paper" : "ideal"; });
+                         [](const ::testing::TestParamInfo<bool>& param_info) {
+                           return param_info.param ? "paper" : "ideal";
+                         });
 
 /// Ten objects of every colour and both shapes, a wall and a post, the droplet among them.
 Scene crowdedScene(const Rig& rig, PlantState& initial) {
@@ -197,7 +203,8 @@ Scene crowdedScene(const Rig& rig, PlantState& initial) {
   const ObjectColour colours[] = {ObjectColour::kRed, ObjectColour::kGreen, ObjectColour::kBlue, ObjectColour::kYellow,
                                   ObjectColour::kWhite};
   for (int i = 0; i < kMaxObjects; ++i) {
-    SceneObject object = sizedObject(rig, i % 2 == 0 ? ObjectShape::kBall : ObjectShape::kDisc, 1.5e-3 + 0.25e-3 * (i % 4));
+    SceneObject object =
+        sizedObject(rig, i % 2 == 0 ? ObjectShape::kBall : ObjectShape::kDisc, 1.5e-3 + 0.25e-3 * (i % 4));
     object.id = "o" + std::to_string(i);
     object.colour = colours[i % 5];
     scene.objects.push_back(object);
@@ -225,11 +232,13 @@ TEST(NoAllocationTest, ACycleWithTenObjectsAndObstaclesAllocatesNothing) {
   SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{}, scene);
   const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
   estimation::Estimator estimator(rig, map);
-  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0), control::DeformationSpec{});
+  const control::Reference reference(control::makeCircle(Vec2::Zero(), 0.0132, 0.2, 0.0, 0.0),
+                                     control::DeformationSpec{});
   mpc::PidBaseline pid(rig, map, reference, mpc::paperPidSettings(rig));
   hardware::RigLoopSettings settings;
   settings.observation_delay_cycles = 1;
-  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid, settings);
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, pid,
+                         settings);
   ArmingObserver observer(3, 40);
   const hardware::RigLoopResult result = loop.run(41, observer, nullptr);
   g_count_allocations = false;
@@ -240,8 +249,10 @@ TEST(NoAllocationTest, ACycleWithTenObjectsAndObstaclesAllocatesNothing) {
   ASSERT_EQ(e.object_count, kMaxObjects);
   for (int i = 0; i < kMaxObjects; ++i) {
     EXPECT_TRUE(e.objects[static_cast<std::size_t>(i)].tracked) << i;
-    EXPECT_LT((e.objects[static_cast<std::size_t>(i)].position - sim.state().objects[static_cast<std::size_t>(i)].position).norm(),
-              0.1e-3)
+    EXPECT_LT(
+        (e.objects[static_cast<std::size_t>(i)].position - sim.state().objects[static_cast<std::size_t>(i)].position)
+            .norm(),
+        0.1e-3)
         << i;
   }
 }

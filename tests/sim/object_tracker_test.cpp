@@ -59,11 +59,14 @@ Scene sortScene(const Rig& rig) {
 class ObjectTracking : public ::testing::Test {
  protected:
   ObjectTracking()
-      : rig_(loadRig("paper")), scene_(sortScene(rig_)), camera_(rig_, SimCameraSettings{}, scene_),
+      : rig_(loadRig("paper")),
+        scene_(sortScene(rig_)),
+        camera_(rig_, SimCameraSettings{}, scene_),
         tracker_(rig_, estimation::TrackerSettings{}, scene_) {}
 
   void expectAt(const PlantState& s) {
-    for (int i = 0; i < s.object_count; ++i) tracker_.expectObjectAt(i, s.objects[static_cast<std::size_t>(i)].position);
+    for (int i = 0; i < s.object_count; ++i)
+      tracker_.expectObjectAt(i, s.objects[static_cast<std::size_t>(i)].position);
   }
   const Observation& see(const PlantState& s) {
     camera_.render(s, frame_);
@@ -102,7 +105,8 @@ TEST_F(ObjectTracking, FindsEveryObjectOfAClutteredSceneWithinATenthOfAPixel) {
   for (int frame = 0; frame < 150; ++frame) {
     s.t_s = 0.02 * frame;
     // Each object wanders by sub-pixel steps; r1 and r2, g1 and g2 stay touching.
-    for (int i = 0; i < s.object_count; ++i) s.objects[static_cast<std::size_t>(i)].position += Vec2(step(rng), step(rng));
+    for (int i = 0; i < s.object_count; ++i)
+      s.objects[static_cast<std::size_t>(i)].position += Vec2(step(rng), step(rng));
     s.objects[1].position = s.objects[0].position + Vec2(2.75e-3, 0.0);
     s.objects[3].position = s.objects[2].position + Vec2(2.75e-3, 0.0);
     s.droplet_position += Vec2(step(rng), step(rng));

@@ -100,7 +100,8 @@ TEST_F(PaperCameraTest, ATaperedDropletIsNarrowerTowardsThePull) {
   // The dark extent across the axis at +-1.5 mm from the centre.
   const auto width = [&](double along) {
     double w = 0.0;
-    for (double y = -4e-3; y <= 4e-3; y += 1e-5) w += red(image, scene_.droplet_position + Vec2(along, y)) < 110.0 ? 1e-5 : 0.0;
+    for (double y = -4e-3; y <= 4e-3; y += 1e-5)
+      w += red(image, scene_.droplet_position + Vec2(along, y)) < 110.0 ? 1e-5 : 0.0;
     return w;
   };
   EXPECT_LT(width(1.5e-3), 0.85 * width(-1.5e-3));

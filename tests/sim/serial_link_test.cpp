@@ -193,18 +193,17 @@ FaultInjection overCurrent() {
   return f;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Faults, InjectedFaultTest,
-    ::testing::Values(FaultCase{"dropped replies", drop(), hardware::DriverFault::kLinkDead},
-                      FaultCase{"corrupt replies", corrupt(), hardware::DriverFault::kLinkDead},
-                      FaultCase{"late replies", late(), hardware::DriverFault::kLinkDead},
-                      FaultCase{"hung DSP", hang(), hardware::DriverFault::kLinkDead, true},
-                      FaultCase{"over-current", overCurrent(), hardware::DriverFault::kDspFault}),
-    [](const ::testing::TestParamInfo<FaultCase>& param_info) {
-      std::string name = param_info.param.name;
-      for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Faults, InjectedFaultTest,
+                         ::testing::Values(FaultCase{"dropped replies", drop(), hardware::DriverFault::kLinkDead},
+                                           FaultCase{"corrupt replies", corrupt(), hardware::DriverFault::kLinkDead},
+                                           FaultCase{"late replies", late(), hardware::DriverFault::kLinkDead},
+                                           FaultCase{"hung DSP", hang(), hardware::DriverFault::kLinkDead, true},
+                                           FaultCase{"over-current", overCurrent(), hardware::DriverFault::kDspFault}),
+                         [](const ::testing::TestParamInfo<FaultCase>& param_info) {
+                           std::string name = param_info.param.name;
+                           for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+                           return name;
+                         });
 
 TEST(SerialLinkTest, TheDspWatchdogFiresWhenCommandsComeTooSlowly) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}, 0.04));

@@ -43,7 +43,7 @@ TEST_F(SimCameraTest, DrawsADarkDropletARedBallOnALitFloorDarkerInTheCorners) {
   const cv::Vec3b floor = at(image, Vec2(0.0, -10e-3));
   EXPECT_LT(droplet[2], 40);
   EXPECT_GT(floor[2], 170);
-  EXPECT_GT(ball[2] - ball[1], 100);           // red
+  EXPECT_GT(ball[2] - ball[1], 100);            // red
   EXPECT_LT(std::abs(ball[2] - floor[2]), 25);  // as bright as the floor in red
   // Vignetting, and the dish wall reaching into the corner.
   EXPECT_LT(image.at<cv::Vec3b>(383, 511)[2], floor[2] - 60);

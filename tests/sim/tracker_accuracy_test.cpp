@@ -71,11 +71,12 @@ class TrackerAccuracy : public ::testing::Test {
   }
 
   static void report(const char* what, const Errors& e) {
-    std::printf("%s: centre rms %.4f max %.4f mm; sigma rms %.4f max %.4f; angle rms %.3f max %.3f deg; "
-                "ball rms %.4f max %.4f mm (n = %zu)\n",
-                what, Errors::rms(e.centre_mm), Errors::max(e.centre_mm), Errors::rms(e.sigma), Errors::max(e.sigma),
-                Errors::rms(e.angle_deg), Errors::max(e.angle_deg), Errors::rms(e.ball_mm), Errors::max(e.ball_mm),
-                e.centre_mm.size());
+    std::printf(
+        "%s: centre rms %.4f max %.4f mm; sigma rms %.4f max %.4f; angle rms %.3f max %.3f deg; "
+        "ball rms %.4f max %.4f mm (n = %zu)\n",
+        what, Errors::rms(e.centre_mm), Errors::max(e.centre_mm), Errors::rms(e.sigma), Errors::max(e.sigma),
+        Errors::rms(e.angle_deg), Errors::max(e.angle_deg), Errors::rms(e.ball_mm), Errors::max(e.ball_mm),
+        e.centre_mm.size());
   }
 
   /// Half extent of the image in mm, less `inset_mm`.
@@ -110,8 +111,8 @@ TEST_F(TrackerAccuracy, RandomPosesAndShapes) {
 
 /// A ball touching the footprint (pressed in by `overlap_m`) at parameter t of its edge.
 Vec2 touchingBall(const PlantState& s, const Rig& rig, double t, double overlap_m) {
-  const Footprint f = Footprint::fromSigma(s.droplet_position, s.droplet_axis, s.droplet_sigma,
-                                           rig.droplet.footprint_radius_m);
+  const Footprint f =
+      Footprint::fromSigma(s.droplet_position, s.droplet_axis, s.droplet_sigma, rig.droplet.footprint_radius_m);
   const Vec2 across(-f.axis.y(), f.axis.x());
   const Vec2 edge = f.center + f.a * std::cos(t) * f.axis + f.b * std::sin(t) * across;
   const Vec2 normal = (std::cos(t) / f.a * f.axis + std::sin(t) / f.b * across).normalized();
@@ -169,8 +170,8 @@ TEST_F(TrackerAccuracy, AWholeDropletJustInsideTheBorderIsMeasuredByItsMoments) 
   for (double sigma : {1.0, 2.0, 3.0}) {
     const double a = rig_.droplet.footprint_radius_m / kMm * std::sqrt(sigma);
     // Long axis along the border's normal, the tip 0.15 mm (≈ 1.4 px) from the border.
-    for (const auto& [p, angle] : {std::pair{Vec2(half.x() - a - 0.15, 3.0), 0.0},
-                                   std::pair{Vec2(-2.0, -half.y() + a + 0.15), M_PI / 2}}) {
+    for (const auto& [p, angle] :
+         {std::pair{Vec2(half.x() - a - 0.15, 3.0), 0.0}, std::pair{Vec2(-2.0, -half.y() + a + 0.15), M_PI / 2}}) {
       const PlantState truth = pose(p, sigma, angle);
       tracker_.reset();
       const Observation& seen = see(truth);

@@ -61,10 +61,11 @@ class PaperCameraTracking : public ::testing::Test {
   }
 
   void report(const char* what) const {
-    std::printf("%s: centre rms %.4f max %.4f mm; sigma rms %.4f max %.4f; angle rms %.2f max %.2f deg; "
-                "ball rms %.4f max %.4f mm (n = %zu)\n",
-                what, rms(centre_mm_), largest(centre_mm_), rms(sigma_), largest(sigma_), rms(angle_deg_),
-                largest(angle_deg_), rms(ball_mm_), largest(ball_mm_), centre_mm_.size());
+    std::printf(
+        "%s: centre rms %.4f max %.4f mm; sigma rms %.4f max %.4f; angle rms %.2f max %.2f deg; "
+        "ball rms %.4f max %.4f mm (n = %zu)\n",
+        what, rms(centre_mm_), largest(centre_mm_), rms(sigma_), largest(sigma_), rms(angle_deg_), largest(angle_deg_),
+        rms(ball_mm_), largest(ball_mm_), centre_mm_.size());
   }
 
   /// A random pose in view: sigma 1..3, any angle, a taper towards a random pull as the plant
@@ -133,8 +134,8 @@ TEST_F(PaperCameraTracking, ABallTouchingTheDropletIsStillKeptApartFromIt) {
   for (int i = 0; i < 60; ++i) {
     PlantState s = randomPose(rng);
     s.droplet_position = s.droplet_position.cwiseMin(Vec2(18e-3, 12e-3)).cwiseMax(Vec2(-18e-3, -12e-3));
-    const Footprint f = Footprint::fromSigma(s.droplet_position, s.droplet_axis, s.droplet_sigma,
-                                             rig_.droplet.footprint_radius_m);
+    const Footprint f =
+        Footprint::fromSigma(s.droplet_position, s.droplet_axis, s.droplet_sigma, rig_.droplet.footprint_radius_m);
     // On the long axis' line, touching the ellipse (pressed in 0.02 mm).
     const double side = around(rng) > 0.0 ? 1.0 : -1.0;
     s.has_ball = true;

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   int seed = 1;
-  for (const ferro::testing::ChessboardView& view : ferro::testing::registrationViews(turn_deg * M_PI / 180.0, ferro::Vec2::Zero())) {
+  for (const ferro::testing::ChessboardView& view :
+       ferro::testing::registrationViews(turn_deg * M_PI / 180.0, ferro::Vec2::Zero())) {
     const std::string file = (dir / fmt::format("view{}.png", seed)).string();
     if (!cv::imwrite(file, ferro::testing::renderChessboard(view, ferro::testing::typicalLens(), 512, 384, seed))) {
       fmt::print(stderr, "{}: cannot write the image\n", file);

@@ -22,17 +22,17 @@ extern "C" {
 
 typedef struct ferro_dsp_hal {
   /* Handed back to every callback. */
-  void *context;
+  void* context;
   /* Drives coil `coil` (0 .. FERRO_DSP_NUM_COILS - 1) with `milliamps`: the H-bridge's
    * direction and duty, or the current loop's set-point. Zero means no current. */
-  void (*set_current)(void *context, unsigned int coil, int16_t milliamps);
+  void (*set_current)(void* context, unsigned int coil, int16_t milliamps);
   /* The current flowing in coil `coil` now, from its sense ADC [mA]. */
-  int16_t (*read_current)(void *context, unsigned int coil);
+  int16_t (*read_current)(void* context, unsigned int coil);
   /* The power stage's fault lines now, as FERRO_DSP_FAULT_OVER_TEMPERATURE and
    * FERRO_DSP_FAULT_SUPPLY bits (other bits are ignored). May be null: no such lines. */
-  uint16_t (*read_power_faults)(void *context);
+  uint16_t (*read_power_faults)(void* context);
   /* Queues `size` octets (one per element, low 8 bits) for the UART to send. */
-  void (*send)(void *context, const unsigned char *octets, unsigned int size);
+  void (*send)(void* context, const unsigned char* octets, unsigned int size);
 } ferro_dsp_hal;
 
 typedef struct ferro_dsp_config {
@@ -81,22 +81,22 @@ typedef struct ferro_dsp_device {
 /* Checks the configuration and the callbacks (set_current, read_current and send are
  * required), zeroes every coil and starts disabled. On anything but FERRO_DSP_INIT_OK the
  * device must not be used. */
-ferro_dsp_init_result ferro_dsp_init(ferro_dsp_device *device, const ferro_dsp_config *config,
-                                     const ferro_dsp_hal *hal);
+ferro_dsp_init_result ferro_dsp_init(ferro_dsp_device* device, const ferro_dsp_config* config,
+                                     const ferro_dsp_hal* hal);
 
 /* Takes one octet from the UART at time now_us. When it completes a valid command, the command
  * is applied and answered (one reply frame through hal.send) before this returns 1; otherwise
  * returns 0. Invalid frames are not answered. */
-int ferro_dsp_receive(ferro_dsp_device *device, unsigned int octet, uint32_t now_us);
+int ferro_dsp_receive(ferro_dsp_device* device, unsigned int octet, uint32_t now_us);
 
 /* The watchdog and the monitors: the measured currents against trip_ma and the power stage's
  * fault lines. Call it often (every millisecond, from the main loop or a timer) at least
  * between octets; it sends nothing. */
-void ferro_dsp_tick(ferro_dsp_device *device, uint32_t now_us);
+void ferro_dsp_tick(ferro_dsp_device* device, uint32_t now_us);
 
 /* When the watchdog fires unless a command comes first: returns 1 and sets *deadline_us while
  * it is armed, else 0. For hosts that sleep until the next event instead of ticking. */
-int ferro_dsp_watchdog_deadline(const ferro_dsp_device *device, uint32_t *deadline_us);
+int ferro_dsp_watchdog_deadline(const ferro_dsp_device* device, uint32_t* deadline_us);
 
 #ifdef __cplusplus
 }

@@ -66,11 +66,11 @@ typedef struct ferro_dsp_reply {
 
 /* CRC-16/CCITT-FALSE: polynomial 0x1021, initial 0xFFFF, no reflection, no final xor (check
  * value 0x29B1 for the ASCII octets "123456789"). Only the low 8 bits of each element count. */
-uint16_t ferro_dsp_crc16(const unsigned char *octets, unsigned int size);
+uint16_t ferro_dsp_crc16(const unsigned char* octets, unsigned int size);
 
 /* Writes the reply frame into out[0 .. FERRO_DSP_REPLY_FRAME_SIZE - 1], one octet per element;
  * returns FERRO_DSP_REPLY_FRAME_SIZE. */
-unsigned int ferro_dsp_encode_reply(const ferro_dsp_reply *reply, unsigned char *out);
+unsigned int ferro_dsp_encode_reply(const ferro_dsp_reply* reply, unsigned char* out);
 
 /* Finds command frames in the received octets, one octet at a time (a UART's receive path):
  * skips noise up to the sync pattern; rejects a frame whose type is not a command or whose
@@ -88,10 +88,10 @@ typedef struct ferro_dsp_parser {
   uint32_t skipped_octets;
 } ferro_dsp_parser;
 
-void ferro_dsp_parser_init(ferro_dsp_parser *parser);
+void ferro_dsp_parser_init(ferro_dsp_parser* parser);
 /* Takes one received octet (its low 8 bits). Returns 1 and fills *command when the octet
  * completes a valid command frame, else 0 (command untouched). */
-int ferro_dsp_parser_push(ferro_dsp_parser *parser, unsigned int octet, ferro_dsp_command *command);
+int ferro_dsp_parser_push(ferro_dsp_parser* parser, unsigned int octet, ferro_dsp_command* command);
 
 #ifdef __cplusplus
 }

@@ -31,9 +31,9 @@ class ConsoleSession {
   /// Takes the run's controller; the others must outlive the session. Starts serving and
   /// prints where. Throws std::runtime_error when the address cannot be bound.
   ConsoleSession(const Scenario& scenario, const ControllerSettings& settings, const std::string& controller_name,
-                 const FieldMap& map, std::unique_ptr<control::Controller> controller,
-                 const ConsoleOptions& options, const std::string& out_dir, const hardware::CoilDriver& driver,
-                 hardware::CycleObserver& recorder, const hardware::StopRequest* signal);
+                 const FieldMap& map, std::unique_ptr<control::Controller> controller, const ConsoleOptions& options,
+                 const std::string& out_dir, const hardware::CoilDriver& driver, hardware::CycleObserver& recorder,
+                 const hardware::StopRequest* signal);
   ~ConsoleSession();
 
   control::Controller& controller() { return *tasks_; }

@@ -31,7 +31,6 @@ std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const
 
 /// Throws InputError for an unknown name (and ConfigError for settings that do not fit the
 /// scenario's rig).
-ControllerBundle makeController(const std::string& name, const Scenario& scenario,
-                                const ControllerSettings& settings);
+ControllerBundle makeController(const std::string& name, const Scenario& scenario, const ControllerSettings& settings);
 
 }  // namespace ferro::app

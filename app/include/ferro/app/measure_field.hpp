@@ -46,7 +46,8 @@ struct MeasureFieldOptions {
 /// The readings of every coil at every position. Throws InputError for options that
 /// describe no measurement (non-positive sizes, a grid that is no whole number of steps,
 /// nothing within reach).
-std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double current_a, const MeasureFieldOptions& options);
+std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double current_a,
+                                              const MeasureFieldOptions& options);
 
 /// Loads the plant, simulates, writes options.out and says so on `log`; returns the number of
 /// rows. Throws ConfigError for bad files and InputError for bad options, before writing.

@@ -42,8 +42,8 @@ class Path {
 /// Circle of `radius` about `center`; angular rate omega (sign = direction), starting at
 /// `phase`; `laps` turns (0 = endless). Throws std::invalid_argument for radius <= 0, omega == 0,
 /// laps < 0 or non-finite arguments.
-std::unique_ptr<Path> makeCircle(const Vec2& center, double radius_m, double omega_rad_s,
-                                 double phase_rad, double laps);
+std::unique_ptr<Path> makeCircle(const Vec2& center, double radius_m, double omega_rad_s, double phase_rad,
+                                 double laps);
 /// Straight line travelled at constant speed, held at `to`. Throws std::invalid_argument for
 /// from == to or speed <= 0.
 std::unique_ptr<Path> makeLine(const Vec2& from, const Vec2& to, double speed_m_s);

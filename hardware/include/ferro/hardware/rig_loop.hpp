@@ -16,9 +16,9 @@
 // a stop signal. Every cycle, too, the driver's measured currents are compared with the
 // command before: a coil found dead is taken out of the controllers' field map and the run goes
 // on without it (CoilHealth). The driver's own faults (dead link, DSP fault, the DSP's watchdog) end the
-// loop too. A dry run sends zero currents every cycle (RigLoopSettings::dry_run). Any stop commands zero currents, and every stop but the planned end is reported
-// as one last cycle whose currents are those zeros. An exception anywhere in a cycle is a stop
-// as well: the loop never leaves the coils driven.
+// loop too. A dry run sends zero currents every cycle (RigLoopSettings::dry_run). Any stop commands zero currents, and
+// every stop but the planned end is reported as one last cycle whose currents are those zeros. An exception anywhere in
+// a cycle is a stop as well: the loop never leaves the coils driven.
 
 #include <array>
 #include <cstdint>

@@ -7,8 +7,8 @@
 // A thread of its own reads (and decodes) the source, so that grab() only waits for a frame
 // that has not been taken yet: a live source is read continuously and grab() gets the newest
 // frame, the ones it replaced counting as dropped; a recording is read one frame ahead, every
-// frame in turn (or, with recording_in_real_time, like a live source at its timestamps). Three image buffers rotate between the thread and the caller: no allocation
-// once they have the source's size.
+// frame in turn (or, with recording_in_real_time, like a live source at its timestamps). Three image buffers rotate
+// between the thread and the caller: no allocation once they have the source's size.
 
 #include <condition_variable>
 #include <cstdint>

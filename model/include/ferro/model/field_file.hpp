@@ -15,6 +15,7 @@ CalibratedFieldMap loadFieldFile(const std::string& file);
 CalibratedFieldMap parseFieldFile(const std::string& yaml_text, const std::string& label);
 /// Writes the map, with `comment` lines (without '#') at the top. Throws ConfigError when the
 /// file cannot be written.
-void saveFieldFile(const std::string& file, const CalibratedFieldMap& map, const std::vector<std::string>& comment = {});
+void saveFieldFile(const std::string& file, const CalibratedFieldMap& map,
+                   const std::vector<std::string>& comment = {});
 
 }  // namespace ferro

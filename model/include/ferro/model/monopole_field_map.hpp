@@ -13,8 +13,8 @@ namespace ferro {
 class MonopoleFieldMap final : public FieldMap {
  public:
   /// `strength` is c_i [T m²/A] per coil.
-  MonopoleFieldMap(const std::array<Vec2, kNumCoils>& sources,
-                   const std::array<double, kNumCoils>& strength, double valid_radius_m);
+  MonopoleFieldMap(const std::array<Vec2, kNumCoils>& sources, const std::array<double, kNumCoils>& strength,
+                   double valid_radius_m);
   /// The rig's nominal map: sources and strengths from its coil settings.
   static MonopoleFieldMap fromRig(const Rig& rig);
   /// The same map with every coil's strength multiplied by gain[i] (calibration error).

@@ -37,8 +37,7 @@ class YamlSection {
   std::string text(const std::string& key, const std::string& fallback);
   /// A string that must be one of `choices`.
   std::string choice(const std::string& key, const std::vector<std::string>& choices);
-  std::string choice(const std::string& key, const std::vector<std::string>& choices,
-                     const std::string& fallback);
+  std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& fallback);
   Vec2 vec2(const std::string& key, double min, double max);
   std::vector<double> numbers(const std::string& key, double min, double max);
   std::vector<int> integers(const std::string& key, int min, int max);

@@ -113,8 +113,7 @@ class PidBaseline final : public control::Controller {
  private:
   /// Computes the command; false when the controller must stop safely instead.
   bool control(const Estimate& estimate, double t_s, const control::ReferenceSample& reference);
-  Vec2 desiredFieldFor(const control::ReferenceSample& reference, const Vec2& force,
-                       const Estimate& estimate) const;
+  Vec2 desiredFieldFor(const control::ReferenceSample& reference, const Vec2& force, const Estimate& estimate) const;
   void safeStop();
 
   Rig rig_;

@@ -188,8 +188,7 @@ class ShootingProblem {
   virtual void addStageGradient(const ShootingData& data, int k, double* gradient) const = 0;
   virtual void evaluateConstraints(const ShootingData& data, const double* z, double* c) const = 0;
   virtual void evaluateJacobian(const ShootingData& data, double* values) const = 0;
-  virtual void evaluateHessian(const ShootingData& data, double sigma, const double* lambda,
-                               double* values) const = 0;
+  virtual void evaluateHessian(const ShootingData& data, double sigma, const double* lambda, double* values) const = 0;
   virtual void rollout(ShootingData& data, double* z) const = 0;
 
   Actuation actuation_;

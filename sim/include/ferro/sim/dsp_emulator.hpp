@@ -86,7 +86,9 @@ class DspEmulator {
   void serve(double timeout_s);
   const DspState& state() const { return state_; }
   /// Called with each command applied and the seconds since the emulator started.
-  void onCommand(std::function<void(const hardware::protocol::Command&, double)> callback) { on_command_ = std::move(callback); }
+  void onCommand(std::function<void(const hardware::protocol::Command&, double)> callback) {
+    on_command_ = std::move(callback);
+  }
 
  private:
   using Clock = std::chrono::steady_clock;

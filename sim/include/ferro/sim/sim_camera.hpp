@@ -1,10 +1,10 @@
 #pragma once
 // The simulated rig camera (design §7): renders a plant state into BGR frames of the rig
 // camera's size (512 x 384 on the paper rig), through its camera model — the dish plane's pose
-// and the lens's distortion — like the paper's camera sees the dish — the lit floor with vignetting and a lighting gradient,
-// the dish wall in the corners, the black droplet with its true deformed footprint, the red
-// ball (or every object of the scene in its colour and size, and its obstacles), a little blur
-// and sensor noise — so that the real tracker runs on a real image.
+// and the lens's distortion — like the paper's camera sees the dish — the lit floor with vignetting and a lighting
+// gradient, the dish wall in the corners, the black droplet with its true deformed footprint, the red ball (or every
+// object of the scene in its colour and size, and its obstacles), a little blur and sensor noise — so that the real
+// tracker runs on a real image.
 //
 // What a real camera of the dish adds, each off by default and set by the `paper` profile
 // (paperCameraSettings): the lamp's specular highlight on the droplet's dome and the bright

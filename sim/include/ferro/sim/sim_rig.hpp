@@ -40,7 +40,9 @@ class SimRig final : public hardware::LoopClock {
   /// Steps the plant cycle by cycle up to cycle k.
   bool waitForCycle(long k) override;
 
-  hardware::ObservationSource& source() { return camera_ ? static_cast<hardware::ObservationSource&>(*camera_tracker_) : *noisy_; }
+  hardware::ObservationSource& source() {
+    return camera_ ? static_cast<hardware::ObservationSource&>(*camera_tracker_) : *noisy_;
+  }
   hardware::CoilDriver& driver() { return driver_; }
   /// The plant's true state now.
   const PlantState& state() const { return plant_.state(); }
