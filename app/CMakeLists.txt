@@ -21,7 +21,7 @@ ferro_library(ferro_app)
 target_sources(ferro_app PRIVATE ${FERRO_APP_GENERATED}/ferro/app/default_controllers.inc)
 add_dependencies(ferro_app ferro_version_inc)
 target_include_directories(ferro_app PRIVATE ${FERRO_APP_GENERATED})
-target_link_libraries(ferro_app PUBLIC ferro_mpc ferro_console ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
+target_link_libraries(ferro_app PUBLIC ferro_tasks ferro_mpc ferro_console ferro_sim ferro_hardware ferro_control ferro_estimation ferro_model
                       nlohmann_json::nlohmann_json opencv_imgproc PRIVATE OpenSSL::Crypto fmt::fmt opencv_imgcodecs)
 
 # The command line (cli/): one registration function per sub-command, the shared option

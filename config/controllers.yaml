@@ -84,3 +84,22 @@ transport:                          # automatic ball transport (task kind transp
     contact_gap_mm: 0.15            # the keep-in-touch cost starts beyond this surface gap ...
     contact_gap_width_mm: 0.05      # ... smoothed over this width
     contact_smoothing_mm: 0.1       # prediction model's contact smoothing (twice the rig's); 0 = the rig's
+tasks:                              # the task layer (task kinds sort, arrange, separate); see docs/tasks.md
+  route_clearance_mm: 1.0           # the round droplet's routes keep this from every object and obstacle
+  push_clearance_mm: 0.6            # a pushed object's path keeps this from the others
+  staging_gap_mm: 1.5               # a route ends this far (surface gap) behind the object to push
+  route_speed_mm_s: 4.0             # the droplet's speed along a route
+  arrive_tolerance_mm: 0.6          # a route or sweep has arrived this close to its end
+  knock_distance_mm: 0.5            # an object nobody works on moved this far: plan again
+  step_time_factor: 3.0             # a step is given up after factor x its planned time ...
+  step_extra_s: 10.0                # ... plus this
+  max_attempts: 4                   # pushes of one object (sweeps of one pair) before giving it up
+  max_approaches: 4                 # a push is given up after this many approaches
+  max_steps: 60                     # steps of the whole task before it is given up
+  sweep_sigma: 3.0                  # a sweep's aspect ratio, long axis along its motion, tip first
+  sweep_overrun_mm: 1.5             # a separating sweep ends this far past the objects' contact
+  sweep_clearance_mm: 0.2           # the stretched droplet's sides keep this from obstacles in a sweep
+  pile_gap_mm: 0.8                  # gap between neighbours in a sort pile
+  pile_inset_mm: 0.5                # a pile's places lie this far inside its region's edge
+  lost_wait_s: 2.0                  # hold still this long for a lost object worked on
+  route_cell_mm: 0.5                # the route planner's grid

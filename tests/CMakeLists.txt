@@ -46,6 +46,7 @@ add_dependencies(ferro_tests ferro)
 ferro_test_suite(model ferro_model)
 ferro_test_suite(control ferro_control)
 ferro_test_suite(mpc ferro_mpc)
+ferro_test_suite(tasks ferro_tasks)
 # The camera registration's tests render their own chessboards (imgproc).
 ferro_test_suite(estimation ferro_estimation opencv_imgproc)
 ferro_test_suite(hardware ferro_hardware)

@@ -18,10 +18,12 @@ console::RunInfo runInfo(const Scenario& scenario, const ControllerSettings& set
   info.duration_s = scenario.duration_s;
   info.cycle_s = scenario.rig.cycle_s;
   const bool transport = scenario.task == TaskKind::kTransport;
+  // A manipulation task's longest solves are its pushes'.
+  const bool pushes = scenario.task != TaskKind::kTrack;
   info.budget_ms = controller == "nmpc"
-                       ? (transport ? settings.transport.nmpc.time_budget_s : settings.nmpc.time_budget_s) * kMsPerS
+                       ? (pushes ? settings.transport.nmpc.time_budget_s : settings.nmpc.time_budget_s) * kMsPerS
                        : 0.0;
-  info.task_kind = transport ? "transport" : "track";
+  info.task_kind = taskKindName(scenario);
   info.task_description = OperatorTasks::describe(scenario);
   if (transport) {
     info.ball_path = scenario.path;

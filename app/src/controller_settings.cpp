@@ -164,12 +164,35 @@ void parseTransport(YamlSection s, mpc::TransportSettings& t) {
   s.finish();
 }
 
+void parseTasks(YamlSection s, tasks::TaskSettings& t) {
+  t.route_clearance_m = millimetres(s, "route_clearance_mm", 0.0, 20.0, t.route_clearance_m);
+  t.push_clearance_m = millimetres(s, "push_clearance_mm", 0.0, 20.0, t.push_clearance_m);
+  t.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 20.0, t.staging_gap_m);
+  t.route_speed_m_s = millimetres(s, "route_speed_mm_s", 1e-2, 100.0, t.route_speed_m_s);
+  t.arrive_tolerance_m = millimetres(s, "arrive_tolerance_mm", 1e-2, 20.0, t.arrive_tolerance_m);
+  t.knock_distance_m = millimetres(s, "knock_distance_mm", 1e-2, 20.0, t.knock_distance_m);
+  t.step_time_factor = s.number("step_time_factor", 1.0, 100.0, t.step_time_factor);
+  t.step_extra_s = s.number("step_extra_s", 0.0, 1e3, t.step_extra_s);
+  t.max_attempts = s.integer("max_attempts", 1, 100, t.max_attempts);
+  t.max_approaches = s.integer("max_approaches", 1, 100, t.max_approaches);
+  t.max_steps = s.integer("max_steps", 1, 1000, t.max_steps);
+  t.sweep_sigma = s.number("sweep_sigma", 1.0 + 1e-6, 100.0, t.sweep_sigma);
+  t.sweep_overrun_m = millimetres(s, "sweep_overrun_mm", 0.0, 20.0, t.sweep_overrun_m);
+  t.sweep_clearance_m = millimetres(s, "sweep_clearance_mm", 0.0, 20.0, t.sweep_clearance_m);
+  t.pile_gap_m = millimetres(s, "pile_gap_mm", 0.0, 20.0, t.pile_gap_m);
+  t.pile_inset_m = millimetres(s, "pile_inset_mm", 0.0, 20.0, t.pile_inset_m);
+  t.lost_wait_s = s.number("lost_wait_s", 0.0, 1e3, t.lost_wait_s);
+  t.route.cell_m = millimetres(s, "route_cell_mm", 0.1, 5.0, t.route.cell_m);
+  s.finish();
+}
+
 ControllerSettings parse(YamlSection root) {
   ControllerSettings settings;
   settings.file = root.file();
   if (root.has("pid")) parsePid(root.section("pid"), settings.pid);
   if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
   if (root.has("transport")) parseTransport(root.section("transport"), settings.transport);
+  if (root.has("tasks")) parseTasks(root.section("tasks"), settings.tasks);
   root.finish();
   return settings;
 }

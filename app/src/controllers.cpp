@@ -45,6 +45,39 @@ void checkPushFitsRig(const ControllerSettings& settings, const Scenario& scenar
                                 sigma_max, scenario.rig.name, scenario.file, settings.transport.approach.push_sigma));
 }
 
+/// The task layer's controller: pushes by the transport controller, routes and sweeps by the
+/// tracking one, both of the family `name`. The push controller is built for a push of object 0
+/// along a line from where it starts; the task controller starts every push it runs anew
+/// (PushController::startPush) before stepping it.
+std::unique_ptr<control::Controller> makeTaskController(const FieldMap& map, const std::string& name,
+                                                        const Scenario& scenario, const ControllerSettings& settings) {
+  const Vec2 start = scenario.initial_objects.front();
+  const std::shared_ptr<const control::Path> first_push =
+      control::makeLine(start, start + Vec2::UnitX() * settings.transport.approach.done_tolerance_m * 10.0,
+                        scenario.manipulation.speed_m_s);
+  const control::Reference hold(control::makeStationary(scenario.initial_droplet), control::DeformationSpec());
+  std::unique_ptr<mpc::PushController> push;
+  std::unique_ptr<control::Controller> mover;
+  if (name == "nmpc") {
+    push = std::make_unique<mpc::TransportNmpc>(scenario.rig, map, scenario.scene, first_push, settings.nmpc,
+                                                settings.transport);
+    mover = std::make_unique<mpc::Nmpc>(scenario.rig, map, hold, settings.nmpc);
+  } else {
+    const mpc::PidSettings pid = mpc::paperPidSettings(scenario.rig, settings.pid);
+    push = std::make_unique<mpc::PidTransport>(scenario.rig, map, scenario.scene, first_push, pid, settings.transport);
+    mover = std::make_unique<mpc::PidBaseline>(scenario.rig, map, hold, pid);
+  }
+  if (!(settings.tasks.sweep_sigma < scenario.rig.deformation.sigma_max)) {
+    throw ConfigError(
+        settingsSource(settings), "tasks.sweep_sigma",
+        fmt::format("expected less than {:g}, the largest aspect ratio of the droplet of rig '{}' ({}, "
+                    "deformation.sigma_max), got {:g}",
+                    scenario.rig.deformation.sigma_max, scenario.rig.name, scenario.file, settings.tasks.sweep_sigma));
+  }
+  return std::make_unique<tasks::TaskController>(scenario.rig, scenario.scene, scenario.manipulation, settings.tasks,
+                                                 std::move(push), std::move(mover));
+}
+
 }  // namespace
 
 const std::vector<std::string>& controllerNames() {
@@ -54,7 +87,11 @@ const std::vector<std::string>& controllerNames() {
 
 std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const std::string& name,
                                                       const Scenario& scenario, const ControllerSettings& settings) {
-  if (scenario.task == TaskKind::kTransport) checkPushFitsRig(settings, scenario);
+  if (scenario.task != TaskKind::kTrack) checkPushFitsRig(settings, scenario);
+  if (scenario.task == TaskKind::kManipulate && (name == "nmpc" || name == "pid")) {
+    if (name == "nmpc") checkHorizonFitsRig(settings, scenario);
+    return makeTaskController(map, name, scenario, settings);
+  }
   if (name == "nmpc") {
     checkHorizonFitsRig(settings, scenario);
     if (scenario.task == TaskKind::kTransport) {
@@ -81,6 +118,7 @@ ControllerBundle makeController(const std::string& name, const Scenario& scenari
   ControllerBundle bundle;
   bundle.map = makeControllerFieldMap(scenario.rig);
   bundle.controller = makeControllerOn(*bundle.map, name, scenario, settings);
+  bundle.task = dynamic_cast<const tasks::TaskController*>(bundle.controller.get());
   return bundle;
 }
 

@@ -32,7 +32,7 @@ std::string mmText(const Vec2& p_m) { return fmt::format("({:.1f}, {:.1f}) mm", 
 }  // namespace
 
 std::string OperatorTasks::describe(const Scenario& scenario) {
-  return std::string(scenario.task == app::TaskKind::kTransport ? "transport" : "track") + " of " + scenario.name;
+  return taskKindName(scenario) + " of " + scenario.name;
 }
 
 void OperatorTasks::requireReachable(const Vec2& p_m, const std::string& what) const {

@@ -81,6 +81,7 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   recorder_options.out_dir = options.out_dir;
   recorder_options.dry_run = options.dry_run;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
+  recorder.watchTask(bundle.task);
 
   hardware::CameraTracker source(camera, rig);
   estimation::Estimator estimator(rig, *bundle.map);

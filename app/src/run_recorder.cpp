@@ -1,5 +1,6 @@
 #include "ferro/app/run_recorder.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -86,6 +87,10 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
   for (auto* v : {&timings_.cycle_ms, &timings_.rest_ms}) v->reserve(static_cast<std::size_t>(cycles) + 1);
   timings_.solves.reserve(static_cast<std::size_t>(cycles) + 1);
   if (scenario.task == TaskKind::kTransport) ball_.emplace(scenario.path);
+  if (scenario.task == TaskKind::kManipulate) {
+    goals_.emplace(scenario.scene, scenario.manipulation);
+    outcome_.emplace(scenario.scene, *goals_);
+  }
   if (!options.camera) return;
   const Rig& rig = scenario.rig;
   const std::string tracks_path = (std::filesystem::path(out_dir_) / "tracks.csv").string();
@@ -195,8 +200,8 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     timings_.solves.push_back({r.solve_ms, r.iterations, r.trial_points, r.regularized, r.virtual_ms});
     timings_.rest_ms.push_back(r.cycle_ms - r.solve_ms);
   }
-  // A transport task has no reference for the droplet: the ball's error is what counts.
-  if (!ball_ && r.has_droplet && truth_t >= scenario_.settle_s) {
+  // A transport or manipulation task has no reference for the droplet: the objects' errors count.
+  if (!ball_ && !outcome_ && r.has_droplet && truth_t >= scenario_.settle_s) {
     const control::ReferenceSample at_truth = report.truth != nullptr ? ref : followed.sample(truth_t);
     metrics_.addDropletError(r.droplet - at_truth.path.position);
     if (at_truth.has_deformation) {
@@ -204,6 +209,47 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     }
   }
   if (ball_ && r.has_ball && ball_->observe(truth_t, r.ball)) metrics_.addBallError(ball_->crossTrack());
+  if (outcome_) {
+    tasks::ObjectPositions at{};
+    std::copy(r.objects.begin(), r.objects.end(), at.begin());
+    outcome_->observe(truth_t, at, task_ != nullptr ? task_->currentStep() : nullptr,
+                      task_ != nullptr ? task_->stepsStarted() : 0);
+  }
+}
+
+void RunRecorder::addTaskOutcome(nlohmann::json& summary) const {
+  const tasks::TaskOutcome& outcome = *outcome_;
+  const auto orNull = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  summary["task"] = tasks::toString(scenario_.manipulation.kind);
+  summary["completed"] = outcome.completed();
+  summary["time_to_complete_s"] = orNull(outcome.timeToComplete());
+  summary["objects_total"] = outcome.objectsTotal();
+  summary["objects_done"] = outcome.objectsDone();
+  summary["disturbed"] = outcome.disturbed();
+  nlohmann::json objects = nlohmann::json::array();
+  for (const tasks::ObjectResult& o : outcome.objects()) {
+    objects.push_back({{"id", o.id},
+                       {"concerned", o.concerned},
+                       {"in_goal", o.in_goal},
+                       {"final_error_mm", o.final_error_m * 1e3},
+                       {"disturbed", o.disturbed}});
+  }
+  summary["objects"] = objects;
+  nlohmann::json pushes = nlohmann::json::array();
+  for (const tasks::PushRecord& p : outcome.pushes()) {
+    const bool measured = p.samples > 0;
+    pushes.push_back({{"step", p.step},
+                      {"kind", tasks::toString(p.kind)},
+                      {"object", scenario_.scene.objects[static_cast<size_t>(p.object)].id},
+                      {"start_s", p.start_s},
+                      {"end_s", p.end_s},
+                      {"cross_track_rms_mm", measured ? nlohmann::json(p.cross_track_rms_m * 1e3) : nlohmann::json()},
+                      {"cross_track_max_mm", measured ? nlohmann::json(p.cross_track_max_m * 1e3) : nlohmann::json()}});
+  }
+  summary["pushes"] = pushes;
+  summary["steps"] = task_ != nullptr ? task_->stepsStarted() : 0;
+  summary["task_status"] = task_ != nullptr ? tasks::toString(task_->status()) : "unwatched";
+  summary["task_failure"] = task_ != nullptr ? task_->failure() : "";
 }
 
 nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
@@ -218,6 +264,15 @@ nlohmann::json RunRecorder::finish(const hardware::RigLoopResult& result, const 
     summary["stop"] = kIncompleteStop;
     summary["stop_message"] = fmt::format("{}; the ball reached {:.0f} % of its path and was not delivered",
                                           result.message, 100.0 * ball_->progress());
+  }
+  if (outcome_) {
+    addTaskOutcome(summary);
+    if (result.reason == hardware::StopReason::kCompleted && !outcome_->completed()) {
+      summary["stop"] = kIncompleteStop;
+      summary["stop_message"] = fmt::format(
+          "{}; {} of {} objects in their goals{}", result.message, outcome_->objectsDone(), outcome_->objectsTotal(),
+          task_ != nullptr && !task_->failure().empty() ? ": " + task_->failure() : std::string());
+    }
   }
   summary["skipped_cycles"] = result.skipped_cycles;
   summary["late_frames"] = result.late_frames;

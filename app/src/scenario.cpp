@@ -8,10 +8,12 @@
 #include <fmt/format.h>
 
 #include "ferro/app/input_bounds.hpp"
+#include "ferro/app/run_setup.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/model/yaml_section.hpp"
+#include "ferro/tasks/task_goals.hpp"
 
 namespace ferro::app {
 namespace {
@@ -374,6 +376,138 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   s.finish();
 }
 
+/// The object of a task's `key` by its id.
+int objectIndex(YamlSection& s, const std::string& key, const std::string& id, const Scenario& sc) {
+  const int index = sc.scene.indexOf(id);
+  if (index < 0) {
+    std::string ids;
+    for (const SceneObject& o : sc.scene.objects) ids += (ids.empty() ? "" : ", ") + o.id;
+    s.fail(key, fmt::format("expected the id of one of the scene's objects ({}), got {}", ids, quoteExcerpt(id)));
+  }
+  return index;
+}
+
+tasks::ObjectSelector parseSelector(YamlSection s) {
+  tasks::ObjectSelector select;
+  if (s.has("colour")) select.colour = parseColour(s);
+  if (s.has("shape")) {
+    select.shape = s.choice("shape", {"ball", "disc"}) == "disc" ? ObjectShape::kDisc : ObjectShape::kBall;
+  }
+  if (s.has("diameter_mm")) {
+    const std::vector<double> range = s.numbers("diameter_mm", 0.0, 1e3);
+    if (range.size() != 2 || range[0] > range[1]) {
+      s.fail("diameter_mm", "expected a range [smallest, largest] of diameters in mm");
+    }
+    select.diameter_m = std::array<double, 2>{range[0] * kMm, range[1] * kMm};
+  }
+  s.finish();
+  return select;
+}
+
+/// A place for an object of radius r at p: inside the usable dish and clear of every obstacle.
+void requirePlaceForObject(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Scenario& sc) {
+  const double usable = usableDishRadius(sc.rig);
+  if (p.norm() > usable) {
+    s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre",
+                            usable / kMm));
+  }
+  for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
+    const Obstacle& obstacle = sc.scene.obstacles[k];
+    if ((p - obstacle.nearestAxisPoint(p)).norm() < obstacle.radius_m + radius) {
+      s.fail(key, fmt::format("expected a place clear of the obstacles, but an object there would overlap "
+                              "obstacles[{}]",
+                              k));
+    }
+  }
+}
+
+/// `task:` of kind sort, arrange or separate, read once the objects and obstacles are known.
+void parseManipulation(YamlSection& s, const std::string& kind, Scenario& sc) {
+  tasks::ManipulationTask& m = sc.manipulation;
+  m.speed_m_s = s.number("speed_mm_s", 0.1, 20.0, m.speed_m_s / kMm) * kMm;
+  if (kind == "sort") {
+    m.kind = tasks::ManipulationKind::kSort;
+    std::vector<YamlSection> goals = s.sections("goals");
+    if (goals.empty() || goals.size() > static_cast<std::size_t>(kMaxObjects)) {
+      s.fail("goals", fmt::format("expected 1 to {} goals", kMaxObjects));
+    }
+    for (std::size_t g = 0; g < goals.size(); ++g) {
+      YamlSection& item = goals[g];
+      tasks::SortGoal goal;
+      YamlSection region = item.section("region");
+      goal.region.center = region.vec2("center_mm", -kCoordMm, kCoordMm) * kMm;
+      goal.region.radius_m = region.number("radius_mm", 0.5, 30.0) * kMm;
+      requireInDish(region, "center_mm", goal.region.center, sc.rig);
+      region.finish();
+      if (item.has("select")) goal.select = parseSelector(item.section("select"));
+      item.finish();
+      // Room for the smallest object it takes, clear of the obstacles: a region inside a wall
+      // has none.
+      double smallest = 0.0;
+      for (const SceneObject& o : sc.scene.objects) {
+        if (goal.select.matches(o) && (smallest == 0.0 || o.diameter_m < smallest)) smallest = o.diameter_m;
+      }
+      bool room = smallest == 0.0;
+      const double step = 0.25 * kMm;
+      for (double y = -goal.region.radius_m; y <= goal.region.radius_m && !room; y += step) {
+        for (double x = -goal.region.radius_m; x <= goal.region.radius_m && !room; x += step) {
+          const Vec2 q = goal.region.center + Vec2(x, y);
+          if ((q - goal.region.center).norm() > goal.region.radius_m || q.norm() > usableDishRadius(sc.rig)) continue;
+          room = true;
+          for (const Obstacle& obstacle : sc.scene.obstacles) {
+            room = room && (q - obstacle.nearestAxisPoint(q)).norm() >= obstacle.radius_m + smallest / 2.0;
+          }
+        }
+      }
+      if (!room) {
+        s.fail(fmt::format("goals[{}].region", g),
+               "expected room for an object inside the dish's usable part and clear of the obstacles, but there is "
+               "none");
+      }
+      m.goals.push_back(goal);
+    }
+  } else if (kind == "arrange") {
+    m.kind = tasks::ManipulationKind::kArrange;
+    std::vector<YamlSection> targets = s.sections("targets");
+    if (targets.empty() || targets.size() > static_cast<std::size_t>(kMaxObjects)) {
+      s.fail("targets", fmt::format("expected 1 to {} targets", kMaxObjects));
+    }
+    for (YamlSection& item : targets) {
+      tasks::ArrangeTarget target;
+      target.object = objectIndex(item, "object", item.text("object"), sc);
+      for (const tasks::ArrangeTarget& earlier : m.targets) {
+        if (earlier.object == target.object) item.fail("object", "expected each object in one target only");
+      }
+      target.to = item.vec2("to_mm", -kCoordMm, kCoordMm) * kMm;
+      requirePlaceForObject(item, "to_mm", target.to,
+                            sc.scene.objects[static_cast<size_t>(target.object)].diameter_m / 2, sc);
+      item.finish();
+      m.targets.push_back(target);
+    }
+    m.tolerance_m = s.number("tolerance_mm", 0.05, 10.0, m.tolerance_m / kMm) * kMm;
+  } else {
+    m.kind = tasks::ManipulationKind::kSeparate;
+    const std::vector<std::string> ids = s.texts("objects");
+    if (ids.size() < 2 || ids.size() > static_cast<std::size_t>(kMaxObjects)) {
+      s.fail("objects", "expected the ids of 2 or more objects to separate");
+    }
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      const int index = objectIndex(s, fmt::format("objects[{}]", i), ids[i], sc);
+      if (std::find(m.separate.begin(), m.separate.end(), index) != m.separate.end()) {
+        s.fail(fmt::format("objects[{}]", i), fmt::format("names {} twice", ids[i]));
+      }
+      m.separate.push_back(index);
+    }
+    m.min_gap_m = s.number("min_gap_mm", 0.1, 20.0, m.min_gap_m / kMm) * kMm;
+  }
+  s.finish();
+  try {
+    const tasks::TaskGoals goals(sc.scene, m);
+  } catch (const std::invalid_argument&) {
+    s.fail("goals", "expected a task about at least one of the scene's objects, but no object matches a goal's select");
+  }
+}
+
 Scenario parse(YamlSection root, const std::string& label, std::optional<PlantProfile> profile) {
   Scenario sc;
   sc.file = label;
@@ -398,15 +532,17 @@ Scenario parse(YamlSection root, const std::string& label, std::optional<PlantPr
   sc.max_tracking_error_s = root.number("max_tracking_error_s", 0.02, 1e5, sc.max_tracking_error_s);
 
   YamlSection task = root.section("task");
-  const std::string kind = task.choice("kind", {"track", "transport"});
-  sc.task = kind == "track" ? TaskKind::kTrack : TaskKind::kTransport;
-  const ParsedPath path = parsePath(task.section("path"), sc.rig, sc.task == TaskKind::kTransport);
-  sc.path = path.path;
-  if (task.has("deformation")) {
-    if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
-    sc.deformation = parseDeformation(task.section("deformation"), path, sc.rig);
+  const std::string kind = task.choice("kind", {"track", "transport", "sort", "arrange", "separate"});
+  sc.task = kind == "track" ? TaskKind::kTrack : kind == "transport" ? TaskKind::kTransport : TaskKind::kManipulate;
+  if (sc.task != TaskKind::kManipulate) {
+    const ParsedPath path = parsePath(task.section("path"), sc.rig, sc.task == TaskKind::kTransport);
+    sc.path = path.path;
+    if (task.has("deformation")) {
+      if (sc.task == TaskKind::kTransport) task.fail("deformation", "only track tasks take a deformation reference");
+      sc.deformation = parseDeformation(task.section("deformation"), path, sc.rig);
+    }
+    task.finish();
   }
-  task.finish();
 
   YamlSection initial = root.section("initial");
   sc.initial_droplet = initial.vec2("droplet_mm", -kCoordMm, kCoordMm) * kMm;
@@ -445,6 +581,13 @@ Scenario parse(YamlSection root, const std::string& label, std::optional<PlantPr
     sc.initial_ball = sc.initial_objects.front();
   }
   requireApartAtStart(label, sc, ball_from_initial);
+  if (sc.task == TaskKind::kManipulate) {
+    if (sc.scene.objects.empty())
+      task.fail("kind", fmt::format("a {} task needs the scene's objects: (none given)", kind));
+    parseManipulation(task, kind, sc);
+    // No reference for the droplet: the task layer plans its way. It starts where it is, held.
+    sc.path = control::makeStationary(sc.initial_droplet);
+  }
   // An absent plant section means every knob at its default.
   parsePlant(root.has("plant") ? root.section("plant") : YamlSection(YAML::Node(YAML::NodeType::Map), label, "plant"),
              sc, profile);
@@ -453,6 +596,18 @@ Scenario parse(YamlSection root, const std::string& label, std::optional<PlantPr
 }
 
 }  // namespace
+
+std::string taskKindName(const Scenario& scenario) {
+  switch (scenario.task) {
+    case TaskKind::kTrack:
+      return "track";
+    case TaskKind::kTransport:
+      return "transport";
+    case TaskKind::kManipulate:
+      return tasks::toString(scenario.manipulation.kind);
+  }
+  return "unknown";
+}
 
 void requireBuildablePlant(const Scenario& scenario) {
   const Currents gains = Plant::calibrationGains(scenario.plant);

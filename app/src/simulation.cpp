@@ -63,6 +63,7 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   recorder_options.overlay_path = options.overlay_path;
   recorder_options.snapshots = options.snapshots;
   RunRecorder recorder(scenario, bundle.controller->name(), cycles, recorder_options);
+  recorder.watchTask(bundle.task);
 
   const PlantState initial = initialPlantState(scenario);
   sim::SimRigSettings sim_settings;

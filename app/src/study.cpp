@@ -137,9 +137,15 @@ std::string describeProgress(const StudyResult& result, const StudyRun& run, std
   if (run.outcome == RunOutcome::kFailed || run.outcome == RunOutcome::kStopped) {
     line += fmt::format(" ({})", run.message);
   } else {
-    const bool transport = result.scenarios[run.scenario].task == TaskKind::kTransport;
-    line += fmt::format(", {} error rms {}", transport ? "ball" : "droplet",
-                        metricText(run.summary[transport ? "ball_error_mm" : "droplet_error_mm"]["rms"], 3, " mm"));
+    const TaskKind task = result.scenarios[run.scenario].task;
+    if (task == TaskKind::kManipulate) {
+      line += fmt::format(", {} of {} objects in their goals, {} disturbed", metricText(run.summary["objects_done"], 0),
+                          metricText(run.summary["objects_total"], 0), metricText(run.summary["disturbed"], 0));
+    } else {
+      const bool transport = task == TaskKind::kTransport;
+      line += fmt::format(", {} error rms {}", transport ? "ball" : "droplet",
+                          metricText(run.summary[transport ? "ball_error_mm" : "droplet_error_mm"]["rms"], 3, " mm"));
+    }
   }
   line += fmt::format(" in {:.1f} s", run.wall_s);
   if (failed > 0) line += fmt::format("; {} failed so far", failed);
@@ -354,16 +360,19 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
   std::string header = "scenario,controller,seed,outcome,message";
   for (const auto& [name, pointer] : kMetrics) header += fmt::format(",{}", name);
   // Columns added later come last, so that readers by position keep working.
-  out << header << ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile\n";
+  out << header
+      << ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile,objects_total,objects_done,"
+         "disturbed\n";
   for (const StudyRun& run : result.runs) {
     const Scenario& scenario = result.scenarios[run.scenario];
     std::string row = fmt::format("{},{},{},{},{}", csvField(scenario.name), run.controller, run.seed,
                                   toString(run.outcome), csvField(run.message));
     for (const auto& [name, pointer] : kMetrics) row += "," + csvField(at(run.summary, pointer));
-    row += fmt::format(",{},{},{},{},{},{},{}\n", scenario.task == TaskKind::kTransport ? "transport" : "track",
+    row += fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", taskKindName(scenario),
                        csvField(scenario.rig.coils.max_current_a), options.camera ? 1 : 0, csvField(run.wall_s),
                        csvField(run.dir), csvField(at(run.summary, "/droplet_error_mm/axis_max")),
-                       toString(scenario.profile));
+                       toString(scenario.profile), csvField(at(run.summary, "/objects_total")),
+                       csvField(at(run.summary, "/objects_done")), csvField(at(run.summary, "/disturbed")));
     out << row;
   }
   if (!out) throw std::runtime_error(path + ": cannot write the results");

@@ -157,6 +157,19 @@ std::string YamlSection::text(const std::string& key) {
   return node.Scalar();
 }
 
+std::vector<std::string> YamlSection::texts(const std::string& key) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list of strings, got " + describe(node));
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string item = fmt::format("{}[{}]", key, i);
+    if (!node[i].IsScalar()) fail(item, "expected a string, got " + describe(node[i]));
+    requireCleanText(node[i].Scalar(), file_, keyPath(item));
+    values.push_back(node[i].Scalar());
+  }
+  return values;
+}
+
 std::string YamlSection::text(const std::string& key, const std::string& fallback) {
   return has(key) ? text(key) : (read_.insert(key), fallback);
 }

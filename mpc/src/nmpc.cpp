@@ -51,4 +51,9 @@ void Nmpc::coldGuess(const DropletState& x0, double* z) {
   }
 }
 
+void Nmpc::follow(control::Reference reference) {
+  reference_ = std::move(reference);
+  reset();
+}
+
 }  // namespace ferro::mpc

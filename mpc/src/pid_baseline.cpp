@@ -76,19 +76,7 @@ PidBaseline::PidBaseline(const Rig& rig, const FieldMap& controller_map, control
   if (!(rig_.coils.max_current_a > 0.0)) {
     throw std::invalid_argument("PidBaseline: the rig's max_current_a must be > 0");
   }
-  const control::DeformationSpec& spec = reference_.deformation();
-  if (spec.mode == control::DeformationMode::kNone) {
-    if (!(settings_.free_field_t > 0.0)) {
-      throw std::invalid_argument(
-          "PidBaseline: free_field_t must be > 0 in deformation mode none: without a field the "
-          "droplet feels no force");
-    }
-  } else if (!(spec.sigma > 1.0 && spec.sigma < deformation_.sigmaMax())) {
-    throw std::invalid_argument(fmt::format(
-        "PidBaseline: deformation sigma must lie in (1, {:g}) for this rig (got {:g}); sigma = 1 needs zero field, "
-        "which leaves no force",
-        deformation_.sigmaMax(), spec.sigma));
-  }
+  requireFollowable(reference_);
 }
 
 const control::Command& PidBaseline::step(const Estimate& estimate, double t_s) {
@@ -192,6 +180,28 @@ void PidBaseline::safeStop() {
   // With the coils off there is no field whose sign must be kept.
   desired_force_.setZero();
   desired_field_.setZero();
+}
+
+void PidBaseline::requireFollowable(const control::Reference& reference) const {
+  const control::DeformationSpec& spec = reference.deformation();
+  if (spec.mode == control::DeformationMode::kNone) {
+    if (!(settings_.free_field_t > 0.0)) {
+      throw std::invalid_argument(
+          "PidBaseline: free_field_t must be > 0 in deformation mode none: without a field the "
+          "droplet feels no force");
+    }
+  } else if (!(spec.sigma > 1.0 && spec.sigma < deformation_.sigmaMax())) {
+    throw std::invalid_argument(fmt::format(
+        "PidBaseline: deformation sigma must lie in (1, {:g}) for this rig (got {:g}); sigma = 1 needs zero field, "
+        "which leaves no force",
+        deformation_.sigmaMax(), spec.sigma));
+  }
+}
+
+void PidBaseline::follow(control::Reference reference) {
+  requireFollowable(reference);
+  reference_ = std::move(reference);
+  reset();
 }
 
 void PidBaseline::reset() {

@@ -156,5 +156,29 @@ TEST(ControllerSettingsTest, WorkCostIsReadInMicrosecondsAndMustAdvance) {
   EXPECT_THROW(parseControllerSettings("transport: {nmpc: {work_cost: {setup: 1}}}", "t.yaml"), ConfigError);
 }
 
+TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
+  const tasks::TaskSettings file =
+      loadControllerSettings(std::string(FERRO_SOURCE_DIR) + "/config/controllers.yaml").tasks;
+  const tasks::TaskSettings d;
+  EXPECT_DOUBLE_EQ(file.route_clearance_m, d.route_clearance_m);
+  EXPECT_DOUBLE_EQ(file.push_clearance_m, d.push_clearance_m);
+  EXPECT_DOUBLE_EQ(file.staging_gap_m, d.staging_gap_m);
+  EXPECT_DOUBLE_EQ(file.route_speed_m_s, d.route_speed_m_s);
+  EXPECT_DOUBLE_EQ(file.arrive_tolerance_m, d.arrive_tolerance_m);
+  EXPECT_DOUBLE_EQ(file.knock_distance_m, d.knock_distance_m);
+  EXPECT_DOUBLE_EQ(file.step_time_factor, d.step_time_factor);
+  EXPECT_DOUBLE_EQ(file.step_extra_s, d.step_extra_s);
+  EXPECT_EQ(file.max_attempts, d.max_attempts);
+  EXPECT_EQ(file.max_approaches, d.max_approaches);
+  EXPECT_EQ(file.max_steps, d.max_steps);
+  EXPECT_DOUBLE_EQ(file.sweep_sigma, d.sweep_sigma);
+  EXPECT_DOUBLE_EQ(file.sweep_overrun_m, d.sweep_overrun_m);
+  EXPECT_DOUBLE_EQ(file.sweep_clearance_m, d.sweep_clearance_m);
+  EXPECT_DOUBLE_EQ(file.pile_gap_m, d.pile_gap_m);
+  EXPECT_DOUBLE_EQ(file.pile_inset_m, d.pile_inset_m);
+  EXPECT_DOUBLE_EQ(file.lost_wait_s, d.lost_wait_s);
+  EXPECT_DOUBLE_EQ(file.route.cell_m, d.route.cell_m);
+}
+
 }  // namespace
 }  // namespace ferro::app

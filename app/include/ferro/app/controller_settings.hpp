@@ -8,6 +8,7 @@
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 #include "ferro/mpc/transport_settings.hpp"
+#include "ferro/tasks/task_settings.hpp"
 
 namespace ferro::app {
 
@@ -17,6 +18,7 @@ struct ControllerSettings {
   mpc::PidTuning pid;
   mpc::NmpcSettings nmpc;
   mpc::TransportSettings transport;
+  tasks::TaskSettings tasks;
 };
 
 /// Throws ConfigError naming the file and key.

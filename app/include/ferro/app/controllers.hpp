@@ -10,6 +10,7 @@
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/field_map.hpp"
 #include "ferro/control/controller.hpp"
+#include "ferro/tasks/task_controller.hpp"
 
 namespace ferro::app {
 
@@ -21,6 +22,9 @@ struct ControllerBundle {
   /// loop finds dead out of its own view of it).
   std::unique_ptr<FieldMap> map;
   std::unique_ptr<control::Controller> controller;
+  /// The controller as the task layer's, for a manipulation task (the run's record reads which
+  /// objects its steps work on); null for other tasks.
+  const tasks::TaskController* task = nullptr;
 };
 
 /// The controller for the scenario's task, planning on `map` (which must outlive it). Throws

@@ -25,6 +25,9 @@
 #include "ferro/hardware/rig_loop.hpp"
 #include "ferro/hardware/video_recorder.hpp"
 #include "ferro/control/reference.hpp"
+#include "ferro/tasks/task_controller.hpp"
+#include "ferro/tasks/task_goals.hpp"
+#include "ferro/tasks/task_outcome.hpp"
 
 namespace ferro::app {
 
@@ -62,11 +65,18 @@ class RunRecorder final : public hardware::CycleObserver {
   nlohmann::json finish(const hardware::RigLoopResult& result, const nlohmann::json& budget,
                         const nlohmann::json& provenance);
 
+  /// The task layer's controller whose steps tell which objects are being worked on (a
+  /// manipulation task's outcome counts the others as disturbed when they move); it must
+  /// outlive the recorder's cycles. Without one, every object counts as not worked on.
+  void watchTask(const tasks::TaskController* task) { task_ = task; }
+
   /// Every cycle's timing so far (the bench's samples).
   const RunTimings& timings() const { return timings_; }
 
  private:
   void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
+  /// A manipulation task's metrics (docs/tasks.md) into summary.json.
+  void addTaskOutcome(nlohmann::json& summary) const;
 
   const Scenario& scenario_;
   control::Reference reference_;
@@ -82,6 +92,10 @@ class RunRecorder final : public hardware::CycleObserver {
   FrameSnapshots snapshots_;
   /// Transport tasks only.
   std::optional<BallOutcome> ball_;
+  /// Manipulation tasks only: the task's goals, judged as the task layer judges them.
+  std::optional<tasks::TaskGoals> goals_;
+  std::optional<tasks::TaskOutcome> outcome_;
+  const tasks::TaskController* task_ = nullptr;
   cv::Mat annotated_;
   CycleRecord record_;
 };

@@ -12,10 +12,12 @@
 #include "ferro/model/rig.hpp"
 #include "ferro/model/scene.hpp"
 #include "ferro/control/reference.hpp"
+#include "ferro/tasks/task_spec.hpp"
 
 namespace ferro::app {
 
-enum class TaskKind { kTrack, kTransport };
+/// kManipulate: sort, arrange or separate the scene's objects (docs/tasks.md).
+enum class TaskKind { kTrack, kTransport, kManipulate };
 
 struct Scenario {
   std::string file;
@@ -29,7 +31,10 @@ struct Scenario {
   /// Metrics ignore the first settle_s seconds of track tasks.
   double settle_s = 0.0;
   TaskKind task = TaskKind::kTrack;
+  /// Track and transport tasks: the path (null for kManipulate).
   std::shared_ptr<const control::Path> path;
+  /// kManipulate: what is to be done with the objects.
+  tasks::ManipulationTask manipulation;
   control::DeformationSpec deformation;
   Vec2 initial_droplet = Vec2::Zero();
   bool has_ball = false;
@@ -58,6 +63,9 @@ struct Scenario {
 
   control::Reference reference() const { return control::Reference(path, deformation); }
 };
+
+/// The task's kind as the scenario file names it: track, transport, sort, arrange or separate.
+std::string taskKindName(const Scenario& scenario);
 
 /// Throws ConfigError naming the file and key on any problem. A `profile` given here replaces
 /// the file's `plant.profile` (`ferro sim --profile`, `ferro study --profile`); the file's other

@@ -35,6 +35,8 @@ class YamlSection {
   bool boolean(const std::string& key, bool fallback);
   std::string text(const std::string& key);
   std::string text(const std::string& key, const std::string& fallback);
+  /// A list of strings.
+  std::vector<std::string> texts(const std::string& key);
   /// A string that must be one of `choices`.
   std::string choice(const std::string& key, const std::vector<std::string>& choices);
   std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& fallback);

@@ -14,17 +14,20 @@
 #include "ferro/mpc/nmpc_problem.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/control/reference.hpp"
+#include "ferro/control/reference_follower.hpp"
 #include "ferro/mpc/shooting_controller.hpp"
 
 namespace ferro::mpc {
 
-class Nmpc final : public ShootingController {
+class Nmpc final : public ShootingController, public control::ReferenceFollower {
  public:
   /// The map must outlive the controller.
   Nmpc(const Rig& rig, const FieldMap& controller_map, control::Reference reference, const NmpcSettings& settings);
 
   std::string name() const override { return "nmpc"; }
   const control::Reference* reference() const override { return &reference_; }
+  /// A new reference, and a cold start from it in the next step.
+  void follow(control::Reference reference) override;
   const NmpcProblem& problem() const { return problem_; }
 
  private:

@@ -9,6 +9,7 @@
 #include "ferro/model/rig.hpp"
 #include "ferro/control/controller.hpp"
 #include "ferro/control/reference.hpp"
+#include "ferro/control/reference_follower.hpp"
 
 namespace ferro::mpc {
 
@@ -88,7 +89,7 @@ bool applyCurrentLimit(Currents& currents, double limit_a, SaturationPolicy poli
 /// the rig's current limit by `settings.saturation`. A lost estimate, a position outside the field map, or anything
 /// non-finite gives zero currents and kSafeStop, and leaves the integrator and derivative
 /// memory as they were. No heap allocation after construction.
-class PidBaseline final : public control::Controller {
+class PidBaseline final : public control::Controller, public control::ReferenceFollower {
  public:
   /// Throws std::invalid_argument for negative or non-finite settings, a deformation sigma the
   /// rig cannot produce or that needs no field (sigma must lie in (1, sigma_max)), or mode `none`
@@ -104,6 +105,9 @@ class PidBaseline final : public control::Controller {
   void reset() override;
   std::string name() const override { return "pid"; }
   const control::Reference* reference() const override { return &reference_; }
+  /// A new reference, with the integrator and the derivative's memory cleared. Throws
+  /// std::invalid_argument for a deformation the constructor would refuse.
+  void follow(control::Reference reference) override;
 
   /// The desired force and field of the last step [N], [T] (before the current limit); zero
   /// after a safe stop or reset.
@@ -115,6 +119,8 @@ class PidBaseline final : public control::Controller {
   bool control(const Estimate& estimate, double t_s, const control::ReferenceSample& reference);
   Vec2 desiredFieldFor(const control::ReferenceSample& reference, const Vec2& force, const Estimate& estimate) const;
   void safeStop();
+  /// Throws std::invalid_argument for a deformation this rig cannot hold or that needs no field.
+  void requireFollowable(const control::Reference& reference) const;
 
   Rig rig_;
   Actuation actuation_;

@@ -1,0 +1,101 @@
+#pragma once
+// The task layer's controller (issue 15): a manipulation task run as a sequence of planned steps
+// (TaskPlanner) by two controllers built once — a push controller (the transport NMPC or the
+// paper's state machine) for pushes, and a tracking controller (the tracking NMPC or the
+// paper's PID) for the droplet's routes and sweeps — watched every cycle and planned again
+// when a step ends, fails or runs out of time, when an object nobody works on is knocked, or
+// when an object worked on is lost (the droplet holds still meanwhile). Planning happens inside
+// the cycle in which a step ends: a plan costs about a millisecond on the grid of the route
+// planner (bench/micro: BM_TaskPlan), within the cycle's margin; steady cycles allocate
+// nothing, a new step allocates its path.
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ferro/control/controller.hpp"
+#include "ferro/control/reference_follower.hpp"
+#include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
+#include "ferro/mpc/push_controller.hpp"
+#include "ferro/tasks/task_goals.hpp"
+#include "ferro/tasks/task_planner.hpp"
+#include "ferro/tasks/task_settings.hpp"
+
+namespace ferro::tasks {
+
+class TaskController final : public control::Controller {
+ public:
+  enum class Status { kRunning, kWaiting, kDone, kStuck };
+
+  /// `mover` must also be a control::ReferenceFollower. Throws std::invalid_argument when it
+  /// is not, for a null controller, or for a task or settings that cannot work (TaskGoals,
+  /// TaskPlanner).
+  TaskController(const Rig& rig, const Scene& scene, const ManipulationTask& task, const TaskSettings& settings,
+                 std::unique_ptr<mpc::PushController> push, std::unique_ptr<control::Controller> mover);
+
+  const control::Command& step(const Estimate& estimate, double t_s) override;
+  void reset() override;
+  void takeOutCoil(int coil) override;
+  /// The family of the controllers it runs ("nmpc", "pid"): a study compares them by it.
+  std::string name() const override { return push_->name(); }
+
+  Status status() const { return status_; }
+  /// Why the task cannot go on (kStuck), else empty.
+  const std::string& failure() const { return failure_; }
+  /// The step under way, null when none (waiting, done, stuck).
+  const TaskStep* currentStep() const;
+  /// Steps started so far; the current one's number.
+  int stepsStarted() const { return steps_started_; }
+  /// The objects the current step is meant to move, bit i for object i.
+  unsigned activeObjects() const;
+  const TaskGoals& goals() const { return goals_; }
+
+ private:
+  /// Plans from this estimate and starts the plan's first step (or holds).
+  void replan(const Estimate& estimate, double t_s);
+  void startStep(const Estimate& estimate, double t_s);
+  /// The droplet holds where it is, keeping the shape of the last step.
+  void hold(const Estimate& estimate, double t_s);
+  /// The current step is over (done or given up): the next of the plan, or a new plan.
+  void nextStep(const Estimate& estimate, double t_s, bool failed);
+  /// The current step has done what it was for.
+  bool stepFinished(const Estimate& estimate, double t_s) const;
+  /// An object nobody works on has moved since the plan was made.
+  bool knocked(const Estimate& estimate) const;
+  /// An object the current step works on is lost.
+  bool workLost(const Estimate& estimate) const;
+  void observe(const Estimate& estimate);
+
+  Rig rig_;
+  Scene scene_;
+  TaskGoals goals_;
+  TaskSettings settings_;
+  TaskPlanner planner_;
+  std::unique_ptr<mpc::PushController> push_;
+  std::unique_ptr<control::Controller> mover_;
+  control::ReferenceFollower* follower_;
+  control::Controller* active_ = nullptr;
+
+  Status status_ = Status::kRunning;
+  std::string failure_;
+  bool started_ = false;
+  std::vector<TaskStep> plan_;
+  std::size_t next_ = 0;
+  bool stepping_ = false;
+  int steps_started_ = 0;
+  double step_start_s_ = 0.0;
+  double lost_since_s_ = -1.0;
+  control::DeformationSpec last_shape_;
+  ObjectPositions at_{};
+  std::array<bool, kMaxObjects> seen_{};
+  ObjectPositions planned_at_{};
+  std::array<bool, kMaxObjects> planned_seen_{};
+  std::array<int, kMaxObjects> attempts_{};
+  control::Command command_;
+};
+
+const char* toString(TaskController::Status status);
+
+}  // namespace ferro::tasks

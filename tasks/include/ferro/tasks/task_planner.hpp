@@ -1,0 +1,103 @@
+#pragma once
+// What to do next (issue 15): from where the droplet and every object are now, the next steps
+// towards the task's goals, planned afresh whenever a step ends, an object is knocked, or one
+// is lost and found again.
+//   sort, arrange: the unfinished object whose work is shortest (the droplet's route to behind
+//     it plus the push) is pushed next: to its target, or to the free place of its pile nearest
+//     to it; along a straight line when that stays clear of everything else, else along a
+//     route round it. The droplet gets behind it along a route round every object (itself
+//     included) and obstacle. An object the undeformed droplet cannot get behind (in a slot
+//     narrower than the droplet) is poked: the droplet, stretched along the push, sweeps in
+//     from the slot's open end, tip first.
+//   separate: the two nearest named objects still too close are split by a sweep of the
+//     stretched droplet through their contact, across the line of their centres, tip first.
+// Each step is a route (the droplet to a point round everything), a push (an object along a
+// path, by the transport controller) or a sweep (the droplet along a straight line, stretched
+// along it, by the tracking controller).
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
+#include "ferro/tasks/route_planner.hpp"
+#include "ferro/tasks/task_goals.hpp"
+#include "ferro/tasks/task_settings.hpp"
+
+namespace ferro::tasks {
+
+enum class StepKind { kRoute, kPush, kSweep };
+const char* toString(StepKind kind);
+
+struct TaskStep {
+  StepKind kind = StepKind::kRoute;
+  /// The objects the step is meant to move, bit i for object i (a route moves none).
+  unsigned objects = 0;
+  /// kPush: the object pushed; kSweep: the one it is aimed at (-1 for a route).
+  int object = -1;
+  /// kRoute and kSweep: the droplet's way; kPush: the object's, from where it is to its goal.
+  std::vector<Vec2> points;
+  /// kSweep: the droplet's aspect ratio, long axis along the way.
+  double sigma = 1.0;
+  /// The time the step should take at the task's speed [s].
+  double planned_s = 0.0;
+};
+
+struct Plan {
+  enum class Status { kSteps, kDone, kStuck };
+  Status status = Status::kStuck;
+  std::vector<TaskStep> steps;
+  /// kStuck: why nothing can be done.
+  std::string reason;
+};
+
+class TaskPlanner {
+ public:
+  /// Throws std::invalid_argument for settings that cannot work.
+  TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& goals, const TaskSettings& settings);
+
+  /// The next steps from the droplet's position and the objects' (`seen[i]`: object i's
+  /// position is known). `attempts[i]`: the steps already spent on object i; an object at
+  /// max_attempts is given up. Objects not seen are neither worked on nor avoided.
+  Plan plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+            const std::array<int, kMaxObjects>& attempts);
+
+  /// The places of a sort pile inside `region` for objects of radius r: its centre, then rings
+  /// outwards, neighbours pile_gap_m apart, each pile_inset_m inside the edge, none within reach
+  /// of an obstacle.
+  std::vector<Vec2> pilePlaces(const Region& region, double radius_m) const;
+
+  const TaskGoals& goals() const { return goals_; }
+  RoutePlanner& routes() { return routes_; }
+
+ private:
+  struct Candidate {
+    double cost = 0.0;
+    std::vector<TaskStep> steps;
+  };
+  /// The bodies to keep clear of: the obstacles and the seen objects but those in `except`.
+  std::vector<Obstacle> bodies(const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                               unsigned except) const;
+  /// Where object o should go (arrange: its target; sort: its pile's free place nearest to it).
+  bool goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal);
+  /// The steps that take object o to `goal`, or false.
+  bool planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+  /// The steps that split objects i and j, or false.
+  bool planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
+                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+  /// A route of the undeformed droplet to `to` round the bodies; appended to `out` with its length.
+  bool planRoute(const Vec2& from, const Vec2& to, const std::vector<Obstacle>& bodies, Candidate& out);
+
+  const Rig& rig_;
+  const Scene& scene_;
+  const TaskGoals& goals_;
+  TaskSettings settings_;
+  RoutePlanner routes_;
+  double droplet_radius_m_;
+};
+
+double polylineLength(const std::vector<Vec2>& points);
+
+}  // namespace ferro::tasks

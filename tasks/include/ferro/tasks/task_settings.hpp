@@ -1,0 +1,50 @@
+#pragma once
+// Settings of the task layer (the `tasks` section of the controller settings file;
+// config/controllers.yaml states every default, docs/tasks.md explains them).
+
+#include "ferro/tasks/route_planner.hpp"
+
+namespace ferro::tasks {
+
+struct TaskSettings {
+  /// Gap the droplet's undeformed disc keeps from every object and obstacle on its routes [m]:
+  /// more than the estimate's error and the tracking error of a move together.
+  double route_clearance_m = 1.0e-3;
+  /// Gap a pushed object's path keeps from the other objects and the obstacles [m].
+  double push_clearance_m = 0.6e-3;
+  /// Gap between the droplet's and the object's surfaces where a route ends behind it [m].
+  double staging_gap_m = 1.5e-3;
+  /// The droplet's speed along a route [m/s].
+  double route_speed_m_s = 4e-3;
+  /// A route has arrived within this distance of its end [m].
+  double arrive_tolerance_m = 0.6e-3;
+  /// An object nobody works on that has moved this far since the plan was made was knocked:
+  /// the plan is made again [m] (the 0.5 mm a run counts as disturbed).
+  double knock_distance_m = 0.5e-3;
+  /// A step is given up (and planned again) when it takes longer than its planned time times
+  /// step_time_factor plus step_extra_s.
+  double step_time_factor = 3.0;
+  double step_extra_s = 10.0;
+  /// Pushes of one object (sweeps of one pair) before the task gives it up.
+  int max_attempts = 4;
+  /// A push whose controller has had to approach again this many times is given up.
+  int max_approaches = 4;
+  /// Steps of a whole task before it is given up: bounds a task that cannot converge.
+  int max_steps = 60;
+  /// Sweeps (separating touching objects, poking one out of a slot): the droplet stretched to
+  /// this aspect ratio with its long axis along its motion, tip first.
+  double sweep_sigma = 3.0;
+  /// How far past the objects' contact a separating sweep goes, beyond the droplet's tip [m].
+  double sweep_overrun_m = 1.5e-3;
+  /// Least gap between the stretched droplet's sides and the obstacles along a sweep [m].
+  double sweep_clearance_m = 0.2e-3;
+  /// Places of a sort pile: gap between neighbours' surfaces [m], and how far inside the
+  /// region's edge a place's centre lies [m].
+  double pile_gap_m = 0.8e-3;
+  double pile_inset_m = 0.5e-3;
+  /// How long the task holds still for an object it works on that the camera lost [s].
+  double lost_wait_s = 2.0;
+  RoutePlannerSettings route;
+};
+
+}  // namespace ferro::tasks

@@ -1,0 +1,259 @@
+#include "ferro/tasks/task_controller.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace ferro::tasks {
+namespace {
+
+/// Once stuck, the task looks again this often for something that has become possible (an
+/// object back in view, one moved out of the way) [s].
+constexpr double kStuckRetryS = 1.0;
+
+control::ReferenceFollower* followerOf(control::Controller* mover) {
+  auto* follower = dynamic_cast<control::ReferenceFollower*>(mover);
+  if (follower == nullptr) {
+    throw std::invalid_argument("TaskController: the tracking controller cannot be given a new reference");
+  }
+  return follower;
+}
+
+}  // namespace
+
+const char* toString(TaskController::Status status) {
+  switch (status) {
+    case TaskController::Status::kRunning:
+      return "running";
+    case TaskController::Status::kWaiting:
+      return "waiting";
+    case TaskController::Status::kDone:
+      return "done";
+    case TaskController::Status::kStuck:
+      return "stuck";
+  }
+  return "unknown";
+}
+
+TaskController::TaskController(const Rig& rig, const Scene& scene, const ManipulationTask& task,
+                               const TaskSettings& settings, std::unique_ptr<mpc::PushController> push,
+                               std::unique_ptr<control::Controller> mover)
+    : rig_(rig),
+      scene_(scene),
+      goals_(scene_, task),
+      settings_(settings),
+      planner_(rig_, scene_, goals_, settings_),
+      push_(std::move(push)),
+      mover_(std::move(mover)),
+      follower_(mover_ ? followerOf(mover_.get()) : nullptr) {
+  if (!push_ || !mover_) throw std::invalid_argument("TaskController: both controllers are needed");
+  if (settings.max_attempts < 1 || settings.max_approaches < 1 || settings.max_steps < 1 ||
+      !(settings.step_time_factor >= 1.0) || !(settings.step_extra_s >= 0.0) || !(settings.lost_wait_s >= 0.0) ||
+      !(settings.knock_distance_m > 0.0) || !(settings.arrive_tolerance_m > 0.0)) {
+    throw std::invalid_argument("TaskController: settings that cannot work");
+  }
+  active_ = mover_.get();
+}
+
+void TaskController::reset() {
+  push_->reset();
+  mover_->reset();
+  active_ = mover_.get();
+  status_ = Status::kRunning;
+  failure_.clear();
+  started_ = false;
+  plan_.clear();
+  next_ = 0;
+  stepping_ = false;
+  steps_started_ = 0;
+  lost_since_s_ = -1.0;
+  last_shape_ = control::DeformationSpec();
+  attempts_.fill(0);
+}
+
+void TaskController::takeOutCoil(int coil) {
+  push_->takeOutCoil(coil);
+  mover_->takeOutCoil(coil);
+}
+
+const TaskStep* TaskController::currentStep() const { return stepping_ ? &plan_[next_] : nullptr; }
+
+unsigned TaskController::activeObjects() const { return stepping_ ? plan_[next_].objects : 0u; }
+
+void TaskController::observe(const Estimate& estimate) {
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    const ObjectEstimate& object = estimate.objects[static_cast<size_t>(i)];
+    at_[static_cast<size_t>(i)] = object.position;
+    seen_[static_cast<size_t>(i)] = object.tracked && !object.lost;
+  }
+}
+
+void TaskController::hold(const Estimate& estimate, double) {
+  stepping_ = false;
+  follower_->follow(control::Reference(control::makeStationary(estimate.droplet_position), last_shape_));
+  active_ = mover_.get();
+}
+
+void TaskController::replan(const Estimate& estimate, double t_s) {
+  stepping_ = false;
+  planned_at_ = at_;
+  planned_seen_ = seen_;
+  step_start_s_ = t_s;
+  if (steps_started_ >= settings_.max_steps) {
+    status_ = Status::kStuck;
+    failure_ = fmt::format("gave up after {} steps", steps_started_);
+    hold(estimate, t_s);
+    return;
+  }
+  Plan plan = planner_.plan(estimate.droplet_position, at_, seen_, attempts_);
+  switch (plan.status) {
+    case Plan::Status::kDone:
+      status_ = Status::kDone;
+      failure_.clear();
+      hold(estimate, t_s);
+      return;
+    case Plan::Status::kStuck:
+      status_ = Status::kStuck;
+      failure_ = std::move(plan.reason);
+      hold(estimate, t_s);
+      return;
+    case Plan::Status::kSteps:
+      status_ = Status::kRunning;
+      failure_.clear();
+      plan_ = std::move(plan.steps);
+      next_ = 0;
+      startStep(estimate, t_s);
+      return;
+  }
+}
+
+void TaskController::startStep(const Estimate&, double t_s) {
+  const TaskStep& step = plan_[next_];
+  stepping_ = true;
+  ++steps_started_;
+  step_start_s_ = t_s;
+  if (step.kind == StepKind::kPush) {
+    push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object);
+    active_ = push_.get();
+    last_shape_ = control::DeformationSpec();
+    return;
+  }
+  control::DeformationSpec shape;
+  double speed = settings_.route_speed_m_s;
+  if (step.kind == StepKind::kSweep) {
+    const Vec2 along = step.points.back() - step.points.front();
+    shape.mode = control::DeformationMode::kFixed;
+    shape.sigma = step.sigma;
+    shape.angle_rad = std::atan2(along.y(), along.x());
+    speed = goals_.task().speed_m_s;
+  }
+  follower_->follow(control::Reference(
+      control::delayPath(control::makePolyline(step.points, speed, false), t_s), shape));
+  active_ = mover_.get();
+  last_shape_ = shape;
+}
+
+bool TaskController::stepFinished(const Estimate& estimate, double t_s) const {
+  const TaskStep& step = plan_[next_];
+  if (step.kind == StepKind::kPush) return push_->task().done();
+  return t_s - step_start_s_ >= step.planned_s &&
+         (estimate.droplet_position - step.points.back()).norm() <= settings_.arrive_tolerance_m;
+}
+
+bool TaskController::knocked(const Estimate&) const {
+  const unsigned working = activeObjects();
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    const std::size_t k = static_cast<size_t>(i);
+    if ((working >> i) & 1u || !planned_seen_[k] || !seen_[k]) continue;
+    if ((at_[k] - planned_at_[k]).norm() > settings_.knock_distance_m) return true;
+  }
+  return false;
+}
+
+bool TaskController::workLost(const Estimate&) const {
+  const unsigned working = activeObjects();
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    if ((working >> i) & 1u && !seen_[static_cast<size_t>(i)]) return true;
+  }
+  return false;
+}
+
+void TaskController::nextStep(const Estimate& estimate, double t_s, bool failed) {
+  const TaskStep& step = plan_[next_];
+  // A route serves the step after it: its failure counts against that step's object.
+  const int object = step.kind == StepKind::kRoute && next_ + 1 < plan_.size() ? plan_[next_ + 1].object : step.object;
+  if (step.kind != StepKind::kRoute || failed) {
+    for (int i = 0; i < goals_.objectCount(); ++i) {
+      if (((plan_[next_].objects >> i) & 1u) || i == object) ++attempts_[static_cast<size_t>(i)];
+    }
+  }
+  if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
+    ++next_;
+    startStep(estimate, t_s);
+    return;
+  }
+  replan(estimate, t_s);
+}
+
+const control::Command& TaskController::step(const Estimate& estimate, double t_s) {
+  observe(estimate);
+  if (!started_) {
+    started_ = true;
+    replan(estimate, t_s);
+  } else {
+    switch (status_) {
+      case Status::kRunning: {
+        if (workLost(estimate)) {
+          status_ = Status::kWaiting;
+          lost_since_s_ = t_s;
+          hold(estimate, t_s);
+          break;
+        }
+        if (knocked(estimate)) {
+          nextStep(estimate, t_s, true);
+          break;
+        }
+        if (stepFinished(estimate, t_s)) {
+          nextStep(estimate, t_s, false);
+          break;
+        }
+        const TaskStep& step = plan_[next_];
+        const bool late = t_s - step_start_s_ > step.planned_s * settings_.step_time_factor + settings_.step_extra_s;
+        const bool lost_grip = step.kind == StepKind::kPush && push_->approaches() > settings_.max_approaches;
+        if (late || lost_grip) nextStep(estimate, t_s, true);
+        break;
+      }
+      case Status::kWaiting: {
+        bool all_back = true;
+        for (int i = 0; i < goals_.objectCount(); ++i) {
+          all_back = all_back && (!planned_seen_[static_cast<size_t>(i)] || seen_[static_cast<size_t>(i)]);
+        }
+        if (all_back || t_s - lost_since_s_ > settings_.lost_wait_s) replan(estimate, t_s);
+        break;
+      }
+      case Status::kDone:
+        // An object knocked out of its goal after the end is put back.
+        if (!goals_.complete(at_)) replan(estimate, t_s);
+        break;
+      case Status::kStuck:
+        if (t_s - step_start_s_ >= kStuckRetryS) replan(estimate, t_s);
+        break;
+    }
+  }
+  command_ = active_->step(estimate, t_s);
+  const TaskStep* step = currentStep();
+  if (status_ == Status::kDone) {
+    command_.phase = control::TaskPhase::kDone;
+  } else if (step == nullptr) {
+    command_.phase = control::TaskPhase::kNone;
+  } else if (step->kind == StepKind::kRoute) {
+    command_.phase = control::TaskPhase::kApproach;
+  } else if (step->kind == StepKind::kSweep) {
+    command_.phase = control::TaskPhase::kPush;
+  }
+  return command_;
+}
+
+}  // namespace ferro::tasks

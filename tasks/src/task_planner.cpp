@@ -1,0 +1,321 @@
+#include "ferro/tasks/task_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "ferro/model/deformation.hpp"
+#include "ferro/tasks/clearance.hpp"
+
+namespace ferro::tasks {
+namespace {
+
+constexpr double kMm = 1e-3;
+/// How far back along a poke's line its start is looked for, and in what steps [m].
+constexpr double kPokeSearchM = 25e-3;
+constexpr double kPokeSearchStepM = 0.5e-3;
+
+unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
+
+}  // namespace
+
+const char* toString(StepKind kind) {
+  switch (kind) {
+    case StepKind::kRoute:
+      return "route";
+    case StepKind::kPush:
+      return "push";
+    case StepKind::kSweep:
+      return "sweep";
+  }
+  return "unknown";
+}
+
+double polylineLength(const std::vector<Vec2>& points) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
+  return length;
+}
+
+TaskPlanner::TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& goals, const TaskSettings& settings)
+    : rig_(rig),
+      scene_(scene),
+      goals_(goals),
+      settings_(settings),
+      routes_(rig.dish_diameter_m / 2.0 - rig.longestDropletSemiAxisM(), settings.route),
+      droplet_radius_m_(rig.droplet.footprint_radius_m) {
+  const bool positive = settings.route_clearance_m >= 0.0 && settings.push_clearance_m >= 0.0 &&
+                        settings.staging_gap_m > 0.0 && settings.route_speed_m_s > 0.0 &&
+                        settings.pile_gap_m >= 0.0 && settings.pile_inset_m >= 0.0 && settings.sweep_overrun_m >= 0.0;
+  if (!positive) throw std::invalid_argument("TaskPlanner: gaps, clearances and speeds must not be negative");
+  if (!(settings.sweep_sigma > 1.0 && settings.sweep_sigma < rig.deformation.sigma_max)) {
+    throw std::invalid_argument("TaskPlanner: sweep_sigma must lie in (1, sigma_max)");
+  }
+  if (!(goals.task().speed_m_s > 0.0)) throw std::invalid_argument("TaskPlanner: the task's speed must be > 0");
+}
+
+std::vector<Obstacle> TaskPlanner::bodies(const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                                          unsigned except) const {
+  std::vector<Obstacle> bodies(scene_.obstacles.begin(), scene_.obstacles.end());
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    if (seen[static_cast<size_t>(i)] && (except & bit(i)) == 0) {
+      bodies.push_back(discBody(at[static_cast<size_t>(i)], goals_.radius(i)));
+    }
+  }
+  return bodies;
+}
+
+std::vector<Vec2> TaskPlanner::pilePlaces(const Region& region, double radius_m) const {
+  const double spacing = 2.0 * radius_m + settings_.pile_gap_m;
+  const double reach = region.radius_m - settings_.pile_inset_m;
+  std::vector<Vec2> places;
+  if (reach < 0.0) return places;
+  const int rings = static_cast<int>(std::ceil(reach / spacing)) + 1;
+  for (int j = -rings; j <= rings; ++j) {
+    for (int i = -rings; i <= rings; ++i) {
+      const Vec2 q = region.center + spacing * Vec2(i + 0.5 * j, j * std::sqrt(3.0) / 2.0);
+      if ((q - region.center).norm() > reach) continue;
+      bool clear = routes_.clearanceAt(q, radius_m, {}) >= 0.0;
+      for (const Obstacle& obstacle : scene_.obstacles) {
+        clear = clear && sweptGap(q, q, radius_m, obstacle) >= settings_.push_clearance_m;
+      }
+      if (clear) places.push_back(q);
+    }
+  }
+  std::stable_sort(places.begin(), places.end(), [&](const Vec2& a, const Vec2& b) {
+    return (a - region.center).squaredNorm() < (b - region.center).squaredNorm();
+  });
+  return places;
+}
+
+bool TaskPlanner::goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal) {
+  const ManipulationTask& task = goals_.task();
+  if (task.kind == ManipulationKind::kArrange) {
+    goal = task.targets[static_cast<size_t>(goals_.targetOf(o))].to;
+    return true;
+  }
+  const Region& region = task.goals[static_cast<size_t>(goals_.sortGoalOf(o))].region;
+  const Vec2& p = at[static_cast<size_t>(o)];
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec2& q : pilePlaces(region, goals_.radius(o))) {
+    bool free = true;
+    for (int j = 0; j < goals_.objectCount() && free; ++j) {
+      if (j == o || !seen[static_cast<size_t>(j)]) continue;
+      free = (q - at[static_cast<size_t>(j)]).norm() >= goals_.radius(o) + goals_.radius(j) + settings_.pile_gap_m / 2.0;
+    }
+    if (free && (q - p).norm() < best) {
+      best = (q - p).norm();
+      goal = q;
+    }
+  }
+  return std::isfinite(best);
+}
+
+bool TaskPlanner::planRoute(const Vec2& from, const Vec2& to, const std::vector<Obstacle>& obstacles, Candidate& out) {
+  const std::optional<std::vector<Vec2>> route =
+      routes_.plan(from, to, droplet_radius_m_, settings_.route_clearance_m, obstacles);
+  if (!route) return false;
+  TaskStep step;
+  step.kind = StepKind::kRoute;
+  step.points = *route;
+  step.planned_s = polylineLength(step.points) / settings_.route_speed_m_s;
+  out.cost += polylineLength(step.points);
+  out.steps.push_back(std::move(step));
+  return true;
+}
+
+bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                           const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why) {
+  const Vec2& p = at[static_cast<size_t>(o)];
+  const double r = goals_.radius(o);
+  const std::string& id = scene_.objects[static_cast<size_t>(o)].id;
+  const double speed = goals_.task().speed_m_s;
+  // The object's way: straight when that is clear of everything else, else round it.
+  std::vector<Vec2> path{p, goal};
+  {
+    const std::vector<Obstacle> others = bodies(at, seen, bit(o));
+    if (routes_.legClearance(p, goal, r, others) < settings_.push_clearance_m) {
+      const std::optional<std::vector<Vec2>> around = routes_.plan(p, goal, r, settings_.push_clearance_m, others);
+      if (!around) {
+        why = fmt::format("object {} has no way to ({:.1f}, {:.1f}) mm clear of the others", id, goal.x() / kMm,
+                          goal.y() / kMm);
+        return false;
+      }
+      path = *around;
+    }
+  }
+  const Vec2 direction = (path[1] - path[0]).normalized();
+  const Vec2 staging = p - direction * (r + droplet_radius_m_ + settings_.staging_gap_m);
+  // The push, by the transport controller, from behind the object.
+  TaskStep push;
+  push.kind = StepKind::kPush;
+  push.object = o;
+  push.objects = bit(o);
+  push.points = path;
+  push.planned_s = polylineLength(path) / speed;
+  const std::vector<Obstacle> everything = bodies(at, seen, 0u);
+  Candidate reached;
+  if (routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
+      planRoute(droplet, staging, everything, reached)) {
+    out.cost = reached.cost + polylineLength(path);
+    out.steps = std::move(reached.steps);
+    out.steps.push_back(std::move(push));
+    return true;
+  }
+  // The undeformed droplet cannot get behind it: poke it out, the stretched droplet sweeping
+  // in along the straight line to the goal from where the round droplet still fits.
+  const Vec2 line = (goal - p).normalized();
+  const Footprint stretched =
+      Footprint::fromSigma(Vec2::Zero(), line, settings_.sweep_sigma, rig_.droplet.footprint_radius_m);
+  const std::vector<Obstacle> poke_others = bodies(at, seen, bit(o));
+  for (double back = r + stretched.a + settings_.staging_gap_m; back <= kPokeSearchM; back += kPokeSearchStepM) {
+    const Vec2 start = p - line * back;
+    if (routes_.clearanceAt(start, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
+    const Vec2 end = goal - line * (r + stretched.a);
+    if (routes_.legClearance(start, end, stretched.b, poke_others) < settings_.sweep_clearance_m) break;
+    Candidate poke;
+    if (!planRoute(droplet, start, everything, poke)) break;
+    TaskStep sweep;
+    sweep.kind = StepKind::kSweep;
+    sweep.object = o;
+    sweep.objects = bit(o);
+    sweep.points = {start, end};
+    sweep.sigma = settings_.sweep_sigma;
+    sweep.planned_s = (end - start).norm() / speed;
+    out.cost = poke.cost + (end - start).norm();
+    out.steps = std::move(poke.steps);
+    out.steps.push_back(std::move(sweep));
+    return true;
+  }
+  why = fmt::format("the droplet cannot get behind object {}, round or stretched", id);
+  return false;
+}
+
+bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
+                            const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why) {
+  const Vec2& pi = at[static_cast<size_t>(i)];
+  const Vec2& pj = at[static_cast<size_t>(j)];
+  const Vec2 u = (pj - pi).normalized();
+  const double ri = goals_.radius(i), rj = goals_.radius(j);
+  const double gap = (pj - pi).norm() - ri - rj;
+  const Vec2 contact = pi + u * (ri + std::max(gap, 0.0) / 2.0);
+  const Vec2 across(-u.y(), u.x());
+  const double speed = goals_.task().speed_m_s;
+  const Footprint stretched =
+      Footprint::fromSigma(Vec2::Zero(), across, settings_.sweep_sigma, rig_.droplet.footprint_radius_m);
+  // The round droplet starts clear of both, on the line through the contact across theirs.
+  const double r = std::max(ri, rj);
+  const double reach = droplet_radius_m_ + r + settings_.route_clearance_m;
+  const double back = std::sqrt(std::max(reach * reach - r * r, 0.0)) + settings_.staging_gap_m;
+  const std::vector<Obstacle> everything = bodies(at, seen, 0u);
+  const std::vector<Obstacle> others = bodies(at, seen, bit(i) | bit(j));
+  bool found = false;
+  for (const double side : {1.0, -1.0}) {
+    const Vec2 start = contact - side * across * back;
+    const Vec2 end = contact + side * across * settings_.sweep_overrun_m;
+    if (routes_.legClearance(start, end + side * across * stretched.a, stretched.b, others) <
+        settings_.sweep_clearance_m) {
+      continue;
+    }
+    Candidate split;
+    if (!planRoute(droplet, start, everything, split)) continue;
+    TaskStep sweep;
+    sweep.kind = StepKind::kSweep;
+    sweep.object = i;
+    sweep.objects = bit(i) | bit(j);
+    sweep.points = {start, end};
+    sweep.sigma = settings_.sweep_sigma;
+    sweep.planned_s = (end - start).norm() / speed;
+    split.cost += (end - start).norm();
+    split.steps.push_back(std::move(sweep));
+    if (!found || split.cost < out.cost) out = std::move(split);
+    found = true;
+  }
+  if (!found) {
+    why = fmt::format("no clear sweep between objects {} and {}", scene_.objects[static_cast<size_t>(i)].id,
+                      scene_.objects[static_cast<size_t>(j)].id);
+  }
+  return found;
+}
+
+Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                       const std::array<int, kMaxObjects>& attempts) {
+  Plan plan;
+  if (goals_.complete(at)) {
+    bool all_seen = true;
+    for (int o = 0; o < goals_.objectCount(); ++o) all_seen = all_seen && (!goals_.concerns(o) || seen[static_cast<size_t>(o)]);
+    if (all_seen) {
+      plan.status = Plan::Status::kDone;
+      return plan;
+    }
+  }
+  std::vector<std::string> reasons;
+  Candidate best;
+  bool found = false;
+  const auto consider = [&](Candidate& candidate) {
+    if (!found || candidate.cost < best.cost) best = std::move(candidate);
+    found = true;
+  };
+  const auto exhausted = [&](int o) {
+    if (attempts[static_cast<size_t>(o)] < settings_.max_attempts) return false;
+    reasons.push_back(fmt::format("object {} given up after {} attempts", scene_.objects[static_cast<size_t>(o)].id,
+                                  attempts[static_cast<size_t>(o)]));
+    return true;
+  };
+  for (int o = 0; o < goals_.objectCount(); ++o) {
+    if (goals_.concerns(o) && !seen[static_cast<size_t>(o)]) {
+      reasons.push_back(fmt::format("object {} is not in view", scene_.objects[static_cast<size_t>(o)].id));
+    }
+  }
+  if (goals_.task().kind == ManipulationKind::kSeparate) {
+    const std::vector<int>& named = goals_.task().separate;
+    for (std::size_t a = 0; a < named.size(); ++a) {
+      for (std::size_t b = a + 1; b < named.size(); ++b) {
+        const int i = named[a], j = named[b];
+        if (!seen[static_cast<size_t>(i)] || !seen[static_cast<size_t>(j)]) continue;
+        const double gap = (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) -
+                           goals_.radius(j);
+        if (gap >= goals_.task().min_gap_m || exhausted(i) || exhausted(j)) continue;
+        Candidate split;
+        std::string why;
+        if (planSplit(i, j, droplet, at, seen, split, why)) {
+          // The closest pair first: the droplet fits between others only once they are apart.
+          split.cost = gap;
+          consider(split);
+        } else {
+          reasons.push_back(why);
+        }
+      }
+    }
+  } else {
+    for (int o = 0; o < goals_.objectCount(); ++o) {
+      if (!goals_.concerns(o) || !seen[static_cast<size_t>(o)] || goals_.inGoal(o, at) || exhausted(o)) continue;
+      Vec2 goal;
+      if (!goalOf(o, at, seen, goal)) {
+        reasons.push_back(fmt::format("no free place left for object {}", scene_.objects[static_cast<size_t>(o)].id));
+        continue;
+      }
+      Candidate push;
+      std::string why;
+      if (planPush(o, goal, droplet, at, seen, push, why)) {
+        consider(push);
+      } else {
+        reasons.push_back(why);
+      }
+    }
+  }
+  if (found) {
+    plan.status = Plan::Status::kSteps;
+    plan.steps = std::move(best.steps);
+    return plan;
+  }
+  plan.status = Plan::Status::kStuck;
+  for (const std::string& reason : reasons) plan.reason += (plan.reason.empty() ? "" : "; ") + reason;
+  if (plan.reason.empty()) plan.reason = "nothing left that can be done";
+  return plan;
+}
+
+}  // namespace ferro::tasks

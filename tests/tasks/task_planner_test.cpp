@@ -1,0 +1,187 @@
+#include "ferro/tasks/task_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include "ferro/tasks/clearance.hpp"
+#include "tasks/task_scenes.hpp"
+
+namespace ferro::tasks {
+namespace {
+
+using test::mm;
+
+class TaskPlannerTest : public ::testing::Test {
+ protected:
+  Rig rig = loadRig("paper");
+  TaskSettings settings;
+  std::array<int, kMaxObjects> attempts{};
+
+  /// The droplet's route keeps the route clearance from every seen object and obstacle.
+  void expectRouteClear(TaskPlanner& planner, const TaskStep& route, const Scene& scene, const ObjectPositions& at) {
+    std::vector<Obstacle> bodies = scene.obstacles;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) bodies.push_back(discBody(at[i], scene.objects[i].diameter_m / 2));
+    ASSERT_EQ(route.kind, StepKind::kRoute);
+    for (std::size_t i = 1; i < route.points.size(); ++i) {
+      EXPECT_GE(planner.routes().legClearance(route.points[i - 1], route.points[i], rig.droplet.footprint_radius_m, bodies),
+                settings.route_clearance_m - 1e-9);
+    }
+  }
+};
+
+TEST_F(TaskPlannerTest, ASortPushesTheNearestWorkIntoAFreePlaceOfItsPile) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0), test::object(rig, "r2", ObjectColour::kRed, 2.0),
+                   test::object(rig, "g1", ObjectColour::kGreen, 2.0)};
+  ManipulationTask task;
+  SortGoal red{{mm(-12, -12), 4e-3}, {}};
+  red.select.colour = ObjectColour::kRed;
+  task.goals = {red};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  // r1 lies in the pile's centre already; r2 is left of g1, which the droplet must go round.
+  const ObjectPositions at = test::positions({mm(-12, -12), mm(-4, 0), mm(-4, 5)});
+  const Plan plan = planner.plan(mm(-4, 12), at, test::allSeen(3), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  ASSERT_EQ(plan.steps.size(), 2u);
+  expectRouteClear(planner, plan.steps[0], scene, at);
+  const TaskStep& push = plan.steps[1];
+  EXPECT_EQ(push.kind, StepKind::kPush);
+  EXPECT_EQ(push.object, 1);
+  EXPECT_EQ(push.objects, 2u);
+  EXPECT_EQ(push.points.front(), at[1]);
+  // Its place is inside the region and clear of r1.
+  EXPECT_TRUE(task.goals[0].region.contains(push.points.back()));
+  EXPECT_GE((push.points.back() - at[0]).norm(), 2e-3 + settings.pile_gap_m / 2 - 1e-9);
+  // The route ends behind r2, on the far side from its goal.
+  const Vec2 direction = (push.points[1] - push.points[0]).normalized();
+  EXPECT_LT((plan.steps[0].points.back() - at[1]).dot(direction), -(1e-3 + rig.droplet.footprint_radius_m));
+}
+
+TEST_F(TaskPlannerTest, APushRoundAWallKeepsTheObjectClearOfIt) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  scene.obstacles = {test::wall(mm(0, -10), mm(0, 10), 1.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(8, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(-8, 0)});
+  const Plan plan = planner.plan(mm(-16, 0), at, test::allSeen(1), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& push = plan.steps.back();
+  ASSERT_EQ(push.kind, StepKind::kPush);
+  EXPECT_GT(push.points.size(), 2u);
+  for (std::size_t i = 1; i < push.points.size(); ++i) {
+    EXPECT_GE(sweptGap(push.points[i - 1], push.points[i], 1e-3, scene.obstacles), settings.push_clearance_m - 1e-9);
+  }
+  expectRouteClear(planner, plan.steps[0], scene, at);
+}
+
+TEST_F(TaskPlannerTest, ABallInASlotNarrowerThanTheDropletIsPokedOutByTheStretchedTip) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  // A channel 3.4 mm wide between wall centres' inner faces (the droplet is 5 mm across).
+  scene.obstacles = {test::wall(mm(-6, 2.2), mm(6, 2.2), 1.0), test::wall(mm(-6, -2.2), mm(6, -2.2), 1.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(10, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(1, 0)});
+  const Plan plan = planner.plan(mm(-15, 8), at, test::allSeen(1), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  ASSERT_EQ(plan.steps.size(), 2u);
+  const TaskStep& sweep = plan.steps[1];
+  ASSERT_EQ(sweep.kind, StepKind::kSweep);
+  EXPECT_EQ(sweep.object, 0);
+  EXPECT_DOUBLE_EQ(sweep.sigma, settings.sweep_sigma);
+  // Along the slot, from outside its mouth, towards the goal.
+  EXPECT_NEAR(sweep.points.front().y(), 0.0, 1e-9);
+  EXPECT_NEAR(sweep.points.back().y(), 0.0, 1e-9);
+  EXPECT_LT(sweep.points.front().x(), -6e-3);
+  EXPECT_GT(sweep.points.back().x(), at[0].x());
+  expectRouteClear(planner, plan.steps[0], scene, at);
+}
+
+TEST_F(TaskPlannerTest, TouchingBallsAreSplitBySweepingAcrossTheLineOfTheirCentres) {
+  Scene scene;
+  scene.objects = {test::object(rig, "a", ObjectColour::kRed, 2.0), test::object(rig, "b", ObjectColour::kBlue, 2.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kSeparate;
+  task.separate = {0, 1};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(-1, 0), mm(1, 0)});
+  const Plan plan = planner.plan(mm(0, 12), at, test::allSeen(2), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& sweep = plan.steps.back();
+  ASSERT_EQ(sweep.kind, StepKind::kSweep);
+  EXPECT_EQ(sweep.objects, 3u);
+  // Through the contact point, across the line of centres, from the droplet's side.
+  EXPECT_NEAR(sweep.points.front().x(), 0.0, 1e-9);
+  EXPECT_NEAR(sweep.points.back().x(), 0.0, 1e-9);
+  EXPECT_GT(sweep.points.front().y(), 0.0);
+  EXPECT_LT(sweep.points.back().y(), 0.0);
+  expectRouteClear(planner, plan.steps[0], scene, at);
+}
+
+TEST_F(TaskPlannerTest, AGoalNoWayLeadsToIsStuckWithAReasonNamingTheObject) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  for (int k = 0; k < 8; ++k) {
+    const double a0 = k * M_PI / 4.0, a1 = (k + 1) * M_PI / 4.0;
+    scene.obstacles.push_back(
+        test::wall(mm(8 + 5 * std::cos(a0), 5 * std::sin(a0)), mm(8 + 5 * std::cos(a1), 5 * std::sin(a1)), 1.0));
+  }
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(8, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const Plan plan = planner.plan(mm(-15, 0), test::positions({mm(-8, 0)}), test::allSeen(1), attempts);
+  EXPECT_EQ(plan.status, Plan::Status::kStuck);
+  EXPECT_NE(plan.reason.find("r1"), std::string::npos) << plan.reason;
+}
+
+TEST_F(TaskPlannerTest, AnObjectOutOfAttemptsIsGivenUpAndAFinishedTaskIsDone) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(8, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  attempts[0] = settings.max_attempts;
+  const Plan given_up = planner.plan(mm(-15, 0), test::positions({mm(-8, 0)}), test::allSeen(1), attempts);
+  EXPECT_EQ(given_up.status, Plan::Status::kStuck);
+  EXPECT_NE(given_up.reason.find("given up"), std::string::npos) << given_up.reason;
+  EXPECT_EQ(planner.plan(mm(-15, 0), test::positions({mm(8.1, 0)}), test::allSeen(1), attempts).status,
+            Plan::Status::kDone);
+  // Not seen: neither done nor planned for.
+  const Plan unseen = planner.plan(mm(-15, 0), test::positions({mm(8.1, 0)}), test::allSeen(0), {});
+  EXPECT_EQ(unseen.status, Plan::Status::kStuck);
+  EXPECT_NE(unseen.reason.find("not in view"), std::string::npos);
+}
+
+TEST_F(TaskPlannerTest, APileHasPlacesOnlyWhereNoObstacleReaches) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  scene.obstacles = {test::wall(mm(-20, -12), mm(20, -12), 2.0)};
+  ManipulationTask task;
+  SortGoal goal{{mm(0, -12), 4e-3}, {}};
+  task.goals = {goal};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const std::vector<Vec2> places = planner.pilePlaces(task.goals[0].region, 1e-3);
+  ASSERT_FALSE(places.empty());
+  for (const Vec2& q : places) {
+    EXPECT_TRUE(task.goals[0].region.contains(q));
+    EXPECT_GE(sweptGap(q, q, 1e-3, scene.obstacles), settings.push_clearance_m - 1e-9);
+  }
+  Region inside_wall{mm(0, -12), 1e-3};
+  EXPECT_TRUE(planner.pilePlaces(inside_wall, 1e-3).empty());
+}
+
+}  // namespace
+}  // namespace ferro::tasks
