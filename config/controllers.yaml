@@ -77,6 +77,8 @@ transport:                          # automatic ball transport (task kind transp
       axis_across_path: 100.0       # q sin²(long axis from the path normal): a soft preference
       power_per_w: 2.0e-3
       current_rate_per_a2: 0.5
+      droplet_clearance_per_mm2: 1000.0  # footprint kept clear of other objects and obstacles: w s² softplus((margin - gap) / s)²
+      ball_clearance_per_mm2: 1000.0     # the pushed object kept clear of the same
     staging_gap_mm: 0.3             # the NMPC's approach ends this close to the ball
     reference_window_mm: 0.5        # the ball's reference runs at the path speed within this of the ball
     time_budget_ms: 7.0             # per transport solve (clock: --budget)
@@ -84,3 +86,6 @@ transport:                          # automatic ball transport (task kind transp
     contact_gap_mm: 0.15            # the keep-in-touch cost starts beyond this surface gap ...
     contact_gap_width_mm: 0.05      # ... smoothed over this width
     contact_smoothing_mm: 0.1       # prediction model's contact smoothing (twice the rig's); 0 = the rig's
+    droplet_clearance_mm: 0.5       # margins of the clearance costs (surface gaps) ...
+    ball_clearance_mm: 0.5
+    clearance_width_mm: 0.1         # ... and their smoothing s

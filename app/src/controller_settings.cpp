@@ -145,6 +145,8 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
     q.axis_across_path = weight(w, "axis_across_path", q.axis_across_path);
     q.power_per_w = weight(w, "power_per_w", q.power_per_w);
     q.current_rate_per_a2 = weight(w, "current_rate_per_a2", q.current_rate_per_a2);
+    q.droplet_clearance_per_mm2 = weight(w, "droplet_clearance_per_mm2", q.droplet_clearance_per_mm2);
+    q.ball_clearance_per_mm2 = weight(w, "ball_clearance_per_mm2", q.ball_clearance_per_mm2);
     w.finish();
   }
   n.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, n.staging_gap_m);
@@ -154,6 +156,9 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
   n.contact_gap_m = millimetres(s, "contact_gap_mm", 0.0, 10.0, n.contact_gap_m);
   n.contact_gap_width_m = millimetres(s, "contact_gap_width_mm", 1e-3, 10.0, n.contact_gap_width_m);
   n.contact_smoothing_m = millimetres(s, "contact_smoothing_mm", 0.0, 10.0, n.contact_smoothing_m);
+  n.droplet_clearance_m = millimetres(s, "droplet_clearance_mm", 0.0, 10.0, n.droplet_clearance_m);
+  n.ball_clearance_m = millimetres(s, "ball_clearance_mm", 0.0, 10.0, n.ball_clearance_m);
+  n.clearance_width_m = millimetres(s, "clearance_width_mm", 1e-3, 10.0, n.clearance_width_m);
   s.finish();
 }
 

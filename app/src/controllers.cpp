@@ -58,7 +58,8 @@ std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const
   if (name == "nmpc") {
     checkHorizonFitsRig(settings, scenario);
     if (scenario.task == TaskKind::kTransport) {
-      return std::make_unique<mpc::TransportNmpc>(scenario.rig, map, scenario.path, settings.nmpc, settings.transport);
+      return std::make_unique<mpc::TransportNmpc>(scenario.rig, map, scenario.scene, scenario.path, settings.nmpc,
+                                                  settings.transport);
     }
     return std::make_unique<mpc::Nmpc>(scenario.rig, map, scenario.reference(), settings.nmpc);
   }
@@ -68,7 +69,7 @@ std::unique_ptr<control::Controller> makeControllerOn(const FieldMap& map, const
     // force is what saturation cuts (docs/rig-loop.md). It keeps planning over all five
     // (Controller::takeOutCoil's default).
     if (scenario.task == TaskKind::kTransport) {
-      return std::make_unique<mpc::PidTransport>(scenario.rig, map, scenario.path,
+      return std::make_unique<mpc::PidTransport>(scenario.rig, map, scenario.scene, scenario.path,
                                                  mpc::paperPidSettings(scenario.rig, settings.pid), settings.transport);
     }
     return std::make_unique<mpc::PidBaseline>(scenario.rig, map, scenario.reference(),

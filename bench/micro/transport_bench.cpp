@@ -38,7 +38,7 @@ PlantState behindTheBall() {
 
 void BM_TransportWarmSolve(benchmark::State& state) {
   TransportSetup s;
-  mpc::TransportNmpc nmpc(s.rig, s.map, s.line, s.settings, mpc::TransportSettings{});
+  mpc::TransportNmpc nmpc(s.rig, s.map, oneBallScene(s.rig), s.line, s.settings, mpc::TransportSettings{});
   Plant plant(s.rig, PlantSettings{}, behindTheBall());
   long iterations = 0;
   long pushing = 0;
@@ -63,7 +63,8 @@ void BM_TransportColdSolve(benchmark::State& state) {
   const Estimate e = exactEstimate(behindTheBall());
   for (auto _ : state) {
     state.PauseTiming();
-    auto nmpc = std::make_unique<mpc::TransportNmpc>(s.rig, s.map, s.line, s.settings, mpc::TransportSettings{});
+    auto nmpc = std::make_unique<mpc::TransportNmpc>(s.rig, s.map, oneBallScene(s.rig), s.line, s.settings,
+                                                     mpc::TransportSettings{});
     state.ResumeTiming();
     benchmark::DoNotOptimize(nmpc->step(e, 0.0).currents);
   }

@@ -51,6 +51,44 @@ void fieldContactForce(const DeformationLaw& law, double radius_m, double ball_r
   fy = per_g * gy;
 }
 
+double valueOf(double x) { return x; }
+
+double valueOf(const Dual& x) { return x.value; }
+
+/// FieldContact::capsuleGap() over q0 = from - p [m], the segment's direction (to - from) and B.
+template <class S>
+S footprintCapsuleGap(const DeformationLaw& law, double radius_m, const S& q0x, const S& q0y, const Vec2& along,
+                      const S& bx, const S& by, double capsule_radius_m) {
+  const S field2 = bx * bx + by * by;
+  const S sigma = sigmaOf(law, sqrt(field2));
+  const S stretch = (reciprocal(sigma) - sigma) / field2;
+  S qx = q0x, qy = q0y;
+  const double length2 = along.squaredNorm();
+  if (length2 > 0.0) {
+    // The point q0 + t d nearest in the footprint's metric minimises (q0 + t d)ᵀ A (q0 + t d):
+    // t = -dᵀ A q0 / dᵀ A d (A's 1 / R0² cancels).
+    const S field_along = bx * along.x() + by * along.y();
+    const S field_q0 = bx * q0x + by * q0y;
+    const S d_a_d = sigma * length2 + stretch * field_along * field_along;
+    const S d_a_q0 = sigma * (along.x() * q0x + along.y() * q0y) + stretch * field_along * field_q0;
+    const S t = -d_a_q0 / d_a_d;
+    if (valueOf(t) >= 1.0) {
+      qx = q0x + along.x();
+      qy = q0y + along.y();
+    } else if (valueOf(t) > 0.0) {
+      qx = q0x + t * along.x();
+      qy = q0y + t * along.y();
+    }
+  }
+  const double scale = 1.0 / (radius_m * radius_m);
+  const S stretched = stretch * (bx * qx + by * qy);
+  const S gx = scale * (sigma * qx + stretched * bx);
+  const S gy = scale * (sigma * qy + stretched * by);
+  const S rho = sqrt(qx * gx + qy * gy);
+  const S g_norm = sqrt(gx * gx + gy * gy);
+  return (rho - 1.0) * rho / g_norm - capsule_radius_m;
+}
+
 }  // namespace
 
 double softplus(double z) { return std::max(z, 0.0) + std::log1p(std::exp(-std::abs(z))); }
@@ -106,15 +144,20 @@ FieldContact::FieldContact(const DeformationSettings& deformation, double footpr
     : law_(deformation), radius_m_(footprint_radius_m), ball_radius_m_(ball_radius_m), settings_(settings) {}
 
 void FieldContact::evaluate(const Vec2& offset_m, const Vec2& field_t, int order, FieldContactJet& jet) const {
+  evaluate(offset_m, field_t, ball_radius_m_, order, jet);
+}
+
+void FieldContact::evaluate(const Vec2& offset_m, const Vec2& field_t, double ball_radius_m, int order,
+                            FieldContactJet& jet) const {
   if (order <= 0) {
     double fx = 0.0, fy = 0.0;
-    fieldContactForce(law_, radius_m_, ball_radius_m_, settings_, offset_m.x(), offset_m.y(), field_t.x(), field_t.y(),
+    fieldContactForce(law_, radius_m_, ball_radius_m, settings_, offset_m.x(), offset_m.y(), field_t.x(), field_t.y(),
                       fx, fy, jet.gap_m);
     jet.force = Vec2(fx, fy);
     return;
   }
   Dual fx, fy, gap;
-  fieldContactForce(law_, radius_m_, ball_radius_m_, settings_, Dual::input(0, offset_m.x()),
+  fieldContactForce(law_, radius_m_, ball_radius_m, settings_, Dual::input(0, offset_m.x()),
                     Dual::input(1, offset_m.y()), Dual::input(2, field_t.x()), Dual::input(3, field_t.y()), fx, fy,
                     gap);
   jet.force = Vec2(fx.value, fy.value);
@@ -127,6 +170,22 @@ void FieldContact::evaluate(const Vec2& offset_m, const Vec2& field_t, int order
     jet.hessian[1] = fy.hessian;
     jet.gap_hessian = gap.hessian;
   }
+}
+
+void FieldContact::capsuleGap(const Vec2& droplet_m, const Vec2& field_t, const Vec2& from_m, const Vec2& to_m,
+                              double radius_m, int order, FootprintGapJet& jet) const {
+  const Vec2 along = to_m - from_m;
+  if (order <= 0) {
+    jet.gap_m = footprintCapsuleGap(law_, radius_m_, from_m.x() - droplet_m.x(), from_m.y() - droplet_m.y(), along,
+                                    field_t.x(), field_t.y(), radius_m);
+    return;
+  }
+  const Dual gap = footprintCapsuleGap(law_, radius_m_, from_m.x() - Dual::input(0, droplet_m.x()),
+                                       from_m.y() - Dual::input(1, droplet_m.y()), along, Dual::input(2, field_t.x()),
+                                       Dual::input(3, field_t.y()), radius_m);
+  jet.gap_m = gap.value;
+  jet.gradient = gap.gradient.transpose();
+  if (order >= 2) jet.hessian = gap.hessian;
 }
 
 }  // namespace ferro

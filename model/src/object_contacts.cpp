@@ -40,6 +40,22 @@ PairContactJet objectObstacleContact(const Vec2& center, double radius_m, const 
   return jet;
 }
 
+DiscGapJet discCapsuleGap(const Vec2& center, double radius_m, const Vec2& from, const Vec2& to,
+                          double capsule_radius_m) {
+  const Vec2 along = to - from;
+  const double length2 = along.squaredNorm();
+  const double t = length2 > 0.0 ? (center - from).dot(along) / length2 : 0.0;
+  const bool beside = t > 0.0 && t < 1.0;
+  const Vec2 nearest = from + std::clamp(t, 0.0, 1.0) * along;
+  const Vec2 offset = center - nearest;
+  const double distance = offset.norm();
+  DiscGapJet jet;
+  jet.gap_m = distance - radius_m - capsule_radius_m;
+  jet.gradient = offset / distance;
+  if (!beside) jet.hessian = (Mat2::Identity() - jet.gradient * jet.gradient.transpose()) / distance;
+  return jet;
+}
+
 ContactResult dropletObstacleContact(const Footprint& droplet, const Obstacle& obstacle,
                                      const ContactSettings& settings) {
   // In the footprint's frame scaled by 1/a along the axis and 1/b across it the ellipse is the

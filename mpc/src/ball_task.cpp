@@ -17,21 +17,21 @@ void requirePositive(const char* name, double value) {
   }
 }
 
+const std::shared_ptr<const control::Path>& requirePath(const std::shared_ptr<const control::Path>& path) {
+  if (!path) throw std::invalid_argument("BallTask: path must not be null");
+  return path;
+}
+
 }  // namespace
 
 BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, const TransportApproachSettings& settings,
-                   double staging_reach_m)
-    : path_(std::move(path)),
+                   double staging_reach_m, int object, double radius_m)
+    : path_(requirePath(path)),
       settings_(settings),
       footprint_radius_m_(rig.droplet.footprint_radius_m),
-      ball_radius_m_(0.5 * rig.ball.diameter_m),
+      staging_reach_m_(staging_reach_m),
       contact_{rig.ball.contact_stiffness_n_per_m, rig.ball.contact_smoothing_m},
       progress_(*path_) {
-  if (!path_) throw std::invalid_argument("BallTask: path must not be null");
-  if (!std::isfinite(path_->length()) || !std::isfinite(path_->duration())) {
-    throw std::invalid_argument("BallTask: a transport path must have an end (a circle needs laps > 0)");
-  }
-  speed_ = path_->length() / path_->duration();
   if (!(settings.push_sigma > 1.0 && settings.push_sigma < rig.deformation.sigma_max)) {
     throw std::invalid_argument(fmt::format("transport settings: push_sigma must lie in (1, {:g}) (got {:g})",
                                             rig.deformation.sigma_max, settings.push_sigma));
@@ -51,10 +51,30 @@ BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, co
   const Footprint push = Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings.push_sigma, footprint_radius_m_);
   push_a_m_ = push.a;
   push_b_m_ = push.b;
-  approach_.standoff_m = staging_reach_m + ball_radius_m_ + settings.staging_gap_m;
-  approach_.side_clearance_m = push_a_m_ + ball_radius_m_ + settings.side_gap_m;
-  approach_.behind_width_m = ball_radius_m_;
   approach_.tolerance_m = settings.arrive_tolerance_m;
+  retarget(path_, object, radius_m);
+}
+
+void BallTask::retarget(std::shared_ptr<const control::Path> path, int object, double radius_m) {
+  requirePath(path);
+  if (!std::isfinite(path->length()) || !std::isfinite(path->duration())) {
+    throw std::invalid_argument("BallTask: a transport path must have an end (a circle needs laps > 0)");
+  }
+  if (object < 0 || object >= kMaxObjects) {
+    throw std::invalid_argument(fmt::format("BallTask: object {} is not an index of a scene's objects", object));
+  }
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
+    throw std::invalid_argument("BallTask: the pushed object's radius must be finite and > 0");
+  }
+  path_ = std::move(path);
+  progress_ = PathProgress(*path_);
+  speed_ = path_->length() / path_->duration();
+  object_ = object;
+  ball_radius_m_ = radius_m;
+  approach_.standoff_m = staging_reach_m_ + ball_radius_m_ + settings_.staging_gap_m;
+  approach_.side_clearance_m = push_a_m_ + ball_radius_m_ + settings_.side_gap_m;
+  approach_.behind_width_m = ball_radius_m_;
+  reset();
 }
 
 void BallTask::reset() {
@@ -63,12 +83,14 @@ void BallTask::reset() {
 }
 
 bool BallTask::observe(const Estimate& estimate, double t_s) {
-  if (!estimate.has_ball || !estimate.ball_position.allFinite() || !estimate.droplet_position.allFinite()) {
+  const ObjectEstimate& seen_ball = estimate.objects[static_cast<size_t>(object_)];
+  if (object_ >= estimate.object_count || !seen_ball.tracked || !seen_ball.position.allFinite() ||
+      !estimate.droplet_position.allFinite()) {
     return false;
   }
   t_s_ = t_s;
   droplet_ = estimate.droplet_position;
-  ball_ = estimate.ball_position;
+  ball_ = seen_ball.position;
   frame_ = pathFrameAt(*path_, progress_.update(ball_));
   const Footprint seen =
       Footprint::fromSigma(droplet_, estimate.droplet_axis, std::max(estimate.droplet_sigma, 1.0), footprint_radius_m_);

@@ -80,15 +80,18 @@ Vec2 pushAxis(double theta_rad, const Vec2& tangent) {
   return std::cos(theta_rad) * normal + std::sin(theta_rad) * tangent;
 }
 
-PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
-                           const PidSettings& pid, const TransportSettings& settings)
+PidTransport::PidTransport(const Rig& rig, const FieldMap& controller_map, const Scene& scene,
+                           std::shared_ptr<const control::Path> path, const PidSettings& pid,
+                           const TransportSettings& settings)
     : rig_(rig),
+      scene_(requirePushableScene(scene, "PidTransport")),
       settings_(settings),
       task_(rig, path, settings.approach,
             // It comes oriented to push: across its long axis.
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
-                .b),
+                .b,
+            0, pushedObjectRadius(scene_, 0, "PidTransport")),
       pid_(rig, controller_map, control::Reference(std::move(path), control::DeformationSpec{}), pid) {
   const PidTransportSettings& s = settings.pid;
   requireSetting(s.step_m > 0.0, "step must be > 0");
@@ -112,6 +115,15 @@ void PidTransport::reset() {
   approaches_ = 0;
   decision_ = PushDecision{};
   command_ = control::Command{};
+}
+
+void PidTransport::startPush(std::shared_ptr<const control::Path> path, int object) {
+  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "PidTransport"));
+  state_ = State::kApproach;
+  started_ = false;
+  approaches_ = 0;
+  decision_ = PushDecision{};
+  command_.phase = phaseOf(state_);
 }
 
 void PidTransport::enter(State state, double t_s) {

@@ -45,10 +45,16 @@ void ShootingController::timeOutNextSolveAtIteration(int iteration) { solver_->t
 
 void ShootingController::costChanged() { solver_->costChanged(); }
 
+void ShootingController::forgetPlan() {
+  planned_before_ = planned_before_ || solver_->hasPlan();
+  solver_->reset();
+}
+
 void ShootingController::takeOutCoil(int coil) { map_.disableCoil(coil); }
 
 void ShootingController::reset() {
   solver_->reset();
+  planned_before_ = false;
   predictor_.reset();
   last_sent_.setZero();
   command_.currents.setZero();
@@ -72,7 +78,7 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
   // Once there has been a plan, every solve gets the cycle's budget, also a cold one after the
   // plan has run out.
   const double budget_s =
-      zero_budget_next_ ? 0.0 : (solver_->hasPlan() ? time_budget_s_ : settings_.cold_time_budget_s);
+      zero_budget_next_ ? 0.0 : (solver_->hasPlan() || planned_before_ ? time_budget_s_ : settings_.cold_time_budget_s);
   zero_budget_next_ = false;
   command_.fallback = false;
   command_.iterations = 0;

@@ -56,18 +56,18 @@ PathFrame pathFrameAt(const control::Path& path, double arc_length_m) {
   return frame;
 }
 
-PathProgress::PathProgress(const control::Path& path) : path_(path) {}
+PathProgress::PathProgress(const control::Path& path) : path_(&path) {}
 
 void PathProgress::reset(const Vec2& p) {
-  const double global = path_.arcLengthAt(p);
-  const double global_distance = (p - path_.atArcLength(global).position).norm();
+  const double global = path_->arcLengthAt(p);
+  const double global_distance = (p - path_->atArcLength(global).position).norm();
   // A point by the path's start is at its start, also where the path comes back there (a
   // closed path, a circle of several laps), which Path::arcLengthAt, folding onto the first
   // lap, may place at the end of the lap when the point lies a hair behind the start.
   double start_distance = 0.0;
-  const double start = nearestIn(p, 0.0, std::min(path_.length(), kSearchAheadM), 0.0, start_distance);
+  const double start = nearestIn(p, 0.0, std::min(path_->length(), kSearchAheadM), 0.0, start_distance);
   s_ = start_distance <= global_distance + kSearchBackM ? start : global;
-  cross_track_ = (p - path_.atArcLength(s_).position).norm();
+  cross_track_ = (p - path_->atArcLength(s_).position).norm();
   started_ = true;
 }
 
@@ -76,12 +76,12 @@ double PathProgress::update(const Vec2& p) {
     reset(p);
     return s_;
   }
-  s_ = nearestIn(p, std::max(0.0, s_ - kSearchBackM), std::min(path_.length(), s_ + kSearchAheadM), s_, cross_track_);
+  s_ = nearestIn(p, std::max(0.0, s_ - kSearchBackM), std::min(path_->length(), s_ + kSearchAheadM), s_, cross_track_);
   return s_;
 }
 
 double PathProgress::nearestIn(const Vec2& p, double lo, double hi, double guess, double& distance_m) const {
-  const auto distance = [&](double s) { return (p - path_.atArcLength(s).position).norm(); };
+  const auto distance = [&](double s) { return (p - path_->atArcLength(s).position).norm(); };
   double best_s = std::clamp(guess, lo, hi);
   double best = distance(best_s);
   for (double s = lo; s <= hi; s += kSearchSpacingM) {

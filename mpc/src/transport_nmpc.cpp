@@ -48,27 +48,31 @@ const char* toString(TransportNmpc::Mode mode) {
   return "unknown";
 }
 
-TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
-                             const NmpcSettings& nmpc, const TransportSettings& transport)
+TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, const Scene& scene,
+                             std::shared_ptr<const control::Path> path, const NmpcSettings& nmpc,
+                             const TransportSettings& transport)
     : ShootingController(
           rig, controller_map,
           [&](const FieldMap& map) {
             return std::make_unique<TransportProblem>(rig, map, nmpc.steps_s, transport.nmpc,
-                                                      transport.approach.push_sigma);
+                                                      transport.approach.push_sigma, scene.obstacles);
           },
           nmpc, transport.nmpc.time_budget_s, transport.nmpc.work_cost, "TransportNmpc"),
+      scene_(requirePushableScene(scene, "TransportNmpc")),
       settings_(transport),
       // It arrives turned across the path (the cost's axis preference holds while approaching
       // too), so it reaches towards the ball by its half-width.
       task_(rig, std::move(path), nmpcApproach(transport),
             Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), transport.approach.push_sigma,
                                  rig.droplet.footprint_radius_m)
-                .b),
+                .b,
+            0, pushedObjectRadius(scene_, 0, "TransportNmpc")),
       problem_(static_cast<TransportProblem&>(shootingProblem())),
       predicted_ball_(command().predicted_ball) {
   if (!(transport.nmpc.reference_window_m >= 0.0)) {
     throw std::invalid_argument("TransportNmpc: reference_window must be >= 0");
   }
+  problem_.setPushedRadius(task_.ballRadius());
   push_field_t_ = DeformationLaw(rig.deformation).fieldForSigma(transport.approach.push_sigma);
   predicted_ball_.assign(static_cast<size_t>(problem_.intervals() + 1), Vec2::Zero());
   command().phase = phaseOf(mode_);
@@ -81,6 +85,29 @@ void TransportNmpc::reset() {
   command().phase = phaseOf(mode_);
   started_ = false;
   approaches_ = 0;
+}
+
+void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int object) {
+  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "TransportNmpc"));
+  problem_.setPushedRadius(task_.ballRadius());
+  // The old plan pushed another object, or this one along another path: a cold start, on the
+  // cycle's budget (the droplet is under control, and the loop does not wait).
+  forgetPlan();
+  mode_ = Mode::kApproach;
+  command().phase = phaseOf(mode_);
+  started_ = false;
+  approaches_ = 0;
+}
+
+void TransportNmpc::fillClearance(const Estimate& estimate) {
+  problem_.clearOtherObjects();
+  const int count = std::min(estimate.object_count, static_cast<int>(scene_.objects.size()));
+  for (int i = 0; i < count; ++i) {
+    const ObjectEstimate& o = estimate.objects[static_cast<size_t>(i)];
+    // A lost object is kept clear of where it was last seen: it is likeliest still there.
+    if (i == task_.object() || !o.tracked || !o.position.allFinite()) continue;
+    problem_.addOtherObject(o.position, 0.5 * scene_.objects[static_cast<size_t>(i)].diameter_m);
+  }
 }
 
 void TransportNmpc::enter(Mode mode) {
@@ -170,7 +197,7 @@ void TransportNmpc::beginStep(double t_s) {
 }
 
 bool TransportNmpc::acceptsEstimate(const Estimate& estimate, double t_s) {
-  return estimate.ball_velocity.allFinite() && task_.observe(estimate, t_s);
+  return estimate.objects[static_cast<size_t>(task_.object())].velocity.allFinite() && task_.observe(estimate, t_s);
 }
 
 void TransportNmpc::setCycle(const Estimate& estimate, double t_s, const DropletState& x0) {
@@ -181,8 +208,10 @@ void TransportNmpc::setCycle(const Estimate& estimate, double t_s, const Droplet
   }
   supervise(dt_s_);
   command().phase = phaseOf(mode_);
-  ball0_ = estimate.ball_position + (t_s - estimate.t_s) * estimate.ball_velocity;
+  const ObjectEstimate& ball = estimate.objects[static_cast<size_t>(task_.object())];
+  ball0_ = ball.position + (t_s - estimate.t_s) * ball.velocity;
   problem_.setInitialState(x0.position, x0.velocity, ball0_);
+  fillClearance(estimate);
   // The disturbance is the estimator's as it is. Its model has no ball, so it also holds the
   // ball's reaction on average, which the prediction model has as well: that mean counts twice
   // (a bias the feedback removes). Adding the modelled reaction back instead, a function of the

@@ -1,10 +1,12 @@
 #include "ferro/mpc/transport_problem.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include <Eigen/LU>
 
 #include "ferro/model/deformation.hpp"
+#include "ferro/model/object_contacts.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -24,17 +26,42 @@ constexpr int kP1 = 11;
 constexpr int kV1 = 13;
 constexpr int kB1 = 15;
 
+/// A clearance term further than this many widths beyond its margin is left out: it is below
+/// e^-40 ≈ 4e-18 of w s², and its derivatives as small, under the rounding of any cost it adds
+/// to; so only the objects near the droplet or the ball cost derivative work.
+constexpr double kClearanceCutoff = 20.0;
+
+/// w s² softplus((margin - gap) / s)² and its first and second derivatives in the gap [mm].
+struct Barrier {
+  double value = 0.0;
+  double d1 = 0.0;
+  double d2 = 0.0;
+};
+
+Barrier clearanceBarrier(double u, double width_mm, double weight) {
+  const double excess = softplus(u), slope = softplusSlope(u);
+  Barrier b;
+  b.value = weight * width_mm * width_mm * excess * excess;
+  // du / dgap = -1 / s.
+  b.d1 = -2.0 * weight * width_mm * excess * slope;
+  b.d2 = 2.0 * weight * (slope * slope + excess * slope * (1.0 - slope));
+  return b;
+}
+
 }  // namespace
 
 TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
-                                   const TransportNmpcSettings& settings, double push_sigma)
+                                   const TransportNmpcSettings& settings, double push_sigma,
+                                   const std::vector<Obstacle>& obstacles)
     : ShootingProblem(rig, map, steps_s, kNx, settings.weights.power_per_w, settings.weights.current_rate_per_a2,
                       "TransportProblem"),
       contact_(rig.deformation, rig.droplet.footprint_radius_m, 0.5 * rig.ball.diameter_m,
                ContactSettings{rig.ball.contact_stiffness_n_per_m, settings.contact_smoothing_m > 0.0
                                                                        ? settings.contact_smoothing_m
                                                                        : rig.ball.contact_smoothing_m}),
-      weights_(settings.weights) {
+      weights_(settings.weights),
+      pushed_radius_m_(0.5 * rig.ball.diameter_m),
+      obstacles_(obstacles) {
   if (!(rig.ball.drag_n_s_per_m > 0.0)) throw std::invalid_argument("TransportProblem: the ball's drag must be > 0");
   for (int k = 0; k < intervals(); ++k) ball_mobility_.push_back(stepLength(k) / rig.ball.drag_n_s_per_m);
   if (!(settings.contact_gap_width_m > 0.0))
@@ -43,11 +70,46 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
   gap_width_mm_ = settings.contact_gap_width_m * kMmPerM;
   push_field_mt_ = DeformationLaw(rig.deformation).fieldForSigma(push_sigma) * kMtPerT;
   references_.resize(static_cast<size_t>(intervals() + 1));
+  if (!(settings.droplet_clearance_m >= 0.0) || !(settings.ball_clearance_m >= 0.0)) {
+    throw std::invalid_argument("TransportProblem: the clearance margins must be >= 0");
+  }
+  if (!(settings.clearance_width_m > 0.0)) throw std::invalid_argument("TransportProblem: clearance_width must be > 0");
+  droplet_clearance_mm_ = settings.droplet_clearance_m * kMmPerM;
+  ball_clearance_mm_ = settings.ball_clearance_m * kMmPerM;
+  clearance_width_mm_ = settings.clearance_width_m * kMmPerM;
+}
+
+void TransportProblem::setPushedRadius(double radius_m) {
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
+    throw std::invalid_argument("TransportProblem: the pushed object's radius must be finite and > 0");
+  }
+  pushed_radius_m_ = radius_m;
+}
+
+void TransportProblem::addOtherObject(const Vec2& center_m, double radius_m) {
+  if (other_count_ >= static_cast<int>(others_.size())) {
+    throw std::invalid_argument("TransportProblem: more other objects than a scene holds");
+  }
+  others_[static_cast<size_t>(other_count_++)] = Disc{center_m, radius_m};
 }
 
 struct TransportProblem::Data final : ShootingData {
-  Data(int intervals, int variables) : ShootingData(intervals, variables), contact(static_cast<size_t>(intervals)) {}
+  /// Interval k's clearance: its cost before the time weight, and the cost's derivatives in the
+  /// footprint's inputs w = (p_{k+1} [m], B_k [T]) and in the ball b_{k+1} [mm].
+  struct Clearance {
+    double cost = 0.0;
+    FieldContactGradient footprint_gradient = FieldContactGradient::Zero();
+    FieldContactHessian footprint_hessian = FieldContactHessian::Zero();
+    Vec2 ball_gradient = Vec2::Zero();
+    Mat2 ball_hessian = Mat2::Zero();
+  };
+
+  Data(int intervals, int variables)
+      : ShootingData(intervals, variables),
+        contact(static_cast<size_t>(intervals)),
+        clearance(static_cast<size_t>(intervals)) {}
   std::vector<FieldContactJet> contact;
+  std::vector<Clearance> clearance;
 };
 
 std::unique_ptr<ShootingData> TransportProblem::createData() const {
@@ -75,7 +137,54 @@ Vec2 TransportProblem::ballMm(const double* z, int k) const {
 void TransportProblem::evaluateStage(ShootingData& data, const double* z, int k, int order) const {
   Data& d = static_cast<Data&>(data);
   const auto i = static_cast<size_t>(k);
-  contact_.evaluate((ballMm(z, k + 1) - positionMm(z, k + 1)) * kMPerMm, d.actuation[i].b, order, d.contact[i]);
+  contact_.evaluate((ballMm(z, k + 1) - positionMm(z, k + 1)) * kMPerMm, d.actuation[i].b, pushed_radius_m_, order,
+                    d.contact[i]);
+  if (hasClearance()) evaluateClearance(d, z, k, order);
+}
+
+void TransportProblem::evaluateClearance(Data& data, const double* z, int k, int order) const {
+  Data::Clearance& c = data.clearance[static_cast<size_t>(k)];
+  c = Data::Clearance{};
+  const Vec2 droplet_m = positionMm(z, k + 1) * kMPerMm;
+  const Vec2& field = data.actuation[static_cast<size_t>(k)].b;
+  const Vec2 ball_m = ballMm(z, k + 1) * kMPerMm;
+  const double s = clearance_width_mm_;
+  FootprintGapJet jet;
+  // (a) The droplet's footprint of B_k at p_{k+1}, the one that pushes the ball.
+  const auto footprint = [&](const Vec2& from, const Vec2& to, double radius_m) {
+    contact_.capsuleGap(droplet_m, field, from, to, radius_m, 0, jet);
+    const double u = (droplet_clearance_mm_ - jet.gap_m * kMmPerM) / s;
+    if (u < -kClearanceCutoff) return;
+    const Barrier b = clearanceBarrier(u, s, weights_.droplet_clearance_per_mm2);
+    c.cost += b.value;
+    if (order < 1) return;
+    contact_.capsuleGap(droplet_m, field, from, to, radius_m, order, jet);
+    c.footprint_gradient += b.d1 * kMmPerM * jet.gradient;
+    if (order >= 2) {
+      c.footprint_hessian +=
+          b.d2 * kMmPerM * kMmPerM * jet.gradient.transpose() * jet.gradient + b.d1 * kMmPerM * jet.hessian;
+    }
+  };
+  // (b) The pushed ball at b_{k+1}: gap [mm] over b [mm] has the metre gradient, and a thousandth
+  // of its curvature.
+  const auto ball = [&](const Vec2& from, const Vec2& to, double radius_m) {
+    const DiscGapJet g = discCapsuleGap(ball_m, pushed_radius_m_, from, to, radius_m);
+    const double u = (ball_clearance_mm_ - g.gap_m * kMmPerM) / s;
+    if (u < -kClearanceCutoff) return;
+    const Barrier b = clearanceBarrier(u, s, weights_.ball_clearance_per_mm2);
+    c.cost += b.value;
+    c.ball_gradient += b.d1 * g.gradient;
+    c.ball_hessian += b.d2 * g.gradient * g.gradient.transpose() + b.d1 * kMPerMm * g.hessian;
+  };
+  for (int j = 0; j < other_count_; ++j) {
+    const Disc& o = others_[static_cast<size_t>(j)];
+    footprint(o.center_m, o.center_m, o.radius_m);
+    ball(o.center_m, o.center_m, o.radius_m);
+  }
+  for (const Obstacle& o : obstacles_) {
+    footprint(o.from, o.to, o.radius_m);
+    ball(o.from, o.to, o.radius_m);
+  }
 }
 
 void TransportProblem::evaluateConstraints(const ShootingData& data, const double* z, double* c) const {
@@ -167,6 +276,16 @@ Eigen::Matrix<double, kFieldContactInputs, TransportProblem::kLocal> TransportPr
   return d;
 }
 
+Eigen::Matrix<double, kFieldContactInputs, TransportProblem::kLocal> TransportProblem::footprintInputJacobian(
+    const Data& data, int k) const {
+  const ActuationData& a = data.actuation[static_cast<size_t>(k)];
+  Eigen::Matrix<double, kFieldContactInputs, kLocal> d = Eigen::Matrix<double, kFieldContactInputs, kLocal>::Zero();
+  d.block<2, 2>(0, kP1) = kMPerMm * Mat2::Identity();
+  d.block<2, kNu>(2, kU) = a.jet.b;
+  d.block<2, 2>(2, kP) = kMPerMm * a.jb;
+  return d;
+}
+
 Mat2 TransportProblem::ballWeight(int k) const {
   Mat2 w = nodeWeight(k) * reference(k).ball_weight;
   if (k == intervals()) w += terminal_ball_weight_;
@@ -244,6 +363,7 @@ void TransportProblem::addStageCost(const ShootingData& data, int k, double& sta
   const Data& d = static_cast<const Data&>(data);
   stage += fieldCost(d, k, nullptr, nullptr);
   if (gap_weight_ > 0.0) stage += gapCost(d, k, nullptr, nullptr);
+  if (hasClearance()) stage += d.clearance[static_cast<size_t>(k)].cost;
 }
 
 void TransportProblem::addNodeGradient(const ShootingData&, const double* z, double* gradient) const {
@@ -267,6 +387,13 @@ void TransportProblem::addStageGradient(const ShootingData& data, int k, double*
     gapCost(d, k, &d1, nullptr);
     const LocalVector local = intervalWeight(k) * d1 * kMmPerM *
                               (d.contact[static_cast<size_t>(k)].gap_gradient * contactInputJacobian(d, k)).transpose();
+    for (int i = firstLocal(k); i < kLocal; ++i) gradient[stateIndex(k) + i] += local(i);
+  }
+  if (hasClearance()) {
+    const Data::Clearance& c = d.clearance[static_cast<size_t>(k)];
+    LocalVector local = (c.footprint_gradient * footprintInputJacobian(d, k)).transpose();
+    local.segment<2>(kB1) += c.ball_gradient;
+    local *= intervalWeight(k);
     for (int i = firstLocal(k); i < kLocal; ++i) gradient[stateIndex(k) + i] += local(i);
   }
 }
@@ -375,6 +502,14 @@ void TransportProblem::evaluateHessian(const ShootingData& data, double sigma, c
       h += scale * d2 * grad_gap * grad_gap.transpose();
       weighted += scale * d1 * kMmPerM * c.gap_hessian;
       field_weight += scale * d1 * kMmPerM * c.gap_gradient.tail<2>().transpose();
+    }
+    if (hasClearance()) {
+      const Data::Clearance& cl = td.clearance[static_cast<size_t>(k)];
+      const double scale = sigma * intervalWeight(k);
+      const Eigen::Matrix<double, kFieldContactInputs, kLocal> df = footprintInputJacobian(td, k);
+      h += scale * df.transpose() * cl.footprint_hessian * df;
+      h.block<2, 2>(kB1, kB1) += scale * cl.ball_hessian;
+      field_weight += scale * cl.footprint_gradient.tail<2>().transpose();
     }
     h += d.transpose() * weighted * d;
     for (int sidx = 0; sidx < 2; ++sidx) {

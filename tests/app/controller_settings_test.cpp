@@ -95,6 +95,8 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
   EXPECT_DOUBLE_EQ(w.axis_across_path, d.nmpc.weights.axis_across_path);
   EXPECT_DOUBLE_EQ(w.power_per_w, d.nmpc.weights.power_per_w);
   EXPECT_DOUBLE_EQ(w.current_rate_per_a2, d.nmpc.weights.current_rate_per_a2);
+  EXPECT_DOUBLE_EQ(w.droplet_clearance_per_mm2, d.nmpc.weights.droplet_clearance_per_mm2);
+  EXPECT_DOUBLE_EQ(w.ball_clearance_per_mm2, d.nmpc.weights.ball_clearance_per_mm2);
   EXPECT_DOUBLE_EQ(file.nmpc.staging_gap_m, d.nmpc.staging_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.reference_window_m, d.nmpc.reference_window_m);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, d.nmpc.time_budget_s);
@@ -102,6 +104,9 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_m, d.nmpc.contact_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_width_m, d.nmpc.contact_gap_width_m);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_smoothing_m, d.nmpc.contact_smoothing_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.droplet_clearance_m, d.nmpc.droplet_clearance_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.ball_clearance_m, d.nmpc.ball_clearance_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.clearance_width_m, d.nmpc.clearance_width_m);
 }
 
 TEST(ControllerSettingsTest, NmpcSectionParsesAndPassesIpoptOptionsThrough) {

@@ -52,7 +52,7 @@ struct Runs : testing::TransportSetup {
 
   Trace transport() const {
     const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
-    TransportNmpc nmpc(rig, map, line, NmpcSettings{}, TransportSettings{});
+    TransportNmpc nmpc(rig, map, oneBallScene(rig), line, NmpcSettings{}, TransportSettings{});
     Plant truth = makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
     return run(nmpc, truth, kCycles);
   }

@@ -1,9 +1,11 @@
 // The paper's transport state machine on the PID baseline, in closed loop with the plant: the
 // push does what the critical angle predicts, a short line completes, a ball that is knocked
-// away is approached again and still brought to the end.
+// away is approached again and still brought to the end, and a second push of another object
+// (PushController::startPush) follows the first.
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -53,7 +55,7 @@ TEST(PidTransportPush, TheBallMovesTheWayTheCriticalAngleSays) {
 }
 
 PidTransport makeController(const TransportRig& s, std::shared_ptr<const control::Path> path) {
-  return PidTransport(s.rig, s.map, std::move(path), paperPidSettings(s.rig), TransportSettings{});
+  return PidTransport(s.rig, s.map, oneBallScene(s.rig), std::move(path), paperPidSettings(s.rig), TransportSettings{});
 }
 
 TEST(PidTransport, ShortLineCompletes) {
@@ -108,6 +110,40 @@ TEST(PidTransport, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   EXPECT_EQ(controller.approaches(), 2);
   EXPECT_NEAR(result.ball.x(), 14e-3, 0.3e-3);
   EXPECT_NEAR(result.ball.y(), 0.0, 0.5e-3);
+}
+
+TEST(PidTransport, StartPushRetargetsAnotherObjectAndBothArrive) {
+  TransportRig s;
+  const Scene scene = s.ballScene(2);
+  Plant plant = s.makeScenePlant(Vec2(-5e-3, 3e-3), scene, {Vec2(0.0, 0.0), Vec2(0.0, -9e-3)});
+  std::shared_ptr<const control::Path> first(control::makeLine(Vec2(0.0, 0.0), Vec2(4e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const control::Path> second(control::makeLine(Vec2(0.0, -9e-3), Vec2(4e-3, -9e-3), 1.1e-3));
+  PidTransport controller(s.rig, s.map, scene, first, paperPidSettings(s.rig), TransportSettings{});
+  const auto runUntilDone = [&](double until_s) {
+    testing::Displacements moved(plant.state());
+    while (plant.state().t_s < until_s && controller.state() != PidTransport::State::kDone) {
+      const control::Command& c = controller.step(exactEstimate(plant.state()), plant.state().t_s);
+      plant.step(c.currents, s.rig.cycle_s);
+      moved.update(plant.state());
+    }
+    return moved;
+  };
+  runUntilDone(20.0);
+  ASSERT_EQ(controller.state(), PidTransport::State::kDone);
+  const Vec2 first_at = plant.state().objects[0].position;
+  EXPECT_NEAR(first_at.x(), 4e-3, 0.3e-3);
+
+  EXPECT_THROW(controller.startPush(second, 2), std::invalid_argument);
+  EXPECT_EQ(controller.task().object(), 0);
+  controller.startPush(second, 1);
+  EXPECT_EQ(controller.state(), PidTransport::State::kApproach);
+  EXPECT_EQ(controller.task().object(), 1);
+  const testing::Displacements moved = runUntilDone(plant.state().t_s + 25.0);
+  ASSERT_EQ(controller.state(), PidTransport::State::kDone);
+  EXPECT_EQ(controller.approaches(), 1);
+  EXPECT_NEAR(plant.state().objects[1].position.x(), 4e-3, 0.3e-3);
+  EXPECT_NEAR(plant.state().objects[1].position.y(), -9e-3, 0.5e-3);
+  EXPECT_LT(moved.max_m[0], 0.5e-3);
 }
 
 }  // namespace

@@ -63,7 +63,7 @@ TEST(ProblemAllocation, TrackingProblemEvaluatesWithoutAllocatingAfterTheFirstSo
 TEST(ProblemAllocation, TransportProblemEvaluatesWithoutAllocatingAfterTheFirstSolve) {
   const testing::TransportSetup s;
   const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
-  TransportNmpc nmpc(s.rig, s.map, line, NmpcSettings{}, TransportSettings{});
+  TransportNmpc nmpc(s.rig, s.map, oneBallScene(s.rig), line, NmpcSettings{}, TransportSettings{});
   const Plant plant = s.makePlant(Vec2(-5e-3, 4e-3), Vec2(0.0, 0.0));
   ASSERT_NE(nmpc.step(exactEstimate(plant.state()), 0.0).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);

@@ -3,8 +3,11 @@
 // true state as its estimate (the estimator and camera have their own tests); the rig and
 // plant they share, and the knock that detaches the ball.
 
+#include <algorithm>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
@@ -28,6 +31,25 @@ struct TransportSetup {
     return Plant(rig, plant, initial);
   }
 
+  /// A scene of balls of the rig's size (ids o0, o1, ...), and a plant with them at `at` and the
+  /// droplet at `droplet`.
+  Scene ballScene(int count) const {
+    Scene scene;
+    for (int i = 0; i < count; ++i) {
+      SceneObject ball = sizedObject(rig, ObjectShape::kBall, rig.ball.diameter_m);
+      ball.id = "o" + std::to_string(i);
+      scene.objects.push_back(ball);
+    }
+    return scene;
+  }
+  Plant makeScenePlant(const Vec2& droplet, const Scene& scene, const std::vector<Vec2>& at) const {
+    PlantState initial;
+    initial.droplet_position = droplet;
+    initial.object_count = static_cast<int>(scene.objects.size());
+    for (size_t i = 0; i < at.size(); ++i) initial.objects[i].position = at[i];
+    return Plant(rig, plant, initial, scene);
+  }
+
   /// A hook for runTransport: once the ball has been pushed 1 mm along +x, it is knocked 8 mm
   /// on and 0.5 mm aside, out of the droplet's reach: closing the gap to the detach gap within
   /// the detach time would take ≈ 30 mm/s, and the rig gives ≈ 13 (a 3 mm knock the NMPC
@@ -42,6 +64,20 @@ struct TransportSetup {
       p = Plant(rig, plant, moved);
       knocked = true;
     };
+  }
+};
+
+/// How far each object got from where it was when the watch began [m].
+struct Displacements {
+  std::vector<Vec2> start;
+  std::vector<double> max_m;
+
+  explicit Displacements(const PlantState& s) {
+    for (int i = 0; i < s.object_count; ++i) start.push_back(s.objects[static_cast<size_t>(i)].position);
+    max_m.assign(start.size(), 0.0);
+  }
+  void update(const PlantState& s) {
+    for (size_t i = 0; i < start.size(); ++i) max_m[i] = std::max(max_m[i], (s.objects[i].position - start[i]).norm());
   }
 };
 

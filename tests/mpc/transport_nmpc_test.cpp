@@ -1,10 +1,14 @@
 // The contact-aware transport NMPC in closed loop with the plant: a short line completes with
 // the ball near its path, a ball knocked away is approached again, and a solve that fails or runs
-// out of time falls back to the previous plan. The solves get all the time they need here (the
-// wall-clock budget is for the rig, and would make the tests depend on the machine's load).
+// out of time falls back to the previous plan. Among other objects (issue 15) a push leaves them
+// where they were, and a second push of another object follows the first. The solves get all the time they need here
+// (the wall-clock budget is for the rig, and would make the tests depend on the machine's load).
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -21,12 +25,18 @@ using testing::runTransport;
 struct TransportRig : testing::TransportSetup {
   std::shared_ptr<const control::Path> line{control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3)};
 
-  std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const control::Path> path) const {
+  std::unique_ptr<TransportNmpc> makeController(std::shared_ptr<const control::Path> path, const Scene& scene = Scene{},
+                                                const TransportSettings& transport = unbounded()) const {
     NmpcSettings nmpc;
     nmpc.cold_time_budget_s = 10.0;
+    return std::make_unique<TransportNmpc>(rig, map, scene.objects.empty() ? oneBallScene(rig) : scene, std::move(path),
+                                           nmpc, transport);
+  }
+
+  static TransportSettings unbounded() {
     TransportSettings transport;
     transport.nmpc.time_budget_s = 10.0;
-    return std::make_unique<TransportNmpc>(rig, map, std::move(path), nmpc, transport);
+    return transport;
   }
 };
 
@@ -139,12 +149,108 @@ TEST(TransportNmpc, NoBallOrALostDropletIsASafeStop) {
   const auto controller = s.makeController(s.line);
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));
   Estimate e = exactEstimate(plant.state());
+  // has_ball mirrors object 0, the one pushed.
   e.has_ball = false;
+  e.objects[0].tracked = false;
   EXPECT_EQ(controller->step(e, 0.0).status, control::SolveStatus::kSafeStop);
   EXPECT_EQ(controller->step(e, 0.0).currents, Currents::Zero());
   e = exactEstimate(plant.state());
   e.lost = true;
   EXPECT_EQ(controller->step(e, 0.0).status, control::SolveStatus::kSafeStop);
+}
+
+/// Runs `controller` on `plant` until it is done with its push or `until_s`; the others' (and
+/// the pushed one's) displacements from where they were at the start.
+testing::Displacements pushUntilDone(Plant& plant, TransportNmpc& controller, double until_s) {
+  testing::Displacements moved(plant.state());
+  while (plant.state().t_s < until_s && controller.mode() != TransportNmpc::Mode::kDone) {
+    const control::Command& c = controller.step(exactEstimate(plant.state()), plant.state().t_s);
+    plant.step(c.currents, plant.rig().cycle_s);
+    moved.update(plant.state());
+  }
+  return moved;
+}
+
+/// Object 0 pushed 6 mm along +x between two others that the pushing droplet, its long axis
+/// across the path (3.54 mm each side at sigma = 2), would overlap if it pushed on the path's
+/// line: object 1 above the path by 0.34 mm, object 2 below it by 0.54 mm. Blind to them, the
+/// push moves both by more than 0.5 mm (the next test); the clearance keeps 0.3 mm or more
+/// between them and the footprint, narrowing it (sigma down to ≈ 1.1), tilting it and passing
+/// them off-centre.
+struct ThreeBalls : TransportRig {
+  Scene scene = ballScene(3);
+  std::vector<Vec2> at{Vec2(0.0, 0.0), Vec2(1.5e-3, 4.2e-3), Vec2(3.5e-3, -4.0e-3)};
+};
+
+TEST(TransportNmpcScene, APushAmongOthersLeavesThemWhereTheyWere) {
+  ThreeBalls s;
+  Plant plant = s.makeScenePlant(Vec2(-5e-3, 4e-3), s.scene, s.at);
+  const auto controller = s.makeController(s.line, s.scene);
+  const testing::Displacements moved = pushUntilDone(plant, *controller, 14.0);
+  ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kDone);
+  EXPECT_NEAR(plant.state().objects[0].position.x(), 6e-3, 0.3e-3);
+  EXPECT_NEAR(plant.state().objects[0].position.y(), 0.0, 0.3e-3);
+  EXPECT_LT(moved.max_m[1], 0.5e-3);
+  EXPECT_LT(moved.max_m[2], 0.5e-3);
+  EXPECT_EQ(controller->approaches(), 1);
+  EXPECT_EQ(controller->problem().otherObjectCount(), 2);
+}
+
+TEST(TransportNmpcScene, WithoutTheClearanceTheSamePushDisturbsTheOthers) {
+  // What makes the test above mean something: the same push, blind to the others, moves them.
+  ThreeBalls s;
+  Plant plant = s.makeScenePlant(Vec2(-5e-3, 4e-3), s.scene, s.at);
+  TransportSettings blind = TransportRig::unbounded();
+  blind.nmpc.weights.droplet_clearance_per_mm2 = 0.0;
+  blind.nmpc.weights.ball_clearance_per_mm2 = 0.0;
+  const auto controller = s.makeController(s.line, s.scene, blind);
+  const testing::Displacements moved = pushUntilDone(plant, *controller, 14.0);
+  EXPECT_GT(std::max(moved.max_m[1], moved.max_m[2]), 0.5e-3);
+}
+
+TEST(TransportNmpcScene, StartPushRetargetsAnotherObjectAndBothArrive) {
+  TransportRig s;
+  const Scene scene = s.ballScene(2);
+  Plant plant = s.makeScenePlant(Vec2(-5e-3, 3e-3), scene, {Vec2(0.0, 0.0), Vec2(0.0, -9e-3)});
+  std::shared_ptr<const control::Path> first(control::makeLine(Vec2(0.0, 0.0), Vec2(5e-3, 0.0), 1.1e-3));
+  std::shared_ptr<const control::Path> second(control::makeLine(Vec2(0.0, -9e-3), Vec2(5e-3, -9e-3), 1.1e-3));
+  const auto controller = s.makeController(first, scene);
+  pushUntilDone(plant, *controller, 12.0);
+  ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kDone);
+  const Vec2 first_at = plant.state().objects[0].position;
+  EXPECT_NEAR(first_at.x(), 5e-3, 0.3e-3);
+
+  controller->startPush(second, 1);
+  EXPECT_EQ(controller->mode(), TransportNmpc::Mode::kApproach);
+  EXPECT_EQ(controller->task().object(), 1);
+  EXPECT_EQ(controller->approaches(), 0);
+  // The first solve of the new push starts cold, on the cycle's budget (not the cold one).
+  const control::Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
+  EXPECT_NE(c.status, control::SolveStatus::kSafeStop);
+  plant.step(c.currents, s.rig.cycle_s);
+  const testing::Displacements moved = pushUntilDone(plant, *controller, plant.state().t_s + 14.0);
+  ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kDone);
+  EXPECT_EQ(controller->approaches(), 1);
+  EXPECT_NEAR(plant.state().objects[1].position.x(), 5e-3, 0.3e-3);
+  EXPECT_NEAR(plant.state().objects[1].position.y(), -9e-3, 0.3e-3);
+  EXPECT_TRUE(controller->task().done());
+  // The first object stays where the first push left it.
+  EXPECT_LT((plant.state().objects[0].position - first_at).norm(), 0.5e-3);
+  EXPECT_LT(moved.max_m[0], 0.5e-3);
+}
+
+TEST(TransportNmpcScene, StartPushRefusesAnObjectOutsideTheSceneAndAPathWithoutAnEnd) {
+  TransportRig s;
+  const auto controller = s.makeController(s.line, s.ballScene(2));
+  EXPECT_THROW(controller->startPush(s.line, 2), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(s.line, -1), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(nullptr, 1), std::invalid_argument);
+  std::shared_ptr<const control::Path> endless(control::makeCircle(Vec2::Zero(), 5e-3, 0.2, 0.0, 0.0));
+  EXPECT_THROW(controller->startPush(endless, 1), std::invalid_argument);
+  // A refused push changes nothing.
+  EXPECT_EQ(controller->task().object(), 0);
+  EXPECT_THROW(TransportNmpc(s.rig, s.map, Scene{}, s.line, NmpcSettings{}, TransportSettings{}),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The transport NMPC's optimal-control problem: every derivative against finite differences
-// with the droplet pressing on the ball, the rollout solving the implicit contact step, and the
-// model's prediction of the pushed ball against the plant's.
+// with the droplet pressing on the ball, also among other objects and obstacles that both must
+// keep clear of, the rollout solving the implicit contact step, and the model's prediction of
+// the pushed ball against the plant's.
 
 #include <random>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/object_contacts.hpp"
 #include "ferro/model/plant.hpp"
 #include "ferro/mpc/transport_problem.hpp"
 #include "mpc/shooting_problem_checks.hpp"
@@ -42,7 +44,8 @@ struct Push {
 
 class TransportProblemTest : public ::testing::Test {
  protected:
-  TransportProblemTest() : problem(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0) {
+  explicit TransportProblemTest(const std::vector<Obstacle>& obstacles = {})
+      : problem(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0, obstacles) {
     problem.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
     problem.setDisturbance(Vec2(3e-8, -2e-8));
     problem.setPreviousCurrents(push.currents * 0.9);
@@ -117,6 +120,112 @@ TEST_F(TransportProblemTest, RolloutSolvesTheImplicitStep) {
   // And the ball was pushed: it moved along +x.
   const int last = TransportProblem::stateIndex(problem.intervals()) + 4;
   EXPECT_GT(z[static_cast<size_t>(last)], 0.05);
+}
+
+Obstacle capsule(Obstacle::Kind kind, const Vec2& from_mm, const Vec2& to_mm, double radius_mm) {
+  return Obstacle{kind, from_mm * 1e-3, to_mm * 1e-3, radius_mm * 1e-3};
+}
+
+/// The push of TransportProblemTest among three other objects, a wall below the ball's way and a
+/// post ahead of it, each within reach of the droplet's footprint or the ball (or both) over the
+/// horizon; the pushed object is smaller than the rig's ball.
+class CrowdedTransportProblemTest : public TransportProblemTest {
+ protected:
+  CrowdedTransportProblemTest()
+      : TransportProblemTest({capsule(Obstacle::Kind::kWall, Vec2(-1.0, -2.2), Vec2(5.0, -1.9), 0.5),
+                              capsule(Obstacle::Kind::kPost, Vec2(2.0, -1.5), Vec2(2.0, -1.5), 0.5)}) {
+    problem.setPushedRadius(0.9e-3);
+    for (const Vec2& at_mm : others_mm) problem.addOtherObject(at_mm * 1e-3, radius_mm * 1e-3);
+    // Iterates off the plan: the same point moved a little, where every term is near.
+    problem.rolloutStates(z.data());
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 1; k <= problem.intervals(); ++k) {
+      for (int i = 0; i < TransportProblem::kNx; ++i)
+        z[static_cast<size_t>(TransportProblem::stateIndex(k) + i)] += 0.01 * u(rng);
+    }
+  }
+
+  /// Beside the ball, above the droplet and below it.
+  const std::vector<Vec2> others_mm{Vec2(1.5, 2.6), Vec2(-3.0, 4.6), Vec2(-1.5, -4.0)};
+  const double radius_mm = 0.75;
+};
+
+TEST_F(CrowdedTransportProblemTest, EveryObjectAndObstacleIsNearTheDropletOrTheBall) {
+  // Within 1.5 mm: inside the barrier's reach (the margin 0.5 mm and a few widths of 0.1 mm), so
+  // the derivative tests below see every term.
+  const TransportNmpcSettings settings;
+  FieldContact footprint = problem.contact();
+  const Vec2 field(0.3e-3, push.field_t);
+  std::vector<Obstacle> all = problem.obstacles();
+  for (const Vec2& at : others_mm) all.push_back(capsule(Obstacle::Kind::kPost, at, at, radius_mm));
+  for (const Obstacle& o : all) {
+    FootprintGapJet droplet;
+    footprint.capsuleGap(push.droplet, field, o.from, o.to, o.radius_m, 0, droplet);
+    const double ball = discCapsuleGap(push.ball, 0.9e-3, o.from, o.to, o.radius_m).gap_m;
+    EXPECT_LT(std::min(droplet.gap_m, ball), settings.droplet_clearance_m + 1.0e-3) << o.from.transpose();
+  }
+  EXPECT_EQ(problem.otherObjectCount(), 3);
+}
+
+TEST_F(CrowdedTransportProblemTest, ObjectiveGradientMatchesFiniteDifferences) {
+  shooting_checks::expectGradientMatchesFiniteDifferences(problem, z, 1e-6, 1e-5);
+}
+
+TEST_F(CrowdedTransportProblemTest, ConstraintJacobianMatchesFiniteDifferences) {
+  shooting_checks::expectJacobianMatchesFiniteDifferences(problem, z, 1e-7, 1e-6);
+}
+
+TEST_F(CrowdedTransportProblemTest, LagrangianHessianMatchesFiniteDifferencesOfItsGradient) {
+  shooting_checks::expectHessianMatchesFiniteDifferences(problem, z, lambda, 0.7, 1e-6, 1e-4);
+}
+
+/// The objective at z on a data of its own: a problem's parameters change between solves, and
+/// a data evaluated at the same z before holds what it computed with the old ones.
+double freshObjective(const TransportProblem& problem, const std::vector<double>& z) {
+  return problem.objective(*problem.createData(), z.data(), true);
+}
+
+TEST_F(CrowdedTransportProblemTest, TheClearanceCostsWhereTheyAreNear) {
+  // The same point without the others: cheaper by what keeping clear of them costs.
+  const double crowded = freshObjective(problem, z);
+  problem.clearOtherObjects();
+  const double without_objects = freshObjective(problem, z);
+  EXPECT_GT(crowded, without_objects + 1e-3);
+  TransportProblem plain(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0);
+  plain.setPushedRadius(0.9e-3);
+  plain.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
+  plain.setDisturbance(Vec2(3e-8, -2e-8));
+  plain.setPreviousCurrents(push.currents * 0.9);
+  for (int k = 1; k <= plain.intervals(); ++k) plain.reference(k) = problem.reference(k);
+  plain.setTerminalBallWeight(400.0 * Mat2::Identity());
+  plain.setGapWeight(100.0);
+  EXPECT_GT(without_objects, freshObjective(plain, z) + 1e-3) << "the obstacles cost nothing";
+}
+
+TEST_F(TransportProblemTest, FarObjectsAndObstaclesLeaveTheProblemAsItWasBitForBit) {
+  // Beyond the barrier's cutoff, 20 widths past the margin: not one bit of any evaluation
+  // changes, so a scene's far corner costs a push nothing.
+  TransportProblem far(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0,
+                       {capsule(Obstacle::Kind::kWall, Vec2(-20.0, 12.0), Vec2(20.0, 12.0), 0.5),
+                        capsule(Obstacle::Kind::kPost, Vec2(15.0, -9.0), Vec2(15.0, -9.0), 1.5)});
+  far.addOtherObject(Vec2(-12e-3, -10e-3), 1e-3);
+  far.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
+  far.setDisturbance(Vec2(3e-8, -2e-8));
+  far.setPreviousCurrents(push.currents * 0.9);
+  for (int k = 1; k <= far.intervals(); ++k) far.reference(k) = problem.reference(k);
+  far.setTerminalBallWeight(400.0 * Mat2::Identity());
+  far.setGapWeight(100.0);
+  EXPECT_EQ(far.objective(z.data()), problem.objective(z.data()));
+  const size_t n = z.size();
+  std::vector<double> g1(n), g2(n);
+  far.objectiveGradient(z.data(), g1.data());
+  problem.objectiveGradient(z.data(), g2.data());
+  EXPECT_EQ(g1, g2);
+  std::vector<double> h1(static_cast<size_t>(problem.hessianNonZeros())), h2(h1.size());
+  far.hessianValues(z.data(), 0.7, lambda.data(), h1.data());
+  problem.hessianValues(z.data(), 0.7, lambda.data(), h2.data());
+  EXPECT_EQ(h1, h2);
 }
 
 TEST(TransportProblemPlantTest, TheBallMovesTheWayTheModelPredicts) {

@@ -59,6 +59,18 @@ struct FieldContactJet {
   FieldContactHessian gap_hessian = FieldContactHessian::Zero();
 };
 
+/// A gap from the footprint the field makes to something that does not move with the droplet
+/// (another object, an obstacle), with its derivatives in w = (p_x, p_y, B_x, B_y): the droplet's
+/// centre [m] and the field at it [T].
+struct FootprintGapJet {
+  /// Surface gap [m]; negative when they overlap.
+  double gap_m = 0.0;
+  // order >= 1
+  FieldContactGradient gradient = FieldContactGradient::Zero();
+  // order >= 2
+  FieldContactHessian hessian = FieldContactHessian::Zero();
+};
+
 /// The contact as the controllers model it: the footprint follows the field at once, sigma by
 /// the deformation law at |B| and the long axis along ±B (eq. (9)), so the force on the ball is
 /// a function of q and B alone. It is contactForce() on that footprint, written with the axis
@@ -71,6 +83,22 @@ class FieldContact {
 
   /// Evaluates to derivative order 0, 1 or 2. B must be non-zero and q must not vanish.
   void evaluate(const Vec2& offset_m, const Vec2& field_t, int order, FieldContactJet& jet) const;
+  /// The same for a ball of another radius than the one this contact was made for (the object a
+  /// transport pushes is any of the scene's).
+  void evaluate(const Vec2& offset_m, const Vec2& field_t, double ball_radius_m, int order, FieldContactJet& jet) const;
+
+  /// The gap from the footprint of the droplet at `droplet_m` under `field_t` to a capsule: the
+  /// points within `radius_m` of the segment from..to (a disc when from == to: another object, a
+  /// post; a wall). As dropletObstacleContact() finds it: the segment's point nearest to the
+  /// droplet's centre in the footprint's own metric (where the ellipse is the unit circle), a
+  /// rational function of (p, B) there, clamped to the segment's ends, and the first-order gap
+  /// to it less `radius_m`. Smooth in (p, B) but where that point reaches an end: there the gap
+  /// is continuous and its gradient jumps by (d gap / d point) · (the segment's direction) times
+  /// the point's motion, which vanishes in contact (rho = 1) and for a round footprint — the
+  /// point minimises rho, not the first-order gap. B must be non-zero and the droplet's centre
+  /// off the segment.
+  void capsuleGap(const Vec2& droplet_m, const Vec2& field_t, const Vec2& from_m, const Vec2& to_m, double radius_m,
+                  int order, FootprintGapJet& jet) const;
 
   const DeformationLaw& deformation() const { return law_; }
   double footprintRadius() const { return radius_m_; }

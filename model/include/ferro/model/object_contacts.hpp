@@ -34,6 +34,25 @@ PairContactJet discPairContact(const Vec2& offset_m, double r1_m, double r2_m, c
 PairContactJet objectObstacleContact(const Vec2& center, double radius_m, const Obstacle& obstacle,
                                      const ContactSettings& settings);
 
+/// The gap between a disc and a capsule (the points within a radius of a segment: another
+/// object, a post, a wall) with its derivatives in the disc's centre, for the NMPC's clearance
+/// of the object it pushes.
+struct DiscGapJet {
+  /// Distance from the centre to the segment less both radii [m].
+  double gap_m = 0.0;
+  /// d gap / d centre: the unit vector from the segment's nearest point to the centre.
+  Vec2 gradient = Vec2::Zero();
+  /// d² gap / d centre² [1/m]: (I - n nᵀ) / distance off an end of the segment (and for a
+  /// point), zero beside it (the distance to a line is linear across it). Continuous gradient,
+  /// curvature jumping where the nearest point reaches an end.
+  Mat2 hessian = Mat2::Zero();
+};
+
+/// A disc of radius r at `center` against the capsule from..to of radius `capsule_radius_m`;
+/// the centre must lie off the segment.
+DiscGapJet discCapsuleGap(const Vec2& center, double radius_m, const Vec2& from, const Vec2& to,
+                          double capsule_radius_m);
+
 /// The droplet's footprint against an obstacle. ContactResult::force_on_ball is the force the
 /// droplet exerts on the obstacle; the droplet feels the opposite.
 ContactResult dropletObstacleContact(const Footprint& droplet, const Obstacle& obstacle,

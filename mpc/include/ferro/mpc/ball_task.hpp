@@ -2,7 +2,9 @@
 // A ball-transport task as one estimate shows it, and the approach both transport controllers
 // share (state A of paper III.B): where the ball is along its path and how far off it, whether
 // it still touches the droplet, whether it has arrived, and a reference point (the carrot) that
-// leads the droplet round the ball to the staging point behind it.
+// leads the droplet round the ball to the staging point behind it. "The ball" is the scene's
+// object the push is of (Estimate::objects[object()], of its own radius): object 0 for the
+// one-ball transport, any for a task layer's pushes (PushController).
 
 #include <memory>
 
@@ -19,14 +21,24 @@ class BallTask {
  public:
   /// `staging_reach_m`: how far the droplet reaches towards the ball along the path when it
   /// arrives behind it (its half-width across the long axis if it comes oriented to push, its
-  /// half-length if its orientation is not known). Throws std::invalid_argument for a path
-  /// without an end (the task could never complete) or settings that cannot work.
+  /// half-length if its orientation is not known). Pushes object `object` of radius
+  /// `radius_m` (retarget). Throws std::invalid_argument for settings that cannot work and as
+  /// retarget does.
   BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, const TransportApproachSettings& settings,
-           double staging_reach_m);
+           double staging_reach_m, int object, double radius_m);
+
+  /// A new push: object `object` (an index into Estimate::objects) of radius `radius_m` along
+  /// `path`, from the start (reset). Throws std::invalid_argument for a null path, a path without
+  /// an end (the task could never complete), an index outside [0, kMaxObjects) or a radius
+  /// that is not > 0.
+  void retarget(std::shared_ptr<const control::Path> path, int object, double radius_m);
 
   /// Takes in this cycle's estimate; false when it shows no ball (nothing else is then valid).
   bool observe(const Estimate& estimate, double t_s);
   void reset();
+
+  /// The pushed object's index.
+  int object() const { return object_; }
 
   const control::Path& path() const { return *path_; }
   /// The path's speed [m/s]: the pace the ball is pushed at.
@@ -69,7 +81,9 @@ class BallTask {
   TransportApproachSettings settings_;
   double speed_ = 0.0;
   double footprint_radius_m_;
-  double ball_radius_m_;
+  double staging_reach_m_;
+  int object_ = 0;
+  double ball_radius_m_ = 0.0;
   double push_a_m_, push_b_m_;
   ContactSettings contact_;
   ApproachGeometry approach_;

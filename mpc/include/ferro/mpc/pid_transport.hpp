@@ -10,12 +10,16 @@
 //   From B or C back to A when the ball detaches; done when the ball reaches the path's end.
 // Angles: theta turns the long axis from the path's left normal n towards its tangent t,
 // e = cos(theta) n + sin(theta) t, so a positive theta corrects a ball left of the path (d > 0).
+// "The ball" is the scene's object being pushed (PushController::startPush; object 0 at first).
+// As the paper's, the state machine knows nothing of the other objects and the obstacles.
 
 #include <memory>
 
 #include "ferro/mpc/ball_task.hpp"
 #include "ferro/control/controller.hpp"
+#include "ferro/model/scene.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/push_controller.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
 namespace ferro::mpc {
@@ -31,24 +35,30 @@ PushDecision decidePush(double offset_m, double a_m, double b_m, const PidTransp
 /// The long axis for theta in the path frame (t, n).
 Vec2 pushAxis(double theta_rad, const Vec2& tangent);
 
-class PidTransport final : public control::Controller {
+class PidTransport final : public PushController {
  public:
   enum class State { kApproach, kAdjust, kPush, kDone };
 
-  /// The map must outlive the controller. Throws std::invalid_argument for settings that
-  /// cannot work (see BallTask, PidBaseline).
-  PidTransport(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
-               const PidSettings& pid, const TransportSettings& settings);
+  /// The map must outlive the controller; the scene is copied (the objects' sizes). Pushes
+  /// object 0 along `path` until startPush. Throws std::invalid_argument for settings that
+  /// cannot work (see BallTask, PidBaseline), a scene without objects or with more than
+  /// kMaxObjects.
+  PidTransport(const Rig& rig, const FieldMap& controller_map, const Scene& scene,
+               std::shared_ptr<const control::Path> path, const PidSettings& pid, const TransportSettings& settings);
 
   const control::Command& step(const Estimate& estimate, double t_s) override;
+  /// Starts the current push again (its object and path) from state A; the PID's own state too.
   void reset() override;
   std::string name() const override { return "pid"; }
+  /// The PID keeps its state: the droplet stays under control through the switch.
+  void startPush(std::shared_ptr<const control::Path> path, int object) override;
 
   State state() const { return state_; }
-  /// Times state A was entered: 1 for the first approach, more after detachments.
-  int approaches() const { return approaches_; }
+  /// Times state A was entered in the current push: 1 for the first approach, more after
+  /// detachments.
+  int approaches() const override { return approaches_; }
   const PushDecision& decision() const { return decision_; }
-  const BallTask& task() const { return task_; }
+  const BallTask& task() const override { return task_; }
 
  private:
   void enter(State state, double t_s);
@@ -56,6 +66,7 @@ class PidTransport final : public control::Controller {
   Vec2 holdPoint(double gap_m) const;
 
   Rig rig_;
+  Scene scene_;
   TransportSettings settings_;
   BallTask task_;
   PidBaseline pid_;

@@ -28,7 +28,8 @@ namespace ferro::mpc {
 
 class RealTimeShooting;
 
-class ShootingController : public control::Controller {
+/// A virtual base: the transport NMPC is also a PushController, which is a Controller too.
+class ShootingController : public virtual control::Controller {
  public:
   ~ShootingController() override;
 
@@ -70,6 +71,10 @@ class ShootingController : public control::Controller {
   control::Command& command() { return command_; }
   /// The cost changed (not just its references' progress): see RealTimeShooting::costChanged.
   void costChanged();
+  /// A new task: forgets the plan and any unfinished solve, so that the next solve starts cold
+  /// (coldGuess); it keeps the cycle's budget once there has been a plan, as after a plan that
+  /// ran out: the droplet is under control, and the loop must not wait for a cold solve.
+  void forgetPlan();
   /// The peak current of a cold guess [A] (NmpcSettings::cold_guess_current_fraction).
   double coldGuessLimit() const { return settings_.cold_guess_current_fraction * rig_.coils.max_current_a; }
 
@@ -101,6 +106,8 @@ class ShootingController : public control::Controller {
   control::Command command_;
   Currents last_sent_ = Currents::Zero();
   bool zero_budget_next_ = false;
+  /// There was a plan before forgetPlan().
+  bool planned_before_ = false;
 };
 
 }  // namespace ferro::mpc

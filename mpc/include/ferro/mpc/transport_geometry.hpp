@@ -59,13 +59,14 @@ class PathProgress {
   double arcLength() const { return s_; }
   /// Distance from the last point to the path point at the current arc length.
   double crossTrack() const { return cross_track_; }
-  const control::Path& path() const { return path_; }
+  const control::Path& path() const { return *path_; }
 
  private:
   /// The nearest point of the path to p with arc length in [lo, hi], and its distance.
   double nearestIn(const Vec2& p, double lo, double hi, double guess, double& distance_m) const;
 
-  const control::Path& path_;
+  /// A pointer, not a reference, so that a progress can be assigned (a new push, BallTask).
+  const control::Path* path_;
   bool started_ = false;
   double s_ = 0.0;
   double cross_track_ = 0.0;

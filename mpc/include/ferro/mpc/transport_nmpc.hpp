@@ -13,36 +13,47 @@
 // approach -> push when the droplet has arrived behind the ball; push -> approach when the ball
 // detaches (BallTask::detached). Real time as the tracking NMPC (ShootingController: budget,
 // warm start, fallback).
+// "The ball" is the scene's object being pushed (PushController::startPush; object 0 at first);
+// every other tracked object of the scene, where the estimate has it, and the scene's
+// obstacles are kept clear of, by the droplet and by the pushed object (TransportProblem).
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 #include "ferro/mpc/ball_task.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
+#include "ferro/mpc/push_controller.hpp"
 #include "ferro/mpc/shooting_controller.hpp"
 #include "ferro/mpc/transport_problem.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
 namespace ferro::mpc {
 
-class TransportNmpc final : public ShootingController {
+class TransportNmpc final : public ShootingController, public PushController {
  public:
   enum class Mode { kApproach, kPush, kDone };
 
-  /// The map must outlive the controller. `nmpc` gives the grid and the real-time limits (its
-  /// tracking weights are not used). Throws std::invalid_argument for settings that cannot work.
-  TransportNmpc(const Rig& rig, const FieldMap& controller_map, std::shared_ptr<const control::Path> path,
-                const NmpcSettings& nmpc, const TransportSettings& transport);
+  /// The map must outlive the controller; the scene is copied (its objects' sizes and the
+  /// obstacles are fixed for the controller's life). Pushes object 0 along `path` until
+  /// startPush. `nmpc` gives the grid and the real-time limits (its tracking weights are not
+  /// used). Throws std::invalid_argument for settings that cannot work, a scene without objects
+  /// or with more than kMaxObjects.
+  TransportNmpc(const Rig& rig, const FieldMap& controller_map, const Scene& scene,
+                std::shared_ptr<const control::Path> path, const NmpcSettings& nmpc,
+                const TransportSettings& transport);
 
+  /// Starts the current push again (its object and path), from the approach and cold.
   void reset() override;
   std::string name() const override { return "nmpc"; }
+  void startPush(std::shared_ptr<const control::Path> path, int object) override;
 
   Mode mode() const { return mode_; }
-  /// Times the approach was entered: 1 for the first, more after detachments.
-  int approaches() const { return approaches_; }
-  const BallTask& task() const { return task_; }
+  int approaches() const override { return approaches_; }
+  const BallTask& task() const override { return task_; }
+  const Scene& scene() const { return scene_; }
   const TransportProblem& problem() const { return problem_; }
   /// The last accepted plan's predicted ball positions (x_0 first) [m]: the command's.
   const std::vector<Vec2>& predictedBall() const { return predicted_ball_; }
@@ -60,7 +71,10 @@ class TransportNmpc final : public ShootingController {
   /// The mode's transitions, and the approach's carrot.
   void switchMode(double dt_s);
   void fillCost();
+  /// The problem's other objects: every tracked object of the estimate but the pushed one.
+  void fillClearance(const Estimate& estimate);
 
+  Scene scene_;
   TransportSettings settings_;
   BallTask task_;
   TransportProblem& problem_;

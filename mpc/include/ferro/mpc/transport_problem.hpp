@@ -21,12 +21,21 @@
 // references and weights are parameters: the controller sets them for pushing or for
 // approaching (TransportNmpc). What it shares with the tracking problem is ShootingProblem's;
 // this adds the ball, the contact and its own costs.
+//
+// Clearance (issue 15): the objects of the scene other than the pushed one (parameters of a
+// solve, held where the estimate has them over the horizon) and its obstacles (capsules, fixed
+// at construction) are not in the dynamics; per interval k a smooth one-sided penalty
+// w s² softplus((margin - gap) / s)² keeps (a) the droplet's footprint of B_k at p_{k+1} (the
+// contact's) and (b) the pushed ball at b_{k+1} a margin from each of them. Without other
+// objects and obstacles the problem is the one-ball problem, term for term.
 
+#include <array>
 #include <vector>
 
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/contact.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 #include "ferro/mpc/shooting_problem.hpp"
 #include "ferro/mpc/transport_settings.hpp"
 
@@ -54,10 +63,11 @@ class TransportProblem final : public ShootingProblem {
   /// Local variables of one interval: x_k, u_k, x_{k+1}.
   static constexpr int kLocal = kNx + kNu + kNx;
 
-  /// The map must outlive the problem. Throws std::invalid_argument for an empty grid or a
-  /// non-positive step.
+  /// The map must outlive the problem; the obstacles are copied. Throws std::invalid_argument
+  /// for an empty grid, a non-positive step or clearance settings that cannot work.
   TransportProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
-                   const TransportNmpcSettings& settings, double push_sigma);
+                   const TransportNmpcSettings& settings, double push_sigma,
+                   const std::vector<Obstacle>& obstacles = {});
 
   int jacobianNonZeros() const override;
   int hessianNonZeros() const override;
@@ -68,7 +78,9 @@ class TransportProblem final : public ShootingProblem {
   static int controlIndex(int k) { return kStage * k; }
   static int stateIndex(int k) { return kStage * (k - 1) + kNu; }
 
-  // Parameters of one solve (SI; and the disturbance and previous currents of ShootingProblem).
+  // Parameters of one solve (SI; and the disturbance and previous currents of ShootingProblem),
+  // set between solves: a data evaluated at a point holds what it computed with the parameters
+  // of then until it is invalidated (ShootingTnlp does at every solve).
   void setInitialState(const Vec2& droplet_m, const Vec2& velocity_m_s, const Vec2& ball_m);
   /// Node k = 1..N; the terminal weight adds to node N's ball weight.
   TransportNodeReference& reference(int node) { return references_[static_cast<size_t>(node)]; }
@@ -76,6 +88,17 @@ class TransportProblem final : public ShootingProblem {
   void setTerminalBallWeight(const Mat2& weight) { terminal_ball_weight_ = weight; }
   /// Weight of the contact-gap cost (TransportNmpcWeights::contact_gap_per_mm2); 0 = off.
   void setGapWeight(double per_mm2) { gap_weight_ = per_mm2; }
+  /// Radius of the pushed object [m] (the rig's ball's until set). Throws std::invalid_argument
+  /// unless > 0.
+  void setPushedRadius(double radius_m);
+  double pushedRadius() const { return pushed_radius_m_; }
+  /// The objects to keep clear of in the next solve: cleared, then added one by one (centre,
+  /// radius [m]); at most kMaxObjects - 1 (the scene less the pushed one), else
+  /// std::invalid_argument.
+  void clearOtherObjects() { other_count_ = 0; }
+  void addOtherObject(const Vec2& center_m, double radius_m);
+  int otherObjectCount() const { return other_count_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
 
   const FieldContact& contact() const { return contact_; }
 
@@ -97,6 +120,13 @@ class TransportProblem final : public ShootingProblem {
   double gapCost(const Data& data, int k, double* d1, double* d2) const;
   /// d (w = (q [m], B [T])) / d (x_k, u_k, x_{k+1}) of interval k.
   Eigen::Matrix<double, kFieldContactInputs, kLocal> contactInputJacobian(const Data& data, int k) const;
+  /// d (w = (p_{k+1} [m], B_k [T])) / d (x_k, u_k, x_{k+1}): the clearance's inputs.
+  Eigen::Matrix<double, kFieldContactInputs, kLocal> footprintInputJacobian(const Data& data, int k) const;
+  /// There is something to keep clear of.
+  bool hasClearance() const { return other_count_ > 0 || !obstacles_.empty(); }
+  /// Interval k's clearance cost (before its time weight) into data, with its derivatives to
+  /// `order`.
+  void evaluateClearance(Data& data, const double* z, int k, int order) const;
   /// The node cost's weight matrix on the ball at node k (time weight and terminal included).
   Mat2 ballWeight(int k) const;
   /// Solves interval k's implicit step for (p_{k+1}, b_{k+1}) given x_k and u_k (z holds them).
@@ -124,6 +154,17 @@ class TransportProblem final : public ShootingProblem {
   double gap_target_mm_;
   double gap_width_mm_;
   Vec2 initial_ball_mm_ = Vec2::Zero();
+  double pushed_radius_m_;
+  /// What the clearance keeps clear of: the other objects (a disc is a capsule of zero length)
+  /// and the obstacles.
+  struct Disc {
+    Vec2 center_m = Vec2::Zero();
+    double radius_m = 0.0;
+  };
+  std::array<Disc, kMaxObjects - 1> others_{};
+  int other_count_ = 0;
+  std::vector<Obstacle> obstacles_;
+  double droplet_clearance_mm_, ball_clearance_mm_, clearance_width_mm_;
 };
 
 }  // namespace ferro::mpc

@@ -91,6 +91,15 @@ struct TransportNmpcWeights {
   double axis_across_path = 100.0;
   double power_per_w = 2e-3;
   double current_rate_per_a2 = 0.5;
+  /// Clearance of what a push must not disturb (issue 15): the droplet's footprint (the
+  /// contact's, through B_k) from every other tracked object and every obstacle, and the pushed
+  /// object from the same; per interval and gap w s² softplus((margin - gap) / s)² with the
+  /// margins and s of TransportNmpcSettings: ≈ w (margin - gap)² inside the margin, fading
+  /// within a few s beyond it [1/mm²]. Larger than approach_per_mm2 and ball_hold_per_mm2, so
+  /// that neither the carrot nor the ball's reference pulls the droplet into a neighbour
+  /// (docs/nmpc.md, "Clearance").
+  double droplet_clearance_per_mm2 = 1000.0;
+  double ball_clearance_per_mm2 = 1000.0;
 };
 
 struct TransportNmpcSettings {
@@ -122,6 +131,13 @@ struct TransportNmpcSettings {
   /// circle, the polyline and the fast circle; at 0.2 mm the model feels the ball so early that
   /// the droplet never touches it (docs/transport.md).
   double contact_smoothing_m = 0.1e-3;
+  /// The clearance costs' margins and smoothing length s [m]. The droplet's contact pushes an
+  /// object harder than its friction only within ≈ 0.25 mm (the rig's contact: 2.5e-9 N at
+  /// 0.3 mm against 5e-9 N), and an object that touches another or a wall is pushed on; the
+  /// margins keep twice that between the surfaces, s the margin's fifth.
+  double droplet_clearance_m = 0.5e-3;
+  double ball_clearance_m = 0.5e-3;
+  double clearance_width_m = 0.1e-3;
 };
 
 struct TransportSettings {

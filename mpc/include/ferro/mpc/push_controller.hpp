@@ -1,0 +1,38 @@
+#pragma once
+// What a task layer (sort, arrange, separate, poke: issue 15) drives: a transport controller
+// that pushes any object of the scene along a path, one push after another. Both transport
+// controllers are one (TransportNmpc, PidTransport); built, they push object 0 along the path
+// they were given, the one-ball transport. A new push keeps the controller and its solver (no
+// allocation, nothing rebuilt): the task's object and path change, and the approach begins
+// again. Controller and PushController share their Controller base (virtual inheritance), since
+// the NMPC is also a ShootingController.
+
+#include <memory>
+
+#include "ferro/model/scene.hpp"
+#include "ferro/control/controller.hpp"
+#include "ferro/control/reference.hpp"
+#include "ferro/mpc/ball_task.hpp"
+
+namespace ferro::mpc {
+
+/// A transport controller a task layer drives push by push: which object of the scene, along which path.
+class PushController : public virtual control::Controller {
+ public:
+  /// Starts a new push of scene object `object` (index into Scene::objects and Estimate::objects) along `path`
+  /// (its end is where the object should stop): the approach starts again and the warm start is forgotten.
+  /// No solver is rebuilt. Throws std::invalid_argument for an index outside the scene or a path without an end.
+  virtual void startPush(std::shared_ptr<const control::Path> path, int object) = 0;
+  virtual const BallTask& task() const = 0;  // progress, done(), offset, gap of the current push
+  /// Times the approach was entered in the current push: 1 for the first, more after detachments.
+  virtual int approaches() const = 0;
+};
+
+/// The scene a push controller is built on: 1 to kMaxObjects objects (object 0 is pushed first),
+/// else std::invalid_argument naming `owner`.
+const Scene& requirePushableScene(const Scene& scene, const char* owner);
+/// The radius of the scene's object `object` [m]; std::invalid_argument naming `owner` for an
+/// index outside the scene.
+double pushedObjectRadius(const Scene& scene, int object, const char* owner);
+
+}  // namespace ferro::mpc
