@@ -1,5 +1,6 @@
 #include "ferro/app/study_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -35,6 +36,7 @@ std::string show(const Spread& s, int digits) {
 }
 
 bool isTransport(const Scenario& s) { return s.task == TaskKind::kTransport; }
+bool isManipulation(const Scenario& s) { return s.task == TaskKind::kManipulate; }
 
 /// The runs of one scenario and controller that left a summary.
 struct Group {
@@ -51,6 +53,13 @@ struct Group {
     for (const json* s : summaries) {
       if (s->contains(p) && (*s)[p].is_number()) values.push_back((*s)[p].get<double>());
     }
+    return spreadOf(values);
+  }
+  /// A value each run's summary gives through `of` (NaN for none).
+  template <typename Of>
+  Spread derived(Of of) const {
+    std::vector<double> values;
+    for (const json* s : summaries) values.push_back(of(*s));
     return spreadOf(values);
   }
   int sum(const char* key) const {
@@ -102,7 +111,7 @@ void trackTable(std::string& md, const StudyResult& result, const std::vector<Gr
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Group& g : all) {
     const Scenario& s = result.scenarios[g.scenario];
-    if (isTransport(s)) continue;
+    if (isTransport(s) || isManipulation(s)) continue;
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s.name, g.controller,
                       g.runs(), show(g.metric("/droplet_error_mm/rms"), 3), show(g.metric("/droplet_error_mm/p95"), 3),
                       show(g.metric("/droplet_error_mm/max"), 3), show(g.metric("/droplet_error_mm/axis_max"), 3),
@@ -129,6 +138,51 @@ void transportTable(std::string& md, const StudyResult& result, const std::vecto
   }
 }
 
+/// The largest final error of the objects a run's task is about [mm]; NaN without any.
+double worstFinalError(const json& summary) {
+  double worst = std::nan("");
+  if (!summary.contains("objects") || !summary["objects"].is_array()) return worst;
+  for (const json& o : summary["objects"]) {
+    if (o.value("concerned", false) && o["final_error_mm"].is_number()) {
+      const double e = o["final_error_mm"].get<double>();
+      worst = std::isnan(worst) ? e : std::max(worst, e);
+    }
+  }
+  return worst;
+}
+
+/// The rms over a run's pushes of their cross-track rms [mm]; NaN without any.
+double pushCrossTrack(const json& summary) {
+  double squares = 0.0;
+  int n = 0;
+  if (!summary.contains("pushes") || !summary["pushes"].is_array()) return std::nan("");
+  for (const json& p : summary["pushes"]) {
+    if (!p["cross_track_rms_mm"].is_number()) continue;
+    squares += p["cross_track_rms_mm"].get<double>() * p["cross_track_rms_mm"].get<double>();
+    ++n;
+  }
+  return n > 0 ? std::sqrt(squares / n) : std::nan("");
+}
+
+void manipulationTable(std::string& md, const StudyResult& result, const std::vector<Group>& all) {
+  md +=
+      "| scenario | controller | runs | completed | time to complete [s] | objects done | disturbed | worst final "
+      "error [mm] | push cross-track rms [mm] | steps | solve p50 [ms] | solve p99 [ms] | solve max [ms] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Group& g : all) {
+    const Scenario& s = result.scenarios[g.scenario];
+    if (!isManipulation(s)) continue;
+    const Spread total = g.metric("/objects_total");
+    md += fmt::format("| {} | {} | {} | {}/{} | {} | {} of {} | {} | {} | {} | {} | {} | {} | {} |\n", s.name,
+                      g.controller, g.runs(), g.completedCount(), g.summaries.size(),
+                      show(g.metric("/time_to_complete_s"), 1), show(g.metric("/objects_done"), 1),
+                      total.count > 0 ? fixed(total.mean, 0) : "n/a", show(g.metric("/disturbed"), 1),
+                      show(g.derived(worstFinalError), 2), show(g.derived(pushCrossTrack), 3),
+                      show(g.metric("/steps"), 0), show(g.metric("/solve_ms/p50"), 2),
+                      show(g.metric("/solve_ms/p99"), 2), show(g.metric("/solve_ms/max"), 2));
+  }
+}
+
 const Group* find(const std::vector<Group>& all, std::size_t scenario, const char* controller) {
   for (const Group& g : all) {
     if (g.scenario == scenario && g.controller == controller) return &g;
@@ -147,7 +201,7 @@ void comparison(std::string& md, const StudyResult& result, const std::vector<Gr
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
     const Group* nmpc = find(all, s, "nmpc");
     const Group* pid = find(all, s, "pid");
-    if (nmpc == nullptr || pid == nullptr) continue;
+    if (nmpc == nullptr || pid == nullptr || isManipulation(result.scenarios[s])) continue;
     const bool transport = isTransport(result.scenarios[s]);
     const std::string base = transport ? "/ball_error_mm" : "/droplet_error_mm";
     const Spread n_rms = nmpc->metric((base + "/rms").c_str()), p_rms = pid->metric((base + "/rms").c_str());
@@ -318,8 +372,10 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
       "and, for the ball, the max column. Timing is inflated by the parallel runs and the "
       "load: `ferro bench` measures it alone.\n";
 
-  bool any_track = false, any_transport = false;
-  for (const Scenario& s : result.scenarios) (isTransport(s) ? any_transport : any_track) = true;
+  bool any_track = false, any_transport = false, any_manipulation = false;
+  for (const Scenario& s : result.scenarios) {
+    (isManipulation(s) ? any_manipulation : isTransport(s) ? any_transport : any_track) = true;
+  }
   if (any_track) {
     md += "\n## Droplet tracking\n\n";
     trackTable(md, result, all);
@@ -332,6 +388,15 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
     md += "\n## Ball transport\n\n";
     transportTable(md, result, all);
     md += fmt::format("\n{}\n", kFallbackLegend);
+  }
+  if (any_manipulation) {
+    md += "\n## Manipulation tasks\n\n";
+    manipulationTable(md, result, all);
+    md +=
+        "\nBoth controllers under the same task layer (docs/tasks.md): completed = every object the task is about "
+        "in its goal at the end; disturbed = objects moved more than 0.5 mm while no step was meant to move them; "
+        "worst final error = the largest of those objects' errors at the end (outside its region, from its target, "
+        "the gap it lacks); push cross-track = the pushed objects' distance from their pushes' paths.\n";
   }
   if (find(all, 0, "nmpc") != nullptr && find(all, 0, "pid") != nullptr) {
     md += "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";

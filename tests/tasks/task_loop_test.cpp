@@ -1,0 +1,127 @@
+// The task layer in closed loop on the plant (the controllers see the plant's true state; the
+// camera and estimator have their own tests): a knocked object is planned for again, a lost
+// one is waited for, and a task that cannot be done ends stuck with its reason, never hanging.
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <memory>
+
+#include "ferro/model/monopole_field_map.hpp"
+#include "ferro/model/plant.hpp"
+#include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/pid_transport.hpp"
+#include "ferro/tasks/task_controller.hpp"
+#include "tasks/task_scenes.hpp"
+
+namespace ferro::tasks {
+namespace {
+
+using test::mm;
+
+struct TaskLoop {
+  Rig rig = loadRig("paper");
+  MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  PlantSettings plant_settings;
+  Scene scene;
+  ManipulationTask task;
+  TaskSettings settings;
+
+  std::unique_ptr<TaskController> pidTask(const Vec2& droplet) const {
+    const mpc::TransportSettings transport;
+    const mpc::PidSettings pid = mpc::paperPidSettings(rig, mpc::PidTuning());
+    auto push = std::make_unique<mpc::PidTransport>(rig, map, scene, control::makeLine(mm(0, 0), mm(2, 0), 2e-3), pid,
+                                                    transport);
+    auto mover = std::make_unique<mpc::PidBaseline>(
+        rig, map, control::Reference(control::makeStationary(droplet), control::DeformationSpec()), pid);
+    return std::make_unique<TaskController>(rig, scene, task, settings, std::move(push), std::move(mover));
+  }
+
+  Plant makePlant(const Vec2& droplet, const std::vector<Vec2>& objects) const {
+    PlantState initial;
+    initial.droplet_position = droplet;
+    initial.object_count = static_cast<int>(objects.size());
+    for (std::size_t i = 0; i < objects.size(); ++i) initial.objects[i].position = objects[i];
+    initial.has_ball = true;
+    initial.ball_position = objects.front();
+    return Plant(rig, plant_settings, initial, scene);
+  }
+
+  /// Runs until `until` says so or `duration_s`; `hook` may change the plant before each cycle.
+  void run(Plant& plant, TaskController& controller, double duration_s, const std::function<bool()>& until,
+           const std::function<void(Plant&)>& hook = {}) const {
+    while (plant.state().t_s < duration_s && !until()) {
+      if (hook) hook(plant);
+      const PlantState& s = plant.state();
+      const control::Command& c = controller.step(exactEstimate(s), s.t_s);
+      ASSERT_LE(c.currents.cwiseAbs().maxCoeff(), rig.coils.max_current_a + 1e-12);
+      plant.step(c.currents, rig.cycle_s);
+    }
+  }
+};
+
+TEST(TaskLoopTest, AnObjectKnockedOutOfItsPlaceIsPushedBack) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  const auto done = [&] { return controller->status() == TaskController::Status::kDone; };
+  loop.run(plant, *controller, 60.0, done);
+  ASSERT_EQ(controller->status(), TaskController::Status::kDone) << controller->failure();
+  const int steps_before = controller->stepsStarted();
+  // Knocked 4 mm aside once it is there.
+  PlantState moved = plant.state();
+  moved.objects[0].position += mm(0, 4);
+  moved.ball_position = moved.objects[0].position;
+  plant = Plant(loop.rig, loop.plant_settings, moved, loop.scene);
+  const double knocked_at = plant.state().t_s;
+  loop.run(plant, *controller, knocked_at + 2.0, [] { return false; });
+  EXPECT_GT(controller->stepsStarted(), steps_before);
+  loop.run(plant, *controller, knocked_at + 60.0, done);
+  EXPECT_EQ(controller->status(), TaskController::Status::kDone) << controller->failure();
+  EXPECT_LT((plant.state().objects[0].position - mm(6, 0)).norm(), loop.task.tolerance_m);
+}
+
+TEST(TaskLoopTest, AnObjectTheDropletCannotReachEndsStuckWithTheReasonAndTheDropletHeldStill) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  // The object sits in a closed box of walls.
+  loop.scene.obstacles = {test::wall(mm(-3, -3), mm(3, -3), 1.0), test::wall(mm(3, -3), mm(3, 3), 1.0),
+                          test::wall(mm(3, 3), mm(-3, 3), 1.0), test::wall(mm(-3, 3), mm(-3, -3), 1.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(10, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-12, 0));
+  Plant plant = loop.makePlant(mm(-12, 0), {mm(0, 0)});
+  loop.run(plant, *controller, 5.0, [] { return false; });
+  EXPECT_EQ(controller->status(), TaskController::Status::kStuck);
+  EXPECT_NE(controller->failure().find("r1"), std::string::npos) << controller->failure();
+  EXPECT_LT((plant.state().droplet_position - mm(-12, 0)).norm(), 1e-3);
+  EXPECT_EQ(controller->currentStep(), nullptr);
+}
+
+TEST(TaskLoopTest, ALostObjectIsWaitedForWithTheDropletHeld) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  // The first step starts with the object in view.
+  const PlantState& s0 = plant.state();
+  controller->step(exactEstimate(s0), s0.t_s);
+  ASSERT_NE(controller->currentStep(), nullptr);
+  Estimate lost = exactEstimate(plant.state());
+  lost.objects[0].lost = true;
+  controller->step(lost, 0.02);
+  EXPECT_EQ(controller->status(), TaskController::Status::kWaiting);
+  EXPECT_EQ(controller->currentStep(), nullptr);
+  // Seen again: planned afresh.
+  controller->step(exactEstimate(plant.state()), 0.04);
+  EXPECT_EQ(controller->status(), TaskController::Status::kRunning);
+  EXPECT_NE(controller->currentStep(), nullptr);
+}
+
+}  // namespace
+}  // namespace ferro::tasks
