@@ -72,6 +72,9 @@ std::vector<std::string> objectIds(const Scenario& scenario) {
   return ids;
 }
 
+/// Any speed: the overlay samples a step's way over its whole duration [m/s].
+constexpr double kOverlayPathSpeedMS = 1e-3;
+
 }  // namespace
 
 RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller, long cycles,
@@ -101,6 +104,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
     if (!options.overlay_path.empty()) {
       overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
       overlay_.emplace(rig, reference_, scenario.duration_s, static_cast<int>(cycles));
+      if (scenario.task == TaskKind::kManipulate) showTask(*overlay_);
     }
   } catch (...) {
     // A run that cannot start leaves no header-only files that look like one that did.
@@ -126,6 +130,18 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     if (video_) video_->write(report.frame->image);
     snapshots_.offer(report.frame->image, report.frame->t_s);
     if (overlay_) {
+      if (task_ != nullptr && task_->stepsStarted() != overlay_step_) {
+        overlay_step_ = task_->stepsStarted();
+        const tasks::TaskStep* step = task_->currentStep();
+        if (step == nullptr) {
+          overlay_->setPath(nullptr, 0.0, 0.0);
+        } else {
+          // The step's way, drawn as the path (a route or sweep the droplet's, a push the object's).
+          const control::Reference way(control::makePolyline(step->points, kOverlayPathSpeedMS, false),
+                                       control::DeformationSpec());
+          overlay_->setPath(&way, 0.0, way.path().duration());
+        }
+      }
       overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
                      {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t, annotated_);
       overlay_video_->write(annotated_);
@@ -215,6 +231,17 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     outcome_->observe(truth_t, at, task_ != nullptr ? task_->currentStep() : nullptr,
                       task_ != nullptr ? task_->stepsStarted() : 0);
   }
+}
+
+void RunRecorder::showTask(console::Overlay& overlay) const {
+  overlay.setScene(scenario_.scene);
+  std::vector<console::Overlay::Circle> goals;
+  const tasks::ManipulationTask& task = scenario_.manipulation;
+  for (const tasks::SortGoal& goal : task.goals) goals.push_back({goal.region.center, goal.region.radius_m});
+  for (const tasks::ArrangeTarget& target : task.targets) {
+    goals.push_back({target.to, scenario_.scene.objects[static_cast<size_t>(target.object)].diameter_m / 2.0});
+  }
+  overlay.setGoals(std::move(goals));
 }
 
 void RunRecorder::addTaskOutcome(nlohmann::json& summary) const {

@@ -65,6 +65,11 @@ void Overlay::setPath(const control::Reference* reference, double from_s, double
   }
 }
 
+void Overlay::setScene(const Scene& scene) {
+  object_radii_m_.clear();
+  for (const SceneObject& object : scene.objects) object_radii_m_.push_back(object.diameter_m / 2.0);
+}
+
 void Overlay::drawGuides(cv::Mat& out) const {
   const double px_per_mm = 1e-3 / camera_.metresPerPixel();
   const int margin = 12;
@@ -146,8 +151,24 @@ void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, co
     cv::line(out, toDrawing(f.center - f.a * f.axis), toDrawing(f.center + f.a * f.axis), kTrackedColour, line_px_,
              cv::LINE_AA, kShift);
   }
-  if (seen.ball_found)
-    cv::circle(out, toDrawing(seen.ball_position), ball_radius, kBallColour, line_px_, cv::LINE_AA, kShift);
+  const double to_shifted_px = kShiftScale / camera_.metresPerPixel();
+  for (const Circle& goal : goals_) {
+    cv::circle(out, toDrawing(goal.center), static_cast<int>(std::lround(goal.radius_m * to_shifted_px)),
+               kReferenceColour, line_px_, cv::LINE_AA, kShift);
+  }
+  if (object_radii_m_.empty() || seen.object_count == 0) {
+    if (seen.ball_found)
+      cv::circle(out, toDrawing(seen.ball_position), ball_radius, kBallColour, line_px_, cv::LINE_AA, kShift);
+  } else {
+    const int n = std::min(seen.object_count, static_cast<int>(object_radii_m_.size()));
+    for (int i = 0; i < n; ++i) {
+      const estimation::ObjectObservation& object = seen.objects[static_cast<std::size_t>(i)];
+      if (!object.found) continue;
+      cv::circle(out, toDrawing(object.position),
+                 static_cast<int>(std::lround(object_radii_m_[static_cast<std::size_t>(i)] * to_shifted_px)),
+                 kBallColour, line_px_, cv::LINE_AA, kShift);
+    }
+  }
   const std::string text = fmt::format("t = {:.2f} s{}", t_s, seen.lost ? "  LOST" : "");
   cv::putText(out, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, kTextColour, 1, cv::LINE_AA);
 }

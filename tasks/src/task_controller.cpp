@@ -173,7 +173,11 @@ bool TaskController::knocked(const Estimate&) const {
 }
 
 bool TaskController::workLost(const Estimate&) const {
-  const unsigned working = activeObjects();
+  unsigned working = activeObjects();
+  // A route leads to the object of the step after it.
+  if (stepping_ && plan_[next_].kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
+    working |= plan_[next_ + 1].objects;
+  }
   for (int i = 0; i < goals_.objectCount(); ++i) {
     if ((working >> i) & 1u && !seen_[static_cast<size_t>(i)]) return true;
   }

@@ -91,10 +91,14 @@ TEST_P(ManipulationTest, CompletesWithEveryObjectInItsGoalAndNoneDisturbed) {
   EXPECT_TRUE(s["time_to_complete_s"].is_number());
   ASSERT_FALSE(s["pushes"].empty());
   for (const nlohmann::json& o : s["objects"]) {
-    if (o["concerned"].get<bool>()) EXPECT_TRUE(o["in_goal"].get<bool>()) << o.dump();
+    if (o["concerned"].get<bool>()) {
+      EXPECT_TRUE(o["in_goal"].get<bool>()) << o.dump();
+    }
   }
   for (const nlohmann::json& p : s["pushes"]) {
-    if (p["kind"] == "push" && p["cross_track_max_mm"].is_number()) EXPECT_LT(p["cross_track_max_mm"].get<double>(), 1.5);
+    if (p["kind"] == "push" && p["cross_track_max_mm"].is_number()) {
+      EXPECT_LT(p["cross_track_max_mm"].get<double>(), 1.5);
+    }
   }
   EXPECT_LE(s["max_abs_current_a"].get<double>(), 2.5 + 1e-12);
   EXPECT_TRUE(s["droplet_error_mm"]["rms"].is_null());

@@ -33,7 +33,7 @@ TEST(RoutePlannerTest, AClearWayIsOneStraightLeg) {
 TEST(RoutePlannerTest, TheRouteGoesRoundAWallAndEveryLegStaysClear) {
   RoutePlanner planner(30e-3, {});
   const std::vector<Obstacle> bodies{test::wall(mm(0, -12), mm(0, 12), 1.0), test::post(mm(-6, 3), 3.0),
-                                     discBody(mm(6, -2), 1e-3)};
+                                     discBody(mm(6, -5), 1e-3)};
   const auto route = planner.plan(mm(-10, 0), mm(10, 0), kRadius, kClearance, bodies);
   ASSERT_TRUE(route);
   EXPECT_GT(route->size(), 2u);

@@ -39,7 +39,7 @@ TEST_F(TaskPlannerTest, ASortPushesTheNearestWorkIntoAFreePlaceOfItsPile) {
   const TaskGoals goals(scene, task);
   TaskPlanner planner(rig, scene, goals, settings);
   // r1 lies in the pile's centre already; r2 is left of g1, which the droplet must go round.
-  const ObjectPositions at = test::positions({mm(-12, -12), mm(-4, 0), mm(-4, 5)});
+  const ObjectPositions at = test::positions({mm(-12, -12), mm(-4, 0), mm(-4, 8.5)});
   const Plan plan = planner.plan(mm(-4, 12), at, test::allSeen(3), attempts);
   ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
   ASSERT_EQ(plan.steps.size(), 2u);
@@ -169,7 +169,7 @@ TEST_F(TaskPlannerTest, APileHasPlacesOnlyWhereNoObstacleReaches) {
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
   scene.obstacles = {test::wall(mm(-20, -12), mm(20, -12), 2.0)};
   ManipulationTask task;
-  SortGoal goal{{mm(0, -12), 4e-3}, {}};
+  SortGoal goal{{mm(0, -12), 6e-3}, {}};
   task.goals = {goal};
   const TaskGoals goals(scene, task);
   TaskPlanner planner(rig, scene, goals, settings);

@@ -75,6 +75,8 @@ class RunRecorder final : public hardware::CycleObserver {
 
  private:
   void writeSummary(const nlohmann::json& summary, const hardware::RigLoopResult& result) const;
+  /// A manipulation task's goals and objects on the overlay.
+  void showTask(console::Overlay& overlay) const;
   /// A manipulation task's metrics (docs/tasks.md) into summary.json.
   void addTaskOutcome(nlohmann::json& summary) const;
 
@@ -96,6 +98,8 @@ class RunRecorder final : public hardware::CycleObserver {
   std::optional<tasks::TaskGoals> goals_;
   std::optional<tasks::TaskOutcome> outcome_;
   const tasks::TaskController* task_ = nullptr;
+  /// The step whose way the overlay shows.
+  int overlay_step_ = -1;
   cv::Mat annotated_;
   CycleRecord record_;
 };

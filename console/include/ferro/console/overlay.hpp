@@ -5,6 +5,7 @@
 // video (`ferro sim --overlay`) and the console's live image (with guides: a scale bar and the
 // coils' directions, in thicker lines) are drawn by it.
 
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -12,6 +13,7 @@
 #include "ferro/estimation/camera_model.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/scene.hpp"
 #include "ferro/control/reference.hpp"
 
 namespace ferro::console {
@@ -34,6 +36,14 @@ class Overlay {
   /// Draws another path from now on: `reference` sampled over [from_s, to_s]; none when
   /// `reference` is null. Forgets the trail.
   void setPath(const control::Reference* reference, double from_s, double to_s);
+  /// Circles drawn on every frame from now on: a task's goals (sort regions, arrange targets).
+  struct Circle {
+    Vec2 center = Vec2::Zero();
+    double radius_m = 0.0;
+  };
+  void setGoals(std::vector<Circle> goals) { goals_ = std::move(goals); }
+  /// Every object the tracker finds is drawn at its own size (else only the ball, the rig's size).
+  void setScene(const Scene& scene);
   /// A 10 mm scale bar in a corner and, at the image's edge, an arrow towards each coil with
   /// its number.
   void drawGuides(cv::Mat& out) const;
@@ -56,6 +66,9 @@ class Overlay {
   std::vector<cv::Point> path_;
   std::vector<cv::Point> trail_;
   std::vector<cv::Point> planned_;
+  std::vector<Circle> goals_;
+  /// The scene's objects' radii [m], indexed like Scene::objects; empty: the ball alone.
+  std::vector<double> object_radii_m_;
 };
 
 }  // namespace ferro::console

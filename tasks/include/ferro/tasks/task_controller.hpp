@@ -64,7 +64,7 @@ class TaskController final : public control::Controller {
   bool stepFinished(const Estimate& estimate, double t_s) const;
   /// An object nobody works on has moved since the plan was made.
   bool knocked(const Estimate& estimate) const;
-  /// An object the current step works on is lost.
+  /// An object the current step works on, or its route leads to, is lost.
   bool workLost(const Estimate& estimate) const;
   void observe(const Estimate& estimate);
 
