@@ -57,7 +57,8 @@ Command addBenchCommand(CLI::App& app) {
                   "Exit 1 when a cycle missed its deadline, a run stopped early or the NMPC's p99 solve exceeds half "
                   "the cycle");
   bench->add_option("--json", args->json, "Write the results as JSON");
-  bench->add_option("--scenarios", args->scenarios, "Scenario files (default scenarios/paper-*.yaml)");
+  bench->add_option("--scenarios", args->scenarios,
+                    "Scenario files (default scenarios/paper-*.yaml, then scenarios/many-objects-*.yaml)");
   bench->add_option("--controllers", args->options.controllers, "Controllers")
       ->check(CLI::IsMember(app::controllerNames()))
       ->delimiter(',')

@@ -128,7 +128,9 @@ std::string virtualBudgetLines(const json& budget) {
 }  // namespace
 
 std::vector<std::string> paperScenarioFiles(const std::string& dir) {
-  return scenarioFiles(dir, {"paper-"}, "run from the repository root or pass --scenarios");
+  // The paper's scenarios, and the many-object transport: a solve with nine other objects and
+  // two obstacles to keep clear of is the NMPC's heaviest (issue 15).
+  return scenarioFiles(dir, {"paper-", "many-objects-"}, "run from the repository root or pass --scenarios");
 }
 
 json controllerTiming(const std::vector<RunTimings>& runs, const std::vector<json>& summaries) {

@@ -1,8 +1,11 @@
 // One solve of the transport NMPC (design §9, "with the ball"), cold and warm. Warm solves push
 // the ball along the paper's line on the plant (its true state as the estimate), so every
-// solve starts from the previous plan with the droplet pressing on the ball.
+// solve starts from the previous plan with the droplet pressing on the ball; also among the
+// objects and obstacles of scenarios/many-objects-transport.yaml, which every solve keeps clear
+// of (docs/nmpc.md, "Clearance").
 
 #include <memory>
+#include <string>
 
 #include <benchmark/benchmark.h>
 
@@ -36,10 +39,34 @@ PlantState behindTheBall() {
   return initial;
 }
 
+/// The ball of behindTheBall() and the nine objects, the wall and the post of
+/// scenarios/many-objects-transport.yaml.
+Scene manyObjects(const Rig& rig, PlantState& initial) {
+  Scene scene = oneBallScene(rig);
+  const struct {
+    double x_mm, y_mm, diameter_mm;
+  } others[] = {{-4, 4.3, 2.0}, {-1, -4.2, 2.0}, {3, 4.6, 2.5},  {-2, -9.5, 3.0}, {9, 7, 2.0},
+                {-10, -7, 3.5}, {12, -5, 3.5},   {5, -4.4, 2.0}, {-13, 9, 2.0}};
+  initial.object_count = 1;
+  initial.objects[0].position = initial.ball_position;
+  for (const auto& o : others) {
+    SceneObject object = sizedObject(rig, ObjectShape::kBall, o.diameter_mm * 1e-3);
+    object.id = "o" + std::to_string(initial.object_count);
+    scene.objects.push_back(object);
+    initial.objects[static_cast<size_t>(initial.object_count++)].position = Vec2(o.x_mm, o.y_mm) * 1e-3;
+  }
+  scene.obstacles = {Obstacle{Obstacle::Kind::kWall, Vec2(-7e-3, 9.5e-3), Vec2(6e-3, 9.5e-3), 0.5e-3},
+                     Obstacle{Obstacle::Kind::kPost, Vec2(13e-3, 2e-3), Vec2(13e-3, 2e-3), 1.5e-3}};
+  return scene;
+}
+
+/// Argument 0: the one ball alone; 1: among the many objects.
 void BM_TransportWarmSolve(benchmark::State& state) {
   TransportSetup s;
-  mpc::TransportNmpc nmpc(s.rig, s.map, oneBallScene(s.rig), s.line, s.settings, mpc::TransportSettings{});
-  Plant plant(s.rig, PlantSettings{}, behindTheBall());
+  PlantState initial = behindTheBall();
+  const Scene scene = state.range(0) == 0 ? oneBallScene(s.rig) : manyObjects(s.rig, initial);
+  mpc::TransportNmpc nmpc(s.rig, s.map, scene, s.line, s.settings, mpc::TransportSettings{});
+  Plant plant(s.rig, PlantSettings{}, initial, state.range(0) == 0 ? Scene{} : scene);
   long iterations = 0;
   long pushing = 0;
   auto advance = [&]() {
@@ -70,7 +97,7 @@ void BM_TransportColdSolve(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_TransportWarmSolve)->Unit(benchmark::kMillisecond)->Iterations(1000);
+BENCHMARK(BM_TransportWarmSolve)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1000);
 BENCHMARK(BM_TransportColdSolve)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 }  // namespace

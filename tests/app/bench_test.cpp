@@ -1,5 +1,6 @@
 // ferro bench: the timing statistics, what --check fails on, and the command line.
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -239,8 +240,18 @@ TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
 TEST(BenchRunTest, APaperScenarioDirectoryIsFoundAndABadOneNamed) {
   const std::vector<std::string> files = paperScenarioFiles(std::string(FERRO_SOURCE_DIR) + "/scenarios");
   ASSERT_FALSE(files.empty());
-  for (const std::string& f : files) EXPECT_TRUE(contains(std::filesystem::path(f).filename().string(), "paper-")) << f;
-  EXPECT_TRUE(std::is_sorted(files.begin(), files.end()));
+  // The paper's, then the many-object transport.
+  const auto many = std::find_if(files.begin(), files.end(), [](const std::string& f) {
+    return contains(std::filesystem::path(f).filename().string(), "many-objects-");
+  });
+  ASSERT_NE(many, files.end());
+  for (auto f = files.begin(); f != many; ++f) {
+    EXPECT_TRUE(contains(std::filesystem::path(*f).filename().string(), "paper-")) << *f;
+  }
+  for (auto f = many; f != files.end(); ++f) {
+    EXPECT_TRUE(contains(std::filesystem::path(*f).filename().string(), "many-objects-")) << *f;
+  }
+  EXPECT_TRUE(std::is_sorted(files.begin(), many));
   EXPECT_THROW(paperScenarioFiles("/nonexistent"), InputError);
   EXPECT_THROW(paperScenarioFiles(testing::freshDir("bench_empty").string()), InputError);
 }

@@ -69,5 +69,25 @@ TEST(ProblemAllocation, TransportProblemEvaluatesWithoutAllocatingAfterTheFirstS
   EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);
 }
 
+TEST(ProblemAllocation, AmongObjectsAndObstaclesTheTransportProblemAndANewPushAllocateNothing) {
+  // Two other objects near the push's way, a wall and a post: the clearance's evaluations run on
+  // the data too, and startPush only retargets.
+  const testing::TransportSetup s;
+  Scene scene = s.ballScene(3);
+  scene.obstacles = {Obstacle{Obstacle::Kind::kWall, Vec2(-4e-3, -4.5e-3), Vec2(8e-3, -4.5e-3), 0.5e-3},
+                     Obstacle{Obstacle::Kind::kPost, Vec2(-3e-3, 5e-3), Vec2(-3e-3, 5e-3), 1e-3}};
+  const Plant plant =
+      s.makeScenePlant(Vec2(-5e-3, 1e-3), scene, {Vec2(0.0, 0.0), Vec2(1.5e-3, 4.2e-3), Vec2(4e-3, 2.5e-3)});
+  const std::shared_ptr<const control::Path> line(control::makeLine(Vec2(0.0, 0.0), Vec2(6e-3, 0.0), 1.1e-3));
+  TransportNmpc nmpc(s.rig, s.map, scene, line, NmpcSettings{}, TransportSettings{});
+  ASSERT_NE(nmpc.step(exactEstimate(plant.state()), 0.0).status, control::SolveStatus::kSafeStop);
+  ASSERT_EQ(nmpc.problem().otherObjectCount(), 2);
+  EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);
+  const std::shared_ptr<const control::Path> next(control::makeLine(Vec2(1.5e-3, 4.2e-3), Vec2(6e-3, 6e-3), 1.1e-3));
+  test_support::startCountingAllocations();
+  nmpc.startPush(next, 1);
+  EXPECT_EQ(test_support::stopCountingAllocations(), 0);
+}
+
 }  // namespace
 }  // namespace ferro::mpc

@@ -20,6 +20,7 @@
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
+#include "ferro/mpc/pid_transport.hpp"
 #include "ferro/control/reference.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -255,6 +256,36 @@ TEST(NoAllocationTest, ACycleWithTenObjectsAndObstaclesAllocatesNothing) {
         0.1e-3)
         << i;
   }
+}
+
+TEST(NoAllocationTest, AManyObjectTransportAllocatesNothingPerCycle) {
+  // The PID's transport state machine (the NMPC's solver, Ipopt, allocates inside every solve:
+  // docs/nmpc.md) pushing object 3 of the ten, after a startPush, with the camera in the loop.
+  const Rig rig = loadRig("paper");
+  PlantState initial;
+  const Scene scene = crowdedScene(rig, initial);
+  const Vec2 pushed = initial.objects[3].position;
+  initial.droplet_position = pushed * 0.7;
+  SimRig sim(rig, PlantSettings{}, initial, SimRigSettings{}, scene);
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  estimation::Estimator estimator(rig, map);
+  const std::shared_ptr<const control::Path> first(control::makeLine(Vec2::Zero(), Vec2(5e-3, 0.0), 1.1e-3));
+  mpc::PidTransport transport(rig, map, scene, first, mpc::paperPidSettings(rig), mpc::TransportSettings{});
+  const std::shared_ptr<const control::Path> line(control::makeLine(pushed, pushed * 0.5, 1.1e-3));
+  transport.startPush(line, 3);
+  hardware::RigLoopSettings settings;
+  settings.observation_delay_cycles = 1;
+  hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, transport,
+                         settings);
+  ArmingObserver observer(3, 40);
+  const hardware::RigLoopResult result = loop.run(41, observer, nullptr);
+  g_count_allocations = false;
+  EXPECT_EQ(result.reason, hardware::StopReason::kCompleted) << result.message;
+  EXPECT_EQ(g_allocations.load(), 0);
+  // It was pushing object 3 all along.
+  EXPECT_EQ(transport.task().object(), 3);
+  EXPECT_NE(transport.state(), mpc::PidTransport::State::kDone);
+  EXPECT_GT((sim.state().droplet_position - initial.droplet_position).norm(), 0.2e-3);
 }
 
 }  // namespace

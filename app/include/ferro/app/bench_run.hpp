@@ -47,8 +47,8 @@ struct BenchLimits {
   double max_solve_p99_fraction = 0.5;
 };
 
-/// The scenarios `ferro bench` runs by default: DIR/paper-*.yaml, sorted by name. Throws
-/// InputError when DIR is missing or holds none.
+/// The scenarios `ferro bench` runs by default: DIR/paper-*.yaml, then DIR/many-objects-*.yaml,
+/// each group sorted by name. Throws InputError when DIR is missing or holds none.
 std::vector<std::string> paperScenarioFiles(const std::string& dir);
 
 /// Runs the bench and returns its JSON: `nmpc` and `pid` (those asked for) with `solve_ms`
