@@ -84,6 +84,12 @@ void TransportProblem::setPushedRadius(double radius_m) {
     throw std::invalid_argument("TransportProblem: the pushed object's radius must be finite and > 0");
   }
   pushed_radius_m_ = radius_m;
+  ++clearance_version_;
+}
+
+void TransportProblem::clearOtherObjects() {
+  other_count_ = 0;
+  ++clearance_version_;
 }
 
 void TransportProblem::addOtherObject(const Vec2& center_m, double radius_m) {
@@ -91,6 +97,7 @@ void TransportProblem::addOtherObject(const Vec2& center_m, double radius_m) {
     throw std::invalid_argument("TransportProblem: more other objects than a scene holds");
   }
   others_[static_cast<size_t>(other_count_++)] = Disc{center_m, radius_m};
+  ++clearance_version_;
 }
 
 struct TransportProblem::Data final : ShootingData {
@@ -102,6 +109,16 @@ struct TransportProblem::Data final : ShootingData {
     FieldContactHessian footprint_hessian = FieldContactHessian::Zero();
     Vec2 ball_gradient = Vec2::Zero();
     Mat2 ball_hessian = Mat2::Zero();
+    /// What it was computed from: its inputs, the problem's clearance parameters
+    /// (TransportProblem::clearance_version_) and the order (0: the cost; 2: its derivatives
+    /// too, which the dual numbers give together). Ipopt asks for the gradient and then the
+    /// Hessian at the same point, which the base evaluates afresh for the actuation's second
+    /// derivatives; the clearance needs nothing new then.
+    Vec2 droplet_m = Vec2::Zero();
+    Vec2 field_t = Vec2::Zero();
+    Vec2 ball_m = Vec2::Zero();
+    long version = -1;
+    int order = -1;
   };
 
   Data(int intervals, int variables)
@@ -144,10 +161,19 @@ void TransportProblem::evaluateStage(ShootingData& data, const double* z, int k,
 
 void TransportProblem::evaluateClearance(Data& data, const double* z, int k, int order) const {
   Data::Clearance& c = data.clearance[static_cast<size_t>(k)];
-  c = Data::Clearance{};
   const Vec2 droplet_m = positionMm(z, k + 1) * kMPerMm;
   const Vec2& field = data.actuation[static_cast<size_t>(k)].b;
   const Vec2 ball_m = ballMm(z, k + 1) * kMPerMm;
+  if (c.order >= order && c.version == clearance_version_ && c.droplet_m == droplet_m && c.field_t == field &&
+      c.ball_m == ball_m) {
+    return;
+  }
+  c = Data::Clearance{};
+  c.droplet_m = droplet_m;
+  c.field_t = field;
+  c.ball_m = ball_m;
+  c.version = clearance_version_;
+  c.order = order >= 1 ? 2 : 0;
   const double s = clearance_width_mm_;
   FootprintGapJet jet;
   // (a) The droplet's footprint of B_k at p_{k+1}, the one that pushes the ball.
@@ -158,12 +184,10 @@ void TransportProblem::evaluateClearance(Data& data, const double* z, int k, int
     const Barrier b = clearanceBarrier(u, s, weights_.droplet_clearance_per_mm2);
     c.cost += b.value;
     if (order < 1) return;
-    contact_.capsuleGap(droplet_m, field, from, to, radius_m, order, jet);
+    contact_.capsuleGap(droplet_m, field, from, to, radius_m, 2, jet);
     c.footprint_gradient += b.d1 * kMmPerM * jet.gradient;
-    if (order >= 2) {
-      c.footprint_hessian +=
-          b.d2 * kMmPerM * kMmPerM * jet.gradient.transpose() * jet.gradient + b.d1 * kMmPerM * jet.hessian;
-    }
+    c.footprint_hessian +=
+        b.d2 * kMmPerM * kMmPerM * jet.gradient.transpose() * jet.gradient + b.d1 * kMmPerM * jet.hessian;
   };
   // (b) The pushed ball at b_{k+1}: gap [mm] over b [mm] has the metre gradient, and a thousandth
   // of its curvature.

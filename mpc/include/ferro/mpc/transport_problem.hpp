@@ -95,7 +95,7 @@ class TransportProblem final : public ShootingProblem {
   /// The objects to keep clear of in the next solve: cleared, then added one by one (centre,
   /// radius [m]); at most kMaxObjects - 1 (the scene less the pushed one), else
   /// std::invalid_argument.
-  void clearOtherObjects() { other_count_ = 0; }
+  void clearOtherObjects();
   void addOtherObject(const Vec2& center_m, double radius_m);
   int otherObjectCount() const { return other_count_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
@@ -163,6 +163,9 @@ class TransportProblem final : public ShootingProblem {
   };
   std::array<Disc, kMaxObjects - 1> others_{};
   int other_count_ = 0;
+  /// Counts the changes of what the clearance depends on beyond its inputs (the other objects,
+  /// the pushed radius), so that a data's clearance is recomputed after them.
+  long clearance_version_ = 0;
   std::vector<Obstacle> obstacles_;
   double droplet_clearance_mm_, ball_clearance_mm_, clearance_width_mm_;
 };
