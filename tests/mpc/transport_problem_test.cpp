@@ -203,6 +203,25 @@ TEST_F(CrowdedTransportProblemTest, TheClearanceCostsWhereTheyAreNear) {
   EXPECT_GT(without_objects, freshObjective(plain, z) + 1e-3) << "the obstacles cost nothing";
 }
 
+TEST_F(CrowdedTransportProblemTest, AnInvalidatedDataSeesTheNewObjectsAtTheSamePoint) {
+  // As the solver's data at a new solve (ShootingTnlp::beginSolve): the clearance it holds for
+  // the same inputs is recomputed once the objects changed.
+  const auto data = problem.createData();
+  const double crowded = problem.objective(*data, z.data(), true);
+  std::vector<double> g(z.size());
+  problem.objectiveGradient(*data, z.data(), false, g.data());
+  problem.clearOtherObjects();
+  problem.addOtherObject(Vec2(-3.0e-3, 4.4e-3), radius_mm * 1e-3);
+  data->invalidate();
+  const double moved = problem.objective(*data, z.data(), true);
+  EXPECT_NE(moved, crowded);
+  EXPECT_EQ(moved, freshObjective(problem, z));
+  std::vector<double> h1(static_cast<size_t>(problem.hessianNonZeros())), h2(h1.size());
+  problem.hessianValues(*data, z.data(), false, 0.7, lambda.data(), h1.data());
+  problem.hessianValues(*problem.createData(), z.data(), true, 0.7, lambda.data(), h2.data());
+  EXPECT_EQ(h1, h2);
+}
+
 TEST_F(TransportProblemTest, FarObjectsAndObstaclesLeaveTheProblemAsItWasBitForBit) {
   // Beyond the barrier's cutoff, 20 widths past the margin: not one bit of any evaluation
   // changes, so a scene's far corner costs a push nothing.
