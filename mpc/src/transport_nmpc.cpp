@@ -72,7 +72,7 @@ TransportNmpc::TransportNmpc(const Rig& rig, const FieldMap& controller_map, con
   if (!(transport.nmpc.reference_window_m >= 0.0)) {
     throw std::invalid_argument("TransportNmpc: reference_window must be >= 0");
   }
-  problem_.setPushedRadius(task_.ballRadius());
+  setPushed();
   push_field_t_ = DeformationLaw(rig.deformation).fieldForSigma(transport.approach.push_sigma);
   predicted_ball_.assign(static_cast<size_t>(problem_.intervals() + 1), Vec2::Zero());
   command().phase = phaseOf(mode_);
@@ -89,7 +89,7 @@ void TransportNmpc::reset() {
 
 void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int object) {
   task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "TransportNmpc"));
-  problem_.setPushedRadius(task_.ballRadius());
+  setPushed();
   // The old plan pushed another object, or this one along another path: a cold start, on the
   // cycle's budget (the droplet is under control, and the loop does not wait).
   forgetPlan();
@@ -97,6 +97,10 @@ void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int obj
   command().phase = phaseOf(mode_);
   started_ = false;
   approaches_ = 0;
+}
+
+void TransportNmpc::setPushed() {
+  problem_.setPushedObject(task_.ballRadius(), scene_.objects[static_cast<size_t>(task_.object())].drag_n_s_per_m);
 }
 
 void TransportNmpc::fillClearance(const Estimate& estimate) {

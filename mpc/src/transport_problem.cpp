@@ -31,7 +31,8 @@ constexpr int kB1 = 15;
 /// to; so only the objects near the droplet or the ball cost derivative work.
 constexpr double kClearanceCutoff = 20.0;
 
-/// w s² softplus((margin - gap) / s)² and its first and second derivatives in the gap [mm].
+/// w s² softplus(u)² at u = (margin - gap) / s, and its first and second derivatives in the
+/// gap [mm].
 struct Barrier {
   double value = 0.0;
   double d1 = 0.0;
@@ -79,11 +80,12 @@ TransportProblem::TransportProblem(const Rig& rig, const FieldMap& map, const st
   clearance_width_mm_ = settings.clearance_width_m * kMmPerM;
 }
 
-void TransportProblem::setPushedRadius(double radius_m) {
-  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
-    throw std::invalid_argument("TransportProblem: the pushed object's radius must be finite and > 0");
+void TransportProblem::setPushedObject(double radius_m, double drag_n_s_per_m) {
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m) || !(drag_n_s_per_m > 0.0) || !std::isfinite(drag_n_s_per_m)) {
+    throw std::invalid_argument("TransportProblem: the pushed object's radius and drag must be finite and > 0");
   }
   pushed_radius_m_ = radius_m;
+  for (int k = 0; k < intervals(); ++k) ball_mobility_[static_cast<size_t>(k)] = stepLength(k) / drag_n_s_per_m;
   ++clearance_version_;
 }
 

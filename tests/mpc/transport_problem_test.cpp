@@ -128,13 +128,13 @@ Obstacle capsule(Obstacle::Kind kind, const Vec2& from_mm, const Vec2& to_mm, do
 
 /// The push of TransportProblemTest among three other objects, a wall below the ball's way and a
 /// post ahead of it, each within reach of the droplet's footprint or the ball (or both) over the
-/// horizon; the pushed object is smaller than the rig's ball.
+/// horizon; the pushed object is smaller and lighter than the rig's ball.
 class CrowdedTransportProblemTest : public TransportProblemTest {
  protected:
   CrowdedTransportProblemTest()
       : TransportProblemTest({capsule(Obstacle::Kind::kWall, Vec2(-1.0, -2.2), Vec2(5.0, -1.9), 0.5),
                               capsule(Obstacle::Kind::kPost, Vec2(2.0, -1.5), Vec2(2.0, -1.5), 0.5)}) {
-    problem.setPushedRadius(0.9e-3);
+    problem.setPushedObject(0.9e-3, 1.7e-4);
     for (const Vec2& at_mm : others_mm) problem.addOtherObject(at_mm * 1e-3, radius_mm * 1e-3);
     // Iterates off the plan: the same point moved a little, where every term is near.
     problem.rolloutStates(z.data());
@@ -193,7 +193,7 @@ TEST_F(CrowdedTransportProblemTest, TheClearanceCostsWhereTheyAreNear) {
   const double without_objects = freshObjective(problem, z);
   EXPECT_GT(crowded, without_objects + 1e-3);
   TransportProblem plain(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0);
-  plain.setPushedRadius(0.9e-3);
+  plain.setPushedObject(0.9e-3, 1.7e-4);
   plain.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
   plain.setDisturbance(Vec2(3e-8, -2e-8));
   plain.setPreviousCurrents(push.currents * 0.9);

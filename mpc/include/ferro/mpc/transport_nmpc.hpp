@@ -53,7 +53,6 @@ class TransportNmpc final : public ShootingController, public PushController {
   Mode mode() const { return mode_; }
   int approaches() const override { return approaches_; }
   const BallTask& task() const override { return task_; }
-  const Scene& scene() const { return scene_; }
   const TransportProblem& problem() const { return problem_; }
   /// The last accepted plan's predicted ball positions (x_0 first) [m]: the command's.
   const std::vector<Vec2>& predictedBall() const { return predicted_ball_; }
@@ -71,6 +70,8 @@ class TransportNmpc final : public ShootingController, public PushController {
   /// The mode's transitions, and the approach's carrot.
   void switchMode(double dt_s);
   void fillCost();
+  /// The pushed object's size and drag into the problem.
+  void setPushed();
   /// The problem's other objects: every tracked object of the estimate but the pushed one.
   void fillClearance(const Estimate& estimate);
 

@@ -88,10 +88,9 @@ class TransportProblem final : public ShootingProblem {
   void setTerminalBallWeight(const Mat2& weight) { terminal_ball_weight_ = weight; }
   /// Weight of the contact-gap cost (TransportNmpcWeights::contact_gap_per_mm2); 0 = off.
   void setGapWeight(double per_mm2) { gap_weight_ = per_mm2; }
-  /// Radius of the pushed object [m] (the rig's ball's until set). Throws std::invalid_argument
-  /// unless > 0.
-  void setPushedRadius(double radius_m);
-  double pushedRadius() const { return pushed_radius_m_; }
+  /// Radius [m] and drag [N s/m] of the pushed object (the rig's ball's until set). Throws
+  /// std::invalid_argument unless both are finite and > 0.
+  void setPushedObject(double radius_m, double drag_n_s_per_m);
   /// The objects to keep clear of in the next solve: cleared, then added one by one (centre,
   /// radius [m]); at most kMaxObjects - 1 (the scene less the pushed one), else
   /// std::invalid_argument.
