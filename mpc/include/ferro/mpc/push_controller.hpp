@@ -4,8 +4,8 @@
 // controllers are one (TransportNmpc, PidTransport); built, they push object 0 along the path
 // they were given, the one-ball transport. A new push keeps the controller and its solver (no
 // allocation, nothing rebuilt): the task's object and path change, and the approach begins
-// again. Controller and PushController share their Controller base (virtual inheritance), since
-// the NMPC is also a ShootingController.
+// again. ShootingController and PushController derive from Controller virtually: the NMPC is
+// both, with one Controller in it.
 
 #include <memory>
 
