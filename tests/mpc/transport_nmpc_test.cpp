@@ -224,7 +224,7 @@ TEST(TransportNmpcScene, StartPushRetargetsAnotherObjectAndBothArrive) {
   EXPECT_EQ(controller->mode(), TransportNmpc::Mode::kApproach);
   EXPECT_EQ(controller->task().object(), 1);
   EXPECT_EQ(controller->approaches(), 0);
-  // The first solve of the new push starts cold, on the cycle's budget (not the cold one).
+  // The first solve of the new push starts cold, from the pseudo-inverse: a plan, not a stop.
   const control::Command& c = controller->step(exactEstimate(plant.state()), plant.state().t_s);
   EXPECT_NE(c.status, control::SolveStatus::kSafeStop);
   plant.step(c.currents, s.rig.cycle_s);
