@@ -128,13 +128,13 @@ Obstacle capsule(Obstacle::Kind kind, const Vec2& from_mm, const Vec2& to_mm, do
 
 /// The push of TransportProblemTest among three other objects, a wall below the ball's way and a
 /// post ahead of it, each within reach of the droplet's footprint or the ball (or both) over the
-/// horizon; the pushed object is smaller than the rig's ball.
+/// horizon; the pushed object is smaller and lighter than the rig's ball.
 class CrowdedTransportProblemTest : public TransportProblemTest {
  protected:
   CrowdedTransportProblemTest()
       : TransportProblemTest({capsule(Obstacle::Kind::kWall, Vec2(-1.0, -2.2), Vec2(5.0, -1.9), 0.5),
                               capsule(Obstacle::Kind::kPost, Vec2(2.0, -1.5), Vec2(2.0, -1.5), 0.5)}) {
-    problem.setPushedRadius(0.9e-3);
+    problem.setPushedObject(0.9e-3, 1.7e-4);
     for (const Vec2& at_mm : others_mm) problem.addOtherObject(at_mm * 1e-3, radius_mm * 1e-3);
     // Iterates off the plan: the same point moved a little, where every term is near.
     problem.rolloutStates(z.data());
@@ -193,7 +193,7 @@ TEST_F(CrowdedTransportProblemTest, TheClearanceCostsWhereTheyAreNear) {
   const double without_objects = freshObjective(problem, z);
   EXPECT_GT(crowded, without_objects + 1e-3);
   TransportProblem plain(push.rig, push.map, steps(), TransportNmpcSettings{}, 2.0);
-  plain.setPushedRadius(0.9e-3);
+  plain.setPushedObject(0.9e-3, 1.7e-4);
   plain.setInitialState(push.droplet, Vec2(1e-3, 0.0), push.ball);
   plain.setDisturbance(Vec2(3e-8, -2e-8));
   plain.setPreviousCurrents(push.currents * 0.9);
@@ -201,6 +201,25 @@ TEST_F(CrowdedTransportProblemTest, TheClearanceCostsWhereTheyAreNear) {
   plain.setTerminalBallWeight(400.0 * Mat2::Identity());
   plain.setGapWeight(100.0);
   EXPECT_GT(without_objects, freshObjective(plain, z) + 1e-3) << "the obstacles cost nothing";
+}
+
+TEST_F(CrowdedTransportProblemTest, AnInvalidatedDataSeesTheNewObjectsAtTheSamePoint) {
+  // As the solver's data at a new solve (ShootingTnlp::beginSolve): the clearance it holds for
+  // the same inputs is recomputed once the objects changed.
+  const auto data = problem.createData();
+  const double crowded = problem.objective(*data, z.data(), true);
+  std::vector<double> g(z.size());
+  problem.objectiveGradient(*data, z.data(), false, g.data());
+  problem.clearOtherObjects();
+  problem.addOtherObject(Vec2(-3.0e-3, 4.4e-3), radius_mm * 1e-3);
+  data->invalidate();
+  const double moved = problem.objective(*data, z.data(), true);
+  EXPECT_NE(moved, crowded);
+  EXPECT_EQ(moved, freshObjective(problem, z));
+  std::vector<double> h1(static_cast<size_t>(problem.hessianNonZeros())), h2(h1.size());
+  problem.hessianValues(*data, z.data(), false, 0.7, lambda.data(), h1.data());
+  problem.hessianValues(*problem.createData(), z.data(), true, 0.7, lambda.data(), h2.data());
+  EXPECT_EQ(h1, h2);
 }
 
 TEST_F(TransportProblemTest, FarObjectsAndObstaclesLeaveTheProblemAsItWasBitForBit) {

@@ -88,14 +88,13 @@ class TransportProblem final : public ShootingProblem {
   void setTerminalBallWeight(const Mat2& weight) { terminal_ball_weight_ = weight; }
   /// Weight of the contact-gap cost (TransportNmpcWeights::contact_gap_per_mm2); 0 = off.
   void setGapWeight(double per_mm2) { gap_weight_ = per_mm2; }
-  /// Radius of the pushed object [m] (the rig's ball's until set). Throws std::invalid_argument
-  /// unless > 0.
-  void setPushedRadius(double radius_m);
-  double pushedRadius() const { return pushed_radius_m_; }
+  /// Radius [m] and drag [N s/m] of the pushed object (the rig's ball's until set). Throws
+  /// std::invalid_argument unless both are finite and > 0.
+  void setPushedObject(double radius_m, double drag_n_s_per_m);
   /// The objects to keep clear of in the next solve: cleared, then added one by one (centre,
   /// radius [m]); at most kMaxObjects - 1 (the scene less the pushed one), else
   /// std::invalid_argument.
-  void clearOtherObjects() { other_count_ = 0; }
+  void clearOtherObjects();
   void addOtherObject(const Vec2& center_m, double radius_m);
   int otherObjectCount() const { return other_count_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
@@ -163,6 +162,9 @@ class TransportProblem final : public ShootingProblem {
   };
   std::array<Disc, kMaxObjects - 1> others_{};
   int other_count_ = 0;
+  /// Counts the changes of what the clearance depends on beyond its inputs (the other objects,
+  /// the pushed radius), so that a data's clearance is recomputed after them.
+  long clearance_version_ = 0;
   std::vector<Obstacle> obstacles_;
   double droplet_clearance_mm_, ball_clearance_mm_, clearance_width_mm_;
 };
