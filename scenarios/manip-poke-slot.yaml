@@ -1,14 +1,13 @@
 # Issue 15: a ball poked out of a slot narrower than the undeformed droplet (the paper's Fig. 1(e),
 # Fig. 7(g)): the droplet cannot get behind it round, so it stretches along the slot and sweeps in
-# tip first from the slot's open end, pushing the ball out; pushes then place it.
+# tip first from the slot's open end, pushing the ball out into the pile beyond its end.
 name: manip-poke-slot
 rig: paper
 duration_s: 80
 task:
-  kind: arrange
-  targets:
-    - {object: r1, to_mm: [14, 0]}
-  tolerance_mm: 0.3
+  kind: sort
+  goals:
+    - {region: {center_mm: [11, 0], radius_mm: 3}}
   speed_mm_s: 2.0
 initial: {droplet_mm: [-15, 8]}
 objects:

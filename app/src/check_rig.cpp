@@ -21,7 +21,7 @@ CheckRigOutcome runCheck(const Rig& rig, const hardware::RigParts& parts, hardwa
   const std::unique_ptr<FieldMap> map = makeControllerFieldMap(rig);
   hardware::CoilCheck check(rig, *map, options.check);
   estimation::Estimator estimator(rig, *map);
-  loop.workspace_radius_m = usableDishRadius(rig);
+  loop.workspace_radius_m = rig.usableDishRadiusM();
   hardware::RigLoop rig_loop(rig, parts, estimator, check, loop);
   CheckRigOutcome outcome;
   outcome.result = rig_loop.run(check.cycles(), check, options.stop);

@@ -181,6 +181,7 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   t.max_attempts = s.integer("max_attempts", 1, 100, t.max_attempts);
   t.max_approaches = s.integer("max_approaches", 1, 100, t.max_approaches);
   t.max_steps = s.integer("max_steps", 1, 1000, t.max_steps);
+  t.back_off_m = millimetres(s, "back_off_mm", 0.0, 20.0, t.back_off_m);
   t.sweep_sigma = s.number("sweep_sigma", 1.0 + 1e-6, 100.0, t.sweep_sigma);
   t.sweep_overrun_m = millimetres(s, "sweep_overrun_mm", 0.0, 20.0, t.sweep_overrun_m);
   t.sweep_clearance_m = millimetres(s, "sweep_clearance_mm", 0.0, 20.0, t.sweep_clearance_m);

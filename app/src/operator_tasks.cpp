@@ -36,7 +36,7 @@ std::string OperatorTasks::describe(const Scenario& scenario) {
 }
 
 void OperatorTasks::requireReachable(const Vec2& p_m, const std::string& what) const {
-  const double usable_m = usableDishRadius(scenario_.rig);
+  const double usable_m = scenario_.rig.usableDishRadiusM();
   if (p_m.norm() > usable_m) {
     throw TaskError(fmt::format("{}: {} is outside the usable dish (within {:.0f} mm of its centre)", what, mmText(p_m),
                                 usable_m * kMmPerM));

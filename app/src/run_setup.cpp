@@ -29,12 +29,6 @@ nlohmann::json workCostUs(const mpc::WorkCost& c) {
 
 }  // namespace
 
-double usableDishRadius(const Rig& rig) {
-  // Beyond it the droplet's longest reach (its long semi-axis at the largest aspect ratio)
-  // touches the rim, which then holds it: no reference there can be followed.
-  return rig.dish_diameter_m / 2.0 - rig.longestDropletSemiAxisM();
-}
-
 void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig) {
   const cv::Size expected(rig.camera.width_px, rig.camera.height_px);
   if (!announced.empty() && announced != expected) {
@@ -46,7 +40,7 @@ void requireRigFrameSize(const cv::Size& announced, const std::string& camera, c
 void applyScenarioInterlocks(const Scenario& scenario, hardware::RigLoopSettings& loop) {
   loop.max_tracking_error_m = scenario.max_tracking_error_m;
   loop.tracking_error_limit_s = scenario.max_tracking_error_s;
-  loop.workspace_radius_m = usableDishRadius(scenario.rig);
+  loop.workspace_radius_m = scenario.rig.usableDishRadiusM();
 }
 
 nlohmann::json budgetJson(const ControllerSettings& settings) {

@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include "ferro/app/input_bounds.hpp"
-#include "ferro/app/run_setup.hpp"
 #include "ferro/app/sha256.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/plant.hpp"
@@ -406,7 +405,7 @@ tasks::ObjectSelector parseSelector(YamlSection s) {
 
 /// A place for an object of radius r at p: inside the usable dish and clear of every obstacle.
 void requirePlaceForObject(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Scenario& sc) {
-  const double usable = usableDishRadius(sc.rig);
+  const double usable = sc.rig.usableDishRadiusM();
   if (p.norm() > usable) {
     s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre",
                             usable / kMm));
@@ -452,7 +451,7 @@ void parseManipulation(YamlSection& s, const std::string& kind, Scenario& sc) {
       for (double y = -goal.region.radius_m; y <= goal.region.radius_m && !room; y += step) {
         for (double x = -goal.region.radius_m; x <= goal.region.radius_m && !room; x += step) {
           const Vec2 q = goal.region.center + Vec2(x, y);
-          if ((q - goal.region.center).norm() > goal.region.radius_m || q.norm() > usableDishRadius(sc.rig)) continue;
+          if ((q - goal.region.center).norm() > goal.region.radius_m || q.norm() > sc.rig.usableDishRadiusM()) continue;
           room = true;
           for (const Obstacle& obstacle : sc.scene.obstacles) {
             room = room && (q - obstacle.nearestAxisPoint(q)).norm() >= obstacle.radius_m + smallest / 2.0;

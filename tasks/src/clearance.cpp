@@ -31,8 +31,8 @@ bool segmentsIntersect(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec
 
 double segmentDistance(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) {
   if (segmentsIntersect(a0, a1, b0, b1)) return 0.0;
-  return std::min({pointSegmentDistance(a0, b0, b1), pointSegmentDistance(a1, b0, b1),
-                   pointSegmentDistance(b0, a0, a1), pointSegmentDistance(b1, a0, a1)});
+  return std::min({pointSegmentDistance(a0, b0, b1), pointSegmentDistance(a1, b0, b1), pointSegmentDistance(b0, a0, a1),
+                   pointSegmentDistance(b1, a0, a1)});
 }
 
 double sweptGap(const Vec2& a, const Vec2& b, double radius_m, const Obstacle& body) {

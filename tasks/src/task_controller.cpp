@@ -1,5 +1,6 @@
 #include "ferro/tasks/task_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -12,6 +13,10 @@ namespace {
 /// Once stuck, the task looks again this often for something that has become possible (an
 /// object back in view, one moved out of the way) [s].
 constexpr double kStuckRetryS = 1.0;
+/// A droplet less stretched than this is held round; a held shape stays this far below the
+/// rig's largest aspect ratio (the controllers refuse to be asked for it).
+constexpr double kRoundSigma = 1.05;
+constexpr double kSigmaMargin = 0.05;
 
 control::ReferenceFollower* followerOf(control::Controller* mover) {
   auto* follower = dynamic_cast<control::ReferenceFollower*>(mover);
@@ -69,7 +74,6 @@ void TaskController::reset() {
   stepping_ = false;
   steps_started_ = 0;
   lost_since_s_ = -1.0;
-  last_shape_ = control::DeformationSpec();
   attempts_.fill(0);
 }
 
@@ -90,10 +94,39 @@ void TaskController::observe(const Estimate& estimate) {
   }
 }
 
+control::DeformationSpec TaskController::currentShape(const Estimate& estimate) const {
+  control::DeformationSpec shape;
+  if (estimate.droplet_sigma < kRoundSigma) return shape;
+  shape.mode = control::DeformationMode::kFixed;
+  shape.sigma = std::min(estimate.droplet_sigma, rig_.deformation.sigma_max - kSigmaMargin);
+  shape.angle_rad = std::atan2(estimate.droplet_axis.y(), estimate.droplet_axis.x());
+  return shape;
+}
+
 void TaskController::hold(const Estimate& estimate, double) {
   stepping_ = false;
-  follower_->follow(control::Reference(control::makeStationary(estimate.droplet_position), last_shape_));
+  // Kept as it is: turning or relaxing beside an object would push it.
+  follower_->follow(control::Reference(control::makeStationary(estimate.droplet_position), currentShape(estimate)));
   active_ = mover_.get();
+}
+
+TaskStep TaskController::backOff(const TaskStep& done, const Estimate& estimate) const {
+  TaskStep back;
+  back.kind = StepKind::kBackOff;
+  back.objects = done.objects;
+  back.object = done.object;
+  const control::DeformationSpec shape = currentShape(estimate);
+  back.sigma = shape.mode == control::DeformationMode::kFixed ? shape.sigma : 1.0;
+  back.axis_rad = shape.angle_rad;
+  const Vec2& at = estimate.droplet_position;
+  if (done.kind == StepKind::kSweep) {
+    back.points = {at, done.points.front()};
+  } else {
+    const Vec2 last = done.points.back() - done.points[done.points.size() - 2];
+    back.points = {at, at - last.normalized() * settings_.back_off_m};
+  }
+  back.planned_s = (back.points.back() - at).norm() / settings_.route_speed_m_s;
+  return back;
 }
 
 void TaskController::replan(const Estimate& estimate, double t_s) {
@@ -137,22 +170,22 @@ void TaskController::startStep(const Estimate&, double t_s) {
   if (step.kind == StepKind::kPush) {
     push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object);
     active_ = push_.get();
-    last_shape_ = control::DeformationSpec();
     return;
   }
   control::DeformationSpec shape;
-  double speed = settings_.route_speed_m_s;
-  if (step.kind == StepKind::kSweep) {
-    const Vec2 along = step.points.back() - step.points.front();
+  if (step.sigma > 1.0) {
     shape.mode = control::DeformationMode::kFixed;
     shape.sigma = step.sigma;
-    shape.angle_rad = std::atan2(along.y(), along.x());
-    speed = goals_.task().speed_m_s;
+    shape.angle_rad = step.axis_rad;
   }
-  follower_->follow(control::Reference(
-      control::delayPath(control::makePolyline(step.points, speed, false), t_s), shape));
+  const double speed = step.kind == StepKind::kSweep ? goals_.task().speed_m_s : settings_.route_speed_m_s;
+  if ((step.points.back() - step.points.front()).norm() > 0.0) {
+    follower_->follow(
+        control::Reference(control::delayPath(control::makePolyline(step.points, speed, false), t_s), shape));
+  } else {
+    follower_->follow(control::Reference(control::makeStationary(step.points.front()), shape));
+  }
   active_ = mover_.get();
-  last_shape_ = shape;
 }
 
 bool TaskController::stepFinished(const Estimate& estimate, double t_s) const {
@@ -188,13 +221,19 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, bool failed)
   const TaskStep& step = plan_[next_];
   // A route serves the step after it: its failure counts against that step's object.
   const int object = step.kind == StepKind::kRoute && next_ + 1 < plan_.size() ? plan_[next_ + 1].object : step.object;
-  if (step.kind != StepKind::kRoute || failed) {
+  if (step.kind == StepKind::kPush || step.kind == StepKind::kSweep || failed) {
     for (int i = 0; i < goals_.objectCount(); ++i) {
       if (((plan_[next_].objects >> i) & 1u) || i == object) ++attempts_[static_cast<size_t>(i)];
     }
   }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;
+    startStep(estimate, t_s);
+    return;
+  }
+  if (!failed && (step.kind == StepKind::kPush || step.kind == StepKind::kSweep)) {
+    plan_ = {backOff(step, estimate)};
+    next_ = 0;
     startStep(estimate, t_s);
     return;
   }
@@ -256,6 +295,8 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
     command_.phase = control::TaskPhase::kApproach;
   } else if (step->kind == StepKind::kSweep) {
     command_.phase = control::TaskPhase::kPush;
+  } else if (step->kind == StepKind::kBackOff) {
+    command_.phase = control::TaskPhase::kDone;
   }
   return command_;
 }

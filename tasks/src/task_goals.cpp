@@ -11,8 +11,8 @@ namespace {
 
 void requireObject(const Scene& scene, int object, const char* what) {
   if (object < 0 || object >= static_cast<int>(scene.objects.size())) {
-    throw std::invalid_argument(fmt::format("TaskGoals: {} names object {}, the scene has {}", what, object,
-                                            scene.objects.size()));
+    throw std::invalid_argument(
+        fmt::format("TaskGoals: {} names object {}, the scene has {}", what, object, scene.objects.size()));
   }
 }
 
@@ -23,7 +23,8 @@ TaskGoals::TaskGoals(const Scene& scene, const ManipulationTask& task)
   if (object_count_ > kMaxObjects) throw std::invalid_argument("TaskGoals: more objects than kMaxObjects");
   sort_goal_.fill(-1);
   target_.fill(-1);
-  for (int i = 0; i < object_count_; ++i) radius_[static_cast<size_t>(i)] = scene.objects[static_cast<size_t>(i)].diameter_m / 2.0;
+  for (int i = 0; i < object_count_; ++i)
+    radius_[static_cast<size_t>(i)] = scene.objects[static_cast<size_t>(i)].diameter_m / 2.0;
   switch (task.kind) {
     case ManipulationKind::kSort:
       for (const SortGoal& goal : task.goals) {
@@ -44,7 +45,8 @@ TaskGoals::TaskGoals(const Scene& scene, const ManipulationTask& task)
       for (std::size_t t = 0; t < task.targets.size(); ++t) {
         const int object = task.targets[t].object;
         requireObject(scene, object, "a target");
-        if (concerned_[static_cast<size_t>(object)]) throw std::invalid_argument("TaskGoals: an object has two targets");
+        if (concerned_[static_cast<size_t>(object)])
+          throw std::invalid_argument("TaskGoals: an object has two targets");
         concerned_[static_cast<size_t>(object)] = true;
         target_[static_cast<size_t>(object)] = static_cast<int>(t);
       }
@@ -81,7 +83,8 @@ double TaskGoals::error(int object, const ObjectPositions& at) const {
       double lacking = 0.0;
       for (int other : task_.separate) {
         if (other == object) continue;
-        const double gap = (p - at[static_cast<size_t>(other)]).norm() - radius_[i] - radius_[static_cast<size_t>(other)];
+        const double gap =
+            (p - at[static_cast<size_t>(other)]).norm() - radius_[i] - radius_[static_cast<size_t>(other)];
         lacking = std::max(lacking, task_.min_gap_m - gap);
       }
       return lacking;

@@ -11,7 +11,8 @@ namespace {
 
 double distanceToPolyline(const Vec2& p, const std::vector<Vec2>& points) {
   double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < points.size(); ++i) best = std::min(best, segmentDistance(p, p, points[i - 1], points[i]));
+  for (std::size_t i = 1; i < points.size(); ++i)
+    best = std::min(best, segmentDistance(p, p, points[i - 1], points[i]));
   return best;
 }
 
@@ -42,7 +43,7 @@ void TaskOutcome::observe(double t_s, const ObjectPositions& at, const TaskStep*
   if (complete && !complete_) complete_since_s_ = t_s;
   complete_ = complete;
 
-  const bool pushing = step != nullptr && step->kind != StepKind::kRoute;
+  const bool pushing = step != nullptr && (step->kind == StepKind::kPush || step->kind == StepKind::kSweep);
   if (pushing && step_number != last_step_) {
     PushRecord record;
     record.step = step_number;

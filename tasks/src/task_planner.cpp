@@ -17,6 +17,10 @@ constexpr double kMm = 1e-3;
 /// How far back along a poke's line its start is looked for, and in what steps [m].
 constexpr double kPokeSearchM = 25e-3;
 constexpr double kPokeSearchStepM = 0.5e-3;
+/// When no way behind an object leads to its goal: pushes of at most kSidePushM in one of
+/// kSideDirections directions that bring it nearer [m].
+constexpr int kSideDirections = 16;
+constexpr double kSidePushM = 3e-3;
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
@@ -30,6 +34,8 @@ const char* toString(StepKind kind) {
       return "push";
     case StepKind::kSweep:
       return "sweep";
+    case StepKind::kBackOff:
+      return "back-off";
   }
   return "unknown";
 }
@@ -45,11 +51,11 @@ TaskPlanner::TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& go
       scene_(scene),
       goals_(goals),
       settings_(settings),
-      routes_(rig.dish_diameter_m / 2.0 - rig.longestDropletSemiAxisM(), settings.route),
+      routes_(rig.usableDishRadiusM(), settings.route),
       droplet_radius_m_(rig.droplet.footprint_radius_m) {
   const bool positive = settings.route_clearance_m >= 0.0 && settings.push_clearance_m >= 0.0 &&
-                        settings.staging_gap_m > 0.0 && settings.route_speed_m_s > 0.0 &&
-                        settings.pile_gap_m >= 0.0 && settings.pile_inset_m >= 0.0 && settings.sweep_overrun_m >= 0.0;
+                        settings.staging_gap_m > 0.0 && settings.route_speed_m_s > 0.0 && settings.pile_gap_m >= 0.0 &&
+                        settings.pile_inset_m >= 0.0 && settings.sweep_overrun_m >= 0.0;
   if (!positive) throw std::invalid_argument("TaskPlanner: gaps, clearances and speeds must not be negative");
   if (!(settings.sweep_sigma > 1.0 && settings.sweep_sigma < rig.deformation.sigma_max)) {
     throw std::invalid_argument("TaskPlanner: sweep_sigma must lie in (1, sigma_max)");
@@ -104,7 +110,8 @@ bool TaskPlanner::goalOf(int o, const ObjectPositions& at, const std::array<bool
     bool free = true;
     for (int j = 0; j < goals_.objectCount() && free; ++j) {
       if (j == o || !seen[static_cast<size_t>(j)]) continue;
-      free = (q - at[static_cast<size_t>(j)]).norm() >= goals_.radius(o) + goals_.radius(j) + settings_.pile_gap_m / 2.0;
+      free =
+          (q - at[static_cast<size_t>(j)]).norm() >= goals_.radius(o) + goals_.radius(j) + settings_.pile_gap_m / 2.0;
     }
     if (free && (q - p).norm() < best) {
       best = (q - p).norm();
@@ -184,12 +191,42 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
     sweep.objects = bit(o);
     sweep.points = {start, end};
     sweep.sigma = settings_.sweep_sigma;
+    sweep.axis_rad = std::atan2(line.y(), line.x());
     sweep.planned_s = (end - start).norm() / speed;
     out.cost = poke.cost + (end - start).norm();
     out.steps = std::move(poke.steps);
     out.steps.push_back(std::move(sweep));
     return true;
   }
+  // Neither: a shorter push nearer the goal from a side the droplet can get behind (a ball
+  // poked out of a slot lies at its corner, where every way to the goal is blocked).
+  bool found = false;
+  // An object already closer to something than a push keeps (at a slot's corner) may leave it
+  // by a way that gets no closer.
+  const double leave_clearance = std::min(settings_.push_clearance_m, sweptGap(p, p, r, poke_others));
+  for (int k = 0; k < kSideDirections; ++k) {
+    const double angle = 2.0 * M_PI * k / kSideDirections;
+    const Vec2 side(std::cos(angle), std::sin(angle));
+    const Vec2 to = p + side * std::min(kSidePushM, (goal - p).norm());
+    if ((to - goal).norm() >= (p - goal).norm() || routes_.legClearance(p, to, r, poke_others) < leave_clearance) {
+      continue;
+    }
+    const Vec2 behind = p - side * (r + droplet_radius_m_ + settings_.staging_gap_m);
+    Candidate aside;
+    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m ||
+        !planRoute(droplet, behind, everything, aside)) {
+      continue;
+    }
+    aside.cost = (to - goal).norm() / kSidePushM * polylineLength(path) + aside.cost;
+    if (found && aside.cost >= out.cost) continue;
+    TaskStep short_push = push;
+    short_push.points = {p, to};
+    short_push.planned_s = (to - p).norm() / speed;
+    aside.steps.push_back(std::move(short_push));
+    out = std::move(aside);
+    found = true;
+  }
+  if (found) return true;
   why = fmt::format("the droplet cannot get behind object {}, round or stretched", id);
   return false;
 }
@@ -228,6 +265,7 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
     sweep.objects = bit(i) | bit(j);
     sweep.points = {start, end};
     sweep.sigma = settings_.sweep_sigma;
+    sweep.axis_rad = std::atan2(side * across.y(), side * across.x());
     sweep.planned_s = (end - start).norm() / speed;
     split.cost += (end - start).norm();
     split.steps.push_back(std::move(sweep));
@@ -246,7 +284,8 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
   Plan plan;
   if (goals_.complete(at)) {
     bool all_seen = true;
-    for (int o = 0; o < goals_.objectCount(); ++o) all_seen = all_seen && (!goals_.concerns(o) || seen[static_cast<size_t>(o)]);
+    for (int o = 0; o < goals_.objectCount(); ++o)
+      all_seen = all_seen && (!goals_.concerns(o) || seen[static_cast<size_t>(o)]);
     if (all_seen) {
       plan.status = Plan::Status::kDone;
       return plan;
@@ -276,8 +315,8 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       for (std::size_t b = a + 1; b < named.size(); ++b) {
         const int i = named[a], j = named[b];
         if (!seen[static_cast<size_t>(i)] || !seen[static_cast<size_t>(j)]) continue;
-        const double gap = (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) -
-                           goals_.radius(j);
+        const double gap =
+            (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) - goals_.radius(j);
         if (gap >= goals_.task().min_gap_m || exhausted(i) || exhausted(j)) continue;
         Candidate split;
         std::string why;

@@ -176,6 +176,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_EQ(file.max_attempts, d.max_attempts);
   EXPECT_EQ(file.max_approaches, d.max_approaches);
   EXPECT_EQ(file.max_steps, d.max_steps);
+  EXPECT_DOUBLE_EQ(file.back_off_m, d.back_off_m);
   EXPECT_DOUBLE_EQ(file.sweep_sigma, d.sweep_sigma);
   EXPECT_DOUBLE_EQ(file.sweep_overrun_m, d.sweep_overrun_m);
   EXPECT_DOUBLE_EQ(file.sweep_clearance_m, d.sweep_clearance_m);

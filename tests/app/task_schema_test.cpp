@@ -139,7 +139,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "red | green"},
         BadTask{kSort, "diameter_mm: [2.5, 4.0]", "diameter_mm: [4.0, 2.5]", "task.goals[1].select.diameter_mm",
                 "a range [smallest, largest]"},
-        BadTask{kSort, "select: {colour: red}", "select: {colour: blue}", "task.goals", "no object matches"},
+        BadTask{
+            kSort,
+            "select: {colour: red}}\n    - {region: {center_mm: [12, -12], radius_mm: 4}, select: {diameter_mm: [2.5, 4.0], shape: disc}}",
+            "select: {colour: blue}}\n    - {region: {center_mm: [12, -12], radius_mm: 4}, select: {colour: yellow}}",
+            "task.goals", "no object matches"},
         BadTask{kSort, "select: {colour: red}", "select: {colour: red, mass_g: 2}", "task.goals[0].select.mass_g",
                 "unknown key"},
         BadTask{kSort, "  speed_mm_s: 1.5", "  speed_mm_s: 100", "task.speed_mm_s", "expected a number in"},
@@ -153,9 +157,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadTask{kSeparate, "objects: [a, b]", "objects: [a]", "task.objects", "2 or more"},
         BadTask{kSeparate, "objects: [a, b]", "objects: [a, a]", "task.objects[1]", "names a twice"},
         BadTask{kSeparate, "objects: [a, b]", "objects: [a, c]", "task.objects[1]", "(a, b)"},
-        BadTask{kSeparate, "objects:\n  - {id: a", "obstacles:\n  - {kind: post, at_mm: [9, 9], diameter_mm: 1}\n"
-                                                   "ignored:\n  - {id: a",
-                "ignored", "unknown key"}));
+        BadTask{kSeparate, "objects:\n  - {id: a",
+                "obstacles:\n  - {kind: post, at_mm: [9, 9], diameter_mm: 1}\n"
+                "ignored:\n  - {id: a",
+                "task.kind", "needs the scene's objects"}));
 
 }  // namespace
 }  // namespace ferro::app

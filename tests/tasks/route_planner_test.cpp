@@ -18,7 +18,8 @@ void expectClear(const RoutePlanner& planner, const std::vector<Vec2>& route, co
                  double first_clearance = kClearance) {
   ASSERT_GE(route.size(), 2u);
   for (std::size_t i = 1; i < route.size(); ++i) {
-    EXPECT_GE(planner.legClearance(route[i - 1], route[i], kRadius, bodies), (i == 1 ? first_clearance : kClearance) - 1e-9)
+    EXPECT_GE(planner.legClearance(route[i - 1], route[i], kRadius, bodies),
+              (i == 1 ? first_clearance : kClearance) - 1e-9)
         << "leg " << i;
   }
 }

@@ -17,7 +17,8 @@ class TaskGoalsTest : public ::testing::Test {
   Rig rig = loadRig("paper");
   Scene scene;
   void SetUp() override {
-    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0), test::object(rig, "g1", ObjectColour::kGreen, 3.0),
+    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                     test::object(rig, "g1", ObjectColour::kGreen, 3.0),
                      test::object(rig, "r2", ObjectColour::kRed, 3.0)};
   }
 };

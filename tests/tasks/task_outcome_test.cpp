@@ -17,7 +17,8 @@ class TaskOutcomeTest : public ::testing::Test {
   Scene scene;
   ManipulationTask task;
   void SetUp() override {
-    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0), test::object(rig, "g1", ObjectColour::kGreen, 2.0),
+    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                     test::object(rig, "g1", ObjectColour::kGreen, 2.0),
                      test::object(rig, "b1", ObjectColour::kBlue, 2.0)};
     task.kind = ManipulationKind::kArrange;
     task.targets = {{0, mm(5, 0)}, {1, mm(0, 5)}};

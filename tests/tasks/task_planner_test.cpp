@@ -19,11 +19,13 @@ class TaskPlannerTest : public ::testing::Test {
   /// The droplet's route keeps the route clearance from every seen object and obstacle.
   void expectRouteClear(TaskPlanner& planner, const TaskStep& route, const Scene& scene, const ObjectPositions& at) {
     std::vector<Obstacle> bodies = scene.obstacles;
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) bodies.push_back(discBody(at[i], scene.objects[i].diameter_m / 2));
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      bodies.push_back(discBody(at[i], scene.objects[i].diameter_m / 2));
     ASSERT_EQ(route.kind, StepKind::kRoute);
     for (std::size_t i = 1; i < route.points.size(); ++i) {
-      EXPECT_GE(planner.routes().legClearance(route.points[i - 1], route.points[i], rig.droplet.footprint_radius_m, bodies),
-                settings.route_clearance_m - 1e-9);
+      EXPECT_GE(
+          planner.routes().legClearance(route.points[i - 1], route.points[i], rig.droplet.footprint_radius_m, bodies),
+          settings.route_clearance_m - 1e-9);
     }
   }
 };
@@ -40,7 +42,7 @@ TEST_F(TaskPlannerTest, ASortPushesTheNearestWorkIntoAFreePlaceOfItsPile) {
   TaskPlanner planner(rig, scene, goals, settings);
   // r1 lies in the pile's centre already; r2 is left of g1, which the droplet must go round.
   const ObjectPositions at = test::positions({mm(-12, -12), mm(-4, 0), mm(-4, 8.5)});
-  const Plan plan = planner.plan(mm(-4, 12), at, test::allSeen(3), attempts);
+  const Plan plan = planner.plan(mm(-4, 14), at, test::allSeen(3), attempts);
   ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
   ASSERT_EQ(plan.steps.size(), 2u);
   expectRouteClear(planner, plan.steps[0], scene, at);

@@ -14,10 +14,6 @@
 
 namespace ferro::app {
 
-/// The dish's usable radius: its radius less the droplet's long semi-axis at the rig's largest
-/// aspect ratio (30 mm on the paper rig). Beyond it the droplet touches the rim, which holds it.
-double usableDishRadius(const Rig& rig);
-
 /// Throws InputError, naming `camera`, when a camera announces frames of another size
 /// than the rig's camera (an empty size: it does not say, and frames are checked as they come).
 void requireRigFrameSize(const cv::Size& announced, const std::string& camera, const Rig& rig);

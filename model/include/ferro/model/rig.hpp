@@ -130,6 +130,10 @@ struct Rig {
   /// The droplet's longest reach from its centre [m]: the long semi-axis a = R0 sqrt(σ) of the
   /// area-keeping ellipse at the largest aspect ratio the deformation law allows.
   double longestDropletSemiAxisM() const { return droplet.footprint_radius_m * std::sqrt(deformation.sigma_max); }
+  /// The dish's usable radius: its radius less the droplet's longest reach (30 mm on the paper
+  /// rig). Beyond it the droplet touches the rim, which then holds it: no reference there can be
+  /// followed, no object pushed.
+  double usableDishRadiusM() const { return dish_diameter_m / 2.0 - longestDropletSemiAxisM(); }
 };
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.

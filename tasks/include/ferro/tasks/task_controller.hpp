@@ -4,7 +4,8 @@
 // paper's state machine) for pushes, and a tracking controller (the tracking NMPC or the
 // paper's PID) for the droplet's routes and sweeps — watched every cycle and planned again
 // when a step ends, fails or runs out of time, when an object nobody works on is knocked, or
-// when an object worked on is lost (the droplet holds still meanwhile). Planning happens inside
+// when an object worked on is lost (the droplet holds still meanwhile). After each push or
+// sweep the droplet backs off, keeping its shape, before the next plan. Planning happens inside
 // the cycle in which a step ends: a plan costs about a millisecond on the grid of the route
 // planner (bench/micro: BM_TaskPlan), within the cycle's margin; steady cycles allocate
 // nothing, a new step allocates its path.
@@ -56,8 +57,12 @@ class TaskController final : public control::Controller {
   /// Plans from this estimate and starts the plan's first step (or holds).
   void replan(const Estimate& estimate, double t_s);
   void startStep(const Estimate& estimate, double t_s);
-  /// The droplet holds where it is, keeping the shape of the last step.
+  /// The droplet holds where it is, keeping its shape.
   void hold(const Estimate& estimate, double t_s);
+  /// The estimated shape as a fixed deformation (none for a droplet about round).
+  control::DeformationSpec currentShape(const Estimate& estimate) const;
+  /// The back-off after `done` (a push or a sweep).
+  TaskStep backOff(const TaskStep& done, const Estimate& estimate) const;
   /// The current step is over (done or given up): the next of the plan, or a new plan.
   void nextStep(const Estimate& estimate, double t_s, bool failed);
   /// The current step has done what it was for.
@@ -87,7 +92,6 @@ class TaskController final : public control::Controller {
   int steps_started_ = 0;
   double step_start_s_ = 0.0;
   double lost_since_s_ = -1.0;
-  control::DeformationSpec last_shape_;
   ObjectPositions at_{};
   std::array<bool, kMaxObjects> seen_{};
   ObjectPositions planned_at_{};

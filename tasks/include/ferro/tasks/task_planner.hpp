@@ -27,7 +27,9 @@
 
 namespace ferro::tasks {
 
-enum class StepKind { kRoute, kPush, kSweep };
+/// kBackOff: after a push or a sweep, the droplet leaves what it worked on the way it came,
+/// keeping its shape (a droplet relaxing to round, or turning, beside an object would push it).
+enum class StepKind { kRoute, kPush, kSweep, kBackOff };
 const char* toString(StepKind kind);
 
 struct TaskStep {
@@ -38,8 +40,10 @@ struct TaskStep {
   int object = -1;
   /// kRoute and kSweep: the droplet's way; kPush: the object's, from where it is to its goal.
   std::vector<Vec2> points;
-  /// kSweep: the droplet's aspect ratio, long axis along the way.
+  /// kSweep, kBackOff: the droplet's aspect ratio (1: round) and its long axis's angle [rad]
+  /// (a sweep's along its way).
   double sigma = 1.0;
+  double axis_rad = 0.0;
   /// The time the step should take at the task's speed [s].
   double planned_s = 0.0;
 };

@@ -31,6 +31,9 @@ struct TaskSettings {
   int max_approaches = 4;
   /// Steps of a whole task before it is given up: bounds a task that cannot converge.
   int max_steps = 60;
+  /// How far the droplet backs off after a push, along the push's last direction [m]; a sweep
+  /// is backed off along its whole way.
+  double back_off_m = 1.5e-3;
   /// Sweeps (separating touching objects, poking one out of a slot): the droplet stretched to
   /// this aspect ratio with its long axis along its motion, tip first.
   double sweep_sigma = 3.0;
