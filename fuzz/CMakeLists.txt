@@ -15,11 +15,16 @@ function(ferro_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
-# A scenario's content hash (app/src/sha256.cpp) is OpenSSL's.
+# A scenario's content hash (app/src/sha256.cpp) is OpenSSL's; its plant profile sets the
+# simulated camera's settings (sim/src/paper_camera_settings.cpp), whose header is OpenCV's
+# (the system's library, not instrumented: only its core types are used).
 find_package(OpenSSL REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
-             ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
-target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto)
+             ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/app/src/plant_profile.cpp
+             ${PROJECT_SOURCE_DIR}/sim/src/paper_camera_settings.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+target_include_directories(scenario_fuzz PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto opencv_core)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
 ferro_fuzzer(settings_fuzz settings_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/controller_settings.cpp
              ${PROJECT_SOURCE_DIR}/app/src/ipopt_options.cpp)
