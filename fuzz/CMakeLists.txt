@@ -6,7 +6,8 @@
 set(FERRO_FUZZ_SOURCES_DIR ${PROJECT_SOURCE_DIR})
 set(FERRO_FUZZ_INCLUDES
     ${PROJECT_SOURCE_DIR}/app/include ${PROJECT_SOURCE_DIR}/control/include ${PROJECT_SOURCE_DIR}/mpc/include
-    ${PROJECT_SOURCE_DIR}/hardware/include ${PROJECT_SOURCE_DIR}/sim/include ${PROJECT_SOURCE_DIR}/estimation/include)
+    ${PROJECT_SOURCE_DIR}/hardware/include ${PROJECT_SOURCE_DIR}/sim/include ${PROJECT_SOURCE_DIR}/estimation/include
+    ${PROJECT_SOURCE_DIR}/tasks/include)
 
 function(ferro_fuzzer name)
   add_executable(${name} ${ARGN})
@@ -22,7 +23,8 @@ find_package(OpenSSL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
              ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/app/src/plant_profile.cpp
-             ${PROJECT_SOURCE_DIR}/sim/src/paper_camera_settings.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp)
+             ${PROJECT_SOURCE_DIR}/sim/src/paper_camera_settings.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp
+             ${PROJECT_SOURCE_DIR}/tasks/src/task_spec.cpp ${PROJECT_SOURCE_DIR}/tasks/src/task_goals.cpp)
 target_include_directories(scenario_fuzz PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto opencv_core)
 ferro_fuzzer(rig_fuzz rig_fuzz.cpp)
