@@ -7,9 +7,9 @@ duration_s: 240
 task:
   kind: sort
   goals:
-    - {region: {center_mm: [-15, -12], radius_mm: 5}, select: {colour: red}}
-    - {region: {center_mm: [15, -12], radius_mm: 5}, select: {colour: green}}
-    - {region: {center_mm: [0, 14], radius_mm: 5}, select: {colour: blue}}
+    - {region: {center_mm: [-13, -9], radius_mm: 5}, select: {colour: red}}
+    - {region: {center_mm: [13, -9], radius_mm: 5}, select: {colour: green}}
+    - {region: {center_mm: [0, 13], radius_mm: 5}, select: {colour: blue}}
   speed_mm_s: 2.0
 initial: {droplet_mm: [0, -14]}
 objects:

@@ -14,6 +14,9 @@ namespace {
 constexpr int kMaxCells = 1000000;
 constexpr float kUnvisited = std::numeric_limits<float>::infinity();
 constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+/// A cell closer than the clearance asked costs up to this many times more to cross: any way
+/// round that keeps the clearance is taken first.
+constexpr float kSqueezeCost = 1000.0f;
 
 }  // namespace
 
@@ -95,8 +98,11 @@ std::optional<std::vector<Vec2>> RoutePlanner::plan(const Vec2& from, const Vec2
         if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= side_ || y + dy < 0 || y + dy >= side_) continue;
         const int next = cell + dy * side_ + dx;
         const float there = clearanceOf(next);
-        if (there < wanted && there < here) continue;  // blocked, unless it leads out of a block
-        const float step = static_cast<float>(cell_m_ * ((dx != 0 && dy != 0) ? M_SQRT2 : 1.0));
+        // Into a body only to get out of it; closer than asked only at a price that grows with
+        // how much closer (a droplet between objects has no way that keeps the clearance).
+        if (there < 0.0f && there < here) continue;
+        const float squeeze = there < wanted ? 1.0f + kSqueezeCost * (wanted - there) / wanted : 1.0f;
+        const float step = squeeze * static_cast<float>(cell_m_ * ((dx != 0 && dy != 0) ? M_SQRT2 : 1.0));
         if (g + step < cost_[static_cast<size_t>(next)]) {
           cost_[static_cast<size_t>(next)] = g + step;
           parent_[static_cast<size_t>(next)] = cell;

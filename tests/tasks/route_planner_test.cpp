@@ -71,6 +71,20 @@ TEST(RoutePlannerTest, AStartTouchingABodyLeavesItWithoutGettingCloser) {
   expectClear(planner, *route, bodies, start_clearance);
 }
 
+TEST(RoutePlannerTest, ThroughADoorNarrowerThanTheClearanceTheRouteSqueezesWithoutTouching) {
+  RoutePlanner planner(30e-3, {});
+  // A wall across the dish with a door 5.6 mm wide: the 5 mm droplet passes 0.3 mm from each side.
+  const std::vector<Obstacle> bodies{test::wall(mm(0, -29), mm(0, -3.3), 1.0), test::wall(mm(0, 3.3), mm(0, 29), 1.0)};
+  const auto route = planner.plan(mm(-10, 0), mm(10, 0), kRadius, kClearance, bodies);
+  ASSERT_TRUE(route);
+  for (std::size_t i = 1; i < route->size(); ++i) {
+    EXPECT_GT(planner.legClearance((*route)[i - 1], (*route)[i], kRadius, bodies), 0.0) << "leg " << i;
+  }
+  // With a door the droplet does not fit, none.
+  const std::vector<Obstacle> shut{test::wall(mm(0, -29), mm(0, -2.9), 1.0), test::wall(mm(0, 2.9), mm(0, 29), 1.0)};
+  EXPECT_FALSE(planner.plan(mm(-10, 0), mm(10, 0), kRadius, kClearance, shut));
+}
+
 TEST(RoutePlannerTest, RoutesStayInsideTheUsableDish) {
   RoutePlanner planner(30e-3, {});
   const std::vector<Obstacle> bodies{test::wall(mm(0, -29), mm(0, 29), 2.0)};

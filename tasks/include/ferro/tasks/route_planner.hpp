@@ -25,10 +25,12 @@ class RoutePlanner {
   /// a grid of more than a million cells.
   RoutePlanner(double usable_radius_m, const RoutePlannerSettings& settings);
 
-  /// A route from `from` to `to` whose every point keeps at least `clearance_m` between a disc
-  /// of `radius_m` there and each body, and the disc's centre inside the usable dish: the
-  /// points to pass, `from` first and `to` last. A start already closer than that (the droplet
-  /// touching what it just pushed) may leave by getting no closer. Empty when there is none.
+  /// A route from `from` to `to` that keeps at least `clearance_m` between a disc of `radius_m`
+  /// and each body, and the disc's centre inside the usable dish, wherever it can: the points to
+  /// pass, `from` first and `to` last. Where it cannot (the droplet squeezed between objects,
+  /// or touching what it just pushed) it passes closer, at a cost that grows with how much
+  /// closer, but never into a body unless it starts in one. `to` itself must keep the clearance.
+  /// Empty when there is no route.
   std::optional<std::vector<Vec2>> plan(const Vec2& from, const Vec2& to, double radius_m, double clearance_m,
                                         const std::vector<Obstacle>& bodies);
 
