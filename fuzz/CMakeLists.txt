@@ -24,6 +24,7 @@ find_package(OpenCV REQUIRED COMPONENTS core)
 ferro_fuzzer(scenario_fuzz scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/app/src/scenario.cpp
              ${PROJECT_SOURCE_DIR}/app/src/sha256.cpp ${PROJECT_SOURCE_DIR}/app/src/plant_profile.cpp
              ${PROJECT_SOURCE_DIR}/sim/src/paper_camera_settings.cpp ${PROJECT_SOURCE_DIR}/control/src/reference.cpp
+             ${PROJECT_SOURCE_DIR}/control/src/operator_paths.cpp
              ${PROJECT_SOURCE_DIR}/tasks/src/task_spec.cpp ${PROJECT_SOURCE_DIR}/tasks/src/task_goals.cpp)
 target_include_directories(scenario_fuzz PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(scenario_fuzz PRIVATE OpenSSL::Crypto opencv_core)
