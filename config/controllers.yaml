@@ -90,9 +90,9 @@ transport:                          # automatic ball transport (task kind transp
     ball_clearance_mm: 0.5
     clearance_width_mm: 0.1         # ... and their smoothing s
 tasks:                              # the task layer (task kinds sort, arrange, separate); see docs/tasks.md
-  route_clearance_mm: 1.0           # the round droplet's routes keep this from every object and obstacle
+  route_clearance_mm: 1.5           # the round droplet's routes keep this from every object and obstacle
   push_clearance_mm: 0.6            # a pushed object's path keeps this from the others
-  staging_gap_mm: 1.5               # a route ends this far (surface gap) behind the object to push
+  staging_gap_mm: 2.0               # a route ends this far (surface gap) behind the object to push
   route_speed_mm_s: 4.0             # the droplet's speed along a route
   arrive_tolerance_mm: 0.6          # a route or sweep has arrived this close to its end
   knock_distance_mm: 0.5            # an object nobody works on moved this far: plan again

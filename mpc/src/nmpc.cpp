@@ -53,7 +53,9 @@ void Nmpc::coldGuess(const DropletState& x0, double* z) {
 
 void Nmpc::follow(control::Reference reference) {
   reference_ = std::move(reference);
-  reset();
+  // The old plan followed another reference: a cold start, on the cycle's budget (the droplet
+  // is under control and the loop does not wait), as after a new push.
+  forgetPlan();
 }
 
 }  // namespace ferro::mpc

@@ -57,6 +57,9 @@ TaskPlanner::TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& go
                         settings.staging_gap_m > 0.0 && settings.route_speed_m_s > 0.0 && settings.pile_gap_m >= 0.0 &&
                         settings.pile_inset_m >= 0.0 && settings.sweep_overrun_m >= 0.0;
   if (!positive) throw std::invalid_argument("TaskPlanner: gaps, clearances and speeds must not be negative");
+  if (settings.staging_gap_m < settings.route_clearance_m) {
+    throw std::invalid_argument("TaskPlanner: the staging gap must be at least the route clearance");
+  }
   if (!(settings.sweep_sigma > 1.0 && settings.sweep_sigma < rig.deformation.sigma_max)) {
     throw std::invalid_argument("TaskPlanner: sweep_sigma must lie in (1, sigma_max)");
   }

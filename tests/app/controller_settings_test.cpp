@@ -184,6 +184,8 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_DOUBLE_EQ(file.pile_inset_m, d.pile_inset_m);
   EXPECT_DOUBLE_EQ(file.lost_wait_s, d.lost_wait_s);
   EXPECT_DOUBLE_EQ(file.route.cell_m, d.route.cell_m);
+  // A route could not end behind the object it leads to.
+  EXPECT_THROW(parseControllerSettings("tasks: {route_clearance_mm: 2.0, staging_gap_mm: 1.5}", "t.yaml"), ConfigError);
 }
 
 }  // namespace

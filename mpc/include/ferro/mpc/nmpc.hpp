@@ -26,7 +26,7 @@ class Nmpc final : public ShootingController, public control::ReferenceFollower 
 
   std::string name() const override { return "nmpc"; }
   const control::Reference* reference() const override { return &reference_; }
-  /// A new reference, and a cold start from it in the next step.
+  /// A new reference, and a cold start from it in the next step within the cycle's budget.
   void follow(control::Reference reference) override;
   const NmpcProblem& problem() const { return problem_; }
 

@@ -8,12 +8,15 @@ namespace ferro::tasks {
 
 struct TaskSettings {
   /// Gap the droplet's undeformed disc keeps from every object and obstacle on its routes [m]:
-  /// more than the estimate's error and the tracking error of a move together.
-  double route_clearance_m = 1.0e-3;
+  /// more than the estimate's error and the tracking error of a move together, and than the
+  /// stretch of a droplet the tracking NMPC moves with a strong field (σ ≈ 2.3 reaches 1.3 mm
+  /// beyond the round disc: at 1.0 mm a route of the small sort touched the next object).
+  double route_clearance_m = 1.5e-3;
   /// Gap a pushed object's path keeps from the other objects and the obstacles [m].
   double push_clearance_m = 0.6e-3;
-  /// Gap between the droplet's and the object's surfaces where a route ends behind it [m].
-  double staging_gap_m = 1.5e-3;
+  /// Gap between the droplet's and the object's surfaces where a route ends behind it [m]; at
+  /// least route_clearance_m, or the end of the route would be too close to the object.
+  double staging_gap_m = 2.0e-3;
   /// The droplet's speed along a route [m/s].
   double route_speed_m_s = 4e-3;
   /// A route has arrived within this distance of its end [m].
