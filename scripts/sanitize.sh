@@ -32,8 +32,17 @@ skip=(
   'CameraCalibrationTest.RecoversTheDishPlanesScaleRotationAndCentreAndTheLens'
   'CameraRegistrationCliTest.BadPatternsImagesAndPlaneViewsExitTwo'
   'CameraRegistrationCliTest.WritesTheRigsCameraSectionAndTheTrackerRunsOnIt'
+  # CI's 30 minutes: the manipulation tasks' closed loops, 10-60 s each under the sanitizers; the
+  # arrange with the NMPC stays (the task layer over both NMPCs), TaskLoopTest runs it over the PID.
+  'EachKindBothControllers/ManipulationTest.CompletesWithEveryObjectInItsGoal/arrange_pid'
+  'EachKindBothControllers/ManipulationTest.CompletesWithEveryObjectInItsGoal/sort_nmpc'
+  'EachKindBothControllers/ManipulationTest.CompletesWithEveryObjectInItsGoal/sort_pid'
+  'EachKindBothControllers/ManipulationTest.CompletesWithEveryObjectInItsGoal/separate_nmpc'
+  'EachKindBothControllers/ManipulationTest.CompletesWithEveryObjectInItsGoal/separate_pid'
+  'Poke/ManipulationTest.CompletesWithEveryObjectInItsGoal/poke_nmpc'
 )
-pattern="^($(IFS='|'; echo "${skip[*]}"))\$"
+# A parameterised test's name ends in the "# GetParam() = ..." gtest_discover_tests adds.
+pattern="^($(IFS='|'; echo "${skip[*]}"))( +# GetParam.*)?\$"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
   -DFERRO_SANITIZE=address,undefined -DFERRO_BUILD_BENCH=OFF > /dev/null
 cmake --build "$build" -j "$(nproc)" --target ferro_tests
