@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/test_support.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/input_error.hpp"
@@ -29,12 +30,6 @@ initial: {droplet_mm: [13.2, 0]}
 plant: {seed: 7, camera_noise_mm: 0.05, latency_cycles: 1, disabled_coils: [2], swapped_coils: [[3, 5]], inverted_coils: [1]}
 )";
 
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return text.replace(pos, from.size(), to);
-}
-
 TEST(ScenarioTest, ParsesEveryField) {
   const Scenario s = parseScenario(kGood, "good.yaml");
   EXPECT_EQ(s.name, "t");
@@ -52,23 +47,25 @@ TEST(ScenarioTest, ParsesEveryField) {
   ASSERT_EQ(s.plant.swapped_coils.size(), 1u);
   EXPECT_EQ(s.plant.swapped_coils[0], (std::array<int, 2>{2, 4}));
   EXPECT_EQ(s.plant.inverted_coils, std::vector<int>{0});
-  EXPECT_TRUE(
-      parseScenario(replace(replace(kGood, "swapped_coils: [[3, 5]], ", ""), ", inverted_coils: [1]", ""), "g.yaml")
-          .plant.swapped_coils.empty());
+  EXPECT_TRUE(parseScenario(testing::replaceOnce(testing::replaceOnce(kGood, "swapped_coils: [[3, 5]], ", ""),
+                                                 ", inverted_coils: [1]", ""),
+                            "g.yaml")
+                  .plant.swapped_coils.empty());
   EXPECT_EQ(s.plant.drag_scale, 1.0);
   EXPECT_EQ(s.plant.force_scale, 1.0);
 }
 
 TEST(ScenarioTest, ThePlantsTrueDragAndForceCanDifferFromTheRigs) {
   const Scenario s = parseScenario(
-      replace(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"), "scaled.yaml");
+      testing::replaceOnce(kGood, "inverted_coils: [1]}", "inverted_coils: [1], drag_scale: 1.4, force_scale: 0.6}"),
+      "scaled.yaml");
   EXPECT_EQ(s.plant.drag_scale, 1.4);
   EXPECT_EQ(s.plant.force_scale, 0.6);
 }
 
 TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
   const Scenario absent = parseScenario(kGood, "good.yaml");
-  const Scenario named = parseScenario(replace(kGood, "seed: 7", "seed: 7, profile: ideal"), "named.yaml");
+  const Scenario named = parseScenario(testing::replaceOnce(kGood, "seed: 7", "seed: 7, profile: ideal"), "named.yaml");
   const PlantProfileDefaults ideal = plantProfileDefaults(PlantProfile::kIdeal);
   for (const Scenario* s : {&absent, &named}) {
     EXPECT_EQ(s->profile, PlantProfile::kIdeal);
@@ -87,7 +84,7 @@ TEST(ScenarioTest, WithoutAProfileThePlantIsTheIdealOne) {
 
 TEST(ScenarioTest, ThePaperProfileSetsItsPlantItsLatencyAndThePaperRigsIdentifiedDrag) {
   const std::string paper =
-      replace(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
+      testing::replaceOnce(kGood, "seed: 7, camera_noise_mm: 0.05, latency_cycles: 1", "profile: paper, seed: 7");
   const Scenario s = parseScenario(paper, "paper.yaml");
   const PlantProfileDefaults defaults = plantProfileDefaults(PlantProfile::kPaper);
   EXPECT_EQ(s.profile, PlantProfile::kPaper);
@@ -100,7 +97,8 @@ TEST(ScenarioTest, ThePaperProfileSetsItsPlantItsLatencyAndThePaperRigsIdentifie
   EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, *defaults.paper_rig_drag_n_s_per_m);
   EXPECT_NE(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
   // A key of the file applies on top of its profile.
-  const Scenario tuned = parseScenario(replace(paper, "seed: 7", "seed: 7, pinning_static_force_n: 1.0e-6"), "t.yaml");
+  const Scenario tuned =
+      parseScenario(testing::replaceOnce(paper, "seed: 7", "seed: 7, pinning_static_force_n: 1.0e-6"), "t.yaml");
   EXPECT_EQ(tuned.plant.pinning_static_force_n, 1e-6);
   // A profile given from outside replaces the file's; the file's own keys still apply.
   const Scenario replaced = parseScenario(kGood, "good.yaml", PlantProfile::kPaper);
@@ -115,8 +113,10 @@ TEST(ScenarioTest, ThePaperProfilesDragIsThePaperRigsAlone) {
   const std::filesystem::path rig = std::filesystem::temp_directory_path() / "ferro_scenario_own_rig.yaml";
   std::filesystem::copy_file(std::string(FERRO_SOURCE_DIR) + "/config/rig-paper.yaml", rig,
                              std::filesystem::copy_options::overwrite_existing);
-  const Scenario s = parseScenario(
-      replace(replace(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7", "profile: paper, seed: 7"), "own.yaml");
+  const Scenario s =
+      parseScenario(testing::replaceOnce(testing::replaceOnce(kGood, "rig: paper", "rig: " + rig.string()), "seed: 7",
+                                         "profile: paper, seed: 7"),
+                    "own.yaml");
   EXPECT_EQ(s.rig.droplet.drag_n_s_per_m, loadRig("paper").droplet.drag_n_s_per_m);
 }
 
@@ -140,14 +140,7 @@ class BadScenarioTest : public ::testing::TestWithParam<BadScenario> {};
 
 TEST_P(BadScenarioTest, IsRejectedNamingFileAndKey) {
   const BadScenario& bad = GetParam();
-  try {
-    parseScenario(replace(kGood, bad.from, bad.to), "bad.yaml");
-    FAIL() << "accepted " << bad.to;
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.file(), "bad.yaml");
-    EXPECT_EQ(e.key(), bad.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(bad.expected), std::string::npos) << e.what();
-  }
+  testing::expectScenarioRefused(testing::replaceOnce(kGood, bad.from, bad.to), bad.key, bad.expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -225,10 +218,10 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(ScenarioTest, RadialDeformationNeedsACircle) {
-  const std::string text =
-      replace(replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
-                      "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 2}"),
-              "mode: tangential", "mode: radial");
+  const std::string text = testing::replaceOnce(
+      testing::replaceOnce(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                           "{kind: line, from_mm: [0, 0], to_mm: [10, 0], speed_mm_s: 2}"),
+      "mode: tangential", "mode: radial");
   try {
     parseScenario(text, "radial.yaml");
     FAIL();
@@ -238,14 +231,17 @@ TEST(ScenarioTest, RadialDeformationNeedsACircle) {
 }
 
 TEST(ScenarioTest, LinesAndPolylinesMustLieInTheDish) {
-  const std::string line = replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
-                                   "{kind: line, from_mm: [0, 0], to_mm: [40, 0], speed_mm_s: 2}");
-  const std::string polyline = replace(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
-                                       "{kind: polyline, points_mm: [[0, 0], [10, 0], [10, 36]], speed_mm_s: 2}");
+  const std::string line =
+      testing::replaceOnce(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                           "{kind: line, from_mm: [0, 0], to_mm: [40, 0], speed_mm_s: 2}");
+  const std::string polyline =
+      testing::replaceOnce(kGood, "{kind: circle, center_mm: [0, 0], diameter_mm: 26.4, omega_rad_s: 0.2}",
+                           "{kind: polyline, points_mm: [[0, 0], [10, 0], [10, 36]], speed_mm_s: 2}");
   for (const auto& [text, key] : {std::pair{line, "task.path.to_mm"}, std::pair{polyline, "task.path.points_mm"}}) {
     try {
-      parseScenario(replace(text, "deformation: {mode: tangential, sigma: 1.8}", "deformation: {mode: none}"),
-                    "p.yaml");
+      parseScenario(
+          testing::replaceOnce(text, "deformation: {mode: tangential, sigma: 1.8}", "deformation: {mode: none}"),
+          "p.yaml");
       FAIL() << key;
     } catch (const ConfigError& e) {
       EXPECT_EQ(e.key(), key) << e.what();
@@ -270,7 +266,8 @@ initial: {droplet_mm: [-11, 0], ball_mm: [-10, 0]}
     EXPECT_NE(std::string(e.what()).find("clear of the droplet (centres at least 3.5 mm apart)"), std::string::npos)
         << e.what();
   }
-  EXPECT_NO_THROW(parseScenario(replace(transport, "droplet_mm: [-11, 0]", "droplet_mm: [-14, 0]"), "t.yaml"));
+  EXPECT_NO_THROW(
+      parseScenario(testing::replaceOnce(transport, "droplet_mm: [-11, 0]", "droplet_mm: [-14, 0]"), "t.yaml"));
 }
 
 TEST(ScenarioTest, EveryShippedScenarioStillLoads) {
@@ -292,7 +289,7 @@ TEST(ScenarioTest, MissingFileIsAClearError) {
 // throw its own error through the parser.
 TEST(ScenarioTest, NamesLongerThanTheFileSystemAllowsAreInputErrors) {
   const std::string too_long(5000, 'x');
-  EXPECT_THROW(parseScenario(replace(kGood, "rig: paper", "rig: " + too_long), "long.yaml"), ConfigError);
+  EXPECT_THROW(parseScenario(testing::replaceOnce(kGood, "rig: paper", "rig: " + too_long), "long.yaml"), ConfigError);
   EXPECT_THROW(scenarioFiles(too_long, {"paper-"}, "a test"), InputError);
 }
 

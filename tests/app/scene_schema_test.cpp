@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/test_support.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
 
@@ -33,12 +34,6 @@ task:
   path: {kind: line, from_mm: [-6, 0], to_mm: [6, 0], speed_mm_s: 1}
 initial: {droplet_mm: [-11, 0], ball_mm: [-6, 0]}
 )";
-
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return text.replace(pos, from.size(), to);
-}
 
 TEST(SceneSchemaTest, ReadsObjectsAndObstaclesInSi) {
   const Scenario s = parseScenario(kScene, "scene.yaml");
@@ -70,14 +65,15 @@ TEST(SceneSchemaTest, DragAndFrictionScaleWithSizeAndShapeFromTheRigsBall) {
   EXPECT_NEAR(s.scene.objects[1].drag_n_s_per_m, 1.5 * ball.drag_n_s_per_m, 1e-18);
   EXPECT_NEAR(s.scene.objects[1].friction_n, 2.25 * ball.friction_n, 1e-20);
   const Scenario given = parseScenario(
-      replace(kScene, "colour: green,", "colour: green, drag_n_s_per_m: 0.001, friction_n: 0.0,"), "scene.yaml");
+      testing::replaceOnce(kScene, "colour: green,", "colour: green, drag_n_s_per_m: 0.001, friction_n: 0.0,"),
+      "scene.yaml");
   EXPECT_DOUBLE_EQ(given.scene.objects[1].drag_n_s_per_m, 1e-3);
   EXPECT_DOUBLE_EQ(given.scene.objects[1].friction_n, 0.0);
 }
 
 TEST(SceneSchemaTest, TheBallOfATransportTaskIsOneRedBallCalledBall) {
-  const Scenario s =
-      parseScenario(replace(kTransport, "ball_mm: [-6, 0]}", "ball_mm: [-6, 0]}\nball: {diameter_mm: 3}"), "t.yaml");
+  const Scenario s = parseScenario(
+      testing::replaceOnce(kTransport, "ball_mm: [-6, 0]}", "ball_mm: [-6, 0]}\nball: {diameter_mm: 3}"), "t.yaml");
   ASSERT_EQ(s.scene.objects.size(), 1u);
   EXPECT_EQ(s.scene.objects[0].id, "ball");
   EXPECT_EQ(s.scene.objects[0].colour, ObjectColour::kRed);
@@ -90,10 +86,10 @@ TEST(SceneSchemaTest, TheBallOfATransportTaskIsOneRedBallCalledBall) {
       "t.yaml");
   ASSERT_EQ(more.scene.objects.size(), 2u);
   EXPECT_EQ(more.scene.objects[1].id, "y1");
-  const Scenario first =
-      parseScenario(replace(kTransport, ", ball_mm: [-6, 0]}",
-                            "}\nobjects:\n  - {id: w1, shape: disc, diameter_mm: 2, colour: white, at_mm: [-6, 0]}"),
-                    "t.yaml");
+  const Scenario first = parseScenario(
+      testing::replaceOnce(kTransport, ", ball_mm: [-6, 0]}",
+                           "}\nobjects:\n  - {id: w1, shape: disc, diameter_mm: 2, colour: white, at_mm: [-6, 0]}"),
+      "t.yaml");
   EXPECT_EQ(first.scene.objects[0].id, "w1");
   EXPECT_TRUE(first.has_ball);
   EXPECT_NEAR(first.initial_ball.x(), -6e-3, 1e-15);
@@ -101,8 +97,8 @@ TEST(SceneSchemaTest, TheBallOfATransportTaskIsOneRedBallCalledBall) {
 
 TEST(SceneSchemaTest, ObjectsMayStartTouching) {
   // r1 at (-8, 4) with radius 1 and g1 with radius 1.5: 2.5 mm apart touches.
-  EXPECT_NO_THROW(parseScenario(replace(kScene, "at_mm: [-4, 6]", "at_mm: [-5.5, 4]"), "scene.yaml"));
-  EXPECT_NO_THROW(parseScenario(replace(kScene, "at_mm: [-4, 6]", "at_mm: [-5.54, 4]"), "scene.yaml"));
+  EXPECT_NO_THROW(parseScenario(testing::replaceOnce(kScene, "at_mm: [-4, 6]", "at_mm: [-5.5, 4]"), "scene.yaml"));
+  EXPECT_NO_THROW(parseScenario(testing::replaceOnce(kScene, "at_mm: [-4, 6]", "at_mm: [-5.54, 4]"), "scene.yaml"));
 }
 
 struct BadScene {
@@ -115,14 +111,7 @@ class BadSceneTest : public ::testing::TestWithParam<BadScene> {};
 
 TEST_P(BadSceneTest, IsRefusedNamingFileKeyAndWhatWasExpected) {
   const BadScene& bad = GetParam();
-  try {
-    parseScenario(replace(kScene, bad.from, bad.to), "bad.yaml");
-    FAIL() << "accepted " << bad.to;
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.file(), "bad.yaml");
-    EXPECT_EQ(e.key(), bad.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(bad.expected), std::string::npos) << e.what();
-  }
+  testing::expectScenarioRefused(testing::replaceOnce(kScene, bad.from, bad.to), bad.key, bad.expected);
 }
 
 std::string elevenObjects() {

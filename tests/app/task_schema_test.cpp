@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/test_support.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
 
@@ -57,12 +58,6 @@ objects:
   - {id: a, shape: ball, diameter_mm: 2.0, colour: red,  at_mm: [-1, 0]}
   - {id: b, shape: ball, diameter_mm: 2.0, colour: blue, at_mm: [1, 0]}
 )";
-
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return text.replace(pos, from.size(), to);
-}
 
 TEST(TaskSchemaTest, ASortReadsItsGoalsAndSelectorsInSi) {
   const Scenario s = parseScenario(kSort, "sort.yaml");
@@ -116,14 +111,7 @@ class BadTaskTest : public ::testing::TestWithParam<BadTask> {};
 
 TEST_P(BadTaskTest, IsRefusedNamingFileKeyAndWhatWasExpected) {
   const BadTask& bad = GetParam();
-  try {
-    parseScenario(replace(bad.text, bad.from, bad.to), "bad.yaml");
-    FAIL() << "accepted " << bad.to;
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.file(), "bad.yaml");
-    EXPECT_EQ(e.key(), bad.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(bad.expected), std::string::npos) << e.what();
-  }
+  testing::expectScenarioRefused(testing::replaceOnce(bad.text, bad.from, bad.to), bad.key, bad.expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(

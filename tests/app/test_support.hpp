@@ -11,9 +11,32 @@
 #include <vector>
 #include <sys/wait.h>
 
+#include <gtest/gtest.h>
+
 #include "ferro/app/csv.hpp"
+#include "ferro/app/scenario.hpp"
+#include "ferro/model/config_error.hpp"
 
 namespace ferro::app::testing {
+
+/// `text` with its first `from` replaced by `to`; the test fails when `text` has none.
+inline std::string replaceOnce(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return pos == std::string::npos ? text : text.replace(pos, from.size(), to);
+}
+
+/// The scenario `text` is refused as "bad.yaml" with a ConfigError naming `key` and saying `expected`.
+inline void expectScenarioRefused(const std::string& text, const std::string& key, const std::string& expected) {
+  try {
+    parseScenario(text, "bad.yaml");
+    ADD_FAILURE() << "accepted " << text;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "bad.yaml");
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
 
 inline std::filesystem::path freshDir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("ferro_test_" + name);
