@@ -11,10 +11,15 @@ if(FERRO_SANITIZE)
       "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 
+# Which suites this build has: all by default. The sanitizer pass (scripts/sanitize.sh) leaves
+# out the app suite, and with it the `ferro` program and the package test that need it.
+set(FERRO_TEST_SUITES "model;control;mpc;tasks;estimation;hardware;firmware;sim;console;app" CACHE STRING
+    "The test suites to build and register (tests/<suite>/)")
+
 # One executable per module: tests/<module>/*_test.cpp -> ferro_<module>_tests.
 function(ferro_test_suite module)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
-  if(NOT sources)
+  if(NOT sources OR NOT module IN_LIST FERRO_TEST_SUITES)
     return()
   endif()
   # Every suite gets the counting operator new (support/allocation_counter.hpp) and its build
@@ -38,10 +43,9 @@ function(ferro_test_suite module)
   add_dependencies(ferro_tests ferro_${module}_tests)
 endfunction()
 
-# Every test executable and the program the CLI tests run, and nothing else (no benchmark, no
-# fuzz target): what the sanitizer pass builds (scripts/sanitize.sh).
+# Every test executable of the build's suites (and the program the CLI tests run), and nothing
+# else (no benchmark, no fuzz target): what the sanitizer pass builds (scripts/sanitize.sh).
 add_custom_target(ferro_tests)
-add_dependencies(ferro_tests ferro)
 
 ferro_test_suite(model ferro_model)
 ferro_test_suite(control ferro_control)
@@ -66,24 +70,29 @@ endif()
 # The simulated rig's tests also close the loop with the PID baseline.
 ferro_test_suite(sim ferro_sim ferro_mpc)
 ferro_test_suite(console ferro_console)
-# `ferro calibrate-camera`'s test writes its chessboard images as PNG files.
-ferro_test_suite(app ferro_cli opencv_imgcodecs)
-# The command-line tests run the real program.
-add_dependencies(ferro_app_tests ferro)
-
-# Another project builds against the installed package (find_package(Ferro), Ferro::model).
-add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
-# The console's API tests (and the rig CLI's console test) talk to it with cpp-httplib's client.
-target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)
-target_link_libraries(ferro_app_tests PRIVATE PkgConfig::HTTPLIB)
+# The console's API tests talk to it with cpp-httplib's client.
+if(TARGET ferro_console_tests)
+  target_link_libraries(ferro_console_tests PRIVATE PkgConfig::HTTPLIB)
+endif()
 
 # The console in a real browser: Debian's chromium, headless, driven through the DevTools
 # protocol (tests/browser/console_browser_test.py; scripts/setup.sh installs both). It runs a
 # real-time simulation of about 30 s and leaves a screenshot in the build folder. Not under the
 # sanitizers: there the simulation cannot keep real time.
-if(NOT FERRO_SANITIZE)
+if("app" IN_LIST FERRO_TEST_SUITES)
+  # `ferro calibrate-camera`'s test writes its chessboard images as PNG files; the rig CLI's
+  # console test talks to the console with cpp-httplib's client.
+  ferro_test_suite(app ferro_cli opencv_imgcodecs)
+  target_link_libraries(ferro_app_tests PRIVATE PkgConfig::HTTPLIB)
+  # The command-line tests run the real program.
+  add_dependencies(ferro_app_tests ferro)
+  add_dependencies(ferro_tests ferro)
+  # Another project builds against the installed package (find_package(Ferro), Ferro::model).
+  add_test(NAME ConsumerProjectBuildsAgainstTheInstalledPackage
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
+endif()
+if("app" IN_LIST FERRO_TEST_SUITES AND NOT FERRO_SANITIZE)
   add_test(NAME ConsoleInARealBrowser
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/console_browser_test.py $<TARGET_FILE:ferro>
                    ${PROJECT_SOURCE_DIR}/scenarios/console-transport.yaml ${PROJECT_BINARY_DIR}/console-browser)
