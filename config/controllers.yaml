@@ -108,4 +108,6 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   pile_gap_mm: 0.8                  # gap between neighbours in a sort pile
   pile_inset_mm: 0.5                # a pile's places lie this far inside its region's edge
   lost_wait_s: 2.0                  # hold still this long for a lost object worked on
+  settle_speed_mm_s: 0.3            # after a knock, hold still until every object is slower than this ...
+  settle_wait_s: 2.0                # ... or for this long
   route_cell_mm: 0.5                # the route planner's grid

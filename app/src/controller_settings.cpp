@@ -188,6 +188,8 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   t.pile_gap_m = millimetres(s, "pile_gap_mm", 0.0, 20.0, t.pile_gap_m);
   t.pile_inset_m = millimetres(s, "pile_inset_mm", 0.0, 20.0, t.pile_inset_m);
   t.lost_wait_s = s.number("lost_wait_s", 0.0, 1e3, t.lost_wait_s);
+  t.settle_speed_m_s = millimetres(s, "settle_speed_mm_s", 1e-3, 100.0, t.settle_speed_m_s);
+  t.settle_wait_s = s.number("settle_wait_s", 0.0, 1e3, t.settle_wait_s);
   t.route.cell_m = millimetres(s, "route_cell_mm", 0.1, 5.0, t.route.cell_m);
   if (t.staging_gap_m < t.route_clearance_m) {
     s.fail("staging_gap_mm", fmt::format("expected at least route_clearance_mm ({:g} mm): a route must be able to end "

@@ -34,6 +34,8 @@ const char* toString(TaskController::Status status) {
       return "running";
     case TaskController::Status::kWaiting:
       return "waiting";
+    case TaskController::Status::kSettling:
+      return "settling";
     case TaskController::Status::kDone:
       return "done";
     case TaskController::Status::kStuck:
@@ -56,7 +58,8 @@ TaskController::TaskController(const Rig& rig, const Scene& scene, const Manipul
   if (!push_ || !mover_) throw std::invalid_argument("TaskController: both controllers are needed");
   if (settings.max_attempts < 1 || settings.max_approaches < 1 || settings.max_steps < 1 ||
       !(settings.step_time_factor >= 1.0) || !(settings.step_extra_s >= 0.0) || !(settings.lost_wait_s >= 0.0) ||
-      !(settings.knock_distance_m > 0.0) || !(settings.arrive_tolerance_m > 0.0)) {
+      !(settings.knock_distance_m > 0.0) || !(settings.arrive_tolerance_m > 0.0) ||
+      !(settings.settle_speed_m_s > 0.0) || !(settings.settle_wait_s >= 0.0)) {
     throw std::invalid_argument("TaskController: settings that cannot work");
   }
   active_ = mover_.get();
@@ -217,15 +220,26 @@ bool TaskController::workLost(const Estimate&) const {
   return false;
 }
 
-void TaskController::nextStep(const Estimate& estimate, double t_s, bool failed) {
+void TaskController::countAttempt() {
   const TaskStep& step = plan_[next_];
   // A route serves the step after it: its failure counts against that step's object.
   const int object = step.kind == StepKind::kRoute && next_ + 1 < plan_.size() ? plan_[next_ + 1].object : step.object;
-  if (step.kind == StepKind::kPush || step.kind == StepKind::kSweep || failed) {
-    for (int i = 0; i < goals_.objectCount(); ++i) {
-      if (((plan_[next_].objects >> i) & 1u) || i == object) ++attempts_[static_cast<size_t>(i)];
-    }
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    if (((step.objects >> i) & 1u) || i == object) ++attempts_[static_cast<size_t>(i)];
   }
+}
+
+bool TaskController::settled(const Estimate& estimate) const {
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    const ObjectEstimate& object = estimate.objects[static_cast<size_t>(i)];
+    if (seen_[static_cast<size_t>(i)] && object.velocity.norm() > settings_.settle_speed_m_s) return false;
+  }
+  return true;
+}
+
+void TaskController::nextStep(const Estimate& estimate, double t_s, bool failed) {
+  const TaskStep& step = plan_[next_];
+  if (step.kind == StepKind::kPush || step.kind == StepKind::kSweep || failed) countAttempt();
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;
     startStep(estimate, t_s);
@@ -255,7 +269,14 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
           break;
         }
         if (knocked(estimate)) {
-          nextStep(estimate, t_s, true);
+          // A knock in a push or a sweep counts against its work; one while the droplet only
+          // moved between them does not. Planned again once the objects have come to rest:
+          // planned among objects still sliding, the next step would see them knocked at once.
+          const StepKind kind = plan_[next_].kind;
+          if (kind == StepKind::kPush || kind == StepKind::kSweep) countAttempt();
+          status_ = Status::kSettling;
+          settle_since_s_ = t_s;
+          hold(estimate, t_s);
           break;
         }
         if (stepFinished(estimate, t_s)) {
@@ -276,6 +297,9 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
         if (all_back || t_s - lost_since_s_ > settings_.lost_wait_s) replan(estimate, t_s);
         break;
       }
+      case Status::kSettling:
+        if (settled(estimate) || t_s - settle_since_s_ > settings_.settle_wait_s) replan(estimate, t_s);
+        break;
       case Status::kDone:
         // An object knocked out of its goal after the end is put back.
         if (!goals_.complete(at_)) replan(estimate, t_s);

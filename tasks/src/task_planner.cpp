@@ -21,6 +21,9 @@ constexpr double kPokeSearchStepM = 0.5e-3;
 /// kSideDirections directions that bring it nearer [m].
 constexpr int kSideDirections = 16;
 constexpr double kSidePushM = 3e-3;
+/// Making room: an object pushed aside goes at most kAsideMaxM, tried in steps of kAsideStepM [m].
+constexpr double kAsideMaxM = 6e-3;
+constexpr double kAsideStepM = 0.5e-3;
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
@@ -137,28 +140,50 @@ bool TaskPlanner::planRoute(const Vec2& from, const Vec2& to, const std::vector<
   return true;
 }
 
+bool TaskPlanner::pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                          bool with_lanes, std::vector<Vec2>& path) {
+  const Vec2& p = at[static_cast<size_t>(o)];
+  const double r = goals_.radius(o);
+  const std::vector<Obstacle> others = bodies(at, seen, bit(o));
+  // The first leg's: on a way round something the object passes its corners closer than the
+  // droplet behind it could, and the push controller's clearance keeps the droplet off them.
+  const auto lanes_clear = [&](const std::vector<Vec2>& way) {
+    return !with_lanes || laneGap(o, way[0], way[1], others) >= settings_.push_clearance_m;
+  };
+  path = {p, goal};
+  if (routes_.legClearance(p, goal, r, others) >= settings_.push_clearance_m && lanes_clear(path)) return true;
+  const std::optional<std::vector<Vec2>> around = routes_.plan(p, goal, r, settings_.push_clearance_m, others);
+  if (!around || !lanes_clear(*around)) return false;
+  path = *around;
+  return true;
+}
+
+Vec2 TaskPlanner::stagingFor(int o, const Vec2& p, const Vec2& direction) const {
+  return p - direction * (goals_.radius(o) + droplet_radius_m_ + settings_.staging_gap_m);
+}
+
+double TaskPlanner::laneGap(int o, const Vec2& from, const Vec2& to, const std::vector<Obstacle>& others) const {
+  const Vec2 direction = (to - from).normalized();
+  return sweptGap(stagingFor(o, from, direction), to - direction * (goals_.radius(o) + droplet_radius_m_),
+                  droplet_radius_m_, others);
+}
+
 bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                            const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why) {
   const Vec2& p = at[static_cast<size_t>(o)];
   const double r = goals_.radius(o);
   const std::string& id = scene_.objects[static_cast<size_t>(o)].id;
   const double speed = goals_.task().speed_m_s;
-  // The object's way: straight when that is clear of everything else, else round it.
-  std::vector<Vec2> path{p, goal};
-  {
-    const std::vector<Obstacle> others = bodies(at, seen, bit(o));
-    if (routes_.legClearance(p, goal, r, others) < settings_.push_clearance_m) {
-      const std::optional<std::vector<Vec2>> around = routes_.plan(p, goal, r, settings_.push_clearance_m, others);
-      if (!around) {
-        why = fmt::format("object {} has no way to ({:.1f}, {:.1f}) mm clear of the others", id, goal.x() / kMm,
-                          goal.y() / kMm);
-        return false;
-      }
-      path = *around;
-    }
+  std::vector<Vec2> path;
+  // A way on which the round droplet behind the object stays clear of the others too, or one
+  // only the object fits (for a poke, or a push from a side).
+  const bool lanes_clear = pushWay(o, goal, at, seen, true, path);
+  if (!lanes_clear && !pushWay(o, goal, at, seen, false, path)) {
+    why = fmt::format("object {} has no way to ({:.1f}, {:.1f}) mm clear of the others", id, goal.x() / kMm,
+                      goal.y() / kMm);
+    return false;
   }
-  const Vec2 direction = (path[1] - path[0]).normalized();
-  const Vec2 staging = p - direction * (r + droplet_radius_m_ + settings_.staging_gap_m);
+  const Vec2 staging = stagingFor(o, p, (path[1] - path[0]).normalized());
   // The push, by the transport controller, from behind the object.
   TaskStep push;
   push.kind = StepKind::kPush;
@@ -168,7 +193,7 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   push.planned_s = polylineLength(path) / speed;
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
   Candidate reached;
-  if (routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
+  if (lanes_clear && routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
       planRoute(droplet, staging, everything, reached)) {
     out.cost = reached.cost + polylineLength(path);
     out.steps = std::move(reached.steps);
@@ -232,6 +257,102 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   if (found) return true;
   why = fmt::format("the droplet cannot get behind object {}, round or stretched", id);
   return false;
+}
+
+bool TaskPlanner::inOthersGoal(int j, const Vec2& q) const {
+  const ManipulationTask& task = goals_.task();
+  const double r = goals_.radius(j);
+  if (task.kind == ManipulationKind::kSort) {
+    for (std::size_t g = 0; g < task.goals.size(); ++g) {
+      const Region& region = task.goals[g].region;
+      if (static_cast<int>(g) != goals_.sortGoalOf(j) && (q - region.center).norm() <= region.radius_m + r) return true;
+    }
+  } else if (task.kind == ManipulationKind::kArrange) {
+    for (const ArrangeTarget& target : task.targets) {
+      if (target.object != j &&
+          (q - target.to).norm() < r + goals_.radius(target.object) + settings_.push_clearance_m) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool TaskPlanner::planAside(int j, const std::function<bool(const Vec2&)>& frees, const Vec2& droplet,
+                            const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Candidate& out) {
+  const Vec2& p = at[static_cast<size_t>(j)];
+  const double r = goals_.radius(j);
+  const std::vector<Obstacle> others = bodies(at, seen, bit(j));
+  const std::vector<Obstacle> everything = bodies(at, seen, 0u);
+  // An object touching another may leave it by a way that gets no closer.
+  const double leave_clearance = std::min(settings_.push_clearance_m, sweptGap(p, p, r, others));
+  bool found = false;
+  for (int k = 0; k < kSideDirections; ++k) {
+    const double angle = 2.0 * M_PI * k / kSideDirections;
+    const Vec2 side(std::cos(angle), std::sin(angle));
+    const Vec2 behind = p - side * (r + droplet_radius_m_ + settings_.staging_gap_m);
+    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
+    for (double t = kAsideStepM; t <= kAsideMaxM; t += kAsideStepM) {
+      const Vec2 q = p + side * t;
+      if (routes_.legClearance(p, q, r, others) < leave_clearance ||
+          laneGap(j, p, q, others) < settings_.push_clearance_m) {
+        break;
+      }
+      if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) || !frees(q)) continue;
+      Candidate aside;
+      if (!planRoute(droplet, behind, everything, aside)) break;
+      aside.cost += t;
+      if (!found || aside.cost < out.cost) {
+        TaskStep push;
+        push.kind = StepKind::kPush;
+        push.object = j;
+        push.objects = bit(j);
+        push.points = {p, q};
+        push.planned_s = t / goals_.task().speed_m_s;
+        aside.steps.push_back(std::move(push));
+        out = std::move(aside);
+        found = true;
+      }
+      break;
+    }
+  }
+  return found;
+}
+
+bool TaskPlanner::planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                               const std::array<bool, kMaxObjects>& seen, const std::array<int, kMaxObjects>& attempts,
+                               Candidate& out) {
+  const Vec2& p = at[static_cast<size_t>(o)];
+  std::vector<Vec2> path;
+  if (!pushWay(o, goal, at, seen, false, path)) return false;
+  const Vec2 to = path[1];
+  const Vec2 direction = (to - p).normalized();
+  const Vec2 staging = stagingFor(o, p, direction);
+  // Where the droplet stands behind o and the lane it pushes o along.
+  const Obstacle stand = discBody(staging, droplet_radius_m_);
+  Obstacle lane = stand;
+  lane.to = to - direction * (goals_.radius(o) + droplet_radius_m_);
+  bool found = false;
+  // A neighbour in the way of the droplet, pushed out of it: worth it only when the obstacles
+  // and the rim leave the droplet room there.
+  if (routes_.clearanceAt(staging, droplet_radius_m_, scene_.obstacles) >= settings_.route_clearance_m &&
+      sweptGap(p, to, goals_.radius(o), scene_.obstacles) >= settings_.push_clearance_m) {
+    for (int j = 0; j < goals_.objectCount(); ++j) {
+      const std::size_t k = static_cast<size_t>(j);
+      if (j == o || !seen[k] || attempts[k] >= settings_.max_attempts) continue;
+      const auto out_of_the_way = [&](const Vec2& q) {
+        return sweptGap(q, q, goals_.radius(j), stand) >= settings_.route_clearance_m &&
+               sweptGap(q, q, goals_.radius(j), lane) >= settings_.push_clearance_m;
+      };
+      if (out_of_the_way(at[k])) continue;
+      Candidate aside;
+      if (planAside(j, out_of_the_way, droplet, at, seen, aside) && (!found || aside.cost < out.cost)) {
+        out = std::move(aside);
+        found = true;
+      }
+    }
+  }
+  return found;
 }
 
 bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
@@ -347,6 +468,16 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       } else {
         reasons.push_back(why);
       }
+    }
+  }
+  // Nothing can be pushed as it is: make room for the first push that could follow.
+  if (!found && goals_.task().kind != ManipulationKind::kSeparate) {
+    for (int o = 0; o < goals_.objectCount(); ++o) {
+      const std::size_t k = static_cast<size_t>(o);
+      if (!goals_.concerns(o) || !seen[k] || goals_.inGoal(o, at) || attempts[k] >= settings_.max_attempts) continue;
+      Vec2 goal;
+      Candidate room;
+      if (goalOf(o, at, seen, goal) && planMakeRoom(o, goal, droplet, at, seen, attempts, room)) consider(room);
     }
   }
   if (found) {

@@ -123,5 +123,44 @@ TEST(TaskLoopTest, ALostObjectIsWaitedForWithTheDropletHeld) {
   EXPECT_NE(controller->currentStep(), nullptr);
 }
 
+TEST(TaskLoopTest, AKnockedObjectIsLetComeToRestBeforeThePlanIsMadeAgain) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0),
+                        test::object(loop.rig, "g1", ObjectColour::kGreen, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0), mm(0, 10)});
+  const PlantState& s0 = plant.state();
+  controller->step(exactEstimate(s0), s0.t_s);
+  ASSERT_NE(controller->currentStep(), nullptr);
+  // g1, which no step works on, is knocked and still slides.
+  Estimate sliding = exactEstimate(plant.state());
+  sliding.objects[1].position += mm(1, 0);
+  sliding.objects[1].velocity = mm(2, 0);
+  controller->step(sliding, 0.02);
+  EXPECT_EQ(controller->status(), TaskController::Status::kSettling);
+  EXPECT_EQ(controller->currentStep(), nullptr);
+  sliding.objects[1].position += mm(0.5, 0);
+  controller->step(sliding, 0.04);
+  EXPECT_EQ(controller->status(), TaskController::Status::kSettling);
+  // At rest: planned afresh from where it lies.
+  Estimate rest = sliding;
+  rest.objects[1].velocity.setZero();
+  controller->step(rest, 0.06);
+  EXPECT_EQ(controller->status(), TaskController::Status::kRunning);
+  ASSERT_NE(controller->currentStep(), nullptr);
+  // One that never comes to rest is planned for after settle_wait_s.
+  Estimate drifting = rest;
+  drifting.objects[1].position += mm(1, 0);
+  drifting.objects[1].velocity = mm(2, 0);
+  controller->step(drifting, 0.08);
+  ASSERT_EQ(controller->status(), TaskController::Status::kSettling);
+  controller->step(drifting, 0.08 + loop.settings.settle_wait_s / 2);
+  EXPECT_EQ(controller->status(), TaskController::Status::kSettling);
+  controller->step(drifting, 0.08 + loop.settings.settle_wait_s + 0.02);
+  EXPECT_EQ(controller->status(), TaskController::Status::kRunning);
+}
+
 }  // namespace
 }  // namespace ferro::tasks

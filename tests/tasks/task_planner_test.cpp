@@ -128,6 +128,43 @@ TEST_F(TaskPlannerTest, TouchingBallsAreSplitBySweepingAcrossTheLineOfTheirCentr
   expectRouteClear(planner, plan.steps[0], scene, at);
 }
 
+TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFirst) {
+  // r1 is to go right; a disc lies where the droplet would stand behind it, and two posts
+  // keep r1 from being pushed out sideways or poked: the disc is pushed out of the way first.
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                   test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(12, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  ObjectPositions at = test::positions({mm(0, 0), mm(-4.5, 0)});
+  const Vec2 staging = at[0] - Vec2::UnitX() * (1e-3 + rig.droplet.footprint_radius_m + settings.staging_gap_m);
+  const double blocked = (staging - at[1]).norm() - 1.5e-3 - rig.droplet.footprint_radius_m;
+  ASSERT_LT(blocked, settings.route_clearance_m);
+  const Plan room = planner.plan(mm(-15, 0), at, test::allSeen(2), attempts);
+  ASSERT_EQ(room.status, Plan::Status::kSteps) << room.reason;
+  const TaskStep& aside = room.steps.back();
+  ASSERT_EQ(aside.kind, StepKind::kPush);
+  ASSERT_EQ(aside.object, 1);
+  expectRouteClear(planner, room.steps[0], scene, at);
+  // The disc ends off that point, clear of r1 and the posts.
+  const Vec2 moved = aside.points.back();
+  EXPECT_GE((staging - moved).norm() - 1.5e-3 - rig.droplet.footprint_radius_m, settings.route_clearance_m - 1e-9);
+  std::vector<Obstacle> others = scene.obstacles;
+  others.push_back(discBody(at[0], 1e-3));
+  EXPECT_GE(sweptGap(moved, moved, 1.5e-3, others), settings.push_clearance_m - 1e-9);
+  // Then r1 is pushed to its target.
+  at[1] = moved;
+  const Plan push = planner.plan(moved + mm(-6, 0), at, test::allSeen(2), attempts);
+  ASSERT_EQ(push.status, Plan::Status::kSteps) << push.reason;
+  EXPECT_EQ(push.steps.back().kind, StepKind::kPush);
+  EXPECT_EQ(push.steps.back().object, 0);
+  EXPECT_EQ(push.steps.back().points.back(), task.targets[0].to);
+}
+
 TEST_F(TaskPlannerTest, AGoalNoWayLeadsToIsStuckWithAReasonNamingTheObject) {
   Scene scene;
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};

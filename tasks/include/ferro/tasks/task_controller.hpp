@@ -4,7 +4,8 @@
 // paper's state machine) for pushes, and a tracking controller (the tracking NMPC or the
 // paper's PID) for the droplet's routes and sweeps — watched every cycle and planned again
 // when a step ends, fails or runs out of time, when an object nobody works on is knocked, or
-// when an object worked on is lost (the droplet holds still meanwhile). After each push or
+// when an object worked on is lost (the droplet holds still meanwhile; after a knock, until
+// the objects have come to rest). After each push or
 // sweep the droplet backs off, keeping its shape, before the next plan. Planning happens inside
 // the cycle in which a step ends: a plan costs about a millisecond on the grid of the route
 // planner (bench/micro: BM_TaskPlan), within the cycle's margin; steady cycles allocate
@@ -28,7 +29,9 @@ namespace ferro::tasks {
 
 class TaskController final : public control::Controller {
  public:
-  enum class Status { kRunning, kWaiting, kDone, kStuck };
+  /// kWaiting: for an object worked on that is lost; kSettling: after a knock, for the objects
+  /// to come to rest.
+  enum class Status { kRunning, kWaiting, kSettling, kDone, kStuck };
 
   /// `mover` must also be a control::ReferenceFollower. Throws std::invalid_argument when it
   /// is not, for a null controller, or for a task or settings that cannot work (TaskGoals,
@@ -63,6 +66,10 @@ class TaskController final : public control::Controller {
   control::DeformationSpec currentShape(const Estimate& estimate) const;
   /// The back-off after `done` (a push or a sweep).
   TaskStep backOff(const TaskStep& done, const Estimate& estimate) const;
+  /// The current step's work counts against its objects (a route's, against the next step's).
+  void countAttempt();
+  /// Every object in view moves slower than the settle speed.
+  bool settled(const Estimate& estimate) const;
   /// The current step is over (done or given up): the next of the plan, or a new plan.
   void nextStep(const Estimate& estimate, double t_s, bool failed);
   /// The current step has done what it was for.
@@ -92,6 +99,7 @@ class TaskController final : public control::Controller {
   int steps_started_ = 0;
   double step_start_s_ = 0.0;
   double lost_since_s_ = -1.0;
+  double settle_since_s_ = -1.0;
   ObjectPositions at_{};
   std::array<bool, kMaxObjects> seen_{};
   ObjectPositions planned_at_{};

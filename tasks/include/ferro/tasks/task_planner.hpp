@@ -11,11 +11,15 @@
 //     from the slot's open end, tip first.
 //   separate: the two nearest named objects still too close are split by a sweep of the
 //     stretched droplet through their contact, across the line of their centres, tip first.
+//   When no object can be pushed, poked or split (clutter: the point behind each lies within
+//   a neighbour's clearance), room is made: the shortest push that moves a neighbour out of
+//   the droplet's place and lane behind an object.
 // Each step is a route (the droplet to a point round everything), a push (an object along a
 // path, by the transport controller) or a sweep (the droplet along a straight line, stretched
 // along it, by the tracking controller).
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -85,12 +89,34 @@ class TaskPlanner {
                                unsigned except) const;
   /// Where object o should go (arrange: its target; sort: its pile's free place nearest to it).
   bool goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal);
+  /// Object o's way to `goal`: straight when that is clear of everything else, else round it;
+  /// `with_lanes`: the round droplet pushing it from behind clear of the others too, on the
+  /// first leg.
+  bool pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+               bool with_lanes, std::vector<Vec2>& path);
+  /// Where the droplet stands to push object o, at p, in `direction`.
+  Vec2 stagingFor(int o, const Vec2& p, const Vec2& direction) const;
+  /// The gap the round droplet keeps from `others` while it pushes object o straight from
+  /// `from` to `to`: from where it stands behind o to where it stops behind o at `to`.
+  double laneGap(int o, const Vec2& from, const Vec2& to, const std::vector<Obstacle>& others) const;
   /// The steps that take object o to `goal`, or false.
   bool planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
   /// The steps that split objects i and j, or false.
   bool planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
                  const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+  /// The steps that make room to push object o to `goal` later, or false: a neighbour pushed
+  /// out of where the droplet would stand behind o and of the lane it would push o along.
+  bool planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                    const std::array<bool, kMaxObjects>& seen, const std::array<int, kMaxObjects>& attempts,
+                    Candidate& out);
+  /// The shortest push of object j, in one of a few directions from behind it, that ends where
+  /// `frees` holds, clear of everything else and outside the others' goals; or false.
+  bool planAside(int j, const std::function<bool(const Vec2&)>& frees, const Vec2& droplet, const ObjectPositions& at,
+                 const std::array<bool, kMaxObjects>& seen, Candidate& out);
+  /// Object j left at q would stand in another object's goal (a sort region not its own, an
+  /// arrange target not its own).
+  bool inOthersGoal(int j, const Vec2& q) const;
   /// A route of the undeformed droplet to `to` round the bodies; appended to `out` with its length.
   bool planRoute(const Vec2& from, const Vec2& to, const std::vector<Obstacle>& bodies, Candidate& out);
 

@@ -50,6 +50,10 @@ struct TaskSettings {
   double pile_inset_m = 0.5e-3;
   /// How long the task holds still for an object it works on that the camera lost [s].
   double lost_wait_s = 2.0;
+  /// After a knock the task holds still until every object moves slower than this [m/s] (the
+  /// estimate's speed of an object at rest stays below it), or for at most settle_wait_s [s].
+  double settle_speed_m_s = 0.3e-3;
+  double settle_wait_s = 2.0;
   RoutePlannerSettings route;
 };
 
