@@ -5,11 +5,11 @@
 # script and leaves the input in build-fuzz/findings/. Writes each target's executions per
 # second and inputs tried to build-fuzz/fuzz-stats.txt (docs/inputs.md quotes them).
 #
-# FERRO_FUZZ_SECONDS (default 15) is each target's run time: seven targets stay within two
-# minutes on the CI's two cores.
+# FERRO_FUZZ_SECONDS (default 10) is each target's run time: the eight targets and their build
+# take about 160 s on the CI's two cores (its 30 minutes, docs/status.md).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-seconds=${FERRO_FUZZ_SECONDS:-15}
+seconds=${FERRO_FUZZ_SECONDS:-10}
 # Per input: a parse takes milliseconds; seconds or a gigabyte is a finding, not slowness.
 timeout_s=5
 rss_limit_mb=1024

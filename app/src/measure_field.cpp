@@ -12,6 +12,7 @@
 #include "ferro/app/scenario.hpp"
 #include "ferro/model/config_error.hpp"
 #include "ferro/model/plant.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::app {
 namespace {
@@ -56,7 +57,7 @@ std::vector<Vec2> randomPositions(const MeasureFieldOptions& o, std::mt19937_64&
   std::uniform_real_distribution<double> coordinate(-half_side, half_side);
   std::vector<Vec2> positions;
   while (positions.size() < static_cast<size_t>(*o.random_points)) {
-    const Vec2 p(coordinate(rng), coordinate(rng));
+    const Vec2 p = drawVec2([&] { return coordinate(rng); });
     if (p.norm() <= o.reach_m) positions.push_back(p);
   }
   return positions;
@@ -83,14 +84,14 @@ std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double curr
   FieldJet jet;
   for (const Vec2& p : positions) {
     // The probe is placed once per position and reads every coil there.
-    const Vec2 actual = p + o.position_error_m * Vec2(unit(rng), unit(rng));
+    const Vec2 actual = p + o.position_error_m * drawVec2([&] { return unit(rng); });
     truth.evaluate(actual, 1, jet);
     for (int c = 0; c < kNumCoils; ++c) {
       FieldSample s;
       s.position = p;
       s.coil = c;
       s.current_a = current_a;
-      s.field_t = jet.b.col(c) * current_a + o.noise_t * Vec2(unit(rng), unit(rng));
+      s.field_t = jet.b.col(c) * current_a + o.noise_t * drawVec2([&] { return unit(rng); });
       if (o.with_gradients) {
         Mat2 g;
         g << jet.d1[0].col(c), jet.d1[1].col(c);

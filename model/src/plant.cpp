@@ -12,6 +12,7 @@
 
 #include "ferro/model/droplet_dynamics.hpp"
 #include "ferro/model/object_contacts.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro {
 
@@ -327,7 +328,7 @@ Plant::Plant(const Rig& rig, const PlantSettings& settings, const PlantState& in
   std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
   for (FloorField* field : {&floor_defects_, &floor_height_}) {
     for (FloorWave& wave : *field) {
-      wave.wavevector = Vec2(wavenumber(floor_rng), wavenumber(floor_rng));
+      wave.wavevector = drawVec2([&] { return wavenumber(floor_rng); });
       wave.phase = phase(floor_rng);
     }
   }

@@ -199,9 +199,11 @@ SimCamera::SimCamera(const Rig& rig, const SimCameraSettings& settings, const Sc
   if (settings_.uneven_light > 0.0) {
     cv::RNG light_rng(settings_.seed ^ kLightStreamSalt);
     for (Eigen::Vector3d& wave : waves) {
-      wave = Eigen::Vector3d(light_rng.gaussian(1.0 / settings_.uneven_light_length_m),
-                             light_rng.gaussian(1.0 / settings_.uneven_light_length_m),
-                             light_rng.uniform(0.0, 2.0 * M_PI));
+      // In GCC's order, last first (ferro/model/random_draws.hpp).
+      const double phase = light_rng.uniform(0.0, 2.0 * M_PI);
+      const double ky = light_rng.gaussian(1.0 / settings_.uneven_light_length_m);
+      const double kx = light_rng.gaussian(1.0 / settings_.uneven_light_length_m);
+      wave = Eigen::Vector3d(kx, ky, phase);
     }
   }
   const auto blotches = [&](const Vec2& p_px) {

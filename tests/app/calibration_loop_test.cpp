@@ -19,6 +19,7 @@
 #include "ferro/model/field_fit.hpp"
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::app {
 namespace {
@@ -69,7 +70,7 @@ TEST(CalibrationPlantTest, TheFittedMapHoldsThePlantsCoilGainsTheNominalMapLacks
   double fitted_sq = 0.0, nominal_sq = 0.0;
   FieldJet f, n, t;
   for (int k = 0; k < 500;) {
-    const Vec2 p(u(rng), u(rng));
+    const Vec2 p = drawVec2([&] { return u(rng); });
     if (p.norm() > 0.035) continue;  // the dish
     ++k;
     fitted.evaluate(p, 0, f);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "ferro/model/deformation.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::estimation {
 namespace {
@@ -38,7 +39,7 @@ TEST(EllipseFitTest, AnArcOfNoisyPointsStillGivesTheWholeEllipse) {
   std::vector<Vec2> points = onEllipse(Vec2(10.0, 5.0), 30.0, 20.0, -0.3, -2.0, 2.2, 200);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.05);
-  for (Vec2& p : points) p += Vec2(noise(rng), noise(rng));
+  for (Vec2& p : points) p += drawVec2([&] { return noise(rng); });
   Ellipse e;
   ASSERT_TRUE(fitEllipse(points.data(), points.size(), e));
   EXPECT_LT((e.centre - Vec2(10.0, 5.0)).norm(), 0.1);

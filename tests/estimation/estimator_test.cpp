@@ -16,6 +16,7 @@
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "support/allocation_counter.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::estimation {
 namespace {
@@ -55,7 +56,7 @@ class EstimatorTest : public ::testing::Test {
     o.t_s = s.t_s;
     o.lost = false;
     o.confidence = 1.0;
-    o.droplet_position = s.droplet_position + Vec2(noise(rng_), noise(rng_));
+    o.droplet_position = s.droplet_position + drawVec2([&] { return noise(rng_); });
     o.droplet_sigma = s.droplet_sigma;
     o.droplet_axis = s.droplet_axis;
     return o;

@@ -16,6 +16,7 @@
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/rig.hpp"
 #include "support/allocation_counter.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro {
 namespace {
@@ -91,7 +92,7 @@ std::vector<FieldSample> paperGrid(const FieldMap& truth, double noise_t, std::u
         s.position = p;
         s.coil = c;
         s.current_a = kCurrent;
-        s.field_t = jet.b.col(c) * kCurrent + noise_t * Vec2(unit(rng), unit(rng));
+        s.field_t = jet.b.col(c) * kCurrent + noise_t * drawVec2([&] { return unit(rng); });
         samples.push_back(s);
       }
     }
@@ -115,7 +116,7 @@ class CalibrationFitTest : public ::testing::Test {
     std::uniform_real_distribution<double> u(-35.0 * kMm, 35.0 * kMm);
     std::vector<Vec2> points;
     while (static_cast<int>(points.size()) < n) {
-      const Vec2 p(u(rng), u(rng));
+      const Vec2 p = drawVec2([&] { return u(rng); });
       if (p.norm() <= 35.0 * kMm) points.push_back(p);
     }
     return points;

@@ -46,7 +46,13 @@ std::vector<MotionSample> coilStepLog(const Rig& rig, const PlantSettings& setti
         }
       }
       currents[first] = amplitude(rng);
-      if (unit(rng) < 0.3) currents[coil(rng)] += (unit(rng) < 0.5 ? -1.0 : 1.0) * amplitude(rng);
+      if (unit(rng) < 0.3) {
+        // In the order GCC evaluated `coil[...] += sign * size` (ferro/model/random_draws.hpp): the
+        // right of += first (C++17), its factors left to right.
+        const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
+        const double size = amplitude(rng);
+        currents[coil(rng)] += sign * size;
+      }
       currents = currents.cwiseMax(-rig.coils.max_current_a).cwiseMin(rig.coils.max_current_a);
       left = hold(rng);
     }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "ferro/model/plant.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro {
 namespace {
@@ -124,7 +125,7 @@ TEST(PlantPinning, TheFloorsDefectsVaryItWithTheirSpreadAndCorrelationLength) {
   double sum = 0.0, squares = 0.0, near = 0.0, far = 0.0;
   const int n = 4000;
   for (int i = 0; i < n; ++i) {
-    const Vec2 p(where(rng), where(rng));
+    const Vec2 p = drawVec2([&] { return where(rng); });
     const double f = plant.pinningForceAt(p, 0.0) / 1e-6 - 1.0;
     sum += f;
     squares += f * f;
@@ -155,12 +156,12 @@ TEST(PlantFloor, TheSlopesPushTheBallDownhillWithTheirSpread) {
   std::uniform_real_distribution<double> where(-0.02, 0.02);
   double squares = 0.0;
   const int n = 4000;
-  for (int i = 0; i < n; ++i) squares += plant.floorSlopeForce(Vec2(where(rng), where(rng))).squaredNorm();
+  for (int i = 0; i < n; ++i) squares += plant.floorSlopeForce(drawVec2([&] { return where(rng); })).squaredNorm();
   EXPECT_NEAR(std::sqrt(squares / (2 * n)), 1e-7, 0.1e-7);
   // Downhill on a height field: the force is a gradient, so its Jacobian is symmetric.
   const double h = 1e-7;
   for (int i = 0; i < 20; ++i) {
-    const Vec2 p(where(rng), where(rng));
+    const Vec2 p = drawVec2([&] { return where(rng); });
     const double dfx_dy =
         (plant.floorSlopeForce(p + Vec2(0, h)).x() - plant.floorSlopeForce(p - Vec2(0, h)).x()) / (2 * h);
     const double dfy_dx =

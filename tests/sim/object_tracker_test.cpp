@@ -17,6 +17,7 @@
 #include "ferro/model/rig.hpp"
 #include "ferro/model/scene.hpp"
 #include "ferro/sim/sim_camera.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::sim {
 namespace {
@@ -106,10 +107,10 @@ TEST_F(ObjectTracking, FindsEveryObjectOfAClutteredSceneWithinATenthOfAPixel) {
     s.t_s = 0.02 * frame;
     // Each object wanders by sub-pixel steps; r1 and r2, g1 and g2 stay touching.
     for (int i = 0; i < s.object_count; ++i)
-      s.objects[static_cast<std::size_t>(i)].position += Vec2(step(rng), step(rng));
+      s.objects[static_cast<std::size_t>(i)].position += drawVec2([&] { return step(rng); });
     s.objects[1].position = s.objects[0].position + Vec2(2.75e-3, 0.0);
     s.objects[3].position = s.objects[2].position + Vec2(2.75e-3, 0.0);
-    s.droplet_position += Vec2(step(rng), step(rng));
+    s.droplet_position += drawVec2([&] { return step(rng); });
     const Observation& seen = see(s);
     ASSERT_FALSE(seen.lost);
     ASSERT_EQ(seen.object_count, s.object_count);

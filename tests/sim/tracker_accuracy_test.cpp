@@ -12,6 +12,7 @@
 #include "ferro/sim/sim_camera.hpp"
 #include "ferro/model/deformation.hpp"
 #include "ferro/model/rig.hpp"
+#include "ferro/model/random_draws.hpp"
 
 namespace ferro::sim {
 namespace {
@@ -98,7 +99,11 @@ TEST_F(TrackerAccuracy, RandomPosesAndShapes) {
   const Vec2 half = halfField(4.6);
   Errors e;
   for (int i = 0; i < 200; ++i) {
-    const PlantState truth = pose(Vec2(unit(rng_) * half.x(), unit(rng_) * half.y()), sigma(rng_), angle(rng_));
+    // In GCC's order (ferro/model/random_draws.hpp): the last argument first.
+    const double a = angle(rng_);
+    const double sig = sigma(rng_);
+    const Vec2 at = drawVec2([&] { return unit(rng_); }).cwiseProduct(half);
+    const PlantState truth = pose(at, sig, a);
     tracker_.reset();
     record(truth, see(truth), e);
   }
@@ -124,7 +129,11 @@ TEST_F(TrackerAccuracy, ABallTouchingTheDropletIsKeptApartFromIt) {
   const Vec2 half = halfField(6.8);
   Errors e;
   for (int i = 0; i < 100; ++i) {
-    PlantState truth = pose(Vec2(unit(rng_) * half.x(), unit(rng_) * half.y()), sigma(rng_), angle(rng_));
+    // In GCC's order (ferro/model/random_draws.hpp): the last argument first.
+    const double a = angle(rng_);
+    const double sig = sigma(rng_);
+    const Vec2 at = drawVec2([&] { return unit(rng_); }).cwiseProduct(half);
+    PlantState truth = pose(at, sig, a);
     truth.has_ball = true;
     truth.ball_position = touchingBall(truth, rig_, angle(rng_), 0.02 * kMm);
     tracker_.reset();
@@ -152,7 +161,8 @@ TEST_F(TrackerAccuracy, ADropletCutByTheImageBorderIsFittedFromItsVisibleEdge) {
                    : side == 1 ? Vec2(half.x() - depth, t * half.y())
                    : side == 2 ? Vec2(t * half.x(), -half.y() + depth)
                                : Vec2(t * half.x(), half.y() - depth);
-    const PlantState truth = pose(p, sigma(rng_), angle(rng_));
+    const double a = angle(rng_);  // GCC's order: the last argument first
+    const PlantState truth = pose(p, sigma(rng_), a);
     tracker_.reset();
     const Observation& seen = see(truth);
     record(truth, seen, e);

@@ -54,8 +54,9 @@ Score scoreRandomPoses(const Rig& rig, int n, std::uint64_t seed, const SimCamer
   std::vector<double> centre, sig, ang;
   cv::Mat frame;
   while (static_cast<int>(centre.size()) + score.lost < n) {
-    const Vec2 pixel(reach_px + unit(rng) * (model.width() - 2 * reach_px),
-                     reach_px + unit(rng) * (model.height() - 2 * reach_px));
+    const double v = unit(rng);
+    const double u = unit(rng);
+    const Vec2 pixel(reach_px + u * (model.width() - 2 * reach_px), reach_px + v * (model.height() - 2 * reach_px));
     PlantState truth;
     truth.droplet_position = model.toWorld(pixel);
     // Inside the dish only: the renderer draws its wall in the corners of some views.

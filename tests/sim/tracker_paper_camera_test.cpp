@@ -74,7 +74,9 @@ class PaperCameraTracking : public ::testing::Test {
     std::uniform_real_distribution<double> x(-22.0, 22.0), y(-15.0, 15.0), sigma(1.0, 3.0), angle(-M_PI, M_PI),
         taper(0.0, 0.1);
     PlantState s;
-    s.droplet_position = Vec2(x(rng), y(rng)) * kMm;
+    const double y_mm = y(rng);
+    const double x_mm = x(rng);
+    s.droplet_position = Vec2(x_mm, y_mm) * kMm;
     s.droplet_sigma = sigma(rng);
     const double a = angle(rng);
     s.droplet_axis = Vec2(std::cos(a), std::sin(a));
