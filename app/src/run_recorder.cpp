@@ -274,6 +274,19 @@ void RunRecorder::addTaskOutcome(nlohmann::json& summary) const {
                       {"cross_track_max_mm", measured ? nlohmann::json(p.cross_track_max_m * 1e3) : nlohmann::json()}});
   }
   summary["pushes"] = pushes;
+  nlohmann::json ends = nlohmann::json::array();
+  if (task_ != nullptr) {
+    for (const tasks::TaskController::EndedStep& e : task_->endedSteps()) {
+      ends.push_back(
+          {{"step", e.number},
+           {"kind", tasks::toString(e.kind)},
+           {"object", e.object >= 0 ? nlohmann::json(scenario_.scene.objects[static_cast<size_t>(e.object)].id)
+                                    : nlohmann::json()},
+           {"end_s", e.end_s},
+           {"how", tasks::toString(e.how)}});
+    }
+  }
+  summary["step_ends"] = ends;
   summary["steps"] = task_ != nullptr ? task_->stepsStarted() : 0;
   summary["task_status"] = task_ != nullptr ? tasks::toString(task_->status()) : "unwatched";
   summary["task_failure"] = task_ != nullptr ? task_->failure() : "";

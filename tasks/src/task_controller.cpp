@@ -44,6 +44,22 @@ const char* toString(TaskController::Status status) {
   return "unknown";
 }
 
+const char* toString(TaskController::StepEnd how) {
+  switch (how) {
+    case TaskController::StepEnd::kDone:
+      return "done";
+    case TaskController::StepEnd::kKnocked:
+      return "knocked";
+    case TaskController::StepEnd::kLate:
+      return "late";
+    case TaskController::StepEnd::kLostGrip:
+      return "lost grip";
+    case TaskController::StepEnd::kLost:
+      return "lost";
+  }
+  return "unknown";
+}
+
 TaskController::TaskController(const Rig& rig, const Scene& scene, const ManipulationTask& task,
                                const TaskSettings& settings, std::unique_ptr<mpc::PushController> push,
                                std::unique_ptr<control::Controller> mover)
@@ -63,6 +79,7 @@ TaskController::TaskController(const Rig& rig, const Scene& scene, const Manipul
     throw std::invalid_argument("TaskController: settings that cannot work");
   }
   active_ = mover_.get();
+  ended_.reserve(static_cast<size_t>(settings.max_steps));
 }
 
 void TaskController::reset() {
@@ -78,6 +95,7 @@ void TaskController::reset() {
   steps_started_ = 0;
   lost_since_s_ = -1.0;
   attempts_.fill(0);
+  ended_.clear();
 }
 
 void TaskController::takeOutCoil(int coil) {
@@ -237,7 +255,14 @@ bool TaskController::settled(const Estimate& estimate) const {
   return true;
 }
 
-void TaskController::nextStep(const Estimate& estimate, double t_s, bool failed) {
+void TaskController::endStep(double t_s, StepEnd how) {
+  const TaskStep& step = plan_[next_];
+  if (ended_.size() < ended_.capacity()) ended_.push_back({steps_started_, step.kind, step.object, t_s, how});
+}
+
+void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how) {
+  endStep(t_s, how);
+  const bool failed = how != StepEnd::kDone;
   const TaskStep& step = plan_[next_];
   if (step.kind == StepKind::kPush || step.kind == StepKind::kSweep || failed) countAttempt();
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
@@ -263,6 +288,7 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
     switch (status_) {
       case Status::kRunning: {
         if (workLost(estimate)) {
+          endStep(t_s, StepEnd::kLost);
           status_ = Status::kWaiting;
           lost_since_s_ = t_s;
           hold(estimate, t_s);
@@ -272,6 +298,7 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
           // A knock in a push or a sweep counts against its work; one while the droplet only
           // moved between them does not. Planned again once the objects have come to rest:
           // planned among objects still sliding, the next step would see them knocked at once.
+          endStep(t_s, StepEnd::kKnocked);
           const StepKind kind = plan_[next_].kind;
           if (kind == StepKind::kPush || kind == StepKind::kSweep) countAttempt();
           status_ = Status::kSettling;
@@ -280,13 +307,13 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
           break;
         }
         if (stepFinished(estimate, t_s)) {
-          nextStep(estimate, t_s, false);
+          nextStep(estimate, t_s, StepEnd::kDone);
           break;
         }
         const TaskStep& step = plan_[next_];
         const bool late = t_s - step_start_s_ > step.planned_s * settings_.step_time_factor + settings_.step_extra_s;
         const bool lost_grip = step.kind == StepKind::kPush && push_->approaches() > settings_.max_approaches;
-        if (late || lost_grip) nextStep(estimate, t_s, true);
+        if (late || lost_grip) nextStep(estimate, t_s, late ? StepEnd::kLate : StepEnd::kLostGrip);
         break;
       }
       case Status::kWaiting: {

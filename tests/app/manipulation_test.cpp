@@ -95,6 +95,13 @@ TEST_P(ManipulationTest, CompletesWithEveryObjectInItsGoal) {
   EXPECT_EQ(s["stop"], "completed");
   EXPECT_TRUE(s["time_to_complete_s"].is_number());
   ASSERT_FALSE(s["pushes"].empty());
+  // Every push and sweep ended, and says how; the completing one did what it was for.
+  ASSERT_GE(s["step_ends"].size(), s["pushes"].size());
+  bool a_push_done = false;
+  for (const nlohmann::json& e : s["step_ends"]) {
+    a_push_done = a_push_done || ((e["kind"] == "push" || e["kind"] == "sweep") && e["how"] == "done");
+  }
+  EXPECT_TRUE(a_push_done) << s["step_ends"].dump();
   for (const nlohmann::json& o : s["objects"]) {
     if (o["concerned"].get<bool>()) {
       EXPECT_TRUE(o["in_goal"].get<bool>()) << o.dump();

@@ -116,6 +116,8 @@ TEST(TaskLoopTest, ALostObjectIsWaitedForWithTheDropletHeld) {
   lost.objects[0].lost = true;
   controller->step(lost, 0.02);
   EXPECT_EQ(controller->status(), TaskController::Status::kWaiting);
+  ASSERT_FALSE(controller->endedSteps().empty());
+  EXPECT_EQ(controller->endedSteps().back().how, TaskController::StepEnd::kLost);
   EXPECT_EQ(controller->currentStep(), nullptr);
   // Seen again: planned afresh.
   controller->step(exactEstimate(plant.state()), 0.04);
@@ -141,6 +143,9 @@ TEST(TaskLoopTest, AKnockedObjectIsLetComeToRestBeforeThePlanIsMadeAgain) {
   controller->step(sliding, 0.02);
   EXPECT_EQ(controller->status(), TaskController::Status::kSettling);
   EXPECT_EQ(controller->currentStep(), nullptr);
+  ASSERT_EQ(controller->endedSteps().size(), 1u);
+  EXPECT_EQ(controller->endedSteps()[0].how, TaskController::StepEnd::kKnocked);
+  EXPECT_EQ(controller->endedSteps()[0].end_s, 0.02);
   sliding.objects[1].position += mm(0.5, 0);
   controller->step(sliding, 0.04);
   EXPECT_EQ(controller->status(), TaskController::Status::kSettling);

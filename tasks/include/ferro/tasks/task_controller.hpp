@@ -29,6 +29,19 @@ namespace ferro::tasks {
 
 class TaskController final : public control::Controller {
  public:
+  /// How a step ended: it did what it was for; an object no step worked on moved (knocked); it
+  /// ran out of time (late); its push had to approach too often (lost grip); an object it works
+  /// on left the view (lost).
+  enum class StepEnd { kDone, kKnocked, kLate, kLostGrip, kLost };
+  struct EndedStep {
+    int number = 0;
+    StepKind kind = StepKind::kRoute;
+    /// The step's object (-1 for none).
+    int object = -1;
+    double end_s = 0.0;
+    StepEnd how = StepEnd::kDone;
+  };
+
   /// kWaiting: for an object worked on that is lost; kSettling: after a knock, for the objects
   /// to come to rest.
   enum class Status { kRunning, kWaiting, kSettling, kDone, kStuck };
@@ -54,6 +67,8 @@ class TaskController final : public control::Controller {
   int stepsStarted() const { return steps_started_; }
   /// The objects the current step is meant to move, bit i for object i.
   unsigned activeObjects() const;
+  /// Every step that has ended, in order (at most max_steps).
+  const std::vector<EndedStep>& endedSteps() const { return ended_; }
   const TaskGoals& goals() const { return goals_; }
 
  private:
@@ -70,8 +85,10 @@ class TaskController final : public control::Controller {
   void countAttempt();
   /// Every object in view moves slower than the settle speed.
   bool settled(const Estimate& estimate) const;
+  /// The current step has ended `how`: recorded.
+  void endStep(double t_s, StepEnd how);
   /// The current step is over (done or given up): the next of the plan, or a new plan.
-  void nextStep(const Estimate& estimate, double t_s, bool failed);
+  void nextStep(const Estimate& estimate, double t_s, StepEnd how);
   /// The current step has done what it was for.
   bool stepFinished(const Estimate& estimate, double t_s) const;
   /// An object nobody works on has moved since the plan was made.
@@ -105,9 +122,11 @@ class TaskController final : public control::Controller {
   ObjectPositions planned_at_{};
   std::array<bool, kMaxObjects> planned_seen_{};
   std::array<int, kMaxObjects> attempts_{};
+  std::vector<EndedStep> ended_;
   control::Command command_;
 };
 
 const char* toString(TaskController::Status status);
+const char* toString(TaskController::StepEnd how);
 
 }  // namespace ferro::tasks
