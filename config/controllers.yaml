@@ -100,7 +100,7 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   step_extra_s: 10.0                # ... plus this
   max_attempts: 4                   # pushes of one object (sweeps of one pair) before giving it up
   max_approaches: 4                 # a push is given up after this many approaches
-  max_steps: 60                     # steps of the whole task before it is given up
+  max_steps: 150                    # steps of the whole task before it is given up
   back_off_mm: 1.5                  # after a push the droplet backs off this far, keeping its shape
   sweep_sigma: 3.0                  # a sweep's aspect ratio, long axis along its motion, tip first
   sweep_overrun_mm: 1.5             # a separating sweep ends this far past the objects' contact

@@ -16,6 +16,9 @@ constexpr double kStuckRetryS = 1.0;
 /// A droplet less stretched than this is held round; a held shape stays this far below the
 /// rig's largest aspect ratio (the controllers refuse to be asked for it).
 constexpr double kRoundSigma = 1.05;
+/// A push or a sweep that brought its object this much nearer its goal made progress [m]: as
+/// much as a knock, so that an object pushed about on the spot does not count as progress.
+constexpr double kProgressM = 0.5e-3;
 constexpr double kSigmaMargin = 0.05;
 
 control::ReferenceFollower* followerOf(control::Controller* mover) {
@@ -264,7 +267,13 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   endStep(t_s, how);
   const bool failed = how != StepEnd::kDone;
   const TaskStep& step = plan_[next_];
-  if (step.kind == StepKind::kPush || step.kind == StepKind::kSweep || failed) countAttempt();
+  const bool work = step.kind == StepKind::kPush || step.kind == StepKind::kSweep;
+  // A push that brought its object nearer its goal made progress (a side push, one of several
+  // towards a far pile): it does not count against it, or an object pushed in short steps would
+  // be given up on its way. max_steps bounds a task that keeps making such progress and losing it.
+  const bool progress = work && !failed && step.object >= 0 &&
+                        goals_.error(step.object, at_) < goals_.error(step.object, planned_at_) - kProgressM;
+  if ((work && !progress) || failed) countAttempt();
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;
     startStep(estimate, t_s);

@@ -141,19 +141,16 @@ bool TaskPlanner::planRoute(const Vec2& from, const Vec2& to, const std::vector<
 }
 
 bool TaskPlanner::pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
-                          bool with_lanes, std::vector<Vec2>& path) {
+                          std::vector<Vec2>& path) {
   const Vec2& p = at[static_cast<size_t>(o)];
   const double r = goals_.radius(o);
   const std::vector<Obstacle> others = bodies(at, seen, bit(o));
-  // The first leg's: on a way round something the object passes its corners closer than the
-  // droplet behind it could, and the push controller's clearance keeps the droplet off them.
-  const auto lanes_clear = [&](const std::vector<Vec2>& way) {
-    return !with_lanes || laneGap(o, way[0], way[1], others) >= settings_.push_clearance_m;
-  };
-  path = {p, goal};
-  if (routes_.legClearance(p, goal, r, others) >= settings_.push_clearance_m && lanes_clear(path)) return true;
+  if (routes_.legClearance(p, goal, r, others) >= settings_.push_clearance_m) {
+    path = {p, goal};
+    return true;
+  }
   const std::optional<std::vector<Vec2>> around = routes_.plan(p, goal, r, settings_.push_clearance_m, others);
-  if (!around || !lanes_clear(*around)) return false;
+  if (!around) return false;
   path = *around;
   return true;
 }
@@ -175,10 +172,7 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   const std::string& id = scene_.objects[static_cast<size_t>(o)].id;
   const double speed = goals_.task().speed_m_s;
   std::vector<Vec2> path;
-  // A way on which the round droplet behind the object stays clear of the others too, or one
-  // only the object fits (for a poke, or a push from a side).
-  const bool lanes_clear = pushWay(o, goal, at, seen, true, path);
-  if (!lanes_clear && !pushWay(o, goal, at, seen, false, path)) {
+  if (!pushWay(o, goal, at, seen, path)) {
     why = fmt::format("object {} has no way to ({:.1f}, {:.1f}) mm clear of the others", id, goal.x() / kMm,
                       goal.y() / kMm);
     return false;
@@ -193,7 +187,7 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   push.planned_s = polylineLength(path) / speed;
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
   Candidate reached;
-  if (lanes_clear && routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
+  if (routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
       planRoute(droplet, staging, everything, reached)) {
     out.cost = reached.cost + polylineLength(path);
     out.steps = std::move(reached.steps);
@@ -324,7 +318,7 @@ bool TaskPlanner::planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, con
                                Candidate& out) {
   const Vec2& p = at[static_cast<size_t>(o)];
   std::vector<Vec2> path;
-  if (!pushWay(o, goal, at, seen, false, path)) return false;
+  if (!pushWay(o, goal, at, seen, path)) return false;
   const Vec2 to = path[1];
   const Vec2 direction = (to - p).normalized();
   const Vec2 staging = stagingFor(o, p, direction);

@@ -89,11 +89,9 @@ class TaskPlanner {
                                unsigned except) const;
   /// Where object o should go (arrange: its target; sort: its pile's free place nearest to it).
   bool goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal);
-  /// Object o's way to `goal`: straight when that is clear of everything else, else round it;
-  /// `with_lanes`: the round droplet pushing it from behind clear of the others too, on the
-  /// first leg.
+  /// Object o's way to `goal`: straight when that is clear of everything else, else round it.
   bool pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
-               bool with_lanes, std::vector<Vec2>& path);
+               std::vector<Vec2>& path);
   /// Where the droplet stands to push object o, at p, in `direction`.
   Vec2 stagingFor(int o, const Vec2& p, const Vec2& direction) const;
   /// The gap the round droplet keeps from `others` while it pushes object o straight from

@@ -33,7 +33,9 @@ struct TaskSettings {
   /// A push whose controller has had to approach again this many times is given up.
   int max_approaches = 4;
   /// Steps of a whole task before it is given up: bounds a task that cannot converge.
-  int max_steps = 60;
+  /// A push takes three steps (route, push, back-off); clutter adds knocks and room made (the
+  /// sort of eight reached 60 steps with four objects done).
+  int max_steps = 150;
   /// How far the droplet backs off after a push, along the push's last direction [m]; a sweep
   /// is backed off along its whole way.
   double back_off_m = 1.5e-3;
