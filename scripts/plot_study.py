@@ -9,7 +9,8 @@ Reads STUDY_DIR/results.csv and each run's log.csv and writes STUDY_DIR/plots/:
                            to the path), first seed of each controller
   <scenario>-currents.png  the five coil currents over time with the +-limit, one panel per controller
   <scenario>-solve.png     solve-time histogram of each controller over all seeds
-  study-errors.png         rms error of every scenario and controller, mean and spread over seeds
+  study-errors.png         rms error of every scenario and controller that has one (not the
+                           manipulation tasks), mean and spread over seeds
 """
 
 import csv
@@ -179,6 +180,14 @@ def plot_solve(scenario, solve_ms, out_path):
 
 
 def plot_summary(results, scenarios, controllers, out_path):
+    """Draws the scenarios that have an rms error (tracking, transport); a manipulation task has
+    none (the report's manipulation table has its numbers). Returns whether it drew any."""
+    def has_error(scenario):
+        rows = [r for r in results if r["scenario"] == scenario]
+        return any(math.isfinite(number(r["ball_rms_mm"])) or math.isfinite(number(r["droplet_rms_mm"])) for r in rows)
+    scenarios = [s for s in scenarios if has_error(s)]
+    if not scenarios:
+        return False
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(scenarios) + 2), 4.5))
     width = 0.8 / max(1, len(controllers))
     for j, controller in enumerate(controllers):
@@ -201,6 +210,7 @@ def plot_summary(results, scenarios, controllers, out_path):
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend()
     save(fig, out_path)
+    return True
 
 
 def main(argv):
@@ -242,8 +252,7 @@ def main(argv):
         plot_currents(scenario, first, limits, base + "-currents.png")
         plot_solve(scenario, solve_ms, base + "-solve.png")
         written += 4
-    if scenarios:
-        plot_summary(results, scenarios, controllers, os.path.join(plots, "study-errors.png"))
+    if scenarios and plot_summary(results, scenarios, controllers, os.path.join(plots, "study-errors.png")):
         written += 1
     print(f"plot_study.py: wrote {written} plots to {plots}")
     return 0
