@@ -70,6 +70,8 @@ TEST(TaskLoopTest, AnObjectKnockedOutOfItsPlaceIsPushedBack) {
   const auto done = [&] { return controller->status() == TaskController::Status::kDone; };
   loop.run(plant, *controller, 60.0, done);
   ASSERT_EQ(controller->status(), TaskController::Status::kDone) << controller->failure();
+  // The push that delivered it made progress: it did not count against it.
+  EXPECT_EQ(controller->attempts(0), 0);
   const int steps_before = controller->stepsStarted();
   // Knocked 4 mm aside once it is there.
   PlantState moved = plant.state();

@@ -65,6 +65,8 @@ class TaskController final : public control::Controller {
   const TaskStep* currentStep() const;
   /// Steps started so far; the current one's number.
   int stepsStarted() const { return steps_started_; }
+  /// The steps counted against object i so far (max_attempts gives it up).
+  int attempts(int object) const { return attempts_[static_cast<size_t>(object)]; }
   /// The objects the current step is meant to move, bit i for object i.
   unsigned activeObjects() const;
   /// Every step that has ended, in order (at most max_steps).
