@@ -99,6 +99,16 @@ if("app" IN_LIST FERRO_TEST_SUITES AND NOT FERRO_SANITIZE)
   set_tests_properties(ConsoleInARealBrowser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+# A run must not depend on the compiler: no two random draws in one statement whose order C++
+# leaves unspecified (scripts/check_draw_order.py), and the check catches the ones it should.
+add_test(NAME RandomDrawsAreSequenced COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_draw_order.py
+                                              ${PROJECT_SOURCE_DIR})
+add_test(NAME RandomDrawsAreRefusedUnsequenced
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_draw_order.py --files
+                 ${CMAKE_CURRENT_SOURCE_DIR}/support/unsequenced_draws.txt)
+set_tests_properties(RandomDrawsAreRefusedUnsequenced PROPERTIES PASS_REGULAR_EXPRESSION
+                     "unsequenced_draws.txt:3:.*unsequenced_draws.txt:4:.*unsequenced_draws.txt:5:")
+
 # The registration tests' synthetic chessboard views as PNG files, to try `ferro calibrate-camera`
 # without a camera (docs/bring-up.md).
 add_executable(ferro_chessboard_views tools/chessboard_views.cpp)
