@@ -260,7 +260,9 @@ bool TaskController::settled(const Estimate& estimate) const {
 
 void TaskController::endStep(double t_s, StepEnd how) {
   const TaskStep& step = plan_[next_];
-  if (ended_.size() < ended_.capacity()) ended_.push_back({steps_started_, step.kind, step.object, t_s, how});
+  if (ended_.size() < static_cast<size_t>(settings_.max_steps)) {
+    ended_.push_back({steps_started_, step.kind, step.object, t_s, how});
+  }
 }
 
 void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how) {

@@ -27,6 +27,12 @@ constexpr double kAsideStepM = 0.5e-3;
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
+/// Direction k of kSideDirections round the circle.
+Vec2 sideDirection(int k) {
+  const double angle = 2.0 * M_PI * k / kSideDirections;
+  return Vec2(std::cos(angle), std::sin(angle));
+}
+
 }  // namespace
 
 const char* toString(StepKind kind) {
@@ -159,10 +165,25 @@ Vec2 TaskPlanner::stagingFor(int o, const Vec2& p, const Vec2& direction) const 
   return p - direction * (goals_.radius(o) + droplet_radius_m_ + settings_.staging_gap_m);
 }
 
-double TaskPlanner::laneGap(int o, const Vec2& from, const Vec2& to, const std::vector<Obstacle>& others) const {
+Obstacle TaskPlanner::laneOf(int o, const Vec2& from, const Vec2& to) const {
   const Vec2 direction = (to - from).normalized();
-  return sweptGap(stagingFor(o, from, direction), to - direction * (goals_.radius(o) + droplet_radius_m_),
-                  droplet_radius_m_, others);
+  Obstacle lane = discBody(stagingFor(o, from, direction), droplet_radius_m_);
+  lane.to = to - direction * (goals_.radius(o) + droplet_radius_m_);
+  return lane;
+}
+
+TaskStep TaskPlanner::pushStep(int o, std::vector<Vec2> points) const {
+  TaskStep push;
+  push.kind = StepKind::kPush;
+  push.object = o;
+  push.objects = bit(o);
+  push.planned_s = polylineLength(points) / goals_.task().speed_m_s;
+  push.points = std::move(points);
+  return push;
+}
+
+double TaskPlanner::leaveClearance(int o, const Vec2& p, const std::vector<Obstacle>& others) const {
+  return std::min(settings_.push_clearance_m, sweptGap(p, p, goals_.radius(o), others));
 }
 
 bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
@@ -179,12 +200,7 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   }
   const Vec2 staging = stagingFor(o, p, (path[1] - path[0]).normalized());
   // The push, by the transport controller, from behind the object.
-  TaskStep push;
-  push.kind = StepKind::kPush;
-  push.object = o;
-  push.objects = bit(o);
-  push.points = path;
-  push.planned_s = polylineLength(path) / speed;
+  TaskStep push = pushStep(o, path);
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
   Candidate reached;
   if (routes_.clearanceAt(staging, droplet_radius_m_, everything) >= settings_.route_clearance_m &&
@@ -225,15 +241,14 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   bool found = false;
   // An object already closer to something than a push keeps (at a slot's corner) may leave it
   // by a way that gets no closer.
-  const double leave_clearance = std::min(settings_.push_clearance_m, sweptGap(p, p, r, poke_others));
+  const double leave_clearance = leaveClearance(o, p, poke_others);
   for (int k = 0; k < kSideDirections; ++k) {
-    const double angle = 2.0 * M_PI * k / kSideDirections;
-    const Vec2 side(std::cos(angle), std::sin(angle));
+    const Vec2 side = sideDirection(k);
     const Vec2 to = p + side * std::min(kSidePushM, (goal - p).norm());
     if ((to - goal).norm() >= (p - goal).norm() || routes_.legClearance(p, to, r, poke_others) < leave_clearance) {
       continue;
     }
-    const Vec2 behind = p - side * (r + droplet_radius_m_ + settings_.staging_gap_m);
+    const Vec2 behind = stagingFor(o, p, side);
     Candidate aside;
     if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m ||
         !planRoute(droplet, behind, everything, aside)) {
@@ -241,10 +256,7 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
     }
     aside.cost = (to - goal).norm() / kSidePushM * polylineLength(path) + aside.cost;
     if (found && aside.cost >= out.cost) continue;
-    TaskStep short_push = push;
-    short_push.points = {p, to};
-    short_push.planned_s = (to - p).norm() / speed;
-    aside.steps.push_back(std::move(short_push));
+    aside.steps.push_back(pushStep(o, {p, to}));
     out = std::move(aside);
     found = true;
   }
@@ -272,38 +284,40 @@ bool TaskPlanner::inOthersGoal(int j, const Vec2& q) const {
   return false;
 }
 
-bool TaskPlanner::planAside(int j, const std::function<bool(const Vec2&)>& frees, const Vec2& droplet,
+bool TaskPlanner::outOfTheWay(int j, const Vec2& q, const Obstacle& stand, const Obstacle& lane) const {
+  return sweptGap(q, q, goals_.radius(j), stand) >= settings_.route_clearance_m &&
+         sweptGap(q, q, goals_.radius(j), lane) >= settings_.push_clearance_m;
+}
+
+bool TaskPlanner::planAside(int j, const Obstacle& stand, const Obstacle& lane, const Vec2& droplet,
                             const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Candidate& out) {
   const Vec2& p = at[static_cast<size_t>(j)];
   const double r = goals_.radius(j);
   const std::vector<Obstacle> others = bodies(at, seen, bit(j));
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
   // An object touching another may leave it by a way that gets no closer.
-  const double leave_clearance = std::min(settings_.push_clearance_m, sweptGap(p, p, r, others));
+  const double leave_clearance = leaveClearance(j, p, others);
   bool found = false;
   for (int k = 0; k < kSideDirections; ++k) {
-    const double angle = 2.0 * M_PI * k / kSideDirections;
-    const Vec2 side(std::cos(angle), std::sin(angle));
-    const Vec2 behind = p - side * (r + droplet_radius_m_ + settings_.staging_gap_m);
+    const Vec2 side = sideDirection(k);
+    const Vec2 behind = stagingFor(j, p, side);
     if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
     for (double t = kAsideStepM; t <= kAsideMaxM; t += kAsideStepM) {
       const Vec2 q = p + side * t;
+      const Obstacle own_lane = laneOf(j, p, q);
       if (routes_.legClearance(p, q, r, others) < leave_clearance ||
-          laneGap(j, p, q, others) < settings_.push_clearance_m) {
+          sweptGap(own_lane.from, own_lane.to, droplet_radius_m_, others) < settings_.push_clearance_m) {
         break;
       }
-      if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) || !frees(q)) continue;
+      if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) ||
+          !outOfTheWay(j, q, stand, lane)) {
+        continue;
+      }
       Candidate aside;
       if (!planRoute(droplet, behind, everything, aside)) break;
       aside.cost += t;
       if (!found || aside.cost < out.cost) {
-        TaskStep push;
-        push.kind = StepKind::kPush;
-        push.object = j;
-        push.objects = bit(j);
-        push.points = {p, q};
-        push.planned_s = t / goals_.task().speed_m_s;
-        aside.steps.push_back(std::move(push));
+        aside.steps.push_back(pushStep(j, {p, q}));
         out = std::move(aside);
         found = true;
       }
@@ -319,28 +333,19 @@ bool TaskPlanner::planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, con
   const Vec2& p = at[static_cast<size_t>(o)];
   std::vector<Vec2> path;
   if (!pushWay(o, goal, at, seen, path)) return false;
-  const Vec2 to = path[1];
-  const Vec2 direction = (to - p).normalized();
-  const Vec2 staging = stagingFor(o, p, direction);
   // Where the droplet stands behind o and the lane it pushes o along.
-  const Obstacle stand = discBody(staging, droplet_radius_m_);
-  Obstacle lane = stand;
-  lane.to = to - direction * (goals_.radius(o) + droplet_radius_m_);
+  const Obstacle lane = laneOf(o, p, path[1]);
+  const Obstacle stand = discBody(lane.from, droplet_radius_m_);
   bool found = false;
   // A neighbour in the way of the droplet, pushed out of it: worth it only when the obstacles
   // and the rim leave the droplet room there.
-  if (routes_.clearanceAt(staging, droplet_radius_m_, scene_.obstacles) >= settings_.route_clearance_m &&
-      sweptGap(p, to, goals_.radius(o), scene_.obstacles) >= settings_.push_clearance_m) {
+  if (routes_.clearanceAt(lane.from, droplet_radius_m_, scene_.obstacles) >= settings_.route_clearance_m &&
+      sweptGap(p, path[1], goals_.radius(o), scene_.obstacles) >= settings_.push_clearance_m) {
     for (int j = 0; j < goals_.objectCount(); ++j) {
       const std::size_t k = static_cast<size_t>(j);
-      if (j == o || !seen[k] || attempts[k] >= settings_.max_attempts) continue;
-      const auto out_of_the_way = [&](const Vec2& q) {
-        return sweptGap(q, q, goals_.radius(j), stand) >= settings_.route_clearance_m &&
-               sweptGap(q, q, goals_.radius(j), lane) >= settings_.push_clearance_m;
-      };
-      if (out_of_the_way(at[k])) continue;
+      if (j == o || !seen[k] || attempts[k] >= settings_.max_attempts || outOfTheWay(j, at[k], stand, lane)) continue;
       Candidate aside;
-      if (planAside(j, out_of_the_way, droplet, at, seen, aside) && (!found || aside.cost < out.cost)) {
+      if (planAside(j, stand, lane, droplet, at, seen, aside) && (!found || aside.cost < out.cost)) {
         out = std::move(aside);
         found = true;
       }

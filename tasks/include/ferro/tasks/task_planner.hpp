@@ -19,7 +19,6 @@
 // along it, by the tracking controller).
 
 #include <array>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -94,9 +93,14 @@ class TaskPlanner {
                std::vector<Vec2>& path);
   /// Where the droplet stands to push object o, at p, in `direction`.
   Vec2 stagingFor(int o, const Vec2& p, const Vec2& direction) const;
-  /// The gap the round droplet keeps from `others` while it pushes object o straight from
-  /// `from` to `to`: from where it stands behind o to where it stops behind o at `to`.
-  double laneGap(int o, const Vec2& from, const Vec2& to, const std::vector<Obstacle>& others) const;
+  /// The lane the round droplet sweeps while it pushes object o straight from `from` to `to`:
+  /// from where it stands behind o to where it stops behind o at `to`.
+  Obstacle laneOf(int o, const Vec2& from, const Vec2& to) const;
+  /// A push of object o along `points`, at the task's speed.
+  TaskStep pushStep(int o, std::vector<Vec2> points) const;
+  /// The clearance a push of object o, at p, must keep from `others`: the push clearance, or
+  /// less for an object already closer (it may leave by a way that gets no closer).
+  double leaveClearance(int o, const Vec2& p, const std::vector<Obstacle>& others) const;
   /// The steps that take object o to `goal`, or false.
   bool planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
@@ -108,9 +112,11 @@ class TaskPlanner {
   bool planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                     const std::array<bool, kMaxObjects>& seen, const std::array<int, kMaxObjects>& attempts,
                     Candidate& out);
-  /// The shortest push of object j, in one of a few directions from behind it, that ends where
-  /// `frees` holds, clear of everything else and outside the others' goals; or false.
-  bool planAside(int j, const std::function<bool(const Vec2&)>& frees, const Vec2& droplet, const ObjectPositions& at,
+  /// Object j at q is out of where the droplet stands (`stand`) and of the lane it sweeps.
+  bool outOfTheWay(int j, const Vec2& q, const Obstacle& stand, const Obstacle& lane) const;
+  /// The shortest push of object j, in one of a few directions from behind it, that ends out of
+  /// `stand` and `lane`, clear of everything else and outside the others' goals; or false.
+  bool planAside(int j, const Obstacle& stand, const Obstacle& lane, const Vec2& droplet, const ObjectPositions& at,
                  const std::array<bool, kMaxObjects>& seen, Candidate& out);
   /// Object j left at q would stand in another object's goal (a sort region not its own, an
   /// arrange target not its own).
