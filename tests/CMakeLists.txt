@@ -13,8 +13,18 @@ endif()
 
 # Which suites this build has: all by default. The sanitizer pass (scripts/sanitize.sh) leaves
 # out the app suite, and with it the `ferro` program and the package test that need it.
-set(FERRO_TEST_SUITES "model;control;mpc;tasks;estimation;hardware;firmware;sim;console;app" CACHE STRING
-    "The test suites to build and register (tests/<suite>/)")
+set(FERRO_KNOWN_TEST_SUITES model control mpc tasks estimation hardware firmware sim console app)
+set(FERRO_TEST_SUITES "${FERRO_KNOWN_TEST_SUITES}" CACHE STRING "The test suites to build and register (tests/<suite>/)")
+# A misspelt suite would leave its tests out without a word.
+foreach(suite IN LISTS FERRO_TEST_SUITES)
+  if(NOT suite IN_LIST FERRO_KNOWN_TEST_SUITES)
+    string(REPLACE ";" ", " known "${FERRO_KNOWN_TEST_SUITES}")
+    message(FATAL_ERROR "FERRO_TEST_SUITES: '${suite}' is no test suite; expected some of ${known}")
+  endif()
+endforeach()
+if(NOT FERRO_TEST_SUITES)
+  message(FATAL_ERROR "FERRO_TEST_SUITES is empty; expected some of the suites (default: all)")
+endif()
 
 # One executable per module: tests/<module>/*_test.cpp -> ferro_<module>_tests.
 function(ferro_test_suite module)
@@ -108,6 +118,13 @@ add_test(NAME RandomDrawsAreRefusedUnsequenced
                  ${CMAKE_CURRENT_SOURCE_DIR}/support/unsequenced_draws.txt)
 set_tests_properties(RandomDrawsAreRefusedUnsequenced PROPERTIES PASS_REGULAR_EXPRESSION
                      "unsequenced_draws.txt:3:.*unsequenced_draws.txt:4:.*unsequenced_draws.txt:5:")
+
+# FERRO_TEST_SUITES names known suites only: a configure with a misspelt one stops, naming it.
+add_test(NAME AnUnknownTestSuiteStopsTheConfigure
+         COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/bad-suite-configure -G Ninja
+                 -DFERRO_BUILD_BENCH=OFF -DFERRO_TEST_SUITES=model\\;modle)
+set_tests_properties(AnUnknownTestSuiteStopsTheConfigure PROPERTIES
+                     PASS_REGULAR_EXPRESSION "FERRO_TEST_SUITES: 'modle' is no test suite")
 
 # The registration tests' synthetic chessboard views as PNG files, to try `ferro calibrate-camera`
 # without a camera (docs/bring-up.md).

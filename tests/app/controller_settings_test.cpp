@@ -183,9 +183,24 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_DOUBLE_EQ(file.pile_gap_m, d.pile_gap_m);
   EXPECT_DOUBLE_EQ(file.pile_inset_m, d.pile_inset_m);
   EXPECT_DOUBLE_EQ(file.lost_wait_s, d.lost_wait_s);
+  EXPECT_DOUBLE_EQ(file.settle_speed_m_s, d.settle_speed_m_s);
+  EXPECT_DOUBLE_EQ(file.settle_wait_s, d.settle_wait_s);
   EXPECT_DOUBLE_EQ(file.route.cell_m, d.route.cell_m);
   // A route could not end behind the object it leads to.
   EXPECT_THROW(parseControllerSettings("tasks: {route_clearance_mm: 2.0, staging_gap_mm: 1.5}", "t.yaml"), ConfigError);
+  // Objects could never count as at rest, or the wait after a knock would run backwards.
+  for (const char* bad : {"tasks: {settle_speed_mm_s: 0}", "tasks: {settle_speed_mm_s: .nan}",
+                          "tasks: {settle_wait_s: -1}", "tasks: {settle_wait_s: 1e9}"}) {
+    try {
+      parseControllerSettings(bad, "t.yaml");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(bad).find("speed") != std::string::npos ? "settle_speed_mm_s"
+                                                                                               : "settle_wait_s"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace
