@@ -45,9 +45,11 @@ def shortened(scenario, duration_s, path):
     return path
 
 
-def wait_until_up(url, timeout_s):
+def wait_until_up(url, timeout_s, rig):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
+        if rig.poll() is not None:
+            raise SystemExit(f"ferro rig ended before its console answered:\n{rig.stdout.read()}")
         try:
             urllib.request.urlopen(url, timeout=1).read()
             return
@@ -64,11 +66,11 @@ def run(ferro, scenario, video, work, browsers, rig_args, emulator_args, emulato
     port_path = emulator.stdout.readline().strip()
     port = free_port()
     rig = subprocess.Popen([ferro, "rig", scenario, "--camera", video, "--port", port_path, "--controller", "nmpc",
-                            "--console", f"127.0.0.1:{port}", "--out", out] + rig_args,
+                            "--console", f"127.0.0.1:{port}", "--out", out, "--yes"] + rig_args,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     pages = []
     try:
-        wait_until_up(f"http://127.0.0.1:{port}/api/state", 30)
+        wait_until_up(f"http://127.0.0.1:{port}/api/state", 30, rig)
         for i in range(browsers):
             profile = tempfile.mkdtemp(prefix="ferro-timing-")
             pages.append((subprocess.Popen(

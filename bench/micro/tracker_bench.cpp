@@ -3,11 +3,13 @@
 //   build/bench/ferro_bench_micro --benchmark_filter='Tracker|SimCamera'
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "ferro/app/scenario.hpp"
 #include "ferro/estimation/tracker.hpp"
 #include "ferro/sim/sim_camera.hpp"
 #include "ferro/model/rig.hpp"
@@ -71,6 +73,33 @@ void BM_TrackerFullFrameSearch(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TrackerFullFrameSearch)->Unit(benchmark::kMicrosecond);
+
+/// The paper's sort (scenarios/manip-sort-piles.yaml: eight objects of five colours) where it
+/// starts, the droplet circling beside it: every object followed frame to frame (argument 0),
+/// or every frame searched in full (1), as after the droplet and every object were lost.
+void BM_TrackerCluttered(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ferro::app::Scenario scenario =
+      ferro::app::loadScenario(std::string(FERRO_SCENARIO_DIR) + "/manip-sort-piles.yaml");
+  ferro::sim::SimCamera camera(scenario.rig, ferro::sim::SimCameraSettings{}, scenario.scene);
+  std::vector<cv::Mat> frames(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    PlantState s = scene(i, false);
+    for (const Vec2& at : scenario.initial_objects) s.objects[static_cast<std::size_t>(s.object_count++)].position = at;
+    camera.render(s, frames[static_cast<std::size_t>(i)]);
+  }
+  ferro::estimation::Tracker tracker(scenario.rig, ferro::estimation::TrackerSettings{}, scenario.scene);
+  for (std::size_t k = 0; k < scenario.initial_objects.size(); ++k)
+    tracker.expectObjectAt(static_cast<int>(k), scenario.initial_objects[k]);
+  int i = 0;
+  for (auto _ : state) {
+    if (state.range(0) != 0) tracker.reset();
+    const auto& observation = tracker.track(frames[static_cast<std::size_t>(i % kFrames)], 0.02 * i);
+    benchmark::DoNotOptimize(observation.objects.data());
+    ++i;
+  }
+}
+BENCHMARK(BM_TrackerCluttered)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_SimCameraRender(benchmark::State& state) {
   cv::setNumThreads(1);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -91,6 +92,36 @@ int colourScore(ObjectColour colour, const unsigned char* bgr) {
       return std::min(b, std::min(g, r));
   }
   return r - g;
+}
+
+/// Adds to each block's entry of `sums` the block's sum of `score` over one row of its pixels.
+template <typename Score>
+void addBlockSums(const unsigned char* bgr, int blocks, int block_px, float* sums, Score score) {
+  for (int bx = 0; bx < blocks; ++bx, bgr += 3 * block_px) {
+    int sum = 0;
+    for (int j = 0; j < block_px; ++j) sum += score(bgr + 3 * j);
+    sums[bx] += static_cast<float>(sum);
+  }
+}
+
+/// addBlockSums of one colour's score, the colour fixed for the whole row.
+void addColourBlockSums(ObjectColour colour, const unsigned char* bgr, int blocks, int block_px, float* sums) {
+  const auto of = [&](auto fixed) {
+    addBlockSums(bgr, blocks, block_px, sums,
+                 [](const unsigned char* px) { return colourScore(decltype(fixed)::value, px); });
+  };
+  switch (colour) {
+    case ObjectColour::kRed:
+      return of(std::integral_constant<ObjectColour, ObjectColour::kRed>{});
+    case ObjectColour::kGreen:
+      return of(std::integral_constant<ObjectColour, ObjectColour::kGreen>{});
+    case ObjectColour::kBlue:
+      return of(std::integral_constant<ObjectColour, ObjectColour::kBlue>{});
+    case ObjectColour::kYellow:
+      return of(std::integral_constant<ObjectColour, ObjectColour::kYellow>{});
+    case ObjectColour::kWhite:
+      return of(std::integral_constant<ObjectColour, ObjectColour::kWhite>{});
+  }
 }
 
 /// How far the brightest other channel outshines the droplet's: an object dark in it.
@@ -261,7 +292,11 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
   for (int i = 0; i < object_count_; ++i) {
     const TrackedObject& o = objects_[static_cast<std::size_t>(i)];
     cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
-    if (slot.empty()) slot.create(coarse_rows, coarse_cols, CV_32F);
+    if (slot.empty()) {
+      slot.create(coarse_rows, coarse_cols, CV_32F);
+      active_slots_[static_cast<std::size_t>(active_slot_count_++)] =
+          o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour);
+    }
   }
   // Each row and each column of a region crosses a convex blob's edge twice; a few more
   // crossings where noise wobbles about the half level.
@@ -699,56 +734,50 @@ Vec2 Tracker::idealCentroid(const Vec2& centre_px, const Mat2& covariance, Mat2&
 void Tracker::prepareCoarse(const cv::Mat& frame) {
   if (coarse_ready_) return;
   const int b = settings_.acquisition_block_px;
+  const int blocks = coarse_red_.cols;
   const float scale = 1.0f / static_cast<float>(b * b);
-  std::array<int, kScoreSlots> sums{};
-  // Slot s holds the score of colour s, the last slot the rig ball's.
-  const auto slotScore = [&](int slot, const unsigned char* px) {
-    return slot == kRigBallSlot ? px[ball_channel_] - px[ball_reference_channel_]
-                                : colourScore(static_cast<ObjectColour>(slot), px);
-  };
   for (int by = 0; by < coarse_red_.rows; ++by) {
     float* red = coarse_red_.ptr<float>(by);
     float* tinted = coarse_tint_.ptr<float>(by);
-    std::fill(red, red + coarse_red_.cols, 0.0f);
-    std::fill(tinted, tinted + coarse_tint_.cols, 0.0f);
-    for (cv::Mat& slot : coarse_scores_) {
-      if (!slot.empty()) std::fill(slot.ptr<float>(by), slot.ptr<float>(by) + slot.cols, 0.0f);
+    std::fill(red, red + blocks, 0.0f);
+    std::fill(tinted, tinted + blocks, 0.0f);
+    for (int i = 0; i < active_slot_count_; ++i) {
+      float* row = coarse_scores_[static_cast<std::size_t>(active_slots_[static_cast<std::size_t>(i)])].ptr<float>(by);
+      std::fill(row, row + blocks, 0.0f);
     }
+    // One pass per score over each pixel row: the score is fixed inside the pass, so each is
+    // a tight loop (a switch per pixel and score cost the full-frame search 7 times its time).
     for (int k = 0; k < b; ++k) {
       const unsigned char* bgr = frame.ptr<unsigned char>(by * b + k);
-      for (int bx = 0; bx < coarse_red_.cols; ++bx) {
-        int r_sum = 0;
-        int tint_sum = 0;
-        sums.fill(0);
-        for (int j = 0; j < b; ++j) {
-          const unsigned char* px = bgr + 3 * (bx * b + j);
-          r_sum += px[droplet_channel_];
-          if (exclude_coloured_) tint_sum += tint(px, droplet_channel_);
-          for (int c = 0; c < kScoreSlots; ++c) {
-            if (!coarse_scores_[static_cast<std::size_t>(c)].empty())
-              sums[static_cast<std::size_t>(c)] += slotScore(c, px);
-          }
-        }
-        red[bx] += static_cast<float>(r_sum);
-        tinted[bx] += static_cast<float>(tint_sum);
-        for (int c = 0; c < kScoreSlots; ++c) {
-          cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(c)];
-          if (!slot.empty()) slot.ptr<float>(by)[bx] += static_cast<float>(sums[static_cast<std::size_t>(c)]);
+      const int droplet = droplet_channel_;
+      addBlockSums(bgr, blocks, b, red, [droplet](const unsigned char* px) { return int{px[droplet]}; });
+      if (exclude_coloured_) {
+        addBlockSums(bgr, blocks, b, tinted, [droplet](const unsigned char* px) { return tint(px, droplet); });
+      }
+      for (int i = 0; i < active_slot_count_; ++i) {
+        const int slot = active_slots_[static_cast<std::size_t>(i)];
+        float* row = coarse_scores_[static_cast<std::size_t>(slot)].ptr<float>(by);
+        if (slot == kRigBallSlot) {
+          const int ball = ball_channel_;
+          const int reference = ball_reference_channel_;
+          addBlockSums(bgr, blocks, b, row,
+                       [ball, reference](const unsigned char* px) { return px[ball] - px[reference]; });
+        } else {
+          addColourBlockSums(static_cast<ObjectColour>(slot), bgr, blocks, b, row);
         }
       }
     }
-    for (int bx = 0; bx < coarse_red_.cols; ++bx) {
+    for (int bx = 0; bx < blocks; ++bx) {
       red[bx] *= scale;
       tinted[bx] *= scale / static_cast<float>(kFullScale);
     }
-    for (int c = 0; c < kScoreSlots; ++c) {
-      cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(c)];
-      if (slot.empty()) continue;
+    for (int i = 0; i < active_slot_count_; ++i) {
+      const int slot = active_slots_[static_cast<std::size_t>(i)];
       // White's score is a brightness, weighed against its background when it is searched.
       const float to_score =
-          c == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
-      float* row = slot.ptr<float>(by);
-      for (int bx = 0; bx < slot.cols; ++bx) row[bx] *= to_score;
+          slot == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
+      float* row = coarse_scores_[static_cast<std::size_t>(slot)].ptr<float>(by);
+      for (int bx = 0; bx < blocks; ++bx) row[bx] *= to_score;
     }
   }
   coarse_ready_ = true;
