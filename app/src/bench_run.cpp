@@ -221,6 +221,7 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
                                {"cycle_ms", summary["cycle_ms"]},
                                {"deadline_misses", summary["deadline_misses"]},
                                {"fallbacks", summary["fallbacks"]},
+                               {"track_ms", options.camera ? summary.at("stage_ms").at("track") : json()},
                                {"dir", sim.out_dir}});
     }
     bench[controller] = controllerTiming(timings, summaries);
@@ -242,7 +243,8 @@ json runBench(const BenchOptions& options, const BenchLimits& limits) {
   bench["check"] = {{"passed", failures.empty()},
                     {"failures", failures},
                     {"max_deadline_misses", limits.max_deadline_misses},
-                    {"solve_p99_limit_ms", limits.max_solve_p99_fraction * period_s * 1e3}};
+                    {"solve_p99_limit_ms", limits.max_solve_p99_fraction * period_s * 1e3},
+                    {"track_p99_limit_ms", limits.max_track_p99_ms}};
   return bench;
 }
 
@@ -285,6 +287,12 @@ std::vector<std::string> checkBench(const json& bench, const BenchLimits& limits
     }
   }
   for (const json& run : bench.at("runs")) {
+    const json& track = run.value("track_ms", json());
+    if (track.is_object() && track["p99"].is_number() && track["p99"].get<double>() > limits.max_track_p99_ms) {
+      failures.push_back(fmt::format("{} with {}: the tracker's p99 {:.2f} ms a frame exceeds {:.2f} ms",
+                                     run.at("scenario").get<std::string>(), run.at("controller").get<std::string>(),
+                                     track["p99"].get<double>(), limits.max_track_p99_ms));
+    }
     // A task cut short by --max-duration-s is not expected to be done by its end.
     const bool cut_short = run.value("cut", false) && run.at("stop") == kIncompleteStop;
     if (run.at("stop") != "completed" && !cut_short) {

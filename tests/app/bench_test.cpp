@@ -87,6 +87,17 @@ TEST(BenchCheckTest, FailsOnARunStoppedEarlyAndOnAnNmpcThatNeverSolved) {
   EXPECT_TRUE(contains(failures[0], "no solves")) << failures[0];
 }
 
+TEST(BenchCheckTest, FailsOnARunWhoseTrackerIsOverItsPerFrameLimit) {
+  json bench = syntheticBench(4.0, 0, 0);
+  bench["runs"][0]["track_ms"] = {{"p50", 0.4}, {"p99", 1.9}, {"max", 3.0}};
+  bench["runs"][1]["track_ms"] = nullptr;  // a run without the camera has no tracker
+  EXPECT_TRUE(checkBench(bench).empty());
+  bench["runs"][0]["track_ms"]["p99"] = 3.3;
+  const std::vector<std::string> failures = checkBench(bench);
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_TRUE(contains(failures[0], "s with nmpc: the tracker's p99 3.30 ms a frame exceeds 2.00 ms")) << failures[0];
+}
+
 TEST(BenchCheckTest, TheLimitsAreParameters) {
   BenchLimits strict;
   strict.max_solve_p99_fraction = 0.1;  // 2 ms of the 20 ms cycle

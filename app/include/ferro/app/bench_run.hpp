@@ -45,6 +45,9 @@ struct BenchLimits {
   int max_deadline_misses = 0;
   /// The NMPC's p99 solve time may take at most this fraction of the cycle.
   double max_solve_p99_fraction = 0.5;
+  /// A run's tracker may take at most this long per frame at its p99 [ms]: twice the design's
+  /// 1 ms per frame on one core, for a slower machine than the one it was measured on.
+  double max_track_p99_ms = 2.0;
 };
 
 /// The scenarios `ferro bench` runs by default: DIR/paper-*.yaml, then DIR/many-objects-*.yaml,
