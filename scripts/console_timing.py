@@ -12,8 +12,12 @@ The emulator stands in for the DSP, a processor of its own on the real rig: it r
 SCHED_FIFO (`chrt`, --emulator-priority) so that the browsers starve it no more than they could
 starve the DSP; 0 runs it at normal priority.
 
+The browsers start at --browser-nice (0 by default): the serial link's bytes pass through the
+kernel's tty work, which runs under the normal policy and competes with them (docs/console.md).
+
 usage: console_timing.py FERRO SCENARIO WORK_DIR [--duration-s S] [--browsers 0,1,3]
-                         [--emulator-priority P] [--rig-arg ARG ...] [--emulator-arg ARG ...]
+                         [--emulator-priority P] [--browser-nice N] [--rig-arg ARG ...]
+                         [--emulator-arg ARG ...]
 """
 
 import argparse
@@ -58,7 +62,7 @@ def wait_until_up(url, timeout_s, rig):
     raise SystemExit(f"{url} did not answer")
 
 
-def run(ferro, scenario, video, work, browsers, rig_args, emulator_args, emulator_priority):
+def run(ferro, scenario, video, work, browsers, rig_args, emulator_args, emulator_priority, browser_nice):
     out = os.path.join(work, f"rig-{browsers}")
     shutil.rmtree(out, ignore_errors=True)
     chrt = ["chrt", "--fifo", str(emulator_priority)] if emulator_priority > 0 else []
@@ -74,7 +78,7 @@ def run(ferro, scenario, video, work, browsers, rig_args, emulator_args, emulato
         for i in range(browsers):
             profile = tempfile.mkdtemp(prefix="ferro-timing-")
             pages.append((subprocess.Popen(
-                ["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-dev-shm-usage",
+                ["nice", "-n", str(browser_nice), "chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-dev-shm-usage",
                  f"--user-data-dir={profile}", "--window-size=1400,1000", f"http://127.0.0.1:{port}/"],
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), profile))
         output = rig.communicate(timeout=600)[0]
@@ -100,6 +104,7 @@ def main():
     parser.add_argument("--rig-arg", action="append", default=[], help="passed on to ferro rig")
     parser.add_argument("--emulator-arg", action="append", default=[], help="passed on to ferro dsp-emulator")
     parser.add_argument("--emulator-priority", type=int, default=49, help="SCHED_FIFO priority of the emulator")
+    parser.add_argument("--browser-nice", type=int, default=0, help="nice value the browsers start at")
     a = parser.parse_args()
     os.makedirs(a.work, exist_ok=True)
     scenario = shortened(a.scenario, a.duration_s, os.path.join(a.work, "scenario.yaml"))
@@ -110,7 +115,8 @@ def main():
           f"{'missed':>6} {'too old':>7} {'late/missing replies':>20} {'stop':>12}  scheduling, load before → after")
     for n in [int(x) for x in a.browsers.split(",")]:
         load_before = os.getloadavg()[0]
-        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg, a.emulator_arg, a.emulator_priority)
+        s, output = run(a.ferro, scenario, video, a.work, n, a.rig_arg, a.emulator_arg, a.emulator_priority,
+                                a.browser_nice)
         load_after = os.getloadavg()[0]
         c, link = s["cycle_ms"], s["link"]
         replies = f"{link['late_replies']}/{link['missing_replies']}"

@@ -58,8 +58,9 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
                     rig.coils.max_current_a, scenario.duration_s, scenario.name, options.controller);
     if (!options.confirm(what)) throw std::runtime_error("not confirmed: nothing was opened and no current was sent");
   }
-  // Raised before the camera opens: its reader thread (and its decoder's) inherit the priority,
-  // being links of the loop's chain; the console's threads put themselves back to normal.
+  // Raised before the camera opens: a live camera's reader thread inherits the priority, being a
+  // link of the loop's chain; a recording's decoder and the console's threads put themselves
+  // back under the normal policy (hardware::VideoCameraSettings::recording_reader_nice).
   const hardware::ThreadScheduling scheduling = hardware::runAtRealtimePriority(options.loop_priority);
   if (!scheduling.problem.empty()) {
     fmt::print(stderr,

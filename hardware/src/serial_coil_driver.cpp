@@ -20,6 +20,7 @@ const SerialCoilDriverSettings& validated(const SerialCoilDriverSettings& s) {
   require(s.reply_timeout_s > 0.0 && s.reply_timeout_s < 1.0, "reply_timeout_s must lie in (0, 1)");
   require(s.write_timeout_s > 0.0 && s.write_timeout_s < 1.0, "write_timeout_s must lie in (0, 1)");
   require(s.max_bad_replies >= 1, "max_bad_replies must be >= 1");
+  require(s.max_late_replies >= 1, "max_late_replies must be >= 1");
   require(s.handshake_attempts >= 1, "handshake_attempts must be >= 1");
   require(s.handshake_timeout_factor >= 1.0, "handshake_timeout_factor must be >= 1");
   return s;
@@ -66,11 +67,20 @@ bool SerialCoilDriver::send(const Currents& currents) {
     return false;
   }
   const protocol::CoilMilliamps ma = protocol::toMilliamps(clampCurrents(currents, max_current_a_), max_current_a_);
+  const std::uint16_t previous = seq_;
   const Outcome outcome = exchange(ma, true, settings_.reply_timeout_s);
   status_.sent = protocol::toAmps(ma);
+  // The previous command, counted unanswered, was answered after all before this one went out:
+  // the link is slow, not gone.
+  const bool previous_came_late = bad_in_a_row_ > 0 && drained_reply_to_ == previous;
+  if (previous_came_late) {
+    bad_in_a_row_ = 0;
+    ++late_in_a_row_;
+  }
   switch (outcome) {
     case Outcome::kAcknowledged:
       bad_in_a_row_ = 0;
+      late_in_a_row_ = 0;
       status_.measured = protocol::toAmps(reply_.measured_ma);
       status_.dsp_faults = reply_.faults;
       if (reply_.faults == 0) return true;
@@ -87,6 +97,10 @@ bool SerialCoilDriver::send(const Currents& currents) {
     case Outcome::kLate:
     case Outcome::kCorrupt:
       ++status_.missing_replies;
+      if (late_in_a_row_ >= settings_.max_late_replies) {
+        fail(DriverFault::kLinkDead, "replies to consecutive commands came only after their wait (persistently late)");
+        return false;
+      }
       if (++bad_in_a_row_ < settings_.max_bad_replies) return true;
       fail(DriverFault::kLinkDead, outcome == Outcome::kCorrupt
                                        ? "no valid reply to consecutive commands (corrupt replies)"
@@ -114,6 +128,7 @@ void SerialCoilDriver::safeStop() noexcept {
 }
 
 bool SerialCoilDriver::drainStale() {
+  drained_reply_to_.reset();
   for (;;) {
     std::size_t received = 0;
     const SerialPort::Io io = port_.readAvailable(in_.data(), in_.size(), received);
@@ -143,6 +158,7 @@ bool SerialCoilDriver::takeFrames(std::optional<std::uint16_t> awaited, bool& sa
     } else {
       ++status_.late_replies;
       saw_late = true;
+      if (!awaited) drained_reply_to_ = reply_.ack_seq;
     }
   }
   status_.corrupt_replies += static_cast<std::int64_t>(parser_.rejectedFrames() - rejected_seen_);

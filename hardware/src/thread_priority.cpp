@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 namespace ferro::hardware {
 
@@ -33,10 +35,13 @@ ThreadScheduling runAtRealtimePriority(int priority) {
   return outcome;
 }
 
-void runAtNormalPriority() {
+void runAtNormalPriority(int nice) {
   sched_param param{};
   param.sched_priority = 0;
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+  // On Linux a nice value belongs to the thread (its kernel task), not to the process. Below 0
+  // needs CAP_SYS_NICE, as SCHED_FIFO does: refused, the thread keeps nice 0.
+  if (nice != 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), nice);
 }
 
 }  // namespace ferro::hardware

@@ -15,6 +15,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include "ferro/hardware/thread_priority.hpp"
 #include "ferro/model/input_bounds.hpp"
 #include "ferro/model/input_error.hpp"
 
@@ -176,6 +177,7 @@ void VideoCamera::readFrames() {
   sigemptyset(&stop_signals);
   for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&stop_signals, signal);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  if (!live_) runAtNormalPriority(settings_.recording_reader_nice);
   for (std::int64_t index = 0;; ++index) {
     if (!waitToRead()) return;
     bool read = false;

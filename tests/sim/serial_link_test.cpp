@@ -231,6 +231,43 @@ TEST(SerialLinkTest, OneLateReplyIsToleratedAndCounted) {
   EXPECT_DOUBLE_EQ(driver.status().measured(0), 0.4);
 }
 
+/// Every reply 40 ms late: after its command's 30 ms wait, before the next command 20 ms later.
+TEST(SerialLinkTest, RepliesThatComeBeforeTheNextCommandKeepTheLinkUpToALimit) {
+  FaultInjection faults;
+  faults.after_commands = 2;  // the greeting and one command in time
+  faults.delay_probability = 1.0;
+  faults.delay_s = 0.04;
+  EmulatorThread emulator(emulatorWith(faults));
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(0.1)));
+  const int limit = hardware::SerialCoilDriverSettings{}.max_late_replies;
+  int sent = 0;
+  while (driver.send(Currents::Constant(0.2)) && sent < 20) {
+    ++sent;
+    std::this_thread::sleep_for(20ms);
+  }
+  // Each reply answered its command late; the link goes on until `limit` came so in a row.
+  EXPECT_EQ(sent, limit);
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kLinkDead);
+  EXPECT_NE(std::string(driver.status().detail).find("persistently late"), std::string::npos) << driver.status().detail;
+  EXPECT_GE(driver.status().late_replies, limit);
+}
+
+/// The same replies without the pause between commands: each comes during the next one's wait,
+/// when that one went out unanswered too — two in a row, dead (as InjectedFaultTest's late replies).
+TEST(SerialLinkTest, RepliesLaterThanTheNextCommandAreNoReplies) {
+  FaultInjection faults;
+  faults.after_commands = 2;
+  faults.delay_probability = 1.0;
+  faults.delay_s = 0.04;
+  EmulatorThread emulator(emulatorWith(faults));
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(0.1)));
+  EXPECT_TRUE(driver.send(Currents::Constant(0.2)));
+  EXPECT_FALSE(driver.send(Currents::Constant(0.2)));
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kLinkDead);
+}
+
 TEST(SerialLinkTest, CurrentsThatAreNotFiniteAreNeverSent) {
   EmulatorThread emulator(emulatorWith(FaultInjection{}));
   hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());

@@ -3,9 +3,11 @@
 // protocol of docs/protocol.md. Each send() writes one command and waits for its reply.
 //
 // A reply that is missing, late (acknowledging an earlier command) or corrupt is tolerated
-// once: the DSP still holds the last currents it was given. max_bad_replies of them in a row
-// mean the link is dead; a reply with fault bits means the DSP has zeroed the coils. Either
-// way the driver commands zero currents with the coils disabled and stays in its safe state.
+// once: the DSP still holds the last currents it was given. max_bad_replies commands in a row
+// without a reply mean the link is dead; a command whose reply came after its wait but before
+// the next command was answered (slowly), and max_late_replies of those in a row mean the link
+// is dead too; a reply with fault bits means the DSP has zeroed the coils. Either way the
+// driver commands zero currents with the coils disabled and stays in its safe state.
 
 #include <array>
 #include <cstdint>
@@ -27,9 +29,16 @@ struct SerialCoilDriverSettings {
   double reply_timeout_s = 0.006;
   /// Longest wait for a write to go out [s].
   double write_timeout_s = 0.005;
-  /// Bad replies in a row (missing, late or corrupt) after which the link counts as dead. 2
-  /// lets a single glitch pass and still reaches the safe state within two cycles.
+  /// Commands in a row without a reply (none in its wait, none before the next command; or a
+  /// corrupt one) after which the link counts as dead. 2 lets a single glitch pass and still
+  /// reaches the safe state within two cycles.
   int max_bad_replies = 2;
+  /// Commands in a row whose reply came after its wait but before the next command, after
+  /// which the link counts as dead (persistently late). Such a reply shows the DSP took the
+  /// command; on two cores a browser starting beside the loop delays the kernel's tty work (the
+  /// reply's way in) by several ms now and then (docs/console.md). 5 is 100 ms at 50 Hz, the
+  /// span the PC-side watchdog lets pass between commands.
+  int max_late_replies = 5;
   /// When opening: commands without a reply before giving up, each waited for reply_timeout_s
   /// times this factor (the DSP may still be flushing a previous session).
   int handshake_attempts = 3;
@@ -57,6 +66,7 @@ class SerialCoilDriver final : public CoilDriver {
   /// Writes a command and waits up to `timeout_s` for its reply.
   Outcome exchange(const protocol::CoilMilliamps& ma, bool enable, double timeout_s);
   /// Reads what has arrived since the last exchange: replies to earlier commands are late.
+  /// Notes in drained_reply_to_ the newest command they acknowledge.
   bool drainStale();
   /// Folds frames parsed so far into the status; true when the reply to `awaited` was among
   /// them (replies to other commands are late).
@@ -73,6 +83,9 @@ class SerialCoilDriver final : public CoilDriver {
   std::array<std::uint8_t, 256> in_{};
   std::uint16_t seq_ = 0;
   int bad_in_a_row_ = 0;
+  int late_in_a_row_ = 0;
+  /// The command acknowledged by the newest reply drainStale() read, if it read any.
+  std::optional<std::uint16_t> drained_reply_to_;
   std::uint64_t rejected_seen_ = 0;
   bool safe_ = false;
   DriverStatus status_;

@@ -4,9 +4,11 @@
 // gives the loop its fair share, not the share it needs by each deadline. Under SCHED_FIFO it
 // runs whenever it is ready, ahead of every normal thread; it sleeps between cycles, so it leaves
 // them the rest (and the kernel's real-time throttling keeps 5 % of each second for them even if
-// it did not). Threads created by a real-time thread inherit its priority: the camera's reader,
-// started after the loop's thread is raised, is part of the loop's chain and should; threads that
-// are not (the console's) put themselves back with runAtNormalPriority().
+// it did not). Threads created by a real-time thread inherit its priority: a live camera's
+// reader, started after the loop's thread is raised, is part of the loop's chain and should;
+// threads that are not (the console's), or that compute for long stretches (a recording's
+// decoder, whose 10-15 ms bursts kept the kernel's tty work off a CPU), put themselves back
+// with runAtNormalPriority().
 
 #include <string>
 
@@ -31,8 +33,10 @@ constexpr int kMaxRealtimePriority = 99;
 /// policy and `problem` says why. Throws std::invalid_argument for a priority out of range.
 ThreadScheduling runAtRealtimePriority(int priority);
 
-/// Puts the calling thread under the normal time-sharing policy (SCHED_OTHER); lowering is
-/// always permitted. For threads started by a real-time one that must not compete with it.
-void runAtNormalPriority();
+/// Puts the calling thread under the normal time-sharing policy (SCHED_OTHER) at `nice`
+/// (-20..19; below 0 needs the permission SCHED_FIFO needs, and is skipped without it); lowering
+/// the policy is always permitted. For threads started by a real-time one that must not compete
+/// with it, or must not hold a CPU for long at its priority.
+void runAtNormalPriority(int nice = 0);
 
 }  // namespace ferro::hardware

@@ -37,6 +37,13 @@ struct VideoCameraSettings {
   /// frames, as with a live camera, instead of lagging further behind with every deadline it
   /// misses. Off: every frame in turn, as fast as they are taken (`ferro track`).
   bool recording_in_real_time = false;
+  /// A recording's reader decodes under the normal policy at this nice value, even when the
+  /// loop (whose priority it inherits) runs under SCHED_FIFO: decoding a lossless frame holds a
+  /// CPU for 10-15 ms, and at a real-time priority it kept the kernel's tty work (the serial
+  /// link's replies) off that CPU past the link's reply timeout (docs/console.md). -20 weighs
+  /// it 87 times a normal program: at -10 (9 times) three browsers starved it of frames. A live
+  /// source's reader, which mostly waits for the device, keeps the loop's priority.
+  int recording_reader_nice = -20;
   /// What a V4L2 device is asked for when its source names nothing else (the rig camera's
   /// size and rate); 0 leaves the driver's own setting.
   cv::Size device_size;
