@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
 #include <IpIpoptApplication.hpp>
+#include <IpUtils.hpp>
 
 #include "ldl_ma27.hpp"
 #include "shooting_tnlp.hpp"
@@ -293,3 +295,26 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
 }
 
 }  // namespace ferro::mpc
+
+// Ipopt 3.11 times each task of every iteration (TimedTask::Start and End, about twenty a
+// solve iteration) with two getrusage calls each, for its CPU and its system time, and has no
+// option to turn that off (timing_statistics came with 3.12). On the 2-core VM a getrusage,
+// which sums the times of every thread of the process, took 40 % of a transport solve among
+// ten objects (BM_TransportWarmSolve/1: 2.23 ms, 1.35 ms without; perf: __getrusage and the
+// kernel's task_sched_runtime). Ipopt calls both through its PLT, so these definitions, linked
+// into every program that solves, take their place: Ipopt's "CPU time" is the monotonic clock
+// (read in user space, no system call) and its system time none. Ipopt uses them only for its
+// timing statistics, which Ferro never prints, and for max_cpu_time, which Ferro does not set
+// (ShootingTnlp checks the budget itself). Defined here, in the file that owns the application,
+// because a static library's member is linked only when something it defines is needed.
+namespace Ipopt {
+
+Number CpuTime() {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<Number>(now.tv_sec) + 1e-9 * static_cast<Number>(now.tv_nsec);
+}
+
+Number SysTime() { return 0.0; }
+
+}  // namespace Ipopt
