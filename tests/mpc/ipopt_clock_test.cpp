@@ -9,7 +9,6 @@
 
 #include <IpUtils.hpp>
 
-
 namespace ferro::mpc {
 namespace {
 
@@ -27,8 +26,7 @@ TEST(IpoptClockTest, IpoptsOwnTimingCallsResolveToTheProgramsClock) {
   EXPECT_EQ(cpu, &Ipopt::CpuTime) << "libipopt's own CpuTime (getrusage) would be called";
   EXPECT_EQ(sys, &Ipopt::SysTime);
   // The monotonic clock, to the microsecond; no system time.
-  const double steady_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double steady_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   EXPECT_NEAR(cpu(), steady_s, 1e-3);
   EXPECT_EQ(sys(), 0.0);
 }
