@@ -33,6 +33,7 @@ struct SimArgs {
   bool realtime = false;
   std::optional<app::PlantProfile> profile;
   std::vector<std::string> snapshots;
+  std::vector<std::string> overlay_snapshots;
 };
 
 int runSim(const SimArgs& args, const std::string& command_line) {
@@ -50,6 +51,8 @@ int runSim(const SimArgs& args, const std::string& command_line) {
   options.console = args.console;
   options.realtime = args.realtime;
   for (const std::string& snapshot : args.snapshots) options.snapshots.push_back(app::parseFrameSnapshot(snapshot));
+  for (const std::string& snapshot : args.overlay_snapshots)
+    options.snapshots.push_back(app::parseFrameSnapshot(snapshot, true));
   const hardware::StopSignal stop;
   options.stop = &stop;
   const nlohmann::json summary = app::runSimulation(scenario, options).summary;
@@ -86,6 +89,8 @@ Command addSimCommand(CLI::App& app, const std::string& command_line) {
                    "The simulated rig's plant profile (docs/plant.md), replacing the scenario's plant.profile");
   sim->add_option("--snapshot", args->snapshots,
                   "SECONDS:FILE.png: write the camera frame taken at that time as a PNG (repeatable)");
+  sim->add_option("--overlay-snapshot", args->overlay_snapshots,
+                  "SECONDS:FILE.png: write that frame annotated, as --overlay draws it, as a PNG (repeatable)");
   return {sim, [args, &command_line] { return runSim(*args, command_line); }};
 }
 

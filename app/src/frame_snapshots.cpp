@@ -13,10 +13,11 @@
 
 namespace ferro::app {
 
-FrameSnapshot parseFrameSnapshot(const std::string& text) {
+FrameSnapshot parseFrameSnapshot(const std::string& text, bool overlay) {
   const std::size_t colon = text.find(':');
   const std::string shown = text.substr(0, 80);
   FrameSnapshot snapshot;
+  snapshot.overlay = overlay;
   std::size_t used = 0;
   bool parsed = false;
   if (colon != std::string::npos && colon > 0) {
@@ -28,7 +29,8 @@ FrameSnapshot parseFrameSnapshot(const std::string& text) {
     }
   }
   if (!parsed || !std::isfinite(snapshot.t_s) || snapshot.t_s < 0.0 || colon + 1 >= text.size()) {
-    throw InputError(fmt::format("--snapshot: expected SECONDS:FILE.png with SECONDS >= 0, got '{}'", shown));
+    throw InputError(
+        fmt::format("{}: expected SECONDS:FILE.png with SECONDS >= 0, got '{}'", snapshot.option(), shown));
   }
   snapshot.path = text.substr(colon + 1);
   return snapshot;
@@ -37,25 +39,32 @@ FrameSnapshot parseFrameSnapshot(const std::string& text) {
 void checkFrameSnapshots(const std::vector<FrameSnapshot>& snapshots) {
   for (const FrameSnapshot& s : snapshots) {
     if (std::filesystem::path(s.path).extension() != ".png") {
-      throw InputError(fmt::format("{}: --snapshot writes PNG images; give the file a .png name", s.path));
+      throw InputError(fmt::format("{}: {} writes PNG images; give the file a .png name", s.path, s.option()));
     }
-    requireWritableFile(s.path, "--snapshot");
+    requireWritableFile(s.path, s.option());
   }
 }
 
 FrameSnapshots::FrameSnapshots(std::vector<FrameSnapshot> snapshots)
     : snapshots_(std::move(snapshots)), written_(snapshots_.size(), false) {}
 
-void FrameSnapshots::offer(const cv::Mat& frame, double t_s) {
+void FrameSnapshots::offer(const cv::Mat& frame, double t_s, bool overlay) {
   for (std::size_t i = 0; i < snapshots_.size(); ++i) {
     // A frame stamped a hair before the time asked for (the clock's rounding) is that frame.
     constexpr double kTimeTolerance = 1e-9;
-    if (written_[i] || t_s < snapshots_[i].t_s - kTimeTolerance) continue;
+    if (written_[i] || snapshots_[i].overlay != overlay || t_s < snapshots_[i].t_s - kTimeTolerance) continue;
     if (!cv::imwrite(snapshots_[i].path, frame)) {
       throw std::runtime_error(fmt::format("{}: cannot write the snapshot", snapshots_[i].path));
     }
     written_[i] = true;
   }
+}
+
+bool FrameSnapshots::wantsOverlay() const {
+  for (const FrameSnapshot& s : snapshots_) {
+    if (s.overlay) return true;
+  }
+  return false;
 }
 
 }  // namespace ferro::app

@@ -101,8 +101,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& controller
   const cv::Size size(rig.camera.width_px, rig.camera.height_px);
   try {
     if (!options.video_path.empty()) video_.emplace(options.video_path, rig.camera.fps, size);
-    if (!options.overlay_path.empty()) {
-      overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
+    if (!options.overlay_path.empty()) overlay_video_.emplace(options.overlay_path, rig.camera.fps, size);
+    if (overlay_video_ || snapshots_.wantsOverlay()) {
       overlay_.emplace(rig, reference_, scenario.duration_s, static_cast<int>(cycles));
       if (scenario.task == TaskKind::kManipulate) showTask(*overlay_);
     }
@@ -128,7 +128,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   if (report.frame != nullptr) {
     if (tracks_) tracks_->write(report.frame->index, seen);
     if (video_) video_->write(report.frame->image);
-    snapshots_.offer(report.frame->image, report.frame->t_s);
+    snapshots_.offer(report.frame->image, report.frame->t_s, false);
     if (overlay_) {
       if (task_ != nullptr && task_->stepsStarted() != overlay_step_) {
         overlay_step_ = task_->stepsStarted();
@@ -144,7 +144,8 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
       }
       overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
                      {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t, annotated_);
-      overlay_video_->write(annotated_);
+      if (overlay_video_) overlay_video_->write(annotated_);
+      snapshots_.offer(annotated_, report.frame->t_s, true);
     }
   }
 

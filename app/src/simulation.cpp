@@ -43,7 +43,7 @@ void checkOutputs(const SimulationOptions& options) {
                                  {"--out's log", (dir / "log.csv").string()},
                                  {"--out's tracks", (dir / "tracks.csv").string()},
                                  {"--out's summary", (dir / "summary.json").string()}};
-  for (const FrameSnapshot& s : options.snapshots) outputs.push_back({"--snapshot", s.path});
+  for (const FrameSnapshot& s : options.snapshots) outputs.push_back({s.option(), s.path});
   requireDistinctPaths(outputs);
 }
 

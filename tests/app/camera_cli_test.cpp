@@ -11,6 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/test_support.hpp"
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "ferro/hardware/video_recorder.hpp"
 
 namespace ferro::app {
@@ -84,6 +87,32 @@ TEST(CameraCliTest, ASnapshotIsTheFrameTakenAtItsTimeAsAPng) {
                               " --snapshot 0.1:" + (dir / "b.png").string());
   EXPECT_EQ(blind.exit_code, 2) << blind.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "blind" / "log.csv"));
+}
+
+TEST(CameraCliTest, AnOverlaySnapshotIsTheSameFrameAnnotated) {
+  const auto dir = testing::freshDir("camera_cli_overlay_snapshot");
+  const std::string scenario = testing::writeShortCircle(dir, "camera-cli", 0.5);
+  const std::string raw = (dir / "raw.png").string(), annotated = (dir / "annotated.png").string();
+  const auto sim = runFerro("sim " + scenario + " --out " + (dir / "run").string() + " --snapshot 0.2:" + raw +
+                            " --overlay-snapshot 0.2:" + annotated);
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const cv::Mat a = cv::imread(raw), b = cv::imread(annotated);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  cv::Mat differs;
+  cv::compare(a, b, differs, cv::CMP_NE);
+  const double changed = static_cast<double>(cv::countNonZero(differs.reshape(1))) / static_cast<double>(a.total() * 3);
+  // The drawing (the ellipse, the path, the scale bar, the coils) covers part of the frame, not all.
+  EXPECT_GT(changed, 0.005);
+  EXPECT_LT(changed, 0.5);
+  const auto bad = runFerro("sim " + scenario + " --out " + (dir / "bad").string() +
+                            " --overlay-snapshot 0.2:" + (dir / "x.jpg").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_TRUE(contains(bad.output, "--overlay-snapshot")) << bad.output;
+  const auto twice = runFerro("sim " + scenario + " --out " + (dir / "twice").string() + " --snapshot 0.2:" + raw +
+                              " --overlay-snapshot 0.3:" + raw);
+  EXPECT_EQ(twice.exit_code, 2) << twice.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "twice" / "log.csv"));
 }
 
 TEST(CameraCliTest, BadVideoOptionsExitTwoBeforeWritingAnything) {
