@@ -55,6 +55,8 @@ bool BackgroundSurface::solve(const cv::Mat& image, int band_px, int step_px, bo
   Coefficients rhs = Coefficients::Zero();
   int samples = 0;
   const auto add = [&](int x, int y, double value) {
+    // A sample the caller masked out (NaN: a pixel of something else in front of the floor).
+    if (std::isnan(value)) return;
     const Coefficients m = basis(x, y);
     if (reject) {
       const double expected = coefficients_.dot(m);

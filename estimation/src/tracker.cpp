@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -40,6 +41,7 @@ const TrackerSettings& validated(const TrackerSettings& s) {
   require(s.mask_margin_px >= 0 && s.border_margin_px >= 0, "margins must be >= 0");
   require(s.background_band_px >= 1 && s.background_refits >= 0, "background_band_px >= 1, background_refits >= 0");
   require(s.core_depth_px >= 1, "core_depth_px must be >= 1");
+  require(s.white_droplet_exclusion_px >= 0.0, "white_droplet_exclusion_px must be >= 0");
   require(s.acquisition_block_px >= 1 && s.acquisition_fit_step >= 1,
           "acquisition_block_px and _fit_step must be >= 1");
   require(s.colour_threshold > 0.0 && s.colour_threshold < 1.0, "colour_threshold must lie in (0, 1)");
@@ -326,6 +328,10 @@ const Observation& Tracker::track(const cv::Mat& frame, double t_s) {
   has_droplet_ = findDroplet(frame, droplet_px_, droplet);
   if (has_droplet_) {
     droplet_px_ = droplet.centre_px;
+    droplet_axis_px_ = droplet.axis_px;
+    const double radius_px = std::sqrt(droplet.area_ratio * droplet_area_px_ / M_PI);
+    droplet_a_px_ = radius_px * std::sqrt(droplet.sigma);
+    droplet_b_px_ = radius_px / std::sqrt(droplet.sigma);
     observation_.lost = false;
     observation_.confidence = std::min(droplet.area_ratio, 1.0 / droplet.area_ratio);
     observation_.droplet_position = camera_.idealToWorld(droplet.ideal_centre_px);
@@ -611,7 +617,11 @@ bool Tracker::scoreRegion(const cv::Mat& frame, int k, const cv::Rect& roi) {
     for (int y = 0; y < roi.height; ++y) {
       const unsigned char* bgr = frame.ptr<unsigned char>(roi.y + y) + 3 * roi.x;
       float* darkest = channel_.ptr<float>(y);
-      for (int x = 0; x < roi.width; ++x) darkest[x] = static_cast<float>(score(o, bgr + 3 * x));
+      for (int x = 0; x < roi.width; ++x) {
+        // The droplet's pixels are neither the object nor its background: the fit skips them.
+        darkest[x] = has_droplet_ && onDroplet(Vec2(roi.x + x, roi.y + y)) ? std::numeric_limits<float>::quiet_NaN()
+                                                                           : static_cast<float>(score(o, bgr + 3 * x));
+      }
     }
     if (!background_.fit(channel_, settings_.background_band_px, settings_.background_refits,
                          thresholds_.background_outlier_fraction)) {
@@ -623,7 +633,8 @@ bool Tracker::scoreRegion(const cv::Mat& frame, int k, const cv::Rect& roi) {
       unsigned char* bright = binary_.ptr<unsigned char>(y);
       background_.row(y, roi.width, contrast);
       for (int x = 0; x < roi.width; ++x) {
-        contrast[x] = contrast[x] > 0.0f ? std::max(darkest[x] / contrast[x] - 1.0f, 0.0f) : 0.0f;
+        contrast[x] =
+            contrast[x] > 0.0f && !std::isnan(darkest[x]) ? std::max(darkest[x] / contrast[x] - 1.0f, 0.0f) : 0.0f;
         bright[x] = contrast[x] > cut;
       }
     }
@@ -639,6 +650,14 @@ bool Tracker::scoreRegion(const cv::Mat& frame, int k, const cv::Rect& roi) {
     }
   }
   return true;
+}
+
+bool Tracker::onDroplet(const Vec2& px) const {
+  const Vec2 d = px - droplet_px_;
+  const Vec2 across(-droplet_axis_px_.y(), droplet_axis_px_.x());
+  const double m = settings_.white_droplet_exclusion_px;
+  const double u = d.dot(droplet_axis_px_) / (droplet_a_px_ + m), v = d.dot(across) / (droplet_b_px_ + m);
+  return u * u + v * v < 1.0;
 }
 
 void Tracker::keepOwnPixels(int k, const Vec2& own_px, const cv::Rect& roi, const cv::Rect& box) {

@@ -2,6 +2,8 @@
 
 #include "ferro/estimation/blob_finder.hpp"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "ferro/estimation/background_fit.hpp"
@@ -56,6 +58,26 @@ TEST(BackgroundSurfaceTest, FitsAQuadraticLightingAndIgnoresADarkBlobInTheBand) 
   std::vector<float> row(80);
   surface.row(10, 80, row.data());
   EXPECT_NEAR(row[70], 200 + 0.3 * 70 - 0.2 * 10 - 0.01 * 900, 1e-3);
+}
+
+TEST(BackgroundSurfaceTest, PixelsMaskedOutAsNotANumberAreNoSamples) {
+  // A dark body covering half of the band, too much for the outlier rejection, masked out.
+  cv::Mat image(60, 80, CV_32F);
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 80; ++x) image.at<float>(y, x) = static_cast<float>(200 + 0.3 * x - 0.2 * y);
+  }
+  cv::Mat masked = image.clone();
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 40; ++x) {
+      image.at<float>(y, x) = 20.0f;
+      masked.at<float>(y, x) = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  BackgroundSurface dark, skipped;
+  ASSERT_TRUE(dark.fit(image, 3, 2, 0.1));
+  ASSERT_TRUE(skipped.fit(masked, 3, 2, 0.1));
+  EXPECT_GT(std::abs(dark.at(60, 30) - (200 + 0.3 * 60 - 0.2 * 30)), 5.0);  // what the tracker met
+  EXPECT_NEAR(skipped.at(60, 30), 200 + 0.3 * 60 - 0.2 * 30, 1e-3);
 }
 
 }  // namespace

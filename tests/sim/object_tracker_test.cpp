@@ -135,6 +135,43 @@ TEST_F(ObjectTracking, FindsEveryObjectOfAClutteredSceneWithinATenthOfAPixel) {
   }
 }
 
+TEST(WhiteObjectTracking, AWhiteDiscIsFoundWhereItIsWhileTheDropletComesUpToItAndTouchesIt) {
+  // The sort round a wall and a post (scenarios/manip-sort-obstacles.yaml) lost its white disc
+  // whenever the droplet came within 6 mm to push it, on the paper camera, or took the floor
+  // beside the droplet for it, 2.4 mm off: the droplet in the region pulled the fitted
+  // background down, and the lit floor beside it looked whiter than the floor.
+  const Rig rig = loadRig("paper");
+  Scene scene;
+  scene.objects = {object(rig, "w1", ObjectShape::kDisc, ObjectColour::kWhite, 3.0),
+                   object(rig, "r1", ObjectShape::kBall, ObjectColour::kRed, 2.0)};
+  const Vec2 w1(2e-3, 5e-3);
+  SimCamera camera(rig, paperCameraSettings(), scene);
+  Tracker tracker(rig, estimation::TrackerSettings{}, scene);
+  tracker.expectObjectAt(0, w1);
+  tracker.expectObjectAt(1, Vec2(-2e-3, 3e-3));
+  cv::Mat frame;
+  double worst_mm = 0.0;
+  for (int f = 0; f < 150; ++f) {
+    PlantState s;
+    s.t_s = 0.02 * f;
+    // From 12 mm below, stretched along its way, until its tip touches the disc.
+    const double apart = std::max(12e-3 - 0.1e-3 * f, 4.1e-3);
+    s.droplet_position = w1 - Vec2(0.0, apart);
+    s.droplet_axis = Vec2(0.0, 1.0);
+    s.droplet_sigma = 1.6;
+    s.object_count = 2;
+    s.objects[0].position = w1;
+    s.objects[1].position = Vec2(-2e-3, 3e-3);
+    camera.render(s, frame);
+    const Observation& seen = tracker.track(frame, s.t_s);
+    ASSERT_FALSE(seen.lost) << f;
+    ASSERT_TRUE(seen.objects[0].found) << "w1 lost with the droplet " << apart / kMm << " mm from it";
+    worst_mm = std::max(worst_mm, (seen.objects[0].position - w1).norm() / kMm);
+  }
+  // Off by its edge pixels the droplet hides where they touch, not by the droplet's size.
+  EXPECT_LT(worst_mm, 0.15);
+}
+
 TEST_F(ObjectTracking, KeepsTheIdentitiesOfTwoAlikeBallsThatMeetAndPart) {
   Scene twins;
   twins.objects = {object(rig_, "left", ObjectShape::kBall, ObjectColour::kBlue, 2.0),

@@ -266,6 +266,9 @@ TEST(TrackerSettingsTest, RejectsSettingsThatCannotWork) {
   s = estimation::TrackerSettings{};
   s.acquisition_block_px = 0;
   EXPECT_THROW(Tracker(rig, s), std::invalid_argument);
+  s = estimation::TrackerSettings{};
+  s.white_droplet_exclusion_px = -1.0;
+  EXPECT_THROW(Tracker(rig, s), std::invalid_argument);
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ class BackgroundSurface {
   /// Fits to the pixels of `image` (CV_32F) within `band_px` of its border (a band at least
   /// half the image's size takes every pixel), every `step_px`-th pixel in each direction.
   /// Each refit drops the samples that differ from the previous fit by more than
-  /// `outlier_fraction` of it. False when too few samples are left.
+  /// `outlier_fraction` of it. NaN pixels (masked out by the caller) are no samples. False when
+  /// too few samples are left.
   bool fit(const cv::Mat& image, int band_px, int refits, double outlier_fraction, int step_px = 1);
 
   /// The fitted brightness at pixel (x, y) of the fitted image.

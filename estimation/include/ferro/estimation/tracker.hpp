@@ -84,6 +84,10 @@ struct TrackerSettings {
   /// fraction of full scale is an object dark in that channel, not the droplet (grey floor and
   /// black droplet: ≈ 0).
   double droplet_colour_exclusion = 0.15;
+  /// A white object is not looked for inside the droplet's footprint grown by this much [px]:
+  /// a real droplet's specular highlights (the paper profile's) are as bright as a white object,
+  /// and within a few millimetres of one they were taken for it (2.4 mm off, or the object lost).
+  double white_droplet_exclusion_px = 2.0;
 };
 
 class Tracker {
@@ -129,6 +133,8 @@ class Tracker {
   };
 
   bool findDroplet(const cv::Mat& frame, Vec2 guess_px, BlobMeasurement& out);
+  /// The pixel lies within this frame's droplet footprint grown by white_droplet_exclusion_px.
+  bool onDroplet(const Vec2& px) const;
   /// What the tracker knows of one object it looks for.
   struct TrackedObject {
     ObjectColour colour = ObjectColour::kRed;
@@ -214,6 +220,9 @@ class Tracker {
 
   bool has_droplet_ = false;
   Vec2 droplet_px_ = Vec2::Zero();
+  /// This frame's droplet footprint in the recorded image: its long axis and semi-axes [px].
+  Vec2 droplet_axis_px_ = Vec2::UnitX();
+  double droplet_a_px_ = 0.0, droplet_b_px_ = 0.0;
   Observation observation_;
 };
 
