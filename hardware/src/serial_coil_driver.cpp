@@ -77,6 +77,12 @@ bool SerialCoilDriver::send(const Currents& currents) {
     bad_in_a_row_ = 0;
     ++late_in_a_row_;
   }
+  // A late reply that reports a fault is as good a report as a timely one.
+  if (drained_faults_ != 0) {
+    status_.dsp_faults = drained_faults_;
+    failOnFaults(drained_faults_);
+    return false;
+  }
   switch (outcome) {
     case Outcome::kAcknowledged:
       bad_in_a_row_ = 0;
@@ -84,11 +90,7 @@ bool SerialCoilDriver::send(const Currents& currents) {
       status_.measured = protocol::toAmps(reply_.measured_ma);
       status_.dsp_faults = reply_.faults;
       if (reply_.faults == 0) return true;
-      if ((reply_.faults & protocol::kFaultWatchdog) != 0) {
-        fail(DriverFault::kWatchdog, "the DSP's watchdog zeroed the coils: commands did not arrive in time");
-      } else {
-        fail(DriverFault::kDspFault, "the DSP reports a fault and has zeroed the coils");
-      }
+      failOnFaults(reply_.faults);
       return false;
     case Outcome::kGone:
       fail(DriverFault::kLinkDead, "the serial device went away");
@@ -111,6 +113,14 @@ bool SerialCoilDriver::send(const Currents& currents) {
   return false;
 }
 
+void SerialCoilDriver::failOnFaults(std::uint16_t faults) noexcept {
+  if ((faults & protocol::kFaultWatchdog) != 0) {
+    fail(DriverFault::kWatchdog, "the DSP's watchdog zeroed the coils: commands did not arrive in time");
+  } else {
+    fail(DriverFault::kDspFault, "the DSP reports a fault and has zeroed the coils");
+  }
+}
+
 void SerialCoilDriver::fail(DriverFault fault, const char* detail) noexcept {
   status_.fault = fault;
   status_.detail = detail;
@@ -129,6 +139,7 @@ void SerialCoilDriver::safeStop() noexcept {
 
 bool SerialCoilDriver::drainStale() {
   drained_reply_to_.reset();
+  drained_faults_ = 0;
   for (;;) {
     std::size_t received = 0;
     const SerialPort::Io io = port_.readAvailable(in_.data(), in_.size(), received);
@@ -158,7 +169,10 @@ bool SerialCoilDriver::takeFrames(std::optional<std::uint16_t> awaited, bool& sa
     } else {
       ++status_.late_replies;
       saw_late = true;
-      if (!awaited) drained_reply_to_ = reply_.ack_seq;
+      if (!awaited) {
+        drained_reply_to_ = reply_.ack_seq;
+        drained_faults_ |= reply_.faults;
+      }
     }
   }
   status_.corrupt_replies += static_cast<std::int64_t>(parser_.rejectedFrames() - rejected_seen_);

@@ -253,6 +253,26 @@ TEST(SerialLinkTest, RepliesThatComeBeforeTheNextCommandKeepTheLinkUpToALimit) {
   EXPECT_GE(driver.status().late_replies, limit);
 }
 
+/// A late reply that reports the DSP's fault stops the link as a timely one would.
+TEST(SerialLinkTest, AFaultInALateReplyPutsTheDriverInItsSafeState) {
+  FaultInjection faults;
+  faults.after_commands = 2;
+  faults.delay_probability = 1.0;
+  faults.delay_s = 0.04;
+  faults.overcurrent_after_commands = 3;  // the greeting, one in time, one late; then a trip
+  EmulatorThread emulator(emulatorWith(faults));
+  hardware::SerialCoilDriver driver(emulator.path(), kLimitA, patientDriver());
+  ASSERT_TRUE(driver.send(Currents::Constant(0.1)));
+  int sent = 0;
+  while (driver.send(Currents::Constant(0.2)) && sent < 20) {
+    ++sent;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_LT(sent, hardware::SerialCoilDriverSettings{}.max_late_replies);
+  EXPECT_EQ(driver.status().fault, hardware::DriverFault::kDspFault) << driver.status().detail;
+  EXPECT_NE(driver.status().dsp_faults, 0);
+}
+
 /// The same replies without the pause between commands: each comes during the next one's wait,
 /// when that one went out unanswered too — two in a row, dead (as InjectedFaultTest's late replies).
 TEST(SerialLinkTest, RepliesLaterThanTheNextCommandAreNoReplies) {

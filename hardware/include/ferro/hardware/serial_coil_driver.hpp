@@ -72,6 +72,8 @@ class SerialCoilDriver final : public CoilDriver {
   /// them (replies to other commands are late).
   bool takeFrames(std::optional<std::uint16_t> awaited, bool& saw_late);
   void fail(DriverFault fault, const char* detail) noexcept;
+  /// The safe state for a reply's fault bits: the watchdog's, or another DSP fault.
+  void failOnFaults(std::uint16_t faults) noexcept;
 
   SerialCoilDriverSettings settings_;
   double max_current_a_;
@@ -84,8 +86,10 @@ class SerialCoilDriver final : public CoilDriver {
   std::uint16_t seq_ = 0;
   int bad_in_a_row_ = 0;
   int late_in_a_row_ = 0;
-  /// The command acknowledged by the newest reply drainStale() read, if it read any.
+  /// The command acknowledged by the newest reply drainStale() read, if it read any, and the
+  /// fault bits of the replies it read.
   std::optional<std::uint16_t> drained_reply_to_;
+  std::uint16_t drained_faults_ = 0;
   std::uint64_t rejected_seen_ = 0;
   bool safe_ = false;
   DriverStatus status_;
