@@ -48,11 +48,22 @@ void checkFrameSnapshots(const std::vector<FrameSnapshot>& snapshots) {
 FrameSnapshots::FrameSnapshots(std::vector<FrameSnapshot> snapshots)
     : snapshots_(std::move(snapshots)), written_(snapshots_.size(), false) {}
 
+bool FrameSnapshots::dueAt(std::size_t i, double t_s, bool overlay) const {
+  // A frame stamped a hair before the time asked for (the clock's rounding) is that frame.
+  constexpr double kTimeTolerance = 1e-9;
+  return !written_[i] && snapshots_[i].overlay == overlay && t_s >= snapshots_[i].t_s - kTimeTolerance;
+}
+
+bool FrameSnapshots::due(double t_s, bool overlay) const {
+  for (std::size_t i = 0; i < snapshots_.size(); ++i) {
+    if (dueAt(i, t_s, overlay)) return true;
+  }
+  return false;
+}
+
 void FrameSnapshots::offer(const cv::Mat& frame, double t_s, bool overlay) {
   for (std::size_t i = 0; i < snapshots_.size(); ++i) {
-    // A frame stamped a hair before the time asked for (the clock's rounding) is that frame.
-    constexpr double kTimeTolerance = 1e-9;
-    if (written_[i] || snapshots_[i].overlay != overlay || t_s < snapshots_[i].t_s - kTimeTolerance) continue;
+    if (!dueAt(i, t_s, overlay)) continue;
     if (!cv::imwrite(snapshots_[i].path, frame)) {
       throw std::runtime_error(fmt::format("{}: cannot write the snapshot", snapshots_[i].path));
     }

@@ -142,10 +142,16 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
           overlay_->setPath(&way, 0.0, way.path().duration());
         }
       }
-      overlay_->draw(report.frame->image, seen, ref, {report.command.predicted.data(), report.command.predicted.size()},
-                     {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t, annotated_);
-      if (overlay_video_) overlay_video_->write(annotated_);
-      snapshots_.offer(annotated_, report.frame->t_s, true);
+      // Drawn only for a frame that is written; the others only extend the trail.
+      if (overlay_video_ || snapshots_.due(report.frame->t_s, true)) {
+        overlay_->draw(report.frame->image, seen, ref,
+                       {report.command.predicted.data(), report.command.predicted.size()},
+                       {report.command.predicted_ball.data(), report.command.predicted_ball.size()}, t, annotated_);
+        if (overlay_video_) overlay_video_->write(annotated_);
+        snapshots_.offer(annotated_, report.frame->t_s, true);
+      } else {
+        overlay_->follow(seen);
+      }
     }
   }
 

@@ -101,12 +101,16 @@ cv::Point Overlay::toDrawing(const Vec2& world_m) const {
   return cv::Point(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())));
 }
 
+void Overlay::follow(const estimation::Observation& seen) {
+  if (trail_.size() == trail_capacity_) trail_.clear();
+  if (!seen.lost) trail_.push_back(toDrawing(seen.droplet_position));
+}
+
 void Overlay::draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
                    PlanView droplet_plan, PlanView ball_plan, double t_s, cv::Mat& out) {
   frame.copyTo(out);
   if (path_.size() > 1) cv::polylines(out, path_, false, kReferenceColour, line_px_, cv::LINE_AA, kShift);
-  if (trail_.size() == trail_capacity_) trail_.clear();
-  if (!seen.lost) trail_.push_back(toDrawing(seen.droplet_position));
+  follow(seen);
   if (trail_.size() > 1) cv::polylines(out, trail_, false, kTrailColour, line_px_, cv::LINE_AA, kShift);
 
   const cv::Point target = toDrawing(reference.path.position);

@@ -77,6 +77,9 @@ int referenceChannel(TrackerThresholds::Channel ball) {
 constexpr int kScoreSlots = 6;
 constexpr int kRigBallSlot = 5;
 
+/// The slot of an object's block-mean scores.
+int scoreSlot(bool rig_ball, ObjectColour colour) { return rig_ball ? kRigBallSlot : static_cast<int>(colour); }
+
 /// An object colour's score of one BGR pixel in grey levels: zero or below on the grey floor
 /// and the black droplet. White's is its darkest channel, weighed against a background later.
 int colourScore(ObjectColour colour, const unsigned char* bgr) {
@@ -293,12 +296,8 @@ Tracker::Tracker(const Rig& rig, const TrackerSettings& settings, const Scene& s
   coarse_tint_.create(coarse_rows, coarse_cols, CV_32F);
   for (int i = 0; i < object_count_; ++i) {
     const TrackedObject& o = objects_[static_cast<std::size_t>(i)];
-    cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
-    if (slot.empty()) {
-      slot.create(coarse_rows, coarse_cols, CV_32F);
-      active_slots_[static_cast<std::size_t>(active_slot_count_++)] =
-          o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour);
-    }
+    cv::Mat& slot = coarse_scores_[static_cast<std::size_t>(scoreSlot(o.rig_ball, o.colour))];
+    if (slot.empty()) slot.create(coarse_rows, coarse_cols, CV_32F);
   }
   // Each row and each column of a region crosses a convex blob's edge twice; a few more
   // crossings where noise wobbles about the half level.
@@ -760,9 +759,8 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
     float* tinted = coarse_tint_.ptr<float>(by);
     std::fill(red, red + blocks, 0.0f);
     std::fill(tinted, tinted + blocks, 0.0f);
-    for (int i = 0; i < active_slot_count_; ++i) {
-      float* row = coarse_scores_[static_cast<std::size_t>(active_slots_[static_cast<std::size_t>(i)])].ptr<float>(by);
-      std::fill(row, row + blocks, 0.0f);
+    for (cv::Mat& slot : coarse_scores_) {
+      if (!slot.empty()) std::fill(slot.ptr<float>(by), slot.ptr<float>(by) + blocks, 0.0f);
     }
     // One pass per score over each pixel row: the score is fixed inside the pass, so each is
     // a tight loop (a switch per pixel and score cost the full-frame search 7 times its time).
@@ -773,9 +771,10 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
       if (exclude_coloured_) {
         addBlockSums(bgr, blocks, b, tinted, [droplet](const unsigned char* px) { return tint(px, droplet); });
       }
-      for (int i = 0; i < active_slot_count_; ++i) {
-        const int slot = active_slots_[static_cast<std::size_t>(i)];
-        float* row = coarse_scores_[static_cast<std::size_t>(slot)].ptr<float>(by);
+      for (int slot = 0; slot < kScoreSlots; ++slot) {
+        cv::Mat& scores = coarse_scores_[static_cast<std::size_t>(slot)];
+        if (scores.empty()) continue;
+        float* row = scores.ptr<float>(by);
         if (slot == kRigBallSlot) {
           const int ball = ball_channel_;
           const int reference = ball_reference_channel_;
@@ -790,8 +789,8 @@ void Tracker::prepareCoarse(const cv::Mat& frame) {
       red[bx] *= scale;
       tinted[bx] *= scale / static_cast<float>(kFullScale);
     }
-    for (int i = 0; i < active_slot_count_; ++i) {
-      const int slot = active_slots_[static_cast<std::size_t>(i)];
+    for (int slot = 0; slot < kScoreSlots; ++slot) {
+      if (coarse_scores_[static_cast<std::size_t>(slot)].empty()) continue;
       // White's score is a brightness, weighed against its background when it is searched.
       const float to_score =
           slot == static_cast<int>(ObjectColour::kWhite) ? scale : scale / static_cast<float>(kFullScale);
@@ -836,8 +835,7 @@ bool Tracker::acquireDroplet(Vec2& guess_px) {
 bool Tracker::acquireObject(int k, Vec2& guess_px) {
   const TrackedObject& o = objects_[static_cast<std::size_t>(k)];
   const bool white = !o.rig_ball && o.colour == ObjectColour::kWhite;
-  const cv::Mat& values =
-      coarse_scores_[static_cast<std::size_t>(o.rig_ball ? kRigBallSlot : static_cast<int>(o.colour))];
+  const cv::Mat& values = coarse_scores_[static_cast<std::size_t>(scoreSlot(o.rig_ball, o.colour))];
   const int rows = values.rows;
   const int cols = values.cols;
   const int b = settings_.acquisition_block_px;

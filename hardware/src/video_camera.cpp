@@ -116,6 +116,10 @@ bool parseDeviceSource(const std::string& source, DeviceSource& device) {
   return true;
 }
 
+/// The nice values Linux offers.
+constexpr int kMinNice = -20;
+constexpr int kMaxNice = 19;
+
 void quietVideoLibraries() {
   constexpr int kNoOverwrite = 0;
   if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
@@ -126,8 +130,11 @@ void quietVideoLibraries() {
 
 VideoCamera::VideoCamera(const std::string& source, double fps, const VideoCameraSettings& settings)
     : settings_(settings), fps_(fps), drops_(fps, settings.drops) {
-  if (!(settings.frame_timeout_s > 0.0) || !(settings.live_buffer_frames >= 1)) {
-    throw std::invalid_argument("VideoCameraSettings: frame_timeout_s must be positive, live_buffer_frames >= 1");
+  if (!(settings.frame_timeout_s > 0.0) || !(settings.live_buffer_frames >= 1) ||
+      settings.recording_reader_nice < kMinNice || settings.recording_reader_nice > kMaxNice) {
+    throw std::invalid_argument(
+        "VideoCameraSettings: frame_timeout_s must be positive, live_buffer_frames >= 1, recording_reader_nice in "
+        "[-20, 19]");
   }
   DeviceSource request;
   const bool device = parseDeviceSource(source, request);

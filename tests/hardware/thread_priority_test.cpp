@@ -105,6 +105,9 @@ TEST(ThreadPriority, ARecordingsReaderStartedByAFifoLoopDecodesUnderTheNormalPol
     VideoRecorder recorder(path, 50.0, size);
     for (int i = 0; i < 3; ++i) recorder.write(cv::Mat(size, CV_8UC3, cv::Scalar::all(40 * i)));
   }
+  VideoCameraSettings beyond;
+  beyond.recording_reader_nice = 20;
+  EXPECT_THROW(VideoCamera(path, 50.0, beyond), std::invalid_argument);
   std::thread([&] {
     if (!runAtRealtimePriority(10).realtime) GTEST_SKIP() << "real-time scheduling not permitted";
     VideoCameraSettings settings;

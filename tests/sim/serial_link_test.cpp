@@ -322,6 +322,9 @@ TEST(SerialLinkTest, BadPortsAreRejectedWithTheirName) {
   hardware::SerialCoilDriverSettings odd;
   odd.baud = 12345;
   EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA, odd), std::invalid_argument);
+  hardware::SerialCoilDriverSettings never_late;
+  never_late.max_late_replies = 0;
+  EXPECT_THROW(hardware::SerialCoilDriver("/dev/null", kLimitA, never_late), std::invalid_argument);
 }
 
 TEST(SerialLinkTest, ASilentPortAndABusyPortAreRuntimeFaults) {

@@ -38,8 +38,12 @@ class FrameSnapshots {
   bool empty() const { return snapshots_.empty(); }
   /// Some snapshot is of the annotated frame.
   bool wantsOverlay() const;
+  /// A snapshot of that kind not yet written is due at t_s: offer() would write it.
+  bool due(double t_s, bool overlay) const;
 
  private:
+  bool dueAt(std::size_t i, double t_s, bool overlay) const;
+
   std::vector<FrameSnapshot> snapshots_;
   std::vector<bool> written_;
 };

@@ -53,6 +53,9 @@ class Overlay {
   /// the horizon's end (a ball pushed at 1.1 mm/s moves under a millimetre in a horizon).
   void draw(const cv::Mat& frame, const estimation::Observation& seen, const control::ReferenceSample& reference,
             PlanView droplet_plan, PlanView ball_plan, double t_s, cv::Mat& out);
+  /// Adds what `seen` tracked to the trail without drawing (draw() does this too): for a frame
+  /// nobody looks at, so that the next one drawn still shows the whole way.
+  void follow(const estimation::Observation& seen);
 
  private:
   /// World point to a sub-pixel drawing coordinate (shifted by kShift bits).

@@ -210,9 +210,6 @@ class Tracker {
   /// Block means of each colour's score (white: of the darkest channel; the last: the rig
   /// ball's), for those looked for.
   std::array<cv::Mat, 6> coarse_scores_;
-  /// The slots of coarse_scores_ in use, in the order they were made.
-  std::array<int, 6> active_slots_{};
-  int active_slot_count_ = 0;
   BlobFinder blobs_;
   BackgroundSurface background_;
   std::vector<Vec2> edge_points_;
