@@ -52,6 +52,7 @@ CheckRigOutcome checkSimulatedRig(const Scenario& scenario, const CheckRigOption
   const PlantState initial = initialPlantState(scenario);
   sim::SimRigSettings sim_settings;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
+  sim_settings.true_rig = scenario.plant_rig;
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings);
   hardware::RigLoopSettings loop = options.loop;
   loop.observation_delay_cycles = scenario.latency_cycles;

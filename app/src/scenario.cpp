@@ -277,6 +277,19 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
   return spec;
 }
 
+/// The scene with plant_rig's ball behind every object whose drag or friction is the rig ball's:
+/// an object's value equal to what sizedObject makes of the controllers' rig came from it.
+Scene plantScene(const Scenario& sc) {
+  Scene scene = sc.scene;
+  for (SceneObject& object : scene.objects) {
+    const SceneObject nominal = sizedObject(sc.rig, object.shape, object.diameter_m);
+    const SceneObject truth = sizedObject(sc.plant_rig, object.shape, object.diameter_m);
+    if (object.drag_n_s_per_m == nominal.drag_n_s_per_m) object.drag_n_s_per_m = truth.drag_n_s_per_m;
+    if (object.friction_n == nominal.friction_n) object.friction_n = truth.friction_n;
+  }
+  return scene;
+}
+
 void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile) {
   // The profile is read first: every other key's default is the profile's.
   const std::string named = s.choice("profile", plantProfileNames(), toString(PlantProfile::kIdeal));
@@ -366,7 +379,9 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   }
   p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
   p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
-  const double longest_s = Plant::longestBallSubstep(sc.rig, p);
+  sc.plant_rig = s.has("true_rig") ? overrideRig(sc.rig, s.section("true_rig")) : sc.rig;
+  sc.plant_scene = plantScene(sc);
+  const double longest_s = Plant::longestBallSubstep(sc.plant_rig, p);
   if (sc.has_ball && !(p.substep_s < longest_s)) {
     s.fail("substep_ms", fmt::format("expected less than {:g} ms with a ball (2 x ball drag / contact stiffness: the "
                                      "ball is stepped explicitly)",

@@ -70,7 +70,8 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   sim_settings.camera = options.camera;
   sim_settings.camera_noise_m = scenario.camera_noise_m;
   sim_settings.camera_settings = scenario.camera;
-  sim::SimRig sim(rig, scenario.plant, initial, sim_settings, scenario.scene);
+  sim_settings.true_rig = scenario.plant_rig;
+  sim::SimRig sim(rig, scenario.plant, initial, sim_settings, scenario.plant_scene);
 
   estimation::EstimatorSettings estimator_settings;
   estimator_settings.position_noise_m =

@@ -103,14 +103,50 @@ TrackerThresholds parseTracker(YamlSection s) {
   return t;
 }
 
-Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
-  Rig rig;
-  rig.name = root.text("name");
+/// A rig file's section read in full (every key required), or read over a rig it changes
+/// (`plant.true_rig`: every key optional, the rig's value where none is given).
+class RigKeys {
+ public:
+  RigKeys(YamlSection section, bool over) : s_(std::move(section)), over_(over) {}
 
-  YamlSection coils = root.section("coils");
-  const std::vector<double> angles = coils.numbers("angles_deg", -360.0, 360.0);
+  double number(const std::string& key, double min, double max, double base) {
+    return over_ ? s_.number(key, min, max, base) : s_.number(key, min, max);
+  }
+  int integer(const std::string& key, int min, int max, int base) {
+    return over_ ? s_.integer(key, min, max, base) : s_.integer(key, min, max);
+  }
+  Vec2 vec2(const std::string& key, double min, double max, const Vec2& base) {
+    s_.allow(key);
+    return over_ && !s_.has(key) ? base : s_.vec2(key, min, max);
+  }
+  std::vector<double> numbers(const std::string& key, double min, double max, const std::vector<double>& base) {
+    s_.allow(key);
+    return over_ && !s_.has(key) ? base : s_.numbers(key, min, max);
+  }
+  /// A nested section: required in a rig file, an empty one over a rig when not given.
+  RigKeys section(const std::string& key) {
+    s_.allow(key);
+    if (over_ && !s_.has(key))
+      return RigKeys(YamlSection(YAML::Node(YAML::NodeType::Map), s_.file(), s_.keyPath(key)), true);
+    return RigKeys(s_.section(key), over_);
+  }
+  YamlSection& raw() { return s_; }
+  bool over() const { return over_; }
+
+ private:
+  YamlSection s_;
+  bool over_;
+};
+
+/// The sections of a rig file, read into `rig` (a whole rig from a file; or over `rig` when
+/// `root.over()`).
+void readRigSections(RigKeys root, const std::filesystem::path& base_dir, Rig& rig) {
+  RigKeys coils = root.section("coils");
+  std::vector<double> base_angles_deg;
+  for (double a : rig.coils.angle_rad) base_angles_deg.push_back(a / kDegToRad);
+  const std::vector<double> angles = coils.numbers("angles_deg", -360.0, 360.0, base_angles_deg);
   if (angles.size() != static_cast<std::size_t>(kNumCoils)) {
-    coils.fail("angles_deg", fmt::format("expected {} angles, got {}", kNumCoils, angles.size()));
+    coils.raw().fail("angles_deg", fmt::format("expected {} angles, got {}", kNumCoils, angles.size()));
   }
   for (int i = 0; i < kNumCoils; ++i)
     rig.coils.angle_rad[static_cast<size_t>(i)] = angles[static_cast<size_t>(i)] * kDegToRad;
@@ -118,76 +154,110 @@ Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
     for (int j = 0; j < i; ++j) {
       const double apart = std::remainder(angles[static_cast<size_t>(i)] - angles[static_cast<size_t>(j)], 360.0);
       if (std::abs(apart) < kMinCoilSeparationDeg) {
-        coils.fail("angles_deg", fmt::format("coils {} and {} sit at the same angle; expected them at least {:g} "
-                                             "degrees apart",
-                                             j + 1, i + 1, kMinCoilSeparationDeg));
+        coils.raw().fail("angles_deg", fmt::format("coils {} and {} sit at the same angle; expected them at least {:g} "
+                                                   "degrees apart",
+                                                   j + 1, i + 1, kMinCoilSeparationDeg));
       }
     }
   }
-  rig.coils.resistance_ohm = coils.number("resistance_ohm", 1e-3, 1e3);
-  rig.coils.supply_v = coils.number("supply_v", 1e-3, 1e3);
-  rig.coils.max_current_a = coils.number("max_current_a", 1e-3, 100.0);
+  rig.coils.resistance_ohm = coils.number("resistance_ohm", 1e-3, 1e3, rig.coils.resistance_ohm);
+  rig.coils.supply_v = coils.number("supply_v", 1e-3, 1e3, rig.coils.supply_v);
+  rig.coils.max_current_a = coils.number("max_current_a", 1e-3, 100.0, rig.coils.max_current_a);
   if (rig.coils.max_current_a > rig.coils.supply_v / rig.coils.resistance_ohm * (1.0 + 1e-9)) {
-    coils.fail("max_current_a", fmt::format("expected at most supply_v / resistance_ohm = {:g} A",
-                                            rig.coils.supply_v / rig.coils.resistance_ohm));
+    coils.raw().fail("max_current_a", fmt::format("expected at most supply_v / resistance_ohm = {:g} A",
+                                                  rig.coils.supply_v / rig.coils.resistance_ohm));
   }
-  rig.coils.source_distance_m = coils.number("source_distance_mm", 1.0, 1000.0) * 1e-3;
-  rig.coils.centre_field_t = coils.number("centre_field_mt", 1e-3, 1e4) * 1e-3;
-  coils.finish();
+  rig.coils.source_distance_m =
+      coils.number("source_distance_mm", 1.0, 1000.0, rig.coils.source_distance_m * 1e3) * 1e-3;
+  rig.coils.centre_field_t = coils.number("centre_field_mt", 1e-3, 1e4, rig.coils.centre_field_t * 1e3) * 1e-3;
+  coils.raw().finish();
 
-  YamlSection droplet = root.section("droplet");
-  rig.droplet.volume_m3 = droplet.number("volume_ml", 1e-6, 10.0) * 1e-6;
-  rig.droplet.density_kg_m3 = droplet.number("density_kg_m3", 100.0, 20000.0);
-  rig.droplet.susceptibility = droplet.number("susceptibility", 1e-6, 100.0);
-  rig.droplet.saturation_field_t = droplet.number("saturation_field_mt", 1e-3, 1e4) * 1e-3;
-  rig.droplet.drag_n_s_per_m = droplet.number("drag_n_s_per_m", 1e-9, 1.0);
-  rig.droplet.footprint_radius_m = droplet.number("footprint_radius_mm", 1e-3, 100.0) * 1e-3;
-  droplet.finish();
+  RigKeys droplet = root.section("droplet");
+  DropletSettings& d = rig.droplet;
+  d.volume_m3 = droplet.number("volume_ml", 1e-6, 10.0, d.volume_m3 * 1e6) * 1e-6;
+  d.density_kg_m3 = droplet.number("density_kg_m3", 100.0, 20000.0, d.density_kg_m3);
+  d.susceptibility = droplet.number("susceptibility", 1e-6, 100.0, d.susceptibility);
+  d.saturation_field_t = droplet.number("saturation_field_mt", 1e-3, 1e4, d.saturation_field_t * 1e3) * 1e-3;
+  d.drag_n_s_per_m = droplet.number("drag_n_s_per_m", 1e-9, 1.0, d.drag_n_s_per_m);
+  d.footprint_radius_m = droplet.number("footprint_radius_mm", 1e-3, 100.0, d.footprint_radius_m * 1e3) * 1e-3;
+  droplet.raw().finish();
 
-  YamlSection deformation = root.section("deformation");
-  rig.deformation.sigma_per_t = deformation.number("sigma_per_mt", 0.0, 100.0) * 1e3;
-  rig.deformation.sigma_max = deformation.number("sigma_max", 1.0 + 1e-6, 100.0);
-  deformation.finish();
+  RigKeys deformation = root.section("deformation");
+  rig.deformation.sigma_per_t =
+      deformation.number("sigma_per_mt", 0.0, 100.0, rig.deformation.sigma_per_t * 1e-3) * 1e3;
+  rig.deformation.sigma_max = deformation.number("sigma_max", 1.0 + 1e-6, 100.0, rig.deformation.sigma_max);
+  deformation.raw().finish();
 
-  YamlSection ball = root.section("ball");
-  rig.ball.diameter_m = ball.number("diameter_mm", 1e-3, 100.0) * 1e-3;
-  rig.ball.drag_n_s_per_m = ball.number("drag_n_s_per_m", 1e-12, 1.0);
-  rig.ball.friction_n = ball.number("friction_n", 0.0, 1.0);
-  rig.ball.contact_stiffness_n_per_m = ball.number("contact_stiffness_n_per_m", 1e-9, 1e6);
-  rig.ball.contact_smoothing_m = ball.number("contact_smoothing_mm", 1e-6, 10.0) * 1e-3;
-  ball.finish();
-
-  YamlSection camera = root.section("camera");
-  rig.camera.width_px = camera.integer("width_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
-  rig.camera.height_px = camera.integer("height_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx);
-  if (static_cast<long>(rig.camera.width_px) * rig.camera.height_px > bounds::kMaxCameraPixels) {
-    camera.fail("height_px", fmt::format("expected at most {} pixels per frame, got {} x {}", bounds::kMaxCameraPixels,
-                                         rig.camera.width_px, rig.camera.height_px));
+  RigKeys ball = root.section("ball");
+  BallSettings& b = rig.ball;
+  if (root.over() && ball.raw().has("diameter_mm")) {
+    ball.raw().fail("diameter_mm",
+                    "the objects' sizes are the scene's (the scenario's ball or objects), the same for "
+                    "the plant and the tracker");
   }
-  rig.camera.fps = camera.number("fps", 0.1, bounds::kMaxCameraFps);
-  rig.camera.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0);
-  rig.camera.centre_px = camera.vec2("centre_px", -1e5, 1e5);
-  rig.camera.rotation_rad = camera.number("rotation_deg", -180.0, 180.0, 0.0) * kDegToRad;
-  if (camera.has("lens")) rig.camera.lens = parseLens(camera.section("lens"), rig.camera);
-  camera.finish();
+  b.diameter_m = ball.number("diameter_mm", 1e-3, 100.0, b.diameter_m * 1e3) * 1e-3;
+  b.drag_n_s_per_m = ball.number("drag_n_s_per_m", 1e-12, 1.0, b.drag_n_s_per_m);
+  b.friction_n = ball.number("friction_n", 0.0, 1.0, b.friction_n);
+  b.contact_stiffness_n_per_m = ball.number("contact_stiffness_n_per_m", 1e-9, 1e6, b.contact_stiffness_n_per_m);
+  b.contact_smoothing_m = ball.number("contact_smoothing_mm", 1e-6, 10.0, b.contact_smoothing_m * 1e3) * 1e-3;
+  ball.raw().finish();
 
-  if (root.has("tracker")) rig.tracker = parseTracker(root.section("tracker"));
+  RigKeys camera = root.section("camera");
+  CameraSettings& c = rig.camera;
+  if (root.over()) {
+    for (const char* key : {"width_px", "height_px", "fps"}) {
+      if (camera.raw().has(key)) {
+        camera.raw().fail(key, "the frames' size and rate are the camera's, the same for the renderer and the tracker");
+      }
+    }
+  }
+  c.width_px = camera.integer("width_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx, c.width_px);
+  c.height_px = camera.integer("height_px", bounds::kMinCameraSidePx, bounds::kMaxCameraSidePx, c.height_px);
+  if (static_cast<long>(c.width_px) * c.height_px > bounds::kMaxCameraPixels) {
+    camera.raw().fail("height_px", fmt::format("expected at most {} pixels per frame, got {} x {}",
+                                               bounds::kMaxCameraPixels, c.width_px, c.height_px));
+  }
+  c.fps = camera.number("fps", 0.1, bounds::kMaxCameraFps, c.fps);
+  c.mm_per_px = camera.number("mm_per_px", 1e-4, 100.0, c.mm_per_px);
+  c.centre_px = camera.vec2("centre_px", -1e5, 1e5, c.centre_px);
+  c.rotation_rad = camera.raw().number("rotation_deg", -180.0, 180.0, c.rotation_rad / kDegToRad) * kDegToRad;
+  if (camera.raw().has("lens")) c.lens = parseLens(camera.raw().section("lens"), c);
+  camera.raw().finish();
 
-  if (root.has("field_map")) rig.field_map = parseFieldMap(root.section("field_map"), base_dir);
+  if (root.over()) {
+    // What the software is, not the rig: the same for the plant and the controllers.
+    static const std::pair<const char*, const char*> kSoftware[] = {
+        {"name", "a rig's name"},
+        {"control", "the control cycle is the loop's"},
+        {"tracker", "the tracker's thresholds are the software's"},
+        {"field_map", "the field map is what the controllers plan on; the plant keeps its own analytic truth"},
+    };
+    for (const auto& [key, why] : kSoftware) {
+      if (root.raw().has(key)) root.raw().fail(key, std::string(why) + ", not the plant's: keep it in the rig file");
+    }
+  } else {
+    if (root.raw().has("tracker")) rig.tracker = parseTracker(root.raw().section("tracker"));
+    if (root.raw().has("field_map")) rig.field_map = parseFieldMap(root.raw().section("field_map"), base_dir);
+    RigKeys control = root.section("control");
+    rig.cycle_s = control.number("cycle_ms", 0.1, 10000.0, rig.cycle_s * 1e3) * 1e-3;
+    control.raw().finish();
+  }
 
-  YamlSection control = root.section("control");
-  rig.cycle_s = control.number("cycle_ms", 0.1, 10000.0) * 1e-3;
-  control.finish();
-
-  YamlSection workspace = root.section("workspace");
-  rig.dish_diameter_m = workspace.number("dish_diameter_mm", 1.0, 10000.0) * 1e-3;
-  workspace.finish();
+  RigKeys workspace = root.section("workspace");
+  rig.dish_diameter_m = workspace.number("dish_diameter_mm", 1.0, 10000.0, rig.dish_diameter_m * 1e3) * 1e-3;
+  workspace.raw().finish();
 
   if (rig.dish_diameter_m / 2.0 >= rig.coils.source_distance_m) {
-    workspace.fail("dish_diameter_mm",
-                   "expected the dish to lie inside the coils' sources (radius < coils.source_distance_mm)");
+    workspace.raw().fail("dish_diameter_mm",
+                         "expected the dish to lie inside the coils' sources (radius < coils.source_distance_mm)");
   }
-  root.finish();
+  root.raw().finish();
+}
+
+Rig parseRigSection(YamlSection root, const std::filesystem::path& base_dir) {
+  Rig rig;
+  rig.name = root.text("name");
+  readRigSections(RigKeys(std::move(root), false), base_dir, rig);
   return rig;
 }
 
@@ -215,6 +285,12 @@ Rig loadRig(const std::string& file_or_builtin) {
 
 Rig parseRig(const std::string& yaml_text, const std::string& label, const std::string& base_dir) {
   return parseRigSection(YamlSection::fromText(yaml_text, label), base_dir);
+}
+
+Rig overrideRig(const Rig& base, YamlSection keys) {
+  Rig rig = base;
+  readRigSections(RigKeys(std::move(keys), true), "", rig);
+  return rig;
 }
 
 }  // namespace ferro

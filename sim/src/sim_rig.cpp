@@ -10,12 +10,14 @@ constexpr std::uint64_t kCameraStreamSalt = 0x9E3779B97F4A7C15ULL;
 
 SimRig::SimRig(const Rig& rig, const PlantSettings& plant, const PlantState& initial, const SimRigSettings& settings,
                const Scene& scene)
-    : period_s_(rig.cycle_s), plant_(rig, plant, initial, scene), driver_(rig.coils.max_current_a) {
+    : period_s_(rig.cycle_s),
+      plant_(settings.true_rig.value_or(rig), plant, initial, scene),
+      driver_(settings.true_rig.value_or(rig).coils.max_current_a) {
   if (settings.camera) {
     SimCameraSettings camera_settings = settings.camera_settings;
     camera_settings.seed = plant.seed ^ kCameraStreamSalt;
     // Camera and tracker see the plant's scene: the one given, or the rig's ball in a state with one.
-    camera_.emplace(rig, camera_settings, plant_.scene());
+    camera_.emplace(settings.true_rig.value_or(rig), camera_settings, plant_.scene());
     camera_tracker_.emplace(*camera_, rig, estimation::TrackerSettings{}, plant_.scene());
     for (int i = 0; i < plant_.state().object_count; ++i) {
       camera_tracker_->tracker().expectObjectAt(i, plant_.state().objects[static_cast<std::size_t>(i)].position);

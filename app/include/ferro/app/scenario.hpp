@@ -26,7 +26,11 @@ struct Scenario {
   std::string name;
   /// The scenario's `rig` value: a built-in rig's name or a rig file's path.
   std::string rig_source = "paper";
+  /// The rig the controllers, the estimator and the tracker know.
   Rig rig;
+  /// The rig the simulated plant and camera are: `rig` with `plant.true_rig`'s keys over it
+  /// (docs/scenarios.md), `rig` itself when the file gives none.
+  Rig plant_rig;
   double duration_s = 0.0;
   /// Metrics ignore the first settle_s seconds of track tasks.
   double settle_s = 0.0;
@@ -44,6 +48,9 @@ struct Scenario {
   /// starts, indexed like scene.objects. A transport task pushes object 0.
   Scene scene;
   std::vector<Vec2> initial_objects;
+  /// The scene as the plant has it: each object whose drag or friction the file leaves to the
+  /// rig's ball takes it from plant_rig's ball; what the file gives is the truth for both.
+  Scene plant_scene;
   /// The simulated rig's profile (`plant.profile`), whose defaults the plant section's keys
   /// override: the plant, the rendered camera and the estimator's measurement noise.
   PlantProfile profile = PlantProfile::kIdeal;

@@ -11,6 +11,8 @@
 
 namespace ferro {
 
+class YamlSection;
+
 struct CoilSettings {
   /// Azimuth of each coil's axis, counter-clockwise from +x [rad].
   std::array<double, kNumCoils> angle_rad{};
@@ -141,6 +143,12 @@ Rig loadRig(const std::string& file_or_builtin);
 /// Parses rig YAML text (`label` names it in messages; a calibrated field map's file is taken
 /// relative to `base_dir`). Throws ConfigError.
 Rig parseRig(const std::string& yaml_text, const std::string& label, const std::string& base_dir = "");
+/// `base` with the keys of a rig file's sections in `keys` put over it, every key optional: a
+/// scenario's `plant.true_rig`, the rig the simulated plant is while the controllers keep
+/// `base`. Validated as a rig file is, on the values that result. What the software is rather
+/// than the rig (name, control, tracker, field_map) and what the scene and the tracker share
+/// (ball.diameter_mm, camera width, height and fps) are refused. Throws ConfigError.
+Rig overrideRig(const Rig& base, YamlSection keys);
 /// The YAML text of a built-in rig, or an empty string when there is none of that name.
 std::string builtinRigText(const std::string& name);
 

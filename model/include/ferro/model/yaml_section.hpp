@@ -52,6 +52,10 @@ class YamlSection {
   /// A list of mappings (`key[0]`, `key[1]`, ... in messages); every item must be a mapping.
   std::vector<YamlSection> sections(const std::string& key);
 
+  /// Counts `key` as one this section knows, given or not: an optional key read another way
+  /// (finish() then suggests it for a slip).
+  void allow(const std::string& key) { read_.insert(key); }
+
   /// Throws ConfigError naming the first key that was never read, and the key read that it is
   /// likely a slip for. (A required key that is missing is reported as the typo it likely is.)
   void finish() const;

@@ -24,6 +24,9 @@ struct SimRigSettings {
   double camera_noise_m = 0.0;
   /// How the camera renders; its seed is replaced by one drawn from the plant's.
   SimCameraSettings camera_settings;
+  /// The rig the plant and the rendered camera are, when not the one the tracker knows (a
+  /// scenario's `plant.true_rig`); the driver's limit is then this rig's.
+  std::optional<Rig> true_rig;
 };
 
 class SimRig final : public hardware::LoopClock {
