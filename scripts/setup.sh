@@ -9,6 +9,7 @@ packages=(
   libssl-dev python3 python3-matplotlib
   clang libfuzzer-14-dev clang-format
   libcpp-httplib-dev chromium python3-websocket
+  slurm-wlm munge
 )
 
 missing=()
