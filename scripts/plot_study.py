@@ -11,9 +11,16 @@ Reads STUDY_DIR/results.csv and each run's log.csv and writes STUDY_DIR/plots/:
   <scenario>-solve.png     solve-time histogram of each controller over all seeds
   study-errors.png         rms error of every scenario and controller that has one (not the
                            manipulation tasks), mean and spread over seeds
+
+For a sweep (STUDY_DIR/study.json names varied keys) it writes instead, per scenario and key:
+  <scenario>-vs-<key>.png  each controller's success rate and main error (droplet rms for a
+                           track, ball rms for a transport, objects done for a manipulation;
+                           the axis rms beside it for a track) against the key's value, the other
+                           keys and the seeds pooled: the degradation curves
 """
 
 import csv
+import json
 import math
 import os
 import sys
@@ -213,6 +220,65 @@ def plot_summary(results, scenarios, controllers, out_path):
     return True
 
 
+def succeeded(row):
+    if row["outcome"] != "completed":
+        return False
+    return row["task"] == "track" or row["completed"] == "1"
+
+
+MAIN_METRIC = {"track": ("droplet_rms_mm", "droplet rms error [mm]"),
+               "transport": ("ball_rms_mm", "ball rms error [mm]")}
+
+
+def plot_degradation(scenario, rows, key, values, controllers, out_path):
+    """Success rate and main error against one varied key's value, per controller."""
+    task = rows[0]["task"]
+    metric, metric_label = MAIN_METRIC.get(task, ("objects_done", "objects done"))
+    panels = 3 if task == "track" else 2
+    fig, axes = plt.subplots(1, panels, figsize=(4.2 * panels, 3.6))
+    numeric = all(not math.isnan(number(v)) for v in values)
+    x = [number(v) for v in values] if numeric else list(range(len(values)))
+    for controller in controllers:
+        rate, mean, spread, axis = [], [], [], []
+        for v in values:
+            cell = [r for r in rows if r["controller"] == controller and r[key] == v]
+            rate.append(sum(succeeded(r) for r in cell) / len(cell) if cell else math.nan)
+            m = np.array([number(r[metric]) for r in cell])
+            m = m[~np.isnan(m)]
+            mean.append(m.mean() if len(m) else math.nan)
+            spread.append(m.std(ddof=1) if len(m) > 1 else 0.0)
+            a = np.array([number(r["angle_rms_deg"]) for r in cell])
+            a = a[~np.isnan(a)]
+            axis.append(a.mean() if len(a) else math.nan)
+        style = dict(color=colour(controller), label=label(controller), marker="o")
+        axes[0].plot(x, rate, **style)
+        axes[1].errorbar(x, mean, yerr=spread, capsize=3, **style)
+        if task == "track":
+            axes[2].plot(x, axis, **style)
+    axes[0].set_ylabel("success rate")
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[1].set_ylabel(metric_label + " (mean, sd)")
+    if task == "track":
+        axes[2].set_ylabel("axis rms error [deg]")
+    for ax in axes:
+        ax.set_xlabel(key)
+        if not numeric:
+            ax.set_xticks(x)
+            ax.set_xticklabels(values, rotation=30, ha="right", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend()
+    fig.suptitle(f"{scenario}: against {key}", fontsize=10)
+    save(fig, out_path)
+
+
+def read_vary(study_dir):
+    path = os.path.join(study_dir, "study.json")
+    if not os.path.isfile(path):
+        return []
+    with open(path) as f:
+        return json.load(f).get("vary", [])
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -228,6 +294,17 @@ def main(argv):
     scenarios = list(dict.fromkeys(r["scenario"] for r in results))
     controllers = list(dict.fromkeys(r["controller"] for r in results))
     written = 0
+    vary = read_vary(study_dir)
+    if vary:
+        for scenario in scenarios:
+            rows = [r for r in results if r["scenario"] == scenario]
+            for k in vary:
+                name = k["key"].replace(".", "_")
+                plot_degradation(scenario, rows, k["key"], k["values"], controllers,
+                                 os.path.join(plots, f"{scenario}-vs-{name}.png"))
+                written += 1
+        print(f"plot_study.py: wrote {written} plots to {plots}")
+        return 0
     for scenario in scenarios:
         rows = [r for r in results if r["scenario"] == scenario]
         transport = rows[0]["task"] == "transport"

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <ostream>
 #include <sstream>
@@ -22,8 +23,11 @@
 #include "ferro/app/input_bounds.hpp"
 #include "ferro/app/metric_text.hpp"
 #include "ferro/app/output_paths.hpp"
+#include "ferro/app/sha256.hpp"
 #include "ferro/app/study_jobs.hpp"
+#include "ferro/app/study_slurm.hpp"
 #include "ferro/app/study_report.hpp"
+#include "ferro/model/config_error.hpp"
 #include "ferro/model/input_error.hpp"
 
 namespace ferro::app {
@@ -84,19 +88,27 @@ void checkOptions(const StudyOptions& options) {
   if (!options.settings_file.empty() && !fs::is_regular_file(options.settings_file, unreadable)) {
     throw InputError(options.settings_file + ": no such settings file");
   }
+  for (const std::string& file : options.settings_variants) {
+    if (!fs::is_regular_file(file, unreadable))
+      throw InputError(options.sweep_file + ": settings: " + file + ": no such settings file");
+  }
+  if (!options.settings_variants.empty() && !options.settings_file.empty()) {
+    throw InputError("study: --settings and the sweep's settings: give the files in one place (" + options.sweep_file +
+                     ")");
+  }
   if (!options.plot_script.empty() && !fs::is_regular_file(options.plot_script, unreadable)) {
     throw InputError(options.plot_script + ": no such plot script");
   }
 }
 
-Job simJob(const StudyOptions& options, const std::string& scenario_file, const StudyRun& run) {
+Job simJob(const StudyOptions& options, const StudyCase& c, const StudyRun& run) {
   const fs::path dir = fs::path(options.out_dir) / run.dir;
   Job job;
-  job.argv = {options.ferro_binary,     "sim",   scenario_file, "--controller", run.controller, "--seed",
+  job.argv = {options.ferro_binary,     "sim",   c.file,      "--controller", run.controller, "--seed",
               fmt::to_string(run.seed), "--out", dir.string()};
-  if (!options.settings_file.empty()) {
+  if (!c.settings_file.empty()) {
     job.argv.push_back("--settings");
-    job.argv.push_back(options.settings_file);
+    job.argv.push_back(c.settings_file);
   }
   if (!options.camera) job.argv.push_back("--no-camera");
   job.argv.push_back("--budget");
@@ -159,18 +171,7 @@ std::string plot(const StudyOptions& options) {
   Job job;
   job.argv = {options.python, options.plot_script, options.out_dir};
   job.output_file = (fs::path(options.out_dir) / "plots.log").string();
-  // execv needs a path: find the interpreter on PATH as a shell would.
-  if (job.argv[0].find('/') == std::string::npos) {
-    std::stringstream path(std::getenv("PATH") != nullptr ? std::getenv("PATH") : "/usr/bin:/bin");
-    std::string entry;
-    while (std::getline(path, entry, ':')) {
-      const fs::path candidate = fs::path(entry) / job.argv[0];
-      if (::access(candidate.c_str(), X_OK) == 0) {
-        job.argv[0] = candidate.string();
-        break;
-      }
-    }
-  }
+  job.argv[0] = programOnPath(job.argv[0]);  // execv needs a path
   const JobOutcome outcome = runJobs({job}, 1, nullptr, options.stop).front();
   if (outcome.exit_code == 0) return "";
   if (options.stop != nullptr && options.stop->requested()) {
@@ -223,6 +224,13 @@ const char* toString(RunOutcome outcome) {
   return "unknown";
 }
 
+const char* toString(StudyExecutor executor) { return executor == StudyExecutor::kSlurm ? "slurm" : "local"; }
+
+int StudyResult::missing() const {
+  return static_cast<int>(
+      std::count_if(runs.begin(), runs.end(), [](const StudyRun& r) { return r.outcome == RunOutcome::kNotRun; }));
+}
+
 int StudyResult::failed() const {
   return static_cast<int>(std::count_if(runs.begin(), runs.end(), [](const StudyRun& r) {
     return r.outcome == RunOutcome::kFailed || r.outcome == RunOutcome::kNotRun;
@@ -234,77 +242,249 @@ std::vector<std::string> studyScenarioFiles(const std::string& dir) {
                        "run from the repository root or name scenario files");
 }
 
-StudyResult runStudy(const StudyOptions& options) {
-  checkOptions(options);
+namespace {
+
+/// "ferro sim ...": the command line a run's provenance records for its argv.
+std::string commandText(const std::vector<std::string>& argv) {
+  std::string line = "ferro";
+  for (std::size_t i = 1; i < argv.size(); ++i) line += " " + argv[i];
+  return line;
+}
+
+/// A case's label in the report: the scenario's name and what the case sets.
+std::string caseLabel(const StudyOptions& options, const StudyCase& c) {
+  std::string what;
+  for (std::size_t k = 0; k < c.values.size(); ++k) {
+    what += fmt::format("{}{}={}", what.empty() ? "" : ", ", options.vary[k].key, c.values[k]);
+  }
+  if (!options.settings_variants.empty()) {
+    what += fmt::format("{}settings={}", what.empty() ? "" : ", ", fs::path(c.settings_file).stem().string());
+  }
+  return what.empty() ? c.name : c.name + " [" + what + "]";
+}
+
+/// The file whose text a case's runs read, with the sweep's values in it; throws InputError
+/// naming the sweep, the values and the scenario when the copy is no valid scenario.
+std::string writeCaseScenario(const StudyOptions& options, const StudyCase& c, const std::string& base_text,
+                              long combination_index) {
+  std::string text = base_text;
+  std::string values;
+  for (std::size_t k = 0; k < options.vary.size(); ++k) {
+    const std::vector<std::size_t> at = combination(options.vary, combination_index);
+    values += fmt::format("{}{} = {}", values.empty() ? "" : ", ", options.vary[k].key, c.values[k]);
+    try {
+      text = withValue(text, options.vary[k].key, options.vary[k].values[at[k]]);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("{}: vary: {} in {}: {}", options.sweep_file, options.vary[k].key,
+                                   options.scenario_files[c.source], e.what()));
+    }
+  }
+  const fs::path folder = pathInside(options.out_dir, fs::path("scenarios") / c.name);
+  fs::create_directories(folder);
+  const fs::path file = folder / fmt::format("v{:03d}.yaml", combination_index);
+  const std::string header = fmt::format("# {} with {} (ferro study --sweep {})\n", options.scenario_files[c.source],
+                                         values, options.sweep_file);
+  std::ofstream out(file);
+  out << header << text;
+  if (!out) throw std::runtime_error(file.string() + ": cannot write the sweep's scenario");
+  return file.string();
+}
+
+/// Whether a run's folder holds the finished result of this very run: its exit code, and a
+/// summary of the same command, scenario text and program.
+bool finishedEarlier(const StudyOptions& options, const StudyRun& run, const std::string& scenario_sha) {
+  const fs::path dir = fs::path(options.out_dir) / run.dir;
+  std::ifstream code_in(dir / "exit_code");
+  int code = -1;
+  if (!(code_in >> code) || (code != 0 && code != 1)) return false;
+  std::ifstream in(dir / "summary.json");
+  if (!in) return false;
+  const json summary = json::parse(in, nullptr, false);
+  if (summary.is_discarded() || !summary.is_object()) return false;
+  const json provenance = summary.value("provenance", json::object());
+  return provenance.value("command", "") == commandText(run.argv) &&
+         provenance.value("scenario_sha256", "") == scenario_sha &&
+         provenance.value("ferro_version", "") == ferroVersion();
+}
+
+/// Reads a finished run's exit code (written beside its output) and summary into `run`; a run
+/// with neither has not finished (missing).
+void collectFromDisk(const StudyOptions& options, StudyRun& run) {
+  const fs::path dir = fs::path(options.out_dir) / run.dir;
+  std::ifstream code_in(dir / "exit_code");
+  JobOutcome outcome;
+  if (!(code_in >> outcome.exit_code)) {
+    run.outcome = RunOutcome::kNotRun;
+    run.message = fs::exists(dir / "output.txt") ? "started, never finished (no exit_code)" : "never ran";
+    return;
+  }
+  std::ifstream wall_in(dir / "wall_s");
+  wall_in >> outcome.wall_s;
+  collect(options, outcome, (dir / "output.txt").string(), run);
+}
+
+void writeExitCode(const StudyOptions& options, const StudyRun& run, const JobOutcome& outcome) {
+  const fs::path dir = fs::path(options.out_dir) / run.dir;
+  std::ofstream(dir / "wall_s") << fmt::format("{:.3f}\n", outcome.wall_s);
+  std::ofstream(dir / "exit_code") << outcome.exit_code << "\n";
+}
+
+json caseJson(const StudyCase& c) {
+  return {{"source", c.source}, {"name", c.name}, {"values", c.values}, {"settings_file", c.settings_file},
+          {"file", c.file},     {"dir", c.dir}};
+}
+
+/// DIR/study.json: what `ferro study --collect DIR` needs to read the runs back.
+void writeStudyJson(const StudyOptions& options, const StudyResult& result) {
+  json vary = json::array();
+  for (const SweepKey& k : options.vary) {
+    json values = json::array();
+    for (const YAML::Node& v : k.values) values.push_back(valueText(v));
+    vary.push_back({{"key", k.key}, {"values", values}});
+  }
+  json cases = json::array();
+  for (const StudyCase& c : result.cases) cases.push_back(caseJson(c));
+  json runs = json::array();
+  for (const StudyRun& r : result.runs) {
+    runs.push_back(
+        {{"case", r.scenario}, {"controller", r.controller}, {"seed", r.seed}, {"dir", r.dir}, {"argv", r.argv}});
+  }
+  const json doc = {{"ferro_version", ferroVersion()},
+                    {"command_line", options.command_line},
+                    {"sweep_file", options.sweep_file},
+                    {"scenario_files", options.scenario_files},
+                    {"controllers", options.controllers},
+                    {"seeds", options.seeds},
+                    {"settings_file", options.settings_file},
+                    {"settings_variants", options.settings_variants},
+                    {"camera", options.camera},
+                    {"budget", mpc::toString(options.budget)},
+                    {"profile", options.profile ? json(toString(*options.profile)) : json(nullptr)},
+                    {"executor", toString(options.executor)},
+                    {"jobs", options.jobs},
+                    {"slurm_job", result.slurm_job},
+                    {"vary", vary},
+                    {"cases", cases},
+                    {"runs", runs}};
+  const fs::path file = fs::path(options.out_dir) / "study.json";
+  std::ofstream out(file);
+  out << doc.dump(1) << "\n";
+  if (!out) throw std::runtime_error(file.string() + ": cannot write the study's plan");
+}
+
+/// Reads every scenario, makes the cases (writing a sweep's scenario copies) and the runs, and
+/// readies each run's folder: emptied, or kept when it finished earlier and `resume` is set.
+StudyResult planStudy(const StudyOptions& options) {
   StudyResult result;
   // Every file is read before anything runs: a typo fails at once, not after minutes.
-  for (const std::string& file : options.scenario_files)
-    result.scenarios.push_back(loadScenario(file, options.profile));
-  for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
+  std::vector<Scenario> sources;
+  std::vector<std::string> texts;
+  for (const std::string& file : options.scenario_files) {
+    sources.push_back(loadScenario(file, options.profile));
+    std::ifstream in(file);
+    texts.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  for (std::size_t i = 0; i < sources.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
-      if (result.scenarios[i].name == result.scenarios[j].name) {
-        throw InputError(options.scenario_files[i] + ": scenario name '" + result.scenarios[i].name +
-                         "' is also the name of " + options.scenario_files[j]);
+      if (sources[i].name == sources[j].name) {
+        throw InputError(options.scenario_files[i] + ": scenario name '" + sources[i].name + "' is also the name of " +
+                         options.scenario_files[j]);
+      }
+    }
+  }
+  prepareOutputDir(options.out_dir, "--out");
+
+  const long combinations = options.vary.empty() ? 1 : combinationCount(options.vary);
+  const std::vector<std::string> settings =
+      options.settings_variants.empty() ? std::vector<std::string>{options.settings_file} : options.settings_variants;
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    for (long v = 0; v < combinations; ++v) {
+      for (std::size_t k = 0; k < settings.size(); ++k) {
+        StudyCase c;
+        c.source = s;
+        c.name = sources[s].name;
+        c.settings_file = settings[k];
+        const std::vector<std::size_t> at = combination(options.vary, v);
+        for (std::size_t key = 0; key < options.vary.size(); ++key) {
+          c.values.push_back(valueText(options.vary[key].values[at[key]]));
+        }
+        std::string tag = options.vary.empty() ? "" : fmt::format("v{:03d}", v);
+        if (!options.settings_variants.empty()) tag += fmt::format("{}s{}", tag.empty() ? "" : "-", k);
+        c.dir = (fs::path("runs") / c.name / tag).lexically_normal().string();
+        if (!c.dir.empty() && c.dir.back() == '/') c.dir.pop_back();
+        Scenario scenario;
+        if (options.vary.empty()) {
+          c.file = options.scenario_files[s];
+          scenario = sources[s];
+        } else {
+          c.file = writeCaseScenario(options, c, texts[s], v);
+          try {
+            scenario = loadScenario(c.file, options.profile);
+          } catch (const ConfigError& e) {
+            throw InputError(fmt::format("{}: vary: {} makes {} no valid scenario: {}", options.sweep_file,
+                                         caseLabel(options, c), options.scenario_files[s], e.what()));
+          }
+        }
+        scenario.name = caseLabel(options, c);
+        result.scenarios.push_back(std::move(scenario));
+        result.cases.push_back(std::move(c));
       }
     }
   }
 
   for (std::size_t i = 0; i < result.scenarios.size(); ++i) {
-    if (result.scenarios[i].plant.seed + static_cast<std::uint64_t>(options.seeds - 1) > bounds::kMaxSeed) {
+    const Scenario& scenario = result.scenarios[i];
+    const std::string& file = result.cases[i].file;
+    if (scenario.plant.seed + static_cast<std::uint64_t>(options.seeds - 1) > bounds::kMaxSeed) {
       throw InputError(fmt::format("{}: plant.seed {} and the {} seeds after it (--seeds) pass {}, the largest seed",
-                                   options.scenario_files[i], result.scenarios[i].plant.seed, options.seeds - 1,
-                                   bounds::kMaxSeed));
+                                   file, scenario.plant.seed, options.seeds - 1, bounds::kMaxSeed));
     }
     // Every seed's plant, before any run: a draw that cannot be built fails them all at once.
-    Scenario seeded = result.scenarios[i];
+    Scenario seeded = scenario;
     for (int k = 0; k < options.seeds; ++k, ++seeded.plant.seed) requireBuildablePlant(seeded);
   }
 
-  const auto started = std::chrono::steady_clock::now();
-  StudyEnvironment environment;
-  environment.cores = std::thread::hardware_concurrency();
-  environment.load_start = loadAverage1m();
-  environment.date = utcNow();
-
-  prepareOutputDir(options.out_dir, "--out");
-  std::vector<Job> jobs;
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
+    const StudyCase& c = result.cases[s];
+    const std::string scenario_sha = fileSha256(c.file);
     for (const std::string& controller : options.controllers) {
       for (int k = 0; k < options.seeds; ++k) {
         StudyRun run;
         run.scenario = s;
         run.controller = controller;
         run.seed = result.scenarios[s].plant.seed + static_cast<std::uint64_t>(k);
-        run.dir =
-            (fs::path("runs") / result.scenarios[s].name / fmt::format("{}-seed{}", controller, run.seed)).string();
+        run.dir = (fs::path(c.dir) / fmt::format("{}-seed{}", controller, run.seed)).string();
+        run.argv = simJob(options, c, run).argv;
         // A run's directory holds only this run: an old summary must not pass for a new one.
         // The name is checked when read; a link on the way could still lead outside --out.
         fs::create_directories(pathInside(options.out_dir, fs::path(run.dir).parent_path()));
         const fs::path dir = pathInside(options.out_dir, run.dir);
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-        jobs.push_back(simJob(options, options.scenario_files[s], run));
+        run.reused = options.resume && finishedEarlier(options, run, scenario_sha);
+        if (!run.reused) {
+          fs::remove_all(dir);
+          fs::create_directories(dir);
+        }
         result.runs.push_back(run);
       }
     }
   }
+  return result;
+}
 
-  std::size_t finished = 0;
-  int failed = 0;
-  runJobs(
-      jobs, options.jobs,
-      [&](std::size_t index, const JobOutcome& outcome) {
-        StudyRun& run = result.runs[index];
-        collect(options, outcome, jobs[index].output_file, run);
-        ++finished;
-        failed += run.outcome == RunOutcome::kFailed ? 1 : 0;
-        if (options.progress != nullptr) {
-          *options.progress << describeProgress(result, run, finished, jobs.size(), failed) << std::endl;
-        }
-      },
-      options.stop);
+StudyEnvironment startEnvironment() {
+  StudyEnvironment environment;
+  environment.cores = std::thread::hardware_concurrency();
+  environment.load_start = loadAverage1m();
+  environment.date = utcNow();
+  return environment;
+}
 
+/// results.csv, the plots and report.md of the runs as collected.
+void writeStudyFiles(StudyResult& result, const StudyOptions& options, StudyEnvironment environment,
+                     std::chrono::steady_clock::time_point started) {
   writeResultsCsv((fs::path(options.out_dir) / "results.csv").string(), result, options);
+  // Plots of an earlier run of the study must not pass for this one's.
+  fs::remove_all(fs::path(options.out_dir) / "plots");
   result.plot_problem = plot(options);
   environment.plots = plotFiles(options.out_dir);
   environment.load_end = loadAverage1m();
@@ -324,6 +504,130 @@ StudyResult runStudy(const StudyOptions& options) {
   std::ofstream out(report);
   out << studyReport(result, options, environment);
   if (!out) throw std::runtime_error(report.string() + ": cannot write the report");
+}
+
+}  // namespace
+
+StudyResult runStudy(const StudyOptions& options) {
+  checkOptions(options);
+  const auto started = std::chrono::steady_clock::now();
+  const StudyEnvironment environment = startEnvironment();
+  StudyResult result = planStudy(options);
+
+  std::vector<std::size_t> pending;
+  for (std::size_t i = 0; i < result.runs.size(); ++i) {
+    if (!result.runs[i].reused) pending.push_back(i);
+  }
+  if (options.executor == StudyExecutor::kSlurm) {
+    result.slurm_job = submitToSlurm(options, result, pending);
+    writeStudyJson(options, result);
+    for (StudyRun& run : result.runs) {
+      if (run.reused) collectFromDisk(options, run);
+    }
+    return result;
+  }
+  writeStudyJson(options, result);
+
+  std::vector<Job> jobs;
+  for (std::size_t i : pending) {
+    Job job;
+    job.argv = result.runs[i].argv;
+    job.output_file = (fs::path(options.out_dir) / result.runs[i].dir / "output.txt").string();
+    jobs.push_back(std::move(job));
+  }
+  std::size_t finished = 0;
+  int failed = 0;
+  runJobs(
+      jobs, options.jobs,
+      [&](std::size_t index, const JobOutcome& outcome) {
+        StudyRun& run = result.runs[pending[index]];
+        writeExitCode(options, run, outcome);
+        collect(options, outcome, jobs[index].output_file, run);
+        ++finished;
+        failed += run.outcome == RunOutcome::kFailed ? 1 : 0;
+        if (options.progress != nullptr) {
+          *options.progress << describeProgress(result, run, finished, jobs.size(), failed) << std::endl;
+        }
+      },
+      options.stop);
+  for (StudyRun& run : result.runs) {
+    if (run.reused) collectFromDisk(options, run);
+  }
+  if (options.progress != nullptr && jobs.size() < result.runs.size()) {
+    *options.progress << fmt::format("study: {} of {} runs kept from an earlier run of the same command",
+                                     result.runs.size() - jobs.size(), result.runs.size())
+                      << std::endl;
+  }
+  writeStudyFiles(result, options, environment, started);
+  return result;
+}
+
+StudyResult collectStudy(const std::string& out_dir, const StudyOptions& presentation) {
+  const auto started = std::chrono::steady_clock::now();
+  const StudyEnvironment environment = startEnvironment();
+  const fs::path file = fs::path(out_dir) / "study.json";
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": no such file; expected the folder of a `ferro study --out DIR`");
+  const json doc = json::parse(in, nullptr, false);
+  StudyOptions options = presentation;
+  StudyResult result;
+  try {
+    if (doc.is_discarded() || !doc.is_object()) throw std::invalid_argument("not a JSON object");
+    options.out_dir = out_dir;
+    options.sweep_file = doc.at("sweep_file").get<std::string>();
+    options.scenario_files = doc.at("scenario_files").get<std::vector<std::string>>();
+    options.controllers = doc.at("controllers").get<std::vector<std::string>>();
+    options.seeds = doc.at("seeds").get<int>();
+    options.settings_file = doc.at("settings_file").get<std::string>();
+    options.settings_variants = doc.at("settings_variants").get<std::vector<std::string>>();
+    options.camera = doc.at("camera").get<bool>();
+    options.budget = doc.at("budget").get<std::string>() == "wall" ? mpc::BudgetMode::kWall : mpc::BudgetMode::kVirtual;
+    options.profile = doc.at("profile").is_null()
+                          ? std::nullopt
+                          : std::optional<PlantProfile>(plantProfileFromName(doc.at("profile").get<std::string>()));
+    options.executor = doc.at("executor").get<std::string>() == "slurm" ? StudyExecutor::kSlurm : StudyExecutor::kLocal;
+    options.jobs = doc.at("jobs").get<int>();
+    if (options.command_line.empty()) options.command_line = doc.at("command_line").get<std::string>();
+    result.slurm_job = doc.at("slurm_job").get<std::string>();
+    for (const json& k : doc.at("vary")) {
+      SweepKey key{k.at("key").get<std::string>(), {}};
+      for (const json& v : k.at("values")) key.values.push_back(YAML::Load(v.get<std::string>()));
+      options.vary.push_back(std::move(key));
+    }
+    for (const json& c : doc.at("cases")) {
+      StudyCase sc;
+      sc.source = c.at("source").get<std::size_t>();
+      sc.name = c.at("name").get<std::string>();
+      sc.values = c.at("values").get<std::vector<std::string>>();
+      sc.settings_file = c.at("settings_file").get<std::string>();
+      sc.file = c.at("file").get<std::string>();
+      sc.dir = c.at("dir").get<std::string>();
+      if (sc.source >= options.scenario_files.size() || sc.values.size() != options.vary.size()) {
+        throw std::invalid_argument("a case that does not match the study's scenarios and keys");
+      }
+      result.cases.push_back(std::move(sc));
+    }
+    for (const json& r : doc.at("runs")) {
+      StudyRun run;
+      run.scenario = r.at("case").get<std::size_t>();
+      run.controller = r.at("controller").get<std::string>();
+      run.seed = r.at("seed").get<std::uint64_t>();
+      run.dir = r.at("dir").get<std::string>();
+      run.argv = r.at("argv").get<std::vector<std::string>>();
+      if (run.scenario >= result.cases.size()) throw std::invalid_argument("a run of no case");
+      pathInside(out_dir, run.dir);  // a run's folder named by a file is still inside the study's
+      result.runs.push_back(std::move(run));
+    }
+  } catch (const std::exception& e) {
+    throw InputError(file.string() + ": not a study's plan as `ferro study` writes it (" + e.what() + ")");
+  }
+  for (const StudyCase& c : result.cases) {
+    Scenario scenario = loadScenario(c.file, options.profile);
+    scenario.name = caseLabel(options, c);
+    result.scenarios.push_back(std::move(scenario));
+  }
+  for (StudyRun& run : result.runs) collectFromDisk(options, run);
+  writeStudyFiles(result, options, environment, started);
   return result;
 }
 
@@ -360,20 +664,28 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
   std::string header = "scenario,controller,seed,outcome,message";
   for (const auto& [name, pointer] : kMetrics) header += fmt::format(",{}", name);
   // Columns added later come last, so that readers by position keep working.
-  out << header
-      << ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile,objects_total,objects_done,"
-         "disturbed\n";
+  header +=
+      ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile,objects_total,objects_done,"
+      "disturbed";
+  // A sweep's columns: the settings file of each run, then one per varied key, named by it.
+  if (!options.settings_variants.empty()) header += ",settings";
+  for (const SweepKey& key : options.vary) header += "," + csvQuoted(key.key);
+  out << header << "\n";
   for (const StudyRun& run : result.runs) {
     const Scenario& scenario = result.scenarios[run.scenario];
-    std::string row = fmt::format("{},{},{},{},{}", csvField(scenario.name), run.controller, run.seed,
-                                  toString(run.outcome), csvField(run.message));
+    const StudyCase& c = result.cases[run.scenario];
+    std::string row = fmt::format("{},{},{},{},{}", csvField(c.name), run.controller, run.seed, toString(run.outcome),
+                                  csvField(run.message));
     for (const auto& [name, pointer] : kMetrics) row += "," + csvField(at(run.summary, pointer));
     row += fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", taskKindName(scenario),
                        csvField(scenario.rig.coils.max_current_a), options.camera ? 1 : 0, csvField(run.wall_s),
                        csvField(run.dir), csvField(at(run.summary, "/droplet_error_mm/axis_max")),
                        toString(scenario.profile), csvField(at(run.summary, "/objects_total")),
                        csvField(at(run.summary, "/objects_done")), csvField(at(run.summary, "/disturbed")));
-    out << row;
+    row.pop_back();  // the line's end comes after the sweep's columns
+    if (!options.settings_variants.empty()) row += "," + csvField(c.settings_file);
+    for (const std::string& value : c.values) row += "," + csvField(value);
+    out << row << "\n";
   }
   if (!out) throw std::runtime_error(path + ": cannot write the results");
 }

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -44,6 +46,17 @@ struct Running {
 };
 
 }  // namespace
+
+std::string programOnPath(const std::string& name) {
+  if (name.find('/') != std::string::npos) return name;
+  const char* path = std::getenv("PATH");
+  std::stringstream entries(path != nullptr ? path : "/usr/bin:/bin");
+  for (std::string entry; std::getline(entries, entry, ':');) {
+    const std::string candidate = (entry.empty() ? std::string(".") : entry) + "/" + name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return name;
+}
 
 std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, int parallel,
                                 const std::function<void(std::size_t, const JobOutcome&)>& done,

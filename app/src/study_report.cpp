@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "ferro/app/provenance.hpp"
+#include "ferro/app/sweep_report.hpp"
 
 namespace ferro::app {
 namespace {
@@ -231,7 +232,7 @@ void problems(std::string& md, const StudyResult& result) {
   bool any = false;
   for (const StudyRun& run : result.runs) {
     if (run.outcome == RunOutcome::kCompleted) continue;
-    if (!any) md += "\n## Runs that failed or stopped early\n\n";
+    if (!any) md += "\n## Runs that failed, stopped early or are missing\n\n";
     any = true;
     md += fmt::format("- {}, {}, seed {}: {}{} (`{}`)\n", result.scenarios[run.scenario].name, run.controller, run.seed,
                       toString(run.outcome), run.message.empty() ? "" : " — " + run.message, run.dir);
@@ -402,6 +403,7 @@ std::string studyReport(const StudyResult& result, const StudyOptions& options, 
     md += "\n## Where the NMPC beats the PID baseline, and where it loses\n\n";
     comparison(md, result, all);
   }
+  md += sweepReport(result, options);
   problems(md, result);
 
   md += "\n## The paper's figures\n\n";

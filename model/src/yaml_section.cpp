@@ -170,6 +170,14 @@ std::vector<std::string> YamlSection::texts(const std::string& key) {
   return values;
 }
 
+std::vector<YAML::Node> YamlSection::values(const std::string& key) {
+  const YAML::Node node = require(key);
+  if (!node.IsSequence()) fail(key, "expected a list, got " + describe(node));
+  std::vector<YAML::Node> items;
+  for (std::size_t i = 0; i < node.size(); ++i) items.push_back(node[i]);
+  return items;
+}
+
 std::string YamlSection::text(const std::string& key, const std::string& fallback) {
   return has(key) ? text(key) : (read_.insert(key), fallback);
 }

@@ -130,7 +130,7 @@ TEST(StudyTest, RunsThatFailAreReportedNotFatal) {
   EXPECT_EQ(csv[1].rfind("tiny-circle,nmpc,7,failed,", 0), 0u) << csv[1];
   const std::string report = readAll(fs::path(options.out_dir) / "report.md");
   EXPECT_TRUE(contains(report, "| tiny-circle | nmpc | 0/2 | n/a")) << report;
-  EXPECT_TRUE(contains(report, "Runs that failed or stopped early")) << report;
+  EXPECT_TRUE(contains(report, "Runs that failed, stopped early or are missing")) << report;
   EXPECT_TRUE(contains(report, "tiny-circle, pid, seed 8: failed")) << report;
 }
 

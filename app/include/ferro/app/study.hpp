@@ -17,10 +17,16 @@
 #include <nlohmann/json.hpp>
 
 #include "ferro/app/scenario.hpp"
+#include "ferro/app/sweep.hpp"
 #include "ferro/hardware/stop_signal.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 
 namespace ferro::app {
+
+/// Where a study's runs run: here, at most `jobs` at a time; or as one Slurm array job whose
+/// every task is one run (docs/slurm.md), collected afterwards with `ferro study --collect`.
+enum class StudyExecutor { kLocal, kSlurm };
+const char* toString(StudyExecutor executor);
 
 struct StudyOptions {
   /// Scenario files, in this order.
@@ -50,6 +56,21 @@ struct StudyOptions {
   std::string python = "/usr/bin/python3";
   /// How the study was asked for, quoted in the report so that it can be run again.
   std::string command_line;
+  /// A sweep (`--sweep`): each combination of the keys' values is put into a copy of every
+  /// scenario (DIR/scenarios/<scenario>/vNNN.yaml), each a case of its own.
+  std::vector<SweepKey> vary;
+  /// Each case run once with each of these settings files (--settings otherwise).
+  std::vector<std::string> settings_variants;
+  /// The sweep file, quoted in the report; empty for a plain study.
+  std::string sweep_file;
+  /// Keep the runs whose summary is complete and from the very same command, binary and
+  /// scenario text, and run only the rest (a sweep run again). A plain study starts afresh.
+  bool resume = false;
+  StudyExecutor executor = StudyExecutor::kLocal;
+  /// Slurm: write DIR/slurm/ without submitting it.
+  bool dry_run = false;
+  /// The program that submits to Slurm (a path, or a name looked up on PATH).
+  std::string sbatch = "sbatch";
   /// One line per finished run; null for silence.
   std::ostream* progress = nullptr;
   /// Stops the running runs cleanly and starts no more; the report covers what ran.
@@ -61,13 +82,32 @@ struct StudyOptions {
 enum class RunOutcome { kCompleted, kStopped, kFailed, kNotRun };
 const char* toString(RunOutcome outcome);
 
+/// One scenario as its runs read it: a scenario file, or a copy with a sweep's values in it, and
+/// the settings file they run with.
+struct StudyCase {
+  /// Index into StudyOptions::scenario_files.
+  std::size_t source = 0;
+  /// The scenario's own name (StudyResult::scenarios holds the case's, with its values).
+  std::string name;
+  /// The value of each varied key (valueText), in the sweep's order.
+  std::vector<std::string> values;
+  std::string settings_file;
+  /// The scenario file its runs read, and its runs' folder relative to the study's.
+  std::string file;
+  std::string dir;
+};
+
 struct StudyRun {
-  std::size_t scenario = 0;  // index into StudyResult::scenarios
+  std::size_t scenario = 0;  // index into StudyResult::scenarios and ::cases
   std::string controller;
   std::uint64_t seed = 0;
   /// The run's directory, relative to the study's.
   std::string dir;
   RunOutcome outcome = RunOutcome::kNotRun;
+  /// The run's command (argv[0] the ferro program).
+  std::vector<std::string> argv;
+  /// Kept from an earlier run of the same command (resume).
+  bool reused = false;
   /// Why it failed or stopped (the run's last words); empty when it completed.
   std::string message;
   /// summary.json; null when the run failed.
@@ -76,11 +116,17 @@ struct StudyRun {
 };
 
 struct StudyResult {
+  /// One per case: the case's scenario as read, its name with the case's values.
   std::vector<Scenario> scenarios;
+  std::vector<StudyCase> cases;
   std::vector<StudyRun> runs;
   /// Empty when the plots were made (or not asked for), else why not.
   std::string plot_problem;
+  /// Slurm: the array job's id once submitted; empty otherwise.
+  std::string slurm_job;
   int failed() const;
+  /// Runs that did not run or have not finished (Slurm tasks still queued or lost).
+  int missing() const;
 };
 
 /// The scenarios `ferro study` runs by default: DIR/paper-*.yaml, then DIR/fast-*.yaml,
@@ -92,6 +138,12 @@ std::vector<std::string> studyScenarioFiles(const std::string& dir);
 /// ConfigError (a bad scenario file) before running anything, std::runtime_error when the
 /// output cannot be written.
 StudyResult runStudy(const StudyOptions& options);
+
+/// Collects a study whose runs ran elsewhere (`ferro study --collect DIR`, after a Slurm
+/// executor): reads DIR/study.json, every run's files as they are now, and writes results.csv,
+/// the plots and report.md as a local study would, the runs not finished listed as missing.
+/// Throws InputError when DIR holds no study.
+StudyResult collectStudy(const std::string& out_dir, const StudyOptions& presentation);
 
 /// DIR/results.csv: a header and one row per run (design: docs/benchmarks.md).
 void writeResultsCsv(const std::string& path, const StudyResult& result, const StudyOptions& options);

@@ -26,6 +26,10 @@ struct JobOutcome {
   bool finished = false;
 };
 
+/// `name` as execv needs it: itself when it holds a slash, else the first executable of that name
+/// on PATH, as a shell would find it; `name` unchanged when there is none.
+std::string programOnPath(const std::string& name);
+
 /// Runs every job, at most `parallel` at once, and calls `done(index, outcome)` as each one
 /// ends (in the caller's thread, one call at a time). When `stop` fires, the running jobs get
 /// the signal it caught (a `ferro sim` then stops cleanly, coils zeroed, and writes its summary) and the

@@ -37,6 +37,8 @@ class YamlSection {
   std::string text(const std::string& key, const std::string& fallback);
   /// A list of strings.
   std::vector<std::string> texts(const std::string& key);
+  /// A list of values of any form, for a caller that reads each one by its own rules.
+  std::vector<YAML::Node> values(const std::string& key);
   /// A string that must be one of `choices`.
   std::string choice(const std::string& key, const std::vector<std::string>& choices);
   std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& fallback);
