@@ -102,6 +102,17 @@ if("app" IN_LIST FERRO_TEST_SUITES)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR}
                    ${CMAKE_CURRENT_SOURCE_DIR}/consumer "${FERRO_SANITIZE}")
 endif()
+# A real single-node Slurm, started by the tests' own scripts (scripts/slurm/local_slurm.sh,
+# docs/slurm.md): an array job, then a sweep through sbatch collected and checked against the
+# local executor. Skipped (77, with the reason) only when Slurm cannot start here.
+if("app" IN_LIST FERRO_TEST_SUITES AND NOT FERRO_SANITIZE)
+  add_test(NAME LocalSlurmRunsAnArrayJob COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_slurm_smoke.sh)
+  add_test(NAME SweepOnALocalSlurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:ferro>
+                   ${PROJECT_BINARY_DIR}/sweep-on-slurm)
+  set_tests_properties(LocalSlurmRunsAnArrayJob SweepOnALocalSlurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                       RUN_SERIAL TRUE)
+endif()
 if("app" IN_LIST FERRO_TEST_SUITES AND NOT FERRO_SANITIZE)
   add_test(NAME ConsoleInARealBrowser
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/console_browser_test.py $<TARGET_FILE:ferro>

@@ -301,6 +301,8 @@ bool finishedEarlier(const StudyOptions& options, const StudyRun& run, const std
   if (!in) return false;
   const json summary = json::parse(in, nullptr, false);
   if (summary.is_discarded() || !summary.is_object()) return false;
+  // A run a signal stopped (the study interrupted, a Slurm task cancelled) did not finish.
+  if (summary.value("stop", "") == "signal") return false;
   const json provenance = summary.value("provenance", json::object());
   return provenance.value("command", "") == commandText(run.argv) &&
          provenance.value("scenario_sha256", "") == scenario_sha &&

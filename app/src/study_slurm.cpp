@@ -59,8 +59,9 @@ exit "$code"
 }  // namespace
 
 std::string shellQuoted(const std::string& text) {
-  const bool plain = !text.empty() && text.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                                             "0123456789_-./=:,+@%") == std::string::npos;
+  const bool plain = !text.empty() && text.find_first_not_of(
+                                          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                          "0123456789_-./=:,+@%") == std::string::npos;
   if (plain) return text;
   std::string quoted = "'";
   for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -96,16 +97,17 @@ std::string submitToSlurm(const StudyOptions& options, const StudyResult& result
   Job job;
   job.argv = {programOnPath(options.sbatch), "--parsable", script.string()};
   if (job.argv[0].find('/') == std::string::npos) {
-    throw std::runtime_error(options.sbatch + ": not found on PATH; is Slurm's client installed (scripts/setup.sh "
+    throw std::runtime_error(options.sbatch +
+                             ": not found on PATH; is Slurm's client installed (scripts/setup.sh "
                              "installs slurm-wlm)? --dry-run writes the script without submitting it");
   }
   job.output_file = (slurm_dir / "sbatch.out").string();
   const JobOutcome outcome = runJobs({job}, 1, nullptr, options.stop).front();
   if (outcome.exit_code != 0) {
-    throw std::runtime_error(fmt::format("{} --parsable {} failed (exit code {}): {}; --dry-run writes the script "
-                                         "without submitting it",
-                                         options.sbatch, script.string(), outcome.exit_code,
-                                         lastLines(job.output_file)));
+    throw std::runtime_error(
+        fmt::format("{} --parsable {} failed (exit code {}): {}; --dry-run writes the script "
+                    "without submitting it",
+                    options.sbatch, script.string(), outcome.exit_code, lastLines(job.output_file)));
   }
   std::ifstream in(job.output_file);
   std::string id;

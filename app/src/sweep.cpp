@@ -123,8 +123,8 @@ std::string withValue(const std::string& yaml_text, const std::string& key, cons
     if (next.IsDefined() && !next.IsNull() && !next.IsMap()) {
       std::string so_far;
       for (std::size_t j = 0; j <= i; ++j) so_far += (j == 0 ? "" : ".") + parts[j];
-      throw std::invalid_argument(fmt::format("{} is not a mapping in the scenario, so it has no key {}", so_far,
-                                              parts[i + 1]));
+      throw std::invalid_argument(
+          fmt::format("{} is not a mapping in the scenario, so it has no key {}", so_far, parts[i + 1]));
     }
     if (!next.IsMap()) next = YAML::Node(YAML::NodeType::Map);
     path.back()[parts[i]] = next;

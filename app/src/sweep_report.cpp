@@ -100,8 +100,8 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
           ++cell.axis_count;
         }
       }
-      md += fmt::format("\n### {} against `{}`\n\n| {} |", scenario.name.substr(0, scenario.name.find(" [")),
-                        key.key, key.key);
+      md += fmt::format("\n### {} against `{}`\n\n| {} |", scenario.name.substr(0, scenario.name.find(" [")), key.key,
+                        key.key);
       std::string rule = "|---|";
       for (const std::string& controller : options.controllers) {
         md += fmt::format(" {0} success | {0} {1} |", controller, judged.title);
@@ -120,7 +120,8 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
           const Cell& cell = cells[text][controller];
           md += fmt::format(" {}/{} | {} |", cell.succeeded, cell.runs, cell.metric(judged.digits));
           if (track) {
-            md += cell.axis_count == 0 ? std::string(" n/a |") : fmt::format(" {:.2f} |", cell.axis_sum / cell.axis_count);
+            md += cell.axis_count == 0 ? std::string(" n/a |")
+                                       : fmt::format(" {:.2f} |", cell.axis_sum / cell.axis_count);
           }
           if (cell.runs > 0 && cell.rate() < kBreakSuccessRate && breaks.count(controller) == 0) {
             breaks[controller] = text;
