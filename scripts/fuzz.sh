@@ -27,7 +27,7 @@ cmake --build "$build" -j "$(nproc)" --target ferro_fuzzers
 
 # target -> its seeds: the project's own files of that kind.
 declare -A seeds=(
-  [scenario_fuzz]="$root/scenarios/*.yaml"
+  [scenario_fuzz]="$root/scenarios/*.yaml $root/fuzz/seeds/scenario/*"
   [rig_fuzz]="$root/config/rig-paper.yaml $root/fuzz/seeds/rig/*"
   [settings_fuzz]="$root/config/controllers.yaml"
   [measurement_csv_fuzz]="$root/fuzz/seeds/measurement_csv/*"

@@ -16,9 +16,9 @@
 namespace ferro::app {
 namespace {
 
-using nlohmann::json;
+using testing::contains;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using nlohmann::json;
 
 const char* const kTinyCircle = R"(name: tiny-circle
 rig: paper

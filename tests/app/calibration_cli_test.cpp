@@ -21,10 +21,10 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+
 namespace fs = std::filesystem;
 using testing::runFerro;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 std::string readText(const fs::path& path) {
   std::ifstream in(path);

@@ -19,9 +19,9 @@
 namespace ferro::app {
 namespace {
 
-using testing::runFerro;
+using testing::contains;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing::runFerro;
 
 std::string readAll(const std::filesystem::path& path) {
   std::ifstream in(path);

@@ -15,11 +15,11 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+
 using testing::commandRows;
 using testing::Emulator;
 using testing::runFerro;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 std::string scenario(const std::filesystem::path& dir, const std::string& plant) {
   return testing::writeFile(dir / "s.yaml", R"(name: check

@@ -10,9 +10,9 @@
 namespace ferro::app {
 namespace {
 
-using testing::runFerro;
+using testing::contains;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing::runFerro;
 
 TEST(CliTest, HelpListsTheSubcommands) {
   const auto r = runFerro("--help");

@@ -19,12 +19,12 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+
 using testing::ChildProcess;
 using testing::commandRows;
 using testing::Emulator;
 using testing::runFerro;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 /// The emulator's rows as (enable, five currents in mA).
 struct Command {

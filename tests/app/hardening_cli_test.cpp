@@ -17,12 +17,12 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+
 namespace fs = std::filesystem;
 using testing::freshDir;
 using testing::runFerro;
 using testing::writeFile;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 std::string paperScenario() { return std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-circle-w02-none.yaml"; }
 

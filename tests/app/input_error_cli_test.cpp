@@ -12,9 +12,9 @@
 namespace ferro::app {
 namespace {
 
-namespace fs = std::filesystem;
+using testing::contains;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+namespace fs = std::filesystem;
 
 std::string transportScenario() { return std::string(FERRO_SOURCE_DIR) + "/scenarios/paper-transport-line.yaml"; }
 

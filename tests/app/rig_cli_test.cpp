@@ -28,6 +28,8 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+
 using testing::ChildProcess;
 using testing::commandRows;
 using testing::Emulator;
@@ -40,8 +42,6 @@ using testing::runFerro;
 const std::vector<std::string> kPatientRig = {"--reply-timeout-ms", "50",  "--watchdog-ms", "1000",
                                               "--max-frame-age-ms", "5000"};
 constexpr double kProcessTimeoutS = 20.0;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 nlohmann::json readJson(const std::filesystem::path& path) {
   std::ifstream in(path);

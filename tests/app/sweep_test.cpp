@@ -20,16 +20,10 @@
 namespace ferro::app {
 namespace {
 
+using testing::contains;
+using testing::readAll;
+
 namespace fs = std::filesystem;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-std::string readAll(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 const char* const kTinyCircle = R"(name: tiny-circle
 duration_s: 1.0
@@ -87,8 +81,8 @@ TEST(SweepFileTest, BadSweepsAreRefusedNamingTheKey) {
   expectSweepRefused(dir, "scenarios: [a.yaml]\nseeds: 0\n", "seeds", "expected");
   expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {plant.calibration_error: []}\n", "vary.plant.calibration_error",
                      "expected 1 to");
-  expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {plant.calibration_error: 0.1}\n",
-                     "vary.plant.calibration_error", "expected a list");
+  expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {plant.calibration_error: 0.1}\n", "vary.plant.calibration_error",
+                     "expected a list");
   expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {plant.seed: [1, 1]}\n", "vary.plant.seed", "gives 1 twice");
   expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {'plant..seed': [1]}\n", "vary.plant..seed", "dotted path");
   expectSweepRefused(dir, "scenarios: [a.yaml]\nvary: {name: [x, y]}\n", "vary.name", "filed under");
@@ -217,14 +211,15 @@ TEST(SweepTest, AValueThatMakesAScenarioInvalidIsRefusedBeforeAnythingRuns) {
 /// A stand-in for sbatch: prints a job id, then runs the script's array tasks one by one (as
 /// Slurm would, with SLURM_ARRAY_TASK_ID set) — the script itself is what is under test.
 std::string fakeSbatch(const fs::path& dir, int skip_task) {
-  const std::string path = testing::writeFile(dir / "sbatch", "#!/bin/bash\nset -eu\nscript=${@: -1}\n"
-                                                              "last=$(sed -n 's/^#SBATCH --array=0-//p' \"$script\")\n"
-                                                              "for t in $(seq 0 \"$last\"); do\n"
-                                                              "  [ \"$t\" = " +
-                                                                  std::to_string(skip_task) +
-                                                                  " ] && continue\n"
-                                                                  "  SLURM_ARRAY_TASK_ID=$t bash \"$script\" || true\n"
-                                                                  "done\necho 4242\n");
+  const std::string path = testing::writeFile(dir / "sbatch",
+                                              "#!/bin/bash\nset -eu\nscript=${@: -1}\n"
+                                              "last=$(sed -n 's/^#SBATCH --array=0-//p' \"$script\")\n"
+                                              "for t in $(seq 0 \"$last\"); do\n"
+                                              "  [ \"$t\" = " +
+                                                  std::to_string(skip_task) +
+                                                  " ] && continue\n"
+                                                  "  SLURM_ARRAY_TASK_ID=$t bash \"$script\" || true\n"
+                                                  "done\necho 4242\n");
   fs::permissions(path, fs::perms::owner_exec, fs::perm_options::add);
   return path;
 }
@@ -238,7 +233,8 @@ TEST(SweepSlurmTest, DryRunWritesTheManifestAndScriptOfTheRunsNotFinished) {
   EXPECT_TRUE(result.slurm_job.empty());
   const std::vector<std::string> manifest = testing::lines(fs::path(options.out_dir) / "slurm/manifest.tsv");
   ASSERT_EQ(manifest.size(), 8u);
-  EXPECT_TRUE(contains(manifest[0], "0\t" + fs::absolute(options.out_dir).string() + "/runs/tiny-circle/v000/nmpc-seed7\t"))
+  EXPECT_TRUE(
+      contains(manifest[0], "0\t" + fs::absolute(options.out_dir).string() + "/runs/tiny-circle/v000/nmpc-seed7\t"))
       << manifest[0];
   EXPECT_TRUE(contains(manifest[0], " sim " + (fs::path(options.out_dir) / "scenarios/tiny-circle/v000.yaml").string()))
       << manifest[0];
@@ -291,7 +287,8 @@ TEST(SweepSlurmTest, AnSbatchThatFailsSaysWhatItSaid) {
   const fs::path dir = testing::freshDir("sweep_sbatch_fails");
   StudyOptions options = tinySweep(dir);
   options.executor = StudyExecutor::kSlurm;
-  options.sbatch = testing::writeFile(dir / "sbatch", "#!/bin/sh\necho 'sbatch: error: invalid partition' >&2\nexit 1\n");
+  options.sbatch =
+      testing::writeFile(dir / "sbatch", "#!/bin/sh\necho 'sbatch: error: invalid partition' >&2\nexit 1\n");
   fs::permissions(options.sbatch, fs::perms::owner_exec, fs::perm_options::add);
   try {
     runStudy(options);
@@ -329,7 +326,8 @@ TEST(SweepCliTest, TheSweepFileSaysWhatItRunsAndOptionsThatWouldContradictItAreR
       dir / "sweep.yaml", "scenarios: [" + (dir / "tiny-circle.yaml").string() +
                               "]\ncontrollers: [pid]\nvary: {plant.calibration_error: [0.0, 0.02]}\n");
   const std::string out = (dir / "out").string();
-  for (const std::string& extra : std::vector<std::string>{"--seeds 2", "--controllers nmpc", (dir / "tiny-circle.yaml").string()}) {
+  for (const std::string& extra :
+       std::vector<std::string>{"--seeds 2", "--controllers nmpc", (dir / "tiny-circle.yaml").string()}) {
     const testing::ProcessResult refused = testing::runFerro("study --sweep " + sweep + " --out " + out + " " + extra);
     EXPECT_EQ(refused.exit_code, 2) << refused.output;
     EXPECT_TRUE(contains(refused.output, "and --sweep: the sweep file says it")) << refused.output;
@@ -347,7 +345,8 @@ TEST(SweepCliTest, TheSweepFileSaysWhatItRunsAndOptionsThatWouldContradictItAreR
   EXPECT_EQ(partial.exit_code, 1) << partial.output;
   EXPECT_TRUE(contains(partial.output, "2 runs missing (not finished)")) << partial.output;
 
-  const testing::ProcessResult local = testing::runFerro("study --sweep " + sweep + " --out " + out + " --no-camera --no-plots");
+  const testing::ProcessResult local =
+      testing::runFerro("study --sweep " + sweep + " --out " + out + " --no-camera --no-plots");
   EXPECT_EQ(local.exit_code, 0) << local.output;
   const testing::ProcessResult whole = testing::runFerro("study --collect " + out + " --no-plots");
   EXPECT_EQ(whole.exit_code, 0) << whole.output;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 #include <sys/wait.h>
@@ -18,6 +19,14 @@
 #include "ferro/model/config_error.hpp"
 
 namespace ferro::app::testing {
+
+inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+/// The whole of a file ("" when it cannot be read).
+inline std::string readAll(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
 
 /// `text` with its first `from` replaced by `to`; the test fails when `text` has none.
 inline std::string replaceOnce(std::string text, const std::string& from, const std::string& to) {

@@ -10,23 +10,14 @@
 # the temp dir (logs, slurm.conf, the tasks' files) for a look afterwards.
 set -euo pipefail
 
-root=$(cd "$(dirname "$0")/../.." && pwd)
-local_slurm=$root/scripts/slurm/local_slurm.sh
+# shellcheck source=tests/slurm/local_slurm_fixture.sh
+source "$(dirname "$0")/local_slurm_fixture.sh"
 readonly tasks=8
 readonly job_wait_s=120
 me=$(basename "$0")
 started=$SECONDS
 
-# /tmp, not $TMPDIR: munged wants every parent of its socket searchable by all, and unix socket
-# paths are short (docs/slurm.md).
-dir=$(mktemp -d /tmp/ferro-slurm.XXXXXX)
-cleanup() {
-  "$local_slurm" stop "$dir" || true
-  [ -n "${KEEP_SLURM_DIR:-}" ] || rm -rf "$dir"
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+dir=$slurm_dir
 
 show_logs() {
   local log
@@ -43,16 +34,7 @@ failed() {
   exit 1
 }
 
-rc=0
-"$local_slurm" start "$dir" || rc=$?
-if [ $rc -eq 3 ]; then
-  echo "SKIPPED: slurm could not start: $(cat "$dir/start-failed.txt" 2>/dev/null || echo 'no reason given')"
-  exit 77
-fi
-[ $rc -eq 0 ] || failed "local_slurm.sh start exited $rc"
-
-# shellcheck source=/dev/null
-source "$dir/env.sh"
+start_local_slurm
 mkdir "$dir/out"
 cat >"$dir/task.sh" <<'EOF'
 #!/usr/bin/env bash

@@ -8,27 +8,16 @@
 # Exit: 0 passed; 77 skipped, only when Slurm could not start here; anything else failed.
 set -euo pipefail
 
-ferro=$1
+ferro=$(realpath "$1")
 work=$2
-root=$(cd "$(dirname "$0")/../.." && pwd)
-local_slurm=$root/scripts/slurm/local_slurm.sh
+# shellcheck source=tests/slurm/local_slurm_fixture.sh
+source "$(dirname "$0")/local_slurm_fixture.sh"
 readonly job_wait_s=240
 me=$(basename "$0")
 started=$SECONDS
 
 rm -rf "$work"
 mkdir -p "$work"
-# Slurm's own folder under /tmp: munged wants its socket's parents searchable by all, and unix
-# socket paths are short (docs/slurm.md).
-slurm_dir=$(mktemp -d /tmp/ferro-slurm.XXXXXX)
-cleanup() {
-  "$local_slurm" stop "$slurm_dir" || true
-  rm -rf "$slurm_dir"
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
-
 failed() {
   echo "$me: FAILED: $*" >&2
   for log in "$slurm_dir"/log/slurmctld.log "$slurm_dir"/log/slurmd.log "$work"/slurm-study/slurm/logs/*.log; do
@@ -39,15 +28,7 @@ failed() {
   exit 1
 }
 
-rc=0
-"$local_slurm" start "$slurm_dir" || rc=$?
-if [ $rc -eq 3 ]; then
-  echo "SKIPPED: slurm could not start: $(cat "$slurm_dir/start-failed.txt" 2>/dev/null || echo 'no reason given')"
-  exit 77
-fi
-[ $rc -eq 0 ] || failed "local_slurm.sh start exited $rc"
-# shellcheck source=/dev/null
-source "$slurm_dir/env.sh"
+start_local_slurm
 
 cd "$work"
 cat >circle.yaml <<'YAML'
