@@ -112,7 +112,8 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
         }
       }
       md += "\n" + rule + "\n";
-      std::map<std::string, std::string> breaks;
+      // The first value at which a controller's runs fail at all, and at which most do.
+      std::map<std::string, std::string> first_failure, breaks;
       for (const YAML::Node& value : key.values) {
         const std::string text = valueText(value);
         md += fmt::format("| {} |", text);
@@ -123,6 +124,9 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
             md += cell.axis_count == 0 ? std::string(" n/a |")
                                        : fmt::format(" {:.2f} |", cell.axis_sum / cell.axis_count);
           }
+          if (cell.succeeded < cell.runs && first_failure.count(controller) == 0) {
+            first_failure[controller] = fmt::format("{} ({} of {} runs)", text, cell.runs - cell.succeeded, cell.runs);
+          }
           if (cell.runs > 0 && cell.rate() < kBreakSuccessRate && breaks.count(controller) == 0) {
             breaks[controller] = text;
           }
@@ -131,9 +135,14 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
       }
       md += "\n";
       for (const std::string& controller : options.controllers) {
-        md += breaks.count(controller) != 0
-                  ? fmt::format("- {} breaks at {} = {}.\n", controller, key.key, breaks[controller])
-                  : fmt::format("- {} holds over the whole range.\n", controller);
+        if (first_failure.count(controller) == 0) {
+          md += fmt::format("- {} succeeds at every value.\n", controller);
+          continue;
+        }
+        md += fmt::format("- {} first fails at {} = {}; {}.\n", controller, key.key, first_failure[controller],
+                          breaks.count(controller) != 0
+                              ? "breaks at " + breaks[controller]
+                              : std::string("never breaks (at least half succeed at every value)"));
       }
     }
   }

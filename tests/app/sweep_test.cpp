@@ -157,7 +157,7 @@ TEST(SweepTest, EveryCombinationRunsWithItsValuesInResultsCsvAndTheReport) {
   EXPECT_TRUE(contains(report, "## Degradation with each varied key")) << report;
   EXPECT_TRUE(contains(report, "### tiny-circle against `plant.calibration_error`")) << report;
   EXPECT_TRUE(contains(report, "| 2.0e-3 | 2/2 |")) << report;
-  EXPECT_TRUE(contains(report, "nmpc holds over the whole range")) << report;
+  EXPECT_TRUE(contains(report, "nmpc succeeds at every value")) << report;
 }
 
 TEST(SweepTest, RunningItAgainKeepsTheFinishedRunsAndRunsTheRest) {
