@@ -105,13 +105,17 @@ std::vector<FieldSample> simulateMeasurements(const FieldMap& truth, double curr
 
 std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) {
   Rig rig;
+  // What the probe measures: the simulated plant's true field (a scenario's plant.true_rig).
+  Rig true_rig;
   PlantSettings plant;
   if (options.scenario.empty()) {
     rig = loadRig(options.rig);
+    true_rig = rig;
   } else {
     const Scenario scenario = loadScenario(options.scenario);
     requireBuildablePlant(scenario);
     rig = scenario.rig;
+    true_rig = scenario.plant_rig;
     plant = scenario.plant;
   }
   const double current = options.current_a.value_or(rig.coils.max_current_a);
@@ -119,7 +123,7 @@ std::size_t measureField(const MeasureFieldOptions& options, std::ostream& log) 
     throw InputError(
         fmt::format("the measuring current (--current-a) exceeds the rig's limit of {:g} A", rig.coils.max_current_a));
   }
-  const Plant truth(rig, plant, PlantState{});
+  const Plant truth(true_rig, plant, PlantState{});
   const std::vector<FieldSample> samples = simulateMeasurements(truth.trueFieldMap(), current, options);
   writeMeasurements(options.out, samples, options.with_gradients);
   log << "wrote " << samples.size() << " readings (" << samples.size() / kNumCoils << " positions x " << kNumCoils

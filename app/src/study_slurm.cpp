@@ -22,6 +22,19 @@ std::string lastLines(const fs::path& file) {
   return text.empty() ? "no output" : text;
 }
 
+/// Where each task's own log goes, as sbatch's option.
+std::string outputOption(const fs::path& slurm_dir) {
+  return "--output=" + (slurm_dir / "logs").string() + "/%A_%a.log";
+}
+
+/// The same in the script, for a hand-run `sbatch study.sbatch`; left out for a folder that
+/// would need quoting, which #SBATCH lines do not read as a shell does (submitToSlurm passes it
+/// on sbatch's command line too).
+std::string outputLine(const fs::path& slurm_dir) {
+  const std::string option = outputOption(slurm_dir);
+  return shellQuoted(option) == option ? "#SBATCH " + option + "\n" : "";
+}
+
 /// The array task's script: its line of the manifest, the run, its exit code. Paths are
 /// absolute, so a node that shares the file system runs it wherever Slurm starts it.
 std::string batchScript(const fs::path& slurm_dir, const fs::path& workdir, std::size_t tasks) {
@@ -32,8 +45,7 @@ std::string batchScript(const fs::path& slurm_dir, const fs::path& workdir, std:
 #SBATCH --array=0-{tasks_max}
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
-#SBATCH --output={logs}/%A_%a.log
-set -u
+{output}set -u
 cd {workdir} || exit 1
 line=$(awk -F'\t' -v task="$SLURM_ARRAY_TASK_ID" '$1 == task {{ print; exit }}' {manifest})
 if [ -z "$line" ]; then
@@ -51,7 +63,7 @@ awk -v from="$started" -v to="$(date +%s.%N)" 'BEGIN {{ printf "%.3f\n", to - fr
 echo "$code" >"$run_dir/exit_code"
 exit "$code"
 )SCRIPT",
-                     fmt::arg("tasks_max", tasks - 1), fmt::arg("logs", shellQuoted((slurm_dir / "logs").string())),
+                     fmt::arg("tasks_max", tasks - 1), fmt::arg("output", outputLine(slurm_dir)),
                      fmt::arg("workdir", shellQuoted(workdir.string())),
                      fmt::arg("manifest", shellQuoted((slurm_dir / "manifest.tsv").string())));
 }
@@ -77,10 +89,15 @@ std::string submitToSlurm(const StudyOptions& options, const StudyResult& result
     const StudyRun& run = result.runs[pending[task]];
     std::string command;
     for (const std::string& arg : run.argv) command += (command.empty() ? "" : " ") + shellQuoted(arg);
-    // Tabs and line breaks would split the manifest's fields; no argument has them (paths and
-    // names are checked), but a run folder is absolute here as every path the script uses.
-    manifest << task << '\t' << shellQuoted(fs::absolute(fs::path(options.out_dir) / run.dir).string()) << '\t'
-             << command << '\n';
+    // The folder as it is (the script reads the field whole), the command quoted for the shell
+    // that runs it; a tab or a line break would split the manifest's fields.
+    const std::string dir = fs::absolute(fs::path(options.out_dir) / run.dir).string();
+    if (dir.find_first_of("\t\n") != std::string::npos || command.find_first_of("\t\n") != std::string::npos) {
+      throw std::runtime_error("--out " + options.out_dir +
+                               ": a run's folder or command holds a tab or a line break, which the Slurm manifest "
+                               "cannot carry");
+    }
+    manifest << task << '\t' << dir << '\t' << command << '\n';
   }
   if (!manifest) throw std::runtime_error((slurm_dir / "manifest.tsv").string() + ": cannot write");
   manifest.close();
@@ -95,7 +112,7 @@ std::string submitToSlurm(const StudyOptions& options, const StudyResult& result
   if (options.dry_run) return "";
 
   Job job;
-  job.argv = {programOnPath(options.sbatch), "--parsable", script.string()};
+  job.argv = {programOnPath(options.sbatch), "--parsable", outputOption(slurm_dir), script.string()};
   if (job.argv[0].find('/') == std::string::npos) {
     throw std::runtime_error(options.sbatch +
                              ": not found on PATH; is Slurm's client installed (scripts/setup.sh "

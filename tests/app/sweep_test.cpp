@@ -283,6 +283,21 @@ TEST(SweepSlurmTest, TheArrayTasksRunTheRunsAndCollectGivesTheLocalExecutorsResu
   EXPECT_EQ(collectStudy(slurm.out_dir, presentation).missing(), 0);
 }
 
+TEST(SweepSlurmTest, AStudyFolderWithASpaceInItsNameRunsOnSlurmAsAnyOther) {
+  const fs::path dir = testing::freshDir("sweep slurm spaced");
+  StudyOptions options = tinySweep(dir);
+  options.vary.resize(1);
+  options.controllers = {"pid"};
+  options.executor = StudyExecutor::kSlurm;
+  options.sbatch = fakeSbatch(dir, -1);
+  runStudy(options);
+  StudyOptions presentation;
+  const StudyResult collected = collectStudy(options.out_dir, presentation);
+  EXPECT_EQ(collected.missing(), 0);
+  EXPECT_EQ(collected.failed(), 0);
+  EXPECT_TRUE(fs::exists(fs::path(options.out_dir) / "runs/tiny-circle/v001/pid-seed7/exit_code"));
+}
+
 TEST(SweepSlurmTest, AnSbatchThatFailsSaysWhatItSaid) {
   const fs::path dir = testing::freshDir("sweep_sbatch_fails");
   StudyOptions options = tinySweep(dir);

@@ -3,11 +3,15 @@
 
 #include <cctype>
 #include <cmath>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "app/test_support.hpp"
+#include "ferro/app/measure_field.hpp"
+#include "ferro/app/measurement_csv.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/sim/sim_rig.hpp"
 
@@ -139,6 +143,30 @@ TEST(TrueRigTest, TheSimulatedDropletMovesAsTheTrueRigsDragSays) {
   const double held_mm = pulledFor(draggy, 1.0).norm() * 1e3;
   EXPECT_GT(free_mm, 1.0);
   EXPECT_NEAR(held_mm / free_mm, 1.0 / 3.0, 0.06) << free_mm << " mm against " << held_mm << " mm";
+}
+
+TEST(TrueRigTest, AProbeOnTheSimulatedRigMeasuresTheTrueRigsField) {
+  const auto dir = testing::freshDir("true_rig_probe");
+  const auto measured = [&](const std::string& name, const std::string& text) {
+    MeasureFieldOptions probe;
+    probe.scenario = testing::writeFile(dir / (name + ".yaml"), text);
+    probe.out = (dir / (name + ".csv")).string();
+    probe.noise_t = 0.0;
+    probe.position_error_m = 0.0;
+    std::ostringstream log;
+    measureField(probe, log);
+    return readMeasurements(probe.out);
+  };
+  const std::string quiet = "{seed: 3, calibration_error: 0";
+  const std::vector<FieldSample> nominal = measured("nominal", testing::replaceOnce(kTransport, "{seed: 3", quiet));
+  const std::vector<FieldSample> weaker =
+      measured("weaker", testing::replaceOnce(withTrueRig("{coils: {centre_field_mt: 5.2}}"), "{seed: 3", quiet));
+  ASSERT_EQ(nominal.size(), weaker.size());
+  ASSERT_FALSE(nominal.empty());
+  // The monopoles' strength is the centre field's: every reading 5.2 / 6.5 of the nominal one.
+  for (std::size_t i = 0; i < nominal.size(); i += 37) {
+    EXPECT_NEAR(weaker[i].field_t.norm() / nominal[i].field_t.norm(), 0.8, 1e-6) << i;
+  }
 }
 
 }  // namespace
