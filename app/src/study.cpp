@@ -589,7 +589,9 @@ StudyResult collectStudy(const std::string& out_dir, const StudyOptions& present
                           : std::optional<PlantProfile>(plantProfileFromName(doc.at("profile").get<std::string>()));
     options.executor = doc.at("executor").get<std::string>() == "slurm" ? StudyExecutor::kSlurm : StudyExecutor::kLocal;
     options.jobs = doc.at("jobs").get<int>();
-    if (options.command_line.empty()) options.command_line = doc.at("command_line").get<std::string>();
+    // The report quotes the study as it was asked for, and how it was collected.
+    const std::string asked = doc.at("command_line").get<std::string>();
+    options.command_line = presentation.command_line.empty() ? asked : asked + "`, collected by `" + presentation.command_line;
     result.slurm_job = doc.at("slurm_job").get<std::string>();
     for (const json& k : doc.at("vary")) {
       SweepKey key{k.at("key").get<std::string>(), {}};
