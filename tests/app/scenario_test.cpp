@@ -270,12 +270,6 @@ initial: {droplet_mm: [-11, 0], ball_mm: [-10, 0]}
       parseScenario(testing::replaceOnce(transport, "droplet_mm: [-11, 0]", "droplet_mm: [-14, 0]"), "t.yaml"));
 }
 
-TEST(ScenarioTest, EveryShippedScenarioStillLoads) {
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(FERRO_SOURCE_DIR) + "/scenarios")) {
-    EXPECT_NO_THROW(loadScenario(entry.path().string())) << entry.path();
-  }
-}
-
 TEST(ScenarioTest, MissingFileIsAClearError) {
   try {
     loadScenario("/nonexistent/scenario.yaml");

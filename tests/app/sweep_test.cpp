@@ -111,6 +111,29 @@ TEST(SweepFileTest, AValueGoesIntoTheScenarioAtItsPathMakingTheMapsOnTheWay) {
   }
 }
 
+TEST(SweepFileTest, EveryShippedSweepMakesOnlyValidScenarios) {
+  const fs::path root(FERRO_SOURCE_DIR);
+  int sweeps = 0;
+  for (const auto& entry : fs::directory_iterator(root / "scenarios/sweeps")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++sweeps;
+    const SweepSpec spec = loadSweep(entry.path().string());
+    for (const std::string& file : spec.scenario_files) {
+      // The sweep's paths are the repository root's, as its command line runs it.
+      const fs::path scenario = root / file;
+      ASSERT_TRUE(fs::is_regular_file(scenario)) << entry.path() << ": " << file;
+      for (long v = 0; v < combinationCount(spec.vary); ++v) {
+        std::string text = readAll(scenario);
+        const std::vector<std::size_t> at = combination(spec.vary, v);
+        for (std::size_t k = 0; k < spec.vary.size(); ++k)
+          text = withValue(text, spec.vary[k].key, spec.vary[k].values[at[k]]);
+        EXPECT_NO_THROW(parseScenario(text, scenario.string())) << entry.path() << " case " << v;
+      }
+    }
+  }
+  EXPECT_GE(sweeps, 2);
+}
+
 StudyOptions tinySweep(const fs::path& dir) {
   StudyOptions options;
   options.scenario_files = {testing::writeFile(dir / "tiny-circle.yaml", kTinyCircle)};
