@@ -382,7 +382,12 @@ StudyResult planStudy(const StudyOptions& options) {
   std::vector<Scenario> sources;
   std::vector<std::string> texts;
   for (const std::string& file : options.scenario_files) {
-    sources.push_back(loadScenario(file, options.profile));
+    try {
+      sources.push_back(loadScenario(file, options.profile));
+    } catch (const ConfigError& e) {
+      if (options.sweep_file.empty()) throw;
+      throw InputError(fmt::format("{}: scenarios: {}", options.sweep_file, e.what()));
+    }
     std::ifstream in(file);
     texts.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
@@ -591,7 +596,8 @@ StudyResult collectStudy(const std::string& out_dir, const StudyOptions& present
     options.jobs = doc.at("jobs").get<int>();
     // The report quotes the study as it was asked for, and how it was collected.
     const std::string asked = doc.at("command_line").get<std::string>();
-    options.command_line = presentation.command_line.empty() ? asked : asked + "`, collected by `" + presentation.command_line;
+    options.command_line =
+        presentation.command_line.empty() ? asked : asked + "`, collected by `" + presentation.command_line;
     result.slurm_job = doc.at("slurm_job").get<std::string>();
     for (const json& k : doc.at("vary")) {
       SweepKey key{k.at("key").get<std::string>(), {}};

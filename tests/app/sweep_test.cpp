@@ -370,6 +370,12 @@ TEST(SweepCliTest, TheSweepFileSaysWhatItRunsAndOptionsThatWouldContradictItAreR
     EXPECT_EQ(refused.exit_code, 2) << refused.output;
     EXPECT_TRUE(contains(refused.output, "and --sweep: the sweep file says it")) << refused.output;
   }
+  const std::string lost =
+      testing::writeFile(dir / "lost.yaml", "scenarios: [" + (dir / "no-such.yaml").string() + "]\n");
+  const testing::ProcessResult missing = testing::runFerro("study --sweep " + lost + " --out " + out);
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_TRUE(contains(missing.output, "lost.yaml: scenarios: ")) << missing.output;
+  EXPECT_TRUE(contains(missing.output, "no-such.yaml: cannot open the file")) << missing.output;
   const testing::ProcessResult dry = testing::runFerro("study --sweep " + sweep + " --out " + out + " --dry-run");
   EXPECT_EQ(dry.exit_code, 2) << dry.output;
   EXPECT_TRUE(contains(dry.output, "it needs --executor slurm")) << dry.output;
