@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -53,6 +54,63 @@ struct Cell {
     return metric_count == 0 ? "n/a" : fmt::format("{:.{}f}", metric_sum / metric_count, digits);
   }
 };
+
+/// Success of each controller at each pair of two keys' values (the rest pooled): a failure that
+/// only a combination brings — pooled away in the one-key tables — shows here.
+std::string pairTables(const StudyResult& result, const StudyOptions& options, std::size_t source,
+                       const Scenario& scenario) {
+  std::string md;
+  for (std::size_t a = 0; a < options.vary.size(); ++a) {
+    for (std::size_t b = a + 1; b < options.vary.size(); ++b) {
+      const SweepKey& row_key = options.vary[a];
+      const SweepKey& column_key = options.vary[b];
+      // cells[controller][row value][column value]
+      std::map<std::string, std::map<std::string, std::map<std::string, Cell>>> cells;
+      bool any_failure = false;
+      for (const StudyRun& run : result.runs) {
+        const StudyCase& c = result.cases[run.scenario];
+        if (c.source != source) continue;
+        Cell& cell = cells[run.controller][c.values[a]][c.values[b]];
+        ++cell.runs;
+        const bool ok = succeeded(run, result.scenarios[run.scenario]);
+        cell.succeeded += ok ? 1 : 0;
+        any_failure = any_failure || !ok;
+      }
+      if (!any_failure) continue;  // all succeeded: the one-key tables say it all
+      md += fmt::format("\n#### {}: success by `{}` (rows) and `{}` (columns)\n",
+                        scenario.name.substr(0, scenario.name.find(" [")), row_key.key, column_key.key);
+      for (const std::string& controller : options.controllers) {
+        md += fmt::format("\n| {} |", controller);
+        std::string rule = "|---|";
+        for (const YAML::Node& v : column_key.values) {
+          md += fmt::format(" {} |", valueText(v));
+          rule += "---|";
+        }
+        md += "\n" + rule + "\n";
+        std::vector<std::string> broken;
+        for (const YAML::Node& r : row_key.values) {
+          const std::string row = valueText(r);
+          md += fmt::format("| {} |", row);
+          for (const YAML::Node& v : column_key.values) {
+            const Cell& cell = cells[controller][row][valueText(v)];
+            const bool breaks = cell.runs > 0 && cell.rate() < kBreakSuccessRate;
+            md += fmt::format(breaks ? " **{}/{}** |" : " {}/{} |", cell.succeeded, cell.runs);
+            if (breaks) {
+              broken.push_back(fmt::format("{} = {} with {} = {}", row_key.key, row, column_key.key, valueText(v)));
+            }
+          }
+          md += "\n";
+        }
+        if (!broken.empty()) {
+          std::string where;
+          for (const std::string& w : broken) where += (where.empty() ? "" : "; ") + w;
+          md += fmt::format("\n{} breaks (fewer than half succeed) at {}.\n", controller, where);
+        }
+      }
+    }
+  }
+  return md;
+}
 
 }  // namespace
 
@@ -145,6 +203,7 @@ std::string sweepReport(const StudyResult& result, const StudyOptions& options) 
                               : std::string("never breaks (at least half succeed at every value)"));
       }
     }
+    md += pairTables(result, options, source, scenario);
   }
   return md;
 }

@@ -298,6 +298,16 @@ TEST(SweepSlurmTest, TheArrayTasksRunTheRunsAndCollectGivesTheLocalExecutorsResu
   }
   const std::string report = readAll(fs::path(slurm.out_dir) / "report.md");
   EXPECT_TRUE(contains(report, "runs/tiny-circle/v002/pid-seed7")) << report;  // listed as missing
+  // The lost run is a failure only one combination has: the pair table shows where.
+  EXPECT_TRUE(contains(report,
+                       "#### tiny-circle: success by `plant.true_rig.droplet.drag_n_s_per_m` (rows) and "
+                       "`plant.calibration_error` (columns)"))
+      << report;
+  EXPECT_TRUE(contains(report, "| 2.0e-3 | **0/1** | 1/1 |")) << report;
+  EXPECT_TRUE(contains(report,
+                       "pid breaks (fewer than half succeed) at plant.true_rig.droplet.drag_n_s_per_m = 2.0e-3 "
+                       "with plant.calibration_error = 0.0."))
+      << report;
 
   // Submitted again, only the lost run goes into the array.
   slurm.sbatch = fakeSbatch(dir, -1);
