@@ -21,6 +21,8 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = M_PI / 180.0;
 /// Generous bounds on coordinates in files [mm]; the dish check is separate.
 constexpr double kCoordMm = 1000.0;
+/// A droplet whose volume changes by more than 1 % a second is gone within the minute.
+constexpr double kMaxVolumeChangePerS = 0.01;
 /// The plant's true drag and force coefficient may be a tenth to ten times the rig's.
 constexpr double kMinTrueScale = 0.1;
 constexpr double kMaxTrueScale = 10.0;
@@ -379,6 +381,8 @@ void parsePlant(YamlSection s, Scenario& sc, std::optional<PlantProfile> profile
   }
   p.drag_scale = s.number("drag_scale", kMinTrueScale, kMaxTrueScale, p.drag_scale);
   p.force_scale = s.number("force_scale", kMinTrueScale, kMaxTrueScale, p.force_scale);
+  p.volume_change_per_s =
+      s.number("volume_change_per_s", -kMaxVolumeChangePerS, kMaxVolumeChangePerS, p.volume_change_per_s);
   sc.plant_rig = s.has("true_rig") ? overrideRig(sc.rig, s.section("true_rig")) : sc.rig;
   sc.plant_scene = plantScene(sc);
   const double longest_s = Plant::longestBallSubstep(sc.plant_rig, p);

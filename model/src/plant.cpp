@@ -211,13 +211,15 @@ const PlantSettings& validated(const Rig& rig, const PlantSettings& s, const Pla
   // The pinning force follows the speed explicitly, sub-step by sub-step: a speed change of dv
   // changes it by up to (static - sliding) / release speed * dv, which must not undo more
   // than the change itself within one sub-step of the droplet's inertia.
+  if (!std::isfinite(s.volume_change_per_s)) reject("settings.volume_change_per_s must be finite");
+  // A shrinking droplet reaches its smallest mass, and the check below must hold there too.
+  const double lightest_kg = rig.droplet.massKg() * (s.volume_change_per_s < 0.0 ? kMinVolumeFraction : 1.0);
   const double pinning_slope = (s.pinning_static_force_n - s.pinning_sliding_force_n) / s.pinning_release_speed_m_s;
-  if (s.substep_s * pinning_slope >= rig.droplet.massKg()) {
+  if (s.substep_s * pinning_slope >= lightest_kg) {
     reject("settings.pinning_release_speed_m_s " + std::to_string(s.pinning_release_speed_m_s) +
            " m/s is too small for the sub-step: it must exceed substep_s * (static - sliding pinning force) / "
            "droplet mass = " +
-           std::to_string(s.substep_s * (s.pinning_static_force_n - s.pinning_sliding_force_n) / rig.droplet.massKg()) +
-           " m/s");
+           std::to_string(s.substep_s * (s.pinning_static_force_n - s.pinning_sliding_force_n) / lightest_kg) + " m/s");
   }
   requirePositive(rig.droplet.footprint_radius_m, "rig.droplet.footprint_radius_m");
   if (s.saturating_magnetisation) {
@@ -423,7 +425,7 @@ void Plant::substep(const Currents& target, double h) {
   const Vec2 along = state_.droplet_axis;
   const Vec2 across(-along.y(), along.x());
   const double stretch = std::pow(state_.droplet_sigma, settings_.drag_anisotropy_exponent);
-  const double mass = rig_.droplet.massKg();
+  const double mass = rig_.droplet.massKg() * volumeFraction();
   const DragStepCoefficients ca = dragStepCoefficients(mass, drag_ / stretch, h);
   const DragStepCoefficients cc = dragStepCoefficients(mass, drag_ * stretch, h);
   const double va = state_.droplet_velocity.dot(along);
@@ -565,6 +567,10 @@ Vec2 Plant::magneticForceAt(const Footprint& f, const Currents& currents) const 
   return total;
 }
 
+double Plant::volumeFraction() const {
+  return std::max(kMinVolumeFraction, 1.0 + settings_.volume_change_per_s * state_.t_s);
+}
+
 Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fraction) const {
   true_map_.evaluate(p, 1, jet_);
   const Vec2 field = jet_.b * currents;
@@ -575,7 +581,8 @@ Vec2 Plant::pointForce(const Vec2& p, const Currents& currents, double volume_fr
   // the Langevin law scales that by 3 L(x)/x so both share the initial slope.
   const double law =
       settings_.saturating_magnetisation ? langevinRatio(3.0 * field.norm() / rig_.droplet.saturation_field_t) : 1.0;
-  return (volume_fraction * rig_.droplet.forceCoefficient() * settings_.force_scale * law) * (jacobian * field);
+  return (volume_fraction * volumeFraction() * rig_.droplet.forceCoefficient() * settings_.force_scale * law) *
+         (jacobian * field);
 }
 
 Vec2 Plant::wallForce(const Vec2& center, double extent_m) const {

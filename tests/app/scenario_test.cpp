@@ -207,7 +207,9 @@ INSTANTIATE_TEST_SUITE_P(
                     "expected a number in"},
         BadScenario{"seed: 7", "seed: 7, taper_gain: -1", "plant.taper_gain", "expected a number in"},
         BadScenario{"seed: 7", "seed: 7, drag_scale: 0", "plant.drag_scale", "expected a number in [0.1, 10]"},
-        BadScenario{"seed: 7", "seed: 7, force_scale: 20", "plant.force_scale", "expected a number in [0.1, 10]"}),
+        BadScenario{"seed: 7", "seed: 7, force_scale: 20", "plant.force_scale", "expected a number in [0.1, 10]"},
+        BadScenario{"seed: 7", "seed: 7, volume_change_per_s: -0.02", "plant.volume_change_per_s",
+                    "expected a number in [-0.01, 0.01]"}),
     // Names from the key and the index: gtest would otherwise print the struct's bytes.
     [](const ::testing::TestParamInfo<BadScenario>& param_info) {
       std::string name = param_info.param.key + "_" + std::to_string(param_info.index);

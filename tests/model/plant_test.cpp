@@ -652,3 +652,34 @@ TEST(PlantDisturbance, HasTheSpreadAndCorrelationTimeItIsGiven) {
 
 }  // namespace
 }  // namespace ferro
+
+namespace ferro {
+namespace {
+
+TEST(PlantVolumeDrift, AShrinkingDropletIsPulledLessAndSlidesAsFarLessAsItsForceCoefficientSays) {
+  const Rig rig = paperRig();
+  PlantSettings drifting = quietSettings();
+  drifting.volume_change_per_s = -0.002;  // -12 % a minute
+  Plant fresh(rig, quietSettings(), at(Vec2::Zero()));
+  Plant shrinking(rig, drifting, at(Vec2::Zero()));
+  EXPECT_DOUBLE_EQ(shrinking.volumeFraction(), 1.0);
+  // 100 s at rest: the droplet has lost a fifth of its volume and not moved.
+  for (int k = 0; k < 5000; ++k) shrinking.step(Currents::Zero(), rig.cycle_s);
+  EXPECT_NEAR(shrinking.volumeFraction(), 0.8, 1e-9);
+  EXPECT_LT(shrinking.state().droplet_position.norm(), 1e-9);
+  // Then the same pull for 0.5 s: k and the mass are 0.8 of what they were, the drag the same,
+  // so the terminal speed — and nearly the whole way — is 0.8 (the mass lags it by a few ms).
+  const Vec2 start = shrinking.state().droplet_position;
+  for (int k = 0; k < 25; ++k) {
+    fresh.step(single(0, 1.5), rig.cycle_s);
+    shrinking.step(single(0, 1.5), rig.cycle_s);
+  }
+  const double ratio = (shrinking.state().droplet_position - start).norm() / fresh.state().droplet_position.norm();
+  EXPECT_NEAR(ratio, 0.8, 0.02);
+  // It stops shrinking at a quarter.
+  for (int k = 0; k < 50000; ++k) shrinking.step(Currents::Zero(), rig.cycle_s);
+  EXPECT_DOUBLE_EQ(shrinking.volumeFraction(), kMinVolumeFraction);
+}
+
+}  // namespace
+}  // namespace ferro

@@ -98,7 +98,14 @@ struct PlantSettings {
   /// rig file says: a droplet unlike its description, for `ferro identify` to find.
   double drag_scale = 1.0;
   double force_scale = 1.0;
+  /// The droplet's volume changing during a run, as a fraction of its volume at t = 0 per second
+  /// (negative: shrinking): V(t) = V(0) · max(kMinVolumeFraction, 1 + rate · t). The force
+  /// coefficient k and the mass follow V; the footprint and the drag are kept (docs/plant.md).
+  double volume_change_per_s = 0.0;
 };
+
+/// The smallest fraction of its first volume a drifting droplet shrinks to.
+constexpr double kMinVolumeFraction = 0.25;
 
 /// Every mismatch knob off: the plant reduces to the controllers' model (for tests that compare
 /// the two).
@@ -170,6 +177,8 @@ class Plant {
 
   /// Advances by dt with `command` held at the driver input (clamped to the rig limit).
   void step(const Currents& command, double dt_s);
+  /// The droplet's volume now as a fraction of its volume at t = 0 (volume_change_per_s).
+  double volumeFraction() const;
 
   const PlantState& state() const { return state_; }
   const Rig& rig() const { return rig_; }
