@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <limits>
 #include <ostream>
 #include <sstream>
@@ -46,16 +47,6 @@ std::string utcNow() {
   char text[32];
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return text;
-}
-
-/// The last non-empty line of a run's output: its error message when it failed.
-std::string lastLine(const std::string& file) {
-  std::ifstream in(file);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
-  }
-  return last;
 }
 
 void checkOptions(const StudyOptions& options) {
@@ -138,7 +129,7 @@ void collect(const StudyOptions& options, const JobOutcome& outcome, const std::
   }
   run.summary = nullptr;
   run.outcome = RunOutcome::kFailed;
-  const std::string said = lastLine(output_file);
+  const std::string said = lastOutputLine(output_file);
   run.message = fmt::format("{} (exit code {})", said.empty() ? "no output" : said, outcome.exit_code);
 }
 
@@ -177,7 +168,7 @@ std::string plot(const StudyOptions& options) {
   if (options.stop != nullptr && options.stop->requested()) {
     return std::string("the plots were interrupted by ") + options.stop->signalName() + "; see " + job.output_file;
   }
-  const std::string said = lastLine(job.output_file);
+  const std::string said = lastOutputLine(job.output_file);
   return options.python + " " + options.plot_script + " failed (exit code " + fmt::to_string(outcome.exit_code) +
          "): " + (said.empty() ? "no output" : said) + "; see " + job.output_file;
 }
@@ -269,8 +260,8 @@ std::string writeCaseScenario(const StudyOptions& options, const StudyCase& c, c
                               long combination_index) {
   std::string text = base_text;
   std::string values;
+  const std::vector<std::size_t> at = combination(options.vary, combination_index);
   for (std::size_t k = 0; k < options.vary.size(); ++k) {
-    const std::vector<std::size_t> at = combination(options.vary, combination_index);
     values += fmt::format("{}{} = {}", values.empty() ? "" : ", ", options.vary[k].key, c.values[k]);
     try {
       text = withValue(text, options.vary[k].key, options.vary[k].values[at[k]]);
@@ -290,13 +281,20 @@ std::string writeCaseScenario(const StudyOptions& options, const StudyCase& c, c
   return file.string();
 }
 
+/// The exit code a finished run left in its folder; none while it has not finished.
+std::optional<int> exitCodeIn(const fs::path& dir) {
+  std::ifstream in(dir / "exit_code");
+  int code = -1;
+  if (!(in >> code)) return std::nullopt;
+  return code;
+}
+
 /// Whether a run's folder holds the finished result of this very run: its exit code, and a
 /// summary of the same command, scenario text and program.
 bool finishedEarlier(const StudyOptions& options, const StudyRun& run, const std::string& scenario_sha) {
   const fs::path dir = fs::path(options.out_dir) / run.dir;
-  std::ifstream code_in(dir / "exit_code");
-  int code = -1;
-  if (!(code_in >> code) || (code != 0 && code != 1)) return false;
+  const std::optional<int> code = exitCodeIn(dir);
+  if (!code || (*code != 0 && *code != 1)) return false;
   std::ifstream in(dir / "summary.json");
   if (!in) return false;
   const json summary = json::parse(in, nullptr, false);
@@ -313,13 +311,14 @@ bool finishedEarlier(const StudyOptions& options, const StudyRun& run, const std
 /// with neither has not finished (missing).
 void collectFromDisk(const StudyOptions& options, StudyRun& run) {
   const fs::path dir = fs::path(options.out_dir) / run.dir;
-  std::ifstream code_in(dir / "exit_code");
+  const std::optional<int> code = exitCodeIn(dir);
   JobOutcome outcome;
-  if (!(code_in >> outcome.exit_code)) {
+  if (!code) {
     run.outcome = RunOutcome::kNotRun;
     run.message = fs::exists(dir / "output.txt") ? "started, never finished (no exit_code)" : "never ran";
     return;
   }
+  outcome.exit_code = *code;
   std::ifstream wall_in(dir / "wall_s");
   wall_in >> outcome.wall_s;
   collect(options, outcome, (dir / "output.txt").string(), run);
@@ -625,6 +624,9 @@ StudyResult collectStudy(const std::string& out_dir, const StudyOptions& present
       run.dir = r.at("dir").get<std::string>();
       run.argv = r.at("argv").get<std::vector<std::string>>();
       if (run.scenario >= result.cases.size()) throw std::invalid_argument("a run of no case");
+      if (result.runs.size() >= static_cast<std::size_t>(bounds::kMaxStudyRuns)) {
+        throw std::invalid_argument(fmt::format("more than {} runs, the most one study makes", bounds::kMaxStudyRuns));
+      }
       pathInside(out_dir, run.dir);  // a run's folder named by a file is still inside the study's
       result.runs.push_back(std::move(run));
     }

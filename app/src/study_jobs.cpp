@@ -3,6 +3,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -46,6 +47,15 @@ struct Running {
 };
 
 }  // namespace
+
+std::string lastOutputLine(const std::string& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  }
+  return last;
+}
 
 std::string programOnPath(const std::string& name) {
   if (name.find('/') != std::string::npos) return name;

@@ -13,13 +13,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string lastLines(const fs::path& file) {
-  std::ifstream in(file);
-  std::string line, text;
-  while (std::getline(in, line)) {
-    if (!line.empty()) text += (text.empty() ? "" : " / ") + line;
-  }
-  return text.empty() ? "no output" : text;
+/// What sbatch said last, for an error message.
+std::string lastSaid(const std::string& file) {
+  const std::string said = lastOutputLine(file);
+  return said.empty() ? "no output" : said;
 }
 
 /// Where each task's own log goes, as sbatch's option.
@@ -124,14 +121,14 @@ std::string submitToSlurm(const StudyOptions& options, const StudyResult& result
     throw std::runtime_error(
         fmt::format("{} --parsable {} failed (exit code {}): {}; --dry-run writes the script "
                     "without submitting it",
-                    options.sbatch, script.string(), outcome.exit_code, lastLines(job.output_file)));
+                    options.sbatch, script.string(), outcome.exit_code, lastSaid(job.output_file)));
   }
   std::ifstream in(job.output_file);
   std::string id;
   std::getline(in, id);
   id = id.substr(0, id.find(';'));  // "id;cluster" on a federation
   if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
-    throw std::runtime_error(fmt::format("{} printed no job id: {}", options.sbatch, lastLines(job.output_file)));
+    throw std::runtime_error(fmt::format("{} printed no job id: {}", options.sbatch, lastSaid(job.output_file)));
   }
   std::ofstream(slurm_dir / "job_id") << id << "\n";
   return id;

@@ -354,6 +354,27 @@ TEST(SweepSlurmTest, AnSbatchThatFailsSaysWhatItSaid) {
   }
 }
 
+TEST(SweepSlurmTest, APlanWithMoreRunsThanAStudyMakesIsRefused) {
+  const fs::path dir = testing::freshDir("sweep_collect_too_many");
+  StudyOptions options = tinySweep(dir);
+  options.executor = StudyExecutor::kSlurm;
+  options.dry_run = true;
+  runStudy(options);
+  // The plan as written, its runs repeated past the bound.
+  nlohmann::json plan = nlohmann::json::parse(readAll(fs::path(options.out_dir) / "study.json"));
+  const nlohmann::json run = plan["runs"][0];
+  plan["runs"] = nlohmann::json::array();
+  for (int i = 0; i <= 10000; ++i) plan["runs"].push_back(run);
+  std::ofstream(fs::path(options.out_dir) / "study.json") << plan.dump();
+  StudyOptions presentation;
+  try {
+    collectStudy(options.out_dir, presentation);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "more than 10000 runs")) << e.what();
+  }
+}
+
 TEST(SweepSlurmTest, CollectingAFolderWithoutAStudyIsRefused) {
   const fs::path dir = testing::freshDir("sweep_collect_none");
   StudyOptions presentation;

@@ -26,6 +26,10 @@ struct JobOutcome {
   bool finished = false;
 };
 
+/// The last non-empty line of a job's output file (its error message when it failed); empty
+/// when there is none.
+std::string lastOutputLine(const std::string& file);
+
 /// `name` as execv needs it: itself when it holds a slash, else the first executable of that name
 /// on PATH, as a shell would find it; `name` unchanged when there is none.
 std::string programOnPath(const std::string& name);
