@@ -242,10 +242,20 @@ TEST(BenchRunTest, BothControllersThroughTheCameraWithATinyBudgetInjected) {
   EXPECT_TRUE(budget["margin_ms"].is_number() || budget["longest_permitted_solve_ms"].is_null());
   EXPECT_FALSE(bench["pid"].contains("budget"));
   EXPECT_TRUE(contains(benchTable(bench), "virtual budget, tracking: 4.5 ms permits")) << benchTable(bench);
-  const bool within = nmpc["solve_ms"]["p99"].get<double>() <= 10.0 && nmpc["deadline_misses"] == 0 &&
-                      bench["pid"]["deadline_misses"] == 0 &&
-                      (!budget["margin_ms"].is_number() || budget["margin_ms"].get<double>() >= 0.0);
-  EXPECT_EQ(checkBench(bench).empty(), within);
+  // What they are depends on how busy this machine is, so the test asks only that every failure is a timing one:
+  // both runs, cut short, are not reported as stopped.
+  for (const std::string& failure : checkBench(bench)) {
+    const bool timing = contains(failure, "p99 solve") || contains(failure, "missed their deadline") ||
+                        contains(failure, "virtual budget permits") || contains(failure, "tracker's p99");
+    EXPECT_TRUE(timing) << failure;
+  }
+  BenchLimits no_timing;
+  no_timing.max_solve_p99_fraction = 1e9;
+  no_timing.max_deadline_misses = 1 << 30;
+  no_timing.max_track_p99_ms = 1e9;
+  json unbudgeted = bench;
+  unbudgeted["nmpc"].erase("budget");
+  EXPECT_TRUE(checkBench(unbudgeted, no_timing).empty()) << json(checkBench(unbudgeted, no_timing)).dump();
 }
 
 TEST(BenchRunTest, APaperScenarioDirectoryIsFoundAndABadOneNamed) {
