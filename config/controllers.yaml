@@ -16,8 +16,11 @@ nmpc:
     terminal_position_per_mm2: 200.0
     axis: 500.0                     # q · sin²(axis error) per 20 ms, deformation modes only
     field_magnitude_per_mt2: 5.0    # q · (|B| − |B_ref|)², deformation modes only
+    axis_beyond_tolerance: 2.0e4    # exact penalty on (B × n)²/|B_ref|² beyond the scenario's tolerance_deg, per 20 ms
+    field_beyond_band: 2.0e3        # exact penalty on |B|² outside the sigma_tolerance band, in band widths, per 20 ms
     power_per_w: 2.0e-3             # Σ R I², per 20 ms
     current_rate_per_a2: 0.5        # |I_k − I_{k−1}|²
+  axis_time_constant_ms: 40         # the model's lag of the long axis behind ±B (the plant's default; 0: none)
   time_budget_ms: 4.5               # per solve (clock: --budget virtual|wall); then the previous plan is used
   cold_time_budget_ms: 500          # the very first solve, before the droplet moves
   work_cost:                        # the virtual budget's clock: a solve's work on the reference machine

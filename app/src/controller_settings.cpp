@@ -61,10 +61,14 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
     q.terminal_position_per_mm2 = weight(w, "terminal_position_per_mm2", q.terminal_position_per_mm2);
     q.axis = weight(w, "axis", q.axis);
     q.field_magnitude_per_mt2 = weight(w, "field_magnitude_per_mt2", q.field_magnitude_per_mt2);
+    // A penalty is a slack's scale: it must be > 0 (docs/nmpc.md "Tolerances").
+    q.axis_beyond_tolerance = w.number("axis_beyond_tolerance", 1.0, 1e9, q.axis_beyond_tolerance);
+    q.field_beyond_band = w.number("field_beyond_band", 1.0, 1e9, q.field_beyond_band);
     q.power_per_w = weight(w, "power_per_w", q.power_per_w);
     q.current_rate_per_a2 = weight(w, "current_rate_per_a2", q.current_rate_per_a2);
     w.finish();
   }
+  n.axis_time_constant_s = s.number("axis_time_constant_ms", 0.0, 1e3, n.axis_time_constant_s * 1e3) * 1e-3;
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
   n.cold_time_budget_s = s.number("cold_time_budget_ms", 0.1, 1e5, n.cold_time_budget_s * 1e3) * 1e-3;
   if (s.has("work_cost")) parseWorkCost(s.section("work_cost"), n.work_cost);

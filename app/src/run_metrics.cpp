@@ -76,6 +76,7 @@ void RunMetrics::addDropletError(const Vec2& error_m) {
   droplet_axis_max_mm_ = std::max(droplet_axis_max_mm_, error_m.cwiseAbs().maxCoeff() * 1e3);
 }
 void RunMetrics::addAngleError(double error_rad) { angle_error_deg_.push_back(std::abs(error_rad) * 180.0 / M_PI); }
+void RunMetrics::addToleranceCheck(bool violated) { tolerance_violations_ += violated ? 1 : 0; }
 void RunMetrics::addBallError(double error_m) { ball_error_mm_.push_back(error_m * 1e3); }
 
 void RunMetrics::setBallOutcome(double progress, bool completed, double time_to_complete_s, double speed_m_s) {
@@ -98,6 +99,7 @@ json RunMetrics::summary() const {
   json angle = errorStats(angle_error_deg_, info_.has_angle_reference);
   angle.erase("p95");
   s["angle_error_deg"] = angle;
+  s["tolerance_violation_s"] = info_.has_angle_reference ? json(tolerance_violations_ * info_.cycle_s) : json(nullptr);
   s["ball_error_mm"] = errorStats(ball_error_mm_, info_.transport);
   const bool ball = info_.transport && has_ball_outcome_;
   s["ball_progress"] = ball ? json(ball_progress_) : json(nullptr);

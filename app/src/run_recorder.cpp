@@ -228,7 +228,11 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
     const control::ReferenceSample at_truth = report.truth != nullptr ? ref : followed.sample(truth_t);
     metrics_.addDropletError(r.droplet - at_truth.path.position);
     if (at_truth.has_deformation) {
-      metrics_.addAngleError(axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis)));
+      const double angle_error = axialAngleDifference(r.droplet_angle_rad, axisAngle(at_truth.axis));
+      metrics_.addAngleError(angle_error);
+      const bool sigma_outside =
+          at_truth.sigma_tolerance > 0.0 && std::abs(r.droplet_sigma - at_truth.sigma) > at_truth.sigma_tolerance;
+      metrics_.addToleranceCheck(std::abs(angle_error) > at_truth.tolerance_rad || sigma_outside);
     }
   }
   if (ball_ && r.has_ball && ball_->observe(truth_t, r.ball)) metrics_.addBallError(ball_->crossTrack());

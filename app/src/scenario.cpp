@@ -270,6 +270,14 @@ control::DeformationSpec parseDeformation(YamlSection s, const ParsedPath& path,
     if (spec.sigma == 1.0)
       s.fail("sigma", "expected more than 1: a round droplet needs no field to hold it (mode: none)");
     if (spec.mode == control::DeformationMode::kFixed) spec.angle_rad = s.number("angle_deg", -360.0, 360.0) * kDeg;
+    spec.tolerance_rad = s.number("tolerance_deg", 0.1, 45.0, spec.tolerance_rad / kDeg) * kDeg;
+    if (s.has("sigma_tolerance")) {
+      spec.sigma_tolerance = s.number("sigma_tolerance", 1e-3, rig.deformation.sigma_max - 1.0);
+      if (!(spec.sigma + spec.sigma_tolerance < rig.deformation.sigma_max)) {
+        s.fail("sigma_tolerance", fmt::format("sigma + sigma_tolerance must stay below the rig's sigma_max ({})",
+                                              rig.deformation.sigma_max));
+      }
+    }
     if (spec.mode == control::DeformationMode::kRadial) {
       if (!path.is_circle) s.fail("mode", "radial deformation needs a circle path (it points at the centre)");
       spec.center = path.circle_center;

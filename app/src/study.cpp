@@ -678,7 +678,7 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
   // Columns added later come last, so that readers by position keep working.
   header +=
       ",task,current_limit_a,camera,wall_s,run_dir,droplet_axis_max_mm,plant_profile,objects_total,objects_done,"
-      "disturbed";
+      "disturbed,tolerance_violation_s";
   // A sweep's columns: the settings file of each run, then one per varied key, named by it.
   if (!options.settings_variants.empty()) header += ",settings";
   for (const SweepKey& key : options.vary) header += "," + csvQuoted(key.key);
@@ -689,11 +689,12 @@ void writeResultsCsv(const std::string& path, const StudyResult& result, const S
     std::string row = fmt::format("{},{},{},{},{}", csvField(c.name), run.controller, run.seed, toString(run.outcome),
                                   csvField(run.message));
     for (const auto& [name, pointer] : kMetrics) row += "," + csvField(at(run.summary, pointer));
-    row += fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", taskKindName(scenario),
+    row += fmt::format(",{},{},{},{},{},{},{},{},{},{},{}\n", taskKindName(scenario),
                        csvField(scenario.rig.coils.max_current_a), options.camera ? 1 : 0, csvField(run.wall_s),
                        csvField(run.dir), csvField(at(run.summary, "/droplet_error_mm/axis_max")),
                        toString(scenario.profile), csvField(at(run.summary, "/objects_total")),
-                       csvField(at(run.summary, "/objects_done")), csvField(at(run.summary, "/disturbed")));
+                       csvField(at(run.summary, "/objects_done")), csvField(at(run.summary, "/disturbed")),
+                       csvField(at(run.summary, "/tolerance_violation_s")));
     row.pop_back();  // the line's end comes after the sweep's columns
     if (!options.settings_variants.empty()) row += "," + csvField(c.settings_file);
     for (const std::string& value : c.values) row += "," + csvField(value);

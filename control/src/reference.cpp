@@ -251,6 +251,12 @@ Reference::Reference(std::shared_ptr<const Path> path, const DeformationSpec& de
     invalid("Reference", "deformation angle_rad must be finite", deformation_.angle_rad);
   }
   if (!finite(deformation_.center)) throw std::invalid_argument("Reference: deformation center must be finite");
+  if (!(deformation_.tolerance_rad > 0.0 && deformation_.tolerance_rad < 0.5 * M_PI)) {
+    invalid("Reference", "deformation tolerance_rad must be in (0, pi/2)", deformation_.tolerance_rad);
+  }
+  if (!(deformation_.sigma_tolerance >= 0.0) || !std::isfinite(deformation_.sigma_tolerance)) {
+    invalid("Reference", "deformation sigma_tolerance must be finite and >= 0", deformation_.sigma_tolerance);
+  }
 }
 
 ReferenceSample Reference::sample(double t_s) const {
@@ -258,6 +264,10 @@ ReferenceSample Reference::sample(double t_s) const {
   out.path = path_->sample(t_s);
   out.has_deformation = deformation_.mode != DeformationMode::kNone;
   out.sigma = deformation_.sigma;
+  if (out.has_deformation) {
+    out.tolerance_rad = deformation_.tolerance_rad;
+    out.sigma_tolerance = deformation_.sigma_tolerance;
+  }
   switch (deformation_.mode) {
     case DeformationMode::kNone:
       break;

@@ -1,5 +1,6 @@
 #include "ferro/mpc/nmpc.hpp"
 
+#include <algorithm>
 #include <memory>
 #include <utility>
 
@@ -24,7 +25,13 @@ void Nmpc::setCycle(const Estimate&, double t_s, const DropletState& x0) {
     node.velocity_mm_s = r.path.velocity * kMmPerM;
     node.has_deformation = r.has_deformation;
     node.axis = r.axis;
+    node.field_axis = reference_.sample(t_s + problem_.grid().nodeOffset(k) + settings().axis_time_constant_s).axis;
     node.field_mt = r.has_deformation ? deformation_.fieldForSigma(r.sigma) * kMtPerT : 0.0;
+    node.axis_tolerance_rad = r.has_deformation ? r.tolerance_rad : 0.0;
+    const bool band = r.has_deformation && r.sigma_tolerance > 0.0;
+    // Below σ = 1 the droplet is round whatever the field: the band starts at no field.
+    node.field_low_mt = band ? deformation_.fieldForSigma(std::max(1.0, r.sigma - r.sigma_tolerance)) * kMtPerT : 0.0;
+    node.field_high_mt = band ? deformation_.fieldForSigma(r.sigma + r.sigma_tolerance) * kMtPerT : 0.0;
   }
 }
 
@@ -38,7 +45,7 @@ void Nmpc::coldGuess(const DropletState& x0, double* z) {
     const Vec2 feedforward = rig().droplet.drag_n_s_per_m * node.velocity_mm_s / kMmPerM;
     Vec2 field;
     if (node.has_deformation) {
-      field = node.field_mt / kMtPerT * node.axis;
+      field = node.field_mt / kMtPerT * node.field_axis;
     } else {
       const Vec2 along = feedforward.squaredNorm() > 0.0 ? Vec2(feedforward.normalized()) : previous_field.normalized();
       field = settings().cold_guess_field_t * along;

@@ -77,6 +77,9 @@ class ShootingSolver {
       o.SetStringValue("derivative_test", "second-order");
       // Relative; the checker's forward differences themselves err by ≈ 1e-5 on this problem.
       o.SetNumericValue("derivative_test_tol", 1e-3);
+      // With the default step (1e-8) rounding in the objective, which the tolerances' penalties
+      // make large at a cold start, errs by 2e-3 on a small gradient entry; 1e-6 by 2e-4.
+      o.SetNumericValue("derivative_test_perturbation", 1e-6);
       o.SetIntegerValue("print_level", 4);
     }
     for (const auto& [name, value] : settings.ipopt_options) setPassThroughOption(o, name, value);
@@ -183,30 +186,39 @@ void RealTimeShooting::shiftedGuess(double t_s, const std::vector<double>& from_
   ShootingPoint& start = solver_->tnlp().start();
   const int n = problem_.intervals();
   const int nx = problem_.stateSize();
+  // Controls and slacks lead their stage, the states end it.
+  const int stage_variables = kNumCoils + problem_.slackSize();
   for (int k = 0; k < n; ++k) {
     const double begin = t_s + problem_.grid().nodeOffset(k) - from_t_s;
     const double end = t_s + problem_.grid().nodeOffset(k + 1) - from_t_s;
-    // Controls and their bound multipliers from the old interval in force at the new one's
-    // start; a bound multiplier scales with its interval's length, like the stage cost.
+    // Controls, slacks, their bound multipliers and the stage rows' multipliers from the old
+    // interval in force at the new one's start; a multiplier of a stage's variable or row
+    // scales with its interval's length, like the stage cost.
     const int j = planIntervalAt(begin);
     const double length_ratio = problem_.stepLength(k) / problem_.stepLength(j);
-    for (int i = 0; i < kNumCoils; ++i) {
+    for (int i = 0; i < stage_variables; ++i) {
       const auto from = static_cast<size_t>(problem_.controlOffset(j) + i);
       const auto to = static_cast<size_t>(problem_.controlOffset(k) + i);
       start.z[to] = from_z[from];
       start.z_lower[to] = length_ratio * plan_z_lower_[from];
       start.z_upper[to] = length_ratio * plan_z_upper_[from];
     }
+    for (int r = nx; r < problem_.rowSize(); ++r) {
+      start.lambda[static_cast<size_t>(problem_.rowOffset(k) + r)] =
+          length_ratio * plan_lambda_[static_cast<size_t>(problem_.rowOffset(j) + r)];
+    }
     // A dynamics multiplier is the costate at its interval's end node.
     const int e = planIntervalAt(end - kTimeEpsilon);
     for (int r = 0; r < nx; ++r) {
-      start.lambda[static_cast<size_t>(nx * k + r)] = plan_lambda_[static_cast<size_t>(nx * e + r)];
+      start.lambda[static_cast<size_t>(problem_.rowOffset(k) + r)] =
+          plan_lambda_[static_cast<size_t>(problem_.rowOffset(e) + r)];
       const auto state = static_cast<size_t>(problem_.stateOffset(k + 1) + r);
       start.z_lower[state] = 0.0;
       start.z_upper[state] = 0.0;
     }
   }
-  // States from the new initial state under the shifted controls: the start is feasible.
+  // States (and the slacks that go with them) from the new initial state under the shifted
+  // controls: the start is feasible.
   problem_.rolloutStates(*rollout_data_, start.z.data());
 }
 
@@ -261,14 +273,19 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
                            (status == Ipopt::Maximum_Iterations_Exceeded && consistent));
   // Iteration 0 is the start itself: only an iterate that moved on from it is news.
   const bool moved = tnlp.iterations() >= 1;
-  const bool partial = tnlp.timedOut() && moved && consistent;
   const std::vector<double>& reached = tnlp.solution().z;
   const bool reached_finite = std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); });
-  // An iterate that is not consistent yet (or a failed solve's last one) still has its controls
-  // within the bounds. Rolled out through the model they are a plan, and a better one than the
-  // fallback when they cost less than this solve's start (the old plan, shifted): else the old
-  // plan is followed open-loop, cycle after cycle, while the solves keep running out of time.
-  const bool rolled_out = !converged && !partial && moved && reached_finite && rolloutImproves();
+  // What an unconverged iterate is worth: its controls (within the bounds) rolled out through
+  // the model are a plan, compared with this solve's start (the old plan, shifted and rolled
+  // out from this cycle's state).
+  const bool improves = !converged && moved && reached_finite && rolloutImproves();
+  // An iterate cut short by the budget is used when it is consistent and improves: an
+  // interior-point iterate far from converged can be consistent and still a worse plan.
+  const bool partial = tnlp.timedOut() && consistent && improves;
+  // One that is not consistent yet (or a failed solve's last one) is used rolled out when it
+  // improves: else the old plan is followed open-loop, cycle after cycle, while the solves keep
+  // running out of time.
+  const bool rolled_out = !partial && improves;
   if (converged || partial || rolled_out) {
     acceptPlan(t_s, rolled_out ? rollout_z_ : reached);
     have_unfinished_ = false;

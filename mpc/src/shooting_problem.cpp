@@ -6,10 +6,12 @@ namespace ferro::mpc {
 
 ShootingProblem::ShootingProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s,
                                  int state_size, double power_per_w, double current_rate_per_a2,
-                                 const std::string& owner)
+                                 const std::string& owner, int slack_size, int stage_rows)
     : actuation_(map, rig.droplet.forceCoefficient()),
       grid_(rig, steps_s, owner),
       state_size_(state_size),
+      slack_size_(slack_size),
+      stage_rows_(stage_rows),
       limit_(rig.coils.max_current_a),
       resistance_ohm_(rig.coils.resistance_ohm),
       power_per_w_(power_per_w),
@@ -52,6 +54,20 @@ void ShootingProblem::evaluate(ShootingData& data, const double* z, bool new_z, 
 
 void ShootingProblem::evaluateStage(ShootingData&, const double*, int, int) const {}
 
+void ShootingProblem::slackBounds(double*, double*) const {}
+
+void ShootingProblem::variableBounds(double* lower, double* upper) const {
+  // Beyond Ipopt's nlp_upper_bound_inf (1e19): no bound.
+  constexpr double kFree = 2e19;
+  std::fill(lower, lower + variableCount(), -kFree);
+  std::fill(upper, upper + variableCount(), kFree);
+  for (int k = 0; k < intervals(); ++k) {
+    std::fill(lower + controlOffset(k), lower + controlOffset(k) + kNumCoils, -limit_);
+    std::fill(upper + controlOffset(k), upper + controlOffset(k) + kNumCoils, limit_);
+    if (slack_size_ > 0) slackBounds(lower + slackOffset(k), upper + slackOffset(k));
+  }
+}
+
 void ShootingProblem::dragStep(int k, const Vec2& p, const Vec2& v, const Vec2& force_n, Vec2& p_next,
                                Vec2& v_next) const {
   const DragStepCoefficients& cf = grid_.drag(k);
@@ -61,7 +77,7 @@ void ShootingProblem::dragStep(int k, const Vec2& p, const Vec2& v, const Vec2& 
 
 Vec2 ShootingProblem::forceMultipliers(int k, const double* lambda) const {
   const DragStepCoefficients& cf = grid_.drag(k);
-  const double* l = lambda + state_size_ * k;
+  const double* l = lambda + rowOffset(k);
   return kMmPerM * Vec2(l[0] * cf.pf + l[2] * cf.vf, l[1] * cf.pf + l[3] * cf.vf);
 }
 

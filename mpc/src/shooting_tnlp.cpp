@@ -50,15 +50,8 @@ double ShootingTnlp::elapsedSeconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
 }
 
-bool ShootingTnlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) {
-  const double limit = problem_.currentLimit();
-  // A bound beyond Ipopt's nlp_upper_bound_inf (1e19) means "no bound".
-  constexpr double kFree = 2e19;
-  for (Index i = 0; i < n; ++i) {
-    const bool is_current = problem_.isCurrent(i);
-    x_l[i] = is_current ? -limit : -kFree;
-    x_u[i] = is_current ? limit : kFree;
-  }
+bool ShootingTnlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) {
+  problem_.variableBounds(x_l, x_u);
   std::fill(g_l, g_l + m, 0.0);
   std::fill(g_u, g_u + m, 0.0);
   return true;

@@ -1,6 +1,9 @@
 // The NMPC's optimal-control problem: every derivative against finite differences, the
 // dynamics against DropletDynamics + Actuation, and the sparsity structure's consistency.
 
+#include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -15,7 +18,10 @@
 namespace ferro::mpc {
 namespace {
 
-class NmpcProblemTest : public ::testing::TestWithParam<bool> {
+/// What the reference asks of the axis and σ.
+enum class Deformation { kNone, kWeightsOnly, kWithTolerances };
+
+class NmpcProblemTest : public ::testing::TestWithParam<Deformation> {
  protected:
   NmpcProblemTest() : problem(rig, map, settings()) {
     problem.setInitialState(Vec2(0.011, -0.004), Vec2(0.002, 0.001));
@@ -27,9 +33,15 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
       NodeReference& r = problem.reference(k);
       r.position_mm = Vec2(11.0 + 0.1 * k, -4.0 + 0.05 * k);
       r.velocity_mm_s = Vec2(2.0, 1.5);
-      r.has_deformation = GetParam();
+      r.has_deformation = GetParam() != Deformation::kNone;
       r.axis = Vec2(std::cos(0.3 + 0.1 * k), std::sin(0.3 + 0.1 * k));
+      r.field_axis = Vec2(std::cos(0.34 + 0.1 * k), std::sin(0.34 + 0.1 * k));
       r.field_mt = 3.5;
+      if (GetParam() == Deformation::kWithTolerances) {
+        r.axis_tolerance_rad = 0.05 + 0.01 * k;
+        r.field_low_mt = 3.0;
+        r.field_high_mt = 4.2;
+      }
     }
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -41,6 +53,7 @@ class NmpcProblemTest : public ::testing::TestWithParam<bool> {
       z[static_cast<size_t>(s + 1)] = -4.0 + 0.04 * k + 0.05 * u(rng);
       z[static_cast<size_t>(s + 2)] = 2.0 + u(rng);
       z[static_cast<size_t>(s + 3)] = 1.0 + u(rng);
+      for (int i = 0; i < NmpcProblem::kNs; ++i) z[static_cast<size_t>(NmpcProblem::slackIndex(k) + i)] = 0.3 * u(rng);
     }
     lambda.resize(static_cast<size_t>(problem.constraintCount()));
     for (double& l : lambda) l = 5.0 * u(rng);
@@ -75,7 +88,9 @@ TEST_P(NmpcProblemTest, StructuresHaveNoDuplicatesAndOnlyTheLowerTriangle) {
   shooting_checks::expectConsistentStructures(problem);
 }
 
-INSTANTIATE_TEST_SUITE_P(WithAndWithoutDeformation, NmpcProblemTest, ::testing::Bool());
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutDeformation, NmpcProblemTest,
+                         ::testing::Values(Deformation::kNone, Deformation::kWeightsOnly,
+                                           Deformation::kWithTolerances));
 
 TEST(NmpcProblemDynamicsTest, ConstraintsVanishOnTheModelsOwnTrajectory) {
   const Rig rig = loadRig("paper");
@@ -105,15 +120,91 @@ TEST(NmpcProblemDynamicsTest, ConstraintsVanishOnTheModelsOwnTrajectory) {
   }
   std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
   problem.constraints(z.data(), c.data());
-  for (double value : c) EXPECT_NEAR(value, 0.0, 1e-9);
+  for (int k = 0; k < problem.intervals(); ++k) {
+    for (int r = 0; r < NmpcProblem::kNx; ++r)
+      EXPECT_NEAR(c[static_cast<size_t>(NmpcProblem::rowIndex(k) + r)], 0.0, 1e-9);
+  }
 
-  // The problem's own rollout lands on the same states.
+  // The problem's own rollout lands on the same states, with slacks that satisfy every row.
   std::vector<double> rolled = z;
   for (int k = 1; k <= problem.intervals(); ++k) {
     for (int r = 0; r < NmpcProblem::kNx; ++r) rolled[static_cast<size_t>(NmpcProblem::stateIndex(k) + r)] = 0.0;
   }
   problem.rolloutStates(rolled.data());
-  for (std::size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(rolled[i], z[i], 1e-9) << i;
+  for (int k = 1; k <= problem.intervals(); ++k) {
+    for (int r = 0; r < NmpcProblem::kNx; ++r) {
+      const auto i = static_cast<size_t>(NmpcProblem::stateIndex(k) + r);
+      EXPECT_NEAR(rolled[i], z[i], 1e-9) << i;
+    }
+  }
+  problem.constraints(rolled.data(), c.data());
+  for (double value : c) EXPECT_NEAR(value, 0.0, 1e-9);
+}
+
+/// One interval's reference asking for the field along x within `tolerance_rad` and |B| in
+/// [3, 4] mT (|B_ref| 3.5 mT), and the tolerance rows' values with currents `u` held from the
+/// origin.
+struct ToleranceRows {
+  double axis = 0.0, field = 0.0;
+};
+
+ToleranceRows toleranceRowsAt(const Currents& u, double tolerance_rad, const double (&slacks)[NmpcProblem::kNs]) {
+  const Rig rig = loadRig("paper");
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  NmpcSettings settings;
+  settings.steps_s = {0.02};
+  NmpcProblem problem(rig, map, settings);
+  for (int k = 0; k <= 1; ++k) {
+    NodeReference& r = problem.reference(k);
+    r.has_deformation = true;
+    r.axis = Vec2(0.0, 1.0);  // the tolerance is on the field's direction, not this one
+    r.field_axis = Vec2::UnitX();
+    r.field_mt = 3.5;
+    r.axis_tolerance_rad = tolerance_rad;
+    r.field_low_mt = 3.0;
+    r.field_high_mt = 4.0;
+  }
+  std::vector<double> z(static_cast<size_t>(problem.variableCount()), 0.0);
+  Eigen::Map<Currents>(z.data()) = u;
+  std::copy(std::begin(slacks), std::end(slacks), z.begin() + NmpcProblem::slackIndex(0));
+  std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
+  problem.constraints(z.data(), c.data());
+  return {c[NmpcProblem::kAxisRow], c[NmpcProblem::kFieldRow]};
+}
+
+TEST(NmpcProblemToleranceTest, TheAxisRowIsTheAngleBeyondTheToleranceAndTheFieldRowTheBand) {
+  const Rig rig = loadRig("paper");
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  const Actuation actuation(map, rig.droplet.forceCoefficient());
+  // Currents that make a field at the centre 10° off x, of 3.5 mT.
+  const double angle = 10.0 * M_PI / 180.0;
+  const Vec2 wanted = 3.5e-3 * Vec2(std::cos(angle), std::sin(angle));
+  FieldJet jet;
+  map.evaluate(Vec2::Zero(), 0, jet);
+  const Currents u = jet.b.completeOrthogonalDecomposition().solve(wanted);
+  ActuationData a;
+  actuation.evaluate(Vec2::Zero(), u, 0, a);
+  ASSERT_NEAR((a.b - wanted).norm(), 0.0, 1e-9);
+  // Within a 15° tolerance: the row holds with e_a = 0, w_a = (sin²10° − sin²15°) (|B| = |B_ref|).
+  const double within = std::pow(std::sin(angle), 2) - std::pow(std::sin(15.0 * M_PI / 180.0), 2);
+  EXPECT_NEAR(toleranceRowsAt(u, 15.0 * M_PI / 180.0, {within, 0.0, 0.5, 0.0, 0.0}).axis, 0.0, 1e-9);
+  // Beyond a 5° tolerance only a positive excess satisfies it: e_a = ρ_a times how far.
+  const NmpcWeights weights;
+  const double beyond = std::pow(std::sin(angle), 2) - std::pow(std::sin(5.0 * M_PI / 180.0), 2);
+  EXPECT_GT(beyond, 0.0);
+  EXPECT_NEAR(toleranceRowsAt(u, 5.0 * M_PI / 180.0, {0.0, weights.axis_beyond_tolerance * beyond, 0.5, 0.0, 0.0}).axis,
+              0.0, 1e-9);
+  // The opposite field is the same axis.
+  EXPECT_NEAR(
+      toleranceRowsAt(-u, 5.0 * M_PI / 180.0, {0.0, weights.axis_beyond_tolerance * beyond, 0.5, 0.0, 0.0}).axis, 0.0,
+      1e-9);
+  // |B| = 3.5 mT in [3, 4]: m = (3.5² − 3²)/(4² − 3²).
+  const double band = (3.5 * 3.5 - 9.0) / 7.0;
+  EXPECT_NEAR(toleranceRowsAt(u, 0.1, {0.0, 0.0, band, 0.0, 0.0}).field, 0.0, 1e-9);
+  // Twice the field is above the band: the excess e_+ = ρ_m (m − 1) takes the rest.
+  const double above = (7.0 * 7.0 - 9.0) / 7.0;
+  EXPECT_NEAR(toleranceRowsAt(2.0 * u, 0.1, {0.0, 0.0, 1.0, weights.field_beyond_band * (above - 1.0), 0.0}).field, 0.0,
+              1e-9);
 }
 
 }  // namespace

@@ -17,7 +17,8 @@
 namespace ferro::mpc {
 namespace {
 
-/// The controllers' own model as a plant: exact drag step, point force, no noise.
+/// The controllers' own model as a plant: exact drag step, point force, the long axis turning
+/// towards ±B with the model's time constant, no noise.
 class NominalPlant {
  public:
   NominalPlant(const Rig& rig, const FieldMap& map, const Vec2& start)
@@ -27,17 +28,24 @@ class NominalPlant {
   void step(const Currents& currents, double dt) {
     actuation_.evaluate(state_.position, currents, 0, data_);
     state_ = dynamics_.step(state_, data_.force, dt);
+    if (data_.b.norm() > 1e-4) {
+      const double turned = 1.0 - std::exp(-dt / NmpcSettings().axis_time_constant_s);
+      axis_angle_rad_ += turned * axialAngleDifference(std::atan2(data_.b.y(), data_.b.x()), axis_angle_rad_);
+    }
   }
   Estimate estimate(double t) const {
     Estimate e;
     e.t_s = t;
     e.droplet_position = state_.position;
     e.droplet_velocity = state_.velocity;
+    e.droplet_axis = Vec2(std::cos(axis_angle_rad_), std::sin(axis_angle_rad_));
     return e;
   }
   const DropletState& state() const { return state_; }
+  double axisAngle() const { return axis_angle_rad_; }
 
  private:
+  double axis_angle_rad_ = 0.0;
   Actuation actuation_;
   DropletDynamics dynamics_;
   DropletState state_;
@@ -158,13 +166,14 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
     FieldJet jet;
     map.evaluate(plant.state().position, 0, jet);
     const Vec2 b = jet.b * c.currents;
-    const Vec2 axis = reference.sample(t).axis;
+    plant.step(c.currents, rig.cycle_s);
+    // The droplet's axis, which turns 40 ms behind the field, against the reference's.
+    const Vec2 axis = reference.sample(t + rig.cycle_s).axis;
     if (k > 10) {
-      worst_angle = std::max(worst_angle,
-                             std::abs(axialAngleDifference(std::atan2(b.y(), b.x()), std::atan2(axis.y(), axis.x()))));
+      worst_angle =
+          std::max(worst_angle, std::abs(axialAngleDifference(plant.axisAngle(), std::atan2(axis.y(), axis.x()))));
       EXPECT_NEAR(b.norm(), DeformationLaw(rig.deformation).fieldForSigma(2.0), 0.3e-3);
     }
-    plant.step(c.currents, rig.cycle_s);
   }
   EXPECT_LT(worst_angle, 3.0 * M_PI / 180.0);
 }

@@ -39,6 +39,9 @@ class RunMetrics {
   /// The droplet's position less its reference's [m].
   void addDropletError(const Vec2& error_m);
   void addAngleError(double error_rad);
+  /// One settled cycle with a deformation reference: whether its axis (or σ, where it has a
+  /// tolerance) was outside the reference's tolerance; summed into tolerance_violation_s.
+  void addToleranceCheck(bool violated);
   void addBallError(double error_m);
   void setBallOutcome(double progress, bool completed, double time_to_complete_s, double speed_m_s);
 
@@ -58,6 +61,7 @@ class RunMetrics {
   int deadline_misses_ = 0;
   int fallbacks_ = 0;
   int tracker_lost_cycles_ = 0;
+  int tolerance_violations_ = 0;
   bool has_ball_outcome_ = false;
   double ball_progress_ = 0.0;
   bool completed_ = false;

@@ -2,6 +2,7 @@
 // Time-parameterised reference paths (circle, line, polyline) and the deformation reference
 // (mode none | radial | tangential | fixed). The controllers preview them over their horizon.
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -67,6 +68,11 @@ struct DeformationSpec {
   double angle_rad = 0.0;
   /// For kRadial: the centre the long axis points to.
   Vec2 center = Vec2::Zero();
+  /// How far the long axis may be from the wanted one [rad], in (0, pi/2): a bound the NMPC
+  /// keeps (an exact penalty), not a weight. The scenario's default is 5°.
+  double tolerance_rad = 5.0 * M_PI / 180.0;
+  /// How far sigma may be from the wanted one, >= 0; 0: no band (only the field's weight).
+  double sigma_tolerance = 0.0;
 };
 
 struct ReferenceSample {
@@ -77,11 +83,15 @@ struct ReferenceSample {
   /// path tangent where the path passes through the centre); kTangential: the path tangent;
   /// kFixed: (cos angle, sin angle); kNone: +x, unused.
   Vec2 axis = Vec2::UnitX();
+  /// The spec's tolerances (DeformationSpec), with the deformation.
+  double tolerance_rad = 0.0;
+  double sigma_tolerance = 0.0;
 };
 
 class Reference {
  public:
-  /// Throws std::invalid_argument for a null path, sigma < 1 or non-finite values.
+  /// Throws std::invalid_argument for a null path, sigma < 1, a tolerance outside (0, pi/2), a
+  /// negative sigma tolerance or non-finite values.
   Reference(std::shared_ptr<const Path> path, const DeformationSpec& deformation);
 
   ReferenceSample sample(double t_s) const;

@@ -20,6 +20,12 @@ struct NmpcWeights {
   double axis = 500.0;
   /// Field magnitude (hence σ): q (|B|² − |B_ref|²)² / (4 |B_ref|²) ≈ q (|B| − |B_ref|)² [1/mT²].
   double field_magnitude_per_mt2 = 5.0;
+  /// The axis tolerance's exact penalty ρ_a on e_a, the part of (B × n)²/|B_ref|² beyond
+  /// sin²(tol)|B|²/|B_ref|², per 20 ms (docs/nmpc.md "Tolerances"): above the bound's
+  /// multiplier, so that the tolerance holds wherever the coils can meet it.
+  double axis_beyond_tolerance = 2e4;
+  /// The σ tolerance's penalty ρ_m on how far |B|² leaves its band, in band widths, per 20 ms.
+  double field_beyond_band = 2e3;
   /// Electrical power Σ R I² [1/W], per 20 ms.
   double power_per_w = 2e-3;
   /// Current rate between consecutive controls [1/A²].
@@ -58,6 +64,9 @@ struct NmpcSettings {
   /// applied), later ones are longer (move blocking), so the horizon is long at little cost.
   std::vector<double> steps_s{0.02, 0.02, 0.02, 0.02, 0.04, 0.04, 0.04, 0.04, 0.06, 0.06, 0.06, 0.06, 0.06};
   NmpcWeights weights;
+  /// The model's time constant of the long axis turning towards ±B [s] (the plant's default,
+  /// docs/plant.md); 0: the axis is the field's direction.
+  double axis_time_constant_s = 0.04;
   /// Budget per solve from the start of step() [s], on the clock of budget_mode; the solve
   /// stops before an iteration that would end past it.
   double time_budget_s = 0.0045;

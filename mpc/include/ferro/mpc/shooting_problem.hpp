@@ -11,9 +11,12 @@
 // has not changed (its new_x), and the real-time solve another for its rollouts.
 //
 // Layout of z, per interval k = 0..N-1: u_k (the 5 currents [A]) at stageSize() k, then the
-// state x_{k+1} = (p [mm], v [mm/s], the problem's own states) at stageSize() k + 5; x_0 is a
-// parameter. Constraints: stateSize() per interval (the dynamics), p and v rows first. Only the
-// currents have bounds (± currentLimit()).
+// problem's slacks of the interval (slackSize(), e.g. how far a tolerance is exceeded), then the
+// state x_{k+1} = (p [mm], v [mm/s], the problem's own states); x_0 is a parameter. (x_k and u_k
+// are adjacent, so a stage's curvature is one dense block.) Constraints, rowSize() per interval:
+// the dynamics (stateSize(), p and v rows first), then the interval's own rows (stageRows(),
+// e.g. a soft bound with its slacks). Bounds: ± currentLimit() on the currents, the problem's
+// slackBounds() on its slacks; the states are free.
 //
 // The costs every such problem has are written here once: power Σ R I² and current rate, each
 // stage weighed by its interval's length, and the chain rule of a stage cost on the field
@@ -48,6 +51,8 @@ class ShootingData {
 
   /// Forgets the point: the next evaluation computes afresh (after the parameters changed).
   void invalidate() { order_ = -1; }
+  /// The point it was evaluated at (for the derivative hooks, which see only the data).
+  const double* point() const { return z_.data(); }
 
  private:
   friend class ShootingProblem;
@@ -63,13 +68,20 @@ class ShootingProblem {
 
   int intervals() const { return grid_.intervals(); }
   int stateSize() const { return state_size_; }
-  int stageSize() const { return kNumCoils + state_size_; }
+  int slackSize() const { return slack_size_; }
+  int stageRows() const { return stage_rows_; }
+  int stageSize() const { return kNumCoils + slack_size_ + state_size_; }
+  int rowSize() const { return state_size_ + stage_rows_; }
   int variableCount() const { return stageSize() * intervals(); }
-  int constraintCount() const { return state_size_ * intervals(); }
+  int constraintCount() const { return rowSize() * intervals(); }
   int controlOffset(int k) const { return stageSize() * k; }
+  int slackOffset(int k) const { return stageSize() * k + kNumCoils; }
   /// Offset of x_k, k >= 1.
-  int stateOffset(int k) const { return stageSize() * (k - 1) + kNumCoils; }
-  bool isCurrent(int i) const { return i % stageSize() < kNumCoils; }
+  int stateOffset(int k) const { return stageSize() * (k - 1) + kNumCoils + slack_size_; }
+  /// Row of interval k's first dynamics row; its own rows follow the stateSize() of them.
+  int rowOffset(int k) const { return rowSize() * k; }
+  /// The bounds of every variable (states free: beyond ±1e19, Ipopt's "no bound").
+  void variableBounds(double* lower, double* upper) const;
 
   const ShootingGrid& grid() const { return grid_; }
   double stepLength(int k) const { return grid_.step(k); }
@@ -119,7 +131,8 @@ class ShootingProblem {
   /// The map must outlive the problem; `owner` names the problem in errors (ShootingGrid).
   /// `power_per_w` and `current_rate_per_a2` weigh the shared costs (NmpcWeights).
   ShootingProblem(const Rig& rig, const FieldMap& map, const std::vector<double>& steps_s, int state_size,
-                  double power_per_w, double current_rate_per_a2, const std::string& owner);
+                  double power_per_w, double current_rate_per_a2, const std::string& owner, int slack_size = 0,
+                  int stage_rows = 0);
 
   /// Sets the droplet's part of x_0 (SI).
   void setInitialDroplet(const Vec2& position_m, const Vec2& velocity_m_s);
@@ -190,10 +203,14 @@ class ShootingProblem {
   virtual void evaluateJacobian(const ShootingData& data, double* values) const = 0;
   virtual void evaluateHessian(const ShootingData& data, double sigma, const double* lambda, double* values) const = 0;
   virtual void rollout(ShootingData& data, double* z) const = 0;
+  /// The bounds of one interval's slacks (slackSize() of each); only called when there are some.
+  virtual void slackBounds(double* lower, double* upper) const;
 
   Actuation actuation_;
   ShootingGrid grid_;
   int state_size_;
+  int slack_size_;
+  int stage_rows_;
   double limit_;
   double resistance_ohm_;
   double power_per_w_;
