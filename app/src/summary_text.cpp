@@ -22,6 +22,13 @@ std::string deadCoils(const nlohmann::json& s) {
   return text;
 }
 
+/// " (outside its tolerance for 1.84 s)" when the axis or σ was, else nothing.
+std::string outsideTolerance(const nlohmann::json& s) {
+  const nlohmann::json& seconds = s.value("tolerance_violation_s", nlohmann::json());
+  if (!seconds.is_number() || seconds.get<double>() <= 0.0) return "";
+  return " (outside its tolerance for " + metricText(seconds, 2, " s") + ")";
+}
+
 }  // namespace
 
 std::string describeSummary(const nlohmann::json& s) {
@@ -35,9 +42,10 @@ std::string describeSummary(const nlohmann::json& s) {
     return fmt::format("{}ball error rms {}, max {}; {}{}", head, metricText(s["ball_error_mm"]["rms"], 3, " mm"),
                        metricText(s["ball_error_mm"]["max"], 3, " mm"), outcome, tail);
   }
-  return fmt::format("{}droplet error rms {}, max {}; angle error rms {}{}", head,
+  return fmt::format("{}droplet error rms {}, max {}; angle error rms {}{}{}", head,
                      metricText(s["droplet_error_mm"]["rms"], 3, " mm"),
-                     metricText(s["droplet_error_mm"]["max"], 3, " mm"), angle(s["angle_error_deg"]["rms"]), tail);
+                     metricText(s["droplet_error_mm"]["max"], 3, " mm"), angle(s["angle_error_deg"]["rms"]),
+                     outsideTolerance(s), tail);
 }
 
 }  // namespace ferro::app

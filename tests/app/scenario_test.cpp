@@ -1,6 +1,7 @@
 // Scenario files: the shipped paper scenarios load, and bad ones are rejected naming file and key.
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -160,6 +161,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"mode: tangential", "mode: sideways", "task.deformation.mode", "none | radial"},
         BadScenario{"sigma: 1.8", "sigma: 9", "task.deformation.sigma", "expected a number in"},
         BadScenario{"sigma: 1.8", "sigma: 1", "task.deformation.sigma", "expected more than 1"},
+        // Issue 17: the tolerances.
+        BadScenario{"sigma: 1.8", "sigma: 1.8, tolerance_deg: 0", "task.deformation.tolerance_deg",
+                    "expected a number in [0.1, 45]"},
+        BadScenario{"sigma: 1.8", "sigma: 1.8, tolerance_deg: 60", "task.deformation.tolerance_deg",
+                    "expected a number in [0.1, 45]"},
+        BadScenario{"sigma: 1.8", "sigma: 1.8, sigma_tolerance: 0", "task.deformation.sigma_tolerance",
+                    "expected a number in"},
+        BadScenario{"sigma: 1.8", "sigma: 3.8, sigma_tolerance: 0.3", "task.deformation.sigma_tolerance",
+                    "must stay below the rig's sigma_max"},
+        BadScenario{"mode: tangential, sigma: 1.8", "mode: none, tolerance_deg: 3", "task.deformation.tolerance_deg",
+                    "unknown key"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [50, 0]", "initial.droplet_mm", "inside the dish"},
         BadScenario{"droplet_mm: [13.2, 0]", "droplet_mm: [13.2]", "initial.droplet_mm", "pair"},
         BadScenario{"disabled_coils: [2]", "disabled_coils: [6]", "plant.disabled_coils[0]",
@@ -218,6 +230,20 @@ INSTANTIATE_TEST_SUITE_P(
       }
       return name;
     });
+
+TEST(ScenarioTest, TheAxisToleranceIsFiveDegreesUnlessTheScenarioSaysAndSigmaHasNoneUnlessItSays) {
+  const Scenario plain = parseScenario(kGood, "good.yaml");
+  EXPECT_NEAR(plain.deformation.tolerance_rad, 5.0 * M_PI / 180.0, 1e-12);
+  EXPECT_EQ(plain.deformation.sigma_tolerance, 0.0);
+  const Scenario stated = parseScenario(
+      testing::replaceOnce(kGood, "sigma: 1.8}", "sigma: 1.8, tolerance_deg: 2.5, sigma_tolerance: 0.15}"), "t.yaml");
+  EXPECT_NEAR(stated.deformation.tolerance_rad, 2.5 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(stated.deformation.sigma_tolerance, 0.15);
+  // The reference hands them to the controllers with every sample that has a deformation.
+  const control::Reference reference(stated.path, stated.deformation);
+  EXPECT_NEAR(reference.sample(1.0).tolerance_rad, 2.5 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(reference.sample(1.0).sigma_tolerance, 0.15);
+}
 
 TEST(ScenarioTest, RadialDeformationNeedsACircle) {
   const std::string text = testing::replaceOnce(

@@ -126,6 +126,24 @@ TEST(SimulationTest, NmpcKeepsTheLongAxisTangentialWhileTracking) {
   EXPECT_LT(n["angle_error_deg"]["rms"].get<double>(), 3.0);
 }
 
+TEST(SimulationTest, TheTimeTheAxisWasOutsideItsToleranceIsReported) {
+  // The same run measured against a tolerance no controller meets and one it always does; the
+  // tracking run without a deformation has none.
+  const nlohmann::json tight = run(shortCircle("tangential, sigma: 1.8, tolerance_deg: 0.1"), "sim_tolerance_tight");
+  const nlohmann::json loose = run(shortCircle("tangential, sigma: 1.8, tolerance_deg: 45"), "sim_tolerance_loose");
+  const double settled_s = 8.0 - 2.0;
+  EXPECT_GT(tight["tolerance_violation_s"].get<double>(), 0.5 * settled_s);
+  EXPECT_TRUE(testing::contains(describeSummary(tight), " (outside its tolerance for ")) << describeSummary(tight);
+  EXPECT_FALSE(testing::contains(describeSummary(loose), "outside its tolerance")) << describeSummary(loose);
+  EXPECT_LE(tight["tolerance_violation_s"].get<double>(), settled_s + 1e-9);
+  EXPECT_EQ(loose["tolerance_violation_s"].get<double>(), 0.0);
+  EXPECT_TRUE(run(shortCircle("none"), "sim_tolerance_none")["tolerance_violation_s"].is_null());
+  // σ counts too when it has a tolerance: the PID's σ is not within 0.001 of its reference.
+  const nlohmann::json sigma =
+      run(shortCircle("tangential, sigma: 1.8, tolerance_deg: 45, sigma_tolerance: 0.001"), "sim_tolerance_sigma");
+  EXPECT_GT(sigma["tolerance_violation_s"].get<double>(), 0.0);
+}
+
 TEST(SimulationTest, SummaryHasEveryKeyOfTheContract) {
   const nlohmann::json s = run(shortCircle("none"), "sim_keys");
   for (const char* key : {"scenario",
@@ -135,6 +153,7 @@ TEST(SimulationTest, SummaryHasEveryKeyOfTheContract) {
                           "cycles",
                           "droplet_error_mm",
                           "angle_error_deg",
+                          "tolerance_violation_s",
                           "ball_error_mm",
                           "ball_progress",
                           "completed",

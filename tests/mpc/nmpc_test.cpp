@@ -178,6 +178,94 @@ TEST_F(NmpcTest, TracksTheAxisInTangentialModeToo) {
   EXPECT_LT(worst_angle, 3.0 * M_PI / 180.0);
 }
 
+/// What a deformation run on the nominal plant gives: the droplet's worst axis error and its
+/// field's magnitude range after the first half second, and the position rms.
+struct DeformationRun {
+  double worst_axis_deg = 0.0;
+  double least_field_t = 1e9, most_field_t = 0.0;
+  double rms_error_m = 0.0;
+};
+
+DeformationRun runDeformation(const Rig& rig, const FieldMap& map, const control::Reference& reference,
+                              const NmpcSettings& settings, int cycles) {
+  Nmpc nmpc(rig, map, reference, settings);
+  NominalPlant plant(rig, map, reference.path().sample(0.0).position);
+  DeformationRun r;
+  double sum = 0.0;
+  int counted = 0;
+  for (int k = 0; k < cycles; ++k) {
+    const double t = k * rig.cycle_s;
+    const control::Command& c = nmpc.step(plant.estimate(t), t);
+    FieldJet jet;
+    map.evaluate(plant.state().position, 0, jet);
+    const double field = (jet.b * c.currents).norm();
+    plant.step(c.currents, rig.cycle_s);
+    if (k < 25) continue;
+    const Vec2 axis = reference.sample(t + rig.cycle_s).axis;
+    r.worst_axis_deg =
+        std::max(r.worst_axis_deg,
+                 std::abs(axialAngleDifference(plant.axisAngle(), std::atan2(axis.y(), axis.x()))) * 180.0 / M_PI);
+    r.least_field_t = std::min(r.least_field_t, field);
+    r.most_field_t = std::max(r.most_field_t, field);
+    sum += (plant.state().position - reference.path().sample(t + rig.cycle_s).position).squaredNorm();
+    ++counted;
+  }
+  r.rms_error_m = std::sqrt(sum / counted);
+  return r;
+}
+
+TEST_F(NmpcTest, TheAxisToleranceHoldsWhereTheWeightAloneTradesTheAxisForPosition) {
+  // A fast radial circle with a weak axis weight: left to the weight, the plan turns the field
+  // off the axis to pull; the tolerance is a bound, and it holds.
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kRadial;
+  spec.sigma = 2.0;
+  NmpcSettings weak = untimed;
+  weak.weights.axis = 1.0;
+  spec.tolerance_rad = 40.0 * M_PI / 180.0;
+  const DeformationRun loose = runDeformation(rig, map, control::Reference(circle(0.8), spec), weak, 150);
+  spec.tolerance_rad = 3.0 * M_PI / 180.0;
+  const DeformationRun held = runDeformation(rig, map, control::Reference(circle(0.8), spec), weak, 150);
+  EXPECT_GT(loose.worst_axis_deg, 10.0);
+  // The plan's field within 3°; the lagging axis a little beyond in the turns.
+  EXPECT_LT(held.worst_axis_deg, 3.75);
+  // What the bound costs: the position the axis was traded for.
+  EXPECT_GT(held.rms_error_m, loose.rms_error_m);
+}
+
+TEST_F(NmpcTest, AFieldAheadOfTheWantedAxisByItsTimeConstantHoldsALaggingAxisOnIt) {
+  // The nominal plant's axis turns 40 ms behind the field: at 0.8 rad/s tangential that is a
+  // 1.8° lag, which the field aimed 40 ms ahead removes. (A 1° tolerance keeps the field on
+  // its aim.)
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kTangential;
+  spec.sigma = 2.0;
+  spec.tolerance_rad = 1.0 * M_PI / 180.0;
+  NmpcSettings ahead = untimed;
+  NmpcSettings at_once = untimed;
+  at_once.axis_time_constant_s = 0.0;
+  const DeformationRun lagging = runDeformation(rig, map, control::Reference(circle(0.8), spec), at_once, 150);
+  const DeformationRun led = runDeformation(rig, map, control::Reference(circle(0.8), spec), ahead, 150);
+  EXPECT_GT(lagging.worst_axis_deg, 1.5);
+  EXPECT_LT(led.worst_axis_deg, 0.5 * lagging.worst_axis_deg);
+}
+
+TEST_F(NmpcTest, TheSigmaToleranceKeepsTheFieldInItsBand) {
+  // With almost no weight on the field's magnitude, only the band holds |B| near the wanted σ.
+  control::DeformationSpec spec;
+  spec.mode = control::DeformationMode::kRadial;
+  spec.sigma = 2.0;
+  NmpcSettings weak = untimed;
+  weak.weights.field_magnitude_per_mt2 = 1e-3;
+  const DeformationRun free = runDeformation(rig, map, control::Reference(circle(0.8), spec), weak, 150);
+  spec.sigma_tolerance = 0.1;
+  const DeformationRun banded = runDeformation(rig, map, control::Reference(circle(0.8), spec), weak, 150);
+  const DeformationLaw law(rig.deformation);
+  EXPECT_TRUE(free.least_field_t < law.fieldForSigma(1.9) || free.most_field_t > law.fieldForSigma(2.1));
+  EXPECT_GE(banded.least_field_t, law.fieldForSigma(1.9) * 0.99);
+  EXPECT_LE(banded.most_field_t, law.fieldForSigma(2.1) * 1.01);
+}
+
 TEST_F(NmpcTest, ReferenceBeyondTheCurrentLimitIsMetWithinBoundsAndBetterThanClippedPid) {
   // 2 rad/s on the 26.4 mm circle is 26 mm/s: more than the coils can drive.
   const auto path = circle(2.0);
