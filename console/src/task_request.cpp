@@ -62,10 +62,10 @@ control::DeformationSpec deformation(const nlohmann::json& body) {
   control::DeformationSpec spec;
   if (!body.contains("deformation")) return spec;
   const nlohmann::json& d = body["deformation"];
-  if (!d.is_object()) fail("deformation", "an object {mode, sigma, angle_deg}");
+  if (!d.is_object()) fail("deformation", "an object {mode, sigma, angle_deg, tolerance_deg}");
   for (const auto& item : d.items()) {
-    if (item.key() != "mode" && item.key() != "sigma" && item.key() != "angle_deg") {
-      fail("deformation." + item.key(), "one of mode, sigma, angle_deg (unknown key)");
+    if (item.key() != "mode" && item.key() != "sigma" && item.key() != "angle_deg" && item.key() != "tolerance_deg") {
+      fail("deformation." + item.key(), "one of mode, sigma, angle_deg, tolerance_deg (unknown key)");
     }
   }
   const std::string mode = d.value("mode", "none");
@@ -83,6 +83,10 @@ control::DeformationSpec deformation(const nlohmann::json& body) {
   if (spec.mode == control::DeformationMode::kFixed) {
     spec.angle_rad =
         number(d.value("angle_deg", nlohmann::json(0.0)), "deformation.angle_deg", -360.0, 360.0) * kRadPerDeg;
+  }
+  // As a scenario's (docs/inputs.md): how far the NMPC may let the axis be off.
+  if (d.contains("tolerance_deg")) {
+    spec.tolerance_rad = number(d["tolerance_deg"], "deformation.tolerance_deg", 0.1, 45.0) * kRadPerDeg;
   }
   return spec;
 }

@@ -40,6 +40,12 @@ constexpr double kSaturatedFraction = 1e-3;
 
 }  // namespace
 
+IterateUse iterateUse(bool converged, bool timed_out, bool consistent, bool improves) {
+  if (converged) return IterateUse::kSolution;
+  if (!improves) return IterateUse::kFallback;
+  return timed_out && consistent ? IterateUse::kPartial : IterateUse::kRolledOut;
+}
+
 /// Owns the Ipopt application and the TNLP. With the LDL, solvers may solve on several threads
 /// at once; with MUMPS (not thread-safe) one solve at a time in the process.
 class ShootingSolver {
@@ -275,19 +281,14 @@ void RealTimeShooting::solve(double t_s, Start from, std::chrono::steady_clock::
   const bool moved = tnlp.iterations() >= 1;
   const std::vector<double>& reached = tnlp.solution().z;
   const bool reached_finite = std::all_of(reached.begin(), reached.end(), [](double v) { return std::isfinite(v); });
-  // What an unconverged iterate is worth: its controls (within the bounds) rolled out through
-  // the model are a plan, compared with this solve's start (the old plan, shifted and rolled
-  // out from this cycle's state).
+  // An unconverged iterate's controls are within the bounds: rolled out through the model they
+  // are a plan, compared with this solve's start (the old plan, shifted and rolled out from
+  // this cycle's state). Without one the old plan would be followed open-loop, cycle after
+  // cycle, while the solves keep running out of time.
   const bool improves = !converged && moved && reached_finite && rolloutImproves();
-  // An iterate cut short by the budget is used when it is consistent and improves: an
-  // interior-point iterate far from converged can be consistent and still a worse plan.
-  const bool partial = tnlp.timedOut() && consistent && improves;
-  // One that is not consistent yet (or a failed solve's last one) is used rolled out when it
-  // improves: else the old plan is followed open-loop, cycle after cycle, while the solves keep
-  // running out of time.
-  const bool rolled_out = !partial && improves;
-  if (converged || partial || rolled_out) {
-    acceptPlan(t_s, rolled_out ? rollout_z_ : reached);
+  const IterateUse use = iterateUse(converged, tnlp.timedOut(), consistent, improves);
+  if (use != IterateUse::kFallback) {
+    acceptPlan(t_s, use == IterateUse::kRolledOut ? rollout_z_ : reached);
     have_unfinished_ = false;
     command.currents = Eigen::Map<const Currents>(plan_z_.data());
     const bool at_limit =

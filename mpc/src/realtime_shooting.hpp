@@ -3,10 +3,9 @@
 // previous plan shifted in time (warm: its controls, multipliers and a rollout of its states),
 // or continue a solve that was cut short when there is no plan, or from the caller's cold
 // guess; solve with Ipopt within a budget (wall clock or virtual, NmpcSettings::budget_mode);
-// use the result when it converged, or stopped at the iteration cap or the deadline with a
-// consistent iterate, or when the reached
-// iterate's controls, rolled out through the model, cost less than the start; else fall back to
-// the previous plan's control for this time (then to zero currents).
+// use the result when it converged, else the reached iterate when its controls, rolled out
+// through the model, cost less than the start (iterateUse); else fall back to the previous
+// plan's control for this time (then to zero currents).
 
 #include <chrono>
 #include <limits>
@@ -20,6 +19,18 @@
 namespace ferro::mpc {
 
 class ShootingSolver;
+
+/// What becomes of a solve's end. kSolution: it converged (or reached the iteration cap with a
+/// consistent iterate). kPartial: cut short by the budget with a consistent iterate whose
+/// controls, rolled out, cost less than the start; used as it is. kRolledOut: any other
+/// iterate that moved and whose rollout costs less than the start; its rollout is used.
+/// kFallback: the previous plan's control (then zero currents).
+enum class IterateUse { kSolution, kPartial, kRolledOut, kFallback };
+
+/// The rule: an interior-point iterate far from converged can be consistent and still a worse
+/// plan than the one the solve started from, so only a converged one is used without the
+/// comparison. `improves` is asked only of an unconverged iterate that moved (iteration >= 1).
+IterateUse iterateUse(bool converged, bool timed_out, bool consistent, bool improves);
 
 class RealTimeShooting {
  public:

@@ -48,12 +48,16 @@ TEST_F(TaskRequestTest, AMoveWithADeformationAndATrackOfDrawnPoints) {
   EXPECT_EQ(move.deformation.mode, control::DeformationMode::kFixed);
   EXPECT_NEAR(move.deformation.sigma, 1.8, 1e-12);
   EXPECT_NEAR(move.deformation.angle_rad, M_PI / 2, 1e-12);
+  EXPECT_NEAR(move.deformation.tolerance_rad, 5.0 * M_PI / 180.0, 1e-12);  // a scenario's default
   const TaskRequest track =
       parseTaskRequest({{"kind", "track"}, {"points_mm", {{0, 0}, {5, 0}, {5, 5}}}, {"closed", true}}, camera);
   EXPECT_EQ(track.kind, TaskKind::kTrack);
   ASSERT_EQ(track.points_m.size(), 3u);
   EXPECT_TRUE(track.closed);
   EXPECT_EQ(parseTaskRequest({{"kind", "hold"}}, camera).kind, TaskKind::kHold);
+  const TaskRequest tight = parseTaskRequest(
+      {{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "fixed"}, {"tolerance_deg", 2}}}}, camera);
+  EXPECT_NEAR(tight.deformation.tolerance_rad, 2.0 * M_PI / 180.0, 1e-12);
 }
 
 TEST_F(TaskRequestTest, TheScenarioFilesFormIsPassedOnWhole) {
@@ -82,6 +86,9 @@ TEST_F(TaskRequestTest, EveryBadFieldIsNamed) {
       std::string::npos);
   EXPECT_NE(refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "radial"}, {"sigma", 9}}}})
                 .find("deformation.sigma"),
+            std::string::npos);
+  EXPECT_NE(refusal({{"kind", "move"}, {"to_mm", {1, 2}}, {"deformation", {{"mode", "radial"}, {"tolerance_deg", 90}}}})
+                .find("deformation.tolerance_deg"),
             std::string::npos);
   EXPECT_NE(refusal({{"kind", "hold"}, {"to_mm", {1, 2}}}).find("to_mm: expected not this key"), std::string::npos);
   json many = json::array();

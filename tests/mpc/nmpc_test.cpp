@@ -13,6 +13,7 @@
 #include "ferro/mpc/latency_predictor.hpp"
 #include "ferro/mpc/nmpc.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
+#include "../../mpc/src/realtime_shooting.hpp"
 
 namespace ferro::mpc {
 namespace {
@@ -338,6 +339,17 @@ TEST_F(NmpcTest, AnIterateReachedBeforeTheDeadlineIsUsedWhenItIsConsistent) {
   EXPECT_TRUE(stale.fallback);
   // Most of a solve from this cycle's state beats the plan made for the old state.
   EXPECT_LT((partial.currents - converged).norm(), 0.5 * (stale.currents - converged).norm());
+}
+
+TEST(IterateUseTest, OnlyAConvergedSolveIsUsedWithoutBeatingItsStart) {
+  EXPECT_EQ(iterateUse(true, false, true, false), IterateUse::kSolution);
+  // Cut short by the budget, consistent: used as it is only when its rollout beats the start.
+  EXPECT_EQ(iterateUse(false, true, true, true), IterateUse::kPartial);
+  EXPECT_EQ(iterateUse(false, true, true, false), IterateUse::kFallback);
+  // Not consistent yet, or failed: its rollout, when that beats the start.
+  EXPECT_EQ(iterateUse(false, true, false, true), IterateUse::kRolledOut);
+  EXPECT_EQ(iterateUse(false, false, false, true), IterateUse::kRolledOut);
+  EXPECT_EQ(iterateUse(false, false, false, false), IterateUse::kFallback);
 }
 
 TEST_F(NmpcTest, AnInconsistentIterateIsRolledOutAndUsedWhenItBeatsTheOldPlan) {
