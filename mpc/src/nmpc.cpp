@@ -24,7 +24,6 @@ void Nmpc::setCycle(const Estimate&, double t_s, const DropletState& x0) {
     node.position_mm = r.path.position * kMmPerM;
     node.velocity_mm_s = r.path.velocity * kMmPerM;
     node.has_deformation = r.has_deformation;
-    node.axis = r.axis;
     node.field_axis = reference_.sample(t_s + problem_.grid().nodeOffset(k) + settings().axis_time_constant_s).axis;
     node.field_mt = r.has_deformation ? deformation_.fieldForSigma(r.sigma) * kMtPerT : 0.0;
     node.axis_tolerance_rad = r.has_deformation ? r.tolerance_rad : 0.0;

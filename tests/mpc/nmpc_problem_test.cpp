@@ -34,7 +34,6 @@ class NmpcProblemTest : public ::testing::TestWithParam<Deformation> {
       r.position_mm = Vec2(11.0 + 0.1 * k, -4.0 + 0.05 * k);
       r.velocity_mm_s = Vec2(2.0, 1.5);
       r.has_deformation = GetParam() != Deformation::kNone;
-      r.axis = Vec2(std::cos(0.3 + 0.1 * k), std::sin(0.3 + 0.1 * k));
       r.field_axis = Vec2(std::cos(0.34 + 0.1 * k), std::sin(0.34 + 0.1 * k));
       r.field_mt = 3.5;
       if (GetParam() == Deformation::kWithTolerances) {
@@ -157,7 +156,6 @@ ToleranceRows toleranceRowsAt(const Currents& u, double tolerance_rad, const dou
   for (int k = 0; k <= 1; ++k) {
     NodeReference& r = problem.reference(k);
     r.has_deformation = true;
-    r.axis = Vec2(0.0, 1.0);  // the tolerance is on the field's direction, not this one
     r.field_axis = Vec2::UnitX();
     r.field_mt = 3.5;
     r.axis_tolerance_rad = tolerance_rad;

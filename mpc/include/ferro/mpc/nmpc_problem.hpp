@@ -41,10 +41,8 @@ struct NodeReference {
   Vec2 position_mm = Vec2::Zero();
   Vec2 velocity_mm_s = Vec2::Zero();
   bool has_deformation = false;
-  /// Unit long axis wanted (axial).
-  Vec2 axis = Vec2::UnitX();
-  /// The field's wanted direction: the axis wanted one axis time constant later, so that the
-  /// lagging axis follows the reference (see above).
+  /// The field's wanted direction (unit, axial): the long axis wanted one axis time constant
+  /// later, so that the lagging axis follows the reference (see above).
   Vec2 field_axis = Vec2::UnitX();
   /// |B| that gives the wanted σ [mT].
   double field_mt = 0.0;
