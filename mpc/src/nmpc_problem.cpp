@@ -38,6 +38,14 @@ constexpr int kFieldRowSlacks = 3;
 constexpr double kAxisWithoutTolerance = -1.0;
 constexpr double kFieldWithoutBand = 0.5;
 
+/// A row function that does not depend on β (a node without that tolerance): `value`, no
+/// derivatives.
+double constantRow(double value, Vec2* grad_b, Mat2* hess_b) {
+  if (grad_b != nullptr) grad_b->setZero();
+  if (hess_b != nullptr) hess_b->setZero();
+  return value;
+}
+
 }  // namespace
 
 NmpcProblem::NmpcProblem(const Rig& rig, const FieldMap& map, const NmpcSettings& settings)
@@ -80,11 +88,7 @@ double NmpcProblem::deformationCost(const ActuationData& a, int k, Vec2* grad_b,
 
 double NmpcProblem::axisExcess(const ActuationData& a, int k, Vec2* grad_b, Mat2* hess_b) const {
   const NodeReference& ref = reference(k);
-  if (!ref.has_deformation || ref.axis_tolerance_rad <= 0.0) {
-    if (grad_b != nullptr) grad_b->setZero();
-    if (hess_b != nullptr) hess_b->setZero();
-    return kAxisWithoutTolerance;
-  }
+  if (!ref.has_deformation || ref.axis_tolerance_rad <= 0.0) return constantRow(kAxisWithoutTolerance, grad_b, hess_b);
   const Vec2 b = a.b * kMtPerT;
   const Vec2 across(ref.field_axis.y(), -ref.field_axis.x());
   const double allowed = std::pow(std::sin(ref.axis_tolerance_rad), 2);
@@ -97,11 +101,7 @@ double NmpcProblem::axisExcess(const ActuationData& a, int k, Vec2* grad_b, Mat2
 
 double NmpcProblem::fieldBand(const ActuationData& a, int k, Vec2* grad_b, Mat2* hess_b) const {
   const NodeReference& ref = reference(k);
-  if (!ref.has_deformation || ref.field_high_mt <= 0.0) {
-    if (grad_b != nullptr) grad_b->setZero();
-    if (hess_b != nullptr) hess_b->setZero();
-    return kFieldWithoutBand;
-  }
+  if (!ref.has_deformation || ref.field_high_mt <= 0.0) return constantRow(kFieldWithoutBand, grad_b, hess_b);
   const Vec2 b = a.b * kMtPerT;
   const double low2 = ref.field_low_mt * ref.field_low_mt;
   const double width = ref.field_high_mt * ref.field_high_mt - low2;
@@ -111,14 +111,13 @@ double NmpcProblem::fieldBand(const ActuationData& a, int k, Vec2* grad_b, Mat2*
 }
 
 void NmpcProblem::slackBounds(double* lower, double* upper) const {
-  constexpr double kFree = 2e19;
-  lower[kAxisWithin] = -kFree;
+  lower[kAxisWithin] = -kNoBound;
   upper[kAxisWithin] = 0.0;
   lower[kFieldWithin] = 0.0;
   upper[kFieldWithin] = 1.0;
   for (int excess : {kAxisBeyond, kFieldAbove, kFieldBelow}) {
     lower[excess] = 0.0;
-    upper[excess] = kFree;
+    upper[excess] = kNoBound;
   }
 }
 

@@ -57,10 +57,8 @@ void ShootingProblem::evaluateStage(ShootingData&, const double*, int, int) cons
 void ShootingProblem::slackBounds(double*, double*) const {}
 
 void ShootingProblem::variableBounds(double* lower, double* upper) const {
-  // Beyond Ipopt's nlp_upper_bound_inf (1e19): no bound.
-  constexpr double kFree = 2e19;
-  std::fill(lower, lower + variableCount(), -kFree);
-  std::fill(upper, upper + variableCount(), kFree);
+  std::fill(lower, lower + variableCount(), -kNoBound);
+  std::fill(upper, upper + variableCount(), kNoBound);
   for (int k = 0; k < intervals(); ++k) {
     std::fill(lower + controlOffset(k), lower + controlOffset(k) + kNumCoils, -limit_);
     std::fill(upper + controlOffset(k), upper + controlOffset(k) + kNumCoils, limit_);

@@ -36,8 +36,11 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheDefaults) {
   EXPECT_DOUBLE_EQ(w.terminal_position_per_mm2, n.weights.terminal_position_per_mm2);
   EXPECT_DOUBLE_EQ(w.axis, n.weights.axis);
   EXPECT_DOUBLE_EQ(w.field_magnitude_per_mt2, n.weights.field_magnitude_per_mt2);
+  EXPECT_DOUBLE_EQ(w.axis_beyond_tolerance, n.weights.axis_beyond_tolerance);
+  EXPECT_DOUBLE_EQ(w.field_beyond_band, n.weights.field_beyond_band);
   EXPECT_DOUBLE_EQ(w.power_per_w, n.weights.power_per_w);
   EXPECT_DOUBLE_EQ(w.current_rate_per_a2, n.weights.current_rate_per_a2);
+  EXPECT_DOUBLE_EQ(file.nmpc.axis_time_constant_s, n.axis_time_constant_s);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, n.time_budget_s);
   EXPECT_DOUBLE_EQ(file.nmpc.cold_time_budget_s, n.cold_time_budget_s);
   expectSameWorkCost(file.nmpc.work_cost, n.work_cost);
@@ -138,6 +141,10 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"nmpc: {weights: {axes: 1}}", "nmpc.weights.axes"},
       {"nmpc: {linear_solver: ma57}", "nmpc.linear_solver"},
       {"nmpc: {steps_ms: []}", "nmpc.steps_ms"},
+      // A penalty scales its slack: zero (or below 1) is refused, not divided by.
+      {"nmpc: {weights: {axis_beyond_tolerance: 0}}", "nmpc.weights.axis_beyond_tolerance"},
+      {"nmpc: {weights: {field_beyond_band: -5}}", "nmpc.weights.field_beyond_band"},
+      {"nmpc: {axis_time_constant_ms: -1}", "nmpc.axis_time_constant_ms"},
       {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
       {"transport: {approach: {push_sigma: 1}}", "transport.approach.push_sigma"},
       {"transport: {approach: {detach_gap_mm: 0.5}}", "transport.approach.detach_gap_mm"},

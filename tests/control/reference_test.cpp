@@ -234,6 +234,30 @@ TEST(Paths, BadArgumentsThrow) {
   }
 }
 
+TEST(Reference, TolerancesOutsideTheirRangesAreRefusedAndOnlyADeformationCarriesThem) {
+  const std::shared_ptr<const Path> circle = makeCircle(Vec2::Zero(), 0.01, 0.5, 0.0, 1.0);
+  DeformationSpec spec;
+  spec.mode = DeformationMode::kTangential;
+  spec.sigma = 2.0;
+  for (double bad : {0.0, -0.1, M_PI / 2, std::nan("")}) {
+    DeformationSpec s = spec;
+    s.tolerance_rad = bad;
+    EXPECT_THROW(Reference(circle, s), std::invalid_argument) << bad;
+  }
+  for (double bad : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    DeformationSpec s = spec;
+    s.sigma_tolerance = bad;
+    EXPECT_THROW(Reference(circle, s), std::invalid_argument) << bad;
+  }
+  spec.tolerance_rad = 0.1;
+  spec.sigma_tolerance = 0.2;
+  EXPECT_DOUBLE_EQ(Reference(circle, spec).sample(1.0).tolerance_rad, 0.1);
+  EXPECT_DOUBLE_EQ(Reference(circle, spec).sample(1.0).sigma_tolerance, 0.2);
+  spec.mode = DeformationMode::kNone;
+  EXPECT_EQ(Reference(circle, spec).sample(1.0).tolerance_rad, 0.0);
+  EXPECT_EQ(Reference(circle, spec).sample(1.0).sigma_tolerance, 0.0);
+}
+
 TEST(Reference, DeformationAxes) {
   const std::shared_ptr<const Path> circle = makeCircle(Vec2(0.001, 0.0), 0.01, 0.5, 0.0, 1.0);
   const double t = 1.0;  // phi = 0.5

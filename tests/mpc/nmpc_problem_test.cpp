@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -168,6 +169,17 @@ ToleranceRows toleranceRowsAt(const Currents& u, double tolerance_rad, const dou
   std::vector<double> c(static_cast<size_t>(problem.constraintCount()));
   problem.constraints(z.data(), c.data());
   return {c[NmpcProblem::kAxisRow], c[NmpcProblem::kFieldRow]};
+}
+
+TEST(NmpcProblemToleranceTest, APenaltyThatIsNotPositiveIsRefused) {
+  const Rig rig = loadRig("paper");
+  const MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
+  NmpcSettings settings;
+  settings.weights.axis_beyond_tolerance = 0.0;
+  EXPECT_THROW(NmpcProblem(rig, map, settings), std::invalid_argument);
+  settings.weights.axis_beyond_tolerance = 1.0;
+  settings.weights.field_beyond_band = -1.0;
+  EXPECT_THROW(NmpcProblem(rig, map, settings), std::invalid_argument);
 }
 
 TEST(NmpcProblemToleranceTest, TheAxisRowIsTheAngleBeyondTheToleranceAndTheFieldRowTheBand) {

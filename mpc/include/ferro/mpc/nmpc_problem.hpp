@@ -79,7 +79,6 @@ class NmpcProblem final : public ShootingProblem {
 
   // Parameters of one solve (and the disturbance and previous currents of ShootingProblem).
   /// Initial state in SI.
-  /// Initial state in SI.
   void setInitialState(const Vec2& position_m, const Vec2& velocity_m_s) {
     setInitialDroplet(position_m, velocity_m_s);
   }

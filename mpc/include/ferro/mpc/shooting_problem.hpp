@@ -14,7 +14,7 @@
 // problem's slacks of the interval (slackSize(), e.g. how far a tolerance is exceeded), then the
 // state x_{k+1} = (p [mm], v [mm/s], the problem's own states); x_0 is a parameter. (x_k and u_k
 // are adjacent, so a stage's curvature is one dense block.) Constraints, rowSize() per interval:
-// the dynamics (stateSize(), p and v rows first), then the interval's own rows (stageRows(),
+// the dynamics (stateSize(), p and v rows first), then the interval's own rows (the stage rows,
 // e.g. a soft bound with its slacks). Bounds: ± currentLimit() on the currents, the problem's
 // slackBounds() on its slacks; the states are free.
 //
@@ -38,6 +38,8 @@ namespace ferro::mpc {
 constexpr double kMmPerM = 1e3;
 constexpr double kMPerMm = 1e-3;
 constexpr double kMtPerT = 1e3;
+/// A variable bound beyond Ipopt's nlp_upper_bound_inf (1e19): no bound.
+constexpr double kNoBound = 2e19;
 
 /// What a problem computed at the point it was last evaluated at: the actuation of every
 /// interval at (p_k, u_k), and what a derived problem adds (Crocoddyl's Data).
@@ -51,8 +53,6 @@ class ShootingData {
 
   /// Forgets the point: the next evaluation computes afresh (after the parameters changed).
   void invalidate() { order_ = -1; }
-  /// The point it was evaluated at (for the derivative hooks, which see only the data).
-  const double* point() const { return z_.data(); }
 
  private:
   friend class ShootingProblem;
@@ -69,7 +69,6 @@ class ShootingProblem {
   int intervals() const { return grid_.intervals(); }
   int stateSize() const { return state_size_; }
   int slackSize() const { return slack_size_; }
-  int stageRows() const { return stage_rows_; }
   int stageSize() const { return kNumCoils + slack_size_ + state_size_; }
   int rowSize() const { return state_size_ + stage_rows_; }
   int variableCount() const { return stageSize() * intervals(); }
@@ -80,7 +79,7 @@ class ShootingProblem {
   int stateOffset(int k) const { return stageSize() * (k - 1) + kNumCoils + slack_size_; }
   /// Row of interval k's first dynamics row; its own rows follow the stateSize() of them.
   int rowOffset(int k) const { return rowSize() * k; }
-  /// The bounds of every variable (states free: beyond ±1e19, Ipopt's "no bound").
+  /// The bounds of every variable (the states free: ±kNoBound).
   void variableBounds(double* lower, double* upper) const;
 
   const ShootingGrid& grid() const { return grid_; }
