@@ -114,3 +114,14 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   settle_speed_mm_s: 0.3            # after a knock, hold still until every object is slower than this ...
   settle_wait_s: 2.0                # ... or for this long
   route_cell_mm: 0.5                # the route planner's grid
+adaptation:                         # online identification of the droplet's mobility (force / drag) and drag; see docs/estimation.md
+  enabled: true                     # the NMPCs plan with them (the PID does not use a model)
+  prior_std: 0.35                   # prior spread of ln(mobility gain) and ln(drag gain)
+  mobility_random_walk_per_sqrt_s: 0.03   # how fast the true mobility may wander (a droplet losing volume)
+  drag_random_walk_per_sqrt_s: 0.03       # ... and the drag
+  min_gain: 0.4                     # bounds on both gains
+  max_gain: 2.5
+  mobility_excited_std: 0.2         # a gain is used once the spread of its logarithm is below this, else 1
+  drag_excited_std: 0.2
+  max_rate_per_s: 0.2               # the used gains' logarithms change by at most this per second
+  contact_margin_mm: 1.0            # an object this close to the droplet's outline holds the estimates (a push looks like drag)

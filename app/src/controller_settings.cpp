@@ -203,6 +203,28 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   s.finish();
 }
 
+void parseAdaptation(YamlSection s, estimation::AdaptationSettings& a) {
+  a.enabled = s.boolean("enabled", a.enabled);
+  a.prior_std = s.number("prior_std", 1e-3, 2.0, a.prior_std);
+  a.mobility_random_walk_per_sqrt_s =
+      s.number("mobility_random_walk_per_sqrt_s", 0.0, 10.0, a.mobility_random_walk_per_sqrt_s);
+  a.drag_random_walk_per_sqrt_s = s.number("drag_random_walk_per_sqrt_s", 0.0, 10.0, a.drag_random_walk_per_sqrt_s);
+  a.min_gain = s.number("min_gain", 0.05, 1.0, a.min_gain);
+  a.max_gain = s.number("max_gain", 1.0, 20.0, a.max_gain);
+  a.mobility_excited_std = s.number("mobility_excited_std", 1e-4, 2.0, a.mobility_excited_std);
+  a.drag_excited_std = s.number("drag_excited_std", 1e-4, 2.0, a.drag_excited_std);
+  a.max_rate_per_s = s.number("max_rate_per_s", 0.0, 100.0, a.max_rate_per_s);
+  a.contact_margin_m = millimetres(s, "contact_margin_mm", 0.0, 20.0, a.contact_margin_m);
+  for (const auto& [key, spread] :
+       {std::pair{"mobility_excited_std", a.mobility_excited_std}, std::pair{"drag_excited_std", a.drag_excited_std}}) {
+    if (spread >= a.prior_std) {
+      s.fail(key, fmt::format("expected less than prior_std ({:g}): a gain as spread as its prior has learnt nothing",
+                              a.prior_std));
+    }
+  }
+  s.finish();
+}
+
 ControllerSettings parse(YamlSection root) {
   ControllerSettings settings;
   settings.file = root.file();
@@ -210,6 +232,7 @@ ControllerSettings parse(YamlSection root) {
   if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
   if (root.has("transport")) parseTransport(root.section("transport"), settings.transport);
   if (root.has("tasks")) parseTasks(root.section("tasks"), settings.tasks);
+  if (root.has("adaptation")) parseAdaptation(root.section("adaptation"), settings.adaptation);
   root.finish();
   return settings;
 }

@@ -85,7 +85,9 @@ RigOutcome runRig(const Scenario& scenario, const RigOptions& options) {
   recorder.watchTask(bundle.task);
 
   hardware::CameraTracker source(camera, rig);
-  estimation::Estimator estimator(rig, *bundle.map);
+  estimation::EstimatorSettings estimator_settings;
+  estimator_settings.adaptation = options.settings.adaptation;
+  estimation::Estimator estimator(rig, *bundle.map, estimator_settings);
   hardware::RealTimeClock clock(rig.cycle_s);
   hardware::RigLoopSettings loop_settings = options.loop;
   applyScenarioInterlocks(scenario, loop_settings);

@@ -193,6 +193,8 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   }
   r.t_s = t;
   r.estimate = report.estimate.droplet_position;
+  r.mobility_gain = report.estimate.mobility_gain;
+  r.drag_gain = report.estimate.drag_gain;
   r.reference = ref.path.position;
   r.currents = report.sent;
   r.commanded = report.command.currents;

@@ -74,6 +74,7 @@ SimulationResult runSimulation(const Scenario& scenario, const SimulationOptions
   sim::SimRig sim(rig, scenario.plant, initial, sim_settings, scenario.plant_scene);
 
   estimation::EstimatorSettings estimator_settings;
+  estimator_settings.adaptation = options.settings.adaptation;
   estimator_settings.position_noise_m =
       options.camera ? scenario.tracker_noise_m : std::max(scenario.camera_noise_m, kMinPositionNoiseM);
   estimation::Estimator estimator(rig, *bundle.map, estimator_settings);

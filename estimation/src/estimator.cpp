@@ -30,6 +30,13 @@ const EstimatorSettings& validated(const EstimatorSettings& s) {
           "hold field and random walks must be >= 0");
   require(s.min_confidence > 0.0 && s.min_confidence <= 1.0, "min_confidence must lie in (0, 1]");
   require(s.lost_after_frames >= 1, "lost_after_frames must be >= 1");
+  const AdaptationSettings& a = s.adaptation;
+  require(a.prior_std > 0.0 && a.mobility_excited_std > 0.0 && a.drag_excited_std > 0.0,
+          "adaptation: prior_std and the excited spreads must be > 0");
+  require(a.mobility_random_walk_per_sqrt_s >= 0.0 && a.drag_random_walk_per_sqrt_s >= 0.0 && a.max_rate_per_s >= 0.0 &&
+              a.contact_margin_m >= 0.0,
+          "adaptation: random walks, max_rate_per_s and contact_margin_m must be >= 0");
+  require(a.min_gain > 0.0 && a.min_gain <= 1.0 && a.max_gain >= 1.0, "adaptation: need 0 < min_gain <= 1 <= max_gain");
   return s;
 }
 
@@ -41,7 +48,9 @@ Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSetting
     : settings_(validated(settings)),
       map_(map),
       actuation_(map_, rig.droplet.forceCoefficient()),
-      dynamics_(rig.droplet.massKg(), rig.droplet.drag_n_s_per_m),
+      model_(actuation_, rig.droplet.massKg(), rig.droplet.drag_n_s_per_m, settings_.disturbance_time_constant_s),
+      droplet_radius_m_(rig.droplet.footprint_radius_m),
+      ball_radius_m_(rig.ball.diameter_m / 2.0),
       deformation_(rig.deformation),
       cycle_s_(rig.cycle_s) {}
 
@@ -87,32 +96,26 @@ void Estimator::propagate(State& state, double t_s) {
 
 void Estimator::step(State& state, const Currents& currents, double h) {
   if (droplet_started_) {
-    const Vec2 p = state.droplet.segment<2>(0);
-    const Vec2 v = state.droplet.segment<2>(2);
-    const Vec2 d = state.droplet.segment<2>(4);
-    actuation_.evaluate(p, currents, 1, data_);
-    const DragStepCoefficients c = dynamics_.coefficients(h);
-    const double decay = std::exp(-h / settings_.disturbance_time_constant_s);
-    const Vec2 force = data_.force + d;
-    state.droplet << p + c.pv * v + c.pf * force, c.vv * v + c.vf * force, decay * d;
-
+    model_.step(state.droplet, currents, h, data_, step_);
+    state.droplet = step_.next;
+    const DragStepCoefficients& c = step_.drag_step;
+    const Mat8& a = step_.jacobian;
     const Mat2 identity = Mat2::Identity();
-    Mat6 a = Mat6::Zero();
-    a.block<2, 2>(0, 0) = identity + c.pf * data_.df_dp;
-    a.block<2, 2>(0, 2) = c.pv * identity;
-    a.block<2, 2>(0, 4) = c.pf * identity;
-    a.block<2, 2>(2, 0) = c.vf * data_.df_dp;
-    a.block<2, 2>(2, 2) = c.vv * identity;
-    a.block<2, 2>(2, 4) = c.vf * identity;
-    a.block<2, 2>(4, 4) = decay * identity;
+    const double decay = std::exp(-h / settings_.disturbance_time_constant_s);
     // The force error enters like the force; its variance is per cycle, so scaled by h.
-    Eigen::Matrix<double, 6, 2> input = Eigen::Matrix<double, 6, 2>::Zero();
+    Eigen::Matrix<double, 8, 2> input = Eigen::Matrix<double, 8, 2>::Zero();
     input.block<2, 2>(0, 0) = c.pf * identity;
     input.block<2, 2>(2, 0) = c.vf * identity;
-    const double force_error = settings_.force_error_fraction * data_.force.norm();
-    Mat6 noise = (force_error * force_error * h / cycle_s_) * input * input.transpose();
+    const double force_error = settings_.force_error_fraction * step_.model_force.norm();
+    Mat8 noise = (force_error * force_error * h / cycle_s_) * input * input.transpose();
     const double wander = settings_.disturbance_force_n;
     noise.block<2, 2>(4, 4) += wander * wander * (1.0 - decay * decay) * identity;
+    if (settings_.adaptation.enabled) {
+      const double mobility_walk = settings_.adaptation.mobility_random_walk_per_sqrt_s;
+      const double drag_walk = settings_.adaptation.drag_random_walk_per_sqrt_s;
+      noise(DropletFilterIndex::kLogMobility, DropletFilterIndex::kLogMobility) = mobility_walk * mobility_walk * h;
+      noise(DropletFilterIndex::kLogDrag, DropletFilterIndex::kLogDrag) = drag_walk * drag_walk * h;
+    }
     state.droplet_covariance = a * state.droplet_covariance * a.transpose() + noise;
 
     const Vec2& field = data_.b;
@@ -156,6 +159,7 @@ void Estimator::correct(const Observation& observation) {
   if (observation.t_s < state_.t_s - kTimeEpsilon) {
     throw std::invalid_argument("Estimator::correct: observations must come in time order");
   }
+  const double elapsed_s = observation.t_s - state_.t_s;
   propagate(state_, observation.t_s);
   if (observation.lost) {
     ++misses_;
@@ -167,6 +171,7 @@ void Estimator::correct(const Observation& observation) {
     }
     misses_ = 0;
   }
+  if (droplet_started_) adapt(elapsed_s);
   if (observation.object_count > 0) {
     object_count_ = std::min(observation.object_count, kMaxObjects);
     for (int k = 0; k < object_count_; ++k) {
@@ -185,15 +190,23 @@ void Estimator::correct(const Observation& observation) {
 }
 
 void Estimator::startDroplet(const Observation& observation) {
-  // A restarted track keeps the disturbance it had learnt: it belongs to the place and the rig.
-  const Vec2 disturbance = droplet_started_ ? Vec2(state_.droplet.segment<2>(4)) : Vec2::Zero();
-  state_.droplet << observation.droplet_position, Vec2::Zero(), disturbance;
+  // A restarted track keeps the disturbance and the gains it had learnt: they belong to the
+  // place, the rig and the droplet.
+  const bool restart = droplet_started_;
+  const Vec2 disturbance = restart ? Vec2(state_.droplet.segment<2>(4)) : Vec2::Zero();
+  const Vec2 gains = restart ? Vec2(state_.droplet.tail<2>()) : Vec2::Zero();
+  const double prior = settings_.adaptation.enabled ? settings_.adaptation.prior_std : 0.0;
+  const Mat2 gains_covariance =
+      restart ? Mat2(state_.droplet_covariance.bottomRightCorner<2, 2>()) : Mat2(prior * prior * Mat2::Identity());
+  state_.droplet << observation.droplet_position, Vec2::Zero(), disturbance, gains;
   Vec6 variance;
   const double speed = settings_.initial_speed_std_m_s;
   const double wander = settings_.disturbance_force_n;
   const double position = positionVariance(observation);
   variance << position, position, speed * speed, speed * speed, wander * wander, wander * wander;
-  state_.droplet_covariance = variance.asDiagonal();
+  state_.droplet_covariance = Mat8::Zero();
+  state_.droplet_covariance.topLeftCorner<6, 6>() = variance.asDiagonal();
+  state_.droplet_covariance.bottomRightCorner<2, 2>() = gains_covariance;
   state_.sigma = observation.droplet_sigma;
   state_.sigma_variance = settings_.sigma_noise * settings_.sigma_noise;
   state_.angle_rad = angleOf(observation.droplet_axis);
@@ -201,18 +214,31 @@ void Estimator::startDroplet(const Observation& observation) {
   droplet_started_ = true;
 }
 
+bool Estimator::touching() const {
+  const double reach = droplet_radius_m_ * std::sqrt(std::max(state_.sigma, 1.0)) + ball_radius_m_ +
+                       settings_.adaptation.contact_margin_m;
+  const Vec2 droplet = state_.droplet.segment<2>(0);
+  for (std::size_t i = 0; i < object_started_.size(); ++i) {
+    if (object_started_[i] && (state_.objects[i].segment<2>(0) - droplet).norm() < reach) return true;
+  }
+  return false;
+}
+
 void Estimator::correctDroplet(const Observation& observation) {
   const Mat2 r = positionVariance(observation) * Mat2::Identity();
-  const Mat6& p = state_.droplet_covariance;
+  const Mat8& p = state_.droplet_covariance;
   const Mat2 s = p.block<2, 2>(0, 0) + r;
   const Mat2 s_inverse = s.inverse();
-  const Eigen::Matrix<double, 6, 2> gain = p.block<6, 2>(0, 0) * s_inverse;
+  Eigen::Matrix<double, 8, 2> gain = p.block<8, 2>(0, 0) * s_inverse;
+  // Held while touching: with those rows zeroed the Joseph form below is still the exact
+  // covariance of the update.
+  if (touching()) gain.bottomRows<2>().setZero();
   const Vec2 innovation = observation.droplet_position - state_.droplet.segment<2>(0);
   nis_ = innovation.dot(s_inverse * innovation);
   state_.droplet += gain * innovation;
   // Joseph form: stays symmetric and positive definite whatever the rounding.
-  Eigen::Matrix<double, 6, 6> keep = Mat6::Identity();
-  keep.block<6, 2>(0, 0) -= gain;
+  Mat8 keep = Mat8::Identity();
+  keep.block<8, 2>(0, 0) -= gain;
   state_.droplet_covariance = keep * p * keep.transpose() + gain * r * gain.transpose();
 
   const double sigma_gain =
@@ -222,6 +248,37 @@ void Estimator::correctDroplet(const Observation& observation) {
   const double angle_gain = state_.angle_variance / (state_.angle_variance + angleVariance(observation.droplet_sigma));
   state_.angle_rad += angle_gain * axialAngleDifference(angleOf(observation.droplet_axis), state_.angle_rad);
   state_.angle_variance *= 1.0 - angle_gain;
+}
+
+void Estimator::adapt(double elapsed_s) {
+  const AdaptationSettings& a = settings_.adaptation;
+  if (!a.enabled) return;
+  const double step = a.max_rate_per_s * elapsed_s;
+  const double prior_variance = a.prior_std * a.prior_std;
+  for (const int i : {DropletFilterIndex::kLogMobility, DropletFilterIndex::kLogDrag}) {
+    const bool mobility = i == DropletFilterIndex::kLogMobility;
+    double& value = state_.droplet(i);
+    value = std::clamp(value, std::log(a.min_gain), std::log(a.max_gain));
+    // An unexcited gain's spread would grow without bound: scale its row and column (keeps the
+    // covariance positive semi-definite).
+    const double variance = state_.droplet_covariance(i, i);
+    if (variance > prior_variance) {
+      const double shrink = std::sqrt(prior_variance / variance);
+      state_.droplet_covariance.row(i) *= shrink;
+      state_.droplet_covariance.col(i) *= shrink;
+    }
+    const bool excited =
+        std::sqrt(state_.droplet_covariance(i, i)) < (mobility ? a.mobility_excited_std : a.drag_excited_std);
+    double& used = mobility ? state_.used_log_mobility : state_.used_log_drag;
+    used += std::clamp((excited ? value : 0.0) - used, -step, step);
+  }
+}
+
+Estimator::Adaptation Estimator::adaptation() const {
+  using I = DropletFilterIndex;
+  const Mat8& p = state_.droplet_covariance;
+  return {state_.droplet(I::kLogMobility), std::sqrt(p(I::kLogMobility, I::kLogMobility)), state_.droplet(I::kLogDrag),
+          std::sqrt(p(I::kLogDrag, I::kLogDrag))};
 }
 
 void Estimator::correctObject(int k, const Vec2& measured) {
@@ -258,6 +315,8 @@ const Estimate& Estimator::estimate(double t_s) {
   e.droplet_position = predicted_.droplet.segment<2>(0);
   e.droplet_velocity = predicted_.droplet.segment<2>(2);
   e.disturbance_force = predicted_.droplet.segment<2>(4);
+  e.mobility_gain = std::exp(predicted_.used_log_mobility);
+  e.drag_gain = std::exp(predicted_.used_log_drag);
   e.droplet_position_covariance = predicted_.droplet_covariance.block<2, 2>(0, 0);
   e.droplet_sigma = std::max(predicted_.sigma, 1.0);
   e.droplet_axis = Vec2(std::cos(predicted_.angle_rad), std::sin(predicted_.angle_rad));

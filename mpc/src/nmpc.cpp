@@ -41,7 +41,7 @@ void Nmpc::coldGuess(const DropletState& x0, double* z) {
   for (int k = 0; k < problem_.intervals(); ++k) {
     const NodeReference& node = problem_.reference(k);
     const Vec2 position = k == 0 ? x0.position : Vec2(node.position_mm / kMmPerM);
-    const Vec2 feedforward = rig().droplet.drag_n_s_per_m * node.velocity_mm_s / kMmPerM;
+    const Vec2 feedforward = problem_.grid().dragNsPerM() * node.velocity_mm_s / kMmPerM;
     Vec2 field;
     if (node.has_deformation) {
       field = node.field_mt / kMtPerT * node.field_axis;

@@ -95,6 +95,7 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
   } else {
     const DropletState x0 = predictor_.predict(estimate, t_s);
     problem_->setDisturbance(estimate.disturbance_force);
+    problem_->setDropletGains(estimate.mobility_gain, estimate.drag_gain);
     problem_->setPreviousCurrents(last_sent_);
     setCycle(estimate, t_s, x0);
     const RealTimeShooting::Start from = solver_->prepare(t_s);

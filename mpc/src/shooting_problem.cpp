@@ -9,6 +9,8 @@ ShootingProblem::ShootingProblem(const Rig& rig, const FieldMap& map, const std:
                                  const std::string& owner, int slack_size, int stage_rows)
     : actuation_(map, rig.droplet.forceCoefficient()),
       grid_(rig, steps_s, owner),
+      nominal_force_coefficient_(rig.droplet.forceCoefficient()),
+      nominal_drag_n_s_per_m_(rig.droplet.drag_n_s_per_m),
       state_size_(state_size),
       slack_size_(slack_size),
       stage_rows_(stage_rows),
@@ -18,6 +20,11 @@ ShootingProblem::ShootingProblem(const Rig& rig, const FieldMap& map, const std:
       current_rate_per_a2_(current_rate_per_a2) {}
 
 ShootingProblem::~ShootingProblem() = default;
+
+void ShootingProblem::setDropletGains(double mobility_gain, double drag_gain) {
+  actuation_.setForceCoefficient(nominal_force_coefficient_ * mobility_gain * drag_gain);
+  grid_.setDrag(nominal_drag_n_s_per_m_ * drag_gain);
+}
 
 std::unique_ptr<ShootingData> ShootingProblem::createData() const {
   return std::make_unique<ShootingData>(intervals(), variableCount());

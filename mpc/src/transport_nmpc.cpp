@@ -230,7 +230,7 @@ void TransportNmpc::coldGuess(const DropletState& x0, double* z) {
   const Vec2 field = push_field_t_ * task_.frame().normal;
   const PseudoInverse g(problem_.actuation().gMatrix(jet_, field));
   for (int k = 0; k < problem_.intervals(); ++k) {
-    const Vec2 drag = rig().droplet.drag_n_s_per_m * problem_.reference(k + 1).droplet_velocity_mm_s / kMmPerM;
+    const Vec2 drag = problem_.grid().dragNsPerM() * problem_.reference(k + 1).droplet_velocity_mm_s / kMmPerM;
     Eigen::Map<Currents>(z + TransportProblem::controlIndex(k)) = coldStartCurrents(g, drag, field, coldGuessLimit());
   }
 }

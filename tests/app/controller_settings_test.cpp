@@ -146,6 +146,14 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"nmpc: {weights: {field_beyond_band: -5}}", "nmpc.weights.field_beyond_band"},
       {"nmpc: {axis_time_constant_ms: -1}", "nmpc.axis_time_constant_ms"},
       {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
+      {"adaptation: {enabled: maybe}", "adaptation.enabled"},
+      {"adaptation: {min_gain: 1.5}", "adaptation.min_gain"},
+      {"adaptation: {max_gain: 0.5}", "adaptation.max_gain"},
+      {"adaptation: {max_rate_per_s: -1}", "adaptation.max_rate_per_s"},
+      // A gain as spread as its prior would be handed without having been learnt.
+      {"adaptation: {prior_std: 0.25, drag_excited_std: 0.3}", "adaptation.drag_excited_std"},
+      {"adaptation: {mobility_excited_std: 0.5}", "adaptation.mobility_excited_std"},
+      {"adaptation: {drag_walk: 0.1}", "adaptation.drag_walk"},
       {"transport: {approach: {push_sigma: 1}}", "transport.approach.push_sigma"},
       {"transport: {approach: {detach_gap_mm: 0.5}}", "transport.approach.detach_gap_mm"},
   };
@@ -166,6 +174,26 @@ TEST(ControllerSettingsTest, WorkCostIsReadInMicrosecondsAndMustAdvance) {
   EXPECT_DOUBLE_EQ(s.nmpc.work_cost.seconds(2, 3, 1), 100e-6 + 2 * 300e-6 + 10e-6 + 20e-6);
   EXPECT_THROW(parseControllerSettings("nmpc: {work_cost: {iteration_us: 0}}", "t.yaml"), ConfigError);
   EXPECT_THROW(parseControllerSettings("transport: {nmpc: {work_cost: {setup: 1}}}", "t.yaml"), ConfigError);
+}
+
+TEST(ControllerSettingsTest, ShippedFileStatesTheAdaptationDefaults) {
+  const estimation::AdaptationSettings file =
+      loadControllerSettings(std::string(FERRO_SOURCE_DIR) + "/config/controllers.yaml").adaptation;
+  const estimation::AdaptationSettings d;
+  EXPECT_EQ(file.enabled, d.enabled);
+  EXPECT_DOUBLE_EQ(file.prior_std, d.prior_std);
+  EXPECT_DOUBLE_EQ(file.mobility_random_walk_per_sqrt_s, d.mobility_random_walk_per_sqrt_s);
+  EXPECT_DOUBLE_EQ(file.drag_random_walk_per_sqrt_s, d.drag_random_walk_per_sqrt_s);
+  EXPECT_DOUBLE_EQ(file.min_gain, d.min_gain);
+  EXPECT_DOUBLE_EQ(file.max_gain, d.max_gain);
+  EXPECT_DOUBLE_EQ(file.mobility_excited_std, d.mobility_excited_std);
+  EXPECT_DOUBLE_EQ(file.drag_excited_std, d.drag_excited_std);
+  EXPECT_DOUBLE_EQ(file.max_rate_per_s, d.max_rate_per_s);
+  EXPECT_DOUBLE_EQ(file.contact_margin_m, d.contact_margin_m);
+  const ControllerSettings off =
+      parseControllerSettings("adaptation: {enabled: false, contact_margin_mm: 2}", "t.yaml");
+  EXPECT_FALSE(off.adaptation.enabled);
+  EXPECT_DOUBLE_EQ(off.adaptation.contact_margin_m, 2e-3);
 }
 
 TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {

@@ -206,15 +206,16 @@ TEST(SimulationTest, LogHasTheContractColumnsAndOneRowPerCycle) {
   EXPECT_EQ(last.rfind("7.98", 0), 0u) << last;
 }
 
-TEST(SimulationTest, TheCommandedCurrentsComeLastAndAreTheSentOnesWhenNothingStops) {
+TEST(SimulationTest, TheCommandedCurrentsComeBeforeTheGainsAndAreTheSentOnesWhenNothingStops) {
   const nlohmann::json summary = run(shortCircle("tangential, sigma: 1.8"), "sim_commanded");
   EXPECT_EQ(summary["dry_run"], false);
   const std::vector<std::string> log =
       testing::lines(std::filesystem::temp_directory_path() / "ferro_test_sim_commanded" / "log.csv");
   const std::vector<std::string> header = splitCsvLine(log.at(0));
-  ASSERT_GE(header.size(), 5u);
-  EXPECT_EQ(std::vector<std::string>(header.end() - 5, header.end()),
-            (std::vector<std::string>{"cmd_i1_a", "cmd_i2_a", "cmd_i3_a", "cmd_i4_a", "cmd_i5_a"}));
+  ASSERT_GE(header.size(), 7u);
+  EXPECT_EQ(std::vector<std::string>(header.end() - 7, header.end()),
+            (std::vector<std::string>{"cmd_i1_a", "cmd_i2_a", "cmd_i3_a", "cmd_i4_a", "cmd_i5_a", "mobility_gain",
+                                      "drag_gain"}));
   double largest = 0.0;
   for (std::size_t i = 1; i < log.size(); ++i) {
     const testing::LogRow row{header, splitCsvLine(log[i])};

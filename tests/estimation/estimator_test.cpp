@@ -16,6 +16,7 @@
 #include "ferro/model/plant.hpp"
 #include "ferro/model/rig.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/wandering_currents.hpp"
 #include "ferro/model/random_draws.hpp"
 
 namespace ferro::estimation {
@@ -27,28 +28,7 @@ class EstimatorTest : public ::testing::Test {
  protected:
   EstimatorTest() : rig_(loadRig("paper")), map_(MonopoleFieldMap::fromRig(rig_)) {}
 
-  /// Currents that change every 0.4 s to a random pattern of at most `peak`: the droplet
-  /// wanders, turning, speeding up and slowing down. Beyond 8 mm from the centre the pattern
-  /// is the one of a few random draws that pulls it back most, so it never reaches the rim
-  /// (whose push the filter does not model).
-  Currents wander(int cycle, const Vec2& position, double peak = 0.8) {
-    if (cycle % 20 != 0) return currents_;
-    std::uniform_real_distribution<double> current(-peak, peak);
-    const Actuation actuation(map_, rig_.droplet.forceCoefficient());
-    ActuationData data;
-    double best = -1e300;
-    for (int draw = 0; draw < (position.norm() > 8 * kMm ? 16 : 1); ++draw) {
-      Currents candidate;
-      for (int i = 0; i < kNumCoils; ++i) candidate[i] = current(rng_);
-      actuation.evaluate(position, candidate, 0, data);
-      const double inwards = -data.force.dot(position);
-      if (inwards > best) {
-        best = inwards;
-        currents_ = candidate;
-      }
-    }
-    return currents_;
-  }
+  Currents wander(int cycle, const Vec2& position, double peak = 0.8) { return wandering_.next(cycle, position, peak); }
 
   Observation seen(const PlantState& s, double noise_m) {
     std::normal_distribution<double> noise(0.0, noise_m);
@@ -64,8 +44,8 @@ class EstimatorTest : public ::testing::Test {
 
   Rig rig_;
   MonopoleFieldMap map_;
-  Currents currents_ = Currents::Zero();
   std::mt19937_64 rng_{11};
+  testing::WanderingCurrents wandering_{map_, rig_.droplet.forceCoefficient(), 11};
 };
 
 TEST_F(EstimatorTest, InnovationsOnThePlantAreConsistentWithTheirCovariance) {
@@ -138,10 +118,13 @@ TEST_F(EstimatorTest, LearnsAConstantForceTheModelDoesNotHave) {
   // The filter's own model plus a steady push of 1.2e-6 N, more than twice the plant's typical
   // wander. The filter expects the disturbance to decay over its correlation time, so it
   // learns a steady one only to within ≈ 15 %; the droplet's motion is still predicted right.
+  // Without adaptation: with it, part of a push along the motion is taken for less mobility.
   const Vec2 push(1e-6, -0.6e-6);
   const Actuation actuation(map_, rig_.droplet.forceCoefficient());
   const DropletDynamics dynamics(rig_.droplet.massKg(), rig_.droplet.drag_n_s_per_m);
-  Estimator estimator(rig_, map_);
+  EstimatorSettings settings;
+  settings.adaptation.enabled = false;
+  Estimator estimator(rig_, map_, settings);
   DropletState truth;
   ActuationData data;
   for (int k = 0; k < 400; ++k) {

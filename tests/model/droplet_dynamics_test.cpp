@@ -99,5 +99,22 @@ TEST(DropletDynamics, TinyStepsKeepTheirLeadingOrder) {
   EXPECT_NEAR(c.pf / (dt * dt / (2.0 * kMass)), 1.0 - dt / (3.0 * tau), 1e-6);
 }
 
+TEST(DropletDynamics, SensitivitiesToTheDragMatchFiniteDifferencesInItsLogarithm) {
+  const double step = 1e-6;
+  for (const double dt : {0.002, kCycle, 0.06}) {
+    const DragStepCoefficients d = dragStepSensitivities(kMass, kDrag, dt);
+    const DragStepCoefficients up = dragStepCoefficients(kMass, kDrag * std::exp(step), dt);
+    const DragStepCoefficients down = dragStepCoefficients(kMass, kDrag * std::exp(-step), dt);
+    const auto central = [&](double a, double b) { return (a - b) / (2.0 * step); };
+    EXPECT_NEAR(d.vv, central(up.vv, down.vv), 1e-7 * std::abs(d.vv) + 1e-12) << dt;
+    EXPECT_NEAR(d.vf, central(up.vf, down.vf), 1e-7 * std::abs(d.vf)) << dt;
+    EXPECT_NEAR(d.pv, central(up.pv, down.pv), 1e-7 * std::abs(d.pv)) << dt;
+    EXPECT_NEAR(d.pf, central(up.pf, down.pf), 1e-7 * std::abs(d.pf)) << dt;
+    // More drag: slower, and less far for the same force.
+    EXPECT_LT(d.vf, 0.0);
+    EXPECT_LT(d.pf, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace ferro

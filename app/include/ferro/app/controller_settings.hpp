@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "ferro/estimation/estimator.hpp"
 #include "ferro/mpc/nmpc_settings.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 #include "ferro/mpc/transport_settings.hpp"
@@ -19,6 +20,9 @@ struct ControllerSettings {
   mpc::NmpcSettings nmpc;
   mpc::TransportSettings transport;
   tasks::TaskSettings tasks;
+  /// The estimator's online identification of the droplet's mobility and drag, which the
+  /// model-based controllers plan with (docs/estimation.md, "Adaptation").
+  estimation::AdaptationSettings adaptation;
 };
 
 /// Throws ConfigError naming the file and key.

@@ -3,7 +3,8 @@
 // a crash or a kill loses nothing already recorded. After the columns of the design come the
 // rig loop's: the stage timings, overruns, lost frames and, in the last row of a run stopped
 // early, why (docs/rig-loop.md); then the solver's work, and what the controller commanded
-// (cmd_i1_a .. cmd_i5_a: equal to i1_a .. i5_a but in a dry run and on a stop). A scene of
+// (cmd_i1_a .. cmd_i5_a: equal to i1_a .. i5_a but in a dry run and on a stop), and the
+// droplet's mobility and drag gains the estimator identified (1 without adaptation). A scene of
 // more than one object adds, after those, each object's true and estimated position
 // (docs/scenes.md, "log.csv with many objects").
 
@@ -25,6 +26,9 @@ struct CycleRecord {
   double droplet_angle_rad = 0.0;
   double droplet_sigma = 1.0;
   Vec2 estimate = Vec2::Zero();
+  /// The gains the estimator handed to the controllers.
+  double mobility_gain = 1.0;
+  double drag_gain = 1.0;
   bool has_ball = false;
   Vec2 ball = Vec2::Zero();
   Vec2 reference = Vec2::Zero();

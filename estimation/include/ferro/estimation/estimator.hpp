@@ -6,8 +6,16 @@
 // Droplet state: position p, velocity v and a slowly wandering force d the model does not
 // explain (contact-line pinning, convection, tilt, the model's own errors). Over a step of h
 // with currents I held, the exact drag step of eq. (8) with F = F_model(p, I) + d:
-//   p+ = p + pv v + pf F,  v+ = vv v + vf F,  d+ = e^(-h/tau) d   (an Ornstein-Uhlenbeck d).
+//   p+ = p + pv v + pf F,  v+ = vv v + vf F,  d+ = e^(-h/tau) d   (an Ornstein-Uhlenbeck d)
+// (DropletFilterModel).
 // Estimating d makes the model-based controllers offset-free.
+// Online adaptation (docs/estimation.md, "Adaptation"): two more states, ln mu and ln r, scale
+// the model as m dv/dt = mu r F − r k_d v. Any error of the droplet's volume, force coefficient
+// or drag is such a pair (divide eq. (8) by the mass's error). The mobility mu (force over drag)
+// is what any motion shows; the drag r only how fast the droplet takes up a new speed, which
+// frames resolve when m/k_d spans a few of them. Each is handed to the controllers once its
+// spread says it is excited (else the nominal 1), bounded and rate-limited, and both are held
+// while an object touches the droplet (a push looks like drag).
 // Shape: sigma relaxes towards the deformation law at the modelled |B|, the long axis towards
 // the field's axis (axial, so its angle is filtered modulo pi); both are corrected by the
 // tracker's measurements. Ball and every other object of the scene: constant velocity with white
@@ -21,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include "ferro/estimation/droplet_filter_model.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/model/actuation.hpp"
 #include "ferro/model/deformation.hpp"
@@ -31,6 +40,26 @@
 #include "ferro/model/rig.hpp"
 
 namespace ferro::estimation {
+
+struct AdaptationSettings {
+  bool enabled = true;
+  /// Prior spread of ln mu and ln r; their spreads are also kept below it while unexcited.
+  double prior_std = 0.35;
+  /// How fast the true mobility and drag may wander [1/sqrt(s)] (a droplet losing volume).
+  double mobility_random_walk_per_sqrt_s = 0.03;
+  double drag_random_walk_per_sqrt_s = 0.03;
+  /// Bounds on both gains.
+  double min_gain = 0.4;
+  double max_gain = 2.5;
+  /// Each gain is handed to the controllers once the spread of its logarithm is below this;
+  /// the nominal 1 while it is above.
+  double mobility_excited_std = 0.2;
+  double drag_excited_std = 0.2;
+  /// The handed gains' logarithms change by at most this per second.
+  double max_rate_per_s = 0.2;
+  /// An object closer to the droplet's outline than this holds the estimates [m].
+  double contact_margin_m = 1e-3;
+};
 
 struct EstimatorSettings {
   /// Standard deviation of a measured droplet or ball position [m]. The tracker's on SimCamera
@@ -68,6 +97,7 @@ struct EstimatorSettings {
   /// Frames in a row without the droplet after which the estimate is flagged lost; the next
   /// sighting then restarts the track.
   int lost_after_frames = 5;
+  AdaptationSettings adaptation;
 };
 
 class Estimator {
@@ -90,6 +120,15 @@ class Estimator {
   /// The rig loop found coil `coil` (0-based) dead: the force model leaves it out from now on.
   void takeOutCoil(int coil) { map_.disableCoil(coil); }
 
+  /// What the adaptation has learnt, beside what it hands the controllers (Estimate's gains).
+  struct Adaptation {
+    double log_mobility = 0.0;
+    double log_mobility_std = 0.0;
+    double log_drag = 0.0;
+    double log_drag_std = 0.0;
+  };
+  Adaptation adaptation() const;
+
   /// Normalised innovation squared of the last droplet position correction (chi-square with
   /// two degrees of freedom when the filter is consistent); NaN before the first.
   double lastNis() const { return nis_; }
@@ -99,13 +138,17 @@ class Estimator {
   using Vec4 = Eigen::Matrix<double, 4, 1>;
   using Mat4 = Eigen::Matrix<double, 4, 4>;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec8 = DropletFilterState;
+  using Mat8 = DropletFilterJacobian;
 
   struct State {
     double t_s = 0.0;
-    /// p, v, d.
-    Vec6 droplet = Vec6::Zero();
-    Mat6 droplet_covariance = Mat6::Zero();
+    /// p, v, d, ln mu, ln r.
+    Vec8 droplet = Vec8::Zero();
+    Mat8 droplet_covariance = Mat8::Zero();
+    /// The logarithms of the gains handed to the controllers.
+    double used_log_mobility = 0.0;
+    double used_log_drag = 0.0;
     double sigma = 1.0;
     double sigma_variance = 0.0;
     double angle_rad = 0.0;
@@ -128,6 +171,10 @@ class Estimator {
   const Currents& commandAt(double t_s, double& next_t_s) const;
   void startDroplet(const Observation& observation);
   void correctDroplet(const Observation& observation);
+  /// Bounds the gains, caps their spreads, moves the handed ones after `elapsed_s`.
+  void adapt(double elapsed_s);
+  /// A tracked object within the contact margin of the droplet's outline.
+  bool touching() const;
   void correctObject(int k, const Vec2& measured);
   double positionVariance(const Observation& observation) const;
   double angleVariance(double measured_sigma) const;
@@ -136,10 +183,13 @@ class Estimator {
   /// The map seen without the coils found dead; declared before the actuation that uses it.
   MaskedFieldMap map_;
   Actuation actuation_;
-  DropletDynamics dynamics_;
+  DropletFilterModel model_;
+  double droplet_radius_m_;
+  double ball_radius_m_;
   DeformationLaw deformation_;
   double cycle_s_;
   ActuationData data_;
+  DropletFilterStep step_;
 
   State state_;
   State predicted_;

@@ -47,6 +47,8 @@ class Actuation {
 
   const FieldMap& map() const { return map_; }
   double forceCoefficient() const { return k_; }
+  /// For a droplet whose force coefficient is identified online (estimation::Estimator).
+  void setForceCoefficient(double force_coefficient) { k_ = force_coefficient; }
 
  private:
   const FieldMap& map_;

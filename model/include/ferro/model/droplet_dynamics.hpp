@@ -22,6 +22,8 @@ struct DragStepCoefficients {
 
 /// Coefficients of the exact step for mass m, drag c and duration dt.
 DragStepCoefficients dragStepCoefficients(double mass_kg, double drag_n_s_per_m, double dt_s);
+/// Their derivatives with respect to ln c, for a filter that estimates the drag as a gain.
+DragStepCoefficients dragStepSensitivities(double mass_kg, double drag_n_s_per_m, double dt_s);
 
 class DropletDynamics {
  public:

@@ -30,6 +30,11 @@ struct Estimate {
   /// Estimated force on the droplet that the actuation model does not explain [N] (zero when
   /// the estimator does not estimate it); model-based controllers add it to their prediction.
   Vec2 disturbance_force = Vec2::Zero();
+  /// The droplet's mobility (force over drag) and drag as multiples of the rig file's,
+  /// identified online (1 while not excited, or without adaptation); model-based controllers
+  /// plan with the force coefficient times mobility_gain * drag_gain and the drag times drag_gain.
+  double mobility_gain = 1.0;
+  double drag_gain = 1.0;
   double droplet_sigma = 1.0;
   /// Unit long axis (axial).
   Vec2 droplet_axis = Vec2::UnitX();

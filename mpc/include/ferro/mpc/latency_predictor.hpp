@@ -19,7 +19,8 @@ class LatencyPredictor {
 
   /// Remembers that `currents` were sent to act from t_s for one cycle.
   void recordCommand(double t_s, const Currents& currents);
-  /// The droplet state at `t_s` predicted from the estimate and the commands sent since it.
+  /// The droplet state at `t_s` predicted from the estimate (with its gains on the force and
+  /// the drag) and the commands sent since it.
   DropletState predict(const Estimate& estimate, double t_s);
   void reset();
 
@@ -35,7 +36,8 @@ class LatencyPredictor {
   const Currents& commandAt(double t_s) const;
 
   Actuation actuation_;
-  DropletDynamics dynamics_;
+  double mass_kg_;
+  double drag_n_s_per_m_;
   double cycle_s_;
   std::array<Sent, kHistory> sent_{};
   std::size_t count_ = 0;

@@ -20,6 +20,9 @@ class ShootingGrid {
   int intervals() const { return static_cast<int>(steps_s_.size()); }
   double step(int k) const { return steps_s_[static_cast<size_t>(k)]; }
   const DragStepCoefficients& drag(int k) const { return drag_[static_cast<size_t>(k)]; }
+  /// The drag the steps are for [N s/m]; setting it recomputes them in place (no allocation).
+  double dragNsPerM() const { return drag_n_s_per_m_; }
+  void setDrag(double drag_n_s_per_m);
   /// Time weight of node k (k >= 1) and of interval k: its length over the first interval's.
   double nodeWeight(int k) const { return step(k - 1) / step(0); }
   double intervalWeight(int k) const { return step(k) / step(0); }
@@ -31,6 +34,8 @@ class ShootingGrid {
   std::vector<double> steps_s_;
   std::vector<double> offsets_s_;
   std::vector<DragStepCoefficients> drag_;
+  double mass_kg_;
+  double drag_n_s_per_m_;
 };
 
 }  // namespace ferro::mpc

@@ -89,6 +89,8 @@ class ShootingProblem {
 
   // Parameters of the next solve (SI).
   void setDisturbance(const Vec2& force_n) { disturbance_n_ = force_n; }
+  /// The droplet's mobility and drag as multiples of the rig file's (Estimate's gains).
+  void setDropletGains(double mobility_gain, double drag_gain);
   /// The currents applied in the interval before u_0 (for the rate cost).
   void setPreviousCurrents(const Currents& currents) { previous_currents_ = currents; }
 
@@ -207,6 +209,8 @@ class ShootingProblem {
 
   Actuation actuation_;
   ShootingGrid grid_;
+  double nominal_force_coefficient_;
+  double nominal_drag_n_s_per_m_;
   int state_size_;
   int slack_size_;
   int stage_rows_;
