@@ -125,3 +125,13 @@ adaptation:                         # online identification of the droplet's mob
   drag_excited_std: 0.2
   max_rate_per_s: 0.2               # the used gains' logarithms change by at most this per second
   contact_margin_mm: 1.0            # an object this close to the droplet's outline holds the estimates (a push looks like drag)
+  coil_gains:                       # each coil's field as a multiple of the calibration's, learnt from the droplet's axis
+    enabled: true
+    prior_std: 0.15                 # prior spread of each ln(gain): the calibration's error
+    random_walk_per_sqrt_s: 0.002   # how fast a coil's true gain may wander (it warms up)
+    min_gain: 0.7                   # bounds on each gain
+    max_gain: 1.3
+    excited_std: 0.04               # a coil's gain is used once the spread of its logarithm (less the common part) is below this
+    max_rate_per_s: 0.05            # the used gains' logarithms change by at most this per second
+    min_sigma: 1.3                  # frames of a rounder droplet show too little of its axis
+    restart_residual_deg: 20.0      # a model axis this far from the seen one has lost it (a push, a lost droplet): restart

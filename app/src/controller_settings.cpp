@@ -203,6 +203,25 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   s.finish();
 }
 
+void parseCoilGains(YamlSection s, estimation::CoilGainSettings& c) {
+  c.enabled = s.boolean("enabled", c.enabled);
+  c.prior_std = s.number("prior_std", 1e-3, 1.0, c.prior_std);
+  c.random_walk_per_sqrt_s = s.number("random_walk_per_sqrt_s", 0.0, 1.0, c.random_walk_per_sqrt_s);
+  c.min_gain = s.number("min_gain", 0.1, 1.0, c.min_gain);
+  c.max_gain = s.number("max_gain", 1.0, 10.0, c.max_gain);
+  c.excited_std = s.number("excited_std", 1e-4, 1.0, c.excited_std);
+  c.max_rate_per_s = s.number("max_rate_per_s", 0.0, 100.0, c.max_rate_per_s);
+  c.min_sigma = s.number("min_sigma", 1.0, 10.0, c.min_sigma);
+  c.restart_residual_rad =
+      s.number("restart_residual_deg", 0.1, 90.0, c.restart_residual_rad * 180.0 / M_PI) * M_PI / 180.0;
+  if (c.excited_std >= c.prior_std) {
+    s.fail("excited_std", fmt::format("expected less than prior_std ({:g}): a gain as spread as its prior has learnt "
+                                      "nothing",
+                                      c.prior_std));
+  }
+  s.finish();
+}
+
 void parseAdaptation(YamlSection s, estimation::AdaptationSettings& a) {
   a.enabled = s.boolean("enabled", a.enabled);
   a.prior_std = s.number("prior_std", 1e-3, 2.0, a.prior_std);
@@ -215,6 +234,7 @@ void parseAdaptation(YamlSection s, estimation::AdaptationSettings& a) {
   a.drag_excited_std = s.number("drag_excited_std", 1e-4, 2.0, a.drag_excited_std);
   a.max_rate_per_s = s.number("max_rate_per_s", 0.0, 100.0, a.max_rate_per_s);
   a.contact_margin_m = millimetres(s, "contact_margin_mm", 0.0, 20.0, a.contact_margin_m);
+  if (s.has("coil_gains")) parseCoilGains(s.section("coil_gains"), a.coil_gains);
   for (const auto& [key, spread] :
        {std::pair{"mobility_excited_std", a.mobility_excited_std}, std::pair{"drag_excited_std", a.drag_excited_std}}) {
     if (spread >= a.prior_std) {

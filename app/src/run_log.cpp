@@ -26,7 +26,7 @@ RunLog::RunLog(const std::string& path, const std::vector<std::string>& object_i
       "t_s,droplet_x_mm,droplet_y_mm,droplet_angle_deg,droplet_sigma,est_x_mm,est_y_mm,ball_x_mm,ball_y_mm,"
       "ref_x_mm,ref_y_mm,i1_a,i2_a,i3_a,i4_a,i5_a,power_w,solve_ms,status,iterations,ref_angle_deg,"
       "grab_ms,track_ms,estimate_ms,send_ms,cycle_ms,overrun,lost,stop,"
-      "trial_points,regularized,virtual_ms,cmd_i1_a,cmd_i2_a,cmd_i3_a,cmd_i4_a,cmd_i5_a,mobility_gain,drag_gain",
+      "trial_points,regularized,virtual_ms,cmd_i1_a,cmd_i2_a,cmd_i3_a,cmd_i4_a,cmd_i5_a,mobility_gain,drag_gain,coil_gain_1,coil_gain_2,coil_gain_3,coil_gain_4,coil_gain_5",
       file_);
   for (int i = 0; i < object_columns_; ++i) {
     const std::string& id = object_ids[static_cast<std::size_t>(i)];
@@ -72,6 +72,7 @@ void RunLog::write(const CycleRecord& r) {
                  r.virtual_ms);
   for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, ",{:.5f}", r.commanded(i));
   fmt::format_to(out, ",{:.4f},{:.4f}", r.mobility_gain, r.drag_gain);
+  for (int i = 0; i < kNumCoils; ++i) fmt::format_to(out, ",{:.4f}", r.coil_gains(i));
   for (int i = 0; i < object_columns_; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     if (r.has_object[k]) {

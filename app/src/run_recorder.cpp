@@ -195,6 +195,7 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
   r.estimate = report.estimate.droplet_position;
   r.mobility_gain = report.estimate.mobility_gain;
   r.drag_gain = report.estimate.drag_gain;
+  r.coil_gains = report.estimate.coil_gains;
   r.reference = ref.path.position;
   r.currents = report.sent;
   r.commanded = report.command.currents;

@@ -42,6 +42,12 @@ const EstimatorSettings& validated(const EstimatorSettings& s) {
 
 double angleOf(const Vec2& axis) { return std::atan2(axis.y(), axis.x()); }
 
+CoilGainSettings coilGainSettings(const AdaptationSettings& adaptation) {
+  CoilGainSettings s = adaptation.coil_gains;
+  s.enabled = s.enabled && adaptation.enabled;
+  return s;
+}
+
 }  // namespace
 
 Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSettings& settings)
@@ -49,6 +55,7 @@ Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSetting
       map_(map),
       actuation_(map_, rig.droplet.forceCoefficient()),
       model_(actuation_, rig.droplet.massKg(), rig.droplet.drag_n_s_per_m, settings_.disturbance_time_constant_s),
+      coil_gains_(coilGainSettings(settings_.adaptation)),
       droplet_radius_m_(rig.droplet.footprint_radius_m),
       ball_radius_m_(rig.ball.diameter_m / 2.0),
       deformation_(rig.deformation),
@@ -56,6 +63,8 @@ Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSetting
 
 void Estimator::reset() {
   state_ = State{};
+  coil_gains_ = CoilGainIdentifier(coilGainSettings(settings_.adaptation));
+  map_.setCoilGains(Currents::Ones());
   droplet_started_ = false;
   object_started_.fill(false);
   object_misses_.fill(0);
@@ -98,6 +107,8 @@ void Estimator::step(State& state, const Currents& currents, double h) {
   if (droplet_started_) {
     model_.step(state.droplet, currents, h, data_, step_);
     state.droplet = step_.next;
+    propagateOpenLoopAxis(state.axis_model, data_.jet.b, currents, h, settings_.axis_time_constant_s,
+                          settings_.axis_hold_field_t);
     const DragStepCoefficients& c = step_.drag_step;
     const Mat8& a = step_.jacobian;
     const Mat2 identity = Mat2::Identity();
@@ -171,7 +182,10 @@ void Estimator::correct(const Observation& observation) {
     }
     misses_ = 0;
   }
-  if (droplet_started_) adapt(elapsed_s);
+  if (droplet_started_) {
+    adapt(elapsed_s);
+    coil_gains_.adapt(elapsed_s);
+  }
   if (observation.object_count > 0) {
     object_count_ = std::min(observation.object_count, kMaxObjects);
     for (int k = 0; k < object_count_; ++k) {
@@ -211,6 +225,7 @@ void Estimator::startDroplet(const Observation& observation) {
   state_.sigma_variance = settings_.sigma_noise * settings_.sigma_noise;
   state_.angle_rad = angleOf(observation.droplet_axis);
   state_.angle_variance = std::min(angleVariance(observation.droplet_sigma), M_PI * M_PI / 4.0);
+  CoilGainIdentifier::restart(state_.axis_model, state_.angle_rad);
   droplet_started_ = true;
 }
 
@@ -232,7 +247,8 @@ void Estimator::correctDroplet(const Observation& observation) {
   Eigen::Matrix<double, 8, 2> gain = p.block<8, 2>(0, 0) * s_inverse;
   // Held while touching: with those rows zeroed the Joseph form below is still the exact
   // covariance of the update.
-  if (touching()) gain.bottomRows<2>().setZero();
+  const bool touched = touching();
+  if (touched) gain.bottomRows<2>().setZero();
   const Vec2 innovation = observation.droplet_position - state_.droplet.segment<2>(0);
   nis_ = innovation.dot(s_inverse * innovation);
   state_.droplet += gain * innovation;
@@ -248,6 +264,10 @@ void Estimator::correctDroplet(const Observation& observation) {
   const double angle_gain = state_.angle_variance / (state_.angle_variance + angleVariance(observation.droplet_sigma));
   state_.angle_rad += angle_gain * axialAngleDifference(angleOf(observation.droplet_axis), state_.angle_rad);
   state_.angle_variance *= 1.0 - angle_gain;
+  if (!touched && observation.droplet_sigma >= coil_gains_.settings().min_sigma) {
+    coil_gains_.correct(state_.axis_model, angleOf(observation.droplet_axis), angleVariance(observation.droplet_sigma));
+    map_.setCoilGains(coil_gains_.gains());
+  }
 }
 
 void Estimator::adapt(double elapsed_s) {
@@ -317,6 +337,7 @@ const Estimate& Estimator::estimate(double t_s) {
   e.disturbance_force = predicted_.droplet.segment<2>(4);
   e.mobility_gain = std::exp(predicted_.used_log_mobility);
   e.drag_gain = std::exp(predicted_.used_log_drag);
+  e.coil_gains = coil_gains_.handedGains();
   e.droplet_position_covariance = predicted_.droplet_covariance.block<2, 2>(0, 0);
   e.droplet_sigma = std::max(predicted_.sigma, 1.0);
   e.droplet_axis = Vec2(std::cos(predicted_.angle_rad), std::sin(predicted_.angle_rad));

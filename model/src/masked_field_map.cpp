@@ -12,12 +12,18 @@ void MaskedFieldMap::disableCoil(int coil) {
     throw std::out_of_range(fmt::format("MaskedFieldMap: no coil {} (0-based, {} coils)", coil, kNumCoils));
   }
   in_use_[coil] = 0.0;
+  scale_ = in_use_.cwiseProduct(gains_);
+}
+
+void MaskedFieldMap::setCoilGains(const Currents& gains) {
+  gains_ = gains;
+  scale_ = in_use_.cwiseProduct(gains_);
 }
 
 void MaskedFieldMap::evaluate(const Vec2& p, int order, FieldJet& jet) const {
   base_.evaluate(p, order, jet);
-  if ((in_use_.array() == 1.0).all()) return;
-  const auto mask = in_use_.transpose().replicate<2, 1>().array();
+  if ((scale_.array() == 1.0).all()) return;
+  const auto mask = scale_.transpose().replicate<2, 1>().array();
   jet.b.array() *= mask;
   if (order >= 1) {
     for (FieldMatrix& d : jet.d1) d.array() *= mask;

@@ -89,6 +89,9 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
 
   const bool sane = !estimate.lost && std::isfinite(t_s) && estimate.droplet_position.allFinite() &&
                     estimate.droplet_velocity.allFinite() && estimate.disturbance_force.allFinite() &&
+                    estimate.mobility_gain > 0.0 && estimate.drag_gain > 0.0 && std::isfinite(estimate.mobility_gain) &&
+                    std::isfinite(estimate.drag_gain) && (estimate.coil_gains.array() > 0.0).all() &&
+                    estimate.coil_gains.allFinite() &&
                     problem_->actuation().map().contains(estimate.droplet_position) && acceptsEstimate(estimate, t_s);
   if (!sane) {
     safeStop();
@@ -96,6 +99,7 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
     const DropletState x0 = predictor_.predict(estimate, t_s);
     problem_->setDisturbance(estimate.disturbance_force);
     problem_->setDropletGains(estimate.mobility_gain, estimate.drag_gain);
+    map_.setCoilGains(estimate.coil_gains);
     problem_->setPreviousCurrents(last_sent_);
     setCycle(estimate, t_s, x0);
     const RealTimeShooting::Start from = solver_->prepare(t_s);

@@ -154,6 +154,9 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"adaptation: {prior_std: 0.25, drag_excited_std: 0.3}", "adaptation.drag_excited_std"},
       {"adaptation: {mobility_excited_std: 0.5}", "adaptation.mobility_excited_std"},
       {"adaptation: {drag_walk: 0.1}", "adaptation.drag_walk"},
+      {"adaptation: {coil_gains: {min_sigma: 0.9}}", "adaptation.coil_gains.min_sigma"},
+      {"adaptation: {coil_gains: {excited_std: 0.2}}", "adaptation.coil_gains.excited_std"},
+      {"adaptation: {coil_gains: {restart_residual_rad: 0.3}}", "adaptation.coil_gains.restart_residual_rad"},
       {"transport: {approach: {push_sigma: 1}}", "transport.approach.push_sigma"},
       {"transport: {approach: {detach_gap_mm: 0.5}}", "transport.approach.detach_gap_mm"},
   };
@@ -190,6 +193,16 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheAdaptationDefaults) {
   EXPECT_DOUBLE_EQ(file.drag_excited_std, d.drag_excited_std);
   EXPECT_DOUBLE_EQ(file.max_rate_per_s, d.max_rate_per_s);
   EXPECT_DOUBLE_EQ(file.contact_margin_m, d.contact_margin_m);
+  const estimation::CoilGainSettings& coils = file.coil_gains;
+  EXPECT_EQ(coils.enabled, d.coil_gains.enabled);
+  EXPECT_DOUBLE_EQ(coils.prior_std, d.coil_gains.prior_std);
+  EXPECT_DOUBLE_EQ(coils.random_walk_per_sqrt_s, d.coil_gains.random_walk_per_sqrt_s);
+  EXPECT_DOUBLE_EQ(coils.min_gain, d.coil_gains.min_gain);
+  EXPECT_DOUBLE_EQ(coils.max_gain, d.coil_gains.max_gain);
+  EXPECT_DOUBLE_EQ(coils.excited_std, d.coil_gains.excited_std);
+  EXPECT_DOUBLE_EQ(coils.max_rate_per_s, d.coil_gains.max_rate_per_s);
+  EXPECT_DOUBLE_EQ(coils.min_sigma, d.coil_gains.min_sigma);
+  EXPECT_DOUBLE_EQ(coils.restart_residual_rad, d.coil_gains.restart_residual_rad);
   const ControllerSettings off =
       parseControllerSettings("adaptation: {enabled: false, contact_margin_mm: 2}", "t.yaml");
   EXPECT_FALSE(off.adaptation.enabled);

@@ -212,10 +212,11 @@ TEST(SimulationTest, TheCommandedCurrentsComeBeforeTheGainsAndAreTheSentOnesWhen
   const std::vector<std::string> log =
       testing::lines(std::filesystem::temp_directory_path() / "ferro_test_sim_commanded" / "log.csv");
   const std::vector<std::string> header = splitCsvLine(log.at(0));
-  ASSERT_GE(header.size(), 7u);
-  EXPECT_EQ(std::vector<std::string>(header.end() - 7, header.end()),
+  ASSERT_GE(header.size(), 12u);
+  EXPECT_EQ(std::vector<std::string>(header.end() - 12, header.end()),
             (std::vector<std::string>{"cmd_i1_a", "cmd_i2_a", "cmd_i3_a", "cmd_i4_a", "cmd_i5_a", "mobility_gain",
-                                      "drag_gain"}));
+                                      "drag_gain", "coil_gain_1", "coil_gain_2", "coil_gain_3", "coil_gain_4",
+                                      "coil_gain_5"}));
   double largest = 0.0;
   for (std::size_t i = 1; i < log.size(); ++i) {
     const testing::LogRow row{header, splitCsvLine(log[i])};

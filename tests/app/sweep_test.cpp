@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "app/test_support.hpp"
+#include "ferro/app/controller_settings.hpp"
 #include "ferro/app/scenario.hpp"
 #include "ferro/app/study.hpp"
 #include "ferro/app/sweep.hpp"
@@ -118,6 +119,9 @@ TEST(SweepFileTest, EveryShippedSweepMakesOnlyValidScenarios) {
     if (entry.path().extension() != ".yaml") continue;
     ++sweeps;
     const SweepSpec spec = loadSweep(entry.path().string());
+    for (const std::string& settings : spec.settings_files) {
+      EXPECT_NO_THROW(loadControllerSettings((root / settings).string())) << entry.path() << ": " << settings;
+    }
     for (const std::string& file : spec.scenario_files) {
       // The sweep's paths are the repository root's, as its command line runs it.
       const fs::path scenario = root / file;

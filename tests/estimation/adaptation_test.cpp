@@ -123,14 +123,14 @@ TEST_P(FortyPercentOff, TheMobilityIsLearntWithinTenSecondsAndTheDragWhereFrames
 
 constexpr double kPaperRigDrag = 1.5e-3;
 constexpr double kPaperProfileDrag = 4e-4;
-INSTANTIATE_TEST_SUITE_P(
-    AdaptationTest, FortyPercentOff,
-    ::testing::Values(Mismatch{1.4, 1.0, kPaperRigDrag}, Mismatch{1.0, 1.4, kPaperRigDrag},
-                      Mismatch{0.6, 1.0, kPaperRigDrag}, Mismatch{1.0, 0.6, kPaperRigDrag},
-                      Mismatch{1.4, 0.6, kPaperRigDrag}, Mismatch{0.6, 1.4, kPaperRigDrag},
-                      Mismatch{1.4, 1.0, kPaperProfileDrag}, Mismatch{1.0, 1.4, kPaperProfileDrag},
-                      Mismatch{0.6, 1.0, kPaperProfileDrag}, Mismatch{1.0, 0.6, kPaperProfileDrag},
-                      Mismatch{1.4, 0.6, kPaperProfileDrag}, Mismatch{0.6, 1.4, kPaperProfileDrag}));
+INSTANTIATE_TEST_SUITE_P(AdaptationTest, FortyPercentOff,
+                         ::testing::Values(Mismatch{1.4, 1.0, kPaperRigDrag}, Mismatch{1.0, 1.4, kPaperRigDrag},
+                                           Mismatch{0.6, 1.0, kPaperRigDrag}, Mismatch{1.0, 0.6, kPaperRigDrag},
+                                           Mismatch{1.4, 0.6, kPaperRigDrag}, Mismatch{0.6, 1.4, kPaperRigDrag},
+                                           Mismatch{1.4, 1.0, kPaperProfileDrag}, Mismatch{1.0, 1.4, kPaperProfileDrag},
+                                           Mismatch{0.6, 1.0, kPaperProfileDrag}, Mismatch{1.0, 0.6, kPaperProfileDrag},
+                                           Mismatch{1.4, 0.6, kPaperProfileDrag},
+                                           Mismatch{0.6, 1.4, kPaperProfileDrag}));
 
 TEST_F(AdaptationTest, ADropletThatDoesNotMoveKeepsTheNominalGains) {
   // Twice as mobile, but no currents: nothing shows it.
@@ -180,6 +180,8 @@ TEST_F(AdaptationTest, WithoutAdaptationTheMobilityGainIsOne) {
   const Run r = run(estimator, 1.4, 0.6, 750);
   EXPECT_EQ(r.mobility.back(), 1.0);
   EXPECT_EQ(estimator.adaptation().log_mobility, 0.0);
+  EXPECT_EQ(estimator.estimate(t_s_).coil_gains, Currents::Ones());
+  EXPECT_EQ(estimator.coilGains().gains(), Currents::Ones());
 }
 
 TEST_F(AdaptationTest, RefusesSettingsThatCannotWork) {

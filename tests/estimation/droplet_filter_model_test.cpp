@@ -56,7 +56,8 @@ TEST_F(DropletFilterModelTest, TheJacobianMatchesFiniteDifferences) {
         for (int i = 0; i < 8; ++i) {
           const double exact = at.jacobian(i, j);
           EXPECT_NEAR(exact, numeric(i), 1e-5 * (std::abs(exact) + std::abs(numeric(i))) + 1e-12)
-              << "d next(" << i << ") / d x(" << j << "), h " << h << ", ln mu " << log_mobility << ", ln r " << log_drag;
+              << "d next(" << i << ") / d x(" << j << "), h " << h << ", ln mu " << log_mobility << ", ln r "
+              << log_drag;
         }
       }
     }

@@ -143,6 +143,32 @@ TEST_F(EstimatorTest, LearnsAConstantForceTheModelDoesNotHave) {
   EXPECT_LT((e.droplet_position - truth.position).norm(), 0.02 * kMm);
 }
 
+TEST_F(EstimatorTest, LearnsTheCoilGainsOfAPlantWithACalibrationErrorAndHandsThemOn) {
+  // The full plant, its coils 10 % off at random; its droplet's axis lags the true field.
+  PlantSettings plant_settings;
+  plant_settings.calibration_error = 0.1;
+  plant_settings.seed = 4;
+  Plant plant(rig_, plant_settings, PlantState{});
+  const Currents true_logs = Plant::calibrationGains(plant_settings).array().log();
+  const Currents true_differential = true_logs.array() - true_logs.mean();
+  Estimator estimator(rig_, map_);
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * rig_.cycle_s;
+    estimator.correct(seen(plant.state(), 0.01 * kMm));
+    const Currents command = wander(k, plant.state().droplet_position, 1.5);
+    estimator.command(command, t);
+    plant.step(command, rig_.cycle_s);
+  }
+  const Currents handed = estimator.estimate(1500 * rig_.cycle_s).coil_gains.array().log();
+  const Currents learnt = estimator.coilGains().gains().array().log();
+  std::printf("coil gains, ln less their mean: true %s, learnt %s, handed %s\n",
+              ::testing::PrintToString(true_differential.transpose()).c_str(),
+              ::testing::PrintToString((learnt.array() - learnt.mean()).transpose()).c_str(),
+              ::testing::PrintToString(handed.transpose()).c_str());
+  EXPECT_LT((learnt.array() - learnt.mean() - true_differential.array()).abs().maxCoeff(), 0.02);
+  EXPECT_LT((handed - learnt).cwiseAbs().maxCoeff(), 1e-3);
+}
+
 TEST_F(EstimatorTest, FlagsLostAfterTheSetFramesAndRestartsWhereTheDropletReappears) {
   EstimatorSettings settings;
   settings.lost_after_frames = 3;

@@ -71,5 +71,28 @@ TEST_F(MaskedFieldMapTest, ACoilIndexOutsideTheRigIsRefused) {
   EXPECT_THROW(masked.disableCoil(kNumCoils), std::out_of_range);
 }
 
+TEST_F(MaskedFieldMapTest, CoilGainsScaleTheirColumnsInEveryOrderAndADeadCoilStaysOut) {
+  Currents gains;
+  gains << 1.1, 0.9, 1.2, 0.8, 1.05;
+  masked.setCoilGains(gains);
+  masked.disableCoil(3);
+  FieldJet a, b;
+  masked.evaluate(p, 3, a);
+  base.evaluate(p, 3, b);
+  for (int c = 0; c < kNumCoils; ++c) {
+    const double scale = c == 3 ? 0.0 : gains[c];
+    EXPECT_EQ(a.b.col(c), (scale * b.b.col(c)).eval()) << c;
+    EXPECT_EQ(a.d2[1].col(c), (scale * b.d2[1].col(c)).eval()) << c;
+    EXPECT_EQ(a.d3[0].col(c), (scale * b.d3[0].col(c)).eval()) << c;
+  }
+  // The field of the gained map is the base map's with each current times its gain.
+  Currents i;
+  i << 1.0, -0.5, 0.3, 2.0, -1.2;
+  EXPECT_TRUE((a.b * i).isApprox(b.b * gains.cwiseProduct(masked.inUse()).cwiseProduct(i)));
+  masked.setCoilGains(Currents::Ones());
+  masked.evaluate(p, 0, a);
+  expectColumns(a.b, b.b, 3);
+}
+
 }  // namespace
 }  // namespace ferro

@@ -4,7 +4,8 @@
 // rig loop's: the stage timings, overruns, lost frames and, in the last row of a run stopped
 // early, why (docs/rig-loop.md); then the solver's work, and what the controller commanded
 // (cmd_i1_a .. cmd_i5_a: equal to i1_a .. i5_a but in a dry run and on a stop), and the
-// droplet's mobility and drag gains the estimator identified (1 without adaptation). A scene of
+// droplet's mobility and drag gains and each coil's gain the estimator identified (1 without
+// adaptation). A scene of
 // more than one object adds, after those, each object's true and estimated position
 // (docs/scenes.md, "log.csv with many objects").
 
@@ -29,6 +30,7 @@ struct CycleRecord {
   /// The gains the estimator handed to the controllers.
   double mobility_gain = 1.0;
   double drag_gain = 1.0;
+  Currents coil_gains = Currents::Ones();
   bool has_ball = false;
   Vec2 ball = Vec2::Zero();
   Vec2 reference = Vec2::Zero();

@@ -15,7 +15,8 @@
 // is what any motion shows; the drag r only how fast the droplet takes up a new speed, which
 // frames resolve when m/k_d spans a few of them. Each is handed to the controllers once its
 // spread says it is excited (else the nominal 1), bounded and rate-limited, and both are held
-// while an object touches the droplet (a push looks like drag).
+// while an object touches the droplet (a push looks like drag). Each coil's gain is learnt from
+// the droplet's long axis (CoilGainIdentifier) and planned with through the map.
 // Shape: sigma relaxes towards the deformation law at the modelled |B|, the long axis towards
 // the field's axis (axial, so its angle is filtered modulo pi); both are corrected by the
 // tracker's measurements. Ball and every other object of the scene: constant velocity with white
@@ -29,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include "ferro/estimation/coil_gain_identifier.hpp"
 #include "ferro/estimation/droplet_filter_model.hpp"
 #include "ferro/estimation/observation.hpp"
 #include "ferro/model/actuation.hpp"
@@ -59,6 +61,8 @@ struct AdaptationSettings {
   double max_rate_per_s = 0.2;
   /// An object closer to the droplet's outline than this holds the estimates [m].
   double contact_margin_m = 1e-3;
+  /// Each coil's gain, learnt from the droplet's long axis (off with `enabled` above too).
+  CoilGainSettings coil_gains;
 };
 
 struct EstimatorSettings {
@@ -119,6 +123,8 @@ class Estimator {
   void reset();
   /// The rig loop found coil `coil` (0-based) dead: the force model leaves it out from now on.
   void takeOutCoil(int coil) { map_.disableCoil(coil); }
+  /// The coil gains learnt (not yet handed: Estimate::coil_gains) and their spreads.
+  const CoilGainIdentifier& coilGains() const { return coil_gains_; }
 
   /// What the adaptation has learnt, beside what it hands the controllers (Estimate's gains).
   struct Adaptation {
@@ -149,6 +155,8 @@ class Estimator {
     /// The logarithms of the gains handed to the controllers.
     double used_log_mobility = 0.0;
     double used_log_drag = 0.0;
+    /// The model's axis run open loop, for the coil gains.
+    OpenLoopAxis axis_model;
     double sigma = 1.0;
     double sigma_variance = 0.0;
     double angle_rad = 0.0;
@@ -184,6 +192,7 @@ class Estimator {
   MaskedFieldMap map_;
   Actuation actuation_;
   DropletFilterModel model_;
+  CoilGainIdentifier coil_gains_;
   double droplet_radius_m_;
   double ball_radius_m_;
   DeformationLaw deformation_;

@@ -35,6 +35,9 @@ struct Estimate {
   /// plan with the force coefficient times mobility_gain * drag_gain and the drag times drag_gain.
   double mobility_gain = 1.0;
   double drag_gain = 1.0;
+  /// Each coil's field as a multiple of the calibration's, identified online from the
+  /// droplet's axis (1 while not excited); the controllers' map is scaled by them.
+  Currents coil_gains = Currents::Ones();
   double droplet_sigma = 1.0;
   /// Unit long axis (axial).
   Vec2 droplet_axis = Vec2::UnitX();

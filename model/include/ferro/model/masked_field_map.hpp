@@ -1,8 +1,10 @@
 #pragma once
-// A field map with coils taken out: what the controllers and the estimator plan on once the rig
-// loop has found a coil dead (the driver measures no current where one was commanded). A dead
-// coil's columns of the field matrix and of all its derivatives are zero, so the models know
-// that its current moves nothing, and the controllers stop spending power on it.
+// A field map with coils taken out, and with each coil's identified gain: what the controllers
+// and the estimator plan on once the rig loop has found a coil dead (the driver measures no
+// current where one was commanded), or the estimator has learnt a coil stronger or weaker than
+// its calibration (estimation::CoilGainIdentifier). A dead coil's columns of the field matrix and
+// of all its derivatives are zero, so the models know that its current moves nothing, and the
+// controllers stop spending power on it; a gained coil's are scaled.
 
 #include "ferro/model/field_map.hpp"
 
@@ -18,6 +20,8 @@ class MaskedFieldMap final : public FieldMap {
   void disableCoil(int coil);
   /// 1 for a coil in use, 0 for one taken out.
   const Currents& inUse() const { return in_use_; }
+  /// Each coil's field as a multiple of the base map's (a coil taken out stays out).
+  void setCoilGains(const Currents& gains);
 
   void evaluate(const Vec2& p, int order, FieldJet& jet) const override;
   bool contains(const Vec2& p) const override { return base_.contains(p); }
@@ -25,6 +29,9 @@ class MaskedFieldMap final : public FieldMap {
  private:
   const FieldMap& base_;
   Currents in_use_ = Currents::Ones();
+  Currents gains_ = Currents::Ones();
+  /// in_use_ times gains_: what each column is multiplied by.
+  Currents scale_ = Currents::Ones();
 };
 
 }  // namespace ferro
