@@ -131,7 +131,7 @@ adaptation:                         # online identification of the droplet's mob
     random_walk_per_sqrt_s: 0.002   # how fast a coil's true gain may wander (it warms up)
     min_gain: 0.7                   # bounds on each gain
     max_gain: 1.3
-    excited_std: 0.04               # a coil's gain is used once the spread of its logarithm (less the common part) is below this
+    excited_std: 0.03               # a coil's gain is used once the spread of its logarithm (less the common part) is below this
     max_rate_per_s: 0.05            # the used gains' logarithms change by at most this per second
     min_sigma: 1.3                  # frames of a rounder droplet show too little of its axis
     restart_residual_deg: 20.0      # a model axis this far from the seen one has lost it (a push, a lost droplet): restart

@@ -100,8 +100,7 @@ void CoilGainIdentifier::adapt(double elapsed_s) {
 
 Currents CoilGainIdentifier::spreads() const {
   // Without the common part: Π P Π with Π = I − 1 1ᵀ / n.
-  const CoilMatrix projection =
-      CoilMatrix::Identity() - CoilMatrix::Constant(1.0 / static_cast<double>(kNumCoils));
+  const CoilMatrix projection = CoilMatrix::Identity() - CoilMatrix::Constant(1.0 / static_cast<double>(kNumCoils));
   const CoilMatrix differential = projection * covariance_ * projection;
   return differential.diagonal().cwiseMax(0.0).cwiseSqrt();
 }

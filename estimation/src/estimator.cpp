@@ -55,6 +55,7 @@ Estimator::Estimator(const Rig& rig, const FieldMap& map, const EstimatorSetting
       map_(map),
       actuation_(map_, rig.droplet.forceCoefficient()),
       model_(actuation_, rig.droplet.massKg(), rig.droplet.drag_n_s_per_m, settings_.disturbance_time_constant_s),
+      drag_n_s_per_m_(rig.droplet.drag_n_s_per_m),
       coil_gains_(coilGainSettings(settings_.adaptation)),
       droplet_radius_m_(rig.droplet.footprint_radius_m),
       ball_radius_m_(rig.ball.diameter_m / 2.0),
@@ -65,6 +66,7 @@ void Estimator::reset() {
   state_ = State{};
   coil_gains_ = CoilGainIdentifier(coilGainSettings(settings_.adaptation));
   map_.setCoilGains(Currents::Ones());
+  learnt_over_handed_ = Currents::Ones();
   droplet_started_ = false;
   object_started_.fill(false);
   object_misses_.fill(0);
@@ -107,8 +109,9 @@ void Estimator::step(State& state, const Currents& currents, double h) {
   if (droplet_started_) {
     model_.step(state.droplet, currents, h, data_, step_);
     state.droplet = step_.next;
-    propagateOpenLoopAxis(state.axis_model, data_.jet.b, currents, h, settings_.axis_time_constant_s,
-                          settings_.axis_hold_field_t);
+    // The map has the gains handed to the controllers; the open-loop axis runs on the learnt ones.
+    propagateOpenLoopAxis(state.axis_model, data_.jet.b * learnt_over_handed_.asDiagonal(), currents, h,
+                          settings_.axis_time_constant_s, settings_.axis_hold_field_t);
     const DragStepCoefficients& c = step_.drag_step;
     const Mat8& a = step_.jacobian;
     const Mat2 identity = Mat2::Identity();
@@ -185,6 +188,11 @@ void Estimator::correct(const Observation& observation) {
   if (droplet_started_) {
     adapt(elapsed_s);
     coil_gains_.adapt(elapsed_s);
+    // The filter's force model keeps the controllers' coil gains, so that its disturbance is
+    // one for their model (the droplet's gains are reconciled in estimate()).
+    const Currents handed = coil_gains_.handedGains();
+    map_.setCoilGains(handed);
+    learnt_over_handed_ = coil_gains_.gains().cwiseQuotient(handed);
   }
   if (observation.object_count > 0) {
     object_count_ = std::min(observation.object_count, kMaxObjects);
@@ -266,7 +274,6 @@ void Estimator::correctDroplet(const Observation& observation) {
   state_.angle_variance *= 1.0 - angle_gain;
   if (!touched && observation.droplet_sigma >= coil_gains_.settings().min_sigma) {
     coil_gains_.correct(state_.axis_model, angleOf(observation.droplet_axis), angleVariance(observation.droplet_sigma));
-    map_.setCoilGains(coil_gains_.gains());
   }
 }
 
@@ -292,6 +299,22 @@ void Estimator::adapt(double elapsed_s) {
     double& used = mobility ? state_.used_log_mobility : state_.used_log_drag;
     used += std::clamp((excited ? value : 0.0) - used, -step, step);
   }
+}
+
+Vec2 Estimator::disturbanceForHandedGains(const State& state, double t_s) {
+  // The filter's model m v' = g F + d − r k_d v and the controllers' with the handed g_h, r_h
+  // agree at this state and the command in force when d_h = d + (g − g_h) F − (r − r_h) k_d v.
+  using I = DropletFilterIndex;
+  const Vec2 d = state.droplet.segment<2>(I::kDisturbance);
+  const double drag_gain = std::exp(state.droplet(I::kLogDrag));
+  const double force_gain = std::exp(state.droplet(I::kLogMobility)) * drag_gain;
+  const double handed_drag_gain = std::exp(state.used_log_drag);
+  const double handed_force_gain = std::exp(state.used_log_mobility) * handed_drag_gain;
+  if (force_gain == handed_force_gain && drag_gain == handed_drag_gain) return d;
+  double next_t_s = 0.0;
+  actuation_.evaluate(state.droplet.segment<2>(I::kPosition), commandAt(t_s, next_t_s), 0, data_);
+  return d + (force_gain - handed_force_gain) * data_.force -
+         (drag_gain - handed_drag_gain) * drag_n_s_per_m_ * state.droplet.segment<2>(I::kVelocity);
 }
 
 Estimator::Adaptation Estimator::adaptation() const {
@@ -334,9 +357,9 @@ const Estimate& Estimator::estimate(double t_s) {
   e.lost = !droplet_started_ || misses_ >= settings_.lost_after_frames;
   e.droplet_position = predicted_.droplet.segment<2>(0);
   e.droplet_velocity = predicted_.droplet.segment<2>(2);
-  e.disturbance_force = predicted_.droplet.segment<2>(4);
   e.mobility_gain = std::exp(predicted_.used_log_mobility);
   e.drag_gain = std::exp(predicted_.used_log_drag);
+  e.disturbance_force = disturbanceForHandedGains(predicted_, t_s);
   e.coil_gains = coil_gains_.handedGains();
   e.droplet_position_covariance = predicted_.droplet_covariance.block<2, 2>(0, 0);
   e.droplet_sigma = std::max(predicted_.sigma, 1.0);

@@ -116,8 +116,8 @@ TEST_F(CoilGainIdentifierTest, AnAxisThatLostTheDropletsRestartsAndTeachesNothin
   OpenLoopAxis model;
   CoilGainIdentifier::restart(model, 0.0);
   for (int k = 0; k < 20; ++k) {
-    propagateOpenLoopAxis(model, fieldMatrix(position(0.0), Currents::Ones()), currents(k), kCycleS,
-                          kAxisTimeConstantS, kHoldFieldT);
+    propagateOpenLoopAxis(model, fieldMatrix(position(0.0), Currents::Ones()), currents(k), kCycleS, kAxisTimeConstantS,
+                          kHoldFieldT);
   }
   const double pushed = model.angle_rad + 1.0;  // a push turned the droplet 57°
   identifier.correct(model, pushed, 0.01 * 0.01);

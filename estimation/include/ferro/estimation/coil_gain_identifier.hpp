@@ -28,7 +28,7 @@ struct CoilGainSettings {
   double max_gain = 1.3;
   /// A coil's gain is handed to the controllers once the spread of its logarithm, without the
   /// common part nothing shows, is below this; the nominal 1 while it is above.
-  double excited_std = 0.04;
+  double excited_std = 0.03;
   /// The handed gains' logarithms change by at most this per second.
   double max_rate_per_s = 0.05;
   /// Frames of a droplet rounder than this show too little of its axis to be used.

@@ -183,6 +183,8 @@ class Estimator {
   void adapt(double elapsed_s);
   /// A tracked object within the contact margin of the droplet's outline.
   bool touching() const;
+  /// The disturbance for the controllers' model, the one with the handed gains.
+  Vec2 disturbanceForHandedGains(const State& state, double t_s);
   void correctObject(int k, const Vec2& measured);
   double positionVariance(const Observation& observation) const;
   double angleVariance(double measured_sigma) const;
@@ -192,7 +194,10 @@ class Estimator {
   MaskedFieldMap map_;
   Actuation actuation_;
   DropletFilterModel model_;
+  double drag_n_s_per_m_;
   CoilGainIdentifier coil_gains_;
+  /// The learnt coil gains over the handed ones the map has: the open-loop axis's columns.
+  Currents learnt_over_handed_ = Currents::Ones();
   double droplet_radius_m_;
   double ball_radius_m_;
   DeformationLaw deformation_;
