@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ferro/model/deformation.hpp"
+#include "gain_guard.hpp"
 
 namespace ferro::estimation {
 namespace {
@@ -79,22 +80,14 @@ void CoilGainIdentifier::adapt(double elapsed_s) {
   if (!settings_.enabled) return;
   const double walk = settings_.random_walk_per_sqrt_s;
   covariance_ += walk * walk * elapsed_s * CoilMatrix::Identity();
-  // Unexcited coils' spreads would grow without bound: scale their rows and columns.
   const double prior_variance = settings_.prior_std * settings_.prior_std;
-  for (int i = 0; i < kNumCoils; ++i) {
-    const double variance = covariance_(i, i);
-    if (variance > prior_variance) {
-      const double shrink = std::sqrt(prior_variance / variance);
-      covariance_.row(i) *= shrink;
-      covariance_.col(i) *= shrink;
-    }
-  }
+  for (int i = 0; i < kNumCoils; ++i) capVariance(covariance_, i, prior_variance);
   log_gains_ = log_gains_.cwiseMax(std::log(settings_.min_gain)).cwiseMin(std::log(settings_.max_gain));
   const Currents spread = spreads();
   const double step = settings_.max_rate_per_s * elapsed_s;
   for (int i = 0; i < kNumCoils; ++i) {
     const double target = spread[i] < settings_.excited_std ? log_gains_[i] : 0.0;
-    used_log_gains_[i] += std::clamp(target - used_log_gains_[i], -step, step);
+    used_log_gains_[i] = rateLimited(used_log_gains_[i], target, step);
   }
 }
 

@@ -7,6 +7,8 @@
 
 #include <Eigen/LU>
 
+#include "gain_guard.hpp"
+
 namespace ferro::estimation {
 namespace {
 
@@ -286,18 +288,11 @@ void Estimator::adapt(double elapsed_s) {
     const bool mobility = i == DropletFilterIndex::kLogMobility;
     double& value = state_.droplet(i);
     value = std::clamp(value, std::log(a.min_gain), std::log(a.max_gain));
-    // An unexcited gain's spread would grow without bound: scale its row and column (keeps the
-    // covariance positive semi-definite).
-    const double variance = state_.droplet_covariance(i, i);
-    if (variance > prior_variance) {
-      const double shrink = std::sqrt(prior_variance / variance);
-      state_.droplet_covariance.row(i) *= shrink;
-      state_.droplet_covariance.col(i) *= shrink;
-    }
+    capVariance(state_.droplet_covariance, i, prior_variance);
     const bool excited =
         std::sqrt(state_.droplet_covariance(i, i)) < (mobility ? a.mobility_excited_std : a.drag_excited_std);
     double& used = mobility ? state_.used_log_mobility : state_.used_log_drag;
-    used += std::clamp((excited ? value : 0.0) - used, -step, step);
+    used = rateLimited(used, excited ? value : 0.0, step);
   }
 }
 
