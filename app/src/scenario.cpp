@@ -430,12 +430,18 @@ tasks::ObjectSelector parseSelector(YamlSection s) {
   return select;
 }
 
-/// A place for an object of radius r at p: inside the usable dish and clear of every obstacle.
+/// Inside the usable dish and the part of the camera's view the droplet may go to (docs/tasks.md).
+bool inUsableArea(const Vec2& p, const Rig& rig) {
+  return p.norm() <= rig.usableDishRadiusM() && rig.usableView().insideDistance(p) >= 0.0;
+}
+
+/// A place for an object of radius r at p: inside the usable area and clear of every obstacle.
 void requirePlaceForObject(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Scenario& sc) {
-  const double usable = sc.rig.usableDishRadiusM();
-  if (p.norm() > usable) {
-    s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre",
-                            usable / kMm));
+  if (!inUsableArea(p, sc.rig)) {
+    const ViewRectangle view = sc.rig.usableView();
+    s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre "
+                            "and {:g} mm by {:g} mm of the camera's view's centre (the droplet seen whole)",
+                            sc.rig.usableDishRadiusM() / kMm, view.half_width_m / kMm, view.half_height_m / kMm));
   }
   for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
     const Obstacle& obstacle = sc.scene.obstacles[k];
@@ -478,7 +484,7 @@ void parseManipulation(YamlSection& s, const std::string& kind, Scenario& sc) {
       for (double y = -goal.region.radius_m; y <= goal.region.radius_m && !room; y += step) {
         for (double x = -goal.region.radius_m; x <= goal.region.radius_m && !room; x += step) {
           const Vec2 q = goal.region.center + Vec2(x, y);
-          if ((q - goal.region.center).norm() > goal.region.radius_m || q.norm() > sc.rig.usableDishRadiusM()) continue;
+          if ((q - goal.region.center).norm() > goal.region.radius_m || !inUsableArea(q, sc.rig)) continue;
           room = true;
           for (const Obstacle& obstacle : sc.scene.obstacles) {
             room = room && (q - obstacle.nearestAxisPoint(q)).norm() >= obstacle.radius_m + smallest / 2.0;
@@ -487,8 +493,8 @@ void parseManipulation(YamlSection& s, const std::string& kind, Scenario& sc) {
       }
       if (!room) {
         s.fail(fmt::format("goals[{}].region", g),
-               "expected room for an object inside the dish's usable part and clear of the obstacles, but there is "
-               "none");
+               "expected room for an object inside the dish's usable part, in the camera's view and clear of the "
+               "obstacles, but there is none");
       }
       m.goals.push_back(goal);
     }

@@ -20,8 +20,9 @@ constexpr float kSqueezeCost = 1000.0f;
 
 }  // namespace
 
-RoutePlanner::RoutePlanner(double usable_radius_m, const RoutePlannerSettings& settings)
-    : usable_radius_m_(usable_radius_m), cell_m_(settings.cell_m) {
+RoutePlanner::RoutePlanner(double usable_radius_m, const RoutePlannerSettings& settings,
+                           const std::optional<ViewRectangle>& usable_view)
+    : usable_radius_m_(usable_radius_m), usable_view_(usable_view), cell_m_(settings.cell_m) {
   if (!(usable_radius_m > 0.0) || !(settings.cell_m > 0.0) || !std::isfinite(usable_radius_m)) {
     throw std::invalid_argument("RoutePlanner: the usable radius and the cell must be > 0");
   }
@@ -46,13 +47,18 @@ Vec2 RoutePlanner::centreOf(int cell) const {
   return Vec2((cell % side_) * cell_m_ - usable_radius_m_, (cell / side_) * cell_m_ - usable_radius_m_);
 }
 
+double RoutePlanner::insideDistance(const Vec2& p) const {
+  const double in_dish = usable_radius_m_ - p.norm();
+  return usable_view_ ? std::min(in_dish, usable_view_->insideDistance(p)) : in_dish;
+}
+
 double RoutePlanner::clearanceAt(const Vec2& p, double radius_m, const std::vector<Obstacle>& bodies) const {
-  return std::min(usable_radius_m_ - p.norm(), sweptGap(p, p, radius_m, bodies));
+  return std::min(insideDistance(p), sweptGap(p, p, radius_m, bodies));
 }
 
 double RoutePlanner::legClearance(const Vec2& a, const Vec2& b, double radius_m,
                                   const std::vector<Obstacle>& bodies) const {
-  return std::min({usable_radius_m_ - a.norm(), usable_radius_m_ - b.norm(), sweptGap(a, b, radius_m, bodies)});
+  return std::min({insideDistance(a), insideDistance(b), sweptGap(a, b, radius_m, bodies)});
 }
 
 std::optional<std::vector<Vec2>> RoutePlanner::plan(const Vec2& from, const Vec2& to, double radius_m,

@@ -24,6 +24,12 @@ constexpr double kSidePushM = 3e-3;
 /// Making room: an object pushed aside goes at most kAsideMaxM, tried in steps of kAsideStepM [m].
 constexpr double kAsideMaxM = 6e-3;
 constexpr double kAsideStepM = 0.5e-3;
+/// Moving an object to where the droplet can get behind it: at least kRepositionMinM (less is
+/// within the tracker's and the push's error), of the cheapest places at most
+/// kRepositionChecks checked for the way on (each check may plan a way round: a fraction of a
+/// millisecond).
+constexpr double kRepositionMinM = 1e-3;
+constexpr int kRepositionChecks = 8;
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
@@ -60,7 +66,7 @@ TaskPlanner::TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& go
       scene_(scene),
       goals_(goals),
       settings_(settings),
-      routes_(rig.usableDishRadiusM(), settings.route),
+      routes_(rig.usableDishRadiusM(), settings.route, rig.usableView()),
       droplet_radius_m_(rig.droplet.footprint_radius_m) {
   const bool positive = settings.route_clearance_m >= 0.0 && settings.push_clearance_m >= 0.0 &&
                         settings.staging_gap_m > 0.0 && settings.route_speed_m_s > 0.0 && settings.pile_gap_m >= 0.0 &&
@@ -236,8 +242,11 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
     out.steps.push_back(std::move(sweep));
     return true;
   }
-  // Neither: a shorter push nearer the goal from a side the droplet can get behind (a ball
-  // poked out of a slot lies at its corner, where every way to the goal is blocked).
+  // Neither: first a push, from a side the droplet can get behind, to where it can get behind
+  // the object towards its goal (beside a wall, the way on may lie away from the goal).
+  if (planReposition(o, goal, droplet, at, seen, out)) return true;
+  // Else a shorter push nearer the goal from a side the droplet can get behind (a ball poked
+  // out of a slot lies at its corner, where every way to the goal is blocked).
   bool found = false;
   // An object already closer to something than a push keeps (at a slot's corner) may leave it
   // by a way that gets no closer.
@@ -262,6 +271,63 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   }
   if (found) return true;
   why = fmt::format("the droplet cannot get behind object {}, round or stretched", id);
+  return false;
+}
+
+bool TaskPlanner::planReposition(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                                 const std::array<bool, kMaxObjects>& seen, Candidate& out) {
+  const Vec2& p = at[static_cast<size_t>(o)];
+  const double r = goals_.radius(o);
+  const std::vector<Obstacle> others = bodies(at, seen, bit(o));
+  const std::vector<Obstacle> everything = bodies(at, seen, 0u);
+  const double leave_clearance = leaveClearance(o, p, others);
+  // Every place the object can be pushed to (from behind, the droplet's lane clear) where the
+  // droplet could stand behind it aiming at the first corner of its way from here, by the cost
+  // of getting there and on; its own way on is checked for the cheapest few only (each may need
+  // a way round).
+  std::vector<Vec2> way;
+  const Vec2 aim = pushWay(o, goal, at, seen, way) && way.size() > 2 ? way[1] : goal;
+  struct Place {
+    double estimate;
+    Vec2 behind, to;
+  };
+  std::vector<Place> places;
+  for (int k = 0; k < kSideDirections; ++k) {
+    const Vec2 side = sideDirection(k);
+    const Vec2 behind = stagingFor(o, p, side);
+    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
+    for (double t = kRepositionMinM; t <= kAsideMaxM; t += kAsideStepM) {
+      const Vec2 to = p + side * t;
+      const Obstacle lane = laneOf(o, p, to);
+      if (routes_.legClearance(p, to, r, others) < leave_clearance ||
+          sweptGap(lane.from, lane.to, droplet_radius_m_, others) < settings_.push_clearance_m) {
+        break;
+      }
+      if (routes_.clearanceAt(to, r, others) < settings_.push_clearance_m || inOthersGoal(o, to) ||
+          routes_.clearanceAt(stagingFor(o, to, (aim - to).normalized()), droplet_radius_m_, others) <
+              settings_.route_clearance_m) {
+        continue;
+      }
+      places.push_back({(behind - droplet).norm() + t + (goal - to).norm(), behind, to});
+    }
+  }
+  std::sort(places.begin(), places.end(), [](const Place& a, const Place& b) { return a.estimate < b.estimate; });
+  ObjectPositions moved_at = at;
+  int checked = 0;
+  for (const Place& place : places) {
+    if (checked++ == kRepositionChecks) break;
+    moved_at[static_cast<size_t>(o)] = place.to;
+    std::vector<Vec2> onward;
+    if (!pushWay(o, goal, moved_at, seen, onward)) continue;
+    const Vec2 onwards = stagingFor(o, place.to, (onward[1] - onward[0]).normalized());
+    if (routes_.clearanceAt(onwards, droplet_radius_m_, others) < settings_.route_clearance_m) continue;
+    Candidate moved;
+    if (!planRoute(droplet, place.behind, everything, moved)) continue;
+    moved.cost += (place.to - p).norm() + polylineLength(onward);
+    moved.steps.push_back(pushStep(o, {p, place.to}));
+    out = std::move(moved);
+    return true;
+  }
   return false;
 }
 

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ferro/model/camera_view.hpp"
 #include "ferro/model/rig.hpp"
 
 namespace ferro::estimation {
@@ -82,6 +83,31 @@ TEST(CameraModelTest, TheUndistortionsJacobianMatchesFiniteDifferences) {
       EXPECT_LT((jacobian.col(c) - fd).norm(), 1e-7) << p.transpose();
     }
   }
+}
+
+TEST(CameraViewTest, TheViewsCornersAreTheImagesCornersInTheWorld) {
+  CameraSettings settings = turnedDistortedCamera();
+  settings.lens = LensSettings();  // the view ignores the lens
+  const CameraModel camera(settings);
+  const ViewRectangle view = cameraView(settings);
+  const double w = settings.width_px, h = settings.height_px;
+  for (const Vec2& corner : {Vec2(0, 0), Vec2(w, 0), Vec2(0, h), Vec2(w, h)}) {
+    EXPECT_NEAR(view.insideDistance(camera.idealToWorld(corner)), 0.0, 1e-12) << corner.transpose();
+  }
+  EXPECT_NEAR(view.insideDistance(camera.idealToWorld(Vec2(w / 2, h / 2))), h / 2 * settings.mm_per_px * 1e-3, 1e-12);
+  // A pixel outside the image is outside the view by its distance from the edge.
+  EXPECT_NEAR(view.insideDistance(camera.idealToWorld(Vec2(w + 10, h / 2))), -10 * settings.mm_per_px * 1e-3, 1e-12);
+}
+
+TEST(CameraViewTest, ThePaperRigsDropletMaySeeItsWholeSelfWithin16MmOfTheCentreAcross) {
+  const Rig rig = loadRig("paper");
+  const ViewRectangle usable = rig.usableView();
+  // 384 px of 0.11 mm: 21.1 mm each way, less the droplet's longest reach (5 mm at σ 4).
+  EXPECT_NEAR(usable.half_height_m, 384 / 2.0 * 0.11e-3 - 5e-3, 1e-12);
+  EXPECT_NEAR(usable.half_width_m, 512 / 2.0 * 0.11e-3 - 5e-3, 1e-12);
+  EXPECT_GT(usable.insideDistance(Vec2(0.0, 16.0e-3)), 0.0);
+  EXPECT_LT(usable.insideDistance(Vec2(0.0, -16.2e-3)), 0.0);
+  EXPECT_EQ(usable.inset(1.0).half_width_m, 0.0);
 }
 
 }  // namespace

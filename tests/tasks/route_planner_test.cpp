@@ -94,5 +94,31 @@ TEST(RoutePlannerTest, RoutesStayInsideTheUsableDish) {
   EXPECT_FALSE(planner.plan(mm(0, 0), mm(29.5, 0), kRadius, kClearance, {}));
 }
 
+TEST(RoutePlannerTest, ARouteStaysWhereTheCameraSeesTheDroplet) {
+  // A wall across the middle whose lower end lies near the view's lower edge: the way round
+  // that end leaves the view, so the route goes round the upper end.
+  ViewRectangle view;
+  view.half_width_m = 23e-3;
+  view.half_height_m = 16e-3;
+  RoutePlanner planner(30e-3, {}, view);
+  const std::vector<Obstacle> bodies{test::wall(mm(0, -15), mm(0, 8), 1.0)};
+  const auto route = planner.plan(mm(-10, -10), mm(10, -10), kRadius, kClearance, bodies);
+  ASSERT_TRUE(route);
+  expectClear(planner, *route, bodies);
+  for (const Vec2& p : *route) EXPECT_GE(view.insideDistance(p), kClearance - 1e-9) << p.transpose();
+  double highest = -1.0;
+  for (const Vec2& p : *route) highest = std::max(highest, p.y());
+  EXPECT_GT(highest, 8e-3);
+  // Without the view the short way round the lower end is taken.
+  RoutePlanner dish_only(30e-3, {});
+  const auto below = dish_only.plan(mm(-10, -10), mm(10, -10), kRadius, kClearance, bodies);
+  ASSERT_TRUE(below);
+  double lowest = 1.0;
+  for (const Vec2& p : *below) lowest = std::min(lowest, p.y());
+  EXPECT_LT(lowest, -15e-3);
+  // A goal outside the view has no route.
+  EXPECT_FALSE(planner.plan(mm(-10, -10), mm(0, -17), kRadius, kClearance, {}));
+}
+
 }  // namespace
 }  // namespace ferro::tasks

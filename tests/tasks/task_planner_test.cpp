@@ -222,5 +222,35 @@ TEST_F(TaskPlannerTest, APileHasPlacesOnlyWhereNoObstacleReaches) {
   EXPECT_TRUE(planner.pilePlaces(inside_wall, 1e-3).empty());
 }
 
+TEST_F(TaskPlannerTest, AnObjectTheDropletCannotGetBehindIsFirstMovedToWhereItCan) {
+  // The sort round a wall and a post (scenarios/manip-sort-obstacles.yaml): y1 lies 5 mm right
+  // of the wall, which leaves the droplet no room behind it towards its pile on the right, and
+  // below it the camera's view ends. Pushes that only bring it nearer walk it down into that
+  // corner; it must go up, past the wall's end, first.
+  Scene scene;
+  scene.objects = {test::object(rig, "y1", ObjectColour::kYellow, 3.0)};
+  scene.obstacles = {test::wall(mm(-9, -16), mm(-9, -2), 1.0), test::post(mm(9, -5), 3.0)};
+  ManipulationTask task;
+  task.goals = {SortGoal{{mm(16, -10), 5e-3}, {}}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  ObjectPositions at = test::positions({mm(-3.84, -3.1)});
+  Vec2 droplet = mm(-3, 6);
+  int pushes = 0;
+  for (; pushes < 6 && !goals.inGoal(0, at); ++pushes) {
+    const Plan plan = planner.plan(droplet, at, test::allSeen(1), attempts);
+    ASSERT_EQ(plan.status, Plan::Status::kSteps) << "push " << pushes << ": " << plan.reason;
+    const TaskStep& push = plan.steps.back();
+    ASSERT_EQ(push.kind, StepKind::kPush);
+    // The pushed object as far as its path, the droplet behind it.
+    const Vec2 last = (push.points.back() - push.points[push.points.size() - 2]).normalized();
+    at[0] = push.points.back();
+    droplet = at[0] - last * (1.5e-3 + rig.droplet.footprint_radius_m + settings.staging_gap_m);
+    ASSERT_GE(rig.usableView().insideDistance(at[0]), 0.0);
+  }
+  EXPECT_TRUE(goals.inGoal(0, at)) << "y1 at " << at[0].transpose() * 1e3 << " mm after " << pushes << " pushes";
+  EXPECT_LE(pushes, 3);
+}
+
 }  // namespace
 }  // namespace ferro::tasks

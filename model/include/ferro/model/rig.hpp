@@ -7,6 +7,7 @@
 #include <string>
 
 #include "ferro/model/lens.hpp"
+#include "ferro/model/camera_view.hpp"
 #include "ferro/model/types.hpp"
 
 namespace ferro {
@@ -136,6 +137,10 @@ struct Rig {
   /// rig). Beyond it the droplet touches the rim, which then holds it: no reference there can be
   /// followed, no object pushed.
   double usableDishRadiusM() const { return dish_diameter_m / 2.0 - longestDropletSemiAxisM(); }
+  /// Where the droplet's centre may go for the camera to see all of it: the camera's view
+  /// inset by the droplet's longest reach (±16 mm across the paper rig's 42 mm). Beyond it
+  /// the tracker sees part of the droplet, then loses it.
+  ViewRectangle usableView() const { return cameraView(camera).inset(longestDropletSemiAxisM()); }
 };
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.

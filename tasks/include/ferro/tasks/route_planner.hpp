@@ -1,6 +1,7 @@
 #pragma once
 // The droplet's (or an object's) way from one point to another round everything else in the
-// dish: the shortest path on a grid over the usable dish whose cells keep the clearance asked
+// dish: the shortest path on a grid over the usable dish (and the part of it the camera sees,
+// when one is given) whose cells keep the clearance asked
 // from every body and from the rim, shortened to the few straight legs that stay as clear
 // (each leg checked exactly against the bodies, not on the grid). The grid and its search
 // buffers are sized once; a plan costs about a millisecond (bench/micro: BM_RoutePlanner).
@@ -8,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "ferro/model/camera_view.hpp"
 #include "ferro/model/scene.hpp"
 #include "ferro/model/types.hpp"
 
@@ -20,10 +22,12 @@ struct RoutePlannerSettings {
 
 class RoutePlanner {
  public:
-  /// Plans inside the disc of `usable_radius_m` about the dish centre (the droplet's centre must
-  /// stay inside it). Throws std::invalid_argument for a radius or cell that is not positive, or
-  /// a grid of more than a million cells.
-  RoutePlanner(double usable_radius_m, const RoutePlannerSettings& settings);
+  /// Plans inside the disc of `usable_radius_m` about the dish centre and, when given, inside
+  /// `usable_view` (the centre of what moves must stay inside both). Throws
+  /// std::invalid_argument for a radius or cell that is not positive, or a grid of more than a
+  /// million cells.
+  RoutePlanner(double usable_radius_m, const RoutePlannerSettings& settings,
+               const std::optional<ViewRectangle>& usable_view = std::nullopt);
 
   /// A route from `from` to `to` that keeps at least `clearance_m` between a disc of `radius_m`
   /// and each body, and the disc's centre inside the usable dish, wherever it can: the points to
@@ -34,19 +38,21 @@ class RoutePlanner {
   std::optional<std::vector<Vec2>> plan(const Vec2& from, const Vec2& to, double radius_m, double clearance_m,
                                         const std::vector<Obstacle>& bodies);
 
-  /// The gap between a disc of radius_m at p and the nearest body, or the usable dish's edge
+  /// The gap between a disc of radius_m at p and the nearest body, or the usable area's edge
   /// (its centre's distance inside it), whichever is less.
   double clearanceAt(const Vec2& p, double radius_m, const std::vector<Obstacle>& bodies) const;
-  /// The least clearance along the straight leg a-b (the rim's taken at the ends: the dish is convex).
+  /// The least clearance along the straight leg a-b (the edge's taken at the ends: the usable
+  /// area is convex).
   double legClearance(const Vec2& a, const Vec2& b, double radius_m, const std::vector<Obstacle>& bodies) const;
 
-  double usableRadius() const { return usable_radius_m_; }
-
  private:
+  /// How far p lies inside the usable area (negative: outside).
+  double insideDistance(const Vec2& p) const;
   int cellOf(const Vec2& p) const;
   Vec2 centreOf(int cell) const;
 
   double usable_radius_m_;
+  std::optional<ViewRectangle> usable_view_;
   double cell_m_;
   int side_;
   std::vector<float> clearance_;

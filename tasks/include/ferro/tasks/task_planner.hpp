@@ -104,6 +104,10 @@ class TaskPlanner {
   /// The steps that take object o to `goal`, or false.
   bool planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+  /// The steps that push object o, from a side the droplet can get behind, to the nearest place
+  /// from which the droplet could get behind it towards `goal` (at most kAsideMaxM away), or false.
+  bool planReposition(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
+                      const std::array<bool, kMaxObjects>& seen, Candidate& out);
   /// The steps that split objects i and j, or false.
   bool planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
                  const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
