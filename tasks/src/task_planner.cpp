@@ -243,8 +243,9 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
     return true;
   }
   // Neither: first a push, from a side the droplet can get behind, to where it can get behind
-  // the object towards its goal (beside a wall, the way on may lie away from the goal).
-  if (planReposition(o, goal, droplet, at, seen, out)) return true;
+  // the object towards its goal (beside a wall, the way on may lie away from the goal) — not for
+  // an object that near its goal, which such a push would take further away than it is.
+  if ((goal - p).norm() > kAsideMaxM && planReposition(o, goal, droplet, at, seen, out)) return true;
   // Else a shorter push nearer the goal from a side the droplet can get behind (a ball poked
   // out of a slot lies at its corner, where every way to the goal is blocked).
   bool found = false;

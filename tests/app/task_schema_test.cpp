@@ -1,6 +1,7 @@
 // Manipulation tasks (issue 15, docs/tasks.md): sort, arrange and separate read into the task
 // layer's description, and every task that cannot be meant refused naming file, key and what was
-// expected — a goal inside a wall, a target outside the dish, an id that is no object.
+// expected — a goal inside a wall, a target outside the dish or the camera's view, an id that is no
+// object.
 
 #include <ostream>
 #include <string>
@@ -140,6 +141,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadTask{kArrange, "{object: g1, to_mm: [3, -8]}", "{object: r1, to_mm: [3, -8]}", "task.targets[1].object",
                 "one target only"},
         BadTask{kArrange, "to_mm: [3, -8]", "to_mm: [31, 0]", "task.targets[1].to_mm", "within 30 mm"},
+        // In the dish but where the camera would not see the droplet that pushes it there whole.
+        BadTask{kArrange, "to_mm: [3, -8]", "to_mm: [0, 17]", "task.targets[1].to_mm",
+                "±23.16 mm by ±16.12 mm of the centre of the camera's view"},
+        BadTask{kSort, "center_mm: [12, -12], radius_mm: 4", "center_mm: [0, 24], radius_mm: 4", "task.goals[1].region",
+                "in the camera's view"},
         BadTask{kArrange, "to_mm: [3, -8]", "to_mm: [0.5, -13]", "task.targets[1].to_mm", "overlap obstacles[0]"},
         BadTask{kArrange, "tolerance_mm: 0.25", "tolerance_mm: 0", "task.tolerance_mm", "expected a number in"},
         BadTask{kSeparate, "objects: [a, b]", "objects: [a]", "task.objects", "2 or more"},
