@@ -440,7 +440,8 @@ void requirePlaceForObject(YamlSection& s, const std::string& key, const Vec2& p
   if (!inUsableArea(p, sc.rig)) {
     const ViewRectangle view = sc.rig.usableView();
     s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre "
-                            "and ±{:g} mm by ±{:g} mm of the centre of the camera's view (where it sees the droplet whole)",
+                            "and ±{:g} mm by ±{:g} mm of the centre of the camera's view (where it sees the "
+                            "droplet whole)",
                             sc.rig.usableDishRadiusM() / kMm, view.half_width_m / kMm, view.half_height_m / kMm));
   }
   for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
