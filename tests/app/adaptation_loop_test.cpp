@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -72,7 +74,8 @@ Track runCircle(const std::string& plant_keys, bool adaptation, const std::strin
 
 class AdaptationLoopTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { matched_ = runCircle("", true, "adaptation_matched"); }
+  // Each test runs in a process of its own, two at a time: each its own matched run's folder.
+  static void SetUpTestSuite() { matched_ = runCircle("", true, "adaptation_matched_" + std::to_string(::getpid())); }
   static Track matched_;
 };
 Track AdaptationLoopTest::matched_;
