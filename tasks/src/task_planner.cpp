@@ -351,6 +351,13 @@ bool TaskPlanner::inOthersGoal(int j, const Vec2& q) const {
   return false;
 }
 
+bool TaskPlanner::leavesItsGoal(int j, const ObjectPositions& at, const Vec2& q) const {
+  if (!goals_.inGoal(j, at)) return false;
+  ObjectPositions moved = at;
+  moved[static_cast<size_t>(j)] = q;
+  return !goals_.inGoal(j, moved);
+}
+
 bool TaskPlanner::outOfTheWay(int j, const Vec2& q, const Obstacle& stand, const Obstacle& lane) const {
   return sweptGap(q, q, goals_.radius(j), stand) >= settings_.route_clearance_m &&
          sweptGap(q, q, goals_.radius(j), lane) >= settings_.push_clearance_m;
@@ -377,7 +384,7 @@ bool TaskPlanner::planAside(int j, const Obstacle& stand, const Obstacle& lane, 
         break;
       }
       if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) ||
-          !outOfTheWay(j, q, stand, lane)) {
+          leavesItsGoal(j, at, q) || !outOfTheWay(j, q, stand, lane)) {
         continue;
       }
       Candidate aside;

@@ -165,6 +165,34 @@ TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFir
   EXPECT_EQ(push.steps.back().points.back(), task.targets[0].to);
 }
 
+TEST_F(TaskPlannerTest, ANeighbourInItsOwnGoalIsNotPushedOutOfItToMakeRoom) {
+  // As above, but the disc has been put where it is to be (an arrange of a row: a correction of
+  // one object pushed its placed neighbour 5 mm off its target to make room).
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                   test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  const ObjectPositions at = test::positions({mm(0, 0), mm(-4.5, 0)});
+  task.targets = {{0, mm(12, 0)}, {1, at[1]}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const Plan plan = planner.plan(mm(-15, 0), at, test::allSeen(2), attempts);
+  for (const TaskStep& step : plan.steps) {
+    if (step.kind == StepKind::kPush && step.object == 1) {
+      EXPECT_LE((step.points.back() - at[1]).norm(), task.tolerance_m) << "n1 pushed out of its place";
+    }
+  }
+  // Were it not placed, it would be pushed aside (the test above).
+  task.targets[1].to = at[1] + mm(0, 8);
+  const TaskGoals unplaced(scene, task);
+  TaskPlanner planner_unplaced(rig, scene, unplaced, settings);
+  const Plan room = planner_unplaced.plan(mm(-15, 0), at, test::allSeen(2), attempts);
+  ASSERT_EQ(room.status, Plan::Status::kSteps) << room.reason;
+  EXPECT_EQ(room.steps.back().object, 1);
+}
+
 TEST_F(TaskPlannerTest, AGoalNoWayLeadsToIsStuckWithAReasonNamingTheObject) {
   Scene scene;
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};

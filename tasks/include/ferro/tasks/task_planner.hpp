@@ -116,6 +116,8 @@ class TaskPlanner {
   bool planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                     const std::array<bool, kMaxObjects>& seen, const std::array<int, kMaxObjects>& attempts,
                     Candidate& out);
+  /// Object j, in its goal at `at`, would not be at q (room is not made by undoing what is done).
+  bool leavesItsGoal(int j, const ObjectPositions& at, const Vec2& q) const;
   /// Object j at q is out of where the droplet stands (`stand`) and of the lane it sweeps.
   bool outOfTheWay(int j, const Vec2& q, const Obstacle& stand, const Obstacle& lane) const;
   /// The shortest push of object j, in one of a few directions from behind it, that ends out of
