@@ -192,13 +192,7 @@ void TaskController::startStep(const Estimate&, double t_s) {
   ++steps_started_;
   step_start_s_ = t_s;
   if (step.kind == StepKind::kPush) {
-    // A push is done when its object is within the push controller's done tolerance of the
-    // path's end, short of it along the path (0.2 mm: in an arrange of 0.3 mm that left each
-    // object at the edge of its target): the path runs on that far past the goal.
-    std::vector<Vec2> points = step.points;
-    const Vec2 last = (points.back() - points[points.size() - 2]).normalized();
-    points.back() += last * push_->task().settings().done_tolerance_m;
-    push_->startPush(control::makePolyline(points, goals_.task().speed_m_s, false), step.object);
+    push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object);
     active_ = push_.get();
     return;
   }
