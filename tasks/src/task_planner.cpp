@@ -275,13 +275,34 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   return false;
 }
 
+template <typename Visit>
+void TaskPlanner::forEachSidePush(int j, const Vec2& p, const std::vector<Obstacle>& others,
+                                  const std::vector<Obstacle>& everything, double from_m, Visit&& visit) const {
+  const double r = goals_.radius(j);
+  // An object touching another may leave it by a way that gets no closer.
+  const double leave_clearance = leaveClearance(j, p, others);
+  for (int k = 0; k < kSideDirections; ++k) {
+    const Vec2 side = sideDirection(k);
+    const Vec2 behind = stagingFor(j, p, side);
+    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
+    for (double t = from_m; t <= kAsideMaxM; t += kAsideStepM) {
+      const Vec2 q = p + side * t;
+      const Obstacle lane = laneOf(j, p, q);
+      if (routes_.legClearance(p, q, r, others) < leave_clearance ||
+          sweptGap(lane.from, lane.to, droplet_radius_m_, others) < settings_.push_clearance_m) {
+        break;
+      }
+      if (visit(behind, t, q)) break;
+    }
+  }
+}
+
 bool TaskPlanner::planReposition(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                                  const std::array<bool, kMaxObjects>& seen, Candidate& out) {
   const Vec2& p = at[static_cast<size_t>(o)];
   const double r = goals_.radius(o);
   const std::vector<Obstacle> others = bodies(at, seen, bit(o));
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
-  const double leave_clearance = leaveClearance(o, p, others);
   // Every place the object can be pushed to (from behind, the droplet's lane clear) where the
   // droplet could stand behind it aiming at the first corner of its way from here, by the cost
   // of getting there and on; its own way on is checked for the cheapest few only (each may need
@@ -293,25 +314,14 @@ bool TaskPlanner::planReposition(int o, const Vec2& goal, const Vec2& droplet, c
     Vec2 behind, to;
   };
   std::vector<Place> places;
-  for (int k = 0; k < kSideDirections; ++k) {
-    const Vec2 side = sideDirection(k);
-    const Vec2 behind = stagingFor(o, p, side);
-    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
-    for (double t = kRepositionMinM; t <= kAsideMaxM; t += kAsideStepM) {
-      const Vec2 to = p + side * t;
-      const Obstacle lane = laneOf(o, p, to);
-      if (routes_.legClearance(p, to, r, others) < leave_clearance ||
-          sweptGap(lane.from, lane.to, droplet_radius_m_, others) < settings_.push_clearance_m) {
-        break;
-      }
-      if (routes_.clearanceAt(to, r, others) < settings_.push_clearance_m || inOthersGoal(o, to) ||
-          routes_.clearanceAt(stagingFor(o, to, (aim - to).normalized()), droplet_radius_m_, others) <
-              settings_.route_clearance_m) {
-        continue;
-      }
+  forEachSidePush(o, p, others, everything, kRepositionMinM, [&](const Vec2& behind, double t, const Vec2& to) {
+    if (routes_.clearanceAt(to, r, others) >= settings_.push_clearance_m && !inOthersGoal(o, to) &&
+        routes_.clearanceAt(stagingFor(o, to, (aim - to).normalized()), droplet_radius_m_, others) >=
+            settings_.route_clearance_m) {
       places.push_back({(behind - droplet).norm() + t + (goal - to).norm(), behind, to});
     }
-  }
+    return false;
+  });
   std::sort(places.begin(), places.end(), [](const Place& a, const Place& b) { return a.estimate < b.estimate; });
   ObjectPositions moved_at = at;
   int checked = 0;
@@ -369,35 +379,22 @@ bool TaskPlanner::planAside(int j, const Obstacle& stand, const Obstacle& lane, 
   const double r = goals_.radius(j);
   const std::vector<Obstacle> others = bodies(at, seen, bit(j));
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
-  // An object touching another may leave it by a way that gets no closer.
-  const double leave_clearance = leaveClearance(j, p, others);
   bool found = false;
-  for (int k = 0; k < kSideDirections; ++k) {
-    const Vec2 side = sideDirection(k);
-    const Vec2 behind = stagingFor(j, p, side);
-    if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m) continue;
-    for (double t = kAsideStepM; t <= kAsideMaxM; t += kAsideStepM) {
-      const Vec2 q = p + side * t;
-      const Obstacle own_lane = laneOf(j, p, q);
-      if (routes_.legClearance(p, q, r, others) < leave_clearance ||
-          sweptGap(own_lane.from, own_lane.to, droplet_radius_m_, others) < settings_.push_clearance_m) {
-        break;
-      }
-      if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) ||
-          leavesItsGoal(j, at, q) || !outOfTheWay(j, q, stand, lane)) {
-        continue;
-      }
-      Candidate aside;
-      if (!planRoute(droplet, behind, everything, aside)) break;
-      aside.cost += t;
-      if (!found || aside.cost < out.cost) {
-        aside.steps.push_back(pushStep(j, {p, q}));
-        out = std::move(aside);
-        found = true;
-      }
-      break;
+  forEachSidePush(j, p, others, everything, kAsideStepM, [&](const Vec2& behind, double t, const Vec2& q) {
+    if (routes_.clearanceAt(q, r, others) < settings_.push_clearance_m || inOthersGoal(j, q) ||
+        leavesItsGoal(j, at, q) || !outOfTheWay(j, q, stand, lane)) {
+      return false;
     }
-  }
+    Candidate aside;
+    if (!planRoute(droplet, behind, everything, aside)) return true;
+    aside.cost += t;
+    if (!found || aside.cost < out.cost) {
+      aside.steps.push_back(pushStep(j, {p, q}));
+      out = std::move(aside);
+      found = true;
+    }
+    return true;
+  });
   return found;
 }
 

@@ -16,6 +16,15 @@ class TaskPlannerTest : public ::testing::Test {
   TaskSettings settings;
   std::array<int, kMaxObjects> attempts{};
 
+  /// r1 between two posts, and a disc n1 of 3 mm beside them.
+  Scene discBehindBetweenPosts() const {
+    Scene scene;
+    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                     test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+    scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+    return scene;
+  }
+
   /// The droplet's route keeps the route clearance from every seen object and obstacle.
   void expectRouteClear(TaskPlanner& planner, const TaskStep& route, const Scene& scene, const ObjectPositions& at) {
     std::vector<Obstacle> bodies = scene.obstacles;
@@ -131,10 +140,7 @@ TEST_F(TaskPlannerTest, TouchingBallsAreSplitBySweepingAcrossTheLineOfTheirCentr
 TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFirst) {
   // r1 is to go right; a disc lies where the droplet would stand behind it, and two posts
   // keep r1 from being pushed out sideways or poked: the disc is pushed out of the way first.
-  Scene scene;
-  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
-                   test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
-  scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  const Scene scene = discBehindBetweenPosts();
   ManipulationTask task;
   task.kind = ManipulationKind::kArrange;
   task.targets = {{0, mm(12, 0)}};
@@ -168,10 +174,7 @@ TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFir
 TEST_F(TaskPlannerTest, ANeighbourInItsOwnGoalIsNotPushedOutOfItToMakeRoom) {
   // As above, but the disc has been put where it is to be (an arrange of a row: a correction of
   // one object pushed its placed neighbour 5 mm off its target to make room).
-  Scene scene;
-  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
-                   test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
-  scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  const Scene scene = discBehindBetweenPosts();
   ManipulationTask task;
   task.kind = ManipulationKind::kArrange;
   const ObjectPositions at = test::positions({mm(0, 0), mm(-4.5, 0)});

@@ -104,6 +104,13 @@ class TaskPlanner {
   /// The steps that take object o to `goal`, or false.
   bool planPush(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+  /// Each straight push of object j from p in one of a few directions, from_m to at most
+  /// kAsideMaxM long, that starts from where the droplet can stand behind it (clear of
+  /// `everything`) and keeps its way and the droplet's lane clear of `others`: visit(behind, t,
+  /// q) for each, shortest first in a direction; it returns true to leave that direction.
+  template <typename Visit>
+  void forEachSidePush(int j, const Vec2& p, const std::vector<Obstacle>& others,
+                       const std::vector<Obstacle>& everything, double from_m, Visit&& visit) const;
   /// The steps that push object o, from a side the droplet can get behind, to the nearest place
   /// from which the droplet could get behind it towards `goal` (at most kAsideMaxM away), or false.
   bool planReposition(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
