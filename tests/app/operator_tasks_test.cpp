@@ -69,5 +69,14 @@ TEST_F(OperatorTasksTest, AGoalOutsideTheUsableDishIsRefused) {
   EXPECT_NE(message.find("outside the usable dish"), std::string::npos) << message;
 }
 
+TEST_F(OperatorTasksTest, AGoalInTheDishWhereTheCameraWouldNotSeeTheDropletWholeIsRefused) {
+  console::TaskRequest request = move(1.5);
+  request.to_m = Vec2(0.0, 0.018);  // 18 mm up: the paper camera sees to 21 mm, the droplet reaches 5 mm
+  const std::string message = refusal(request);
+  EXPECT_NE(message.find("the camera's view"), std::string::npos) << message;
+  request.to_m = Vec2(0.0, 0.015);
+  EXPECT_NE(tasks_.build(request, now_).controller, nullptr);
+}
+
 }  // namespace
 }  // namespace ferro::app

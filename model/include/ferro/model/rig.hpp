@@ -141,6 +141,11 @@ struct Rig {
   /// inset by the droplet's longest reach (±16 mm across the paper rig's 42 mm). Beyond it
   /// the tracker sees part of the droplet, then loses it.
   ViewRectangle usableView() const { return cameraView(camera).inset(longestDropletSemiAxisM()); }
+  /// p is a place the droplet (or an object it pushes) may be sent to: inside the usable dish and
+  /// the usable view.
+  bool inUsableArea(const Vec2& p) const {
+    return p.norm() <= usableDishRadiusM() && usableView().insideDistance(p) >= 0.0;
+  }
 };
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.
