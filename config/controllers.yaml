@@ -23,6 +23,8 @@ nmpc:
   axis_time_constant_ms: 40         # the model's lag of the long axis behind ±B (the plant's default; 0: none)
   time_budget_ms: 4.5               # per solve (clock: --budget virtual|wall); then the previous plan is used
   cold_time_budget_ms: 500          # the very first solve, before the droplet moves
+  brake_speed_mm_s: 10.0            # zero currents for a cycle when the droplet runs faster than this ...
+  brake_speed_factor: 2.0           # ... plus this times the speed it is asked for (both NMPCs)
   work_cost:                        # the virtual budget's clock: a solve's work on the reference machine
     setup_us: 200                   # the step and Ipopt's start
     iteration_us: 240               # per iteration
@@ -105,6 +107,7 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   max_approaches: 4                 # a push is given up after this many approaches
   max_steps: 150                    # steps of the whole task before it is given up
   back_off_mm: 1.5                  # after a push the droplet backs off this far, keeping its shape
+  arrange_done_fraction: 0.3        # an arrange's push is done with its object this fraction of the tolerance from the end
   sweep_sigma: 3.0                  # a sweep's aspect ratio, long axis along its motion, tip first
   sweep_overrun_mm: 1.5             # a separating sweep ends this far past the objects' contact
   sweep_clearance_mm: 0.2           # the stretched droplet's sides keep this from obstacles in a sweep

@@ -46,6 +46,11 @@ void parseWorkCost(YamlSection s, mpc::WorkCost& c) {
   s.finish();
 }
 
+/// Lengths are read in mm, speeds in mm/s, angles in degrees.
+double millimetres(YamlSection& s, const std::string& key, double min_mm, double max_mm, double fallback_m) {
+  return s.number(key, min_mm, max_mm, fallback_m * 1e3) * 1e-3;
+}
+
 void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   if (s.has("steps_ms")) {
     const std::vector<double> steps = s.numbers("steps_ms", 1.0, 1000.0);
@@ -71,6 +76,8 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   n.axis_time_constant_s = s.number("axis_time_constant_ms", 0.0, 1e3, n.axis_time_constant_s * 1e3) * 1e-3;
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
   n.cold_time_budget_s = s.number("cold_time_budget_ms", 0.1, 1e5, n.cold_time_budget_s * 1e3) * 1e-3;
+  n.brake_speed_m_s = millimetres(s, "brake_speed_mm_s", 1.0, 1e4, n.brake_speed_m_s);
+  n.brake_speed_factor = s.number("brake_speed_factor", 0.0, 100.0, n.brake_speed_factor);
   if (s.has("work_cost")) parseWorkCost(s.section("work_cost"), n.work_cost);
   n.max_iterations = s.integer("max_iterations", 1, 10000, n.max_iterations);
   n.max_iterations_cold = s.integer("max_iterations_cold", 1, 10000, n.max_iterations_cold);
@@ -94,11 +101,6 @@ void parseNmpc(YamlSection s, mpc::NmpcSettings& n) {
   }
   n.mumps_mem_percent = s.integer("mumps_mem_percent", 1, 10000, n.mumps_mem_percent);
   s.finish();
-}
-
-/// Lengths are read in mm, speeds in mm/s, angles in degrees.
-double millimetres(YamlSection& s, const std::string& key, double min_mm, double max_mm, double fallback_m) {
-  return s.number(key, min_mm, max_mm, fallback_m * 1e3) * 1e-3;
 }
 
 void parseTransportApproach(YamlSection s, mpc::TransportApproachSettings& a) {
@@ -186,6 +188,7 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   t.max_approaches = s.integer("max_approaches", 1, 100, t.max_approaches);
   t.max_steps = s.integer("max_steps", 1, 1000, t.max_steps);
   t.back_off_m = millimetres(s, "back_off_mm", 0.0, 20.0, t.back_off_m);
+  t.arrange_done_fraction = s.number("arrange_done_fraction", 0.01, 1.0, t.arrange_done_fraction);
   t.sweep_sigma = s.number("sweep_sigma", 1.0 + 1e-6, 100.0, t.sweep_sigma);
   t.sweep_overrun_m = millimetres(s, "sweep_overrun_mm", 0.0, 20.0, t.sweep_overrun_m);
   t.sweep_clearance_m = millimetres(s, "sweep_clearance_mm", 0.0, 20.0, t.sweep_clearance_m);

@@ -222,7 +222,8 @@ void RunRecorder::onCycle(const hardware::CycleReport& report) {
                     report.overrun, report.used.lost);
   metrics_.addStages(report.stages);
   timings_.cycle_ms.push_back(r.cycle_ms);
-  if (report.command.status != control::SolveStatus::kSafeStop) {
+  if (report.command.status != control::SolveStatus::kSafeStop &&
+      report.command.status != control::SolveStatus::kBraking) {
     timings_.solves.push_back({r.solve_ms, r.iterations, r.trial_points, r.regularized, r.virtual_ms});
     timings_.rest_ms.push_back(r.cycle_ms - r.solve_ms);
   }

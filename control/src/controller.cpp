@@ -17,6 +17,8 @@ const char* toString(SolveStatus status) {
       return "failed";
     case SolveStatus::kSafeStop:
       return "safe_stop";
+    case SolveStatus::kBraking:
+      return "braking";
   }
   // Only reachable through a value cast from outside the enumeration.
   return "unknown";

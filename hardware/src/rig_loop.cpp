@@ -36,6 +36,7 @@ bool usable(const control::Command& command) {
     case control::SolveStatus::kOk:
     case control::SolveStatus::kSaturated:
     case control::SolveStatus::kPartial:
+    case control::SolveStatus::kBraking:
       return true;
     case control::SolveStatus::kTimeout:
     case control::SolveStatus::kFailed:

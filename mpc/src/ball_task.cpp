@@ -52,10 +52,11 @@ BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, co
   push_a_m_ = push.a;
   push_b_m_ = push.b;
   approach_.tolerance_m = settings.arrive_tolerance_m;
-  retarget(path_, object, radius_m);
+  retarget(path_, object, radius_m, settings.done_tolerance_m);
 }
 
-void BallTask::retarget(std::shared_ptr<const control::Path> path, int object, double radius_m) {
+void BallTask::retarget(std::shared_ptr<const control::Path> path, int object, double radius_m,
+                        double done_tolerance_m) {
   requirePath(path);
   if (!std::isfinite(path->length()) || !std::isfinite(path->duration())) {
     throw std::invalid_argument("BallTask: a transport path must have an end (a circle needs laps > 0)");
@@ -66,11 +67,15 @@ void BallTask::retarget(std::shared_ptr<const control::Path> path, int object, d
   if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
     throw std::invalid_argument("BallTask: the pushed object's radius must be finite and > 0");
   }
+  if (!(done_tolerance_m > 0.0) || !std::isfinite(done_tolerance_m)) {
+    throw std::invalid_argument("BallTask: a push's done tolerance must be finite and > 0");
+  }
   path_ = std::move(path);
   progress_ = PathProgress(*path_);
   speed_ = path_->length() / path_->duration();
   object_ = object;
   ball_radius_m_ = radius_m;
+  done_tolerance_m_ = done_tolerance_m;
   approach_.standoff_m = staging_reach_m_ + ball_radius_m_ + settings_.staging_gap_m;
   approach_.side_clearance_m = push_a_m_ + ball_radius_m_ + settings_.side_gap_m;
   approach_.behind_width_m = ball_radius_m_;
@@ -104,7 +109,7 @@ bool BallTask::observe(const Estimate& estimate, double t_s) {
   return true;
 }
 
-bool BallTask::done() const { return progress() >= path_->length() - settings_.done_tolerance_m; }
+bool BallTask::done() const { return progress() >= path_->length() - done_tolerance_m_; }
 
 bool BallTask::behind() const { return (droplet_ - ball_).dot(frame_.tangent) < 0.0; }
 

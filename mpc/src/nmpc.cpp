@@ -57,6 +57,8 @@ void Nmpc::coldGuess(const DropletState& x0, double* z) {
   }
 }
 
+double Nmpc::askedSpeed(double t_s) const { return reference_.sample(t_s).path.velocity.norm(); }
+
 void Nmpc::follow(control::Reference reference) {
   reference_ = std::move(reference);
   // The old plan followed another reference: a cold start, on the cycle's budget (the droplet

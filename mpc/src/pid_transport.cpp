@@ -117,8 +117,8 @@ void PidTransport::reset() {
   command_ = control::Command{};
 }
 
-void PidTransport::startPush(std::shared_ptr<const control::Path> path, int object) {
-  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "PidTransport"));
+void PidTransport::startPush(std::shared_ptr<const control::Path> path, int object, double done_tolerance_m) {
+  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "PidTransport"), done_tolerance_m);
   state_ = State::kApproach;
   started_ = false;
   approaches_ = 0;

@@ -1,5 +1,6 @@
 #include "ferro/mpc/shooting_controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -32,6 +33,9 @@ ShootingController::ShootingController(const Rig& rig, const FieldMap& map, cons
                     owner, rig.cycle_s));
   }
   if (!(time_budget_s > 0.0)) throw std::invalid_argument(owner + ": time_budget_s must be > 0");
+  if (!(settings.brake_speed_m_s > 0.0) || !(settings.brake_speed_factor >= 0.0)) {
+    throw std::invalid_argument(owner + ": brake_speed_m_s must be > 0 and brake_speed_factor >= 0");
+  }
   command_.predicted.assign(static_cast<size_t>(problem_->intervals() + 1), Vec2::Zero());
 }
 
@@ -73,6 +77,36 @@ void ShootingController::safeStop() {
   command_.status = control::SolveStatus::kSafeStop;
 }
 
+void ShootingController::brake(const DropletState& x0) {
+  forgetPlan();
+  command_.currents.setZero();
+  command_.status = control::SolveStatus::kBraking;
+  std::fill(command_.predicted.begin(), command_.predicted.end(), x0.position);
+}
+
+void ShootingController::solveFrom(const Estimate& estimate, double t_s, const DropletState& x0,
+                                   std::chrono::steady_clock::time_point start, double budget_s) {
+  problem_->setDisturbance(estimate.disturbance_force);
+  problem_->setDropletGains(estimate.mobility_gain, estimate.drag_gain);
+  map_.setCoilGains(estimate.coil_gains);
+  problem_->setPreviousCurrents(last_sent_);
+  setCycle(estimate, t_s, x0);
+  const RealTimeShooting::Start from = solver_->prepare(t_s);
+  if (from == RealTimeShooting::Start::kCold) {
+    coldGuess(x0, solver_->startPoint());
+    solver_->rolloutStart();
+  }
+  solver_->solve(t_s, from, start, budget_s, command_);
+  // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
+  const std::vector<double>& plan = solver_->plan();
+  command_.predicted[0] = x0.position;
+  for (int k = 1; k <= problem_->intervals(); ++k) {
+    const auto i = static_cast<size_t>(problem_->stateOffset(k));
+    command_.predicted[static_cast<size_t>(k)] = Vec2(plan[i], plan[i + 1]) / kMmPerM;
+  }
+  planned(plan);
+}
+
 const control::Command& ShootingController::step(const Estimate& estimate, double t_s) {
   const auto start = std::chrono::steady_clock::now();
   // Once there has been a plan, every solve gets the cycle's budget, also a cold one after the
@@ -97,25 +131,11 @@ const control::Command& ShootingController::step(const Estimate& estimate, doubl
     safeStop();
   } else {
     const DropletState x0 = predictor_.predict(estimate, t_s);
-    problem_->setDisturbance(estimate.disturbance_force);
-    problem_->setDropletGains(estimate.mobility_gain, estimate.drag_gain);
-    map_.setCoilGains(estimate.coil_gains);
-    problem_->setPreviousCurrents(last_sent_);
-    setCycle(estimate, t_s, x0);
-    const RealTimeShooting::Start from = solver_->prepare(t_s);
-    if (from == RealTimeShooting::Start::kCold) {
-      coldGuess(x0, solver_->startPoint());
-      solver_->rolloutStart();
+    if (x0.velocity.norm() > settings_.brake_speed_m_s + settings_.brake_speed_factor * askedSpeed(t_s)) {
+      brake(x0);
+    } else {
+      solveFrom(estimate, t_s, x0, start, budget_s);
     }
-    solver_->solve(t_s, from, start, budget_s, command_);
-    // The plan's positions for overlays (x_0 first); after a fallback the old plan's.
-    const std::vector<double>& plan = solver_->plan();
-    command_.predicted[0] = x0.position;
-    for (int k = 1; k <= problem_->intervals(); ++k) {
-      const auto i = static_cast<size_t>(problem_->stateOffset(k));
-      command_.predicted[static_cast<size_t>(k)] = Vec2(plan[i], plan[i + 1]) / kMmPerM;
-    }
-    planned(plan);
   }
   last_sent_ = command_.currents;
   predictor_.recordCommand(t_s, command_.currents);

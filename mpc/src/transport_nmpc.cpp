@@ -87,8 +87,8 @@ void TransportNmpc::reset() {
   approaches_ = 0;
 }
 
-void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int object) {
-  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "TransportNmpc"));
+void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int object, double done_tolerance_m) {
+  task_.retarget(std::move(path), object, pushedObjectRadius(scene_, object, "TransportNmpc"), done_tolerance_m);
   setPushed();
   // The old plan pushed another object, or this one along another path: a cold start, on the
   // cycle's budget (the droplet is under control, and the loop does not wait).
@@ -97,6 +97,10 @@ void TransportNmpc::startPush(std::shared_ptr<const control::Path> path, int obj
   command().phase = phaseOf(mode_);
   started_ = false;
   approaches_ = 0;
+}
+
+double TransportNmpc::askedSpeed(double) const {
+  return std::max(task_.speed(), settings_.approach.approach_speed_m_s);
 }
 
 void TransportNmpc::setPushed() {

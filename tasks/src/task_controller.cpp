@@ -92,6 +92,7 @@ void TaskController::reset() {
   status_ = Status::kRunning;
   failure_.clear();
   started_ = false;
+  holding_ = false;
   plan_.clear();
   next_ = 0;
   stepping_ = false;
@@ -129,6 +130,13 @@ control::DeformationSpec TaskController::currentShape(const Estimate& estimate) 
 
 void TaskController::hold(const Estimate& estimate, double) {
   stepping_ = false;
+  // A droplet already held stays held as it was: a stuck task plans again every second, and
+  // holding the shape the estimate shows anew each time ratchets it — the plant's droplet ends a
+  // little longer than the shape asked for, the next hold asks for that — and forgets the
+  // controller's integrators (in the arrange of four, sigma 2 grew to 3 in 50 s and the
+  // droplet's tip pushed a placed neighbour off its target).
+  if (holding_) return;
+  holding_ = true;
   // Kept as it is: turning or relaxing beside an object would push it.
   follower_->follow(control::Reference(control::makeStationary(estimate.droplet_position), currentShape(estimate)));
   active_ = mover_.get();
@@ -189,10 +197,12 @@ void TaskController::replan(const Estimate& estimate, double t_s) {
 void TaskController::startStep(const Estimate&, double t_s) {
   const TaskStep& step = plan_[next_];
   stepping_ = true;
+  holding_ = false;
   ++steps_started_;
   step_start_s_ = t_s;
   if (step.kind == StepKind::kPush) {
-    push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object);
+    push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object,
+                     std::min(step.done_tolerance_m, push_->task().settings().done_tolerance_m));
     active_ = push_.get();
     return;
   }

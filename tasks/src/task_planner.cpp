@@ -79,6 +79,9 @@ TaskPlanner::TaskPlanner(const Rig& rig, const Scene& scene, const TaskGoals& go
     throw std::invalid_argument("TaskPlanner: sweep_sigma must lie in (1, sigma_max)");
   }
   if (!(goals.task().speed_m_s > 0.0)) throw std::invalid_argument("TaskPlanner: the task's speed must be > 0");
+  if (!(settings.arrange_done_fraction > 0.0 && settings.arrange_done_fraction <= 1.0)) {
+    throw std::invalid_argument("TaskPlanner: arrange_done_fraction must lie in (0, 1]");
+  }
 }
 
 std::vector<Obstacle> TaskPlanner::bodies(const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
@@ -185,6 +188,9 @@ TaskStep TaskPlanner::pushStep(int o, std::vector<Vec2> points) const {
   push.objects = bit(o);
   push.planned_s = polylineLength(points) / goals_.task().speed_m_s;
   push.points = std::move(points);
+  if (goals_.task().kind == ManipulationKind::kArrange) {
+    push.done_tolerance_m = settings_.arrange_done_fraction * goals_.task().tolerance_m;
+  }
   return push;
 }
 
@@ -247,17 +253,24 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   // an object that near its goal, which such a push would take further away than it is.
   if ((goal - p).norm() > kAsideMaxM && planReposition(o, goal, droplet, at, seen, out)) return true;
   // Else a shorter push nearer the goal from a side the droplet can get behind (a ball poked
-  // out of a slot lies at its corner, where every way to the goal is blocked).
+  // out of a slot lies at its corner, where every way to the goal is blocked), to the point of
+  // its line nearest the goal; one that ends the object in its goal before one that does not
+  // (an arrange's last correction from below a row, its neighbour in the way of a push along it).
   bool found = false;
+  bool found_in_goal = false;
   // An object already closer to something than a push keeps (at a slot's corner) may leave it
   // by a way that gets no closer.
   const double leave_clearance = leaveClearance(o, p, poke_others);
+  ObjectPositions pushed_at = at;
   for (int k = 0; k < kSideDirections; ++k) {
     const Vec2 side = sideDirection(k);
-    const Vec2 to = p + side * std::min(kSidePushM, (goal - p).norm());
-    if ((to - goal).norm() >= (p - goal).norm() || routes_.legClearance(p, to, r, poke_others) < leave_clearance) {
-      continue;
-    }
+    const double along = (goal - p).dot(side);
+    if (along <= 0.0) continue;
+    const Vec2 to = p + side * std::min(kSidePushM, along);
+    if (routes_.legClearance(p, to, r, poke_others) < leave_clearance) continue;
+    pushed_at[static_cast<size_t>(o)] = to;
+    const bool in_goal = goals_.inGoal(o, pushed_at);
+    if (found_in_goal && !in_goal) continue;
     const Vec2 behind = stagingFor(o, p, side);
     Candidate aside;
     if (routes_.clearanceAt(behind, droplet_radius_m_, everything) < settings_.route_clearance_m ||
@@ -265,10 +278,11 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
       continue;
     }
     aside.cost = (to - goal).norm() / kSidePushM * polylineLength(path) + aside.cost;
-    if (found && aside.cost >= out.cost) continue;
+    if (found && in_goal == found_in_goal && aside.cost >= out.cost) continue;
     aside.steps.push_back(pushStep(o, {p, to}));
     out = std::move(aside);
     found = true;
+    found_in_goal = in_goal;
   }
   if (found) return true;
   why = fmt::format("the droplet cannot get behind object {}, round or stretched", id);

@@ -191,6 +191,25 @@ TEST(PlantFloor, ABallAtRestOnASlopeBeyondItsFrictionRollsDownhill) {
   EXPECT_LT((held.state().ball_position - initial.ball_position).norm(), 1e-3 * moved.norm());
 }
 
+TEST(PlantFloor, ABallOnASlopeBelowItsFrictionStaysWhereItIs) {
+  // Rolling resistance is a threshold: a ball whose slope pulls at four fifths of it does not
+  // creep. (A wide smooth onset let such a ball crawl 0.1 mm in 10 s, and the arrange of four
+  // lost its placed objects to it.)
+  const Rig rig = paperRig();
+  PlantSettings s = quiet();
+  s.floor_slope_force_n = 1e-7;
+  PlantState initial = atRest(Vec2(-0.02, 0.0));
+  initial.has_ball = true;
+  initial.ball_position = Vec2(0.01, 0.0);
+  s.ball_friction_n = 0.0;
+  const double downhill = Plant(rig, s, initial).floorSlopeForce(initial.ball_position).norm();
+  ASSERT_GT(downhill, 1e-8);
+  s.ball_friction_n = downhill / 0.8;
+  Plant plant(rig, s, initial);
+  for (double t = 0.0; t < 10.0; t += rig.cycle_s) plant.step(Currents::Zero(), rig.cycle_s);
+  EXPECT_LT((plant.state().ball_position - initial.ball_position).norm(), 1e-6);
+}
+
 TEST(PlantFloor, ThePlantsScaledDragAndOwnBallFrictionReplaceTheRigs) {
   const Rig rig = paperRig();
   PlantSettings s = reducedPlantSettings();

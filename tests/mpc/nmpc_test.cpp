@@ -420,6 +420,36 @@ TEST_F(NmpcTest, ALostOrNonFiniteEstimateGivesASafeStop) {
   EXPECT_EQ(nmpc.step(e, 0.04).status, control::SolveStatus::kSafeStop);
 }
 
+TEST_F(NmpcTest, ADropletRunningFarFasterThanItsReferenceIsBrakedWithZeroCurrents) {
+  // The paper's circle asks for 2.6 mm/s: braked beyond 10 + 2 x 2.6 mm/s (NmpcSettings).
+  const auto path = circle(0.2);
+  Nmpc nmpc(rig, map, control::Reference(path, control::DeformationSpec{}), untimed);
+  Estimate e;
+  e.droplet_position = path->sample(0.0).position;
+  ASSERT_NE(nmpc.step(e, 0.0).status, control::SolveStatus::kBraking);
+  // Where the cycle's currents take effect (a cycle on, m / k_d = 24 ms on this rig) still
+  // ≈ 26 mm/s.
+  e.droplet_velocity = Vec2(60e-3, 0.0);
+  const control::Command& braked = nmpc.step(e, 0.02);
+  EXPECT_EQ(braked.status, control::SolveStatus::kBraking);
+  EXPECT_EQ(braked.currents, Currents::Zero());
+  EXPECT_FALSE(braked.fallback);
+  EXPECT_STREQ(toString(braked.status), "braking");
+  // Slowed down, it is planned for again.
+  e.droplet_velocity = Vec2(2e-3, 0.0);
+  const control::Command& again = nmpc.step(e, 0.04);
+  EXPECT_NE(again.status, control::SolveStatus::kBraking);
+  EXPECT_GT(again.currents.cwiseAbs().maxCoeff(), 0.0);
+  // A droplet as fast as its reference asks (the 1.6 rad/s circle: 21 mm/s) is not braked.
+  const auto fast = circle(1.6);
+  Nmpc fast_nmpc(rig, map, control::Reference(fast, control::DeformationSpec{}), untimed);
+  Estimate on_fast;
+  on_fast.droplet_position = fast->sample(0.0).position;
+  on_fast.droplet_velocity = fast->sample(0.0).velocity;
+  ASSERT_GT(on_fast.droplet_velocity.norm(), 20e-3);
+  EXPECT_NE(fast_nmpc.step(on_fast, 0.0).status, control::SolveStatus::kBraking);
+}
+
 TEST_F(NmpcTest, LatencyPredictorReplaysTheCommandsSent) {
   LatencyPredictor predictor(rig, map);
   const Actuation actuation(map, rig.droplet.forceCoefficient());

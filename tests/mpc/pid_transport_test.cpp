@@ -133,15 +133,18 @@ TEST(PidTransport, StartPushRetargetsAnotherObjectAndBothArrive) {
   const Vec2 first_at = plant.state().objects[0].position;
   EXPECT_NEAR(first_at.x(), 4e-3, 0.3e-3);
 
-  EXPECT_THROW(controller.startPush(second, 2), std::invalid_argument);
+  const double fine_m = 0.05e-3;
+  EXPECT_THROW(controller.startPush(second, 2, fine_m), std::invalid_argument);
+  EXPECT_THROW(controller.startPush(second, 1, -fine_m), std::invalid_argument);
   EXPECT_EQ(controller.task().object(), 0);
-  controller.startPush(second, 1);
+  // Done finer than the settings' 0.2 mm, as an arrange's pushes are (docs/tasks.md).
+  controller.startPush(second, 1, fine_m);
   EXPECT_EQ(controller.state(), PidTransport::State::kApproach);
   EXPECT_EQ(controller.task().object(), 1);
   const testing::Displacements moved = runUntilDone(plant.state().t_s + 25.0);
   ASSERT_EQ(controller.state(), PidTransport::State::kDone);
   EXPECT_EQ(controller.approaches(), 1);
-  EXPECT_NEAR(plant.state().objects[1].position.x(), 4e-3, 0.3e-3);
+  EXPECT_NEAR(plant.state().objects[1].position.x(), 4e-3 - 0.5 * fine_m, 0.5 * fine_m + 0.02e-3);
   EXPECT_NEAR(plant.state().objects[1].position.y(), -9e-3, 0.5e-3);
   EXPECT_LT(moved.max_m[0], 0.5e-3);
 }

@@ -85,7 +85,7 @@ TEST(ProblemAllocation, AmongObjectsAndObstaclesTheTransportProblemAndANewPushAl
   EXPECT_EQ(allocationsOfEvaluations(nmpc.problem()), 0);
   const std::shared_ptr<const control::Path> next(control::makeLine(Vec2(1.5e-3, 4.2e-3), Vec2(6e-3, 6e-3), 1.1e-3));
   test_support::startCountingAllocations();
-  nmpc.startPush(next, 1);
+  nmpc.startPush(next, 1, TransportSettings{}.approach.done_tolerance_m);
   EXPECT_EQ(test_support::stopCountingAllocations(), 0);
 }
 

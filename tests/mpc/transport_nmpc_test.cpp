@@ -220,7 +220,9 @@ TEST(TransportNmpcScene, StartPushRetargetsAnotherObjectAndBothArrive) {
   const Vec2 first_at = plant.state().objects[0].position;
   EXPECT_NEAR(first_at.x(), 5e-3, 0.3e-3);
 
-  controller->startPush(second, 1);
+  // The second push is done finer than the settings' 0.2 mm, as an arrange's are (docs/tasks.md).
+  const double fine_m = 0.1e-3;
+  controller->startPush(second, 1, fine_m);
   EXPECT_EQ(controller->mode(), TransportNmpc::Mode::kApproach);
   EXPECT_EQ(controller->task().object(), 1);
   EXPECT_EQ(controller->approaches(), 0);
@@ -231,7 +233,7 @@ TEST(TransportNmpcScene, StartPushRetargetsAnotherObjectAndBothArrive) {
   const testing::Displacements moved = pushUntilDone(plant, *controller, plant.state().t_s + 14.0);
   ASSERT_EQ(controller->mode(), TransportNmpc::Mode::kDone);
   EXPECT_EQ(controller->approaches(), 1);
-  EXPECT_NEAR(plant.state().objects[1].position.x(), 5e-3, 0.3e-3);
+  EXPECT_NEAR(plant.state().objects[1].position.x(), 5e-3 - 0.5 * fine_m, 0.5 * fine_m + 0.02e-3);
   EXPECT_NEAR(plant.state().objects[1].position.y(), -9e-3, 0.3e-3);
   EXPECT_TRUE(controller->task().done());
   // The first object stays where the first push left it.
@@ -239,14 +241,17 @@ TEST(TransportNmpcScene, StartPushRetargetsAnotherObjectAndBothArrive) {
   EXPECT_LT(moved.max_m[0], 0.5e-3);
 }
 
-TEST(TransportNmpcScene, StartPushRefusesAnObjectOutsideTheSceneAndAPathWithoutAnEnd) {
+TEST(TransportNmpcScene, StartPushRefusesAnObjectOutsideTheSceneAPathWithoutAnEndAndNoTolerance) {
   TransportRig s;
   const auto controller = s.makeController(s.line, s.ballScene(2));
-  EXPECT_THROW(controller->startPush(s.line, 2), std::invalid_argument);
-  EXPECT_THROW(controller->startPush(s.line, -1), std::invalid_argument);
-  EXPECT_THROW(controller->startPush(nullptr, 1), std::invalid_argument);
+  const double done_m = TransportSettings{}.approach.done_tolerance_m;
+  EXPECT_THROW(controller->startPush(s.line, 2, done_m), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(s.line, -1, done_m), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(nullptr, 1, done_m), std::invalid_argument);
   std::shared_ptr<const control::Path> endless(control::makeCircle(Vec2::Zero(), 5e-3, 0.2, 0.0, 0.0));
-  EXPECT_THROW(controller->startPush(endless, 1), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(endless, 1, done_m), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(s.line, 1, 0.0), std::invalid_argument);
+  EXPECT_THROW(controller->startPush(s.line, 1, std::nan("")), std::invalid_argument);
   // A refused push changes nothing.
   EXPECT_EQ(controller->task().object(), 0);
   EXPECT_THROW(TransportNmpc(s.rig, s.map, Scene{}, s.line, NmpcSettings{}, TransportSettings{}),

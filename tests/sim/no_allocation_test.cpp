@@ -272,7 +272,7 @@ TEST(NoAllocationTest, AManyObjectTransportAllocatesNothingPerCycle) {
   const std::shared_ptr<const control::Path> first(control::makeLine(Vec2::Zero(), Vec2(5e-3, 0.0), 1.1e-3));
   mpc::PidTransport transport(rig, map, scene, first, mpc::paperPidSettings(rig), mpc::TransportSettings{});
   const std::shared_ptr<const control::Path> line(control::makeLine(pushed, pushed * 0.5, 1.1e-3));
-  transport.startPush(line, 3);
+  transport.startPush(line, 3, mpc::TransportSettings{}.approach.done_tolerance_m);
   hardware::RigLoopSettings settings;
   settings.observation_delay_cycles = 1;
   hardware::RigLoop loop(rig, hardware::RigParts{sim, sim.source(), sim.driver(), &sim.state()}, estimator, transport,

@@ -6,9 +6,12 @@
 
 #include <functional>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
+#include "ferro/control/reference_follower.hpp"
 #include "ferro/mpc/pid_baseline.hpp"
 #include "ferro/mpc/pid_transport.hpp"
 #include "ferro/tasks/task_controller.hpp"
@@ -19,6 +22,23 @@ namespace {
 
 using test::mm;
 
+/// A tracking controller that counts the references it is given.
+class CountingMover final : public control::Controller, public control::ReferenceFollower {
+ public:
+  explicit CountingMover(std::unique_ptr<mpc::PidBaseline> pid) : pid_(std::move(pid)) {}
+  const control::Command& step(const Estimate& estimate, double t_s) override { return pid_->step(estimate, t_s); }
+  void reset() override { pid_->reset(); }
+  std::string name() const override { return pid_->name(); }
+  void follow(control::Reference reference) override {
+    ++follows;
+    pid_->follow(std::move(reference));
+  }
+  int follows = 0;
+
+ private:
+  std::unique_ptr<mpc::PidBaseline> pid_;
+};
+
 struct TaskLoop {
   Rig rig = loadRig("paper");
   MonopoleFieldMap map = MonopoleFieldMap::fromRig(rig);
@@ -27,13 +47,15 @@ struct TaskLoop {
   ManipulationTask task;
   TaskSettings settings;
 
-  std::unique_ptr<TaskController> pidTask(const Vec2& droplet) const {
+  /// `counted`, when given, is set to the tracking controller, which counts its references.
+  std::unique_ptr<TaskController> pidTask(const Vec2& droplet, CountingMover** counted = nullptr) const {
     const mpc::TransportSettings transport;
     const mpc::PidSettings pid = mpc::paperPidSettings(rig, mpc::PidTuning());
     auto push = std::make_unique<mpc::PidTransport>(rig, map, scene, control::makeLine(mm(0, 0), mm(2, 0), 2e-3), pid,
                                                     transport);
-    auto mover = std::make_unique<mpc::PidBaseline>(
-        rig, map, control::Reference(control::makeStationary(droplet), control::DeformationSpec()), pid);
+    auto mover = std::make_unique<CountingMover>(std::make_unique<mpc::PidBaseline>(
+        rig, map, control::Reference(control::makeStationary(droplet), control::DeformationSpec()), pid));
+    if (counted != nullptr) *counted = mover.get();
     return std::make_unique<TaskController>(rig, scene, task, settings, std::move(push), std::move(mover));
   }
 
@@ -94,13 +116,21 @@ TEST(TaskLoopTest, AnObjectTheDropletCannotReachEndsStuckWithTheReasonAndTheDrop
                           test::wall(mm(3, 3), mm(-3, 3), 1.0), test::wall(mm(-3, 3), mm(-3, -3), 1.0)};
   loop.task.kind = ManipulationKind::kArrange;
   loop.task.targets = {{0, mm(10, 0)}};
-  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-12, 0));
+  CountingMover* mover = nullptr;
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-12, 0), &mover);
   Plant plant = loop.makePlant(mm(-12, 0), {mm(0, 0)});
   loop.run(plant, *controller, 5.0, [] { return false; });
   EXPECT_EQ(controller->status(), TaskController::Status::kStuck);
   EXPECT_NE(controller->failure().find("r1"), std::string::npos) << controller->failure();
   EXPECT_LT((plant.state().droplet_position - mm(-12, 0)).norm(), 1e-3);
   EXPECT_EQ(controller->currentStep(), nullptr);
+  // Planned again every second, still stuck, the droplet stays held as it was: not given its
+  // shape anew from the estimate (that ratchets a stretched droplet longer), nor its
+  // controller's integrators reset.
+  const int follows = mover->follows;
+  loop.run(plant, *controller, 15.0, [] { return false; });
+  EXPECT_EQ(controller->status(), TaskController::Status::kStuck);
+  EXPECT_EQ(mover->follows, follows);
 }
 
 TEST(TaskLoopTest, ALostObjectIsWaitedForWithTheDropletHeld) {

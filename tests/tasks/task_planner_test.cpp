@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "ferro/tasks/clearance.hpp"
 #include "tasks/task_scenes.hpp"
 
@@ -60,6 +62,8 @@ TEST_F(TaskPlannerTest, ASortPushesTheNearestWorkIntoAFreePlaceOfItsPile) {
   EXPECT_EQ(push.object, 1);
   EXPECT_EQ(push.objects, 2u);
   EXPECT_EQ(push.points.front(), at[1]);
+  // A sort's push ends where the transport's own done tolerance says.
+  EXPECT_EQ(push.done_tolerance_m, std::numeric_limits<double>::infinity());
   // Its place is inside the region and clear of r1.
   EXPECT_TRUE(task.goals[0].region.contains(push.points.back()));
   EXPECT_GE((push.points.back() - at[0]).norm(), 2e-3 + settings.pile_gap_m / 2 - 1e-9);
@@ -194,6 +198,30 @@ TEST_F(TaskPlannerTest, ANeighbourInItsOwnGoalIsNotPushedOutOfItToMakeRoom) {
   const Plan room = planner_unplaced.plan(mm(-15, 0), at, test::allSeen(2), attempts);
   ASSERT_EQ(room.status, Plan::Status::kSteps) << room.reason;
   EXPECT_EQ(room.steps.back().object, 1);
+}
+
+TEST_F(TaskPlannerTest, ACorrectionANeighbourBlocksIsPushedFromTheSideThatEndsItInItsGoal) {
+  // The arrange of four on seed 2: g1 ended 0.33 mm right of its place, its placed neighbour b1
+  // 6 mm to the right leaves the droplet no room behind it towards the place. The push from a
+  // side must end it in its goal — the point of its line nearest the place, from a side within
+  // the tolerance's reach — and an arrange's push is done finer than the transport's 0.2 mm.
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0), test::object(rig, "g1", ObjectColour::kGreen, 2.0),
+                   test::object(rig, "b1", ObjectColour::kBlue, 3.0, ObjectShape::kDisc)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(-9, -8)}, {1, mm(-3, -8)}, {2, mm(3, -8)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(-9, -8), mm(-2.67, -7.98), mm(2.93, -7.92)});
+  const Plan plan = planner.plan(mm(0, 5), at, test::allSeen(3), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& push = plan.steps.back();
+  ASSERT_EQ(push.kind, StepKind::kPush);
+  EXPECT_EQ(push.object, 1);
+  EXPECT_LE((push.points.back() - task.targets[1].to).norm(), task.tolerance_m);
+  EXPECT_DOUBLE_EQ(push.done_tolerance_m, settings.arrange_done_fraction * task.tolerance_m);
+  expectRouteClear(planner, plan.steps[plan.steps.size() - 2], scene, at);
 }
 
 TEST_F(TaskPlannerTest, AGoalNoWayLeadsToIsStuckWithAReasonNamingTheObject) {

@@ -16,7 +16,9 @@ namespace ferro::control {
 /// its controls rolled out through the model when that plan costs less than the start; kTimeout
 /// and kFailed: this cycle's solve ran out of time or failed (see Command::fallback for what was
 /// sent instead); kSafeStop: zero currents, nothing better was known.
-enum class SolveStatus { kOk, kSaturated, kPartial, kTimeout, kFailed, kSafeStop };
+/// kBraking: no solve; zero currents because the droplet runs faster than it was asked to
+/// (NmpcSettings::brake_speed_m_s).
+enum class SolveStatus { kOk, kSaturated, kPartial, kTimeout, kFailed, kSafeStop, kBraking };
 const char* toString(SolveStatus status);
 
 /// Where a ball transport is in the paper's state machine (III.B): A approach (round the ball to

@@ -66,8 +66,9 @@ struct PlantSettings {
   double calibration_error = 0.03;
   /// Rolling friction of the ball (the rig's ball friction_n) on or off.
   bool ball_friction = true;
-  /// Width of the smooth onset of that friction, as a fraction of friction_n.
-  double ball_friction_width = 0.1;
+  /// Width of the smooth onset of that friction, as a fraction of friction_n: narrow, so that
+  /// a ball pushed below its friction does not creep (docs/plant.md).
+  double ball_friction_width = 0.01;
   /// The dish rim (the rig's dish_diameter_m) as a soft wall holding droplet and ball inside.
   bool dish_wall = true;
   /// Stiffness of the rim [N/m]; the smoothing length is the ball contact's.

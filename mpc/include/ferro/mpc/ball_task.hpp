@@ -28,10 +28,10 @@ class BallTask {
            double staging_reach_m, int object, double radius_m);
 
   /// A new push: object `object` (an index into Estimate::objects) of radius `radius_m` along
-  /// `path`, from the start (reset). Throws std::invalid_argument for a null path, a path without
-  /// an end (the task could never complete), an index outside [0, kMaxObjects) or a radius
-  /// that is not > 0.
-  void retarget(std::shared_ptr<const control::Path> path, int object, double radius_m);
+  /// `path`, from the start (reset), done within `done_tolerance_m` of the path's end. Throws
+  /// std::invalid_argument for a null path, a path without an end (the task could never
+  /// complete), an index outside [0, kMaxObjects), a radius or a tolerance that is not > 0.
+  void retarget(std::shared_ptr<const control::Path> path, int object, double radius_m, double done_tolerance_m);
 
   /// Takes in this cycle's estimate; false when it shows no ball (nothing else is then valid).
   bool observe(const Estimate& estimate, double t_s);
@@ -49,7 +49,7 @@ class BallTask {
   double progress() const { return progress_.arcLength(); }
   const Vec2& ball() const { return ball_; }
   const Vec2& droplet() const { return droplet_; }
-  /// The ball is within done_tolerance_m of the end of the path.
+  /// The ball is within the push's done tolerance of the end of the path (along it).
   bool done() const;
   /// Gap between the estimated footprint's and the ball's surfaces [m].
   double gap() const { return gap_; }
@@ -84,6 +84,7 @@ class BallTask {
   double staging_reach_m_;
   int object_ = 0;
   double ball_radius_m_ = 0.0;
+  double done_tolerance_m_ = 0.0;
   double push_a_m_, push_b_m_;
   ContactSettings contact_;
   ApproachGeometry approach_;

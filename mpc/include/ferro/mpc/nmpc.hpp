@@ -33,6 +33,7 @@ class Nmpc final : public ShootingController, public control::ReferenceFollower 
  private:
   void setCycle(const Estimate& estimate, double t_s, const DropletState& x0) override;
   void coldGuess(const DropletState& x0, double* z) override;
+  double askedSpeed(double t_s) const override;
 
   control::Reference reference_;
   DeformationLaw deformation_;

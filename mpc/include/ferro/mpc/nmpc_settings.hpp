@@ -77,6 +77,14 @@ struct NmpcSettings {
   /// alone, scaled by 1.2 (the p99 of measured / fitted) so that 99 % of the solves take no
   /// longer there than modelled (docs/nmpc.md, "The budget").
   WorkCost work_cost{200e-6, 240e-6, 50e-6, 75e-6};
+  /// A droplet predicted (when this cycle's currents take effect) faster than brake_speed_m_s
+  /// plus brake_speed_factor times the speed its reference asks for is braked: zero currents
+  /// for the cycle, no solve, the plan forgotten (the next solve starts cold). Drag stops it
+  /// within m / k_d (60 ms on the paper rig). Without it a droplet that slipped off the floor's
+  /// pinning or was pulled on by the iterates of solves that ran out of time sped up to 40–300
+  /// mm/s, knocked objects and once left the dish (docs/nmpc.md, "Braking") [m/s], [1].
+  double brake_speed_m_s = 10e-3;
+  double brake_speed_factor = 2.0;
   /// Budget of a cold solve (no plan to warm-start from: the first cycle, or after a safe stop).
   /// The first solve happens before the droplet has moved, so it may take longer than a cycle.
   double cold_time_budget_s = 0.5;

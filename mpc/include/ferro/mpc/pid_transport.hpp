@@ -51,7 +51,7 @@ class PidTransport final : public PushController {
   void reset() override;
   std::string name() const override { return "pid"; }
   /// The PID keeps its state: the droplet stays under control through the switch.
-  void startPush(std::shared_ptr<const control::Path> path, int object) override;
+  void startPush(std::shared_ptr<const control::Path> path, int object, double done_tolerance_m) override;
 
   State state() const { return state_; }
   /// Times state A was entered in the current push: 1 for the first approach, more after

@@ -20,9 +20,11 @@ namespace ferro::mpc {
 class PushController : public virtual control::Controller {
  public:
   /// Starts a new push of scene object `object` (index into Scene::objects and Estimate::objects) along `path`
-  /// (its end is where the object should stop): the approach starts again and the warm start is forgotten.
-  /// No solver is rebuilt. Throws std::invalid_argument for an index outside the scene or a path without an end.
-  virtual void startPush(std::shared_ptr<const control::Path> path, int object) = 0;
+  /// (its end is where the object should stop), done once the object is within `done_tolerance_m` of that end
+  /// along the path (the transport settings' done_tolerance_m, or finer where a task's goal is): the approach
+  /// starts again and the warm start is forgotten. No solver is rebuilt. Throws std::invalid_argument for an
+  /// index outside the scene, a path without an end or a tolerance that is not > 0.
+  virtual void startPush(std::shared_ptr<const control::Path> path, int object, double done_tolerance_m) = 0;
   virtual const BallTask& task() const = 0;  // progress, done(), offset, gap of the current push
   /// Times the approach was entered in the current push: 1 for the first, more after detachments.
   virtual int approaches() const = 0;

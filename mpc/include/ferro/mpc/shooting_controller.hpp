@@ -12,6 +12,7 @@
 //     solves within the budget, falling back to the previous plan (RealTimeShooting);
 //   - reports the plan's droplet positions, the currents sent and the step's wall time.
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -91,8 +92,15 @@ class ShootingController : public virtual control::Controller {
   virtual void coldGuess(const DropletState& x0, double* z) = 0;
   /// After the solve, with the plan now in force (after a fallback the old one).
   virtual void planned(const std::vector<double>& plan);
+  /// The droplet's speed the controller asks for at t_s [m/s] (its reference's, its push's).
+  virtual double askedSpeed(double t_s) const = 0;
 
+  /// This cycle's parameters, cost and solve from the predicted droplet x0.
+  void solveFrom(const Estimate& estimate, double t_s, const DropletState& x0,
+                 std::chrono::steady_clock::time_point start, double budget_s);
   void safeStop();
+  /// Zero currents and a cold start next (NmpcSettings::brake_speed_m_s).
+  void brake(const DropletState& x0);
 
   Rig rig_;
   NmpcSettings settings_;

@@ -48,7 +48,7 @@ class TransportNmpc final : public ShootingController, public PushController {
   /// Starts the current push again (its object and path), from the approach and cold.
   void reset() override;
   std::string name() const override { return "nmpc"; }
-  void startPush(std::shared_ptr<const control::Path> path, int object) override;
+  void startPush(std::shared_ptr<const control::Path> path, int object, double done_tolerance_m) override;
 
   Mode mode() const { return mode_; }
   int approaches() const override { return approaches_; }
@@ -62,6 +62,8 @@ class TransportNmpc final : public ShootingController, public PushController {
   bool acceptsEstimate(const Estimate& estimate, double t_s) override;
   void setCycle(const Estimate& estimate, double t_s, const DropletState& x0) override;
   void coldGuess(const DropletState& x0, double* z) override;
+  /// The push's pace, or the approach's where that is faster.
+  double askedSpeed(double t_s) const override;
   void planned(const std::vector<double>& plan) override;
 
   void enter(Mode mode);

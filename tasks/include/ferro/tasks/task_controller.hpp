@@ -115,6 +115,8 @@ class TaskController final : public control::Controller {
   std::vector<TaskStep> plan_;
   std::size_t next_ = 0;
   bool stepping_ = false;
+  /// The droplet is held where a step ended (hold), not stepping.
+  bool holding_ = false;
   int steps_started_ = 0;
   double step_start_s_ = 0.0;
   double lost_since_s_ = -1.0;

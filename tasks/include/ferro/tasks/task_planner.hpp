@@ -19,6 +19,7 @@
 // along it, by the tracking controller).
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ struct TaskStep {
   double axis_rad = 0.0;
   /// The time the step should take at the task's speed [s].
   double planned_s = 0.0;
+  /// kPush: done with the object this close to the path's end, or the transport controller's
+  /// own done tolerance where that is finer (infinity: the controller's) [m].
+  double done_tolerance_m = std::numeric_limits<double>::infinity();
 };
 
 struct Plan {

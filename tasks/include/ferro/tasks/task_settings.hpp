@@ -39,6 +39,10 @@ struct TaskSettings {
   /// How far the droplet backs off after a push, along the push's last direction [m]; a sweep
   /// is backed off along its whole way.
   double back_off_m = 1.5e-3;
+  /// An arrange's pushes are done with their object this fraction of the task's tolerance from
+  /// the push's end: the transport's own done tolerance (0.2 mm) is two thirds of the usual 0.3 mm
+  /// and would leave the push's side error and the floor no margin.
+  double arrange_done_fraction = 0.3;
   /// Sweeps (separating touching objects, poking one out of a slot): the droplet stretched to
   /// this aspect ratio with its long axis along its motion, tip first.
   double sweep_sigma = 3.0;
