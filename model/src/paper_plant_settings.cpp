@@ -8,11 +8,12 @@ namespace ferro {
 // the simulated PID reaches and why each effect is there.
 PlantSettings paperPlantSettings() {
   PlantSettings s;
-  // Contact-line pinning: 2 µN at rest is the retention force of a ferrofluid-water contact line
-  // 5 mm wide with a few percent of contact-angle hysteresis; sliding, it holds a fifth of that.
-  // The static threshold is bounded by the radial mode's fixed-field force budget (≈ 4.4 µN at
-  // the worst point of the circle, docs/rig.md): broadside it is sqrt(2) larger.
-  s.pinning_static_force_n = 2e-6;
+  // Contact-line pinning: 2.2 µN at rest is the retention force of a ferrofluid-water contact
+  // line 5 mm wide with a few percent of contact-angle hysteresis; sliding, it holds a fifth of
+  // 2 µN. The static threshold is bounded by the radial mode's fixed-field force budget (≈ 4.4 µN
+  // at the worst point of the circle, docs/rig.md): broadside it is sqrt(2) larger. (2 µN until
+  // the ball's friction onset narrowed, 2026-12-25: docs/plant.md, "Fitted to the paper".)
+  s.pinning_static_force_n = 2.2e-6;
   s.pinning_sliding_force_n = 4e-7;
   s.pinning_release_speed_m_s = 5e-4;
   s.pinning_heterogeneity = 0.2;
