@@ -36,14 +36,10 @@ std::string OperatorTasks::describe(const Scenario& scenario) {
 }
 
 void OperatorTasks::requireReachable(const Vec2& p_m, const std::string& what) const {
-  const Rig& rig = scenario_.rig;
-  if (!rig.inUsableArea(p_m)) {
-    const ViewRectangle view = rig.usableView();
+  const UsableArea area = scenario_.rig.usableArea();
+  if (!area.contains(p_m)) {
     throw TaskError(
-        fmt::format("{}: {} is outside the usable dish or the camera's view (within {:.0f} mm of the "
-                    "dish's centre and ±{:.1f} by ±{:.1f} mm of the view's, where it sees the droplet whole)",
-                    what, mmText(p_m), rig.usableDishRadiusM() * kMmPerM, view.half_width_m * kMmPerM,
-                    view.half_height_m * kMmPerM));
+        fmt::format("{}: {} is outside the usable dish or the camera's view ({})", what, mmText(p_m), area.text()));
   }
 }
 

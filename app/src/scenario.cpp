@@ -432,12 +432,9 @@ tasks::ObjectSelector parseSelector(YamlSection s) {
 
 /// A place for an object of radius r at p: inside the usable area and clear of every obstacle.
 void requirePlaceForObject(YamlSection& s, const std::string& key, const Vec2& p, double radius, const Scenario& sc) {
-  if (!sc.rig.inUsableArea(p)) {
-    const ViewRectangle view = sc.rig.usableView();
-    s.fail(key, fmt::format("expected a point the droplet can push an object to, within {:g} mm of the dish centre "
-                            "and ±{:g} mm by ±{:g} mm of the centre of the camera's view (where it sees the "
-                            "droplet whole)",
-                            sc.rig.usableDishRadiusM() / kMm, view.half_width_m / kMm, view.half_height_m / kMm));
+  const UsableArea area = sc.rig.usableArea();
+  if (!area.contains(p)) {
+    s.fail(key, "expected a point the droplet can push an object to, " + area.text());
   }
   for (std::size_t k = 0; k < sc.scene.obstacles.size(); ++k) {
     const Obstacle& obstacle = sc.scene.obstacles[k];
@@ -476,11 +473,12 @@ void parseManipulation(YamlSection& s, const std::string& kind, Scenario& sc) {
         if (goal.select.matches(o) && (smallest == 0.0 || o.diameter_m < smallest)) smallest = o.diameter_m;
       }
       bool room = smallest == 0.0;
+      const UsableArea area = sc.rig.usableArea();
       const double step = 0.25 * kMm;
       for (double y = -goal.region.radius_m; y <= goal.region.radius_m && !room; y += step) {
         for (double x = -goal.region.radius_m; x <= goal.region.radius_m && !room; x += step) {
           const Vec2 q = goal.region.center + Vec2(x, y);
-          if ((q - goal.region.center).norm() > goal.region.radius_m || !sc.rig.inUsableArea(q)) continue;
+          if ((q - goal.region.center).norm() > goal.region.radius_m || !area.contains(q)) continue;
           room = true;
           for (const Obstacle& obstacle : sc.scene.obstacles) {
             room = room && (q - obstacle.nearestAxisPoint(q)).norm() >= obstacle.radius_m + smallest / 2.0;

@@ -272,6 +272,14 @@ std::string builtinRigText(const std::string& name) {
   return {};
 }
 
+std::string UsableArea::text() const {
+  constexpr double kMmPerM = 1e3;
+  return fmt::format(
+      "within {:g} mm of the dish centre and ±{:g} mm by ±{:g} mm of the centre of the camera's view (where it "
+      "sees the droplet whole)",
+      dish_radius_m * kMmPerM, view.half_width_m * kMmPerM, view.half_height_m * kMmPerM);
+}
+
 Rig loadRig(const std::string& file_or_builtin) {
   const std::string builtin = builtinRigText(file_or_builtin);
   if (!builtin.empty()) return parseRig(builtin, "built-in rig '" + file_or_builtin + "'");

@@ -43,6 +43,8 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheDefaults) {
   EXPECT_DOUBLE_EQ(file.nmpc.axis_time_constant_s, n.axis_time_constant_s);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, n.time_budget_s);
   EXPECT_DOUBLE_EQ(file.nmpc.cold_time_budget_s, n.cold_time_budget_s);
+  EXPECT_DOUBLE_EQ(file.nmpc.brake_speed_m_s, n.brake_speed_m_s);
+  EXPECT_DOUBLE_EQ(file.nmpc.brake_speed_factor, n.brake_speed_factor);
   expectSameWorkCost(file.nmpc.work_cost, n.work_cost);
   EXPECT_EQ(file.nmpc.max_iterations, n.max_iterations);
   EXPECT_EQ(file.nmpc.max_iterations_cold, n.max_iterations_cold);
@@ -145,6 +147,12 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"nmpc: {weights: {axis_beyond_tolerance: 0}}", "nmpc.weights.axis_beyond_tolerance"},
       {"nmpc: {weights: {field_beyond_band: -5}}", "nmpc.weights.field_beyond_band"},
       {"nmpc: {axis_time_constant_ms: -1}", "nmpc.axis_time_constant_ms"},
+      // A brake at no speed would stop every move; a negative factor would brake at rest.
+      {"nmpc: {brake_speed_mm_s: 0}", "nmpc.brake_speed_mm_s"},
+      {"nmpc: {brake_speed_factor: -1}", "nmpc.brake_speed_factor"},
+      // An arrange's push done nowhere short of its end, or beyond the task's tolerance.
+      {"tasks: {arrange_done_fraction: 0}", "tasks.arrange_done_fraction"},
+      {"tasks: {arrange_done_fraction: 1.5}", "tasks.arrange_done_fraction"},
       {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
       {"adaptation: {enabled: maybe}", "adaptation.enabled"},
       {"adaptation: {min_gain: 1.5}", "adaptation.min_gain"},
@@ -225,6 +233,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_EQ(file.max_approaches, d.max_approaches);
   EXPECT_EQ(file.max_steps, d.max_steps);
   EXPECT_DOUBLE_EQ(file.back_off_m, d.back_off_m);
+  EXPECT_DOUBLE_EQ(file.arrange_done_fraction, d.arrange_done_fraction);
   EXPECT_DOUBLE_EQ(file.sweep_sigma, d.sweep_sigma);
   EXPECT_DOUBLE_EQ(file.sweep_overrun_m, d.sweep_overrun_m);
   EXPECT_DOUBLE_EQ(file.sweep_clearance_m, d.sweep_clearance_m);

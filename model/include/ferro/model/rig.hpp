@@ -117,6 +117,17 @@ struct FieldMapSettings {
   std::string file;
 };
 
+/// Where the droplet, or an object it pushes, may be sent to (Rig::usableArea): inside the usable
+/// dish and the part of the camera's view where it sees the droplet whole.
+struct UsableArea {
+  double dish_radius_m = 0.0;
+  ViewRectangle view;
+  bool contains(const Vec2& p) const { return p.norm() <= dish_radius_m && view.insideDistance(p) >= 0.0; }
+  /// In words, for the messages that refuse a place outside it: "within 30 mm of the dish centre
+  /// and ±23.16 mm by ±16.12 mm of the centre of the camera's view (…)".
+  std::string text() const;
+};
+
 struct Rig {
   std::string name = "paper";
   CoilSettings coils;
@@ -141,11 +152,8 @@ struct Rig {
   /// inset by the droplet's longest reach (±16 mm across the paper rig's 42 mm). Beyond it
   /// the tracker sees part of the droplet, then loses it.
   ViewRectangle usableView() const { return cameraView(camera).inset(longestDropletSemiAxisM()); }
-  /// p is a place the droplet (or an object it pushes) may be sent to: inside the usable dish and
-  /// the usable view.
-  bool inUsableArea(const Vec2& p) const {
-    return p.norm() <= usableDishRadiusM() && usableView().insideDistance(p) >= 0.0;
-  }
+  /// Where the droplet (or an object it pushes) may be sent: the usable dish and the usable view.
+  UsableArea usableArea() const { return UsableArea{usableDishRadiusM(), usableView()}; }
 };
 
 /// Loads a rig file, or the built-in rig of that name ("paper"). Throws ConfigError.
