@@ -42,6 +42,9 @@ BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, co
   requirePositive("arrive_tolerance", settings.arrive_tolerance_m);
   requirePositive("detach_gap", settings.detach_gap_m);
   requirePositive("done_tolerance", settings.done_tolerance_m);
+  if (!(settings.return_lookahead_m >= 0.0) || !std::isfinite(settings.return_lookahead_m)) {
+    throw std::invalid_argument("transport settings: return_lookahead must be finite and >= 0");
+  }
   if (!(settings.detach_time_s >= 0.0)) throw std::invalid_argument("transport settings: detach_time must be >= 0");
   if (!(settings.detach_gap_m > settings.staging_gap_m + settings.arrive_tolerance_m)) {
     throw std::invalid_argument(
@@ -97,6 +100,7 @@ bool BallTask::observe(const Estimate& estimate, double t_s) {
   droplet_ = estimate.droplet_position;
   ball_ = seen_ball.position;
   frame_ = pathFrameAt(*path_, progress_.update(ball_));
+  push_direction_ = pushDirectionAt(frame_);
   const Footprint seen =
       Footprint::fromSigma(droplet_, estimate.droplet_axis, std::max(estimate.droplet_sigma, 1.0), footprint_radius_m_);
   gap_ = contactForce(seen, ball_, ball_radius_m_, contact_).gap_m;
@@ -111,19 +115,24 @@ bool BallTask::observe(const Estimate& estimate, double t_s) {
 
 bool BallTask::done() const { return progress() >= path_->length() - done_tolerance_m_; }
 
-bool BallTask::behind() const { return (droplet_ - ball_).dot(frame_.tangent) < 0.0; }
+bool BallTask::behind() const { return (droplet_ - ball_).dot(push_direction_) < 0.0; }
+
+Vec2 BallTask::pushDirectionAt(const PathFrame& f) const {
+  if (settings_.return_lookahead_m <= 0.0) return f.tangent;
+  return (settings_.return_lookahead_m * f.tangent - offset() * f.normal).normalized();
+}
 
 bool BallTask::detached() const { return away_since_s_ >= 0.0 && t_s_ - away_since_s_ >= settings_.detach_time_s; }
 
 void BallTask::startApproach() { carrot_ = droplet_; }
 
 const Vec2& BallTask::approachCarrot(double dt_s) {
-  const Vec2 waypoint = approachWaypoint(droplet_, ball_, frame_.tangent, approach_);
+  const Vec2 waypoint = approachWaypoint(droplet_, ball_, push_direction_, approach_);
   carrot_ = stepTowards(carrot_, waypoint, settings_.approach_speed_m_s * dt_s);
   return carrot_;
 }
 
-Vec2 BallTask::stagingPoint() const { return ball_ - approach_.standoff_m * frame_.tangent; }
+Vec2 BallTask::stagingPoint() const { return ball_ - approach_.standoff_m * push_direction_; }
 
 bool BallTask::arrived() const { return (droplet_ - stagingPoint()).norm() <= settings_.arrive_tolerance_m; }
 

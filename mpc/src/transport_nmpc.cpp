@@ -12,10 +12,11 @@
 namespace ferro::mpc {
 namespace {
 
-/// The shared approach settings with the NMPC's own staging gap.
+/// The shared approach settings with the NMPC's own staging gap and push direction.
 TransportApproachSettings nmpcApproach(const TransportSettings& transport) {
   TransportApproachSettings approach = transport.approach;
   approach.staging_gap_m = transport.nmpc.staging_gap_m;
+  approach.return_lookahead_m = transport.nmpc.return_lookahead_m;
   return approach;
 }
 
@@ -177,7 +178,7 @@ void TransportNmpc::fillCost() {
     if (mode_ == Mode::kPush) {
       const double s = reference_s_m_ + speed * problem_.grid().nodeOffset(k);
       const PathFrame f = pathFrameAt(task_.path(), s);
-      r.path_tangent = f.tangent;
+      r.push_direction = task_.pushDirectionAt(f);
       r.ball_mm = f.point * kMmPerM;
       r.ball_weight = w.ball_along_track_per_mm2 * f.tangent * f.tangent.transpose() +
                       w.ball_cross_track_per_mm2 * f.normal * f.normal.transpose();
@@ -185,7 +186,7 @@ void TransportNmpc::fillCost() {
       r.droplet_weight = w.push_guide_per_mm2;
       r.droplet_velocity_mm_s = s < length ? Vec2(speed * kMmPerM * f.tangent) : Vec2::Zero();
     } else {
-      r.path_tangent = task_.frame().tangent;
+      r.push_direction = task_.pushDirection();
       r.ball_mm = task_.ball() * kMmPerM;
       r.ball_weight = w.ball_hold_per_mm2 * Mat2::Identity();
       r.droplet_mm = carrot_ * kMmPerM;
@@ -228,10 +229,11 @@ void TransportNmpc::setCycle(const Estimate& estimate, double t_s, const Droplet
 }
 
 void TransportNmpc::coldGuess(const DropletState& x0, double* z) {
-  // The paper's pseudo-inverse (11) for the field of push_sigma across the path and the drag of
+  // The paper's pseudo-inverse (11) for the field of push_sigma across the push and the drag of
   // the reference's velocity.
   problem_.actuation().map().evaluate(x0.position, 1, jet_);
-  const Vec2 field = push_field_t_ * task_.frame().normal;
+  const Vec2& along = task_.pushDirection();
+  const Vec2 field = push_field_t_ * Vec2(-along.y(), along.x());
   const PseudoInverse g(problem_.actuation().gMatrix(jet_, field));
   for (int k = 0; k < problem_.intervals(); ++k) {
     const Vec2 drag = problem_.grid().dragNsPerM() * problem_.reference(k + 1).droplet_velocity_mm_s / kMmPerM;

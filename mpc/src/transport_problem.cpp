@@ -267,7 +267,7 @@ TransportProblem::LocalJacobian TransportProblem::localJacobian(const Data& data
 
 double TransportProblem::fieldCost(const Data& data, int k, Vec2* grad_beta, Mat2* hess_beta) const {
   const Vec2 beta = data.actuation[static_cast<size_t>(k)].b * kMtPerT;
-  const Vec2& tangent = reference(k + 1).path_tangent;
+  const Vec2& tangent = reference(k + 1).push_direction;
   const double target2 = push_field_mt_ * push_field_mt_;
   const double excess = beta.squaredNorm() - target2;
   const double along = beta.dot(tangent);

@@ -73,6 +73,22 @@ TEST(TransportNmpc, DetachedBallIsApproachedAgainAndStillBroughtToTheEnd) {
   EXPECT_NEAR(result.ball.y(), 0.0, 0.3e-3);
 }
 
+// The offset line's deadlock (paper profile, seed 3, 2026-12-25): the ball knocked 5 mm off its
+// path, the droplet beside it and upstream along the tangent. Pushed along the tangent, the
+// droplet stayed there, "behind" the ball and in touch by the detach rule, for the rest of the
+// run; pushed back towards the path, it goes round the ball and brings it back.
+TEST(TransportNmpc, ABallKnockedFarOffItsPathIsPushedBackOntoIt) {
+  TransportRig s;
+  std::shared_ptr<const control::Path> line(control::makeLine(Vec2(-10e-3, 0.0), Vec2(10e-3, 0.0), 1.1e-3));
+  Plant plant = s.makePlant(Vec2(-1.8e-3, 0.5e-3), Vec2(0.3e-3, 4.9e-3));
+  const auto controller = s.makeController(line);
+  const auto result =
+      runTransport(plant, *controller, *line, 30.0, [&] { return controller->mode() == TransportNmpc::Mode::kDone; });
+  ASSERT_TRUE(result.done);
+  EXPECT_NEAR(result.ball.x(), 10e-3, 0.3e-3);
+  EXPECT_NEAR(result.ball.y(), 0.0, 0.3e-3);
+}
+
 TEST(TransportNmpc, FailedOrLateSolvesFallBackToThePreviousPlan) {
   TransportRig s;
   Plant plant = s.makePlant(Vec2(-5e-3, 0.0), Vec2(0.0, 0.0));

@@ -57,7 +57,7 @@ class TransportProblemTest : public ::testing::Test {
       r.droplet_weight = 2.0;
       r.droplet_velocity_mm_s = Vec2(1.0, 0.0);
       r.velocity_weight = 0.5;
-      r.path_tangent = Vec2(std::cos(0.1 * k), std::sin(0.1 * k));
+      r.push_direction = Vec2(std::cos(0.1 * k), std::sin(0.1 * k));
     }
     problem.setTerminalBallWeight(400.0 * Mat2::Identity());
     problem.setGapWeight(100.0);

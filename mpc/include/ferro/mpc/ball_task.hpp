@@ -47,13 +47,19 @@ class BallTask {
   const PathFrame& frame() const { return frame_; }
   double offset() const { return frame_.offsetOf(ball_); }
   double progress() const { return progress_.arcLength(); }
+  /// The direction the ball is pushed in (TransportApproachSettings::return_lookahead_m): the
+  /// path's tangent at the ball, or turned from it towards the path.
+  const Vec2& pushDirection() const { return push_direction_; }
+  /// The same for the ball's present offset where the path has the frame f (a point of the
+  /// path ahead, for a plan).
+  Vec2 pushDirectionAt(const PathFrame& f) const;
   const Vec2& ball() const { return ball_; }
   const Vec2& droplet() const { return droplet_; }
   /// The ball is within the push's done tolerance of the end of the path (along it).
   bool done() const;
   /// Gap between the estimated footprint's and the ball's surfaces [m].
   double gap() const { return gap_; }
-  /// The droplet is behind the ball (upstream along the path).
+  /// The droplet is behind the ball (upstream along the push direction).
   bool behind() const;
   /// The ball has been away from the droplet (too far, or not ahead of it) for detach_time_s
   /// since the push began.
@@ -90,6 +96,7 @@ class BallTask {
   ApproachGeometry approach_;
   PathProgress progress_;
   PathFrame frame_;
+  Vec2 push_direction_ = Vec2::UnitX();
   Vec2 droplet_ = Vec2::Zero();
   Vec2 ball_ = Vec2::Zero();
   double gap_ = 0.0;

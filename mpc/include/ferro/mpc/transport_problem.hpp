@@ -43,9 +43,10 @@ namespace ferro::mpc {
 
 /// What the cost asks of one node, k = 1..N (and of the interval k - 1 that ends there).
 struct TransportNodeReference {
-  /// Unit tangent of the path there: interval k - 1's field is asked to be across it
-  /// (TransportNmpcWeights::axis_across_path).
-  Vec2 path_tangent = Vec2::UnitX();
+  /// Unit direction the ball is pushed in there (the path's tangent, turned towards the path
+  /// for a ball off it: BallTask::pushDirectionAt): interval k - 1's field is asked to be
+  /// across it (TransportNmpcWeights::axis_across_path).
+  Vec2 push_direction = Vec2::UnitX();
   Vec2 ball_mm = Vec2::Zero();
   /// Symmetric positive semi-definite [1/mm²].
   Mat2 ball_weight = Mat2::Zero();

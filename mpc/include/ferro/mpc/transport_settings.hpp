@@ -30,6 +30,12 @@ struct TransportApproachSettings {
   double detach_time_s = 0.2;
   /// The task is done when the ball is this close to the end of the path (arc length) [m].
   double done_tolerance_m = 0.2e-3;
+  /// The direction the ball is pushed in, which the staging point lies behind and which
+  /// "behind" is measured along: 0, the path's tangent at the ball (the paper's state machine,
+  /// which corrects an offset with its own lateral shift); > 0, towards the path point this far
+  /// [m] ahead of the ball's nearest one, so that a ball knocked off its path is approached from
+  /// the side that pushes it back (the NMPC's, TransportNmpcSettings::return_lookahead_m).
+  double return_lookahead_m = 0.0;
 };
 
 /// The paper's state machine: A approach, B adjust theta and D, C push one step.
@@ -109,6 +115,12 @@ struct TransportNmpcSettings {
   /// problem far from the approach's plan (the contact's force is exponential in the gap), and
   /// Ipopt needed more than its cold iteration cap for it [m].
   double staging_gap_m = 0.3e-3;
+  /// The NMPC's push direction (TransportApproachSettings::return_lookahead_m): a ball d off its
+  /// path is pushed at atan(d / return_lookahead) towards it. Along the tangent, a ball knocked
+  /// several millimetres aside was pushed along beside its path, and the droplet stood beside it
+  /// "behind" along the tangent, in touch by the detach rule and unable to turn it (the offset
+  /// line, docs/transport.md) [m].
+  double return_lookahead_m = 2e-3;
   /// The ball's reference moves along the path at the path's speed while pushing, but stays
   /// within this arc length of the ball's own progress: it neither runs away from a ball that
   /// was held up (an approach) nor falls behind one that went ahead [m].
