@@ -85,7 +85,8 @@ transport:                          # automatic ball transport (task kind transp
       droplet_clearance_per_mm2: 1000.0  # footprint kept clear of other objects and obstacles: w s² softplus((margin - gap) / s)²
       ball_clearance_per_mm2: 1000.0     # the pushed object kept clear of the same
     staging_gap_mm: 0.3             # the NMPC's approach ends this close to the ball
-    return_lookahead_mm: 2.0        # a ball d off its path is pushed at atan(d / this) back towards it (0: along the path)
+    return_lookahead_mm: 2.0        # a ball d off its path is pushed at atan((|d| - band) / this) back towards it (0: along the path) ...
+    return_dead_band_mm: 0.5        # ... once |d| exceeds this band
     reference_window_mm: 0.5        # the ball's reference runs at the path speed within this of the ball
     time_budget_ms: 7.0             # per transport solve (clock: --budget)
     work_cost: {setup_us: 285, iteration_us: 330, extra_trial_us: 45, regularization_us: 160}

@@ -158,6 +158,7 @@ void parseTransportNmpc(YamlSection s, mpc::TransportNmpcSettings& n) {
   n.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 50.0, n.staging_gap_m);
   n.reference_window_m = millimetres(s, "reference_window_mm", 0.0, 100.0, n.reference_window_m);
   n.return_lookahead_m = millimetres(s, "return_lookahead_mm", 0.0, 100.0, n.return_lookahead_m);
+  n.return_dead_band_m = millimetres(s, "return_dead_band_mm", 0.0, 100.0, n.return_dead_band_m);
   n.time_budget_s = s.number("time_budget_ms", 0.1, 1e4, n.time_budget_s * 1e3) * 1e-3;
   if (s.has("work_cost")) parseWorkCost(s.section("work_cost"), n.work_cost);
   n.contact_gap_m = millimetres(s, "contact_gap_mm", 0.0, 10.0, n.contact_gap_m);

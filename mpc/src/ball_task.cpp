@@ -1,5 +1,6 @@
 #include "ferro/mpc/ball_task.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -42,8 +43,9 @@ BallTask::BallTask(const Rig& rig, std::shared_ptr<const control::Path> path, co
   requirePositive("arrive_tolerance", settings.arrive_tolerance_m);
   requirePositive("detach_gap", settings.detach_gap_m);
   requirePositive("done_tolerance", settings.done_tolerance_m);
-  if (!(settings.return_lookahead_m >= 0.0) || !std::isfinite(settings.return_lookahead_m)) {
-    throw std::invalid_argument("transport settings: return_lookahead must be finite and >= 0");
+  if (!(settings.return_lookahead_m >= 0.0) || !std::isfinite(settings.return_lookahead_m) ||
+      !(settings.return_dead_band_m >= 0.0) || !std::isfinite(settings.return_dead_band_m)) {
+    throw std::invalid_argument("transport settings: return_lookahead and return_dead_band must be finite and >= 0");
   }
   if (!(settings.detach_time_s >= 0.0)) throw std::invalid_argument("transport settings: detach_time must be >= 0");
   if (!(settings.detach_gap_m > settings.staging_gap_m + settings.arrive_tolerance_m)) {
@@ -119,7 +121,9 @@ bool BallTask::behind() const { return (droplet_ - ball_).dot(push_direction_) <
 
 Vec2 BallTask::pushDirectionAt(const PathFrame& f) const {
   if (settings_.return_lookahead_m <= 0.0) return f.tangent;
-  return (settings_.return_lookahead_m * f.tangent - offset() * f.normal).normalized();
+  const double d = offset();
+  const double beyond = std::copysign(std::max(std::abs(d) - settings_.return_dead_band_m, 0.0), d);
+  return (settings_.return_lookahead_m * f.tangent - beyond * f.normal).normalized();
 }
 
 bool BallTask::detached() const { return away_since_s_ >= 0.0 && t_s_ - away_since_s_ >= settings_.detach_time_s; }

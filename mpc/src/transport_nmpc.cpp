@@ -17,6 +17,7 @@ TransportApproachSettings nmpcApproach(const TransportSettings& transport) {
   TransportApproachSettings approach = transport.approach;
   approach.staging_gap_m = transport.nmpc.staging_gap_m;
   approach.return_lookahead_m = transport.nmpc.return_lookahead_m;
+  approach.return_dead_band_m = transport.nmpc.return_dead_band_m;
   return approach;
 }
 

@@ -127,12 +127,16 @@ bool TaskPlanner::goalOf(int o, const ObjectPositions& at, const std::array<bool
   const Region& region = task.goals[static_cast<size_t>(goals_.sortGoalOf(o))].region;
   const Vec2& p = at[static_cast<size_t>(o)];
   double best = std::numeric_limits<double>::infinity();
+  // Free: no neighbour within half the pile's gap of an object there, and none within the push
+  // clearance, which a push's way keeps to its end (pushWay). A place a neighbour ended a push
+  // 0.47 mm from was taken as free and then had no way to it, every plan again, until the task
+  // ran out of time (the sort round a wall and a post).
+  const double least_gap = std::max(settings_.pile_gap_m / 2.0, settings_.push_clearance_m);
   for (const Vec2& q : pilePlaces(region, goals_.radius(o))) {
     bool free = true;
     for (int j = 0; j < goals_.objectCount() && free; ++j) {
       if (j == o || !seen[static_cast<size_t>(j)]) continue;
-      free =
-          (q - at[static_cast<size_t>(j)]).norm() >= goals_.radius(o) + goals_.radius(j) + settings_.pile_gap_m / 2.0;
+      free = (q - at[static_cast<size_t>(j)]).norm() >= goals_.radius(o) + goals_.radius(j) + least_gap;
     }
     if (free && (q - p).norm() < best) {
       best = (q - p).norm();

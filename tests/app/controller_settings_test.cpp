@@ -105,8 +105,10 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTransportDefaults) {
   EXPECT_DOUBLE_EQ(file.nmpc.staging_gap_m, d.nmpc.staging_gap_m);
   EXPECT_DOUBLE_EQ(file.nmpc.reference_window_m, d.nmpc.reference_window_m);
   EXPECT_DOUBLE_EQ(file.nmpc.return_lookahead_m, d.nmpc.return_lookahead_m);
+  EXPECT_DOUBLE_EQ(file.nmpc.return_dead_band_m, d.nmpc.return_dead_band_m);
   // The shared approach pushes along the tangent: the paper's state machine has its own shift.
   EXPECT_DOUBLE_EQ(file.approach.return_lookahead_m, 0.0);
+  EXPECT_DOUBLE_EQ(file.approach.return_dead_band_m, 0.0);
   EXPECT_DOUBLE_EQ(file.nmpc.time_budget_s, d.nmpc.time_budget_s);
   expectSameWorkCost(file.nmpc.work_cost, d.nmpc.work_cost);
   EXPECT_DOUBLE_EQ(file.nmpc.contact_gap_m, d.nmpc.contact_gap_m);
@@ -159,6 +161,7 @@ TEST(ControllerSettingsTest, BadKeysAreErrorsNamingTheKey) {
       {"transport: {pid: {stepmm: 1}}", "transport.pid.stepmm"},
       // A push direction turned away from the path.
       {"transport: {nmpc: {return_lookahead_mm: -1}}", "transport.nmpc.return_lookahead_mm"},
+      {"transport: {nmpc: {return_dead_band_mm: -0.5}}", "transport.nmpc.return_dead_band_mm"},
       {"adaptation: {enabled: maybe}", "adaptation.enabled"},
       {"adaptation: {min_gain: 1.5}", "adaptation.min_gain"},
       {"adaptation: {max_gain: 0.5}", "adaptation.max_gain"},

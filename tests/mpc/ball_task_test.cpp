@@ -18,9 +18,10 @@ struct BallOffItsPath {
   std::shared_ptr<const control::Path> line{control::makeLine(Vec2(-10e-3, 0.0), Vec2(10e-3, 0.0), 1.1e-3)};
 
   /// A task that has seen the ball at `ball` and the droplet at `droplet`, stretched to push.
-  BallTask seen(double return_lookahead_m, const Vec2& droplet, const Vec2& ball) const {
+  BallTask seen(double return_lookahead_m, const Vec2& droplet, const Vec2& ball, double dead_band_m = 0.0) const {
     TransportApproachSettings settings;
     settings.return_lookahead_m = return_lookahead_m;
+    settings.return_dead_band_m = dead_band_m;
     BallTask task(rig, line, settings, 1.8e-3, 0, 0.5 * rig.ball.diameter_m);
     Estimate e;
     e.droplet_position = droplet;
@@ -69,10 +70,22 @@ TEST(BallTask, ABallOnItsPathIsPushedAlongItWithOrWithoutALookahead) {
   EXPECT_NEAR((task.pushDirection() - Vec2::UnitX()).norm(), 0.0, 1e-12);
 }
 
-TEST(BallTask, ANegativeLookaheadIsRefused) {
+TEST(BallTask, WithinItsDeadBandABallIsPushedAlongThePathAndBeyondItByTheExcess) {
+  const BallOffItsPath s;
+  const double lookahead = 2e-3, band = 0.5e-3;
+  const BallTask near = s.seen(lookahead, Vec2(-4e-3, 0.0), Vec2(0.0, 0.4e-3), band);
+  EXPECT_NEAR((near.pushDirection() - Vec2::UnitX()).norm(), 0.0, 1e-12);
+  const BallTask far = s.seen(lookahead, Vec2(-4e-3, 0.0), Vec2(0.0, -1.5e-3), band);
+  EXPECT_NEAR((far.pushDirection() - Vec2(lookahead, 1e-3).normalized()).norm(), 0.0, 1e-12);
+}
+
+TEST(BallTask, ANegativeLookaheadOrDeadBandIsRefused) {
   const BallOffItsPath s;
   TransportApproachSettings settings;
   settings.return_lookahead_m = -1e-3;
+  EXPECT_THROW(BallTask(s.rig, s.line, settings, 1.8e-3, 0, 1e-3), std::invalid_argument);
+  settings.return_lookahead_m = 2e-3;
+  settings.return_dead_band_m = -1e-3;
   EXPECT_THROW(BallTask(s.rig, s.line, settings, 1.8e-3, 0, 1e-3), std::invalid_argument);
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 #include "ferro/tasks/clearance.hpp"
@@ -70,6 +71,39 @@ TEST_F(TaskPlannerTest, ASortPushesTheNearestWorkIntoAFreePlaceOfItsPile) {
   // The route ends behind r2, on the far side from its goal.
   const Vec2 direction = (push.points[1] - push.points[0]).normalized();
   EXPECT_LT((plan.steps[0].points.back() - at[1]).dot(direction), -(1e-3 + rig.droplet.footprint_radius_m));
+}
+
+TEST_F(TaskPlannerTest, APilePlaceANeighbourEndedTooCloseToIsPassedOverForTheNextFreeOne) {
+  // The sort round a wall and a post (seed 1, 2026-12-25): w1, in its pile, ended its push 0.47 mm
+  // from the place nearest y1 — free by the pile's gap, but within the push clearance, so no way
+  // led there; planned again and again, y1 was never pushed.
+  Scene scene;
+  scene.objects = {test::object(rig, "y1", ObjectColour::kYellow, 3.0),
+                   test::object(rig, "w1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  ManipulationTask task;
+  SortGoal big{{mm(12, -10), 5e-3}, {}};
+  big.select.diameter_m = {2.5e-3, 4e-3};
+  task.goals = {big};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const Vec2 y1 = mm(-4, -3);
+  const std::vector<Vec2> places = planner.pilePlaces(big.region, 1.5e-3);
+  const Vec2 nearest = *std::min_element(
+      places.begin(), places.end(), [&](const Vec2& a, const Vec2& b) { return (a - y1).norm() < (b - y1).norm(); });
+  const double gap = 0.47e-3;
+  ASSERT_GT(gap, settings.pile_gap_m / 2);
+  ASSERT_LT(gap, settings.push_clearance_m);
+  const Vec2 w1 = nearest + (nearest - y1).normalized() * (3e-3 + gap);
+  ASSERT_TRUE(big.region.contains(w1));
+  const ObjectPositions at = test::positions({y1, w1});
+  const Plan plan = planner.plan(mm(-4, 6), at, test::allSeen(2), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& push = plan.steps.back();
+  ASSERT_EQ(push.kind, StepKind::kPush);
+  EXPECT_EQ(push.object, 0);
+  EXPECT_NE(push.points.back(), nearest);
+  EXPECT_TRUE(big.region.contains(push.points.back()));
+  EXPECT_GE((push.points.back() - w1).norm() - 3e-3, settings.push_clearance_m - 1e-9);
 }
 
 TEST_F(TaskPlannerTest, APushRoundAWallKeepsTheObjectClearOfIt) {

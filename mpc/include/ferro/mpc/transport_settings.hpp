@@ -36,6 +36,8 @@ struct TransportApproachSettings {
   /// [m] ahead of the ball's nearest one, so that a ball knocked off its path is approached from
   /// the side that pushes it back (the NMPC's, TransportNmpcSettings::return_lookahead_m).
   double return_lookahead_m = 0.0;
+  /// ... turned by the part of the ball's offset beyond this band only [m].
+  double return_dead_band_m = 0.0;
 };
 
 /// The paper's state machine: A approach, B adjust theta and D, C push one step.
@@ -116,11 +118,14 @@ struct TransportNmpcSettings {
   /// Ipopt needed more than its cold iteration cap for it [m].
   double staging_gap_m = 0.3e-3;
   /// The NMPC's push direction (TransportApproachSettings::return_lookahead_m): a ball d off its
-  /// path is pushed at atan(d / return_lookahead) towards it. Along the tangent, a ball knocked
-  /// several millimetres aside was pushed along beside its path, and the droplet stood beside it
-  /// "behind" along the tangent, in touch by the detach rule and unable to turn it (the offset
-  /// line, docs/transport.md) [m].
+  /// path, |d| beyond the dead band, is pushed at atan((|d| - band) / return_lookahead) towards
+  /// it. Along the tangent, a ball knocked several millimetres aside was pushed along beside its
+  /// path, and the droplet stood beside it "behind" along the tangent, in touch by the detach
+  /// rule and unable to turn it (the offset line, docs/transport.md). Without the band every
+  /// push turned with its ball's few tenths of a millimetre of error, and the sort round a wall
+  /// and a post completed on 1 seed of 6 instead of 5 [m].
   double return_lookahead_m = 2e-3;
+  double return_dead_band_m = 0.5e-3;
   /// The ball's reference moves along the path at the path's speed while pushing, but stays
   /// within this arc length of the ball's own progress: it neither runs away from a ball that
   /// was held up (an approach) nor falls behind one that went ahead [m].
