@@ -105,11 +105,14 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   knock_distance_mm: 0.5            # an object nobody works on moved this far: plan again
   step_time_factor: 3.0             # a step is given up after factor x its planned time ...
   step_extra_s: 10.0                # ... plus this
+  push_stall_s: 4.0                 # a push in contact whose object came no nearer its end ...
+  push_stall_progress_mm: 0.02      # ... by this in that long has stalled: done if in goal, else given up
   max_attempts: 4                   # pushes of one object (sweeps of one pair) before giving it up
   max_approaches: 4                 # a push is given up after this many approaches
   max_steps: 150                    # steps of the whole task before it is given up
   back_off_mm: 1.5                  # after a push the droplet backs off this far, keeping its shape
   arrange_done_fraction: 0.3        # an arrange's push is done with its object this fraction of the tolerance from the end
+  arrange_aim_limit_mm: 1.0         # an arrange's push aims past the target by its object's last shortfall, up to this
   sweep_sigma: 3.0                  # a sweep's aspect ratio, long axis along its motion, tip first
   sweep_overrun_mm: 1.5             # a separating sweep ends this far past the objects' contact
   sweep_clearance_mm: 0.2           # the stretched droplet's sides keep this from obstacles in a sweep

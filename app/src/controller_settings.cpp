@@ -191,6 +191,9 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   t.max_steps = s.integer("max_steps", 1, 1000, t.max_steps);
   t.back_off_m = millimetres(s, "back_off_mm", 0.0, 20.0, t.back_off_m);
   t.arrange_done_fraction = s.number("arrange_done_fraction", 0.01, 1.0, t.arrange_done_fraction);
+  t.arrange_aim_limit_m = millimetres(s, "arrange_aim_limit_mm", 0.0, 20.0, t.arrange_aim_limit_m);
+  t.push_stall_s = s.number("push_stall_s", 0.1, 1e3, t.push_stall_s);
+  t.push_stall_progress_m = millimetres(s, "push_stall_progress_mm", 1e-4, 20.0, t.push_stall_progress_m);
   t.sweep_sigma = s.number("sweep_sigma", 1.0 + 1e-6, 100.0, t.sweep_sigma);
   t.sweep_overrun_m = millimetres(s, "sweep_overrun_mm", 0.0, 20.0, t.sweep_overrun_m);
   t.sweep_clearance_m = millimetres(s, "sweep_clearance_mm", 0.0, 20.0, t.sweep_clearance_m);

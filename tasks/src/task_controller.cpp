@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -57,6 +58,8 @@ const char* toString(TaskController::StepEnd how) {
       return "late";
     case TaskController::StepEnd::kLostGrip:
       return "lost grip";
+    case TaskController::StepEnd::kStalled:
+      return "stalled";
     case TaskController::StepEnd::kLost:
       return "lost";
   }
@@ -78,11 +81,13 @@ TaskController::TaskController(const Rig& rig, const Scene& scene, const Manipul
   if (settings.max_attempts < 1 || settings.max_approaches < 1 || settings.max_steps < 1 ||
       !(settings.step_time_factor >= 1.0) || !(settings.step_extra_s >= 0.0) || !(settings.lost_wait_s >= 0.0) ||
       !(settings.knock_distance_m > 0.0) || !(settings.arrive_tolerance_m > 0.0) ||
-      !(settings.settle_speed_m_s > 0.0) || !(settings.settle_wait_s >= 0.0)) {
+      !(settings.settle_speed_m_s > 0.0) || !(settings.settle_wait_s >= 0.0) || !(settings.push_stall_s > 0.0) ||
+      !(settings.push_stall_progress_m > 0.0) || !(settings.arrange_aim_limit_m >= 0.0)) {
     throw std::invalid_argument("TaskController: settings that cannot work");
   }
   active_ = mover_.get();
   ended_.reserve(static_cast<size_t>(settings.max_steps));
+  aim_.fill(Vec2::Zero());
 }
 
 void TaskController::reset() {
@@ -99,6 +104,8 @@ void TaskController::reset() {
   steps_started_ = 0;
   lost_since_s_ = -1.0;
   attempts_.fill(0);
+  aim_.fill(Vec2::Zero());
+  aim_pending_ = -1;
   ended_.clear();
 }
 
@@ -110,6 +117,18 @@ void TaskController::takeOutCoil(int coil) {
 const TaskStep* TaskController::currentStep() const { return stepping_ ? &plan_[next_] : nullptr; }
 
 unsigned TaskController::activeObjects() const { return stepping_ ? plan_[next_].objects : 0u; }
+
+void TaskController::updateAim() {
+  if (aim_pending_ < 0) return;
+  const std::size_t k = static_cast<size_t>(aim_pending_);
+  aim_pending_ = -1;
+  if (!seen_[k]) return;
+  const Vec2 shortfall = goals_.task().targets[static_cast<size_t>(goals_.targetOf(static_cast<int>(k)))].to - at_[k];
+  // A push that got nowhere near (lost its grip, ran out of time) says nothing about the floor.
+  if (shortfall.norm() > settings_.arrange_aim_limit_m) return;
+  const Vec2 aim = aim_[k] + shortfall;
+  aim_[k] = aim.norm() > settings_.arrange_aim_limit_m ? Vec2(aim.normalized() * settings_.arrange_aim_limit_m) : aim;
+}
 
 void TaskController::observe(const Estimate& estimate) {
   for (int i = 0; i < goals_.objectCount(); ++i) {
@@ -142,7 +161,7 @@ void TaskController::hold(const Estimate& estimate, double) {
   active_ = mover_.get();
 }
 
-TaskStep TaskController::backOff(const TaskStep& done, const Estimate& estimate) const {
+TaskStep TaskController::backOff(const TaskStep& done, const Estimate& estimate, bool gave_up) const {
   TaskStep back;
   back.kind = StepKind::kBackOff;
   back.objects = done.objects;
@@ -151,10 +170,15 @@ TaskStep TaskController::backOff(const TaskStep& done, const Estimate& estimate)
   back.sigma = shape.mode == control::DeformationMode::kFixed ? shape.sigma : 1.0;
   back.axis_rad = shape.angle_rad;
   const Vec2& at = estimate.droplet_position;
+  const Vec2 last = done.points.back() - done.points[done.points.size() - 2];
   if (done.kind == StepKind::kSweep) {
     back.points = {at, done.points.front()};
+  } else if (gave_up) {
+    // A push given up may have left the droplet anywhere round its object (approaching again,
+    // beside it): back along the path could be into it.
+    const Vec2 away = at - at_[static_cast<size_t>(done.object)];
+    back.points = {at, at + (away.norm() > 0.0 ? away.normalized() : Vec2(-last.normalized())) * settings_.back_off_m};
   } else {
-    const Vec2 last = done.points.back() - done.points[done.points.size() - 2];
     back.points = {at, at - last.normalized() * settings_.back_off_m};
   }
   back.planned_s = (back.points.back() - at).norm() / settings_.route_speed_m_s;
@@ -172,7 +196,8 @@ void TaskController::replan(const Estimate& estimate, double t_s) {
     hold(estimate, t_s);
     return;
   }
-  Plan plan = planner_.plan(estimate.droplet_position, at_, seen_, attempts_);
+  updateAim();
+  Plan plan = planner_.plan(estimate.droplet_position, at_, seen_, attempts_, aim_);
   switch (plan.status) {
     case Plan::Status::kDone:
       status_ = Status::kDone;
@@ -201,6 +226,8 @@ void TaskController::startStep(const Estimate&, double t_s) {
   ++steps_started_;
   step_start_s_ = t_s;
   if (step.kind == StepKind::kPush) {
+    push_best_m_ = std::numeric_limits<double>::infinity();
+    push_stall_since_s_ = t_s;
     push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object,
                      std::min(step.done_tolerance_m, push_->task().settings().done_tolerance_m));
     active_ = push_.get();
@@ -227,6 +254,21 @@ bool TaskController::stepFinished(const Estimate& estimate, double t_s) const {
   if (step.kind == StepKind::kPush) return push_->task().done();
   return t_s - step_start_s_ >= step.planned_s &&
          (estimate.droplet_position - step.points.back()).norm() <= settings_.arrive_tolerance_m;
+}
+
+bool TaskController::pushStalled(double t_s) {
+  const TaskStep& step = plan_[next_];
+  const double distance = (at_[static_cast<size_t>(step.object)] - step.points.back()).norm();
+  // Only time in contact counts (pushing, or the paper's state machine adjusting the object's
+  // offset): an approach leaves the object where it is by design. The phase is the push
+  // controller's of the last cycle.
+  const bool contact = command_.phase == control::TaskPhase::kPush || command_.phase == control::TaskPhase::kAdjust;
+  if (!contact || distance < push_best_m_ - settings_.push_stall_progress_m) {
+    push_best_m_ = std::min(push_best_m_, distance);
+    push_stall_since_s_ = t_s;
+    return false;
+  }
+  return t_s - push_stall_since_s_ > settings_.push_stall_s;
 }
 
 bool TaskController::knocked(const Estimate&) const {
@@ -286,13 +328,22 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   const bool progress = work && !failed && step.object >= 0 &&
                         goals_.error(step.object, at_) < goals_.error(step.object, planned_at_) - kProgressM;
   if ((work && !progress) || failed) countAttempt();
+  if (step.kind == StepKind::kPush && goals_.task().kind == ManipulationKind::kArrange &&
+      (how == StepEnd::kDone || how == StepEnd::kStalled)) {
+    aim_pending_ = step.object;
+  }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;
     startStep(estimate, t_s);
     return;
   }
-  if (!failed && (step.kind == StepKind::kPush || step.kind == StepKind::kSweep)) {
-    plan_ = {backOff(step, estimate)};
+  // A push given up in contact leaves the droplet touching its object: the next plan's route
+  // would start by rolling it aside (the arrange of four knocked a placed ball 0.9 mm so).
+  const bool touching = step.kind == StepKind::kPush && step.object >= 0 &&
+                        (estimate.droplet_position - at_[static_cast<size_t>(step.object)]).norm() <
+                            goals_.radius(step.object) + rig_.droplet.footprint_radius_m + settings_.back_off_m;
+  if ((!failed && work) || (failed && touching)) {
+    plan_ = {backOff(step, estimate, failed)};
     next_ = 0;
     startStep(estimate, t_s);
     return;
@@ -329,6 +380,10 @@ const control::Command& TaskController::step(const Estimate& estimate, double t_
         }
         if (stepFinished(estimate, t_s)) {
           nextStep(estimate, t_s, StepEnd::kDone);
+          break;
+        }
+        if (plan_[next_].kind == StepKind::kPush && pushStalled(t_s)) {
+          nextStep(estimate, t_s, goals_.inGoal(plan_[next_].object, at_) ? StepEnd::kDone : StepEnd::kStalled);
           break;
         }
         const TaskStep& step = plan_[next_];

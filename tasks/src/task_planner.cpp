@@ -118,10 +118,11 @@ std::vector<Vec2> TaskPlanner::pilePlaces(const Region& region, double radius_m)
   return places;
 }
 
-bool TaskPlanner::goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal) {
+bool TaskPlanner::goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                         const Vec2& aim_offset, Vec2& goal) {
   const ManipulationTask& task = goals_.task();
   if (task.kind == ManipulationKind::kArrange) {
-    goal = task.targets[static_cast<size_t>(goals_.targetOf(o))].to;
+    goal = task.targets[static_cast<size_t>(goals_.targetOf(o))].to + aim_offset;
     return true;
   }
   const Region& region = task.goals[static_cast<size_t>(goals_.sortGoalOf(o))].region;
@@ -493,6 +494,13 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
 
 Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
                        const std::array<int, kMaxObjects>& attempts) {
+  ObjectPositions none;
+  none.fill(Vec2::Zero());
+  return plan(droplet, at, seen, attempts, none);
+}
+
+Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+                       const std::array<int, kMaxObjects>& attempts, const ObjectPositions& aim_offsets) {
   Plan plan;
   if (goals_.complete(at)) {
     bool all_seen = true;
@@ -545,7 +553,7 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
     for (int o = 0; o < goals_.objectCount(); ++o) {
       if (!goals_.concerns(o) || !seen[static_cast<size_t>(o)] || goals_.inGoal(o, at) || exhausted(o)) continue;
       Vec2 goal;
-      if (!goalOf(o, at, seen, goal)) {
+      if (!goalOf(o, at, seen, aim_offsets[static_cast<size_t>(o)], goal)) {
         reasons.push_back(fmt::format("no free place left for object {}", scene_.objects[static_cast<size_t>(o)].id));
         continue;
       }
@@ -565,7 +573,8 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       if (!goals_.concerns(o) || !seen[k] || goals_.inGoal(o, at) || attempts[k] >= settings_.max_attempts) continue;
       Vec2 goal;
       Candidate room;
-      if (goalOf(o, at, seen, goal) && planMakeRoom(o, goal, droplet, at, seen, attempts, room)) consider(room);
+      if (goalOf(o, at, seen, aim_offsets[k], goal) && planMakeRoom(o, goal, droplet, at, seen, attempts, room))
+        consider(room);
     }
   }
   if (found) {

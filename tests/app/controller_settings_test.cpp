@@ -242,6 +242,9 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_EQ(file.max_steps, d.max_steps);
   EXPECT_DOUBLE_EQ(file.back_off_m, d.back_off_m);
   EXPECT_DOUBLE_EQ(file.arrange_done_fraction, d.arrange_done_fraction);
+  EXPECT_DOUBLE_EQ(file.arrange_aim_limit_m, d.arrange_aim_limit_m);
+  EXPECT_DOUBLE_EQ(file.push_stall_s, d.push_stall_s);
+  EXPECT_DOUBLE_EQ(file.push_stall_progress_m, d.push_stall_progress_m);
   EXPECT_DOUBLE_EQ(file.sweep_sigma, d.sweep_sigma);
   EXPECT_DOUBLE_EQ(file.sweep_overrun_m, d.sweep_overrun_m);
   EXPECT_DOUBLE_EQ(file.sweep_clearance_m, d.sweep_clearance_m);
@@ -253,6 +256,17 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_DOUBLE_EQ(file.route.cell_m, d.route.cell_m);
   // A route could not end behind the object it leads to.
   EXPECT_THROW(parseControllerSettings("tasks: {route_clearance_mm: 2.0, staging_gap_mm: 1.5}", "t.yaml"), ConfigError);
+  // A stall that could never be seen, or would be seen at once; an aim that grows without bound.
+  for (const char* bad : {"tasks: {push_stall_s: 0}", "tasks: {push_stall_progress_mm: 0}",
+                          "tasks: {arrange_aim_limit_mm: -1}", "tasks: {arrange_aim_limit_mm: .inf}"}) {
+    try {
+      parseControllerSettings(bad, "t.yaml");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      const std::string key = std::string(bad).substr(8, std::string(bad).find(':', 8) - 8);
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
   // Objects could never count as at rest, or the wait after a knock would run backwards.
   for (const char* bad : {"tasks: {settle_speed_mm_s: 0}", "tasks: {settle_speed_mm_s: .nan}",
                           "tasks: {settle_wait_s: -1}", "tasks: {settle_wait_s: 1e9}"}) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "ferro/model/monopole_field_map.hpp"
 #include "ferro/model/plant.hpp"
@@ -197,6 +198,106 @@ TEST(TaskLoopTest, AKnockedObjectIsLetComeToRestBeforeThePlanIsMadeAgain) {
   EXPECT_EQ(controller->status(), TaskController::Status::kSettling);
   controller->step(drifting, 0.08 + loop.settings.settle_wait_s + 0.02);
   EXPECT_EQ(controller->status(), TaskController::Status::kRunning);
+}
+
+/// The push steps that have ended, in order.
+std::vector<TaskController::EndedStep> endedPushes(const TaskController& controller) {
+  std::vector<TaskController::EndedStep> pushes;
+  for (const TaskController::EndedStep& e : controller.endedSteps())
+    if (e.kind == StepKind::kPush) pushes.push_back(e);
+  return pushes;
+}
+
+TEST(TaskLoopTest, APushThatStallsWithItsObjectInItsGoalEndsDoneWithoutWaitingToBeLate) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  // 0.25 mm short of its target the ball sticks to the floor: inside the task's 0.3 mm, short
+  // of where the push is done.
+  Scene stuck = loop.scene;
+  stuck.objects[0].friction_n = 1e-3;
+  const auto stickShortOfTarget = [&](Plant& plant) {
+    if (plant.state().objects[0].position.x() < 5.75e-3 || plant.scene().objects[0].friction_n == 1e-3) return;
+    plant = Plant(loop.rig, loop.plant_settings, plant.state(), stuck);
+  };
+  const auto firstPushEnded = [](const TaskController& c) { return !endedPushes(c).empty(); };
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  loop.run(
+      plant, *controller, 60.0, [&] { return firstPushEnded(*controller); }, stickShortOfTarget);
+  ASSERT_TRUE(firstPushEnded(*controller));
+  const TaskController::EndedStep stalled = endedPushes(*controller).front();
+  EXPECT_EQ(stalled.how, TaskController::StepEnd::kDone);
+  EXPECT_LT((plant.state().objects[0].position - mm(6, 0)).norm(), loop.task.tolerance_m);
+  const auto done = [&] { return controller->status() == TaskController::Status::kDone; };
+  loop.run(plant, *controller, 60.0, done);
+  EXPECT_EQ(controller->status(), TaskController::Status::kDone) << controller->failure();
+
+  // Without the stall rule the same push is given up only when late, 3 x its 3 s + 10 s after
+  // it began.
+  loop.settings.push_stall_s = 1e3;
+  std::unique_ptr<TaskController> patient = loop.pidTask(mm(-10, 0));
+  Plant again = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  loop.run(
+      again, *patient, 60.0, [&] { return firstPushEnded(*patient); }, stickShortOfTarget);
+  ASSERT_TRUE(firstPushEnded(*patient));
+  EXPECT_EQ(endedPushes(*patient).front().how, TaskController::StepEnd::kLate);
+  EXPECT_GT(endedPushes(*patient).front().end_s, stalled.end_s + 5.0);
+}
+
+TEST(TaskLoopTest, APushThatCannotMoveItsObjectIsGivenUpOnceStalledAndTheDropletBacksAwayFromIt) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  // Stuck to the floor: no push moves it.
+  loop.scene.objects[0].friction_n = 1e-3;
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  loop.run(plant, *controller, 60.0, [&] { return !endedPushes(*controller).empty(); });
+  ASSERT_FALSE(endedPushes(*controller).empty());
+  const TaskController::EndedStep push = endedPushes(*controller).front();
+  EXPECT_EQ(push.how, TaskController::StepEnd::kStalled);
+  EXPECT_EQ(controller->attempts(0), 1);
+  // Long before it would have been late (its 3 s planned, 19 s allowed).
+  EXPECT_LT(push.end_s, 20.0);
+  // The droplet, in touch, backs straight away from the object before anything is planned.
+  const TaskStep* back = controller->currentStep();
+  ASSERT_NE(back, nullptr);
+  ASSERT_EQ(back->kind, StepKind::kBackOff);
+  const Vec2 object = plant.state().objects[0].position;
+  EXPECT_GT((back->points.back() - object).norm(),
+            (back->points.front() - object).norm() + 0.9 * loop.settings.back_off_m);
+}
+
+TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneMissedItBy) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  loop.run(plant, *controller, 60.0, [&] { return !endedPushes(*controller).empty(); });
+  ASSERT_EQ(endedPushes(*controller).size(), 1u);
+  ASSERT_NE(controller->currentStep(), nullptr);
+  ASSERT_EQ(controller->currentStep()->kind, StepKind::kBackOff);
+  // While the droplet backs off, the ball rolls on 0.5 mm (a floor sloping away from it).
+  PlantState rolled = plant.state();
+  rolled.objects[0].position = mm(6.5, 0.1);
+  rolled.ball_position = rolled.objects[0].position;
+  plant = Plant(loop.rig, loop.plant_settings, rolled, loop.scene);
+  const auto pushing = [&] {
+    return controller->currentStep() != nullptr && controller->currentStep()->kind == StepKind::kPush;
+  };
+  loop.run(plant, *controller, rolled.t_s + 30.0, pushing);
+  ASSERT_TRUE(pushing());
+  // The new push, from the other side, aims past the target by the miss: target + (target -
+  // where it lay).
+  const Vec2 shortfall = mm(6, 0) - mm(6.5, 0.1);
+  const Vec2 aim = controller->currentStep()->points.back();
+  EXPECT_LT((aim - (mm(6, 0) + shortfall)).norm(), 0.02e-3) << aim.transpose() / 1e-3;
+  EXPECT_GT((aim - mm(6, 0)).norm(), 0.3e-3);
 }
 
 }  // namespace

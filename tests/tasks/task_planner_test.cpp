@@ -276,6 +276,27 @@ TEST_F(TaskPlannerTest, AGoalNoWayLeadsToIsStuckWithAReasonNamingTheObject) {
   EXPECT_NE(plan.reason.find("r1"), std::string::npos) << plan.reason;
 }
 
+TEST_F(TaskPlannerTest, AnArrangePushAimsPastItsTargetByTheObjectsAimOffset) {
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(8, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  ObjectPositions aims;
+  aims.fill(Vec2::Zero());
+  aims[0] = mm(0.4, -0.1);
+  const Plan plan = planner.plan(mm(-15, 0), test::positions({mm(-8, 0)}), test::allSeen(1), attempts, aims);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& push = plan.steps.back();
+  ASSERT_EQ(push.kind, StepKind::kPush);
+  EXPECT_LT((push.points.back() - mm(8.4, -0.1)).norm(), 1e-12);
+  // Without offsets, to the target itself.
+  const Plan plain = planner.plan(mm(-15, 0), test::positions({mm(-8, 0)}), test::allSeen(1), attempts);
+  EXPECT_LT((plain.steps.back().points.back() - mm(8, 0)).norm(), 1e-12);
+}
+
 TEST_F(TaskPlannerTest, AnObjectOutOfAttemptsIsGivenUpAndAFinishedTaskIsDone) {
   Scene scene;
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};

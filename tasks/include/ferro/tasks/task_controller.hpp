@@ -30,9 +30,10 @@ namespace ferro::tasks {
 class TaskController final : public control::Controller {
  public:
   /// How a step ended: it did what it was for; an object no step worked on moved (knocked); it
-  /// ran out of time (late); its push had to approach too often (lost grip); an object it works
-  /// on left the view (lost).
-  enum class StepEnd { kDone, kKnocked, kLate, kLostGrip, kLost };
+  /// ran out of time (late); its push had to approach too often (lost grip); its push, in
+  /// contact, stopped moving its object short of the goal (stalled); an object it works on left
+  /// the view (lost).
+  enum class StepEnd { kDone, kKnocked, kLate, kLostGrip, kStalled, kLost };
   struct EndedStep {
     int number = 0;
     StepKind kind = StepKind::kRoute;
@@ -81,8 +82,11 @@ class TaskController final : public control::Controller {
   void hold(const Estimate& estimate, double t_s);
   /// The estimated shape as a fixed deformation (none for a droplet about round).
   control::DeformationSpec currentShape(const Estimate& estimate) const;
-  /// The back-off after `done` (a push or a sweep).
-  TaskStep backOff(const TaskStep& done, const Estimate& estimate) const;
+  /// The back-off after `done` (a push or a sweep); after a push given up, straight away from
+  /// its object.
+  TaskStep backOff(const TaskStep& done, const Estimate& estimate, bool gave_up) const;
+  /// The push under way has stalled (TaskSettings::push_stall_s); updates its progress.
+  bool pushStalled(double t_s);
   /// The current step's work counts against its objects (a route's, against the next step's).
   void countAttempt();
   /// Every object in view moves slower than the settle speed.
@@ -98,6 +102,8 @@ class TaskController final : public control::Controller {
   /// An object the current step works on, or its route leads to, is lost.
   bool workLost(const Estimate& estimate) const;
   void observe(const Estimate& estimate);
+  /// Adds the shortfall of the push that has just ended to its object's aim.
+  void updateAim();
 
   Rig rig_;
   Scene scene_;
@@ -121,11 +127,19 @@ class TaskController final : public control::Controller {
   double step_start_s_ = 0.0;
   double lost_since_s_ = -1.0;
   double settle_since_s_ = -1.0;
+  /// The push's object's least distance to the push's end so far, and since when it has been in
+  /// contact without coming nearer by push_stall_progress_m.
+  double push_best_m_ = 0.0;
+  double push_stall_since_s_ = 0.0;
   ObjectPositions at_{};
   std::array<bool, kMaxObjects> seen_{};
   ObjectPositions planned_at_{};
   std::array<bool, kMaxObjects> planned_seen_{};
   std::array<int, kMaxObjects> attempts_{};
+  /// An arrange's aim past each object's target (TaskSettings::arrange_aim_limit_m), and the
+  /// object whose push has just ended (-1: none), whose shortfall the next plan adds to it.
+  ObjectPositions aim_{};
+  int aim_pending_ = -1;
   std::vector<EndedStep> ended_;
   control::Command command_;
 };

@@ -73,6 +73,10 @@ class TaskPlanner {
   /// max_attempts is given up. Objects not seen are neither worked on nor avoided.
   Plan plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
             const std::array<int, kMaxObjects>& attempts);
+  /// The same, an arrange pushing object i to its target plus `aim_offsets[i]` (where pushes
+  /// have been falling short of it; TaskSettings::arrange_aim_limit_m).
+  Plan plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
+            const std::array<int, kMaxObjects>& attempts, const ObjectPositions& aim_offsets);
 
   /// The places of a sort pile inside `region` for objects of radius r: its centre, then rings
   /// outwards, neighbours pile_gap_m apart, each pile_inset_m inside the edge, none within reach
@@ -90,8 +94,10 @@ class TaskPlanner {
   /// The bodies to keep clear of: the obstacles and the seen objects but those in `except`.
   std::vector<Obstacle> bodies(const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
                                unsigned except) const;
-  /// Where object o should go (arrange: its target; sort: its pile's free place nearest to it).
-  bool goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, Vec2& goal);
+  /// Where object o should go (arrange: its target plus its aim offset; sort: its pile's free
+  /// place nearest to it).
+  bool goalOf(int o, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen, const Vec2& aim_offset,
+              Vec2& goal);
   /// Object o's way to `goal`: straight when that is clear of everything else, else round it.
   bool pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
                std::vector<Vec2>& path);

@@ -28,6 +28,14 @@ struct TaskSettings {
   /// step_time_factor plus step_extra_s.
   double step_time_factor = 3.0;
   double step_extra_s = 10.0;
+  /// A push whose object, with the droplet in contact, has come no nearer the push's end by
+  /// push_stall_progress_m for push_stall_s has stalled: it ends at once — done when the object
+  /// is already in its goal, else given up and planned again — instead of when late. (The
+  /// transport NMPC's model has no rolling friction: at the end of a push it can press too
+  /// softly to move the ball its last tenths of a millimetre; the arrange of four waited 14 s
+  /// with y1 0.23 mm from its place, inside the 0.3 mm tolerance.)
+  double push_stall_s = 4.0;
+  double push_stall_progress_m = 0.02e-3;
   /// Pushes of one object (sweeps of one pair) before the task gives it up.
   int max_attempts = 4;
   /// A push whose controller has had to approach again this many times is given up.
@@ -43,6 +51,11 @@ struct TaskSettings {
   /// the push's end: the transport's own done tolerance (0.2 mm) is two thirds of the usual 0.3 mm
   /// and would leave the push's side error and the floor no margin.
   double arrange_done_fraction = 0.3;
+  /// An arrange's push aims past its object's target by what the object's last push fell short
+  /// of it (or overshot, towards it), summed over its pushes, up to this far [m]: the floor's
+  /// rolling resistance and slope stop a ball short of where the push model sends it, and by as
+  /// much again the next time (the arrange of four: 0.22–0.35 mm short, four times, given up).
+  double arrange_aim_limit_m = 1.0e-3;
   /// Sweeps (separating touching objects, poking one out of a slot): the droplet stretched to
   /// this aspect ratio with its long axis along its motion, tip first.
   double sweep_sigma = 3.0;
