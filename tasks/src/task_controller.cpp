@@ -126,6 +126,13 @@ void TaskController::updateAim() {
   const Vec2 shortfall = goals_.task().targets[static_cast<size_t>(goals_.targetOf(static_cast<int>(k)))].to - at_[k];
   // A push that got nowhere near (lost its grip, ran out of time) says nothing about the floor.
   if (shortfall.norm() > settings_.arrange_aim_limit_m) return;
+  // An object carried past its target is pushed back from the other side, where what stopped
+  // it short (or carried it on) acts the other way: aiming further back by the miss would grow
+  // it push by push (the paper's state machine, which overshoots, was thrown 1 mm off so).
+  if (shortfall.dot(aim_push_direction_) < 0.0) {
+    aim_[k].setZero();
+    return;
+  }
   const Vec2 aim = aim_[k] + shortfall;
   aim_[k] = aim.norm() > settings_.arrange_aim_limit_m ? Vec2(aim.normalized() * settings_.arrange_aim_limit_m) : aim;
 }
@@ -331,6 +338,7 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   if (step.kind == StepKind::kPush && goals_.task().kind == ManipulationKind::kArrange &&
       (how == StepEnd::kDone || how == StepEnd::kStalled)) {
     aim_pending_ = step.object;
+    aim_push_direction_ = (step.points.back() - step.points[step.points.size() - 2]).normalized();
   }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;

@@ -445,7 +445,8 @@ bool TaskPlanner::planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, con
 }
 
 bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
-                            const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why) {
+                            const std::array<bool, kMaxObjects>& seen, double overrun_m, Candidate& out,
+                            std::string& why) {
   const Vec2& pi = at[static_cast<size_t>(i)];
   const Vec2& pj = at[static_cast<size_t>(j)];
   const Vec2 u = (pj - pi).normalized();
@@ -465,7 +466,7 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
   bool found = false;
   for (const double side : {1.0, -1.0}) {
     const Vec2 start = contact - side * across * back;
-    const Vec2 end = contact + side * across * settings_.sweep_overrun_m;
+    const Vec2 end = contact + side * across * overrun_m;
     if (routes_.legClearance(start, end + side * across * stretched.a, stretched.b, others) <
         settings_.sweep_clearance_m) {
       continue;
@@ -540,7 +541,7 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
         if (gap >= goals_.task().min_gap_m || exhausted(i) || exhausted(j)) continue;
         Candidate split;
         std::string why;
-        if (planSplit(i, j, droplet, at, seen, split, why)) {
+        if (planSplit(i, j, droplet, at, seen, settings_.sweep_overrun_m, split, why)) {
           // The closest pair first: the droplet fits between others only once they are apart.
           split.cost = gap;
           consider(split);
@@ -575,6 +576,38 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       Candidate room;
       if (goalOf(o, at, seen, aim_offsets[k], goal) && planMakeRoom(o, goal, droplet, at, seen, attempts, room))
         consider(room);
+    }
+  }
+  // Still nothing: a cluster, where the place behind every object lies within a neighbour's
+  // clearance and no neighbour can be pushed out of it (the sort of eight ended so, four objects
+  // about 1 mm apart). Its tightest pair is split by the stretched droplet's tip, as a separation
+  // is; the plans after it find room between them.
+  if (!found && goals_.task().kind != ManipulationKind::kSeparate) {
+    const Footprint tip =
+        Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings_.sweep_sigma, rig_.droplet.footprint_radius_m);
+    const double tip_width = 2.0 * tip.b;
+    const auto unfinished = [&](int o) {
+      const std::size_t k = static_cast<size_t>(o);
+      return goals_.concerns(o) && seen[k] && !goals_.inGoal(o, at) && attempts[k] < settings_.max_attempts;
+    };
+    for (int i = 0; i < goals_.objectCount(); ++i) {
+      for (int j = i + 1; j < goals_.objectCount() && unfinished(i); ++j) {
+        if (!unfinished(j)) continue;
+        const double gap =
+            (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) - goals_.radius(j);
+        Candidate split;
+        std::string why;
+        if (gap >= tip_width) continue;
+        // Inside a cluster a full sweep's tip runs into the next object: then only the front half
+        // of the droplet goes in (its width there opens the gap to 0.87 of the droplet's).
+        if (!planSplit(i, j, droplet, at, seen, settings_.sweep_overrun_m, split, why) &&
+            !planSplit(i, j, droplet, at, seen, -tip.a / 2.0, split, why)) {
+          reasons.push_back(why);
+          continue;
+        }
+        split.cost = gap;
+        consider(split);
+      }
     }
   }
   if (found) {

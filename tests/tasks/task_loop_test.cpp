@@ -271,7 +271,40 @@ TEST(TaskLoopTest, APushThatCannotMoveItsObjectIsGivenUpOnceStalledAndTheDroplet
             (back->points.front() - object).norm() + 0.9 * loop.settings.back_off_m);
 }
 
-TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneMissedItBy) {
+TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneFellShort) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  // The first push stalls with the ball stuck short of its target (from 0.8 mm short on the floor
+  // holds it; it ends outside the 0.3 mm); once that push has ended the floor lets it go.
+  Scene stuck = loop.scene;
+  stuck.objects[0].friction_n = 1e-3;
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  const auto stickOnce = [&](Plant& plant) {
+    const bool stuck_now = plant.scene().objects[0].friction_n == 1e-3;
+    if (endedPushes(*controller).empty() && !stuck_now && plant.state().objects[0].position.x() >= 5.2e-3) {
+      plant = Plant(loop.rig, loop.plant_settings, plant.state(), stuck);
+    } else if (!endedPushes(*controller).empty() && stuck_now) {
+      plant = Plant(loop.rig, loop.plant_settings, plant.state(), loop.scene);
+    }
+  };
+  const auto pushing = [&] {
+    return !endedPushes(*controller).empty() && controller->currentStep() != nullptr &&
+           controller->currentStep()->kind == StepKind::kPush;
+  };
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  loop.run(plant, *controller, 60.0, pushing, stickOnce);
+  ASSERT_TRUE(pushing());
+  ASSERT_EQ(endedPushes(*controller).front().how, TaskController::StepEnd::kStalled);
+  // The next push aims past the target by the shortfall it left: target + (target - where it lay).
+  const Vec2 lay = plant.state().objects[0].position;
+  const Vec2 aim = controller->currentStep()->points.back();
+  EXPECT_LT((aim - (mm(6, 0) + (mm(6, 0) - lay))).norm(), 0.02e-3) << aim.transpose() / 1e-3;
+  EXPECT_GT(aim.x(), 6.3e-3);
+}
+
+TEST(TaskLoopTest, AnArrangeCarriedPastItsTargetIsPushedBackToTheTargetItself) {
   TaskLoop loop;
   loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
   loop.task.kind = ManipulationKind::kArrange;
@@ -282,7 +315,7 @@ TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneMissedIt
   ASSERT_EQ(endedPushes(*controller).size(), 1u);
   ASSERT_NE(controller->currentStep(), nullptr);
   ASSERT_EQ(controller->currentStep()->kind, StepKind::kBackOff);
-  // While the droplet backs off, the ball rolls on 0.5 mm (a floor sloping away from it).
+  // While the droplet backs off, the ball rolls on 0.5 mm past its target.
   PlantState rolled = plant.state();
   rolled.objects[0].position = mm(6.5, 0.1);
   rolled.ball_position = rolled.objects[0].position;
@@ -292,12 +325,9 @@ TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneMissedIt
   };
   loop.run(plant, *controller, rolled.t_s + 30.0, pushing);
   ASSERT_TRUE(pushing());
-  // The new push, from the other side, aims past the target by the miss: target + (target -
-  // where it lay).
-  const Vec2 shortfall = mm(6, 0) - mm(6.5, 0.1);
-  const Vec2 aim = controller->currentStep()->points.back();
-  EXPECT_LT((aim - (mm(6, 0) + shortfall)).norm(), 0.02e-3) << aim.transpose() / 1e-3;
-  EXPECT_GT((aim - mm(6, 0)).norm(), 0.3e-3);
+  // Pushed back from the other side, to the target: aiming 0.5 mm further back, by the miss,
+  // would carry it past by as much the other way (a push that overshoots grows so push by push).
+  EXPECT_LT((controller->currentStep()->points.back() - mm(6, 0)).norm(), 1e-9);
 }
 
 }  // namespace

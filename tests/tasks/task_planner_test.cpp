@@ -297,6 +297,39 @@ TEST_F(TaskPlannerTest, AnArrangePushAimsPastItsTargetByTheObjectsAimOffset) {
   EXPECT_LT((plain.steps.back().points.back() - mm(8, 0)).norm(), 1e-12);
 }
 
+TEST_F(TaskPlannerTest, AClusterNoObjectOfWhichCanBePushedIsSplitByTheDropletsTip) {
+  // Where the sort of eight ended stuck (paper profile, seed 1, 4b534db): four objects about
+  // 1 mm apart, the droplet's place behind each within a neighbour's clearance, the other four
+  // in their piles.
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                   test::object(rig, "r2", ObjectColour::kRed, 3.0),
+                   test::object(rig, "r3", ObjectColour::kRed, 2.0, ObjectShape::kDisc),
+                   test::object(rig, "g1", ObjectColour::kGreen, 2.0),
+                   test::object(rig, "g2", ObjectColour::kGreen, 3.0, ObjectShape::kDisc),
+                   test::object(rig, "g3", ObjectColour::kGreen, 2.0),
+                   test::object(rig, "b1", ObjectColour::kBlue, 3.0),
+                   test::object(rig, "b2", ObjectColour::kBlue, 2.0, ObjectShape::kDisc)};
+  ManipulationTask task;
+  SortGoal red{{mm(-13, -9), 5e-3}, {}}, green{{mm(13, -9), 5e-3}, {}}, blue{{mm(0, 13), 5e-3}, {}};
+  red.select.colour = ObjectColour::kRed;
+  green.select.colour = ObjectColour::kGreen;
+  blue.select.colour = ObjectColour::kBlue;
+  task.goals = {red, green, blue};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(-1.8, 0.2), mm(3.1, -1.5), mm(-12.5, -7.2), mm(10.2, -8.9),
+                                              mm(5.0, 2.0), mm(12.0, -6.7), mm(-0.6, 3.5), mm(-1.3, 11.5)});
+  const Plan plan = planner.plan(mm(-3.4, -3.7), at, test::allSeen(8), attempts);
+  ASSERT_EQ(plan.status, Plan::Status::kSteps) << plan.reason;
+  const TaskStep& sweep = plan.steps.back();
+  ASSERT_EQ(sweep.kind, StepKind::kSweep);
+  // The tightest pair of the cluster: r1 and b1 (1.0 mm apart) or r2 and g2 (0.98 mm).
+  const unsigned r1b1 = 1u << 0 | 1u << 6, r2g2 = 1u << 1 | 1u << 4;
+  EXPECT_TRUE(sweep.objects == r1b1 || sweep.objects == r2g2) << sweep.objects;
+  EXPECT_DOUBLE_EQ(sweep.sigma, settings.sweep_sigma);
+}
+
 TEST_F(TaskPlannerTest, AnObjectOutOfAttemptsIsGivenUpAndAFinishedTaskIsDone) {
   Scene scene;
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};

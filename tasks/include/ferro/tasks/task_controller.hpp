@@ -137,9 +137,11 @@ class TaskController final : public control::Controller {
   std::array<bool, kMaxObjects> planned_seen_{};
   std::array<int, kMaxObjects> attempts_{};
   /// An arrange's aim past each object's target (TaskSettings::arrange_aim_limit_m), and the
-  /// object whose push has just ended (-1: none), whose shortfall the next plan adds to it.
+  /// object whose push has just ended (-1: none), whose shortfall the next plan adds to it, with
+  /// that push's last direction.
   ObjectPositions aim_{};
   int aim_pending_ = -1;
+  Vec2 aim_push_direction_ = Vec2::Zero();
   std::vector<EndedStep> ended_;
   control::Command command_;
 };

@@ -125,9 +125,10 @@ class TaskPlanner {
   /// from which the droplet could get behind it towards `goal` (at most kAsideMaxM away), or false.
   bool planReposition(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
                       const std::array<bool, kMaxObjects>& seen, Candidate& out);
-  /// The steps that split objects i and j, or false.
+  /// The steps that split objects i and j, or false: a sweep whose droplet's centre ends
+  /// `overrun_m` past their contact (negative: short of it, the tip in between).
   bool planSplit(int i, int j, const Vec2& droplet, const ObjectPositions& at,
-                 const std::array<bool, kMaxObjects>& seen, Candidate& out, std::string& why);
+                 const std::array<bool, kMaxObjects>& seen, double overrun_m, Candidate& out, std::string& why);
   /// The steps that make room to push object o to `goal` later, or false: a neighbour pushed
   /// out of where the droplet would stand behind o and of the lane it would push o along.
   bool planMakeRoom(int o, const Vec2& goal, const Vec2& droplet, const ObjectPositions& at,
