@@ -105,6 +105,7 @@ tasks:                              # the task layer (task kinds sort, arrange, 
   knock_distance_mm: 0.5            # an object nobody works on moved this far: plan again
   step_time_factor: 3.0             # a step is given up after factor x its planned time ...
   step_extra_s: 10.0                # ... plus this
+  min_push_mm: 0.25                 # no shorter push is planned (more than transport.approach.done_tolerance_mm)
   push_stall_s: 4.0                 # a push in contact whose object came no nearer its end ...
   push_stall_progress_mm: 0.02      # ... by this in that long has stalled: done if in goal, else given up
   max_attempts: 4                   # pushes of one object (sweeps of one pair) before giving it up

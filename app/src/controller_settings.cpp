@@ -177,7 +177,7 @@ void parseTransport(YamlSection s, mpc::TransportSettings& t) {
   s.finish();
 }
 
-void parseTasks(YamlSection s, tasks::TaskSettings& t) {
+void parseTasks(YamlSection s, tasks::TaskSettings& t, double push_done_tolerance_m) {
   t.route_clearance_m = millimetres(s, "route_clearance_mm", 0.0, 20.0, t.route_clearance_m);
   t.push_clearance_m = millimetres(s, "push_clearance_mm", 0.0, 20.0, t.push_clearance_m);
   t.staging_gap_m = millimetres(s, "staging_gap_mm", 1e-3, 20.0, t.staging_gap_m);
@@ -203,6 +203,12 @@ void parseTasks(YamlSection s, tasks::TaskSettings& t) {
   t.settle_speed_m_s = millimetres(s, "settle_speed_mm_s", 1e-3, 100.0, t.settle_speed_m_s);
   t.settle_wait_s = s.number("settle_wait_s", 0.0, 1e3, t.settle_wait_s);
   t.route.cell_m = millimetres(s, "route_cell_mm", 0.1, 5.0, t.route.cell_m);
+  t.min_push_m = millimetres(s, "min_push_mm", 1e-3, 20.0, t.min_push_m);
+  if (!(t.min_push_m > push_done_tolerance_m)) {
+    s.fail("min_push_mm", fmt::format("expected more than transport.approach.done_tolerance_mm ({:g} mm): a shorter "
+                                      "push is done before it begins",
+                                      push_done_tolerance_m * 1e3));
+  }
   if (t.staging_gap_m < t.route_clearance_m) {
     s.fail("staging_gap_mm", fmt::format("expected at least route_clearance_mm ({:g} mm): a route must be able to end "
                                          "behind the object it leads to",
@@ -259,7 +265,10 @@ ControllerSettings parse(YamlSection root) {
   if (root.has("pid")) parsePid(root.section("pid"), settings.pid);
   if (root.has("nmpc")) parseNmpc(root.section("nmpc"), settings.nmpc);
   if (root.has("transport")) parseTransport(root.section("transport"), settings.transport);
-  if (root.has("tasks")) parseTasks(root.section("tasks"), settings.tasks);
+  // Read even when absent: its defaults are checked against the transport's done tolerance.
+  parseTasks(
+      root.has("tasks") ? root.section("tasks") : YamlSection(YAML::Node(YAML::NodeType::Map), root.file(), "tasks"),
+      settings.tasks, settings.transport.approach.done_tolerance_m);
   if (root.has("adaptation")) parseAdaptation(root.section("adaptation"), settings.adaptation);
   root.finish();
   return settings;

@@ -193,10 +193,13 @@ TaskStep TaskPlanner::pushStep(int o, std::vector<Vec2> points) const {
   push.objects = bit(o);
   push.planned_s = polylineLength(points) / goals_.task().speed_m_s;
   push.points = std::move(points);
-  if (goals_.task().kind == ManipulationKind::kArrange) {
-    push.done_tolerance_m = settings_.arrange_done_fraction * goals_.task().tolerance_m;
-  }
+  push.done_tolerance_m = pushDoneTolerance();
   return push;
+}
+
+double TaskPlanner::pushDoneTolerance() const {
+  return goals_.task().kind == ManipulationKind::kArrange ? settings_.arrange_done_fraction * goals_.task().tolerance_m
+                                                          : std::numeric_limits<double>::infinity();
 }
 
 double TaskPlanner::leaveClearance(int o, const Vec2& p, const std::vector<Obstacle>& others) const {
@@ -266,13 +269,18 @@ bool TaskPlanner::planPush(int o, const Vec2& goal, const Vec2& droplet, const O
   // An object already closer to something than a push keeps (at a slot's corner) may leave it
   // by a way that gets no closer.
   const double leave_clearance = leaveClearance(o, p, poke_others);
+  // An arrange's pushes end finer than the transport's (pushStep): its corrections from a side
+  // may be as short as that.
+  const double least_push = std::min(settings_.min_push_m, pushDoneTolerance());
   ObjectPositions pushed_at = at;
   for (int k = 0; k < kSideDirections; ++k) {
     const Vec2 side = sideDirection(k);
     const double along = (goal - p).dot(side);
     if (along <= 0.0) continue;
     const Vec2 to = p + side * std::min(kSidePushM, along);
-    if (routes_.legClearance(p, to, r, poke_others) < leave_clearance) continue;
+    if ((to - p).norm() < least_push || routes_.legClearance(p, to, r, poke_others) < leave_clearance) {
+      continue;
+    }
     pushed_at[static_cast<size_t>(o)] = to;
     const bool in_goal = goals_.inGoal(o, pushed_at);
     if (found_in_goal && !in_goal) continue;

@@ -244,6 +244,7 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   EXPECT_DOUBLE_EQ(file.arrange_done_fraction, d.arrange_done_fraction);
   EXPECT_DOUBLE_EQ(file.arrange_aim_limit_m, d.arrange_aim_limit_m);
   EXPECT_DOUBLE_EQ(file.push_stall_s, d.push_stall_s);
+  EXPECT_DOUBLE_EQ(file.min_push_m, d.min_push_m);
   EXPECT_DOUBLE_EQ(file.push_stall_progress_m, d.push_stall_progress_m);
   EXPECT_DOUBLE_EQ(file.sweep_sigma, d.sweep_sigma);
   EXPECT_DOUBLE_EQ(file.sweep_overrun_m, d.sweep_overrun_m);
@@ -267,6 +268,19 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
   }
+  // A push no longer than the transport's done tolerance is done before it begins: refused,
+  // also when only the transport's tolerance is raised past the default.
+  for (const char* bad : {"tasks: {min_push_mm: 0.2}", "transport: {approach: {done_tolerance_mm: 0.3}}"}) {
+    try {
+      parseControllerSettings(bad, "t.yaml");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("min_push_mm"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("done_tolerance_mm"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(
+      parseControllerSettings("transport: {approach: {done_tolerance_mm: 0.3}}\ntasks: {min_push_mm: 0.35}", "t.yaml"));
   // Objects could never count as at rest, or the wait after a knock would run backwards.
   for (const char* bad : {"tasks: {settle_speed_mm_s: 0}", "tasks: {settle_speed_mm_s: .nan}",
                           "tasks: {settle_wait_s: -1}", "tasks: {settle_wait_s: 1e9}"}) {

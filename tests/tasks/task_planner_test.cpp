@@ -330,6 +330,38 @@ TEST_F(TaskPlannerTest, AClusterNoObjectOfWhichCanBePushedIsSplitByTheDropletsTi
   EXPECT_DOUBLE_EQ(sweep.sigma, settings.sweep_sigma);
 }
 
+TEST_F(TaskPlannerTest, NoPushShorterThanTheTransportsDoneToleranceIsPlanned) {
+  // The sort of eight (paper profile, seed 5, ec5ee5e) at 72.6 s: g2, blocked towards its pile,
+  // was planned a side push of 0.198 mm — done before it began, four times in 2 s, and given up.
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                   test::object(rig, "r2", ObjectColour::kRed, 3.0),
+                   test::object(rig, "r3", ObjectColour::kRed, 2.0, ObjectShape::kDisc),
+                   test::object(rig, "g1", ObjectColour::kGreen, 2.0),
+                   test::object(rig, "g2", ObjectColour::kGreen, 3.0, ObjectShape::kDisc),
+                   test::object(rig, "g3", ObjectColour::kGreen, 2.0),
+                   test::object(rig, "b1", ObjectColour::kBlue, 3.0),
+                   test::object(rig, "b2", ObjectColour::kBlue, 2.0, ObjectShape::kDisc)};
+  ManipulationTask task;
+  SortGoal red{{mm(-13, -9), 5e-3}, {}}, green{{mm(13, -9), 5e-3}, {}}, blue{{mm(0, 13), 5e-3}, {}};
+  red.select.colour = ObjectColour::kRed;
+  green.select.colour = ObjectColour::kGreen;
+  blue.select.colour = ObjectColour::kBlue;
+  task.goals = {red, green, blue};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const ObjectPositions at = test::positions({mm(-3.18, 2.00), mm(4.07, -2.99), mm(-3.50, 4.55), mm(10.01, -9.01),
+                                              mm(4.29, 1.38), mm(1.39, -3.54), mm(-0.52, 2.07), mm(-1.52, 10.78)});
+  attempts[4] = 1;
+  const Plan plan = planner.plan(mm(8.41, 5.58), at, test::allSeen(8), attempts);
+  for (const TaskStep& step : plan.steps) {
+    if (step.kind != StepKind::kPush) continue;
+    double length = 0.0;
+    for (std::size_t i = 1; i < step.points.size(); ++i) length += (step.points[i] - step.points[i - 1]).norm();
+    EXPECT_GE(length, settings.min_push_m) << scene.objects[static_cast<size_t>(step.object)].id;
+  }
+}
+
 TEST_F(TaskPlannerTest, AnObjectOutOfAttemptsIsGivenUpAndAFinishedTaskIsDone) {
   Scene scene;
   scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};

@@ -3,10 +3,12 @@
 // (TaskPlanner) by two controllers built once — a push controller (the transport NMPC or the
 // paper's state machine) for pushes, and a tracking controller (the tracking NMPC or the
 // paper's PID) for the droplet's routes and sweeps — watched every cycle and planned again
-// when a step ends, fails or runs out of time, when an object nobody works on is knocked, or
+// when a step ends, fails, stalls or runs out of time, when an object nobody works on is knocked, or
 // when an object worked on is lost (the droplet holds still meanwhile; after a knock, until
 // the objects have come to rest). After each push or
-// sweep the droplet backs off, keeping its shape, before the next plan. Planning happens inside
+// sweep, and after a push given up in contact, the droplet backs off, keeping its shape, before
+// the next plan; an arrange's next push of an object aims past its target by what the last fell
+// short. Planning happens inside
 // the cycle in which a step ends: a plan costs about a millisecond on the grid of the route
 // planner (bench/micro: BM_TaskPlan), within the cycle's margin; steady cycles allocate
 // nothing, a new step allocates its path.

@@ -13,7 +13,9 @@
 //     stretched droplet through their contact, across the line of their centres, tip first.
 //   When no object can be pushed, poked or split (clutter: the point behind each lies within
 //   a neighbour's clearance), room is made: the shortest push that moves a neighbour out of
-//   the droplet's place and lane behind an object.
+//   the droplet's place and lane behind an object; when there is none either (a cluster), the
+//   tightest pair of unfinished objects is split by a sweep, as a separation is.
+//   An arrange may aim past an object's target (aim offsets: where its pushes fall short).
 // Each step is a route (the droplet to a point round everything), a push (an object along a
 // path, by the transport controller) or a sweep (the droplet along a straight line, stretched
 // along it, by the tracking controller).
@@ -101,6 +103,9 @@ class TaskPlanner {
   /// Object o's way to `goal`: straight when that is clear of everything else, else round it.
   bool pushWay(int o, const Vec2& goal, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
                std::vector<Vec2>& path);
+  /// The done tolerance of the task's pushes (TaskStep::done_tolerance_m): an arrange's finer
+  /// one, else infinity (the transport controller's own).
+  double pushDoneTolerance() const;
   /// Where the droplet stands to push object o, at p, in `direction`.
   Vec2 stagingFor(int o, const Vec2& p, const Vec2& direction) const;
   /// The lane the round droplet sweeps while it pushes object o straight from `from` to `to`:

@@ -36,6 +36,12 @@ struct TaskSettings {
   /// with y1 0.23 mm from its place, inside the 0.3 mm tolerance.)
   double push_stall_s = 4.0;
   double push_stall_progress_m = 0.02e-3;
+  /// No push shorter than this is planned [m]: the transport controllers are done with a push
+  /// within their done tolerance (0.2 mm) of its end, so a shorter one ends before it begins and
+  /// costs its object an attempt (the sort of eight gave a 3 mm disc up so, planning it a 0.198 mm
+  /// side push four times in 2 s). More than the transport's done tolerance (checked when read);
+  /// an arrange's pushes, done finer (arrange_done_fraction), may be as short as their tolerance.
+  double min_push_m = 0.25e-3;
   /// Pushes of one object (sweeps of one pair) before the task gives it up.
   int max_attempts = 4;
   /// A push whose controller has had to approach again this many times is given up.
