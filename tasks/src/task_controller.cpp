@@ -106,6 +106,7 @@ void TaskController::reset() {
   attempts_.fill(0);
   aim_.fill(Vec2::Zero());
   aim_pending_ = -1;
+  left_goal_.fill(0);
   ended_.clear();
 }
 
@@ -123,12 +124,13 @@ void TaskController::updateAim() {
   const std::size_t k = static_cast<size_t>(aim_pending_);
   aim_pending_ = -1;
   if (!seen_[k]) return;
+  if (aim_pending_in_goal_ && !goals_.inGoal(static_cast<int>(k), at_)) ++left_goal_[k];
   const Vec2 shortfall = goals_.task().targets[static_cast<size_t>(goals_.targetOf(static_cast<int>(k)))].to - at_[k];
   // A push that got nowhere near (lost its grip, ran out of time) says nothing about the floor.
   if (shortfall.norm() > settings_.arrange_aim_limit_m) return;
   // An object carried past its target is pushed back from the other side, where what stopped
   // it short (or carried it on) acts the other way: aiming further back by the miss would grow
-  // it push by push (the paper's state machine, which overshoots, was thrown 1 mm off so).
+  // it push by push (the paper's state machine, which overshoots, placed one object of four so on two seeds).
   if (shortfall.dot(aim_push_direction_) < 0.0) {
     aim_[k].setZero();
     return;
@@ -214,6 +216,16 @@ void TaskController::replan(const Estimate& estimate, double t_s) {
     case Plan::Status::kStuck:
       status_ = Status::kStuck;
       failure_ = std::move(plan.reason);
+      // An object given up that kept leaving its goal after pushes that ended in it: no push
+      // can help where the floor does not hold it (docs/tasks.md, "Where no push can help").
+      for (int i = 0; i < goals_.objectCount(); ++i) {
+        const std::size_t k = static_cast<size_t>(i);
+        if (attempts_[k] < settings_.max_attempts || left_goal_[k] < 2) continue;
+        failure_ += fmt::format(
+            "; object {} left its goal after {} pushes that ended in it: the floor there does "
+            "not hold it",
+            scene_.objects[k].id, left_goal_[k]);
+      }
       hold(estimate, t_s);
       return;
     case Plan::Status::kSteps:
@@ -233,7 +245,7 @@ void TaskController::startStep(const Estimate&, double t_s) {
   ++steps_started_;
   step_start_s_ = t_s;
   if (step.kind == StepKind::kPush) {
-    push_best_m_ = std::numeric_limits<double>::infinity();
+    push_best_progress_m_ = -std::numeric_limits<double>::infinity();
     push_stall_since_s_ = t_s;
     push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object,
                      std::min(step.done_tolerance_m, push_->task().settings().done_tolerance_m));
@@ -264,14 +276,15 @@ bool TaskController::stepFinished(const Estimate& estimate, double t_s) const {
 }
 
 bool TaskController::pushStalled(double t_s) {
-  const TaskStep& step = plan_[next_];
-  const double distance = (at_[static_cast<size_t>(step.object)] - step.points.back()).norm();
+  // Progress along the push's path, not nearness to its end: a push round an obstacle may lead
+  // away from its end for a while.
+  const double progress = push_->task().progress();
   // Only time in contact counts (pushing, or the paper's state machine adjusting the object's
   // offset): an approach leaves the object where it is by design. The phase is the push
   // controller's of the last cycle.
   const bool contact = command_.phase == control::TaskPhase::kPush || command_.phase == control::TaskPhase::kAdjust;
-  if (!contact || distance < push_best_m_ - settings_.push_stall_progress_m) {
-    push_best_m_ = std::min(push_best_m_, distance);
+  if (!contact || progress > push_best_progress_m_ + settings_.push_stall_progress_m) {
+    push_best_progress_m_ = std::max(push_best_progress_m_, progress);
     push_stall_since_s_ = t_s;
     return false;
   }
@@ -338,6 +351,7 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   if (step.kind == StepKind::kPush && goals_.task().kind == ManipulationKind::kArrange &&
       (how == StepEnd::kDone || how == StepEnd::kStalled)) {
     aim_pending_ = step.object;
+    aim_pending_in_goal_ = goals_.inGoal(step.object, at_);
     aim_push_direction_ = (step.points.back() - step.points[step.points.size() - 2]).normalized();
   }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {

@@ -330,5 +330,35 @@ TEST(TaskLoopTest, AnArrangeCarriedPastItsTargetIsPushedBackToTheTargetItself) {
   EXPECT_LT((controller->currentStep()->points.back() - mm(6, 0)).norm(), 1e-9);
 }
 
+TEST(TaskLoopTest, AnObjectThatKeepsLeavingItsGoalIsGivenUpSayingTheFloorDoesNotHoldIt) {
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(6, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
+  // After every push that leaves it in its goal the ball rolls 0.4 mm on, away from the droplet
+  // (a floor steeper than its rolling resistance all round the target).
+  std::size_t handled = 0;
+  const auto rollOn = [&](Plant& plant) {
+    const std::vector<TaskController::EndedStep> pushes = endedPushes(*controller);
+    if (pushes.size() == handled) return;
+    handled = pushes.size();
+    PlantState s = plant.state();
+    if (pushes.back().how != TaskController::StepEnd::kDone ||
+        (s.objects[0].position - mm(6, 0)).norm() > loop.task.tolerance_m) {
+      return;
+    }
+    s.objects[0].position += 0.4e-3 * (s.objects[0].position - s.droplet_position).normalized();
+    s.ball_position = s.objects[0].position;
+    plant = Plant(loop.rig, loop.plant_settings, s, loop.scene);
+  };
+  Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
+  const auto stuck = [&] { return controller->status() == TaskController::Status::kStuck; };
+  loop.run(plant, *controller, 150.0, stuck, rollOn);
+  ASSERT_EQ(controller->status(), TaskController::Status::kStuck);
+  EXPECT_NE(controller->failure().find("given up"), std::string::npos) << controller->failure();
+  EXPECT_NE(controller->failure().find("the floor there does not hold it"), std::string::npos) << controller->failure();
+}
+
 }  // namespace
 }  // namespace ferro::tasks
