@@ -107,6 +107,7 @@ void TaskController::reset() {
   aim_.fill(Vec2::Zero());
   aim_pending_ = -1;
   left_goal_.fill(0);
+  placed_.fill(false);
   ended_.clear();
 }
 
@@ -124,7 +125,6 @@ void TaskController::updateAim() {
   const std::size_t k = static_cast<size_t>(aim_pending_);
   aim_pending_ = -1;
   if (!seen_[k]) return;
-  if (aim_pending_in_goal_ && !goals_.inGoal(static_cast<int>(k), at_)) ++left_goal_[k];
   const Vec2 shortfall = goals_.task().targets[static_cast<size_t>(goals_.targetOf(static_cast<int>(k)))].to - at_[k];
   // A push that got nowhere near (lost its grip, ran out of time) says nothing about the floor.
   if (shortfall.norm() > settings_.arrange_aim_limit_m) return;
@@ -137,6 +137,16 @@ void TaskController::updateAim() {
   }
   const Vec2 aim = aim_[k] + shortfall;
   aim_[k] = aim.norm() > settings_.arrange_aim_limit_m ? Vec2(aim.normalized() * settings_.arrange_aim_limit_m) : aim;
+}
+
+void TaskController::countLeftGoals() {
+  for (int i = 0; i < goals_.objectCount(); ++i) {
+    const std::size_t k = static_cast<size_t>(i);
+    if (!placed_[k] || !seen_[k] || goals_.inGoal(i, at_)) continue;
+    placed_[k] = false;
+    // Moved less than a knock: it rolled (a knock is another step's doing).
+    if ((at_[k] - placed_at_[k]).norm() < settings_.knock_distance_m) ++left_goal_[k];
+  }
 }
 
 void TaskController::observe(const Estimate& estimate) {
@@ -206,6 +216,7 @@ void TaskController::replan(const Estimate& estimate, double t_s) {
     return;
   }
   updateAim();
+  countLeftGoals();
   Plan plan = planner_.plan(estimate.droplet_position, at_, seen_, attempts_, aim_);
   switch (plan.status) {
     case Plan::Status::kDone:
@@ -245,7 +256,7 @@ void TaskController::startStep(const Estimate&, double t_s) {
   ++steps_started_;
   step_start_s_ = t_s;
   if (step.kind == StepKind::kPush) {
-    push_best_progress_m_ = -std::numeric_limits<double>::infinity();
+    push_best_m_ = std::numeric_limits<double>::infinity();
     push_stall_since_s_ = t_s;
     push_->startPush(control::makePolyline(step.points, goals_.task().speed_m_s, false), step.object,
                      std::min(step.done_tolerance_m, push_->task().settings().done_tolerance_m));
@@ -276,15 +287,17 @@ bool TaskController::stepFinished(const Estimate& estimate, double t_s) const {
 }
 
 bool TaskController::pushStalled(double t_s) {
-  // Progress along the push's path, not nearness to its end: a push round an obstacle may lead
-  // away from its end for a while.
-  const double progress = push_->task().progress();
+  const TaskStep& step = plan_[next_];
+  // Nearness to the push's end, not progress along its path: an arrange's push converges on
+  // its end sideways too, and judged by progress alone it ended pushes as soon as their object
+  // was inside the tolerance (the arrange of four then completed on one seed of three, not two).
+  const double distance = (at_[static_cast<size_t>(step.object)] - step.points.back()).norm();
   // Only time in contact counts (pushing, or the paper's state machine adjusting the object's
   // offset): an approach leaves the object where it is by design. The phase is the push
   // controller's of the last cycle.
   const bool contact = command_.phase == control::TaskPhase::kPush || command_.phase == control::TaskPhase::kAdjust;
-  if (!contact || progress > push_best_progress_m_ + settings_.push_stall_progress_m) {
-    push_best_progress_m_ = std::max(push_best_progress_m_, progress);
+  if (!contact || distance < push_best_m_ - settings_.push_stall_progress_m) {
+    push_best_m_ = std::min(push_best_m_, distance);
     push_stall_since_s_ = t_s;
     return false;
   }
@@ -348,10 +361,14 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   const bool progress = work && !failed && step.object >= 0 &&
                         goals_.error(step.object, at_) < goals_.error(step.object, planned_at_) - kProgressM;
   if ((work && !progress) || failed) countAttempt();
+  if (step.kind == StepKind::kPush && (how == StepEnd::kDone || how == StepEnd::kStalled)) {
+    const std::size_t k = static_cast<size_t>(step.object);
+    placed_[k] = goals_.inGoal(step.object, at_);
+    placed_at_[k] = at_[k];
+  }
   if (step.kind == StepKind::kPush && goals_.task().kind == ManipulationKind::kArrange &&
       (how == StepEnd::kDone || how == StepEnd::kStalled)) {
     aim_pending_ = step.object;
-    aim_pending_in_goal_ = goals_.inGoal(step.object, at_);
     aim_push_direction_ = (step.points.back() - step.points[step.points.size() - 2]).normalized();
   }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {

@@ -106,6 +106,8 @@ class TaskController final : public control::Controller {
   void observe(const Estimate& estimate);
   /// Adds the shortfall of the push that has just ended to its object's aim.
   void updateAim();
+  /// Counts the objects placed by their last push that have rolled out of their goals since.
+  void countLeftGoals();
 
   Rig rig_;
   Scene scene_;
@@ -129,9 +131,9 @@ class TaskController final : public control::Controller {
   double step_start_s_ = 0.0;
   double lost_since_s_ = -1.0;
   double settle_since_s_ = -1.0;
-  /// The push's object's furthest progress along the push's path so far, and since when it has
-  /// been in contact without getting further by push_stall_progress_m.
-  double push_best_progress_m_ = 0.0;
+  /// The push's object's least distance to the push's end so far, and since when it has been in
+  /// contact without coming nearer by push_stall_progress_m.
+  double push_best_m_ = 0.0;
   double push_stall_since_s_ = 0.0;
   ObjectPositions at_{};
   std::array<bool, kMaxObjects> seen_{};
@@ -143,9 +145,11 @@ class TaskController final : public control::Controller {
   /// that push's last direction.
   ObjectPositions aim_{};
   int aim_pending_ = -1;
-  bool aim_pending_in_goal_ = false;
   Vec2 aim_push_direction_ = Vec2::Zero();
-  /// Times each object was out of its goal at the plan after a push that ended with it in it.
+  /// Each object's last push ended with it in its goal, there; the times it was seen out of its
+  /// goal since, moved less than a knock (it rolled off).
+  std::array<bool, kMaxObjects> placed_{};
+  ObjectPositions placed_at_{};
   std::array<int, kMaxObjects> left_goal_{};
   std::vector<EndedStep> ended_;
   control::Command command_;

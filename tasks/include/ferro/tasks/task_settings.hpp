@@ -28,8 +28,8 @@ struct TaskSettings {
   /// step_time_factor plus step_extra_s.
   double step_time_factor = 3.0;
   double step_extra_s = 10.0;
-  /// A push whose object, with the droplet in contact, has got no further along the push's path
-  /// by push_stall_progress_m for push_stall_s has stalled: it ends at once — done when the object
+  /// A push whose object, with the droplet in contact, has come no nearer the push's end by
+  /// push_stall_progress_m for push_stall_s has stalled: it ends at once — done when the object
   /// is already in its goal, else given up and planned again — instead of when late. (The
   /// transport NMPC's model has no rolling friction: at the end of a push it can press too
   /// softly to move the ball its last tenths of a millimetre; the arrange of four waited 14 s
