@@ -361,15 +361,16 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   const bool progress = work && !failed && step.object >= 0 &&
                         goals_.error(step.object, at_) < goals_.error(step.object, planned_at_) - kProgressM;
   if ((work && !progress) || failed) countAttempt();
+  // A push that delivered as far as it could: where it left its object tells the next plans
+  // whether the floor holds it there and, in an arrange, how far past the target to aim.
   if (step.kind == StepKind::kPush && (how == StepEnd::kDone || how == StepEnd::kStalled)) {
     const std::size_t k = static_cast<size_t>(step.object);
     placed_[k] = goals_.inGoal(step.object, at_);
     placed_at_[k] = at_[k];
-  }
-  if (step.kind == StepKind::kPush && goals_.task().kind == ManipulationKind::kArrange &&
-      (how == StepEnd::kDone || how == StepEnd::kStalled)) {
-    aim_pending_ = step.object;
-    aim_push_direction_ = (step.points.back() - step.points[step.points.size() - 2]).normalized();
+    if (goals_.task().kind == ManipulationKind::kArrange) {
+      aim_pending_ = step.object;
+      aim_push_direction_ = (step.points.back() - step.points[step.points.size() - 2]).normalized();
+    }
   }
   if (!failed && step.kind == StepKind::kRoute && next_ + 1 < plan_.size()) {
     ++next_;

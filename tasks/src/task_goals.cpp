@@ -68,6 +68,11 @@ int TaskGoals::objectsTotal() const {
   return static_cast<int>(std::count(concerned_.begin(), concerned_.begin() + object_count_, true));
 }
 
+double TaskGoals::gap(int i, int j, const ObjectPositions& at) const {
+  const std::size_t a = static_cast<size_t>(i), b = static_cast<size_t>(j);
+  return (at[a] - at[b]).norm() - radius_[a] - radius_[b];
+}
+
 double TaskGoals::error(int object, const ObjectPositions& at) const {
   const std::size_t i = static_cast<size_t>(object);
   if (!concerned_[i]) return 0.0;
@@ -83,9 +88,7 @@ double TaskGoals::error(int object, const ObjectPositions& at) const {
       double lacking = 0.0;
       for (int other : task_.separate) {
         if (other == object) continue;
-        const double gap =
-            (p - at[static_cast<size_t>(other)]).norm() - radius_[i] - radius_[static_cast<size_t>(other)];
-        lacking = std::max(lacking, task_.min_gap_m - gap);
+        lacking = std::max(lacking, task_.min_gap_m - gap(object, other, at));
       }
       return lacking;
     }

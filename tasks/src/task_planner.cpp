@@ -459,7 +459,7 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
   const Vec2& pj = at[static_cast<size_t>(j)];
   const Vec2 u = (pj - pi).normalized();
   const double ri = goals_.radius(i), rj = goals_.radius(j);
-  const double gap = (pj - pi).norm() - ri - rj;
+  const double gap = goals_.gap(i, j, at);
   const Vec2 contact = pi + u * (ri + std::max(gap, 0.0) / 2.0);
   const Vec2 across(-u.y(), u.x());
   const double speed = goals_.task().speed_m_s;
@@ -544,8 +544,7 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       for (std::size_t b = a + 1; b < named.size(); ++b) {
         const int i = named[a], j = named[b];
         if (!seen[static_cast<size_t>(i)] || !seen[static_cast<size_t>(j)]) continue;
-        const double gap =
-            (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) - goals_.radius(j);
+        const double gap = goals_.gap(i, j, at);
         if (gap >= goals_.task().min_gap_m || exhausted(i) || exhausted(j)) continue;
         Candidate split;
         std::string why;
@@ -575,15 +574,22 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
       }
     }
   }
+  // An object the task still has to place and has not given up (making room and splitting
+  // clusters are for those only).
+  const auto unfinished = [&](int o) {
+    const std::size_t k = static_cast<size_t>(o);
+    return goals_.concerns(o) && seen[k] && !goals_.inGoal(o, at) && attempts[k] < settings_.max_attempts;
+  };
   // Nothing can be pushed as it is: make room for the first push that could follow.
   if (!found && goals_.task().kind != ManipulationKind::kSeparate) {
     for (int o = 0; o < goals_.objectCount(); ++o) {
-      const std::size_t k = static_cast<size_t>(o);
-      if (!goals_.concerns(o) || !seen[k] || goals_.inGoal(o, at) || attempts[k] >= settings_.max_attempts) continue;
+      if (!unfinished(o)) continue;
       Vec2 goal;
       Candidate room;
-      if (goalOf(o, at, seen, aim_offsets[k], goal) && planMakeRoom(o, goal, droplet, at, seen, attempts, room))
+      if (goalOf(o, at, seen, aim_offsets[static_cast<size_t>(o)], goal) &&
+          planMakeRoom(o, goal, droplet, at, seen, attempts, room)) {
         consider(room);
+      }
     }
   }
   // Still nothing: a cluster, where the place behind every object lies within a neighbour's
@@ -594,18 +600,12 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
     const Footprint tip =
         Footprint::fromSigma(Vec2::Zero(), Vec2::UnitX(), settings_.sweep_sigma, rig_.droplet.footprint_radius_m);
     const double tip_width = 2.0 * tip.b;
-    const auto unfinished = [&](int o) {
-      const std::size_t k = static_cast<size_t>(o);
-      return goals_.concerns(o) && seen[k] && !goals_.inGoal(o, at) && attempts[k] < settings_.max_attempts;
-    };
     for (int i = 0; i < goals_.objectCount(); ++i) {
       for (int j = i + 1; j < goals_.objectCount() && unfinished(i); ++j) {
-        if (!unfinished(j)) continue;
-        const double gap =
-            (at[static_cast<size_t>(i)] - at[static_cast<size_t>(j)]).norm() - goals_.radius(i) - goals_.radius(j);
+        const double gap = goals_.gap(i, j, at);
+        if (!unfinished(j) || gap >= tip_width) continue;
         Candidate split;
         std::string why;
-        if (gap >= tip_width) continue;
         // Inside a cluster a full sweep's tip runs into the next object: then only the front half
         // of the droplet goes in (its width there opens the gap to 0.87 of the droplet's).
         if (!planSplit(i, j, droplet, at, seen, settings_.sweep_overrun_m, split, why) &&

@@ -1,5 +1,6 @@
 // The controller settings file: config/controllers.yaml states the defaults; bad keys are errors.
 
+#include <initializer_list>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,16 @@
 
 namespace ferro::app {
 namespace {
+
+/// The settings text is refused, its message naming every one of `words`.
+void expectRefusedNaming(const std::string& yaml, std::initializer_list<const char*> words) {
+  try {
+    parseControllerSettings(yaml, "t.yaml");
+    ADD_FAILURE() << yaml << " was accepted";
+  } catch (const ConfigError& e) {
+    for (const char* word : words) EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+  }
+}
 
 void expectSameWorkCost(const mpc::WorkCost& a, const mpc::WorkCost& b) {
   EXPECT_DOUBLE_EQ(a.setup_s, b.setup_s);
@@ -258,42 +269,21 @@ TEST(ControllerSettingsTest, ShippedFileStatesTheTaskDefaults) {
   // A route could not end behind the object it leads to.
   EXPECT_THROW(parseControllerSettings("tasks: {route_clearance_mm: 2.0, staging_gap_mm: 1.5}", "t.yaml"), ConfigError);
   // A stall that could never be seen, or would be seen at once; an aim that grows without bound.
-  for (const char* bad : {"tasks: {push_stall_s: 0}", "tasks: {push_stall_progress_mm: 0}",
-                          "tasks: {arrange_aim_limit_mm: -1}", "tasks: {arrange_aim_limit_mm: .inf}"}) {
-    try {
-      parseControllerSettings(bad, "t.yaml");
-      ADD_FAILURE() << bad << " was accepted";
-    } catch (const ConfigError& e) {
-      const std::string key = std::string(bad).substr(8, std::string(bad).find(':', 8) - 8);
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
-  }
+  expectRefusedNaming("tasks: {push_stall_s: 0}", {"push_stall_s"});
+  expectRefusedNaming("tasks: {push_stall_progress_mm: 0}", {"push_stall_progress_mm"});
+  expectRefusedNaming("tasks: {arrange_aim_limit_mm: -1}", {"arrange_aim_limit_mm"});
+  expectRefusedNaming("tasks: {arrange_aim_limit_mm: .inf}", {"arrange_aim_limit_mm"});
   // A push no longer than the transport's done tolerance is done before it begins: refused,
   // also when only the transport's tolerance is raised past the default.
-  for (const char* bad : {"tasks: {min_push_mm: 0.2}", "transport: {approach: {done_tolerance_mm: 0.3}}"}) {
-    try {
-      parseControllerSettings(bad, "t.yaml");
-      ADD_FAILURE() << bad << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("min_push_mm"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("done_tolerance_mm"), std::string::npos) << e.what();
-    }
-  }
+  expectRefusedNaming("tasks: {min_push_mm: 0.2}", {"min_push_mm", "done_tolerance_mm"});
+  expectRefusedNaming("transport: {approach: {done_tolerance_mm: 0.3}}", {"min_push_mm", "done_tolerance_mm"});
   EXPECT_NO_THROW(
       parseControllerSettings("transport: {approach: {done_tolerance_mm: 0.3}}\ntasks: {min_push_mm: 0.35}", "t.yaml"));
   // Objects could never count as at rest, or the wait after a knock would run backwards.
-  for (const char* bad : {"tasks: {settle_speed_mm_s: 0}", "tasks: {settle_speed_mm_s: .nan}",
-                          "tasks: {settle_wait_s: -1}", "tasks: {settle_wait_s: 1e9}"}) {
-    try {
-      parseControllerSettings(bad, "t.yaml");
-      ADD_FAILURE() << bad << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string(bad).find("speed") != std::string::npos ? "settle_speed_mm_s"
-                                                                                               : "settle_wait_s"),
-                std::string::npos)
-          << e.what();
-    }
-  }
+  expectRefusedNaming("tasks: {settle_speed_mm_s: 0}", {"settle_speed_mm_s"});
+  expectRefusedNaming("tasks: {settle_speed_mm_s: .nan}", {"settle_speed_mm_s"});
+  expectRefusedNaming("tasks: {settle_wait_s: -1}", {"settle_wait_s"});
+  expectRefusedNaming("tasks: {settle_wait_s: 1e9}", {"settle_wait_s"});
 }
 
 }  // namespace

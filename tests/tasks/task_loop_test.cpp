@@ -48,6 +48,13 @@ struct TaskLoop {
   ManipulationTask task;
   TaskSettings settings;
 
+  /// One 2 mm red ball, r1, to be arranged at `target`.
+  void arrangeOneBall(const Vec2& target) {
+    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0)};
+    task.kind = ManipulationKind::kArrange;
+    task.targets = {{0, target}};
+  }
+
   /// `counted`, when given, is set to the tracking controller, which counts its references.
   std::unique_ptr<TaskController> pidTask(const Vec2& droplet, CountingMover** counted = nullptr) const {
     const mpc::TransportSettings transport;
@@ -85,9 +92,7 @@ struct TaskLoop {
 
 TEST(TaskLoopTest, AnObjectKnockedOutOfItsPlaceIsPushedBack) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
   Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
   const auto done = [&] { return controller->status() == TaskController::Status::kDone; };
@@ -136,9 +141,7 @@ TEST(TaskLoopTest, AnObjectTheDropletCannotReachEndsStuckWithTheReasonAndTheDrop
 
 TEST(TaskLoopTest, ALostObjectIsWaitedForWithTheDropletHeld) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
   Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
   // The first step starts with the object in view.
@@ -210,9 +213,7 @@ std::vector<TaskController::EndedStep> endedPushes(const TaskController& control
 
 TEST(TaskLoopTest, APushThatStallsWithItsObjectInItsGoalEndsDoneWithoutWaitingToBeLate) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   // 0.25 mm short of its target the ball sticks to the floor: inside the task's 0.3 mm, short
   // of where the push is done.
   Scene stuck = loop.scene;
@@ -248,11 +249,9 @@ TEST(TaskLoopTest, APushThatStallsWithItsObjectInItsGoalEndsDoneWithoutWaitingTo
 
 TEST(TaskLoopTest, APushThatCannotMoveItsObjectIsGivenUpOnceStalledAndTheDropletBacksAwayFromIt) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
+  loop.arrangeOneBall(mm(6, 0));
   // Stuck to the floor: no push moves it.
   loop.scene.objects[0].friction_n = 1e-3;
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
   Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
   loop.run(plant, *controller, 60.0, [&] { return !endedPushes(*controller).empty(); });
@@ -273,9 +272,7 @@ TEST(TaskLoopTest, APushThatCannotMoveItsObjectIsGivenUpOnceStalledAndTheDroplet
 
 TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneFellShort) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   // The first push stalls with the ball stuck short of its target (from 0.8 mm short on the floor
   // holds it; it ends outside the 0.3 mm); once that push has ended the floor lets it go.
   Scene stuck = loop.scene;
@@ -306,9 +303,7 @@ TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneFellShor
 
 TEST(TaskLoopTest, AnArrangeCarriedPastItsTargetIsPushedBackToTheTargetItself) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
   Plant plant = loop.makePlant(mm(-10, 0), {mm(0, 0)});
   loop.run(plant, *controller, 60.0, [&] { return !endedPushes(*controller).empty(); });
@@ -332,9 +327,7 @@ TEST(TaskLoopTest, AnArrangeCarriedPastItsTargetIsPushedBackToTheTargetItself) {
 
 TEST(TaskLoopTest, AnObjectThatKeepsLeavingItsGoalIsGivenUpSayingTheFloorDoesNotHoldIt) {
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0)};
-  loop.task.kind = ManipulationKind::kArrange;
-  loop.task.targets = {{0, mm(6, 0)}};
+  loop.arrangeOneBall(mm(6, 0));
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-10, 0));
   // After every push that leaves it in its goal the ball rolls 0.4 mm on, away from the droplet
   // (a floor steeper than its rolling resistance all round the target).

@@ -28,6 +28,30 @@ class TaskPlannerTest : public ::testing::Test {
     return scene;
   }
 
+  /// The objects of scenarios/manip-sort-piles.yaml (paper's sort: three colours, two sizes).
+  Scene sortOfEight() const {
+    Scene scene;
+    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                     test::object(rig, "r2", ObjectColour::kRed, 3.0),
+                     test::object(rig, "r3", ObjectColour::kRed, 2.0, ObjectShape::kDisc),
+                     test::object(rig, "g1", ObjectColour::kGreen, 2.0),
+                     test::object(rig, "g2", ObjectColour::kGreen, 3.0, ObjectShape::kDisc),
+                     test::object(rig, "g3", ObjectColour::kGreen, 2.0),
+                     test::object(rig, "b1", ObjectColour::kBlue, 3.0),
+                     test::object(rig, "b2", ObjectColour::kBlue, 2.0, ObjectShape::kDisc)};
+    return scene;
+  }
+  /// Its task: each colour into its pile.
+  static ManipulationTask sortOfEightIntoPiles() {
+    ManipulationTask task;
+    SortGoal red{{mm(-13, -9), 5e-3}, {}}, green{{mm(13, -9), 5e-3}, {}}, blue{{mm(0, 13), 5e-3}, {}};
+    red.select.colour = ObjectColour::kRed;
+    green.select.colour = ObjectColour::kGreen;
+    blue.select.colour = ObjectColour::kBlue;
+    task.goals = {red, green, blue};
+    return task;
+  }
+
   /// The droplet's route keeps the route clearance from every seen object and obstacle.
   void expectRouteClear(TaskPlanner& planner, const TaskStep& route, const Scene& scene, const ObjectPositions& at) {
     std::vector<Obstacle> bodies = scene.obstacles;
@@ -301,21 +325,8 @@ TEST_F(TaskPlannerTest, AClusterNoObjectOfWhichCanBePushedIsSplitByTheDropletsTi
   // Where the sort of eight ended stuck (paper profile, seed 1, 4b534db): four objects about
   // 1 mm apart, the droplet's place behind each within a neighbour's clearance, the other four
   // in their piles.
-  Scene scene;
-  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
-                   test::object(rig, "r2", ObjectColour::kRed, 3.0),
-                   test::object(rig, "r3", ObjectColour::kRed, 2.0, ObjectShape::kDisc),
-                   test::object(rig, "g1", ObjectColour::kGreen, 2.0),
-                   test::object(rig, "g2", ObjectColour::kGreen, 3.0, ObjectShape::kDisc),
-                   test::object(rig, "g3", ObjectColour::kGreen, 2.0),
-                   test::object(rig, "b1", ObjectColour::kBlue, 3.0),
-                   test::object(rig, "b2", ObjectColour::kBlue, 2.0, ObjectShape::kDisc)};
-  ManipulationTask task;
-  SortGoal red{{mm(-13, -9), 5e-3}, {}}, green{{mm(13, -9), 5e-3}, {}}, blue{{mm(0, 13), 5e-3}, {}};
-  red.select.colour = ObjectColour::kRed;
-  green.select.colour = ObjectColour::kGreen;
-  blue.select.colour = ObjectColour::kBlue;
-  task.goals = {red, green, blue};
+  const Scene scene = sortOfEight();
+  const ManipulationTask task = sortOfEightIntoPiles();
   const TaskGoals goals(scene, task);
   TaskPlanner planner(rig, scene, goals, settings);
   const ObjectPositions at = test::positions({mm(-1.8, 0.2), mm(3.1, -1.5), mm(-12.5, -7.2), mm(10.2, -8.9),
@@ -333,21 +344,8 @@ TEST_F(TaskPlannerTest, AClusterNoObjectOfWhichCanBePushedIsSplitByTheDropletsTi
 TEST_F(TaskPlannerTest, NoPushShorterThanTheTransportsDoneToleranceIsPlanned) {
   // The sort of eight (paper profile, seed 5, ec5ee5e) at 72.6 s: g2, blocked towards its pile,
   // was planned a side push of 0.198 mm — done before it began, four times in 2 s, and given up.
-  Scene scene;
-  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
-                   test::object(rig, "r2", ObjectColour::kRed, 3.0),
-                   test::object(rig, "r3", ObjectColour::kRed, 2.0, ObjectShape::kDisc),
-                   test::object(rig, "g1", ObjectColour::kGreen, 2.0),
-                   test::object(rig, "g2", ObjectColour::kGreen, 3.0, ObjectShape::kDisc),
-                   test::object(rig, "g3", ObjectColour::kGreen, 2.0),
-                   test::object(rig, "b1", ObjectColour::kBlue, 3.0),
-                   test::object(rig, "b2", ObjectColour::kBlue, 2.0, ObjectShape::kDisc)};
-  ManipulationTask task;
-  SortGoal red{{mm(-13, -9), 5e-3}, {}}, green{{mm(13, -9), 5e-3}, {}}, blue{{mm(0, 13), 5e-3}, {}};
-  red.select.colour = ObjectColour::kRed;
-  green.select.colour = ObjectColour::kGreen;
-  blue.select.colour = ObjectColour::kBlue;
-  task.goals = {red, green, blue};
+  const Scene scene = sortOfEight();
+  const ManipulationTask task = sortOfEightIntoPiles();
   const TaskGoals goals(scene, task);
   TaskPlanner planner(rig, scene, goals, settings);
   const ObjectPositions at = test::positions({mm(-3.18, 2.00), mm(4.07, -2.99), mm(-3.50, 4.55), mm(10.01, -9.01),
@@ -356,9 +354,7 @@ TEST_F(TaskPlannerTest, NoPushShorterThanTheTransportsDoneToleranceIsPlanned) {
   const Plan plan = planner.plan(mm(8.41, 5.58), at, test::allSeen(8), attempts);
   for (const TaskStep& step : plan.steps) {
     if (step.kind != StepKind::kPush) continue;
-    double length = 0.0;
-    for (std::size_t i = 1; i < step.points.size(); ++i) length += (step.points[i] - step.points[i - 1]).norm();
-    EXPECT_GE(length, settings.min_push_m) << scene.objects[static_cast<size_t>(step.object)].id;
+    EXPECT_GE(polylineLength(step.points), settings.min_push_m) << scene.objects[static_cast<size_t>(step.object)].id;
   }
 }
 

@@ -40,6 +40,8 @@ class TaskGoals {
   bool complete(const ObjectPositions& at) const;
 
   double radius(int object) const { return radius_[static_cast<size_t>(object)]; }
+  /// The gap between the surfaces of objects i and j [m] (negative where they overlap).
+  double gap(int i, int j, const ObjectPositions& at) const;
 
  private:
   ManipulationTask task_;
