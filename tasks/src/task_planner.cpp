@@ -363,6 +363,7 @@ bool TaskPlanner::planReposition(int o, const Vec2& goal, const Vec2& droplet, c
     if (!planRoute(droplet, place.behind, everything, moved)) continue;
     moved.cost += (place.to - p).norm() + polylineLength(onward);
     moved.steps.push_back(pushStep(o, {p, place.to}));
+    moved.steps.back().prepares = true;
     out = std::move(moved);
     return true;
   }
@@ -417,6 +418,7 @@ bool TaskPlanner::planAside(int j, const Obstacle& stand, const Obstacle& lane, 
     aside.cost += t;
     if (!found || aside.cost < out.cost) {
       aside.steps.push_back(pushStep(j, {p, q}));
+      aside.steps.back().prepares = true;
       out = std::move(aside);
       found = true;
     }
@@ -499,6 +501,16 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
                       scene_.objects[static_cast<size_t>(j)].id);
   }
   return found;
+}
+
+bool preparedAsPlanned(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
+                       const ObjectPositions& after, double progress_m) {
+  if (step.kind != StepKind::kSweep) return true;
+  for (int j = 0; j < goals.objectCount(); ++j) {
+    if (j == step.object || !((step.objects >> j) & 1u)) continue;
+    if (goals.gap(step.object, j, after) < goals.gap(step.object, j, before) + progress_m) return false;
+  }
+  return true;
 }
 
 Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std::array<bool, kMaxObjects>& seen,
@@ -614,6 +626,7 @@ Plan TaskPlanner::plan(const Vec2& droplet, const ObjectPositions& at, const std
           continue;
         }
         split.cost = gap;
+        split.steps.back().prepares = true;
         consider(split);
       }
     }

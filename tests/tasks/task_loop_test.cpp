@@ -270,6 +270,32 @@ TEST(TaskLoopTest, APushThatCannotMoveItsObjectIsGivenUpOnceStalledAndTheDroplet
             (back->points.front() - object).norm() + 0.9 * loop.settings.back_off_m);
 }
 
+TEST(TaskLoopTest, AnObjectPushedAsideToMakeRoomForAnotherIsChargedNoAttemptForIt) {
+  // The planner's clutter (TaskPlannerTest.InClutterANeighbourIsPushedOffThePointBehind…): r1
+  // is to go right between two posts, a disc n1 lies where the droplet would stand behind it and
+  // is pushed aside first. That push leaves n1 no nearer a goal of its own, by design: counted
+  // as an attempt, the sort of eight gave objects up that had only been moved aside for others.
+  TaskLoop loop;
+  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0),
+                        test::object(loop.rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  loop.scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  loop.task.kind = ManipulationKind::kArrange;
+  loop.task.targets = {{0, mm(12, 0)}};
+  std::unique_ptr<TaskController> controller = loop.pidTask(mm(-15, 0));
+  Plant plant = loop.makePlant(mm(-15, 0), {mm(0, 0), mm(-7, 0)});
+  const auto asideEnded = [&] {
+    for (const TaskController::EndedStep& e : endedPushes(*controller))
+      if (e.object == 1) return true;
+    return false;
+  };
+  loop.run(plant, *controller, 60.0, asideEnded);
+  ASSERT_TRUE(asideEnded()) << controller->failure();
+  EXPECT_EQ(endedPushes(*controller).front().object, 1);
+  EXPECT_EQ(endedPushes(*controller).front().how, TaskController::StepEnd::kDone);
+  EXPECT_EQ(controller->attempts(1), 0);
+  EXPECT_GT((plant.state().objects[1].position - mm(-7, 0)).norm(), 1e-3);
+}
+
 TEST(TaskLoopTest, AnArrangeAimsItsNextPushPastTheTargetByWhatTheLastOneFellShort) {
   TaskLoop loop;
   loop.arrangeOneBall(mm(6, 0));

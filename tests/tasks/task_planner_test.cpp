@@ -196,6 +196,8 @@ TEST_F(TaskPlannerTest, TouchingBallsAreSplitBySweepingAcrossTheLineOfTheirCentr
   EXPECT_NEAR(sweep.points.back().x(), 0.0, 1e-9);
   EXPECT_GT(sweep.points.front().y(), 0.0);
   EXPECT_LT(sweep.points.back().y(), 0.0);
+  // A separation's split is its work, not a preparation.
+  EXPECT_FALSE(sweep.prepares);
   expectRouteClear(planner, plan.steps[0], scene, at);
 }
 
@@ -217,6 +219,8 @@ TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFir
   const TaskStep& aside = room.steps.back();
   ASSERT_EQ(aside.kind, StepKind::kPush);
   ASSERT_EQ(aside.object, 1);
+  // It prepares r1's push: done, it costs the disc no attempt (TaskController).
+  EXPECT_TRUE(aside.prepares);
   expectRouteClear(planner, room.steps[0], scene, at);
   // The disc ends off that point, clear of r1 and the posts.
   const Vec2 moved = aside.points.back();
@@ -231,6 +235,7 @@ TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFir
   EXPECT_EQ(push.steps.back().kind, StepKind::kPush);
   EXPECT_EQ(push.steps.back().object, 0);
   EXPECT_EQ(push.steps.back().points.back(), task.targets[0].to);
+  EXPECT_FALSE(push.steps.back().prepares);
 }
 
 TEST_F(TaskPlannerTest, ANeighbourInItsOwnGoalIsNotPushedOutOfItToMakeRoom) {
@@ -339,6 +344,35 @@ TEST_F(TaskPlannerTest, AClusterNoObjectOfWhichCanBePushedIsSplitByTheDropletsTi
   const unsigned r1b1 = 1u << 0 | 1u << 6, r2g2 = 1u << 1 | 1u << 4;
   EXPECT_TRUE(sweep.objects == r1b1 || sweep.objects == r2g2) << sweep.objects;
   EXPECT_DOUBLE_EQ(sweep.sigma, settings.sweep_sigma);
+  // A sort's split prepares the pushes after it.
+  EXPECT_TRUE(sweep.prepares);
+}
+
+TEST_F(TaskPlannerTest, ASplitHasDoneWhatItWasForOnlyWhenItsPairEndsFurtherApart) {
+  Scene scene;
+  scene.objects = {test::object(rig, "a", ObjectColour::kRed, 2.0), test::object(rig, "b", ObjectColour::kBlue, 2.0),
+                   test::object(rig, "c", ObjectColour::kGreen, 2.0)};
+  const ManipulationTask task = sortOfEightIntoPiles();
+  const TaskGoals goals(scene, task);
+  TaskStep split;
+  split.kind = StepKind::kSweep;
+  split.object = 0;
+  split.objects = 1u << 0 | 1u << 1;
+  split.prepares = true;
+  const ObjectPositions touching = test::positions({mm(-1, 0), mm(1, 0), mm(5, 5)});
+  const double progress = 0.5e-3;
+  // Apart by 0.8 mm: split. Closed up again to 0.3 mm (c moved far, which is no matter): not.
+  EXPECT_TRUE(
+      preparedAsPlanned(split, goals, touching, test::positions({mm(-1.4, 0), mm(1.4, 0), mm(5, 5)}), progress));
+  EXPECT_FALSE(
+      preparedAsPlanned(split, goals, touching, test::positions({mm(-1.15, 0), mm(1.15, 0), mm(9, 9)}), progress));
+  // A push that ended done is where it was planned to end.
+  TaskStep aside;
+  aside.kind = StepKind::kPush;
+  aside.object = 2;
+  aside.objects = 1u << 2;
+  aside.prepares = true;
+  EXPECT_TRUE(preparedAsPlanned(aside, goals, touching, touching, progress));
 }
 
 TEST_F(TaskPlannerTest, NoPushShorterThanTheTransportsDoneToleranceIsPlanned) {
@@ -417,6 +451,8 @@ TEST_F(TaskPlannerTest, AnObjectTheDropletCannotGetBehindIsFirstMovedToWhereItCa
     ASSERT_EQ(plan.status, Plan::Status::kSteps) << "push " << pushes << ": " << plan.reason;
     const TaskStep& push = plan.steps.back();
     ASSERT_EQ(push.kind, StepKind::kPush);
+    // The first push, up and away from the pile, prepares the others; they take y1 to its pile.
+    EXPECT_EQ(push.prepares, pushes == 0) << "push " << pushes;
     // The pushed object as far as its path, the droplet behind it.
     const Vec2 last = (push.points.back() - push.points[push.points.size() - 2]).normalized();
     at[0] = push.points.back();

@@ -55,6 +55,12 @@ struct TaskStep {
   /// kPush: done with the object this close to the path's end, or the transport controller's
   /// own done tolerance where that is finer (infinity: the controller's) [m].
   double done_tolerance_m = std::numeric_limits<double>::infinity();
+  /// The step prepares a later push rather than taking its object towards its goal: a neighbour
+  /// pushed out of the way, an object pushed to where the droplet can get behind it, a cluster
+  /// split. Such a step costs its objects an attempt only when it fails, not for leaving them
+  /// no nearer their goals (TaskController: the sort of eight gave objects up that had only been
+  /// moved aside for others).
+  bool prepares = false;
 };
 
 struct Plan {
@@ -162,5 +168,11 @@ class TaskPlanner {
 };
 
 double polylineLength(const std::vector<Vec2>& points);
+
+/// A step that prepares (TaskStep::prepares) and ended done, from `before` to `after`, did what
+/// it was for: a push did (it is done only where it was planned to end); a split left its pair at
+/// least `progress_m` further apart (objects that close up again were not split).
+bool preparedAsPlanned(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
+                       const ObjectPositions& after, double progress_m);
 
 }  // namespace ferro::tasks
