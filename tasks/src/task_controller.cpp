@@ -192,13 +192,15 @@ TaskStep TaskController::backOff(const TaskStep& done, const Estimate& estimate,
   const Vec2 last = done.points.back() - done.points[done.points.size() - 2];
   if (done.kind == StepKind::kSweep) {
     back.points = {at, done.points.front()};
-  } else if (gave_up) {
+  } else {
     // A push given up may have left the droplet anywhere round its object (approaching again,
     // beside it): back along the path could be into it.
-    const Vec2 away = at - at_[static_cast<size_t>(done.object)];
-    back.points = {at, at + (away.norm() > 0.0 ? away.normalized() : Vec2(-last.normalized())) * settings_.back_off_m};
-  } else {
-    back.points = {at, at - last.normalized() * settings_.back_off_m};
+    const Vec2 from_object = at - at_[static_cast<size_t>(done.object)];
+    const Vec2 away = gave_up && from_object.norm() > 0.0 ? from_object.normalized() : Vec2(-last.normalized());
+    // Straight back may end beside another object, which the droplet relaxing to round as the
+    // next route begins would knock (7 of the 16 knocks of the sort of eight over seeds 1-6 came
+    // in the first 0.6 s of such a route).
+    back.points = {at, planner_.backOffEnd(at, away, settings_.back_off_m, at_, seen_)};
   }
   back.planned_s = (back.points.back() - at).norm() / settings_.route_speed_m_s;
   return back;

@@ -1,10 +1,12 @@
 #include "ferro/tasks/task_planner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "ferro/model/deformation.hpp"
@@ -30,6 +32,8 @@ constexpr double kAsideStepM = 0.5e-3;
 /// millisecond).
 constexpr double kRepositionMinM = 1e-3;
 constexpr int kRepositionChecks = 8;
+/// The turns from straight back a back-off tries, smallest first [°].
+constexpr std::array<double, 7> kBackOffTurnsDeg = {0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0};
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
@@ -93,6 +97,23 @@ std::vector<Obstacle> TaskPlanner::bodies(const ObjectPositions& at, const std::
     }
   }
   return bodies;
+}
+
+Vec2 TaskPlanner::backOffEnd(const Vec2& from, const Vec2& away, double distance_m, const ObjectPositions& at,
+                             const std::array<bool, kMaxObjects>& seen) const {
+  const std::vector<Obstacle> everything = bodies(at, seen, 0u);
+  Vec2 clearest = from + away * distance_m;
+  double most = -std::numeric_limits<double>::infinity();
+  for (const double turn_deg : kBackOffTurnsDeg) {
+    const Vec2 to = from + Eigen::Rotation2Dd(turn_deg * M_PI / 180.0) * away * distance_m;
+    const double clearance = routes_.clearanceAt(to, droplet_radius_m_, everything);
+    if (clearance >= settings_.push_clearance_m) return to;
+    if (clearance > most) {
+      most = clearance;
+      clearest = to;
+    }
+  }
+  return clearest;
 }
 
 std::vector<Vec2> TaskPlanner::pilePlaces(const Region& region, double radius_m) const {

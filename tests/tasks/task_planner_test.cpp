@@ -375,6 +375,33 @@ TEST_F(TaskPlannerTest, ASplitHasDoneWhatItWasForOnlyWhenItsPairEndsFurtherApart
   EXPECT_TRUE(preparedAsPlanned(aside, goals, touching, touching, progress));
 }
 
+TEST_F(TaskPlannerTest, ABackOffTurnsAwayFromAnObjectStraightBackWouldEndItBeside) {
+  // r1 pushed right; the droplet behind it backs off. Straight back in open space; with a disc
+  // where the round droplet would end up (it relaxes as the next route begins), turned from it.
+  Scene scene;
+  scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
+                   test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  ManipulationTask task;
+  task.kind = ManipulationKind::kArrange;
+  task.targets = {{0, mm(12, 0)}};
+  const TaskGoals goals(scene, task);
+  TaskPlanner planner(rig, scene, goals, settings);
+  const double droplet = rig.droplet.footprint_radius_m;
+  const Vec2 from = mm(-1, 0) - Vec2::UnitX() * droplet;
+  const Vec2 straight = from - Vec2::UnitX() * settings.back_off_m;
+  std::array<bool, kMaxObjects> only_r1{};
+  only_r1[0] = true;
+  const ObjectPositions at = test::positions({mm(0, 0), straight + Vec2(0.0, droplet + 1.2e-3)});
+  EXPECT_EQ(planner.backOffEnd(from, -Vec2::UnitX(), settings.back_off_m, at, only_r1), straight);
+  const std::vector<Obstacle> n1 = {discBody(at[1], 1.5e-3)};
+  ASSERT_LT(sweptGap(straight, straight, droplet, n1), 0.0);
+  const Vec2 turned = planner.backOffEnd(from, -Vec2::UnitX(), settings.back_off_m, at, test::allSeen(2));
+  EXPECT_NEAR((turned - from).norm(), settings.back_off_m, 1e-12);
+  EXPECT_GE(sweptGap(turned, turned, droplet, n1), settings.push_clearance_m);
+  EXPECT_LT(turned.x(), from.x());
+  EXPECT_LT(turned.y(), 0.0);
+}
+
 TEST_F(TaskPlannerTest, NoPushShorterThanTheTransportsDoneToleranceIsPlanned) {
   // The sort of eight (paper profile, seed 5, ec5ee5e) at 72.6 s: g2, blocked towards its pile,
   // was planned a side push of 0.198 mm — done before it began, four times in 2 s, and given up.

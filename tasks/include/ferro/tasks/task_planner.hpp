@@ -91,6 +91,14 @@ class TaskPlanner {
   /// of an obstacle.
   std::vector<Vec2> pilePlaces(const Region& region, double radius_m) const;
 
+  /// Where the droplet at `from`, done with a step, backs off to: `distance_m` along `away`, or
+  /// turned from it by up to 90° where that leaves the round droplet clearer of the objects and
+  /// the obstacles (it relaxes to round as the next route begins, up to a millimetre wider
+  /// sideways): the first turn, smallest first, that leaves it the push clearance, else the
+  /// clearest.
+  Vec2 backOffEnd(const Vec2& from, const Vec2& away, double distance_m, const ObjectPositions& at,
+                  const std::array<bool, kMaxObjects>& seen) const;
+
   const TaskGoals& goals() const { return goals_; }
   RoutePlanner& routes() { return routes_; }
 
