@@ -6,9 +6,11 @@
 // when a step ends, fails, stalls or runs out of time, when an object nobody works on is knocked, or
 // when an object worked on is lost (the droplet holds still meanwhile; after a knock, until
 // the objects have come to rest). After each push or
-// sweep, and after a push given up in contact, the droplet backs off, keeping its shape, before
-// the next plan; an arrange's next push of an object aims past its target by what the last fell
-// short. Planning happens inside
+// sweep, and after a push given up in contact, the droplet backs off, keeping its shape and
+// turning clear of the other objects, before the next plan; an arrange's next push of an object
+// aims past its target by what the last fell short. A push or sweep that fails, or that brings
+// its object no nearer its goal, costs the object an attempt — one that only prepares a later
+// push (TaskStep::prepares) only when it fails. Planning happens inside
 // the cycle in which a step ends: a plan costs about a millisecond on the grid of the route
 // planner (bench/micro: BM_TaskPlan), within the cycle's margin; steady cycles allocate
 // nothing, a new step allocates its path.

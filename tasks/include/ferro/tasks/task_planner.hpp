@@ -16,6 +16,9 @@
 //   the droplet's place and lane behind an object; when there is none either (a cluster), the
 //   tightest pair of unfinished objects is split by a sweep, as a separation is.
 //   An arrange may aim past an object's target (aim offsets: where its pushes fall short).
+//   Making room, moving an object to where the droplet can get behind it and splitting a
+//   cluster prepare later pushes (TaskStep::prepares): they are not meant to bring their objects
+//   nearer their goals.
 // Each step is a route (the droplet to a point round everything), a push (an object along a
 // path, by the transport controller) or a sweep (the droplet along a straight line, stretched
 // along it, by the tracking controller).
