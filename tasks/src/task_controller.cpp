@@ -337,10 +337,6 @@ void TaskController::countAttempt() {
   }
 }
 
-bool TaskController::delivered(const TaskStep& step) const {
-  return goals_.error(step.object, at_) < goals_.error(step.object, planned_at_) - kProgressM;
-}
-
 bool TaskController::settled(const Estimate& estimate) const {
   for (int i = 0; i < goals_.objectCount(); ++i) {
     const ObjectEstimate& object = estimate.objects[static_cast<size_t>(i)];
@@ -366,9 +362,7 @@ void TaskController::nextStep(const Estimate& estimate, double t_s, StepEnd how)
   // be given up on its way. Nor does a step that prepares and did what it was for: an object
   // moved aside for others is no nearer its own goal. max_steps bounds a task that keeps making
   // such progress and losing it.
-  const bool progress =
-      work && !failed && step.object >= 0 &&
-      (step.prepares ? preparedAsPlanned(step, goals_, planned_at_, at_, kProgressM) : delivered(step));
+  const bool progress = work && !failed && step.object >= 0 && madeProgress(step, goals_, planned_at_, at_, kProgressM);
   if ((work && !progress) || failed) countAttempt();
   // A push that delivered as far as it could: where it left its object tells the next plans
   // whether the floor holds it there and, in an arrange, how far past the target to aim.

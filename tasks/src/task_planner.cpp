@@ -32,8 +32,8 @@ constexpr double kAsideStepM = 0.5e-3;
 /// millisecond).
 constexpr double kRepositionMinM = 1e-3;
 constexpr int kRepositionChecks = 8;
-/// The turns from straight back a back-off tries, smallest first [°].
-constexpr std::array<double, 7> kBackOffTurnsDeg = {0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0};
+/// The turns from straight back a back-off tries, smallest first [rad]: 0, ±30, ±60, ±90°.
+constexpr std::array<double, 7> kBackOffTurnsRad = {0.0, M_PI / 6, -M_PI / 6, M_PI / 3, -M_PI / 3, M_PI / 2, -M_PI / 2};
 
 unsigned bit(int object) { return 1u << static_cast<unsigned>(object); }
 
@@ -104,8 +104,8 @@ Vec2 TaskPlanner::backOffEnd(const Vec2& from, const Vec2& away, double distance
   const std::vector<Obstacle> everything = bodies(at, seen, 0u);
   Vec2 clearest = from + away * distance_m;
   double most = -std::numeric_limits<double>::infinity();
-  for (const double turn_deg : kBackOffTurnsDeg) {
-    const Vec2 to = from + Eigen::Rotation2Dd(turn_deg * M_PI / 180.0) * away * distance_m;
+  for (const double turn_rad : kBackOffTurnsRad) {
+    const Vec2 to = from + Eigen::Rotation2Dd(turn_rad) * away * distance_m;
     const double clearance = routes_.clearanceAt(to, droplet_radius_m_, everything);
     if (clearance >= settings_.push_clearance_m) return to;
     if (clearance > most) {
@@ -524,8 +524,9 @@ bool TaskPlanner::planSplit(int i, int j, const Vec2& droplet, const ObjectPosit
   return found;
 }
 
-bool preparedAsPlanned(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
-                       const ObjectPositions& after, double progress_m) {
+bool madeProgress(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
+                  const ObjectPositions& after, double progress_m) {
+  if (!step.prepares) return goals.error(step.object, after) < goals.error(step.object, before) - progress_m;
   if (step.kind != StepKind::kSweep) return true;
   for (int j = 0; j < goals.objectCount(); ++j) {
     if (j == step.object || !((step.objects >> j) & 1u)) continue;

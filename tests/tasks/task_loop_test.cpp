@@ -276,9 +276,7 @@ TEST(TaskLoopTest, AnObjectPushedAsideToMakeRoomForAnotherIsChargedNoAttemptForI
   // is pushed aside first. That push leaves n1 no nearer a goal of its own, by design: counted
   // as an attempt, the sort of eight gave objects up that had only been moved aside for others.
   TaskLoop loop;
-  loop.scene.objects = {test::object(loop.rig, "r1", ObjectColour::kRed, 2.0),
-                        test::object(loop.rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
-  loop.scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
+  loop.scene = test::discBehindBetweenPosts(loop.rig);
   loop.task.kind = ManipulationKind::kArrange;
   loop.task.targets = {{0, mm(12, 0)}};
   std::unique_ptr<TaskController> controller = loop.pidTask(mm(-15, 0));

@@ -19,15 +19,6 @@ class TaskPlannerTest : public ::testing::Test {
   TaskSettings settings;
   std::array<int, kMaxObjects> attempts{};
 
-  /// r1 between two posts, and a disc n1 of 3 mm beside them.
-  Scene discBehindBetweenPosts() const {
-    Scene scene;
-    scene.objects = {test::object(rig, "r1", ObjectColour::kRed, 2.0),
-                     test::object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
-    scene.obstacles = {test::post(mm(1.5, 5.0), 3.0), test::post(mm(1.5, -5.0), 3.0)};
-    return scene;
-  }
-
   /// The objects of scenarios/manip-sort-piles.yaml (paper's sort: three colours, two sizes).
   Scene sortOfEight() const {
     Scene scene;
@@ -204,7 +195,7 @@ TEST_F(TaskPlannerTest, TouchingBallsAreSplitBySweepingAcrossTheLineOfTheirCentr
 TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFirst) {
   // r1 is to go right; a disc lies where the droplet would stand behind it, and two posts
   // keep r1 from being pushed out sideways or poked: the disc is pushed out of the way first.
-  const Scene scene = discBehindBetweenPosts();
+  const Scene scene = test::discBehindBetweenPosts(rig);
   ManipulationTask task;
   task.kind = ManipulationKind::kArrange;
   task.targets = {{0, mm(12, 0)}};
@@ -241,7 +232,7 @@ TEST_F(TaskPlannerTest, InClutterANeighbourIsPushedOffThePointBehindTheObjectFir
 TEST_F(TaskPlannerTest, ANeighbourInItsOwnGoalIsNotPushedOutOfItToMakeRoom) {
   // As above, but the disc has been put where it is to be (an arrange of a row: a correction of
   // one object pushed its placed neighbour 5 mm off its target to make room).
-  const Scene scene = discBehindBetweenPosts();
+  const Scene scene = test::discBehindBetweenPosts(rig);
   ManipulationTask task;
   task.kind = ManipulationKind::kArrange;
   const ObjectPositions at = test::positions({mm(0, 0), mm(-4.5, 0)});
@@ -362,17 +353,15 @@ TEST_F(TaskPlannerTest, ASplitHasDoneWhatItWasForOnlyWhenItsPairEndsFurtherApart
   const ObjectPositions touching = test::positions({mm(-1, 0), mm(1, 0), mm(5, 5)});
   const double progress = 0.5e-3;
   // Apart by 0.8 mm: split. Closed up again to 0.3 mm (c moved far, which is no matter): not.
-  EXPECT_TRUE(
-      preparedAsPlanned(split, goals, touching, test::positions({mm(-1.4, 0), mm(1.4, 0), mm(5, 5)}), progress));
-  EXPECT_FALSE(
-      preparedAsPlanned(split, goals, touching, test::positions({mm(-1.15, 0), mm(1.15, 0), mm(9, 9)}), progress));
+  EXPECT_TRUE(madeProgress(split, goals, touching, test::positions({mm(-1.4, 0), mm(1.4, 0), mm(5, 5)}), progress));
+  EXPECT_FALSE(madeProgress(split, goals, touching, test::positions({mm(-1.15, 0), mm(1.15, 0), mm(9, 9)}), progress));
   // A push that ended done is where it was planned to end.
   TaskStep aside;
   aside.kind = StepKind::kPush;
   aside.object = 2;
   aside.objects = 1u << 2;
   aside.prepares = true;
-  EXPECT_TRUE(preparedAsPlanned(aside, goals, touching, touching, progress));
+  EXPECT_TRUE(madeProgress(aside, goals, touching, touching, progress));
 }
 
 TEST_F(TaskPlannerTest, ABackOffTurnsAwayFromAnObjectStraightBackWouldEndItBeside) {

@@ -37,6 +37,15 @@ inline Obstacle post(Vec2 at, double diameter_mm) {
   return p;
 }
 
+/// r1 between two posts, and a disc n1 of 3 mm beside them.
+inline Scene discBehindBetweenPosts(const Rig& rig) {
+  Scene scene;
+  scene.objects = {object(rig, "r1", ObjectColour::kRed, 2.0),
+                   object(rig, "n1", ObjectColour::kWhite, 3.0, ObjectShape::kDisc)};
+  scene.obstacles = {post(Vec2(1.5e-3, 5e-3), 3.0), post(Vec2(1.5e-3, -5e-3), 3.0)};
+  return scene;
+}
+
 inline ObjectPositions positions(const std::vector<Vec2>& at) {
   ObjectPositions p{};
   for (std::size_t i = 0; i < at.size(); ++i) p[i] = at[i];

@@ -93,8 +93,6 @@ class TaskController final : public control::Controller {
   bool pushStalled(double t_s);
   /// The current step's work counts against its objects (a route's, against the next step's).
   void countAttempt();
-  /// A push or sweep that ended done brought its object nearer its goal.
-  bool delivered(const TaskStep& step) const;
   /// Every object in view moves slower than the settle speed.
   bool settled(const Estimate& estimate) const;
   /// The current step has ended `how`: recorded.

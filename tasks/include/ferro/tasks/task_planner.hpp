@@ -180,10 +180,12 @@ class TaskPlanner {
 
 double polylineLength(const std::vector<Vec2>& points);
 
-/// A step that prepares (TaskStep::prepares) and ended done, from `before` to `after`, did what
-/// it was for: a push did (it is done only where it was planned to end); a split left its pair at
-/// least `progress_m` further apart (objects that close up again were not split).
-bool preparedAsPlanned(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
-                       const ObjectPositions& after, double progress_m);
+/// A push or sweep that ended done, its objects from `before` (when it was planned) to `after`,
+/// made progress: it brought its object at least `progress_m` nearer its goal — or, one that
+/// prepares (TaskStep::prepares), did what it was for: a push did (it is done only where it was
+/// planned to end), a split left its pair at least `progress_m` further apart (objects that close
+/// up again were not split). A step without progress costs its objects an attempt.
+bool madeProgress(const TaskStep& step, const TaskGoals& goals, const ObjectPositions& before,
+                  const ObjectPositions& after, double progress_m);
 
 }  // namespace ferro::tasks
